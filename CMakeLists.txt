@@ -1,0 +1,77 @@
+cmake_minimum_required(VERSION 3.16)
+project(eemc VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Emotionally Expressive Motion Controller: header-only C++ library")
+
+# Top-level builds get tools, tests, benches and examples; a parent project that
+# add_subdirectory()s or FetchContent()s us gets only the library target by default.
+if(CMAKE_CURRENT_SOURCE_DIR STREQUAL CMAKE_SOURCE_DIR)
+  set(EEMC_IS_TOP_LEVEL ON)
+else()
+  set(EEMC_IS_TOP_LEVEL OFF)
+endif()
+
+option(EEMC_BUILD_TOOLS "Build the eemc command-line tool" ${EEMC_IS_TOP_LEVEL})
+option(EEMC_BUILD_TESTS "Build the Catch2 test suite" ${EEMC_IS_TOP_LEVEL})
+option(EEMC_BUILD_BENCH "Build eemc-bench (Google Benchmark)" ${EEMC_IS_TOP_LEVEL})
+option(EEMC_BUILD_EXAMPLES "Build the examples" ${EEMC_IS_TOP_LEVEL})
+option(EEMC_INSTALL "Generate the install target" ${EEMC_IS_TOP_LEVEL})
+set(EEMC_SANITIZE "" CACHE STRING "Sanitizers for tools/tests, e.g. address,undefined or thread")
+
+include(GNUInstallDirs)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(glm REQUIRED)
+find_package(nlohmann_json 3.9 REQUIRED)
+
+add_library(eemc INTERFACE)
+add_library(eemc::eemc ALIAS eemc)
+target_compile_features(eemc INTERFACE cxx_std_20)
+target_include_directories(eemc INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(eemc INTERFACE Eigen3::Eigen glm::glm nlohmann_json::nlohmann_json)
+# glm's quaternion helpers (quat_cast, eulerAngles) sit behind this switch.
+target_compile_definitions(eemc INTERFACE GLM_ENABLE_EXPERIMENTAL GLM_FORCE_CXX17)
+
+if(EEMC_IS_TOP_LEVEL)
+  set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+  if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+    set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
+  endif()
+endif()
+
+# Warnings and sanitizers for our own executables (never imposed on consumers).
+add_library(eemc_dev_flags INTERFACE)
+target_compile_options(eemc_dev_flags INTERFACE -Wall -Wextra -Wpedantic)
+if(EEMC_SANITIZE)
+  target_compile_options(eemc_dev_flags INTERFACE -fsanitize=${EEMC_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  target_link_options(eemc_dev_flags INTERFACE -fsanitize=${EEMC_SANITIZE})
+endif()
+
+if(EEMC_BUILD_TOOLS)
+  add_subdirectory(tools/eemc)
+endif()
+if(EEMC_BUILD_EXAMPLES AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/examples/CMakeLists.txt)
+  add_subdirectory(examples)
+endif()
+if(EEMC_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(EEMC_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+if(EEMC_INSTALL)
+  include(CMakePackageConfigHelpers)
+  install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(TARGETS eemc EXPORT eemcTargets)
+  set(EEMC_CMAKE_DIR ${CMAKE_INSTALL_DATADIR}/cmake/eemc)
+  install(EXPORT eemcTargets NAMESPACE eemc:: DESTINATION ${EEMC_CMAKE_DIR})
+  configure_package_config_file(cmake/eemcConfig.cmake.in
+    ${CMAKE_CURRENT_BINARY_DIR}/eemcConfig.cmake INSTALL_DESTINATION ${EEMC_CMAKE_DIR})
+  # Header-only: the package fits any architecture.
+  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/eemcConfigVersion.cmake
+    COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/eemcConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/eemcConfigVersion.cmake
+    DESTINATION ${EEMC_CMAKE_DIR})
+endif()

@@ -1,0 +1,40 @@
+find_package(Catch2 2 REQUIRED)
+include(Catch)
+
+# Every tests/test_*.cpp joins one executable, so modules can add tests without touching this file.
+file(GLOB EEMC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+add_executable(eemc-tests main.cpp ${EEMC_TEST_SOURCES})
+target_link_libraries(eemc-tests PRIVATE eemc::eemc Catch2::Catch2 eemc_dev_flags)
+target_include_directories(eemc-tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(eemc-tests PRIVATE
+  EEMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  EEMC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  EEMC_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+if(TARGET eemc-cli)
+  target_compile_definitions(eemc-tests PRIVATE EEMC_CLI_PATH="$<TARGET_FILE:eemc-cli>")
+  add_dependencies(eemc-tests eemc-cli)
+endif()
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
+catch_discover_tests(eemc-tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+  PROPERTIES ENVIRONMENT "EEMC_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+
+# Each public header must compile on its own: one generated translation unit per header.
+file(GLOB EEMC_PUBLIC_HEADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/include/eemc/*.hpp)
+set(EEMC_HEADER_TUS "")
+foreach(header ${EEMC_PUBLIC_HEADERS})
+  get_filename_component(name ${header} NAME_WE)
+  set(tu ${CMAKE_CURRENT_BINARY_DIR}/header_alone/${name}.cpp)
+  file(CONFIGURE OUTPUT ${tu} CONTENT "#include <eemc/${name}.hpp>\n#include <eemc/${name}.hpp>\n")
+  list(APPEND EEMC_HEADER_TUS ${tu})
+endforeach()
+add_library(eemc-header-alone OBJECT ${EEMC_HEADER_TUS})
+target_link_libraries(eemc-header-alone PRIVATE eemc::eemc eemc_dev_flags)
+target_compile_options(eemc-header-alone PRIVATE -Werror)
+add_test(NAME header_alone_compiles
+  COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target eemc-header-alone)
+
+# A consumer project builds against the package both ways: installed (find_package) and add_subdirectory.
+add_test(NAME package_consumer
+  COMMAND ${CMAKE_COMMAND} -DEEMC_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
+set_tests_properties(package_consumer PROPERTIES TIMEOUT 600)

@@ -1,0 +1,6 @@
+# The CLI target is eemc-cli (the name eemc belongs to the library); the binary is <build>/bin/eemc.
+file(GLOB EEMC_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(eemc-cli ${EEMC_CLI_SOURCES})
+set_target_properties(eemc-cli PROPERTIES OUTPUT_NAME eemc)
+target_link_libraries(eemc-cli PRIVATE eemc::eemc eemc_dev_flags)
+target_compile_definitions(eemc-cli PRIVATE EEMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,71 @@
+#pragma once
+// Small helpers shared by the subcommands: argument scanning and one-line errors.
+#include <cstdio>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <eemc/result.hpp>
+
+namespace eemc::cli {
+
+// Exit codes: 0 success, 1 bad input data, 2 bad usage.
+inline constexpr int kExitData = 1;
+inline constexpr int kExitUsage = 2;
+
+inline int fail(const Error& error) {
+  std::fprintf(stderr, "eemc: error: %s\n", error.message.c_str());
+  return kExitData;
+}
+
+inline int usageError(const std::string& message) {
+  std::fprintf(stderr, "eemc: usage error: %s (see 'eemc --help')\n", message.c_str());
+  return kExitUsage;
+}
+
+// Parsed command line: flags that take a value, boolean switches, and positional arguments.
+struct Args {
+  std::vector<std::string> positional;
+  std::vector<std::pair<std::string, std::string>> options;  // --name value
+  std::vector<std::string> switches;                         // --name
+  std::string error;                                         // non-empty when parsing failed
+
+  bool has(std::string_view name) const {
+    for (const auto& s : switches) if (s == name) return true;
+    return false;
+  }
+  std::optional<std::string> get(std::string_view name) const {
+    for (const auto& [k, v] : options) if (k == name) return v;
+    return std::nullopt;
+  }
+};
+
+// valueOptions lists the options that consume the next argument (e.g. "-o", "--models");
+// knownSwitches the ones that do not. Anything else starting with '-' is an error.
+inline Args parseArgs(int argc, char** argv, std::initializer_list<std::string_view> valueOptions,
+                      std::initializer_list<std::string_view> knownSwitches) {
+  Args args;
+  for (int i = 1; i < argc; ++i) {
+    std::string_view a = argv[i];
+    bool isOption = a.size() > 1 && a[0] == '-' && !(a.size() > 1 && (std::isdigit(static_cast<unsigned char>(a[1])) || a[1] == '.'));
+    if (!isOption) { args.positional.emplace_back(a); continue; }
+    bool matched = false;
+    for (auto v : valueOptions) {
+      if (a == v) {
+        if (i + 1 >= argc) { args.error = "option " + std::string(a) + " needs a value"; return args; }
+        args.options.emplace_back(std::string(a), argv[++i]);
+        matched = true;
+        break;
+      }
+    }
+    if (matched) continue;
+    for (auto s : knownSwitches) {
+      if (a == s) { args.switches.emplace_back(a); matched = true; break; }
+    }
+    if (!matched) { args.error = "unknown option " + std::string(a); return args; }
+  }
+  return args;
+}
+
+}  // namespace eemc::cli

@@ -1,0 +1,19 @@
+#pragma once
+// Subcommand table of the eemc CLI. Each subcommand lives in cmd_<name>.cpp and is listed here.
+namespace eemc::cli {
+
+using CommandFn = int (*)(int argc, char** argv);  // argv[0] is the subcommand name
+
+struct Command {
+  const char* name;
+  const char* usage;
+  CommandFn run;
+};
+
+int runInfo(int argc, char** argv);
+
+inline constexpr Command kCommands[] = {
+    {"info", "info FILE.bvh [--json]            joints, frames, frame time, roles and body scale", runInfo},
+};
+
+}  // namespace eemc::cli
