@@ -1,0 +1,56 @@
+#pragma once
+// BVH motion clips: reading, writing, and conversion between channel values and poses.
+// Skeletons are stored in metres (file units are converted on load and restored on write);
+// channel values are kept exactly as read, so an unedited clip writes back unchanged.
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <eemc/pose.hpp>
+#include <eemc/result.hpp>
+#include <eemc/skeleton.hpp>
+
+namespace eemc {
+
+struct BvhReadOptions {
+  // Metres per file unit. Unset: detected from the leg length (above 5 units means centimetres,
+  // otherwise metres). Bandai-Namco, CMU and most mocap exports are in centimetres.
+  std::optional<double> metresPerFileUnit;
+};
+
+class BvhClip {
+ public:
+  Skeleton skeleton;               // metres, Y up
+  int frameCount = 0;
+  double frameTime = 0.0;          // seconds
+  double metresPerFileUnit = 1.0;  // applied to offsets and position channels
+  std::vector<double> values;      // frameCount x skeleton.channelCount(), file units and degrees
+
+  double* frame(int f) { return values.data() + static_cast<std::size_t>(f) * skeleton.channelCount(); }
+  const double* frame(int f) const { return values.data() + static_cast<std::size_t>(f) * skeleton.channelCount(); }
+  double duration() const { return frameCount > 0 ? (frameCount - 1) * frameTime : 0.0; }
+
+  // Local pose of one frame, in metres. `pose` must already have jointCount() joints to stay allocation-free.
+  void poseInto(int f, Pose& pose) const;
+  Pose pose(int f) const {
+    Pose p(skeleton.jointCount());
+    poseInto(f, p);
+    return p;
+  }
+  // Writes a pose back into the channels of frame f. Joints without position channels keep their
+  // offsets; rotations are decomposed in each joint's channel order (exact for three rotation channels).
+  void setFrameFromPose(int f, const Pose& pose);
+};
+
+Result<BvhClip> readBvhString(std::string_view text, const std::string& sourceName, const BvhReadOptions& options = {});
+Result<BvhClip> readBvhFile(const std::string& path, const BvhReadOptions& options = {});
+std::string writeBvhString(const BvhClip& clip);
+// Writes to a temporary file beside `path` and renames it into place: never a partial file.
+Status writeBvhFile(const std::string& path, const BvhClip& clip);
+
+}  // namespace eemc
+
+#include <eemc/impl/bvh_clip_impl.hpp>
+#include <eemc/impl/bvh_reader_impl.hpp>
+#include <eemc/impl/bvh_writer_impl.hpp>

@@ -1,0 +1,111 @@
+#pragma once
+// A pose is one local translation and one local rotation per joint (translations[0] is the root
+// translation; for other joints it is the rest offset unless the motion animates it). Forward
+// kinematics writes world transforms into caller-provided spans and never allocates.
+#include <cassert>
+#include <span>
+#include <vector>
+
+#include <eemc/heading_frame.hpp>
+#include <eemc/humanoid_roles.hpp>
+#include <eemc/math.hpp>
+#include <eemc/result.hpp>
+#include <eemc/skeleton_traits.hpp>
+
+namespace eemc {
+
+struct Pose {
+  std::vector<Vec3> translations;  // local, skeleton units
+  std::vector<Quat> rotations;     // local, unit quaternions
+
+  Pose() = default;
+  explicit Pose(int jointCount) : translations(jointCount, Vec3(0.0)), rotations(jointCount, Quat(1, 0, 0, 0)) {}
+  int jointCount() const { return static_cast<int>(rotations.size()); }
+};
+
+// The rest pose: identity rotations, rest offsets.
+template <HumanoidSkeleton S>
+Pose restPose(const S& skeleton) {
+  using T = SkeletonTraits<S>;
+  Pose p(T::jointCount(skeleton));
+  for (int j = 0; j < p.jointCount(); ++j) p.translations[j] = T::restOffset(skeleton, j);
+  return p;
+}
+
+// Checks that a pose fits the skeleton and holds only finite numbers; names the first bad joint.
+template <HumanoidSkeleton S>
+Status validatePose(const S& skeleton, std::span<const Vec3> translations, std::span<const Quat> rotations) {
+  const int n = SkeletonTraits<S>::jointCount(skeleton);
+  if (static_cast<int>(translations.size()) != n || static_cast<int>(rotations.size()) != n)
+    return makeError(ErrorCode::kInvalidArgument, "pose has " + std::to_string(rotations.size()) + " rotations and " +
+                                                      std::to_string(translations.size()) + " translations; skeleton has " +
+                                                      std::to_string(n) + " joints");
+  for (int j = 0; j < n; ++j) {
+    if (!isFinite(translations[j])) return makeError(ErrorCode::kInvalidArgument, "pose: joint " + std::to_string(j) + " translation is not finite");
+    if (!isFinite(rotations[j])) return makeError(ErrorCode::kInvalidArgument, "pose: joint " + std::to_string(j) + " rotation is not finite");
+  }
+  return {};
+}
+
+// World transforms in skeleton units and axes. Spans must have jointCount() elements.
+template <HumanoidSkeleton S>
+void forwardKinematics(const S& skeleton, std::span<const Vec3> localTranslations, std::span<const Quat> localRotations,
+                       std::span<Vec3> worldPositions, std::span<Quat> worldRotations) {
+  using T = SkeletonTraits<S>;
+  const int n = T::jointCount(skeleton);
+  assert(static_cast<int>(localTranslations.size()) >= n && static_cast<int>(localRotations.size()) >= n);
+  assert(static_cast<int>(worldPositions.size()) >= n && static_cast<int>(worldRotations.size()) >= n);
+  for (int j = 0; j < n; ++j) {
+    const int p = T::parent(skeleton, j);
+    if (p < 0) {
+      worldPositions[j] = localTranslations[j];
+      worldRotations[j] = localRotations[j];
+    } else {
+      worldPositions[j] = worldPositions[p] + worldRotations[p] * localTranslations[j];
+      worldRotations[j] = worldRotations[p] * localRotations[j];
+    }
+  }
+}
+
+template <HumanoidSkeleton S>
+void forwardKinematics(const S& skeleton, const Pose& pose, std::span<Vec3> worldPositions, std::span<Quat> worldRotations) {
+  forwardKinematics(skeleton, std::span<const Vec3>(pose.translations), std::span<const Quat>(pose.rotations),
+                    worldPositions, worldRotations);
+}
+
+// Role positions in EEMC's canonical frame (Y up, metres) from world joint positions.
+template <HumanoidSkeleton S>
+void canonicalRolePositions(const S& skeleton, std::span<const Vec3> worldPositions, PerRole<Vec3>& out) {
+  using T = SkeletonTraits<S>;
+  const CanonicalFrame frame = canonicalFrameOf(skeleton);
+  for (std::size_t r = 0; r < kRoleCount; ++r)
+    out[r] = frame.toCanonical(worldPositions[T::roleJoint(skeleton, static_cast<Role>(r))]);
+}
+
+// Fails with the list of unmapped roles, or when a role names a joint out of range.
+template <HumanoidSkeleton S>
+Status validateRoles(const S& skeleton) {
+  using T = SkeletonTraits<S>;
+  RoleMap map{};
+  const int n = T::jointCount(skeleton);
+  for (std::size_t r = 0; r < kRoleCount; ++r) {
+    const int j = T::roleJoint(skeleton, static_cast<Role>(r));
+    map[r] = (j >= 0 && j < n) ? j : -1;
+  }
+  for (int j : map) if (j < 0) return detail::missingRolesError(map, "skeleton");
+  return {};
+}
+
+// Body scale L (SPEC §1) in metres, from the rest pose. Allocates: call once per skeleton.
+template <HumanoidSkeleton S>
+double bodyScaleOf(const S& skeleton) {
+  const Pose rest = restPose(skeleton);
+  std::vector<Vec3> wp(rest.jointCount());
+  std::vector<Quat> wr(rest.jointCount());
+  forwardKinematics(skeleton, rest, wp, wr);
+  PerRole<Vec3> roles{};
+  canonicalRolePositions(skeleton, wp, roles);
+  return bodyScaleFromRest(roles);
+}
+
+}  // namespace eemc

@@ -1,0 +1,44 @@
+#pragma once
+// A clip as the analysis sees it: the 15 role positions per frame in the canonical frame
+// (Y up, metres), with the frame time and body scale L.
+#include <span>
+#include <vector>
+
+#include <eemc/bvh.hpp>
+#include <eemc/pose.hpp>
+
+namespace eemc {
+
+struct RoleTrack {
+  double frameTime = 0.0;
+  double bodyScale = 0.0;  // L, metres
+  std::vector<PerRole<Vec3>> frames;
+};
+
+template <HumanoidSkeleton S>
+Status checkBodyScale(const S& skeleton, double& L) {
+  L = bodyScaleOf(skeleton);
+  if (!(L > 1e-6) || !std::isfinite(L))
+    return makeError(ErrorCode::kValidationError, "skeleton: leg length (body scale L) is zero; hips, knees and ankles coincide in the rest pose");
+  return {};
+}
+
+inline Result<RoleTrack> roleTrackOf(const BvhClip& clip) {
+  const Skeleton& s = clip.skeleton;
+  if (!s.hasRoles()) return makeError(ErrorCode::kNotFound, s.roleMappingError());
+  RoleTrack track;
+  track.frameTime = clip.frameTime;
+  if (auto st = checkBodyScale(s, track.bodyScale); !st) return st.error();
+  track.frames.resize(clip.frameCount);
+  Pose pose(s.jointCount());
+  std::vector<Vec3> wp(s.jointCount());
+  std::vector<Quat> wr(s.jointCount());
+  for (int f = 0; f < clip.frameCount; ++f) {
+    clip.poseInto(f, pose);
+    forwardKinematics(s, pose, wp, wr);
+    canonicalRolePositions(s, wp, track.frames[f]);
+  }
+  return track;
+}
+
+}  // namespace eemc
