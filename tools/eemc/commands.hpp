@@ -11,9 +11,11 @@ struct Command {
 };
 
 int runInfo(int argc, char** argv);
+int runSampleWalk(int argc, char** argv);
 
 inline constexpr Command kCommands[] = {
     {"info", "info FILE.bvh [--json]            joints, frames, frame time, roles and body scale", runInfo},
+    {"sample-walk", "sample-walk -o OUT.bvh [--seconds S]  write the bundled procedural neutral walk", runSampleWalk},
 };
 
 }  // namespace eemc::cli

@@ -1,0 +1,29 @@
+// eemc sample-walk -o OUT.bvh [--seconds S]: writes the bundled procedural neutral walk.
+#include <cstdio>
+#include <cstdlib>
+
+#include <eemc/sample_motion.hpp>
+
+#include "cli_util.hpp"
+#include "commands.hpp"
+
+namespace eemc::cli {
+
+int runSampleWalk(int argc, char** argv) {
+  Args args = parseArgs(argc, argv, {"-o", "--seconds"}, {});
+  if (!args.error.empty()) return usageError(args.error);
+  auto out = args.get("-o");
+  if (!out || !args.positional.empty()) return usageError("sample-walk needs -o OUT.bvh and no other arguments");
+  SampleWalkOptions options;
+  if (auto s = args.get("--seconds")) {
+    char* end = nullptr;
+    options.seconds = std::strtod(s->c_str(), &end);
+    if (end == s->c_str() || *end != '\0' || !(options.seconds > 0.0) || options.seconds > 3600.0)
+      return usageError("--seconds must be a number in (0, 3600]");
+  }
+  if (auto st = writeBvhFile(*out, makeSampleWalk(options)); !st) return fail(st.error());
+  std::printf("wrote %s\n", out->c_str());
+  return 0;
+}
+
+}  // namespace eemc::cli
