@@ -9,14 +9,23 @@
 
 namespace eemc {
 
+// The return types are deduced from the members, so a type without them fails the concept
+// instead of breaking the build inside the traits.
 template <class S>
 struct SkeletonTraits {
-  static int jointCount(const S& s) { return s.jointCount(); }
-  static int parent(const S& s, int joint) { return s.parent(joint); }  // -1 for the root; parents come first
-  static Vec3 restOffset(const S& s, int joint) { return s.restOffset(joint); }  // skeleton units
-  static int roleJoint(const S& s, Role role) { return s.roleJoint(role); }      // -1 when unmapped
-  static Axis upAxis(const S& s) { return s.upAxis(); }
-  static double metresPerUnit(const S& s) { return s.metresPerUnit(); }
+  template <class T = S>
+  static auto jointCount(const T& s) -> decltype(int(s.jointCount())) { return s.jointCount(); }
+  // -1 for the root; parents come before their children.
+  template <class T = S>
+  static auto parent(const T& s, int joint) -> decltype(int(s.parent(joint))) { return s.parent(joint); }
+  template <class T = S>
+  static auto restOffset(const T& s, int joint) -> decltype(Vec3(s.restOffset(joint))) { return s.restOffset(joint); }  // skeleton units
+  template <class T = S>
+  static auto roleJoint(const T& s, Role role) -> decltype(int(s.roleJoint(role))) { return s.roleJoint(role); }  // -1 when unmapped
+  template <class T = S>
+  static auto upAxis(const T& s) -> decltype(Axis(s.upAxis())) { return s.upAxis(); }
+  template <class T = S>
+  static auto metresPerUnit(const T& s) -> decltype(double(s.metresPerUnit())) { return s.metresPerUnit(); }
 };
 
 template <class S>

@@ -1,0 +1,10 @@
+cmake_minimum_required(VERSION 3.16)
+project(eemc_consumer LANGUAGES CXX)
+# Built twice by run_consumer_test.cmake: against the installed package and via add_subdirectory.
+if(EEMC_VIA_SUBDIRECTORY)
+  add_subdirectory(${EEMC_VIA_SUBDIRECTORY} eemc)
+else()
+  find_package(eemc CONFIG REQUIRED)
+endif()
+add_executable(consumer main.cpp)
+target_link_libraries(consumer PRIVATE eemc::eemc)

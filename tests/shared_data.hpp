@@ -1,0 +1,59 @@
+#pragma once
+// Locating the shared Bandai-Namco locomotion data for tests. A missing directory is a test
+// failure (REQUIRE), never a silent skip.
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <catch2/catch.hpp>
+
+namespace eemc::test {
+
+inline std::string sharedDataDir() {
+  if (const char* env = std::getenv("EEMC_DATA"); env && *env) return env;
+  return std::string(EEMC_SOURCE_DIR) + "/../shared/data/bandai";
+}
+
+// Every BVH under the data directory, sorted; fails the calling test when there are none.
+inline std::vector<std::string> sharedBvhFiles() {
+  const std::string dir = sharedDataDir();
+  INFO("shared data directory: " << dir << " (set EEMC_DATA to override)");
+  REQUIRE(std::filesystem::is_directory(dir));
+  std::vector<std::string> files;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(dir))
+    if (e.is_regular_file() && e.path().extension() == ".bvh") files.push_back(e.path().string());
+  std::sort(files.begin(), files.end());
+  REQUIRE(!files.empty());
+  return files;
+}
+
+inline std::string sharedClip(const std::string& name) {
+  const std::string dataset = name.rfind("dataset-1", 0) == 0 ? "dataset-1" : "dataset-2";
+  const std::string path = sharedDataDir() + "/" + dataset + "/data/" + name;
+  INFO("shared clip: " << path);
+  REQUIRE(std::filesystem::is_regular_file(path));
+  return path;
+}
+
+inline std::string tmpPath(const std::string& name) { return std::string(EEMC_TEST_TMP_DIR) + "/" + name; }
+
+// Runs a shell command, returning its exit status and standard output (stderr merged when asked).
+struct CommandResult {
+  int status = -1;
+  std::string output;
+};
+inline CommandResult runCommand(const std::string& command, bool mergeStderr = true) {
+  CommandResult r;
+  FILE* pipe = popen((command + (mergeStderr ? " 2>&1" : "")).c_str(), "r");
+  REQUIRE(pipe != nullptr);
+  char buf[4096];
+  std::size_t n;
+  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) r.output.append(buf, n);
+  const int raw = pclose(pipe);
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  return r;
+}
+
+}  // namespace eemc::test
