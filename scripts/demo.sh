@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# The main demo on bundled defaults: installs what it needs, builds, and runs EEMC on a neutral walk.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+cd "$root"
+scripts/install-deps.sh
+build="${EEMC_BUILD_DIR:-$root/build/release}"
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DEEMC_BUILD_TESTS=OFF -DEEMC_BUILD_BENCH=OFF >/dev/null
+cmake --build "$build" -j"$(nproc)" --target eemc-cli
+eemc="$build/bin/eemc"
+out="${EEMC_DEMO_OUT:-$root/out/demo}"
+mkdir -p "$out"
+
+if data=$(scripts/find-data.sh); then
+  clip="$data/dataset-1/data/dataset-1_walk_normal_001.bvh"
+  [[ -f "$clip" ]] || clip=$(find "$data" -name '*walk_normal*.bvh' | sort | head -n 1)
+  echo "== motion data: $data"
+else
+  clip="$out/sample_walk.bvh"
+  echo "== no Bandai-Namco data found; using the bundled procedural neutral walk"
+  "$eemc" sample-walk -o "$clip"
+fi
+echo "== eemc info $clip"
+"$eemc" info "$clip"

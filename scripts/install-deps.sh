@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages EEMC needs, only when some are missing.
+#   scripts/install-deps.sh          build + demo packages
+#   scripts/install-deps.sh test     also what the test suite needs (clang for fuzzing, XGBoost, scikit-learn)
+set -euo pipefail
+
+packages=(cmake make g++ git ca-certificates libeigen3-dev libglm-dev nlohmann-json3-dev catch2 libbenchmark-dev)
+if [[ "${1:-}" == "test" || "${1:-}" == "all" ]]; then
+  packages+=(clang libclang-rt-14-dev libxgboost-dev python3 python3-numpy python3-xgboost python3-sklearn)
+fi
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+[[ ${#missing[@]} -eq 0 ]] && exit 0
+
+echo "eemc: installing missing Debian packages: ${missing[*]}"
+sudo=""
+if [[ $(id -u) -ne 0 ]]; then
+  command -v sudo >/dev/null || { echo "eemc: need root or sudo to install: ${missing[*]}" >&2; exit 1; }
+  sudo="sudo"
+fi
+export DEBIAN_FRONTEND=noninteractive
+$sudo apt-get update -qq
+$sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
