@@ -1,0 +1,86 @@
+#pragma once
+// GradientBoostedForest: an XGBoost regression model (JSON from Booster.save_model("m.json"), XGBoost 1.7
+// and later) turned at load time into one flat, immutable node array that is evaluated without
+// allocation and gives XGBoost's own float32 predictions bit for bit:
+//   * features are float; a split sends x left when x < threshold (float compare), NaN follows default_left;
+//   * a leaf's value is split_conditions[leaf];
+//   * prediction = base_score, then += each tree's leaf value in tree order, in float, exactly like
+//     XGBoost's CPU predictor (PredictByAllTrees adds one tree at a time into a float output buffer).
+// Load-time validation rejects anything the evaluator would misread: see docs/model-format.md.
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <eemc/result.hpp>
+
+namespace eemc {
+
+class GradientBoostedForest {
+ public:
+  // An empty forest has no trees and no features; predict() returns 0.
+  GradientBoostedForest() = default;
+
+  static Result<GradientBoostedForest> loadFile(const std::filesystem::path& path);
+  // sourceName prefixes every error message (usually the file name).
+  static Result<GradientBoostedForest> parse(std::string_view jsonText, std::string_view sourceName = "<json>");
+
+  std::size_t featureCount() const noexcept { return featureCount_; }
+  std::size_t treeCount() const noexcept { return roots_.size(); }
+  std::size_t nodeCount() const noexcept { return nodes_.size(); }
+  std::size_t maxDepth() const noexcept { return maxDepth_; }
+  float baseScore() const noexcept { return baseScore_; }
+  const std::string& objective() const noexcept { return objective_; }
+  // Names stored in the model (learner.feature_names); empty when the model was trained without them.
+  const std::vector<std::string>& featureNames() const noexcept { return featureNames_; }
+  // XGBoost version that wrote the file ([major, minor, patch]; zeros when absent).
+  const std::vector<int>& writerVersion() const noexcept { return version_; }
+
+  // One row of featureCount() floats (NaN = missing). Precondition: row.size() >= featureCount().
+  float predict(std::span<const float> row) const noexcept;
+
+  // rows holds out.size() rows of featureCount() floats each, row-major. Returns kInvalidArgument on a size
+  // mismatch. Evaluates blocks of rows tree by tree (cache-friendly), each row still summed in tree order.
+  Status predictBatch(std::span<const float> rows, std::span<float> out) const;
+
+ private:
+  // 12 bytes. Children of a node are adjacent (right = left + 1), so one index names both.
+  struct Node {
+    float value;          // split threshold, or leaf value
+    std::uint32_t meta;   // feature index | kDefaultLeft | kLeaf
+    std::uint32_t left;   // index of the left child in nodes_
+  };
+  static constexpr std::uint32_t kLeaf = 0x80000000u;
+  static constexpr std::uint32_t kDefaultLeft = 0x40000000u;
+  static constexpr std::uint32_t kFeatureMask = 0x3fffffffu;
+
+  static float leafOf(const Node* nodes, std::uint32_t idx, const float* row) noexcept {
+    for (;;) {
+      const Node& n = nodes[idx];
+      if (n.meta & kLeaf) return n.value;
+      const float x = row[n.meta & kFeatureMask];
+      // x < t is false for NaN, so only missing values that default left need the second test.
+      const bool goLeft = (x < n.value) || (std::isnan(x) && (n.meta & kDefaultLeft));
+      idx = n.left + (goLeft ? 0u : 1u);
+    }
+  }
+
+  friend struct ForestBuilder;
+
+  std::vector<Node> nodes_;
+  std::vector<std::uint32_t> roots_;
+  std::size_t featureCount_ = 0;
+  std::size_t maxDepth_ = 0;
+  float baseScore_ = 0.0f;
+  std::string objective_;
+  std::vector<std::string> featureNames_;
+  std::vector<int> version_ = {0, 0, 0};
+};
+
+}  // namespace eemc
+
+#include <eemc/impl/gradient_boosted_forest_impl.hpp>
