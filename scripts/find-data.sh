@@ -12,24 +12,26 @@ for dir in "${EEMC_DATA:-}" "$root/../shared/data/bandai" "$cache"; do
   if [[ -n "$dir" ]] && has_bvh "$dir"; then (cd "$dir" && pwd); exit 0; fi
 done
 
-# Online? Clone both public datasets into the cache (each keeps its BVH files in data.zip).
-if [[ -z "${EEMC_NO_DOWNLOAD:-}" ]] && command -v git >/dev/null && command -v unzip >/dev/null; then
+# Online? Clone the public dataset repository once and keep its locomotion clips (walk, run, dash).
+url="https://github.com/BandaiNamcoResearchInc/Bandai-Namco-Research-Motiondataset"
+if [[ -z "${EEMC_NO_DOWNLOAD:-}" ]] && command -v git >/dev/null && timeout 20 git ls-remote "$url" >/dev/null 2>&1; then
   tmp=$(mktemp -d)
-  ok=1
-  for n in 1 2; do
-    url="https://github.com/BandaiNamcoResearchInc/Bandai-Namco-Research-Motiondataset"
-    timeout 20 git ls-remote "$url" >/dev/null 2>&1 || { ok=0; break; }
-    timeout 600 git clone --depth 1 "$url" "$tmp/repo" >/dev/null 2>&1 || { ok=0; break; }
-    mkdir -p "$tmp/out/dataset-$n/data"
-    (cd "$tmp/out/dataset-$n/data" && unzip -q "$tmp/repo/dataset/Bandai-Namco-Research-Motiondataset-$n/data.zip" \
-       && find . -mindepth 2 -type f -exec mv -t . {} + ) || { ok=0; break; }
-    cp "$tmp/repo/dataset/Bandai-Namco-Research-Motiondataset-$n/LICENSE" "$tmp/out/dataset-$n/" 2>/dev/null || true
-    rm -rf "$tmp/repo"
-  done
-  if [[ $ok -eq 1 ]] && has_bvh "$tmp/out"; then
-    mkdir -p "$(dirname "$cache")" && rm -rf "$cache" && mv "$tmp/out" "$cache" && rm -rf "$tmp"
-    (cd "$cache" && pwd)
-    exit 0
+  echo "eemc: cloning the Bandai-Namco dataset into $cache (CC BY-NC 4.0)" >&2
+  if timeout 1800 git clone --depth 1 "$url" "$tmp/repo" >/dev/null 2>&1; then
+    for n in 1 2; do
+      src="$tmp/repo/dataset/Bandai-Namco-Research-Motiondataset-$n"
+      mkdir -p "$tmp/out/dataset-$n/data"
+      cp "$src"/LICENSE "$src"/README.md "$tmp/out/dataset-$n/" 2>/dev/null || true
+      cp -r "$src/cfg" "$tmp/out/dataset-$n/" 2>/dev/null || true
+      find "$src/data" -name "dataset-${n}_walk_*" -o -name "dataset-${n}_run_*" -o -name "dataset-${n}_dash_*" 2>/dev/null \
+        | xargs -r cp -t "$tmp/out/dataset-$n/data"
+    done
+    if has_bvh "$tmp/out"; then
+      mkdir -p "$(dirname "$cache")" && rm -rf "$cache" && mv "$tmp/out" "$cache"
+      rm -rf "$tmp"
+      (cd "$cache" && pwd)
+      exit 0
+    fi
   fi
   rm -rf "$tmp"
 fi
