@@ -4,7 +4,7 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 scripts/install-deps.sh
-build="${EEMC_BUILD_DIR:-$root/build/release}"
+build="${EEMC_BUILD_DIR:-$root/build/demo}"
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DEEMC_BUILD_TESTS=OFF -DEEMC_BUILD_BENCH=OFF >/dev/null
 cmake --build "$build" -j"$(nproc)" --target eemc-cli
 eemc="$build/bin/eemc"

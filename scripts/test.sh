@@ -15,20 +15,22 @@ builds="${EEMC_BUILD_ROOT:-$root/build}"
 step() { printf '\n==== %s\n' "$*"; }
 
 step "Release build and tests"
-cmake -S . -B "$builds/release" -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake -S . -B "$builds/release" -DCMAKE_BUILD_TYPE=Release -DEEMC_BUILD_TESTS=ON -DEEMC_BUILD_BENCH=ON \
+  -DEEMC_BUILD_EXAMPLES=ON -DEEMC_BUILD_TOOLS=ON >/dev/null
 cmake --build "$builds/release" -j"$jobs"
 ctest --test-dir "$builds/release" -j"$jobs" --output-on-failure --timeout 1200
 
 [[ -n "${EEMC_TEST_QUICK:-}" ]] && exit 0
 
 step "AddressSanitizer + UndefinedBehaviorSanitizer"
-cmake -S . -B "$builds/asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DEEMC_SANITIZE=address,undefined -DEEMC_BUILD_BENCH=OFF >/dev/null
+cmake -S . -B "$builds/asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DEEMC_SANITIZE=address,undefined -DEEMC_BUILD_TESTS=ON \
+  -DEEMC_BUILD_TOOLS=ON -DEEMC_BUILD_EXAMPLES=ON -DEEMC_BUILD_BENCH=OFF >/dev/null
 cmake --build "$builds/asan" -j"$jobs" --target eemc-tests eemc-cli
 ASAN_OPTIONS=detect_leaks=1 ctest --test-dir "$builds/asan" -j"$jobs" --output-on-failure --timeout 2400 \
   -E '^(package_consumer|header_alone_compiles)$'
 
 step "ThreadSanitizer: [threads] tests"
-cmake -S . -B "$builds/tsan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DEEMC_SANITIZE=thread -DEEMC_BUILD_BENCH=OFF \
+cmake -S . -B "$builds/tsan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DEEMC_SANITIZE=thread -DEEMC_BUILD_TESTS=ON -DEEMC_BUILD_BENCH=OFF \
   -DEEMC_BUILD_EXAMPLES=OFF >/dev/null
 cmake --build "$builds/tsan" -j"$jobs" --target eemc-tests
 TSAN_OPTIONS=halt_on_error=1 "$builds/tsan/bin/eemc-tests" "[threads]" --warn NoTests
