@@ -125,7 +125,7 @@ struct ForestBuilder {
       }
       double d = e.get<double>();
       if (std::isfinite(d) && std::fabs(d) > static_cast<double>(std::numeric_limits<float>::max())) {
-        issues.add(detail::indexPath(path, i), "value " + std::to_string(d) + " does not fit a float32");
+        issues.add(detail::indexPath(path, i), "value " + detail::formatNumber(d) + " does not fit a float32");
         return false;
       }
       out[i] = static_cast<float>(d);

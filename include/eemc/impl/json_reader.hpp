@@ -3,6 +3,7 @@
 // float-exact number parsing for XGBoost dumps, and typed field access whose errors name the file and
 // the JSON path ("p.json: learner.objective.name: expected a string, got number").
 #include <charconv>
+#include <cstdio>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -62,7 +63,8 @@ class JsonDomBuilder {
     // nlohmann's text reads "[json.exception.parse_error.101] parse error at line 1, column 9: ...".
     std::string what = ex.what();
     if (auto pos = what.find("] "); pos != std::string::npos) what = what.substr(pos + 2);
-    std::string_view t = lastToken;
+    std::string_view t = lastToken;  // e.g. '"weights":[[N': look at the last token only
+    if (auto cut = t.find_last_of("[{,: \t\r\n\"'"); cut != std::string_view::npos) t.remove_prefix(cut + 1);
     if (!t.empty() && t.front() == '-') t.remove_prefix(1);
     if (!t.empty() && (t.front() == 'N' || t.front() == 'I')) what += " (NaN and Infinity are not JSON numbers)";
     return fail(what);
@@ -153,6 +155,12 @@ inline const char* jsonTypeName(const Json& j) {
     case Json::value_t::discarded: return "discarded";
     default: return "number";
   }
+}
+
+inline std::string formatNumber(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
 }
 
 inline std::string joinPath(std::string_view parent, std::string_view key) {

@@ -54,7 +54,7 @@ struct MlpBuilder {
     }
     for (std::size_t i = 0; i < size; ++i) {
       if (!(d[i] > 0.0)) {
-        issues.add(detail::indexPath(sp + ".std", i), "must be positive, got " + std::to_string(d[i]));
+        issues.add(detail::indexPath(sp + ".std", i), "must be positive, got " + detail::formatNumber(d[i]));
         return false;
       }
     }
