@@ -1,0 +1,34 @@
+// eemc features FILE.bvh [-o OUT.csv]: the lma-v1 features of every keyframe of a clip, as CSV.
+#include <cstdio>
+
+#include <eemc/bvh.hpp>
+#include <eemc/lma_clip_features.hpp>
+
+#include "cli_util.hpp"
+#include "commands.hpp"
+
+namespace eemc::cli {
+
+int runFeatures(int argc, char** argv) {
+  Args args = parseArgs(argc, argv, {"-o", "--output"}, {});
+  if (!args.error.empty()) return usageError(args.error);
+  if (args.positional.size() != 1) return usageError("features takes exactly one BVH file");
+  const std::string& path = args.positional[0];
+  auto clip = readBvhFile(path);
+  if (!clip) return fail(clip.error());
+  auto keys = extractClipFeatures(*clip);
+  // Reader errors already name the file; extraction errors (roles, frames) do not.
+  if (!keys) return fail(makeError(keys.error().code, path + ": " + keys.error().message));
+
+  auto out = args.get("-o");
+  if (!out) out = args.get("--output");
+  if (!out) {
+    const std::string csv = formatLmaCsv(*keys);
+    std::fwrite(csv.data(), 1, csv.size(), stdout);
+    return std::fflush(stdout) == 0 ? 0 : fail(makeError(ErrorCode::kIoError, "stdout: write failed"));
+  }
+  if (Status s = writeLmaCsvFile(*out, *keys); !s) return fail(s.error());
+  return 0;
+}
+
+}  // namespace eemc::cli
