@@ -64,16 +64,21 @@ def guard_std(mean, std):
 
 
 def standardiser_from_rows(rows):
-    """Mean and (population) std per column with the guard applied. Returns (mean, std, degenerate_indices)."""
+    """Mean and raw (population) std per column, ignoring NaN. The std is stored unguarded in the manifest;
+    eemc and standardise() below apply guard_std identically."""
     rows = np.asarray(rows, dtype=np.float64)
-    mean = np.nanmean(rows, axis=0)
-    std, degenerate = guard_std(mean, np.nanstd(rows, axis=0))
-    return mean, std, degenerate
+    return np.nanmean(rows, axis=0), np.nanstd(rows, axis=0)
 
 
 def standardise(rows, mean, std):
-    """What eemc does: (x - mean) / std in double, then rounded to float32 (XGBoost's input type)."""
-    return ((np.asarray(rows, dtype=np.float64) - mean) / std).astype(np.float32)
+    """What eemc does: (x - mean) / guarded std in double, then rounded to float32 (XGBoost's input type)."""
+    scale, _ = guard_std(mean, std)
+    return ((np.asarray(rows, dtype=np.float64) - mean) / scale).astype(np.float32)
+
+
+def destandardise(z, mean, std):
+    scale, _ = guard_std(mean, std)
+    return np.asarray(z, dtype=np.float64) * scale + mean
 
 
 def export_xgboost(booster, path, feature_names=None):
@@ -191,11 +196,10 @@ def label_table():
 
 def write_bundle_manifest(path, classifier, standardiser, generator=None, provenance=None):
     """Write models/eemc-models.json. classifier: {"pleasure": file, "arousal": file, "dominance": file};
-    standardiser: (mean, std) over the 25 features; generator: {"latent_forests": [5 files],
+    standardiser: (mean, raw std) over the 25 features (eemc applies guard_std on load); generator: {"latent_forests": [5 files],
     "decoder": file, "direct_forests": [25 files] (optional)}; file names are relative to the manifest.
     provenance: {"data": str, "created": ISO date (default today), "metrics": {name: number or nested}}."""
     mean, std = standardiser
-    std, degenerate = guard_std(mean, std)
     prov = dict(provenance or {})
     prov.setdefault("created", datetime.date.today().isoformat())
     prov.setdefault("data", "unknown")
@@ -208,8 +212,6 @@ def write_bundle_manifest(path, classifier, standardiser, generator=None, proven
         "classifier": dict(classifier),
         "provenance": prov,
     }
-    if degenerate:
-        doc["standardiser"]["degenerate_features"] = degenerate
     if generator is not None:
         doc["generator"] = dict(generator)
         doc["generator"].setdefault("latent_size", len(generator["latent_forests"]))

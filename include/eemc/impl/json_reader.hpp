@@ -157,9 +157,9 @@ inline const char* jsonTypeName(const Json& j) {
   }
 }
 
-inline std::string formatNumber(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
+inline std::string formatNumber(double v, int digits = 9) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
   return buf;
 }
 

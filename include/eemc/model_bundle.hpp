@@ -1,0 +1,79 @@
+#pragma once
+// ModelBundle: everything the controller needs, named by one manifest (models/eemc-models.json, format
+// "eemc-models", docs/model-format.md): the feature standardiser, the three classifier forests (LMA
+// features -> P, A, D), the generator (latent forests PAD -> latent code, decoder MLP latent ->
+// standardised features, optionally direct forests PAD -> each standardised feature), the label table and
+// provenance. Loading checks the feature set version and names, the label table and every model's shape,
+// and reports all problems at once, each by file and field.
+#include <array>
+#include <cstddef>
+#include <filesystem>
+#include <span>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <eemc/emotion_labels.hpp>
+#include <eemc/feature_standardiser.hpp>
+#include <eemc/gradient_boosted_forest.hpp>
+#include <eemc/lma_feature_set.hpp>
+#include <eemc/mlp.hpp>
+#include <eemc/pad.hpp>
+#include <eemc/result.hpp>
+
+namespace eemc {
+
+struct BundleProvenance {
+  std::string data;     // what the models were trained on
+  std::string created;  // ISO date
+  std::string notes;    // free text (optional)
+  // provenance.metrics flattened to dotted names: {"classifier": {"mae": {"p": 0.03}}} -> "classifier.mae.p".
+  std::vector<std::pair<std::string, double>> metrics;
+};
+
+class ModelBundle {
+ public:
+  static constexpr int kFormatVersion = 1;
+
+  // Scratch for generate(): the decoder's workspace plus the latent and output vectors.
+  struct GeneratorWorkspace {
+    Mlp::Workspace mlp;
+    std::vector<double> latent, standardised;
+  };
+
+  static Result<ModelBundle> load(const std::filesystem::path& manifestPath);
+
+  const FeatureStandardiser& standardiser() const noexcept { return standardiser_; }
+  // axis 0 = pleasure, 1 = arousal, 2 = dominance.
+  const GradientBoostedForest& classifier(std::size_t axis) const noexcept { return classifier_[axis]; }
+  bool hasGenerator() const noexcept { return !latent_.empty(); }
+  std::span<const GradientBoostedForest> latentForests() const noexcept { return latent_; }
+  const Mlp& decoder() const noexcept { return decoder_; }
+  bool hasDirectForests() const noexcept { return !direct_.empty(); }
+  std::span<const GradientBoostedForest> directForests() const noexcept { return direct_; }
+  const BundleProvenance& provenance() const noexcept { return provenance_; }
+  const std::filesystem::path& manifestPath() const noexcept { return manifest_; }
+
+  // PAD of one raw (unstandardised) feature vector: standardise, then the three forests. No allocation.
+  Pad classify(std::span<const float, kLmaFeatureCount> rawFeatures) const noexcept;
+
+  GeneratorWorkspace makeGeneratorWorkspace() const;
+  // Autoencoder mode: latent forests -> decoder -> de-standardise into raw features. No allocation.
+  Status generate(const Pad& target, std::span<float, kLmaFeatureCount> rawFeatures, GeneratorWorkspace& ws) const;
+  // Direct mode: one forest per feature. kUnsupported when the bundle has no direct forests.
+  Status generateDirect(const Pad& target, std::span<float, kLmaFeatureCount> rawFeatures) const;
+
+ private:
+  friend struct BundleLoader;
+  FeatureStandardiser standardiser_;
+  std::array<GradientBoostedForest, 3> classifier_;
+  std::vector<GradientBoostedForest> latent_;
+  Mlp decoder_;
+  std::vector<GradientBoostedForest> direct_;
+  BundleProvenance provenance_;
+  std::filesystem::path manifest_;
+};
+
+}  // namespace eemc
+
+#include <eemc/impl/model_bundle_impl.hpp>

@@ -1,0 +1,172 @@
+// ModelBundle: the synthetic bundle of tests/data/models/bundle (made by tools/fixtures/make_parity_fixtures.py
+// with tools/train/eemc_export.py) loads, composes like the Python reference, and bad manifests list every
+// problem by file and field.
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <eemc/model_bundle.hpp>
+
+#include "models_test_util.hpp"
+
+using namespace eemc;
+using eemc_test::modelData;
+using Json = nlohmann::json;
+
+namespace {
+const std::string kManifest = modelData("bundle/eemc-models.json");
+
+// A copy of the fixture manifest with model paths made absolute, written where tests may write.
+Json absoluteManifest() {
+  Json m = Json::parse(eemc_test::readFile(kManifest));
+  const std::string dir = modelData("bundle/");
+  for (auto& [k, v] : m["classifier"].items()) v = dir + v.get<std::string>();
+  for (auto& v : m["generator"]["latent_forests"]) v = dir + v.get<std::string>();
+  for (auto& v : m["generator"]["direct_forests"]) v = dir + v.get<std::string>();
+  m["generator"]["decoder"] = dir + m["generator"]["decoder"].get<std::string>();
+  return m;
+}
+
+std::string writeManifest(const Json& m, const std::string& name) {
+  std::filesystem::create_directories(EEMC_TEST_TMP_DIR);
+  const std::string path = std::string(EEMC_TEST_TMP_DIR) + "/" + name;
+  std::ofstream(path) << m.dump(1);
+  return path;
+}
+}  // namespace
+
+TEST_CASE("bundle: the fixture loads with all its parts", "[bundle]") {
+  auto b = ModelBundle::load(kManifest);
+  INFO((b.ok() ? std::string() : b.error().message));
+  REQUIRE(b.ok());
+  CHECK(b->standardiser().size() == kLmaFeatureCount);
+  CHECK(b->standardiser().degenerateFeatures() == std::vector<std::size_t>{7});  // constant in the data
+  CHECK(b->standardiser().scale()[7] == 1.0);
+  for (std::size_t a = 0; a < 3; ++a) {
+    CHECK(b->classifier(a).featureCount() == kLmaFeatureCount);
+    CHECK(b->classifier(a).featureNames().size() == kLmaFeatureCount);
+  }
+  CHECK(b->latentForests().size() == 5);
+  CHECK(b->decoder().inputSize() == 5);
+  CHECK(b->decoder().outputSize() == 25);
+  CHECK(b->hasDirectForests());
+  CHECK(b->provenance().created == "2024-05-01");
+  CHECK_THAT(b->provenance().data, Catch::Contains("synthetic"));
+  bool found = false;
+  for (const auto& [name, v] : b->provenance().metrics) found |= name == "classifier.mae.a" && v == 0.25;
+  CHECK(found);
+}
+
+TEST_CASE("bundle: classify and generate equal the Python pipeline", "[bundle][parity]") {
+  auto b = ModelBundle::load(kManifest);
+  REQUIRE(b.ok());
+  const auto in = eemc_test::readCsv(modelData("bundle/classify_inputs.csv"));
+  const auto want = eemc_test::readCsv(modelData("bundle/classify_expected.csv"));
+  REQUIRE(in.rows.size() == 20);
+  for (std::size_t r = 0; r < in.rows.size(); ++r) {
+    LmaFeatureVector raw;
+    for (std::size_t i = 0; i < kLmaFeatureCount; ++i) raw[i] = static_cast<float>(in.rows[r][i]);
+    const Pad pad = b->classify(raw);
+    // Standardisation rounds like numpy + XGBoost, so even the composed result is bit-exact.
+    CHECK(pad.p == static_cast<float>(want.rows[r][0]));
+    CHECK(pad.a == static_cast<float>(want.rows[r][1]));
+    CHECK(pad.d == static_cast<float>(want.rows[r][2]));
+  }
+  const auto gen = eemc_test::readCsv(modelData("bundle/generate_expected.csv"));
+  const auto direct = eemc_test::readCsv(modelData("bundle/generate_direct_expected.csv"));
+  REQUIRE(gen.rows.size() == kEmotionLabels.size());
+  auto ws = b->makeGeneratorWorkspace();
+  double maxErr = 0, maxErrDirect = 0;
+  for (std::size_t r = 0; r < kEmotionLabels.size(); ++r) {
+    LmaFeatureVector out, outDirect;
+    REQUIRE(b->generate(kEmotionLabels[r].pad, out, ws).ok());
+    REQUIRE(b->generateDirect(kEmotionLabels[r].pad, outDirect).ok());
+    for (std::size_t i = 0; i < kLmaFeatureCount; ++i) {
+      maxErr = std::max(maxErr, eemc_test::parityError(out[i], gen.rows[r][i]));
+      maxErrDirect = std::max(maxErrDirect, eemc_test::parityError(outDirect[i], direct.rows[r][i]));
+    }
+  }
+  INFO("generate max rel err " << maxErr << ", direct " << maxErrDirect);
+  CHECK(maxErr <= 1e-6);
+  CHECK(maxErrDirect <= 1e-6);
+}
+
+TEST_CASE("bundle: every problem is reported, by file and field", "[bundle][bad-input]") {
+  Json m = absoluteManifest();
+  REQUIRE(ModelBundle::load(writeManifest(m, "bundle_ok.json")).ok());  // control: the rewrite is sound
+  m["feature_set"]["version"] = "lma-v0";
+  m["feature_set"]["names"][3] = "stride";
+  m["labels"][4]["pad"][1] = 0.7;
+  m["classifier"]["arousal"] = "/nonexistent/arousal.json";
+  m["generator"]["latent_forests"].erase(4);
+  m["generator"]["latent_size"] = 4;
+  m["standardiser"]["std"][2] = -1.0;
+  m["provenance"].erase("created");
+  const std::string path = writeManifest(m, "bundle_bad.json");
+  auto r = ModelBundle::load(path);
+  REQUIRE_FALSE(r.ok());
+  const std::string& msg = r.error().message;
+  using Catch::Contains;
+  CHECK_THAT(msg, Contains("7 problems"));
+  CHECK_THAT(msg, Contains(path + ": feature_set.version: models were trained on feature set 'lma-v0', this library computes 'lma-v1'"));
+  CHECK_THAT(msg, Contains("feature_set.names[3]: 'stride', expected 'max_stride_length'"));
+  CHECK_THAT(msg, Contains("labels[4].pad: arousal 0.7 differs from angry's 0.8"));
+  CHECK_THAT(msg, Contains("classifier.arousal: /nonexistent/arousal.json: cannot open"));
+  CHECK_THAT(msg, Contains("generator.decoder: ") && Contains("maps 5 -> 25, expected 4 -> 25"));
+  CHECK_THAT(msg, Contains("standardiser: standardiser: std[2] must be finite and >= 0"));
+  CHECK_THAT(msg, Contains("provenance.created: missing"));
+}
+
+TEST_CASE("bundle: shape and name checks on the models themselves", "[bundle][bad-input]") {
+  Json m = absoluteManifest();
+  m["classifier"]["pleasure"] = m["generator"]["latent_forests"][0];  // a 3-input forest as a classifier
+  m["generator"]["latent_forests"][1] = m["classifier"]["dominance"];  // a 25-input forest as a latent one
+  m["generator"]["direct_forests"].erase(0);
+  auto r = ModelBundle::load(writeManifest(m, "bundle_shapes.json"));
+  REQUIRE_FALSE(r.ok());
+  CHECK_THAT(r.error().message, Catch::Contains("classifier.pleasure: ") && Catch::Contains("has 3 input features, expected 25"));
+  CHECK_THAT(r.error().message, Catch::Contains("generator.latent_forests[1]: ") && Catch::Contains("has 25 input features, expected 3"));
+  CHECK_THAT(r.error().message, Catch::Contains("generator.direct_forests: 24 forests, expected one per feature (25)"));
+
+  Json w = absoluteManifest();
+  w["format"] = "something-else";
+  auto f = ModelBundle::load(writeManifest(w, "bundle_format.json"));
+  REQUIRE_FALSE(f.ok());
+  CHECK_THAT(f.error().message, Catch::Contains("format: expected \"eemc-models\""));
+  auto missing = ModelBundle::load(std::string(EEMC_TEST_TMP_DIR) + "/no-such-manifest.json");
+  REQUIRE_FALSE(missing.ok());
+  CHECK(missing.error().code == ErrorCode::kIoError);
+}
+
+TEST_CASE("bundle: a bundle without a generator classifies but refuses to generate", "[bundle]") {
+  Json m = absoluteManifest();
+  m.erase("generator");
+  auto b = ModelBundle::load(writeManifest(m, "bundle_nogen.json"));
+  REQUIRE(b.ok());
+  CHECK_FALSE(b->hasGenerator());
+  LmaFeatureVector out{};
+  auto ws = b->makeGeneratorWorkspace();
+  auto s = b->generate(Pad{0, 0, 0}, out, ws);
+  REQUIRE_FALSE(s.ok());
+  CHECK(s.error().code == ErrorCode::kUnsupported);
+  CHECK(b->generateDirect(Pad{0, 0, 0}, out).error().code == ErrorCode::kUnsupported);
+}
+
+TEST_CASE("feature standardiser: guard, round trip, errors", "[bundle]") {
+  auto s = FeatureStandardiser::create({1.0, 1000.0, 5.0, -2.0}, {2.0, 1e-7, 0.0, 0.5});
+  REQUIRE(s.ok());
+  CHECK(s->degenerateFeatures() == std::vector<std::size_t>{1, 2});  // noise-level and zero std
+  const std::vector<float> raw = {3.0f, 1000.5f, 5.0f, -1.0f};
+  std::vector<float> z(4);
+  s->standardise(raw, z);
+  CHECK(z == std::vector<float>{1.0f, 0.5f, 0.0f, 2.0f});
+  std::vector<double> zd(z.begin(), z.end()), back(4);
+  s->destandardise(zd, back);
+  for (int i = 0; i < 4; ++i) CHECK(back[i] == Approx(raw[i]));
+  CHECK_FALSE(FeatureStandardiser::create({1.0}, {-1.0}).ok());
+  CHECK_FALSE(FeatureStandardiser::create({1.0, 2.0}, {1.0}).ok());
+  CHECK_THAT(FeatureStandardiser::create({std::nan("")}, {1.0}).error().message, Catch::Contains("mean[0] is not finite"));
+}
