@@ -1,0 +1,240 @@
+#include <cmath>
+#include <vector>
+
+#include <catch2/catch.hpp>
+
+#include <eemc/heuristic_rules.hpp>
+#include <eemc/jacobian_ik_solver.hpp>
+#include <eemc/sample_motion.hpp>
+
+using namespace eemc;
+
+namespace {
+
+struct Frame {
+  Pose pose;
+  std::vector<Vec3> wp;
+  std::vector<Quat> wr;
+  PerRole<Vec3> world{};  // canonical
+  PerRole<Vec3> local{};  // heading frame
+  HeadingFrame heading;
+};
+
+Frame frameOf(const Skeleton& s, const Pose& pose) {
+  Frame f;
+  f.pose = pose;
+  f.wp.resize(s.jointCount());
+  f.wr.resize(s.jointCount());
+  forwardKinematics(s, pose, f.wp, f.wr);
+  canonicalRolePositions(s, f.wp, f.world);
+  f.heading = headingFrameOf(f.world);
+  for (std::size_t r = 0; r < kRoleCount; ++r) f.local[r] = f.heading.toLocal(f.world[r]);
+  return f;
+}
+
+IkTargets targetsFrom(const RuleTargets& t, const HeadingFrame& h) {
+  IkTargets ik;
+  ik.pelvis = h.toWorld(t.pelvis);
+  ik.positions = {h.toWorld(t.neck),     h.toWorld(t.wrist[0]), h.toWorld(t.wrist[1]), h.toWorld(t.elbow[0]),
+                  h.toWorld(t.elbow[1]), h.toWorld(t.ankle[0]), h.toWorld(t.ankle[1])};
+  return ik;
+}
+
+double maxJointMove(const Frame& a, const Frame& b) {
+  double m = 0.0;
+  for (std::size_t j = 0; j < a.wp.size(); ++j) m = std::max(m, glm::length(a.wp[j] - b.wp[j]));
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("Rules: each rule moves what SPEC §7 says by the stated amount", "[rules]") {
+  const double s = 0.9;
+  SECTION("g1 pelvis height") {
+    CHECK(rules::pelvisHeight({0, 0, 0}, 1.5, s).y == Approx(0.08 * s * 0.5));
+    CHECK(rules::pelvisHeight({0.1, 0.2, 0.3}, 1.0, s) == Vec3(0.1, 0.2, 0.3));
+  }
+  SECTION("g2 neck base: both branches, continuous through delta = 0") {
+    const Vec3 neck(0, 0.5, 0.05);
+    const Vec3 a = rules::neckBase(neck, 1.2, Pad{-0.5f, 0.8f, 0.9f}, s);  // P < 0, D > 0
+    CHECK(a.z == Approx(0.05 + 0.12 * s * 0.2));
+    CHECK(a.y == Approx(0.5 - 0.12 * s * 0.2));
+    const Vec3 b = rules::neckBase(neck, 1.2, Pad{0.8f, 0.5f, 0.15f}, s);  // delta > 0: k = 0.025
+    CHECK(b.z == Approx(0.05 - 0.025 * s * 0.2));
+    const Vec3 c = rules::neckBase(neck, 0.8, Pad{-0.6f, 0.7f, -0.8f}, s);  // A > 0, D < 0: k = 0.25
+    CHECK(c.y == Approx(0.5 + 0.25 * s * -0.2));
+    const Vec3 d = rules::neckBase(neck, 0.8, Pad{-0.6f, -0.4f, -0.3f}, s);  // otherwise k = 0.1
+    CHECK(d.z == Approx(0.05 + 0.1 * s * 0.2));
+    for (Pad pad : {Pad{-0.5f, 0.8f, 0.9f}, Pad{0.8f, 0.5f, 0.15f}, Pad{-0.6f, 0.7f, -0.8f}}) {
+      CHECK(glm::length(rules::neckBase(neck, 1.0 + 1e-9, pad, s) - neck) < 1e-9);
+      CHECK(glm::length(rules::neckBase(neck, 1.0 - 1e-9, pad, s) - neck) < 1e-9);
+    }
+  }
+  SECTION("g3 wrists") {
+    const Vec3 pelvis(0, 0, 0), wrist(-0.2, -0.1, 0.0), neck(0, 0.5, 0);
+    const Vec3 w1 = rules::wristFromHips(wrist, pelvis, 1.4, s);
+    CHECK(glm::length(w1 - wrist) == Approx(0.5 * s * 0.4));
+    CHECK(glm::dot(glm::normalize(w1 - wrist), glm::normalize(wrist - pelvis)) == Approx(1.0));
+    const Vec3 h = neck + Vec3(0, 0, 0.4 * s);
+    const Vec3 v = glm::normalize(h - w1);
+    const Vec3 toward = rules::wristToChest(w1, neck, 0.6, Pad{0.8f, 0.5f, 0.15f}, s);  // w1 - 0.5 s (c-1) v: toward h
+    CHECK(glm::length(toward - (w1 + 0.5 * s * 0.4 * v)) < 1e-12);
+    const Vec3 sad = rules::wristToChest(w1, neck, 1.2, Pad{-0.6f, -0.4f, -0.3f}, s);  // A < 0 and D < 0
+    CHECK(glm::length(sad - (w1 + 0.5 * s * 0.2 * Vec3(-v.x, v.y, -v.z))) < 1e-12);
+  }
+  SECTION("g4 elbows keep clear of the mid-plane on their own side") {
+    const Vec3 pelvis(0, 0, 0);
+    const Vec3 e = rules::elbow({-0.05, 0.2, 0.0}, pelvis, 1.0, s, true);
+    CHECK(e.x == Approx(-0.15 * s));
+    const Vec3 r = rules::elbow({0.05, 0.2, 0.0}, pelvis, 1.0, s, false);
+    CHECK(r.x == Approx(0.15 * s));
+    const Vec3 out = rules::elbow({-0.3, 0.2, 0.0}, pelvis, 1.2, s, true);
+    CHECK(glm::length(out - Vec3(-0.3, 0.2, 0.0)) == Approx(0.5 * s * 0.2));
+  }
+  SECTION("g5 feet: clamped, horizontal, symmetric") {
+    Vec3 l(-0.1, 0.05, 0.3), r(0.1, 0.08, -0.3);
+    rules::feet(l, r, 3.0, s);  // clamps to 1.5
+    const Vec3 dir = glm::normalize(Vec3(-0.2, 0, 0.6));
+    CHECK(glm::length(l - (Vec3(-0.1, 0.05, 0.3) + 0.2 * s * 0.5 * dir)) < 1e-12);
+    CHECK(glm::length(r - (Vec3(0.1, 0.08, -0.3) - 0.2 * s * 0.5 * dir)) < 1e-12);
+    CHECK(l.y == 0.05);
+  }
+  SECTION("g6 neck pitch") {
+    CHECK(rules::neckPitch(1.0, Pad{0.2f, 0.0f, 0.0f}) == Approx(0.1));
+    CHECK(rules::neckPitch(0.0, Pad{-1.0f, -0.5f, 0.0f}) == Approx(-kPi / 3));
+    CHECK(rules::neckPitch(2.0, Pad{1.0f, 0.0f, 0.0f}) == Approx(kPi / 12));
+    CHECK(rules::neckPitch(0.5, Pad{-0.5f, 0.8f, 0.9f}) == Approx(-0.1));  // aroused: at least -0.1
+  }
+}
+
+TEST_CASE("Rules + IK: neutral coefficients leave the pose where it was", "[rules][ik]") {
+  const BvhClip clip = makeSampleWalk();
+  const Skeleton& s = clip.skeleton;
+  auto solver = JacobianIkSolver<Skeleton>::create(s);
+  REQUIRE(solver.ok());
+  IkWorkspace ws;
+  ws.prepare(*solver);
+  for (int f : {0, 13, 40, 77}) {
+    const Frame base = frameOf(s, clip.pose(f));
+    const RuleTargets t = applyHeuristicRules(base.local, kNeutralCoefficients, Pad{0.3f, -0.2f, 0.1f}, solver->bodyFactor());
+    Pose out = base.pose;
+    const IkReport rep = solver->solve(s, out.translations, out.rotations, targetsFrom(t, base.heading), base.heading, ws);
+    INFO("frame " << f);
+    // Elbows already clear of the mid-plane, so every target is the current position.
+    CHECK(rep.converged);
+    CHECK(rep.iterations == 0);
+    CHECK(maxJointMove(base, frameOf(s, out)) < 1e-9);
+  }
+}
+
+TEST_CASE("IK: reaches targets made by a known pose, respects hinges, keeps the root", "[ik]") {
+  const BvhClip clip = makeSampleWalk();
+  const Skeleton& s = clip.skeleton;
+  auto solver = JacobianIkSolver<Skeleton>::create(s);
+  REQUIRE(solver.ok());
+  CHECK(solver->dofCount() == 2 * 3 + 4 * (3 + 1));  // Spine, Chest; shoulders/hips 3, elbows/knees 1
+  IkWorkspace ws;
+  ws.prepare(*solver);
+  const Frame base = frameOf(s, clip.pose(20));
+  // A reachable goal: bend the chest, raise an arm, flex an elbow and a knee.
+  Pose goal = base.pose;
+  auto turn = [&](const char* joint, Vec3 axis, double deg) {
+    const int j = s.findJoint(joint);
+    goal.rotations[j] = axisAngle(glm::normalize(axis), degToRad(deg)) * goal.rotations[j];
+  };
+  turn("Chest", {1, 0, 0}, 12);
+  turn("UpperArm_L", {0, 0, 1}, 25);
+  turn("LowerArm_R", {1, 0, 0}, -20);
+  turn("LowerLeg_L", {1, 0, 0}, 15);
+  const Frame g = frameOf(s, goal);
+  IkTargets targets;
+  targets.pelvis = g.world[index(Role::kPelvis)];
+  targets.positions = {g.world[index(Role::kNeck)],      g.world[index(Role::kLeftWrist)], g.world[index(Role::kRightWrist)],
+                       g.world[index(Role::kLeftElbow)], g.world[index(Role::kRightElbow)], g.world[index(Role::kLeftAnkle)],
+                       g.world[index(Role::kRightAnkle)]};
+  double before = 0.0;
+  for (int t = 0; t < kIkTargetCount; ++t) {
+    static const Role roles[] = {Role::kNeck, Role::kLeftWrist, Role::kRightWrist, Role::kLeftElbow, Role::kRightElbow, Role::kLeftAnkle, Role::kRightAnkle};
+    before = std::max(before, glm::length(targets.positions[t] - base.world[index(roles[t])]));
+  }
+  Pose out = base.pose;
+  const IkReport rep = solver->solve(s, out.translations, out.rotations, targets, base.heading, ws);
+  INFO("initial error " << before << " m, final " << rep.maxError << " m after " << rep.iterations << " iterations");
+  CHECK(before > 0.05);
+  // SPEC §8's damping (0.1) and 20-iteration cap trade accuracy for smoothness: within the cap the
+  // error falls by more than 95 %. With light damping the same Jacobian converges to tolerance in a
+  // few Gauss-Newton steps, which a wrong Jacobian column would not.
+  CHECK(rep.maxError < 0.05 * before);
+  CHECK(rep.hingeViolations == 0);
+  IkSettings light;
+  light.damping = 1e-6;
+  auto slow = JacobianIkSolver<Skeleton>::create(s, light);
+  REQUIRE(slow.ok());
+  Pose outSlow = base.pose;
+  const IkReport repSlow = slow->solve(s, outSlow.translations, outSlow.rotations, targets, base.heading, ws);
+  INFO("light damping: " << repSlow.maxError << " m after " << repSlow.iterations);
+  CHECK(repSlow.converged);
+  CHECK(repSlow.iterations <= 10);
+  CHECK(repSlow.maxError <= 1e-4 * slow->bodyFactor());
+  const Frame solved = frameOf(s, out);
+  CHECK(glm::length(solved.world[index(Role::kPelvis)] - base.world[index(Role::kPelvis)]) < 1e-12);
+
+  // Unreachable: ankle far below the leg. The knee must not hyperextend past straight.
+  IkTargets far = targets;
+  far.positions[5] = base.world[index(Role::kLeftAnkle)] + Vec3(0, -0.5, 0);
+  Pose out2 = base.pose;
+  const IkReport rep2 = solver->solve(s, out2.translations, out2.rotations, far, base.heading, ws);
+  CHECK_FALSE(rep2.converged);
+  CHECK(rep2.iterations == solver->settings().maxIterations);
+  CHECK(rep2.hingeViolations == 0);
+}
+
+TEST_CASE("IK: the pelvis shift keeps the feet planted", "[ik][rules]") {
+  const BvhClip clip = makeSampleWalk();
+  const Skeleton& s = clip.skeleton;
+  auto solver = JacobianIkSolver<Skeleton>::create(s);
+  REQUIRE(solver.ok());
+  IkWorkspace ws;
+  ws.prepare(*solver);
+  const Frame base = frameOf(s, clip.pose(33));
+  RuleCoefficients c = kNeutralCoefficients;
+  c[0] = 0.5;  // lower the pelvis by 0.04 s
+  const RuleTargets t = applyHeuristicRules(base.local, c, Pad{-0.1f, -0.6f, -0.15f}, solver->bodyFactor());
+  Pose out = base.pose;
+  const IkReport rep = solver->solve(s, out.translations, out.rotations, targetsFrom(t, base.heading), base.heading, ws);
+  const Frame solved = frameOf(s, out);
+  CHECK(solved.world[index(Role::kPelvis)].y == Approx(base.world[index(Role::kPelvis)].y - 0.04 * solver->bodyFactor()));
+  INFO("IK residual " << rep.maxError << " m after " << rep.iterations << " iterations");
+  CHECK(glm::length(solved.world[index(Role::kLeftAnkle)] - base.world[index(Role::kLeftAnkle)]) < 0.005);
+  CHECK(glm::length(solved.world[index(Role::kRightAnkle)] - base.world[index(Role::kRightAnkle)]) < 0.005);
+  CHECK(rep.hingeViolations == 0);
+}
+
+TEST_CASE("IK: neck pitch is absolute, positive looks up", "[ik][rules]") {
+  const BvhClip clip = makeSampleWalk();
+  const Skeleton& s = clip.skeleton;
+  auto solver = JacobianIkSolver<Skeleton>::create(s);
+  REQUIRE(solver.ok());
+  IkWorkspace ws;
+  ws.prepare(*solver);
+  const Frame base = frameOf(s, clip.pose(10));
+  const int head = s.findJoint("Head");
+  auto headForwardUp = [&](double pitch) {
+    Pose p = base.pose;
+    solver->setNeckPitch(s, p.translations, p.rotations, base.heading, pitch, ws);
+    const Frame f = frameOf(s, p);
+    const Vec3 d = base.heading.toLocal(f.wp[head]) - base.heading.toLocal(f.wp[s.findJoint("Neck")]);
+    return std::atan2(d.z, d.y);  // lean of the head forward from vertical
+  };
+  const double up = headForwardUp(0.2), level = headForwardUp(0.0), down = headForwardUp(-0.4);
+  CHECK(up < level);
+  CHECK(level < down);
+  CHECK(level - up == Approx(0.2).margin(0.02));
+  CHECK(down - level == Approx(0.4).margin(0.04));
+  // Absolute: applying the same pitch twice gives the same pose.
+  Pose a = base.pose;
+  solver->setNeckPitch(s, a.translations, a.rotations, base.heading, -0.3, ws);
+  Pose b = a;
+  solver->setNeckPitch(s, b.translations, b.rotations, base.heading, -0.3, ws);
+  CHECK(std::abs(glm::dot(a.rotations[s.findJoint("Neck")], b.rotations[s.findJoint("Neck")])) == Approx(1.0).margin(1e-12));
+}
