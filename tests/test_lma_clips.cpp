@@ -354,7 +354,7 @@ TEST_CASE("LMA clips: streaming poses through pushPose equals the batch helper a
     REQUIRE(r.ok());
     if (*r) streamed.push_back(ex->keyframe());
   }
-  CHECK(eemc_test::allocationCount() == before);
+  if (eemc_test::allocationCountingAvailable()) CHECK(eemc_test::allocationCount() == before);
   REQUIRE(streamed.size() == batch->size());
   for (std::size_t k = 0; k < streamed.size(); ++k) CHECK(streamed[k].features == (*batch)[k].features);
 }

@@ -395,5 +395,6 @@ TEST_CASE("LMA: push does not allocate", "[lma][alloc]") {
   }
   const auto after = eemc_test::allocationCount();
   CHECK(keys == 119);
-  CHECK(after - before == 0);
+  if (eemc_test::allocationCountingAvailable()) CHECK(after - before == 0);
+  else WARN("allocation counting is unavailable in sanitizer builds");
 }
