@@ -13,11 +13,13 @@ struct Command {
 int runInfo(int argc, char** argv);
 int runFeatures(int argc, char** argv);
 int runSampleWalk(int argc, char** argv);
+int runPredict(int argc, char** argv);
 
 inline constexpr Command kCommands[] = {
     {"info", "info FILE.bvh [--json]            joints, frames, frame time, roles and body scale", runInfo},
     {"features", "features FILE.bvh [-o OUT.csv]    lma-v1 features of every keyframe (1/6 s) as CSV", runFeatures},
     {"sample-walk", "sample-walk -o OUT.bvh [--seconds S]  write the bundled procedural neutral walk", runSampleWalk},
+    {"predict", "predict --model M.json --input X.csv  evaluate an XGBoost JSON forest or eemc MLP, one line per row", runPredict},
 };
 
 }  // namespace eemc::cli
