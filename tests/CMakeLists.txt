@@ -6,6 +6,8 @@ file(GLOB EEMC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*
 add_executable(eemc-tests main.cpp ${EEMC_TEST_SOURCES})
 target_link_libraries(eemc-tests PRIVATE eemc::eemc Catch2::Catch2 eemc_dev_flags)
 target_include_directories(eemc-tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# Tests keep assert() and Eigen's checks on in every build type, and can detect Eigen heap use.
+target_compile_options(eemc-tests PRIVATE -UNDEBUG -include ${CMAKE_CURRENT_SOURCE_DIR}/eigen_test_config.hpp)
 target_compile_definitions(eemc-tests PRIVATE
   EEMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   EEMC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"

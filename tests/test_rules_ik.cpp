@@ -238,3 +238,29 @@ TEST_CASE("IK: neck pitch is absolute, positive looks up", "[ik][rules]") {
   solver->setNeckPitch(s, b.translations, b.rotations, base.heading, -0.3, ws);
   CHECK(std::abs(glm::dot(a.rotations[s.findJoint("Neck")], b.rotations[s.findJoint("Neck")])) == Approx(1.0).margin(1e-12));
 }
+
+#include "no_allocation_scope.hpp"
+
+TEST_CASE("IK: a solve allocates nothing once the workspace is prepared", "[ik][alloc]") {
+  {
+    // The detector itself: an Eigen heap allocation inside the scope must be caught.
+    eemc_test::NoAllocationScope scope;
+    CHECK_THROWS_AS(Eigen::MatrixXd(40, 40), eemc_test::EigenAssertion);
+  }
+  const BvhClip clip = makeSampleWalk();
+  const Skeleton& s = clip.skeleton;
+  auto solver = JacobianIkSolver<Skeleton>::create(s);
+  REQUIRE(solver.ok());
+  IkWorkspace ws;
+  ws.prepare(*solver);
+  const Frame base = frameOf(s, clip.pose(50));
+  RuleCoefficients c = {0.8, 1.3, 1.2, 0.7, 1.1, 1.3, 0.6};
+  const RuleTargets t = applyHeuristicRules(base.local, c, Pad{-0.6f, -0.4f, -0.3f}, solver->bodyFactor());
+  const IkTargets targets = targetsFrom(t, base.heading);
+  Pose out = base.pose;
+  eemc_test::NoAllocationScope scope;
+  const IkReport rep = solver->solve(s, out.translations, out.rotations, targets, base.heading, ws);
+  solver->setNeckPitch(s, out.translations, out.rotations, base.heading, t.neckPitch, ws);
+  CHECK(scope.allocations() == 0);
+  CHECK(rep.iterations > 0);
+}
