@@ -4,3 +4,15 @@ file(GLOB EEMC_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench
 add_executable(eemc-bench ${EEMC_BENCH_SOURCES})
 target_link_libraries(eemc-bench PRIVATE eemc::eemc benchmark::benchmark_main eemc_dev_flags)
 target_compile_definitions(eemc-bench PRIVATE EEMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# XGBoost's C API (Debian: libxgboost-dev) for the BM_GbtPredict*_xgboost comparison; skipped when absent.
+find_path(EEMC_XGBOOST_INCLUDE_DIR xgboost/c_api.h)
+find_library(EEMC_XGBOOST_LIBRARY xgboost)
+if(EEMC_XGBOOST_INCLUDE_DIR AND EEMC_XGBOOST_LIBRARY)
+  message(STATUS "eemc-bench: XGBoost C API found (${EEMC_XGBOOST_LIBRARY}), BM_GbtPredict*_xgboost enabled")
+  target_sources(eemc-bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/xgboost/bench_gbt_xgboost.cpp)
+  target_include_directories(eemc-bench SYSTEM PRIVATE ${EEMC_XGBOOST_INCLUDE_DIR})
+  target_link_libraries(eemc-bench PRIVATE ${EEMC_XGBOOST_LIBRARY})
+else()
+  message(STATUS "eemc-bench: XGBoost C API not found (libxgboost-dev), BM_GbtPredict*_xgboost skipped")
+endif()

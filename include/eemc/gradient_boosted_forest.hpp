@@ -30,7 +30,7 @@ class GradientBoostedForest {
   static Result<GradientBoostedForest> parse(std::string_view jsonText, std::string_view sourceName = "<json>");
 
   std::size_t featureCount() const noexcept { return featureCount_; }
-  std::size_t treeCount() const noexcept { return roots_.size(); }
+  std::size_t treeCount() const noexcept { return trees_.size(); }
   std::size_t nodeCount() const noexcept { return nodes_.size(); }
   std::size_t maxDepth() const noexcept { return maxDepth_; }
   float baseScore() const noexcept { return baseScore_; }
@@ -48,31 +48,51 @@ class GradientBoostedForest {
   Status predictBatch(std::span<const float> rows, std::span<float> out) const;
 
  private:
-  // 12 bytes. Children of a node are adjacent (right = left + 1), so one index names both.
+  // 12 bytes. Children of a node are adjacent (right = left + 1), so one index names both. A leaf points
+  // at itself and never moves, so a walk can take a fixed number of steps (the tree's depth) with no
+  // "is this a leaf?" branch on the way.
   struct Node {
     float value;          // split threshold, or leaf value
     std::uint32_t meta;   // feature index | kDefaultLeft | kLeaf
-    std::uint32_t left;   // index of the left child in nodes_
+    std::uint32_t left;   // index of the left child in nodes_ (a leaf: its own index)
+  };
+  struct Tree {
+    std::uint32_t root;
+    std::uint32_t depth;  // longest root-to-leaf path, in steps
   };
   static constexpr std::uint32_t kLeaf = 0x80000000u;
   static constexpr std::uint32_t kDefaultLeft = 0x40000000u;
   static constexpr std::uint32_t kFeatureMask = 0x3fffffffu;
 
-  static float leafOf(const Node* nodes, std::uint32_t idx, const float* row) noexcept {
-    for (;;) {
-      const Node& n = nodes[idx];
-      if (n.meta & kLeaf) return n.value;
-      const float x = row[n.meta & kFeatureMask];
-      // x < t is false for NaN, so only missing values that default left need the second test.
-      const bool goLeft = (x < n.value) || (std::isnan(x) && (n.meta & kDefaultLeft));
-      idx = n.left + (goLeft ? 0u : 1u);
+  // One step down, branch-free: with real data the direction is a coin flip the branch predictor loses.
+  // x < t is false for NaN, so a missing value goes right unless the node defaults left; a leaf stays put.
+  static std::uint32_t step(const Node& n, const float* row) noexcept {
+    const float x = row[n.meta & kFeatureMask];
+    const std::uint32_t right = static_cast<std::uint32_t>(!(x < n.value));
+    const std::uint32_t nanLeft = static_cast<std::uint32_t>(x != x) & ((n.meta & kDefaultLeft) >> 30);
+    const std::uint32_t split = ~n.meta >> 31;
+    return n.left + (right & ~nanLeft & split);
+  }
+
+  static float leafOf(const Node* nodes, Tree tree, const float* row) noexcept {
+    std::uint32_t idx = tree.root;
+    for (std::uint32_t d = 0; d < tree.depth; ++d) idx = step(nodes[idx], row);
+    return nodes[idx].value;
+  }
+
+  // K independent walks (K trees for one row, or one tree for K rows) in lock step for `depth` steps:
+  // their load chains do not depend on each other, so the CPU overlaps them.
+  template <int K>
+  static void walk(const Node* nodes, std::uint32_t (&idx)[K], const float* const (&rows)[K], std::uint32_t depth) noexcept {
+    for (std::uint32_t d = 0; d < depth; ++d) {
+      for (int k = 0; k < K; ++k) idx[k] = step(nodes[idx[k]], rows[k]);
     }
   }
 
   friend struct ForestBuilder;
 
   std::vector<Node> nodes_;
-  std::vector<std::uint32_t> roots_;
+  std::vector<Tree> trees_;
   std::size_t featureCount_ = 0;
   std::size_t maxDepth_ = 0;
   float baseScore_ = 0.0f;

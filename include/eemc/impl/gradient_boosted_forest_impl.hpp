@@ -205,6 +205,7 @@ struct ForestBuilder {
     order[0] = 0;
     seen[0] = 1;
     std::size_t head = 0, tail = 1;
+    std::uint32_t treeDepth = 0;
     while (head < tail) {
       const std::size_t newIdx = head;
       const std::uint32_t i = order[head++];
@@ -219,8 +220,8 @@ struct ForestBuilder {
           issues.add(detail::indexPath(path + ".split_conditions", i), "leaf value is not finite");
           return false;
         }
-        out = Node{cond[i], GradientBoostedForest::kLeaf, 0};
-        f.maxDepth_ = std::max<std::size_t>(f.maxDepth_, depth[i]);
+        out = Node{cond[i], GradientBoostedForest::kLeaf, static_cast<std::uint32_t>(base + newIdx)};
+        treeDepth = std::max(treeDepth, depth[i]);
         continue;
       }
       for (int side = 0; side < 2; ++side) {
@@ -271,7 +272,8 @@ struct ForestBuilder {
       }
     }
     f.nodes_.resize(base + reachable);
-    f.roots_.push_back(static_cast<std::uint32_t>(base));
+    f.trees_.push_back({static_cast<std::uint32_t>(base), treeDepth});
+    f.maxDepth_ = std::max<std::size_t>(f.maxDepth_, treeDepth);
     return true;
   }
 
@@ -394,7 +396,7 @@ struct ForestBuilder {
       }
     }
 
-    f.roots_.reserve(trees->size());
+    f.trees_.reserve(trees->size());
     for (std::size_t t = 0; t < trees->size(); ++t) {
       if (!addTree((*trees)[t], indexPath(mPath + ".trees", t), f.featureCount_, f, issues)) return failed();
     }
@@ -417,10 +419,26 @@ inline Result<GradientBoostedForest> GradientBoostedForest::loadFile(const std::
 }
 
 inline float GradientBoostedForest::predict(std::span<const float> row) const noexcept {
+  constexpr int K = 8;
   const Node* nodes = nodes_.data();
   const float* x = row.data();
+  const Tree* trees = trees_.data();
+  const std::size_t n = trees_.size();
+  const float* const rows[K] = {x, x, x, x, x, x, x, x};
   float sum = baseScore_;
-  for (std::uint32_t root : roots_) sum += leafOf(nodes, root, x);
+  std::size_t t = 0;
+  for (; t + K <= n; t += K) {
+    std::uint32_t idx[K];
+    std::uint32_t depth = 0;
+    for (int k = 0; k < K; ++k) {
+      idx[k] = trees[t + static_cast<std::size_t>(k)].root;
+      depth = std::max(depth, trees[t + static_cast<std::size_t>(k)].depth);
+    }
+    walk<K>(nodes, idx, rows, depth);
+    // Leaves are added in tree order: the same float roundings as XGBoost.
+    for (int k = 0; k < K; ++k) sum += nodes[idx[k]].value;
+  }
+  for (; t < n; ++t) sum += leafOf(nodes, trees[t], x);
   return sum;
 }
 
@@ -431,15 +449,28 @@ inline Status GradientBoostedForest::predictBatch(std::span<const float> rows, s
                          " rows of " + std::to_string(featureCount_) + " features");
   }
   constexpr std::size_t kBlock = 64;  // rows per block: their features stay in L1 while the trees stream by
+  constexpr int K = 8;                // rows of a block walked through one tree in lock step
   const Node* nodes = nodes_.data();
   const std::size_t n = out.size();
+  const std::size_t F = featureCount_;
   for (std::size_t start = 0; start < n; start += kBlock) {
     const std::size_t m = std::min(kBlock, n - start);
     float* y = out.data() + start;
-    const float* x = rows.data() + start * featureCount_;
+    const float* x = rows.data() + start * F;
     for (std::size_t i = 0; i < m; ++i) y[i] = baseScore_;
-    for (std::uint32_t root : roots_) {
-      for (std::size_t i = 0; i < m; ++i) y[i] += leafOf(nodes, root, x + i * featureCount_);
+    for (const Tree& tree : trees_) {
+      std::size_t i = 0;
+      for (; i + K <= m; i += K) {
+        std::uint32_t idx[K];
+        const float* r[K];
+        for (int k = 0; k < K; ++k) {
+          idx[k] = tree.root;
+          r[k] = x + (i + static_cast<std::size_t>(k)) * F;
+        }
+        walk<K>(nodes, idx, r, tree.depth);
+        for (int k = 0; k < K; ++k) y[i + static_cast<std::size_t>(k)] += nodes[idx[k]].value;
+      }
+      for (; i < m; ++i) y[i] += leafOf(nodes, tree, x + i * F);
     }
   }
   return Status::success();

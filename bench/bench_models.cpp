@@ -1,0 +1,80 @@
+// Model runtime benchmarks: GradientBoostedForest per row and per batch (same synthetic 300x8 model as
+// the XGBoost C API benchmarks in bench/xgboost/), and the decoder-shaped MLP.
+#include <benchmark/benchmark.h>
+
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <eemc/gradient_boosted_forest.hpp>
+#include <eemc/mlp.hpp>
+
+#include "models_bench_model.hpp"
+
+namespace {
+
+const eemc::GradientBoostedForest* benchForest() {
+  static const auto forest = [] {
+    auto f = eemc::GradientBoostedForest::loadFile(eemc_bench::synthModelPath());
+    if (!f) {
+      std::fprintf(stderr, "%s\n", f.error().message.c_str());
+      return eemc::GradientBoostedForest();
+    }
+    return std::move(f).value();
+  }();
+  return forest.treeCount() ? &forest : nullptr;
+}
+
+void BM_GbtPredictRow_eemc(benchmark::State& state) {
+  const auto* forest = benchForest();
+  if (!forest) return state.SkipWithError("bench model failed to load");
+  const auto rows = eemc_bench::benchRows(eemc_bench::kBatchRows);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const float* row = rows.data() + (i++ % eemc_bench::kBatchRows) * eemc_bench::kFeatures;
+    benchmark::DoNotOptimize(forest->predict({row, static_cast<std::size_t>(eemc_bench::kFeatures)}));
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
+}
+BENCHMARK(BM_GbtPredictRow_eemc);
+
+void BM_GbtPredictBatch_eemc(benchmark::State& state) {
+  const auto* forest = benchForest();
+  if (!forest) return state.SkipWithError("bench model failed to load");
+  const auto rows = eemc_bench::benchRows(eemc_bench::kBatchRows);
+  std::vector<float> out(eemc_bench::kBatchRows);
+  for (auto _ : state) {
+    if (!forest->predictBatch(rows, out).ok()) return state.SkipWithError("predictBatch failed");
+    benchmark::DoNotOptimize(out.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * eemc_bench::kBatchRows);
+}
+BENCHMARK(BM_GbtPredictBatch_eemc)->Unit(benchmark::kMicrosecond);
+
+void BM_MlpPredict_eemc(benchmark::State& state) {
+  // SPEC §5 decoder shape 5 -> 10 -> 15 -> 20 -> 25 (ReLU / linear), from the parity fixtures.
+  auto mlp = eemc::Mlp::loadFile(std::string(EEMC_SOURCE_DIR) + "/tests/data/models/mlp/mixed_numpy.json");
+  if (!mlp) return state.SkipWithError(mlp.error().message.c_str());
+  auto ws = mlp->makeWorkspace();
+  std::vector<double> in = {0.1, -0.2, 0.3, 0.05, -0.4}, out(mlp->outputSize());
+  for (auto _ : state) {
+    in[0] += 1e-9;  // defeat hoisting
+    if (!mlp->predict(in, out, ws).ok()) return state.SkipWithError("predict failed");
+    benchmark::DoNotOptimize(out.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
+}
+BENCHMARK(BM_MlpPredict_eemc);
+
+void BM_GbtLoad_eemc(benchmark::State& state) {
+  const std::string& path = eemc_bench::synthModelPath();
+  for (auto _ : state) {
+    auto f = eemc::GradientBoostedForest::loadFile(path);
+    benchmark::DoNotOptimize(f.ok());
+  }
+}
+BENCHMARK(BM_GbtLoad_eemc)->Unit(benchmark::kMillisecond);
+
+}  // namespace
