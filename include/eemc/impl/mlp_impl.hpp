@@ -129,8 +129,7 @@ struct MlpBuilder {
                                      std::to_string(out) + " rows");
         return failed();
       }
-      layer.weights.resize(static_cast<Eigen::Index>(out), static_cast<Eigen::Index>(width));
-      std::vector<double> row;
+      // Shapes first, so a declared input_size alone never sizes an allocation.
       for (std::size_t r = 0; r < out; ++r) {
         const std::string rp = indexPath(lp + ".weights", r);
         if (!asArray((*w)[r], rp, issues)) return failed();
@@ -139,6 +138,11 @@ struct MlpBuilder {
                              std::to_string(width) + (l == 0 ? " (input_size)" : " (previous layer's outputs)"));
           return failed();
         }
+      }
+      layer.weights.resize(static_cast<Eigen::Index>(out), static_cast<Eigen::Index>(width));
+      std::vector<double> row;
+      for (std::size_t r = 0; r < out; ++r) {
+        const std::string rp = indexPath(lp + ".weights", r);
         if (!asDoubleArray((*w)[r], rp, row, issues)) return failed();
         for (std::size_t c = 0; c < width; ++c) {
           layer.weights(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) = row[c];
