@@ -1,6 +1,6 @@
 #pragma once
 // The model-runtime benchmark model, synthesised deterministically at bench time (a 300-tree model is
-// ~20 MB of JSON, too big to check in): 300 complete trees of depth 8 over 25 features, written in
+// 6.5 MB of JSON, too big to check in): 300 complete trees of depth 8 over 25 features, written in
 // XGBoost 1.7's JSON layout so that eemc and XGBoost's C API load the very same file.
 #include <cstdint>
 #include <filesystem>
