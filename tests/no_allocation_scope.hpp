@@ -12,8 +12,12 @@ namespace eemc_test {
 
 class NoAllocationScope {
  public:
+#ifdef EIGEN_RUNTIME_NO_MALLOC  // set by eigen_test_config.hpp, force-included by tests/CMakeLists.txt
   NoAllocationScope() : before_(allocationCount()) { Eigen::internal::set_is_malloc_allowed(false); }
   ~NoAllocationScope() { Eigen::internal::set_is_malloc_allowed(true); }
+#else
+  NoAllocationScope() : before_(allocationCount()) {}
+#endif
   NoAllocationScope(const NoAllocationScope&) = delete;
   NoAllocationScope& operator=(const NoAllocationScope&) = delete;
   std::uint64_t allocations() const { return allocationCount() - before_; }

@@ -108,9 +108,10 @@ class JacobianIkSolver {
                  const HeadingFrame& heading, IkWorkspace& ws) const;
 
   // Replaces the neck joint's pitch (about the heading frame's lateral axis, relative to the rest
-  // pose) by `pitch` radians; positive looks up (SPEC §7 g6). Call after solve().
+  // pose) by `pitch` radians; positive looks up (SPEC §7 g6). Call after solve(). `weight` < 1
+  // moves only that fraction of the way (slerp), for blending edits in and out.
   void setNeckPitch(const S& skeleton, std::span<const Vec3> translations, std::span<Quat> rotations, const HeadingFrame& heading,
-                    double pitch, IkWorkspace& ws) const;
+                    double pitch, IkWorkspace& ws, double weight = 1.0) const;
 
  private:
   friend class IkWorkspace;
@@ -324,7 +325,7 @@ IkReport JacobianIkSolver<S>::solve(const S& skeleton, std::span<Vec3> translati
 
 template <HumanoidSkeleton S>
 void JacobianIkSolver<S>::setNeckPitch(const S& skeleton, std::span<const Vec3> translations, std::span<Quat> rotations,
-                                       const HeadingFrame& heading, double pitch, IkWorkspace& ws) const {
+                                       const HeadingFrame& heading, double pitch, IkWorkspace& ws, double weight) const {
   using T = SkeletonTraits<S>;
   if (!ws.fits(jointCount_, dofColumns_)) ws.prepare(*this);
   forwardKinematics(skeleton, translations, std::span<const Quat>(rotations.data(), rotations.size()), ws.worldPos, ws.worldRot);
@@ -339,7 +340,8 @@ void JacobianIkSolver<S>::setNeckPitch(const S& skeleton, std::span<const Vec3> 
   const double tn = glm::length(glm::dvec4(twist.w, twist.x, twist.y, twist.z));
   twist = tn > 1e-12 ? Quat(twist.w / tn, twist.x / tn, twist.y / tn, twist.z / tn) : Quat(1, 0, 0, 0);
   const Quat swing = glm::conjugate(twist) * q;
-  rotations[neck_] = glm::normalize(axisAngle(axis, pitch) * swing);
+  const Quat pitched = glm::normalize(axisAngle(axis, pitch) * swing);
+  rotations[neck_] = weight >= 1.0 ? pitched : glm::normalize(glm::slerp(q, pitched, std::clamp(weight, 0.0, 1.0)));
 }
 
 }  // namespace eemc

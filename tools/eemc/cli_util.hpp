@@ -1,6 +1,8 @@
 #pragma once
 // Small helpers shared by the subcommands: argument scanning and one-line errors.
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -66,6 +68,17 @@ inline Args parseArgs(int argc, char** argv, std::initializer_list<std::string_v
     if (!matched) { args.error = "unknown option " + std::string(a); return args; }
   }
   return args;
+}
+
+// The model bundle manifest: --models (a directory or a manifest file), else $EEMC_MODELS, else the
+// bundle shipped in this source tree.
+inline std::string modelBundlePath(const std::optional<std::string>& given) {
+  std::string p;
+  if (given) p = *given;
+  else if (const char* env = std::getenv("EEMC_MODELS"); env && *env) p = env;
+  else p = std::string(EEMC_SOURCE_DIR) + "/models";
+  if (std::filesystem::is_directory(p)) p += "/eemc-models.json";
+  return p;
 }
 
 }  // namespace eemc::cli

@@ -13,6 +13,7 @@ struct Command {
 int runInfo(int argc, char** argv);
 int runFeatures(int argc, char** argv);
 int runSampleWalk(int argc, char** argv);
+int runClassify(int argc, char** argv);
 int runPredict(int argc, char** argv);
 
 inline constexpr Command kCommands[] = {
@@ -20,6 +21,7 @@ inline constexpr Command kCommands[] = {
     {"features", "features FILE.bvh [-o OUT.csv]    lma-v1 features of every keyframe (1/6 s) as CSV", runFeatures},
     {"sample-walk", "sample-walk -o OUT.bvh [--seconds S]  write the bundled procedural neutral walk", runSampleWalk},
     {"predict", "predict --model M.json --input X.csv  evaluate an XGBoost JSON forest or eemc MLP, one line per row", runPredict},
+    {"classify", "classify FILE.bvh [--models DIR] [--json]  clip-final PAD, nearest emotion, live estimate per window", runClassify},
 };
 
 }  // namespace eemc::cli

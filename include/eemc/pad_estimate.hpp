@@ -1,0 +1,95 @@
+#pragma once
+// Turning per-keyframe PAD predictions into what a game shows (SPEC §4): the live estimate (mean
+// of the last 10 predictions) and the clip-final estimate. Both are O(1) memory and allocation-free,
+// so a character can be classified for hours.
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+#include <eemc/pad.hpp>
+
+namespace eemc {
+
+// Mean of the most recent `kWindow` predictions (fewer at the start).
+class LivePadEstimate {
+ public:
+  static constexpr std::size_t kWindow = 10;
+
+  void reset() { *this = LivePadEstimate(); }
+  void add(const Pad& pad) {
+    ring_[next_] = pad;
+    next_ = (next_ + 1) % kWindow;
+    if (count_ < kWindow) ++count_;
+  }
+  std::size_t count() const { return count_; }
+  Pad value() const {
+    if (count_ == 0) return {};
+    double s[3] = {0, 0, 0};
+    for (std::size_t i = 0; i < count_; ++i)
+      for (std::size_t a = 0; a < 3; ++a) s[a] += ring_[i][a];
+    return {static_cast<float>(s[0] / count_), static_cast<float>(s[1] / count_), static_cast<float>(s[2] / count_)};
+  }
+
+ private:
+  std::array<Pad, kWindow> ring_{};
+  std::size_t next_ = 0, count_ = 0;
+};
+
+// The clip-final rule for one axis: sort all predictions by |x| descending and count signs (zero
+// counts as positive); among the top three take the first whose sign is the strict majority sign;
+// if there is one, final = 0.5 * that value + 0.5 * mean(all other predictions), else the plain
+// mean. Only the count, the sum, the sign count and the three largest |x| are needed. Ties in |x|
+// keep the earlier prediction first (a stable sort).
+class ClipFinalAxis {
+ public:
+  void add(double x) {
+    ++n_;
+    sum_ += x;
+    if (x >= 0.0) ++positive_;
+    int at = static_cast<int>(filled_);
+    while (at > 0 && std::abs(x) > std::abs(top_[at - 1])) --at;
+    if (at < 3) {
+      for (int i = std::min<int>(static_cast<int>(filled_), 2); i > at; --i) top_[i] = top_[i - 1];
+      top_[at] = x;
+      if (filled_ < 3) ++filled_;
+    }
+  }
+  std::int64_t count() const { return n_; }
+  double value() const {
+    if (n_ == 0) return 0.0;
+    if (n_ == 1) return sum_;
+    const std::int64_t negative = n_ - positive_;
+    const int majority = positive_ > negative ? 1 : (negative > positive_ ? -1 : 0);
+    if (majority != 0) {
+      for (std::size_t i = 0; i < filled_; ++i) {
+        const int sign = top_[i] >= 0.0 ? 1 : -1;
+        if (sign == majority) return 0.5 * top_[i] + 0.5 * (sum_ - top_[i]) / static_cast<double>(n_ - 1);
+      }
+    }
+    return sum_ / static_cast<double>(n_);
+  }
+
+ private:
+  std::int64_t n_ = 0, positive_ = 0;
+  double sum_ = 0.0;
+  std::array<double, 3> top_{};
+  std::size_t filled_ = 0;
+};
+
+class ClipFinalPad {
+ public:
+  void reset() { *this = ClipFinalPad(); }
+  void add(const Pad& pad) {
+    for (std::size_t a = 0; a < 3; ++a) axes_[a].add(pad[a]);
+  }
+  std::int64_t count() const { return axes_[0].count(); }
+  Pad value() const {
+    return {static_cast<float>(axes_[0].value()), static_cast<float>(axes_[1].value()), static_cast<float>(axes_[2].value())};
+  }
+
+ private:
+  std::array<ClipFinalAxis, 3> axes_{};
+};
+
+}  // namespace eemc

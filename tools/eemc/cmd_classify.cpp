@@ -1,0 +1,64 @@
+// eemc classify FILE.bvh [--models DIR] [--json]: which emotion a clip conveys.
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+
+#include <eemc/bvh.hpp>
+#include <eemc/emotion_labels.hpp>
+#include <eemc/lma_clip_features.hpp>
+#include <eemc/model_bundle.hpp>
+#include <eemc/pad_estimate.hpp>
+
+#include "cli_util.hpp"
+#include "commands.hpp"
+
+namespace eemc::cli {
+
+int runClassify(int argc, char** argv) {
+  Args args = parseArgs(argc, argv, {"--models"}, {"--json"});
+  if (!args.error.empty()) return usageError(args.error);
+  if (args.positional.size() != 1) return usageError("classify takes exactly one BVH file");
+  auto bundle = ModelBundle::load(modelBundlePath(args.get("--models")));
+  if (!bundle) return fail(bundle.error());
+  const std::string& path = args.positional[0];
+  auto clip = readBvhFile(path);
+  if (!clip) return fail(clip.error());
+  auto keyframes = extractClipFeatures(*clip);
+  if (!keyframes) return fail(Error{keyframes.error().code, path + ": " + keyframes.error().message});
+
+  LivePadEstimate live;
+  ClipFinalPad final;
+  nlohmann::json liveJson = nlohmann::json::array();
+  const bool json = args.has("--json");
+  if (!json) std::printf("file: %s\nlive estimate (mean of the last %zu windows):\n       t       P       A       D\n", path.c_str(), LivePadEstimate::kWindow);
+  for (const LmaKeyframe& k : *keyframes) {
+    const Pad pad = bundle->classify(k.features);
+    live.add(pad);
+    final.add(pad);
+    const Pad l = live.value();
+    if (json) liveJson.push_back({k.tEnd, l.p, l.a, l.d});
+    else std::printf("  %6.3f  %+.3f  %+.3f  %+.3f\n", k.tEnd, l.p, l.a, l.d);
+  }
+  const Pad pad = final.value();
+  const NearestLabel nearest = nearestEmotionLabel(pad);
+  if (json) {
+    nlohmann::json j;
+    j["file"] = path;
+    j["pad"] = {pad.p, pad.a, pad.d};
+    j["label"] = std::string(nearest.label->key);
+    j["display"] = std::string(nearest.label->display);
+    j["distance"] = nearest.distance;
+    j["windows"] = keyframes->size();
+    j["live"] = liveJson;
+    std::printf("%s\n", j.dump(1).c_str());
+  } else {
+    std::printf("windows: %zu\nclip-final PAD: %+.3f %+.3f %+.3f\nnearest label: %s (%s), distance %.3f\n", keyframes->size(),
+                pad.p, pad.a, pad.d, std::string(nearest.label->display).c_str(), std::string(nearest.label->key).c_str(),
+                nearest.distance);
+  }
+  return 0;
+}
+
+}  // namespace eemc::cli

@@ -1,0 +1,546 @@
+#!/usr/bin/python3
+"""Rebuilds every shipped EEMC model from the Bandai-Namco locomotion data, and writes the report.
+
+    /usr/bin/python3 tools/train/train.py [--data DIR] [--eemc BUILD/bin/eemc] [--out models] [--quick]
+
+Steps (docs/training.md): features by our own `eemc features` (never re-implemented here), labels by
+SPEC section 3, a clip-level held-out evaluation (20 % of clips, stratified by label) with a grouped
+randomised hyper-parameter search, a row-level split for comparison with the paper, the autoencoder,
+the latent and direct generators, and finally the shipped models trained on every labelled clip with
+the chosen hyper-parameters. Everything is seeded; models/REPORT.md and models/metrics.json are
+written by this script only.
+
+Runs with Debian's interpreter and packages only: python3-xgboost, python3-sklearn, python3-numpy.
+"""
+import argparse
+import concurrent.futures
+import datetime
+import json
+import os
+import re
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+import xgboost as xgb
+from sklearn.model_selection import GroupKFold
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import eemc_export as ex  # noqa: E402
+from autoencoder import Autoencoder  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+CONTENTS = ("walk", "run", "dash")
+AXES = ("pleasure", "arousal", "dominance")
+NAME_RE = re.compile(r"^dataset-(\d)_([a-z-]+)_([a-z-]+)_(\d+)\.bvh$")
+
+# Randomised-search space for every forest (classifier axes); documented in docs/training.md.
+SEARCH_SPACE = {
+    "n_estimators": [150, 250, 400, 600],
+    "max_depth": [4, 5, 6, 7, 8],
+    "learning_rate": [0.03, 0.05, 0.08, 0.12],
+    "subsample": [0.6, 0.75, 0.9, 1.0],
+    "colsample_bytree": [0.5, 0.7, 0.85, 1.0],
+    "min_child_weight": [1, 3, 8, 16],
+    "reg_lambda": [0.5, 1.0, 3.0, 10.0],
+    "class_weight_power": [0.0, 0.5, 1.0],  # rows weighted by (clips of their label)^-power
+}
+DEFAULT_PARAMS = {"n_estimators": 400, "max_depth": 8, "learning_rate": 0.05, "subsample": 1.0,
+                  "colsample_bytree": 1.0, "min_child_weight": 1, "reg_lambda": 1.0, "class_weight_power": 0.0}
+GENERATOR_PARAMS = {"n_estimators": 200, "max_depth": 5, "learning_rate": 0.08, "subsample": 0.9,
+                    "colsample_bytree": 1.0, "min_child_weight": 3, "reg_lambda": 1.0}
+DIRECT_PARAMS = {"n_estimators": 120, "max_depth": 4, "learning_rate": 0.1, "subsample": 0.9,
+                 "colsample_bytree": 1.0, "min_child_weight": 3, "reg_lambda": 1.0}
+QUICK_PARAMS = {"n_estimators": 20, "max_depth": 3, "learning_rate": 0.3, "subsample": 1.0,
+                "colsample_bytree": 1.0, "min_child_weight": 1, "reg_lambda": 1.0, "class_weight_power": 0.0}
+
+
+def log(msg):
+    print(f"[train {time.strftime('%H:%M:%S')}] {msg}", flush=True)
+
+
+def style_to_label():
+    table = {}
+    for key, display, styles, p, a, d in ex.EMOTION_LABELS:
+        for s in styles:
+            table[s] = (key, display, (p, a, d))
+    return table
+
+
+def find_clips(data_dir):
+    labels = style_to_label()
+    clips, skipped = [], {}
+    for ds in ("dataset-1", "dataset-2"):
+        folder = os.path.join(data_dir, ds, "data")
+        if not os.path.isdir(folder):
+            raise SystemExit(f"train: {folder} not found (set --data or EEMC_DATA)")
+        for name in sorted(os.listdir(folder)):
+            m = NAME_RE.match(name)
+            if not m or m.group(2) not in CONTENTS:
+                continue
+            style = f"{m.group(1)}-{m.group(3)}"
+            if style not in labels:
+                skipped[style] = skipped.get(style, 0) + 1
+                continue
+            key, display, pad = labels[style]
+            clips.append({"path": os.path.join(folder, name), "name": name[:-4], "dataset": int(m.group(1)),
+                          "content": m.group(2), "style": style, "label": key, "display": display, "pad": pad})
+    return clips, skipped
+
+
+def extract_features(eemc, clips, jobs, workdir):
+    """Runs `eemc features` on every clip; returns per clip an (n, 25) float64 array."""
+    def one(clip):
+        out = os.path.join(workdir, clip["name"] + ".csv")
+        r = subprocess.run([eemc, "features", clip["path"], "-o", out], capture_output=True, text=True)
+        if r.returncode != 0:
+            raise RuntimeError(f"eemc features {clip['path']} failed: {r.stderr.strip()}")
+        with open(out) as f:
+            header = f.readline().strip().split(",")
+        if header[2:] != ex.LMA_FEATURE_NAMES:
+            raise RuntimeError(f"{out}: feature header does not match lma-v1")
+        rows = np.loadtxt(out, delimiter=",", skiprows=1, ndmin=2)
+        # The CSV's 9 digits name float32 values; train on exactly those floats, as eemc sees them at
+        # run time. (Split thresholds sit on data values, so a 1e-8 difference can flip a branch.)
+        return rows[:, 2:].astype(np.float32).astype(np.float64)
+    with concurrent.futures.ThreadPoolExecutor(max_workers=jobs) as pool:
+        return list(pool.map(one, clips))
+
+
+def stratified_clip_split(clips, fraction, rng):
+    """Per label, `fraction` of its clips (at least one when it has two or more) go to the held-out set."""
+    by_label = {}
+    for i, c in enumerate(clips):
+        by_label.setdefault(c["label"], []).append(i)
+    test = []
+    for label in sorted(by_label):
+        idx = by_label[label][:]
+        rng.shuffle(idx)
+        k = int(round(fraction * len(idx)))
+        if len(idx) >= 2:
+            k = max(1, k)
+        test += idx[:k]
+    return sorted(set(range(len(clips))) - set(test)), sorted(test)
+
+
+def row_weights(label_of_row, clips_per_label, power):
+    if power == 0.0:
+        return None
+    w = np.array([clips_per_label[l] ** -power for l in label_of_row], dtype=np.float64)
+    return w / w.mean()
+
+
+def fit_forest(X, y, params, seed, weight=None, nthread=1):
+    p = {k: v for k, v in params.items() if k != "class_weight_power"}
+    booster_params = {"objective": "reg:squarederror", "max_depth": p["max_depth"], "eta": p["learning_rate"],
+                      "subsample": p["subsample"], "colsample_bytree": p["colsample_bytree"],
+                      "min_child_weight": p["min_child_weight"], "lambda": p["reg_lambda"], "seed": seed,
+                      "nthread": nthread, "tree_method": "hist", "base_score": float(np.average(y, weights=weight))}
+    d = xgb.DMatrix(X, label=y, weight=weight, nthread=nthread,
+                    feature_names=ex.LMA_FEATURE_NAMES if X.shape[1] == 25 else None)
+    return xgb.train(booster_params, d, num_boost_round=p["n_estimators"])
+
+
+def predict(booster, X):
+    return booster.predict(xgb.DMatrix(X, feature_names=booster.feature_names), validate_features=False)
+
+
+def clip_final(preds):
+    """SPEC section 4 clip-final rule for one axis of one clip's window predictions."""
+    preds = np.asarray(preds, dtype=np.float64)
+    if preds.size == 0:
+        return 0.0
+    if preds.size == 1:
+        return float(preds[0])
+    order = np.argsort(-np.abs(preds), kind="stable")
+    signs = np.where(preds >= 0, 1, -1)
+    pos, neg = int((signs > 0).sum()), int((signs < 0).sum())
+    majority = 1 if pos > neg else (-1 if neg > pos else 0)
+    if majority != 0:
+        for i in order[:3]:
+            if signs[i] == majority:
+                rest = np.delete(preds, i)
+                return float(0.5 * preds[i] + 0.5 * rest.mean())
+    return float(preds.mean())
+
+
+def nearest_label(pad):
+    best = None
+    for key, display, _, p, a, d in ex.EMOTION_LABELS:
+        dist = float(np.linalg.norm(np.asarray(pad) - np.array([p, a, d])))
+        if best is None or dist < best[2]:
+            best = (key, display, dist)
+    return best
+
+
+def search_axis(X, y, groups, labels, clips_per_label, n_iter, folds, seed, axis_name):
+    """Randomised search with grouped K-fold (groups = clips); returns (best params, cv MAE, all trials)."""
+    rng = np.random.default_rng(seed)
+    candidates = [dict(DEFAULT_PARAMS)]
+    for _ in range(n_iter):
+        candidates.append({k: v[int(rng.integers(len(v)))] for k, v in SEARCH_SPACE.items()})
+    gkf = GroupKFold(n_splits=folds)
+    trials = []
+    for ci, params in enumerate(candidates):
+        errs = []
+        for tr, va in gkf.split(X, y, groups):
+            w = row_weights(labels[tr], clips_per_label, params["class_weight_power"])
+            b = fit_forest(X[tr], y[tr], params, seed, w)
+            errs.append(float(np.mean(np.abs(predict(b, X[va]) - y[va]))))
+        trials.append({"params": params, "cv_mae": float(np.mean(errs))})
+        log(f"  search {axis_name} {ci + 1}/{len(candidates)}: cv MAE {np.mean(errs):.4f} {params}")
+    best = min(trials, key=lambda t: t["cv_mae"])
+    return best["params"], best["cv_mae"], trials
+
+
+def evaluate_classifier(models, Xte, yte, clip_of_row, clips):
+    pred = np.stack([predict(models[a], Xte) for a in range(3)], axis=1)
+    mae = np.mean(np.abs(pred - yte), axis=0)
+    row_octant = float(np.mean(np.all(np.sign(pred + 1e-12) == np.sign(yte + 1e-12), axis=1)))
+    per_clip = []
+    for ci in sorted(set(clip_of_row.tolist())):
+        rows = clip_of_row == ci
+        final = np.array([clip_final(pred[rows, a]) for a in range(3)])
+        key, display, dist = nearest_label(final)
+        truth = np.asarray(clips[ci]["pad"])
+        per_clip.append({"clip": clips[ci]["name"], "label": clips[ci]["label"], "display": clips[ci]["display"],
+                         "final": final.tolist(), "predicted_label": key, "predicted_display": display,
+                         "hit": display == clips[ci]["display"],
+                         "octant_hit": bool(np.all(np.sign(final + 1e-12) == np.sign(truth + 1e-12)))})
+    return pred, mae, row_octant, per_clip
+
+
+def confusion(per_clip):
+    names = sorted({d for _, d, *_ in ex.EMOTION_LABELS})
+    m = {t: {p: 0 for p in names} for t in names}
+    for c in per_clip:
+        m[c["display"]][c["predicted_display"]] += 1
+    return names, m
+
+
+def generation_error(models, requests, generate):
+    """Paper's metric: classify generated (standardised) features, MAE to the requested PAD."""
+    z = generate(requests)
+    got = np.stack([predict(models[a], z.astype(np.float32)) for a in range(3)], axis=1)
+    return np.mean(np.abs(got - requests), axis=0)
+
+
+def slim_forest(src, dst):
+    """XGBoost's JSON without what eemc never reads (gain, hessians, base weights, parents): about half
+    the size, still parsed by eemc's loader. XGBoost itself keeps loading the full file."""
+    with open(src) as f:
+        model = json.load(f)
+    for tree in model["learner"]["gradient_booster"]["model"]["trees"]:
+        for field in ("loss_changes", "sum_hessian", "base_weights", "parents"):
+            tree.pop(field, None)
+    with open(dst, "w") as f:
+        json.dump(model, f, separators=(",", ":"), allow_nan=False)
+
+
+def export_forest(booster, path, slim=True):
+    full = path + ".full.json"
+    ex.export_xgboost(booster, full)
+    if slim:
+        slim_forest(full, path)
+        os.remove(full)
+    else:
+        os.replace(full, path)
+
+
+def train_generators(Xz_train, pad_train, ae_epochs, seed, quick, jobs):
+    ae = Autoencoder(seed=seed)
+    ae.fit(Xz_train, epochs=ae_epochs, batch=32)
+    latent = ae.encode(Xz_train)
+    gen_params = QUICK_PARAMS if quick else GENERATOR_PARAMS
+    direct_params = QUICK_PARAMS if quick else DIRECT_PARAMS
+    latent_models = [fit_forest(pad_train, latent[:, k], gen_params, seed + k, nthread=jobs) for k in range(latent.shape[1])]
+    direct_models = [fit_forest(pad_train, Xz_train[:, j], direct_params, seed + 100 + j, nthread=jobs) for j in range(25)]
+    return ae, latent_models, direct_models
+
+
+def oof_predictions(X, y, groups, labels, clips_per_label, params_per_axis, seed, folds):
+    out = np.zeros_like(y)
+    for tr, va in GroupKFold(n_splits=folds).split(X, y, groups):
+        for a in range(3):
+            w = row_weights(labels[tr], clips_per_label, params_per_axis[a]["class_weight_power"])
+            out[va, a] = predict(fit_forest(X[tr], y[tr, a], params_per_axis[a], seed + a, w), X[va])
+    return out
+
+
+def file_size(path):
+    return os.path.getsize(path) if os.path.exists(path) else 0
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--data", default=os.environ.get("EEMC_DATA", os.path.join(ROOT, "..", "shared", "data", "bandai")))
+    ap.add_argument("--eemc", default=os.path.join(ROOT, "build", "release", "bin", "eemc"))
+    ap.add_argument("--out", default=os.path.join(ROOT, "models"))
+    ap.add_argument("--quick", action="store_true", help="tiny subset and models, for CI")
+    ap.add_argument("--search-iterations", type=int, default=None)
+    # XGBoost's OpenMP threads spin-wait: with other work on the machine, 2 threads ran 4x slower than 1.
+    ap.add_argument("--jobs", type=int, default=2, help="parallel feature extraction processes")
+    ap.add_argument("--xgb-threads", type=int, default=1)
+    ap.add_argument("--seed", type=int, default=20261212)
+    args = ap.parse_args()
+    t0 = time.time()
+    if not os.path.exists(args.eemc):
+        raise SystemExit(f"train: {args.eemc} not found; build the eemc CLI first or pass --eemc")
+    os.makedirs(args.out, exist_ok=True)
+    rng = np.random.default_rng(args.seed)
+    import random
+    prng = random.Random(args.seed)
+
+    clips, skipped = find_clips(args.data)
+    if args.quick:
+        # Two clips per label (one dataset-1 walk where there is one), enough to exercise every stage.
+        chosen, per = [], {}
+        for c in clips:
+            if per.get(c["label"], 0) < 2 and c["content"] != "dash":
+                chosen.append(c)
+                per[c["label"]] = per.get(c["label"], 0) + 1
+        clips = chosen
+    log(f"{len(clips)} labelled clips; skipped unlabelled styles: {skipped}")
+
+    with tempfile.TemporaryDirectory() as work:
+        t_feat = time.time()
+        feats = extract_features(args.eemc, clips, args.jobs, work)
+        t_feat = time.time() - t_feat
+    X = np.concatenate(feats).astype(np.float64)
+    clip_of_row = np.concatenate([np.full(len(f), i) for i, f in enumerate(feats)])
+    y = np.array([clips[i]["pad"] for i in clip_of_row], dtype=np.float64)
+    labels = np.array([clips[i]["label"] for i in clip_of_row])
+    clips_per_label = {}
+    for c in clips:
+        clips_per_label[c["label"]] = clips_per_label.get(c["label"], 0) + 1
+    log(f"features: {X.shape[0]} rows from {len(clips)} clips in {t_feat:.1f} s")
+
+    folds = 2 if args.quick else 3
+    n_iter = 0 if args.quick else (args.search_iterations if args.search_iterations is not None else 8)
+    base_params = QUICK_PARAMS if args.quick else DEFAULT_PARAMS
+
+    # ---- Clip-level held-out evaluation -------------------------------------------------------------
+    train_clips, test_clips = stratified_clip_split(clips, 0.2, prng)
+    tr = np.isin(clip_of_row, train_clips)
+    te = np.isin(clip_of_row, test_clips)
+    mean, std = ex.standardiser_from_rows(X[tr])
+    Z = ex.standardise(X, mean, std)
+    t_search = time.time()
+    params, cv = [], []
+    trials = {}
+    for a in range(3):
+        if n_iter > 0:
+            p, c, t = search_axis(Z[tr], y[tr, a], clip_of_row[tr], labels[tr], clips_per_label, n_iter, folds, args.seed + a, AXES[a])
+        else:
+            p, c, t = dict(base_params), None, []
+        params.append(p)
+        cv.append(c)
+        trials[AXES[a]] = t
+    t_search = time.time() - t_search
+    log(f"chosen parameters: {params}")
+    eval_models = []
+    for a in range(3):
+        w = row_weights(labels[tr], clips_per_label, params[a]["class_weight_power"])
+        eval_models.append(fit_forest(Z[tr], y[tr, a], params[a], args.seed + a, w, nthread=args.xgb_threads))
+    _, clip_mae, row_octant, per_clip = evaluate_classifier(eval_models, Z[te], y[te], clip_of_row[te], clips)
+    log(f"clip-level MAE {clip_mae}, label hits {sum(c['hit'] for c in per_clip)}/{len(per_clip)}")
+
+    # Generators on the training split, fed the classifier's out-of-fold PAD (SPEC section 5).
+    ae_epochs = 8 if args.quick else 512
+    oof = oof_predictions(Z[tr], y[tr], clip_of_row[tr], labels[tr], clips_per_label, params, args.seed, folds)
+    ae, latent_models, direct_models = train_generators(Z[tr], oof.astype(np.float32), ae_epochs, args.seed, args.quick, args.xgb_threads)
+    ae_recon = float(np.mean((ae.reconstruct(Z[te]) - Z[te]) ** 2))
+    requests = y[te].astype(np.float32)
+
+    def gen_ae(pads):
+        lat = np.stack([predict(m, pads) for m in latent_models], axis=1)
+        return ae.decode(lat)
+
+    def gen_direct(pads):
+        return np.stack([predict(m, pads) for m in direct_models], axis=1)
+
+    presets = np.array([p for _, p in PRESETS], dtype=np.float32)
+    gen = {"autoencoder": generation_error(eval_models, requests, gen_ae).tolist(),
+           "direct": generation_error(eval_models, requests, gen_direct).tolist(),
+           "autoencoder_presets": generation_error(eval_models, presets, gen_ae).tolist(),
+           "direct_presets": generation_error(eval_models, presets, gen_direct).tolist()}
+    log(f"generation error: {gen}")
+
+    # ---- Row-level random split (what the original code did) ---------------------------------------
+    perm = rng.permutation(len(X))
+    cut = int(0.8 * len(X))
+    rtr, rte = perm[:cut], perm[cut:]
+    rmean, rstd = ex.standardiser_from_rows(X[rtr])
+    RZ = ex.standardise(X, rmean, rstd)
+    row_models = []
+    for a in range(3):
+        w = row_weights(labels[rtr], clips_per_label, params[a]["class_weight_power"])
+        row_models.append(fit_forest(RZ[rtr], y[rtr, a], params[a], args.seed + a, w, nthread=args.xgb_threads))
+    row_mae = np.mean(np.abs(np.stack([predict(row_models[a], RZ[rte]) for a in range(3)], axis=1) - y[rte]), axis=0)
+    log(f"row-level MAE {row_mae}")
+
+    # ---- Shipped models: every labelled clip, the chosen parameters --------------------------------
+    t_final = time.time()
+    fmean, fstd = ex.standardiser_from_rows(X)
+    FZ = ex.standardise(X, fmean, fstd)
+    final = []
+    for a in range(3):
+        w = row_weights(labels, clips_per_label, params[a]["class_weight_power"])
+        final.append(fit_forest(FZ, y[:, a], params[a], args.seed + a, w, nthread=args.xgb_threads))
+    foof = oof_predictions(FZ, y, clip_of_row, labels, clips_per_label, params, args.seed, folds)
+    fae, flatent, fdirect = train_generators(FZ, foof.astype(np.float32), ae_epochs, args.seed, args.quick, args.xgb_threads)
+    files = {}
+    for a, name in enumerate(AXES):
+        files[f"classifier_{name}"] = f"classifier_{name}.json"
+        export_forest(final[a], os.path.join(args.out, files[f"classifier_{name}"]))
+    latent_files = []
+    for k, m in enumerate(flatent):
+        latent_files.append(f"latent_{k}.json")
+        export_forest(m, os.path.join(args.out, latent_files[-1]))
+    direct_files = []
+    for j, m in enumerate(fdirect):
+        direct_files.append(f"direct_{j:02d}.json")
+        export_forest(m, os.path.join(args.out, direct_files[-1]))
+    ex.export_mlp_layers(fae.decoder_layers(), os.path.join(args.out, "decoder.json"),
+                         meta={"maps": "latent(5) -> standardised lma-v1 features", "architecture": "SPEC section 5"})
+    t_final = time.time() - t_final
+
+    # Parity material for the C++ side: standardised rows and Python's own predictions.
+    if args.quick:
+        sample = np.arange(0, len(FZ), max(1, len(FZ) // 400))
+        np.savetxt(os.path.join(args.out, "parity_inputs.csv"), X[sample], delimiter=",", fmt="%.9g")
+        np.savetxt(os.path.join(args.out, "parity_standardised.csv"), FZ[sample], delimiter=",", fmt="%.9g")
+        for a, name in enumerate(AXES):
+            np.savetxt(os.path.join(args.out, f"parity_{name}.csv"), predict(final[a], FZ[sample]), fmt="%.9g")
+        lat = np.stack([predict(m, presets) for m in flatent], axis=1)
+        np.savetxt(os.path.join(args.out, "parity_decoder_inputs.csv"), lat, delimiter=",", fmt="%.9g")
+        np.savetxt(os.path.join(args.out, "parity_decoder.csv"), fae.decode(lat), delimiter=",", fmt="%.9g")
+
+    wall = time.time() - t0
+    hits = sum(c["hit"] for c in per_clip)
+    rare = {}
+    for c in per_clip:
+        if c["label"] in ("sad", "angry", "afraid", "proud"):
+            r = rare.setdefault(c["label"], {"clips": 0, "hits": 0})
+            r["clips"] += 1
+            r["hits"] += int(c["hit"])
+    sizes = {f: file_size(os.path.join(args.out, f)) for f in
+             list(files.values()) + latent_files + direct_files + ["decoder.json"]}
+    names, matrix = confusion(per_clip)
+    metrics = {
+        "mode": "quick" if args.quick else "full",
+        "data": {"clips": len(clips), "rows": int(len(X)), "skipped_unlabelled_clips": skipped,
+                 "held_out_clips": len(test_clips), "train_clips": len(train_clips)},
+        "classifier": {
+            "params": dict(zip(AXES, params)), "cv_mae": dict(zip(AXES, cv)),
+            "clip_split_mae": dict(zip(AXES, map(float, clip_mae))), "clip_split_mae_mean": float(np.mean(clip_mae)),
+            "row_split_mae": dict(zip(AXES, map(float, row_mae))), "row_split_mae_mean": float(np.mean(row_mae)),
+            "nearest_label_accuracy": hits / max(1, len(per_clip)),
+            "clip_octant_accuracy": float(np.mean([c["octant_hit"] for c in per_clip])) if per_clip else 0.0,
+            "row_octant_accuracy": row_octant, "rare_labels": rare,
+            "trees_per_axis": [int(p["n_estimators"]) for p in params],
+        },
+        "generator": {"autoencoder_reconstruction_mse": ae_recon,
+                      "generation_error": {k: dict(zip(AXES, v)) for k, v in gen.items()},
+                      "generation_error_mean": {k: float(np.mean(v)) for k, v in gen.items()},
+                      "autoencoder_epochs": ae_epochs},
+        "sizes_bytes": sizes, "total_bytes": int(sum(sizes.values())),
+        "times_s": {"features": t_feat, "search": t_search, "final_models": t_final, "total": wall},
+        "per_clip": per_clip, "confusion": {"labels": names, "matrix": matrix},
+        "search_trials": trials,
+    }
+    summary = {"classifier.clip_split_mae_mean": metrics["classifier"]["clip_split_mae_mean"],
+               "classifier.row_split_mae_mean": metrics["classifier"]["row_split_mae_mean"],
+               "classifier.nearest_label_accuracy": metrics["classifier"]["nearest_label_accuracy"],
+               "generator.autoencoder_mean": metrics["generator"]["generation_error_mean"]["autoencoder"],
+               "generator.direct_mean": metrics["generator"]["generation_error_mean"]["direct"]}
+    ex.write_bundle_manifest(
+        os.path.join(args.out, "eemc-models.json"),
+        classifier={n: files[f"classifier_{n}"] for n in AXES},
+        standardiser=(fmean, fstd),
+        generator={"latent_forests": latent_files, "decoder": "decoder.json", "direct_forests": direct_files},
+        provenance={"data": "Bandai-Namco-Research-Motiondataset 1+2, walk/run/dash, labelled styles "
+                            f"({len(clips)} clips, {len(X)} feature rows); CC BY-NC 4.0",
+                    "created": datetime.date.today().isoformat(),
+                    "notes": ("quick CI models, not for use" if args.quick else "shipped models") +
+                             f"; seed {args.seed}; tools/train/train.py",
+                    "metrics": summary})
+    with open(os.path.join(args.out, "metrics.json"), "w") as f:
+        json.dump(metrics, f, indent=1, allow_nan=False)
+        f.write("\n")
+    write_report(os.path.join(args.out, "REPORT.md"), metrics)
+    log(f"done in {wall:.0f} s; models in {args.out} ({metrics['total_bytes'] / 1e6:.2f} MB)")
+
+
+PRESETS = [("Sad", (-0.6, -0.4, -0.3)), ("Confident", (0.3, 0.3, 0.9)), ("Tired", (0.1, -0.75, -0.25)),
+           ("Afraid", (-0.6, 0.7, -0.8)), ("Angry", (-0.5, 0.8, 0.9)), ("Happy", (0.8, 0.5, 0.15)),
+           ("Neutral", (0.05, -0.05, 0.0)), ("Proud", (0.4, 0.2, 0.35)), ("Active", (0.1, 0.6, 0.4))]
+
+
+def write_report(path, m):
+    c, g = m["classifier"], m["generator"]
+    f3 = lambda d: " / ".join(f"{d[a]:.4f}" for a in AXES)  # noqa: E731
+    lines = [
+        "# EEMC model report",
+        "",
+        f"Written by `tools/train/train.py` ({m['mode']} mode) — never edited by hand. "
+        f"Data: {m['data']['clips']} labelled clips, {m['data']['rows']} feature rows; "
+        f"skipped unlabelled clips: {m['data']['skipped_unlabelled_clips']}.",
+        "",
+        "## Classifier (LMA features -> PAD), MAE P / A / D",
+        "",
+        "| protocol | P / A / D | mean | paper |",
+        "|---|---|---|---|",
+        f"| clip-level held-out ({m['data']['held_out_clips']} clips, stratified by label) | {f3(c['clip_split_mae'])} | "
+        f"{c['clip_split_mae_mean']:.4f} | — |",
+        f"| row-level random 80/20 (neighbouring windows leak) | {f3(c['row_split_mae'])} | {c['row_split_mae_mean']:.4f} | "
+        "0.0216 / 0.0618 / 0.0344 |",
+        "",
+        f"Nearest display label (clip-final rule, SPEC §4) on held-out clips: **{100 * c['nearest_label_accuracy']:.1f} %**; "
+        f"octant accuracy per clip {100 * c['clip_octant_accuracy']:.1f} %, per window {100 * c['row_octant_accuracy']:.1f} %.",
+        "",
+        "Rare dataset-1 labels on held-out clips: " +
+        (", ".join(f"{k} {v['hits']}/{v['clips']}" for k, v in sorted(c["rare_labels"].items())) or "none held out") + ".",
+        "",
+        f"Chosen parameters per axis (grouped {2 if m['mode'] == 'quick' else 4}-fold randomised search): "
+        + "; ".join(f"{a}: {c['params'][a]}" for a in AXES),
+        "",
+        "## Generator (PAD -> features), generation error (classify the generated features, MAE to the request)",
+        "",
+        "| mode | requests | P / A / D | mean | paper |",
+        "|---|---|---|---|---|",
+        f"| autoencoder | held-out rows' labels | {f3(g['generation_error']['autoencoder'])} | "
+        f"{g['generation_error_mean']['autoencoder']:.4f} | 0.195 / 0.244 / 0.144 (0.194) |",
+        f"| direct | held-out rows' labels | {f3(g['generation_error']['direct'])} | {g['generation_error_mean']['direct']:.4f} | 0.205 |",
+        f"| autoencoder | the 9 presets | {f3(g['generation_error']['autoencoder_presets'])} | "
+        f"{g['generation_error_mean']['autoencoder_presets']:.4f} | — |",
+        f"| direct | the 9 presets | {f3(g['generation_error']['direct_presets'])} | {g['generation_error_mean']['direct_presets']:.4f} | — |",
+        "",
+        f"Autoencoder reconstruction MSE (standardised features, held-out clips): {g['autoencoder_reconstruction_mse']:.4f}; "
+        f"{g['autoencoder_epochs']} epochs.",
+        "",
+        "## Confusion matrix (held-out clips, display labels; rows = truth, columns = prediction)",
+        "",
+        "| truth \\ predicted | " + " | ".join(m["confusion"]["labels"]) + " |",
+        "|---|" + "---|" * len(m["confusion"]["labels"]),
+    ]
+    for t in m["confusion"]["labels"]:
+        lines.append(f"| {t} | " + " | ".join(str(m["confusion"]["matrix"][t][p]) for p in m["confusion"]["labels"]) + " |")
+    lines += [
+        "",
+        "## Size and time",
+        "",
+        f"Total model size {m['total_bytes'] / 1e6:.2f} MB ({len(m['sizes_bytes'])} files); classifier trees per axis "
+        f"{c['trees_per_axis']} (the paper: 5,000 per axis).",
+        f"Wall time {m['times_s']['total'] / 60:.1f} min (features {m['times_s']['features']:.0f} s, "
+        f"search {m['times_s']['search']:.0f} s, final models {m['times_s']['final_models']:.0f} s).",
+        "",
+    ]
+    with open(path, "w") as f:
+        f.write("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
