@@ -13,10 +13,24 @@
 
 #include "models_test_util.hpp"
 
+// Under AddressSanitizer the runtime owns operator new (and checks new/free pairing), so the counting
+// replacement is left out there and the test is skipped; the Release and TSan builds run it.
+#if defined(__SANITIZE_ADDRESS__)
+#define EEMC_COUNT_ALLOCATIONS 0
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define EEMC_COUNT_ALLOCATIONS 0
+#endif
+#endif
+#ifndef EEMC_COUNT_ALLOCATIONS
+#define EEMC_COUNT_ALLOCATIONS 1
+#endif
+
 namespace {
 thread_local std::size_t tAllocations = 0;
 }
 
+#if EEMC_COUNT_ALLOCATIONS
 // GCC flags free() on memory from operator new; here both sides of the pair are ours and use malloc/free.
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic push
@@ -32,11 +46,16 @@ void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic pop
 #endif
+#endif
 
 using namespace eemc;
 using eemc_test::modelData;
 
 TEST_CASE("no allocation: the counter sees allocations (control)", "[noalloc]") {
+  if (!EEMC_COUNT_ALLOCATIONS) {
+    WARN("allocation counting is off under AddressSanitizer");
+    return;
+  }
   const std::size_t before = tAllocations;
   auto* v = new std::vector<int>(100);
   delete v;
@@ -44,6 +63,10 @@ TEST_CASE("no allocation: the counter sees allocations (control)", "[noalloc]") 
 }
 
 TEST_CASE("no allocation in predict paths", "[noalloc][gbt][mlp][bundle]") {
+  if (!EEMC_COUNT_ALLOCATIONS) {
+    WARN("allocation counting is off under AddressSanitizer");
+    return;
+  }
   auto forest = GradientBoostedForest::loadFile(modelData("gbt/d12_t8_missing.json"));
   auto mlp = Mlp::loadFile(modelData("mlp/tanh_scaled.json"));
   auto bundle = ModelBundle::load(modelData("bundle/eemc-models.json"));
