@@ -14,6 +14,7 @@ int runInfo(int argc, char** argv);
 int runFeatures(int argc, char** argv);
 int runSampleWalk(int argc, char** argv);
 int runClassify(int argc, char** argv);
+int runEdit(int argc, char** argv);
 int runPredict(int argc, char** argv);
 
 inline constexpr Command kCommands[] = {
@@ -22,6 +23,7 @@ inline constexpr Command kCommands[] = {
     {"sample-walk", "sample-walk -o OUT.bvh [--seconds S]  write the bundled procedural neutral walk", runSampleWalk},
     {"predict", "predict --model M.json --input X.csv  evaluate an XGBoost JSON forest or eemc MLP, one line per row", runPredict},
     {"classify", "classify FILE.bvh [--models DIR] [--json]  clip-final PAD, nearest emotion, live estimate per window", runClassify},
+    {"edit", "edit IN.bvh (--emotion NAME | --pad P,A,D) -o OUT.bvh [--intensity X] [--generator ae|direct] [--json]  restyle a clip", runEdit},
 };
 
 }  // namespace eemc::cli

@@ -1,0 +1,399 @@
+#pragma once
+// EmotionController<Skeleton>: the facade a game calls every frame. update() takes the baseline
+// (unedited) pose and writes the edited one; classify() tells what the shown motion conveys;
+// setTargetPAD() asks for an emotion at any time. Synthesis (generator + coefficient fit) is
+// amortised across frames, one small stage per update(), so no frame ever waits for it; the previous
+// edit stays on screen until the new one is ready, then the two blend over the transition time.
+// After create() the per-frame path allocates nothing.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <eemc/emotion_labels.hpp>
+#include <eemc/heading_frame.hpp>
+#include <eemc/heuristic_rules.hpp>
+#include <eemc/jacobian_ik_solver.hpp>
+#include <eemc/lma_feature_extractor.hpp>
+#include <eemc/model_bundle.hpp>
+#include <eemc/pad.hpp>
+#include <eemc/pad_estimate.hpp>
+#include <eemc/pose.hpp>
+#include <eemc/powell_minimizer.hpp>
+#include <eemc/result.hpp>
+#include <eemc/rule_coefficients.hpp>
+#include <eemc/skeleton_traits.hpp>
+
+namespace eemc {
+
+enum class GeneratorMode { kAutoencoder, kDirect };
+enum class ClassificationStatus { kStopped, kInProgress, kFinished };
+enum class SynthesisStatus { kIdle, kInProgress, kReady };
+
+inline const char* toString(ClassificationStatus s) {
+  return s == ClassificationStatus::kStopped ? "stopped" : s == ClassificationStatus::kInProgress ? "in progress" : "finished";
+}
+inline const char* toString(SynthesisStatus s) {
+  return s == SynthesisStatus::kIdle ? "idle" : s == SynthesisStatus::kInProgress ? "in progress" : "ready";
+}
+
+struct ControllerSettings {
+  double transitionSeconds = 0.5;  // blend time between edits (and into/out of an edit)
+  double intensity = 1.0;          // [0, 1]; scales every rule's displacement and the neck pitch
+  GeneratorMode generator = GeneratorMode::kAutoencoder;
+  int baselineCapacity = 60;       // baseline keyframes kept for the coefficient fit (60 = the last 10 s)
+  int minBaselineKeyframes = 6;    // synthesis waits for this much baseline (1 s)
+  IkSettings ik;
+  PowellSettings powell;
+};
+
+struct Classification {
+  Pad live;                       // mean of the last 10 keyframe predictions
+  NearestLabel nearest;           // closest emotion label to `live`
+  ClassificationStatus status = ClassificationStatus::kStopped;  // finished once 10 keyframes are in
+  std::int64_t keyframes = 0;
+};
+
+// What the controller did on the last frame, for tools and tests.
+struct FrameReport {
+  bool edited = false;      // IK ran (some edit had non-zero weight)
+  double blend = 0.0;       // progress of the current transition, 0..1
+  IkReport ik;
+};
+
+template <HumanoidSkeleton S>
+class EmotionController {
+ public:
+  // `skeleton` must outlive the controller; `models` is shared (immutable) between characters.
+  static Result<EmotionController> create(const S& skeleton, std::shared_ptr<const ModelBundle> models,
+                                          ControllerSettings settings = {}) {
+    if (!models) return makeError(ErrorCode::kInvalidArgument, "EmotionController: no model bundle");
+    if (!models->hasGenerator()) return makeError(ErrorCode::kInvalidArgument, "EmotionController: the model bundle has no generator");
+    if (settings.generator == GeneratorMode::kDirect && !models->hasDirectForests())
+      return makeError(ErrorCode::kInvalidArgument, "EmotionController: direct generator requested but the bundle has no direct forests");
+    if (!(settings.transitionSeconds >= 0.0) || !(settings.intensity >= 0.0 && settings.intensity <= 1.0) ||
+        settings.baselineCapacity < 1 || settings.minBaselineKeyframes < 1 || settings.minBaselineKeyframes > settings.baselineCapacity)
+      return makeError(ErrorCode::kInvalidArgument, "EmotionController: settings out of range (transition >= 0, intensity in [0, 1], "
+                                                    "1 <= minBaselineKeyframes <= baselineCapacity)");
+    auto ik = JacobianIkSolver<S>::create(skeleton, settings.ik);
+    if (!ik) return ik.error();
+    const double L = bodyScaleOf(skeleton);
+    auto baselineExtractor = LmaFeatureExtractor::create(L);
+    if (!baselineExtractor) return baselineExtractor.error();
+
+    EmotionController c(skeleton, std::move(models), settings, std::move(ik).value(), *baselineExtractor);
+    return c;
+  }
+
+  // One frame. `translations`/`rotations` are the baseline pose (local, skeleton units); the edited
+  // pose is written to the out spans (which may alias the inputs). On bad input (NaN, wrong size,
+  // dt <= 0) nothing changes, the last good edited pose is written, and the error says why.
+  Status update(std::span<const Vec3> translations, std::span<const Quat> rotations, double dt,
+                std::span<Vec3> outTranslations, std::span<Quat> outRotations) {
+    using T = SkeletonTraits<S>;
+    const int n = T::jointCount(*skeleton_);
+    if (static_cast<int>(outTranslations.size()) != n || static_cast<int>(outRotations.size()) != n)
+      return makeError(ErrorCode::kInvalidArgument, "EmotionController::update: output spans must have one entry per joint");
+    auto rejectWithLastGood = [&](Error e) {
+      if (haveGood_) {
+        std::copy(edited_.translations.begin(), edited_.translations.end(), outTranslations.begin());
+        std::copy(edited_.rotations.begin(), edited_.rotations.end(), outRotations.begin());
+      }
+      return Status(std::move(e));
+    };
+    if (auto st = validatePose(*skeleton_, translations, rotations); !st) return rejectWithLastGood(st.error());
+    if (haveGood_ && !(dt > 0.0 && dt <= kLmaMaxStep))
+      return rejectWithLastGood(makeError(ErrorCode::kInvalidArgument, "EmotionController::update: dt must be in (0, 1/6] s, got " + std::to_string(dt)));
+    const double step = haveGood_ ? dt : 0.0;
+
+    // Baseline: FK, roles, heading frame, features (recorded for the fit) and classification.
+    std::copy(translations.begin(), translations.end(), edited_.translations.begin());
+    std::copy(rotations.begin(), rotations.end(), edited_.rotations.begin());
+    forwardKinematics(*skeleton_, edited_, worldPos_, worldRot_);
+    canonicalRolePositions(*skeleton_, worldPos_, baselineRoles_);
+    computeHeadingFrame(baselineRoles_[index(Role::kPelvis)], baselineRoles_[index(Role::kLeftHip)],
+                        baselineRoles_[index(Role::kRightHip)], heading_, &heading_);
+    if (auto k = baselineExtractor_.push(baselineRoles_, step); k.ok() && *k) {
+      const LmaKeyframe& kf = baselineExtractor_.keyframe();
+      recordBaseline(kf.features);
+      const Pad pad = models_->classify(kf.features);
+      baselineLive_.add(pad);
+      baselineFinal_.add(pad);
+    }
+
+    advanceSynthesis();
+    transitionElapsed_ += step;
+    report_ = FrameReport{};
+    report_.blend = transitionBlend();
+    applyEdit();
+
+    // Classify what is shown.
+    forwardKinematics(*skeleton_, edited_, worldPos_, worldRot_);
+    canonicalRolePositions(*skeleton_, worldPos_, shownRoles_);
+    if (auto k = shownExtractor_.push(shownRoles_, step); k.ok() && *k) {
+      const Pad pad = models_->classify(shownExtractor_.keyframe().features);
+      shownLive_.add(pad);
+      shownFinal_.add(pad);
+    }
+    std::copy(edited_.translations.begin(), edited_.translations.end(), outTranslations.begin());
+    std::copy(edited_.rotations.begin(), edited_.rotations.end(), outRotations.begin());
+    haveGood_ = true;
+    return {};
+  }
+
+  Status update(const Pose& baseline, double dt, Pose& edited) {
+    if (edited.jointCount() != SkeletonTraits<S>::jointCount(*skeleton_))
+      return makeError(ErrorCode::kInvalidArgument, "EmotionController::update: edited pose has the wrong joint count");
+    return update(baseline.translations, baseline.rotations, dt, edited.translations, edited.rotations);
+  }
+
+  // Any frame, any number of times; the latest request wins. PAD axes must be finite, in [-1, 1].
+  Status setTargetPAD(float p, float a, float d) { return setTargetPAD(Pad{p, a, d}); }
+  Status setTargetPAD(const Pad& pad) {
+    if (!isValidPad(pad))
+      return makeError(ErrorCode::kInvalidArgument, "setTargetPAD: every axis must be a finite number in [-1, 1], got (" +
+                                                        std::to_string(pad.p) + ", " + std::to_string(pad.a) + ", " + std::to_string(pad.d) + ")");
+    request_ = pad;
+    stage_ = 0;
+    synthesis_ = SynthesisStatus::kInProgress;
+    return {};
+  }
+  // Back to the baseline, blended over the transition time.
+  void clearTarget() {
+    request_.reset();
+    synthesis_ = SynthesisStatus::kIdle;
+    beginTransition(EditState{});
+  }
+  Status setIntensity(double intensity) {
+    if (!(intensity >= 0.0 && intensity <= 1.0)) return makeError(ErrorCode::kInvalidArgument, "setIntensity: must be in [0, 1]");
+    settings_.intensity = intensity;
+    return {};
+  }
+  Status setTransitionTime(double seconds) {
+    if (!(seconds >= 0.0) || !std::isfinite(seconds)) return makeError(ErrorCode::kInvalidArgument, "setTransitionTime: must be >= 0 s");
+    settings_.transitionSeconds = seconds;
+    return {};
+  }
+
+  // Runs any pending synthesis to completion now. For offline tools; a game lets update() do it.
+  Status finishSynthesis() {
+    while (synthesis_ == SynthesisStatus::kInProgress) {
+      if (baselineCount_ < settings_.minBaselineKeyframes)
+        return makeError(ErrorCode::kInvalidArgument, "finishSynthesis: only " + std::to_string(baselineCount_) +
+                                                          " baseline keyframes recorded; need " + std::to_string(settings_.minBaselineKeyframes));
+      advanceSynthesis();
+    }
+    return lastSynthesisError_.empty() ? Status{} : Status(makeError(ErrorCode::kInvalidArgument, lastSynthesisError_));
+  }
+  // Jumps to the end of the current transition (offline edits start fully applied).
+  void completeTransition() { transitionElapsed_ = settings_.transitionSeconds; }
+  // Starts a new motion stream (e.g. the clip loops): resets extractors and classification, keeps
+  // the recorded baseline features, the edit and the target.
+  void resetStream() {
+    baselineExtractor_.reset();
+    shownExtractor_.reset();
+    baselineLive_.reset();
+    baselineFinal_.reset();
+    shownLive_.reset();
+    shownFinal_.reset();
+    haveGood_ = false;
+  }
+
+  Classification classify() const { return classification(shownLive_); }
+  Classification classifyBaseline() const { return classification(baselineLive_); }
+  Pad clipFinal() const { return shownFinal_.value(); }
+  Pad baselineClipFinal() const { return baselineFinal_.value(); }
+  SynthesisStatus synthesisStatus() const { return synthesis_; }
+  std::optional<Pad> target() const { return request_; }
+  // Coefficients of the edit being shown (or blended toward); all 1 when none.
+  const RuleCoefficients& coefficients() const { return to_.coefficients; }
+  const ControllerSettings& settings() const { return settings_; }
+  const FrameReport& lastFrame() const { return report_; }
+  int baselineKeyframes() const { return baselineCount_; }
+
+ private:
+  struct EditState {
+    bool active = false;
+    RuleCoefficients coefficients = kNeutralCoefficients;
+    Pad pad;
+  };
+  struct Fading {
+    EditState state;
+    double weight = 0.0;  // share of the mix when the current transition started
+  };
+  static constexpr std::size_t kMaxFading = 3;
+
+  EmotionController(const S& skeleton, std::shared_ptr<const ModelBundle> models, const ControllerSettings& settings,
+                    JacobianIkSolver<S> ik, const LmaFeatureExtractor& extractor)
+      : skeleton_(&skeleton), models_(std::move(models)), settings_(settings), ik_(std::move(ik)),
+        baselineExtractor_(extractor), shownExtractor_(extractor), powell_(1, settings.powell) {
+    const int n = SkeletonTraits<S>::jointCount(skeleton);
+    edited_ = Pose(n);
+    worldPos_.resize(n);
+    worldRot_.resize(n);
+    ikWs_.prepare(ik_);
+    genWs_ = models_->makeGeneratorWorkspace();
+    baseline_.assign(static_cast<std::size_t>(settings.baselineCapacity) * kLmaFeatureCount, 0.0f);
+    const auto& scale = models_->standardiser().scale();
+    for (std::size_t j = 0; j < kLmaFeatureCount; ++j) sigma_[j] = scale[j];
+    transitionElapsed_ = settings.transitionSeconds;
+  }
+
+  Classification classification(const LivePadEstimate& live) const {
+    Classification c;
+    c.keyframes = static_cast<std::int64_t>(live.count());
+    c.live = live.value();
+    c.nearest = nearestEmotionLabel(c.live);
+    c.status = live.count() == 0 ? ClassificationStatus::kStopped
+                                 : (live.count() < LivePadEstimate::kWindow ? ClassificationStatus::kInProgress : ClassificationStatus::kFinished);
+    return c;
+  }
+
+  void recordBaseline(const LmaFeatureVector& f) {
+    std::copy(f.begin(), f.end(), baseline_.begin() + static_cast<std::ptrdiff_t>(baselineNext_ * kLmaFeatureCount));
+    baselineNext_ = (baselineNext_ + 1) % settings_.baselineCapacity;
+    baselineCount_ = std::min(baselineCount_ + 1, settings_.baselineCapacity);
+  }
+
+  // One stage per call: 0 = generate target features, 1..7 = fit one coefficient, then commit.
+  void advanceSynthesis() {
+    if (synthesis_ != SynthesisStatus::kInProgress || baselineCount_ < settings_.minBaselineKeyframes) return;
+    if (stage_ == 0) {
+      lastSynthesisError_.clear();
+      const Status st = settings_.generator == GeneratorMode::kDirect ? models_->generateDirect(*request_, targetFeatures_)
+                                                                       : models_->generate(*request_, targetFeatures_, genWs_);
+      if (!st) {
+        lastSynthesisError_ = st.error().message;
+        synthesis_ = SynthesisStatus::kIdle;
+        return;
+      }
+      pending_ = EditState{true, kNeutralCoefficients, *request_};
+      ++stage_;
+      return;
+    }
+    const std::size_t k = static_cast<std::size_t>(stage_ - 1);
+    const std::span<const float> rows(baseline_.data(), static_cast<std::size_t>(baselineCount_) * kLmaFeatureCount);
+    double c = 1.0;
+    const auto kind = static_cast<RuleCoefficient>(k);
+    auto objective = [&](std::span<const double> x) { return ruleCoefficientError(x[0], kind, rows, targetFeatures_, sigma_); };
+    powell_.minimize(objective, std::span<double>(&c, 1));
+    pending_.coefficients[k] = std::isfinite(c) ? c : 1.0;
+    if (++stage_ <= static_cast<int>(kRuleCoefficientCount)) return;
+    beginTransition(pending_);
+    synthesis_ = SynthesisStatus::kReady;
+  }
+
+  double transitionBlend() const {
+    if (settings_.transitionSeconds <= 0.0) return 1.0;
+    const double x = std::clamp(transitionElapsed_ / settings_.transitionSeconds, 0.0, 1.0);
+    return x * x * (3.0 - 2.0 * x);  // smoothstep: no velocity jump at either end
+  }
+
+  // A new transition starts from exactly what is on screen: the current mixture (previous edits
+  // fading out, the current one fading in) is frozen as the new "from" set, so nothing pops even
+  // when requests arrive faster than the transition time. At most kMaxFading edits are kept; the
+  // faintest is dropped (its weight is below 1/kMaxFading of the mix by then).
+  void beginTransition(const EditState& next) {
+    const double b = transitionBlend();
+    std::array<Fading, kMaxFading + 1> merged{};
+    std::size_t m = 0;
+    for (std::size_t i = 0; i < fadingCount_; ++i) merged[m++] = {fading_[i].state, fading_[i].weight * (1.0 - b)};
+    if (to_.active) merged[m++] = {to_, b};
+    std::sort(merged.begin(), merged.begin() + static_cast<std::ptrdiff_t>(m), [](const Fading& x, const Fading& y) { return x.weight > y.weight; });
+    fadingCount_ = 0;
+    for (std::size_t i = 0; i < m && fadingCount_ < kMaxFading; ++i)
+      if (merged[i].weight > 1e-9) fading_[fadingCount_++] = merged[i];
+    to_ = next;
+    transitionElapsed_ = 0.0;
+  }
+
+  void applyEdit() {
+    const double b = report_.blend;
+    double total = 0.0;
+    for (std::size_t i = 0; i < fadingCount_; ++i) total += fading_[i].weight * (1.0 - b);
+    if (to_.active) total += b;
+    if (total * settings_.intensity <= 0.0) return;  // edited_ already holds the baseline pose
+    const double s = ik_.bodyFactor();
+    for (std::size_t r = 0; r < kRoleCount; ++r) localRoles_[r] = heading_.toLocal(baselineRoles_[r]);
+    const RuleTargets none = baselineTargets();
+    RuleTargets blended = none;
+    double pitchSum = 0.0;
+    auto accumulate = [&](const EditState& e, double w) {
+      if (w <= 0.0) return;
+      const RuleTargets t = applyHeuristicRules(localRoles_, e.coefficients, e.pad, s);
+      blended.pelvis += w * (t.pelvis - none.pelvis);
+      blended.neck += w * (t.neck - none.neck);
+      for (int side = 0; side < 2; ++side) {
+        blended.wrist[side] += w * (t.wrist[side] - none.wrist[side]);
+        blended.elbow[side] += w * (t.elbow[side] - none.elbow[side]);
+        blended.ankle[side] += w * (t.ankle[side] - none.ankle[side]);
+      }
+      pitchSum += w * t.neckPitch;
+    };
+    const double k = settings_.intensity;
+    for (std::size_t i = 0; i < fadingCount_; ++i) accumulate(fading_[i].state, k * fading_[i].weight * (1.0 - b));
+    if (to_.active) accumulate(to_, k * b);
+    const double weight = k * total;
+    IkTargets targets;
+    targets.pelvis = heading_.toWorld(blended.pelvis);
+    targets.positions = {heading_.toWorld(blended.neck),     heading_.toWorld(blended.wrist[0]), heading_.toWorld(blended.wrist[1]),
+                         heading_.toWorld(blended.elbow[0]), heading_.toWorld(blended.elbow[1]), heading_.toWorld(blended.ankle[0]),
+                         heading_.toWorld(blended.ankle[1])};
+    report_.ik = ik_.solve(*skeleton_, edited_.translations, edited_.rotations, targets, heading_, ikWs_);
+    ik_.setNeckPitch(*skeleton_, edited_.translations, edited_.rotations, heading_, pitchSum / weight, ikWs_, std::min(1.0, weight));
+    report_.edited = true;
+  }
+
+  RuleTargets baselineTargets() const {
+    RuleTargets t;
+    t.pelvis = localRoles_[index(Role::kPelvis)];
+    t.neck = localRoles_[index(Role::kNeck)];
+    t.wrist[0] = localRoles_[index(Role::kLeftWrist)];
+    t.wrist[1] = localRoles_[index(Role::kRightWrist)];
+    t.elbow[0] = localRoles_[index(Role::kLeftElbow)];
+    t.elbow[1] = localRoles_[index(Role::kRightElbow)];
+    t.ankle[0] = localRoles_[index(Role::kLeftAnkle)];
+    t.ankle[1] = localRoles_[index(Role::kRightAnkle)];
+    return t;
+  }
+
+  const S* skeleton_;
+  std::shared_ptr<const ModelBundle> models_;
+  ControllerSettings settings_;
+  JacobianIkSolver<S> ik_;
+  IkWorkspace ikWs_;
+  ModelBundle::GeneratorWorkspace genWs_;
+  LmaFeatureExtractor baselineExtractor_, shownExtractor_;
+  LivePadEstimate baselineLive_, shownLive_;
+  ClipFinalPad baselineFinal_, shownFinal_;
+  PowellMinimizer powell_;
+
+  Pose edited_;
+  std::vector<Vec3> worldPos_;
+  std::vector<Quat> worldRot_;
+  PerRole<Vec3> baselineRoles_{}, shownRoles_{}, localRoles_{};
+  HeadingFrame heading_;
+  bool haveGood_ = false;
+
+  std::vector<float> baseline_;  // ring of baselineCapacity x 25 raw features
+  int baselineNext_ = 0, baselineCount_ = 0;
+  std::array<double, kLmaFeatureCount> sigma_{};
+
+  std::optional<Pad> request_;
+  SynthesisStatus synthesis_ = SynthesisStatus::kIdle;
+  int stage_ = 0;
+  LmaFeatureVector targetFeatures_{};
+  EditState pending_, to_;
+  std::array<Fading, kMaxFading> fading_{};
+  std::size_t fadingCount_ = 0;
+  double transitionElapsed_ = 0.0;
+  std::string lastSynthesisError_;
+  FrameReport report_;
+};
+
+}  // namespace eemc
