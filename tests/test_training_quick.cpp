@@ -48,6 +48,9 @@ TEST_CASE("Training pipeline --quick: Python and C++ agree, classify works", "[t
 
   // Raw features -> C++ standardise + forests must equal Python's predictions on the same rows.
   const auto raw = readCsv(out + "/parity_inputs.csv");
+  REQUIRE(bundle->classifierContextWindows() == 10);
+  const auto context = readCsv(out + "/parity_context.csv");
+  REQUIRE(context.size() == raw.size());
   const char* axes[3] = {"pleasure", "arousal", "dominance"};
   REQUIRE(raw.size() > 100);
   for (int a = 0; a < 3; ++a) {
@@ -55,9 +58,12 @@ TEST_CASE("Training pipeline --quick: Python and C++ agree, classify works", "[t
     REQUIRE(expected.size() == raw.size());
     double worst = 0.0;
     for (std::size_t r = 0; r < raw.size(); ++r) {
-      LmaFeatureVector f{};
-      for (std::size_t j = 0; j < kLmaFeatureCount; ++j) f[j] = static_cast<float>(raw[r][j]);
-      const Pad p = bundle->classify(f);
+      LmaFeatureVector f{}, c{};
+      for (std::size_t j = 0; j < kLmaFeatureCount; ++j) {
+        f[j] = static_cast<float>(raw[r][j]);
+        c[j] = static_cast<float>(context[r][j]);
+      }
+      const Pad p = bundle->classify(f, c);
       worst = std::max(worst, std::abs(p[a] - expected[r][0]) / std::max(1.0, std::abs(expected[r][0])));
     }
     INFO(axes[a] << " worst relative difference " << worst);

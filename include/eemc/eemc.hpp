@@ -4,6 +4,7 @@
 #include <eemc/emotion_controller.hpp>
 #include <eemc/emotion_labels.hpp>
 #include <eemc/euler_channels.hpp>
+#include <eemc/feature_context.hpp>
 #include <eemc/feature_standardiser.hpp>
 #include <eemc/gradient_boosted_forest.hpp>
 #include <eemc/heading_frame.hpp>

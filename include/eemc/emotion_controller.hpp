@@ -16,6 +16,7 @@
 #include <vector>
 
 #include <eemc/emotion_labels.hpp>
+#include <eemc/feature_context.hpp>
 #include <eemc/heading_frame.hpp>
 #include <eemc/heuristic_rules.hpp>
 #include <eemc/jacobian_ik_solver.hpp>
@@ -121,7 +122,8 @@ class EmotionController {
     if (auto k = baselineExtractor_.push(baselineRoles_, step); k.ok() && *k) {
       const LmaKeyframe& kf = baselineExtractor_.keyframe();
       recordBaseline(kf.features);
-      const Pad pad = models_->classify(kf.features);
+      baselineContext_.add(kf.features);
+      const Pad pad = models_->classify(kf.features, baselineContext_.mean());
       baselineLive_.add(pad);
       baselineFinal_.add(pad);
     }
@@ -136,7 +138,9 @@ class EmotionController {
     forwardKinematics(*skeleton_, edited_, worldPos_, worldRot_);
     canonicalRolePositions(*skeleton_, worldPos_, shownRoles_);
     if (auto k = shownExtractor_.push(shownRoles_, step); k.ok() && *k) {
-      const Pad pad = models_->classify(shownExtractor_.keyframe().features);
+      const LmaFeatureVector& features = shownExtractor_.keyframe().features;
+      shownContext_.add(features);
+      const Pad pad = models_->classify(features, shownContext_.mean());
       shownLive_.add(pad);
       shownFinal_.add(pad);
     }
@@ -197,6 +201,8 @@ class EmotionController {
   void resetStream() {
     baselineExtractor_.reset();
     shownExtractor_.reset();
+    baselineContext_.reset();
+    shownContext_.reset();
     baselineLive_.reset();
     baselineFinal_.reset();
     shownLive_.reset();
@@ -231,7 +237,8 @@ class EmotionController {
   EmotionController(const S& skeleton, std::shared_ptr<const ModelBundle> models, const ControllerSettings& settings,
                     JacobianIkSolver<S> ik, const LmaFeatureExtractor& extractor)
       : skeleton_(&skeleton), models_(std::move(models)), settings_(settings), ik_(std::move(ik)),
-        baselineExtractor_(extractor), shownExtractor_(extractor), powell_(1, settings.powell) {
+        baselineExtractor_(extractor), shownExtractor_(extractor), baselineContext_(models_->classifierContextWindows()),
+        shownContext_(models_->classifierContextWindows()), powell_(1, settings.powell) {
     const int n = SkeletonTraits<S>::jointCount(skeleton);
     edited_ = Pose(n);
     worldPos_.resize(n);
@@ -369,6 +376,7 @@ class EmotionController {
   IkWorkspace ikWs_;
   ModelBundle::GeneratorWorkspace genWs_;
   LmaFeatureExtractor baselineExtractor_, shownExtractor_;
+  FeatureContext baselineContext_, shownContext_;
   LivePadEstimate baselineLive_, shownLive_;
   ClipFinalPad baselineFinal_, shownFinal_;
   PowellMinimizer powell_;

@@ -23,6 +23,9 @@
 
 namespace eemc {
 
+// Classifier inputs past the 25 features are named with this prefix + the feature name.
+inline constexpr std::string_view kContextFeaturePrefix = "context_mean_";
+
 struct BundleProvenance {
   std::string data;     // what the models were trained on
   std::string created;  // ISO date
@@ -54,8 +57,14 @@ class ModelBundle {
   const BundleProvenance& provenance() const noexcept { return provenance_; }
   const std::filesystem::path& manifestPath() const noexcept { return manifest_; }
 
+  // Keyframes whose mean the classifier also sees (manifest "classifier_context.windows"); 0 = none.
+  int classifierContextWindows() const noexcept { return contextWindows_; }
   // PAD of one raw (unstandardised) feature vector: standardise, then the three forests. No allocation.
+  // With a context classifier, `contextMean` is the mean raw features of the last
+  // classifierContextWindows() keyframes (FeatureContext keeps it); the one-argument form treats
+  // the vector as a steady motion, its own context.
   Pad classify(std::span<const float, kLmaFeatureCount> rawFeatures) const noexcept;
+  Pad classify(std::span<const float, kLmaFeatureCount> rawFeatures, std::span<const float, kLmaFeatureCount> contextMean) const noexcept;
 
   GeneratorWorkspace makeGeneratorWorkspace() const;
   // Autoencoder mode: latent forests -> decoder -> de-standardise into raw features. No allocation.
@@ -72,6 +81,7 @@ class ModelBundle {
   std::vector<GradientBoostedForest> direct_;
   BundleProvenance provenance_;
   std::filesystem::path manifest_;
+  int contextWindows_ = 0;
 };
 
 }  // namespace eemc

@@ -7,6 +7,7 @@
 
 #include <eemc/bvh.hpp>
 #include <eemc/emotion_labels.hpp>
+#include <eemc/feature_context.hpp>
 #include <eemc/lma_clip_features.hpp>
 #include <eemc/model_bundle.hpp>
 #include <eemc/pad_estimate.hpp>
@@ -28,13 +29,15 @@ int runClassify(int argc, char** argv) {
   auto keyframes = extractClipFeatures(*clip);
   if (!keyframes) return fail(Error{keyframes.error().code, path + ": " + keyframes.error().message});
 
+  FeatureContext context(bundle->classifierContextWindows());
   LivePadEstimate live;
   ClipFinalPad final;
   nlohmann::json liveJson = nlohmann::json::array();
   const bool json = args.has("--json");
   if (!json) std::printf("file: %s\nlive estimate (mean of the last %zu windows):\n       t       P       A       D\n", path.c_str(), LivePadEstimate::kWindow);
   for (const LmaKeyframe& k : *keyframes) {
-    const Pad pad = bundle->classify(k.features);
+    context.add(k.features);
+    const Pad pad = bundle->classify(k.features, context.mean());
     live.add(pad);
     final.add(pad);
     const Pad l = live.value();

@@ -194,11 +194,13 @@ def label_table():
     return [{"key": k, "display": d, "source_styles": s, "pad": [p, a, dd]} for k, d, s, p, a, dd in EMOTION_LABELS]
 
 
-def write_bundle_manifest(path, classifier, standardiser, generator=None, provenance=None):
+def write_bundle_manifest(path, classifier, standardiser, generator=None, provenance=None, classifier_context_windows=0):
     """Write models/eemc-models.json. classifier: {"pleasure": file, "arousal": file, "dominance": file};
     standardiser: (mean, raw std) over the 25 features (eemc applies guard_std on load); generator: {"latent_forests": [5 files],
     "decoder": file, "direct_forests": [25 files] (optional)}; file names are relative to the manifest.
-    provenance: {"data": str, "created": ISO date (default today), "metrics": {name: number or nested}}."""
+    provenance: {"data": str, "created": ISO date (default today), "metrics": {name: number or nested}}.
+    classifier_context_windows > 0: the classifier forests take 50 inputs, the 25 standardised features and
+    the standardised mean of the last N windows' features ("context_mean_" + name)."""
     mean, std = standardiser
     prov = dict(provenance or {})
     prov.setdefault("created", datetime.date.today().isoformat())
@@ -210,6 +212,7 @@ def write_bundle_manifest(path, classifier, standardiser, generator=None, proven
         "standardiser": {"mean": _finite_list(mean, "mean"), "std": _finite_list(std, "std")},
         "labels": label_table(),
         "classifier": dict(classifier),
+        **({"classifier_context": {"windows": int(classifier_context_windows)}} if classifier_context_windows else {}),
         "provenance": prov,
     }
     if generator is not None:

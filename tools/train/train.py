@@ -38,7 +38,7 @@ NAME_RE = re.compile(r"^dataset-(\d)_([a-z-]+)_([a-z-]+)_(\d+)\.bvh$")
 
 # Randomised-search space for every forest (classifier axes); documented in docs/training.md.
 SEARCH_SPACE = {
-    "n_estimators": [150, 250, 400, 600],
+    "n_estimators": [150, 250, 400],
     "max_depth": [4, 5, 6, 7, 8],
     "learning_rate": [0.03, 0.05, 0.08, 0.12],
     "subsample": [0.6, 0.75, 0.9, 1.0],
@@ -138,9 +138,34 @@ def fit_forest(X, y, params, seed, weight=None, nthread=1):
                       "subsample": p["subsample"], "colsample_bytree": p["colsample_bytree"],
                       "min_child_weight": p["min_child_weight"], "lambda": p["reg_lambda"], "seed": seed,
                       "nthread": nthread, "tree_method": "hist", "base_score": float(np.average(y, weights=weight))}
-    d = xgb.DMatrix(X, label=y, weight=weight, nthread=nthread,
-                    feature_names=ex.LMA_FEATURE_NAMES if X.shape[1] == 25 else None)
+    d = xgb.DMatrix(X, label=y, weight=weight, nthread=nthread, feature_names=input_names(X.shape[1]))
     return xgb.train(booster_params, d, num_boost_round=p["n_estimators"])
+
+
+def input_names(columns):
+    """Classifier inputs: the 25 features of the window, then (with context) their mean over the last
+    windows. Generator forests take PAD (3 columns) and are left unnamed."""
+    if columns == 25:
+        return ex.LMA_FEATURE_NAMES
+    if columns == 50:
+        return ex.LMA_FEATURE_NAMES + ["context_mean_" + n for n in ex.LMA_FEATURE_NAMES]
+    return None
+
+
+def context_means(feats, windows):
+    """Per clip, the mean of each window's features over it and the windows - 1 before it (fewer at the
+    start of a clip), as the runtime's FeatureContext computes it while streaming."""
+    out = []
+    for f in feats:
+        c = np.cumsum(np.vstack([np.zeros((1, f.shape[1])), f]), axis=0)
+        idx = np.arange(1, len(f) + 1)
+        lo = np.maximum(0, idx - windows)
+        out.append((c[idx] - c[lo]) / (idx - lo)[:, None])
+    return out
+
+
+def classifier_input(Z, ZC):
+    return Z if ZC is None else np.hstack([Z, ZC]).astype(np.float32)
 
 
 def predict(booster, X):
@@ -191,7 +216,10 @@ def search_axis(X, y, groups, labels, clips_per_label, n_iter, folds, seed, axis
             errs.append(float(np.mean(np.abs(predict(b, X[va]) - y[va]))))
         trials.append({"params": params, "cv_mae": float(np.mean(errs))})
         log(f"  search {axis_name} {ci + 1}/{len(candidates)}: cv MAE {np.mean(errs):.4f} {params}")
-    best = min(trials, key=lambda t: t["cv_mae"])
+    # Prefer small models: the cheapest candidate (trees x 2^depth) within 2 % of the best CV error.
+    best_mae = min(t["cv_mae"] for t in trials)
+    good = [t for t in trials if t["cv_mae"] <= 1.02 * best_mae]
+    best = min(good, key=lambda t: (t["params"]["n_estimators"] * 2 ** t["params"]["max_depth"], t["cv_mae"]))
     return best["params"], best["cv_mae"], trials
 
 
@@ -220,21 +248,25 @@ def confusion(per_clip):
     return names, m
 
 
-def generation_error(models, requests, generate):
-    """Paper's metric: classify generated (standardised) features, MAE to the requested PAD."""
-    z = generate(requests)
-    got = np.stack([predict(models[a], z.astype(np.float32)) for a in range(3)], axis=1)
+def generation_error(models, requests, generate, context):
+    """Paper's metric: classify generated (standardised) features, MAE to the requested PAD. A generated
+    vector stands for a steady motion, so with context it is also its own context mean."""
+    z = generate(requests).astype(np.float32)
+    x = classifier_input(z, z if context else None)
+    got = np.stack([predict(models[a], x) for a in range(3)], axis=1)
     return np.mean(np.abs(got - requests), axis=0)
 
 
 def slim_forest(src, dst):
-    """XGBoost's JSON without what eemc never reads (gain, hessians, base weights, parents): about half
-    the size, still parsed by eemc's loader. XGBoost itself keeps loading the full file."""
+    """XGBoost's JSON without what eemc never reads (gain, hessians, base weights, parents), thresholds
+    and leaves written as the shortest decimal of their float32 value (which names the same float):
+    about a third of the size, still parsed by eemc's loader. XGBoost itself keeps the full file."""
     with open(src) as f:
         model = json.load(f)
     for tree in model["learner"]["gradient_booster"]["model"]["trees"]:
         for field in ("loss_changes", "sum_hessian", "base_weights", "parents"):
             tree.pop(field, None)
+        tree["split_conditions"] = [float(str(np.float32(v))) for v in tree["split_conditions"]]
     with open(dst, "w") as f:
         json.dump(model, f, separators=(",", ":"), allow_nan=False)
 
@@ -284,6 +316,8 @@ def main():
     ap.add_argument("--jobs", type=int, default=2, help="parallel feature extraction processes")
     ap.add_argument("--xgb-threads", type=int, default=1)
     ap.add_argument("--seed", type=int, default=20261212)
+    ap.add_argument("--context-windows", type=int, default=10,
+                    help="classifier also sees the mean features of the last N windows (0: the window alone)")
     args = ap.parse_args()
     t0 = time.time()
     if not os.path.exists(args.eemc):
@@ -309,6 +343,8 @@ def main():
         feats = extract_features(args.eemc, clips, args.jobs, work)
         t_feat = time.time() - t_feat
     X = np.concatenate(feats).astype(np.float64)
+    ctx = args.context_windows
+    XC = np.concatenate(context_means(feats, ctx)).astype(np.float32).astype(np.float64) if ctx > 0 else None
     clip_of_row = np.concatenate([np.full(len(f), i) for i, f in enumerate(feats)])
     y = np.array([clips[i]["pad"] for i in clip_of_row], dtype=np.float64)
     labels = np.array([clips[i]["label"] for i in clip_of_row])
@@ -327,12 +363,13 @@ def main():
     te = np.isin(clip_of_row, test_clips)
     mean, std = ex.standardiser_from_rows(X[tr])
     Z = ex.standardise(X, mean, std)
+    CZ = classifier_input(Z, ex.standardise(XC, mean, std) if ctx > 0 else None)
     t_search = time.time()
     params, cv = [], []
     trials = {}
     for a in range(3):
         if n_iter > 0:
-            p, c, t = search_axis(Z[tr], y[tr, a], clip_of_row[tr], labels[tr], clips_per_label, n_iter, folds, args.seed + a, AXES[a])
+            p, c, t = search_axis(CZ[tr], y[tr, a], clip_of_row[tr], labels[tr], clips_per_label, n_iter, folds, args.seed + a, AXES[a])
         else:
             p, c, t = dict(base_params), None, []
         params.append(p)
@@ -343,13 +380,13 @@ def main():
     eval_models = []
     for a in range(3):
         w = row_weights(labels[tr], clips_per_label, params[a]["class_weight_power"])
-        eval_models.append(fit_forest(Z[tr], y[tr, a], params[a], args.seed + a, w, nthread=args.xgb_threads))
-    _, clip_mae, row_octant, per_clip = evaluate_classifier(eval_models, Z[te], y[te], clip_of_row[te], clips)
+        eval_models.append(fit_forest(CZ[tr], y[tr, a], params[a], args.seed + a, w, nthread=args.xgb_threads))
+    _, clip_mae, row_octant, per_clip = evaluate_classifier(eval_models, CZ[te], y[te], clip_of_row[te], clips)
     log(f"clip-level MAE {clip_mae}, label hits {sum(c['hit'] for c in per_clip)}/{len(per_clip)}")
 
     # Generators on the training split, fed the classifier's out-of-fold PAD (SPEC section 5).
     ae_epochs = 8 if args.quick else 512
-    oof = oof_predictions(Z[tr], y[tr], clip_of_row[tr], labels[tr], clips_per_label, params, args.seed, folds)
+    oof = oof_predictions(CZ[tr], y[tr], clip_of_row[tr], labels[tr], clips_per_label, params, args.seed, folds)
     ae, latent_models, direct_models = train_generators(Z[tr], oof.astype(np.float32), ae_epochs, args.seed, args.quick, args.xgb_threads)
     ae_recon = float(np.mean((ae.reconstruct(Z[te]) - Z[te]) ** 2))
     requests = y[te].astype(np.float32)
@@ -362,10 +399,10 @@ def main():
         return np.stack([predict(m, pads) for m in direct_models], axis=1)
 
     presets = np.array([p for _, p in PRESETS], dtype=np.float32)
-    gen = {"autoencoder": generation_error(eval_models, requests, gen_ae).tolist(),
-           "direct": generation_error(eval_models, requests, gen_direct).tolist(),
-           "autoencoder_presets": generation_error(eval_models, presets, gen_ae).tolist(),
-           "direct_presets": generation_error(eval_models, presets, gen_direct).tolist()}
+    gen = {"autoencoder": generation_error(eval_models, requests, gen_ae, ctx > 0).tolist(),
+           "direct": generation_error(eval_models, requests, gen_direct, ctx > 0).tolist(),
+           "autoencoder_presets": generation_error(eval_models, presets, gen_ae, ctx > 0).tolist(),
+           "direct_presets": generation_error(eval_models, presets, gen_direct, ctx > 0).tolist()}
     log(f"generation error: {gen}")
 
     # ---- Row-level random split (what the original code did) ---------------------------------------
@@ -373,7 +410,7 @@ def main():
     cut = int(0.8 * len(X))
     rtr, rte = perm[:cut], perm[cut:]
     rmean, rstd = ex.standardiser_from_rows(X[rtr])
-    RZ = ex.standardise(X, rmean, rstd)
+    RZ = classifier_input(ex.standardise(X, rmean, rstd), ex.standardise(XC, rmean, rstd) if ctx > 0 else None)
     row_models = []
     for a in range(3):
         w = row_weights(labels[rtr], clips_per_label, params[a]["class_weight_power"])
@@ -385,11 +422,12 @@ def main():
     t_final = time.time()
     fmean, fstd = ex.standardiser_from_rows(X)
     FZ = ex.standardise(X, fmean, fstd)
+    FCZ = classifier_input(FZ, ex.standardise(XC, fmean, fstd) if ctx > 0 else None)
     final = []
     for a in range(3):
         w = row_weights(labels, clips_per_label, params[a]["class_weight_power"])
-        final.append(fit_forest(FZ, y[:, a], params[a], args.seed + a, w, nthread=args.xgb_threads))
-    foof = oof_predictions(FZ, y, clip_of_row, labels, clips_per_label, params, args.seed, folds)
+        final.append(fit_forest(FCZ, y[:, a], params[a], args.seed + a, w, nthread=args.xgb_threads))
+    foof = oof_predictions(FCZ, y, clip_of_row, labels, clips_per_label, params, args.seed, folds)
     fae, flatent, fdirect = train_generators(FZ, foof.astype(np.float32), ae_epochs, args.seed, args.quick, args.xgb_threads)
     files = {}
     for a, name in enumerate(AXES):
@@ -411,9 +449,11 @@ def main():
     if args.quick:
         sample = np.arange(0, len(FZ), max(1, len(FZ) // 400))
         np.savetxt(os.path.join(args.out, "parity_inputs.csv"), X[sample], delimiter=",", fmt="%.9g")
-        np.savetxt(os.path.join(args.out, "parity_standardised.csv"), FZ[sample], delimiter=",", fmt="%.9g")
+        if ctx > 0:
+            np.savetxt(os.path.join(args.out, "parity_context.csv"), XC[sample], delimiter=",", fmt="%.9g")
+        np.savetxt(os.path.join(args.out, "parity_standardised.csv"), FCZ[sample], delimiter=",", fmt="%.9g")
         for a, name in enumerate(AXES):
-            np.savetxt(os.path.join(args.out, f"parity_{name}.csv"), predict(final[a], FZ[sample]), fmt="%.9g")
+            np.savetxt(os.path.join(args.out, f"parity_{name}.csv"), predict(final[a], FCZ[sample]), fmt="%.9g")
         lat = np.stack([predict(m, presets) for m in flatent], axis=1)
         np.savetxt(os.path.join(args.out, "parity_decoder_inputs.csv"), lat, delimiter=",", fmt="%.9g")
         np.savetxt(os.path.join(args.out, "parity_decoder.csv"), fae.decode(lat), delimiter=",", fmt="%.9g")
@@ -431,6 +471,7 @@ def main():
     names, matrix = confusion(per_clip)
     metrics = {
         "mode": "quick" if args.quick else "full",
+        "folds": folds, "context_windows": ctx,
         "data": {"clips": len(clips), "rows": int(len(X)), "skipped_unlabelled_clips": skipped,
                  "held_out_clips": len(test_clips), "train_clips": len(train_clips)},
         "classifier": {
@@ -461,6 +502,7 @@ def main():
         classifier={n: files[f"classifier_{n}"] for n in AXES},
         standardiser=(fmean, fstd),
         generator={"latent_forests": latent_files, "decoder": "decoder.json", "direct_forests": direct_files},
+        classifier_context_windows=ctx,
         provenance={"data": "Bandai-Namco-Research-Motiondataset 1+2, walk/run/dash, labelled styles "
                             f"({len(clips)} clips, {len(X)} feature rows); CC BY-NC 4.0",
                     "created": datetime.date.today().isoformat(),
@@ -504,7 +546,10 @@ def write_report(path, m):
         "Rare dataset-1 labels on held-out clips: " +
         (", ".join(f"{k} {v['hits']}/{v['clips']}" for k, v in sorted(c["rare_labels"].items())) or "none held out") + ".",
         "",
-        f"Chosen parameters per axis (grouped {2 if m['mode'] == 'quick' else 4}-fold randomised search): "
+        f"Classifier input: the window's 25 features" +
+        (f" and their mean over the last {m['context_windows']} windows (1.67 s)" if m["context_windows"] else "") + ".",
+        "",
+        f"Chosen parameters per axis (grouped {m['folds']}-fold randomised search): "
         + "; ".join(f"{a}: {c['params'][a]}" for a in AXES),
         "",
         "## Generator (PAD -> features), generation error (classify the generated features, MAE to the request)",

@@ -40,10 +40,13 @@ struct BundleLoader {
       ok = false;
     }
     if (lmaNames && !f->featureNames().empty()) {
-      for (std::size_t i = 0; i < f->featureNames().size() && i < kLmaFeatureCount; ++i) {
-        if (f->featureNames()[i] != kLmaFeatureNames[i]) {
+      // Inputs past the 25 features are their context means ("context_mean_" + name).
+      for (std::size_t i = 0; i < f->featureNames().size() && i < inputs; ++i) {
+        const std::string expected = (i < kLmaFeatureCount ? std::string() : std::string(kContextFeaturePrefix)) +
+                                     std::string(kLmaFeatureNames[i % kLmaFeatureCount]);
+        if (f->featureNames()[i] != expected) {
           issues.add(path, rel + ": feature " + std::to_string(i) + " is named '" + f->featureNames()[i] + "', " +
-                               std::string(kLmaFeatureSetVersion) + " calls it '" + std::string(kLmaFeatureNames[i]) + "'");
+                               std::string(kLmaFeatureSetVersion) + " calls it '" + expected + "'");
           ok = false;
           break;
         }
@@ -192,9 +195,19 @@ struct BundleLoader {
     }
     labels(root, issues);
 
+    // Optional: the classifier also sees the mean features of the last `windows` keyframes.
+    if (const Json* cc = detail::member(root, "", "classifier_context", issues, false)) {
+      std::int64_t windows = 0;
+      if (const Json* w = detail::member(*cc, "classifier_context", "windows", issues);
+          w && detail::asInt(*w, "classifier_context.windows", windows, issues)) {
+        if (windows < 1 || windows > 600) issues.add("classifier_context.windows", "must be in [1, 600], got " + std::to_string(windows));
+        else b.contextWindows_ = static_cast<int>(windows);
+      }
+    }
     if (const Json* c = detail::member(root, "", "classifier", issues)) {
       const char* axes[3] = {"pleasure", "arousal", "dominance"};
-      for (std::size_t a = 0; a < 3; ++a) forest(*c, "classifier", axes[a], base, kLmaFeatureCount, true, b.classifier_[a], issues);
+      const std::size_t inputs = b.contextWindows_ > 0 ? 2 * kLmaFeatureCount : kLmaFeatureCount;
+      for (std::size_t a = 0; a < 3; ++a) forest(*c, "classifier", axes[a], base, inputs, true, b.classifier_[a], issues);
     }
 
     if (const Json* g = detail::member(root, "", "generator", issues, false)) {
@@ -251,9 +264,19 @@ inline Result<ModelBundle> ModelBundle::load(const std::filesystem::path& manife
 }
 
 inline Pad ModelBundle::classify(std::span<const float, kLmaFeatureCount> rawFeatures) const noexcept {
-  LmaFeatureVector z;
-  standardiser_.standardise(rawFeatures, z);
-  return Pad{classifier_[0].predict(z), classifier_[1].predict(z), classifier_[2].predict(z)};
+  return classify(rawFeatures, rawFeatures);
+}
+
+inline Pad ModelBundle::classify(std::span<const float, kLmaFeatureCount> rawFeatures,
+                                 std::span<const float, kLmaFeatureCount> contextMean) const noexcept {
+  std::array<float, 2 * kLmaFeatureCount> z;
+  standardiser_.standardise(rawFeatures, std::span<float>(z.data(), kLmaFeatureCount));
+  std::span<const float> input(z.data(), kLmaFeatureCount);
+  if (contextWindows_ > 0) {
+    standardiser_.standardise(contextMean, std::span<float>(z.data() + kLmaFeatureCount, kLmaFeatureCount));
+    input = std::span<const float>(z.data(), 2 * kLmaFeatureCount);
+  }
+  return Pad{classifier_[0].predict(input), classifier_[1].predict(input), classifier_[2].predict(input)};
 }
 
 inline ModelBundle::GeneratorWorkspace ModelBundle::makeGeneratorWorkspace() const {
