@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The main demo on bundled defaults: installs what it needs, builds, and runs EEMC on a neutral walk.
+# The main demo on bundled defaults: installs what it needs, builds, classifies a neutral walk and
+# restyles it toward the six test emotions (Sad, Confident, Tired, Afraid, Angry, Happy), writing BVH files.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
@@ -21,4 +22,14 @@ else
   "$eemc" sample-walk -o "$clip"
 fi
 echo "== eemc info $clip"
-"$eemc" info "$clip"
+"$eemc" info "$clip" | grep -E '^(file|joints|frames|frame time|units|roles|body scale)'
+echo
+echo "== what the neutral walk conveys (eemc classify)"
+"$eemc" classify "$clip" | tail -n 3
+for emotion in Sad Confident Tired Afraid Angry Happy; do
+  echo
+  echo "== restyle toward $emotion (eemc edit)"
+  "$eemc" edit "$clip" --emotion "$emotion" -o "$out/walk_${emotion,,}.bvh"
+done
+echo
+echo "== wrote the six restyled clips to $out"

@@ -1,0 +1,204 @@
+#include <cmath>
+#include <memory>
+#include <thread>
+#include <vector>
+
+#include <catch2/catch.hpp>
+
+#include <eemc/bvh.hpp>
+#include <eemc/emotion_controller.hpp>
+#include <eemc/sample_motion.hpp>
+
+#include "no_allocation_scope.hpp"
+#include "shared_data.hpp"
+
+using namespace eemc;
+
+namespace {
+
+std::shared_ptr<const ModelBundle> shippedModels() {
+  static std::shared_ptr<const ModelBundle> models = [] {
+    auto b = ModelBundle::load(std::string(EEMC_SOURCE_DIR) + "/models/eemc-models.json");
+    INFO((b.ok() ? std::string() : b.error().message));
+    REQUIRE(b.ok());
+    return std::make_shared<const ModelBundle>(std::move(b).value());
+  }();
+  return models;
+}
+
+double maxWorldDifference(const Skeleton& s, const Pose& a, const Pose& b) {
+  std::vector<Vec3> pa(s.jointCount()), pb(s.jointCount());
+  std::vector<Quat> ra(s.jointCount()), rb(s.jointCount());
+  forwardKinematics(s, a, pa, ra);
+  forwardKinematics(s, b, pb, rb);
+  double m = 0.0;
+  for (int j = 0; j < s.jointCount(); ++j) m = std::max(m, glm::length(pa[j] - pb[j]));
+  return m;
+}
+
+struct Run {
+  BvhClip clip = makeSampleWalk();
+  EmotionController<Skeleton> ctl;
+  Pose in, out;
+  explicit Run(ControllerSettings settings = {})
+      : ctl(EmotionController<Skeleton>::create(clip.skeleton, shippedModels(), settings).value()),
+        in(clip.skeleton.jointCount()), out(clip.skeleton.jointCount()) {}
+  Status frame(int f) {
+    clip.poseInto(f % clip.frameCount, in);
+    return ctl.update(in, clip.frameTime, out);
+  }
+};
+
+}  // namespace
+
+TEST_CASE("Controller: creation validates its inputs", "[controller][errors]") {
+  const BvhClip clip = makeSampleWalk();
+  CHECK_THAT(EmotionController<Skeleton>::create(clip.skeleton, nullptr).error().message, Catch::Contains("no model bundle"));
+  ControllerSettings bad;
+  bad.intensity = 1.5;
+  CHECK_THAT(EmotionController<Skeleton>::create(clip.skeleton, shippedModels(), bad).error().message, Catch::Contains("intensity"));
+  JointDesc lone;
+  lone.name = "Hips";
+  auto noRoles = Skeleton::create({lone});
+  REQUIRE(noRoles.ok());
+  CHECK_THAT(EmotionController<Skeleton>::create(*noRoles, shippedModels()).error().message, Catch::Contains("roles not found"));
+}
+
+TEST_CASE("Controller: without a target the shown pose is the baseline", "[controller]") {
+  Run r;
+  for (int f = 0; f < 120; ++f) {
+    REQUIRE(r.frame(f).ok());
+    CHECK(maxWorldDifference(r.clip.skeleton, r.in, r.out) == 0.0);
+  }
+  CHECK(r.ctl.synthesisStatus() == SynthesisStatus::kIdle);
+  const Classification shown = r.ctl.classify(), base = r.ctl.classifyBaseline();
+  CHECK(shown.status == ClassificationStatus::kFinished);
+  CHECK(shown.live == base.live);
+  CHECK(r.ctl.clipFinal() == r.ctl.baselineClipFinal());
+}
+
+TEST_CASE("Controller: a target is synthesised without blocking, then blended in without a pop", "[controller]") {
+  Run r;
+  for (int f = 0; f < 40; ++f) REQUIRE(r.frame(f).ok());  // 1.3 s of baseline
+  REQUIRE(r.ctl.setTargetPAD(-0.6f, -0.4f, -0.3f).ok());
+  CHECK(r.ctl.synthesisStatus() == SynthesisStatus::kInProgress);
+  int framesToReady = 0;
+  Pose previous = r.out;
+  double largestStep = 0.0, largestBaselineStep = 0.0;
+  Pose previousIn = r.in;
+  for (int f = 40; f < 140; ++f) {
+    REQUIRE(r.frame(f).ok());
+    if (r.ctl.synthesisStatus() == SynthesisStatus::kInProgress) {
+      ++framesToReady;
+      CHECK(maxWorldDifference(r.clip.skeleton, r.in, r.out) == 0.0);  // the previous edit (none) stays until ready
+    }
+    largestStep = std::max(largestStep, maxWorldDifference(r.clip.skeleton, previous, r.out));
+    largestBaselineStep = std::max(largestBaselineStep, maxWorldDifference(r.clip.skeleton, previousIn, r.in));
+    previous = r.out;
+    previousIn = r.in;
+  }
+  CHECK(r.ctl.synthesisStatus() == SynthesisStatus::kReady);
+  CHECK(framesToReady <= 8);  // one generator stage and seven fits, one per frame
+  CHECK(r.ctl.lastFrame().blend == 1.0);
+  CHECK(r.ctl.lastFrame().edited);
+  CHECK(r.ctl.lastFrame().ik.hingeViolations == 0);
+  // The edit shows...
+  CHECK(maxWorldDifference(r.clip.skeleton, r.in, r.out) > 0.01);
+  // ...and arrived smoothly: no frame moved a joint much further than the baseline itself does.
+  INFO("largest frame-to-frame joint move " << largestStep << " m, baseline " << largestBaselineStep << " m");
+  CHECK(largestStep < 1.5 * largestBaselineStep);
+  bool moved = false;
+  for (double c : r.ctl.coefficients()) moved = moved || std::abs(c - 1.0) > 1e-3;
+  CHECK(moved);
+
+  // Back to the baseline, also blended.
+  r.ctl.clearTarget();
+  for (int f = 140; f < 170; ++f) REQUIRE(r.frame(f).ok());
+  CHECK(maxWorldDifference(r.clip.skeleton, r.in, r.out) < 1e-9);
+}
+
+TEST_CASE("Controller: intensity scales the edit; zero shows the baseline", "[controller]") {
+  auto editSize = [](double intensity) {
+    ControllerSettings s;
+    s.intensity = intensity;
+    s.transitionSeconds = 0.0;
+    Run r(s);
+    for (int f = 0; f < 40; ++f) REQUIRE(r.frame(f).ok());
+    REQUIRE(r.ctl.setTargetPAD(-0.5f, 0.8f, 0.9f).ok());
+    double size = 0.0;
+    for (int f = 40; f < 100; ++f) {
+      REQUIRE(r.frame(f).ok());
+      size = std::max(size, maxWorldDifference(r.clip.skeleton, r.in, r.out));
+    }
+    return size;
+  };
+  const double none = editSize(0.0), half = editSize(0.5), full = editSize(1.0);
+  CHECK(none == 0.0);
+  CHECK(half > 0.0);
+  CHECK(half < full);
+}
+
+TEST_CASE("Controller: bad input is rejected and the last good pose is kept", "[controller][errors]") {
+  Run r;
+  for (int f = 0; f < 10; ++f) REQUIRE(r.frame(f).ok());
+  const Pose good = r.out;
+  CHECK_THAT(r.ctl.setTargetPAD(1.5f, 0.0f, 0.0f).error().message, Catch::Contains("[-1, 1]"));
+  CHECK_THAT(r.ctl.setTargetPAD(std::nanf(""), 0.0f, 0.0f).error().message, Catch::Contains("finite"));
+  CHECK(r.ctl.target() == std::nullopt);
+  Pose nan = r.in;
+  nan.rotations[4].x = std::nan("");
+  Pose out = r.out;
+  CHECK_THAT(r.ctl.update(nan, r.clip.frameTime, out).error().message, Catch::Contains("joint 4 rotation is not finite"));
+  CHECK(maxWorldDifference(r.clip.skeleton, out, good) == 0.0);
+  CHECK_THAT(r.ctl.update(r.in, 0.0, out).error().message, Catch::Contains("dt must be in (0, 1/6]"));
+  CHECK_THAT(r.ctl.update(r.in, -0.1, out).error().message, Catch::Contains("dt must be"));
+  Pose small(3);
+  CHECK_THAT(r.ctl.update(small, r.clip.frameTime, out).error().message, Catch::Contains("skeleton has 21 joints"));
+  CHECK(r.ctl.setIntensity(-0.1).ok() == false);
+  // Still running normally afterwards.
+  REQUIRE(r.frame(10).ok());
+}
+
+TEST_CASE("Controller: zero heap allocations per frame after warm-up, synthesis included", "[controller][alloc]") {
+  Run r;
+  for (int f = 0; f < 60; ++f) REQUIRE(r.frame(f).ok());
+  REQUIRE(r.ctl.setTargetPAD(0.8f, 0.5f, 0.15f).ok());
+  eemc_test::NoAllocationScope scope;
+  for (int f = 60; f < 200; ++f) {
+    REQUIRE(r.frame(f).ok());
+    if (f == 120) REQUIRE(r.ctl.setTargetPAD(-0.6f, 0.7f, -0.8f).ok());
+    if (f == 150) REQUIRE(r.ctl.classify().keyframes > 0);
+  }
+  CHECK(r.ctl.synthesisStatus() == SynthesisStatus::kReady);
+  CHECK(scope.allocations() == 0);
+}
+
+TEST_CASE("Controller: many characters on many threads share one bundle", "[controller][threads]") {
+  const BvhClip clip = makeSampleWalk();
+  const Pad targets[4] = {{-0.6f, -0.4f, -0.3f}, {0.3f, 0.3f, 0.9f}, {-0.5f, 0.8f, 0.9f}, {0.8f, 0.5f, 0.15f}};
+  // No Catch2 assertions inside the threads (Catch2 is not thread-safe): report through `ok`.
+  auto runOne = [&](int who, Pad& finalPad, bool& ok) {
+    auto ctl = EmotionController<Skeleton>::create(clip.skeleton, shippedModels());
+    ok = ctl.ok();
+    if (!ok) return;
+    Pose in(clip.skeleton.jointCount()), out(clip.skeleton.jointCount());
+    for (int f = 0; f < 150 && ok; ++f) {
+      if (f == 30) ok = ctl->setTargetPAD(targets[who % 4]).ok();
+      clip.poseInto(f, in);
+      ok = ok && ctl->update(in, clip.frameTime, out).ok();
+    }
+    finalPad = ctl->clipFinal();
+  };
+  shippedModels();  // load once, before the threads
+  std::vector<Pad> single(8), threaded(8);
+  bool okSingle[8] = {}, okThreaded[8] = {};
+  for (int i = 0; i < 8; ++i) runOne(i, single[i], okSingle[i]);
+  std::vector<std::thread> pool;
+  for (int i = 0; i < 8; ++i) pool.emplace_back([&, i] { runOne(i, threaded[i], okThreaded[i]); });
+  for (auto& t : pool) t.join();
+  for (int i = 0; i < 8; ++i) {
+    CHECK(okSingle[i]);
+    CHECK(okThreaded[i]);
+    CHECK(threaded[i] == single[i]);  // deterministic, no shared mutable state
+  }
+}
