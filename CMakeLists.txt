@@ -47,6 +47,9 @@ if(EEMC_SANITIZE)
   target_link_options(eemc_dev_flags INTERFACE -fsanitize=${EEMC_SANITIZE})
 endif()
 
+if(EEMC_BUILD_TESTS)
+  enable_testing()  # before the examples, which register themselves as tests
+endif()
 if(EEMC_BUILD_TOOLS)
   add_subdirectory(tools/eemc)
 endif()
@@ -54,7 +57,6 @@ if(EEMC_BUILD_EXAMPLES AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/examples/CMakeList
   add_subdirectory(examples)
 endif()
 if(EEMC_BUILD_TESTS)
-  enable_testing()
   add_subdirectory(tests)
 endif()
 if(EEMC_BUILD_BENCH)

@@ -1,13 +1,20 @@
 find_package(Catch2 2 REQUIRED)
-include(Catch)
 
 # Every tests/test_*.cpp joins one executable, so modules can add tests without touching this file.
 file(GLOB EEMC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(eemc-tests main.cpp ${EEMC_TEST_SOURCES})
 target_link_libraries(eemc-tests PRIVATE eemc::eemc Catch2::Catch2 eemc_dev_flags)
 target_include_directories(eemc-tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-# Tests keep assert() and Eigen's checks on in every build type, and can detect Eigen heap use.
-target_compile_options(eemc-tests PRIVATE -UNDEBUG -include ${CMAKE_CURRENT_SOURCE_DIR}/eigen_test_config.hpp)
+# Tests keep assert() and Eigen's checks on in every build type, and can detect Eigen heap use:
+# eigen_test_config.hpp must precede every Eigen include, so it opens the precompiled header, which
+# every test translation unit gets first. (The heavy third-party headers parse once, not 40 times.)
+target_compile_options(eemc-tests PRIVATE -UNDEBUG)
+target_precompile_headers(eemc-tests PRIVATE
+  ${CMAKE_CURRENT_SOURCE_DIR}/eigen_test_config.hpp
+  <catch2/catch.hpp> <nlohmann/json.hpp> <Eigen/Core> <Eigen/Cholesky> <glm/gtc/quaternion.hpp>
+  <string> <vector> <filesystem> <span>)
+# main.cpp instantiates Catch2's runner (CATCH_CONFIG_MAIN before catch.hpp), so it cannot share it.
+set_source_files_properties(main.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 target_compile_definitions(eemc-tests PRIVATE
   EEMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   EEMC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
@@ -17,8 +24,14 @@ if(TARGET eemc-cli)
   add_dependencies(eemc-tests eemc-cli)
 endif()
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
-catch_discover_tests(eemc-tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-  PROPERTIES ENVIRONMENT "EEMC_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+# One CTest test per test file, selected by Catch2's file-name tags. (Discovering test cases by name
+# broke on names with ';' or ']', and a filter that matches nothing must fail, never pass quietly.)
+foreach(source ${EEMC_TEST_SOURCES})
+  get_filename_component(name ${source} NAME_WE)
+  add_test(NAME ${name} COMMAND eemc-tests --filenames-as-tags "[#${name}]" --warn NoTests
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT "EEMC_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endforeach()
 
 # Each public header must compile on its own: one generated translation unit per header.
 file(GLOB EEMC_PUBLIC_HEADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/include/eemc/*.hpp)

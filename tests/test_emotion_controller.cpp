@@ -117,7 +117,7 @@ TEST_CASE("Controller: a target is synthesised without blocking, then blended in
   CHECK(maxWorldDifference(r.clip.skeleton, r.in, r.out) < 1e-9);
 }
 
-TEST_CASE("Controller: intensity scales the edit; zero shows the baseline", "[controller]") {
+TEST_CASE("Controller: intensity scales the edit, and zero shows the baseline", "[controller]") {
   auto editSize = [](double intensity) {
     ControllerSettings s;
     s.intensity = intensity;

@@ -1,6 +1,7 @@
 #pragma once
 // Umbrella header: the whole public API of EEMC. (A test checks that every public header is listed.)
 #include <eemc/bvh.hpp>
+#include <eemc/clip_restyler.hpp>
 #include <eemc/emotion_controller.hpp>
 #include <eemc/emotion_labels.hpp>
 #include <eemc/euler_channels.hpp>

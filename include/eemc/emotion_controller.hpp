@@ -311,7 +311,8 @@ class EmotionController {
     std::size_t m = 0;
     for (std::size_t i = 0; i < fadingCount_; ++i) merged[m++] = {fading_[i].state, fading_[i].weight * (1.0 - b)};
     if (to_.active) merged[m++] = {to_, b};
-    std::sort(merged.begin(), merged.begin() + static_cast<std::ptrdiff_t>(m), [](const Fading& x, const Fading& y) { return x.weight > y.weight; });
+    for (std::size_t i = 1; i < m; ++i)  // strongest first; at most four entries
+      for (std::size_t k = i; k > 0 && merged[k].weight > merged[k - 1].weight; --k) std::swap(merged[k], merged[k - 1]);
     fadingCount_ = 0;
     for (std::size_t i = 0; i < m && fadingCount_ < kMaxFading; ++i)
       if (merged[i].weight > 1e-9) fading_[fadingCount_++] = merged[i];

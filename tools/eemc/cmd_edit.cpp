@@ -1,6 +1,5 @@
 // eemc edit IN.bvh (--emotion NAME | --pad P,A,D) -o OUT.bvh [--intensity X] [--generator ae|direct]
 //           [--models DIR] [--json]: restyles a clip toward an emotion, offline.
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
@@ -8,7 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include <eemc/bvh.hpp>
-#include <eemc/emotion_controller.hpp>
+#include <eemc/clip_restyler.hpp>
 #include <eemc/emotion_labels.hpp>
 
 #include "cli_util.hpp"
@@ -38,7 +37,6 @@ nlohmann::json padJson(const Pad& p) { return {p.p, p.a, p.d}; }
 }  // namespace
 
 int runEdit(int argc, char** argv) {
-  using Clock = std::chrono::steady_clock;
   Args args = parseArgs(argc, argv, {"--emotion", "--pad", "-o", "--intensity", "--models", "--generator"}, {"--json"});
   if (!args.error.empty()) return usageError(args.error);
   if (args.positional.size() != 1) return usageError("edit takes exactly one input BVH file");
@@ -75,46 +73,11 @@ int runEdit(int argc, char** argv) {
   const std::string& in = args.positional[0];
   auto clip = readBvhFile(in);
   if (!clip) return fail(clip.error());
-  const Skeleton& skel = clip->skeleton;
-  // Offline, the fit sees every keyframe of the clip.
-  const double seconds = clip->duration();
-  settings.baselineCapacity = static_cast<int>(seconds * 6.0) + 2;
-  settings.minBaselineKeyframes = std::max(1, std::min(6, static_cast<int>(seconds * 6.0)));
-  auto models = std::make_shared<const ModelBundle>(std::move(bundle).value());
-  auto ctl = EmotionController<Skeleton>::create(skel, models, settings);
-  if (!ctl) return fail(Error{ctl.error().code, in + ": " + ctl.error().message});
-
-  Pose pose(skel.jointCount()), edited(skel.jointCount());
-  // Pass 1: the baseline, recorded and classified.
-  for (int f = 0; f < clip->frameCount; ++f) {
-    clip->poseInto(f, pose);
-    if (auto st = ctl->update(pose, clip->frameTime, edited); !st) return fail(Error{st.error().code, in + ": frame " + std::to_string(f) + ": " + st.error().message});
-  }
-  const Pad before = ctl->baselineClipFinal();
-  const auto t0 = Clock::now();
-  if (auto st = ctl->setTargetPAD(target); !st) return fail(st.error());
-  if (auto st = ctl->finishSynthesis(); !st) return fail(Error{st.error().code, in + ": " + st.error().message});
-  const double synthesisMs = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-  ctl->completeTransition();
-  ctl->resetStream();
-
-  // Pass 2: the edit, written into a copy of the clip (same hierarchy, channels, frames, frame time).
-  BvhClip result = *clip;
-  double worstIk = 0.0, sumIk = 0.0;
-  int hingeViolations = 0;
-  const auto t1 = Clock::now();
-  for (int f = 0; f < clip->frameCount; ++f) {
-    clip->poseInto(f, pose);
-    if (auto st = ctl->update(pose, clip->frameTime, edited); !st) return fail(Error{st.error().code, in + ": frame " + std::to_string(f) + ": " + st.error().message});
-    result.setFrameFromPose(f, edited);
-    worstIk = std::max(worstIk, ctl->lastFrame().ik.maxError);
-    sumIk += ctl->lastFrame().ik.maxError;
-    hingeViolations += ctl->lastFrame().ik.hingeViolations;
-  }
-  const double frameUs = std::chrono::duration<double, std::micro>(Clock::now() - t1).count() / std::max(1, clip->frameCount);
-  const Pad after = ctl->clipFinal();
-  if (auto st = writeBvhFile(*out, result); !st) return fail(st.error());
-
+  auto restyled = restyleClip(*clip, std::make_shared<const ModelBundle>(std::move(bundle).value()), target, settings);
+  if (!restyled) return fail(Error{restyled.error().code, in + ": " + restyled.error().message});
+  if (auto st = writeBvhFile(*out, restyled->clip); !st) return fail(st.error());
+  const RestyleResult& r = *restyled;
+  const Pad before = r.before, after = r.after;
   const NearestLabel nb = nearestEmotionLabel(before), na = nearestEmotionLabel(after);
   if (args.has("--json")) {
     nlohmann::json j;
@@ -125,23 +88,23 @@ int runEdit(int argc, char** argv) {
     j["intensity"] = settings.intensity;
     j["generator"] = settings.generator == GeneratorMode::kDirect ? "direct" : "ae";
     nlohmann::json coeffs = nlohmann::json::object();
-    for (std::size_t k = 0; k < kRuleCoefficientCount; ++k) coeffs[std::string(kRuleCoefficientNames[k])] = ctl->coefficients()[k];
+    for (std::size_t k = 0; k < kRuleCoefficientCount; ++k) coeffs[std::string(kRuleCoefficientNames[k])] = r.coefficients[k];
     j["coefficients"] = coeffs;
     j["before"] = {{"pad", padJson(before)}, {"display", std::string(nb.label->display)}, {"distance_to_target", padDistance(before, target)}};
     j["after"] = {{"pad", padJson(after)}, {"display", std::string(na.label->display)}, {"distance_to_target", padDistance(after, target)}};
-    j["ik"] = {{"max_residual_m", worstIk}, {"mean_residual_m", sumIk / std::max(1, clip->frameCount)}, {"hinge_violations", hingeViolations}};
-    j["timings"] = {{"synthesis_ms", synthesisMs}, {"frame_us", frameUs}};
+    j["ik"] = {{"max_residual_m", r.maxIkResidual}, {"mean_residual_m", r.meanIkResidual}, {"hinge_violations", r.hingeViolations}};
+    j["timings"] = {{"synthesis_ms", r.synthesisMs}, {"frame_us", r.frameUs}};
     std::printf("%s\n", j.dump(1).c_str());
   } else {
     std::printf("target:       %+.2f %+.2f %+.2f%s%s\n", target.p, target.a, target.d, targetName.empty() ? "" : "  ", targetName.c_str());
     std::printf("coefficients:");
-    for (double c : ctl->coefficients()) std::printf(" %.3f", c);
+    for (double c : r.coefficients) std::printf(" %.3f", c);
     std::printf("\nbefore:       %+.3f %+.3f %+.3f  %s, distance to target %.3f\n", before.p, before.a, before.d,
                 std::string(nb.label->display).c_str(), padDistance(before, target));
     std::printf("after:        %+.3f %+.3f %+.3f  %s, distance to target %.3f\n", after.p, after.a, after.d,
                 std::string(na.label->display).c_str(), padDistance(after, target));
-    std::printf("IK residual:  max %.4f m, mean %.4f m; hinge violations %d\n", worstIk, sumIk / std::max(1, clip->frameCount), hingeViolations);
-    std::printf("timings:      synthesis %.2f ms, %.1f us per frame\nwrote %s\n", synthesisMs, frameUs, out->c_str());
+    std::printf("IK residual:  max %.4f m, mean %.4f m; hinge violations %d\n", r.maxIkResidual, r.meanIkResidual, r.hingeViolations);
+    std::printf("timings:      synthesis %.2f ms, %.1f us per frame\nwrote %s\n", r.synthesisMs, r.frameUs, out->c_str());
   }
   return 0;
 }

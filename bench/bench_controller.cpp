@@ -1,0 +1,113 @@
+// Synthesis benchmarks: IK, one controller frame, synthesis, and a crowd.
+#include <benchmark/benchmark.h>
+
+#include <memory>
+#include <vector>
+
+#include <eemc/emotion_controller.hpp>
+#include <eemc/sample_motion.hpp>
+
+namespace {
+
+std::shared_ptr<const eemc::ModelBundle> models() {
+  static auto m = [] {
+    auto b = eemc::ModelBundle::load(std::string(EEMC_SOURCE_DIR) + "/models/eemc-models.json");
+    return b ? std::make_shared<const eemc::ModelBundle>(std::move(b).value()) : nullptr;
+  }();
+  return m;
+}
+
+const eemc::BvhClip& clip() {
+  static const eemc::BvhClip c = eemc::makeSampleWalk();
+  return c;
+}
+
+// A controller that has seen `warmup` frames and shows a fully blended Sad edit.
+eemc::EmotionController<eemc::Skeleton> editedController(int warmup = 90) {
+  auto ctl = eemc::EmotionController<eemc::Skeleton>::create(clip().skeleton, models()).value();
+  eemc::Pose in(clip().skeleton.jointCount()), out(clip().skeleton.jointCount());
+  for (int f = 0; f < warmup; ++f) {
+    if (f == 40) (void)ctl.setTargetPAD(-0.6f, -0.4f, -0.3f);
+    clip().poseInto(f % clip().frameCount, in);
+    (void)ctl.update(in, clip().frameTime, out);
+  }
+  return ctl;
+}
+
+void BM_IkSolve(benchmark::State& state) {
+  const eemc::Skeleton& s = clip().skeleton;
+  auto solver = eemc::JacobianIkSolver<eemc::Skeleton>::create(s).value();
+  eemc::IkWorkspace ws;
+  ws.prepare(solver);
+  const eemc::Pose base = clip().pose(30);
+  std::vector<eemc::Vec3> wp(s.jointCount());
+  std::vector<eemc::Quat> wr(s.jointCount());
+  eemc::forwardKinematics(s, base, wp, wr);
+  eemc::PerRole<eemc::Vec3> roles{}, local{};
+  eemc::canonicalRolePositions(s, wp, roles);
+  const eemc::HeadingFrame h = eemc::headingFrameOf(roles);
+  for (std::size_t r = 0; r < eemc::kRoleCount; ++r) local[r] = h.toLocal(roles[r]);
+  const eemc::RuleTargets t = eemc::applyHeuristicRules(local, {0.8, 1.2, 0.8, 0.8, 1.2, 1.2, 0.7}, {-0.6f, -0.4f, -0.3f}, solver.bodyFactor());
+  eemc::IkTargets targets;
+  targets.pelvis = h.toWorld(t.pelvis);
+  targets.positions = {h.toWorld(t.neck), h.toWorld(t.wrist[0]), h.toWorld(t.wrist[1]), h.toWorld(t.elbow[0]), h.toWorld(t.elbow[1]),
+                       h.toWorld(t.ankle[0]), h.toWorld(t.ankle[1])};
+  eemc::Pose p = base;
+  int iterations = 0;
+  for (auto _ : state) {
+    p.translations = base.translations;
+    p.rotations = base.rotations;
+    iterations = solver.solve(s, p.translations, p.rotations, targets, h, ws).iterations;
+    benchmark::DoNotOptimize(p.rotations.data());
+  }
+  state.SetLabel(std::to_string(solver.dofCount()) + " DOF, " + std::to_string(iterations) + " iterations");
+}
+BENCHMARK(BM_IkSolve)->Unit(benchmark::kMicrosecond);
+
+void BM_ControllerFrame(benchmark::State& state) {
+  if (!models()) { state.SkipWithError("models/eemc-models.json not loadable"); return; }
+  auto ctl = editedController();
+  eemc::Pose in(clip().skeleton.jointCount()), out(clip().skeleton.jointCount());
+  int f = 90;
+  for (auto _ : state) {
+    state.PauseTiming();
+    clip().poseInto(f++ % clip().frameCount, in);
+    state.ResumeTiming();
+    benchmark::DoNotOptimize(ctl.update(in, clip().frameTime, out).ok());
+  }
+  state.SetLabel("rules + IK + 2x extraction + classification");
+}
+BENCHMARK(BM_ControllerFrame)->Unit(benchmark::kMicrosecond);
+
+void BM_SetTargetPAD(benchmark::State& state) {
+  if (!models()) { state.SkipWithError("models/eemc-models.json not loadable"); return; }
+  auto ctl = editedController(400);  // 60 baseline keyframes for the fit
+  bool flip = false;
+  for (auto _ : state) {
+    (void)ctl.setTargetPAD(flip ? eemc::Pad{0.8f, 0.5f, 0.15f} : eemc::Pad{-0.5f, 0.8f, 0.9f});
+    flip = !flip;
+    benchmark::DoNotOptimize(ctl.finishSynthesis().ok());
+  }
+  state.SetLabel("generator + 7 coefficient fits over " + std::to_string(ctl.baselineKeyframes()) + " keyframes");
+}
+BENCHMARK(BM_SetTargetPAD)->Unit(benchmark::kMicrosecond);
+
+void BM_Crowd(benchmark::State& state) {
+  if (!models()) { state.SkipWithError("models/eemc-models.json not loadable"); return; }
+  const int n = static_cast<int>(state.range(0));
+  std::vector<eemc::EmotionController<eemc::Skeleton>> crowd;
+  crowd.reserve(n);
+  for (int i = 0; i < n; ++i) crowd.push_back(editedController(60 + i % 30));
+  eemc::Pose in(clip().skeleton.jointCount()), out(clip().skeleton.jointCount());
+  int f = 100;
+  for (auto _ : state) {
+    state.PauseTiming();
+    clip().poseInto(f++ % clip().frameCount, in);
+    state.ResumeTiming();
+    for (auto& c : crowd) benchmark::DoNotOptimize(c.update(in, clip().frameTime, out).ok());
+  }
+  state.SetItemsProcessed(state.iterations() * n);
+}
+BENCHMARK(BM_Crowd)->Arg(1000)->Unit(benchmark::kMillisecond)->Iterations(20);
+
+}  // namespace

@@ -1,0 +1,14 @@
+# Examples double as headless CTest tests.
+add_executable(eemc-example-restyle restyle/main.cpp)
+target_link_libraries(eemc-example-restyle PRIVATE eemc::eemc eemc_dev_flags)
+target_compile_definitions(eemc-example-restyle PRIVATE EEMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(eemc-example-engine-loop engine_loop/main.cpp)
+target_link_libraries(eemc-example-engine-loop PRIVATE eemc::eemc eemc_dev_flags)
+target_compile_definitions(eemc-example-engine-loop PRIVATE EEMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+if(EEMC_BUILD_TESTS)
+  file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/restyle-out)
+  add_test(NAME example_restyle COMMAND eemc-example-restyle --out ${CMAKE_CURRENT_BINARY_DIR}/restyle-out)
+  add_test(NAME example_engine_loop COMMAND eemc-example-engine-loop)
+endif()

@@ -1,0 +1,68 @@
+#pragma once
+// Offline restyling of a whole clip (what `eemc edit` and examples/restyle do): one pass records and
+// classifies the baseline, synthesis runs to completion, a second pass applies the full edit from
+// the first frame and classifies the result.
+#include <algorithm>
+#include <chrono>
+#include <memory>
+
+#include <eemc/bvh.hpp>
+#include <eemc/emotion_controller.hpp>
+
+namespace eemc {
+
+struct RestyleResult {
+  BvhClip clip;                  // same hierarchy, channel layout, frame count and frame time
+  Pad before, after;             // clip-final PAD of the baseline and of the edit
+  RuleCoefficients coefficients = kNeutralCoefficients;
+  double maxIkResidual = 0.0, meanIkResidual = 0.0;  // metres
+  int hingeViolations = 0;
+  double synthesisMs = 0.0, frameUs = 0.0;
+};
+
+inline Result<RestyleResult> restyleClip(const BvhClip& clip, std::shared_ptr<const ModelBundle> models, const Pad& target,
+                                         ControllerSettings settings = {}) {
+  using Clock = std::chrono::steady_clock;
+  const Skeleton& skel = clip.skeleton;
+  const double keyframes = clip.duration() * 6.0;
+  settings.baselineCapacity = static_cast<int>(keyframes) + 2;  // the fit sees every keyframe of the clip
+  settings.minBaselineKeyframes = std::max(1, std::min(6, static_cast<int>(keyframes)));
+  auto ctl = EmotionController<Skeleton>::create(skel, std::move(models), settings);
+  if (!ctl) return ctl.error();
+  if (!isValidPad(target)) return makeError(ErrorCode::kInvalidArgument, "restyle: every PAD axis must be a finite number in [-1, 1]");
+
+  Pose pose(skel.jointCount()), edited(skel.jointCount());
+  auto frameError = [](int f, const Error& e) { return Error{e.code, "frame " + std::to_string(f) + ": " + e.message}; };
+  for (int f = 0; f < clip.frameCount; ++f) {
+    clip.poseInto(f, pose);
+    if (auto st = ctl->update(pose, clip.frameTime, edited); !st) return frameError(f, st.error());
+  }
+  RestyleResult out;
+  out.before = ctl->baselineClipFinal();
+  const auto t0 = Clock::now();
+  if (auto st = ctl->setTargetPAD(target); !st) return st.error();
+  if (auto st = ctl->finishSynthesis(); !st) return st.error();
+  out.synthesisMs = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  ctl->completeTransition();
+  ctl->resetStream();
+
+  out.clip = clip;
+  double sumIk = 0.0;
+  const auto t1 = Clock::now();
+  for (int f = 0; f < clip.frameCount; ++f) {
+    clip.poseInto(f, pose);
+    if (auto st = ctl->update(pose, clip.frameTime, edited); !st) return frameError(f, st.error());
+    out.clip.setFrameFromPose(f, edited);
+    const IkReport& ik = ctl->lastFrame().ik;
+    out.maxIkResidual = std::max(out.maxIkResidual, ik.maxError);
+    sumIk += ik.maxError;
+    out.hingeViolations += ik.hingeViolations;
+  }
+  out.frameUs = std::chrono::duration<double, std::micro>(Clock::now() - t1).count() / std::max(1, clip.frameCount);
+  out.meanIkResidual = sumIk / std::max(1, clip.frameCount);
+  out.after = ctl->clipFinal();
+  out.coefficients = ctl->coefficients();
+  return out;
+}
+
+}  // namespace eemc
