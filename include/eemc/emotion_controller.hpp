@@ -46,7 +46,9 @@ inline const char* toString(SynthesisStatus s) {
 struct ControllerSettings {
   double transitionSeconds = 0.5;  // blend time between edits (and into/out of an edit)
   double intensity = 1.0;          // [0, 1]; scales every rule's displacement and the neck pitch
-  GeneratorMode generator = GeneratorMode::kAutoencoder;
+  // Direct forests read better in the closed loop (docs/evaluation.md) and in the generation error
+  // (models/REPORT.md); the SPEC §5 autoencoder path stays available.
+  GeneratorMode generator = GeneratorMode::kDirect;
   int baselineCapacity = 60;       // baseline keyframes kept for the coefficient fit (60 = the last 10 s)
   int minBaselineKeyframes = 6;    // synthesis waits for this much baseline (1 s)
   IkSettings ik;

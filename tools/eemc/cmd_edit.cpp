@@ -65,7 +65,8 @@ int runEdit(int argc, char** argv) {
   }
   if (auto g = args.get("--generator")) {
     if (*g == "direct") settings.generator = GeneratorMode::kDirect;
-    else if (*g != "ae") return usageError("--generator must be ae or direct");
+    else if (*g == "ae") settings.generator = GeneratorMode::kAutoencoder;
+    else return usageError("--generator must be ae or direct");
   }
 
   auto bundle = ModelBundle::load(modelBundlePath(args.get("--models")));

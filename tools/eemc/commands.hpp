@@ -15,6 +15,7 @@ int runFeatures(int argc, char** argv);
 int runSampleWalk(int argc, char** argv);
 int runClassify(int argc, char** argv);
 int runEdit(int argc, char** argv);
+int runEvaluateEdits(int argc, char** argv);
 int runPredict(int argc, char** argv);
 
 inline constexpr Command kCommands[] = {
@@ -24,6 +25,7 @@ inline constexpr Command kCommands[] = {
     {"predict", "predict --model M.json --input X.csv  evaluate an XGBoost JSON forest or eemc MLP, one line per row", runPredict},
     {"classify", "classify FILE.bvh [--models DIR] [--json]  clip-final PAD, nearest emotion, live estimate per window", runClassify},
     {"edit", "edit IN.bvh (--emotion NAME | --pad P,A,D) -o OUT.bvh [--intensity X] [--generator ae|direct] [--json]  restyle a clip", runEdit},
+    {"evaluate-edits", "evaluate-edits [--data DIR] [--generator ae|direct] [-o OUT.md]  closed loop over every neutral walk", runEvaluateEdits},
 };
 
 }  // namespace eemc::cli

@@ -1,0 +1,161 @@
+// eemc evaluate-edits [--data DIR] [--models DIR] [--generator ae|direct] [-o OUT.md]: the closed loop
+// of issue 6. Every neutral walk is restyled toward the six test emotions; the classifier's
+// clip-final PAD before and after is compared with the target, and motion quality is measured.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <sstream>
+
+#include <eemc/bvh.hpp>
+#include <eemc/clip_restyler.hpp>
+#include <eemc/role_track.hpp>
+
+#include "cli_util.hpp"
+#include "commands.hpp"
+
+namespace eemc::cli {
+
+namespace {
+
+// Mean horizontal speed of each ankle while it is in ground contact (within 3 cm of its lowest
+// height in the clip and moving up or down slower than 0.3 m/s), averaged over both ankles.
+double footSkating(const RoleTrack& t) {
+  double sum = 0.0;
+  int n = 0;
+  for (Role ankle : {Role::kLeftAnkle, Role::kRightAnkle}) {
+    double lowest = 1e9;
+    for (const auto& f : t.frames) lowest = std::min(lowest, f[index(ankle)].y);
+    for (std::size_t i = 1; i < t.frames.size(); ++i) {
+      const Vec3 a = t.frames[i - 1][index(ankle)], b = t.frames[i][index(ankle)];
+      if (b.y > lowest + 0.03 || std::abs(b.y - a.y) / t.frameTime > 0.3) continue;
+      sum += std::hypot(b.x - a.x, b.z - a.z) / t.frameTime;
+      ++n;
+    }
+  }
+  return n ? sum / n : 0.0;
+}
+
+struct Row {
+  double before = 0, after = 0;
+  int closer = 0, hits = 0, clips = 0;
+  double skatingBase = 0, skatingEdit = 0, rootDeviation = 0, ikMean = 0, ikMax = 0;
+  int hingeViolations = 0;
+};
+
+
+Result<std::string> evaluateMode(const std::vector<std::string>& walks, const std::shared_ptr<const ModelBundle>& models,
+                                 const ControllerSettings& settings) {
+  const char* emotions[6] = {"Sad", "Confident", "Tired", "Afraid", "Angry", "Happy"};
+  std::map<std::string, Row> rows;
+  for (const std::string& path : walks) {
+    auto clip = readBvhFile(path);
+    if (!clip) return clip.error();
+    auto base = roleTrackOf(*clip);
+    if (!base) return Error{base.error().code, path + ": " + base.error().message};
+    const double skatingBase = footSkating(*base);
+    for (const char* name : emotions) {
+      const EmotionPreset preset = *findEmotionPreset(name);
+      auto r = restyleClip(*clip, models, preset.pad, settings);
+      if (!r) return Error{r.error().code, path + ": " + r.error().message};
+      auto edited = roleTrackOf(r->clip);
+      if (!edited) return edited.error();
+      Row& row = rows[name];
+      const double db = padDistance(r->before, preset.pad), da = padDistance(r->after, preset.pad);
+      row.before += db;
+      row.after += da;
+      row.closer += da < db;
+      // A hit: the nearest label of the edited clip has the preset's display name (Tired covers
+      // both tired labels; Exhausted is the same preset).
+      const std::string_view display = nearestEmotionLabel(r->after).label->display;
+      row.hits += display == preset.name || (std::string_view(name) == "Tired" && display == "Exhausted");
+      ++row.clips;
+      row.skatingBase += skatingBase;
+      row.skatingEdit += footSkating(*edited);
+      for (std::size_t f = 0; f < base->frames.size(); ++f) {
+        const Vec3 d = edited->frames[f][index(Role::kPelvis)] - base->frames[f][index(Role::kPelvis)];
+        row.rootDeviation = std::max(row.rootDeviation, std::hypot(d.x, d.z));
+      }
+      row.ikMean += r->meanIkResidual;
+      row.ikMax = std::max(row.ikMax, r->maxIkResidual);
+      row.hingeViolations += r->hingeViolations;
+    }
+  }
+
+  std::ostringstream md;
+  md << "\n## Generator: " << (settings.generator == GeneratorMode::kDirect ? "direct" : "autoencoder") << "\n\n"
+        "| emotion | mean distance before | after | reduction | closer | nearest-label hits | skating edit/base | root path max | IK residual mean / max | hinge violations |\n"
+        "|---|---|---|---|---|---|---|---|---|---|\n";
+  double reductionSum = 0.0;
+  int emotionsCloser = 0;
+  char buf[512];
+  for (const char* name : emotions) {
+    const Row& r = rows[name];
+    const double before = r.before / r.clips, after = r.after / r.clips, reduction = 1.0 - after / before;
+    reductionSum += reduction;
+    emotionsCloser += after < before;
+    std::snprintf(buf, sizeof buf, "| %s | %.3f | %.3f | %+.0f %% | %d/%d | %d/%d | %.2f | %.4f m | %.3f / %.3f m | %d |\n", name, before, after,
+                  100.0 * reduction, r.closer, r.clips, r.hits, r.clips, r.skatingEdit / std::max(1e-9, r.skatingBase), r.rootDeviation,
+                  r.ikMean / r.clips, r.ikMax, r.hingeViolations);
+    md << buf;
+  }
+  std::snprintf(buf, sizeof buf, "\nMean distance reduction over the six emotions: **%+.0f %%**; emotions whose mean distance fell: **%d of 6**.\n",
+                100.0 * reductionSum / 6.0, emotionsCloser);
+  md << buf;
+  return md.str();
+}
+
+}  // namespace
+
+int runEvaluateEdits(int argc, char** argv) {
+  Args args = parseArgs(argc, argv, {"--data", "--models", "--generator", "-o"}, {});
+  if (!args.error.empty()) return usageError(args.error);
+  std::string data;
+  if (auto d = args.get("--data")) data = *d;
+  else if (const char* env = std::getenv("EEMC_DATA"); env && *env) data = env;
+  else data = std::string(EEMC_SOURCE_DIR) + "/../shared/data/bandai";
+  ControllerSettings settings;
+  if (auto g = args.get("--generator")) {
+    if (*g == "direct") settings.generator = GeneratorMode::kDirect;
+    else if (*g == "ae") settings.generator = GeneratorMode::kAutoencoder;
+    else return usageError("--generator must be ae or direct");
+  }
+  auto bundle = ModelBundle::load(modelBundlePath(args.get("--models")));
+  if (!bundle) return fail(bundle.error());
+  auto models = std::make_shared<const ModelBundle>(std::move(bundle).value());
+
+  std::vector<std::string> walks;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(data, ec)) {
+    const std::string name = e.path().filename().string();
+    if (e.path().extension() == ".bvh" && name.find("_walk_normal_") != std::string::npos) walks.push_back(e.path().string());
+  }
+  if (ec || walks.empty()) return fail(makeError(ErrorCode::kNotFound, data + ": no *_walk_normal_*.bvh clips found"));
+  std::sort(walks.begin(), walks.end());
+
+  std::ostringstream md;
+  md << "# Closed-loop evaluation of the edit\n\nWritten by `eemc evaluate-edits` (models: " << models->manifestPath().string()
+     << "). Every neutral walk in the data (" << walks.size()
+     << " clips) is restyled toward each test emotion with `restyleClip` (the `eemc edit` path); the distance is between the\n"
+        "classifier's clip-final PAD and the target preset. A nearest-label hit means the edited clip's closest label has the\n"
+        "preset's display name. Foot skating is the mean horizontal ankle speed during ground contact (edited / baseline). The\n"
+        "root path is the largest horizontal pelvis deviation from the baseline. Only posture changes (SPEC §7 rules); speeds\n"
+        "and accelerations (features 15-24) are the baseline's.\n";
+  std::vector<GeneratorMode> modes = {GeneratorMode::kDirect, GeneratorMode::kAutoencoder};
+  if (auto g = args.get("--generator")) modes = {settings.generator};
+  for (GeneratorMode mode : modes) {
+    settings.generator = mode;
+    auto section = evaluateMode(walks, models, settings);
+    if (!section) return fail(section.error());
+    md << *section;
+  }
+  if (auto out = args.get("-o")) {
+    if (auto st = writeFileAtomically(*out, md.str()); !st) return fail(st.error());
+    std::printf("wrote %s\n", out->c_str());
+  }
+  std::printf("%s", md.str().c_str());
+  return 0;
+}
+
+}  // namespace eemc::cli
