@@ -70,6 +70,17 @@ inline Args parseArgs(int argc, char** argv, std::initializer_list<std::string_v
   return args;
 }
 
+// --generator ae|direct into `mode` (unchanged when absent); false on any other value.
+template <class Mode>
+bool parseGeneratorOption(const Args& args, Mode& mode) {
+  const auto g = args.get("--generator");
+  if (!g) return true;
+  if (*g == "direct") mode = Mode::kDirect;
+  else if (*g == "ae") mode = Mode::kAutoencoder;
+  else return false;
+  return true;
+}
+
 // The model bundle manifest: --models (a directory or a manifest file), else $EEMC_MODELS, else the
 // bundle shipped in this source tree.
 inline std::string modelBundlePath(const std::optional<std::string>& given) {

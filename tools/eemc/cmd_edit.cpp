@@ -63,11 +63,7 @@ int runEdit(int argc, char** argv) {
     if (end == s->c_str() || *end != '\0' || !(settings.intensity >= 0.0 && settings.intensity <= 1.0))
       return usageError("--intensity must be a number in [0, 1]");
   }
-  if (auto g = args.get("--generator")) {
-    if (*g == "direct") settings.generator = GeneratorMode::kDirect;
-    else if (*g == "ae") settings.generator = GeneratorMode::kAutoencoder;
-    else return usageError("--generator must be ae or direct");
-  }
+  if (!parseGeneratorOption(args, settings.generator)) return usageError("--generator must be ae or direct");
 
   auto bundle = ModelBundle::load(modelBundlePath(args.get("--models")));
   if (!bundle) return fail(bundle.error());

@@ -116,11 +116,7 @@ int runEvaluateEdits(int argc, char** argv) {
   else if (const char* env = std::getenv("EEMC_DATA"); env && *env) data = env;
   else data = std::string(EEMC_SOURCE_DIR) + "/../shared/data/bandai";
   ControllerSettings settings;
-  if (auto g = args.get("--generator")) {
-    if (*g == "direct") settings.generator = GeneratorMode::kDirect;
-    else if (*g == "ae") settings.generator = GeneratorMode::kAutoencoder;
-    else return usageError("--generator must be ae or direct");
-  }
+  if (!parseGeneratorOption(args, settings.generator)) return usageError("--generator must be ae or direct");
   auto bundle = ModelBundle::load(modelBundlePath(args.get("--models")));
   if (!bundle) return fail(bundle.error());
   auto models = std::make_shared<const ModelBundle>(std::move(bundle).value());
