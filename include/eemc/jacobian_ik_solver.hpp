@@ -95,6 +95,7 @@ class JacobianIkSolver {
     }
     for (auto& d : solver.dofs_)
       for (int t = 0; t < kIkTargetCount; ++t) d.affects[t] = isAncestor(d.joint, solver.effectors_[t]);
+    solver.findBlocks();
     return solver;
   }
 
@@ -122,6 +123,35 @@ class JacobianIkSolver {
     int column = 0;
     std::array<bool, kIkTargetCount> affects{};
   };
+  // The legs share no degree of freedom with the upper body (the pelvis is not one), so J'J is block
+  // diagonal: upper body (neck, wrists, elbows), left leg, right leg. Solving the blocks apart gives
+  // the same step for a third of the work. Any other structure falls back to one block.
+  void findBlocks() {
+    const int targetGroup[kIkTargetCount] = {0, 0, 0, 0, 0, 1, 2};
+    const int rowStart[3] = {0, 15, 18}, rowCount[3] = {15, 3, 3};
+    int prevGroup = 0, colStart[3] = {0, 0, 0}, cols[3] = {0, 0, 0};
+    bool ok = true;
+    for (const Dof& d : dofs_) {
+      int group = -1;
+      for (int t = 0; t < kIkTargetCount; ++t) {
+        if (!d.affects[t]) continue;
+        if (group >= 0 && group != targetGroup[t]) ok = false;
+        group = targetGroup[t];
+      }
+      if (group < 0 || group < prevGroup) { ok = false; break; }
+      if (cols[group] == 0) colStart[group] = d.column;
+      cols[group] += d.hinge ? 1 : 3;
+      prevGroup = group;
+    }
+    blockCount_ = 0;
+    if (ok) {
+      for (int g = 0; g < 3; ++g)
+        if (cols[g] > 0) blocks_[blockCount_++] = {colStart[g], cols[g], rowStart[g], rowCount[g]};
+    } else {
+      blocks_[blockCount_++] = {0, dofColumns_, 0, 3 * kIkTargetCount};
+    }
+  }
+
   void addDof(int joint, bool hinge, Vec3 fallback) {
     Dof d;
     d.joint = joint;
@@ -143,6 +173,11 @@ class JacobianIkSolver {
   std::array<int, kIkTargetCount> effectors_{};
   std::vector<Dof> dofs_;
   std::vector<int> hingeRoot_, hingeChild_;  // per hinge (in dof order): the limb's first and last joint
+  struct Block {
+    int col0 = 0, cols = 0, row0 = 0, rows = 0;
+  };
+  std::array<Block, 3> blocks_{};
+  int blockCount_ = 0;
   int dofColumns_ = 0;
 };
 
@@ -154,6 +189,7 @@ class IkWorkspace {
     const int n = solver.jointCount(), d = solver.dofCount(), rows = 3 * kIkTargetCount;
     worldPos.resize(n);
     worldRot.resize(n);
+    canonicalPos.resize(n);
     jacobian.resize(rows, d);
     normal.resize(d, d);
     gradient.resize(d);
@@ -167,7 +203,7 @@ class IkWorkspace {
     return static_cast<int>(worldPos.size()) == joints && normal.rows() == dofs;
   }
 
-  std::vector<Vec3> worldPos;
+  std::vector<Vec3> worldPos, canonicalPos;  // canonicalPos: worldPos in the canonical frame
   std::vector<Quat> worldRot;
   Eigen::MatrixXd jacobian, normal;
   Eigen::VectorXd gradient, error;
@@ -190,8 +226,11 @@ IkReport JacobianIkSolver<S>::solve(const S& skeleton, std::span<Vec3> translati
   using T = SkeletonTraits<S>;
   IkReport report;
   if (!ws.fits(jointCount_, dofColumns_)) ws.prepare(*this);
-  auto fk = [&] { forwardKinematics(skeleton, translations, rotations, ws.worldPos, ws.worldRot); };
-  auto canon = [&](int j) { return frame_.toCanonical(ws.worldPos[j]); };
+  auto fk = [&] {
+    forwardKinematics(skeleton, translations, rotations, ws.worldPos, ws.worldRot);
+    for (int j = 0; j < jointCount_; ++j) ws.canonicalPos[j] = frame_.toCanonical(ws.worldPos[j]);
+  };
+  auto canon = [&](int j) -> const Vec3& { return ws.canonicalPos[j]; };
   fk();
 
   // g1: shift the pelvis joint, expressed in its parent's frame.
@@ -278,11 +317,17 @@ IkReport JacobianIkSolver<S>::solve(const S& skeleton, std::span<Vec3> translati
         }
       }
     }
-    ws.normal.noalias() = ws.jacobian.transpose() * ws.jacobian;
-    ws.normal.diagonal().array() += settings_.damping;
-    ws.gradient.noalias() = ws.jacobian.transpose() * ws.error;
-    Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(ws.normal);
-    llt.solveInPlace(ws.gradient);  // gradient now holds the step
+    for (int b = 0; b < blockCount_; ++b) {
+      const Block& blk = blocks_[b];
+      const auto J = ws.jacobian.block(blk.row0, blk.col0, blk.rows, blk.cols);
+      auto normal = ws.normal.block(blk.col0, blk.col0, blk.cols, blk.cols);
+      auto step = ws.gradient.segment(blk.col0, blk.cols);
+      normal.noalias() = J.transpose().lazyProduct(J);  // small: coefficient-wise beats GEMM set-up
+      normal.diagonal().array() += settings_.damping;
+      step.noalias() = J.transpose().lazyProduct(ws.error.segment(blk.row0, blk.rows));
+      Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(normal);
+      llt.solveInPlace(step);  // gradient now holds the step
+    }
 
     // Step clamp: scale the whole step so no joint turns more than maxStepRadians.
     double largest = 0.0;
