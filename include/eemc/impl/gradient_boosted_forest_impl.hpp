@@ -80,17 +80,26 @@ struct ForestBuilder {
   using Json = detail::Json;
   using Node = GradientBoostedForest::Node;
 
+  // The per-node array `key` of a tree, checked to hold exactly n entries; sets `path` for messages.
+  static const Json* nodeArray(const Json& tree, const std::string& treePath, const char* key, std::size_t n,
+                               std::string& path, detail::JsonIssues& issues) {
+    const Json* a = detail::member(tree, treePath, key, issues);
+    if (!a) return nullptr;
+    path = detail::joinPath(treePath, key);
+    if (!detail::asArray(*a, path, issues)) return nullptr;
+    if (a->size() != n) {
+      issues.add(path, "has " + std::to_string(a->size()) + " entries, tree_param.num_nodes says " + std::to_string(n));
+      return nullptr;
+    }
+    return a;
+  }
+
   // Reads one integer array element by element; the path string is only built on error.
   static bool intArray(const Json& tree, const std::string& treePath, const char* key, std::size_t n,
                        std::vector<std::int64_t>& out, detail::JsonIssues& issues) {
-    const Json* a = detail::member(tree, treePath, key, issues);
+    std::string path;
+    const Json* a = nodeArray(tree, treePath, key, n, path, issues);
     if (!a) return false;
-    std::string path = detail::joinPath(treePath, key);
-    if (!detail::asArray(*a, path, issues)) return false;
-    if (a->size() != n) {
-      issues.add(path, "has " + std::to_string(a->size()) + " entries, tree_param.num_nodes says " + std::to_string(n));
-      return false;
-    }
     out.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
       const Json& e = (*a)[i];
@@ -108,14 +117,9 @@ struct ForestBuilder {
 
   static bool floatArray(const Json& tree, const std::string& treePath, const char* key, std::size_t n,
                          std::vector<float>& out, detail::JsonIssues& issues) {
-    const Json* a = detail::member(tree, treePath, key, issues);
+    std::string path;
+    const Json* a = nodeArray(tree, treePath, key, n, path, issues);
     if (!a) return false;
-    std::string path = detail::joinPath(treePath, key);
-    if (!detail::asArray(*a, path, issues)) return false;
-    if (a->size() != n) {
-      issues.add(path, "has " + std::to_string(a->size()) + " entries, tree_param.num_nodes says " + std::to_string(n));
-      return false;
-    }
     out.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
       const Json& e = (*a)[i];
