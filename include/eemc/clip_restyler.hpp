@@ -15,6 +15,7 @@ struct RestyleResult {
   BvhClip clip;                  // same hierarchy, channel layout, frame count and frame time
   Pad before, after;             // clip-final PAD of the baseline and of the edit
   RuleCoefficients coefficients = kNeutralCoefficients;
+  double effort = 1.0;           // the effort extension's coefficient (1 when it is off)
   double maxIkResidual = 0.0, meanIkResidual = 0.0;  // metres
   int hingeViolations = 0;
   double synthesisMs = 0.0, frameUs = 0.0;
@@ -62,6 +63,7 @@ inline Result<RestyleResult> restyleClip(const BvhClip& clip, std::shared_ptr<co
   out.meanIkResidual = sumIk / std::max(1, clip.frameCount);
   out.after = ctl->clipFinal();
   out.coefficients = ctl->coefficients();
+  out.effort = ctl->effort();
   return out;
 }
 

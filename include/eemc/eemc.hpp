@@ -2,11 +2,13 @@
 // Umbrella header: the whole public API of EEMC. (A test checks that every public header is listed.)
 #include <eemc/bvh.hpp>
 #include <eemc/clip_restyler.hpp>
+#include <eemc/effort_extension.hpp>
 #include <eemc/emotion_controller.hpp>
 #include <eemc/emotion_labels.hpp>
 #include <eemc/euler_channels.hpp>
 #include <eemc/feature_context.hpp>
 #include <eemc/feature_standardiser.hpp>
+#include <eemc/foot_plant_filter.hpp>
 #include <eemc/gradient_boosted_forest.hpp>
 #include <eemc/heading_frame.hpp>
 #include <eemc/heuristic_rules.hpp>
@@ -18,6 +20,7 @@
 #include <eemc/math.hpp>
 #include <eemc/mlp.hpp>
 #include <eemc/model_bundle.hpp>
+#include <eemc/motion_quality.hpp>
 #include <eemc/pad.hpp>
 #include <eemc/pad_estimate.hpp>
 #include <eemc/pose.hpp>

@@ -15,8 +15,10 @@
 #include <string>
 #include <vector>
 
+#include <eemc/effort_extension.hpp>
 #include <eemc/emotion_labels.hpp>
 #include <eemc/feature_context.hpp>
+#include <eemc/foot_plant_filter.hpp>
 #include <eemc/heading_frame.hpp>
 #include <eemc/heuristic_rules.hpp>
 #include <eemc/jacobian_ik_solver.hpp>
@@ -49,6 +51,9 @@ struct ControllerSettings {
   // Direct forests read better in the closed loop (docs/evaluation.md) and in the generation error
   // (models/REPORT.md); the SPEC §5 autoencoder path stays available.
   GeneratorMode generator = GeneratorMode::kDirect;
+  // The effort extension (effort_extension.hpp): also scale arm, neck and pelvis-bob oscillation by a
+  // coefficient fitted on the speed/acceleration features. Off = SPEC §7's posture rules only.
+  bool effort = true;
   int baselineCapacity = 60;       // baseline keyframes kept for the coefficient fit (60 = the last 10 s)
   int minBaselineKeyframes = 6;    // synthesis waits for this much baseline (1 s)
   IkSettings ik;
@@ -121,9 +126,18 @@ class EmotionController {
     canonicalRolePositions(*skeleton_, worldPos_, baselineRoles_);
     computeHeadingFrame(baselineRoles_[index(Role::kPelvis)], baselineRoles_[index(Role::kLeftHip)],
                         baselineRoles_[index(Role::kRightHip)], heading_, &heading_);
+    for (std::size_t r = 0; r < kRoleCount; ++r) localRoles_[r] = heading_.toLocal(baselineRoles_[r]);
+    effortTracker_.update(localRoles_, baselineRoles_[index(Role::kPelvis)].y, step);
+    std::array<Vec3, 3> effectorPos, effectorShift;
+    for (std::size_t i = 0; i < 3; ++i) {
+      const std::size_t e = i < 2 ? i : 4;  // l_wrist, r_wrist, neck in kEffortRoles
+      effectorPos[i] = baselineRoles_[index(kEffortRoles[e])];
+      effectorShift[i] = effortTracker_.worldShiftPerUnit(e, heading_);
+    }
+    if (baselineExtractor_.sampleCount() == 0) effortRecorder_.start(effectorPos, effectorShift);
     if (auto k = baselineExtractor_.push(baselineRoles_, step); k.ok() && *k) {
       const LmaKeyframe& kf = baselineExtractor_.keyframe();
-      recordBaseline(kf.features);
+      recordBaseline(kf.features, effortRecorder_.close(effectorPos, effectorShift, kf.tEnd - kf.tStart, baselineExtractor_.bodyScale()));
       baselineContext_.add(kf.features);
       const Pad pad = models_->classify(kf.features, baselineContext_.mean());
       baselineLive_.add(pad);
@@ -134,7 +148,7 @@ class EmotionController {
     transitionElapsed_ += step;
     report_ = FrameReport{};
     report_.blend = transitionBlend();
-    applyEdit();
+    applyEdit(step);
 
     // Classify what is shown.
     forwardKinematics(*skeleton_, edited_, worldPos_, worldRot_);
@@ -199,7 +213,7 @@ class EmotionController {
   // Jumps to the end of the current transition (offline edits start fully applied).
   void completeTransition() { transitionElapsed_ = settings_.transitionSeconds; }
   // Starts a new motion stream (e.g. the clip loops): resets extractors and classification, keeps
-  // the recorded baseline features, the edit and the target.
+  // the recorded baseline features, the edit, the target and the effort's running means.
   void resetStream() {
     baselineExtractor_.reset();
     shownExtractor_.reset();
@@ -209,6 +223,7 @@ class EmotionController {
     baselineFinal_.reset();
     shownLive_.reset();
     shownFinal_.reset();
+    plant_.reset();
     haveGood_ = false;
   }
 
@@ -220,6 +235,7 @@ class EmotionController {
   std::optional<Pad> target() const { return request_; }
   // Coefficients of the edit being shown (or blended toward); all 1 when none.
   const RuleCoefficients& coefficients() const { return to_.coefficients; }
+  double effort() const { return to_.effort; }
   const ControllerSettings& settings() const { return settings_; }
   const FrameReport& lastFrame() const { return report_; }
   int baselineKeyframes() const { return baselineCount_; }
@@ -228,6 +244,7 @@ class EmotionController {
   struct EditState {
     bool active = false;
     RuleCoefficients coefficients = kNeutralCoefficients;
+    double effort = 1.0;
     Pad pad;
   };
   struct Fading {
@@ -248,6 +265,7 @@ class EmotionController {
     ikWs_.prepare(ik_);
     genWs_ = models_->makeGeneratorWorkspace();
     baseline_.assign(static_cast<std::size_t>(settings.baselineCapacity) * kLmaFeatureCount, 0.0f);
+    effortWindows_.assign(static_cast<std::size_t>(settings.baselineCapacity), EffortWindow{});
     const auto& scale = models_->standardiser().scale();
     for (std::size_t j = 0; j < kLmaFeatureCount; ++j) sigma_[j] = scale[j];
     transitionElapsed_ = settings.transitionSeconds;
@@ -263,13 +281,15 @@ class EmotionController {
     return c;
   }
 
-  void recordBaseline(const LmaFeatureVector& f) {
+  void recordBaseline(const LmaFeatureVector& f, const EffortWindow& w) {
     std::copy(f.begin(), f.end(), baseline_.begin() + static_cast<std::ptrdiff_t>(baselineNext_ * kLmaFeatureCount));
+    effortWindows_[static_cast<std::size_t>(baselineNext_)] = w;
     baselineNext_ = (baselineNext_ + 1) % settings_.baselineCapacity;
     baselineCount_ = std::min(baselineCount_ + 1, settings_.baselineCapacity);
   }
 
-  // One stage per call: 0 = generate target features, 1..7 = fit one coefficient, then commit.
+  // One stage per call: 0 = generate target features, 1..7 = fit one coefficient, 8 = fit the
+  // effort (when enabled), then commit.
   void advanceSynthesis() {
     if (synthesis_ != SynthesisStatus::kInProgress || baselineCount_ < settings_.minBaselineKeyframes) return;
     if (stage_ == 0) {
@@ -281,18 +301,27 @@ class EmotionController {
         synthesis_ = SynthesisStatus::kIdle;
         return;
       }
-      pending_ = EditState{true, kNeutralCoefficients, *request_};
+      pending_ = EditState{true, kNeutralCoefficients, 1.0, *request_};
       ++stage_;
       return;
     }
-    const std::size_t k = static_cast<std::size_t>(stage_ - 1);
-    const std::span<const float> rows(baseline_.data(), static_cast<std::size_t>(baselineCount_) * kLmaFeatureCount);
-    double c = 1.0;
-    const auto kind = static_cast<RuleCoefficient>(k);
-    auto objective = [&](std::span<const double> x) { return ruleCoefficientError(x[0], kind, rows, targetFeatures_, sigma_); };
-    powell_.minimize(objective, std::span<double>(&c, 1));
-    pending_.coefficients[k] = std::isfinite(c) ? c : 1.0;
-    if (++stage_ <= static_cast<int>(kRuleCoefficientCount)) return;
+    constexpr int kEffortStage = static_cast<int>(kRuleCoefficientCount) + 1;
+    if (stage_ < kEffortStage) {
+      const std::size_t k = static_cast<std::size_t>(stage_ - 1);
+      const std::span<const float> rows(baseline_.data(), static_cast<std::size_t>(baselineCount_) * kLmaFeatureCount);
+      double c = 1.0;
+      const auto kind = static_cast<RuleCoefficient>(k);
+      auto objective = [&](std::span<const double> x) { return ruleCoefficientError(x[0], kind, rows, targetFeatures_, sigma_); };
+      powell_.minimize(objective, std::span<double>(&c, 1));
+      pending_.coefficients[k] = std::isfinite(c) ? c : 1.0;
+      if (++stage_ < kEffortStage || settings_.effort) return;
+    } else {
+      const std::span<const EffortWindow> windows(effortWindows_.data(), static_cast<std::size_t>(baselineCount_));
+      double e = 1.0;
+      auto objective = [&](std::span<const double> x) { return effortError(x[0], windows, targetFeatures_, sigma_); };
+      powell_.minimize(objective, std::span<double>(&e, 1));
+      pending_.effort = std::isfinite(e) ? std::clamp(e, kEffortMin, kEffortMax) : 1.0;
+    }
     beginTransition(pending_);
     synthesis_ = SynthesisStatus::kReady;
   }
@@ -322,20 +351,23 @@ class EmotionController {
     transitionElapsed_ = 0.0;
   }
 
-  void applyEdit() {
+  void applyEdit(double step) {
     const double b = report_.blend;
+    const double s = ik_.bodyFactor();
+    const Role ankles[2] = {Role::kLeftAnkle, Role::kRightAnkle};
     double total = 0.0;
     for (std::size_t i = 0; i < fadingCount_; ++i) total += fading_[i].weight * (1.0 - b);
     if (to_.active) total += b;
-    if (total * settings_.intensity <= 0.0) return;  // edited_ already holds the baseline pose
-    const double s = ik_.bodyFactor();
-    for (std::size_t r = 0; r < kRoleCount; ++r) localRoles_[r] = heading_.toLocal(baselineRoles_[r]);
+    if (total * settings_.intensity <= 0.0) {  // edited_ already holds the baseline pose
+      for (int side = 0; side < 2; ++side) plant_.filter(side, baselineRoles_[index(ankles[side])], Vec3(0.0), step, s);
+      return;
+    }
     const RuleTargets none = baselineTargets();
     RuleTargets blended = none;
     double pitchSum = 0.0;
     auto accumulate = [&](const EditState& e, double w) {
       if (w <= 0.0) return;
-      const RuleTargets t = applyHeuristicRules(localRoles_, e.coefficients, e.pad, s);
+      const RuleTargets t = applyHeuristicRules(withEffort(e.effort), e.coefficients, e.pad, s);
       blended.pelvis += w * (t.pelvis - none.pelvis);
       blended.neck += w * (t.neck - none.neck);
       for (int side = 0; side < 2; ++side) {
@@ -351,12 +383,29 @@ class EmotionController {
     const double weight = k * total;
     IkTargets targets;
     targets.pelvis = heading_.toWorld(blended.pelvis);
+    Vec3 ankleTargets[2];
+    for (int side = 0; side < 2; ++side) {
+      const Vec3& ankle = baselineRoles_[index(ankles[side])];
+      const Vec3 offset = heading_.directionToWorld(blended.ankle[side] - none.ankle[side]);
+      ankleTargets[side] = ankle + plant_.filter(side, ankle, offset, step, s);
+    }
     targets.positions = {heading_.toWorld(blended.neck),     heading_.toWorld(blended.wrist[0]), heading_.toWorld(blended.wrist[1]),
-                         heading_.toWorld(blended.elbow[0]), heading_.toWorld(blended.elbow[1]), heading_.toWorld(blended.ankle[0]),
-                         heading_.toWorld(blended.ankle[1])};
+                         heading_.toWorld(blended.elbow[0]), heading_.toWorld(blended.elbow[1]), ankleTargets[0],
+                         ankleTargets[1]};
     report_.ik = ik_.solve(*skeleton_, edited_.translations, edited_.rotations, targets, heading_, ikWs_);
     ik_.setNeckPitch(*skeleton_, edited_.translations, edited_.rotations, heading_, pitchSum / weight, ikWs_, std::min(1.0, weight));
     report_.edited = true;
+  }
+
+  // The baseline roles with arm and neck oscillation and the pelvis bob scaled by `effort`.
+  PerRole<Vec3> withEffort(double effort) const {
+    PerRole<Vec3> roles = localRoles_;
+    if (effort == 1.0) return roles;
+    const double d = effort - 1.0;
+    const Vec3 bob(0.0, d * effortTracker_.bob(), 0.0);
+    roles[index(Role::kPelvis)] += bob;
+    for (std::size_t i = 0; i < kEffortRoles.size(); ++i) roles[index(kEffortRoles[i])] += d * effortTracker_.oscillation(i) + bob;
+    return roles;
   }
 
   RuleTargets baselineTargets() const {
@@ -392,6 +441,10 @@ class EmotionController {
   bool haveGood_ = false;
 
   std::vector<float> baseline_;  // ring of baselineCapacity x 25 raw features
+  std::vector<EffortWindow> effortWindows_;  // the same keyframes as the effort fit sees them
+  EffortTracker effortTracker_;
+  EffortWindowRecorder effortRecorder_;
+  FootPlantFilter plant_;
   int baselineNext_ = 0, baselineCount_ = 0;
   std::array<double, kLmaFeatureCount> sigma_{};
 

@@ -81,6 +81,16 @@ bool parseGeneratorOption(const Args& args, Mode& mode) {
   return true;
 }
 
+// --effort on|off (absent: leave the default). Returns false on any other value.
+inline bool parseEffortOption(const Args& args, bool& effort) {
+  const auto e = args.get("--effort");
+  if (!e) return true;
+  if (*e == "on") effort = true;
+  else if (*e == "off") effort = false;
+  else return false;
+  return true;
+}
+
 // The model bundle manifest: --models (a directory or a manifest file), else $EEMC_MODELS, else the
 // bundle shipped in this source tree.
 inline std::string modelBundlePath(const std::optional<std::string>& given) {

@@ -1,5 +1,5 @@
 // eemc edit IN.bvh (--emotion NAME | --pad P,A,D) -o OUT.bvh [--intensity X] [--generator ae|direct]
-//           [--models DIR] [--json]: restyles a clip toward an emotion, offline.
+//           [--effort on|off] [--models DIR] [--json]: restyles a clip toward an emotion, offline.
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
@@ -37,7 +37,7 @@ nlohmann::json padJson(const Pad& p) { return {p.p, p.a, p.d}; }
 }  // namespace
 
 int runEdit(int argc, char** argv) {
-  Args args = parseArgs(argc, argv, {"--emotion", "--pad", "-o", "--intensity", "--models", "--generator"}, {"--json"});
+  Args args = parseArgs(argc, argv, {"--emotion", "--pad", "-o", "--intensity", "--models", "--generator", "--effort"}, {"--json"});
   if (!args.error.empty()) return usageError(args.error);
   if (args.positional.size() != 1) return usageError("edit takes exactly one input BVH file");
   const auto out = args.get("-o");
@@ -64,6 +64,7 @@ int runEdit(int argc, char** argv) {
       return usageError("--intensity must be a number in [0, 1]");
   }
   if (!parseGeneratorOption(args, settings.generator)) return usageError("--generator must be ae or direct");
+  if (!parseEffortOption(args, settings.effort)) return usageError("--effort must be on or off");
 
   auto bundle = ModelBundle::load(modelBundlePath(args.get("--models")));
   if (!bundle) return fail(bundle.error());
@@ -87,6 +88,7 @@ int runEdit(int argc, char** argv) {
     nlohmann::json coeffs = nlohmann::json::object();
     for (std::size_t k = 0; k < kRuleCoefficientCount; ++k) coeffs[std::string(kRuleCoefficientNames[k])] = r.coefficients[k];
     j["coefficients"] = coeffs;
+    j["effort"] = settings.effort ? nlohmann::json(r.effort) : nlohmann::json(nullptr);
     j["before"] = {{"pad", padJson(before)}, {"display", std::string(nb.label->display)}, {"distance_to_target", padDistance(before, target)}};
     j["after"] = {{"pad", padJson(after)}, {"display", std::string(na.label->display)}, {"distance_to_target", padDistance(after, target)}};
     j["ik"] = {{"max_residual_m", r.maxIkResidual}, {"mean_residual_m", r.meanIkResidual}, {"hinge_violations", r.hingeViolations}};
@@ -96,6 +98,8 @@ int runEdit(int argc, char** argv) {
     std::printf("target:       %+.2f %+.2f %+.2f%s%s\n", target.p, target.a, target.d, targetName.empty() ? "" : "  ", targetName.c_str());
     std::printf("coefficients:");
     for (double c : r.coefficients) std::printf(" %.3f", c);
+    if (settings.effort) std::printf("  effort %.3f", r.effort);
+    else std::printf("  effort off");
     std::printf("\nbefore:       %+.3f %+.3f %+.3f  %s, distance to target %.3f\n", before.p, before.a, before.d,
                 std::string(nb.label->display).c_str(), padDistance(before, target));
     std::printf("after:        %+.3f %+.3f %+.3f  %s, distance to target %.3f\n", after.p, after.a, after.d,

@@ -1,4 +1,4 @@
-// eemc evaluate-edits [--data DIR] [--models DIR] [--generator ae|direct] [-o OUT.md]: the closed loop
+// eemc evaluate-edits [--data DIR] [--models DIR] [--generator ae|direct] [--effort on|off] [-o OUT.md]: the closed loop
 // of issue 6. Every neutral walk is restyled toward the six test emotions; the classifier's
 // clip-final PAD before and after is compared with the target, and motion quality is measured.
 #include <algorithm>
@@ -10,7 +10,7 @@
 
 #include <eemc/bvh.hpp>
 #include <eemc/clip_restyler.hpp>
-#include <eemc/role_track.hpp>
+#include <eemc/motion_quality.hpp>
 
 #include "cli_util.hpp"
 #include "commands.hpp"
@@ -19,28 +19,10 @@ namespace eemc::cli {
 
 namespace {
 
-// Mean horizontal speed of each ankle while it is in ground contact (within 3 cm of its lowest
-// height in the clip and moving up or down slower than 0.3 m/s), averaged over both ankles.
-double footSkating(const RoleTrack& t) {
-  double sum = 0.0;
-  int n = 0;
-  for (Role ankle : {Role::kLeftAnkle, Role::kRightAnkle}) {
-    double lowest = 1e9;
-    for (const auto& f : t.frames) lowest = std::min(lowest, f[index(ankle)].y);
-    for (std::size_t i = 1; i < t.frames.size(); ++i) {
-      const Vec3 a = t.frames[i - 1][index(ankle)], b = t.frames[i][index(ankle)];
-      if (b.y > lowest + 0.03 || std::abs(b.y - a.y) / t.frameTime > 0.3) continue;
-      sum += std::hypot(b.x - a.x, b.z - a.z) / t.frameTime;
-      ++n;
-    }
-  }
-  return n ? sum / n : 0.0;
-}
-
 struct Row {
   double before = 0, after = 0;
   int closer = 0, hits = 0, clips = 0;
-  double skatingBase = 0, skatingEdit = 0, rootDeviation = 0, ikMean = 0, ikMax = 0;
+  double skatingBase = 0, skatingEdit = 0, rootDeviation = 0, ikMean = 0, ikMax = 0, effort = 0;
   int hingeViolations = 0;
 };
 
@@ -73,10 +55,8 @@ Result<std::string> evaluateMode(const std::vector<std::string>& walks, const st
       ++row.clips;
       row.skatingBase += skatingBase;
       row.skatingEdit += footSkating(*edited);
-      for (std::size_t f = 0; f < base->frames.size(); ++f) {
-        const Vec3 d = edited->frames[f][index(Role::kPelvis)] - base->frames[f][index(Role::kPelvis)];
-        row.rootDeviation = std::max(row.rootDeviation, std::hypot(d.x, d.z));
-      }
+      row.rootDeviation = std::max(row.rootDeviation, maxRootPathDeviation(*base, *edited));
+      row.effort += r->effort;
       row.ikMean += r->meanIkResidual;
       row.ikMax = std::max(row.ikMax, r->maxIkResidual);
       row.hingeViolations += r->hingeViolations;
@@ -84,9 +64,10 @@ Result<std::string> evaluateMode(const std::vector<std::string>& walks, const st
   }
 
   std::ostringstream md;
-  md << "\n## Generator: " << (settings.generator == GeneratorMode::kDirect ? "direct" : "autoencoder") << "\n\n"
-        "| emotion | mean distance before | after | reduction | closer | nearest-label hits | skating edit/base | root path max | IK residual mean / max | hinge violations |\n"
-        "|---|---|---|---|---|---|---|---|---|---|\n";
+  md << "\n## Generator: " << (settings.generator == GeneratorMode::kDirect ? "direct" : "autoencoder")
+     << (settings.effort ? ", with the effort extension" : ", posture rules only (no effort)") << "\n\n"
+        "| emotion | mean distance before | after | reduction | closer | nearest-label hits | mean effort | skating edit/base | root path max | IK residual mean / max | hinge violations |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|\n";
   double reductionSum = 0.0;
   int emotionsCloser = 0;
   char buf[512];
@@ -95,8 +76,8 @@ Result<std::string> evaluateMode(const std::vector<std::string>& walks, const st
     const double before = r.before / r.clips, after = r.after / r.clips, reduction = 1.0 - after / before;
     reductionSum += reduction;
     emotionsCloser += after < before;
-    std::snprintf(buf, sizeof buf, "| %s | %.3f | %.3f | %+.0f %% | %d/%d | %d/%d | %.2f | %.4f m | %.3f / %.3f m | %d |\n", name, before, after,
-                  100.0 * reduction, r.closer, r.clips, r.hits, r.clips, r.skatingEdit / std::max(1e-9, r.skatingBase), r.rootDeviation,
+    std::snprintf(buf, sizeof buf, "| %s | %.3f | %.3f | %+.0f %% | %d/%d | %d/%d | %.2f | %.2f | %.4f m | %.3f / %.3f m | %d |\n", name, before,
+                  after, 100.0 * reduction, r.closer, r.clips, r.hits, r.clips, r.effort / r.clips, r.skatingEdit / std::max(1e-9, r.skatingBase), r.rootDeviation,
                   r.ikMean / r.clips, r.ikMax, r.hingeViolations);
     md << buf;
   }
@@ -109,7 +90,7 @@ Result<std::string> evaluateMode(const std::vector<std::string>& walks, const st
 }  // namespace
 
 int runEvaluateEdits(int argc, char** argv) {
-  Args args = parseArgs(argc, argv, {"--data", "--models", "--generator", "-o"}, {});
+  Args args = parseArgs(argc, argv, {"--data", "--models", "--generator", "--effort", "-o"}, {});
   if (!args.error.empty()) return usageError(args.error);
   std::string data;
   if (auto d = args.get("--data")) data = *d;
@@ -117,6 +98,7 @@ int runEvaluateEdits(int argc, char** argv) {
   else data = std::string(EEMC_SOURCE_DIR) + "/../shared/data/bandai";
   ControllerSettings settings;
   if (!parseGeneratorOption(args, settings.generator)) return usageError("--generator must be ae or direct");
+  if (!parseEffortOption(args, settings.effort)) return usageError("--effort must be on or off");
   auto bundle = ModelBundle::load(modelBundlePath(args.get("--models")));
   if (!bundle) return fail(bundle.error());
   auto models = std::make_shared<const ModelBundle>(std::move(bundle).value());
@@ -136,16 +118,23 @@ int runEvaluateEdits(int argc, char** argv) {
      << " clips) is restyled toward each test emotion with `restyleClip` (the `eemc edit` path); the distance is between the\n"
         "classifier's clip-final PAD and the target preset. A nearest-label hit means the edited clip's closest label has the\n"
         "preset's display name. Foot skating is the mean horizontal ankle speed during ground contact (edited / baseline). The\n"
-        "root path is the largest horizontal pelvis deviation from the baseline. Only posture changes (SPEC §7 rules); speeds\n"
-        "and accelerations (features 15-24) are the baseline's.\n";
-  std::vector<GeneratorMode> modes = {GeneratorMode::kDirect, GeneratorMode::kAutoencoder};
-  if (auto g = args.get("--generator")) modes = {settings.generator};
-  for (GeneratorMode mode : modes) {
+        "root path is the largest horizontal pelvis deviation from the baseline. \"Posture rules only\" is SPEC §7; \"with the\n"
+        "effort extension\" also scales arm, neck and pelvis-bob oscillation by a coefficient fitted on the wrist and neck\n"
+        "accelerations (include/eemc/effort_extension.hpp; its mean per emotion is listed). What these numbers mean, and what\n"
+        "they do not: docs/evaluation-notes.md.\n";
+  // Every combination of generator and effort unless the options pin them.
+  std::vector<GeneratorMode> generators = {GeneratorMode::kDirect, GeneratorMode::kAutoencoder};
+  if (args.get("--generator")) generators = {settings.generator};
+  std::vector<bool> efforts = {true, false};
+  if (args.get("--effort")) efforts = {settings.effort};
+  for (GeneratorMode mode : generators)
+    for (bool effort : efforts) {
     settings.generator = mode;
+    settings.effort = effort;
     auto section = evaluateMode(walks, models, settings);
     if (!section) return fail(section.error());
     md << *section;
-  }
+    }
   if (auto out = args.get("-o")) {
     if (auto st = writeFileAtomically(*out, md.str()); !st) return fail(st.error());
     std::printf("wrote %s\n", out->c_str());

@@ -1,0 +1,52 @@
+#pragma once
+// Keeps planted feet planted under the g5 stance rule. g5 moves each ankle along the horizontal line
+// between the ankles, which turns as the legs pass each other, so a per-frame offset drags a planted
+// foot over the ground (foot skating rose 50-60 % on Sad and Afraid edits). This filter latches each
+// ankle's world offset while the baseline foot is in contact (slow horizontally) and eases it toward
+// the rule's offset while the foot swings, so the stance changes where feet land, never where they stand.
+#include <array>
+#include <cmath>
+
+#include <eemc/math.hpp>
+
+namespace eemc {
+
+class FootPlantFilter {
+ public:
+  // Contact: the baseline ankle's horizontal speed falls below kEnterSpeed·s m/s; it ends above
+  // kLeaveSpeed·s (hysteresis, so a rolling foot does not flicker). s = L / 0.8314. A swinging ankle
+  // moves at 2-4 m/s; a rolling stance ankle reaches about 0.6, which lower thresholds (0.4/0.6)
+  // mistook for swing (skating +14-18 % on dataset-1_walk_normal_002).
+  static constexpr double kEnterSpeed = 0.7, kLeaveSpeed = 1.0;
+  // While swinging, the offset follows the rule's with this time constant: a 0.4 s swing closes 99 %.
+  static constexpr double kSwingTimeConstant = 0.08;
+
+  // `baselineAnkle`: the unedited ankle (world); `ruleOffset`: what g5 asks this frame (world,
+  // horizontal). Returns the offset to apply. dt == 0 restarts the foot's state.
+  Vec3 filter(int side, const Vec3& baselineAnkle, const Vec3& ruleOffset, double dt, double s) {
+    Foot& f = feet_[static_cast<std::size_t>(side)];
+    if (!f.initialised || !(dt > 0.0)) {
+      f = Foot{true, false, baselineAnkle, ruleOffset};
+      return f.offset;
+    }
+    const double speed = std::hypot(baselineAnkle.x - f.last.x, baselineAnkle.z - f.last.z) / dt;
+    f.last = baselineAnkle;
+    f.planted = f.planted ? speed < kLeaveSpeed * s : speed < kEnterSpeed * s;
+    if (!f.planted) f.offset += (1.0 - std::exp(-dt / kSwingTimeConstant)) * (ruleOffset - f.offset);
+    return f.offset;
+  }
+  // Back to no offset (no edit is shown); the next filter() call starts afresh.
+  void reset() { feet_ = {}; }
+  bool planted(int side) const { return feet_[static_cast<std::size_t>(side)].planted; }
+
+ private:
+  struct Foot {
+    bool initialised = false;
+    bool planted = false;
+    Vec3 last{0.0};
+    Vec3 offset{0.0};
+  };
+  std::array<Foot, 2> feet_{};
+};
+
+}  // namespace eemc

@@ -1,0 +1,222 @@
+// The effort extension (its feature model, its fit, its place in the controller) and the foot-plant
+// filter that keeps g5 from sliding planted feet.
+#include <cmath>
+#include <memory>
+#include <vector>
+
+#include <catch2/catch.hpp>
+
+#include <eemc/bvh.hpp>
+#include <eemc/clip_restyler.hpp>
+#include <eemc/effort_extension.hpp>
+#include <eemc/emotion_labels.hpp>
+#include <eemc/foot_plant_filter.hpp>
+#include <eemc/lma_clip_features.hpp>
+#include <eemc/motion_quality.hpp>
+#include <eemc/sample_motion.hpp>
+
+#include "shared_data.hpp"
+
+using namespace eemc;
+
+namespace {
+
+std::shared_ptr<const ModelBundle> shippedModels() {
+  static std::shared_ptr<const ModelBundle> models = [] {
+    auto b = ModelBundle::load(std::string(EEMC_SOURCE_DIR) + "/models/eemc-models.json");
+    INFO((b.ok() ? std::string() : b.error().message));
+    REQUIRE(b.ok());
+    return std::make_shared<const ModelBundle>(std::move(b).value());
+  }();
+  return models;
+}
+
+std::vector<std::string> neutralWalks() {
+  std::vector<std::string> walks;
+  for (const std::string& f : test::sharedBvhFiles())
+    if (f.find("_walk_normal_") != std::string::npos) walks.push_back(f);
+  REQUIRE(walks.size() >= 4);
+  return walks;
+}
+
+// Streams a role track the way the controller does: tracker and recorder beside an extractor fed the
+// unmodified roles, and a second extractor fed the roles moved by exactly (e - 1) x the shift.
+struct EffortStream {
+  std::vector<EffortWindow> windows;
+  std::vector<LmaKeyframe> baseline, scaled;
+};
+
+EffortStream streamWithEffort(const RoleTrack& track, double e) {
+  EffortStream out;
+  auto a = LmaFeatureExtractor::create(track.bodyScale).value();
+  auto b = a;
+  EffortTracker tracker;
+  EffortWindowRecorder recorder;
+  HeadingFrame heading;
+  for (std::size_t f = 0; f < track.frames.size(); ++f) {
+    const PerRole<Vec3>& roles = track.frames[f];
+    const double dt = f == 0 ? 0.0 : track.frameTime;
+    computeHeadingFrame(roles[index(Role::kPelvis)], roles[index(Role::kLeftHip)], roles[index(Role::kRightHip)], heading, &heading);
+    PerRole<Vec3> local;
+    for (std::size_t r = 0; r < kRoleCount; ++r) local[r] = heading.toLocal(roles[r]);
+    tracker.update(local, roles[index(Role::kPelvis)].y, dt);
+    std::array<Vec3, 3> pos, shift;
+    PerRole<Vec3> moved = roles;
+    for (std::size_t i = 0; i < 3; ++i) {
+      const std::size_t role = i < 2 ? i : 4;
+      pos[i] = roles[index(kEffortRoles[role])];
+      shift[i] = tracker.worldShiftPerUnit(role, heading);
+      moved[index(kEffortRoles[role])] += (e - 1.0) * shift[i];
+    }
+    if (f == 0) recorder.start(pos, shift);
+    const auto ka = a.push(roles, dt);
+    const auto kb = b.push(moved, dt);
+    REQUIRE(ka.ok());
+    REQUIRE(kb.ok());
+    REQUIRE(*ka == *kb);
+    if (*ka) {
+      const LmaKeyframe& k = a.keyframe();
+      out.windows.push_back(recorder.close(pos, shift, k.tEnd - k.tStart, track.bodyScale));
+      out.baseline.push_back(k);
+      out.scaled.push_back(b.keyframe());
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("Effort: the per-window model reproduces the extractor's speeds and accelerations for any e", "[effort]") {
+  const BvhClip clip = readBvhFile(test::sharedClip("dataset-1_walk_normal_001.bvh")).value();
+  const RoleTrack track = roleTrackOf(clip).value();
+  for (double e : {1.0, 0.4, 1.5}) {
+    const EffortStream s = streamWithEffort(track, e);
+    REQUIRE(s.windows.size() > 20);
+    double worst = 0.0, largestChange = 0.0;
+    for (std::size_t w = 0; w < s.windows.size(); ++w) {
+      const auto model = effortFeatures(e, s.windows[w]);
+      for (std::size_t k = 0; k < kEffortFeatures.size(); ++k) {
+        const int j = kEffortFeatures[k];
+        worst = std::max(worst, std::abs(model[k] - s.scaled[w].features[j]) / (1e-3 + std::abs(s.scaled[w].features[j])));
+        largestChange = std::max(largestChange, std::abs(double(s.scaled[w].features[j]) - s.baseline[w].features[j]));
+      }
+    }
+    INFO("e = " << e << ": worst relative model error " << worst << ", largest feature change " << largestChange);
+    CHECK(worst < 1e-5);  // float rounding of the extractor's output
+    if (e == 1.0) CHECK(largestChange == 0.0);
+    else CHECK(largestChange > 0.05);  // effort moves these features visibly
+  }
+}
+
+TEST_CASE("Effort: Powell's fit is the minimum of the objective, and e below 1 damps the accelerations", "[effort]") {
+  const BvhClip clip = readBvhFile(test::sharedClip("dataset-1_walk_normal_002.bvh")).value();
+  const RoleTrack track = roleTrackOf(clip).value();
+  const EffortStream s = streamWithEffort(track, 0.6);
+  // Target: the mean of the e = 0.6 motion's features, which e = 0.6 reproduces exactly.
+  LmaFeatureVector target{};
+  for (const LmaKeyframe& k : s.scaled)
+    for (std::size_t j = 0; j < kLmaFeatureCount; ++j) target[j] += k.features[j] / static_cast<float>(s.scaled.size());
+  const auto sigma = shippedModels()->standardiser().scale();
+  std::array<double, kLmaFeatureCount> sg{};
+  for (std::size_t j = 0; j < kLmaFeatureCount; ++j) sg[j] = sigma[j];
+  PowellMinimizer powell(1);
+  double e = 1.0;
+  auto objective = [&](std::span<const double> x) { return effortError(x[0], s.windows, target, sg); };
+  powell.minimize(objective, std::span<double>(&e, 1));
+  double bestGrid = 1.0, bestValue = 1e300;
+  for (double x = 0.0; x <= 2.0; x += 1e-4)
+    if (const double v = effortError(x, s.windows, target, sg); v < bestValue) bestValue = v, bestGrid = x;
+  INFO("Powell " << e << ", grid " << bestGrid);
+  CHECK(std::abs(e - bestGrid) < 2e-3);
+  CHECK(e == Approx(0.6).margin(1e-3));
+  double before = 0.0, after = 0.0;
+  for (std::size_t w = 0; w < s.windows.size(); ++w) {
+    before += s.baseline[w].features[20] + s.baseline[w].features[21];
+    after += s.scaled[w].features[20] + s.scaled[w].features[21];
+  }
+  CHECK(after < 0.8 * before);
+}
+
+TEST_CASE("Effort: switchable in the controller; off leaves the rule coefficients as they were", "[effort][controller]") {
+  const BvhClip clip = makeSampleWalk();
+  int changed = 0;
+  for (const char* name : {"Sad", "Happy", "Angry", "Tired"}) {
+    const Pad target = findEmotionPreset(name)->pad;
+    ControllerSettings on, off;
+    off.effort = false;
+    const RestyleResult a = restyleClip(clip, shippedModels(), target, on).value();
+    const RestyleResult b = restyleClip(clip, shippedModels(), target, off).value();
+    INFO(name << ": effort " << a.effort);
+    CHECK(b.effort == 1.0);
+    CHECK(a.coefficients == b.coefficients);
+    CHECK(a.effort >= kEffortMin);
+    CHECK(a.effort <= kEffortMax);
+    changed += a.effort != 1.0;
+    // The edited wrists' accelerations move the way the coefficient says.
+    const auto fa = extractClipFeatures(a.clip).value(), fb = extractClipFeatures(b.clip).value();
+    double accA = 0.0, accB = 0.0;
+    for (std::size_t w = 2; w < fa.size(); ++w) accA += fa[w].features[20] + fa[w].features[21], accB += fb[w].features[20] + fb[w].features[21];
+    if (std::abs(a.effort - 1.0) > 0.1) CHECK((accA - accB) * (a.effort - 1.0) > 0.0);
+  }
+  CHECK(changed >= 3);
+}
+
+TEST_CASE("Foot plant filter: a planted foot keeps its offset, a swinging foot follows the rule", "[effort][plant]") {
+  FootPlantFilter f;
+  const double dt = 1.0 / 30.0;
+  Vec3 ankle(0.0, 0.1, 0.0);
+  const Vec3 first = f.filter(0, ankle, Vec3(0.05, 0, 0), 0.0, 1.0);
+  CHECK(first == Vec3(0.05, 0, 0));
+  // Standing still while the rule's offset turns: the applied offset does not move.
+  for (int i = 1; i <= 15; ++i) {
+    const double a = 0.1 * i;
+    const Vec3 out = f.filter(0, ankle, Vec3(0.05 * std::cos(a), 0, 0.05 * std::sin(a)), dt, 1.0);
+    CHECK(f.planted(0));
+    CHECK(glm::length(out - first) == 0.0);
+  }
+  // Swinging at 2 m/s: the offset converges to the rule's.
+  const Vec3 rule(-0.03, 0.0, 0.02);
+  Vec3 out;
+  for (int i = 0; i < 12; ++i) {
+    ankle.z += 2.0 * dt;
+    out = f.filter(0, ankle, rule, dt, 1.0);
+    CHECK_FALSE(f.planted(0));
+  }
+  CHECK(glm::length(out - rule) < 1e-3);
+  // Hysteresis: 0.85 m/s is between the thresholds, so a swinging foot stays swinging...
+  ankle.z += 0.85 * dt;
+  f.filter(0, ankle, rule, dt, 1.0);
+  CHECK_FALSE(f.planted(0));
+  // ...and a planted one stays planted; the thresholds scale with the body (s = 2 doubles them).
+  for (int i = 0; i < 3; ++i) f.filter(0, ankle, rule, dt, 1.0);
+  CHECK(f.planted(0));
+  ankle.z += 1.5 * dt;
+  f.filter(0, ankle, rule, dt, 2.0);
+  CHECK(f.planted(0));
+  // The other foot is independent, and reset() forgets both.
+  CHECK_FALSE(f.planted(1));
+  f.reset();
+  CHECK_FALSE(f.planted(0));
+}
+
+TEST_CASE("Edits keep the root path and do not make planted feet slide (shared neutral walks)", "[effort][plant][shared]") {
+  const auto walks = neutralWalks();
+  int edits = 0;
+  for (std::size_t i = 0; i < 4; ++i) {
+    const BvhClip clip = readBvhFile(walks[i]).value();
+    const RoleTrack base = roleTrackOf(clip).value();
+    const double skatingBase = footSkating(base);
+    REQUIRE(skatingBase > 0.0);
+    for (const char* name : {"Sad", "Confident", "Tired", "Afraid", "Angry", "Happy"}) {
+      const RestyleResult r = restyleClip(clip, shippedModels(), findEmotionPreset(name)->pad).value();
+      const RoleTrack edited = roleTrackOf(r.clip).value();
+      INFO(walks[i] << " -> " << name << ": skating " << footSkating(edited) << " vs " << skatingBase << " m/s, c5 "
+                    << r.coefficients[5]);
+      CHECK(footSkating(edited) <= 1.10 * skatingBase);
+      CHECK(maxRootPathDeviation(base, edited) <= 0.01);
+      CHECK(r.hingeViolations == 0);
+      ++edits;
+    }
+  }
+  CHECK(edits == 24);
+}
