@@ -264,3 +264,28 @@ TEST_CASE("IK: a solve allocates nothing once the workspace is prepared", "[ik][
   CHECK(scope.allocations() == 0);
   CHECK(rep.iterations > 0);
 }
+
+TEST_CASE("IK: the stall tolerance stops a solve that only creeps toward unreachable targets", "[ik]") {
+  const BvhClip clip = makeSampleWalk();
+  const Skeleton& s = clip.skeleton;
+  const Frame base = frameOf(s, clip.pose(20));
+  // Wrists pulled in and elbows pushed out at once: no pose reaches both.
+  const RuleTargets t = applyHeuristicRules(base.local, {1.0, 1.0, 0.5, 0.5, 1.5, 1.0, 1.0}, Pad{-0.6f, -0.4f, -0.3f}, 1.0);
+  IkSettings off, on;
+  on.stallTolerance = 1e-2;
+  auto full = JacobianIkSolver<Skeleton>::create(s, off).value();
+  auto early = JacobianIkSolver<Skeleton>::create(s, on).value();
+  IkWorkspace ws;
+  ws.prepare(full);
+  Pose a = base.pose, b = base.pose;
+  const IkReport ra = full.solve(s, a.translations, a.rotations, targetsFrom(t, base.heading), base.heading, ws);
+  const IkReport rb = early.solve(s, b.translations, b.rotations, targetsFrom(t, base.heading), base.heading, ws);
+  INFO("full: " << ra.iterations << " iterations, residual " << ra.maxError << "; early: " << rb.iterations << ", " << rb.maxError);
+  CHECK_FALSE(ra.converged);
+  CHECK_FALSE(ra.stalled);
+  CHECK(ra.iterations == off.maxIterations);
+  CHECK(rb.stalled);
+  CHECK(rb.iterations < ra.iterations);
+  CHECK(rb.maxError >= ra.maxError - 1e-9);
+  CHECK(rb.maxError < ra.maxError + 0.02);  // the creep it skips is worth under 2 cm
+}

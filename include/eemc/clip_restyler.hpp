@@ -18,6 +18,7 @@ struct RestyleResult {
   double effort = 1.0;           // the effort extension's coefficient (1 when it is off)
   double maxIkResidual = 0.0, meanIkResidual = 0.0;  // metres
   int hingeViolations = 0;
+  double meanIkIterations = 0.0;
   double synthesisMs = 0.0, frameUs = 0.0;
 };
 
@@ -57,10 +58,12 @@ inline Result<RestyleResult> restyleClip(const BvhClip& clip, std::shared_ptr<co
     const IkReport& ik = ctl->lastFrame().ik;
     out.maxIkResidual = std::max(out.maxIkResidual, ik.maxError);
     sumIk += ik.maxError;
+    out.meanIkIterations += ik.iterations;
     out.hingeViolations += ik.hingeViolations;
   }
   out.frameUs = std::chrono::duration<double, std::micro>(Clock::now() - t1).count() / std::max(1, clip.frameCount);
   out.meanIkResidual = sumIk / std::max(1, clip.frameCount);
+  out.meanIkIterations /= std::max(1, clip.frameCount);
   out.after = ctl->clipFinal();
   out.coefficients = ctl->coefficients();
   out.effort = ctl->effort();

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -26,6 +27,9 @@ struct IkSettings {
   int maxIterations = 20;
   double tolerance = 1e-4;          // stop when every target is within tolerance * s metres
   double maxStepRadians = kPi / 4;  // no joint turns more than this in one iteration
+  // Also stop when an iteration lowers the summed squared error by less than this fraction: rule
+  // targets are often out of reach, and then the remaining iterations only creep (0 = never).
+  double stallTolerance = 0.0;
   double hingeMinFlexion = 0.0;     // knees and elbows: no hyperextension ...
   double hingeMaxFlexion = degToRad(150.0);  // ... and no folding through the limb
 };
@@ -43,6 +47,7 @@ struct IkReport {
   int iterations = 0;
   double maxError = 0.0;    // metres, after the last iteration
   bool converged = false;
+  bool stalled = false;     // stopped by stallTolerance
   int hingeViolations = 0;  // knees/elbows outside their flexion range after the solve (expected 0)
 };
 
@@ -121,6 +126,7 @@ class JacobianIkSolver {
     bool hinge = false;
     Vec3 fallbackAxis{0.0};  // hinges only, heading frame
     int column = 0;
+    int block = 0;
     std::array<bool, kIkTargetCount> affects{};
   };
   // The legs share no degree of freedom with the upper body (the pelvis is not one), so J'J is block
@@ -144,11 +150,27 @@ class JacobianIkSolver {
       prevGroup = group;
     }
     blockCount_ = 0;
+    targetBlock_.fill(0);
     if (ok) {
+      int blockOfGroup[3] = {0, 0, 0};
       for (int g = 0; g < 3; ++g)
-        if (cols[g] > 0) blocks_[blockCount_++] = {colStart[g], cols[g], rowStart[g], rowCount[g]};
+        if (cols[g] > 0) {
+          blockOfGroup[g] = blockCount_;
+          blocks_[blockCount_++] = {colStart[g], cols[g], rowStart[g], rowCount[g]};
+        }
+      for (int t = 0; t < kIkTargetCount; ++t) targetBlock_[t] = blockOfGroup[targetGroup[t]];
+      for (Dof& d : dofs_)
+        for (int t = 0; t < kIkTargetCount; ++t)
+          if (d.affects[t]) d.block = targetBlock_[t];
     } else {
       blocks_[blockCount_++] = {0, dofColumns_, 0, 3 * kIkTargetCount};
+      for (Dof& d : dofs_) d.block = 0;
+    }
+    for (int t = 0; t < kIkTargetCount; ++t) {
+      targetColumns_[t].clear();
+      for (const Dof& d : dofs_)  // ascending columns, so (i, j <= i) lands in the lower triangle
+        if (d.affects[t])
+          for (int a = 0; a < (d.hinge ? 1 : 3); ++a) targetColumns_[t].push_back(d.column + a);
     }
   }
 
@@ -177,6 +199,8 @@ class JacobianIkSolver {
     int col0 = 0, cols = 0, row0 = 0, rows = 0;
   };
   std::array<Block, 3> blocks_{};
+  std::array<int, kIkTargetCount> targetBlock_{};
+  std::array<std::vector<int>, kIkTargetCount> targetColumns_;  // columns that move each target
   int blockCount_ = 0;
   int dofColumns_ = 0;
 };
@@ -190,7 +214,7 @@ class IkWorkspace {
     worldPos.resize(n);
     worldRot.resize(n);
     canonicalPos.resize(n);
-    jacobian.resize(rows, d);
+    jacobian.setZero(rows, d);  // solve() writes only the cells a DOF can affect
     normal.resize(d, d);
     gradient.resize(d);
     error.resize(rows);
@@ -284,20 +308,31 @@ IkReport JacobianIkSolver<S>::solve(const S& skeleton, std::span<Vec3> translati
 
   const double unit = 1.0 / bodyFactor_;  // work in units of s metres so damping means the same for every body
   const double tolerance = settings_.tolerance;
+  double previousSquared = std::numeric_limits<double>::infinity();
   for (report.iterations = 0; report.iterations <= settings_.maxIterations; ++report.iterations) {
-    double worst = 0.0;
+    double worst = 0.0, squared = 0.0;
+    std::array<bool, 3> active{};  // blocks with a target out of tolerance; the others hold still
     for (int t = 0; t < kIkTargetCount; ++t) {
       const Vec3 e = (targets.positions[t] - canon(effectors_[t])) * unit;
       ws.error.segment<3>(3 * t) = Eigen::Vector3d(e.x, e.y, e.z);
-      worst = std::max(worst, glm::length(e));
+      const double len = glm::length(e);
+      worst = std::max(worst, len);
+      squared += len * len;
+      if (len > tolerance) active[targetBlock_[t]] = true;
     }
     report.maxError = worst * bodyFactor_;
     if (worst <= tolerance) { report.converged = true; break; }
     if (report.iterations == settings_.maxIterations) break;
+    if (settings_.stallTolerance > 0.0 && previousSquared - squared < settings_.stallTolerance * previousSquared) {
+      report.stalled = true;
+      break;
+    }
+    previousSquared = squared;
 
-    ws.jacobian.setZero();
+    // Cells of DOFs that do not affect a target stay zero from prepare(); the rest are rewritten.
     for (std::size_t k = 0; k < dofs_.size(); ++k) {
       const Dof& d = dofs_[k];
+      if (!active[d.block]) continue;
       const Vec3 pj = canon(d.joint);
       const int parent = T::parent(skeleton, d.joint);
       for (int t = 0; t < kIkTargetCount; ++t) {
@@ -319,13 +354,33 @@ IkReport JacobianIkSolver<S>::solve(const S& skeleton, std::span<Vec3> translati
     }
     for (int b = 0; b < blockCount_; ++b) {
       const Block& blk = blocks_[b];
+      auto step = ws.gradient.segment(blk.col0, blk.cols);
+      if (!active[b]) { step.setZero(); continue; }
       const auto J = ws.jacobian.block(blk.row0, blk.col0, blk.rows, blk.cols);
       auto normal = ws.normal.block(blk.col0, blk.col0, blk.cols, blk.cols);
-      auto step = ws.gradient.segment(blk.col0, blk.cols);
-      normal.noalias() = J.transpose().lazyProduct(J);  // small: coefficient-wise beats GEMM set-up
+      // J'J and J'e from the non-zero 3-row pieces only: each target is moved by a few columns (an
+      // arm's target never by the other arm), so this is a fraction of the dense product. Only the
+      // lower triangle is filled; the Cholesky factorisation reads nothing else.
+      normal.setZero();
+      step.setZero();
+      const double* jac = ws.jacobian.data();
+      const Eigen::Index ld = ws.jacobian.rows();
+      for (int t = 0; t < kIkTargetCount; ++t) {
+        if (targetBlock_[t] != b) continue;
+        const double* e = ws.error.data() + 3 * t;
+        const std::vector<int>& cols = targetColumns_[t];
+        for (std::size_t i = 0; i < cols.size(); ++i) {
+          const double* ji = jac + cols[i] * ld + 3 * t;
+          const int ri = cols[i] - blk.col0;
+          step[ri] += ji[0] * e[0] + ji[1] * e[1] + ji[2] * e[2];
+          for (std::size_t j = 0; j <= i; ++j) {
+            const double* jj = jac + cols[j] * ld + 3 * t;
+            normal(ri, cols[j] - blk.col0) += ji[0] * jj[0] + ji[1] * jj[1] + ji[2] * jj[2];
+          }
+        }
+      }
       normal.diagonal().array() += settings_.damping;
-      step.noalias() = J.transpose().lazyProduct(ws.error.segment(blk.row0, blk.rows));
-      Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(normal);
+      Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>, Eigen::Lower> llt(normal);
       llt.solveInPlace(step);  // gradient now holds the step
     }
 

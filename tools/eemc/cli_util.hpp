@@ -8,6 +8,7 @@
 #include <string_view>
 #include <vector>
 
+#include <eemc/jacobian_ik_solver.hpp>
 #include <eemc/result.hpp>
 
 namespace eemc::cli {
@@ -88,6 +89,17 @@ inline bool parseEffortOption(const Args& args, bool& effort) {
   if (*e == "on") effort = true;
   else if (*e == "off") effort = false;
   else return false;
+  return true;
+}
+
+// --ik-stall X: IkSettings::stallTolerance, in [0, 1). Returns false on a bad value.
+inline bool parseIkStallOption(const Args& args, IkSettings& ik) {
+  const auto v = args.get("--ik-stall");
+  if (!v) return true;
+  char* end = nullptr;
+  const double x = std::strtod(v->c_str(), &end);
+  if (end == v->c_str() || *end != '\0' || !(x >= 0.0 && x < 1.0)) return false;
+  ik.stallTolerance = x;
   return true;
 }
 

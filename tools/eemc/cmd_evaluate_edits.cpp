@@ -1,4 +1,4 @@
-// eemc evaluate-edits [--data DIR] [--models DIR] [--generator ae|direct] [--effort on|off] [-o OUT.md]: the closed loop
+// eemc evaluate-edits [--data DIR] [--models DIR] [--generator ae|direct] [--effort on|off] [--ik-stall X] [-o OUT.md]: the closed loop
 // of issue 6. Every neutral walk is restyled toward the six test emotions; the classifier's
 // clip-final PAD before and after is compared with the target, and motion quality is measured.
 #include <algorithm>
@@ -65,7 +65,9 @@ Result<std::string> evaluateMode(const std::vector<std::string>& walks, const st
 
   std::ostringstream md;
   md << "\n## Generator: " << (settings.generator == GeneratorMode::kDirect ? "direct" : "autoencoder")
-     << (settings.effort ? ", with the effort extension" : ", posture rules only (no effort)") << "\n\n"
+     << (settings.effort ? ", with the effort extension" : ", posture rules only (no effort)");
+  if (settings.ik.stallTolerance > 0.0) md << ", IK stall tolerance " << settings.ik.stallTolerance;
+  md << "\n\n"
         "| emotion | mean distance before | after | reduction | closer | nearest-label hits | mean effort | skating edit/base | root path max | IK residual mean / max | hinge violations |\n"
         "|---|---|---|---|---|---|---|---|---|---|---|\n";
   double reductionSum = 0.0;
@@ -90,7 +92,7 @@ Result<std::string> evaluateMode(const std::vector<std::string>& walks, const st
 }  // namespace
 
 int runEvaluateEdits(int argc, char** argv) {
-  Args args = parseArgs(argc, argv, {"--data", "--models", "--generator", "--effort", "-o"}, {});
+  Args args = parseArgs(argc, argv, {"--data", "--models", "--generator", "--effort", "--ik-stall", "-o"}, {});
   if (!args.error.empty()) return usageError(args.error);
   std::string data;
   if (auto d = args.get("--data")) data = *d;
@@ -99,6 +101,7 @@ int runEvaluateEdits(int argc, char** argv) {
   ControllerSettings settings;
   if (!parseGeneratorOption(args, settings.generator)) return usageError("--generator must be ae or direct");
   if (!parseEffortOption(args, settings.effort)) return usageError("--effort must be on or off");
+  if (!parseIkStallOption(args, settings.ik)) return usageError("--ik-stall must be a number in [0, 1)");
   auto bundle = ModelBundle::load(modelBundlePath(args.get("--models")));
   if (!bundle) return fail(bundle.error());
   auto models = std::make_shared<const ModelBundle>(std::move(bundle).value());

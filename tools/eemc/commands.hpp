@@ -24,8 +24,8 @@ inline constexpr Command kCommands[] = {
     {"sample-walk", "sample-walk -o OUT.bvh [--seconds S]  write the bundled procedural neutral walk", runSampleWalk},
     {"predict", "predict --model M.json --input X.csv  evaluate an XGBoost JSON forest or eemc MLP, one line per row", runPredict},
     {"classify", "classify FILE.bvh [--models DIR] [--json]  clip-final PAD, nearest emotion, live estimate per window", runClassify},
-    {"edit", "edit IN.bvh (--emotion NAME | --pad P,A,D) -o OUT.bvh [--intensity X] [--generator ae|direct] [--effort on|off] [--json]  restyle a clip", runEdit},
-    {"evaluate-edits", "evaluate-edits [--data DIR] [--generator ae|direct] [--effort on|off] [-o OUT.md]  closed loop over every neutral walk", runEvaluateEdits},
+    {"edit", "edit IN.bvh (--emotion NAME | --pad P,A,D) -o OUT.bvh [--intensity X] [--generator ae|direct] [--effort on|off] [--ik-stall X] [--json]  restyle a clip", runEdit},
+    {"evaluate-edits", "evaluate-edits [--data DIR] [--generator ae|direct] [--effort on|off] [--ik-stall X] [-o OUT.md]  closed loop over every neutral walk", runEvaluateEdits},
 };
 
 }  // namespace eemc::cli
