@@ -32,6 +32,23 @@ target_link_libraries(eemc INTERFACE Eigen3::Eigen glm::glm nlohmann_json::nlohm
 # glm's quaternion helpers (quat_cast, eulerAngles) sit behind this switch.
 target_compile_definitions(eemc INTERFACE GLM_ENABLE_EXPERIMENTAL GLM_FORCE_CXX17)
 
+# Physics (docs/physics.md): Bullet's btMultiBody humanoid, a separate target because it needs Bullet
+# (Debian: libbullet-dev). Its headers live in include/eemc/physics/ and are not in <eemc/eemc.hpp>.
+option(EEMC_BUILD_PHYSICS "Build the Bullet physics character (eemc::physics) when Bullet is found" ON)
+if(EEMC_BUILD_PHYSICS)
+  find_package(Bullet QUIET)
+  if(BULLET_FOUND)
+    add_library(eemc_physics INTERFACE)
+    add_library(eemc::physics ALIAS eemc_physics)
+    target_link_libraries(eemc_physics INTERFACE eemc ${BULLET_LIBRARIES})
+    target_include_directories(eemc_physics SYSTEM INTERFACE ${BULLET_INCLUDE_DIRS})
+    message(STATUS "eemc: Bullet found (${BULLET_INCLUDE_DIRS}): eemc::physics, eemc physics, its tests and example enabled")
+  else()
+    message(WARNING "eemc: Bullet not found (Debian: apt-get install libbullet-dev): the physics character, "
+                    "'eemc physics', its tests, bench and example are not built")
+  endif()
+endif()
+
 if(EEMC_IS_TOP_LEVEL)
   set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
   if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)

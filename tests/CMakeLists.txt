@@ -2,8 +2,15 @@ find_package(Catch2 2 REQUIRED)
 
 # Every tests/test_*.cpp joins one executable, so modules can add tests without touching this file.
 file(GLOB EEMC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+# The physics tests need Bullet (eemc::physics); without it they are left out.
+if(NOT TARGET eemc_physics)
+  list(FILTER EEMC_TEST_SOURCES EXCLUDE REGEX "/test_physics[^/]*\\.cpp$")
+endif()
 add_executable(eemc-tests main.cpp ${EEMC_TEST_SOURCES})
 target_link_libraries(eemc-tests PRIVATE eemc::eemc Catch2::Catch2 eemc_dev_flags)
+if(TARGET eemc_physics)
+  target_link_libraries(eemc-tests PRIVATE eemc::physics)
+endif()
 target_include_directories(eemc-tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # Tests keep assert() and Eigen's checks on in every build type, and can detect Eigen heap use:
 # eigen_test_config.hpp must precede every Eigen include, so it opens the precompiled header, which
@@ -47,6 +54,23 @@ target_link_libraries(eemc-header-alone PRIVATE eemc::eemc eemc_dev_flags)
 target_compile_options(eemc-header-alone PRIVATE -Werror)
 add_test(NAME header_alone_compiles
   COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target eemc-header-alone)
+
+# The physics headers (they need Bullet) get the same check, linked with eemc::physics.
+if(TARGET eemc_physics)
+  file(GLOB EEMC_PHYSICS_HEADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/include/eemc/physics/*.hpp)
+  set(EEMC_PHYSICS_HEADER_TUS "")
+  foreach(header ${EEMC_PHYSICS_HEADERS})
+    get_filename_component(name ${header} NAME_WE)
+    set(tu ${CMAKE_CURRENT_BINARY_DIR}/header_alone/physics_${name}.cpp)
+    file(CONFIGURE OUTPUT ${tu} CONTENT "#include <eemc/physics/${name}.hpp>\n#include <eemc/physics/${name}.hpp>\n")
+    list(APPEND EEMC_PHYSICS_HEADER_TUS ${tu})
+  endforeach()
+  add_library(eemc-physics-header-alone OBJECT ${EEMC_PHYSICS_HEADER_TUS})
+  target_link_libraries(eemc-physics-header-alone PRIVATE eemc::physics eemc_dev_flags)
+  target_compile_options(eemc-physics-header-alone PRIVATE -Werror)
+  add_test(NAME physics_header_alone_compiles
+    COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target eemc-physics-header-alone)
+endif()
 
 # A consumer project builds against the package both ways: installed (find_package) and add_subdirectory.
 add_test(NAME package_consumer

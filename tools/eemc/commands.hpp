@@ -17,6 +17,8 @@ int runClassify(int argc, char** argv);
 int runEdit(int argc, char** argv);
 int runEvaluateEdits(int argc, char** argv);
 int runPredict(int argc, char** argv);
+int runPhysics(int argc, char** argv);
+int runEvaluatePhysics(int argc, char** argv);
 
 inline constexpr Command kCommands[] = {
     {"info", "info FILE.bvh [--json]            joints, frames, frame time, roles and body scale", runInfo},
@@ -26,6 +28,8 @@ inline constexpr Command kCommands[] = {
     {"classify", "classify FILE.bvh [--models DIR] [--json]  clip-final PAD, nearest emotion, live estimate per window", runClassify},
     {"edit", "edit IN.bvh (--emotion NAME | --pad P,A,D) -o OUT.bvh [--intensity X] [--generator ae|direct] [--json]  restyle a clip", runEdit},
     {"evaluate-edits", "evaluate-edits [--data DIR] [--generator ae|direct] [-o OUT.md]  closed loop over every neutral walk", runEvaluateEdits},
+    {"physics", "physics IN.bvh [--emotion NAME | --pad P,A,D] [--seconds S] -o OUT.bvh [--policy MLP.json] [--compare] [--json]  Bullet simulation with the edit in the PD loop", runPhysics},
+    {"evaluate-physics", "evaluate-physics [--data DIR] [--seconds S] [-o OUT.md]  every neutral walk simulated, unedited and toward six emotions", runEvaluatePhysics},
 };
 
 }  // namespace eemc::cli

@@ -1,0 +1,418 @@
+#pragma once
+// PhysicsSimulation: policy -> EmotionController edit -> stable PD -> Bullet, at 30 Hz control with
+// 20 substeps of 1/600 s (docs/physics.md, SPEC §9). Unlike the original system, the edited pose is
+// the PD target, so the simulated body itself moves the way the emotion asks. setTargetPAD() works
+// at any step; the controller's synthesis and 0.5 s blend run inside the control loop.
+//
+// The reference clip is looped: the best-matching pair of frames (a, b) of the clip (poses and
+// velocities in the heading frame) bounds the loop, phase = (t mod (b - a)) / (b - a), and at every
+// wrap the root's horizontal displacement and heading are carried forward, so the character keeps
+// walking for as long as it is simulated.
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include <eemc/bvh.hpp>
+#include <eemc/emotion_controller.hpp>
+#include <eemc/feature_context.hpp>
+#include <eemc/lma_clip_features.hpp>
+#include <eemc/pad_estimate.hpp>
+#include <eemc/physics/motion_policy.hpp>
+#include <eemc/physics/physics_humanoid.hpp>
+
+namespace eemc::physics {
+
+// A clip played in a loop with the root carried forward.
+class LoopedReference {
+ public:
+  static Result<LoopedReference> create(const BvhClip& clip) {
+    if (clip.frameCount < 2 || !(clip.frameTime > 0)) return makeError(ErrorCode::kInvalidArgument, "physics: the reference clip needs at least 2 frames");
+    if (!clip.skeleton.hasRoles()) return makeError(ErrorCode::kValidationError, "physics: " + clip.skeleton.roleMappingError());
+    LoopedReference r;
+    r.skeleton_ = &clip.skeleton;
+    r.frameTime_ = clip.frameTime;
+    r.frame_ = clip.skeleton.canonicalFrame();
+    r.frames_.reserve(clip.frameCount);
+    for (int f = 0; f < clip.frameCount; ++f) r.frames_.push_back(clip.pose(f));
+    for (const Pose& p : r.frames_)
+      if (auto st = validatePose(clip.skeleton, p.translations, p.rotations); !st) return st.error();
+    r.findLoop();
+    return r;
+  }
+
+  int loopStartFrame() const { return a_; }
+  int loopEndFrame() const { return b_; }
+  double loopDuration() const { return (b_ - a_) * frameTime_; }
+  double phase(double t) const {
+    const double D = loopDuration();
+    const double x = std::fmod(t, D) / D;
+    return x < 0 ? x + 1 : x;
+  }
+  const std::vector<Pose>& clipPoses() const { return frames_; }
+
+  // The reference pose at simulated time t >= 0. `out` must have the joint count (no allocation).
+  void sample(double t, Pose& out) const {
+    const double D = loopDuration();
+    const long k = static_cast<long>(std::floor(t / D));
+    double u = (t - k * D) / frameTime_ + a_;
+    int f0 = static_cast<int>(std::floor(u));
+    double alpha = u - f0;
+    if (f0 >= b_) { f0 = b_; alpha = 0; }
+    const int f1 = std::min(f0 + 1, b_);
+    const Pose& A = frames_[f0];
+    const Pose& B = frames_[f1];
+    for (int j = 0; j < A.jointCount(); ++j) {
+      out.translations[j] = A.translations[j] + alpha * (B.translations[j] - A.translations[j]);
+      out.rotations[j] = alpha == 0 ? A.rotations[j] : glm::normalize(glm::slerp(A.rotations[j], B.rotations[j], alpha));
+    }
+    // Carry: apply the wrap transform k times (yaw about up, then a horizontal shift; canonical frame).
+    Quat yaw(1, 0, 0, 0);
+    Vec3 shift(0.0);
+    for (long i = 0; i < k; ++i) {  // T_{i+1} = T_i o Delta
+      shift = shift + yaw * deltaShift_;
+      yaw = glm::normalize(yaw * deltaYaw_);
+    }
+    if (k > 0) {
+      const Quat rc = frame_.rotationToCanonical();
+      const Vec3 p = frame_.toCanonical(out.translations[0]);
+      out.translations[0] = frame_.fromCanonical(yaw * p + shift);
+      out.rotations[0] = glm::normalize(glm::conjugate(rc) * yaw * rc * out.rotations[0]);
+    }
+  }
+
+ private:
+  // Heading-frame descriptor of frame f: role positions relative to the pelvis and their velocities.
+  std::vector<double> descriptor(int f, std::vector<Vec3>& wp, std::vector<Quat>& wr) const {
+    PerRole<Vec3> r0{}, r1{};
+    const int g = std::min(f + 1, static_cast<int>(frames_.size()) - 1), h = g == f ? f - 1 : f;
+    forwardKinematics(*skeleton_, frames_[h], wp, wr);
+    canonicalRolePositions(*skeleton_, wp, r0);
+    forwardKinematics(*skeleton_, frames_[g], wp, wr);
+    canonicalRolePositions(*skeleton_, wp, r1);
+    HeadingFrame hf;
+    computeHeadingFrame(r0[index(Role::kPelvis)], r0[index(Role::kLeftHip)], r0[index(Role::kRightHip)], hf);
+    std::vector<double> d;
+    const double dt = (g - h) * frameTime_;
+    for (std::size_t r = 0; r < kRoleCount; ++r) {
+      const Vec3 p = hf.toLocal(r0[r]);
+      const Vec3 vw = (r1[r] - r0[r]) / dt;
+      const Vec3 vl(glm::dot(vw, hf.right), glm::dot(vw, hf.up), glm::dot(vw, hf.forward));
+      for (int k = 0; k < 3; ++k) { d.push_back(p[k]); d.push_back(0.1 * vl[k]); }
+    }
+    return d;
+  }
+
+  void findLoop() {
+    const int n = static_cast<int>(frames_.size());
+    std::vector<Vec3> wp(skeleton_->jointCount());
+    std::vector<Quat> wr(skeleton_->jointCount());
+    std::vector<std::vector<double>> d(n);
+    for (int f = 0; f < n; ++f) d[f] = descriptor(f, wp, wr);
+    const int minLen = std::max(1, std::min(n - 1, std::max(static_cast<int>(std::lround(0.8 / frameTime_)), (n - 1) / 2)));
+    double best = 1e300;
+    a_ = 0;
+    b_ = n - 1;
+    for (int a = 0; a + minLen < n; ++a)
+      for (int b = a + minLen; b < n; ++b) {
+        double e = 0;
+        for (std::size_t k = 0; k < d[a].size(); ++k) e += (d[a][k] - d[b][k]) * (d[a][k] - d[b][k]);
+        e -= 1e-6 * (b - a);  // prefer longer loops on ties
+        if (e < best) { best = e; a_ = a; b_ = b; }
+      }
+    // Wrap transform Delta: maps frame a onto frame b (yaw about up + horizontal shift).
+    PerRole<Vec3> ra{}, rb{};
+    forwardKinematics(*skeleton_, frames_[a_], wp, wr);
+    canonicalRolePositions(*skeleton_, wp, ra);
+    forwardKinematics(*skeleton_, frames_[b_], wp, wr);
+    canonicalRolePositions(*skeleton_, wp, rb);
+    HeadingFrame ha, hb;
+    computeHeadingFrame(ra[index(Role::kPelvis)], ra[index(Role::kLeftHip)], ra[index(Role::kRightHip)], ha);
+    computeHeadingFrame(rb[index(Role::kPelvis)], rb[index(Role::kLeftHip)], rb[index(Role::kRightHip)], hb);
+    const double psi = std::atan2(hb.forward.x, hb.forward.z) - std::atan2(ha.forward.x, ha.forward.z);
+    deltaYaw_ = axisAngle(Vec3(0, 1, 0), psi);
+    // The root (joint 0) is what gets transformed: p' = yaw p + shift, chosen so that the pelvis of
+    // frame a lands horizontally on the pelvis of frame b.
+    const Vec3 pa = ra[index(Role::kPelvis)], pb = rb[index(Role::kPelvis)];
+    Vec3 s = pb - deltaYaw_ * pa;
+    s.y = 0;
+    deltaShift_ = s;
+  }
+
+  const Skeleton* skeleton_ = nullptr;
+  CanonicalFrame frame_;
+  double frameTime_ = 1.0 / 30.0;
+  std::vector<Pose> frames_;
+  int a_ = 0, b_ = 1;
+  Quat deltaYaw_{1, 0, 0, 0};
+  Vec3 deltaShift_{0.0};
+};
+
+struct PhysicsRunSettings {
+  double seconds = 10.0;
+  PhysicsSettings physics;
+  ControllerSettings controller;
+};
+
+struct PhysicsStats {
+  bool fell = false;
+  double fellTime = -1.0;       // s, first time the fall criterion held
+  std::string fellReason;       // "pelvis low" or "non-foot contact"
+  double trackingErrorDeg = 0;  // mean joint angle error against the (edited) PD target, actuated joints
+  double trackingErrorMaxDeg = 0;  // largest per-step mean
+  double residualForceMean = 0, residualForceMax = 0;    // N
+  double residualTorqueMean = 0, residualTorqueMax = 0;  // N m
+  double minPelvisHeight = 1e9;  // m above the ground
+  long substeps = 0, controlSteps = 0;
+};
+
+class PhysicsSimulation {
+ public:
+  // `policy` defaults to reference tracking. The clip is copied (the simulation owns its skeleton).
+  static Result<std::unique_ptr<PhysicsSimulation>> create(const BvhClip& clip, std::shared_ptr<const ModelBundle> models,
+                                                           const PhysicsRunSettings& settings = {},
+                                                           std::unique_ptr<MotionPolicy> policy = nullptr) {
+    if (!(settings.seconds > 0) || !std::isfinite(settings.seconds))
+      return makeError(ErrorCode::kInvalidArgument, "physics: --seconds must be a positive number, got " + std::to_string(settings.seconds));
+    std::unique_ptr<PhysicsSimulation> s(new PhysicsSimulation(clip, settings));
+    auto ref = LoopedReference::create(s->clip_);
+    if (!ref) return ref.error();
+    s->reference_ = std::move(ref).value();
+    auto h = PhysicsHumanoid::create(s->clip_.skeleton, s->reference_.clipPoses(), settings.physics);
+    if (!h) return h.error();
+    s->humanoid_ = std::move(h).value();
+    // The controller records the baseline of one loop for its coefficient fit.
+    ControllerSettings cs = settings.controller;
+    const int loopKeyframes = static_cast<int>(s->reference_.loopDuration() * 6.0);
+    cs.baselineCapacity = std::max(cs.baselineCapacity, loopKeyframes + 2);
+    cs.minBaselineKeyframes = std::max(1, std::min(cs.minBaselineKeyframes, loopKeyframes));
+    auto ctl = EmotionController<Skeleton>::create(s->clip_.skeleton, std::move(models), cs);
+    if (!ctl) return ctl.error();
+    s->controller_ = std::make_unique<EmotionController<Skeleton>>(std::move(ctl).value());
+    s->policy_ = policy ? std::move(policy) : std::make_unique<ReferenceTrackingPolicy>();
+    return s;
+  }
+
+  // Offline edit: records the baseline over one loop of the reference, finishes synthesis toward
+  // `target` and starts the simulation with the edit fully applied. Call before the first step().
+  Status prepareEdit(const Pad& target) {
+    if (started_) return makeError(ErrorCode::kInvalidArgument, "physics: prepareEdit must come before the first step");
+    if (auto st = recordBaseline(); !st) return st;
+    if (auto st = controller_->setTargetPAD(target); !st) return st;
+    if (auto st = controller_->finishSynthesis(); !st) return st;
+    controller_->completeTransition();
+    controller_->resetStream();
+    return {};
+  }
+  // Same warm-up without an edit (the unedited run sees the identical controller history).
+  Status prepareBaseline() {
+    if (started_) return makeError(ErrorCode::kInvalidArgument, "physics: prepareBaseline must come before the first step");
+    if (auto st = recordBaseline(); !st) return st;
+    controller_->resetStream();
+    return {};
+  }
+
+  // Live: a new target at any step (synthesis runs over the next control steps, then blends in).
+  Status setTargetPAD(const Pad& pad) { return controller_->setTargetPAD(pad); }
+  void clearTarget() { controller_->clearTarget(); }
+
+  // One control step (1/30 s): policy -> edit -> PD targets -> substeps. The first call also puts
+  // the body into the first target pose.
+  Status step() {
+    const double dtc = humanoid_->controlDt();
+    const double t = steps_ * dtc;
+    if (!started_) {
+      if (auto st = computeTarget(t); !st) return st;
+      // Velocities of the start state: the same edit one step later, on a copy of the controller.
+      EmotionController<Skeleton> probe = *controller_;
+      reference_.sample(t + dtc, ref_);
+      PolicyContext pc{*humanoid_, t + dtc, reference_.phase(t + dtc), ref_};
+      if (auto st = policy_->act(pc, policyTarget_); !st) return st;
+      if (auto st = probe.update(policyTarget_, dtc, nextTarget_); !st) return st;
+      humanoid_->resetToPose(edited_, nextTarget_, dtc);
+      humanoid_->setTargets(targets_);
+      started_ = true;
+      record();
+    } else {
+      if (auto st = computeTarget(t); !st) return st;
+      humanoid_->setTargets(targets_);
+    }
+    for (int i = 0; i < humanoid_->settings().substeps; ++i) {
+      const SubstepReport r = humanoid_->substep();
+      ++stats_.substeps;
+      forceSum_ += r.residualForce;
+      torqueSum_ += r.residualTorque;
+      stats_.residualForceMax = std::max(stats_.residualForceMax, r.residualForce);
+      stats_.residualTorqueMax = std::max(stats_.residualTorqueMax, r.residualTorque);
+      const double ph = humanoid_->pelvisHeight();
+      stats_.minPelvisHeight = std::min(stats_.minPelvisHeight, ph);
+      if (!stats_.fell && (r.nonFootContact || ph < 0.5 * humanoid_->standingPelvisHeight())) {
+        stats_.fell = true;
+        stats_.fellTime = t + (i + 1) * humanoid_->substepDt();
+        stats_.fellReason = r.nonFootContact ? "non-foot contact" : "pelvis below 50 % of its standing height";
+      }
+    }
+    ++steps_;
+    ++stats_.controlSteps;
+    // Tracking error against this step's target.
+    humanoid_->simulatedFrames(simFrames_);
+    double err = 0;
+    int joints = 0;
+    for (std::size_t l : kActionLinks) {
+      const Quat rel = glm::conjugate(simFrames_.rot[kLinkParents[l]]) * simFrames_.rot[l];
+      err += radToDeg(detail::rotationAngle(rel, targets_.relative[l]));
+      ++joints;
+    }
+    err /= joints;
+    errSum_ += err;
+    stats_.trackingErrorMaxDeg = std::max(stats_.trackingErrorMaxDeg, err);
+    record();
+    return {};
+  }
+
+  double time() const { return steps_ * humanoid_->controlDt(); }
+  long steps() const { return steps_; }
+  PhysicsStats stats() const {
+    PhysicsStats s = stats_;
+    s.trackingErrorDeg = steps_ > 0 ? errSum_ / double(steps_) : 0.0;
+    s.residualForceMean = s.substeps ? forceSum_ / double(s.substeps) : 0.0;
+    s.residualTorqueMean = s.substeps ? torqueSum_ / double(s.substeps) : 0.0;
+    return s;
+  }
+  // The recorded simulated motion: one pose per control step plus the start state.
+  const std::vector<Pose>& simulatedPoses() const { return recorded_; }
+  const std::vector<Pose>& targetPoses() const { return recordedTargets_; }
+  const Pose& targetPose() const { return edited_; }
+  const PhysicsHumanoid& humanoid() const { return *humanoid_; }
+  PhysicsHumanoid& humanoid() { return *humanoid_; }
+  EmotionController<Skeleton>& controller() { return *controller_; }
+  const LoopedReference& reference() const { return reference_; }
+  MotionPolicy& policy() { return *policy_; }
+  const BvhClip& clip() const { return clip_; }
+  // Reserves room for `seconds` of recorded motion (so steps do not reallocate).
+  void reserve(double seconds) {
+    const std::size_t n = static_cast<std::size_t>(std::ceil(seconds * humanoid_->settings().controlHz)) + 2;
+    recorded_.reserve(n);
+    recordedTargets_.reserve(n);
+  }
+
+  // The recorded motion as a clip with the input's hierarchy and channels, one frame per control step.
+  BvhClip simulatedClip() const { return toClip(recorded_); }
+  BvhClip targetClip() const { return toClip(recordedTargets_); }
+
+ private:
+  PhysicsSimulation(const BvhClip& clip, const PhysicsRunSettings& settings) : clip_(clip), settings_(settings) {
+    const int n = clip_.skeleton.jointCount();
+    ref_ = Pose(n);
+    policyTarget_ = Pose(n);
+    edited_ = Pose(n);
+    nextTarget_ = Pose(n);
+    sim_ = Pose(n);
+  }
+
+  Status recordBaseline() {
+    const double dtc = 1.0 / settings_.physics.controlHz;
+    const int n = static_cast<int>(std::ceil(reference_.loopDuration() / dtc));
+    for (int i = 0; i <= n; ++i) {
+      reference_.sample(i * dtc, ref_);
+      if (auto st = controller_->update(ref_, dtc, edited_); !st) return st;
+    }
+    return {};
+  }
+
+  Status computeTarget(double t) {
+    reference_.sample(t, ref_);
+    PolicyContext pc{*humanoid_, t, reference_.phase(t), ref_};
+    if (auto st = policy_->act(pc, policyTarget_); !st) return st;
+    if (auto st = controller_->update(policyTarget_, humanoid_->controlDt(), edited_); !st) return st;
+    humanoid_->targetsFromPose(edited_, targets_);
+    return {};
+  }
+
+  void record() {
+    humanoid_->simulatedPose(edited_, sim_);
+    recorded_.push_back(sim_);
+    recordedTargets_.push_back(edited_);
+  }
+
+  BvhClip toClip(const std::vector<Pose>& poses) const {
+    BvhClip out = clip_;
+    out.frameCount = static_cast<int>(poses.size());
+    out.frameTime = humanoid_->controlDt();
+    out.values.assign(static_cast<std::size_t>(out.frameCount) * out.skeleton.channelCount(), 0.0);
+    for (int f = 0; f < out.frameCount; ++f) out.setFrameFromPose(f, poses[f]);
+    return out;
+  }
+
+  BvhClip clip_;
+  PhysicsRunSettings settings_;
+  LoopedReference reference_;
+  std::unique_ptr<PhysicsHumanoid> humanoid_;
+  std::unique_ptr<EmotionController<Skeleton>> controller_;
+  std::unique_ptr<MotionPolicy> policy_;
+  Pose ref_, policyTarget_, edited_, nextTarget_, sim_;
+  LinkTargets targets_;
+  RoleFrames simFrames_;
+  bool started_ = false;
+  long steps_ = 0;
+  PhysicsStats stats_;
+  double errSum_ = 0, forceSum_ = 0, torqueSum_ = 0;
+  std::vector<Pose> recorded_, recordedTargets_;
+};
+
+// Clip-final PAD of a clip (the `eemc classify` aggregation).
+inline Result<Pad> classifyClipFinal(const BvhClip& clip, const ModelBundle& models) {
+  auto keyframes = extractClipFeatures(clip);
+  if (!keyframes) return keyframes.error();
+  FeatureContext context(models.classifierContextWindows());
+  ClipFinalPad final;
+  for (const LmaKeyframe& k : *keyframes) {
+    context.add(k.features);
+    final.add(models.classify(k.features, context.mean()));
+  }
+  return final.value();
+}
+
+struct PhysicsRunResult {
+  BvhClip motion;              // simulated, same hierarchy as the input, 1/30 s frames
+  PhysicsStats stats;
+  Pad simulatedPad;            // classifier's clip-final PAD of the simulated motion
+  Pad targetPad;               // ... of the kinematic target stream (the edit the PD tracked)
+  std::optional<Pad> target;   // requested emotion, if any
+  int loopStart = 0, loopEnd = 0;
+  double wallSeconds = 0, realTimeFactor = 0;  // control loop only (setup excluded)
+};
+
+// Offline: simulate `settings.seconds` of the clip, edited toward `target` when given.
+inline Result<PhysicsRunResult> simulateClip(const BvhClip& clip, std::shared_ptr<const ModelBundle> models, std::optional<Pad> target,
+                                             const PhysicsRunSettings& settings = {}, std::unique_ptr<MotionPolicy> policy = nullptr) {
+  if (target && !isValidPad(*target)) return makeError(ErrorCode::kInvalidArgument, "physics: every PAD axis must be a finite number in [-1, 1]");
+  const ModelBundle& bundle = *models;
+  auto sim = PhysicsSimulation::create(clip, models, settings, std::move(policy));
+  if (!sim) return sim.error();
+  PhysicsSimulation& s = **sim;
+  if (auto st = target ? s.prepareEdit(*target) : s.prepareBaseline(); !st) return st.error();
+  s.reserve(settings.seconds);
+  const long steps = std::lround(settings.seconds * settings.physics.controlHz);
+  const auto t0 = std::chrono::steady_clock::now();
+  for (long i = 0; i < steps; ++i)
+    if (auto st = s.step(); !st) return Error{st.error().code, "physics step " + std::to_string(i) + ": " + st.error().message};
+  PhysicsRunResult r;
+  r.wallSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.realTimeFactor = r.wallSeconds > 0 ? settings.seconds / r.wallSeconds : 0;
+  r.stats = s.stats();
+  r.motion = s.simulatedClip();
+  r.target = target;
+  r.loopStart = s.reference().loopStartFrame();
+  r.loopEnd = s.reference().loopEndFrame();
+  auto pad = classifyClipFinal(r.motion, bundle);
+  if (!pad) return pad.error();
+  r.simulatedPad = *pad;
+  auto tpad = classifyClipFinal(s.targetClip(), bundle);
+  if (!tpad) return tpad.error();
+  r.targetPad = *tpad;
+  return r;
+}
+
+}  // namespace eemc::physics

@@ -1,0 +1,319 @@
+// eemc physics IN.bvh [--emotion NAME | --pad P,A,D] [--seconds S] -o OUT.bvh [--policy MLP.json]
+//              [--compare] [--no-residual] [--models DIR] [--json]
+//   simulates the clip on the Bullet humanoid with the emotion edit in the control loop.
+// eemc evaluate-physics [--data DIR] [--seconds S] [--models DIR] [-o OUT.md]
+//   every neutral walk, unedited and toward the six test emotions (docs/physics.md).
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include <eemc/bvh.hpp>
+#include <eemc/emotion_labels.hpp>
+
+#include "cli_util.hpp"
+#include "commands.hpp"
+
+#ifdef EEMC_HAVE_PHYSICS
+#include <eemc/physics/physics_simulation.hpp>
+#endif
+
+namespace eemc::cli {
+
+#ifndef EEMC_HAVE_PHYSICS
+int runPhysics(int, char**) {
+  return fail(makeError(ErrorCode::kUnsupported, "physics: this eemc was built without Bullet (Debian: libbullet-dev); reconfigure with it installed"));
+}
+int runEvaluatePhysics(int argc, char** argv) { return runPhysics(argc, argv); }
+#else
+
+namespace {
+bool parsePadText(const std::string& text, Pad& pad) {
+  std::stringstream ss(text);
+  std::string part;
+  float v[3];
+  int n = 0;
+  while (std::getline(ss, part, ',')) {
+    if (n == 3) return false;
+    char* end = nullptr;
+    v[n] = std::strtof(part.c_str(), &end);
+    if (end == part.c_str() || *end != '\0') return false;
+    ++n;
+  }
+  if (n != 3) return false;
+  pad = {v[0], v[1], v[2]};
+  return true;
+}
+
+bool parseSeconds(const Args& args, double& seconds) {
+  if (auto s = args.get("--seconds")) {
+    char* end = nullptr;
+    seconds = std::strtod(s->c_str(), &end);
+    if (end == s->c_str() || *end != '\0' || !(seconds > 0) || !std::isfinite(seconds) || seconds > 3600) return false;
+  }
+  return true;
+}
+
+nlohmann::json padJson(const Pad& p) { return {p.p, p.a, p.d}; }
+
+nlohmann::json statsJson(const physics::PhysicsRunResult& r, double bodyWeight) {
+  const physics::PhysicsStats& s = r.stats;
+  nlohmann::json j;
+  j["fell"] = s.fell;
+  j["fell_time_s"] = s.fell ? nlohmann::json(s.fellTime) : nlohmann::json(nullptr);
+  if (s.fell) j["fell_reason"] = s.fellReason;
+  j["tracking_error_deg"] = {{"mean", s.trackingErrorDeg}, {"max_step_mean", s.trackingErrorMaxDeg}};
+  j["residual_root"] = {{"force_mean_n", s.residualForceMean}, {"force_max_n", s.residualForceMax},
+                        {"torque_mean_nm", s.residualTorqueMean}, {"torque_max_nm", s.residualTorqueMax},
+                        {"body_weight_n", bodyWeight}};
+  j["min_pelvis_height_m"] = s.minPelvisHeight;
+  j["simulated_pad"] = padJson(r.simulatedPad);
+  j["target_stream_pad"] = padJson(r.targetPad);
+  j["timing"] = {{"wall_s", r.wallSeconds}, {"realtime_factor", r.realTimeFactor}};
+  return j;
+}
+}  // namespace
+
+int runPhysics(int argc, char** argv) {
+  Args args = parseArgs(argc, argv, {"--emotion", "--pad", "-o", "--seconds", "--models", "--policy", "--solver-iterations"},
+                        {"--json", "--compare", "--no-residual"});
+  if (!args.error.empty()) return usageError(args.error);
+  if (args.positional.size() != 1) return usageError("physics takes exactly one input BVH file");
+  const auto out = args.get("-o");
+  if (!out) return usageError("physics needs -o OUT.bvh");
+  const auto emotion = args.get("--emotion");
+  const auto padText = args.get("--pad");
+  if (emotion && padText) return usageError("physics takes at most one of --emotion NAME or --pad P,A,D");
+  std::optional<Pad> target;
+  std::string targetName;
+  if (emotion) {
+    auto preset = findEmotionPreset(*emotion);
+    if (!preset) return fail(preset.error());
+    target = preset->pad;
+    targetName = std::string(preset->name);
+  } else if (padText) {
+    Pad p;
+    if (!parsePadText(*padText, p)) return usageError("--pad needs three comma-separated numbers, e.g. --pad -0.6,-0.4,-0.3");
+    if (!isValidPad(p)) return fail(makeError(ErrorCode::kInvalidArgument, "--pad: every axis must be a finite number in [-1, 1]"));
+    target = p;
+  }
+  physics::PhysicsRunSettings settings;
+  if (!parseSeconds(args, settings.seconds)) return usageError("--seconds must be a number in (0, 3600]");
+  if (args.has("--no-residual")) settings.physics.residualRoot = false;
+  if (auto it = args.get("--solver-iterations")) {
+    settings.physics.solverIterations = std::atoi(it->c_str());
+    if (settings.physics.solverIterations < 1 || settings.physics.solverIterations > 1000) return usageError("--solver-iterations must be in [1, 1000]");
+  }
+
+  auto bundle = ModelBundle::load(modelBundlePath(args.get("--models")));
+  if (!bundle) return fail(bundle.error());
+  auto models = std::make_shared<const ModelBundle>(std::move(bundle).value());
+  const std::string& in = args.positional[0];
+  auto clip = readBvhFile(in);
+  if (!clip) return fail(clip.error());
+
+  // The policy needs the humanoid (its dimensions) before it can be checked: build one to validate.
+  auto makePolicy = [&]() -> Result<std::unique_ptr<physics::MotionPolicy>> {
+    const auto path = args.get("--policy");
+    if (!path) return std::unique_ptr<physics::MotionPolicy>(nullptr);
+    auto ref = physics::LoopedReference::create(*clip);
+    if (!ref) return ref.error();
+    // The MLP policy only reads the humanoid it is given at act() time; this one checks the file.
+    auto mlp = Mlp::loadFile(*path);
+    if (!mlp) return mlp.error();
+    if (mlp->inputSize() != physics::kObservationSize || mlp->outputSize() != physics::kActionSize)
+      return makeError(ErrorCode::kValidationError, *path + ": policy MLP must map " + std::to_string(physics::kObservationSize) + " observations to " +
+                                                        std::to_string(physics::kActionSize) + " joint offsets, got " + std::to_string(mlp->inputSize()) +
+                                                        " -> " + std::to_string(mlp->outputSize()));
+    auto h = physics::PhysicsHumanoid::create(clip->skeleton, ref->clipPoses(), settings.physics);
+    if (!h) return h.error();
+    auto p = physics::MlpResidualPolicy::create(std::move(mlp).value(), **h, *path);
+    if (!p) return p.error();
+    return std::unique_ptr<physics::MotionPolicy>(std::move(p).value());
+  };
+  auto policy = makePolicy();
+  if (!policy) return fail(Error{policy.error().code, policy.error().message});
+  const bool usesMlp = *policy != nullptr;
+
+  auto run = physics::simulateClip(*clip, models, target, settings, std::move(policy).value());
+  if (!run) return fail(Error{run.error().code, in + ": " + run.error().message});
+  std::optional<physics::PhysicsRunResult> unedited;
+  if (args.has("--compare") && target) {
+    auto p2 = makePolicy();
+    if (!p2) return fail(p2.error());
+    auto u = physics::simulateClip(*clip, models, std::nullopt, settings, std::move(p2).value());
+    if (!u) return fail(Error{u.error().code, in + ": " + u.error().message});
+    unedited = std::move(u).value();
+  }
+  if (auto st = writeBvhFile(*out, run->motion); !st) return fail(st.error());
+
+  const double mass = [&] {
+    auto ref = physics::LoopedReference::create(*clip);
+    auto h = physics::PhysicsHumanoid::create(clip->skeleton, ref->clipPoses(), settings.physics);
+    return h ? (*h)->totalMass() : 0.0;
+  }();
+  const double weight = mass * 9.81;
+  const physics::PhysicsStats& s = run->stats;
+  if (args.has("--json")) {
+    nlohmann::json j = statsJson(*run, weight);
+    j["input"] = in;
+    j["output"] = *out;
+    j["seconds"] = settings.seconds;
+    j["policy"] = usesMlp ? "mlp" : "reference";
+    j["residual_root_enabled"] = settings.physics.residualRoot;
+    j["mass_kg"] = mass;
+    j["loop_frames"] = {run->loopStart, run->loopEnd};
+    if (target) {
+      j["target"] = padJson(*target);
+      if (!targetName.empty()) j["emotion"] = targetName;
+      j["distance_to_target"] = padDistance(run->simulatedPad, *target);
+      if (unedited) {
+        j["unedited"] = statsJson(*unedited, weight);
+        j["unedited"]["distance_to_target"] = padDistance(unedited->simulatedPad, *target);
+        j["closer_than_unedited"] = padDistance(run->simulatedPad, *target) < padDistance(unedited->simulatedPad, *target);
+      }
+    }
+    std::printf("%s\n", j.dump(1).c_str());
+  } else {
+    std::printf("input:          %s (loop frames %d-%d), %.1f s simulated, %.1f kg, policy %s\n", in.c_str(), run->loopStart, run->loopEnd,
+                settings.seconds, mass, usesMlp ? "mlp" : "reference");
+    if (target)
+      std::printf("target:         %+.2f %+.2f %+.2f%s%s\n", target->p, target->a, target->d, targetName.empty() ? "" : "  ", targetName.c_str());
+    std::printf("fell:           %s", s.fell ? "yes" : "no");
+    if (s.fell) std::printf(" (at %.2f s: %s)", s.fellTime, s.fellReason.c_str());
+    std::printf("\ntracking error: %.2f deg mean (worst step %.2f deg)\n", s.trackingErrorDeg, s.trackingErrorMaxDeg);
+    std::printf("residual root:  force mean %.1f N, max %.1f N; torque mean %.1f N m, max %.1f N m (body weight %.0f N)%s\n", s.residualForceMean,
+                s.residualForceMax, s.residualTorqueMean, s.residualTorqueMax, weight, settings.physics.residualRoot ? "" : " [disabled]");
+    std::printf("simulated PAD:  %+.3f %+.3f %+.3f  %s", run->simulatedPad.p, run->simulatedPad.a, run->simulatedPad.d,
+                std::string(nearestEmotionLabel(run->simulatedPad).label->display).c_str());
+    if (target) std::printf(", distance to target %.3f", padDistance(run->simulatedPad, *target));
+    std::printf("\n");
+    if (unedited)
+      std::printf("unedited:       %+.3f %+.3f %+.3f, distance to target %.3f (%s)\n", unedited->simulatedPad.p, unedited->simulatedPad.a,
+                  unedited->simulatedPad.d, padDistance(unedited->simulatedPad, *target),
+                  padDistance(run->simulatedPad, *target) < padDistance(unedited->simulatedPad, *target) ? "edit is closer" : "edit is NOT closer");
+    std::printf("speed:          %.1fx real time (%.3f s wall)\nwrote %s\n", run->realTimeFactor, run->wallSeconds, out->c_str());
+  }
+  return 0;
+}
+
+int runEvaluatePhysics(int argc, char** argv) {
+  Args args = parseArgs(argc, argv, {"--data", "--models", "--seconds", "-o", "--limit"}, {});
+  if (!args.error.empty()) return usageError(args.error);
+  std::string data;
+  if (auto d = args.get("--data")) data = *d;
+  else if (const char* env = std::getenv("EEMC_DATA"); env && *env) data = env;
+  else data = std::string(EEMC_SOURCE_DIR) + "/../shared/data/bandai";
+  physics::PhysicsRunSettings settings;
+  if (!parseSeconds(args, settings.seconds)) return usageError("--seconds must be a number in (0, 3600]");
+  std::size_t limit = 0;
+  if (auto l = args.get("--limit")) limit = static_cast<std::size_t>(std::max(0, std::atoi(l->c_str())));
+  auto bundle = ModelBundle::load(modelBundlePath(args.get("--models")));
+  if (!bundle) return fail(bundle.error());
+  auto models = std::make_shared<const ModelBundle>(std::move(bundle).value());
+
+  std::vector<std::string> walks;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(data, ec)) {
+    const std::string name = e.path().filename().string();
+    if (e.path().extension() == ".bvh" && name.find("_walk_normal_") != std::string::npos) walks.push_back(e.path().string());
+  }
+  if (ec || walks.empty()) return fail(makeError(ErrorCode::kNotFound, data + ": no *_walk_normal_*.bvh clips found"));
+  std::sort(walks.begin(), walks.end());
+  if (limit > 0 && walks.size() > limit) walks.resize(limit);
+
+  const char* emotions[6] = {"Sad", "Confident", "Tired", "Afraid", "Angry", "Happy"};
+  struct Row {
+    int runs = 0, falls = 0, closer = 0;
+    double before = 0, after = 0, track = 0, force = 0, forceMax = 0, torque = 0, torqueMax = 0, rtf = 0, kinAfter = 0;
+    std::vector<std::string> fallen;
+  };
+  std::vector<Row> rows(7);  // 0 = unedited, 1..6 = emotions
+  char buf[640];
+  auto add = [](Row& row, const physics::PhysicsRunResult& r, const std::string& clipName) {
+    ++row.runs;
+    if (r.stats.fell) { ++row.falls; row.fallen.push_back(clipName); }
+    row.track += r.stats.trackingErrorDeg;
+    row.force += r.stats.residualForceMean;
+    row.forceMax = std::max(row.forceMax, r.stats.residualForceMax);
+    row.torque += r.stats.residualTorqueMean;
+    row.torqueMax = std::max(row.torqueMax, r.stats.residualTorqueMax);
+    row.rtf += r.realTimeFactor;
+  };
+  double mass = 0;
+  for (const std::string& path : walks) {
+    auto clip = readBvhFile(path);
+    if (!clip) return fail(clip.error());
+    const std::string name = std::filesystem::path(path).stem().string();
+    auto base = physics::simulateClip(*clip, models, std::nullopt, settings);
+    if (!base) return fail(Error{base.error().code, path + ": " + base.error().message});
+    add(rows[0], *base, name);
+    if (mass == 0) {
+      auto ref = physics::LoopedReference::create(*clip);
+      auto h = physics::PhysicsHumanoid::create(clip->skeleton, ref->clipPoses(), settings.physics);
+      if (h) mass = (*h)->totalMass();
+    }
+    for (int e = 0; e < 6; ++e) {
+      const Pad target = findEmotionPreset(emotions[e])->pad;
+      auto r = physics::simulateClip(*clip, models, target, settings);
+      if (!r) return fail(Error{r.error().code, path + " -> " + emotions[e] + ": " + r.error().message});
+      Row& row = rows[e + 1];
+      add(row, *r, name);
+      const double db = padDistance(base->simulatedPad, target), da = padDistance(r->simulatedPad, target);
+      row.before += db;
+      row.after += da;
+      row.kinAfter += padDistance(r->targetPad, target);
+      row.closer += da < db;
+    }
+    std::fprintf(stderr, "evaluate-physics: %s done\n", name.c_str());
+  }
+
+  std::ostringstream md;
+  md << "Written by `eemc evaluate-physics --seconds " << settings.seconds << "` over " << walks.size()
+     << " neutral walks (`*_walk_normal_*.bvh`), reference-tracking policy, residual root support on. Distances are between the\n"
+        "classifier's clip-final PAD of the **simulated** motion and the target preset; \"before\" is the simulated unedited walk.\n"
+        "\"kinematic\" is the distance of the edited PD-target stream itself (what the physics was asked to do).\n\n"
+        "| run | falls | mean distance before | after (simulated) | kinematic target | closer | tracking error | residual force mean / max | residual torque mean / max | real-time factor |\n"
+        "|---|---|---|---|---|---|---|---|---|---|\n";
+  int emotionsCloser = 0;
+  for (int i = 0; i < 7; ++i) {
+    const Row& r = rows[i];
+    const double n = std::max(1, r.runs);
+    if (i == 0) {
+      std::snprintf(buf, sizeof buf, "| unedited | %d/%d | | | | | %.2f deg | %.1f / %.1f N | %.1f / %.1f N m | %.1fx |\n", r.falls, r.runs, r.track / n,
+                    r.force / n, r.forceMax, r.torque / n, r.torqueMax, r.rtf / n);
+    } else {
+      const bool closer = r.after < r.before;
+      emotionsCloser += closer;
+      std::snprintf(buf, sizeof buf, "| %s | %d/%d | %.3f | %.3f | %.3f | %d/%d | %.2f deg | %.1f / %.1f N | %.1f / %.1f N m | %.1fx |\n", emotions[i - 1],
+                    r.falls, r.runs, r.before / n, r.after / n, r.kinAfter / n, r.closer, r.runs, r.track / n, r.force / n, r.forceMax, r.torque / n,
+                    r.torqueMax, r.rtf / n);
+    }
+    md << buf;
+  }
+  std::snprintf(buf, sizeof buf,
+                "\nEmotions whose mean simulated distance fell below the unedited simulation's: **%d of 6**. Body mass %.1f kg (weight %.0f N).\n",
+                emotionsCloser, mass, mass * 9.81);
+  md << buf;
+  int falls = 0;
+  for (const Row& r : rows) falls += r.falls;
+  if (falls == 0) md << "No run fell.\n";
+  else {
+    md << "Runs that fell:";
+    for (int i = 0; i < 7; ++i)
+      for (const std::string& c : rows[i].fallen) md << " " << c << " (" << (i == 0 ? "unedited" : emotions[i - 1]) << ");";
+    md << "\n";
+  }
+  if (auto out = args.get("-o")) {
+    if (auto st = writeFileAtomically(*out, md.str()); !st) return fail(st.error());
+    std::printf("wrote %s\n", out->c_str());
+  }
+  std::printf("%s", md.str().c_str());
+  return 0;
+}
+#endif
+
+}  // namespace eemc::cli
