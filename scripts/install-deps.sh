@@ -4,7 +4,7 @@
 #   scripts/install-deps.sh test     also what the test suite needs (clang for fuzzing, XGBoost, scikit-learn)
 set -euo pipefail
 
-packages=(cmake make g++ git ca-certificates libeigen3-dev libglm-dev nlohmann-json3-dev catch2 libbenchmark-dev)
+packages=(cmake make g++ git ca-certificates libeigen3-dev libglm-dev nlohmann-json3-dev catch2 libbenchmark-dev libbullet-dev)
 if [[ "${1:-}" == "test" || "${1:-}" == "all" ]]; then
   packages+=(clang libclang-rt-14-dev libxgboost-dev python3 python3-numpy python3-xgboost python3-sklearn)
 fi

@@ -68,6 +68,7 @@ nlohmann::json statsJson(const physics::PhysicsRunResult& r, double bodyWeight) 
   j["tracking_error_deg"] = {{"mean", s.trackingErrorDeg}, {"max_step_mean", s.trackingErrorMaxDeg}};
   j["residual_root"] = {{"force_mean_n", s.residualForceMean}, {"force_max_n", s.residualForceMax},
                         {"torque_mean_nm", s.residualTorqueMean}, {"torque_max_nm", s.residualTorqueMax},
+                        {"vertical_mean_n", s.residualVerticalMean}, {"horizontal_mean_n", s.residualHorizontalMean},
                         {"body_weight_n", bodyWeight}};
   j["min_pelvis_height_m"] = s.minPelvisHeight;
   j["simulated_pad"] = padJson(r.simulatedPad);
@@ -78,7 +79,7 @@ nlohmann::json statsJson(const physics::PhysicsRunResult& r, double bodyWeight) 
 }  // namespace
 
 int runPhysics(int argc, char** argv) {
-  Args args = parseArgs(argc, argv, {"--emotion", "--pad", "-o", "--seconds", "--models", "--policy", "--solver-iterations"},
+  Args args = parseArgs(argc, argv, {"--emotion", "--pad", "-o", "--seconds", "--models", "--policy", "--solver-iterations", "--gain-scale"},
                         {"--json", "--compare", "--no-residual"});
   if (!args.error.empty()) return usageError(args.error);
   if (args.positional.size() != 1) return usageError("physics takes exactly one input BVH file");
@@ -103,6 +104,10 @@ int runPhysics(int argc, char** argv) {
   physics::PhysicsRunSettings settings;
   if (!parseSeconds(args, settings.seconds)) return usageError("--seconds must be a number in (0, 3600]");
   if (args.has("--no-residual")) settings.physics.residualRoot = false;
+  if (auto g = args.get("--gain-scale")) {
+    settings.physics.gainScale = std::strtod(g->c_str(), nullptr);
+    if (!(settings.physics.gainScale > 0 && settings.physics.gainScale <= 100)) return usageError("--gain-scale must be in (0, 100]");
+  }
   if (auto it = args.get("--solver-iterations")) {
     settings.physics.solverIterations = std::atoi(it->c_str());
     if (settings.physics.solverIterations < 1 || settings.physics.solverIterations > 1000) return usageError("--solver-iterations must be in [1, 1000]");
@@ -185,8 +190,9 @@ int runPhysics(int argc, char** argv) {
     std::printf("fell:           %s", s.fell ? "yes" : "no");
     if (s.fell) std::printf(" (at %.2f s: %s)", s.fellTime, s.fellReason.c_str());
     std::printf("\ntracking error: %.2f deg mean (worst step %.2f deg)\n", s.trackingErrorDeg, s.trackingErrorMaxDeg);
-    std::printf("residual root:  force mean %.1f N, max %.1f N; torque mean %.1f N m, max %.1f N m (body weight %.0f N)%s\n", s.residualForceMean,
-                s.residualForceMax, s.residualTorqueMean, s.residualTorqueMax, weight, settings.physics.residualRoot ? "" : " [disabled]");
+    std::printf("residual root:  force mean %.1f N (vertical %.1f N, horizontal %.1f N), max %.1f N; torque mean %.1f N m, max %.1f N m (body weight %.0f N)%s\n",
+                s.residualForceMean, s.residualVerticalMean, s.residualHorizontalMean, s.residualForceMax, s.residualTorqueMean, s.residualTorqueMax, weight,
+                settings.physics.residualRoot ? "" : " [disabled]");
     std::printf("simulated PAD:  %+.3f %+.3f %+.3f  %s", run->simulatedPad.p, run->simulatedPad.a, run->simulatedPad.d,
                 std::string(nearestEmotionLabel(run->simulatedPad).label->display).c_str());
     if (target) std::printf(", distance to target %.3f", padDistance(run->simulatedPad, *target));

@@ -72,7 +72,6 @@ inline constexpr std::array<LinkGains, kLinkCount> kSpecGains = {{
     {0.5, 0, 0, 0},          // r wrist (fixed)
 }};
 inline constexpr double kSpecTotalMass = 45.0;    // kg, sum of the table
-inline constexpr double kReferenceBodyScale = 0.8314;  // m, SPEC §1
 
 struct PhysicsSettings {
   double controlHz = 30.0;

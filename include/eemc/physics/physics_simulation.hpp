@@ -163,6 +163,8 @@ struct PhysicsStats {
   double trackingErrorMaxDeg = 0;  // largest per-step mean
   double residualForceMean = 0, residualForceMax = 0;    // N
   double residualTorqueMean = 0, residualTorqueMax = 0;  // N m
+  double residualVerticalMean = 0;    // N, mean of the vertical (up) force component: body weight carried
+  double residualHorizontalMean = 0;  // N, mean horizontal force magnitude
   double minPelvisHeight = 1e9;  // m above the ground
   long substeps = 0, controlSteps = 0;
 };
@@ -243,6 +245,8 @@ class PhysicsSimulation {
       ++stats_.substeps;
       forceSum_ += r.residualForce;
       torqueSum_ += r.residualTorque;
+      verticalSum_ += r.force.y;
+      horizontalSum_ += std::hypot(r.force.x, r.force.z);
       stats_.residualForceMax = std::max(stats_.residualForceMax, r.residualForce);
       stats_.residualTorqueMax = std::max(stats_.residualTorqueMax, r.residualTorque);
       const double ph = humanoid_->pelvisHeight();
@@ -278,6 +282,8 @@ class PhysicsSimulation {
     s.trackingErrorDeg = steps_ > 0 ? errSum_ / double(steps_) : 0.0;
     s.residualForceMean = s.substeps ? forceSum_ / double(s.substeps) : 0.0;
     s.residualTorqueMean = s.substeps ? torqueSum_ / double(s.substeps) : 0.0;
+    s.residualVerticalMean = s.substeps ? verticalSum_ / double(s.substeps) : 0.0;
+    s.residualHorizontalMean = s.substeps ? horizontalSum_ / double(s.substeps) : 0.0;
     return s;
   }
   // The recorded simulated motion: one pose per control step plus the start state.
@@ -357,7 +363,7 @@ class PhysicsSimulation {
   bool started_ = false;
   long steps_ = 0;
   PhysicsStats stats_;
-  double errSum_ = 0, forceSum_ = 0, torqueSum_ = 0;
+  double errSum_ = 0, forceSum_ = 0, torqueSum_ = 0, verticalSum_ = 0, horizontalSum_ = 0;
   std::vector<Pose> recorded_, recordedTargets_;
 };
 
