@@ -1,8 +1,14 @@
 find_package(benchmark REQUIRED)
 # Every bench/bench_*.cpp joins the one eemc-bench executable; --benchmark_filter selects.
 file(GLOB EEMC_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+if(NOT TARGET eemc_physics)  # BM_Physics* need Bullet
+  list(FILTER EEMC_BENCH_SOURCES EXCLUDE REGEX "/bench_physics\\.cpp$")
+endif()
 add_executable(eemc-bench ${EEMC_BENCH_SOURCES})
 target_link_libraries(eemc-bench PRIVATE eemc::eemc benchmark::benchmark_main eemc_dev_flags)
+if(TARGET eemc_physics)
+  target_link_libraries(eemc-bench PRIVATE eemc::physics)
+endif()
 target_compile_definitions(eemc-bench PRIVATE EEMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # XGBoost's C API (Debian: libxgboost-dev) for the BM_GbtPredict*_xgboost comparison; skipped when absent.
