@@ -5,3 +5,6 @@ set_target_properties(eemc-cli PROPERTIES OUTPUT_NAME eemc)
 target_link_libraries(eemc-cli PRIVATE eemc::eemc eemc_dev_flags)
 target_compile_definitions(eemc-cli PRIVATE EEMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_precompile_headers(eemc-cli PRIVATE <nlohmann/json.hpp> <Eigen/Core> <glm/gtc/quaternion.hpp> <string> <vector>)
+# `eemc render` writes PNGs: zlib deflates them (Debian zlib1g-dev).
+find_package(ZLIB REQUIRED)
+target_link_libraries(eemc-cli PRIVATE ZLIB::ZLIB)

@@ -17,6 +17,7 @@ int runClassify(int argc, char** argv);
 int runEdit(int argc, char** argv);
 int runEvaluateEdits(int argc, char** argv);
 int runPredict(int argc, char** argv);
+int runRender(int argc, char** argv);
 
 inline constexpr Command kCommands[] = {
     {"info", "info FILE.bvh [--json]            joints, frames, frame time, roles and body scale", runInfo},
@@ -26,6 +27,7 @@ inline constexpr Command kCommands[] = {
     {"classify", "classify FILE.bvh [--models DIR] [--json]  clip-final PAD, nearest emotion, live estimate per window", runClassify},
     {"edit", "edit IN.bvh (--emotion NAME | --pad P,A,D) -o OUT.bvh [--intensity X] [--generator ae|direct] [--json]  restyle a clip", runEdit},
     {"evaluate-edits", "evaluate-edits [--data DIR] [--generator ae|direct] [-o OUT.md]  closed loop over every neutral walk", runEvaluateEdits},
+    {"render", "render IN.bvh [IN2.bvh ...] -o OUT.png [--frames K] [--labels A,B,...] [--ghost]  contact sheet of poses, side view", runRender},
 };
 
 }  // namespace eemc::cli

@@ -1,0 +1,82 @@
+// eemc render IN.bvh [IN2.bvh ...] -o OUT.png [--frames K] [--labels A,B,...] [--ghost] [--cell WxH]
+//             [--title TEXT]: a contact sheet of K evenly spaced poses per clip (capsule figures, side
+// view), one row per clip. No GL needed.
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <sstream>
+
+#include <eemc/bvh.hpp>
+
+#include "cli_util.hpp"
+#include "commands.hpp"
+#include "render/contact_sheet.hpp"
+#include "render/png.hpp"
+
+namespace eemc::cli {
+
+namespace {
+bool parseInt(const std::string& s, int& v) {
+  char* end = nullptr;
+  const long x = std::strtol(s.c_str(), &end, 10);
+  if (end == s.c_str() || *end != '\0' || x < -1000000 || x > 1000000) return false;
+  v = static_cast<int>(x);
+  return true;
+}
+}  // namespace
+
+int runRender(int argc, char** argv) {
+  Args args = parseArgs(argc, argv, {"-o", "--frames", "--labels", "--cell", "--title"}, {"--ghost"});
+  if (!args.error.empty()) return usageError(args.error);
+  if (args.positional.empty()) return usageError("render needs at least one input BVH file");
+  const auto out = args.get("-o");
+  if (!out) return usageError("render needs -o OUT.png");
+  render::SheetOptions options;
+  if (auto k = args.get("--frames")) {
+    if (!parseInt(*k, options.frames) || options.frames < 1 || options.frames > render::kMaxSheetFrames)
+      return usageError("--frames must be an integer in [1, " + std::to_string(render::kMaxSheetFrames) + "]");
+  }
+  if (auto c = args.get("--cell")) {
+    const auto x = c->find('x');
+    if (x == std::string::npos || !parseInt(c->substr(0, x), options.cellWidth) || !parseInt(c->substr(x + 1), options.cellHeight))
+      return usageError("--cell must be WIDTHxHEIGHT in pixels, e.g. 130x230");
+  }
+  if (static_cast<int>(args.positional.size()) > render::kMaxSheetClips)
+    return usageError("render takes at most " + std::to_string(render::kMaxSheetClips) + " clips");
+  std::vector<std::string> labels;
+  if (auto l = args.get("--labels")) {
+    std::stringstream ss(*l);
+    std::string part;
+    while (std::getline(ss, part, ',')) labels.push_back(part);
+    if (labels.size() != args.positional.size())
+      return usageError("--labels needs one comma-separated label per input (" + std::to_string(args.positional.size()) + "), got " +
+                        std::to_string(labels.size()));
+  }
+  options.ghostFirst = args.has("--ghost");
+  if (auto t = args.get("--title")) options.title = *t;
+
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<BvhClip> clips;
+  clips.reserve(args.positional.size());
+  for (const auto& path : args.positional) {
+    auto clip = readBvhFile(path);
+    if (!clip) return fail(clip.error());
+    clips.push_back(std::move(clip).value());
+  }
+  std::vector<render::SheetClip> sheet;
+  for (std::size_t i = 0; i < clips.size(); ++i)
+    sheet.push_back({&clips[i], labels.empty() ? std::filesystem::path(args.positional[i]).stem().string() : labels[i]});
+  auto image = render::renderContactSheet(sheet, options);
+  if (!image) {
+    if (image.error().code == ErrorCode::kInvalidArgument) return usageError(image.error().message);
+    return fail(image.error());
+  }
+  if (auto st = render::writePngFile(*out, *image); !st) return fail(st.error());
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("wrote %s (%dx%d, %zu clip%s x %d frames, %.0f ms)\n", out->c_str(), image->width(), image->height(), clips.size(),
+              clips.size() == 1 ? "" : "s", options.frames, ms);
+  return 0;
+}
+
+}  // namespace eemc::cli
