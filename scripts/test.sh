@@ -24,7 +24,7 @@ ctest --test-dir "$builds/release" -j"$jobs" --output-on-failure --timeout 1200
 
 step "AddressSanitizer + UndefinedBehaviorSanitizer"
 cmake -S . -B "$builds/asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DEEMC_SANITIZE=address,undefined -DEEMC_BUILD_TESTS=ON \
-  -DEEMC_BUILD_TOOLS=ON -DEEMC_BUILD_EXAMPLES=ON -DEEMC_BUILD_BENCH=OFF >/dev/null
+  -DEEMC_BUILD_TOOLS=ON -DEEMC_BUILD_EXAMPLES=ON -DEEMC_BUILD_VIEWER=OFF -DEEMC_BUILD_BENCH=OFF >/dev/null
 cmake --build "$builds/asan" -j"$jobs" --target eemc-tests eemc-cli eemc-example-restyle eemc-example-engine-loop
 ASAN_OPTIONS=detect_leaks=1 ctest --test-dir "$builds/asan" -j"$jobs" --output-on-failure --timeout 2400 \
   -E '^(package_consumer|header_alone_compiles)$'

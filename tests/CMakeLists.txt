@@ -5,6 +5,10 @@ file(GLOB EEMC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*
 add_executable(eemc-tests main.cpp ${EEMC_TEST_SOURCES})
 target_link_libraries(eemc-tests PRIVATE eemc::eemc Catch2::Catch2 eemc_dev_flags)
 target_include_directories(eemc-tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# The renderer tests (test_render*.cpp) use the PNG writer and rasteriser of tools/eemc/render/ and zlib.
+find_package(ZLIB REQUIRED)
+target_include_directories(eemc-tests PRIVATE ${PROJECT_SOURCE_DIR}/tools/eemc)
+target_link_libraries(eemc-tests PRIVATE ZLIB::ZLIB)
 # Tests keep assert() and Eigen's checks on in every build type, and can detect Eigen heap use:
 # eigen_test_config.hpp must precede every Eigen include, so it opens the precompiled header, which
 # every test translation unit gets first. (The heavy third-party headers parse once, not 40 times.)

@@ -99,11 +99,9 @@ inline Result<FigureRig> makeFigureRig(const Skeleton& s) {
   return rig;
 }
 
-inline void figureFrameOf(const BvhClip& clip, int f, FigureFrame& out) {
-  const Skeleton& s = clip.skeleton;
+// World (canonical) joint and end-site positions of a pose of skeleton `s`.
+inline void figureFrameFromPose(const Skeleton& s, const Pose& pose, FigureFrame& out) {
   const int n = s.jointCount();
-  Pose pose(n);
-  clip.poseInto(f, pose);
   std::vector<Vec3> wp(n);
   std::vector<Quat> wr(n);
   forwardKinematics(s, pose, wp, wr);
@@ -115,6 +113,12 @@ inline void figureFrameOf(const BvhClip& clip, int f, FigureFrame& out) {
     if (s.joint(j).endSite) out.endSites[j] = frame.toCanonical(wp[j] + wr[j] * *s.joint(j).endSite);
   }
   out.pelvis = out.joints[s.roleJoint(Role::kPelvis)];
+}
+
+inline void figureFrameOf(const BvhClip& clip, int f, FigureFrame& out) {
+  Pose pose(clip.skeleton.jointCount());
+  clip.poseInto(f, pose);
+  figureFrameFromPose(clip.skeleton, pose, out);
 }
 
 inline Vec3 headCentre(const FigureRig& rig, const FigureFrame& fr, const Skeleton& s) {

@@ -1,0 +1,20 @@
+# CTest driver of viewer_screenshot: headless render under xvfb-run, then the pixel check.
+file(REMOVE ${OUT})
+execute_process(
+  COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x720x24" ${VIEWER} --screenshot ${OUT} --frames 60 --emotion happy
+  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 240)
+message("${out}${err}")
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "eemc-viewer --screenshot failed (exit ${rc})")
+endif()
+if(NOT out MATCHES "synthesis ready")
+  message(FATAL_ERROR "the Happy edit was not synthesised within 60 frames")
+endif()
+if(NOT EXISTS ${OUT})
+  message(FATAL_ERROR "no screenshot written")
+endif()
+execute_process(COMMAND ${CHECK} ${OUT} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+message("${out}${err}")
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "the screenshot lacks character or UI pixels")
+endif()
