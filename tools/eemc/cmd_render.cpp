@@ -1,6 +1,6 @@
 // eemc render IN.bvh [IN2.bvh ...] -o OUT.png [--frames K] [--labels A,B,...] [--ghost] [--cell WxH]
-//             [--title TEXT]: a contact sheet of K evenly spaced poses per clip (capsule figures, side
-// view), one row per clip. No GL needed.
+//             [--title TEXT] [--view side|front]: a contact sheet of K evenly spaced poses per clip
+// (capsule figures, side view by default), one row per clip. No GL needed.
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -27,7 +27,7 @@ bool parseInt(const std::string& s, int& v) {
 }  // namespace
 
 int runRender(int argc, char** argv) {
-  Args args = parseArgs(argc, argv, {"-o", "--frames", "--labels", "--cell", "--title"}, {"--ghost"});
+  Args args = parseArgs(argc, argv, {"-o", "--frames", "--labels", "--cell", "--title", "--view"}, {"--ghost"});
   if (!args.error.empty()) return usageError(args.error);
   if (args.positional.empty()) return usageError("render needs at least one input BVH file");
   const auto out = args.get("-o");
@@ -54,6 +54,11 @@ int runRender(int argc, char** argv) {
                         std::to_string(labels.size()));
   }
   options.ghostFirst = args.has("--ghost");
+  if (auto v = args.get("--view")) {
+    if (*v == "side") options.view = render::SheetView::kSide;
+    else if (*v == "front") options.view = render::SheetView::kFront;
+    else return usageError("--view must be side or front");
+  }
   if (auto t = args.get("--title")) options.title = *t;
 
   const auto t0 = std::chrono::steady_clock::now();

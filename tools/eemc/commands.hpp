@@ -27,7 +27,7 @@ inline constexpr Command kCommands[] = {
     {"classify", "classify FILE.bvh [--models DIR] [--json]  clip-final PAD, nearest emotion, live estimate per window", runClassify},
     {"edit", "edit IN.bvh (--emotion NAME | --pad P,A,D) -o OUT.bvh [--intensity X] [--generator ae|direct] [--json]  restyle a clip", runEdit},
     {"evaluate-edits", "evaluate-edits [--data DIR] [--generator ae|direct] [-o OUT.md]  closed loop over every neutral walk", runEvaluateEdits},
-    {"render", "render IN.bvh [IN2.bvh ...] -o OUT.png [--frames K] [--labels A,B,...] [--ghost]  contact sheet of poses, side view", runRender},
+    {"render", "render IN.bvh [IN2.bvh ...] -o OUT.png [--frames K] [--labels A,B,...] [--ghost] [--view side|front]  contact sheet of poses", runRender},
 };
 
 }  // namespace eemc::cli

@@ -169,13 +169,20 @@ inline constexpr FigureColours kBaselineColours{{160, 175, 200}, {80, 100, 135},
 inline constexpr FigureColours kEditColours{{242, 178, 130}, {214, 104, 52}, {160, 62, 24}};
 inline constexpr FigureColours kGhostColours{{200, 200, 200}, {185, 185, 185}, {170, 170, 170}};
 
+// Side: forward to the right, seen from the character's right. Front: seen from ahead, so the
+// character's right side is on the picture's left.
+enum class SheetView { kSide, kFront };
+
 // Draws one frame as a capsule figure: the pelvis at horizontal pixel `originX`, the ground at
 // pixel row `groundY`, `ppm` pixels per metre. Bones are painted far to near.
 inline void drawFigure(Image& img, const Skeleton& s, const FigureRig& rig, const SideViewBasis& basis, const FigureFrame& fr,
-                       double originX, double groundY, double ppm, const FigureColours& colours, double opacity = 1.0) {
+                       double originX, double groundY, double ppm, const FigureColours& colours, double opacity = 1.0,
+                       SheetView view = SheetView::kSide) {
+  const Vec3 across = view == SheetView::kSide ? basis.forward : -basis.right;   // picture x
+  const Vec3 towards = view == SheetView::kSide ? basis.right : basis.forward;   // towards the viewer
   auto project = [&](const Vec3& p) {
     const Vec3 d = p - fr.pelvis;
-    return Point2{originX + ppm * glm::dot(d, basis.forward), groundY - ppm * (p.y - basis.ground)};
+    return Point2{originX + ppm * glm::dot(d, across), groundY - ppm * (p.y - basis.ground)};
   };
   struct Item {
     double depth;
@@ -189,12 +196,13 @@ inline void drawFigure(Image& img, const Skeleton& s, const FigureRig& rig, cons
     const Vec3 pa = fr.joints[bone.from];
     const Vec3 pb = bone.to >= 0 ? fr.joints[bone.to] : fr.endSites[bone.from];
     const Rgb c = bone.side < 0 ? colours.far : (bone.side > 0 ? colours.nearSide : colours.centre);
-    // Sides are layered first (far limbs behind the torso behind near limbs), then by depth.
-    const double depth = bone.side * 10.0 + glm::dot(0.5 * (pa + pb) - fr.pelvis, basis.right);
+    // Side view: sides are layered first (far limbs behind the torso behind near limbs), then by
+    // depth. Front view: by depth only.
+    const double depth = (view == SheetView::kSide ? bone.side * 10.0 : 0.0) + glm::dot(0.5 * (pa + pb) - fr.pelvis, towards);
     items.push_back({depth, project(pa), project(pb), std::max(1.0, ppm * bone.radius), c});
   }
   const Vec3 head = headCentre(rig, fr, s);
-  items.push_back({glm::dot(head - fr.pelvis, basis.right), project(head), project(head), std::max(2.0, ppm * rig.headRadius), colours.centre});
+  items.push_back({glm::dot(head - fr.pelvis, towards), project(head), project(head), std::max(2.0, ppm * rig.headRadius), colours.centre});
   std::stable_sort(items.begin(), items.end(), [](const Item& x, const Item& y) { return x.depth < y.depth; });
   for (const Item& it : items) fillCapsule(img, it.a, it.b, it.radius, it.colour, opacity);
 }
@@ -209,6 +217,7 @@ struct SheetOptions {
   int cellWidth = 130, cellHeight = 230;
   bool ghostFirst = false;      // draw the first clip in grey behind every other row
   std::string title;            // optional line above the sheet
+  SheetView view = SheetView::kSide;
 };
 
 inline constexpr int kMaxSheetFrames = 64;
@@ -250,7 +259,7 @@ inline Result<Image> renderContactSheet(std::span<const SheetClip> clips, const 
   const int labelW = std::clamp(static_cast<int>(longest) * 6 * textScale + 24, 80, 400);
   const int titleH = o.title.empty() ? 0 : 30;
   const int headerH = 44, footerH = 22;
-  const int W = labelW + o.frames * o.cellWidth;
+  const int W = std::max(labelW + o.frames * o.cellWidth, textWidth(o.title, textScale) + 24);
   const int H = titleH + headerH + static_cast<int>(clips.size()) * o.cellHeight + footerH;
   Image img(W, H, {252, 252, 250});
   const Rgb ink{30, 30, 30}, soft{110, 110, 110}, groundC{150, 140, 125};
@@ -289,15 +298,16 @@ inline Result<Image> renderContactSheet(std::span<const SheetClip> clips, const 
         figureFrameOf(g, std::min(frames[i], g.frameCount - 1), ghost);
         figureFrameOf(clip, frames[i], fr);
         ghost.pelvis = Vec3(fr.pelvis.x, ghost.pelvis.y, fr.pelvis.z);  // one horizontal origin for both
-        drawFigure(img, g.skeleton, rigs[0], bases[0], ghost, originX, groundY, ppm, kGhostColours, 0.75);
+        drawFigure(img, g.skeleton, rigs[0], bases[0], ghost, originX, groundY, ppm, kGhostColours, 0.75, o.view);
       } else {
         figureFrameOf(clip, frames[i], fr);
       }
-      drawFigure(img, clip.skeleton, rigs[r], bases[r], fr, originX, groundY, ppm, colours);
+      drawFigure(img, clip.skeleton, rigs[r], bases[r], fr, originX, groundY, ppm, colours, 1.0, o.view);
       img.resetClip();
     }
   }
-  std::string footer = "side view: facing right, seen from the character's right side (near limbs dark, far limbs light)";
+  std::string footer = o.view == SheetView::kSide ? "side view: facing right, seen from the character's right side (near limbs dark, far limbs light)"
+                                                    : "front view: facing the camera (right limbs dark, on the left; left limbs light)";
   if (o.ghostFirst && clips.size() > 1) footer += "; grey = " + clips[0].label;
   drawText(img, 12, H - footerH + 7, footer, soft, 1);
   return img;

@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# Regenerates the pictures in docs/images/ from a built tree:
+#   scripts/doc-images.sh [BUILD_DIR]      (default: build/release)
+# before-after*.png: a neutral walk and its six edits (eemc edit), as contact sheets (eemc render);
+# viewer.png: the viewer after 5 s of the Sad edit (eemc-viewer --screenshot, under xvfb-run).
+# Uses the first shared neutral walk (scripts/find-data.sh), else the bundled procedural walk.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+build=$(cd "${1:-$root/build/release}" && pwd)
+eemc="$build/bin/eemc"
+out="$root/docs/images"
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+mkdir -p "$out"
+
+if data=$(EEMC_NO_DOWNLOAD=1 "$root/scripts/find-data.sh") && [[ -f "$data/dataset-1/data/dataset-1_walk_normal_001.bvh" ]]; then
+  in="$data/dataset-1/data/dataset-1_walk_normal_001.bvh"
+  name="dataset-1_walk_normal_001"
+else
+  in="$tmp/sample-walk.bvh"
+  "$eemc" sample-walk -o "$in" >/dev/null
+  name="bundled procedural walk"
+fi
+emotions=(Sad Confident Tired Afraid Angry Happy)
+clips=("$in")
+for e in "${emotions[@]}"; do
+  "$eemc" edit "$in" --emotion "$e" -o "$tmp/$e.bvh" >/dev/null
+  clips+=("$tmp/$e.bvh")
+done
+labels="Neutral walk,$(IFS=,; echo "${emotions[*]}")"
+for view in side front; do
+  suffix=$([[ $view == side ]] && echo "" || echo "-front")
+  "$eemc" render "${clips[@]}" -o "$out/before-after$suffix.png" --frames 6 --cell 120x210 --ghost --view "$view" \
+    --labels "$labels" --title "$name: baseline and its six edits ($view view)"
+done
+if [[ -x "$build/bin/eemc-viewer" ]] && command -v xvfb-run >/dev/null; then
+  xvfb-run -a -s "-screen 0 1280x720x24" "$build/bin/eemc-viewer" "$in" --screenshot "$out/viewer.png" --frames 150 --emotion sad
+fi
+ls -l "$out"
