@@ -13,6 +13,10 @@ target_include_directories(eemc-viewer-check PRIVATE ${PROJECT_SOURCE_DIR}/tools
 target_link_libraries(eemc-viewer-check PRIVATE eemc::eemc eemc_dev_flags ZLIB::ZLIB)
 
 if(EEMC_BUILD_TESTS)
+  # No display: a clear one-line error and no PNG (needs no X server).
+  add_test(NAME viewer_without_display_fails_cleanly
+    COMMAND ${CMAKE_COMMAND} -E env DISPLAY= WAYLAND_DISPLAY= $<TARGET_FILE:eemc-viewer> --screenshot ${CMAKE_CURRENT_BINARY_DIR}/no-display.png)
+  set_tests_properties(viewer_without_display_fails_cleanly PROPERTIES WILL_FAIL TRUE)
   find_program(EEMC_XVFB_RUN xvfb-run)
   if(EEMC_XVFB_RUN)
     set(shot ${CMAKE_CURRENT_BINARY_DIR}/viewer-test.png)

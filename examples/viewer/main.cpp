@@ -468,9 +468,11 @@ void onDrop(GLFWwindow* window, int count, const char** paths) {
   if (count > 0) static_cast<App*>(glfwGetWindowUserPointer(window))->requestOpen(paths[0]);
 }
 
+constexpr const char* kUsage =
+    "usage: eemc-viewer [FILE.bvh] [--models DIR] [--emotion NAME]\n"
+    "       eemc-viewer [FILE.bvh] --screenshot OUT.png [--frames N] [--emotion NAME] [--size WxH]\n";
 int usage(const std::string& message) {
-  std::fprintf(stderr, "eemc-viewer: usage error: %s\nusage: eemc-viewer [FILE.bvh] [--models DIR] [--emotion NAME]\n"
-               "       eemc-viewer [FILE.bvh] --screenshot OUT.png [--frames N] [--emotion NAME] [--size WxH]\n", message.c_str());
+  std::fprintf(stderr, "eemc-viewer: usage error: %s\n%s", message.c_str(), kUsage);
   return 2;
 }
 
@@ -484,7 +486,7 @@ int run(int argc, char** argv) {
       return true;
     };
     std::string v;
-    if (a == "-h" || a == "--help") { usage("help"); return 0; }
+    if (a == "-h" || a == "--help") { std::printf("%s", kUsage); return 0; }
     if (a == "--screenshot") { if (!value(o.screenshot)) return usage("--screenshot needs a file"); }
     else if (a == "--emotion") { if (!value(o.emotion)) return usage("--emotion needs a name"); }
     else if (a == "--models") { if (!value(o.models)) return usage("--models needs a directory"); }

@@ -46,7 +46,7 @@ int main(int argc, char** argv) {
         else ++sceneOther;
       } else {
         if (r < 45 && g < 45 && b < 50) ++panelDark;                       // ImGui window background
-        else if (r > 170 && g > 170 && b > 170) ++panelText;               // text
+        else if (r > 215 && g > 215 && b > 215) ++panelText;               // light text (ImGui draws it white)
       }
     }
   const double panelArea = static_cast<double>(panelWidth) * h;
