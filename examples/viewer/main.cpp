@@ -3,7 +3,7 @@
 // would: update() every frame, setTargetPAD() on Confirm, classify() for the readout.
 //
 //   eemc-viewer [FILE.bvh] [--models DIR] [--emotion NAME]
-//   eemc-viewer [FILE.bvh] --screenshot OUT.png [--frames N] [--emotion NAME] [--size WxH]
+//   eemc-viewer [FILE.bvh] --screenshot OUT.png [--frames N] [--emotion NAME] [--size WxH] [--export EDIT.bvh]
 //
 // The second form renders N frames offscreen (at the clip's frame time), writes a PNG and exits;
 // it needs a display, e.g. `xvfb-run -a -s "-screen 0 1280x720x24" eemc-viewer --screenshot ...`.
@@ -48,7 +48,7 @@ const glm::vec3 kEditedColour(0.86f, 0.46f, 0.20f), kReferenceColour(0.40f, 0.52
 constexpr float kSky[3] = {0.74f, 0.78f, 0.83f};
 
 struct Options {
-  std::string file, screenshot, emotion, models;
+  std::string file, screenshot, emotion, models, exportPath;
   int frames = 60, width = 1280, height = 720;
   bool framesGiven = false;
 };
@@ -194,7 +194,15 @@ class App {
     if (ImGui::SliderFloat("Transition (s)", &transition_, 0.0f, 3.0f, "%.2f")) (void)ctl.setTransitionTime(transition_);
 
     section("Predicted emotion of the edited character");
-    const eemc::Classification shown = ctl.classify(), base = ctl.classifyBaseline();
+    // Right after a loop or scrub the live estimates restart empty; until the first keyframe the
+    // readout holds the previous values (the status row says "stopped").
+    eemc::Classification shown = ctl.classify(), base = ctl.classifyBaseline();
+    if (shown.keyframes > 0) lastShown_ = shown, lastBase_ = base;
+    else if (lastShown_) {
+      const auto status = shown.status;
+      shown = *lastShown_, base = *lastBase_;
+      shown.status = status, shown.keyframes = 0;
+    }
     ImGui::Text("P %+.2f   A %+.2f   D %+.2f", shown.live.p, shown.live.a, shown.live.d);
     ImGui::SameLine();
     ImGui::TextColored(distanceColour(shown.nearest.distance), "%s (%.2f)", std::string(shown.nearest.label->display).c_str(),
@@ -298,6 +306,13 @@ class App {
     std::snprintf(openPath_, sizeof openPath_, "%s", path.c_str());
     if (auto st = open(path); !st) say(st.error().message, true);
     else say("opened " + path, false);
+  }
+
+  // The Export button's action, for headless runs: true when the file was written.
+  bool exportTo(const std::string& path) {
+    std::snprintf(exportPath_, sizeof exportPath_, "%s", path.c_str());
+    exportEdit();
+    return !messageError_;
   }
 
   float speed() const { return speed_; }
@@ -404,6 +419,7 @@ class App {
   float pad_[3] = {0.05f, -0.05f, 0.0f};
   std::optional<Pad> confirmed_;
   std::string confirmedName_;
+  std::optional<eemc::Classification> lastShown_, lastBase_;
   std::deque<Sample> history_;
   OrbitCamera camera_;
   std::optional<std::string> pendingOpen_;
@@ -470,7 +486,7 @@ void onDrop(GLFWwindow* window, int count, const char** paths) {
 
 constexpr const char* kUsage =
     "usage: eemc-viewer [FILE.bvh] [--models DIR] [--emotion NAME]\n"
-    "       eemc-viewer [FILE.bvh] --screenshot OUT.png [--frames N] [--emotion NAME] [--size WxH]\n";
+    "       eemc-viewer [FILE.bvh] --screenshot OUT.png [--frames N] [--emotion NAME] [--size WxH] [--export EDIT.bvh]\n";
 int usage(const std::string& message) {
   std::fprintf(stderr, "eemc-viewer: usage error: %s\n%s", message.c_str(), kUsage);
   return 2;
@@ -490,6 +506,7 @@ int run(int argc, char** argv) {
     if (a == "--screenshot") { if (!value(o.screenshot)) return usage("--screenshot needs a file"); }
     else if (a == "--emotion") { if (!value(o.emotion)) return usage("--emotion needs a name"); }
     else if (a == "--models") { if (!value(o.models)) return usage("--models needs a directory"); }
+    else if (a == "--export") { if (!value(o.exportPath)) return usage("--export needs a file"); }
     else if (a == "--frames") {
       if (!value(v)) return usage("--frames needs a number");
       char* end = nullptr;
@@ -506,6 +523,7 @@ int run(int argc, char** argv) {
     else return usage("one BVH file at most");
   }
   if (o.framesGiven && o.screenshot.empty()) return usage("--frames goes with --screenshot");
+  if (!o.exportPath.empty() && (o.screenshot.empty() || o.emotion.empty())) return usage("--export goes with --screenshot and --emotion");
   std::optional<eemc::EmotionPreset> preset;
   if (!o.emotion.empty()) {
     auto p = eemc::findEmotionPreset(o.emotion);
@@ -618,6 +636,7 @@ int run(int argc, char** argv) {
                     o.frames, app.current().name.c_str(), app.time(), app.confirmed() ? app.confirmedName().c_str() : "none",
                     eemc::toString(ctl.synthesisStatus()), eemc::toString(k.status), k.live.p, k.live.a, k.live.d,
                     std::string(k.nearest.label->display).c_str(), k.nearest.distance, o.screenshot.c_str(), img.width(), img.height(), ms);
+        if (!o.exportPath.empty() && !app.exportTo(o.exportPath)) status = 1;
         break;
       }
       if (!headless) glfwSwapBuffers(window);

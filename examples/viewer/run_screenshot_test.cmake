@@ -1,7 +1,7 @@
 # CTest driver of viewer_screenshot: headless render under xvfb-run, then the pixel check.
-file(REMOVE ${OUT})
+file(REMOVE ${OUT} ${OUT}.bvh)
 execute_process(
-  COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x720x24" ${VIEWER} --screenshot ${OUT} --frames 60 --emotion happy
+  COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x720x24" ${VIEWER} --screenshot ${OUT} --frames 60 --emotion happy --export ${OUT}.bvh
   RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 240)
 message("${out}${err}")
 if(NOT rc EQUAL 0)
@@ -12,6 +12,11 @@ if(NOT out MATCHES "synthesis ready")
 endif()
 if(NOT EXISTS ${OUT})
   message(FATAL_ERROR "no screenshot written")
+endif()
+# The Export button's action (--export): the edited clip as BVH.
+file(READ ${OUT}.bvh bvh LIMIT 200)
+if(NOT bvh MATCHES "^HIERARCHY" OR NOT out MATCHES "wrote ${OUT}.bvh")
+  message(FATAL_ERROR "the edit was not exported to ${OUT}.bvh")
 endif()
 execute_process(COMMAND ${CHECK} ${OUT} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 message("${out}${err}")
