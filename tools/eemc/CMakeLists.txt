@@ -9,3 +9,6 @@ if(TARGET eemc_physics)
   target_link_libraries(eemc-cli PRIVATE eemc::physics)
   target_compile_definitions(eemc-cli PRIVATE EEMC_HAVE_PHYSICS=1)
 endif()
+# `eemc render` writes PNGs: zlib deflates them (Debian zlib1g-dev).
+find_package(ZLIB REQUIRED)
+target_link_libraries(eemc-cli PRIVATE ZLIB::ZLIB)
