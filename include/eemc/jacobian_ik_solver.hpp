@@ -356,7 +356,6 @@ IkReport JacobianIkSolver<S>::solve(const S& skeleton, std::span<Vec3> translati
       const Block& blk = blocks_[b];
       auto step = ws.gradient.segment(blk.col0, blk.cols);
       if (!active[b]) { step.setZero(); continue; }
-      const auto J = ws.jacobian.block(blk.row0, blk.col0, blk.rows, blk.cols);
       auto normal = ws.normal.block(blk.col0, blk.col0, blk.cols, blk.cols);
       // J'J and J'e from the non-zero 3-row pieces only: each target is moved by a few columns (an
       // arm's target never by the other arm), so this is a fraction of the dense product. Only the
