@@ -16,20 +16,13 @@
 #include <eemc/sample_motion.hpp>
 
 #include "shared_data.hpp"
+#include "shipped_models.hpp"
 
 using namespace eemc;
 
 namespace {
 
-std::shared_ptr<const ModelBundle> shippedModels() {
-  static std::shared_ptr<const ModelBundle> models = [] {
-    auto b = ModelBundle::load(std::string(EEMC_SOURCE_DIR) + "/models/eemc-models.json");
-    INFO((b.ok() ? std::string() : b.error().message));
-    REQUIRE(b.ok());
-    return std::make_shared<const ModelBundle>(std::move(b).value());
-  }();
-  return models;
-}
+using test::shippedModels;
 
 std::vector<std::string> neutralWalks() {
   std::vector<std::string> walks;

@@ -11,20 +11,13 @@
 
 #include "no_allocation_scope.hpp"
 #include "shared_data.hpp"
+#include "shipped_models.hpp"
 
 using namespace eemc;
 
 namespace {
 
-std::shared_ptr<const ModelBundle> shippedModels() {
-  static std::shared_ptr<const ModelBundle> models = [] {
-    auto b = ModelBundle::load(std::string(EEMC_SOURCE_DIR) + "/models/eemc-models.json");
-    INFO((b.ok() ? std::string() : b.error().message));
-    REQUIRE(b.ok());
-    return std::make_shared<const ModelBundle>(std::move(b).value());
-  }();
-  return models;
-}
+using test::shippedModels;
 
 double maxWorldDifference(const Skeleton& s, const Pose& a, const Pose& b) {
   std::vector<Vec3> pa(s.jointCount()), pb(s.jointCount());

@@ -1,14 +1,17 @@
 #pragma once
 // Small helpers shared by the subcommands: argument scanning and one-line errors.
 #include <cstdio>
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
+#include <sstream>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include <eemc/jacobian_ik_solver.hpp>
+#include <eemc/pad.hpp>
 #include <eemc/result.hpp>
 
 namespace eemc::cli {
@@ -101,6 +104,42 @@ inline bool parseIkStallOption(const Args& args, IkSettings& ik) {
   if (end == v->c_str() || *end != '\0' || !(x >= 0.0 && x < 1.0)) return false;
   ik.stallTolerance = x;
   return true;
+}
+
+// "P,A,D": exactly three comma-separated numbers (range checks are the caller's).
+inline bool parsePadList(const std::string& text, Pad& pad) {
+  std::stringstream ss(text);
+  std::string part;
+  float v[3];
+  int n = 0;
+  while (std::getline(ss, part, ',')) {
+    if (n == 3) return false;
+    char* end = nullptr;
+    v[n] = std::strtof(part.c_str(), &end);
+    if (end == part.c_str() || *end != '\0') return false;
+    ++n;
+  }
+  if (n != 3) return false;
+  pad = {v[0], v[1], v[2]};
+  return true;
+}
+
+// Every neutral walk (*_walk_normal_*.bvh) under --data, else $EEMC_DATA, else ../shared/data/bandai
+// beside the source tree; sorted. Fails when there are none.
+inline Result<std::vector<std::string>> findNeutralWalks(const Args& args) {
+  std::string data;
+  if (auto d = args.get("--data")) data = *d;
+  else if (const char* env = std::getenv("EEMC_DATA"); env && *env) data = env;
+  else data = std::string(EEMC_SOURCE_DIR) + "/../shared/data/bandai";
+  std::vector<std::string> walks;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(data, ec)) {
+    const std::string name = e.path().filename().string();
+    if (e.path().extension() == ".bvh" && name.find("_walk_normal_") != std::string::npos) walks.push_back(e.path().string());
+  }
+  if (ec || walks.empty()) return makeError(ErrorCode::kNotFound, data + ": no *_walk_normal_*.bvh clips found");
+  std::sort(walks.begin(), walks.end());
+  return walks;
 }
 
 // The model bundle manifest: --models (a directory or a manifest file), else $EEMC_MODELS, else the

@@ -16,23 +16,6 @@
 namespace eemc::cli {
 
 namespace {
-bool parsePad(const std::string& text, Pad& pad) {
-  std::stringstream ss(text);
-  std::string part;
-  float v[3];
-  int n = 0;
-  while (std::getline(ss, part, ',')) {
-    if (n == 3) return false;
-    char* end = nullptr;
-    v[n] = std::strtof(part.c_str(), &end);
-    if (end == part.c_str() || *end != '\0') return false;
-    ++n;
-  }
-  if (n != 3) return false;
-  pad = {v[0], v[1], v[2]};
-  return true;
-}
-
 nlohmann::json padJson(const Pad& p) { return {p.p, p.a, p.d}; }
 }  // namespace
 
@@ -52,7 +35,7 @@ int runEdit(int argc, char** argv) {
     if (!preset) return fail(preset.error());
     target = preset->pad;
     targetName = std::string(preset->name);
-  } else if (!parsePad(*padText, target)) {
+  } else if (!parsePadList(*padText, target)) {
     return usageError("--pad needs three comma-separated numbers, e.g. --pad -0.6,-0.4,-0.3");
   }
   if (!isValidPad(target)) return fail(makeError(ErrorCode::kInvalidArgument, "--pad: every axis must be in [-1, 1]"));

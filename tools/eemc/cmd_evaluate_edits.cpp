@@ -94,10 +94,6 @@ Result<std::string> evaluateMode(const std::vector<std::string>& walks, const st
 int runEvaluateEdits(int argc, char** argv) {
   Args args = parseArgs(argc, argv, {"--data", "--models", "--generator", "--effort", "--ik-stall", "-o"}, {});
   if (!args.error.empty()) return usageError(args.error);
-  std::string data;
-  if (auto d = args.get("--data")) data = *d;
-  else if (const char* env = std::getenv("EEMC_DATA"); env && *env) data = env;
-  else data = std::string(EEMC_SOURCE_DIR) + "/../shared/data/bandai";
   ControllerSettings settings;
   if (!parseGeneratorOption(args, settings.generator)) return usageError("--generator must be ae or direct");
   if (!parseEffortOption(args, settings.effort)) return usageError("--effort must be on or off");
@@ -106,14 +102,9 @@ int runEvaluateEdits(int argc, char** argv) {
   if (!bundle) return fail(bundle.error());
   auto models = std::make_shared<const ModelBundle>(std::move(bundle).value());
 
-  std::vector<std::string> walks;
-  std::error_code ec;
-  for (const auto& e : std::filesystem::recursive_directory_iterator(data, ec)) {
-    const std::string name = e.path().filename().string();
-    if (e.path().extension() == ".bvh" && name.find("_walk_normal_") != std::string::npos) walks.push_back(e.path().string());
-  }
-  if (ec || walks.empty()) return fail(makeError(ErrorCode::kNotFound, data + ": no *_walk_normal_*.bvh clips found"));
-  std::sort(walks.begin(), walks.end());
+  auto found = findNeutralWalks(args);
+  if (!found) return fail(found.error());
+  std::vector<std::string> walks = std::move(found).value();
 
   std::ostringstream md;
   md << "# Closed-loop evaluation of the edit\n\nWritten by `eemc evaluate-edits` (models: " << models->manifestPath().string()

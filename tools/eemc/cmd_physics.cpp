@@ -31,22 +31,6 @@ int runEvaluatePhysics(int argc, char** argv) { return runPhysics(argc, argv); }
 #else
 
 namespace {
-bool parsePadText(const std::string& text, Pad& pad) {
-  std::stringstream ss(text);
-  std::string part;
-  float v[3];
-  int n = 0;
-  while (std::getline(ss, part, ',')) {
-    if (n == 3) return false;
-    char* end = nullptr;
-    v[n] = std::strtof(part.c_str(), &end);
-    if (end == part.c_str() || *end != '\0') return false;
-    ++n;
-  }
-  if (n != 3) return false;
-  pad = {v[0], v[1], v[2]};
-  return true;
-}
 
 bool parseSeconds(const Args& args, double& seconds) {
   if (auto s = args.get("--seconds")) {
@@ -97,7 +81,7 @@ int runPhysics(int argc, char** argv) {
     targetName = std::string(preset->name);
   } else if (padText) {
     Pad p;
-    if (!parsePadText(*padText, p)) return usageError("--pad needs three comma-separated numbers, e.g. --pad -0.6,-0.4,-0.3");
+    if (!parsePadList(*padText, p)) return usageError("--pad needs three comma-separated numbers, e.g. --pad -0.6,-0.4,-0.3");
     if (!isValidPad(p)) return fail(makeError(ErrorCode::kInvalidArgument, "--pad: every axis must be a finite number in [-1, 1]"));
     target = p;
   }
@@ -209,10 +193,6 @@ int runPhysics(int argc, char** argv) {
 int runEvaluatePhysics(int argc, char** argv) {
   Args args = parseArgs(argc, argv, {"--data", "--models", "--seconds", "-o", "--limit"}, {});
   if (!args.error.empty()) return usageError(args.error);
-  std::string data;
-  if (auto d = args.get("--data")) data = *d;
-  else if (const char* env = std::getenv("EEMC_DATA"); env && *env) data = env;
-  else data = std::string(EEMC_SOURCE_DIR) + "/../shared/data/bandai";
   physics::PhysicsRunSettings settings;
   if (!parseSeconds(args, settings.seconds)) return usageError("--seconds must be a number in (0, 3600]");
   std::size_t limit = 0;
@@ -221,14 +201,9 @@ int runEvaluatePhysics(int argc, char** argv) {
   if (!bundle) return fail(bundle.error());
   auto models = std::make_shared<const ModelBundle>(std::move(bundle).value());
 
-  std::vector<std::string> walks;
-  std::error_code ec;
-  for (const auto& e : std::filesystem::recursive_directory_iterator(data, ec)) {
-    const std::string name = e.path().filename().string();
-    if (e.path().extension() == ".bvh" && name.find("_walk_normal_") != std::string::npos) walks.push_back(e.path().string());
-  }
-  if (ec || walks.empty()) return fail(makeError(ErrorCode::kNotFound, data + ": no *_walk_normal_*.bvh clips found"));
-  std::sort(walks.begin(), walks.end());
+  auto found = findNeutralWalks(args);
+  if (!found) return fail(found.error());
+  std::vector<std::string> walks = std::move(found).value();
   if (limit > 0 && walks.size() > limit) walks.resize(limit);
 
   const char* emotions[6] = {"Sad", "Confident", "Tired", "Afraid", "Angry", "Happy"};
