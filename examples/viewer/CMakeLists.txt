@@ -7,6 +7,14 @@ target_link_libraries(eemc-viewer PRIVATE eemc::eemc eemc_dev_flags glfw OpenGL:
 target_compile_definitions(eemc-viewer PRIVATE EEMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # Third-party backend sources: no warnings flags of ours.
 set_source_files_properties(${EEMC_IMGUI_BACKEND_SOURCES} PROPERTIES COMPILE_OPTIONS "-w")
+# Physics mode (physics_source.hpp) when the Bullet character was built; else the toggle stays disabled.
+if(TARGET eemc_physics)
+  target_link_libraries(eemc-viewer PRIVATE eemc::physics)
+  target_compile_definitions(eemc-viewer PRIVATE EEMC_VIEWER_HAVE_PHYSICS=1)
+  message(STATUS "EEMC viewer: physics mode enabled (eemc::physics)")
+else()
+  message(STATUS "EEMC viewer: physics mode disabled (no eemc::physics: Bullet not found or EEMC_BUILD_PHYSICS=OFF)")
+endif()
 
 add_executable(eemc-viewer-check screenshot_check.cpp)
 target_include_directories(eemc-viewer-check PRIVATE ${PROJECT_SOURCE_DIR}/tools/eemc)

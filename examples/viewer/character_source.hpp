@@ -2,15 +2,18 @@
 // Where the pose a character shows comes from. The viewer computes the baseline pose from the clip
 // and the edited pose from EmotionController every frame; a CharacterSource turns that kinematic
 // target into the pose that is drawn. Kinematic playback draws the target as is. A physics source
-// (issue 7: a simulated body tracking the target with PD control) plugs in here without touching
-// the rest of the viewer: makePhysicsSource() returns it once that build exists.
+// (physics_source.hpp: a simulated body tracking the edited pose with stable PD control) plugs in
+// here: makePhysicsSource() returns it when the viewer is built with eemc::physics, else nullptr.
 #include <memory>
 #include <string>
 
+#include <eemc/bvh.hpp>
 #include <eemc/pose.hpp>
 #include <eemc/skeleton.hpp>
 
 namespace viewer {
+
+inline const char* kPhysicsUnavailable = "physics mode: needs the physics build (Bullet, libbullet-dev; issue 7)";
 
 class CharacterSource {
  public:
@@ -29,8 +32,49 @@ class KinematicSource final : public CharacterSource {
   void step(const eemc::Pose& target, double, eemc::Pose& shown) override { shown = target; }
 };
 
-// nullptr while the physics character (issue 7) is not part of this build.
-inline std::unique_ptr<CharacterSource> makePhysicsSource() { return nullptr; }
-inline const char* kPhysicsUnavailable = "physics mode: needs the physics build (issue 7)";
-
 }  // namespace viewer
+
+#ifdef EEMC_VIEWER_HAVE_PHYSICS
+// Physics mode: a simulated body (eemc::physics::PhysicsSimulation) tracks the edited pose.
+#include "physics_source.hpp"
+#else
+#include <optional>
+
+#include <eemc/emotion_controller.hpp>
+
+namespace viewer {
+// Without the physics build (no Bullet): the same interface, never constructed, so the viewer has
+// no #ifdefs; the toggle is shown disabled with kPhysicsUnavailable as its tooltip.
+struct PhysicsStatus {
+  bool active = false;
+  double time = 0;
+  bool fell = false;
+  double fellTime = -1, supportForce = 0, supportForceMean = 0, trackingErrorDeg = 0;
+  long controlSteps = 0, droppedSteps = 0;
+};
+class PhysicsSource final : public CharacterSource {
+ public:
+  const char* name() const override { return "physics (not built)"; }
+  eemc::Status start(const eemc::BvhClip&, std::optional<eemc::Pad>, double, double) {
+    return eemc::makeError(eemc::ErrorCode::kUnsupported, kPhysicsUnavailable);
+  }
+  void stop() {}
+  bool active() const { return false; }
+  void reset(const eemc::Skeleton&, const eemc::Pose&) override {}
+  void step(const eemc::Pose&, double, eemc::Pose&) override {}
+  void referencePose(eemc::Pose&) const {}
+  eemc::Status setTarget(const std::optional<eemc::Pad>&) { return {}; }
+  void setIntensity(double) {}
+  void setTransitionTime(double) {}
+  eemc::Classification classify() const { return {}; }
+  eemc::Classification classifyReference() const { return {}; }
+  eemc::SynthesisStatus synthesisStatus() const { return eemc::SynthesisStatus::kIdle; }
+  const std::string& error() const { return error_; }
+  PhysicsStatus status() const { return {}; }
+
+ private:
+  std::string error_;
+};
+inline std::unique_ptr<PhysicsSource> makePhysicsSource(std::shared_ptr<const eemc::ModelBundle>) { return nullptr; }
+}  // namespace viewer
+#endif

@@ -3,7 +3,10 @@
 // would: update() every frame, setTargetPAD() on Confirm, classify() for the readout.
 //
 //   eemc-viewer [FILE.bvh] [--models DIR] [--emotion NAME]
-//   eemc-viewer [FILE.bvh] --screenshot OUT.png [--frames N] [--emotion NAME] [--size WxH] [--export EDIT.bvh]
+//   eemc-viewer [FILE.bvh] --screenshot OUT.png [--frames N] [--emotion NAME] [--size WxH] [--export EDIT.bvh] [--physics]
+//
+// Physics mode (when built with eemc::physics) draws a Bullet-simulated body that tracks the edit
+// instead of the kinematic edit; --physics switches it on from the start.
 //
 // The second form renders N frames offscreen (at the clip's frame time), writes a PNG and exits;
 // it needs a display, e.g. `xvfb-run -a -s "-screen 0 1280x720x24" eemc-viewer --screenshot ...`.
@@ -50,7 +53,7 @@ constexpr float kSky[3] = {0.74f, 0.78f, 0.83f};
 struct Options {
   std::string file, screenshot, emotion, models, exportPath;
   int frames = 60, width = 1280, height = 720;
-  bool framesGiven = false;
+  bool framesGiven = false, physics = false;
 };
 
 // Everything that belongs to one opened clip. Heap-allocated: the controller points at the skeleton.
@@ -93,7 +96,7 @@ class App {
   explicit App(std::shared_ptr<const eemc::ModelBundle> models) : models_(std::move(models)) {
     editedSource_ = std::make_unique<KinematicSource>();
     referenceSource_ = std::make_unique<KinematicSource>();
-    physicsSource_ = makePhysicsSource();
+    physicsSource_ = makePhysicsSource(models_);
     std::snprintf(exportPath_, sizeof exportPath_, "edited.bvh");
   }
 
@@ -121,6 +124,7 @@ class App {
     if (!ctl) return eemc::Error{ctl.error().code, next->name + ": " + ctl.error().message};
     next->controller.emplace(std::move(ctl).value());
     cur_ = std::move(next);
+    if (physicsOn_ && !startPhysics()) physicsOn_ = false;
     const int n = cur_->clip.skeleton.jointCount();
     baseline_ = edited_ = shownEdited_ = shownReference_ = scratch_ = Pose(n);
     time_ = 0.0;
@@ -138,6 +142,9 @@ class App {
 
   eemc::Status confirm(const Pad& pad, std::string name) {
     if (auto st = cur_->controller->setTargetPAD(pad); !st) return st;
+    if (physicsOn_) {
+      if (auto st = physicsSource_->setTarget(pad); !st) return st;
+    }
     confirmed_ = pad;
     confirmedName_ = std::move(name);
     return {};
@@ -188,15 +195,24 @@ class App {
     ImGui::SameLine();
     if (ImGui::Button("Back to baseline", ImVec2(130, 0))) {
       ctl.clearTarget();
+      if (physicsOn_) (void)physicsSource_->setTarget(std::nullopt);
       confirmed_.reset();
     }
-    if (ImGui::SliderFloat("Intensity", &intensity_, 0.0f, 1.0f, "%.2f")) (void)ctl.setIntensity(intensity_);
-    if (ImGui::SliderFloat("Transition (s)", &transition_, 0.0f, 3.0f, "%.2f")) (void)ctl.setTransitionTime(transition_);
+    if (ImGui::SliderFloat("Intensity", &intensity_, 0.0f, 1.0f, "%.2f")) {
+      (void)ctl.setIntensity(intensity_);
+      if (physicsOn_) physicsSource_->setIntensity(intensity_);
+    }
+    if (ImGui::SliderFloat("Transition (s)", &transition_, 0.0f, 3.0f, "%.2f")) {
+      (void)ctl.setTransitionTime(transition_);
+      if (physicsOn_) physicsSource_->setTransitionTime(transition_);
+    }
 
-    section("Predicted emotion of the edited character");
+    section(physicsOn_ ? "Predicted emotion of the simulated character" : "Predicted emotion of the edited character");
     // Right after a loop or scrub the live estimates restart empty; until the first keyframe the
     // readout holds the previous values (the status row says "stopped").
-    eemc::Classification shown = ctl.classify(), base = ctl.classifyBaseline();
+    // In physics mode: the simulated motion's classification, and the reference stream it tracks.
+    eemc::Classification shown = physicsOn_ ? physicsSource_->classify() : ctl.classify();
+    eemc::Classification base = physicsOn_ ? physicsSource_->classifyReference() : ctl.classifyBaseline();
     if (shown.keyframes > 0) lastShown_ = shown, lastBase_ = base;
     else if (lastShown_) {
       const auto status = shown.status;
@@ -215,9 +231,16 @@ class App {
     const char* anim = !playing_ ? "stopped" : (sinceLoop_ < 1.0 ? "looped" : "running");
     ImGui::Text("animation:      %s (loop %d)", anim, loops_);
     ImGui::Text("classification: %s (%lld keyframes)", eemc::toString(shown.status), static_cast<long long>(shown.keyframes));
-    ImGui::Text("synthesis:      %s", eemc::toString(ctl.synthesisStatus()));
+    ImGui::Text("synthesis:      %s", eemc::toString(synthesisStatus()));
     if (confirmed_) ImGui::Text("target:         %s (%+.2f %+.2f %+.2f)", confirmedName_.c_str(), confirmed_->p, confirmed_->a, confirmed_->d);
     else ImGui::Text("target:         none (baseline)");
+    if (physicsOn_) {
+      const PhysicsStatus ps = physicsSource_->status();
+      ImGui::Text("physics:        simulated t = %.1f s, fell: %s,", ps.time, ps.fell ? "yes" : "no");
+      ImGui::Text("                support force %.0f N (mean %.0f N)", ps.supportForce, ps.supportForceMean);
+      if (ps.fell) ImGui::TextColored(ImVec4(1.0f, 0.6f, 0.4f, 1.0f), "                fell at %.2f s (restart: toggle off/on or scrub)", ps.fellTime);
+      if (!physicsSource_->error().empty()) ImGui::TextColored(ImVec4(1.0f, 0.45f, 0.4f, 1.0f), "physics error: %s", physicsSource_->error().c_str());
+    }
 
     section("Playback");
     if (ImGui::Button(playing_ ? "Pause" : "Play", ImVec2(64, 0))) playing_ = !playing_;
@@ -231,10 +254,11 @@ class App {
     {
       ImGui::BeginDisabled(physicsSource_ == nullptr);
       bool physics = physicsOn_;
-      if (ImGui::Checkbox("Physics mode", &physics)) physicsOn_ = physics;
+      if (ImGui::Checkbox("Physics mode", &physics)) setPhysics(physics);
       ImGui::EndDisabled();
       if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled))
-        ImGui::SetTooltip("%s", physicsSource_ ? "simulated character tracks the edited pose" : kPhysicsUnavailable);
+        ImGui::SetTooltip("%s", physicsSource_ ? "a Bullet-simulated body tracks the edited pose (stable PD, 30 Hz control); scrubbing restarts it"
+                                               : kPhysicsUnavailable);
     }
     ImGui::TextDisabled("mouse: drag orbit, right drag pan, wheel zoom; space: play");
 
@@ -281,7 +305,8 @@ class App {
       dl->AddRectFilled(ImVec2(p.x - 4, p.y - 2), ImVec2(p.x + size.x + 4, p.y + size.y + 2), IM_COL32(20, 20, 20, 170), 3.0f);
       dl->AddText(p, colour, text.c_str());
     };
-    tag(frameEdited_, glm::dvec3(0.0), confirmed_ ? "edited: " + confirmedName_ : "edited (no target)", IM_COL32(255, 170, 110, 255));
+    const std::string who = physicsOn_ ? "simulated" : "edited";
+    tag(frameEdited_, glm::dvec3(0.0), confirmed_ ? who + ": " + confirmedName_ : who + " (no target)", IM_COL32(255, 170, 110, 255));
     tag(frameReference_, refOffset, "reference", IM_COL32(160, 190, 255, 255));
   }
 
@@ -315,6 +340,32 @@ class App {
     return !messageError_;
   }
 
+  // Physics mode on/off; false (with a message) when the simulation cannot start.
+  bool setPhysics(bool on) {
+    if (on == physicsOn_) return true;
+    history_.clear();
+    lastShown_.reset();
+    lastBase_.reset();
+    if (!on) {
+      physicsOn_ = false;
+      physicsSource_->stop();
+      return true;  // the kinematic controller kept running: its edit is shown again at once
+    }
+    if (!physicsSource_) {
+      say(kPhysicsUnavailable, true);
+      return false;
+    }
+    if (!startPhysics()) return false;
+    physicsOn_ = true;
+    physicsSource_->step(edited_, 0.0, shownEdited_);  // the start state, before the next frame's step
+    physicsSource_->referencePose(shownReference_);
+    return true;
+  }
+  bool physicsOn() const { return physicsOn_; }
+  PhysicsStatus physicsStatus() const { return physicsOn_ ? physicsSource_->status() : PhysicsStatus{}; }
+  eemc::Classification classification() const { return physicsOn_ ? physicsSource_->classify() : cur_->controller->classify(); }
+  eemc::SynthesisStatus synthesisStatus() const { return physicsOn_ ? physicsSource_->synthesisStatus() : cur_->controller->synthesisStatus(); }
+
   float speed() const { return speed_; }
   const Loaded& current() const { return *cur_; }
   double time() const { return time_; }
@@ -328,7 +379,22 @@ class App {
     std::fprintf(error ? stderr : stdout, "eemc-viewer: %s\n", message_.c_str());
   }
 
-  // Loop, scrub or new clip: the controller and the character sources start a new stream.
+  // (Re)starts the simulation on the current clip with the current target and settings.
+  bool startPhysics() {
+    const auto t0 = std::chrono::steady_clock::now();
+    if (auto st = physicsSource_->start(cur_->clip, confirmed_, intensity_, transition_); !st) {
+      say("physics: " + st.error().message, true);
+      return false;
+    }
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "physics: simulation started on %s in %.0f ms", cur_->name.c_str(), ms);
+    say(buf, false);
+    return true;
+  }
+
+  // Loop, scrub or new clip: the controller and the character sources start a new stream. The
+  // simulation is not restarted at a loop (it loops the reference itself and keeps walking).
   void restartStream(bool fresh) {
     auto& ctl = *cur_->controller;
     if (!fresh) ctl.resetStream();
@@ -341,16 +407,22 @@ class App {
     auto& ctl = *cur_->controller;
     poseAt(cur_->clip, time_, baseline_, scratch_);
     if (auto st = ctl.update(baseline_, step, edited_); !st) say(st.error().message, true);
-    CharacterSource& src = (physicsOn_ && physicsSource_) ? *physicsSource_ : *editedSource_;
-    src.step(edited_, step, shownEdited_);
-    referenceSource_->step(baseline_, step, shownReference_);
+    if (physicsOn_) {
+      // The simulated body, and the reference it tracks at the same simulated time (kinematic).
+      physicsSource_->step(edited_, step, shownEdited_);
+      physicsSource_->referencePose(shownReference_);
+    } else {
+      editedSource_->step(edited_, step, shownEdited_);
+      referenceSource_->step(baseline_, step, shownReference_);
+    }
     clock_ += step;
-    const eemc::Classification k = ctl.classify();
+    const eemc::Classification k = classification();
     if (k.keyframes > 0) history_.push_back({clock_, k.live, confirmed_});
     while (!history_.empty() && history_.front().t < clock_ - kPlotSeconds) history_.pop_front();
   }
   void scrub(double t) {
     time_ = std::clamp(t, 0.0, cur_->duration());
+    if (physicsOn_ && !startPhysics()) physicsOn_ = false;  // a scrub restarts the simulation
     restartStream(false);
   }
 
@@ -408,7 +480,8 @@ class App {
 
   std::shared_ptr<const eemc::ModelBundle> models_;
   std::unique_ptr<Loaded> cur_;
-  std::unique_ptr<CharacterSource> editedSource_, referenceSource_, physicsSource_;
+  std::unique_ptr<CharacterSource> editedSource_, referenceSource_;
+  std::unique_ptr<PhysicsSource> physicsSource_;  // nullptr when the viewer is built without physics
   bool physicsOn_ = false;
   Pose baseline_, edited_, shownEdited_, shownReference_, scratch_;
   eemc::render::FigureFrame frameEdited_, frameReference_;
@@ -486,7 +559,7 @@ void onDrop(GLFWwindow* window, int count, const char** paths) {
 
 constexpr const char* kUsage =
     "usage: eemc-viewer [FILE.bvh] [--models DIR] [--emotion NAME]\n"
-    "       eemc-viewer [FILE.bvh] --screenshot OUT.png [--frames N] [--emotion NAME] [--size WxH] [--export EDIT.bvh]\n";
+    "       eemc-viewer [FILE.bvh] --screenshot OUT.png [--frames N] [--emotion NAME] [--size WxH] [--export EDIT.bvh] [--physics]\n";
 int usage(const std::string& message) {
   std::fprintf(stderr, "eemc-viewer: usage error: %s\n%s", message.c_str(), kUsage);
   return 2;
@@ -507,6 +580,7 @@ int run(int argc, char** argv) {
     else if (a == "--emotion") { if (!value(o.emotion)) return usage("--emotion needs a name"); }
     else if (a == "--models") { if (!value(o.models)) return usage("--models needs a directory"); }
     else if (a == "--export") { if (!value(o.exportPath)) return usage("--export needs a file"); }
+    else if (a == "--physics") o.physics = true;
     else if (a == "--frames") {
       if (!value(v)) return usage("--frames needs a number");
       char* end = nullptr;
@@ -544,6 +618,7 @@ int run(int argc, char** argv) {
     app.setSliders(preset->pad);
     if (auto st = app.confirm(preset->pad, std::string(preset->name)); !st) return 1;
   }
+  if (o.physics && !app.setPhysics(true)) return 1;  // the message names the cause (e.g. built without Bullet)
 
   const bool headless = !o.screenshot.empty();
   glfwSetErrorCallback(onGlfwError);
@@ -628,14 +703,19 @@ int run(int argc, char** argv) {
           status = 1;
           break;
         }
-        const auto& ctl = *app.current().controller;
-        const eemc::Classification k = ctl.classify();
+        const eemc::Classification k = app.classification();
         const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
         std::printf("eemc-viewer: %d frames of %s (t = %.2f s), target %s, synthesis %s, classification %s, "
                     "live P %+.2f A %+.2f D %+.2f (%s, distance %.2f); wrote %s (%dx%d) in %.0f ms\n",
                     o.frames, app.current().name.c_str(), app.time(), app.confirmed() ? app.confirmedName().c_str() : "none",
-                    eemc::toString(ctl.synthesisStatus()), eemc::toString(k.status), k.live.p, k.live.a, k.live.d,
+                    eemc::toString(app.synthesisStatus()), eemc::toString(k.status), k.live.p, k.live.a, k.live.d,
                     std::string(k.nearest.label->display).c_str(), k.nearest.distance, o.screenshot.c_str(), img.width(), img.height(), ms);
+        if (app.physicsOn()) {
+          const PhysicsStatus ps = app.physicsStatus();
+          std::printf("physics: active, simulated %.2f s, fell %s, support force %.0f N (mean %.0f N), tracking error %.1f deg, "
+                      "%ld control steps, %ld dropped\n",
+                      ps.time, ps.fell ? "yes" : "no", ps.supportForce, ps.supportForceMean, ps.trackingErrorDeg, ps.controlSteps, ps.droppedSteps);
+        }
         if (!o.exportPath.empty() && !app.exportTo(o.exportPath)) status = 1;
         break;
       }

@@ -240,9 +240,11 @@ class PhysicsSimulation {
       if (auto st = computeTarget(t); !st) return st;
       humanoid_->setTargets(targets_);
     }
+    double stepForce = 0;
     for (int i = 0; i < humanoid_->settings().substeps; ++i) {
       const SubstepReport r = humanoid_->substep();
       ++stats_.substeps;
+      stepForce += r.residualForce;
       forceSum_ += r.residualForce;
       torqueSum_ += r.residualTorque;
       verticalSum_ += r.force.y;
@@ -257,6 +259,7 @@ class PhysicsSimulation {
         stats_.fellReason = r.nonFootContact ? "non-foot contact" : "pelvis below 50 % of its standing height";
       }
     }
+    lastStepForce_ = stepForce / humanoid_->settings().substeps;
     ++steps_;
     ++stats_.controlSteps;
     // Tracking error against this step's target.
@@ -290,6 +293,13 @@ class PhysicsSimulation {
   const std::vector<Pose>& simulatedPoses() const { return recorded_; }
   const std::vector<Pose>& targetPoses() const { return recordedTargets_; }
   const Pose& targetPose() const { return edited_; }
+  // The simulated body's pose after the last step (or the start state), on the skeleton.
+  const Pose& simulatedPose() const { return sim_; }
+  // Mean residual root force magnitude over the last control step's substeps (N).
+  double lastResidualForce() const { return lastStepForce_; }
+  // Whether step() appends to simulatedPoses()/targetPoses() (default on). An interactive run that
+  // goes on indefinitely turns it off so memory stays bounded; simulatedPose() is kept either way.
+  void setRecording(bool on) { recording_ = on; }
   const PhysicsHumanoid& humanoid() const { return *humanoid_; }
   PhysicsHumanoid& humanoid() { return *humanoid_; }
   EmotionController<Skeleton>& controller() { return *controller_; }
@@ -338,6 +348,7 @@ class PhysicsSimulation {
 
   void record() {
     humanoid_->simulatedPose(edited_, sim_);
+    if (!recording_) return;
     recorded_.push_back(sim_);
     recordedTargets_.push_back(edited_);
   }
@@ -360,8 +371,9 @@ class PhysicsSimulation {
   Pose ref_, policyTarget_, edited_, nextTarget_, sim_;
   LinkTargets targets_;
   RoleFrames simFrames_;
-  bool started_ = false;
+  bool started_ = false, recording_ = true;
   long steps_ = 0;
+  double lastStepForce_ = 0;
   PhysicsStats stats_;
   double errSum_ = 0, forceSum_ = 0, torqueSum_ = 0, verticalSum_ = 0, horizontalSum_ = 0;
   std::vector<Pose> recorded_, recordedTargets_;
