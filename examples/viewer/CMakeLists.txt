@@ -32,6 +32,14 @@ if(EEMC_BUILD_TESTS)
       COMMAND ${CMAKE_COMMAND} -DXVFB_RUN=${EEMC_XVFB_RUN} -DVIEWER=$<TARGET_FILE:eemc-viewer>
               -DCHECK=$<TARGET_FILE:eemc-viewer-check> -DOUT=${shot} -P ${CMAKE_CURRENT_SOURCE_DIR}/run_screenshot_test.cmake)
     set_tests_properties(viewer_screenshot PROPERTIES TIMEOUT 300)
+    if(TARGET eemc_physics)
+      # Physics mode: the Sad edit on the simulated body; the run must report the simulation active.
+      add_test(NAME viewer_physics_screenshot
+        COMMAND ${CMAKE_COMMAND} -DXVFB_RUN=${EEMC_XVFB_RUN} -DVIEWER=$<TARGET_FILE:eemc-viewer>
+                -DCHECK=$<TARGET_FILE:eemc-viewer-check> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/viewer-physics-test.png
+                -P ${CMAKE_CURRENT_SOURCE_DIR}/run_physics_screenshot_test.cmake)
+      set_tests_properties(viewer_physics_screenshot PROPERTIES TIMEOUT 300)
+    endif()
     # The check must be able to fail: a contact sheet has figures but no ImGui panel and no blue/orange pair in 3D.
     add_test(NAME viewer_check_rejects_non_viewer_image
       COMMAND eemc-viewer-check ${PROJECT_SOURCE_DIR}/docs/images/before-after.png)

@@ -720,6 +720,7 @@ int run(int argc, char** argv) {
         break;
       }
       if (!headless) glfwSwapBuffers(window);
+      else glFinish();  // no swap offscreen: without it Mesa queues every frame's commands (GBs over 600 frames)
     }
   }
   ImGui_ImplOpenGL3_Shutdown();
