@@ -249,6 +249,8 @@ class App {
     ImGui::SliderFloat("Speed", &speed_, 0.1f, 2.0f, "%.2fx");
     float t = static_cast<float>(time_);
     if (ImGui::SliderFloat("Time (s)", &t, 0.0f, static_cast<float>(cur_->duration()), "%.2f")) scrub(t);
+    // Physics mode: a scrub restarts the simulation once, when the slider is released (not every drag frame).
+    if (physicsOn_ && ImGui::IsItemDeactivatedAfterEdit() && !startPhysics()) physicsOn_ = false;
     ImGui::Checkbox("Camera follows", &follow_);
     ImGui::SameLine();
     {
@@ -422,7 +424,6 @@ class App {
   }
   void scrub(double t) {
     time_ = std::clamp(t, 0.0, cur_->duration());
-    if (physicsOn_ && !startPhysics()) physicsOn_ = false;  // a scrub restarts the simulation
     restartStream(false);
   }
 
