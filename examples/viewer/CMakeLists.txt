@@ -7,6 +7,14 @@ target_link_libraries(eemc-viewer PRIVATE eemc::eemc eemc_dev_flags glfw OpenGL:
 target_compile_definitions(eemc-viewer PRIVATE EEMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # Third-party backend sources: no warnings flags of ours.
 set_source_files_properties(${EEMC_IMGUI_BACKEND_SOURCES} PROPERTIES COMPILE_OPTIONS "-w")
+# Physics mode (physics_source.hpp) when the Bullet character was built; else the toggle stays disabled.
+if(TARGET eemc_physics)
+  target_link_libraries(eemc-viewer PRIVATE eemc::physics)
+  target_compile_definitions(eemc-viewer PRIVATE EEMC_VIEWER_HAVE_PHYSICS=1)
+  message(STATUS "EEMC viewer: physics mode enabled (eemc::physics)")
+else()
+  message(STATUS "EEMC viewer: physics mode disabled (no eemc::physics: Bullet not found or EEMC_BUILD_PHYSICS=OFF)")
+endif()
 
 add_executable(eemc-viewer-check screenshot_check.cpp)
 target_include_directories(eemc-viewer-check PRIVATE ${PROJECT_SOURCE_DIR}/tools/eemc)
@@ -24,6 +32,14 @@ if(EEMC_BUILD_TESTS)
       COMMAND ${CMAKE_COMMAND} -DXVFB_RUN=${EEMC_XVFB_RUN} -DVIEWER=$<TARGET_FILE:eemc-viewer>
               -DCHECK=$<TARGET_FILE:eemc-viewer-check> -DOUT=${shot} -P ${CMAKE_CURRENT_SOURCE_DIR}/run_screenshot_test.cmake)
     set_tests_properties(viewer_screenshot PROPERTIES TIMEOUT 300)
+    if(TARGET eemc_physics)
+      # Physics mode: the Sad edit on the simulated body; the run must report the simulation active.
+      add_test(NAME viewer_physics_screenshot
+        COMMAND ${CMAKE_COMMAND} -DXVFB_RUN=${EEMC_XVFB_RUN} -DVIEWER=$<TARGET_FILE:eemc-viewer>
+                -DCHECK=$<TARGET_FILE:eemc-viewer-check> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/viewer-physics-test.png
+                -P ${CMAKE_CURRENT_SOURCE_DIR}/run_physics_screenshot_test.cmake)
+      set_tests_properties(viewer_physics_screenshot PROPERTIES TIMEOUT 300)
+    endif()
     # The check must be able to fail: a contact sheet has figures but no ImGui panel and no blue/orange pair in 3D.
     add_test(NAME viewer_check_rejects_non_viewer_image
       COMMAND eemc-viewer-check ${PROJECT_SOURCE_DIR}/docs/images/before-after.png)
