@@ -11,6 +11,7 @@
 #include <eemc/bvh.hpp>
 #include <eemc/physics/physics_simulation.hpp>
 
+#include "no_allocation_scope.hpp"
 #include "shared_data.hpp"
 
 using namespace eemc;
@@ -190,6 +191,28 @@ TEST_CASE("Physics: setTargetPAD works live during the simulation", "[physics][s
   CHECK(s.targetPoses().back().rotations != s.targetPoses().front().rotations);
   CHECK_FALSE(s.stats().fell);
   CHECK_FALSE(s.setTargetPAD(Pad{2.0f, 0.0f, 0.0f}).ok());
+}
+
+TEST_CASE("Physics: a control step with an edit allocates nothing once warmed up (recording off)", "[physics][alloc]") {
+  const BvhClip clip = walk();
+  auto sim = PhysicsSimulation::create(clip, bundle());
+  REQUIRE(sim.ok());
+  PhysicsSimulation& s = **sim;
+  REQUIRE(s.prepareBaseline().ok());
+  s.setRecording(false);
+  REQUIRE(s.setTargetPAD(findEmotionPreset("Angry")->pad).ok());
+  for (int i = 0; i < 90; ++i) REQUIRE(s.step().ok());  // synthesis, the blend, contacts of both feet
+  REQUIRE(s.controller().synthesisStatus() == SynthesisStatus::kReady);
+  std::uint64_t allocations = 0;
+  bool ok = true;
+  {
+    eemc_test::NoAllocationScope scope;
+    for (int i = 0; i < 60; ++i) ok = ok && s.step().ok();
+    allocations = scope.allocations();
+  }
+  CHECK(ok);
+  CHECK_FALSE(s.stats().fell);
+  if (eemc_test::allocationCountingAvailable()) CHECK(allocations == 0);
 }
 
 TEST_CASE("Physics: the MLP residual policy adds its outputs to the reference joints", "[physics][mlp]") {
