@@ -236,6 +236,37 @@ class IkWorkspace {
 };
 
 namespace detail {
+
+// Solves (L L') x = b in place for the symmetric positive definite n x n matrix whose lower triangle
+// is stored row-major in a (overwritten by L). Returns false if a pivot is not positive.
+inline bool choleskySolveInPlace(double* a, int n, double* b) {
+  for (int i = 0; i < n; ++i) {
+    double* ri = a + i * n;
+    for (int j = 0; j <= i; ++j) {
+      const double* rj = a + j * n;
+      double sum = ri[j];
+      for (int k = 0; k < j; ++k) sum -= ri[k] * rj[k];
+      if (i == j) {
+        if (!(sum > 0.0)) return false;
+        ri[i] = std::sqrt(sum);
+      } else {
+        ri[j] = sum / rj[j];
+      }
+    }
+  }
+  for (int i = 0; i < n; ++i) {  // L y = b
+    const double* ri = a + i * n;
+    double sum = b[i];
+    for (int k = 0; k < i; ++k) sum -= ri[k] * b[k];
+    b[i] = sum / ri[i];
+  }
+  for (int i = n - 1; i >= 0; --i) {  // L' x = y
+    double sum = b[i];
+    for (int k = i + 1; k < n; ++k) sum -= a[k * n + i] * b[k];
+    b[i] = sum / a[i * n + i];
+  }
+  return true;
+}
 inline double flexionAngle(const Vec3& a, const Vec3& b, const Vec3& c) {
   const Vec3 u = b - a, v = c - b;
   const double nu = glm::length(u), nv = glm::length(v);
@@ -356,12 +387,16 @@ IkReport JacobianIkSolver<S>::solve(const S& skeleton, std::span<Vec3> translati
       const Block& blk = blocks_[b];
       auto step = ws.gradient.segment(blk.col0, blk.cols);
       if (!active[b]) { step.setZero(); continue; }
-      auto normal = ws.normal.block(blk.col0, blk.col0, blk.cols, blk.cols);
       // J'J and J'e from the non-zero 3-row pieces only: each target is moved by a few columns (an
-      // arm's target never by the other arm), so this is a fraction of the dense product. Only the
-      // lower triangle is filled; the Cholesky factorisation reads nothing else.
-      normal.setZero();
-      step.setZero();
+      // arm's target never by the other arm), so this is a fraction of the dense product. The lower
+      // triangle goes row-major into the front of ws.normal's storage, where a plain Cholesky
+      // factorisation (J'J + lambda I is symmetric positive definite) solves it in place: at these
+      // sizes (4-14 columns) Eigen's dynamic-size LLT and triangular solves cost more than the maths.
+      const int n = blk.cols;
+      double* N = ws.normal.data();
+      double* g = ws.gradient.data() + blk.col0;
+      std::fill(N, N + n * n, 0.0);
+      std::fill(g, g + n, 0.0);
       const double* jac = ws.jacobian.data();
       const Eigen::Index ld = ws.jacobian.rows();
       for (int t = 0; t < kIkTargetCount; ++t) {
@@ -370,17 +405,16 @@ IkReport JacobianIkSolver<S>::solve(const S& skeleton, std::span<Vec3> translati
         const std::vector<int>& cols = targetColumns_[t];
         for (std::size_t i = 0; i < cols.size(); ++i) {
           const double* ji = jac + cols[i] * ld + 3 * t;
-          const int ri = cols[i] - blk.col0;
-          step[ri] += ji[0] * e[0] + ji[1] * e[1] + ji[2] * e[2];
+          double* row = N + (cols[i] - blk.col0) * n - blk.col0;
+          g[cols[i] - blk.col0] += ji[0] * e[0] + ji[1] * e[1] + ji[2] * e[2];
           for (std::size_t j = 0; j <= i; ++j) {
             const double* jj = jac + cols[j] * ld + 3 * t;
-            normal(ri, cols[j] - blk.col0) += ji[0] * jj[0] + ji[1] * jj[1] + ji[2] * jj[2];
+            row[cols[j]] += ji[0] * jj[0] + ji[1] * jj[1] + ji[2] * jj[2];
           }
         }
       }
-      normal.diagonal().array() += settings_.damping;
-      Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>, Eigen::Lower> llt(normal);
-      llt.solveInPlace(step);  // gradient now holds the step
+      for (int i = 0; i < n; ++i) N[i * n + i] += settings_.damping;
+      if (!detail::choleskySolveInPlace(N, n, g)) std::fill(g, g + n, 0.0);  // cannot happen with lambda > 0
     }
 
     // Step clamp: scale the whole step so no joint turns more than maxStepRadians.
