@@ -11,7 +11,6 @@
 #include <span>
 #include <vector>
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <glm/geometric.hpp>
 
