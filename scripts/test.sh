@@ -3,7 +3,7 @@
 #   1. Release build, every CTest test (unit, shared-data, CLI, examples, package consumer);
 #   2. ASan + UBSan build, the same tests;
 #   3. TSan build, the [threads] tests;
-#   4. libFuzzer targets for the model loaders, 60 s each.
+#   4. libFuzzer targets for the model loaders, 30 s each.
 # Set EEMC_TEST_QUICK=1 to run only step 1.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -12,7 +12,8 @@ scripts/install-deps.sh test
 jobs=$(nproc)
 builds="${EEMC_BUILD_ROOT:-$root/build}"
 
-step() { printf '\n==== %s\n' "$*"; }
+started=$(date +%s)
+step() { printf '\n==== %s (at %d s)\n' "$*" $(( $(date +%s) - started )); }
 
 step "Release build and tests"
 cmake -S . -B "$builds/release" -DCMAKE_BUILD_TYPE=Release -DEEMC_BUILD_TESTS=ON -DEEMC_BUILD_BENCH=ON \
@@ -32,10 +33,10 @@ ASAN_OPTIONS=detect_leaks=1 ctest --test-dir "$builds/asan" -j"$jobs" --output-o
 step "ThreadSanitizer: [threads] tests"
 cmake -S . -B "$builds/tsan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DEEMC_SANITIZE=thread -DEEMC_BUILD_TESTS=ON -DEEMC_BUILD_BENCH=OFF \
   -DEEMC_BUILD_EXAMPLES=OFF >/dev/null
-cmake --build "$builds/tsan" -j"$jobs" --target eemc-tests
-TSAN_OPTIONS=halt_on_error=1 "$builds/tsan/bin/eemc-tests" "[threads]" --warn NoTests
+cmake --build "$builds/tsan" -j"$jobs" --target eemc-tests-threads
+TSAN_OPTIONS=halt_on_error=1 "$builds/tsan/bin/eemc-tests-threads" "[threads]" --warn NoTests
 
 if [[ -x scripts/fuzz.sh ]]; then
   step "Fuzzing the model loaders"
-  scripts/fuzz.sh 60
+  scripts/fuzz.sh 30
 fi

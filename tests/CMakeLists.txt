@@ -35,6 +35,17 @@ if(TARGET eemc-cli)
   add_dependencies(eemc-tests eemc-cli)
 endif()
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
+
+# The ThreadSanitizer pass needs only the [threads] tests: a small binary of the files that hold
+# them builds in a fraction of the time of eemc-tests (not built by default).
+add_executable(eemc-tests-threads EXCLUDE_FROM_ALL main.cpp test_model_threads.cpp test_emotion_controller.cpp)
+target_link_libraries(eemc-tests-threads PRIVATE eemc::eemc Catch2::Catch2 eemc_dev_flags)
+target_include_directories(eemc-tests-threads PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(eemc-tests-threads PRIVATE -UNDEBUG "SHELL:-include ${CMAKE_CURRENT_SOURCE_DIR}/eigen_test_config.hpp")
+target_compile_definitions(eemc-tests-threads PRIVATE
+  EEMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  EEMC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  EEMC_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
 # One CTest test per test file, selected by Catch2's file-name tags. (Discovering test cases by name
 # broke on names with ';' or ']', and a filter that matches nothing must fail, never pass quietly.)
 foreach(source ${EEMC_TEST_SOURCES})

@@ -213,3 +213,56 @@ TEST_CASE("Edits keep the root path and do not make planted feet slide (shared n
   }
   CHECK(edits == 24);
 }
+
+TEST_CASE("Foot plant: a planted foot follows the fade when the edit is cleared, no jump at the end", "[effort][plant][controller]") {
+  const BvhClip clip = readBvhFile(test::sharedClip("dataset-1_walk_normal_001.bvh")).value();
+  const Skeleton& s = clip.skeleton;
+  auto ctl = EmotionController<Skeleton>::create(s, shippedModels()).value();
+  Pose in(s.jointCount()), out(s.jointCount());
+  std::vector<Vec3> wp(s.jointCount()), wb(s.jointCount());
+  std::vector<Quat> wr(s.jointCount());
+  PerRole<Vec3> edited{}, base{};
+  // Offset of each ankle from the baseline on one frame.
+  auto ankleOffsets = [&](std::array<Vec3, 2>& o) {
+    forwardKinematics(s, out, wp, wr);
+    forwardKinematics(s, in, wb, wr);
+    canonicalRolePositions(s, wp, edited);
+    canonicalRolePositions(s, wb, base);
+    o[0] = edited[index(Role::kLeftAnkle)] - base[index(Role::kLeftAnkle)];
+    o[1] = edited[index(Role::kRightAnkle)] - base[index(Role::kRightAnkle)];
+  };
+  int f = 0;
+  auto frame = [&] {
+    clip.poseInto(f++ % clip.frameCount, in);
+    REQUIRE(ctl.update(in, clip.frameTime, out).ok());
+  };
+  for (int i = 0; i < 60; ++i) frame();
+  REQUIRE(ctl.setTargetPAD(findEmotionPreset("Sad")->pad).ok());
+  for (int i = 0; i < 60; ++i) frame();
+  REQUIRE(ctl.synthesisStatus() == SynthesisStatus::kReady);
+  INFO("c5 = " << ctl.coefficients()[5]);
+  REQUIRE(std::abs(ctl.coefficients()[5] - 1.0) > 0.2);  // the stance rule moves the feet noticeably
+  ctl.clearTarget();
+  std::array<Vec3, 2> previous{}, now{};
+  ankleOffsets(previous);
+  std::array<Vec3, 2> lastAnkle = {base[index(Role::kLeftAnkle)], base[index(Role::kRightAnkle)]};
+  double largestOffset = 0.0, largestStep = 0.0;
+  for (int i = 0; i < 30; ++i) {  // the 0.5 s fade and beyond
+    frame();
+    ankleOffsets(now);
+    for (int side = 0; side < 2; ++side) {
+      largestOffset = std::max(largestOffset, glm::length(previous[side]));
+      // Planted in the baseline (slow horizontally): a jump of the offset here is a sliding foot.
+      const Vec3 ankle = base[index(side == 0 ? Role::kLeftAnkle : Role::kRightAnkle)];
+      const bool planted = std::hypot(ankle.x - lastAnkle[side].x, ankle.z - lastAnkle[side].z) / clip.frameTime < 0.5;
+      if (planted) largestStep = std::max(largestStep, glm::length(now[side] - previous[side]));
+      lastAnkle[side] = ankle;
+    }
+    previous = now;
+  }
+  INFO("largest ankle offset " << largestOffset << " m, largest change of a planted foot in one frame " << largestStep << " m");
+  CHECK(largestOffset > 0.02);
+  CHECK(largestStep < 0.3 * largestOffset);
+  CHECK(glm::length(now[0]) < 1e-9);  // back on the baseline
+  CHECK(glm::length(now[1]) < 1e-9);
+}

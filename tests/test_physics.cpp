@@ -4,12 +4,14 @@
 // walks x 7 variants acceptance run is `eemc evaluate-physics` (docs/physics.md).
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
 #include <eemc/bvh.hpp>
 #include <eemc/physics/physics_simulation.hpp>
+#include <eemc/sample_motion.hpp>
 
 #include "no_allocation_scope.hpp"
 #include "shared_data.hpp"
@@ -325,4 +327,28 @@ TEST_CASE("CLI physics: output, report, MLP policy and errors", "[physics][cli]"
   INFO(n.output);
   CHECK(n.status == 1);
   CHECK_FALSE(std::filesystem::exists(bad));
+}
+
+TEST_CASE("Physics: a skeleton the humanoid cannot be built from is an error, not a crash", "[physics][errors]") {
+  // The bundled walk with every OFFSET shrunk 1000-fold: roles map, but the legs are millimetres long.
+  std::string text = writeBvhString(makeSampleWalk());
+  std::string shrunk;
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);) {
+    const auto at = line.find("OFFSET");
+    if (at != std::string::npos) {
+      std::istringstream nums(line.substr(at + 6));
+      double x = 0, y = 0, z = 0;
+      nums >> x >> y >> z;
+      line = line.substr(0, at) + "OFFSET " + std::to_string(x / 1000) + " " + std::to_string(y / 1000) + " " + std::to_string(z / 1000);
+    }
+    shrunk += line + "\n";
+  }
+  BvhReadOptions centimetres;
+  centimetres.metresPerFileUnit = 0.01;  // no unit detection: the skeleton stays tiny
+  auto clip = readBvhString(shrunk, "tiny.bvh", centimetres);
+  REQUIRE(clip.ok());
+  auto sim = PhysicsSimulation::create(*clip, bundle());
+  REQUIRE_FALSE(sim.ok());
+  CHECK_THAT(sim.error().message, Catch::Contains("implausible body scale"));
 }

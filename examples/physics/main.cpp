@@ -24,7 +24,7 @@ int main(int argc, char** argv) {
     else if (!a.empty() && a[0] != '-') in = a;
     else { std::fprintf(stderr, "usage: eemc-example-physics [IN.bvh] [--seconds S] [--out DIR] [--models DIR]\n"); return 2; }
   }
-  if (!(seconds > 0)) { std::fprintf(stderr, "physics: --seconds must be positive\n"); return 2; }
+  if (!(seconds > 0 && seconds <= 3600)) { std::fprintf(stderr, "physics: --seconds must be in (0, 3600]\n"); return 2; }
   eemc::BvhClip clip;
   if (in.empty()) {
     const char* env = std::getenv("EEMC_DATA");

@@ -124,6 +124,7 @@ class App {
     if (!ctl) return eemc::Error{ctl.error().code, next->name + ": " + ctl.error().message};
     next->controller.emplace(std::move(ctl).value());
     cur_ = std::move(next);
+    confirmed_.reset();  // before startPhysics(), which hands the target to the new simulation
     if (physicsOn_ && !startPhysics()) physicsOn_ = false;
     const int n = cur_->clip.skeleton.jointCount();
     baseline_ = edited_ = shownEdited_ = shownReference_ = scratch_ = Pose(n);
@@ -131,7 +132,6 @@ class App {
     loops_ = 0;
     sinceLoop_ = 1e9;
     history_.clear();
-    confirmed_.reset();
     restartStream(true);
     // Camera: front-right of the walker, looking at both characters.
     const glm::dvec3 d = glm::normalize(0.75 * cur_->basis.forward + 0.65 * cur_->basis.right);

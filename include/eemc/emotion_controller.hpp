@@ -52,7 +52,7 @@ struct ControllerSettings {
   // (models/REPORT.md); the SPEC §5 autoencoder path stays available.
   GeneratorMode generator = GeneratorMode::kDirect;
   // The effort extension (effort_extension.hpp): also scale arm, neck and pelvis-bob oscillation by a
-  // coefficient fitted on the speed/acceleration features. Off = SPEC §7's posture rules only.
+  // coefficient fitted on the wrist and neck accelerations. Off = SPEC §7's posture rules only.
   bool effort = true;
   int baselineCapacity = 60;       // baseline keyframes kept for the coefficient fit (60 = the last 10 s)
   int minBaselineKeyframes = 6;    // synthesis waits for this much baseline (1 s)
@@ -383,11 +383,14 @@ class EmotionController {
     const double weight = k * total;
     IkTargets targets;
     targets.pelvis = heading_.toWorld(blended.pelvis);
+    // The filter latches the mix's offset per unit of edit weight, and the weight of this frame scales
+    // it back: a foot planted while an edit fades in or out follows the fade (a few millimetres per
+    // frame) instead of jumping when the weight reaches 0.
     Vec3 ankleTargets[2];
     for (int side = 0; side < 2; ++side) {
       const Vec3& ankle = baselineRoles_[index(ankles[side])];
-      const Vec3 offset = heading_.directionToWorld(blended.ankle[side] - none.ankle[side]);
-      ankleTargets[side] = ankle + plant_.filter(side, ankle, offset, step, s);
+      const Vec3 offset = heading_.directionToWorld(blended.ankle[side] - none.ankle[side]) / weight;
+      ankleTargets[side] = ankle + weight * plant_.filter(side, ankle, offset, step, s);
     }
     targets.positions = {heading_.toWorld(blended.neck),     heading_.toWorld(blended.wrist[0]), heading_.toWorld(blended.wrist[1]),
                          heading_.toWorld(blended.elbow[0]), heading_.toWorld(blended.elbow[1]), ankleTargets[0],

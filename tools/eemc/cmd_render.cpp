@@ -48,7 +48,10 @@ int runRender(int argc, char** argv) {
   if (auto l = args.get("--labels")) {
     std::stringstream ss(*l);
     std::string part;
-    while (std::getline(ss, part, ',')) labels.push_back(part);
+    while (std::getline(ss, part, ',')) {
+      if (part.size() > 60) return usageError("--labels: each label is limited to 60 characters");
+      labels.push_back(part);
+    }
     if (labels.size() != args.positional.size())
       return usageError("--labels needs one comma-separated label per input (" + std::to_string(args.positional.size()) + "), got " +
                         std::to_string(labels.size()));
@@ -59,7 +62,10 @@ int runRender(int argc, char** argv) {
     else if (*v == "front") options.view = render::SheetView::kFront;
     else return usageError("--view must be side or front");
   }
-  if (auto t = args.get("--title")) options.title = *t;
+  if (auto t = args.get("--title")) {
+    if (t->size() > 200) return usageError("--title is limited to 200 characters");
+    options.title = *t;
+  }
 
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<BvhClip> clips;

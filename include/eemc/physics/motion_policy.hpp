@@ -121,7 +121,8 @@ class MlpResidualPolicy final : public MotionPolicy {
       return makeError(ErrorCode::kValidationError, source + ": policy MLP must map " + std::to_string(kObservationSize) + " observations to " +
                                                         std::to_string(kActionSize) + " joint offsets for this humanoid, got " +
                                                         std::to_string(mlp.inputSize()) + " -> " + std::to_string(mlp.outputSize()));
-    return std::unique_ptr<MlpResidualPolicy>(new MlpResidualPolicy(std::move(mlp), humanoid));
+    (void)humanoid;  // every PhysicsHumanoid has the same 197/28 layout; the policy keeps no pointer to it
+    return std::unique_ptr<MlpResidualPolicy>(new MlpResidualPolicy(std::move(mlp)));
   }
   static Result<std::unique_ptr<MlpResidualPolicy>> load(const std::filesystem::path& path, const PhysicsHumanoid& humanoid) {
     auto mlp = Mlp::loadFile(path);
@@ -142,9 +143,8 @@ class MlpResidualPolicy final : public MotionPolicy {
   const std::array<double, kActionSize>& lastAction() const { return action_; }
 
  private:
-  MlpResidualPolicy(Mlp mlp, const PhysicsHumanoid& h) : mlp_(std::move(mlp)), humanoid_(&h) { ws_ = mlp_.makeWorkspace(); }
+  explicit MlpResidualPolicy(Mlp mlp) : mlp_(std::move(mlp)) { ws_ = mlp_.makeWorkspace(); }
   Mlp mlp_;
-  const PhysicsHumanoid* humanoid_;
   Mlp::Workspace ws_;
   std::array<double, kObservationSize> obs_{};
   std::array<double, kActionSize> action_{};

@@ -197,6 +197,12 @@ class PhysicsHumanoid {
   PhysicsHumanoid(const PhysicsHumanoid&) = delete;
   PhysicsHumanoid& operator=(const PhysicsHumanoid&) = delete;
   ~PhysicsHumanoid() {
+    if (!world_) {  // buildModel() failed: nothing was added to a world
+      for (auto* c : motors_) delete c;
+      for (auto* c : colliders_) delete c;
+      delete body_;
+      return;
+    }
     if (rootServo_) world_->removeMultiBodyConstraint(rootServo_.get());
     for (auto* c : motors_) { world_->removeMultiBodyConstraint(c); delete c; }
     for (auto* c : colliders_) { world_->removeCollisionObject(c); delete c; }

@@ -59,6 +59,7 @@ class LoopedReference {
     double u = (t - k * D) / frameTime_ + a_;
     int f0 = static_cast<int>(std::floor(u));
     double alpha = u - f0;
+    if (f0 < a_) { f0 = a_; alpha = 0; }  // t - k D can round to just below 0
     if (f0 >= b_) { f0 = b_; alpha = 0; }
     const int f1 = std::min(f0 + 1, b_);
     const Pose& A = frames_[f0];
