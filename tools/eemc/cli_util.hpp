@@ -5,12 +5,14 @@
 #include <cstdlib>
 #include <filesystem>
 #include <sstream>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include <eemc/jacobian_ik_solver.hpp>
+#include <eemc/model_bundle.hpp>
 #include <eemc/pad.hpp>
 #include <eemc/result.hpp>
 
@@ -151,6 +153,13 @@ inline std::string modelBundlePath(const std::optional<std::string>& given) {
   else p = std::string(EEMC_SOURCE_DIR) + "/models";
   if (std::filesystem::is_directory(p)) p += "/eemc-models.json";
   return p;
+}
+
+// The bundle named by --models (see modelBundlePath), loaded once and shareable between controllers.
+inline Result<std::shared_ptr<const ModelBundle>> loadSharedModels(const Args& args) {
+  auto bundle = ModelBundle::load(modelBundlePath(args.get("--models")));
+  if (!bundle) return bundle.error();
+  return std::make_shared<const ModelBundle>(std::move(bundle).value());
 }
 
 }  // namespace eemc::cli

@@ -98,9 +98,9 @@ int runEvaluateEdits(int argc, char** argv) {
   if (!parseGeneratorOption(args, settings.generator)) return usageError("--generator must be ae or direct");
   if (!parseEffortOption(args, settings.effort)) return usageError("--effort must be on or off");
   if (!parseIkStallOption(args, settings.ik)) return usageError("--ik-stall must be a number in [0, 1)");
-  auto bundle = ModelBundle::load(modelBundlePath(args.get("--models")));
-  if (!bundle) return fail(bundle.error());
-  auto models = std::make_shared<const ModelBundle>(std::move(bundle).value());
+  auto loaded = loadSharedModels(args);
+  if (!loaded) return fail(loaded.error());
+  const std::shared_ptr<const ModelBundle> models = std::move(loaded).value();
 
   auto found = findNeutralWalks(args);
   if (!found) return fail(found.error());

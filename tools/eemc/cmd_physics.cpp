@@ -97,9 +97,9 @@ int runPhysics(int argc, char** argv) {
     if (settings.physics.solverIterations < 1 || settings.physics.solverIterations > 1000) return usageError("--solver-iterations must be in [1, 1000]");
   }
 
-  auto bundle = ModelBundle::load(modelBundlePath(args.get("--models")));
-  if (!bundle) return fail(bundle.error());
-  auto models = std::make_shared<const ModelBundle>(std::move(bundle).value());
+  auto loaded = loadSharedModels(args);
+  if (!loaded) return fail(loaded.error());
+  const std::shared_ptr<const ModelBundle> models = std::move(loaded).value();
   const std::string& in = args.positional[0];
   auto clip = readBvhFile(in);
   if (!clip) return fail(clip.error());
@@ -197,9 +197,9 @@ int runEvaluatePhysics(int argc, char** argv) {
   if (!parseSeconds(args, settings.seconds)) return usageError("--seconds must be a number in (0, 3600]");
   std::size_t limit = 0;
   if (auto l = args.get("--limit")) limit = static_cast<std::size_t>(std::max(0, std::atoi(l->c_str())));
-  auto bundle = ModelBundle::load(modelBundlePath(args.get("--models")));
-  if (!bundle) return fail(bundle.error());
-  auto models = std::make_shared<const ModelBundle>(std::move(bundle).value());
+  auto loaded = loadSharedModels(args);
+  if (!loaded) return fail(loaded.error());
+  const std::shared_ptr<const ModelBundle> models = std::move(loaded).value();
 
   auto found = findNeutralWalks(args);
   if (!found) return fail(found.error());
