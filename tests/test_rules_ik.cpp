@@ -1,6 +1,9 @@
 #include <cmath>
 #include <vector>
 
+#include <random>
+
+#include <Eigen/Cholesky>
 #include <catch2/catch.hpp>
 
 #include <eemc/heuristic_rules.hpp>
@@ -187,6 +190,115 @@ TEST_CASE("IK: reaches targets made by a known pose, respects hinges, keeps the 
   CHECK_FALSE(rep2.converged);
   CHECK(rep2.iterations == solver->settings().maxIterations);
   CHECK(rep2.hingeViolations == 0);
+}
+
+// The sample walk with `extra` more spine joints between the chest and the neck (the neck's offset
+// split evenly along them), so the upper body's J'J block grows by 3 columns per joint.
+Skeleton withLongerSpine(const Skeleton& s, int extra) {
+  const int neck = SkeletonTraits<Skeleton>::roleJoint(s, Role::kNeck);
+  const int chest = s.joint(neck).parent;
+  std::vector<JointDesc> joints;
+  std::vector<int> renamed(s.jointCount());
+  for (int j = 0; j < s.jointCount(); ++j) {
+    JointDesc d = s.joint(j);
+    if (d.parent >= 0) d.parent = renamed[d.parent];
+    if (j == neck) {
+      d.parent = static_cast<int>(joints.size()) - 1;
+      d.restOffset /= double(extra + 1);
+    }
+    renamed[j] = static_cast<int>(joints.size());
+    joints.push_back(d);
+    if (j == chest)
+      for (int e = 0; e < extra; ++e) {
+        JointDesc x;
+        x.name = "SpineExtra" + std::to_string(e);
+        x.parent = static_cast<int>(joints.size()) - 1;
+        x.restOffset = s.joint(neck).restOffset / double(extra + 1);
+        x.channels = s.joint(chest).channels;
+        joints.push_back(x);
+      }
+  }
+  return Skeleton::create(joints, s.canonicalFrame()).value();
+}
+
+TEST_CASE("IK: the envelope L D L' solve matches a dense Cholesky solve", "[ik]") {
+  // J'J + lambda I of an upper body ordered as the solver orders it: two arms (4 columns each) that
+  // share no target, then the spine (6 columns) that moves every target.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const int n = 14;
+  Eigen::MatrixXd j = Eigen::MatrixXd::Zero(15, n);
+  for (int r = 0; r < 15; ++r)
+    for (int c = 0; c < n; ++c) {
+      const bool leftRow = r < 6, rightRow = r >= 6 && r < 12;  // rows 12-14: the neck target
+      const bool leftCol = c < 4, rightCol = c >= 4 && c < 8;
+      if ((leftCol && !leftRow) || (rightCol && !rightRow)) continue;
+      j(r, c) = u(rng);
+    }
+  const Eigen::MatrixXd a = j.transpose() * j + 0.1 * Eigen::MatrixXd::Identity(n, n);
+  const Eigen::VectorXd b = Eigen::VectorXd::NullaryExpr(n, [&](Eigen::Index) { return u(rng); });
+  const Eigen::VectorXd expected = a.llt().solve(b);
+  for (bool envelope : {true, false}) {
+    int rowStart[n];
+    for (int i = 0; i < n; ++i) rowStart[i] = envelope ? (i < 4 ? 0 : i < 8 ? 4 : 0) : 0;
+    std::vector<double> packed(n * n, 0.0);
+    for (int r = 0; r < n; ++r)
+      for (int c = rowStart[r]; c <= r; ++c) packed[r * n + c] = a(r, c);
+    Eigen::VectorXd x = b;
+    REQUIRE(detail::choleskySolveInPlace(packed.data(), n, rowStart, x.data()));
+    INFO("envelope " << envelope);
+    CHECK((x - expected).cwiseAbs().maxCoeff() < 1e-12 * expected.cwiseAbs().maxCoeff());
+  }
+  // Not positive definite: reported, not solved.
+  double bad[4] = {1.0, 0.0, 2.0, 1.0};  // [[1, 2], [2, 1]]
+  int starts[2] = {0, 0};
+  double rhs[2] = {1.0, 1.0};
+  CHECK_FALSE(detail::choleskySolveInPlace(bad, 2, starts, rhs));
+}
+
+TEST_CASE("IK: a longer spine solves the same way; too many DOFs in one block is an error", "[ik]") {
+  const BvhClip clip = makeSampleWalk();
+  const Skeleton longer = withLongerSpine(clip.skeleton, 3);
+  auto solver = JacobianIkSolver<Skeleton>::create(longer);
+  REQUIRE(solver.ok());
+  CHECK(solver->dofCount() == (2 + 3) * 3 + 4 * (3 + 1));
+  // Targets from a known pose of the longer skeleton: bend every spine joint a little, raise an arm.
+  Pose base(longer.jointCount());
+  const Pose orig = clip.pose(20);
+  for (int j = 0, o = 0; j < longer.jointCount(); ++j) {
+    const bool extra = longer.joint(j).name.rfind("SpineExtra", 0) == 0;
+    base.translations[j] = extra ? longer.joint(j).restOffset : orig.translations[o];
+    base.rotations[j] = extra ? Quat(1, 0, 0, 0) : orig.rotations[o];
+    if (!extra) ++o;
+  }
+  const Frame start = frameOf(longer, base);
+  Pose goal = base;
+  for (int e = 0; e < 3; ++e) {
+    const int j = longer.findJoint("SpineExtra" + std::to_string(e));
+    goal.rotations[j] = axisAngle(Vec3(1, 0, 0), degToRad(6.0));
+  }
+  const int arm = longer.findJoint("UpperArm_L");
+  goal.rotations[arm] = axisAngle(Vec3(0, 0, 1), degToRad(20.0)) * goal.rotations[arm];
+  const Frame g = frameOf(longer, goal);
+  IkTargets targets;
+  targets.pelvis = g.world[index(Role::kPelvis)];
+  targets.positions = {g.world[index(Role::kNeck)],      g.world[index(Role::kLeftWrist)], g.world[index(Role::kRightWrist)],
+                       g.world[index(Role::kLeftElbow)], g.world[index(Role::kRightElbow)], g.world[index(Role::kLeftAnkle)],
+                       g.world[index(Role::kRightAnkle)]};
+  IkSettings light;
+  light.damping = 1e-6;
+  auto exact = JacobianIkSolver<Skeleton>::create(longer, light);
+  REQUIRE(exact.ok());
+  IkWorkspace ws;
+  Pose out = base;
+  const IkReport rep = exact->solve(longer, out.translations, out.rotations, targets, start.heading, ws);
+  INFO(rep.iterations << " iterations, residual " << rep.maxError);
+  CHECK(rep.converged);
+  CHECK(rep.hingeViolations == 0);
+
+  auto tooLong = JacobianIkSolver<Skeleton>::create(withLongerSpine(clip.skeleton, 20));
+  REQUIRE_FALSE(tooLong.ok());
+  CHECK_THAT(tooLong.error().message, Catch::Contains("too many spine joints"));
 }
 
 TEST_CASE("IK: the pelvis shift keeps the feet planted", "[ik][rules]") {

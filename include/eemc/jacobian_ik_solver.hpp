@@ -50,6 +50,50 @@ struct IkReport {
   int hingeViolations = 0;  // knees/elbows outside their flexion range after the solve (expected 0)
 };
 
+namespace detail {
+
+inline constexpr int kMaxCholeskySize = 64;
+
+// Solves A x = b in place for a symmetric positive definite n x n matrix A whose lower triangle is
+// stored row-major in a; n <= kMaxCholeskySize. Factorises A = L D L' (L unit lower triangular, over
+// a's strict lower triangle); rowStart[i] <= i is the first column of row i that may be non-zero: the
+// factorisation creates no fill-in to the left of it, so those cells are never read. Returns false
+// if a pivot is not positive. Right-looking, column by column: the row updates are independent
+// multiply-subtracts, where the dot-product form is one long chain of dependent subtractions, and
+// L D L' needs no square roots: at these sizes the factorisation waits on latency, not arithmetic.
+inline bool choleskySolveInPlace(double* a, int n, const int* rowStart, double* b) {
+  double column[kMaxCholeskySize], inversePivot[kMaxCholeskySize];
+  for (int k = 0; k < n; ++k) {
+    const double pivot = a[k * n + k];
+    if (!(pivot > 0.0)) return false;
+    inversePivot[k] = 1.0 / pivot;
+    for (int i = k + 1; i < n; ++i) column[i] = rowStart[i] <= k ? a[i * n + k] : 0.0;  // L_ik d_k
+    for (int i = k + 1; i < n; ++i) {
+      if (rowStart[i] > k) continue;
+      double* ri = a + i * n;
+      const double lik = column[i] * inversePivot[k];
+      ri[k] = lik;
+      for (int j = k + 1; j <= i; ++j) ri[j] -= lik * column[j];
+    }
+  }
+  for (int k = 0; k < n; ++k)  // L y = b
+    for (int i = k + 1; i < n; ++i)
+      if (rowStart[i] <= k) b[i] -= a[i * n + k] * b[k];
+  for (int k = 0; k < n; ++k) b[k] *= inversePivot[k];  // D z = y
+  for (int i = n - 1; i >= 0; --i) {                   // L' x = z
+    const double* ri = a + i * n;
+    for (int k = rowStart[i]; k < i; ++k) b[k] -= ri[k] * b[i];
+  }
+  return true;
+}
+inline double flexionAngle(const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 u = b - a, v = c - b;
+  const double nu = glm::length(u), nv = glm::length(v);
+  if (nu < 1e-12 || nv < 1e-12) return 0.0;
+  return std::acos(std::clamp(glm::dot(u, v) / (nu * nv), -1.0, 1.0));
+}
+}  // namespace detail
+
 class IkWorkspace;
 
 template <HumanoidSkeleton S>
@@ -94,12 +138,17 @@ class JacobianIkSolver {
       // Straight-limb fallback hinge axis in the heading frame: knees bend the foot back (-right),
       // elbows bring the hand forward (+right).
       solver.addDof(mid, true, l < 2 ? Vec3(1, 0, 0) : Vec3(-1, 0, 0));
-      solver.hingeRoot_.push_back(root);
-      solver.hingeChild_.push_back(end);
+      solver.dofs_.back().limbRoot = root;
+      solver.dofs_.back().limbEnd = end;
     }
     for (auto& d : solver.dofs_)
       for (int t = 0; t < kIkTargetCount; ++t) d.affects[t] = isAncestor(d.joint, solver.effectors_[t]);
+    solver.orderChildrenFirst(skeleton);
     solver.findBlocks();
+    for (int b = 0; b < solver.blockCount_; ++b)
+      if (solver.blocks_[b].cols > detail::kMaxCholeskySize)
+        return makeError(ErrorCode::kValidationError, "IK: " + std::to_string(solver.blocks_[b].cols) + " degrees of freedom in one block; at most " +
+                                                          std::to_string(detail::kMaxCholeskySize) + " (too many spine joints)");
     return solver;
   }
 
@@ -126,8 +175,43 @@ class JacobianIkSolver {
     Vec3 fallbackAxis{0.0};  // hinges only, heading frame
     int column = 0;
     int block = 0;
+    int limbRoot = -1, limbEnd = -1;  // hinges: the limb's first and last joint (hip-knee-ankle)
     std::array<bool, kIkTargetCount> affects{};
   };
+  // Columns in skeleton post-order (a joint after everything below it), upper body before the legs.
+  // Eliminating a limb's joints before the spine it hangs from creates no fill-in in the Cholesky
+  // factor, and the two arms' rows never meet, so the envelope factorisation below skips the zeros
+  // between them and the two arms' eliminations do not wait for each other.
+  void orderChildrenFirst(const S& skeleton) {
+    using T = SkeletonTraits<S>;
+    std::vector<std::vector<int>> children(jointCount_);
+    std::vector<int> roots, post(jointCount_, 0);
+    for (int j = 0; j < jointCount_; ++j) (T::parent(skeleton, j) >= 0 ? children[T::parent(skeleton, j)] : roots).push_back(j);
+    int next = 0;
+    std::vector<std::pair<int, std::size_t>> stack;  // (joint, children visited)
+    for (int r : roots) {
+      stack.push_back({r, 0});
+      while (!stack.empty()) {
+        auto& [j, c] = stack.back();
+        if (c < children[j].size()) {
+          const int child = children[j][c++];
+          stack.push_back({child, 0});
+        } else {
+          post[j] = next++;
+          stack.pop_back();
+        }
+      }
+    }
+    auto group = [](const Dof& d) { return d.affects[5] ? 1 : d.affects[6] ? 2 : 0; };  // legs by their ankle targets
+    std::stable_sort(dofs_.begin(), dofs_.end(), [&](const Dof& a, const Dof& b) {
+      return group(a) != group(b) ? group(a) < group(b) : post[a.joint] < post[b.joint];
+    });
+    dofColumns_ = 0;
+    for (Dof& d : dofs_) {
+      d.column = dofColumns_;
+      dofColumns_ += d.hinge ? 1 : 3;
+    }
+  }
   // The legs share no degree of freedom with the upper body (the pelvis is not one), so J'J is block
   // diagonal: upper body (neck, wrists, elbows), left leg, right leg. Solving the blocks apart gives
   // the same step for a third of the work. Any other structure falls back to one block.
@@ -165,11 +249,25 @@ class JacobianIkSolver {
       blocks_[blockCount_++] = {0, dofColumns_, 0, 3 * kIkTargetCount};
       for (Dof& d : dofs_) d.block = 0;
     }
+    for (int b = 0, offset = 0; b < blockCount_; ++b) {
+      blockOffset_[b] = offset;
+      offset += blocks_[b].cols * blocks_[b].cols;
+    }
+    rowStart_.resize(dofColumns_);
+    for (const Dof& d : dofs_)
+      for (int a = 0; a < (d.hinge ? 1 : 3); ++a) rowStart_[d.column + a] = d.column + a - blocks_[d.block].col0;
     for (int t = 0; t < kIkTargetCount; ++t) {
-      targetColumns_[t].clear();
-      for (const Dof& d : dofs_)  // ascending columns, so (i, j <= i) lands in the lower triangle
-        if (d.affects[t])
-          for (int a = 0; a < (d.hinge ? 1 : 3); ++a) targetColumns_[t].push_back(d.column + a);
+      targetDofs_[t].clear();
+      for (std::size_t k = 0; k < dofs_.size(); ++k)  // ascending columns
+        if (dofs_[k].affects[t]) targetDofs_[t].push_back(static_cast<int>(k));
+      if (targetDofs_[t].empty()) continue;
+      // Columns moved by one target all meet in J'J; row c can start no later than the first of them.
+      const int first = dofs_[targetDofs_[t].front()].column - blocks_[targetBlock_[t]].col0;
+      for (int k : targetDofs_[t])
+        for (int a = 0; a < (dofs_[k].hinge ? 1 : 3); ++a) {
+          int& start = rowStart_[dofs_[k].column + a];
+          start = std::min(start, first);
+        }
     }
   }
 
@@ -193,13 +291,14 @@ class JacobianIkSolver {
   int pelvis_ = -1, neck_ = -1;
   std::array<int, kIkTargetCount> effectors_{};
   std::vector<Dof> dofs_;
-  std::vector<int> hingeRoot_, hingeChild_;  // per hinge (in dof order): the limb's first and last joint
   struct Block {
     int col0 = 0, cols = 0, row0 = 0, rows = 0;
   };
   std::array<Block, 3> blocks_{};
   std::array<int, kIkTargetCount> targetBlock_{};
-  std::array<std::vector<int>, kIkTargetCount> targetColumns_;  // columns that move each target
+  std::array<int, 3> blockOffset_{};                         // where each block's J'J lives in ws.normal
+  std::array<std::vector<int>, kIkTargetCount> targetDofs_;  // DOFs that move each target
+  std::vector<int> rowStart_;  // per column: the first column of its block's row that can be non-zero, block-local
   int blockCount_ = 0;
   int dofColumns_ = 0;
 };
@@ -209,14 +308,15 @@ class IkWorkspace {
  public:
   template <HumanoidSkeleton S>
   void prepare(const JacobianIkSolver<S>& solver) {
-    const int n = solver.jointCount(), d = solver.dofCount(), rows = 3 * kIkTargetCount;
+    const int n = solver.jointCount(), d = solver.dofCount();
     worldPos.resize(n);
     worldRot.resize(n);
     canonicalPos.resize(n);
-    jacobian.setZero(rows, d);  // solve() writes only the cells a DOF can affect
-    normal.resize(d, d);
+    normal.resize(d, d);  // holds every block's J'J side by side (the squares of the parts fit in the whole)
     gradient.resize(d);
-    error.resize(rows);
+    lever.assign(solver.dofs_.size(), Vec3(0.0));
+    hingeColumn.assign(solver.dofs_.size(), Vec3(0.0));
+    hingeAxisCanonical.assign(solver.dofs_.size(), Vec3(0.0));
     hingeAxisLocal.assign(solver.dofs_.size(), Vec3(0.0));
     hingeAngle.assign(solver.dofs_.size(), 0.0);
     hingeLo.assign(solver.dofs_.size(), 0.0);
@@ -228,51 +328,15 @@ class IkWorkspace {
 
   std::vector<Vec3> worldPos, canonicalPos;  // canonicalPos: worldPos in the canonical frame
   std::vector<Quat> worldRot;
-  Eigen::MatrixXd jacobian, normal;
-  Eigen::VectorXd gradient, error;
+  Eigen::MatrixXd normal;
+  Eigen::VectorXd gradient;
+  std::array<Vec3, kIkTargetCount> error{};  // per target, in units of s metres
+  std::vector<Vec3> lever, hingeColumn;      // per DOF of the target being summed: effector - joint, axis x lever
+  std::vector<Vec3> hingeAxisCanonical;      // per dof (hinges only): this iteration's axis, canonical frame
   std::vector<Vec3> hingeAxisLocal;  // per dof (hinges only): axis in the hinge's parent frame, native
   std::vector<double> hingeAngle, hingeLo, hingeHi;
 };
 
-namespace detail {
-
-// Solves (L L') x = b in place for the symmetric positive definite n x n matrix whose lower triangle
-// is stored row-major in a (overwritten by L). Returns false if a pivot is not positive.
-inline bool choleskySolveInPlace(double* a, int n, double* b) {
-  for (int i = 0; i < n; ++i) {
-    double* ri = a + i * n;
-    for (int j = 0; j <= i; ++j) {
-      const double* rj = a + j * n;
-      double sum = ri[j];
-      for (int k = 0; k < j; ++k) sum -= ri[k] * rj[k];
-      if (i == j) {
-        if (!(sum > 0.0)) return false;
-        ri[i] = std::sqrt(sum);
-      } else {
-        ri[j] = sum / rj[j];
-      }
-    }
-  }
-  for (int i = 0; i < n; ++i) {  // L y = b
-    const double* ri = a + i * n;
-    double sum = b[i];
-    for (int k = 0; k < i; ++k) sum -= ri[k] * b[k];
-    b[i] = sum / ri[i];
-  }
-  for (int i = n - 1; i >= 0; --i) {  // L' x = y
-    double sum = b[i];
-    for (int k = i + 1; k < n; ++k) sum -= a[k * n + i] * b[k];
-    b[i] = sum / a[i * n + i];
-  }
-  return true;
-}
-inline double flexionAngle(const Vec3& a, const Vec3& b, const Vec3& c) {
-  const Vec3 u = b - a, v = c - b;
-  const double nu = glm::length(u), nv = glm::length(v);
-  if (nu < 1e-12 || nv < 1e-12) return 0.0;
-  return std::acos(std::clamp(glm::dot(u, v) / (nu * nv), -1.0, 1.0));
-}
-}  // namespace detail
 
 template <HumanoidSkeleton S>
 IkReport JacobianIkSolver<S>::solve(const S& skeleton, std::span<Vec3> translations, std::span<Quat> rotations, const IkTargets& targets,
@@ -296,13 +360,12 @@ IkReport JacobianIkSolver<S>::solve(const S& skeleton, std::span<Vec3> translati
   }
 
   // Hinge axes and flexion ranges from the seed pose; the range always contains the seed angle.
-  for (std::size_t k = 0, h = 0; k < dofs_.size(); ++k) {
+  for (std::size_t k = 0; k < dofs_.size(); ++k) {
     const Dof& d = dofs_[k];
     if (!d.hinge) continue;
     const int parent = T::parent(skeleton, d.joint);
     // Flexion is measured on the role positions (hip-knee-ankle), whatever joints lie between.
-    const Vec3 a = canon(hingeRoot_[h]), b = canon(d.joint), c = canon(hingeChild_[h]);
-    ++h;
+    const Vec3 a = canon(d.limbRoot), b = canon(d.joint), c = canon(d.limbEnd);
     Vec3 axis = glm::cross(b - a, c - b);
     const double len = glm::length(axis);
     const double angle = detail::flexionAngle(a, b, c);
@@ -318,11 +381,10 @@ IkReport JacobianIkSolver<S>::solve(const S& skeleton, std::span<Vec3> translati
   // Limb lengths first: a nearly straight knee or elbow is a singularity for the Jacobian (no DOF
   // shortens the limb to first order), so set each hinge analytically, by the law of cosines, to the
   // flexion that puts the limb's end at its target's distance; the iterations then fix directions.
-  for (std::size_t k = 0, h = 0; k < dofs_.size(); ++k) {
+  for (std::size_t k = 0; k < dofs_.size(); ++k) {
     const Dof& d = dofs_[k];
     if (!d.hinge) continue;
-    const int end = hingeChild_[h], root = hingeRoot_[h];
-    ++h;
+    const int end = d.limbEnd, root = d.limbRoot;
     int target = -1;
     for (int t = 0; t < kIkTargetCount; ++t) if (effectors_[t] == end) target = t;
     if (target < 0) continue;
@@ -344,7 +406,7 @@ IkReport JacobianIkSolver<S>::solve(const S& skeleton, std::span<Vec3> translati
     std::array<bool, 3> active{};  // blocks with a target out of tolerance; the others hold still
     for (int t = 0; t < kIkTargetCount; ++t) {
       const Vec3 e = (targets.positions[t] - canon(effectors_[t])) * unit;
-      ws.error.segment<3>(3 * t) = Eigen::Vector3d(e.x, e.y, e.z);
+      ws.error[t] = e;
       const double len = glm::length(e);
       worst = std::max(worst, len);
       squared += len * len;
@@ -359,61 +421,82 @@ IkReport JacobianIkSolver<S>::solve(const S& skeleton, std::span<Vec3> translati
     }
     previousSquared = squared;
 
-    // Cells of DOFs that do not affect a target stay zero from prepare(); the rest are rewritten.
+    // J'J and J'e straight from the geometry, without forming J: a free joint's three columns for a
+    // target at offset r are e_a x r, so a pair of free joints contributes (r_i.r_j) I - r_j r_i' and
+    // a hinge with column c = axis x r contributes r_j x c or c_i . c_j. Each target is moved by a few
+    // joints only (an arm's target never by the other arm), and only pairs sharing a target are
+    // visited. The lower triangle of each block goes row-major into the front of ws.normal's storage,
+    // where a plain Cholesky factorisation (J'J + lambda I is symmetric positive definite) solves it in
+    // place: at these sizes (4-14 columns) Eigen's dynamic-size LLT costs more than the maths.
     for (std::size_t k = 0; k < dofs_.size(); ++k) {
       const Dof& d = dofs_[k];
-      if (!active[d.block]) continue;
-      const Vec3 pj = canon(d.joint);
+      if (!d.hinge || !active[d.block]) continue;
       const int parent = T::parent(skeleton, d.joint);
-      for (int t = 0; t < kIkTargetCount; ++t) {
-        if (!d.affects[t]) continue;
-        const Vec3 r = (canon(effectors_[t]) - pj) * unit;
-        if (d.hinge) {
-          const Vec3 axisNative = parent >= 0 ? ws.worldRot[parent] * ws.hingeAxisLocal[k] : ws.hingeAxisLocal[k];
-          const Vec3 col = glm::cross(nativeToCanonicalDir(axisNative), r);
-          ws.jacobian.block<3, 1>(3 * t, d.column) = Eigen::Vector3d(col.x, col.y, col.z);
+      ws.hingeAxisCanonical[k] = nativeToCanonicalDir(parent >= 0 ? ws.worldRot[parent] * ws.hingeAxisLocal[k] : ws.hingeAxisLocal[k]);
+    }
+    for (int b = 0; b < blockCount_; ++b) {
+      const Block& blk = blocks_[b];
+      double* g = ws.gradient.data() + blk.col0;
+      std::fill(g, g + blk.cols, 0.0);
+      if (active[b]) std::fill(ws.normal.data() + blockOffset_[b], ws.normal.data() + blockOffset_[b] + blk.cols * blk.cols, 0.0);
+    }
+    for (int t = 0; t < kIkTargetCount; ++t) {
+      const int b = targetBlock_[t];
+      if (!active[b]) continue;
+      const Block& blk = blocks_[b];
+      const int n = blk.cols;
+      double* N = ws.normal.data() + blockOffset_[b];
+      double* g = ws.gradient.data() + blk.col0;
+      const Vec3 e = ws.error[t];
+      const Vec3 pt = canon(effectors_[t]);
+      const std::vector<int>& list = targetDofs_[t];
+      Vec3* r = ws.lever.data();
+      Vec3* c = ws.hingeColumn.data();
+      for (std::size_t i = 0; i < list.size(); ++i) {
+        const Dof& di = dofs_[list[i]];
+        r[i] = (pt - canon(di.joint)) * unit;
+        if (di.hinge) c[i] = glm::cross(ws.hingeAxisCanonical[list[i]], r[i]);
+      }
+      for (std::size_t i = 0; i < list.size(); ++i) {
+        const Dof& di = dofs_[list[i]];
+        const int ci = di.column - blk.col0;
+        if (di.hinge) {
+          g[ci] += glm::dot(c[i], e);
         } else {
-          for (int a = 0; a < 3; ++a) {
-            Vec3 axis(0.0);
-            axis[a] = 1.0;
-            const Vec3 col = glm::cross(axis, r);
-            ws.jacobian.block<3, 1>(3 * t, d.column + a) = Eigen::Vector3d(col.x, col.y, col.z);
+          const Vec3 v = glm::cross(r[i], e);
+          g[ci] += v.x, g[ci + 1] += v.y, g[ci + 2] += v.z;
+        }
+        for (std::size_t j = 0; j <= i; ++j) {  // columns ascend along the list: (i, j) is in the lower triangle
+          const Dof& dj = dofs_[list[j]];
+          const int cj = dj.column - blk.col0;
+          if (di.hinge && dj.hinge) {
+            N[ci * n + cj] += glm::dot(c[i], c[j]);
+          } else if (di.hinge) {
+            const Vec3 v = glm::cross(r[j], c[i]);
+            double* row = N + ci * n + cj;
+            row[0] += v.x, row[1] += v.y, row[2] += v.z;
+          } else if (dj.hinge) {
+            const Vec3 v = glm::cross(r[i], c[j]);
+            N[ci * n + cj] += v.x, N[(ci + 1) * n + cj] += v.y, N[(ci + 2) * n + cj] += v.z;
+          } else {
+            const double dot = glm::dot(r[i], r[j]);
+            for (int a = 0; a < 3; ++a) {
+              double* row = N + (ci + a) * n + cj;
+              row[0] -= r[j][a] * r[i].x, row[1] -= r[j][a] * r[i].y, row[2] -= r[j][a] * r[i].z;
+              row[a] += dot;
+            }
           }
         }
       }
     }
     for (int b = 0; b < blockCount_; ++b) {
+      if (!active[b]) continue;
       const Block& blk = blocks_[b];
-      auto step = ws.gradient.segment(blk.col0, blk.cols);
-      if (!active[b]) { step.setZero(); continue; }
-      // J'J and J'e from the non-zero 3-row pieces only: each target is moved by a few columns (an
-      // arm's target never by the other arm), so this is a fraction of the dense product. The lower
-      // triangle goes row-major into the front of ws.normal's storage, where a plain Cholesky
-      // factorisation (J'J + lambda I is symmetric positive definite) solves it in place: at these
-      // sizes (4-14 columns) Eigen's dynamic-size LLT and triangular solves cost more than the maths.
       const int n = blk.cols;
-      double* N = ws.normal.data();
+      double* N = ws.normal.data() + blockOffset_[b];
       double* g = ws.gradient.data() + blk.col0;
-      std::fill(N, N + n * n, 0.0);
-      std::fill(g, g + n, 0.0);
-      const double* jac = ws.jacobian.data();
-      const Eigen::Index ld = ws.jacobian.rows();
-      for (int t = 0; t < kIkTargetCount; ++t) {
-        if (targetBlock_[t] != b) continue;
-        const double* e = ws.error.data() + 3 * t;
-        const std::vector<int>& cols = targetColumns_[t];
-        for (std::size_t i = 0; i < cols.size(); ++i) {
-          const double* ji = jac + cols[i] * ld + 3 * t;
-          double* row = N + (cols[i] - blk.col0) * n - blk.col0;
-          g[cols[i] - blk.col0] += ji[0] * e[0] + ji[1] * e[1] + ji[2] * e[2];
-          for (std::size_t j = 0; j <= i; ++j) {
-            const double* jj = jac + cols[j] * ld + 3 * t;
-            row[cols[j]] += ji[0] * jj[0] + ji[1] * jj[1] + ji[2] * jj[2];
-          }
-        }
-      }
       for (int i = 0; i < n; ++i) N[i * n + i] += settings_.damping;
-      if (!detail::choleskySolveInPlace(N, n, g)) std::fill(g, g + n, 0.0);  // cannot happen with lambda > 0
+      if (!detail::choleskySolveInPlace(N, n, rowStart_.data() + blk.col0, g)) std::fill(g, g + n, 0.0);  // cannot happen with lambda > 0
     }
 
     // Step clamp: scale the whole step so no joint turns more than maxStepRadians.
@@ -445,11 +528,10 @@ IkReport JacobianIkSolver<S>::solve(const S& skeleton, std::span<Vec3> translati
   }
 
   // Hinge limits hold by construction; count measured violations to prove it.
-  for (std::size_t k = 0, h = 0; k < dofs_.size(); ++k) {
+  for (std::size_t k = 0; k < dofs_.size(); ++k) {
     const Dof& d = dofs_[k];
     if (!d.hinge) continue;
-    const double angle = detail::flexionAngle(canon(hingeRoot_[h]), canon(d.joint), canon(hingeChild_[h]));
-    ++h;
+    const double angle = detail::flexionAngle(canon(d.limbRoot), canon(d.joint), canon(d.limbEnd));
     if (angle < ws.hingeLo[k] - 1e-6 || angle > ws.hingeHi[k] + 1e-6) ++report.hingeViolations;
   }
   return report;
