@@ -145,6 +145,14 @@ class JacobianIkSolver {
       for (int t = 0; t < kIkTargetCount; ++t) d.affects[t] = isAncestor(d.joint, solver.effectors_[t]);
     solver.orderChildrenFirst(skeleton);
     solver.findBlocks();
+    {
+      std::vector<char> needed(solver.jointCount_, 0);
+      auto need = [&](int j) { for (; j >= 0 && !needed[j]; j = T::parent(skeleton, j)) needed[j] = 1; };
+      for (int e : solver.effectors_) need(e);
+      for (const Dof& d : solver.dofs_) need(d.limbEnd >= 0 ? d.limbEnd : d.joint);
+      for (int j = 0; j < solver.jointCount_; ++j)
+        if (needed[j]) solver.solvedJoints_.push_back(j);
+    }
     for (int b = 0; b < solver.blockCount_; ++b)
       if (solver.blocks_[b].cols > detail::kMaxCholeskySize)
         return makeError(ErrorCode::kValidationError, "IK: " + std::to_string(solver.blocks_[b].cols) + " degrees of freedom in one block; at most " +
@@ -298,6 +306,7 @@ class JacobianIkSolver {
   std::array<int, kIkTargetCount> targetBlock_{};
   std::array<int, 3> blockOffset_{};                         // where each block's J'J lives in ws.normal
   std::array<std::vector<int>, kIkTargetCount> targetDofs_;  // DOFs that move each target
+  std::vector<int> solvedJoints_;  // ascending: the targets' and DOFs' joints and their ancestors
   std::vector<int> rowStart_;  // per column: the first column of its block's row that can be non-zero, block-local
   int blockCount_ = 0;
   int dofColumns_ = 0;
@@ -317,6 +326,7 @@ class IkWorkspace {
     lever.assign(solver.dofs_.size(), Vec3(0.0));
     hingeColumn.assign(solver.dofs_.size(), Vec3(0.0));
     hingeAxisCanonical.assign(solver.dofs_.size(), Vec3(0.0));
+    moved.assign(n, 0);
     hingeAxisLocal.assign(solver.dofs_.size(), Vec3(0.0));
     hingeAngle.assign(solver.dofs_.size(), 0.0);
     hingeLo.assign(solver.dofs_.size(), 0.0);
@@ -333,6 +343,7 @@ class IkWorkspace {
   std::array<Vec3, kIkTargetCount> error{};  // per target, in units of s metres
   std::vector<Vec3> lever, hingeColumn;      // per DOF of the target being summed: effector - joint, axis x lever
   std::vector<Vec3> hingeAxisCanonical;      // per dof (hinges only): this iteration's axis, canonical frame
+  std::vector<char> moved;                   // per joint: turned (or below a turned joint) this iteration
   std::vector<Vec3> hingeAxisLocal;  // per dof (hinges only): axis in the hinge's parent frame, native
   std::vector<double> hingeAngle, hingeLo, hingeHi;
 };
@@ -513,6 +524,7 @@ IkReport JacobianIkSolver<S>::solve(const S& skeleton, std::span<Vec3> translati
         const double wanted = ws.hingeAngle[k] + scale * ws.gradient[d.column];
         const double next = std::clamp(wanted, ws.hingeLo[k], ws.hingeHi[k]);
         const double step = next - ws.hingeAngle[k];
+        if (step == 0.0) continue;
         ws.hingeAngle[k] = next;
         rotations[d.joint] = glm::normalize(axisAngle(ws.hingeAxisLocal[k], step) * rotations[d.joint]);
       } else {
@@ -523,8 +535,19 @@ IkReport JacobianIkSolver<S>::solve(const S& skeleton, std::span<Vec3> translati
         const Vec3 axisParent = glm::conjugate(parentRot) * axisNative;
         rotations[d.joint] = glm::normalize(axisAngle(axisParent, angle) * rotations[d.joint]);
       }
+      ws.moved[d.joint] = 1;
     }
-    fk();
+    // Forward kinematics again for what moved: the joints below a turned joint, among those the
+    // targets and DOFs depend on (a converged leg, the head and the toes keep their positions).
+    for (int j : solvedJoints_) {
+      const int p = T::parent(skeleton, j);
+      if (p >= 0 && ws.moved[p]) ws.moved[j] = 1;
+      if (!ws.moved[j]) continue;
+      ws.worldPos[j] = p >= 0 ? ws.worldPos[p] + ws.worldRot[p] * translations[j] : translations[j];
+      ws.worldRot[j] = p >= 0 ? ws.worldRot[p] * rotations[j] : rotations[j];
+      ws.canonicalPos[j] = frame_.toCanonical(ws.worldPos[j]);
+    }
+    for (int j : solvedJoints_) ws.moved[j] = 0;
   }
 
   // Hinge limits hold by construction; count measured violations to prove it.
