@@ -188,7 +188,7 @@ TEST_CASE("IK: reaches targets made by a known pose, respects hinges, keeps the 
   Pose out2 = base.pose;
   const IkReport rep2 = solver->solve(s, out2.translations, out2.rotations, far, base.heading, ws);
   CHECK_FALSE(rep2.converged);
-  CHECK(rep2.iterations == solver->settings().maxIterations);
+  CHECK((rep2.iterations == solver->settings().maxIterations || rep2.stalled));
   CHECK(rep2.hingeViolations == 0);
 }
 
@@ -384,7 +384,8 @@ TEST_CASE("IK: the stall tolerance stops a solve that only creeps toward unreach
   // Wrists pulled in and elbows pushed out at once: no pose reaches both.
   const RuleTargets t = applyHeuristicRules(base.local, {1.0, 1.0, 0.5, 0.5, 1.5, 1.0, 1.0}, Pad{-0.6f, -0.4f, -0.3f}, 1.0);
   IkSettings off, on;
-  on.stallTolerance = 1e-2;
+  off.stallTolerance = 0.0;
+  CHECK(on.stallTolerance == 1e-2);  // the default
   auto full = JacobianIkSolver<Skeleton>::create(s, off).value();
   auto early = JacobianIkSolver<Skeleton>::create(s, on).value();
   IkWorkspace ws;

@@ -66,28 +66,35 @@ class GradientBoostedForest {
 
   // One step down, branch-free: with real data the direction is a coin flip the branch predictor loses.
   // x < t is false for NaN, so a missing value goes right unless the node defaults left; a leaf stays put.
+  // `NaNFree`: the caller checked that the row has no NaN, so the default direction never applies (the
+  // same path for such rows, in fewer instructions; the controller's features are always finite).
+  template <bool NaNFree = false>
   static std::uint32_t step(const Node& n, const float* row) noexcept {
     const float x = row[n.meta & kFeatureMask];
     const std::uint32_t right = static_cast<std::uint32_t>(!(x < n.value));
-    const std::uint32_t nanLeft = static_cast<std::uint32_t>(x != x) & ((n.meta & kDefaultLeft) >> 30);
     const std::uint32_t split = ~n.meta >> 31;
+    if constexpr (NaNFree) return n.left + (right & split);
+    const std::uint32_t nanLeft = static_cast<std::uint32_t>(x != x) & ((n.meta & kDefaultLeft) >> 30);
     return n.left + (right & ~nanLeft & split);
   }
 
+  template <bool NaNFree = false>
   static float leafOf(const Node* nodes, Tree tree, const float* row) noexcept {
     std::uint32_t idx = tree.root;
-    for (std::uint32_t d = 0; d < tree.depth; ++d) idx = step(nodes[idx], row);
+    for (std::uint32_t d = 0; d < tree.depth; ++d) idx = step<NaNFree>(nodes[idx], row);
     return nodes[idx].value;
   }
 
   // K independent walks (K trees for one row, or one tree for K rows) in lock step for `depth` steps:
   // their load chains do not depend on each other, so the CPU overlaps them.
-  template <int K>
+  template <int K, bool NaNFree = false>
   static void walk(const Node* nodes, std::uint32_t (&idx)[K], const float* const (&rows)[K], std::uint32_t depth) noexcept {
     for (std::uint32_t d = 0; d < depth; ++d) {
-      for (int k = 0; k < K; ++k) idx[k] = step(nodes[idx[k]], rows[k]);
+      for (int k = 0; k < K; ++k) idx[k] = step<NaNFree>(nodes[idx[k]], rows[k]);
     }
   }
+  template <bool NaNFree>
+  float predictRow(const float* x) const noexcept;
 
   friend struct ForestBuilder;
 

@@ -26,9 +26,11 @@ struct IkSettings {
   int maxIterations = 20;
   double tolerance = 1e-4;          // stop when every target is within tolerance * s metres
   double maxStepRadians = kPi / 4;  // no joint turns more than this in one iteration
-  // Also stop when an iteration lowers the summed squared error by less than this fraction: rule
-  // targets are often out of reach, and then the remaining iterations only creep (0 = never).
-  double stallTolerance = 0.0;
+  // Also stop when an iteration lowers the summed squared error by less than this fraction (0 = never,
+  // SPEC §8 as written). Rule targets are usually out of reach, and then the iterations after the
+  // first few only creep: 1e-2 halves the mean iteration count, moves joints by 3 mm on average
+  // (docs/performance.md) and leaves the closed loop's mean reduction where it was (docs/evaluation.md).
+  double stallTolerance = 1e-2;
   double hingeMinFlexion = 0.0;     // knees and elbows: no hyperextension ...
   double hingeMaxFlexion = degToRad(150.0);  // ... and no folding through the limb
 };

@@ -423,12 +423,19 @@ inline Result<GradientBoostedForest> GradientBoostedForest::loadFile(const std::
 }
 
 inline float GradientBoostedForest::predict(std::span<const float> row) const noexcept {
-  constexpr int K = 8;
+  bool nan = false;
+  for (std::size_t f = 0; f < featureCount_; ++f) nan |= row[f] != row[f];
+  return nan ? predictRow<false>(row.data()) : predictRow<true>(row.data());
+}
+
+template <bool NaNFree>
+inline float GradientBoostedForest::predictRow(const float* x) const noexcept {
+  constexpr int K = 16;  // trees walked in lock step: 16 independent load chains (8 measured 14 % slower)
   const Node* nodes = nodes_.data();
-  const float* x = row.data();
   const Tree* trees = trees_.data();
   const std::size_t n = trees_.size();
-  const float* const rows[K] = {x, x, x, x, x, x, x, x};
+  const float* rows[K];
+  std::fill(rows, rows + K, x);
   float sum = baseScore_;
   std::size_t t = 0;
   for (; t + K <= n; t += K) {
@@ -438,11 +445,11 @@ inline float GradientBoostedForest::predict(std::span<const float> row) const no
       idx[k] = trees[t + static_cast<std::size_t>(k)].root;
       depth = std::max(depth, trees[t + static_cast<std::size_t>(k)].depth);
     }
-    walk<K>(nodes, idx, rows, depth);
+    walk<K, NaNFree>(nodes, idx, rows, depth);
     // Leaves are added in tree order: the same float roundings as XGBoost.
     for (int k = 0; k < K; ++k) sum += nodes[idx[k]].value;
   }
-  for (; t < n; ++t) sum += leafOf(nodes, trees[t], x);
+  for (; t < n; ++t) sum += leafOf<NaNFree>(nodes, trees[t], x);
   return sum;
 }
 
