@@ -1,10 +1,15 @@
 // Synthesis benchmarks: IK, one controller frame, synthesis, and a crowd.
 #include <benchmark/benchmark.h>
 
+#include <cstdlib>
 #include <memory>
+#include <optional>
+#include <string>
 #include <vector>
 
+#include <eemc/bvh.hpp>
 #include <eemc/emotion_controller.hpp>
+#include <eemc/emotion_labels.hpp>
 #include <eemc/sample_motion.hpp>
 
 namespace {
@@ -109,5 +114,85 @@ void BM_Crowd(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * n);
 }
 BENCHMARK(BM_Crowd)->Arg(1000)->Unit(benchmark::kMillisecond)->Iterations(20);
+
+// The same on captured motion: a neutral dataset walk (../shared, or $EEMC_DATA), edited toward the
+// six test emotions. The synthetic walk above is the harder case for the IK (its Sad edit creeps for
+// all 20 iterations); captured walks stop earlier on the stall tolerance.
+const std::optional<eemc::BvhClip>& capturedWalk() {
+  static const std::optional<eemc::BvhClip> c = []() -> std::optional<eemc::BvhClip> {
+    const char* env = std::getenv("EEMC_DATA");
+    const std::string dir = env && *env ? env : std::string(EEMC_SOURCE_DIR) + "/../shared/data/bandai";
+    auto clip = eemc::readBvhFile(dir + "/dataset-1/data/dataset-1_walk_normal_001.bvh");
+    if (!clip) return std::nullopt;
+    return std::move(clip).value();
+  }();
+  return c;
+}
+constexpr const char* kTestEmotions[6] = {"Sad", "Confident", "Tired", "Afraid", "Angry", "Happy"};
+
+// Has seen the clip once, shows the emotion's edit fully blended, and is `phase` frames into its loop.
+eemc::EmotionController<eemc::Skeleton> capturedController(int emotion) {
+  const eemc::BvhClip& walk = *capturedWalk();
+  auto ctl = eemc::EmotionController<eemc::Skeleton>::create(walk.skeleton, models()).value();
+  eemc::Pose in(walk.skeleton.jointCount()), out(walk.skeleton.jointCount());
+  for (int f = 0; f < walk.frameCount; ++f) {
+    walk.poseInto(f, in);
+    (void)ctl.update(in, walk.frameTime, out);
+  }
+  (void)ctl.setTargetPAD(eemc::findEmotionPreset(kTestEmotions[emotion]).value().pad);
+  (void)ctl.finishSynthesis();
+  ctl.completeTransition();
+  return ctl;
+}
+
+void BM_ControllerFrameCaptured(benchmark::State& state) {
+  if (!models()) { state.SkipWithError("models/eemc-models.json not loadable"); return; }
+  if (!capturedWalk()) { state.SkipWithError("dataset-1_walk_normal_001.bvh not found (set EEMC_DATA)"); return; }
+  const eemc::BvhClip& walk = *capturedWalk();
+  const int emotion = static_cast<int>(state.range(0));
+  auto ctl = capturedController(emotion);
+  eemc::Pose in(walk.skeleton.jointCount()), out(walk.skeleton.jointCount());
+  int f = 0;
+  double iterations = 0.0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    walk.poseInto(f++ % walk.frameCount, in);
+    state.ResumeTiming();
+    benchmark::DoNotOptimize(ctl.update(in, walk.frameTime, out).ok());
+    iterations += ctl.lastFrame().ik.iterations;
+  }
+  state.SetLabel(std::string(kTestEmotions[emotion]) + ", mean IK iterations " +
+                 std::to_string(iterations / static_cast<double>(state.iterations())).substr(0, 4));
+}
+BENCHMARK(BM_ControllerFrameCaptured)->DenseRange(0, 5)->Unit(benchmark::kMicrosecond);
+
+void BM_CrowdCaptured(benchmark::State& state) {
+  if (!models()) { state.SkipWithError("models/eemc-models.json not loadable"); return; }
+  if (!capturedWalk()) { state.SkipWithError("dataset-1_walk_normal_001.bvh not found (set EEMC_DATA)"); return; }
+  const eemc::BvhClip& walk = *capturedWalk();
+  const int n = static_cast<int>(state.range(0));
+  std::vector<eemc::EmotionController<eemc::Skeleton>> prepared;
+  for (int e = 0; e < 6; ++e) prepared.push_back(capturedController(e));
+  std::vector<eemc::EmotionController<eemc::Skeleton>> crowd;
+  crowd.reserve(n);
+  eemc::Pose in(walk.skeleton.jointCount()), out(walk.skeleton.jointCount());
+  for (int i = 0; i < n; ++i) {
+    crowd.push_back(prepared[i % 6]);
+    for (int f = 0; f < i % 30; ++f) {  // spread the keyframe phases
+      walk.poseInto(f, in);
+      (void)crowd.back().update(in, walk.frameTime, out);
+    }
+  }
+  int f = 30;
+  for (auto _ : state) {
+    state.PauseTiming();
+    walk.poseInto(f++ % walk.frameCount, in);
+    state.ResumeTiming();
+    for (auto& c : crowd) benchmark::DoNotOptimize(c.update(in, walk.frameTime, out).ok());
+  }
+  state.SetItemsProcessed(state.iterations() * n);
+  state.SetLabel("six test emotions");
+}
+BENCHMARK(BM_CrowdCaptured)->Arg(1000)->Unit(benchmark::kMillisecond)->Iterations(20);
 
 }  // namespace

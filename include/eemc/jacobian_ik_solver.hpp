@@ -143,8 +143,10 @@ class JacobianIkSolver {
       solver.dofs_.back().limbRoot = root;
       solver.dofs_.back().limbEnd = end;
     }
-    for (auto& d : solver.dofs_)
+    for (auto& d : solver.dofs_) {
+      d.parent = T::parent(skeleton, d.joint);
       for (int t = 0; t < kIkTargetCount; ++t) d.affects[t] = isAncestor(d.joint, solver.effectors_[t]);
+    }
     solver.orderChildrenFirst(skeleton);
     solver.findBlocks();
     {
@@ -153,7 +155,7 @@ class JacobianIkSolver {
       for (int e : solver.effectors_) need(e);
       for (const Dof& d : solver.dofs_) need(d.limbEnd >= 0 ? d.limbEnd : d.joint);
       for (int j = 0; j < solver.jointCount_; ++j)
-        if (needed[j]) solver.solvedJoints_.push_back(j);
+        if (needed[j]) solver.solvedJoints_.push_back({j, T::parent(skeleton, j)});
     }
     for (int b = 0; b < solver.blockCount_; ++b)
       if (solver.blocks_[b].cols > detail::kMaxCholeskySize)
@@ -185,6 +187,7 @@ class JacobianIkSolver {
     Vec3 fallbackAxis{0.0};  // hinges only, heading frame
     int column = 0;
     int block = 0;
+    int parent = -1;                  // the joint's parent (cached: the skeleton adapter may be slower)
     int limbRoot = -1, limbEnd = -1;  // hinges: the limb's first and last joint (hip-knee-ankle)
     std::array<bool, kIkTargetCount> affects{};
   };
@@ -308,7 +311,10 @@ class JacobianIkSolver {
   std::array<int, kIkTargetCount> targetBlock_{};
   std::array<int, 3> blockOffset_{};                         // where each block's J'J lives in ws.normal
   std::array<std::vector<int>, kIkTargetCount> targetDofs_;  // DOFs that move each target
-  std::vector<int> solvedJoints_;  // ascending: the targets' and DOFs' joints and their ancestors
+  struct JointLink {
+    int joint, parent;
+  };
+  std::vector<JointLink> solvedJoints_;  // ascending: the targets' and DOFs' joints and their ancestors
   std::vector<int> rowStart_;  // per column: the first column of its block's row that can be non-zero, block-local
   int blockCount_ = 0;
   int dofColumns_ = 0;
@@ -444,7 +450,7 @@ IkReport JacobianIkSolver<S>::solve(const S& skeleton, std::span<Vec3> translati
     for (std::size_t k = 0; k < dofs_.size(); ++k) {
       const Dof& d = dofs_[k];
       if (!d.hinge || !active[d.block]) continue;
-      const int parent = T::parent(skeleton, d.joint);
+      const int parent = d.parent;
       ws.hingeAxisCanonical[k] = nativeToCanonicalDir(parent >= 0 ? ws.worldRot[parent] * ws.hingeAxisLocal[k] : ws.hingeAxisLocal[k]);
     }
     for (int b = 0; b < blockCount_; ++b) {
@@ -520,7 +526,7 @@ IkReport JacobianIkSolver<S>::solve(const S& skeleton, std::span<Vec3> translati
 
     for (std::size_t k = 0; k < dofs_.size(); ++k) {
       const Dof& d = dofs_[k];
-      const int parent = T::parent(skeleton, d.joint);
+      const int parent = d.parent;
       const Quat parentRot = parent >= 0 ? ws.worldRot[parent] : Quat(1, 0, 0, 0);
       if (d.hinge) {
         const double wanted = ws.hingeAngle[k] + scale * ws.gradient[d.column];
@@ -541,15 +547,14 @@ IkReport JacobianIkSolver<S>::solve(const S& skeleton, std::span<Vec3> translati
     }
     // Forward kinematics again for what moved: the joints below a turned joint, among those the
     // targets and DOFs depend on (a converged leg, the head and the toes keep their positions).
-    for (int j : solvedJoints_) {
-      const int p = T::parent(skeleton, j);
+    for (const auto [j, p] : solvedJoints_) {
       if (p >= 0 && ws.moved[p]) ws.moved[j] = 1;
       if (!ws.moved[j]) continue;
       ws.worldPos[j] = p >= 0 ? ws.worldPos[p] + ws.worldRot[p] * translations[j] : translations[j];
       ws.worldRot[j] = p >= 0 ? ws.worldRot[p] * rotations[j] : rotations[j];
       ws.canonicalPos[j] = frame_.toCanonical(ws.worldPos[j]);
     }
-    for (int j : solvedJoints_) ws.moved[j] = 0;
+    for (const JointLink& l : solvedJoints_) ws.moved[l.joint] = 0;
   }
 
   // Hinge limits hold by construction; count measured violations to prove it.
