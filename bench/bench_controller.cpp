@@ -27,6 +27,14 @@ const eemc::BvhClip& clip() {
   return c;
 }
 
+// Every frame of a clip as a pose, decoded before timing: the timed loops then only index (pausing the
+// timer per iteration would add about a microsecond of Google Benchmark's own bookkeeping).
+std::vector<eemc::Pose> posesOf(const eemc::BvhClip& c) {
+  std::vector<eemc::Pose> poses;
+  for (int f = 0; f < c.frameCount; ++f) poses.push_back(c.pose(f));
+  return poses;
+}
+
 // A controller that has seen `warmup` frames and shows a fully blended Sad edit.
 eemc::EmotionController<eemc::Skeleton> editedController(int warmup = 90) {
   auto ctl = eemc::EmotionController<eemc::Skeleton>::create(clip().skeleton, models()).value();
@@ -72,13 +80,11 @@ BENCHMARK(BM_IkSolve)->Unit(benchmark::kMicrosecond);
 void BM_ControllerFrame(benchmark::State& state) {
   if (!models()) { state.SkipWithError("models/eemc-models.json not loadable"); return; }
   auto ctl = editedController();
-  eemc::Pose in(clip().skeleton.jointCount()), out(clip().skeleton.jointCount());
-  int f = 90;
+  const std::vector<eemc::Pose> poses = posesOf(clip());
+  eemc::Pose out(clip().skeleton.jointCount());
+  std::size_t f = 90;
   for (auto _ : state) {
-    state.PauseTiming();
-    clip().poseInto(f++ % clip().frameCount, in);
-    state.ResumeTiming();
-    benchmark::DoNotOptimize(ctl.update(in, clip().frameTime, out).ok());
+    benchmark::DoNotOptimize(ctl.update(poses[f++ % poses.size()], clip().frameTime, out).ok());
   }
   state.SetLabel("rules + IK + 2x extraction + classification");
 }
@@ -103,12 +109,11 @@ void BM_Crowd(benchmark::State& state) {
   std::vector<eemc::EmotionController<eemc::Skeleton>> crowd;
   crowd.reserve(n);
   for (int i = 0; i < n; ++i) crowd.push_back(editedController(60 + i % 30));
-  eemc::Pose in(clip().skeleton.jointCount()), out(clip().skeleton.jointCount());
-  int f = 100;
+  const std::vector<eemc::Pose> poses = posesOf(clip());
+  eemc::Pose out(clip().skeleton.jointCount());
+  std::size_t f = 100;
   for (auto _ : state) {
-    state.PauseTiming();
-    clip().poseInto(f++ % clip().frameCount, in);
-    state.ResumeTiming();
+    const eemc::Pose& in = poses[f++ % poses.size()];
     for (auto& c : crowd) benchmark::DoNotOptimize(c.update(in, clip().frameTime, out).ok());
   }
   state.SetItemsProcessed(state.iterations() * n);
@@ -151,14 +156,12 @@ void BM_ControllerFrameCaptured(benchmark::State& state) {
   const eemc::BvhClip& walk = *capturedWalk();
   const int emotion = static_cast<int>(state.range(0));
   auto ctl = capturedController(emotion);
-  eemc::Pose in(walk.skeleton.jointCount()), out(walk.skeleton.jointCount());
-  int f = 0;
+  const std::vector<eemc::Pose> poses = posesOf(walk);
+  eemc::Pose out(walk.skeleton.jointCount());
+  std::size_t f = 0;
   double iterations = 0.0;
   for (auto _ : state) {
-    state.PauseTiming();
-    walk.poseInto(f++ % walk.frameCount, in);
-    state.ResumeTiming();
-    benchmark::DoNotOptimize(ctl.update(in, walk.frameTime, out).ok());
+    benchmark::DoNotOptimize(ctl.update(poses[f++ % poses.size()], walk.frameTime, out).ok());
     iterations += ctl.lastFrame().ik.iterations;
   }
   state.SetLabel(std::string(kTestEmotions[emotion]) + ", mean IK iterations " +
@@ -183,12 +186,11 @@ void BM_CrowdCaptured(benchmark::State& state) {
       (void)crowd.back().update(in, walk.frameTime, out);
     }
   }
-  int f = 30;
+  const std::vector<eemc::Pose> poses = posesOf(walk);
+  std::size_t f = 30;
   for (auto _ : state) {
-    state.PauseTiming();
-    walk.poseInto(f++ % walk.frameCount, in);
-    state.ResumeTiming();
-    for (auto& c : crowd) benchmark::DoNotOptimize(c.update(in, walk.frameTime, out).ok());
+    const eemc::Pose& at = poses[f++ % poses.size()];
+    for (auto& c : crowd) benchmark::DoNotOptimize(c.update(at, walk.frameTime, out).ok());
   }
   state.SetItemsProcessed(state.iterations() * n);
   state.SetLabel("six test emotions");
