@@ -245,7 +245,7 @@ TEST_CASE("IK: the envelope L D L' solve matches a dense Cholesky solve", "[ik]"
     for (int r = 0; r < n; ++r)
       for (int c = rowStart[r]; c <= r; ++c) packed[r * n + c] = a(r, c);
     Eigen::VectorXd x = b;
-    REQUIRE(detail::choleskySolveInPlace(packed.data(), n, rowStart, x.data()));
+    REQUIRE(detail::ldltSolveInPlace(packed.data(), n, rowStart, x.data()));
     INFO("envelope " << envelope);
     CHECK((x - expected).cwiseAbs().maxCoeff() < 1e-12 * expected.cwiseAbs().maxCoeff());
   }
@@ -253,7 +253,7 @@ TEST_CASE("IK: the envelope L D L' solve matches a dense Cholesky solve", "[ik]"
   double bad[4] = {1.0, 0.0, 2.0, 1.0};  // [[1, 2], [2, 1]]
   int starts[2] = {0, 0};
   double rhs[2] = {1.0, 1.0};
-  CHECK_FALSE(detail::choleskySolveInPlace(bad, 2, starts, rhs));
+  CHECK_FALSE(detail::ldltSolveInPlace(bad, 2, starts, rhs));
 }
 
 TEST_CASE("IK: a longer spine solves the same way; too many DOFs in one block is an error", "[ik]") {

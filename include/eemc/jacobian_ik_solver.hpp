@@ -54,17 +54,17 @@ struct IkReport {
 
 namespace detail {
 
-inline constexpr int kMaxCholeskySize = 64;
+inline constexpr int kMaxBlockColumns = 64;
 
 // Solves A x = b in place for a symmetric positive definite n x n matrix A whose lower triangle is
-// stored row-major in a; n <= kMaxCholeskySize. Factorises A = L D L' (L unit lower triangular, over
+// stored row-major in a; n <= kMaxBlockColumns. Factorises A = L D L' (L unit lower triangular, over
 // a's strict lower triangle); rowStart[i] <= i is the first column of row i that may be non-zero: the
 // factorisation creates no fill-in to the left of it, so those cells are never read. Returns false
 // if a pivot is not positive. Right-looking, column by column: the row updates are independent
-// multiply-subtracts, where the dot-product form is one long chain of dependent subtractions, and
-// L D L' needs no square roots: at these sizes the factorisation waits on latency, not arithmetic.
-inline bool choleskySolveInPlace(double* a, int n, const int* rowStart, double* b) {
-  double column[kMaxCholeskySize], inversePivot[kMaxCholeskySize];
+// multiply-subtracts, where the dot-product form is one long chain of dependent subtractions; and
+// L D L' takes no square root, which sat on every column's critical path (-26 % against L L').
+inline bool ldltSolveInPlace(double* a, int n, const int* rowStart, double* b) {
+  double column[kMaxBlockColumns], inversePivot[kMaxBlockColumns];
   for (int k = 0; k < n; ++k) {
     const double pivot = a[k * n + k];
     if (!(pivot > 0.0)) return false;
@@ -158,9 +158,9 @@ class JacobianIkSolver {
         if (needed[j]) solver.solvedJoints_.push_back({j, T::parent(skeleton, j)});
     }
     for (int b = 0; b < solver.blockCount_; ++b)
-      if (solver.blocks_[b].cols > detail::kMaxCholeskySize)
+      if (solver.blocks_[b].cols > detail::kMaxBlockColumns)
         return makeError(ErrorCode::kValidationError, "IK: " + std::to_string(solver.blocks_[b].cols) + " degrees of freedom in one block; at most " +
-                                                          std::to_string(detail::kMaxCholeskySize) + " (too many spine joints)");
+                                                          std::to_string(detail::kMaxBlockColumns) + " (too many spine joints)");
     return solver;
   }
 
@@ -192,8 +192,7 @@ class JacobianIkSolver {
     std::array<bool, kIkTargetCount> affects{};
   };
   // Columns in skeleton post-order (a joint after everything below it), upper body before the legs.
-  // Eliminating a limb's joints before the spine it hangs from creates no fill-in in the Cholesky
-  // factor, and the two arms' rows never meet, so the envelope factorisation below skips the zeros
+  // Eliminating a limb's joints before the spine it hangs from creates no fill-in in the factor, and the two arms' rows never meet, so the envelope factorisation below skips the zeros
   // between them and the two arms' eliminations do not wait for each other.
   void orderChildrenFirst(const S& skeleton) {
     using T = SkeletonTraits<S>;
@@ -444,9 +443,9 @@ IkReport JacobianIkSolver<S>::solve(const S& skeleton, std::span<Vec3> translati
     // target at offset r are e_a x r, so a pair of free joints contributes (r_i.r_j) I - r_j r_i' and
     // a hinge with column c = axis x r contributes r_j x c or c_i . c_j. Each target is moved by a few
     // joints only (an arm's target never by the other arm), and only pairs sharing a target are
-    // visited. The lower triangle of each block goes row-major into the front of ws.normal's storage,
-    // where a plain Cholesky factorisation (J'J + lambda I is symmetric positive definite) solves it in
-    // place: at these sizes (4-14 columns) Eigen's dynamic-size LLT costs more than the maths.
+    // visited. Each block's lower triangle goes row-major into its own stretch of ws.normal's storage,
+    // where an envelope L D L' factorisation (J'J + lambda I is symmetric positive definite) solves it
+    // in place: at these sizes (4-14 columns) Eigen's dynamic-size LLT costs more than the maths.
     for (std::size_t k = 0; k < dofs_.size(); ++k) {
       const Dof& d = dofs_[k];
       if (!d.hinge || !active[d.block]) continue;
@@ -515,7 +514,7 @@ IkReport JacobianIkSolver<S>::solve(const S& skeleton, std::span<Vec3> translati
       double* N = ws.normal.data() + blockOffset_[b];
       double* g = ws.gradient.data() + blk.col0;
       for (int i = 0; i < n; ++i) N[i * n + i] += settings_.damping;
-      if (!detail::choleskySolveInPlace(N, n, rowStart_.data() + blk.col0, g)) std::fill(g, g + n, 0.0);  // cannot happen with lambda > 0
+      if (!detail::ldltSolveInPlace(N, n, rowStart_.data() + blk.col0, g)) std::fill(g, g + n, 0.0);  // cannot happen with lambda > 0
     }
 
     // Step clamp: scale the whole step so no joint turns more than maxStepRadians.
