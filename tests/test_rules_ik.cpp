@@ -43,6 +43,16 @@ IkTargets targetsFrom(const RuleTargets& t, const HeadingFrame& h) {
   return ik;
 }
 
+// Targets where a goal pose puts the effectors: reachable by construction.
+IkTargets targetsAt(const Frame& g) {
+  IkTargets ik;
+  ik.pelvis = g.world[index(Role::kPelvis)];
+  ik.positions = {g.world[index(Role::kNeck)],      g.world[index(Role::kLeftWrist)], g.world[index(Role::kRightWrist)],
+                  g.world[index(Role::kLeftElbow)], g.world[index(Role::kRightElbow)], g.world[index(Role::kLeftAnkle)],
+                  g.world[index(Role::kRightAnkle)]};
+  return ik;
+}
+
 double maxJointMove(const Frame& a, const Frame& b) {
   double m = 0.0;
   for (std::size_t j = 0; j < a.wp.size(); ++j) m = std::max(m, glm::length(a.wp[j] - b.wp[j]));
@@ -150,11 +160,7 @@ TEST_CASE("IK: reaches targets made by a known pose, respects hinges, keeps the 
   turn("LowerArm_R", {1, 0, 0}, -20);
   turn("LowerLeg_L", {1, 0, 0}, 15);
   const Frame g = frameOf(s, goal);
-  IkTargets targets;
-  targets.pelvis = g.world[index(Role::kPelvis)];
-  targets.positions = {g.world[index(Role::kNeck)],      g.world[index(Role::kLeftWrist)], g.world[index(Role::kRightWrist)],
-                       g.world[index(Role::kLeftElbow)], g.world[index(Role::kRightElbow)], g.world[index(Role::kLeftAnkle)],
-                       g.world[index(Role::kRightAnkle)]};
+  const IkTargets targets = targetsAt(g);
   double before = 0.0;
   for (int t = 0; t < kIkTargetCount; ++t) {
     static const Role roles[] = {Role::kNeck, Role::kLeftWrist, Role::kRightWrist, Role::kLeftElbow, Role::kRightElbow, Role::kLeftAnkle, Role::kRightAnkle};
@@ -280,11 +286,7 @@ TEST_CASE("IK: a longer spine solves the same way; too many DOFs in one block is
   const int arm = longer.findJoint("UpperArm_L");
   goal.rotations[arm] = axisAngle(Vec3(0, 0, 1), degToRad(20.0)) * goal.rotations[arm];
   const Frame g = frameOf(longer, goal);
-  IkTargets targets;
-  targets.pelvis = g.world[index(Role::kPelvis)];
-  targets.positions = {g.world[index(Role::kNeck)],      g.world[index(Role::kLeftWrist)], g.world[index(Role::kRightWrist)],
-                       g.world[index(Role::kLeftElbow)], g.world[index(Role::kRightElbow)], g.world[index(Role::kLeftAnkle)],
-                       g.world[index(Role::kRightAnkle)]};
+  const IkTargets targets = targetsAt(g);
   IkSettings light;
   light.damping = 1e-6;
   auto exact = JacobianIkSolver<Skeleton>::create(longer, light);
