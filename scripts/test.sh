@@ -24,14 +24,18 @@ ctest --test-dir "$builds/release" -j"$jobs" --output-on-failure --timeout 1200
 [[ -n "${EEMC_TEST_QUICK:-}" ]] && exit 0
 
 step "AddressSanitizer + UndefinedBehaviorSanitizer"
-cmake -S . -B "$builds/asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DEEMC_SANITIZE=address,undefined -DEEMC_BUILD_TESTS=ON \
+# -O1 -g1 (line tables only): half the compile time of -O2 -g per file (66 -> 33 s for
+# test_emotion_controller.cpp), and reports still name file and line.
+cmake -S . -B "$builds/asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
+  -DEEMC_SANITIZE=address,undefined -DEEMC_BUILD_TESTS=ON \
   -DEEMC_BUILD_TOOLS=ON -DEEMC_BUILD_EXAMPLES=ON -DEEMC_BUILD_VIEWER=OFF -DEEMC_BUILD_BENCH=OFF >/dev/null
 cmake --build "$builds/asan" -j"$jobs" --target eemc-tests eemc-cli eemc-example-restyle eemc-example-engine-loop eemc-example-physics
 ASAN_OPTIONS=detect_leaks=1 ctest --test-dir "$builds/asan" -j"$jobs" --output-on-failure --timeout 2400 \
   -E '^(package_consumer|header_alone_compiles)$'
 
 step "ThreadSanitizer: [threads] tests"
-cmake -S . -B "$builds/tsan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DEEMC_SANITIZE=thread -DEEMC_BUILD_TESTS=ON -DEEMC_BUILD_BENCH=OFF \
+cmake -S . -B "$builds/tsan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DEEMC_SANITIZE=thread \
+  -DEEMC_BUILD_TESTS=ON -DEEMC_BUILD_BENCH=OFF \
   -DEEMC_BUILD_EXAMPLES=OFF >/dev/null
 cmake --build "$builds/tsan" -j"$jobs" --target eemc-tests-threads
 TSAN_OPTIONS=halt_on_error=1 "$builds/tsan/bin/eemc-tests-threads" "[threads]" --warn NoTests
