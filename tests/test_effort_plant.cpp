@@ -200,7 +200,7 @@ TEST_CASE("Edits keep the root path and do not make planted feet slide (shared n
     const RoleTrack base = roleTrackOf(clip).value();
     const double skatingBase = footSkating(base);
     REQUIRE(skatingBase > 0.0);
-    for (const char* name : {"Sad", "Confident", "Tired", "Afraid", "Angry", "Happy"}) {
+    for (const char* name : kTestEmotions) {
       const RestyleResult r = restyleClip(clip, shippedModels(), findEmotionPreset(name)->pad).value();
       const RoleTrack edited = roleTrackOf(r.clip).value();
       INFO(walks[i] << " -> " << name << ": skating " << footSkating(edited) << " vs " << skatingBase << " m/s, c5 "

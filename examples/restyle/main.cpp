@@ -40,7 +40,7 @@ int main(int argc, char** argv) {
 
   std::printf("input: %s (%d frames)\n%-10s %-22s %-22s %s\n", in.c_str(), clip.frameCount, "emotion", "PAD before", "PAD after", "closer?");
   int closer = 0;
-  for (const char* name : {"Sad", "Confident", "Tired", "Afraid", "Angry", "Happy"}) {
+  for (const char* name : eemc::kTestEmotions) {
     const eemc::Pad target = eemc::findEmotionPreset(name)->pad;
     auto r = eemc::restyleClip(clip, shared, target);
     if (!r) { std::fprintf(stderr, "restyle %s: %s\n", name, r.error().message.c_str()); return 1; }

@@ -55,6 +55,10 @@ inline constexpr std::array<EmotionPreset, 10> kEmotionPresets = {{
     {"Active", {0.1f, 0.6f, 0.4f}},
 }};
 
+// The six emotions the paper's evaluation edits toward, in its order: every preset name here is in
+// kEmotionPresets. The closed loop, the physics evaluation, the restyle example and the benches use them.
+inline constexpr std::array<const char*, 6> kTestEmotions = {"Sad", "Confident", "Tired", "Afraid", "Angry", "Happy"};
+
 namespace detail {
 inline bool equalsIgnoreCase(std::string_view x, std::string_view y) {
   if (x.size() != y.size()) return false;

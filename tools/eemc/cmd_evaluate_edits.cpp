@@ -10,6 +10,7 @@
 
 #include <eemc/bvh.hpp>
 #include <eemc/clip_restyler.hpp>
+#include <eemc/emotion_labels.hpp>
 #include <eemc/motion_quality.hpp>
 
 #include "cli_util.hpp"
@@ -29,7 +30,6 @@ struct Row {
 
 Result<std::string> evaluateMode(const std::vector<std::string>& walks, const std::shared_ptr<const ModelBundle>& models,
                                  const ControllerSettings& settings) {
-  const char* emotions[6] = {"Sad", "Confident", "Tired", "Afraid", "Angry", "Happy"};
   std::map<std::string, Row> rows;
   for (const std::string& path : walks) {
     auto clip = readBvhFile(path);
@@ -37,7 +37,7 @@ Result<std::string> evaluateMode(const std::vector<std::string>& walks, const st
     auto base = roleTrackOf(*clip);
     if (!base) return Error{base.error().code, path + ": " + base.error().message};
     const double skatingBase = footSkating(*base);
-    for (const char* name : emotions) {
+    for (const char* name : kTestEmotions) {
       const EmotionPreset preset = *findEmotionPreset(name);
       auto r = restyleClip(*clip, models, preset.pad, settings);
       if (!r) return Error{r.error().code, path + ": " + r.error().message};
@@ -73,7 +73,7 @@ Result<std::string> evaluateMode(const std::vector<std::string>& walks, const st
   double reductionSum = 0.0;
   int emotionsCloser = 0;
   char buf[512];
-  for (const char* name : emotions) {
+  for (const char* name : kTestEmotions) {
     const Row& r = rows[name];
     const double before = r.before / r.clips, after = r.after / r.clips, reduction = 1.0 - after / before;
     reductionSum += reduction;

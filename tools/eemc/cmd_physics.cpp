@@ -206,7 +206,6 @@ int runEvaluatePhysics(int argc, char** argv) {
   std::vector<std::string> walks = std::move(found).value();
   if (limit > 0 && walks.size() > limit) walks.resize(limit);
 
-  const char* emotions[6] = {"Sad", "Confident", "Tired", "Afraid", "Angry", "Happy"};
   struct Row {
     int runs = 0, falls = 0, closer = 0;
     double before = 0, after = 0, track = 0, force = 0, forceMax = 0, torque = 0, torqueMax = 0, rtf = 0, kinAfter = 0;
@@ -238,9 +237,9 @@ int runEvaluatePhysics(int argc, char** argv) {
       if (h) mass = (*h)->totalMass();
     }
     for (int e = 0; e < 6; ++e) {
-      const Pad target = findEmotionPreset(emotions[e])->pad;
+      const Pad target = findEmotionPreset(kTestEmotions[e])->pad;
       auto r = physics::simulateClip(*clip, models, target, settings);
-      if (!r) return fail(Error{r.error().code, path + " -> " + emotions[e] + ": " + r.error().message});
+      if (!r) return fail(Error{r.error().code, path + " -> " + kTestEmotions[e] + ": " + r.error().message});
       Row& row = rows[e + 1];
       add(row, *r, name);
       const double db = padDistance(base->simulatedPad, target), da = padDistance(r->simulatedPad, target);
@@ -269,7 +268,7 @@ int runEvaluatePhysics(int argc, char** argv) {
     } else {
       const bool closer = r.after < r.before;
       emotionsCloser += closer;
-      std::snprintf(buf, sizeof buf, "| %s | %d/%d | %.3f | %.3f | %.3f | %d/%d | %.2f deg | %.1f / %.1f N | %.1f / %.1f N m | %.1fx |\n", emotions[i - 1],
+      std::snprintf(buf, sizeof buf, "| %s | %d/%d | %.3f | %.3f | %.3f | %d/%d | %.2f deg | %.1f / %.1f N | %.1f / %.1f N m | %.1fx |\n", kTestEmotions[i - 1],
                     r.falls, r.runs, r.before / n, r.after / n, r.kinAfter / n, r.closer, r.runs, r.track / n, r.force / n, r.forceMax, r.torque / n,
                     r.torqueMax, r.rtf / n);
     }
@@ -285,7 +284,7 @@ int runEvaluatePhysics(int argc, char** argv) {
   else {
     md << "Runs that fell:";
     for (int i = 0; i < 7; ++i)
-      for (const std::string& c : rows[i].fallen) md << " " << c << " (" << (i == 0 ? "unedited" : emotions[i - 1]) << ");";
+      for (const std::string& c : rows[i].fallen) md << " " << c << " (" << (i == 0 ? "unedited" : kTestEmotions[i - 1]) << ");";
     md << "\n";
   }
   if (auto out = args.get("-o")) {
