@@ -1,7 +1,6 @@
 // Synthesis benchmarks: IK, one controller frame, synthesis, and a crowd.
 #include <benchmark/benchmark.h>
 
-#include <cstdlib>
 #include <memory>
 #include <optional>
 #include <string>
@@ -11,6 +10,8 @@
 #include <eemc/emotion_controller.hpp>
 #include <eemc/emotion_labels.hpp>
 #include <eemc/sample_motion.hpp>
+
+#include "bench_data.hpp"
 
 namespace {
 
@@ -125,15 +126,12 @@ BENCHMARK(BM_Crowd)->Arg(1000)->Unit(benchmark::kMillisecond)->Iterations(20);
 // all 20 iterations); captured walks stop earlier on the stall tolerance.
 const std::optional<eemc::BvhClip>& capturedWalk() {
   static const std::optional<eemc::BvhClip> c = []() -> std::optional<eemc::BvhClip> {
-    const char* env = std::getenv("EEMC_DATA");
-    const std::string dir = env && *env ? env : std::string(EEMC_SOURCE_DIR) + "/../shared/data/bandai";
-    auto clip = eemc::readBvhFile(dir + "/dataset-1/data/dataset-1_walk_normal_001.bvh");
+    auto clip = eemc::readBvhFile(eemc_bench::capturedWalkPath());
     if (!clip) return std::nullopt;
     return std::move(clip).value();
   }();
   return c;
 }
-constexpr const char* kTestEmotions[6] = {"Sad", "Confident", "Tired", "Afraid", "Angry", "Happy"};
 
 // Has seen the clip once, shows the emotion's edit fully blended, and is `phase` frames into its loop.
 eemc::EmotionController<eemc::Skeleton> capturedController(int emotion) {
@@ -144,7 +142,7 @@ eemc::EmotionController<eemc::Skeleton> capturedController(int emotion) {
     walk.poseInto(f, in);
     (void)ctl.update(in, walk.frameTime, out);
   }
-  (void)ctl.setTargetPAD(eemc::findEmotionPreset(kTestEmotions[emotion]).value().pad);
+  (void)ctl.setTargetPAD(eemc::findEmotionPreset(eemc::kTestEmotions[emotion]).value().pad);
   (void)ctl.finishSynthesis();
   ctl.completeTransition();
   return ctl;
@@ -164,7 +162,7 @@ void BM_ControllerFrameCaptured(benchmark::State& state) {
     benchmark::DoNotOptimize(ctl.update(poses[f++ % poses.size()], walk.frameTime, out).ok());
     iterations += ctl.lastFrame().ik.iterations;
   }
-  state.SetLabel(std::string(kTestEmotions[emotion]) + ", mean IK iterations " +
+  state.SetLabel(std::string(eemc::kTestEmotions[emotion]) + ", mean IK iterations " +
                  std::to_string(iterations / static_cast<double>(state.iterations())).substr(0, 4));
 }
 BENCHMARK(BM_ControllerFrameCaptured)->DenseRange(0, 5)->Unit(benchmark::kMicrosecond);

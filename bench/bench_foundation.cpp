@@ -1,20 +1,20 @@
 // Foundation benchmarks: BVH parsing and forward kinematics.
 #include <benchmark/benchmark.h>
 
-#include <cstdlib>
 #include <fstream>
 #include <sstream>
+#include <string>
 
 #include <eemc/bvh.hpp>
 #include <eemc/sample_motion.hpp>
+
+#include "bench_data.hpp"
 
 namespace {
 
 // A real dataset clip when ../shared is present, else the bundled sample (the name says which).
 std::string benchClipText(std::string& label) {
-  const char* env = std::getenv("EEMC_DATA");
-  const std::string dir = env ? env : std::string(EEMC_SOURCE_DIR) + "/../shared/data/bandai";
-  std::ifstream in(dir + "/dataset-1/data/dataset-1_walk_normal_001.bvh", std::ios::binary);
+  std::ifstream in(eemc_bench::capturedWalkPath(), std::ios::binary);
   if (in) {
     std::ostringstream ss;
     ss << in.rdbuf();

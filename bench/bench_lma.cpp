@@ -1,7 +1,6 @@
 // LMA feature extraction: one streamed push, and whole clips (role positions, or poses through FK).
 #include <benchmark/benchmark.h>
 
-#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -10,13 +9,13 @@
 #include <eemc/role_track.hpp>
 #include <eemc/sample_motion.hpp>
 
+#include "bench_data.hpp"
+
 namespace {
 
 // A real dataset clip when ../shared is present, else the bundled sample (the label says which).
 eemc::BvhClip lmaBenchClip(std::string& label) {
-  const char* env = std::getenv("EEMC_DATA");
-  const std::string dir = env ? env : std::string(EEMC_SOURCE_DIR) + "/../shared/data/bandai";
-  if (auto clip = eemc::readBvhFile(dir + "/dataset-1/data/dataset-1_walk_normal_001.bvh")) {
+  if (auto clip = eemc::readBvhFile(eemc_bench::capturedWalkPath())) {
     label = "bandai walk_normal_001 (195 frames)";
     return std::move(clip).value();
   }
