@@ -191,6 +191,8 @@ class JacobianIkSolver {
     int limbRoot = -1, limbEnd = -1;  // hinges: the limb's first and last joint (hip-knee-ankle)
     std::array<bool, kIkTargetCount> affects{};
   };
+  // Which block each target belongs to when the structure allows blocks: upper body, left leg, right leg.
+  static constexpr int kTargetGroup[kIkTargetCount] = {0, 0, 0, 0, 0, 1, 2};
   // Columns in skeleton post-order (a joint after everything below it), upper body before the legs.
   // Eliminating a limb's joints before the spine it hangs from creates no fill-in in the factor, and the two arms' rows never meet, so the envelope factorisation below skips the zeros
   // between them and the two arms' eliminations do not wait for each other.
@@ -214,7 +216,11 @@ class JacobianIkSolver {
         }
       }
     }
-    auto group = [](const Dof& d) { return d.affects[5] ? 1 : d.affects[6] ? 2 : 0; };  // legs by their ankle targets
+    auto group = [](const Dof& d) {  // a leg's DOFs by their ankle target, the rest with the upper body
+      for (int t = 0; t < kIkTargetCount; ++t)
+        if (d.affects[t] && kTargetGroup[t] > 0) return kTargetGroup[t];
+      return 0;
+    };
     std::stable_sort(dofs_.begin(), dofs_.end(), [&](const Dof& a, const Dof& b) {
       return group(a) != group(b) ? group(a) < group(b) : post[a.joint] < post[b.joint];
     });
@@ -228,7 +234,6 @@ class JacobianIkSolver {
   // diagonal: upper body (neck, wrists, elbows), left leg, right leg. Solving the blocks apart gives
   // the same step for a third of the work. Any other structure falls back to one block.
   void findBlocks() {
-    const int targetGroup[kIkTargetCount] = {0, 0, 0, 0, 0, 1, 2};
     const int rowStart[3] = {0, 15, 18}, rowCount[3] = {15, 3, 3};
     int prevGroup = 0, colStart[3] = {0, 0, 0}, cols[3] = {0, 0, 0};
     bool ok = true;
@@ -236,8 +241,8 @@ class JacobianIkSolver {
       int group = -1;
       for (int t = 0; t < kIkTargetCount; ++t) {
         if (!d.affects[t]) continue;
-        if (group >= 0 && group != targetGroup[t]) ok = false;
-        group = targetGroup[t];
+        if (group >= 0 && group != kTargetGroup[t]) ok = false;
+        group = kTargetGroup[t];
       }
       if (group < 0 || group < prevGroup) { ok = false; break; }
       if (cols[group] == 0) colStart[group] = d.column;
@@ -253,7 +258,7 @@ class JacobianIkSolver {
           blockOfGroup[g] = blockCount_;
           blocks_[blockCount_++] = {colStart[g], cols[g], rowStart[g], rowCount[g]};
         }
-      for (int t = 0; t < kIkTargetCount; ++t) targetBlock_[t] = blockOfGroup[targetGroup[t]];
+      for (int t = 0; t < kIkTargetCount; ++t) targetBlock_[t] = blockOfGroup[kTargetGroup[t]];
       for (Dof& d : dofs_)
         for (int t = 0; t < kIkTargetCount; ++t)
           if (d.affects[t]) d.block = targetBlock_[t];
