@@ -23,10 +23,12 @@ ctest --test-dir "$builds/release" -j"$jobs" --output-on-failure --timeout 1200
 
 [[ -n "${EEMC_TEST_QUICK:-}" ]] && exit 0
 
+# Sanitizer builds at -O1 -g1 (line tables only): half the compile time of -O2 -g per file (66 -> 33 s
+# for test_emotion_controller.cpp), and reports still name file and line.
+sanitizerBuild=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1")
+
 step "AddressSanitizer + UndefinedBehaviorSanitizer"
-# -O1 -g1 (line tables only): half the compile time of -O2 -g per file (66 -> 33 s for
-# test_emotion_controller.cpp), and reports still name file and line.
-cmake -S . -B "$builds/asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
+cmake -S . -B "$builds/asan" "${sanitizerBuild[@]}" \
   -DEEMC_SANITIZE=address,undefined -DEEMC_BUILD_TESTS=ON \
   -DEEMC_BUILD_TOOLS=ON -DEEMC_BUILD_EXAMPLES=ON -DEEMC_BUILD_VIEWER=OFF -DEEMC_BUILD_BENCH=OFF >/dev/null
 cmake --build "$builds/asan" -j"$jobs" --target eemc-tests eemc-cli eemc-example-restyle eemc-example-engine-loop eemc-example-physics
@@ -34,7 +36,7 @@ ASAN_OPTIONS=detect_leaks=1 ctest --test-dir "$builds/asan" -j"$jobs" --output-o
   -E '^(package_consumer|header_alone_compiles)$'
 
 step "ThreadSanitizer: [threads] tests"
-cmake -S . -B "$builds/tsan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DEEMC_SANITIZE=thread \
+cmake -S . -B "$builds/tsan" "${sanitizerBuild[@]}" -DEEMC_SANITIZE=thread \
   -DEEMC_BUILD_TESTS=ON -DEEMC_BUILD_BENCH=OFF \
   -DEEMC_BUILD_EXAMPLES=OFF >/dev/null
 cmake --build "$builds/tsan" -j"$jobs" --target eemc-tests-threads
