@@ -262,6 +262,44 @@ TEST_CASE("IK: the envelope L D L' solve matches a dense Cholesky solve", "[ik]"
   CHECK_FALSE(detail::ldltSolveInPlace(bad, 2, starts, rhs));
 }
 
+TEST_CASE("IK: the arrowhead solve (limbs folded into the trunk) matches a dense Cholesky solve", "[ik]") {
+  // limbs x 4 columns that share no target with each other, then a trunk that moves every target:
+  // the upper body (2 arms, 2 or 5 spine joints), an arm-only body, and a leg (one limb, no trunk).
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const std::pair<int, int> shapes[] = {{2, 6}, {2, 15}, {2, 0}, {1, 0}, {1, 3}};
+  for (const auto [limbs, trunk] : shapes) {
+    const int n = limbs * detail::kLimbColumns + trunk, rows = 6 * limbs + 3;
+    Eigen::MatrixXd j = Eigen::MatrixXd::Zero(rows, n);
+    for (int r = 0; r < rows; ++r)
+      for (int c = 0; c < n; ++c) {
+        const int rowLimb = r / 6, colLimb = c / detail::kLimbColumns;  // rowLimb == limbs: the trunk's own target
+        if (colLimb < limbs && colLimb != rowLimb) continue;
+        j(r, c) = u(rng);
+      }
+    const Eigen::MatrixXd a = j.transpose() * j + 0.1 * Eigen::MatrixXd::Identity(n, n);
+    const Eigen::VectorXd b = Eigen::VectorXd::NullaryExpr(n, [&](Eigen::Index) { return u(rng); });
+    const Eigen::VectorXd expected = a.llt().solve(b);
+    std::vector<double> packed(n * n, -7.0);  // the upper triangle is never read
+    for (int r = 0; r < n; ++r)
+      for (int c = 0; c <= r; ++c) packed[r * n + c] = a(r, c);
+    Eigen::VectorXd x = b;
+    INFO(limbs << " limbs, trunk of " << trunk);
+    REQUIRE(detail::arrowheadSolveInPlace(packed.data(), n, limbs, x.data()));
+    CHECK((x - expected).cwiseAbs().maxCoeff() < 1e-12 * expected.cwiseAbs().maxCoeff());
+  }
+  // Not positive definite, in a limb and in the trunk: reported, not solved.
+  for (int broken : {1, 5}) {
+    const int n = 6;
+    std::vector<double> a(n * n, 0.0);
+    for (int i = 0; i < n; ++i) a[i * n + i] = 1.0;
+    a[broken * n + broken - 1] = 2.0;  // a 2 x 2 minor [[1, 2], [2, 1]]
+    std::vector<double> rhs(n, 1.0);
+    INFO("broken row " << broken);
+    CHECK_FALSE(detail::arrowheadSolveInPlace(a.data(), n, 1, rhs.data()));
+  }
+}
+
 TEST_CASE("IK: a longer spine solves the same way; too many DOFs in one block is an error", "[ik]") {
   const BvhClip clip = makeSampleWalk();
   const Skeleton longer = withLongerSpine(clip.skeleton, 3);

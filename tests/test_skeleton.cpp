@@ -189,3 +189,16 @@ TEST_CASE("Canonical frame: conversions are proper rotations and invert", "[skel
     CHECK(glm::length(f.rotationToCanonical() * p * 0.01 - f.toCanonical(p)) < 1e-12);
   }
 }
+
+TEST_CASE("Rotation vectors: the series quaternion matches angle-axis, up to a quarter turn and beyond", "[skeleton]") {
+  const Vec3 axis = glm::normalize(Vec3(0.3, -0.8, 0.52));
+  for (double angle : {0.0, 1e-12, 1e-6, 0.01, 0.3, 0.7, kPi / 4, kPi / 4 + 1e-9, 1.0, 2.5, kPi}) {
+    const Quat expected = axisAngle(axis, angle);
+    const Quat q = quatFromRotationVector(angle * axis);
+    INFO("angle " << angle);
+    const double tolerance = angle <= kPi / 4 ? 2e-16 : 1e-15;  // beyond: angle-axis of the vector's rounded length
+    CHECK(std::abs(q.w - expected.w) < tolerance);
+    CHECK(glm::length(Vec3(q.x, q.y, q.z) - Vec3(expected.x, expected.y, expected.z)) < tolerance);
+    CHECK(std::abs(glm::length(glm::dvec4(q.w, q.x, q.y, q.z)) - 1.0) < 3e-16);
+  }
+}

@@ -15,6 +15,7 @@
 #include <glm/geometric.hpp>
 
 #include <eemc/heading_frame.hpp>
+#include <eemc/impl/symmetric_solve.hpp>
 #include <eemc/pose.hpp>
 #include <eemc/result.hpp>
 #include <eemc/skeleton_traits.hpp>
@@ -54,40 +55,6 @@ struct IkReport {
 
 namespace detail {
 
-inline constexpr int kMaxBlockColumns = 64;
-
-// Solves A x = b in place for a symmetric positive definite n x n matrix A whose lower triangle is
-// stored row-major in a; n <= kMaxBlockColumns. Factorises A = L D L' (L unit lower triangular, over
-// a's strict lower triangle); rowStart[i] <= i is the first column of row i that may be non-zero: the
-// factorisation creates no fill-in to the left of it, so those cells are never read. Returns false
-// if a pivot is not positive. Right-looking, column by column: the row updates are independent
-// multiply-subtracts, where the dot-product form is one long chain of dependent subtractions; and
-// L D L' takes no square root, which sat on every column's critical path (-26 % against L L').
-inline bool ldltSolveInPlace(double* a, int n, const int* rowStart, double* b) {
-  double column[kMaxBlockColumns], inversePivot[kMaxBlockColumns];
-  for (int k = 0; k < n; ++k) {
-    const double pivot = a[k * n + k];
-    if (!(pivot > 0.0)) return false;
-    inversePivot[k] = 1.0 / pivot;
-    for (int i = k + 1; i < n; ++i) column[i] = rowStart[i] <= k ? a[i * n + k] : 0.0;  // L_ik d_k
-    for (int i = k + 1; i < n; ++i) {
-      if (rowStart[i] > k) continue;
-      double* ri = a + i * n;
-      const double lik = column[i] * inversePivot[k];
-      ri[k] = lik;
-      for (int j = k + 1; j <= i; ++j) ri[j] -= lik * column[j];
-    }
-  }
-  for (int k = 0; k < n; ++k)  // L y = b
-    for (int i = k + 1; i < n; ++i)
-      if (rowStart[i] <= k) b[i] -= a[i * n + k] * b[k];
-  for (int k = 0; k < n; ++k) b[k] *= inversePivot[k];  // D z = y
-  for (int i = n - 1; i >= 0; --i) {                   // L' x = z
-    const double* ri = a + i * n;
-    for (int k = rowStart[i]; k < i; ++k) b[k] -= ri[k] * b[i];
-  }
-  return true;
-}
 inline double flexionAngle(const Vec3& a, const Vec3& b, const Vec3& c) {
   const Vec3 u = b - a, v = c - b;
   const double nu = glm::length(u), nv = glm::length(v);
@@ -286,6 +253,17 @@ class JacobianIkSolver {
           start = std::min(start, first);
         }
     }
+    // Arrowhead: leading groups of kLimbColumns columns whose rows start at the group (no coupling to
+    // the columns before), then the rest; the rest is solved densely, so its rows may start anywhere.
+    for (int b = 0; b < blockCount_; ++b) {
+      Block& blk = blocks_[b];
+      const int* start = rowStart_.data() + blk.col0;
+      int c = 0;
+      while (c + detail::kLimbColumns <= blk.cols &&
+             std::all_of(start + c, start + c + detail::kLimbColumns, [c](int s) { return s == c; }))
+        c += detail::kLimbColumns;
+      blk.limbs = c / detail::kLimbColumns;
+    }
   }
 
   void addDof(int joint, bool hinge, Vec3 fallback) {
@@ -310,6 +288,7 @@ class JacobianIkSolver {
   std::vector<Dof> dofs_;
   struct Block {
     int col0 = 0, cols = 0, row0 = 0, rows = 0;
+    int limbs = 0;  // > 0: J'J has the arrowhead shape (limbs, then the trunk) that arrowheadSolveInPlace takes
   };
   std::array<Block, 3> blocks_{};
   std::array<int, kIkTargetCount> targetBlock_{};
@@ -519,7 +498,8 @@ IkReport JacobianIkSolver<S>::solve(const S& skeleton, std::span<Vec3> translati
       double* N = ws.normal.data() + blockOffset_[b];
       double* g = ws.gradient.data() + blk.col0;
       for (int i = 0; i < n; ++i) N[i * n + i] += settings_.damping;
-      if (!detail::ldltSolveInPlace(N, n, rowStart_.data() + blk.col0, g)) std::fill(g, g + n, 0.0);  // cannot happen with lambda > 0
+      const bool solved = blk.limbs > 0 ? detail::arrowheadSolveInPlace(N, n, blk.limbs, g) : detail::ldltSolveInPlace(N, n, rowStart_.data() + blk.col0, g);
+      if (!solved) std::fill(g, g + n, 0.0);  // cannot happen with lambda > 0
     }
 
     // Step clamp: scale the whole step so no joint turns more than maxStepRadians.
@@ -538,14 +518,11 @@ IkReport JacobianIkSolver<S>::solve(const S& skeleton, std::span<Vec3> translati
         const double step = next - ws.hingeAngle[k];
         if (step == 0.0) continue;
         ws.hingeAngle[k] = next;
-        rotations[d.joint] = glm::normalize(axisAngle(ws.hingeAxisLocal[k], step) * rotations[d.joint]);
+        rotations[d.joint] = quatFromRotationVector(step * ws.hingeAxisLocal[k]) * rotations[d.joint];
       } else {
         const Vec3 w(scale * ws.gradient[d.column], scale * ws.gradient[d.column + 1], scale * ws.gradient[d.column + 2]);
-        const double angle = glm::length(w);
-        if (angle < 1e-15) continue;
-        const Vec3 axisNative = canonicalToNativeDir(w / angle);
-        const Vec3 axisParent = glm::conjugate(parentRot) * axisNative;
-        rotations[d.joint] = glm::normalize(axisAngle(axisParent, angle) * rotations[d.joint]);
+        if (glm::dot(w, w) < 1e-30) continue;
+        rotations[d.joint] = quatFromRotationVector(glm::conjugate(parentRot) * canonicalToNativeDir(w)) * rotations[d.joint];
       }
       ws.moved[d.joint] = 1;
     }
@@ -560,6 +537,9 @@ IkReport JacobianIkSolver<S>::solve(const S& skeleton, std::span<Vec3> translati
     }
     for (const JointLink& l : solvedJoints_) ws.moved[l.joint] = 0;
   }
+
+  // The steps' quaternions are unit to rounding; renormalise once rather than every iteration.
+  for (const Dof& d : dofs_) rotations[d.joint] = glm::normalize(rotations[d.joint]);
 
   // Hinge limits hold by construction; count measured violations to prove it.
   for (std::size_t k = 0; k < dofs_.size(); ++k) {
