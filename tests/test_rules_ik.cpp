@@ -341,6 +341,40 @@ TEST_CASE("IK: a longer spine solves the same way; too many DOFs in one block is
   CHECK_THAT(tooLong.error().message, Catch::Contains("too many spine joints"));
 }
 
+TEST_CASE("IK: legs that hang from the spine (one coupled block) still solve", "[ik]") {
+  // The spine joint then moves the ankles too, so J'J is one block: the arms stay limbs folded into
+  // a trunk that now holds the spine and both legs.
+  const BvhClip clip = makeSampleWalk();
+  const Skeleton& s = clip.skeleton;
+  std::vector<JointDesc> joints;
+  for (int j = 0; j < s.jointCount(); ++j) joints.push_back(s.joint(j));
+  const int spine = s.findJoint("Spine");
+  Pose base = clip.pose(20);
+  for (const char* name : {"UpperLeg_L", "UpperLeg_R"}) {
+    const int hip = s.findJoint(name);
+    joints[hip].parent = spine;
+    joints[hip].restOffset -= joints[spine].restOffset;
+    base.translations[hip] -= base.translations[spine];
+  }
+  const Skeleton coupled = Skeleton::create(joints, s.canonicalFrame()).value();
+  Pose goal = base;
+  goal.rotations[spine] = axisAngle(Vec3(1, 0, 0), degToRad(8.0)) * goal.rotations[spine];
+  const int knee = coupled.findJoint("LowerLeg_R"), arm = coupled.findJoint("UpperArm_L");
+  goal.rotations[knee] = axisAngle(Vec3(1, 0, 0), degToRad(15.0)) * goal.rotations[knee];
+  goal.rotations[arm] = axisAngle(Vec3(0, 0, 1), degToRad(20.0)) * goal.rotations[arm];
+  const Frame start = frameOf(coupled, base), g = frameOf(coupled, goal);
+  IkSettings light;
+  light.damping = 1e-6;
+  auto solver = JacobianIkSolver<Skeleton>::create(coupled, light);
+  REQUIRE(solver.ok());
+  IkWorkspace ws;
+  Pose out = base;
+  const IkReport rep = solver->solve(coupled, out.translations, out.rotations, targetsAt(g), start.heading, ws);
+  INFO(rep.iterations << " iterations, residual " << rep.maxError);
+  CHECK(rep.converged);
+  CHECK(rep.hingeViolations == 0);
+}
+
 TEST_CASE("IK: the pelvis shift keeps the feet planted", "[ik][rules]") {
   const BvhClip clip = makeSampleWalk();
   const Skeleton& s = clip.skeleton;

@@ -240,14 +240,14 @@ class JacobianIkSolver {
     rowStart_.resize(dofColumns_);
     for (const Dof& d : dofs_)
       for (int a = 0; a < (d.hinge ? 1 : 3); ++a) rowStart_[d.column + a] = d.column + a - blocks_[d.block].col0;
+    std::array<std::vector<int>, kIkTargetCount> targetDofs;  // DOFs that move each target
     for (int t = 0; t < kIkTargetCount; ++t) {
-      targetDofs_[t].clear();
       for (std::size_t k = 0; k < dofs_.size(); ++k)  // ascending columns
-        if (dofs_[k].affects[t]) targetDofs_[t].push_back(static_cast<int>(k));
-      if (targetDofs_[t].empty()) continue;
+        if (dofs_[k].affects[t]) targetDofs[t].push_back(static_cast<int>(k));
+      if (targetDofs[t].empty()) continue;
       // Columns moved by one target all meet in J'J; row c can start no later than the first of them.
-      const int first = dofs_[targetDofs_[t].front()].column - blocks_[targetBlock_[t]].col0;
-      for (int k : targetDofs_[t])
+      const int first = dofs_[targetDofs[t].front()].column - blocks_[targetBlock_[t]].col0;
+      for (int k : targetDofs[t])
         for (int a = 0; a < (dofs_[k].hinge ? 1 : 3); ++a) {
           int& start = rowStart_[dofs_[k].column + a];
           start = std::min(start, first);
@@ -263,6 +263,25 @@ class JacobianIkSolver {
              std::all_of(start + c, start + c + detail::kLimbColumns, [c](int s) { return s == c; }))
         c += detail::kLimbColumns;
       blk.limbs = c / detail::kLimbColumns;
+    }
+    // One lever slot per (target, DOF that moves it), and each block's pairs of slots that share a
+    // target, sorted by kind: the J'J loop then runs without looking anything up or branching.
+    slots_.clear();
+    for (auto& kinds : pairs_) for (auto& list : kinds) list.clear();
+    for (int t = 0; t < kIkTargetCount; ++t) {
+      const int first = static_cast<int>(slots_.size());
+      const Block& blk = blocks_[targetBlock_[t]];
+      for (int k : targetDofs[t]) slots_.push_back({t, k, dofs_[k].column - blk.col0, dofs_[k].hinge});
+      for (int i = first; i < static_cast<int>(slots_.size()); ++i)
+        for (int j = first; j <= i; ++j) {  // columns ascend along a target's slots: (i, j) is in the lower triangle
+          const LeverSlot &si = slots_[i], &sj = slots_[j];
+          const int n = blk.cols, offset = si.column * n + sj.column;
+          auto& kinds = pairs_[targetBlock_[t]];
+          if (si.hinge && sj.hinge) kinds[kHingeHinge].push_back({i, j, offset, 0});
+          else if (si.hinge) kinds[kFreeHinge].push_back({j, i, offset, 1});  // a row of three
+          else if (sj.hinge) kinds[kFreeHinge].push_back({i, j, offset, n});  // a column of three
+          else kinds[kFreeFree].push_back({i, j, offset, 0});
+        }
     }
   }
 
@@ -293,11 +312,22 @@ class JacobianIkSolver {
   std::array<Block, 3> blocks_{};
   std::array<int, kIkTargetCount> targetBlock_{};
   std::array<int, 3> blockOffset_{};                         // where each block's J'J lives in ws.normal
-  std::array<std::vector<int>, kIkTargetCount> targetDofs_;  // DOFs that move each target
   struct JointLink {
     int joint, parent;
   };
   std::vector<JointLink> solvedJoints_;  // ascending: the targets' and DOFs' joints and their ancestors
+  struct LeverSlot {
+    int target, dof, column;  // column: block-local
+    bool hinge;
+  };
+  struct SlotPair {
+    int i, j;    // slots of one target; kFreeHinge: i the free joint, j the hinge
+    int offset;  // of J'J cell (row of i, column of j) in the block's storage
+    int stride;  // kFreeHinge: between the three cells
+  };
+  enum PairKind { kFreeFree, kFreeHinge, kHingeHinge };
+  std::vector<LeverSlot> slots_;
+  std::array<std::array<std::vector<SlotPair>, 3>, 3> pairs_;  // per block, per kind
   std::vector<int> rowStart_;  // per column: the first column of its block's row that can be non-zero, block-local
   int blockCount_ = 0;
   int dofColumns_ = 0;
@@ -314,8 +344,8 @@ class IkWorkspace {
     canonicalPos.resize(n);
     normal.resize(d, d);  // holds every block's J'J side by side (the squares of the parts fit in the whole)
     gradient.resize(d);
-    lever.assign(solver.dofs_.size(), Vec3(0.0));
-    hingeColumn.assign(solver.dofs_.size(), Vec3(0.0));
+    lever.assign(solver.slots_.size(), Vec3(0.0));
+    hingeColumn.assign(solver.slots_.size(), Vec3(0.0));
     hingeAxisCanonical.assign(solver.dofs_.size(), Vec3(0.0));
     moved.assign(n, 0);
     hingeAxisLocal.assign(solver.dofs_.size(), Vec3(0.0));
@@ -323,8 +353,8 @@ class IkWorkspace {
     hingeLo.assign(solver.dofs_.size(), 0.0);
     hingeHi.assign(solver.dofs_.size(), 0.0);
   }
-  bool fits(int joints, int dofs) const {
-    return static_cast<int>(worldPos.size()) == joints && normal.rows() == dofs;
+  bool fits(int joints, int dofs, std::size_t slots) const {
+    return static_cast<int>(worldPos.size()) == joints && normal.rows() == dofs && lever.size() == slots;
   }
 
   std::vector<Vec3> worldPos, canonicalPos;  // canonicalPos: worldPos in the canonical frame
@@ -332,7 +362,7 @@ class IkWorkspace {
   Eigen::MatrixXd normal;
   Eigen::VectorXd gradient;
   std::array<Vec3, kIkTargetCount> error{};  // per target, in units of s metres
-  std::vector<Vec3> lever, hingeColumn;      // per DOF of the target being summed: effector - joint, axis x lever
+  std::vector<Vec3> lever, hingeColumn;      // per lever slot (target, DOF): effector - joint, axis x lever
   std::vector<Vec3> hingeAxisCanonical;      // per dof (hinges only): this iteration's axis, canonical frame
   std::vector<char> moved;                   // per joint: turned (or below a turned joint) this iteration
   std::vector<Vec3> hingeAxisLocal;  // per dof (hinges only): axis in the hinge's parent frame, native
@@ -345,7 +375,7 @@ IkReport JacobianIkSolver<S>::solve(const S& skeleton, std::span<Vec3> translati
                                     const HeadingFrame& heading, IkWorkspace& ws) const {
   using T = SkeletonTraits<S>;
   IkReport report;
-  if (!ws.fits(jointCount_, dofColumns_)) ws.prepare(*this);
+  if (!ws.fits(jointCount_, dofColumns_, slots_.size())) ws.prepare(*this);
   auto fk = [&] {
     forwardKinematics(skeleton, translations, rotations, ws.worldPos, ws.worldRot);
     for (int j = 0; j < jointCount_; ++j) ws.canonicalPos[j] = frame_.toCanonical(ws.worldPos[j]);
@@ -427,9 +457,10 @@ IkReport JacobianIkSolver<S>::solve(const S& skeleton, std::span<Vec3> translati
     // target at offset r are e_a x r, so a pair of free joints contributes (r_i.r_j) I - r_j r_i' and
     // a hinge with column c = axis x r contributes r_j x c or c_i . c_j. Each target is moved by a few
     // joints only (an arm's target never by the other arm), and only pairs sharing a target are
-    // visited. Each block's lower triangle goes row-major into its own stretch of ws.normal's storage,
-    // where an envelope L D L' factorisation (J'J + lambda I is symmetric positive definite) solves it
-    // in place: at these sizes (4-14 columns) Eigen's dynamic-size LLT costs more than the maths.
+    // visited (listed in create()). Each block's lower triangle goes row-major into its own stretch of
+    // ws.normal's storage, where an L D L' factorisation (J'J + lambda I is symmetric positive
+    // definite) solves it in place: at these sizes (4-14 columns) Eigen's dynamic-size LLT costs more
+    // than the maths.
     for (std::size_t k = 0; k < dofs_.size(); ++k) {
       const Dof& d = dofs_[k];
       if (!d.hinge || !active[d.block]) continue;
@@ -442,54 +473,41 @@ IkReport JacobianIkSolver<S>::solve(const S& skeleton, std::span<Vec3> translati
       std::fill(g, g + blk.cols, 0.0);
       if (active[b]) std::fill(ws.normal.data() + blockOffset_[b], ws.normal.data() + blockOffset_[b] + blk.cols * blk.cols, 0.0);
     }
-    for (int t = 0; t < kIkTargetCount; ++t) {
-      const int b = targetBlock_[t];
+    Vec3* r = ws.lever.data();
+    Vec3* c = ws.hingeColumn.data();
+    for (std::size_t i = 0; i < slots_.size(); ++i) {
+      const LeverSlot& sl = slots_[i];
+      const int b = targetBlock_[sl.target];
       if (!active[b]) continue;
-      const Block& blk = blocks_[b];
-      const int n = blk.cols;
+      const Vec3& e = ws.error[sl.target];
+      double* g = ws.gradient.data() + blocks_[b].col0 + sl.column;
+      r[i] = (canon(effectors_[sl.target]) - canon(dofs_[sl.dof].joint)) * unit;
+      if (sl.hinge) {
+        c[i] = glm::cross(ws.hingeAxisCanonical[sl.dof], r[i]);
+        g[0] += glm::dot(c[i], e);
+      } else {
+        const Vec3 v = glm::cross(r[i], e);
+        g[0] += v.x, g[1] += v.y, g[2] += v.z;
+      }
+    }
+    for (int b = 0; b < blockCount_; ++b) {
+      if (!active[b]) continue;
+      const int n = blocks_[b].cols;
       double* N = ws.normal.data() + blockOffset_[b];
-      double* g = ws.gradient.data() + blk.col0;
-      const Vec3 e = ws.error[t];
-      const Vec3 pt = canon(effectors_[t]);
-      const std::vector<int>& list = targetDofs_[t];
-      Vec3* r = ws.lever.data();
-      Vec3* c = ws.hingeColumn.data();
-      for (std::size_t i = 0; i < list.size(); ++i) {
-        const Dof& di = dofs_[list[i]];
-        r[i] = (pt - canon(di.joint)) * unit;
-        if (di.hinge) c[i] = glm::cross(ws.hingeAxisCanonical[list[i]], r[i]);
-      }
-      for (std::size_t i = 0; i < list.size(); ++i) {
-        const Dof& di = dofs_[list[i]];
-        const int ci = di.column - blk.col0;
-        if (di.hinge) {
-          g[ci] += glm::dot(c[i], e);
-        } else {
-          const Vec3 v = glm::cross(r[i], e);
-          g[ci] += v.x, g[ci + 1] += v.y, g[ci + 2] += v.z;
-        }
-        for (std::size_t j = 0; j <= i; ++j) {  // columns ascend along the list: (i, j) is in the lower triangle
-          const Dof& dj = dofs_[list[j]];
-          const int cj = dj.column - blk.col0;
-          if (di.hinge && dj.hinge) {
-            N[ci * n + cj] += glm::dot(c[i], c[j]);
-          } else if (di.hinge) {
-            const Vec3 v = glm::cross(r[j], c[i]);
-            double* row = N + ci * n + cj;
-            row[0] += v.x, row[1] += v.y, row[2] += v.z;
-          } else if (dj.hinge) {
-            const Vec3 v = glm::cross(r[i], c[j]);
-            N[ci * n + cj] += v.x, N[(ci + 1) * n + cj] += v.y, N[(ci + 2) * n + cj] += v.z;
-          } else {
-            const double dot = glm::dot(r[i], r[j]);
-            for (int a = 0; a < 3; ++a) {
-              double* row = N + (ci + a) * n + cj;
-              row[0] -= r[j][a] * r[i].x, row[1] -= r[j][a] * r[i].y, row[2] -= r[j][a] * r[i].z;
-              row[a] += dot;
-            }
-          }
+      for (const SlotPair& p : pairs_[b][kFreeFree]) {
+        const Vec3 ri = r[p.i], rj = r[p.j];
+        const double dot = glm::dot(ri, rj);
+        for (int a = 0; a < 3; ++a) {
+          double* row = N + p.offset + a * n;
+          row[0] -= rj[a] * ri.x, row[1] -= rj[a] * ri.y, row[2] -= rj[a] * ri.z;
+          row[a] += dot;
         }
       }
+      for (const SlotPair& p : pairs_[b][kFreeHinge]) {
+        const Vec3 v = glm::cross(r[p.i], c[p.j]);
+        N[p.offset] += v.x, N[p.offset + p.stride] += v.y, N[p.offset + 2 * p.stride] += v.z;
+      }
+      for (const SlotPair& p : pairs_[b][kHingeHinge]) N[p.offset] += glm::dot(c[p.i], c[p.j]);
     }
     for (int b = 0; b < blockCount_; ++b) {
       if (!active[b]) continue;
@@ -555,7 +573,7 @@ template <HumanoidSkeleton S>
 void JacobianIkSolver<S>::setNeckPitch(const S& skeleton, std::span<const Vec3> translations, std::span<Quat> rotations,
                                        const HeadingFrame& heading, double pitch, IkWorkspace& ws, double weight) const {
   using T = SkeletonTraits<S>;
-  if (!ws.fits(jointCount_, dofColumns_)) ws.prepare(*this);
+  if (!ws.fits(jointCount_, dofColumns_, slots_.size())) ws.prepare(*this);
   forwardKinematics(skeleton, translations, std::span<const Quat>(rotations.data(), rotations.size()), ws.worldPos, ws.worldRot);
   const int parent = T::parent(skeleton, neck_);
   const Vec3 lateralNative = canonicalToNativeDir(heading.right);
