@@ -407,7 +407,7 @@ TEST_CASE("IK: neck pitch is absolute, positive looks up", "[ik][rules]") {
   const int head = s.findJoint("Head");
   auto headForwardUp = [&](double pitch) {
     Pose p = base.pose;
-    solver->setNeckPitch(s, p.translations, p.rotations, base.heading, pitch, ws);
+    solver->setNeckPitch(p.rotations, base.heading, pitch);
     const Frame f = frameOf(s, p);
     const Vec3 d = base.heading.toLocal(f.wp[head]) - base.heading.toLocal(f.wp[s.findJoint("Neck")]);
     return std::atan2(d.z, d.y);  // lean of the head forward from vertical
@@ -419,9 +419,9 @@ TEST_CASE("IK: neck pitch is absolute, positive looks up", "[ik][rules]") {
   CHECK(down - level == Approx(0.4).margin(0.04));
   // Absolute: applying the same pitch twice gives the same pose.
   Pose a = base.pose;
-  solver->setNeckPitch(s, a.translations, a.rotations, base.heading, -0.3, ws);
+  solver->setNeckPitch(a.rotations, base.heading, -0.3);
   Pose b = a;
-  solver->setNeckPitch(s, b.translations, b.rotations, base.heading, -0.3, ws);
+  solver->setNeckPitch(b.rotations, base.heading, -0.3);
   CHECK(std::abs(glm::dot(a.rotations[s.findJoint("Neck")], b.rotations[s.findJoint("Neck")])) == Approx(1.0).margin(1e-12));
 }
 
@@ -446,7 +446,7 @@ TEST_CASE("IK: a solve allocates nothing once the workspace is prepared", "[ik][
   Pose out = base.pose;
   eemc_test::NoAllocationScope scope;
   const IkReport rep = solver->solve(s, out.translations, out.rotations, targets, base.heading, ws);
-  solver->setNeckPitch(s, out.translations, out.rotations, base.heading, t.neckPitch, ws);
+  solver->setNeckPitch(out.rotations, base.heading, t.neckPitch);
   CHECK(scope.allocations() == 0);
   CHECK(rep.iterations > 0);
 }

@@ -396,7 +396,7 @@ class EmotionController {
                          heading_.toWorld(blended.elbow[0]), heading_.toWorld(blended.elbow[1]), ankleTargets[0],
                          ankleTargets[1]};
     report_.ik = ik_.solve(*skeleton_, edited_.translations, edited_.rotations, targets, heading_, ikWs_);
-    ik_.setNeckPitch(*skeleton_, edited_.translations, edited_.rotations, heading_, pitchSum / weight, ikWs_, std::min(1.0, weight));
+    ik_.setNeckPitch(edited_.rotations, heading_, pitchSum / weight, std::min(1.0, weight));
     report_.edited = true;
   }
 

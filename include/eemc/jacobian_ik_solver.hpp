@@ -124,6 +124,7 @@ class JacobianIkSolver {
       for (int j = 0; j < solver.jointCount_; ++j)
         if (needed[j]) solver.solvedJoints_.push_back({j, T::parent(skeleton, j)});
     }
+    for (int p = T::parent(skeleton, solver.neck_); p >= 0; p = T::parent(skeleton, p)) solver.neckAncestors_.insert(solver.neckAncestors_.begin(), p);
     for (int b = 0; b < solver.blockCount_; ++b)
       if (solver.blocks_[b].cols > detail::kMaxBlockColumns)
         return makeError(ErrorCode::kValidationError, "IK: " + std::to_string(solver.blocks_[b].cols) + " degrees of freedom in one block; at most " +
@@ -142,9 +143,9 @@ class JacobianIkSolver {
 
   // Replaces the neck joint's pitch (about the heading frame's lateral axis, relative to the rest
   // pose) by `pitch` radians; positive looks up (SPEC §7 g6). Call after solve(). `weight` < 1
-  // moves only that fraction of the way (slerp), for blending edits in and out.
-  void setNeckPitch(const S& skeleton, std::span<const Vec3> translations, std::span<Quat> rotations, const HeadingFrame& heading,
-                    double pitch, IkWorkspace& ws, double weight = 1.0) const;
+  // moves only that fraction of the way (slerp), for blending edits in and out. Reads the neck's
+  // ancestors' rotations only.
+  void setNeckPitch(std::span<Quat> rotations, const HeadingFrame& heading, double pitch, double weight = 1.0) const;
 
  private:
   friend class IkWorkspace;
@@ -315,6 +316,7 @@ class JacobianIkSolver {
   struct JointLink {
     int joint, parent;
   };
+  std::vector<int> neckAncestors_;       // root first
   std::vector<JointLink> solvedJoints_;  // ascending: the targets' and DOFs' joints and their ancestors
   struct LeverSlot {
     int target, dof, column;  // column: block-local
@@ -376,19 +378,37 @@ IkReport JacobianIkSolver<S>::solve(const S& skeleton, std::span<Vec3> translati
   using T = SkeletonTraits<S>;
   IkReport report;
   if (!ws.fits(jointCount_, dofColumns_, slots_.size())) ws.prepare(*this);
-  auto fk = [&] {
-    forwardKinematics(skeleton, translations, rotations, ws.worldPos, ws.worldRot);
-    for (int j = 0; j < jointCount_; ++j) ws.canonicalPos[j] = frame_.toCanonical(ws.worldPos[j]);
+  // Forward kinematics for the joints marked in ws.moved and those below them, among the joints the
+  // targets and DOFs depend on (the only ones solve() reads); clears the marks.
+  auto updateMoved = [&] {
+    for (const auto [j, p] : solvedJoints_) {
+      if (p >= 0 && ws.moved[p]) ws.moved[j] = 1;
+      if (!ws.moved[j]) continue;
+      ws.worldPos[j] = p >= 0 ? ws.worldPos[p] + ws.worldRot[p] * translations[j] : translations[j];
+      ws.worldRot[j] = p >= 0 ? ws.worldRot[p] * rotations[j] : rotations[j];
+      ws.canonicalPos[j] = frame_.toCanonical(ws.worldPos[j]);
+    }
+    for (const JointLink& l : solvedJoints_) ws.moved[l.joint] = 0;
   };
   auto canon = [&](int j) -> const Vec3& { return ws.canonicalPos[j]; };
-  fk();
+  for (const JointLink& l : solvedJoints_) ws.moved[l.joint] = 1;
+  updateMoved();
 
-  // g1: shift the pelvis joint, expressed in its parent's frame.
+  // g1: shift the pelvis joint, expressed in its parent's frame. Everything below it moves by the
+  // same offset and turns not at all.
   {
-    const Vec3 deltaNative = canonicalToNativeDir(targets.pelvis - canon(pelvis_)) / frame_.metresPerUnit;
+    const Vec3 deltaCanonical = targets.pelvis - canon(pelvis_);
+    const Vec3 deltaNative = canonicalToNativeDir(deltaCanonical) / frame_.metresPerUnit;
     const int parent = T::parent(skeleton, pelvis_);
     translations[pelvis_] += parent >= 0 ? glm::conjugate(ws.worldRot[parent]) * deltaNative : deltaNative;
-    fk();
+    ws.moved[pelvis_] = 1;
+    for (const auto [j, p] : solvedJoints_) {
+      if (p >= 0 && ws.moved[p]) ws.moved[j] = 1;
+      if (!ws.moved[j]) continue;
+      ws.worldPos[j] += deltaNative;
+      ws.canonicalPos[j] += deltaCanonical;
+    }
+    for (const JointLink& l : solvedJoints_) ws.moved[l.joint] = 0;
   }
 
   // Hinge axes and flexion ranges from the seed pose; the range always contains the seed angle.
@@ -427,8 +447,9 @@ IkReport JacobianIkSolver<S>::solve(const S& skeleton, std::span<Vec3> translati
     const double wanted = std::clamp(kPi - std::acos(cosInterior), ws.hingeLo[k], ws.hingeHi[k]);
     rotations[d.joint] = glm::normalize(axisAngle(ws.hingeAxisLocal[k], wanted - ws.hingeAngle[k]) * rotations[d.joint]);
     ws.hingeAngle[k] = wanted;
+    ws.moved[d.joint] = 1;
   }
-  fk();
+  updateMoved();
 
   const double unit = 1.0 / bodyFactor_;  // work in units of s metres so damping means the same for every body
   const double tolerance = settings_.tolerance;
@@ -544,16 +565,8 @@ IkReport JacobianIkSolver<S>::solve(const S& skeleton, std::span<Vec3> translati
       }
       ws.moved[d.joint] = 1;
     }
-    // Forward kinematics again for what moved: the joints below a turned joint, among those the
-    // targets and DOFs depend on (a converged leg, the head and the toes keep their positions).
-    for (const auto [j, p] : solvedJoints_) {
-      if (p >= 0 && ws.moved[p]) ws.moved[j] = 1;
-      if (!ws.moved[j]) continue;
-      ws.worldPos[j] = p >= 0 ? ws.worldPos[p] + ws.worldRot[p] * translations[j] : translations[j];
-      ws.worldRot[j] = p >= 0 ? ws.worldRot[p] * rotations[j] : rotations[j];
-      ws.canonicalPos[j] = frame_.toCanonical(ws.worldPos[j]);
-    }
-    for (const JointLink& l : solvedJoints_) ws.moved[l.joint] = 0;
+    // Forward kinematics again for what moved (a converged leg keeps its positions).
+    updateMoved();
   }
 
   // The steps' quaternions are unit to rounding; renormalise once rather than every iteration.
@@ -570,14 +583,12 @@ IkReport JacobianIkSolver<S>::solve(const S& skeleton, std::span<Vec3> translati
 }
 
 template <HumanoidSkeleton S>
-void JacobianIkSolver<S>::setNeckPitch(const S& skeleton, std::span<const Vec3> translations, std::span<Quat> rotations,
-                                       const HeadingFrame& heading, double pitch, IkWorkspace& ws, double weight) const {
-  using T = SkeletonTraits<S>;
-  if (!ws.fits(jointCount_, dofColumns_, slots_.size())) ws.prepare(*this);
-  forwardKinematics(skeleton, translations, std::span<const Quat>(rotations.data(), rotations.size()), ws.worldPos, ws.worldRot);
-  const int parent = T::parent(skeleton, neck_);
+void JacobianIkSolver<S>::setNeckPitch(std::span<Quat> rotations, const HeadingFrame& heading, double pitch, double weight) const {
+  Quat parentWorld(1, 0, 0, 0);  // the product forward kinematics forms, in the same order
+  for (std::size_t i = 0; i < neckAncestors_.size(); ++i)
+    parentWorld = i == 0 ? rotations[neckAncestors_[i]] : parentWorld * rotations[neckAncestors_[i]];
   const Vec3 lateralNative = canonicalToNativeDir(heading.right);
-  const Vec3 axis = glm::normalize(parent >= 0 ? glm::conjugate(ws.worldRot[parent]) * lateralNative : lateralNative);
+  const Vec3 axis = glm::normalize(neckAncestors_.empty() ? lateralNative : glm::conjugate(parentWorld) * lateralNative);
   // Swing-twist about the parent-frame axis: q = twist * swing; the twist is the current pitch.
   Quat q = glm::normalize(rotations[neck_]);
   const Vec3 v(q.x, q.y, q.z);
