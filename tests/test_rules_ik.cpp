@@ -264,10 +264,11 @@ TEST_CASE("IK: the envelope L D L' solve matches a dense Cholesky solve", "[ik]"
 
 TEST_CASE("IK: the arrowhead solve (limbs folded into the trunk) matches a dense Cholesky solve", "[ik]") {
   // limbs x 4 columns that share no target with each other, then a trunk that moves every target:
-  // the upper body (2 arms, 2 or 5 spine joints), an arm-only body, and a leg (one limb, no trunk).
+  // the upper body (2 arms, 2 or 5 spine joints), an arm-only body, a leg (one limb, no trunk), and
+  // trunks of 4 and 7 columns (not whole joints: scalar pivots there).
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  const std::pair<int, int> shapes[] = {{2, 6}, {2, 15}, {2, 0}, {1, 0}, {1, 3}};
+  const std::pair<int, int> shapes[] = {{2, 6}, {2, 15}, {2, 0}, {1, 0}, {1, 3}, {1, 4}, {2, 7}};
   for (const auto [limbs, trunk] : shapes) {
     const int n = limbs * detail::kLimbColumns + trunk, rows = 6 * limbs + 3;
     Eigen::MatrixXd j = Eigen::MatrixXd::Zero(rows, n);
@@ -288,9 +289,9 @@ TEST_CASE("IK: the arrowhead solve (limbs folded into the trunk) matches a dense
     REQUIRE(detail::arrowheadSolveInPlace(packed.data(), n, limbs, x.data()));
     CHECK((x - expected).cwiseAbs().maxCoeff() < 1e-12 * expected.cwiseAbs().maxCoeff());
   }
-  // Not positive definite, in a limb and in the trunk: reported, not solved.
-  for (int broken : {1, 5}) {
-    const int n = 6;
+  // Not positive definite, in a limb (its last three columns; its first, below) and in the trunk
+  // (3 x 3 pivots, scalar pivots): reported, not solved.
+  for (const auto [n, broken] : std::initializer_list<std::pair<int, int>>{{6, 1}, {6, 3}, {7, 6}, {6, 5}}) {
     std::vector<double> a(n * n, 0.0);
     for (int i = 0; i < n; ++i) a[i * n + i] = 1.0;
     a[broken * n + broken - 1] = 2.0;  // a 2 x 2 minor [[1, 2], [2, 1]]
@@ -298,6 +299,9 @@ TEST_CASE("IK: the arrowhead solve (limbs folded into the trunk) matches a dense
     INFO("broken row " << broken);
     CHECK_FALSE(detail::arrowheadSolveInPlace(a.data(), n, 1, rhs.data()));
   }
+  std::vector<double> negative(16, 0.0), rhs(4, 1.0);
+  for (int i = 0; i < 4; ++i) negative[i * 4 + i] = i == 0 ? -1.0 : 1.0;
+  CHECK_FALSE(detail::arrowheadSolveInPlace(negative.data(), 4, 1, rhs.data()));
 }
 
 TEST_CASE("IK: a longer spine solves the same way; too many DOFs in one block is an error", "[ik]") {

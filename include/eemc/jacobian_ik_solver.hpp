@@ -75,7 +75,6 @@ class JacobianIkSolver {
     solver.settings_ = settings;
     solver.jointCount_ = T::jointCount(skeleton);
     solver.frame_ = canonicalFrameOf(skeleton);
-    solver.toCanonical_ = solver.frame_.rotationToCanonical();
     solver.bodyFactor_ = bodyScaleOf(skeleton) / kReferenceBodyScale;
     auto role = [&](Role r) { return T::roleJoint(skeleton, r); };
     solver.pelvis_ = role(Role::kPelvis);
@@ -295,13 +294,12 @@ class JacobianIkSolver {
     dofColumns_ += hinge ? 1 : 3;
     dofs_.push_back(d);
   }
-  Vec3 nativeToCanonicalDir(const Vec3& v) const { return toCanonical_ * v; }
-  Vec3 canonicalToNativeDir(const Vec3& v) const { return glm::conjugate(toCanonical_) * v; }
+  Vec3 nativeToCanonicalDir(const Vec3& v) const { return frame_.directionToCanonical(v); }
+  Vec3 canonicalToNativeDir(const Vec3& v) const { return frame_.directionFromCanonical(v); }
 
   IkSettings settings_;
   int jointCount_ = 0;
   CanonicalFrame frame_;
-  Quat toCanonical_{1, 0, 0, 0};
   double bodyFactor_ = 1.0;
   int pelvis_ = -1, neck_ = -1;
   std::array<int, kIkTargetCount> effectors_{};

@@ -60,22 +60,24 @@ struct CanonicalFrame {
   Axis up = Axis::kY;
   double metresPerUnit = 1.0;
 
-  Vec3 toCanonical(const Vec3& p) const {
-    switch (up) {
-      case Axis::kY: return p * metresPerUnit;
-      case Axis::kZ: return Vec3(p.x, p.z, -p.y) * metresPerUnit;   // rotate -90° about X
-      case Axis::kX: return Vec3(-p.y, p.x, p.z) * metresPerUnit;   // rotate +90° about Z
-    }
-    return p * metresPerUnit;
-  }
-  Vec3 fromCanonical(const Vec3& c) const {
-    const Vec3 p = c / metresPerUnit;
+  Vec3 toCanonical(const Vec3& p) const { return directionToCanonical(p) * metresPerUnit; }
+  Vec3 fromCanonical(const Vec3& c) const { return directionFromCanonical(c / metresPerUnit); }
+  // The rotation alone (an exact permutation with signs), for directions.
+  Vec3 directionToCanonical(const Vec3& p) const {
     switch (up) {
       case Axis::kY: return p;
-      case Axis::kZ: return Vec3(p.x, -p.z, p.y);
-      case Axis::kX: return Vec3(p.y, -p.x, p.z);
+      case Axis::kZ: return Vec3(p.x, p.z, -p.y);  // rotate -90° about X
+      case Axis::kX: return Vec3(-p.y, p.x, p.z);  // rotate +90° about Z
     }
     return p;
+  }
+  Vec3 directionFromCanonical(const Vec3& c) const {
+    switch (up) {
+      case Axis::kY: return c;
+      case Axis::kZ: return Vec3(c.x, -c.z, c.y);
+      case Axis::kX: return Vec3(c.y, -c.x, c.z);
+    }
+    return c;
   }
   // The same rotation as a quaternion, for converting orientations.
   Quat rotationToCanonical() const {
