@@ -271,7 +271,8 @@ class JacobianIkSolver {
     for (int t = 0; t < kIkTargetCount; ++t) {
       const int first = static_cast<int>(slots_.size());
       const Block& blk = blocks_[targetBlock_[t]];
-      for (int k : targetDofs[t]) slots_.push_back({t, k, dofs_[k].column - blk.col0, dofs_[k].hinge});
+      for (int k : targetDofs[t])
+        slots_.push_back({t, k, dofs_[k].column - blk.col0, dofs_[k].hinge, targetBlock_[t], effectors_[t], dofs_[k].joint, dofs_[k].column});
       for (int i = first; i < static_cast<int>(slots_.size()); ++i)
         for (int j = first; j <= i; ++j) {  // columns ascend along a target's slots: (i, j) is in the lower triangle
           const LeverSlot &si = slots_[i], &sj = slots_[j];
@@ -319,6 +320,7 @@ class JacobianIkSolver {
   struct LeverSlot {
     int target, dof, column;  // column: block-local
     bool hinge;
+    int block, effector, joint, gradientIndex;  // cached: targetBlock_[target], effectors_[target], the DOF's joint and column
   };
   struct SlotPair {
     int i, j;    // slots of one target; kFreeHinge: i the free joint, j the hinge
@@ -496,11 +498,10 @@ IkReport JacobianIkSolver<S>::solve(const S& skeleton, std::span<Vec3> translati
     Vec3* c = ws.hingeColumn.data();
     for (std::size_t i = 0; i < slots_.size(); ++i) {
       const LeverSlot& sl = slots_[i];
-      const int b = targetBlock_[sl.target];
-      if (!active[b]) continue;
+      if (!active[sl.block]) continue;
       const Vec3& e = ws.error[sl.target];
-      double* g = ws.gradient.data() + blocks_[b].col0 + sl.column;
-      r[i] = (canon(effectors_[sl.target]) - canon(dofs_[sl.dof].joint)) * unit;
+      double* g = ws.gradient.data() + sl.gradientIndex;
+      r[i] = (canon(sl.effector) - canon(sl.joint)) * unit;
       if (sl.hinge) {
         c[i] = glm::cross(ws.hingeAxisCanonical[sl.dof], r[i]);
         g[0] += glm::dot(c[i], e);
