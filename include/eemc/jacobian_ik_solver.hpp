@@ -378,17 +378,21 @@ IkReport JacobianIkSolver<S>::solve(const S& skeleton, std::span<Vec3> translati
   using T = SkeletonTraits<S>;
   IkReport report;
   if (!ws.fits(jointCount_, dofColumns_, slots_.size())) ws.prepare(*this);
-  // Forward kinematics for the joints marked in ws.moved and those below them, among the joints the
-  // targets and DOFs depend on (the only ones solve() reads); clears the marks.
-  auto updateMoved = [&] {
+  // Visits the joints marked in ws.moved and those below them, among the joints the targets and
+  // DOFs depend on (the only ones solve() reads), parents first; clears the marks.
+  auto forMoved = [&](auto&& visit) {
     for (const auto [j, p] : solvedJoints_) {
       if (p >= 0 && ws.moved[p]) ws.moved[j] = 1;
-      if (!ws.moved[j]) continue;
+      if (ws.moved[j]) visit(j, p);
+    }
+    for (const JointLink& l : solvedJoints_) ws.moved[l.joint] = 0;
+  };
+  auto updateMoved = [&] {  // forward kinematics for what moved
+    forMoved([&](int j, int p) {
       ws.worldPos[j] = p >= 0 ? ws.worldPos[p] + ws.worldRot[p] * translations[j] : translations[j];
       ws.worldRot[j] = p >= 0 ? ws.worldRot[p] * rotations[j] : rotations[j];
       ws.canonicalPos[j] = frame_.toCanonical(ws.worldPos[j]);
-    }
-    for (const JointLink& l : solvedJoints_) ws.moved[l.joint] = 0;
+    });
   };
   auto canon = [&](int j) -> const Vec3& { return ws.canonicalPos[j]; };
   for (const JointLink& l : solvedJoints_) ws.moved[l.joint] = 1;
@@ -402,13 +406,10 @@ IkReport JacobianIkSolver<S>::solve(const S& skeleton, std::span<Vec3> translati
     const int parent = T::parent(skeleton, pelvis_);
     translations[pelvis_] += parent >= 0 ? glm::conjugate(ws.worldRot[parent]) * deltaNative : deltaNative;
     ws.moved[pelvis_] = 1;
-    for (const auto [j, p] : solvedJoints_) {
-      if (p >= 0 && ws.moved[p]) ws.moved[j] = 1;
-      if (!ws.moved[j]) continue;
+    forMoved([&](int j, int) {
       ws.worldPos[j] += deltaNative;
       ws.canonicalPos[j] += deltaCanonical;
-    }
-    for (const JointLink& l : solvedJoints_) ws.moved[l.joint] = 0;
+    });
   }
 
   // Hinge axes and flexion ranges from the seed pose; the range always contains the seed angle.
