@@ -304,6 +304,20 @@ TEST_CASE("IK: the arrowhead solve (limbs folded into the trunk) matches a dense
   CHECK_FALSE(detail::arrowheadSolveInPlace(negative.data(), 4, 1, rhs.data()));
 }
 
+// From `base`, a nearly undamped solver reaches the targets of `goal` (a pose of the same skeleton).
+void checkLightlyDampedSolveReaches(const Skeleton& s, const Pose& base, const Pose& goal) {
+  IkSettings light;
+  light.damping = 1e-6;
+  auto solver = JacobianIkSolver<Skeleton>::create(s, light);
+  REQUIRE(solver.ok());
+  IkWorkspace ws;
+  Pose out = base;
+  const IkReport rep = solver->solve(s, out.translations, out.rotations, targetsAt(frameOf(s, goal)), frameOf(s, base).heading, ws);
+  INFO(rep.iterations << " iterations, residual " << rep.maxError);
+  CHECK(rep.converged);
+  CHECK(rep.hingeViolations == 0);
+}
+
 TEST_CASE("IK: a longer spine solves the same way; too many DOFs in one block is an error", "[ik]") {
   const BvhClip clip = makeSampleWalk();
   const Skeleton longer = withLongerSpine(clip.skeleton, 3);
@@ -319,7 +333,6 @@ TEST_CASE("IK: a longer spine solves the same way; too many DOFs in one block is
     base.rotations[j] = extra ? Quat(1, 0, 0, 0) : orig.rotations[o];
     if (!extra) ++o;
   }
-  const Frame start = frameOf(longer, base);
   Pose goal = base;
   for (int e = 0; e < 3; ++e) {
     const int j = longer.findJoint("SpineExtra" + std::to_string(e));
@@ -327,18 +340,7 @@ TEST_CASE("IK: a longer spine solves the same way; too many DOFs in one block is
   }
   const int arm = longer.findJoint("UpperArm_L");
   goal.rotations[arm] = axisAngle(Vec3(0, 0, 1), degToRad(20.0)) * goal.rotations[arm];
-  const Frame g = frameOf(longer, goal);
-  const IkTargets targets = targetsAt(g);
-  IkSettings light;
-  light.damping = 1e-6;
-  auto exact = JacobianIkSolver<Skeleton>::create(longer, light);
-  REQUIRE(exact.ok());
-  IkWorkspace ws;
-  Pose out = base;
-  const IkReport rep = exact->solve(longer, out.translations, out.rotations, targets, start.heading, ws);
-  INFO(rep.iterations << " iterations, residual " << rep.maxError);
-  CHECK(rep.converged);
-  CHECK(rep.hingeViolations == 0);
+  checkLightlyDampedSolveReaches(longer, base, goal);
 
   auto tooLong = JacobianIkSolver<Skeleton>::create(withLongerSpine(clip.skeleton, 20));
   REQUIRE_FALSE(tooLong.ok());
@@ -366,17 +368,7 @@ TEST_CASE("IK: legs that hang from the spine (one coupled block) still solve", "
   const int knee = coupled.findJoint("LowerLeg_R"), arm = coupled.findJoint("UpperArm_L");
   goal.rotations[knee] = axisAngle(Vec3(1, 0, 0), degToRad(15.0)) * goal.rotations[knee];
   goal.rotations[arm] = axisAngle(Vec3(0, 0, 1), degToRad(20.0)) * goal.rotations[arm];
-  const Frame start = frameOf(coupled, base), g = frameOf(coupled, goal);
-  IkSettings light;
-  light.damping = 1e-6;
-  auto solver = JacobianIkSolver<Skeleton>::create(coupled, light);
-  REQUIRE(solver.ok());
-  IkWorkspace ws;
-  Pose out = base;
-  const IkReport rep = solver->solve(coupled, out.translations, out.rotations, targetsAt(g), start.heading, ws);
-  INFO(rep.iterations << " iterations, residual " << rep.maxError);
-  CHECK(rep.converged);
-  CHECK(rep.hingeViolations == 0);
+  checkLightlyDampedSolveReaches(coupled, base, goal);
 }
 
 TEST_CASE("IK: the pelvis shift keeps the feet planted", "[ik][rules]") {
