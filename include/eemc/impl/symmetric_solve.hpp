@@ -1,7 +1,6 @@
 #pragma once
 // Small symmetric positive definite solves for the IK's normal equations (J'J + lambda I) x = J'e.
 // Matrices are a row-major lower triangle with a row stride; nothing here allocates.
-#include <algorithm>
 
 namespace eemc::detail {
 
