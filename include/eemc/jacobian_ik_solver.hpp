@@ -284,6 +284,42 @@ class JacobianIkSolver {
           else kinds[kFreeFree].push_back({i, j, offset, 0});
         }
     }
+    // The first pair to reach its J'J cells stores, the later ones add (all first pairs go before the
+    // rest, each list keeping its order, so every cell sums in the same order). A block whose solve
+    // reads only cells some pair writes then needs no clearing each iteration.
+    for (int b = 0; b < blockCount_; ++b) {
+      Block& blk = blocks_[b];
+      const int n = blk.cols;
+      std::vector<char> written(static_cast<std::size_t>(n) * n, 0);
+      for (int kind = 0; kind < 3; ++kind) {
+        std::vector<SlotPair>& list = pairs_[b][kind];
+        std::vector<SlotPair> first, rest;
+        for (const SlotPair& p : list) {
+          const bool isFirst = !written[p.offset];
+          (isFirst ? first : rest).push_back(p);
+          if (!isFirst) continue;
+          if (kind == kFreeFree)
+            for (int a = 0; a < 3; ++a) std::fill_n(written.begin() + p.offset + a * n, 3, 1);
+          else if (kind == kFreeHinge)
+            for (int a = 0; a < 3; ++a) written[p.offset + a * p.stride] = 1;
+          else
+            written[p.offset] = 1;
+        }
+        firstPairs_[b][kind] = static_cast<int>(first.size());
+        list = first;
+        list.insert(list.end(), rest.begin(), rest.end());
+      }
+      auto read = [&](int row, int col) { return !written[static_cast<std::size_t>(row) * n + col]; };
+      bool unwritten = false;
+      const int t0 = blk.limbs * detail::kLimbColumns;
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j <= i; ++j) {
+          const bool inRead = blk.limbs > 0 ? (i >= t0 || j >= i / detail::kLimbColumns * detail::kLimbColumns)  // trunk rows; a limb's own block
+                                             : j >= rowStart_[blk.col0 + i];
+          if (inRead && read(i, j)) unwritten = true;
+        }
+      blk.clearEachIteration = unwritten;
+    }
   }
 
   void addDof(int joint, bool hinge, Vec3 fallback) {
@@ -308,6 +344,7 @@ class JacobianIkSolver {
   struct Block {
     int col0 = 0, cols = 0, row0 = 0, rows = 0;
     int limbs = 0;  // > 0: J'J has the arrowhead shape (limbs, then the trunk) that arrowheadSolveInPlace takes
+    bool clearEachIteration = true;  // the solve reads J'J cells that no pair writes
   };
   std::array<Block, 3> blocks_{};
   std::array<int, kIkTargetCount> targetBlock_{};
@@ -329,7 +366,8 @@ class JacobianIkSolver {
   };
   enum PairKind { kFreeFree, kFreeHinge, kHingeHinge };
   std::vector<LeverSlot> slots_;
-  std::array<std::array<std::vector<SlotPair>, 3>, 3> pairs_;  // per block, per kind
+  std::array<std::array<std::vector<SlotPair>, 3>, 3> pairs_;  // per block, per kind: the first to reach their cells, then the rest
+  std::array<std::array<int, 3>, 3> firstPairs_{};
   std::vector<int> rowStart_;  // per column: the first column of its block's row that can be non-zero, block-local
   int blockCount_ = 0;
   int dofColumns_ = 0;
@@ -493,7 +531,8 @@ IkReport JacobianIkSolver<S>::solve(const S& skeleton, std::span<Vec3> translati
       const Block& blk = blocks_[b];
       double* g = ws.gradient.data() + blk.col0;
       std::fill(g, g + blk.cols, 0.0);
-      if (active[b]) std::fill(ws.normal.data() + blockOffset_[b], ws.normal.data() + blockOffset_[b] + blk.cols * blk.cols, 0.0);
+      if (active[b] && blk.clearEachIteration)
+        std::fill(ws.normal.data() + blockOffset_[b], ws.normal.data() + blockOffset_[b] + blk.cols * blk.cols, 0.0);
     }
     Vec3* r = ws.lever.data();
     Vec3* c = ws.hingeColumn.data();
@@ -515,20 +554,28 @@ IkReport JacobianIkSolver<S>::solve(const S& skeleton, std::span<Vec3> translati
       if (!active[b]) continue;
       const int n = blocks_[b].cols;
       double* N = ws.normal.data() + blockOffset_[b];
-      for (const SlotPair& p : pairs_[b][kFreeFree]) {
+      // old(x): what a cell holds before this pair adds to it; 0 for the first pair to reach it.
+      auto addPairs = [&](int kind, auto&& add) {
+        const std::vector<SlotPair>& list = pairs_[b][kind];
+        const int first = firstPairs_[b][kind];
+        for (int q = 0; q < first; ++q) add(list[q], [](double) { return 0.0; });
+        for (int q = first; q < static_cast<int>(list.size()); ++q) add(list[q], [](double x) { return x; });
+      };
+      addPairs(kFreeFree, [&](const SlotPair& p, auto old) {
         const Vec3 ri = r[p.i], rj = r[p.j];
         const double dot = glm::dot(ri, rj);
         for (int a = 0; a < 3; ++a) {
           double* row = N + p.offset + a * n;
-          row[0] -= rj[a] * ri.x, row[1] -= rj[a] * ri.y, row[2] -= rj[a] * ri.z;
+          row[0] = old(row[0]) - rj[a] * ri.x, row[1] = old(row[1]) - rj[a] * ri.y, row[2] = old(row[2]) - rj[a] * ri.z;
           row[a] += dot;
         }
-      }
-      for (const SlotPair& p : pairs_[b][kFreeHinge]) {
+      });
+      addPairs(kFreeHinge, [&](const SlotPair& p, auto old) {
         const Vec3 v = glm::cross(r[p.i], c[p.j]);
-        N[p.offset] += v.x, N[p.offset + p.stride] += v.y, N[p.offset + 2 * p.stride] += v.z;
-      }
-      for (const SlotPair& p : pairs_[b][kHingeHinge]) N[p.offset] += glm::dot(c[p.i], c[p.j]);
+        double* cell = N + p.offset;
+        cell[0] = old(cell[0]) + v.x, cell[p.stride] = old(cell[p.stride]) + v.y, cell[2 * p.stride] = old(cell[2 * p.stride]) + v.z;
+      });
+      addPairs(kHingeHinge, [&](const SlotPair& p, auto old) { N[p.offset] = old(N[p.offset]) + glm::dot(c[p.i], c[p.j]); });
     }
     for (int b = 0; b < blockCount_; ++b) {
       if (!active[b]) continue;
