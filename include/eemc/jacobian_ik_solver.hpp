@@ -161,13 +161,18 @@ class JacobianIkSolver {
   // Which block each target belongs to when the structure allows blocks: upper body, left leg, right leg.
   static constexpr int kTargetGroup[kIkTargetCount] = {0, 0, 0, 0, 0, 1, 2};
   // Columns in skeleton post-order (a joint after everything below it), upper body before the legs.
-  // Eliminating a limb's joints before the spine it hangs from creates no fill-in in the factor, and the two arms' rows never meet, so the envelope factorisation below skips the zeros
-  // between them and the two arms' eliminations do not wait for each other.
+  // Eliminating a limb's joints before the spine it hangs from creates no fill-in, and the two arms'
+  // rows never meet: J'J takes the arrowhead shape (limbs, then the trunk) of arrowheadSolveInPlace.
   void orderChildrenFirst(const S& skeleton) {
     using T = SkeletonTraits<S>;
     std::vector<std::vector<int>> children(jointCount_);
     std::vector<int> roots, post(jointCount_, 0);
     for (int j = 0; j < jointCount_; ++j) (T::parent(skeleton, j) >= 0 ? children[T::parent(skeleton, j)] : roots).push_back(j);
+    // The neck's own branch last among its siblings: spine joints above the arms' branch point (a
+    // chest - upper chest - neck chain) then come after the arms, which stay limbs of the arrowhead.
+    std::vector<char> holdsNeck(jointCount_, 0);
+    for (int j = neck_; j >= 0; j = T::parent(skeleton, j)) holdsNeck[j] = 1;
+    for (auto& list : children) std::stable_partition(list.begin(), list.end(), [&](int c) { return !holdsNeck[c]; });
     int next = 0;
     std::vector<std::pair<int, std::size_t>> stack;  // (joint, children visited)
     for (int r : roots) {
@@ -253,15 +258,20 @@ class JacobianIkSolver {
           start = std::min(start, first);
         }
     }
-    // Arrowhead: leading groups of kLimbColumns columns whose rows start at the group (no coupling to
-    // the columns before), then the rest; the rest is solved densely, so its rows may start anywhere.
+    // Arrowhead: leading limbs (a hinge, then a free joint: kLimbColumns columns) whose rows start at
+    // the limb (no coupling to the columns before), then the rest; the rest is solved densely, so its
+    // rows may start anywhere.
+    std::vector<char> hingeColumn(dofColumns_, 0), freeColumn(dofColumns_, 0);
+    for (const Dof& d : dofs_) (d.hinge ? hingeColumn : freeColumn)[d.column] = 1;
     for (int b = 0; b < blockCount_; ++b) {
       Block& blk = blocks_[b];
       const int* start = rowStart_.data() + blk.col0;
+      auto isLimb = [&](int c) {
+        return c + detail::kLimbColumns <= blk.cols && hingeColumn[blk.col0 + c] && freeColumn[blk.col0 + c + 1] &&
+               std::all_of(start + c, start + c + detail::kLimbColumns, [c](int s) { return s == c; });
+      };
       int c = 0;
-      while (c + detail::kLimbColumns <= blk.cols &&
-             std::all_of(start + c, start + c + detail::kLimbColumns, [c](int s) { return s == c; }))
-        c += detail::kLimbColumns;
+      while (isLimb(c)) c += detail::kLimbColumns;
       blk.limbs = c / detail::kLimbColumns;
     }
     // One lever slot per (target, DOF that moves it), and each block's pairs of slots that share a
