@@ -123,7 +123,8 @@ class JacobianIkSolver {
       for (int j = 0; j < solver.jointCount_; ++j)
         if (needed[j]) solver.solvedJoints_.push_back({j, T::parent(skeleton, j)});
     }
-    for (int p = T::parent(skeleton, solver.neck_); p >= 0; p = T::parent(skeleton, p)) solver.neckAncestors_.insert(solver.neckAncestors_.begin(), p);
+    for (int p = T::parent(skeleton, solver.neck_); p >= 0; p = T::parent(skeleton, p)) solver.neckAncestors_.push_back(p);
+    std::reverse(solver.neckAncestors_.begin(), solver.neckAncestors_.end());
     for (int b = 0; b < solver.blockCount_; ++b)
       if (solver.blocks_[b].cols > detail::kMaxBlockColumns)
         return makeError(ErrorCode::kValidationError, "IK: " + std::to_string(solver.blocks_[b].cols) + " degrees of freedom in one block; at most " +
@@ -642,10 +643,8 @@ IkReport JacobianIkSolver<S>::solve(const S& skeleton, std::span<Vec3> translati
 template <HumanoidSkeleton S>
 void JacobianIkSolver<S>::setNeckPitch(std::span<Quat> rotations, const HeadingFrame& heading, double pitch, double weight) const {
   Quat parentWorld(1, 0, 0, 0);  // the product forward kinematics forms, in the same order
-  for (std::size_t i = 0; i < neckAncestors_.size(); ++i)
-    parentWorld = i == 0 ? rotations[neckAncestors_[i]] : parentWorld * rotations[neckAncestors_[i]];
-  const Vec3 lateralNative = canonicalToNativeDir(heading.right);
-  const Vec3 axis = glm::normalize(neckAncestors_.empty() ? lateralNative : glm::conjugate(parentWorld) * lateralNative);
+  for (int a : neckAncestors_) parentWorld = parentWorld * rotations[a];
+  const Vec3 axis = glm::normalize(glm::conjugate(parentWorld) * canonicalToNativeDir(heading.right));
   // Swing-twist about the parent-frame axis: q = twist * swing; the twist is the current pitch.
   Quat q = glm::normalize(rotations[neck_]);
   const Vec3 v(q.x, q.y, q.z);
