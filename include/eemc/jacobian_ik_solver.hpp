@@ -207,7 +207,6 @@ class JacobianIkSolver {
   // diagonal: upper body (neck, wrists, elbows), left leg, right leg. Solving the blocks apart gives
   // the same step for a third of the work. Any other structure falls back to one block.
   void findBlocks() {
-    const int rowStart[3] = {0, 15, 18}, rowCount[3] = {15, 3, 3};
     int prevGroup = 0, colStart[3] = {0, 0, 0}, cols[3] = {0, 0, 0};
     bool ok = true;
     for (const Dof& d : dofs_) {
@@ -229,14 +228,14 @@ class JacobianIkSolver {
       for (int g = 0; g < 3; ++g)
         if (cols[g] > 0) {
           blockOfGroup[g] = blockCount_;
-          blocks_[blockCount_++] = {colStart[g], cols[g], rowStart[g], rowCount[g]};
+          blocks_[blockCount_++] = {colStart[g], cols[g]};
         }
       for (int t = 0; t < kIkTargetCount; ++t) targetBlock_[t] = blockOfGroup[kTargetGroup[t]];
       for (Dof& d : dofs_)
         for (int t = 0; t < kIkTargetCount; ++t)
           if (d.affects[t]) d.block = targetBlock_[t];
     } else {
-      blocks_[blockCount_++] = {0, dofColumns_, 0, 3 * kIkTargetCount};
+      blocks_[blockCount_++] = {0, dofColumns_};
       for (Dof& d : dofs_) d.block = 0;
     }
     for (int b = 0, offset = 0; b < blockCount_; ++b) {
@@ -353,7 +352,7 @@ class JacobianIkSolver {
   std::array<int, kIkTargetCount> effectors_{};
   std::vector<Dof> dofs_;
   struct Block {
-    int col0 = 0, cols = 0, row0 = 0, rows = 0;
+    int col0 = 0, cols = 0;  // its columns of J'J
     int limbs = 0;  // > 0: J'J has the arrowhead shape (limbs, then the trunk) that arrowheadSolveInPlace takes
     bool clearEachIteration = true;  // the solve reads J'J cells that no pair writes
   };
