@@ -319,14 +319,11 @@ class JacobianIkSolver {
         list = first;
         list.insert(list.end(), rest.begin(), rest.end());
       }
-      auto read = [&](int row, int col) { return !written[static_cast<std::size_t>(row) * n + col]; };
       bool unwritten = false;
-      const int t0 = blk.limbs * detail::kLimbColumns;
       for (int i = 0; i < n; ++i)
         for (int j = 0; j <= i; ++j) {
-          const bool inRead = blk.limbs > 0 ? (i >= t0 || j >= i / detail::kLimbColumns * detail::kLimbColumns)  // trunk rows; a limb's own block
-                                             : j >= rowStart_[blk.col0 + i];
-          if (inRead && read(i, j)) unwritten = true;
+          const bool read = blk.limbs > 0 ? detail::arrowheadReads(i, j, blk.limbs) : j >= rowStart_[blk.col0 + i];
+          if (read && !written[static_cast<std::size_t>(i) * n + j]) unwritten = true;
         }
       blk.clearEachIteration = unwritten;
     }

@@ -164,4 +164,10 @@ inline bool arrowheadSolveInPlace(double* a, int n, int limbCount, double* b) {
   return true;
 }
 
+// Whether arrowheadSolveInPlace reads the lower-triangle cell (row, col <= row): a limb's rows read
+// their own block only, the trunk's rows every cell up to the diagonal.
+inline bool arrowheadReads(int row, int col, int limbCount) {
+  return row >= limbCount * kLimbColumns || col >= row / kLimbColumns * kLimbColumns;
+}
+
 }  // namespace eemc::detail
