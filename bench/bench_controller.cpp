@@ -36,9 +36,11 @@ std::vector<eemc::Pose> posesOf(const eemc::BvhClip& c) {
   return poses;
 }
 
-// A controller that has seen `warmup` frames and shows a fully blended Sad edit.
-eemc::EmotionController<eemc::Skeleton> editedController(int warmup = 90) {
-  auto ctl = eemc::EmotionController<eemc::Skeleton>::create(clip().skeleton, models()).value();
+// A controller that has seen `warmup` frames and shows a fully blended Sad edit; a sibling of
+// `prototype` when given (sharing its IK tables, as a crowd of one rig should).
+eemc::EmotionController<eemc::Skeleton> editedController(int warmup = 90,
+                                                          const eemc::EmotionController<eemc::Skeleton>* prototype = nullptr) {
+  auto ctl = prototype ? prototype->sibling() : eemc::EmotionController<eemc::Skeleton>::create(clip().skeleton, models()).value();
   eemc::Pose in(clip().skeleton.jointCount()), out(clip().skeleton.jointCount());
   for (int f = 0; f < warmup; ++f) {
     if (f == 40) (void)ctl.setTargetPAD(-0.6f, -0.4f, -0.3f);
@@ -104,12 +106,15 @@ void BM_SetTargetPAD(benchmark::State& state) {
 }
 BENCHMARK(BM_SetTargetPAD)->Unit(benchmark::kMicrosecond);
 
-void BM_Crowd(benchmark::State& state) {
+// 1,000 characters of one rig, each a sibling of one prototype (sharing its IK tables), each shown the
+// Sad edit, spread over 30 keyframe phases. BM_CrowdSeparate builds each with its own create().
+void runCrowd(benchmark::State& state, bool siblings) {
   if (!models()) { state.SkipWithError("models/eemc-models.json not loadable"); return; }
   const int n = static_cast<int>(state.range(0));
+  const auto prototype = eemc::EmotionController<eemc::Skeleton>::create(clip().skeleton, models()).value();
   std::vector<eemc::EmotionController<eemc::Skeleton>> crowd;
   crowd.reserve(n);
-  for (int i = 0; i < n; ++i) crowd.push_back(editedController(60 + i % 30));
+  for (int i = 0; i < n; ++i) crowd.push_back(editedController(60 + i % 30, siblings ? &prototype : nullptr));
   const std::vector<eemc::Pose> poses = posesOf(clip());
   eemc::Pose out(clip().skeleton.jointCount());
   std::size_t f = 100;
@@ -119,7 +124,10 @@ void BM_Crowd(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations() * n);
 }
+void BM_Crowd(benchmark::State& state) { runCrowd(state, true); }
+void BM_CrowdSeparate(benchmark::State& state) { runCrowd(state, false); }
 BENCHMARK(BM_Crowd)->Arg(1000)->Unit(benchmark::kMillisecond)->Iterations(20);
+BENCHMARK(BM_CrowdSeparate)->Arg(1000)->Unit(benchmark::kMillisecond)->Iterations(20);
 
 // The same on captured motion: a neutral dataset walk (../shared, or $EEMC_DATA), edited toward the
 // six test emotions. The synthetic walk above is the harder case for the IK (its Sad edit creeps for

@@ -166,12 +166,49 @@ TEST_CASE("Controller: zero heap allocations per frame after warm-up, synthesis 
   CHECK(scope.allocations() == 0);
 }
 
+TEST_CASE("Controller: a sibling shares the IK tables but starts without history", "[controller]") {
+  Run prototype, separate;
+  for (int f = 0; f < 60; ++f) {
+    if (f == 30) REQUIRE(prototype.ctl.setTargetPAD(-0.6f, -0.4f, -0.3f).ok());
+    REQUIRE(prototype.frame(f).ok());
+  }
+  EmotionController<Skeleton> sibling = prototype.ctl.sibling();
+  CHECK(&sibling.ikSolver() == &prototype.ctl.ikSolver());
+  CHECK(&separate.ctl.ikSolver() != &prototype.ctl.ikSolver());
+  const EmotionController<Skeleton> copy = prototype.ctl;
+  CHECK(&copy.ikSolver() == &prototype.ctl.ikSolver());
+  CHECK(sibling.baselineKeyframes() == 0);
+  CHECK(!sibling.target());
+  CHECK(sibling.synthesisStatus() == SynthesisStatus::kIdle);
+  CHECK(sibling.classify().status == ClassificationStatus::kStopped);
+
+  // Fed alike, a sibling and a controller of its own compute the same poses, edit included.
+  Pose in(separate.clip.skeleton.jointCount()), out(separate.clip.skeleton.jointCount());
+  double largestEdit = 0.0;
+  for (int f = 0; f < 120; ++f) {
+    if (f == 40) {
+      REQUIRE(sibling.setTargetPAD(0.3f, 0.3f, 0.9f).ok());
+      REQUIRE(separate.ctl.setTargetPAD(0.3f, 0.3f, 0.9f).ok());
+    }
+    separate.clip.poseInto(f, in);
+    REQUIRE(sibling.update(in, separate.clip.frameTime, out).ok());
+    REQUIRE(separate.frame(f).ok());
+    REQUIRE(out.rotations == separate.out.rotations);
+    REQUIRE(out.translations == separate.out.translations);
+    largestEdit = std::max(largestEdit, maxWorldDifference(separate.clip.skeleton, in, out));
+  }
+  CHECK(largestEdit > 0.01);
+  CHECK(sibling.clipFinal() == separate.ctl.clipFinal());
+}
+
 TEST_CASE("Controller: many characters on many threads share one bundle", "[controller][threads]") {
   const BvhClip clip = makeSampleWalk();
   const Pad targets[4] = {{-0.6f, -0.4f, -0.3f}, {0.3f, 0.3f, 0.9f}, {-0.5f, 0.8f, 0.9f}, {0.8f, 0.5f, 0.15f}};
   // No Catch2 assertions inside the threads (Catch2 is not thread-safe): report through `ok`.
+  const auto prototype = EmotionController<Skeleton>::create(clip.skeleton, shippedModels()).value();
+  // Odd characters are siblings of one prototype: its IK tables are then read from several threads.
   auto runOne = [&](int who, Pad& finalPad, bool& ok) {
-    auto ctl = EmotionController<Skeleton>::create(clip.skeleton, shippedModels());
+    auto ctl = who % 2 ? Result<EmotionController<Skeleton>>(prototype.sibling()) : EmotionController<Skeleton>::create(clip.skeleton, shippedModels());
     ok = ctl.ok();
     if (!ok) return;
     Pose in(clip.skeleton.jointCount()), out(clip.skeleton.jointCount());
@@ -182,7 +219,6 @@ TEST_CASE("Controller: many characters on many threads share one bundle", "[cont
     }
     finalPad = ctl->clipFinal();
   };
-  shippedModels();  // load once, before the threads
   std::vector<Pad> single(8), threaded(8);
   bool okSingle[8] = {}, okThreaded[8] = {};
   for (int i = 0; i < 8; ++i) runOne(i, single[i], okSingle[i]);

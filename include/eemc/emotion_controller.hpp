@@ -94,8 +94,19 @@ class EmotionController {
     auto baselineExtractor = LmaFeatureExtractor::create(L);
     if (!baselineExtractor) return baselineExtractor.error();
 
-    EmotionController c(skeleton, std::move(models), settings, std::move(ik).value(), *baselineExtractor);
+    EmotionController c(skeleton, std::move(models), settings,
+                        std::make_shared<const JacobianIkSolver<S>>(std::move(ik).value()), *baselineExtractor);
     return c;
+  }
+
+  // A fresh controller (no history, no target) for the same skeleton, models and settings that shares
+  // this one's IK tables instead of building its own: a crowd of one rig then reads a single copy of
+  // them every frame (the synthetic 1,000-character crowd runs about 6 % faster; docs/performance.md).
+  // Copies of a controller share them too.
+  EmotionController sibling() const {
+    LmaFeatureExtractor extractor = baselineExtractor_;
+    extractor.reset();
+    return EmotionController(*skeleton_, models_, settings_, ik_, extractor);
   }
 
   // One frame. `translations`/`rotations` are the baseline pose (local, skeleton units); the edited
@@ -238,6 +249,7 @@ class EmotionController {
   double effort() const { return to_.effort; }
   const ControllerSettings& settings() const { return settings_; }
   const FrameReport& lastFrame() const { return report_; }
+  const JacobianIkSolver<S>& ikSolver() const { return *ik_; }
   int baselineKeyframes() const { return baselineCount_; }
 
  private:
@@ -254,7 +266,7 @@ class EmotionController {
   static constexpr std::size_t kMaxFading = 3;
 
   EmotionController(const S& skeleton, std::shared_ptr<const ModelBundle> models, const ControllerSettings& settings,
-                    JacobianIkSolver<S> ik, const LmaFeatureExtractor& extractor)
+                    std::shared_ptr<const JacobianIkSolver<S>> ik, const LmaFeatureExtractor& extractor)
       : skeleton_(&skeleton), models_(std::move(models)), settings_(settings), ik_(std::move(ik)),
         baselineExtractor_(extractor), shownExtractor_(extractor), baselineContext_(models_->classifierContextWindows()),
         shownContext_(models_->classifierContextWindows()), powell_(1, settings.powell) {
@@ -262,7 +274,7 @@ class EmotionController {
     edited_ = Pose(n);
     worldPos_.resize(n);
     worldRot_.resize(n);
-    ikWs_.prepare(ik_);
+    ikWs_.prepare(*ik_);
     genWs_ = models_->makeGeneratorWorkspace();
     baseline_.assign(static_cast<std::size_t>(settings.baselineCapacity) * kLmaFeatureCount, 0.0f);
     effortWindows_.assign(static_cast<std::size_t>(settings.baselineCapacity), EffortWindow{});
@@ -353,7 +365,7 @@ class EmotionController {
 
   void applyEdit(double step) {
     const double b = report_.blend;
-    const double s = ik_.bodyFactor();
+    const double s = ik_->bodyFactor();
     const Role ankles[2] = {Role::kLeftAnkle, Role::kRightAnkle};
     double total = 0.0;
     for (std::size_t i = 0; i < fadingCount_; ++i) total += fading_[i].weight * (1.0 - b);
@@ -395,8 +407,8 @@ class EmotionController {
     targets.positions = {heading_.toWorld(blended.neck),     heading_.toWorld(blended.wrist[0]), heading_.toWorld(blended.wrist[1]),
                          heading_.toWorld(blended.elbow[0]), heading_.toWorld(blended.elbow[1]), ankleTargets[0],
                          ankleTargets[1]};
-    report_.ik = ik_.solve(*skeleton_, edited_.translations, edited_.rotations, targets, heading_, ikWs_);
-    ik_.setNeckPitch(edited_.rotations, heading_, pitchSum / weight, std::min(1.0, weight));
+    report_.ik = ik_->solve(*skeleton_, edited_.translations, edited_.rotations, targets, heading_, ikWs_);
+    ik_->setNeckPitch(edited_.rotations, heading_, pitchSum / weight, std::min(1.0, weight));
     report_.edited = true;
   }
 
@@ -427,7 +439,7 @@ class EmotionController {
   const S* skeleton_;
   std::shared_ptr<const ModelBundle> models_;
   ControllerSettings settings_;
-  JacobianIkSolver<S> ik_;
+  std::shared_ptr<const JacobianIkSolver<S>> ik_;  // immutable; shared by copies and siblings
   IkWorkspace ikWs_;
   ModelBundle::GeneratorWorkspace genWs_;
   LmaFeatureExtractor baselineExtractor_, shownExtractor_;
