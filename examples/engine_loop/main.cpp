@@ -88,11 +88,12 @@ int main(int argc, char** argv) {
   };
   std::vector<Character> crowd;
   const char* plan[4][2] = {{"Sad", "Happy"}, {"Angry", "Tired"}, {"Afraid", "Confident"}, {"Happy", nullptr}};
+  // One controller per character; characters of one rig are siblings of the first, sharing its IK tables.
+  auto first = eemc::EmotionController<game::Rig>::create(rig, shared);
+  if (!first) { std::fprintf(stderr, "engine_loop: %s\n", first.error().message.c_str()); return 1; }
   for (int i = 0; i < 4; ++i) {
-    auto ctl = eemc::EmotionController<game::Rig>::create(rig, shared);
-    if (!ctl) { std::fprintf(stderr, "engine_loop: %s\n", ctl.error().message.c_str()); return 1; }
     const std::size_t n = rig.bones.size();
-    crowd.push_back({"npc" + std::to_string(i), plan[i][0], plan[i][1], std::move(ctl).value(), std::vector<eemc::Vec3>(n),
+    crowd.push_back({"npc" + std::to_string(i), plan[i][0], plan[i][1], i == 0 ? *first : first->sibling(), std::vector<eemc::Vec3>(n),
                      std::vector<eemc::Vec3>(n), std::vector<eemc::Quat>(n), std::vector<eemc::Quat>(n)});
   }
 
