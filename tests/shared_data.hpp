@@ -37,7 +37,11 @@ inline std::string sharedClip(const std::string& name) {
   return path;
 }
 
-inline std::string tmpPath(const std::string& name) { return std::string(EEMC_TEST_TMP_DIR) + "/" + name; }
+inline std::string tmpPath(const std::string& name) {
+  std::string path = EEMC_TEST_TMP_DIR "/";  // one literal, then append: GCC 12 warns falsely (-Warray-bounds) on dir + "/" + name
+  path += name;
+  return path;
+}
 
 // Runs a shell command, returning its exit status and standard output (stderr merged when asked).
 struct CommandResult {

@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
+#include "cli_util.hpp"
 #include "shared_data.hpp"
 
 using eemc::test::runCommand;
@@ -46,4 +47,12 @@ TEST_CASE("CLI sample-walk writes a clip that info reads", "[cli][sample]") {
   const auto j = nlohmann::json::parse(r.output);
   CHECK(j["frames"] == 61);
   CHECK(j["role_convention"] == "bandai-namco");
+}
+
+TEST_CASE("CLI: generated pages name files in the source tree relative to it", "[cli]") {
+  const std::string source = EEMC_SOURCE_DIR;
+  CHECK(eemc::cli::pathForDocs(source + "/models/eemc-models.json") == "models/eemc-models.json");
+  CHECK(eemc::cli::pathForDocs(source + "/models/../models/eemc-models.json") == "models/eemc-models.json");
+  CHECK(eemc::cli::pathForDocs("/elsewhere/bundle/eemc-models.json") == "/elsewhere/bundle/eemc-models.json");
+  CHECK(eemc::cli::pathForDocs(source + "/../outside.json") == source + "/../outside.json");
 }

@@ -269,7 +269,7 @@ TEST_CASE("IK: the arrowhead solve (limbs folded into the trunk) matches a dense
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   const std::pair<int, int> shapes[] = {{2, 6}, {2, 15}, {2, 0}, {1, 0}, {1, 3}, {1, 4}, {2, 7}};
-  for (const auto [limbs, trunk] : shapes) {
+  for (const auto& [limbs, trunk] : shapes) {
     const int n = limbs * detail::kLimbColumns + trunk, rows = 6 * limbs + 3;
     Eigen::MatrixXd j = Eigen::MatrixXd::Zero(rows, n);
     for (int r = 0; r < rows; ++r)
@@ -291,7 +291,7 @@ TEST_CASE("IK: the arrowhead solve (limbs folded into the trunk) matches a dense
   }
   // Not positive definite, in a limb (its last three columns; its first, below) and in the trunk
   // (3 x 3 pivots, scalar pivots): reported, not solved.
-  for (const auto [n, broken] : std::initializer_list<std::pair<int, int>>{{6, 1}, {6, 3}, {7, 6}, {6, 5}}) {
+  for (const auto& [n, broken] : std::initializer_list<std::pair<int, int>>{{6, 1}, {6, 3}, {7, 6}, {6, 5}}) {
     std::vector<double> a(n * n, 0.0);
     for (int i = 0; i < n; ++i) a[i * n + i] = 1.0;
     a[broken * n + broken - 1] = 2.0;  // a 2 x 2 minor [[1, 2], [2, 1]]

@@ -155,6 +155,19 @@ inline std::string modelBundlePath(const std::optional<std::string>& given) {
   return p;
 }
 
+// A path as generated documents print it: relative to this source tree when it lies inside it (so a
+// regenerated page does not carry the machine's directory layout), otherwise as given.
+inline std::string pathForDocs(const std::filesystem::path& p) {
+  std::error_code ec;
+  const std::filesystem::path source = std::filesystem::weakly_canonical(EEMC_SOURCE_DIR, ec);
+  const std::filesystem::path full = ec ? p : std::filesystem::weakly_canonical(p, ec);
+  if (!ec) {
+    const std::filesystem::path relative = full.lexically_relative(source);
+    if (!relative.empty() && *relative.begin() != "..") return relative.generic_string();
+  }
+  return p.string();
+}
+
 // The bundle named by --models (see modelBundlePath), loaded once and shareable between controllers.
 inline Result<std::shared_ptr<const ModelBundle>> loadSharedModels(const Args& args) {
   auto bundle = ModelBundle::load(modelBundlePath(args.get("--models")));

@@ -107,7 +107,7 @@ int runEvaluateEdits(int argc, char** argv) {
   std::vector<std::string> walks = std::move(found).value();
 
   std::ostringstream md;
-  md << "# Closed-loop evaluation of the edit\n\nWritten by `eemc evaluate-edits` (models: " << models->manifestPath().string()
+  md << "# Closed-loop evaluation of the edit\n\nWritten by `eemc evaluate-edits` (models: " << pathForDocs(models->manifestPath())
      << "). Every neutral walk in the data (" << walks.size()
      << " clips) is restyled toward each test emotion with `restyleClip` (the `eemc edit` path); the distance is between the\n"
         "classifier's clip-final PAD and the target preset. A nearest-label hit means the edited clip's closest label has the\n"
