@@ -88,6 +88,10 @@ TEST_CASE("CLI edit: bad input fails with one line and writes nothing", "[edit][
   CHECK(malformed.status == 2);
   auto both = runCommand(cli + " --pad 0,0,0 --emotion sad -o " + out);
   CHECK(both.status == 2);
+  CHECK_THAT(both.output, Catch::Contains("not both"));
+  auto neither = runCommand(cli + " -o " + out);
+  CHECK(neither.status == 2);
+  CHECK_THAT(neither.output, Catch::Contains("needs one of --emotion NAME or --pad P,A,D"));
   auto noOut = runCommand(cli + " --emotion sad");
   CHECK(noOut.status == 2);
   auto intensity = runCommand(cli + " --emotion sad --intensity 2 -o " + out);

@@ -303,6 +303,8 @@ TEST_CASE("CLI physics: output, report, MLP policy and errors", "[physics][cli]"
                                          {" --seconds -3 -o " + bad, 2, "--seconds"},
                                          {" --emotion nosuch -o " + bad, 1, "nosuch"},
                                          {" --pad 2,0,0 -o " + bad, 1, "[-1, 1]"},
+                                         {" --pad 0,x,0 -o " + bad, 2, "three comma-separated numbers"},
+                                         {" --pad 0,0,0 --emotion sad -o " + bad, 2, "not both"},
                                          {" --policy " + wrongPolicy + " -o " + bad, 1, "197"},
                                          {" --policy /nonexistent/p.json -o " + bad, 1, "p.json"},
                                          {" --seconds 1", 2, "-o"}}) {

@@ -11,6 +11,7 @@
 #include <string_view>
 #include <vector>
 
+#include <eemc/emotion_labels.hpp>
 #include <eemc/jacobian_ik_solver.hpp>
 #include <eemc/model_bundle.hpp>
 #include <eemc/pad.hpp>
@@ -142,6 +143,30 @@ inline Result<std::vector<std::string>> findNeutralWalks(const Args& args) {
   if (ec || walks.empty()) return makeError(ErrorCode::kNotFound, data + ": no *_walk_normal_*.bvh clips found");
   std::sort(walks.begin(), walks.end());
   return walks;
+}
+
+// --emotion NAME (a SPEC §3 preset, any case) or --pad P,A,D, as edit and physics take them. On a
+// malformed request `exitCode` holds the status to return (the message is already printed).
+struct TargetRequest {
+  std::optional<Pad> pad;  // none when neither option is given
+  std::string name;        // the preset's name, for --emotion
+  std::optional<int> exitCode;
+};
+inline TargetRequest parseTargetRequest(const Args& args, const std::string& command) {
+  TargetRequest r;
+  const auto emotion = args.get("--emotion"), padText = args.get("--pad");
+  if (emotion && padText) {
+    r.exitCode = usageError(command + " takes one of --emotion NAME or --pad P,A,D, not both");
+  } else if (emotion) {
+    if (auto preset = findEmotionPreset(*emotion)) r.pad = preset->pad, r.name = std::string(preset->name);
+    else r.exitCode = fail(preset.error());
+  } else if (padText) {
+    Pad p;
+    if (!parsePadList(*padText, p)) r.exitCode = usageError("--pad needs three comma-separated numbers, e.g. --pad -0.6,-0.4,-0.3");
+    else if (!isValidPad(p)) r.exitCode = fail(makeError(ErrorCode::kInvalidArgument, "--pad: every axis must be a finite number in [-1, 1]"));
+    else r.pad = p;
+  }
+  return r;
 }
 
 // The model bundle manifest: --models (a directory or a manifest file), else $EEMC_MODELS, else the

@@ -25,20 +25,11 @@ int runEdit(int argc, char** argv) {
   if (args.positional.size() != 1) return usageError("edit takes exactly one input BVH file");
   const auto out = args.get("-o");
   if (!out) return usageError("edit needs -o OUT.bvh");
-  const auto emotion = args.get("--emotion");
-  const auto padText = args.get("--pad");
-  if (emotion.has_value() == padText.has_value()) return usageError("edit needs exactly one of --emotion NAME or --pad P,A,D");
-  Pad target;
-  std::string targetName;
-  if (emotion) {
-    auto preset = findEmotionPreset(*emotion);
-    if (!preset) return fail(preset.error());
-    target = preset->pad;
-    targetName = std::string(preset->name);
-  } else if (!parsePadList(*padText, target)) {
-    return usageError("--pad needs three comma-separated numbers, e.g. --pad -0.6,-0.4,-0.3");
-  }
-  if (!isValidPad(target)) return fail(makeError(ErrorCode::kInvalidArgument, "--pad: every axis must be in [-1, 1]"));
+  const TargetRequest request = parseTargetRequest(args, "edit");
+  if (request.exitCode) return *request.exitCode;
+  if (!request.pad) return usageError("edit needs one of --emotion NAME or --pad P,A,D");
+  const Pad target = *request.pad;
+  const std::string& targetName = request.name;
   ControllerSettings settings;
   if (auto s = args.get("--intensity")) {
     char* end = nullptr;

@@ -69,22 +69,10 @@ int runPhysics(int argc, char** argv) {
   if (args.positional.size() != 1) return usageError("physics takes exactly one input BVH file");
   const auto out = args.get("-o");
   if (!out) return usageError("physics needs -o OUT.bvh");
-  const auto emotion = args.get("--emotion");
-  const auto padText = args.get("--pad");
-  if (emotion && padText) return usageError("physics takes at most one of --emotion NAME or --pad P,A,D");
-  std::optional<Pad> target;
-  std::string targetName;
-  if (emotion) {
-    auto preset = findEmotionPreset(*emotion);
-    if (!preset) return fail(preset.error());
-    target = preset->pad;
-    targetName = std::string(preset->name);
-  } else if (padText) {
-    Pad p;
-    if (!parsePadList(*padText, p)) return usageError("--pad needs three comma-separated numbers, e.g. --pad -0.6,-0.4,-0.3");
-    if (!isValidPad(p)) return fail(makeError(ErrorCode::kInvalidArgument, "--pad: every axis must be a finite number in [-1, 1]"));
-    target = p;
-  }
+  const TargetRequest request = parseTargetRequest(args, "physics");
+  if (request.exitCode) return *request.exitCode;
+  const std::optional<Pad>& target = request.pad;
+  const std::string& targetName = request.name;
   physics::PhysicsRunSettings settings;
   if (!parseSeconds(args, settings.seconds)) return usageError("--seconds must be a number in (0, 3600]");
   if (args.has("--no-residual")) settings.physics.residualRoot = false;
