@@ -120,8 +120,11 @@ class JacobianIkSolver {
       auto need = [&](int j) { for (; j >= 0 && !needed[j]; j = T::parent(skeleton, j)) needed[j] = 1; };
       for (int e : solver.effectors_) need(e);
       for (const Dof& d : solver.dofs_) need(d.limbEnd >= 0 ? d.limbEnd : d.joint);
+      std::vector<char> isParent(solver.jointCount_, 0);
       for (int j = 0; j < solver.jointCount_; ++j)
-        if (needed[j]) solver.solvedJoints_.push_back({j, T::parent(skeleton, j)});
+        if (needed[j] && T::parent(skeleton, j) >= 0) isParent[T::parent(skeleton, j)] = 1;
+      for (int j = 0; j < solver.jointCount_; ++j)
+        if (needed[j]) solver.solvedJoints_.push_back({j, T::parent(skeleton, j), isParent[j] != 0});
     }
     for (int p = T::parent(skeleton, solver.neck_); p >= 0; p = T::parent(skeleton, p)) solver.neckAncestors_.push_back(p);
     std::reverse(solver.neckAncestors_.begin(), solver.neckAncestors_.end());
@@ -358,6 +361,7 @@ class JacobianIkSolver {
   std::array<int, 3> blockOffset_{};                         // where each block's J'J lives in ws.normal
   struct JointLink {
     int joint, parent;
+    bool hasSolvedChild;  // its world rotation is read (by a child, or a DOF's step); a leaf needs only its position
   };
   std::vector<int> neckAncestors_;       // root first
   std::vector<JointLink> solvedJoints_;  // ascending: the targets' and DOFs' joints and their ancestors
@@ -405,7 +409,7 @@ class IkWorkspace {
   }
 
   std::vector<Vec3> worldPos, canonicalPos;  // canonicalPos: worldPos in the canonical frame
-  std::vector<Quat> worldRot;
+  std::vector<Quat> worldRot;  // kept only where a solved joint hangs below (leaves like the hands need no rotation)
   Eigen::MatrixXd normal;
   Eigen::VectorXd gradient;
   std::array<Vec3, kIkTargetCount> error{};  // per target, in units of s metres
@@ -426,16 +430,16 @@ IkReport JacobianIkSolver<S>::solve(const S& skeleton, std::span<Vec3> translati
   // Visits the joints marked in ws.moved and those below them, among the joints the targets and
   // DOFs depend on (the only ones solve() reads), parents first; clears the marks.
   auto forMoved = [&](auto&& visit) {
-    for (const auto [j, p] : solvedJoints_) {
+    for (const auto [j, p, hasSolvedChild] : solvedJoints_) {
       if (p >= 0 && ws.moved[p]) ws.moved[j] = 1;
-      if (ws.moved[j]) visit(j, p);
+      if (ws.moved[j]) visit(j, p, hasSolvedChild);
     }
     for (const JointLink& l : solvedJoints_) ws.moved[l.joint] = 0;
   };
   auto updateMoved = [&] {  // forward kinematics for what moved
-    forMoved([&](int j, int p) {
+    forMoved([&](int j, int p, bool hasSolvedChild) {
       ws.worldPos[j] = p >= 0 ? ws.worldPos[p] + ws.worldRot[p] * translations[j] : translations[j];
-      ws.worldRot[j] = p >= 0 ? ws.worldRot[p] * rotations[j] : rotations[j];
+      if (hasSolvedChild) ws.worldRot[j] = p >= 0 ? ws.worldRot[p] * rotations[j] : rotations[j];
       ws.canonicalPos[j] = frame_.toCanonical(ws.worldPos[j]);
     });
   };
@@ -451,7 +455,7 @@ IkReport JacobianIkSolver<S>::solve(const S& skeleton, std::span<Vec3> translati
     const int parent = T::parent(skeleton, pelvis_);
     translations[pelvis_] += parent >= 0 ? glm::conjugate(ws.worldRot[parent]) * deltaNative : deltaNative;
     ws.moved[pelvis_] = 1;
-    forMoved([&](int j, int) {
+    forMoved([&](int j, int, bool) {
       ws.worldPos[j] += deltaNative;
       ws.canonicalPos[j] += deltaCanonical;
     });
@@ -596,9 +600,11 @@ IkReport JacobianIkSolver<S>::solve(const S& skeleton, std::span<Vec3> translati
     }
 
     // Step clamp: scale the whole step so no joint turns more than maxStepRadians.
-    double largest = 0.0;
+    // Squared turns, one square root: sqrt is monotonic and exact for a square, so the same bits.
+    double largestSquared = 0.0;
     for (const Dof& d : dofs_)
-      largest = std::max(largest, d.hinge ? std::abs(ws.gradient[d.column]) : ws.gradient.segment<3>(d.column).norm());
+      largestSquared = std::max(largestSquared, d.hinge ? ws.gradient[d.column] * ws.gradient[d.column] : ws.gradient.segment<3>(d.column).squaredNorm());
+    const double largest = std::sqrt(largestSquared);
     const double scale = largest > settings_.maxStepRadians ? settings_.maxStepRadians / largest : 1.0;
 
     for (std::size_t k = 0; k < dofs_.size(); ++k) {
