@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <initializer_list>
 #include <string>
 #include <vector>
 
@@ -48,8 +49,21 @@ struct Mesh {
   GLsizei count = 0;
 };
 
+// Owns its GL program and meshes; destroy it while the context that created them is still current.
 class Scene {
  public:
+  Scene() = default;
+  Scene(const Scene&) = delete;
+  Scene& operator=(const Scene&) = delete;
+  ~Scene() {
+    for (Mesh* m : {&cylinder_, &sphere_, &quad_}) {
+      if (m->ebo) glDeleteBuffers(1, &m->ebo);
+      if (m->vbo) glDeleteBuffers(1, &m->vbo);
+      if (m->vao) glDeleteVertexArrays(1, &m->vao);
+    }
+    if (program_) glDeleteProgram(program_);
+  }
+
   bool init(std::string& error) {
     const char* vs = R"(#version 330 core
 layout(location = 0) in vec3 aPos;
@@ -160,7 +174,10 @@ void main() {
     const GLuint v = compile(GL_VERTEX_SHADER, vs, error);
     if (!v) return 0;
     const GLuint f = compile(GL_FRAGMENT_SHADER, fs, error);
-    if (!f) return 0;
+    if (!f) {
+      glDeleteShader(v);
+      return 0;
+    }
     const GLuint p = glCreateProgram();
     glAttachShader(p, v);
     glAttachShader(p, f);
@@ -173,6 +190,7 @@ void main() {
       char log[2048];
       glGetProgramInfoLog(p, sizeof log, nullptr, log);
       error = std::string("shader link failed: ") + log;
+      glDeleteProgram(p);
       return 0;
     }
     return p;

@@ -506,6 +506,15 @@ class App {
 struct Offscreen {
   GLuint msFbo = 0, msColour = 0, msDepth = 0, fbo = 0, colour = 0;
   int w = 0, h = 0;
+  Offscreen() = default;
+  Offscreen(const Offscreen&) = delete;
+  Offscreen& operator=(const Offscreen&) = delete;
+  ~Offscreen() {  // while the context is current (it outlives the scope that holds this)
+    if (fbo) glDeleteFramebuffers(1, &fbo);
+    if (msFbo) glDeleteFramebuffers(1, &msFbo);
+    for (GLuint* rb : {&colour, &msColour, &msDepth})
+      if (*rb) glDeleteRenderbuffers(1, rb);
+  }
   bool create(int width, int height) {
     w = width;
     h = height;
