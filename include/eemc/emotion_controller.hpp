@@ -101,7 +101,7 @@ class EmotionController {
 
   // A fresh controller (no history, no target) for the same skeleton, models and settings that shares
   // this one's IK tables instead of building its own: a crowd of one rig then reads a single copy of
-  // them every frame (the synthetic 1,000-character crowd runs about 6 % faster; docs/performance.md).
+  // them every frame (the synthetic 1,000-character crowd ran 5 % faster; docs/performance.md).
   // Copies of a controller share them too.
   EmotionController sibling() const {
     LmaFeatureExtractor extractor = baselineExtractor_;
