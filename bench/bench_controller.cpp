@@ -107,11 +107,15 @@ void BM_SetTargetPAD(benchmark::State& state) {
 BENCHMARK(BM_SetTargetPAD)->Unit(benchmark::kMicrosecond);
 
 // 1,000 characters of one rig, each a sibling of one prototype (sharing its IK tables), each shown the
-// Sad edit, spread over 30 keyframe phases. BM_CrowdSeparate builds each with its own create().
-void runCrowd(benchmark::State& state, bool siblings) {
+// Sad edit, spread over 30 keyframe phases. BM_CrowdSeparate builds each with its own create();
+// BM_CrowdCapped/1000/N caps the IK at N iterations (IkSettings::maxIterations), as a game might for
+// distant characters.
+void runCrowd(benchmark::State& state, bool siblings, int maxIterations = eemc::IkSettings{}.maxIterations) {
   if (!models()) { state.SkipWithError("models/eemc-models.json not loadable"); return; }
   const int n = static_cast<int>(state.range(0));
-  const auto prototype = eemc::EmotionController<eemc::Skeleton>::create(clip().skeleton, models()).value();
+  eemc::ControllerSettings settings;
+  settings.ik.maxIterations = maxIterations;
+  const auto prototype = eemc::EmotionController<eemc::Skeleton>::create(clip().skeleton, models(), settings).value();
   std::vector<eemc::EmotionController<eemc::Skeleton>> crowd;
   crowd.reserve(n);
   for (int i = 0; i < n; ++i) crowd.push_back(editedController(60 + i % 30, siblings ? &prototype : nullptr));
@@ -126,8 +130,10 @@ void runCrowd(benchmark::State& state, bool siblings) {
 }
 void BM_Crowd(benchmark::State& state) { runCrowd(state, true); }
 void BM_CrowdSeparate(benchmark::State& state) { runCrowd(state, false); }
+void BM_CrowdCapped(benchmark::State& state) { runCrowd(state, true, static_cast<int>(state.range(1))); }
 BENCHMARK(BM_Crowd)->Arg(1000)->Unit(benchmark::kMillisecond)->Iterations(20);
 BENCHMARK(BM_CrowdSeparate)->Arg(1000)->Unit(benchmark::kMillisecond)->Iterations(20);
+BENCHMARK(BM_CrowdCapped)->Args({1000, 10})->Args({1000, 12})->Unit(benchmark::kMillisecond)->Iterations(20);
 
 // The same on captured motion: a neutral dataset walk (../shared, or $EEMC_DATA), edited toward the
 // six test emotions. The synthetic walk above is the harder case for the IK (its Sad edit creeps for

@@ -52,6 +52,14 @@ TEST_CASE("CLI edit: same hierarchy, channels, frames and frame time; root path 
     worstHorizontal = std::max(worstHorizontal, std::hypot(d.x, d.z));
   }
   CHECK(worstHorizontal <= 0.01);
+
+  // --ik-iterations caps the solve (a crowd's cheaper setting): the same edit with at most 3.
+  const auto capped = runCommand(std::string(EEMC_CLI_PATH) + " edit " + in + " --emotion sad --ik-iterations 3 --json -o " + out, false);
+  INFO(capped.output);
+  REQUIRE(capped.status == 0);
+  const auto jc = nlohmann::json::parse(capped.output);
+  CHECK(jc["ik"]["mean_iterations"].get<double>() <= 3.0);
+  CHECK(j["ik"]["mean_iterations"].get<double>() > 3.0);
 }
 
 TEST_CASE("CLI edit: --pad, --intensity 0 and text output", "[edit][cli]") {
@@ -96,6 +104,11 @@ TEST_CASE("CLI edit: bad input fails with one line and writes nothing", "[edit][
   CHECK(noOut.status == 2);
   auto intensity = runCommand(cli + " --emotion sad --intensity 2 -o " + out);
   CHECK(intensity.status == 2);
+  for (const char* bad : {"0", "101", "2.5", "x"}) {
+    auto iterations = runCommand(cli + " --emotion sad --ik-iterations " + bad + " -o " + out);
+    CHECK(iterations.status == 2);
+    CHECK_THAT(iterations.output, Catch::Contains("--ik-iterations"));
+  }
   auto models = runCommand(cli + " --emotion sad --models /nonexistent -o " + out);
   CHECK(models.status == 1);
   CHECK_FALSE(std::filesystem::exists(out));

@@ -109,6 +109,18 @@ inline bool parseIkStallOption(const Args& args, IkSettings& ik) {
   return true;
 }
 
+// --ik-iterations N: IkSettings::maxIterations, an integer in [1, 100] (fewer for a crowd's distant
+// characters; docs/performance.md). Returns false on a bad value.
+inline bool parseIkIterationsOption(const Args& args, IkSettings& ik) {
+  const auto v = args.get("--ik-iterations");
+  if (!v) return true;
+  char* end = nullptr;
+  const long n = std::strtol(v->c_str(), &end, 10);
+  if (end == v->c_str() || *end != '\0' || n < 1 || n > 100) return false;
+  ik.maxIterations = static_cast<int>(n);
+  return true;
+}
+
 // "P,A,D": exactly three comma-separated numbers (range checks are the caller's).
 inline bool parsePadList(const std::string& text, Pad& pad) {
   std::stringstream ss(text);

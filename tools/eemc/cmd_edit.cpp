@@ -1,5 +1,5 @@
 // eemc edit IN.bvh (--emotion NAME | --pad P,A,D) -o OUT.bvh [--intensity X] [--generator ae|direct]
-//           [--effort on|off] [--ik-stall X] [--models DIR] [--json]: restyles a clip toward an emotion, offline.
+//           [--effort on|off] [--ik-stall X] [--ik-iterations N] [--models DIR] [--json]: restyles a clip toward an emotion, offline.
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
@@ -20,7 +20,7 @@ nlohmann::json padJson(const Pad& p) { return {p.p, p.a, p.d}; }
 }  // namespace
 
 int runEdit(int argc, char** argv) {
-  Args args = parseArgs(argc, argv, {"--emotion", "--pad", "-o", "--intensity", "--models", "--generator", "--effort", "--ik-stall"}, {"--json"});
+  Args args = parseArgs(argc, argv, {"--emotion", "--pad", "-o", "--intensity", "--models", "--generator", "--effort", "--ik-stall", "--ik-iterations"}, {"--json"});
   if (!args.error.empty()) return usageError(args.error);
   if (args.positional.size() != 1) return usageError("edit takes exactly one input BVH file");
   const auto out = args.get("-o");
@@ -40,6 +40,7 @@ int runEdit(int argc, char** argv) {
   if (!parseGeneratorOption(args, settings.generator)) return usageError("--generator must be ae or direct");
   if (!parseEffortOption(args, settings.effort)) return usageError("--effort must be on or off");
   if (!parseIkStallOption(args, settings.ik)) return usageError("--ik-stall must be a number in [0, 1)");
+  if (!parseIkIterationsOption(args, settings.ik)) return usageError("--ik-iterations must be an integer in [1, 100]");
 
   auto bundle = ModelBundle::load(modelBundlePath(args.get("--models")));
   if (!bundle) return fail(bundle.error());

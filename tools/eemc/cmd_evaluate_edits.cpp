@@ -1,4 +1,4 @@
-// eemc evaluate-edits [--data DIR] [--models DIR] [--generator ae|direct] [--effort on|off] [--ik-stall X] [-o OUT.md]: the closed loop
+// eemc evaluate-edits [--data DIR] [--models DIR] [--generator ae|direct] [--effort on|off] [--ik-stall X] [--ik-iterations N] [-o OUT.md]: the closed loop
 // of issue 6. Every neutral walk is restyled toward the six test emotions; the classifier's
 // clip-final PAD before and after is compared with the target, and motion quality is measured.
 #include <algorithm>
@@ -67,6 +67,7 @@ Result<std::string> evaluateMode(const std::vector<std::string>& walks, const st
   md << "\n## Generator: " << (settings.generator == GeneratorMode::kDirect ? "direct" : "autoencoder")
      << (settings.effort ? ", with the effort extension" : ", posture rules only (no effort)");
   if (settings.ik.stallTolerance > 0.0) md << ", IK stall tolerance " << settings.ik.stallTolerance;
+  if (settings.ik.maxIterations != IkSettings{}.maxIterations) md << ", at most " << settings.ik.maxIterations << " IK iterations";
   md << "\n\n"
         "| emotion | mean distance before | after | reduction | closer | nearest-label hits | mean effort | skating edit/base | root path max | IK residual mean / max | hinge violations |\n"
         "|---|---|---|---|---|---|---|---|---|---|---|\n";
@@ -92,12 +93,13 @@ Result<std::string> evaluateMode(const std::vector<std::string>& walks, const st
 }  // namespace
 
 int runEvaluateEdits(int argc, char** argv) {
-  Args args = parseArgs(argc, argv, {"--data", "--models", "--generator", "--effort", "--ik-stall", "-o"}, {});
+  Args args = parseArgs(argc, argv, {"--data", "--models", "--generator", "--effort", "--ik-stall", "--ik-iterations", "-o"}, {});
   if (!args.error.empty()) return usageError(args.error);
   ControllerSettings settings;
   if (!parseGeneratorOption(args, settings.generator)) return usageError("--generator must be ae or direct");
   if (!parseEffortOption(args, settings.effort)) return usageError("--effort must be on or off");
   if (!parseIkStallOption(args, settings.ik)) return usageError("--ik-stall must be a number in [0, 1)");
+  if (!parseIkIterationsOption(args, settings.ik)) return usageError("--ik-iterations must be an integer in [1, 100]");
   auto loaded = loadSharedModels(args);
   if (!loaded) return fail(loaded.error());
   const std::shared_ptr<const ModelBundle> models = std::move(loaded).value();
