@@ -31,7 +31,7 @@ int main(int argc, char** argv) {
   const char* names[] = {"synthetic (-0.6,-0.4,-0.3)", "captured Sad", "captured Confident", "captured Tired",
                          "captured Afraid", "captured Angry", "captured Happy"};
   constexpr int kBurst = 60;
-  std::printf("%-27s %9s %9s %7s %7s   %-11s %s\n", "workload", "A k/frame", "B k/frame", "B/A", "B/A p10", "iterations", "poses: max |B - A|");
+  std::printf("%-27s %9s %9s %7s %7s   %-11s %s\n", "workload", "A k/frame", "B k/frame", "B/A", "B/A p10", "iterations", "joints: max / mean |B - A|");
   double sumA = 0.0, sumB = 0.0;
   int different = 0;
   for (int w = 0; w < abAWorkloadCount(); ++w) {
@@ -45,15 +45,19 @@ int main(int argc, char** argv) {
     std::sort(b.begin(), b.end());
     const double ma = a[a.size() / 2] / kBurst / 1e3, mb = b[b.size() / 2] / kBurst / 1e3;
     const double la = a[a.size() / 10] / kBurst / 1e3, lb = b[b.size() / 10] / kBurst / 1e3;
-    double ia = 0.0, ib = 0.0, worst = 0.0;
+    double ia = 0.0, ib = 0.0, worst = 0.0, sum = 0.0;
     const std::vector<double> pa = abAPositions(w, ia), pb = abBPositions(w, ib);
     if (pa.size() != pb.size()) worst = INFINITY;
     else
-      for (std::size_t i = 0; i < pa.size(); i += 3)
-        worst = std::max(worst, std::hypot(pa[i] - pb[i], pa[i + 1] - pb[i + 1], pa[i + 2] - pb[i + 2]));
+      for (std::size_t i = 0; i < pa.size(); i += 3) {
+        const double d = std::hypot(pa[i] - pb[i], pa[i + 1] - pb[i + 1], pa[i + 2] - pb[i + 2]);
+        worst = std::max(worst, d);
+        sum += d;
+      }
+    const double mean = pa.empty() ? 0.0 : sum / static_cast<double>(pa.size() / 3);
     different += worst > 0.0;
     if (w > 0) sumA += ma, sumB += mb;
-    std::printf("%-27s %9.2f %9.2f %7.3f %7.3f   %5.2f %5.2f %.3g m\n", names[w], ma, mb, mb / ma, lb / la, ia, ib, worst);
+    std::printf("%-27s %9.2f %9.2f %7.3f %7.3f   %5.2f %5.2f %.3g / %.3g m\n", names[w], ma, mb, mb / ma, lb / la, ia, ib, worst, mean);
   }
   std::printf("captured mean B/A %.3f (k = thousand time-stamp-counter cycles, medians of %d bursts of %d frames); "
               "%d of %d workloads with different poses\n", sumB / sumA, rounds, kBurst, different, abAWorkloadCount());
