@@ -22,3 +22,13 @@ if(EEMC_XGBOOST_INCLUDE_DIR AND EEMC_XGBOOST_LIBRARY)
 else()
   message(STATUS "eemc-bench: XGBoost C API not found (libxgboost-dev), BM_GbtPredict*_xgboost skipped")
 endif()
+
+# bench/ab must keep building against the headers it measures: an A/A run of it (2 rounds), which also
+# checks that two builds of the same headers in one process compute the same poses. Needs the captured
+# walk, like the Captured benches, and fails when it is missing.
+if(EEMC_BUILD_TESTS AND UNIX)
+  add_test(NAME bench_ab_same_headers
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/ab/run.sh ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/include 2)
+  set_tests_properties(bench_ab_same_headers PROPERTIES
+                       PASS_REGULAR_EXPRESSION "; 0 of 7 workloads with different poses" TIMEOUT 900)
+endif()
