@@ -109,15 +109,23 @@ inline bool parseIkStallOption(const Args& args, IkSettings& ik) {
   return true;
 }
 
+// A whole decimal number in [-1e6, 1e6] and nothing else; false otherwise.
+inline bool parseInt(const std::string& s, int& v) {
+  char* end = nullptr;
+  const long x = std::strtol(s.c_str(), &end, 10);
+  if (end == s.c_str() || *end != '\0' || x < -1000000 || x > 1000000) return false;
+  v = static_cast<int>(x);
+  return true;
+}
+
 // --ik-iterations N: IkSettings::maxIterations, an integer in [1, 100] (fewer for a crowd's distant
 // characters; docs/performance.md). Returns false on a bad value.
 inline bool parseIkIterationsOption(const Args& args, IkSettings& ik) {
   const auto v = args.get("--ik-iterations");
   if (!v) return true;
-  char* end = nullptr;
-  const long n = std::strtol(v->c_str(), &end, 10);
-  if (end == v->c_str() || *end != '\0' || n < 1 || n > 100) return false;
-  ik.maxIterations = static_cast<int>(n);
+  int n = 0;
+  if (!parseInt(*v, n) || n < 1 || n > 100) return false;
+  ik.maxIterations = n;
   return true;
 }
 

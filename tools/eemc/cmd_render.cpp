@@ -16,16 +16,6 @@
 
 namespace eemc::cli {
 
-namespace {
-bool parseInt(const std::string& s, int& v) {
-  char* end = nullptr;
-  const long x = std::strtol(s.c_str(), &end, 10);
-  if (end == s.c_str() || *end != '\0' || x < -1000000 || x > 1000000) return false;
-  v = static_cast<int>(x);
-  return true;
-}
-}  // namespace
-
 int runRender(int argc, char** argv) {
   Args args = parseArgs(argc, argv, {"-o", "--frames", "--labels", "--cell", "--title", "--view"}, {"--ghost"});
   if (!args.error.empty()) return usageError(args.error);
