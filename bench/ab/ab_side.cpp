@@ -34,7 +34,6 @@ struct Side {
   std::vector<Workload> workloads;
   std::vector<EmotionController<Skeleton>> timed;  // one per workload, fully blended
   std::vector<std::size_t> next;
-  Pose out;
 };
 
 Side& side() {
@@ -76,8 +75,6 @@ std::string AB_FN(Setup)(const std::string& modelsPath, const std::string& captu
     s.timed.push_back(prepared(w, s.models));
     s.next.push_back(0);
   }
-  s.out = Pose(s.synthetic.skeleton.jointCount() > s.captured.skeleton.jointCount() ? s.synthetic.skeleton.jointCount()
-                                                                                   : s.captured.skeleton.jointCount());
   return {};
 }
 
