@@ -16,7 +16,10 @@
 
 #define AB_CAT2(a, b) a##b
 #define AB_CAT(a, b) AB_CAT2(a, b)
-#define AB_FN(name) AB_CAT(AB_SIDE, name)
+// Each side is its own shared object built with hidden visibility (run.sh), so only these entry
+// points are seen from outside and each side keeps its own copies of Eigen's and glm's inline code,
+// even when the two sides use different compilers or -march flags.
+#define AB_FN(name) __attribute__((visibility("default"))) AB_CAT(AB_SIDE, name)
 
 namespace {
 
