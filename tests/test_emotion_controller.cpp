@@ -201,6 +201,51 @@ TEST_CASE("Controller: a sibling shares the IK tables but starts without history
   CHECK(sibling.clipFinal() == separate.ctl.clipFinal());
 }
 
+TEST_CASE("Controller: an IK iteration limit per controller, for a crowd's level of detail", "[controller]") {
+  ControllerSettings tenSettings;
+  tenSettings.ik.maxIterations = 10;
+  Run full, limited, builtWithTen(tenSettings);
+  REQUIRE(limited.ctl.ikIterationLimit() == IkSettings{}.maxIterations);
+  for (int bad : {0, -1, IkSettings{}.maxIterations + 1}) {
+    const Status st = limited.ctl.setIkIterationLimit(bad);
+    REQUIRE_FALSE(st.ok());
+    CHECK(st.error().code == ErrorCode::kInvalidArgument);
+    CHECK_THAT(st.error().message, Catch::Contains("setIkIterationLimit") && Catch::Contains(std::to_string(bad)));
+  }
+  CHECK(limited.ctl.ikIterationLimit() == IkSettings{}.maxIterations);  // unchanged by the bad calls
+  REQUIRE(limited.ctl.setIkIterationLimit(10).ok());
+  CHECK(builtWithTen.ctl.setIkIterationLimit(11).error().message.find("[1, 10]") != std::string::npos);
+
+  // The synthetic Sad edit runs the full cap when allowed (docs/performance.md), so a limit of 10
+  // binds; the poses then equal a controller created with maxIterations = 10, not the full one's.
+  int fullMost = 0, limitedMost = 0;
+  bool differs = false;
+  for (int f = 0; f < 150; ++f) {
+    if (f == 40)
+      for (Run* r : {&full, &limited, &builtWithTen}) REQUIRE(r->ctl.setTargetPAD(-0.6f, -0.4f, -0.3f).ok());
+    for (Run* r : {&full, &limited, &builtWithTen}) REQUIRE(r->frame(f).ok());
+    fullMost = std::max(fullMost, full.ctl.lastFrame().ik.iterations);
+    limitedMost = std::max(limitedMost, limited.ctl.lastFrame().ik.iterations);
+    REQUIRE(limited.out.rotations == builtWithTen.out.rotations);
+    REQUIRE(limited.out.translations == builtWithTen.out.translations);
+    differs = differs || limited.out.rotations != full.out.rotations;
+  }
+  CHECK(fullMost == IkSettings{}.maxIterations);
+  CHECK(limitedMost == 10);
+  CHECK(differs);
+
+  // Copies keep the limit, a sibling starts at the full cap, and changing it is allocation-free.
+  const EmotionController<Skeleton> copy = limited.ctl;
+  CHECK(copy.ikIterationLimit() == 10);
+  EmotionController<Skeleton> sibling = limited.ctl.sibling();
+  CHECK(sibling.ikIterationLimit() == IkSettings{}.maxIterations);
+  eemc_test::NoAllocationScope scope;
+  REQUIRE(sibling.setIkIterationLimit(5).ok());
+  REQUIRE(limited.frame(150).ok());
+  CHECK(limited.ctl.lastFrame().ik.iterations <= 10);
+  CHECK(scope.allocations() == 0);
+}
+
 TEST_CASE("Controller: many characters on many threads share one bundle", "[controller][threads]") {
   const BvhClip clip = makeSampleWalk();
   const Pad targets[4] = {{-0.6f, -0.4f, -0.3f}, {0.3f, 0.3f, 0.9f}, {-0.5f, 0.8f, 0.9f}, {0.8f, 0.5f, 0.15f}};

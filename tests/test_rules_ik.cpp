@@ -1,4 +1,5 @@
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include <random>
@@ -471,4 +472,55 @@ TEST_CASE("IK: the stall tolerance stops a solve that only creeps toward unreach
   CHECK(rb.iterations < ra.iterations);
   CHECK(rb.maxError >= ra.maxError - 1e-9);
   CHECK(rb.maxError < ra.maxError + 0.02);  // the creep it skips is worth under 2 cm
+}
+
+TEST_CASE("IK: an iteration limit per solve caps the settings' own, and equals a solver built with that cap", "[ik]") {
+  const Skeleton s = makeSampleWalk().skeleton;
+  const Frame base = frameOf(s, makeSampleWalk().pose(30));
+  const RuleTargets t = applyHeuristicRules(base.local, {1.0, 1.0, 0.5, 0.5, 1.5, 1.0, 1.0}, Pad{-0.6f, -0.4f, -0.3f}, 1.0);
+  const IkTargets targets = targetsFrom(t, base.heading);
+  IkSettings full, capped;
+  full.stallTolerance = capped.stallTolerance = 0.0;  // so the cap, not the stall rule, ends the solve
+  capped.maxIterations = 7;
+  auto solver = JacobianIkSolver<Skeleton>::create(s, full).value();
+  auto seven = JacobianIkSolver<Skeleton>::create(s, capped).value();
+  IkWorkspace ws;
+  ws.prepare(solver);
+  Pose limited = base.pose, built = base.pose, unlimited = base.pose;
+  const IkReport rl = solver.solve(s, limited.translations, limited.rotations, targets, base.heading, ws, 7);
+  const IkReport rb = seven.solve(s, built.translations, built.rotations, targets, base.heading, ws);
+  const IkReport ru = solver.solve(s, unlimited.translations, unlimited.rotations, targets, base.heading, ws);
+  CHECK(rl.iterations == 7);
+  CHECK(rb.iterations == 7);
+  CHECK(ru.iterations == full.maxIterations);
+  CHECK(limited.rotations == built.rotations);
+  CHECK(limited.translations == built.translations);
+  CHECK(limited.rotations != unlimited.rotations);
+  // A limit above the settings' cap changes nothing; 0 (or less) leaves only the analytic steps.
+  Pose above = base.pose, none = base.pose;
+  CHECK(solver.solve(s, above.translations, above.rotations, targets, base.heading, ws, 1000).iterations == full.maxIterations);
+  CHECK(above.rotations == unlimited.rotations);
+  CHECK(solver.solve(s, none.translations, none.rotations, targets, base.heading, ws, -3).iterations == 0);
+  CHECK(none.rotations != base.pose.rotations);  // the pelvis shift and the law-of-cosines hinges still ran
+}
+
+TEST_CASE("IK: settings out of range are errors naming the field", "[ik][errors]") {
+  const Skeleton s = makeSampleWalk().skeleton;
+  auto expectError = [&](IkSettings settings, const char* field) {
+    auto solver = JacobianIkSolver<Skeleton>::create(s, settings);
+    REQUIRE_FALSE(solver.ok());
+    CHECK(solver.error().code == ErrorCode::kInvalidArgument);
+    CHECK_THAT(solver.error().message, Catch::Contains(field));
+  };
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  IkSettings s1; s1.damping = 0.0; expectError(s1, "damping");
+  IkSettings s2; s2.damping = nan; expectError(s2, "damping");
+  IkSettings s3; s3.maxIterations = -1; expectError(s3, "maxIterations");
+  IkSettings s4; s4.tolerance = -1e-3; expectError(s4, "tolerance");
+  IkSettings s5; s5.maxStepRadians = 0.0; expectError(s5, "maxStepRadians");
+  IkSettings s6; s6.stallTolerance = 1.0; expectError(s6, "stallTolerance");
+  IkSettings s7; s7.hingeMinFlexion = 1.0; s7.hingeMaxFlexion = 0.5; expectError(s7, "hingeMinFlexion");
+  IkSettings s8; s8.hingeMaxFlexion = 4.0; expectError(s8, "hingeMaxFlexion");
+  IkSettings ok; ok.maxIterations = 0;
+  CHECK(JacobianIkSolver<Skeleton>::create(s, ok).ok());
 }

@@ -205,6 +205,18 @@ class EmotionController {
     settings_.intensity = intensity;
     return {};
   }
+  // Level of detail for crowds: at most n IK iterations per frame, n in [1, settings().ik.maxIterations]
+  // (the cap it starts with). Fewer iterations leave the rule targets less well met (docs/performance.md
+  // measures what 10 instead of 20 costs); poses equal those of a controller created with that cap.
+  // Allocation-free, any frame. Copies keep it; a sibling() starts at the full cap.
+  Status setIkIterationLimit(int n) {
+    if (!(n >= 1 && n <= settings_.ik.maxIterations))
+      return makeError(ErrorCode::kInvalidArgument, "setIkIterationLimit: must be in [1, " + std::to_string(settings_.ik.maxIterations) +
+                                                        "] (the controller's IkSettings::maxIterations), got " + std::to_string(n));
+    ikIterationLimit_ = n;
+    return {};
+  }
+  int ikIterationLimit() const { return ikIterationLimit_; }
   Status setTransitionTime(double seconds) {
     if (!(seconds >= 0.0) || !std::isfinite(seconds)) return makeError(ErrorCode::kInvalidArgument, "setTransitionTime: must be >= 0 s");
     settings_.transitionSeconds = seconds;
@@ -281,6 +293,7 @@ class EmotionController {
     const auto& scale = models_->standardiser().scale();
     for (std::size_t j = 0; j < kLmaFeatureCount; ++j) sigma_[j] = scale[j];
     transitionElapsed_ = settings.transitionSeconds;
+    ikIterationLimit_ = settings.ik.maxIterations;
   }
 
   Classification classification(const LivePadEstimate& live) const {
@@ -407,7 +420,7 @@ class EmotionController {
     targets.positions = {heading_.toWorld(blended.neck),     heading_.toWorld(blended.wrist[0]), heading_.toWorld(blended.wrist[1]),
                          heading_.toWorld(blended.elbow[0]), heading_.toWorld(blended.elbow[1]), ankleTargets[0],
                          ankleTargets[1]};
-    report_.ik = ik_->solve(*skeleton_, edited_.translations, edited_.rotations, targets, heading_, ikWs_);
+    report_.ik = ik_->solve(*skeleton_, edited_.translations, edited_.rotations, targets, heading_, ikWs_, ikIterationLimit_);
     ik_->setNeckPitch(edited_.rotations, heading_, pitchSum / weight, std::min(1.0, weight));
     report_.edited = true;
   }
@@ -440,6 +453,7 @@ class EmotionController {
   std::shared_ptr<const ModelBundle> models_;
   ControllerSettings settings_;
   std::shared_ptr<const JacobianIkSolver<S>> ik_;  // immutable; shared by copies and siblings
+  int ikIterationLimit_ = 0;  // setIkIterationLimit(); starts at settings_.ik.maxIterations
   IkWorkspace ikWs_;
   ModelBundle::GeneratorWorkspace genWs_;
   LmaFeatureExtractor baselineExtractor_, shownExtractor_;

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <limits>
 #include <span>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -71,6 +72,7 @@ class JacobianIkSolver {
   static Result<JacobianIkSolver> create(const S& skeleton, IkSettings settings = {}) {
     using T = SkeletonTraits<S>;
     if (auto st = validateRoles(skeleton); !st) return st.error();
+    if (auto st = validate(settings); !st) return st.error();
     JacobianIkSolver solver;
     solver.settings_ = settings;
     solver.jointCount_ = T::jointCount(skeleton);
@@ -135,14 +137,31 @@ class JacobianIkSolver {
     return solver;
   }
 
+  // Each field in the range its comment gives; the error names the first that is not.
+  static Status validate(const IkSettings& s) {
+    auto bad = [](const char* field, const std::string& rule, double v) {
+      return Status(makeError(ErrorCode::kInvalidArgument, std::string("IkSettings::") + field + " must be " + rule + ", got " + std::to_string(v)));
+    };
+    if (!(s.damping > 0.0 && std::isfinite(s.damping))) return bad("damping", "finite and > 0", s.damping);
+    if (s.maxIterations < 0) return bad("maxIterations", ">= 0", s.maxIterations);
+    if (!(s.tolerance >= 0.0 && std::isfinite(s.tolerance))) return bad("tolerance", "finite and >= 0", s.tolerance);
+    if (!(s.maxStepRadians > 0.0 && std::isfinite(s.maxStepRadians))) return bad("maxStepRadians", "finite and > 0", s.maxStepRadians);
+    if (!(s.stallTolerance >= 0.0 && s.stallTolerance < 1.0)) return bad("stallTolerance", "in [0, 1)", s.stallTolerance);
+    if (!(s.hingeMinFlexion >= 0.0 && s.hingeMinFlexion <= s.hingeMaxFlexion && s.hingeMaxFlexion <= kPi))
+      return bad("hingeMinFlexion/hingeMaxFlexion", "0 <= min <= max <= pi", s.hingeMinFlexion);
+    return {};
+  }
+
   int dofCount() const { return dofColumns_; }
   int jointCount() const { return jointCount_; }
   double bodyFactor() const { return bodyFactor_; }
   const IkSettings& settings() const { return settings_; }
 
-  // translations/rotations: the unmodified pose on entry, the solved pose on exit.
+  // translations/rotations: the unmodified pose on entry, the solved pose on exit. At most
+  // min(iterationLimit, settings().maxIterations) iterations (clamped at 0: only the pelvis shift and
+  // the analytic limb lengths), so characters sharing one solver can run at different levels of detail.
   IkReport solve(const S& skeleton, std::span<Vec3> translations, std::span<Quat> rotations, const IkTargets& targets,
-                 const HeadingFrame& heading, IkWorkspace& ws) const;
+                 const HeadingFrame& heading, IkWorkspace& ws, int iterationLimit = std::numeric_limits<int>::max()) const;
 
   // Replaces the neck joint's pitch (about the heading frame's lateral axis, relative to the rest
   // pose) by `pitch` radians; positive looks up (SPEC §7 g6). Call after solve(). `weight` < 1
@@ -423,9 +442,10 @@ class IkWorkspace {
 
 template <HumanoidSkeleton S>
 IkReport JacobianIkSolver<S>::solve(const S& skeleton, std::span<Vec3> translations, std::span<Quat> rotations, const IkTargets& targets,
-                                    const HeadingFrame& heading, IkWorkspace& ws) const {
+                                    const HeadingFrame& heading, IkWorkspace& ws, int iterationLimit) const {
   using T = SkeletonTraits<S>;
   IkReport report;
+  const int maxIterations = std::clamp(iterationLimit, 0, settings_.maxIterations);
   if (!ws.fits(jointCount_, dofColumns_, slots_.size())) ws.prepare(*this);
   // Visits the joints marked in ws.moved and those below them, among the joints the targets and
   // DOFs depend on (the only ones solve() reads), parents first; clears the marks.
@@ -504,7 +524,7 @@ IkReport JacobianIkSolver<S>::solve(const S& skeleton, std::span<Vec3> translati
   const double unit = 1.0 / bodyFactor_;  // work in units of s metres so damping means the same for every body
   const double tolerance = settings_.tolerance;
   double previousSquared = std::numeric_limits<double>::infinity();
-  for (report.iterations = 0; report.iterations <= settings_.maxIterations; ++report.iterations) {
+  for (report.iterations = 0; report.iterations <= maxIterations; ++report.iterations) {
     double worst = 0.0, squared = 0.0;
     std::array<bool, 3> active{};  // blocks with a target out of tolerance; the others hold still
     for (int t = 0; t < kIkTargetCount; ++t) {
@@ -517,7 +537,7 @@ IkReport JacobianIkSolver<S>::solve(const S& skeleton, std::span<Vec3> translati
     }
     report.maxError = worst * bodyFactor_;
     if (worst <= tolerance) { report.converged = true; break; }
-    if (report.iterations == settings_.maxIterations) break;
+    if (report.iterations == maxIterations) break;
     if (settings_.stallTolerance > 0.0 && previousSquared - squared < settings_.stallTolerance * previousSquared) {
       report.stalled = true;
       break;
