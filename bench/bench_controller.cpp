@@ -108,32 +108,40 @@ BENCHMARK(BM_SetTargetPAD)->Unit(benchmark::kMicrosecond);
 
 // 1,000 characters of one rig, each a sibling of one prototype (sharing its IK tables), each shown the
 // Sad edit, spread over 30 keyframe phases. BM_CrowdSeparate builds each with its own create();
-// BM_CrowdCapped/1000/N caps the IK at N iterations (IkSettings::maxIterations), as a game might for
-// distant characters.
-void runCrowd(benchmark::State& state, bool siblings, int maxIterations = eemc::IkSettings{}.maxIterations) {
+// BM_CrowdCapped/1000/N limits every character's IK to N iterations (setIkIterationLimit), as a game
+// might for distant characters; BM_CrowdLod/1000/K/N gives the first K the full cap and the rest N.
+void runCrowd(benchmark::State& state, bool siblings, int fullDetail, int limit = eemc::IkSettings{}.maxIterations) {
   if (!models()) { state.SkipWithError("models/eemc-models.json not loadable"); return; }
   const int n = static_cast<int>(state.range(0));
-  eemc::ControllerSettings settings;
-  settings.ik.maxIterations = maxIterations;
-  const auto prototype = eemc::EmotionController<eemc::Skeleton>::create(clip().skeleton, models(), settings).value();
+  const auto prototype = eemc::EmotionController<eemc::Skeleton>::create(clip().skeleton, models()).value();
   std::vector<eemc::EmotionController<eemc::Skeleton>> crowd;
   crowd.reserve(n);
-  for (int i = 0; i < n; ++i) crowd.push_back(editedController(60 + i % 30, siblings ? &prototype : nullptr));
+  for (int i = 0; i < n; ++i) {
+    crowd.push_back(editedController(60 + i % 30, siblings ? &prototype : nullptr));
+    if (i >= fullDetail && !crowd.back().setIkIterationLimit(limit).ok()) return state.SkipWithError("bad iteration limit");
+  }
   const std::vector<eemc::Pose> poses = posesOf(clip());
   eemc::Pose out(clip().skeleton.jointCount());
   std::size_t f = 100;
+  double iterations = 0.0;
   for (auto _ : state) {
     const eemc::Pose& in = poses[f++ % poses.size()];
-    for (auto& c : crowd) benchmark::DoNotOptimize(c.update(in, clip().frameTime, out).ok());
+    for (auto& c : crowd) {
+      benchmark::DoNotOptimize(c.update(in, clip().frameTime, out).ok());
+      iterations += c.lastFrame().ik.iterations;
+    }
   }
   state.SetItemsProcessed(state.iterations() * n);
+  state.SetLabel("mean IK iterations " + std::to_string(iterations / static_cast<double>(state.iterations() * n)).substr(0, 4));
 }
-void BM_Crowd(benchmark::State& state) { runCrowd(state, true); }
-void BM_CrowdSeparate(benchmark::State& state) { runCrowd(state, false); }
-void BM_CrowdCapped(benchmark::State& state) { runCrowd(state, true, static_cast<int>(state.range(1))); }
+void BM_Crowd(benchmark::State& state) { runCrowd(state, true, static_cast<int>(state.range(0))); }
+void BM_CrowdSeparate(benchmark::State& state) { runCrowd(state, false, static_cast<int>(state.range(0))); }
+void BM_CrowdCapped(benchmark::State& state) { runCrowd(state, true, 0, static_cast<int>(state.range(1))); }
+void BM_CrowdLod(benchmark::State& state) { runCrowd(state, true, static_cast<int>(state.range(1)), static_cast<int>(state.range(2))); }
 BENCHMARK(BM_Crowd)->Arg(1000)->Unit(benchmark::kMillisecond)->Iterations(20);
 BENCHMARK(BM_CrowdSeparate)->Arg(1000)->Unit(benchmark::kMillisecond)->Iterations(20);
 BENCHMARK(BM_CrowdCapped)->Args({1000, 10})->Args({1000, 12})->Unit(benchmark::kMillisecond)->Iterations(20);
+BENCHMARK(BM_CrowdLod)->Args({1000, 100, 10})->Args({1000, 200, 10})->Unit(benchmark::kMillisecond)->Iterations(20);
 
 // The same on captured motion: a neutral dataset walk (../shared, or $EEMC_DATA), edited toward the
 // six test emotions. The synthetic walk above is the harder case for the IK (its Sad edit creeps for
