@@ -516,11 +516,14 @@ TEST_CASE("IK: settings out of range are errors naming the field", "[ik][errors]
   IkSettings s1; s1.damping = 0.0; expectError(s1, "damping");
   IkSettings s2; s2.damping = nan; expectError(s2, "damping");
   IkSettings s3; s3.maxIterations = -1; expectError(s3, "maxIterations");
+  IkSettings s3b; s3b.maxIterations = kMaxIkIterations + 1; expectError(s3b, "maxIterations");
   IkSettings s4; s4.tolerance = -1e-3; expectError(s4, "tolerance");
   IkSettings s5; s5.maxStepRadians = 0.0; expectError(s5, "maxStepRadians");
   IkSettings s6; s6.stallTolerance = 1.0; expectError(s6, "stallTolerance");
-  IkSettings s7; s7.hingeMinFlexion = 1.0; s7.hingeMaxFlexion = 0.5; expectError(s7, "hingeMinFlexion");
-  IkSettings s8; s8.hingeMaxFlexion = 4.0; expectError(s8, "hingeMaxFlexion");
+  IkSettings s7; s7.hingeMinFlexion = 1.0; s7.hingeMaxFlexion = 0.5; expectError(s7, "hingeMinFlexion must be in [0, hingeMaxFlexion], got 1.0");
+  IkSettings s8; s8.hingeMaxFlexion = 4.0; expectError(s8, "hingeMaxFlexion must be in [0, pi], got 4.0");
   IkSettings ok; ok.maxIterations = 0;
+  CHECK(JacobianIkSolver<Skeleton>::create(s, ok).ok());
+  ok.maxIterations = kMaxIkIterations;
   CHECK(JacobianIkSolver<Skeleton>::create(s, ok).ok());
 }

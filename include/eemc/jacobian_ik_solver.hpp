@@ -37,6 +37,9 @@ struct IkSettings {
   double hingeMaxFlexion = degToRad(150.0);  // ... and no folding through the limb
 };
 
+// A solve is bounded: more iterations than this is a settings error, not a long wait.
+inline constexpr int kMaxIkIterations = 1000;
+
 enum class IkTargetId { kNeck, kLeftWrist, kRightWrist, kLeftElbow, kRightElbow, kLeftAnkle, kRightAnkle };
 inline constexpr int kIkTargetCount = 7;
 
@@ -143,12 +146,13 @@ class JacobianIkSolver {
       return Status(makeError(ErrorCode::kInvalidArgument, std::string("IkSettings::") + field + " must be " + rule + ", got " + std::to_string(v)));
     };
     if (!(s.damping > 0.0 && std::isfinite(s.damping))) return bad("damping", "finite and > 0", s.damping);
-    if (s.maxIterations < 0) return bad("maxIterations", ">= 0", s.maxIterations);
+    if (!(s.maxIterations >= 0 && s.maxIterations <= kMaxIkIterations)) return bad("maxIterations", "in [0, " + std::to_string(kMaxIkIterations) + "]", s.maxIterations);
     if (!(s.tolerance >= 0.0 && std::isfinite(s.tolerance))) return bad("tolerance", "finite and >= 0", s.tolerance);
     if (!(s.maxStepRadians > 0.0 && std::isfinite(s.maxStepRadians))) return bad("maxStepRadians", "finite and > 0", s.maxStepRadians);
     if (!(s.stallTolerance >= 0.0 && s.stallTolerance < 1.0)) return bad("stallTolerance", "in [0, 1)", s.stallTolerance);
-    if (!(s.hingeMinFlexion >= 0.0 && s.hingeMinFlexion <= s.hingeMaxFlexion && s.hingeMaxFlexion <= kPi))
-      return bad("hingeMinFlexion/hingeMaxFlexion", "0 <= min <= max <= pi", s.hingeMinFlexion);
+    if (!(s.hingeMaxFlexion >= 0.0 && s.hingeMaxFlexion <= kPi)) return bad("hingeMaxFlexion", "in [0, pi]", s.hingeMaxFlexion);
+    if (!(s.hingeMinFlexion >= 0.0 && s.hingeMinFlexion <= s.hingeMaxFlexion))
+      return bad("hingeMinFlexion", "in [0, hingeMaxFlexion]", s.hingeMinFlexion);
     return {};
   }
 
