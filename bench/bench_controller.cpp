@@ -113,11 +113,12 @@ BENCHMARK(BM_SetTargetPAD)->Unit(benchmark::kMicrosecond);
 void runCrowd(benchmark::State& state, bool siblings, int fullDetail, int limit = eemc::IkSettings{}.maxIterations) {
   if (!models()) { state.SkipWithError("models/eemc-models.json not loadable"); return; }
   const int n = static_cast<int>(state.range(0));
-  const auto prototype = eemc::EmotionController<eemc::Skeleton>::create(clip().skeleton, models()).value();
+  std::optional<eemc::EmotionController<eemc::Skeleton>> prototype;
+  if (siblings) prototype = eemc::EmotionController<eemc::Skeleton>::create(clip().skeleton, models()).value();
   std::vector<eemc::EmotionController<eemc::Skeleton>> crowd;
   crowd.reserve(n);
   for (int i = 0; i < n; ++i) {
-    crowd.push_back(editedController(60 + i % 30, siblings ? &prototype : nullptr));
+    crowd.push_back(editedController(60 + i % 30, prototype ? &*prototype : nullptr));
     if (i >= fullDetail && !crowd.back().setIkIterationLimit(limit).ok()) return state.SkipWithError("bad iteration limit");
   }
   const std::vector<eemc::Pose> poses = posesOf(clip());
