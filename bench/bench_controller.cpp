@@ -52,8 +52,8 @@ eemc::EmotionController<eemc::Skeleton> editedController(int warmup = 90,
 
 void BM_IkSolve(benchmark::State& state) {
   const eemc::Skeleton& s = clip().skeleton;
-  auto solver = eemc::JacobianIkSolver<eemc::Skeleton>::create(s).value();
-  eemc::IkWorkspace ws;
+  auto solver = eemc::FullBodyIkSolver<eemc::Skeleton>::create(s).value();
+  eemc::FullBodyIkWorkspace ws;
   ws.prepare(solver);
   const eemc::Pose base = clip().pose(30);
   std::vector<eemc::Vec3> wp(s.jointCount());
@@ -64,7 +64,7 @@ void BM_IkSolve(benchmark::State& state) {
   const eemc::HeadingFrame h = eemc::headingFrameOf(roles);
   for (std::size_t r = 0; r < eemc::kRoleCount; ++r) local[r] = h.toLocal(roles[r]);
   const eemc::RuleTargets t = eemc::applyHeuristicRules(local, {0.8, 1.2, 0.8, 0.8, 1.2, 1.2, 0.7}, {-0.6f, -0.4f, -0.3f}, solver.bodyFactor());
-  eemc::IkTargets targets;
+  eemc::FullBodyIkTargets targets;
   targets.pelvis = h.toWorld(t.pelvis);
   targets.positions = {h.toWorld(t.neck), h.toWorld(t.wrist[0]), h.toWorld(t.wrist[1]), h.toWorld(t.elbow[0]), h.toWorld(t.elbow[1]),
                        h.toWorld(t.ankle[0]), h.toWorld(t.ankle[1])};
@@ -110,7 +110,7 @@ BENCHMARK(BM_SetTargetPAD)->Unit(benchmark::kMicrosecond);
 // Sad edit, spread over 30 keyframe phases. BM_CrowdSeparate builds each with its own create();
 // BM_CrowdCapped/1000/N limits every character's IK to N iterations (setIkIterationLimit), as a game
 // might for distant characters; BM_CrowdLod/1000/K/N gives the first K the full cap and the rest N.
-void runCrowd(benchmark::State& state, bool siblings, int fullDetail, int limit = eemc::IkSettings{}.maxIterations) {
+void runCrowd(benchmark::State& state, bool siblings, int fullDetail, int limit = eemc::FullBodyIkSettings{}.maxIterations) {
   if (!models()) { state.SkipWithError("models/eemc-models.json not loadable"); return; }
   const int n = static_cast<int>(state.range(0));
   std::optional<eemc::EmotionController<eemc::Skeleton>> prototype;

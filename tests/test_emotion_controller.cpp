@@ -205,14 +205,14 @@ TEST_CASE("Controller: an IK iteration limit per controller, for a crowd's level
   ControllerSettings tenSettings;
   tenSettings.ik.maxIterations = 10;
   Run full, limited, builtWithTen(tenSettings);
-  REQUIRE(limited.ctl.ikIterationLimit() == IkSettings{}.maxIterations);
-  for (int bad : {0, -1, IkSettings{}.maxIterations + 1}) {
+  REQUIRE(limited.ctl.ikIterationLimit() == FullBodyIkSettings{}.maxIterations);
+  for (int bad : {0, -1, FullBodyIkSettings{}.maxIterations + 1}) {
     const Status st = limited.ctl.setIkIterationLimit(bad);
     REQUIRE_FALSE(st.ok());
     CHECK(st.error().code == ErrorCode::kInvalidArgument);
     CHECK_THAT(st.error().message, Catch::Contains("setIkIterationLimit") && Catch::Contains(std::to_string(bad)));
   }
-  CHECK(limited.ctl.ikIterationLimit() == IkSettings{}.maxIterations);  // unchanged by the bad calls
+  CHECK(limited.ctl.ikIterationLimit() == FullBodyIkSettings{}.maxIterations);  // unchanged by the bad calls
   REQUIRE(limited.ctl.setIkIterationLimit(10).ok());
   CHECK(builtWithTen.ctl.setIkIterationLimit(11).error().message.find("[1, 10]") != std::string::npos);
 
@@ -230,7 +230,7 @@ TEST_CASE("Controller: an IK iteration limit per controller, for a crowd's level
     REQUIRE(limited.out.translations == builtWithTen.out.translations);
     differs = differs || limited.out.rotations != full.out.rotations;
   }
-  CHECK(fullMost == IkSettings{}.maxIterations);
+  CHECK(fullMost == FullBodyIkSettings{}.maxIterations);
   CHECK(limitedMost == 10);
   CHECK(differs);
 
@@ -238,7 +238,7 @@ TEST_CASE("Controller: an IK iteration limit per controller, for a crowd's level
   const EmotionController<Skeleton> copy = limited.ctl;
   CHECK(copy.ikIterationLimit() == 10);
   EmotionController<Skeleton> sibling = limited.ctl.sibling();
-  CHECK(sibling.ikIterationLimit() == IkSettings{}.maxIterations);
+  CHECK(sibling.ikIterationLimit() == FullBodyIkSettings{}.maxIterations);
   eemc_test::NoAllocationScope scope;
   REQUIRE(sibling.setIkIterationLimit(5).ok());
   REQUIRE(limited.frame(150).ok());

@@ -8,7 +8,7 @@
 #include <catch2/catch.hpp>
 
 #include <eemc/heuristic_rules.hpp>
-#include <eemc/jacobian_ik_solver.hpp>
+#include <eemc/full_body_ik_solver.hpp>
 #include <eemc/sample_motion.hpp>
 
 using namespace eemc;
@@ -36,8 +36,8 @@ Frame frameOf(const Skeleton& s, const Pose& pose) {
   return f;
 }
 
-IkTargets targetsFrom(const RuleTargets& t, const HeadingFrame& h) {
-  IkTargets ik;
+FullBodyIkTargets targetsFrom(const RuleTargets& t, const HeadingFrame& h) {
+  FullBodyIkTargets ik;
   ik.pelvis = h.toWorld(t.pelvis);
   ik.positions = {h.toWorld(t.neck),     h.toWorld(t.wrist[0]), h.toWorld(t.wrist[1]), h.toWorld(t.elbow[0]),
                   h.toWorld(t.elbow[1]), h.toWorld(t.ankle[0]), h.toWorld(t.ankle[1])};
@@ -45,8 +45,8 @@ IkTargets targetsFrom(const RuleTargets& t, const HeadingFrame& h) {
 }
 
 // Targets where a goal pose puts the effectors: reachable by construction.
-IkTargets targetsAt(const Frame& g) {
-  IkTargets ik;
+FullBodyIkTargets targetsAt(const Frame& g) {
+  FullBodyIkTargets ik;
   ik.pelvis = g.world[index(Role::kPelvis)];
   ik.positions = {g.world[index(Role::kNeck)],      g.world[index(Role::kLeftWrist)], g.world[index(Role::kRightWrist)],
                   g.world[index(Role::kLeftElbow)], g.world[index(Role::kRightElbow)], g.world[index(Role::kLeftAnkle)],
@@ -124,15 +124,15 @@ TEST_CASE("Rules: each rule moves what SPEC §7 says by the stated amount", "[ru
 TEST_CASE("Rules + IK: neutral coefficients leave the pose where it was", "[rules][ik]") {
   const BvhClip clip = makeSampleWalk();
   const Skeleton& s = clip.skeleton;
-  auto solver = JacobianIkSolver<Skeleton>::create(s);
+  auto solver = FullBodyIkSolver<Skeleton>::create(s);
   REQUIRE(solver.ok());
-  IkWorkspace ws;
+  FullBodyIkWorkspace ws;
   ws.prepare(*solver);
   for (int f : {0, 13, 40, 77}) {
     const Frame base = frameOf(s, clip.pose(f));
     const RuleTargets t = applyHeuristicRules(base.local, kNeutralCoefficients, Pad{0.3f, -0.2f, 0.1f}, solver->bodyFactor());
     Pose out = base.pose;
-    const IkReport rep = solver->solve(s, out.translations, out.rotations, targetsFrom(t, base.heading), base.heading, ws);
+    const FullBodyIkReport rep = solver->solve(s, out.translations, out.rotations, targetsFrom(t, base.heading), base.heading, ws);
     INFO("frame " << f);
     // Elbows already clear of the mid-plane, so every target is the current position.
     CHECK(rep.converged);
@@ -144,10 +144,10 @@ TEST_CASE("Rules + IK: neutral coefficients leave the pose where it was", "[rule
 TEST_CASE("IK: reaches targets made by a known pose, respects hinges, keeps the root", "[ik]") {
   const BvhClip clip = makeSampleWalk();
   const Skeleton& s = clip.skeleton;
-  auto solver = JacobianIkSolver<Skeleton>::create(s);
+  auto solver = FullBodyIkSolver<Skeleton>::create(s);
   REQUIRE(solver.ok());
   CHECK(solver->dofCount() == 2 * 3 + 4 * (3 + 1));  // Spine, Chest; shoulders/hips 3, elbows/knees 1
-  IkWorkspace ws;
+  FullBodyIkWorkspace ws;
   ws.prepare(*solver);
   const Frame base = frameOf(s, clip.pose(20));
   // A reachable goal: bend the chest, raise an arm, flex an elbow and a knee.
@@ -161,14 +161,14 @@ TEST_CASE("IK: reaches targets made by a known pose, respects hinges, keeps the 
   turn("LowerArm_R", {1, 0, 0}, -20);
   turn("LowerLeg_L", {1, 0, 0}, 15);
   const Frame g = frameOf(s, goal);
-  const IkTargets targets = targetsAt(g);
+  const FullBodyIkTargets targets = targetsAt(g);
   double before = 0.0;
-  for (int t = 0; t < kIkTargetCount; ++t) {
+  for (int t = 0; t < kFullBodyIkTargetCount; ++t) {
     static const Role roles[] = {Role::kNeck, Role::kLeftWrist, Role::kRightWrist, Role::kLeftElbow, Role::kRightElbow, Role::kLeftAnkle, Role::kRightAnkle};
     before = std::max(before, glm::length(targets.positions[t] - base.world[index(roles[t])]));
   }
   Pose out = base.pose;
-  const IkReport rep = solver->solve(s, out.translations, out.rotations, targets, base.heading, ws);
+  const FullBodyIkReport rep = solver->solve(s, out.translations, out.rotations, targets, base.heading, ws);
   INFO("initial error " << before << " m, final " << rep.maxError << " m after " << rep.iterations << " iterations");
   CHECK(before > 0.05);
   // SPEC §8's damping (0.1) and 20-iteration cap trade accuracy for smoothness: within the cap the
@@ -176,12 +176,12 @@ TEST_CASE("IK: reaches targets made by a known pose, respects hinges, keeps the 
   // few Gauss-Newton steps, which a wrong Jacobian column would not.
   CHECK(rep.maxError < 0.05 * before);
   CHECK(rep.hingeViolations == 0);
-  IkSettings light;
+  FullBodyIkSettings light;
   light.damping = 1e-6;
-  auto slow = JacobianIkSolver<Skeleton>::create(s, light);
+  auto slow = FullBodyIkSolver<Skeleton>::create(s, light);
   REQUIRE(slow.ok());
   Pose outSlow = base.pose;
-  const IkReport repSlow = slow->solve(s, outSlow.translations, outSlow.rotations, targets, base.heading, ws);
+  const FullBodyIkReport repSlow = slow->solve(s, outSlow.translations, outSlow.rotations, targets, base.heading, ws);
   INFO("light damping: " << repSlow.maxError << " m after " << repSlow.iterations);
   CHECK(repSlow.converged);
   CHECK(repSlow.iterations <= 10);
@@ -190,10 +190,10 @@ TEST_CASE("IK: reaches targets made by a known pose, respects hinges, keeps the 
   CHECK(glm::length(solved.world[index(Role::kPelvis)] - base.world[index(Role::kPelvis)]) < 1e-12);
 
   // Unreachable: ankle far below the leg. The knee must not hyperextend past straight.
-  IkTargets far = targets;
+  FullBodyIkTargets far = targets;
   far.positions[5] = base.world[index(Role::kLeftAnkle)] + Vec3(0, -0.5, 0);
   Pose out2 = base.pose;
-  const IkReport rep2 = solver->solve(s, out2.translations, out2.rotations, far, base.heading, ws);
+  const FullBodyIkReport rep2 = solver->solve(s, out2.translations, out2.rotations, far, base.heading, ws);
   CHECK_FALSE(rep2.converged);
   CHECK((rep2.iterations == solver->settings().maxIterations || rep2.stalled));
   CHECK(rep2.hingeViolations == 0);
@@ -307,13 +307,13 @@ TEST_CASE("IK: the arrowhead solve (limbs folded into the trunk) matches a dense
 
 // From `base`, a nearly undamped solver reaches the targets of `goal` (a pose of the same skeleton).
 void checkLightlyDampedSolveReaches(const Skeleton& s, const Pose& base, const Pose& goal) {
-  IkSettings light;
+  FullBodyIkSettings light;
   light.damping = 1e-6;
-  auto solver = JacobianIkSolver<Skeleton>::create(s, light);
+  auto solver = FullBodyIkSolver<Skeleton>::create(s, light);
   REQUIRE(solver.ok());
-  IkWorkspace ws;
+  FullBodyIkWorkspace ws;
   Pose out = base;
-  const IkReport rep = solver->solve(s, out.translations, out.rotations, targetsAt(frameOf(s, goal)), frameOf(s, base).heading, ws);
+  const FullBodyIkReport rep = solver->solve(s, out.translations, out.rotations, targetsAt(frameOf(s, goal)), frameOf(s, base).heading, ws);
   INFO(rep.iterations << " iterations, residual " << rep.maxError);
   CHECK(rep.converged);
   CHECK(rep.hingeViolations == 0);
@@ -322,7 +322,7 @@ void checkLightlyDampedSolveReaches(const Skeleton& s, const Pose& base, const P
 TEST_CASE("IK: a longer spine solves the same way; too many DOFs in one block is an error", "[ik]") {
   const BvhClip clip = makeSampleWalk();
   const Skeleton longer = withLongerSpine(clip.skeleton, 3);
-  auto solver = JacobianIkSolver<Skeleton>::create(longer);
+  auto solver = FullBodyIkSolver<Skeleton>::create(longer);
   REQUIRE(solver.ok());
   CHECK(solver->dofCount() == (2 + 3) * 3 + 4 * (3 + 1));
   // Targets from a known pose of the longer skeleton: bend every spine joint a little, raise an arm.
@@ -343,7 +343,7 @@ TEST_CASE("IK: a longer spine solves the same way; too many DOFs in one block is
   goal.rotations[arm] = axisAngle(Vec3(0, 0, 1), degToRad(20.0)) * goal.rotations[arm];
   checkLightlyDampedSolveReaches(longer, base, goal);
 
-  auto tooLong = JacobianIkSolver<Skeleton>::create(withLongerSpine(clip.skeleton, 20));
+  auto tooLong = FullBodyIkSolver<Skeleton>::create(withLongerSpine(clip.skeleton, 20));
   REQUIRE_FALSE(tooLong.ok());
   CHECK_THAT(tooLong.error().message, Catch::Contains("too many spine joints"));
 }
@@ -375,16 +375,16 @@ TEST_CASE("IK: legs that hang from the spine (one coupled block) still solve", "
 TEST_CASE("IK: the pelvis shift keeps the feet planted", "[ik][rules]") {
   const BvhClip clip = makeSampleWalk();
   const Skeleton& s = clip.skeleton;
-  auto solver = JacobianIkSolver<Skeleton>::create(s);
+  auto solver = FullBodyIkSolver<Skeleton>::create(s);
   REQUIRE(solver.ok());
-  IkWorkspace ws;
+  FullBodyIkWorkspace ws;
   ws.prepare(*solver);
   const Frame base = frameOf(s, clip.pose(33));
   RuleCoefficients c = kNeutralCoefficients;
   c[0] = 0.5;  // lower the pelvis by 0.04 s
   const RuleTargets t = applyHeuristicRules(base.local, c, Pad{-0.1f, -0.6f, -0.15f}, solver->bodyFactor());
   Pose out = base.pose;
-  const IkReport rep = solver->solve(s, out.translations, out.rotations, targetsFrom(t, base.heading), base.heading, ws);
+  const FullBodyIkReport rep = solver->solve(s, out.translations, out.rotations, targetsFrom(t, base.heading), base.heading, ws);
   const Frame solved = frameOf(s, out);
   CHECK(solved.world[index(Role::kPelvis)].y == Approx(base.world[index(Role::kPelvis)].y - 0.04 * solver->bodyFactor()));
   INFO("IK residual " << rep.maxError << " m after " << rep.iterations << " iterations");
@@ -396,9 +396,9 @@ TEST_CASE("IK: the pelvis shift keeps the feet planted", "[ik][rules]") {
 TEST_CASE("IK: neck pitch is absolute, positive looks up", "[ik][rules]") {
   const BvhClip clip = makeSampleWalk();
   const Skeleton& s = clip.skeleton;
-  auto solver = JacobianIkSolver<Skeleton>::create(s);
+  auto solver = FullBodyIkSolver<Skeleton>::create(s);
   REQUIRE(solver.ok());
-  IkWorkspace ws;
+  FullBodyIkWorkspace ws;
   ws.prepare(*solver);
   const Frame base = frameOf(s, clip.pose(10));
   const int head = s.findJoint("Head");
@@ -432,17 +432,17 @@ TEST_CASE("IK: a solve allocates nothing once the workspace is prepared", "[ik][
   }
   const BvhClip clip = makeSampleWalk();
   const Skeleton& s = clip.skeleton;
-  auto solver = JacobianIkSolver<Skeleton>::create(s);
+  auto solver = FullBodyIkSolver<Skeleton>::create(s);
   REQUIRE(solver.ok());
-  IkWorkspace ws;
+  FullBodyIkWorkspace ws;
   ws.prepare(*solver);
   const Frame base = frameOf(s, clip.pose(50));
   RuleCoefficients c = {0.8, 1.3, 1.2, 0.7, 1.1, 1.3, 0.6};
   const RuleTargets t = applyHeuristicRules(base.local, c, Pad{-0.6f, -0.4f, -0.3f}, solver->bodyFactor());
-  const IkTargets targets = targetsFrom(t, base.heading);
+  const FullBodyIkTargets targets = targetsFrom(t, base.heading);
   Pose out = base.pose;
   eemc_test::NoAllocationScope scope;
-  const IkReport rep = solver->solve(s, out.translations, out.rotations, targets, base.heading, ws);
+  const FullBodyIkReport rep = solver->solve(s, out.translations, out.rotations, targets, base.heading, ws);
   solver->setNeckPitch(out.rotations, base.heading, t.neckPitch);
   CHECK(scope.allocations() == 0);
   CHECK(rep.iterations > 0);
@@ -454,16 +454,16 @@ TEST_CASE("IK: the stall tolerance stops a solve that only creeps toward unreach
   const Frame base = frameOf(s, clip.pose(20));
   // Wrists pulled in and elbows pushed out at once: no pose reaches both.
   const RuleTargets t = applyHeuristicRules(base.local, {1.0, 1.0, 0.5, 0.5, 1.5, 1.0, 1.0}, Pad{-0.6f, -0.4f, -0.3f}, 1.0);
-  IkSettings off, on;
+  FullBodyIkSettings off, on;
   off.stallTolerance = 0.0;
   CHECK(on.stallTolerance == 1e-2);  // the default
-  auto full = JacobianIkSolver<Skeleton>::create(s, off).value();
-  auto early = JacobianIkSolver<Skeleton>::create(s, on).value();
-  IkWorkspace ws;
+  auto full = FullBodyIkSolver<Skeleton>::create(s, off).value();
+  auto early = FullBodyIkSolver<Skeleton>::create(s, on).value();
+  FullBodyIkWorkspace ws;
   ws.prepare(full);
   Pose a = base.pose, b = base.pose;
-  const IkReport ra = full.solve(s, a.translations, a.rotations, targetsFrom(t, base.heading), base.heading, ws);
-  const IkReport rb = early.solve(s, b.translations, b.rotations, targetsFrom(t, base.heading), base.heading, ws);
+  const FullBodyIkReport ra = full.solve(s, a.translations, a.rotations, targetsFrom(t, base.heading), base.heading, ws);
+  const FullBodyIkReport rb = early.solve(s, b.translations, b.rotations, targetsFrom(t, base.heading), base.heading, ws);
   INFO("full: " << ra.iterations << " iterations, residual " << ra.maxError << "; early: " << rb.iterations << ", " << rb.maxError);
   CHECK_FALSE(ra.converged);
   CHECK_FALSE(ra.stalled);
@@ -478,18 +478,18 @@ TEST_CASE("IK: an iteration limit per solve caps the settings' own, and equals a
   const Skeleton s = makeSampleWalk().skeleton;
   const Frame base = frameOf(s, makeSampleWalk().pose(30));
   const RuleTargets t = applyHeuristicRules(base.local, {1.0, 1.0, 0.5, 0.5, 1.5, 1.0, 1.0}, Pad{-0.6f, -0.4f, -0.3f}, 1.0);
-  const IkTargets targets = targetsFrom(t, base.heading);
-  IkSettings full, capped;
+  const FullBodyIkTargets targets = targetsFrom(t, base.heading);
+  FullBodyIkSettings full, capped;
   full.stallTolerance = capped.stallTolerance = 0.0;  // so the cap, not the stall rule, ends the solve
   capped.maxIterations = 7;
-  auto solver = JacobianIkSolver<Skeleton>::create(s, full).value();
-  auto seven = JacobianIkSolver<Skeleton>::create(s, capped).value();
-  IkWorkspace ws;
+  auto solver = FullBodyIkSolver<Skeleton>::create(s, full).value();
+  auto seven = FullBodyIkSolver<Skeleton>::create(s, capped).value();
+  FullBodyIkWorkspace ws;
   ws.prepare(solver);
   Pose limited = base.pose, built = base.pose, unlimited = base.pose;
-  const IkReport rl = solver.solve(s, limited.translations, limited.rotations, targets, base.heading, ws, 7);
-  const IkReport rb = seven.solve(s, built.translations, built.rotations, targets, base.heading, ws);
-  const IkReport ru = solver.solve(s, unlimited.translations, unlimited.rotations, targets, base.heading, ws);
+  const FullBodyIkReport rl = solver.solve(s, limited.translations, limited.rotations, targets, base.heading, ws, 7);
+  const FullBodyIkReport rb = seven.solve(s, built.translations, built.rotations, targets, base.heading, ws);
+  const FullBodyIkReport ru = solver.solve(s, unlimited.translations, unlimited.rotations, targets, base.heading, ws);
   CHECK(rl.iterations == 7);
   CHECK(rb.iterations == 7);
   CHECK(ru.iterations == full.maxIterations);
@@ -506,24 +506,24 @@ TEST_CASE("IK: an iteration limit per solve caps the settings' own, and equals a
 
 TEST_CASE("IK: settings out of range are errors naming the field", "[ik][errors]") {
   const Skeleton s = makeSampleWalk().skeleton;
-  auto expectError = [&](IkSettings settings, const char* field) {
-    auto solver = JacobianIkSolver<Skeleton>::create(s, settings);
+  auto expectError = [&](FullBodyIkSettings settings, const char* field) {
+    auto solver = FullBodyIkSolver<Skeleton>::create(s, settings);
     REQUIRE_FALSE(solver.ok());
     CHECK(solver.error().code == ErrorCode::kInvalidArgument);
     CHECK_THAT(solver.error().message, Catch::Contains(field));
   };
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  IkSettings s1; s1.damping = 0.0; expectError(s1, "damping");
-  IkSettings s2; s2.damping = nan; expectError(s2, "damping");
-  IkSettings s3; s3.maxIterations = -1; expectError(s3, "maxIterations");
-  IkSettings s3b; s3b.maxIterations = kMaxIkIterations + 1; expectError(s3b, "maxIterations");
-  IkSettings s4; s4.tolerance = -1e-3; expectError(s4, "tolerance");
-  IkSettings s5; s5.maxStepRadians = 0.0; expectError(s5, "maxStepRadians");
-  IkSettings s6; s6.stallTolerance = 1.0; expectError(s6, "stallTolerance");
-  IkSettings s7; s7.hingeMinFlexion = 1.0; s7.hingeMaxFlexion = 0.5; expectError(s7, "hingeMinFlexion must be in [0, hingeMaxFlexion], got 1.0");
-  IkSettings s8; s8.hingeMaxFlexion = 4.0; expectError(s8, "hingeMaxFlexion must be in [0, pi], got 4.0");
-  IkSettings ok; ok.maxIterations = 0;
-  CHECK(JacobianIkSolver<Skeleton>::create(s, ok).ok());
-  ok.maxIterations = kMaxIkIterations;
-  CHECK(JacobianIkSolver<Skeleton>::create(s, ok).ok());
+  FullBodyIkSettings s1; s1.damping = 0.0; expectError(s1, "damping");
+  FullBodyIkSettings s2; s2.damping = nan; expectError(s2, "damping");
+  FullBodyIkSettings s3; s3.maxIterations = -1; expectError(s3, "maxIterations");
+  FullBodyIkSettings s3b; s3b.maxIterations = kMaxFullBodyIkIterations + 1; expectError(s3b, "maxIterations");
+  FullBodyIkSettings s4; s4.tolerance = -1e-3; expectError(s4, "tolerance");
+  FullBodyIkSettings s5; s5.maxStepRadians = 0.0; expectError(s5, "maxStepRadians");
+  FullBodyIkSettings s6; s6.stallTolerance = 1.0; expectError(s6, "stallTolerance");
+  FullBodyIkSettings s7; s7.hingeMinFlexion = 1.0; s7.hingeMaxFlexion = 0.5; expectError(s7, "hingeMinFlexion must be in [0, hingeMaxFlexion], got 1.0");
+  FullBodyIkSettings s8; s8.hingeMaxFlexion = 4.0; expectError(s8, "hingeMaxFlexion must be in [0, pi], got 4.0");
+  FullBodyIkSettings ok; ok.maxIterations = 0;
+  CHECK(FullBodyIkSolver<Skeleton>::create(s, ok).ok());
+  ok.maxIterations = kMaxFullBodyIkIterations;
+  CHECK(FullBodyIkSolver<Skeleton>::create(s, ok).ok());
 }

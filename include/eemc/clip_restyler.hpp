@@ -55,11 +55,18 @@ inline Result<RestyleResult> restyleClip(const BvhClip& clip, std::shared_ptr<co
     clip.poseInto(f, pose);
     if (auto st = ctl->update(pose, clip.frameTime, edited); !st) return frameError(f, st.error());
     out.clip.setFrameFromPose(f, edited);
-    const IkReport& ik = ctl->lastFrame().ik;
-    out.maxIkResidual = std::max(out.maxIkResidual, ik.maxError);
-    sumIk += ik.maxError;
-    out.meanIkIterations += ik.iterations;
-    out.hingeViolations += ik.hingeViolations;
+    const FrameReport& report = ctl->lastFrame();
+    double residual = report.ik.maxError;
+    int iterations = report.ik.iterations, hinges = report.ik.hingeViolations;
+    if (settings.ikMethod == IkMethod::kBody) {
+      residual = std::max(report.bodyIk.maxError, report.bodyIk.maxShortfall);
+      iterations = report.bodyIk.spineIterations;
+      hinges = report.bodyIk.hingeViolations;
+    }
+    out.maxIkResidual = std::max(out.maxIkResidual, residual);
+    sumIk += residual;
+    out.meanIkIterations += iterations;
+    out.hingeViolations += hinges;
   }
   out.frameUs = std::chrono::duration<double, std::micro>(Clock::now() - t1).count() / std::max(1, clip.frameCount);
   out.meanIkResidual = sumIk / std::max(1, clip.frameCount);

@@ -13,7 +13,7 @@
 #include <eemc/heading_frame.hpp>
 #include <eemc/heuristic_rules.hpp>
 #include <eemc/humanoid_roles.hpp>
-#include <eemc/jacobian_ik_solver.hpp>
+#include <eemc/full_body_ik_solver.hpp>
 #include <eemc/lma_clip_features.hpp>
 #include <eemc/lma_feature_extractor.hpp>
 #include <eemc/lma_feature_set.hpp>

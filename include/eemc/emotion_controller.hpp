@@ -15,13 +15,14 @@
 #include <string>
 #include <vector>
 
+#include <eemc/body_ik_solver.hpp>
 #include <eemc/effort_extension.hpp>
 #include <eemc/emotion_labels.hpp>
 #include <eemc/feature_context.hpp>
 #include <eemc/foot_plant_filter.hpp>
 #include <eemc/heading_frame.hpp>
 #include <eemc/heuristic_rules.hpp>
-#include <eemc/jacobian_ik_solver.hpp>
+#include <eemc/full_body_ik_solver.hpp>
 #include <eemc/lma_feature_extractor.hpp>
 #include <eemc/model_bundle.hpp>
 #include <eemc/pad.hpp>
@@ -35,6 +36,9 @@
 namespace eemc {
 
 enum class GeneratorMode { kAutoencoder, kDirect };
+// kBody: each part of the body solved where it is well posed (body_ik_solver.hpp), the default.
+// kFullBody: one damped-least-squares solve over every joint toward all targets (the earlier solver).
+enum class IkMethod { kBody, kFullBody };
 enum class ClassificationStatus { kStopped, kInProgress, kFinished };
 enum class SynthesisStatus { kIdle, kInProgress, kReady };
 
@@ -56,7 +60,9 @@ struct ControllerSettings {
   bool effort = true;
   int baselineCapacity = 60;       // baseline keyframes kept for the coefficient fit (60 = the last 10 s)
   int minBaselineKeyframes = 6;    // synthesis waits for this much baseline (1 s)
-  IkSettings ik;
+  IkMethod ikMethod = IkMethod::kBody;
+  BodyIkSettings bodyIk;
+  FullBodyIkSettings ik;
   PowellSettings powell;
 };
 
@@ -71,7 +77,8 @@ struct Classification {
 struct FrameReport {
   bool edited = false;      // IK ran (some edit had non-zero weight)
   double blend = 0.0;       // progress of the current transition, 0..1
-  IkReport ik;
+  FullBodyIkReport ik;      // IkMethod::kFullBody
+  BodyIkReport bodyIk;      // IkMethod::kBody
 };
 
 template <HumanoidSkeleton S>
@@ -88,14 +95,16 @@ class EmotionController {
         settings.baselineCapacity < 1 || settings.minBaselineKeyframes < 1 || settings.minBaselineKeyframes > settings.baselineCapacity)
       return makeError(ErrorCode::kInvalidArgument, "EmotionController: settings out of range (transition >= 0, intensity in [0, 1], "
                                                     "1 <= minBaselineKeyframes <= baselineCapacity)");
-    auto ik = JacobianIkSolver<S>::create(skeleton, settings.ik);
+    auto ik = FullBodyIkSolver<S>::create(skeleton, settings.ik);
     if (!ik) return ik.error();
+    auto bodyIk = BodyIkSolver<S>::create(skeleton, settings.bodyIk);
+    if (!bodyIk) return bodyIk.error();
     const double L = bodyScaleOf(skeleton);
     auto baselineExtractor = LmaFeatureExtractor::create(L);
     if (!baselineExtractor) return baselineExtractor.error();
 
-    EmotionController c(skeleton, std::move(models), settings,
-                        std::make_shared<const JacobianIkSolver<S>>(std::move(ik).value()), *baselineExtractor);
+    EmotionController c(skeleton, std::move(models), settings, std::make_shared<const FullBodyIkSolver<S>>(std::move(ik).value()),
+                        std::make_shared<const BodyIkSolver<S>>(std::move(bodyIk).value()), *baselineExtractor);
     return c;
   }
 
@@ -106,7 +115,7 @@ class EmotionController {
   EmotionController sibling() const {
     LmaFeatureExtractor extractor = baselineExtractor_;
     extractor.reset();
-    return EmotionController(*skeleton_, models_, settings_, ik_, extractor);
+    return EmotionController(*skeleton_, models_, settings_, ik_, bodyIk_, extractor);
   }
 
   // One frame. `translations`/`rotations` are the baseline pose (local, skeleton units); the edited
@@ -212,7 +221,7 @@ class EmotionController {
   Status setIkIterationLimit(int n) {
     if (!(n >= 1 && n <= settings_.ik.maxIterations))
       return makeError(ErrorCode::kInvalidArgument, "setIkIterationLimit: must be in [1, " + std::to_string(settings_.ik.maxIterations) +
-                                                        "] (the controller's IkSettings::maxIterations), got " + std::to_string(n));
+                                                        "] (the controller's FullBodyIkSettings::maxIterations), got " + std::to_string(n));
     ikIterationLimit_ = n;
     return {};
   }
@@ -247,6 +256,7 @@ class EmotionController {
     shownLive_.reset();
     shownFinal_.reset();
     plant_.reset();
+    bodyIkContext_.reset();
     haveGood_ = false;
   }
 
@@ -261,7 +271,7 @@ class EmotionController {
   double effort() const { return to_.effort; }
   const ControllerSettings& settings() const { return settings_; }
   const FrameReport& lastFrame() const { return report_; }
-  const JacobianIkSolver<S>& ikSolver() const { return *ik_; }
+  const FullBodyIkSolver<S>& ikSolver() const { return *ik_; }
   int baselineKeyframes() const { return baselineCount_; }
 
  private:
@@ -278,8 +288,9 @@ class EmotionController {
   static constexpr std::size_t kMaxFading = 3;
 
   EmotionController(const S& skeleton, std::shared_ptr<const ModelBundle> models, const ControllerSettings& settings,
-                    std::shared_ptr<const JacobianIkSolver<S>> ik, const LmaFeatureExtractor& extractor)
-      : skeleton_(&skeleton), models_(std::move(models)), settings_(settings), ik_(std::move(ik)),
+                    std::shared_ptr<const FullBodyIkSolver<S>> ik, std::shared_ptr<const BodyIkSolver<S>> bodyIk,
+                    const LmaFeatureExtractor& extractor)
+      : skeleton_(&skeleton), models_(std::move(models)), settings_(settings), ik_(std::move(ik)), bodyIk_(std::move(bodyIk)),
         baselineExtractor_(extractor), shownExtractor_(extractor), baselineContext_(models_->classifierContextWindows()),
         shownContext_(models_->classifierContextWindows()), powell_(1, settings.powell) {
     const int n = SkeletonTraits<S>::jointCount(skeleton);
@@ -287,6 +298,7 @@ class EmotionController {
     worldPos_.resize(n);
     worldRot_.resize(n);
     ikWs_.prepare(*ik_);
+    bodyIkContext_.prepare(*bodyIk_);
     genWs_ = models_->makeGeneratorWorkspace();
     baseline_.assign(static_cast<std::size_t>(settings.baselineCapacity) * kLmaFeatureCount, 0.0f);
     effortWindows_.assign(static_cast<std::size_t>(settings.baselineCapacity), EffortWindow{});
@@ -385,6 +397,7 @@ class EmotionController {
     if (to_.active) total += b;
     if (total * settings_.intensity <= 0.0) {  // edited_ already holds the baseline pose
       for (int side = 0; side < 2; ++side) plant_.filter(side, baselineRoles_[index(ankles[side])], Vec3(0.0), step, s);
+      bodyIkContext_.recordUnsolved(edited_.rotations);
       return;
     }
     const RuleTargets none = baselineTargets();
@@ -406,7 +419,7 @@ class EmotionController {
     for (std::size_t i = 0; i < fadingCount_; ++i) accumulate(fading_[i].state, k * fading_[i].weight * (1.0 - b));
     if (to_.active) accumulate(to_, k * b);
     const double weight = k * total;
-    IkTargets targets;
+    FullBodyIkTargets targets;
     targets.pelvis = heading_.toWorld(blended.pelvis);
     // The filter latches the mix's offset per unit of edit weight, and the weight of this frame scales
     // it back: a foot planted while an edit fades in or out follows the fade (a few millimetres per
@@ -420,6 +433,22 @@ class EmotionController {
     targets.positions = {heading_.toWorld(blended.neck),     heading_.toWorld(blended.wrist[0]), heading_.toWorld(blended.wrist[1]),
                          heading_.toWorld(blended.elbow[0]), heading_.toWorld(blended.elbow[1]), ankleTargets[0],
                          ankleTargets[1]};
+    if (settings_.ikMethod == IkMethod::kBody) {
+      BodyIkTargets body;
+      body.pelvis = targets.pelvis;
+      body.neck = targets.positions[0];
+      for (int side = 0; side < 2; ++side) {
+        body.wrist[side] = targets.positions[1 + side];
+        body.elbow[side] = targets.positions[3 + side];
+        body.ankle[side] = ankleTargets[side];
+      }
+      body.neckPitch = pitchSum / weight;
+      body.neckPitchWeight = std::min(1.0, weight);
+      body.weight = std::min(1.0, weight);
+      report_.bodyIk = bodyIk_->solve(edited_.translations, edited_.rotations, body, heading_, step, bodyIkContext_);
+      report_.edited = true;
+      return;
+    }
     report_.ik = ik_->solve(*skeleton_, edited_.translations, edited_.rotations, targets, heading_, ikWs_, ikIterationLimit_);
     ik_->setNeckPitch(edited_.rotations, heading_, pitchSum / weight, std::min(1.0, weight));
     report_.edited = true;
@@ -452,9 +481,11 @@ class EmotionController {
   const S* skeleton_;
   std::shared_ptr<const ModelBundle> models_;
   ControllerSettings settings_;
-  std::shared_ptr<const JacobianIkSolver<S>> ik_;  // immutable; shared by copies and siblings
+  std::shared_ptr<const FullBodyIkSolver<S>> ik_;  // immutable; shared by copies and siblings
+  std::shared_ptr<const BodyIkSolver<S>> bodyIk_;  // immutable; shared by copies and siblings
+  BodyIkContext bodyIkContext_;
   int ikIterationLimit_ = 0;  // setIkIterationLimit(); starts at settings_.ik.maxIterations
-  IkWorkspace ikWs_;
+  FullBodyIkWorkspace ikWs_;
   ModelBundle::GeneratorWorkspace genWs_;
   LmaFeatureExtractor baselineExtractor_, shownExtractor_;
   FeatureContext baselineContext_, shownContext_;

@@ -4,6 +4,8 @@
 // foot over the ground (foot skating rose 50-60 % on Sad and Afraid edits). This filter latches each
 // ankle's world offset while the baseline foot is in contact (slow horizontally) and eases it toward
 // the rule's offset while the foot swings, so the stance changes where feet land, never where they stand.
+// The easing is critically damped (two first-order lags in cascade), so the offset leaves a planted
+// foot with no jump in velocity: the foot lifts off smoothly instead of snapping toward its new place.
 #include <array>
 #include <cmath>
 
@@ -18,21 +20,28 @@ class FootPlantFilter {
   // moves at 2-4 m/s; a rolling stance ankle reaches about 0.6, which lower thresholds (0.4/0.6)
   // mistook for swing (skating +14-18 % on dataset-1_walk_normal_002).
   static constexpr double kEnterSpeed = 0.7, kLeaveSpeed = 1.0;
-  // While swinging, the offset follows the rule's with this time constant: a 0.4 s swing closes 99 %.
-  static constexpr double kSwingTimeConstant = 0.08;
+  // While swinging, the offset follows the rule's through two lags of this time constant each: 91 % of a
+  // change after 0.2 s, 99.7 % after a 0.4 s swing.
+  static constexpr double kSwingTimeConstant = 0.05;
 
   // `baselineAnkle`: the unedited ankle (world); `ruleOffset`: what g5 asks this frame (world,
   // horizontal). Returns the offset to apply. dt == 0 restarts the foot's state.
   Vec3 filter(int side, const Vec3& baselineAnkle, const Vec3& ruleOffset, double dt, double s) {
     Foot& f = feet_[static_cast<std::size_t>(side)];
     if (!f.initialised || !(dt > 0.0)) {
-      f = Foot{true, false, baselineAnkle, ruleOffset};
+      f = Foot{true, false, baselineAnkle, ruleOffset, ruleOffset};
       return f.offset;
     }
     const double speed = std::hypot(baselineAnkle.x - f.last.x, baselineAnkle.z - f.last.z) / dt;
     f.last = baselineAnkle;
     f.planted = f.planted ? speed < kLeaveSpeed * s : speed < kEnterSpeed * s;
-    if (!f.planted) f.offset += (1.0 - std::exp(-dt / kSwingTimeConstant)) * (ruleOffset - f.offset);
+    if (f.planted) {
+      f.easing = f.offset;  // held: the next swing starts at rest
+    } else {
+      const double k = 1.0 - std::exp(-dt / kSwingTimeConstant);
+      f.easing += k * (ruleOffset - f.easing);
+      f.offset += k * (f.easing - f.offset);
+    }
     return f.offset;
   }
   // Back to no offset (no edit is shown); the next filter() call starts afresh.
@@ -45,6 +54,7 @@ class FootPlantFilter {
     bool planted = false;
     Vec3 last{0.0};
     Vec3 offset{0.0};
+    Vec3 easing{0.0};  // the first lag's state
   };
   std::array<Foot, 2> feet_{};
 };

@@ -50,6 +50,16 @@ inline Quat quatFromRotationVector(const Vec3& v) {
   return Quat(c, k * v.x, k * v.y, k * v.z);
 }
 
+// The rotation vector (axis times angle, angle in [0, pi]) of a unit quaternion; inverse of the above.
+inline Vec3 rotationVectorOf(const Quat& q) {
+  const Vec3 v(q.x, q.y, q.z);
+  const double s = std::sqrt(v.x * v.x + v.y * v.y + v.z * v.z);
+  if (s < 1e-300) return Vec3(0.0);
+  // q and -q are the same rotation: take the one with w >= 0 so the angle is at most pi.
+  const double angle = 2.0 * std::atan2(s, std::abs(q.w));
+  return (q.w < 0.0 ? -angle : angle) / s * v;
+}
+
 inline constexpr double kPi = 3.14159265358979323846;
 inline double degToRad(double d) { return d * (kPi / 180.0); }
 inline double radToDeg(double r) { return r * (180.0 / kPi); }

@@ -12,7 +12,7 @@
 #include <vector>
 
 #include <eemc/emotion_labels.hpp>
-#include <eemc/jacobian_ik_solver.hpp>
+#include <eemc/full_body_ik_solver.hpp>
 #include <eemc/model_bundle.hpp>
 #include <eemc/pad.hpp>
 #include <eemc/result.hpp>
@@ -98,8 +98,8 @@ inline bool parseEffortOption(const Args& args, bool& effort) {
   return true;
 }
 
-// --ik-stall X: IkSettings::stallTolerance, in [0, 1). Returns false on a bad value.
-inline bool parseIkStallOption(const Args& args, IkSettings& ik) {
+// --ik-stall X: FullBodyIkSettings::stallTolerance, in [0, 1). Returns false on a bad value.
+inline bool parseIkStallOption(const Args& args, FullBodyIkSettings& ik) {
   const auto v = args.get("--ik-stall");
   if (!v) return true;
   char* end = nullptr;
@@ -118,9 +118,9 @@ inline bool parseInt(const std::string& s, int& v) {
   return true;
 }
 
-// --ik-iterations N: IkSettings::maxIterations, an integer in [1, 100] (fewer for a crowd's distant
+// --ik-iterations N: FullBodyIkSettings::maxIterations, an integer in [1, 100] (fewer for a crowd's distant
 // characters; docs/performance.md). Returns false on a bad value.
-inline bool parseIkIterationsOption(const Args& args, IkSettings& ik) {
+inline bool parseIkIterationsOption(const Args& args, FullBodyIkSettings& ik) {
   const auto v = args.get("--ik-iterations");
   if (!v) return true;
   int n = 0;

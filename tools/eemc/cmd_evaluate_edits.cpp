@@ -67,7 +67,7 @@ Result<std::string> evaluateMode(const std::vector<std::string>& walks, const st
   md << "\n## Generator: " << (settings.generator == GeneratorMode::kDirect ? "direct" : "autoencoder")
      << (settings.effort ? ", with the effort extension" : ", posture rules only (no effort)");
   if (settings.ik.stallTolerance > 0.0) md << ", IK stall tolerance " << settings.ik.stallTolerance;
-  if (settings.ik.maxIterations != IkSettings{}.maxIterations) md << ", at most " << settings.ik.maxIterations << " IK iterations";
+  if (settings.ik.maxIterations != FullBodyIkSettings{}.maxIterations) md << ", at most " << settings.ik.maxIterations << " IK iterations";
   md << "\n\n"
         "| emotion | mean distance before | after | reduction | closer | nearest-label hits | mean effort | skating edit/base | root path max | IK residual mean / max | hinge violations |\n"
         "|---|---|---|---|---|---|---|---|---|---|---|\n";
