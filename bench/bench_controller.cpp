@@ -50,33 +50,51 @@ eemc::EmotionController<eemc::Skeleton> editedController(int warmup = 90,
   return ctl;
 }
 
+// One IK solve of the synthetic walk's Sad edit, frames 29 and 30 in turn, each warm from the other's
+// solve: the frame-to-frame change the controller's solves see.
 void BM_IkSolve(benchmark::State& state) {
   const eemc::Skeleton& s = clip().skeleton;
-  auto solver = eemc::FullBodyIkSolver<eemc::Skeleton>::create(s).value();
-  eemc::FullBodyIkWorkspace ws;
-  ws.prepare(solver);
-  const eemc::Pose base = clip().pose(30);
+  auto solver = eemc::BodyIkSolver<eemc::Skeleton>::create(s).value();
+  eemc::BodyIkContext ctx;
+  ctx.prepare(solver);
   std::vector<eemc::Vec3> wp(s.jointCount());
   std::vector<eemc::Quat> wr(s.jointCount());
-  eemc::forwardKinematics(s, base, wp, wr);
-  eemc::PerRole<eemc::Vec3> roles{}, local{};
-  eemc::canonicalRolePositions(s, wp, roles);
-  const eemc::HeadingFrame h = eemc::headingFrameOf(roles);
-  for (std::size_t r = 0; r < eemc::kRoleCount; ++r) local[r] = h.toLocal(roles[r]);
-  const eemc::RuleTargets t = eemc::applyHeuristicRules(local, {0.8, 1.2, 0.8, 0.8, 1.2, 1.2, 0.7}, {-0.6f, -0.4f, -0.3f}, solver.bodyFactor());
-  eemc::FullBodyIkTargets targets;
-  targets.pelvis = h.toWorld(t.pelvis);
-  targets.positions = {h.toWorld(t.neck), h.toWorld(t.wrist[0]), h.toWorld(t.wrist[1]), h.toWorld(t.elbow[0]), h.toWorld(t.elbow[1]),
-                       h.toWorld(t.ankle[0]), h.toWorld(t.ankle[1])};
-  eemc::Pose p = base;
+  auto targetsOf = [&](const eemc::Pose& pose, eemc::HeadingFrame& h) {
+    eemc::forwardKinematics(s, pose, wp, wr);
+    eemc::PerRole<eemc::Vec3> roles{}, local{};
+    eemc::canonicalRolePositions(s, wp, roles);
+    h = eemc::headingFrameOf(roles);
+    for (std::size_t r = 0; r < eemc::kRoleCount; ++r) local[r] = h.toLocal(roles[r]);
+    const eemc::RuleTargets t =
+        eemc::applyHeuristicRules(local, {0.8, 1.2, 0.8, 0.8, 1.2, 1.2, 0.7}, {-0.6f, -0.4f, -0.3f}, solver.bodyFactor());
+    eemc::BodyIkTargets targets;
+    targets.pelvis = h.toWorld(t.pelvis);
+    targets.neck = h.toWorld(t.neck);
+    for (int side = 0; side < 2; ++side) {
+      targets.wrist[side] = h.toWorld(t.wrist[side]);
+      targets.elbow[side] = h.toWorld(t.elbow[side]);
+      targets.ankle[side] = h.toWorld(t.ankle[side]);
+    }
+    targets.neckPitch = t.neckPitch;
+    targets.neckPitchWeight = 1.0;
+    return targets;
+  };
+  eemc::HeadingFrame h29, h30;
+  const eemc::Pose base29 = clip().pose(29), base30 = clip().pose(30);
+  const eemc::BodyIkTargets t29 = targetsOf(base29, h29), t30 = targetsOf(base30, h30);
+  eemc::Pose p = base29;
+  solver.solve(p.translations, p.rotations, t29, h29, 0.0, ctx);
   int iterations = 0;
+  bool odd = false;
   for (auto _ : state) {
-    p.translations = base.translations;
-    p.rotations = base.rotations;
-    iterations = solver.solve(s, p.translations, p.rotations, targets, h, ws).iterations;
+    const eemc::Pose& base = odd ? base29 : base30;
+    std::copy(base.translations.begin(), base.translations.end(), p.translations.begin());
+    std::copy(base.rotations.begin(), base.rotations.end(), p.rotations.begin());
+    iterations = solver.solve(p.translations, p.rotations, odd ? t29 : t30, odd ? h29 : h30, clip().frameTime, ctx).spineIterations;
+    odd = !odd;
     benchmark::DoNotOptimize(p.rotations.data());
   }
-  state.SetLabel(std::to_string(solver.dofCount()) + " DOF, " + std::to_string(iterations) + " iterations");
+  state.SetLabel("spine " + std::to_string(solver.spine().chain().size()) + " joints, " + std::to_string(iterations) + " iterations");
 }
 BENCHMARK(BM_IkSolve)->Unit(benchmark::kMicrosecond);
 
@@ -107,20 +125,16 @@ void BM_SetTargetPAD(benchmark::State& state) {
 BENCHMARK(BM_SetTargetPAD)->Unit(benchmark::kMicrosecond);
 
 // 1,000 characters of one rig, each a sibling of one prototype (sharing its IK tables), each shown the
-// Sad edit, spread over 30 keyframe phases. BM_CrowdSeparate builds each with its own create();
-// BM_CrowdCapped/1000/N limits every character's IK to N iterations (setIkIterationLimit), as a game
-// might for distant characters; BM_CrowdLod/1000/K/N gives the first K the full cap and the rest N.
-void runCrowd(benchmark::State& state, bool siblings, int fullDetail, int limit = eemc::FullBodyIkSettings{}.maxIterations) {
+// Sad edit, spread over 30 keyframe phases; every character at full quality. BM_CrowdSeparate builds
+// each with its own create().
+void runCrowd(benchmark::State& state, bool siblings) {
   if (!models()) { state.SkipWithError("models/eemc-models.json not loadable"); return; }
   const int n = static_cast<int>(state.range(0));
   std::optional<eemc::EmotionController<eemc::Skeleton>> prototype;
   if (siblings) prototype = eemc::EmotionController<eemc::Skeleton>::create(clip().skeleton, models()).value();
   std::vector<eemc::EmotionController<eemc::Skeleton>> crowd;
   crowd.reserve(n);
-  for (int i = 0; i < n; ++i) {
-    crowd.push_back(editedController(60 + i % 30, prototype ? &*prototype : nullptr));
-    if (i >= fullDetail && !crowd.back().setIkIterationLimit(limit).ok()) return state.SkipWithError("bad iteration limit");
-  }
+  for (int i = 0; i < n; ++i) crowd.push_back(editedController(60 + i % 30, prototype ? &*prototype : nullptr));
   const std::vector<eemc::Pose> poses = posesOf(clip());
   eemc::Pose out(clip().skeleton.jointCount());
   std::size_t f = 100;
@@ -129,24 +143,19 @@ void runCrowd(benchmark::State& state, bool siblings, int fullDetail, int limit 
     const eemc::Pose& in = poses[f++ % poses.size()];
     for (auto& c : crowd) {
       benchmark::DoNotOptimize(c.update(in, clip().frameTime, out).ok());
-      iterations += c.lastFrame().ik.iterations;
+      iterations += c.lastFrame().ik.spineIterations;
     }
   }
   state.SetItemsProcessed(state.iterations() * n);
-  state.SetLabel("mean IK iterations " + std::to_string(iterations / static_cast<double>(state.iterations() * n)).substr(0, 4));
+  state.SetLabel("mean spine iterations " + std::to_string(iterations / static_cast<double>(state.iterations() * n)).substr(0, 4));
 }
-void BM_Crowd(benchmark::State& state) { runCrowd(state, true, static_cast<int>(state.range(0))); }
-void BM_CrowdSeparate(benchmark::State& state) { runCrowd(state, false, static_cast<int>(state.range(0))); }
-void BM_CrowdCapped(benchmark::State& state) { runCrowd(state, true, 0, static_cast<int>(state.range(1))); }
-void BM_CrowdLod(benchmark::State& state) { runCrowd(state, true, static_cast<int>(state.range(1)), static_cast<int>(state.range(2))); }
+void BM_Crowd(benchmark::State& state) { runCrowd(state, true); }
+void BM_CrowdSeparate(benchmark::State& state) { runCrowd(state, false); }
 BENCHMARK(BM_Crowd)->Arg(1000)->Unit(benchmark::kMillisecond)->Iterations(20);
 BENCHMARK(BM_CrowdSeparate)->Arg(1000)->Unit(benchmark::kMillisecond)->Iterations(20);
-BENCHMARK(BM_CrowdCapped)->Args({1000, 10})->Args({1000, 12})->Unit(benchmark::kMillisecond)->Iterations(20);
-BENCHMARK(BM_CrowdLod)->Args({1000, 100, 10})->Args({1000, 200, 10})->Unit(benchmark::kMillisecond)->Iterations(20);
 
 // The same on captured motion: a neutral dataset walk (../shared, or $EEMC_DATA), edited toward the
-// six test emotions. The synthetic walk above is the harder case for the IK (its Sad edit creeps for
-// all 20 iterations); captured walks stop earlier on the stall tolerance.
+// six test emotions.
 const std::optional<eemc::BvhClip>& capturedWalk() {
   static const std::optional<eemc::BvhClip> c = []() -> std::optional<eemc::BvhClip> {
     auto clip = eemc::readBvhFile(eemc_bench::capturedWalkPath());
@@ -183,9 +192,9 @@ void BM_ControllerFrameCaptured(benchmark::State& state) {
   double iterations = 0.0;
   for (auto _ : state) {
     benchmark::DoNotOptimize(ctl.update(poses[f++ % poses.size()], walk.frameTime, out).ok());
-    iterations += ctl.lastFrame().ik.iterations;
+    iterations += ctl.lastFrame().ik.spineIterations;
   }
-  state.SetLabel(std::string(eemc::kTestEmotions[emotion]) + ", mean IK iterations " +
+  state.SetLabel(std::string(eemc::kTestEmotions[emotion]) + ", mean spine iterations " +
                  std::to_string(iterations / static_cast<double>(state.iterations())).substr(0, 4));
 }
 BENCHMARK(BM_ControllerFrameCaptured)->DenseRange(0, 5)->Unit(benchmark::kMicrosecond);

@@ -53,13 +53,6 @@ TEST_CASE("CLI edit: same hierarchy, channels, frames and frame time; root path 
   }
   CHECK(worstHorizontal <= 0.01);
 
-  // --ik-iterations caps the solve (a crowd's cheaper setting): the same edit with at most 3.
-  const auto capped = runCommand(std::string(EEMC_CLI_PATH) + " edit " + in + " --emotion sad --ik-iterations 3 --json -o " + out, false);
-  INFO(capped.output);
-  REQUIRE(capped.status == 0);
-  const auto jc = nlohmann::json::parse(capped.output);
-  CHECK(jc["ik"]["mean_iterations"].get<double>() <= 3.0);
-  CHECK(j["ik"]["mean_iterations"].get<double>() > 3.0);
 }
 
 TEST_CASE("CLI edit: --pad, --intensity 0 and text output", "[edit][cli]") {

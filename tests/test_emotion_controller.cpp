@@ -1,4 +1,5 @@
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <thread>
 #include <vector>
@@ -201,49 +202,73 @@ TEST_CASE("Controller: a sibling shares the IK tables but starts without history
   CHECK(sibling.clipFinal() == separate.ctl.clipFinal());
 }
 
-TEST_CASE("Controller: an IK iteration limit per controller, for a crowd's level of detail", "[controller]") {
-  ControllerSettings tenSettings;
-  tenSettings.ik.maxIterations = 10;
-  Run full, limited, builtWithTen(tenSettings);
-  REQUIRE(limited.ctl.ikIterationLimit() == FullBodyIkSettings{}.maxIterations);
-  for (int bad : {0, -1, FullBodyIkSettings{}.maxIterations + 1}) {
-    const Status st = limited.ctl.setIkIterationLimit(bad);
-    REQUIRE_FALSE(st.ok());
-    CHECK(st.error().code == ErrorCode::kInvalidArgument);
-    CHECK_THAT(st.error().message, Catch::Contains("setIkIterationLimit") && Catch::Contains(std::to_string(bad)));
+TEST_CASE("Controller: setTargetPAD every frame still brings the edit (same target: no restart; new ones: queued)", "[controller]") {
+  SECTION("the same target every frame") {
+    Run r;
+    int edited = 0;
+    for (int f = 0; f < 200; ++f) {
+      if (f >= 30) REQUIRE(r.ctl.setTargetPAD(-0.6f, -0.4f, -0.3f).ok());
+      REQUIRE(r.frame(f).ok());
+      edited += r.ctl.lastFrame().edited;
+    }
+    CHECK(r.ctl.synthesisStatus() == SynthesisStatus::kReady);
+    CHECK(r.ctl.coefficients() != kNeutralCoefficients);
+    CHECK(edited > 100);
   }
-  CHECK(limited.ctl.ikIterationLimit() == FullBodyIkSettings{}.maxIterations);  // unchanged by the bad calls
-  REQUIRE(limited.ctl.setIkIterationLimit(10).ok());
-  CHECK(builtWithTen.ctl.setIkIterationLimit(11).error().message.find("[1, 10]") != std::string::npos);
-
-  // The synthetic Sad edit runs the full cap when allowed (docs/performance.md), so a limit of 10
-  // binds; the poses then equal a controller created with maxIterations = 10, not the full one's.
-  int fullMost = 0, limitedMost = 0;
-  bool differs = false;
-  for (int f = 0; f < 150; ++f) {
-    if (f == 40)
-      for (Run* r : {&full, &limited, &builtWithTen}) REQUIRE(r->ctl.setTargetPAD(-0.6f, -0.4f, -0.3f).ok());
-    for (Run* r : {&full, &limited, &builtWithTen}) REQUIRE(r->frame(f).ok());
-    fullMost = std::max(fullMost, full.ctl.lastFrame().ik.iterations);
-    limitedMost = std::max(limitedMost, limited.ctl.lastFrame().ik.iterations);
-    REQUIRE(limited.out.rotations == builtWithTen.out.rotations);
-    REQUIRE(limited.out.translations == builtWithTen.out.translations);
-    differs = differs || limited.out.rotations != full.out.rotations;
+  SECTION("two targets alternating every frame: each arrives in turn") {
+    Run r;
+    const Pad sad{-0.6f, -0.4f, -0.3f}, happy{0.8f, 0.5f, 0.15f};
+    int edited = 0, changes = 0;
+    RuleCoefficients last = kNeutralCoefficients;
+    for (int f = 0; f < 300; ++f) {
+      if (f >= 30) REQUIRE(r.ctl.setTargetPAD(f % 2 ? sad : happy).ok());
+      REQUIRE(r.frame(f).ok());
+      edited += r.ctl.lastFrame().edited;
+      changes += r.ctl.coefficients() != last;
+      last = r.ctl.coefficients();
+    }
+    CHECK(edited > 200);
+    CHECK(changes >= 10);  // one finished synthesis after another
   }
-  CHECK(fullMost == FullBodyIkSettings{}.maxIterations);
-  CHECK(limitedMost == 10);
-  CHECK(differs);
+  SECTION("asking again for the edit on screen changes nothing") {
+    Run r;
+    for (int f = 0; f < 80; ++f) {
+      if (f == 30) REQUIRE(r.ctl.setTargetPAD(0.3f, 0.3f, 0.9f).ok());
+      REQUIRE(r.frame(f).ok());
+    }
+    REQUIRE(r.ctl.synthesisStatus() == SynthesisStatus::kReady);
+    REQUIRE(r.ctl.setTargetPAD(0.3f, 0.3f, 0.9f).ok());
+    CHECK(r.ctl.synthesisStatus() == SynthesisStatus::kReady);
+    // After clearTarget the same target is synthesised again.
+    r.ctl.clearTarget();
+    REQUIRE(r.ctl.setTargetPAD(0.3f, 0.3f, 0.9f).ok());
+    CHECK(r.ctl.synthesisStatus() == SynthesisStatus::kInProgress);
+  }
+}
 
-  // Copies keep the limit, a sibling starts at the full cap, and changing it is allocation-free.
-  const EmotionController<Skeleton> copy = limited.ctl;
-  CHECK(copy.ikIterationLimit() == 10);
-  EmotionController<Skeleton> sibling = limited.ctl.sibling();
-  CHECK(sibling.ikIterationLimit() == FullBodyIkSettings{}.maxIterations);
-  eemc_test::NoAllocationScope scope;
-  REQUIRE(sibling.setIkIterationLimit(5).ok());
-  REQUIRE(limited.frame(150).ok());
-  CHECK(limited.ctl.lastFrame().ik.iterations <= 10);
-  CHECK(scope.allocations() == 0);
+TEST_CASE("Controller: settings out of range are errors naming the field", "[controller][errors]") {
+  const BvhClip clip = makeSampleWalk();
+  auto expectError = [&](ControllerSettings settings, const char* field) {
+    auto c = EmotionController<Skeleton>::create(clip.skeleton, shippedModels(), settings);
+    REQUIRE_FALSE(c.ok());
+    CHECK(c.error().code == ErrorCode::kInvalidArgument);
+    CHECK_THAT(c.error().message, Catch::Contains(field));
+  };
+  ControllerSettings s;
+  s = {}; s.transitionSeconds = std::numeric_limits<double>::infinity(); expectError(s, "transitionSeconds");
+  s = {}; s.transitionSeconds = -1.0; expectError(s, "transitionSeconds");
+  s = {}; s.intensity = std::nan(""); expectError(s, "intensity");
+  s = {}; s.baselineCapacity = std::numeric_limits<int>::max(); expectError(s, "baselineCapacity");
+  s = {}; s.baselineCapacity = 0; expectError(s, "baselineCapacity");
+  s = {}; s.minBaselineKeyframes = 61; expectError(s, "minBaselineKeyframes");
+  s = {}; s.powell.maxEvaluations = 0; expectError(s, "powell.maxEvaluations");
+  s = {}; s.powell.maxIterations = -1; expectError(s, "powell.maxIterations");
+  s = {}; s.powell.lineTolerance = 0.0; expectError(s, "powell.lineTolerance");
+  s = {}; s.powell.initialStep = std::nan(""); expectError(s, "powell.initialStep");
+  s = {}; s.ik.arms.softReach = 1.0; expectError(s, "BodyIkSettings::arms.softReach");
+  s = {}; s.ik.maxExtraTurnSpeed = -1.0; expectError(s, "BodyIkSettings::maxExtraTurnSpeed");
+  s = {}; s.ik.spine.damping = 0.0; expectError(s, "JacobianIkSettings::damping");
+  CHECK(EmotionController<Skeleton>::create(clip.skeleton, shippedModels(), ControllerSettings{}).ok());
 }
 
 TEST_CASE("Controller: many characters on many threads share one bundle", "[controller][threads]") {

@@ -109,7 +109,7 @@ std::vector<double> AB_FN(Positions)(int w, double& meanIterations) {
   double iterations = 0.0;
   for (const Pose& in : wl.poses) {
     (void)ctl.update(in, wl.clip->frameTime, out);
-    iterations += ctl.lastFrame().ik.iterations;
+    iterations += ctl.lastFrame().ik.spineIterations;
     forwardKinematics(sk, out, wp, wr);
     for (const Vec3& p : wp) positions.insert(positions.end(), {p.x * metres, p.y * metres, p.z * metres});
   }

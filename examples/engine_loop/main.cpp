@@ -96,12 +96,6 @@ int main(int argc, char** argv) {
     crowd.push_back({"npc" + std::to_string(i), plan[i][0], plan[i][1], i == 0 ? *first : first->sibling(), std::vector<eemc::Vec3>(n),
                      std::vector<eemc::Vec3>(n), std::vector<eemc::Quat>(n), std::vector<eemc::Quat>(n)});
   }
-  // Level of detail: npc3 stands far from the camera, so its IK may stop after 10 iterations instead of
-  // 20 (about a third less time per frame on creeping solves; docs/performance.md).
-  if (auto st = crowd[3].ctl.setIkIterationLimit(10); !st) {
-    std::fprintf(stderr, "engine_loop: %s\n", st.error().message.c_str());
-    return 1;
-  }
 
   const double dt = 1.0 / 60.0;  // the game runs at 60 Hz; EEMC's keyframes stay at 1/6 s of motion
   int failures = 0;

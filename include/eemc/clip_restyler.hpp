@@ -16,9 +16,12 @@ struct RestyleResult {
   Pad before, after;             // clip-final PAD of the baseline and of the edit
   RuleCoefficients coefficients = kNeutralCoefficients;
   double effort = 1.0;           // the effort extension's coefficient (1 when it is off)
-  double maxIkResidual = 0.0, meanIkResidual = 0.0;  // metres
+  // How far the IK left its targets (out of reach, or softened near full extension), metres.
+  double maxIkResidual = 0.0, meanIkResidual = 0.0;
   int hingeViolations = 0;
-  double meanIkIterations = 0.0;
+  double meanIkIterations = 0.0;  // the spine solve's, per frame
+  int handsKeptOut = 0;           // frames where a wrist target was moved out of the body
+  int turnsLimited = 0;           // frames where the continuity limit cut some joint's turn
   double synthesisMs = 0.0, frameUs = 0.0;
 };
 
@@ -55,18 +58,14 @@ inline Result<RestyleResult> restyleClip(const BvhClip& clip, std::shared_ptr<co
     clip.poseInto(f, pose);
     if (auto st = ctl->update(pose, clip.frameTime, edited); !st) return frameError(f, st.error());
     out.clip.setFrameFromPose(f, edited);
-    const FrameReport& report = ctl->lastFrame();
-    double residual = report.ik.maxError;
-    int iterations = report.ik.iterations, hinges = report.ik.hingeViolations;
-    if (settings.ikMethod == IkMethod::kBody) {
-      residual = std::max(report.bodyIk.maxError, report.bodyIk.maxShortfall);
-      iterations = report.bodyIk.spineIterations;
-      hinges = report.bodyIk.hingeViolations;
-    }
+    const BodyIkReport& ik = ctl->lastFrame().ik;
+    const double residual = std::max(ik.maxError, ik.maxShortfall);
     out.maxIkResidual = std::max(out.maxIkResidual, residual);
     sumIk += residual;
-    out.meanIkIterations += iterations;
-    out.hingeViolations += hinges;
+    out.meanIkIterations += ik.spineIterations;
+    out.hingeViolations += ik.hingeViolations;
+    out.handsKeptOut += ik.keptOut > 0;
+    out.turnsLimited += ik.rateLimited > 0;
   }
   out.frameUs = std::chrono::duration<double, std::micro>(Clock::now() - t1).count() / std::max(1, clip.frameCount);
   out.meanIkResidual = sumIk / std::max(1, clip.frameCount);

@@ -1,7 +1,11 @@
 #pragma once
 // Umbrella header: the whole public API of EEMC. (A test checks that every public header is listed.)
+#include <eemc/body_ik_solver.hpp>
+#include <eemc/body_keep_out.hpp>
 #include <eemc/bvh.hpp>
 #include <eemc/clip_restyler.hpp>
+#include <eemc/edit_blend.hpp>
+#include <eemc/edit_synthesis.hpp>
 #include <eemc/effort_extension.hpp>
 #include <eemc/emotion_controller.hpp>
 #include <eemc/emotion_labels.hpp>
@@ -13,7 +17,7 @@
 #include <eemc/heading_frame.hpp>
 #include <eemc/heuristic_rules.hpp>
 #include <eemc/humanoid_roles.hpp>
-#include <eemc/full_body_ik_solver.hpp>
+#include <eemc/jacobian_ik_solver.hpp>
 #include <eemc/lma_clip_features.hpp>
 #include <eemc/lma_feature_extractor.hpp>
 #include <eemc/lma_feature_set.hpp>
@@ -31,3 +35,5 @@
 #include <eemc/sample_motion.hpp>
 #include <eemc/skeleton.hpp>
 #include <eemc/skeleton_traits.hpp>
+#include <eemc/stream_classifier.hpp>
+#include <eemc/two_bone_ik.hpp>

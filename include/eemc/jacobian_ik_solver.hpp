@@ -28,7 +28,7 @@ struct JacobianIkSettings {
   // (there it cannot shorten to first order). Larger values converge slower (each iteration closes
   // only sigma^2 / (sigma^2 + mu) of a direction whose singular value is sigma).
   double damping = 1e-6;
-  double tolerance = 1e-7;           // converged when no joint's change moves by more than this (radians)
+  double tolerance = 1e-5;           // converged when no joint's change moves by more than this (radians)
   int maxIterations = 50;            // a bound for pathological input, not a setting of the result
   double maxStepRadians = 0.35;      // trust region: no joint's change moves by more than this per iteration
   double reach = 0.995;              // targets beyond this fraction of the straight chain's length are pulled in
@@ -104,9 +104,12 @@ JacobianIkReport JacobianIkSolver<S>::solve(std::span<const Vec3> translations, 
                                             const Quat& baseWorldRot, const Vec3& target, std::span<Vec3> change) const {
   JacobianIkReport report;
   const std::size_t n = chain_.size();
-  std::array<Quat, kMaxIkChainJoints> input{}, parentWorld{};
+  std::array<Quat, kMaxIkChainJoints> input{}, parentWorld{}, turn{};
   std::array<Vec3, kMaxIkChainJoints> position{};
-  for (std::size_t k = 0; k < n; ++k) input[k] = rotations[chain_[k]];
+  for (std::size_t k = 0; k < n; ++k) {
+    input[k] = rotations[chain_[k]];
+    turn[k] = quatFromRotationVector(change[k]);
+  }
   auto toCanonicalDir = [&](const Vec3& v) { return frame_.directionToCanonical(v); };
   auto toNativeDir = [&](const Vec3& v) { return frame_.directionFromCanonical(v); };
 
@@ -118,7 +121,7 @@ JacobianIkReport JacobianIkSolver<S>::solve(std::span<const Vec3> translations, 
       p += w * translations[chain_[k]];
       position[k] = frame_.toCanonical(p);
       parentWorld[k] = w;
-      const Quat q = quatFromRotationVector(change[k]) * input[k];
+      const Quat q = turn[k] * input[k];
       rotations[chain_[k]] = q;
       w = w * q;
     }
@@ -161,7 +164,9 @@ JacobianIkReport JacobianIkSolver<S>::solve(std::span<const Vec3> translations, 
     // its change), the effector moves by sum_k d_k x r_k. The smallest total change xi (world rotation
     // vectors of the changes) that meets the goal solves (J J' + mu) y = e + J xi, xi' = J' y; the
     // step is d = xi' - xi. (The gradient of |change|^2 under a left turn is the change itself, so the
-    // fixed point is the least-turn pose.)
+    // fixed point is the least-turn pose.) A change's rotation vector is taken as twice its quaternion's
+    // vector part, 2 sin(angle / 2) along the axis: the same to third order, and no arctangent per
+    // iteration; "least turn" then weighs each joint's turn by 2 sin(angle / 2).
     const Vec3 e = goal - effector;
     double a[3][3] = {{mu, 0, 0}, {0, mu, 0}, {0, 0, mu}};
     Vec3 rhs = e;
@@ -172,7 +177,8 @@ JacobianIkReport JacobianIkSolver<S>::solve(std::span<const Vec3> translations, 
       const double rr = glm::dot(r, r);
       for (int i = 0; i < 3; ++i)
         for (int j = 0; j < 3; ++j) a[i][j] += (i == j ? rr : 0.0) - r[i] * r[j];
-      xi[k] = toCanonicalDir(parentWorld[k] * change[k]);
+      const Quat& t = turn[k];
+      xi[k] = toCanonicalDir(parentWorld[k] * ((t.w < 0.0 ? -2.0 : 2.0) * Vec3(t.x, t.y, t.z)));
       rhs += glm::cross(xi[k], r);
     }
     // 3x3 symmetric positive definite: the adjugate.
@@ -190,8 +196,7 @@ JacobianIkReport JacobianIkSolver<S>::solve(std::span<const Vec3> translations, 
       largest = std::max(largest, glm::length(step[k]));
     }
     const double scale = largest > settings_.maxStepRadians ? settings_.maxStepRadians / largest : 1.0;
-    for (std::size_t k = 0; k < n; ++k)
-      change[k] = rotationVectorOf(quatFromRotationVector(scale * step[k]) * quatFromRotationVector(change[k]));
+    for (std::size_t k = 0; k < n; ++k) turn[k] = glm::normalize(quatFromRotationVector(scale * step[k]) * turn[k]);
     effector = chainForward();
     if (largest <= settings_.tolerance) {
       report.converged = true;
@@ -199,7 +204,10 @@ JacobianIkReport JacobianIkSolver<S>::solve(std::span<const Vec3> translations, 
       break;
     }
   }
-  for (std::size_t k = 0; k < n; ++k) rotations[chain_[k]] = glm::normalize(rotations[chain_[k]]);
+  for (std::size_t k = 0; k < n; ++k) {
+    rotations[chain_[k]] = glm::normalize(rotations[chain_[k]]);
+    change[k] = rotationVectorOf(turn[k]);
+  }
   report.error = glm::length(goal - effector);
   return report;
 }

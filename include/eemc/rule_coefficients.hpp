@@ -66,6 +66,17 @@ inline double ruleCoefficientClosedForm(RuleCoefficient k, std::span<const float
   return den > 0.0 ? num / den : 1.0;
 }
 
+// One coefficient by 1-D Powell from c = 1 (inputs as fitRuleCoefficients checks them). Adds the
+// objective's evaluations to *evaluations when given. Allocation-free.
+inline double fitRuleCoefficient(RuleCoefficient k, std::span<const float> baseline, const LmaFeatureVector& target,
+                                 const std::array<double, kLmaFeatureCount>& sigma, PowellMinimizer& minimizer, int* evaluations = nullptr) {
+  double c = 1.0;
+  auto objective = [&](std::span<const double> x) { return ruleCoefficientError(x[0], k, baseline, target, sigma); };
+  const PowellResult r = minimizer.minimize(objective, std::span<double>(&c, 1));
+  if (evaluations) *evaluations += r.evaluations;
+  return c;
+}
+
 struct RuleCoefficientFit {
   RuleCoefficients coefficients = kNeutralCoefficients;
   int evaluations = 0;
@@ -89,14 +100,8 @@ inline Result<RuleCoefficientFit> fitRuleCoefficients(std::span<const float> bas
   for (float v : baseline)
     if (!std::isfinite(v)) return makeError(ErrorCode::kInvalidArgument, "coefficient fit: baseline features contain a non-finite value");
   RuleCoefficientFit fit;
-  for (std::size_t k = 0; k < kRuleCoefficientCount; ++k) {
-    double c = 1.0;
-    const auto kind = static_cast<RuleCoefficient>(k);
-    auto objective = [&](std::span<const double> x) { return ruleCoefficientError(x[0], kind, baseline, target, sigma); };
-    const PowellResult r = minimizer.minimize(objective, std::span<double>(&c, 1));
-    fit.evaluations += r.evaluations;
-    fit.coefficients[k] = c;
-  }
+  for (std::size_t k = 0; k < kRuleCoefficientCount; ++k)
+    fit.coefficients[k] = fitRuleCoefficient(static_cast<RuleCoefficient>(k), baseline, target, sigma, minimizer, &fit.evaluations);
   return fit;
 }
 

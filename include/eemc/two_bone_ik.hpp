@@ -155,11 +155,15 @@ inline TwoBoneIkResult solveTwoBoneIk(const TwoBoneIkInput& in, const TwoBoneIkS
   const Vec3 hingeNow = perpendicular(in.hingeAxis);
   if (sure > 0.0 && glm::length(hingeNow) > 1e-12) {
     const Vec3 natural = glm::normalize(glm::cross(u, hingeNow));
-    const double angle = std::atan2(glm::dot(glm::cross(natural, v), u), glm::dot(natural, v));
     // A pole close to the limb's line is a weak (and noisy) say about the plane: it turns it less.
-    const double say = (1.0 - smoothStep(degToRad(150.0), kPi, std::abs(angle))) * smoothStep(0.01 * full, 0.05 * full, bentBy);
-    const double turn = std::clamp(angle, -settings.maxTwist, settings.maxTwist) * say;
-    const Vec3 allowed = glm::normalize(glm::cos(turn) * natural + glm::sin(turn) * glm::cross(u, natural));
+    const double poleSay = smoothStep(0.01 * full, 0.05 * full, bentBy);
+    Vec3 allowed = v;  // a clear pole within maxTwist of the hinge's own plane: no turn to limit
+    if (!(poleSay >= 1.0 && glm::dot(natural, v) >= std::cos(settings.maxTwist))) {
+      const double angle = std::atan2(glm::dot(glm::cross(natural, v), u), glm::dot(natural, v));
+      const double say = (1.0 - smoothStep(degToRad(150.0), kPi, std::abs(angle))) * poleSay;
+      const double turn = std::clamp(angle, -settings.maxTwist, settings.maxTwist) * say;
+      allowed = glm::normalize(std::cos(turn) * natural + std::sin(turn) * glm::cross(u, natural));
+    }
     v = glm::normalize(sure * allowed + (1.0 - sure) * v);
   }
 
@@ -176,10 +180,17 @@ inline TwoBoneIkResult solveTwoBoneIk(const TwoBoneIkInput& in, const TwoBoneIkS
     hinge -= glm::dot(hinge, along) * along;
     Vec3 wanted = glm::cross(v, u);
     wanted -= glm::dot(wanted, along) * along;
-    if (glm::length(hinge) > 1e-12 && glm::length(wanted) > 1e-12) {
-      const double angle = std::atan2(glm::dot(glm::cross(hinge, wanted), along), glm::dot(hinge, wanted));
-      const double twist = std::clamp(angle, -settings.maxTwist, settings.maxTwist) * sure;
-      startDelta = glm::normalize(axisAngle(along, twist) * startDelta);
+    const double hingeLen = glm::length(hinge), wantedLen = glm::length(wanted);
+    if (hingeLen > 1e-12 && wantedLen > 1e-12) {
+      if (sure >= 1.0 && glm::dot(hinge, wanted) >= std::cos(settings.maxTwist) * hingeLen * wantedLen) {
+        // Within the limit and sure: the smallest rotation between the two (both across `along`) is
+        // the twist itself, with no angle to compute.
+        startDelta = glm::normalize(swingBetween(hinge, wanted, along) * startDelta);
+      } else {
+        const double angle = std::atan2(glm::dot(glm::cross(hinge, wanted), along), glm::dot(hinge, wanted));
+        const double twist = std::clamp(angle, -settings.maxTwist, settings.maxTwist) * sure;
+        startDelta = glm::normalize(axisAngle(along, twist) * startDelta);
+      }
     }
   }
   const Vec3 endAfterStart = start + startDelta * (end - start);

@@ -12,7 +12,6 @@
 #include <vector>
 
 #include <eemc/emotion_labels.hpp>
-#include <eemc/full_body_ik_solver.hpp>
 #include <eemc/model_bundle.hpp>
 #include <eemc/pad.hpp>
 #include <eemc/result.hpp>
@@ -98,34 +97,12 @@ inline bool parseEffortOption(const Args& args, bool& effort) {
   return true;
 }
 
-// --ik-stall X: FullBodyIkSettings::stallTolerance, in [0, 1). Returns false on a bad value.
-inline bool parseIkStallOption(const Args& args, FullBodyIkSettings& ik) {
-  const auto v = args.get("--ik-stall");
-  if (!v) return true;
-  char* end = nullptr;
-  const double x = std::strtod(v->c_str(), &end);
-  if (end == v->c_str() || *end != '\0' || !(x >= 0.0 && x < 1.0)) return false;
-  ik.stallTolerance = x;
-  return true;
-}
-
 // A whole decimal number in [-1e6, 1e6] and nothing else; false otherwise.
 inline bool parseInt(const std::string& s, int& v) {
   char* end = nullptr;
   const long x = std::strtol(s.c_str(), &end, 10);
   if (end == s.c_str() || *end != '\0' || x < -1000000 || x > 1000000) return false;
   v = static_cast<int>(x);
-  return true;
-}
-
-// --ik-iterations N: FullBodyIkSettings::maxIterations, an integer in [1, 100] (fewer for a crowd's distant
-// characters; docs/performance.md). Returns false on a bad value.
-inline bool parseIkIterationsOption(const Args& args, FullBodyIkSettings& ik) {
-  const auto v = args.get("--ik-iterations");
-  if (!v) return true;
-  int n = 0;
-  if (!parseInt(*v, n) || n < 1 || n > 100) return false;
-  ik.maxIterations = n;
   return true;
 }
 

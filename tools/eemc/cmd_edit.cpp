@@ -1,5 +1,5 @@
 // eemc edit IN.bvh (--emotion NAME | --pad P,A,D) -o OUT.bvh [--intensity X] [--generator ae|direct]
-//           [--effort on|off] [--ik-stall X] [--ik-iterations N] [--models DIR] [--json]: restyles a clip toward an emotion, offline.
+//           [--effort on|off] [--models DIR] [--json]: restyles a clip toward an emotion, offline.
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
@@ -20,7 +20,7 @@ nlohmann::json padJson(const Pad& p) { return {p.p, p.a, p.d}; }
 }  // namespace
 
 int runEdit(int argc, char** argv) {
-  Args args = parseArgs(argc, argv, {"--emotion", "--pad", "-o", "--intensity", "--models", "--generator", "--effort", "--ik-stall", "--ik-iterations"}, {"--json"});
+  Args args = parseArgs(argc, argv, {"--emotion", "--pad", "-o", "--intensity", "--models", "--generator", "--effort"}, {"--json"});
   if (!args.error.empty()) return usageError(args.error);
   if (args.positional.size() != 1) return usageError("edit takes exactly one input BVH file");
   const auto out = args.get("-o");
@@ -39,8 +39,6 @@ int runEdit(int argc, char** argv) {
   }
   if (!parseGeneratorOption(args, settings.generator)) return usageError("--generator must be ae or direct");
   if (!parseEffortOption(args, settings.effort)) return usageError("--effort must be on or off");
-  if (!parseIkStallOption(args, settings.ik)) return usageError("--ik-stall must be a number in [0, 1)");
-  if (!parseIkIterationsOption(args, settings.ik)) return usageError("--ik-iterations must be an integer in [1, 100]");
 
   auto bundle = ModelBundle::load(modelBundlePath(args.get("--models")));
   if (!bundle) return fail(bundle.error());
@@ -67,8 +65,9 @@ int runEdit(int argc, char** argv) {
     j["effort"] = settings.effort ? nlohmann::json(r.effort) : nlohmann::json(nullptr);
     j["before"] = {{"pad", padJson(before)}, {"display", std::string(nb.label->display)}, {"distance_to_target", padDistance(before, target)}};
     j["after"] = {{"pad", padJson(after)}, {"display", std::string(na.label->display)}, {"distance_to_target", padDistance(after, target)}};
-    j["ik"] = {{"max_residual_m", r.maxIkResidual}, {"mean_residual_m", r.meanIkResidual}, {"hinge_violations", r.hingeViolations},
-               {"mean_iterations", r.meanIkIterations}};
+    j["ik"] = {{"max_miss_m", r.maxIkResidual}, {"mean_miss_m", r.meanIkResidual}, {"hinge_violations", r.hingeViolations},
+               {"mean_spine_iterations", r.meanIkIterations}, {"frames_hands_kept_out", r.handsKeptOut},
+               {"frames_turns_limited", r.turnsLimited}};
     j["timings"] = {{"synthesis_ms", r.synthesisMs}, {"frame_us", r.frameUs}};
     std::printf("%s\n", j.dump(1).c_str());
   } else {
@@ -81,8 +80,8 @@ int runEdit(int argc, char** argv) {
                 std::string(nb.label->display).c_str(), padDistance(before, target));
     std::printf("after:        %+.3f %+.3f %+.3f  %s, distance to target %.3f\n", after.p, after.a, after.d,
                 std::string(na.label->display).c_str(), padDistance(after, target));
-    std::printf("IK residual:  max %.4f m, mean %.4f m; %.1f iterations per frame; hinge violations %d\n", r.maxIkResidual, r.meanIkResidual,
-                r.meanIkIterations, r.hingeViolations);
+    std::printf("IK:           targets missed by %.4f m at most, %.4f m on average; hands kept out of the body on %d frames, "
+                "turns limited on %d; hinge violations %d\n", r.maxIkResidual, r.meanIkResidual, r.handsKeptOut, r.turnsLimited, r.hingeViolations);
     std::printf("timings:      synthesis %.2f ms, %.1f us per frame\nwrote %s\n", r.synthesisMs, r.frameUs, out->c_str());
   }
   return 0;

@@ -114,7 +114,8 @@ BodyIkReport BodyIkSolver<S>::solve(std::span<Vec3> translations, std::span<Quat
   if (!(dt > 0.0)) ctx.reset();
   std::copy(rotations.begin(), rotations.begin() + static_cast<std::ptrdiff_t>(n), ctx.input.begin());
   const Quat toNative = glm::conjugate(toCanonical_);
-  auto nativeDelta = [&](const Quat& canonicalDelta) { return toNative * canonicalDelta * toCanonical_; };
+  const bool yUp = frame_.up == Axis::kY;  // canonical and native directions agree: nothing to convert
+  auto nativeDelta = [&](const Quat& canonicalDelta) { return yUp ? canonicalDelta : Quat(toNative * canonicalDelta * toCanonical_); };
   auto fk = [&] {
     for (std::size_t j = 0; j < n; ++j) {
       const int p = parents_[j];
@@ -154,7 +155,7 @@ BodyIkReport BodyIkSolver<S>::solve(std::span<Vec3> translations, std::span<Quat
   {
     const auto volumes = bodyVolumes(at(legs_[0].mid), at(legs_[1].mid));
     for (int side = 0; side < 2; ++side)
-      for (std::size_t c = 0; c < 2; ++c) inputDepth[side][c] = distanceToCore(at(arms_[side].end), volumes[c]);
+      for (std::size_t c = 0; c < 2; ++c) inputDepth[side][c] = distanceToCoreCapped(at(arms_[side].end), volumes[c], volumes[c].radius);
   }
 
   // 1. Pelvis: never so high that a leg cannot reach its ankle target (not beyond the soft reach, or the
@@ -245,17 +246,30 @@ BodyIkReport BodyIkSolver<S>::solve(std::span<Vec3> translations, std::span<Quat
     const Vec3 remembered = ctx.hingeKnown[i] ? frame_.directionToCanonical(upper * ctx.hingeLocal[i]) : Vec3(0.0);
     return ctx.hingeTrust[i] * (len > 1e-12 ? bent * now + (1.0 - bent) * remembered : remembered);
   };
-  auto flexionCheck = [&](const Vec3& a, const Vec3& b, const Vec3& c, double maxFlexion, double inputFlexion) {
-    if (detail::limbFlexion(a, b, c) > std::max(maxFlexion, inputFlexion) + 1e-6) ++report.hingeViolations;
+  // A limb folded past its limit (or past the input's own fold, where that is more): compared as
+  // cosines of the flexion, so no acos.
+  auto cosFlexion = [](const Vec3& a, const Vec3& b, const Vec3& c) {
+    const Vec3 u = b - a, v = c - b;
+    const double nu = glm::length(u), nv = glm::length(v);
+    return nu > 1e-12 && nv > 1e-12 ? glm::dot(u, v) / (nu * nv) : 1.0;
+  };
+  auto flexionCheck = [&](const Vec3& a, const Vec3& b, const Vec3& c, double maxFlexion, const Vec3& a0, const Vec3& b0, const Vec3& c0) {
+    const double limit = std::min(std::cos(maxFlexion), cosFlexion(a0, b0, c0));
+    if (cosFlexion(a, b, c) < limit - 1e-9) ++report.hingeViolations;
   };
 
   // Continuity: each joint's turn since the last frame limited to the input's own turn plus a margin;
   // returns whether it cut any.
   const bool limiting = ctx.hasHistory && settings_.maxExtraTurnSpeed > 0.0;
   const double margin = settings_.maxExtraTurnSpeed * dt;
+  const double cosHalfMargin = std::cos(0.5 * margin);
   auto limitTurn = [&](int joint) {
     if (!limiting) return false;
     const auto j = static_cast<std::size_t>(joint);
+    // Most joints turn by less than the margin alone: |dot| >= cos(margin / 2) says so without an acos.
+    const Quat& a = ctx.previousOutput[j];
+    const Quat& b = rotations[joint];
+    if (std::abs(a.w * b.w + a.x * b.x + a.y * b.y + a.z * b.z) >= cosHalfMargin) return false;
     const double inputTurn = detail::rotationAngle(ctx.previousInput[j], ctx.input[j]);
     if (detail::rotationAngle(ctx.previousOutput[j], rotations[j]) <= inputTurn + margin) return false;
     // Where the last output goes if it turns as the input did; from there, at most `margin` toward the solve.
@@ -277,6 +291,7 @@ BodyIkReport BodyIkSolver<S>::solve(std::span<Vec3> translations, std::span<Quat
 
   // 4. Legs: knees toward the input's own knees, hinted by the toes; feet keep their world orientation.
   bool legsCut = false;
+  std::array<Vec3, 2> knees{};
   for (int side = 0; side < 2; ++side) {
     const Limb& leg = legs_[side];
     const Vec3 hip = at(leg.start), knee = at(leg.mid), ankle = at(leg.end);
@@ -296,15 +311,19 @@ BodyIkReport BodyIkSolver<S>::solve(std::span<Vec3> translations, std::span<Quat
     const TwoBoneIkResult r = solveTwoBoneIk(limbIn, settings_.legs);
     const Quat ankleParent = applyLimb(leg, r);
     rotations[leg.end] = glm::normalize(glm::conjugate(ankleParent) * footWorld[side]);
-    flexionCheck(hip, r.mid, r.end, settings_.legs.maxFlexion, detail::limbFlexion(hip, knee, ankle));
+    flexionCheck(hip, r.mid, r.end, settings_.legs.maxFlexion, hip, knee, ankle);
+    knees[side] = r.mid;
     legsCut |= limitLimb(leg);
   }
-  fk();  // the thighs where the legs now are, for the hands' keep-out
+  if (legsCut) {  // the continuity limit moved a knee from where the solve put it
+    fk();
+    for (int side = 0; side < 2; ++side) knees[side] = at(legs_[side].mid);
+  }
 
   // 5 and 6. Arms: wrist targets held out of the body (never deeper than the input wrist was), then solved.
   // Where the continuity limit would hold a hand inside the body, the hand wins: the arm is solved again
   // without the limit.
-  const auto volumes = bodyVolumes(at(legs_[0].mid), at(legs_[1].mid));
+  const auto volumes = bodyVolumes(knees[0], knees[1]);
   std::array<std::array<KeepOutVolume, 2>, 2> held{};
   auto solveArm = [&](int side, bool limit) {
     const Limb& arm = arms_[side];
@@ -328,7 +347,7 @@ BodyIkReport BodyIkSolver<S>::solve(std::span<Vec3> translations, std::span<Quat
     limbIn.weight = std::clamp(targets.weight, 0.0, 1.0);
     const TwoBoneIkResult r = solveTwoBoneIk(limbIn, exact);
     applyLimb(arm, r);
-    flexionCheck(shoulder, r.mid, r.end, settings_.arms.maxFlexion, detail::limbFlexion(shoulder, elbow, wrist));
+    flexionCheck(shoulder, r.mid, r.end, settings_.arms.maxFlexion, shoulder, elbow, wrist);
     return limit && limitLimb(arm);
   };
   // Where the limit holds a hand inside the body, the hand wins, but only as far as it must: the arm's
@@ -374,7 +393,6 @@ BodyIkReport BodyIkSolver<S>::solve(std::span<Vec3> translations, std::span<Quat
       ++report.keptOverContinuity;
     }
   }
-  (void)legsCut;
 
   std::copy(ctx.input.begin(), ctx.input.end(), ctx.previousInput.begin());
   std::copy(rotations.begin(), rotations.begin() + static_cast<std::ptrdiff_t>(n), ctx.previousOutput.begin());

@@ -1,0 +1,74 @@
+#pragma once
+// Classifies one stream of poses as it plays: LMA features every keyframe, the classifier's PAD for
+// each, and the live (last 10 keyframes) and clip-final estimates a game reads. The controller runs
+// one on the baseline and one on the motion it shows. Fixed size after construction: push() never
+// allocates.
+#include <cstdint>
+
+#include <eemc/emotion_labels.hpp>
+#include <eemc/feature_context.hpp>
+#include <eemc/lma_feature_extractor.hpp>
+#include <eemc/model_bundle.hpp>
+#include <eemc/pad_estimate.hpp>
+
+namespace eemc {
+
+enum class ClassificationStatus { kStopped, kInProgress, kFinished };
+
+inline const char* toString(ClassificationStatus s) {
+  return s == ClassificationStatus::kStopped ? "stopped" : s == ClassificationStatus::kInProgress ? "in progress" : "finished";
+}
+
+struct Classification {
+  Pad live;                       // mean of the last 10 keyframe predictions
+  NearestLabel nearest;           // closest emotion label to `live`
+  ClassificationStatus status = ClassificationStatus::kStopped;  // finished once 10 keyframes are in
+  std::int64_t keyframes = 0;
+};
+
+class StreamClassifier {
+ public:
+  StreamClassifier(const LmaFeatureExtractor& extractor, int contextWindows) : extractor_(extractor), context_(contextWindows) {
+    extractor_.reset();
+  }
+
+  // One sample of role positions (canonical frame) dt seconds after the previous one (0 for the first).
+  // Returns the keyframe when this sample closed one (its PAD is then in the estimates), else null.
+  const LmaKeyframe* push(const PerRole<Vec3>& roles, double dt, const ModelBundle& models) {
+    auto closed = extractor_.push(roles, dt);
+    if (!closed.ok() || !*closed) return nullptr;
+    const LmaKeyframe& kf = extractor_.keyframe();
+    context_.add(kf.features);
+    const Pad pad = models.classify(kf.features, context_.mean());
+    live_.add(pad);
+    final_.add(pad);
+    return &kf;
+  }
+
+  Classification classification() const {
+    Classification c;
+    c.keyframes = static_cast<std::int64_t>(live_.count());
+    c.live = live_.value();
+    c.nearest = nearestEmotionLabel(c.live);
+    c.status = live_.count() == 0 ? ClassificationStatus::kStopped
+                                  : (live_.count() < LivePadEstimate::kWindow ? ClassificationStatus::kInProgress : ClassificationStatus::kFinished);
+    return c;
+  }
+  Pad clipFinal() const { return final_.value(); }
+  const LmaFeatureExtractor& extractor() const { return extractor_; }
+  // A new stream (a clip loops): features and estimates start over.
+  void reset() {
+    extractor_.reset();
+    context_.reset();
+    live_.reset();
+    final_.reset();
+  }
+
+ private:
+  LmaFeatureExtractor extractor_;
+  FeatureContext context_;
+  LivePadEstimate live_;
+  ClipFinalPad final_;
+};
+
+}  // namespace eemc
