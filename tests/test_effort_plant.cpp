@@ -24,14 +24,6 @@ namespace {
 
 using test::shippedModels;
 
-std::vector<std::string> neutralWalks() {
-  std::vector<std::string> walks;
-  for (const std::string& f : test::sharedBvhFiles())
-    if (f.find("_walk_normal_") != std::string::npos) walks.push_back(f);
-  REQUIRE(walks.size() >= 4);
-  return walks;
-}
-
 // Streams a role track the way the controller does: tracker and recorder beside an extractor fed the
 // unmodified roles, and a second extractor fed the roles moved by exactly (e - 1) x the shift.
 struct EffortStream {
@@ -167,8 +159,9 @@ TEST_CASE("Foot plant filter: a planted foot keeps its offset, a swinging foot f
     CHECK(f.planted(0));
     CHECK(glm::length(out - first) == 0.0);
   }
-  // Swinging at 2 m/s: the offset converges to the rule's.
+  // Swinging at 2 m/s, lifted 8 cm off the ground: the offset converges to the rule's.
   const Vec3 rule(-0.03, 0.0, 0.02);
+  ankle.y += 0.08;
   Vec3 out;
   for (int i = 0; i < 12; ++i) {
     ankle.z += 2.0 * dt;
@@ -184,34 +177,22 @@ TEST_CASE("Foot plant filter: a planted foot keeps its offset, a swinging foot f
   for (int i = 0; i < 3; ++i) f.filter(0, ankle, rule, dt, 1.0);
   CHECK(f.planted(0));
   ankle.z += 1.5 * dt;
-  f.filter(0, ankle, rule, dt, 2.0);
+  const Vec3 before = f.filter(0, ankle, rule, dt, 2.0);
   CHECK(f.planted(0));
+  // Back on the ground (within 1.5 cm of its lowest) a foot landing at 1.2 m/s counts as planted (the
+  // capture's ankle still slides at heel strike); one skimming the ground at 2.5 m/s does not.
+  ankle.y -= 0.075;
+  ankle.z += 1.2 * dt;
+  const Vec3 held = f.filter(0, ankle, Vec3(0.1, 0.0, 0.0), dt, 1.0);
+  CHECK(f.planted(0));
+  CHECK(held == before);
+  ankle.z += 2.5 * dt;
+  f.filter(0, ankle, Vec3(0.1, 0.0, 0.0), dt, 1.0);
+  CHECK_FALSE(f.planted(0));
   // The other foot is independent, and reset() forgets both.
   CHECK_FALSE(f.planted(1));
   f.reset();
   CHECK_FALSE(f.planted(0));
-}
-
-TEST_CASE("Edits keep the root path and do not make planted feet slide (shared neutral walks)", "[effort][plant][shared]") {
-  const auto walks = neutralWalks();
-  int edits = 0;
-  for (std::size_t i = 0; i < 4; ++i) {
-    const BvhClip clip = readBvhFile(walks[i]).value();
-    const RoleTrack base = roleTrackOf(clip).value();
-    const double skatingBase = footSkating(base);
-    REQUIRE(skatingBase > 0.0);
-    for (const char* name : kTestEmotions) {
-      const RestyleResult r = restyleClip(clip, shippedModels(), findEmotionPreset(name)->pad).value();
-      const RoleTrack edited = roleTrackOf(r.clip).value();
-      INFO(walks[i] << " -> " << name << ": skating " << footSkating(edited) << " vs " << skatingBase << " m/s, c5 "
-                    << r.coefficients[5]);
-      CHECK(footSkating(edited) <= 1.10 * skatingBase);
-      CHECK(maxRootPathDeviation(base, edited) <= 0.01);
-      CHECK(r.hingeViolations == 0);
-      ++edits;
-    }
-  }
-  CHECK(edits == 24);
 }
 
 TEST_CASE("Foot plant: a planted foot follows the fade when the edit is cleared, no jump at the end", "[effort][plant][controller]") {

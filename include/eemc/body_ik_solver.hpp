@@ -31,13 +31,9 @@
 namespace eemc {
 
 struct BodyIkSettings {
-  // Arms soften their reach over a fixed zone (wrist targets near full reach then move the elbow
-  // smoothly) and blend with the input by the targets' weight; legs keep exactness (planted feet).
-  TwoBoneIkSettings arms = [] {
-    TwoBoneIkSettings s;
-    s.softFromCurrent = false;
-    return s;
-  }();
+  // Arms soften their reach over the last 5 % of extension, legs over the last 2 % (planted feet must
+  // be met); neither below the limb's own extension, so a target the input already meets stays exact.
+  TwoBoneIkSettings arms;
   TwoBoneIkSettings legs = [] {
     TwoBoneIkSettings s;
     s.softReach = 0.02;
@@ -95,6 +91,7 @@ class BodyIkContext {
     hasHistory = false;
     hingeKnown.fill(false);
     hingeTrust.fill(0.0);
+    kneesSeen = false;
   }
   void reset() {
     std::fill(spineChange.begin(), spineChange.end(), Vec3(0.0));
@@ -123,6 +120,11 @@ class BodyIkContext {
   std::array<bool, 4> hingeKnown{};
   std::array<double, 4> hingeTrust{};  // grows from 0 to 1 over a third of a second once the axis is known
   double pelvisDrop = 0.0;  // metres the pelvis is below its target so the legs reach their ankle targets
+  // Where the knees are on average lately (heading frame, from the pelvis) and how far they swing about
+  // that: the region the thighs sweep, which hand targets are kept out of before the thighs themselves.
+  std::array<Vec3, 2> kneeMean{};
+  std::array<double, 2> kneeSwing{};
+  bool kneesSeen = false;
 };
 
 template <HumanoidSkeleton S>
@@ -149,6 +151,43 @@ class BodyIkSolver {
     int toe = -1;  // legs: a child of the ankle whose direction hints where the knee points (-1: none)
     std::vector<int> path;  // start to end, every joint on the way
   };
+  // What one solve carries between its steps.
+  struct Pass {
+    Pass(std::span<Vec3> t, std::span<Quat> r, const BodyIkTargets& goal, const HeadingFrame& h, double step, BodyIkContext& c, BodyIkReport& out)
+        : translations(t), rotations(r), targets(goal), heading(h), dt(step), ctx(c), report(out) {}
+    std::span<Vec3> translations;
+    std::span<Quat> rotations;
+    const BodyIkTargets& targets;
+    const HeadingFrame& heading;
+    double dt;
+    BodyIkContext& ctx;
+    BodyIkReport& report;
+    std::array<Quat, 2> footWorld{};                   // the input's, kept
+    std::array<double, 2> legExtension{};              // hip to ankle in the input
+    KeepOutVolume sweep;                                 // the region the thighs sweep
+    std::array<std::array<double, 3>, 2> wristDepth{};  // per wrist and keep-out volume (torso, thighs, their sweep): the input wrist's distance to its core
+  };
+
+  void forward(Pass& p) const;
+  Vec3 at(const Pass& p, int joint) const { return frame_.toCanonical(p.ctx.worldPos[static_cast<std::size_t>(joint)]); }
+  const Quat& parentWorld(const Pass& p, int joint) const {
+    return p.ctx.worldRot[static_cast<std::size_t>(parents_[static_cast<std::size_t>(joint)])];
+  }
+  Quat toNative(const Quat& canonicalDelta) const;
+  std::array<KeepOutVolume, 2> bodyVolumes(const Pass& p, const Vec3& leftKnee, const Vec3& rightKnee) const;
+  void count(Pass& p, double shortfall, double error) const;
+  void placePelvis(Pass& p) const;
+  void solveSpine(Pass& p) const;
+  void setNeckPitch(Pass& p) const;
+  Vec3 hingeAxis(Pass& p, int limbIndex, const Limb& limb) const;
+  Quat applyLimb(Pass& p, const Limb& limb, const TwoBoneIkResult& r) const;
+  void checkFlexion(Pass& p, const Limb& limb, const TwoBoneIkResult& r, double maxFlexion, const Vec3& a, const Vec3& b, const Vec3& c) const;
+  bool limitTurn(Pass& p, int joint) const;
+  bool limitLimb(Pass& p, const Limb& limb) const;
+  Vec3 solveLeg(Pass& p, int side) const;
+  bool solveArm(Pass& p, int side, const std::array<KeepOutVolume, 2>& held, bool limit) const;
+  void holdHandOut(Pass& p, int side, const std::array<KeepOutVolume, 2>& held) const;
+
   BodyIkSettings settings_;
   CanonicalFrame frame_;
   Quat toCanonical_{1, 0, 0, 0};

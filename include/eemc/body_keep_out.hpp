@@ -159,6 +159,18 @@ inline CoreContact coreContact(const Vec3& p, const KeepOutVolume& v) {
   return c;
 }
 
+// The hands' two keep-out volumes of one pose (canonical positions; radii as fractions of the body
+// scale L, 0 for none): the torso, and the thighs down to kThighKeepOutLength of the way to the knees
+// (the swing of the knees themselves would push a hand held against them faster than the hand swings).
+inline constexpr double kThighKeepOutLength = 0.4;
+inline std::array<KeepOutVolume, 2> bodyKeepOutVolumes(const Vec3& pelvis, const Vec3& neck, const Vec3& leftHip, const Vec3& rightHip,
+                                                      const Vec3& leftKnee, const Vec3& rightKnee, double bodyScale,
+                                                      double torsoRadius = kTorsoKeepOutRadius, double thighRadius = kThighKeepOutRadius) {
+  const double k = kThighKeepOutLength;
+  return {KeepOutVolume::capsule(pelvis, neck, torsoRadius * bodyScale),
+          KeepOutVolume::hull(leftHip, rightHip, leftHip + k * (leftKnee - leftHip), rightHip + k * (rightKnee - rightHip), thighRadius * bodyScale)};
+}
+
 // Whether p is certainly outside the volume (a cheap bound, before any exact query).
 inline bool clearlyOutside(const Vec3& p, const KeepOutVolume& v) {
   const double bound = v.reach + v.radius;
@@ -182,7 +194,7 @@ inline double distanceToCoreCapped(const Vec3& p, const KeepOutVolume& v, double
 // deep inside moves smoothly as the body moves. A point on the axis or at the centre leaves along
 // `outward`.
 inline Vec3 pushOutOfVolume(const Vec3& p, const KeepOutVolume& v, const Vec3& outward) {
-  if (clearlyOutside(p, v)) return p;
+  if (!(v.radius > 0.0) || clearlyOutside(p, v)) return p;  // a zero radius turns the volume off
   CoreContact c = coreContact(p, v);
   if (c.distance >= v.radius) return p;
   if (v.count == 2) {
@@ -234,10 +246,12 @@ template <std::size_t N>
 inline double keepOutOfVolumesOnSphere(Vec3& p, const std::array<KeepOutVolume, N>& volumes, const Vec3& center, const Vec3& outward) {
   const Vec3 start = p;
   const double radius = glm::length(p - center);
-  // Alternate until a push moves p by less than a thousandth of the radius (half a millimetre for an arm).
-  for (int round = 0; round < 4; ++round) {
+  // Alternate until a push moves p by less than a thousandth of the radius (half a millimetre for an
+  // arm). Where the sphere meets a volume at a shallow angle the rounds converge slowly: after eight,
+  // p is outside the volumes and within about a centimetre of the sphere.
+  for (int round = 0; round < 8; ++round) {
     if (keepOutOfVolumes(p, volumes, outward) < 1e-3 * radius) break;
-    if (radius > 0.0 && round < 3) p = center + radius * glm::normalize(p - center);
+    if (radius > 0.0 && round < 7) p = center + radius * glm::normalize(p - center);
   }
   return glm::length(p - start);
 }

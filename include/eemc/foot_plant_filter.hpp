@@ -20,6 +20,14 @@ class FootPlantFilter {
   // moves at 2-4 m/s; a rolling stance ankle reaches about 0.6, which lower thresholds (0.4/0.6)
   // mistook for swing (skating +14-18 % on dataset-1_walk_normal_002).
   static constexpr double kEnterSpeed = 0.7, kLeaveSpeed = 1.0;
+  // A foot within this height (times s, metres) of the lowest its ankle has been, and slower than
+  // kLandingSpeed·s m/s, counts as on the ground: at heel strike and toe-off the capture's ankle still
+  // moves at 1-1.5 m/s while the foot touches down, and an offset still easing there would slide the
+  // planted foot. (A swinging foot may skim as low at 3 m/s just before it lands: not contact yet.)
+  static constexpr double kGroundBand = 0.015;
+  static constexpr double kLandingSpeed = 1.6;
+  // The lowest height forgets at this rate (times s, m/s), so a walk up a slope keeps finding its ground.
+  static constexpr double kGroundRise = 0.02;
   // While swinging, the offset follows the rule's through two lags of this time constant each: 91 % of a
   // change after 0.2 s, 99.7 % after a 0.4 s swing.
   static constexpr double kSwingTimeConstant = 0.05;
@@ -29,12 +37,14 @@ class FootPlantFilter {
   Vec3 filter(int side, const Vec3& baselineAnkle, const Vec3& ruleOffset, double dt, double s) {
     Foot& f = feet_[static_cast<std::size_t>(side)];
     if (!f.initialised || !(dt > 0.0)) {
-      f = Foot{true, false, baselineAnkle, ruleOffset, ruleOffset};
+      f = Foot{true, false, baselineAnkle, ruleOffset, ruleOffset, baselineAnkle.y};
       return f.offset;
     }
     const double speed = std::hypot(baselineAnkle.x - f.last.x, baselineAnkle.z - f.last.z) / dt;
     f.last = baselineAnkle;
-    f.planted = f.planted ? speed < kLeaveSpeed * s : speed < kEnterSpeed * s;
+    f.lowest = std::min(f.lowest + kGroundRise * s * dt, baselineAnkle.y);
+    f.slow = f.slow ? speed < kLeaveSpeed * s : speed < kEnterSpeed * s;
+    f.planted = f.slow || (baselineAnkle.y < f.lowest + kGroundBand * s && speed < kLandingSpeed * s);
     if (f.planted) {
       f.easing = f.offset;  // held: the next swing starts at rest
     } else {
@@ -55,6 +65,8 @@ class FootPlantFilter {
     Vec3 last{0.0};
     Vec3 offset{0.0};
     Vec3 easing{0.0};  // the first lag's state
+    double lowest = 0.0;  // the ankle's lowest height lately
+    bool slow = false;    // the speed test alone (with its hysteresis)
   };
   std::array<Foot, 2> feet_{};
 };

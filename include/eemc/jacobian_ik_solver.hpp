@@ -159,6 +159,8 @@ JacobianIkReport JacobianIkSolver<S>::solve(std::span<const Vec3> translations, 
   Vec3 effector = chainForward();
 
   const double mu = settings_.damping * bodyScale_ * bodyScale_;
+  std::array<Vec3, kMaxIkChainJoints> previousStep{};
+  bool previousValid = false;
   for (report.iterations = 0; report.iterations < settings_.maxIterations; ++report.iterations) {
     // Linearised in a small extra turn d_k of each joint (world rotation vector, applied on the left of
     // its change), the effector moves by sum_k d_k x r_k. The smallest total change xi (world rotation
@@ -197,6 +199,29 @@ JacobianIkReport JacobianIkSolver<S>::solve(std::span<const Vec3> translations, 
     }
     const double scale = largest > settings_.maxStepRadians ? settings_.maxStepRadians / largest : 1.0;
     for (std::size_t k = 0; k < n; ++k) turn[k] = glm::normalize(quatFromRotationVector(scale * step[k]) * turn[k]);
+    // Once on the target, the iterates slide along the set of poses that meet it toward the least-turn
+    // one, shrinking by a steady ratio rho per step (the set is curved). When two successive steps
+    // point the same way with such a ratio, the rest of that geometric series, rho / (1 - rho) times the
+    // last step, is taken at once (Aitken's extrapolation); the next iterations correct what it misses.
+    double along = 0.0, previousNorm = 0.0, norm = 0.0;
+    for (std::size_t k = 0; k < n; ++k) {
+      along += glm::dot(step[k], previousStep[k]);
+      previousNorm += glm::dot(previousStep[k], previousStep[k]);
+      norm += glm::dot(step[k], step[k]);
+    }
+    if (previousValid && scale == 1.0 && previousNorm > 0.0 && along > 0.95 * std::sqrt(norm * previousNorm)) {
+      const double rho = std::sqrt(norm / previousNorm);
+      if (rho > 0.3 && rho < 0.97) {
+        const double extra = std::min(rho / (1.0 - rho), 30.0);
+        for (std::size_t k = 0; k < n; ++k) turn[k] = glm::normalize(quatFromRotationVector(extra * step[k]) * turn[k]);
+        previousValid = false;
+      } else {
+        previousValid = true;
+      }
+    } else {
+      previousValid = scale == 1.0;
+    }
+    for (std::size_t k = 0; k < n; ++k) previousStep[k] = step[k];
     effector = chainForward();
     if (largest <= settings_.tolerance) {
       report.converged = true;

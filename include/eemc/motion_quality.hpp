@@ -131,10 +131,8 @@ inline Result<ArtifactMeasures> measureArtifacts(const BvhClip& input, const Bvh
   int inside = 0, insideInput = 0;
   for (std::size_t f = 0; f < frames; ++f) {
     auto volumes = [&](const PerRole<Vec3>& p) {
-      return std::array<KeepOutVolume, 2>{
-          KeepOutVolume::capsule(p[index(Role::kPelvis)], p[index(Role::kNeck)], kTorsoKeepOutRadius * L),
-          KeepOutVolume::hull(p[index(Role::kLeftHip)], p[index(Role::kRightHip)], p[index(Role::kLeftKnee)], p[index(Role::kRightKnee)],
-                              kThighKeepOutRadius * L)};
+      return bodyKeepOutVolumes(p[index(Role::kPelvis)], p[index(Role::kNeck)], p[index(Role::kLeftHip)], p[index(Role::kRightHip)],
+                                p[index(Role::kLeftKnee)], p[index(Role::kRightKnee)], L);
     };
     const auto vi = volumes(inTrack->frames[f]), ve = volumes(edTrack->frames[f]);
     bool editIn = false, inputIn = false;

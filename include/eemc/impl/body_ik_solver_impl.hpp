@@ -12,6 +12,7 @@ namespace detail {
 
 inline constexpr double kHingeTrustSeconds = 1.0 / 3.0;
 inline constexpr double kPelvisReleaseSeconds = 0.1;
+inline constexpr double kSweepSeconds = 0.5;
 
 inline double rotationAngle(const Quat& a, const Quat& b) {
   const double d = std::abs(a.w * b.w + a.x * b.x + a.y * b.y + a.z * b.z);
@@ -109,295 +110,340 @@ template <HumanoidSkeleton S>
 BodyIkReport BodyIkSolver<S>::solve(std::span<Vec3> translations, std::span<Quat> rotations, const BodyIkTargets& targets,
                                     const HeadingFrame& heading, double dt, BodyIkContext& ctx) const {
   BodyIkReport report;
-  const std::size_t n = static_cast<std::size_t>(jointCount_);
+  const auto n = static_cast<std::size_t>(jointCount_);
   if (!ctx.fits(n, spine_.chain().size())) ctx.prepare(*this);
   if (!(dt > 0.0)) ctx.reset();
   std::copy(rotations.begin(), rotations.begin() + static_cast<std::ptrdiff_t>(n), ctx.input.begin());
-  const Quat toNative = glm::conjugate(toCanonical_);
-  const bool yUp = frame_.up == Axis::kY;  // canonical and native directions agree: nothing to convert
-  auto nativeDelta = [&](const Quat& canonicalDelta) { return yUp ? canonicalDelta : Quat(toNative * canonicalDelta * toCanonical_); };
-  auto fk = [&] {
-    for (std::size_t j = 0; j < n; ++j) {
-      const int p = parents_[j];
-      if (p < 0) {
-        ctx.worldPos[j] = translations[j];
-        ctx.worldRot[j] = rotations[j];
-      } else {
-        ctx.worldPos[j] = ctx.worldPos[static_cast<std::size_t>(p)] + ctx.worldRot[static_cast<std::size_t>(p)] * translations[j];
-        ctx.worldRot[j] = ctx.worldRot[static_cast<std::size_t>(p)] * rotations[j];
-      }
-    }
-  };
-  auto at = [&](int j) { return frame_.toCanonical(ctx.worldPos[static_cast<std::size_t>(j)]); };
-  auto miss = [&](double shortfall, double error) {
-    if (shortfall > 1e-6) {
-      ++report.unreachable;
-      report.maxShortfall = std::max(report.maxShortfall, shortfall);
-    } else {
-      report.maxError = std::max(report.maxError, error);
-    }
-  };
+  Pass p{translations, rotations, targets, heading, dt, ctx, report};
 
-  // The input as it is: feet orientations, and how close each wrist already is to the body.
-  fk();
-  const double L = bodyScale_;
-  std::array<Quat, 2> footWorld{};
-  std::array<double, 2> legExtension{};  // hip to ankle, as the input has it
+  // The input as it is: feet orientations, leg extensions, how close each wrist already is to the body.
+  forward(p);
   for (int side = 0; side < 2; ++side) {
-    footWorld[side] = ctx.worldRot[static_cast<std::size_t>(legs_[side].end)];
-    legExtension[side] = glm::length(at(legs_[side].end) - at(legs_[side].start));
+    p.footWorld[side] = ctx.worldRot[static_cast<std::size_t>(legs_[side].end)];
+    p.legExtension[side] = glm::length(at(p, legs_[side].end) - at(p, legs_[side].start));
   }
-  auto bodyVolumes = [&](const Vec3& leftKnee, const Vec3& rightKnee) {
-    return std::array<KeepOutVolume, 2>{KeepOutVolume::capsule(at(pelvis_), at(neck_), settings_.torsoKeepOut * L),
-                                        KeepOutVolume::hull(at(legs_[0].start), at(legs_[1].start), leftKnee, rightKnee, settings_.thighKeepOut * L)};
-  };
-  std::array<std::array<double, 2>, 2> inputDepth{};  // per wrist and volume: how close the input wrist is to the core
+  const auto inputVolumes = bodyVolumes(p, at(p, legs_[0].mid), at(p, legs_[1].mid));
   {
-    const auto volumes = bodyVolumes(at(legs_[0].mid), at(legs_[1].mid));
-    for (int side = 0; side < 2; ++side)
-      for (std::size_t c = 0; c < 2; ++c) inputDepth[side][c] = distanceToCoreCapped(at(arms_[side].end), volumes[c], volumes[c].radius);
-  }
-
-  // 1. Pelvis: never so high that a leg cannot reach its ankle target (not beyond the soft reach, or the
-  // input's own extension where that is longer), lowered where a target is farther (a longer stride).
-  Vec3 shift = targets.pelvis - at(pelvis_);
-  {
-    double highest = shift.y;
+    // The thighs' sweep: running means (half a second) of each knee and of its distance from that mean.
+    const double a = ctx.kneesSeen && dt > 0.0 ? 1.0 - std::exp(-dt / detail::kSweepSeconds) : 1.0;
     for (int side = 0; side < 2; ++side) {
-      const Limb& leg = legs_[side];
-      const Vec3 hip = at(leg.start), knee = at(leg.mid), ankle = at(leg.end);
-      const double full = glm::length(knee - hip) + glm::length(ankle - knee);
-      const double allowed = std::max(legExtension[side], (1.0 - settings_.legs.softReach) * full);
-      // The hip at height offset y is in reach when (w.y + y)^2 + |w_horizontal|^2 <= allowed^2.
-      const Vec3 w = hip + Vec3(shift.x, 0.0, shift.z) - targets.ankle[side];
-      highest = std::min(highest, -w.y + std::sqrt(std::max(0.0, allowed * allowed - w.x * w.x - w.z * w.z)));
+      const Vec3 knee = heading.toLocal(at(p, legs_[side].mid));
+      if (!ctx.kneesSeen) ctx.kneeMean[side] = knee, ctx.kneeSwing[side] = 0.0;
+      ctx.kneeMean[side] += a * (knee - ctx.kneeMean[side]);
+      ctx.kneeSwing[side] += a * (glm::length(knee - ctx.kneeMean[side]) - ctx.kneeSwing[side]);
     }
-    if (shift.y > 0.0 && highest < shift.y) {  // a raise the legs cannot follow
-      ++report.unreachable;
-      report.maxShortfall = std::max(report.maxShortfall, shift.y - std::max(0.0, highest));
-    }
-    // The drop below the rule's height comes at once (the feet must reach) but goes slowly: when the leg
-    // that needed it lifts off, the pelvis rises over a tenth of a second instead of popping up.
-    const double needed = std::max(0.0, shift.y - highest);
-    const double easing = ctx.hasHistory ? 1.0 - std::exp(-dt / detail::kPelvisReleaseSeconds) : 1.0;
-    ctx.pelvisDrop = std::max(needed, ctx.pelvisDrop - easing * (ctx.pelvisDrop - needed));
-    shift.y -= ctx.pelvisDrop;
+    ctx.kneesSeen = true;
+    // The swept hull grows by the knees' mean swing (a sine's mean distance is 2/pi of its amplitude),
+    // as far down the thighs as their keep-out goes.
+    const double swing = 0.5 * kPi * std::max(ctx.kneeSwing[0], ctx.kneeSwing[1]) * kThighKeepOutLength;
+    p.sweep = bodyVolumes(p, heading.toWorld(ctx.kneeMean[0]), heading.toWorld(ctx.kneeMean[1]))[1];
+    if (p.sweep.radius > 0.0) p.sweep.radius += swing;
+    for (int side = 0; side < 2; ++side) p.wristDepth[side][2] = distanceToCoreCapped(at(p, arms_[side].end), p.sweep, p.sweep.radius);
   }
-  {
-    const Vec3 native = frame_.directionFromCanonical(shift) / frame_.metresPerUnit;
-    const int parent = parents_[static_cast<std::size_t>(pelvis_)];
-    translations[pelvis_] += parent >= 0 ? glm::conjugate(ctx.worldRot[static_cast<std::size_t>(parent)]) * native : native;
-  }
-
-  // 2. Spine to the neck target, from the pelvis' (shifted) world transform.
-  {
-    const int parent = parents_[static_cast<std::size_t>(pelvis_)];
-    const Quat parentRot = parent >= 0 ? ctx.worldRot[static_cast<std::size_t>(parent)] : Quat(1, 0, 0, 0);
-    const Vec3 parentPos = parent >= 0 ? ctx.worldPos[static_cast<std::size_t>(parent)] : Vec3(0.0);
-    const Vec3 pelvisPos = parent >= 0 ? parentPos + parentRot * translations[pelvis_] : translations[pelvis_];
-    const Quat pelvisRot = parentRot * rotations[pelvis_];
-    const JacobianIkReport spine = spine_.solve(translations, rotations, pelvisPos, pelvisRot, targets.neck, ctx.spineChange);
-    report.spineIterations = spine.iterations;
-    report.spineConverged = spine.converged;
-    miss(spine.pulledIn, spine.error);
-  }
-
-  // 3. Neck pitch, about the heading frame's lateral axis in the neck's parent frame.
-  fk();
-  if (targets.neckPitchWeight > 0.0) {
-    const Quat parentWorld = ctx.worldRot[static_cast<std::size_t>(parents_[static_cast<std::size_t>(neck_)])];
-    const Vec3 axis = glm::normalize(glm::conjugate(parentWorld) * frame_.directionFromCanonical(heading.right));
-    rotations[neck_] = detail::withTwistAngle(rotations[neck_], axis, targets.neckPitch, targets.neckPitchWeight);
-  }
-
-  // Applies a two-bone result (world deltas, canonical frame) to the limb's start and middle joints and
-  // returns the world rotation the end joint's parent has afterwards (joints between the three keep
-  // their local rotations, so they turn with the joint above them).
-  auto applyLimb = [&](const Limb& limb, const TwoBoneIkResult& r) {
-    const Quat startDelta = nativeDelta(r.startDelta), midDelta = nativeDelta(r.midDelta);
-    auto parentWorld = [&](int j) { return ctx.worldRot[static_cast<std::size_t>(parents_[static_cast<std::size_t>(j)])]; };
-    rotations[limb.start] = applyWorldRotationDelta(rotations[limb.start], parentWorld(limb.start), startDelta);
-    rotations[limb.mid] = applyWorldRotationDelta(rotations[limb.mid], startDelta * parentWorld(limb.mid), midDelta);
-    miss(r.shortfall > 1e-6 ? r.shortfall : 0.0, r.shortfall);
-    return Quat(midDelta * startDelta * parentWorld(limb.end));
-  };
-  // The middle joint's hinge axis (canonical, world) from the input limb: its own bend where it is bent,
-  // the last bent frame's axis (carried in the upper segment's frame) where it is straight.
-  auto hingeOf = [&](int limbIndex, const Limb& limb) {
-    const Vec3 s0 = at(limb.start), m0 = at(limb.mid), e0 = at(limb.end);
-    const double flexion = detail::limbFlexion(s0, m0, e0);
-    const Quat& upper = ctx.worldRot[static_cast<std::size_t>(limb.start)];
-    const auto i = static_cast<std::size_t>(limbIndex);
-    Vec3 now = glm::cross(m0 - s0, e0 - m0);
-    const double len = glm::length(now);
-    const double bent = smoothStep(degToRad(5.0), degToRad(15.0), flexion);
-    if (len > 1e-12) {
-      now /= len;
-      if (bent >= 1.0) {
-        ctx.hingeLocal[i] = glm::conjugate(upper) * frame_.directionFromCanonical(now);
-        ctx.hingeKnown[i] = true;
-      }
-    }
-    // A newly learnt axis takes over gradually: the bend plane and the twist then ease in instead of
-    // jumping on the first bent frame.
-    // (On a first frame there is nothing to be continuous with: a known axis is trusted at once.)
-    if (ctx.hingeKnown[i])
-      ctx.hingeTrust[i] = ctx.hasHistory ? std::min(1.0, ctx.hingeTrust[i] + dt / detail::kHingeTrustSeconds) : 1.0;
-    const Vec3 remembered = ctx.hingeKnown[i] ? frame_.directionToCanonical(upper * ctx.hingeLocal[i]) : Vec3(0.0);
-    return ctx.hingeTrust[i] * (len > 1e-12 ? bent * now + (1.0 - bent) * remembered : remembered);
-  };
-  // A limb folded past its limit (or past the input's own fold, where that is more): compared as
-  // cosines of the flexion, so no acos.
-  auto cosFlexion = [](const Vec3& a, const Vec3& b, const Vec3& c) {
-    const Vec3 u = b - a, v = c - b;
-    const double nu = glm::length(u), nv = glm::length(v);
-    return nu > 1e-12 && nv > 1e-12 ? glm::dot(u, v) / (nu * nv) : 1.0;
-  };
-  auto flexionCheck = [&](const Vec3& a, const Vec3& b, const Vec3& c, double maxFlexion, const Vec3& a0, const Vec3& b0, const Vec3& c0) {
-    const double limit = std::min(std::cos(maxFlexion), cosFlexion(a0, b0, c0));
-    if (cosFlexion(a, b, c) < limit - 1e-9) ++report.hingeViolations;
-  };
-
-  // Continuity: each joint's turn since the last frame limited to the input's own turn plus a margin;
-  // returns whether it cut any.
-  const bool limiting = ctx.hasHistory && settings_.maxExtraTurnSpeed > 0.0;
-  const double margin = settings_.maxExtraTurnSpeed * dt;
-  const double cosHalfMargin = std::cos(0.5 * margin);
-  auto limitTurn = [&](int joint) {
-    if (!limiting) return false;
-    const auto j = static_cast<std::size_t>(joint);
-    // Most joints turn by less than the margin alone: |dot| >= cos(margin / 2) says so without an acos.
-    const Quat& a = ctx.previousOutput[j];
-    const Quat& b = rotations[joint];
-    if (std::abs(a.w * b.w + a.x * b.x + a.y * b.y + a.z * b.z) >= cosHalfMargin) return false;
-    const double inputTurn = detail::rotationAngle(ctx.previousInput[j], ctx.input[j]);
-    if (detail::rotationAngle(ctx.previousOutput[j], rotations[j]) <= inputTurn + margin) return false;
-    // Where the last output goes if it turns as the input did; from there, at most `margin` toward the solve.
-    const Quat follow = glm::normalize(ctx.previousOutput[j] * (glm::conjugate(ctx.previousInput[j]) * ctx.input[j]));
-    const double gap = detail::rotationAngle(follow, rotations[j]);
-    if (gap <= margin) return false;
-    rotations[joint] = glm::normalize(glm::slerp(follow, rotations[joint], margin / gap));
-    ++report.rateLimited;
-    return true;
-  };
-  auto limitLimb = [&](const Limb& limb) {
-    bool cut = false;
-    for (int j : {limb.start, limb.mid, limb.end}) cut |= limitTurn(j);
-    return cut;
-  };
-  bool spineCut = limitTurn(neck_);
-  for (int j : spine_.chain()) spineCut |= limitTurn(j);
-  if (spineCut) fk();
-
-  // 4. Legs: knees toward the input's own knees, hinted by the toes; feet keep their world orientation.
-  bool legsCut = false;
-  std::array<Vec3, 2> knees{};
   for (int side = 0; side < 2; ++side) {
-    const Limb& leg = legs_[side];
-    const Vec3 hip = at(leg.start), knee = at(leg.mid), ankle = at(leg.end);
-    Vec3 hint = heading.forward;
-    if (leg.toe >= 0) {
-      Vec3 toes = at(leg.toe) - ankle;
-      toes.y = 0.0;
-      if (glm::length(toes) > 1e-3 * L) hint = toes;
-    }
-    TwoBoneIkInput limbIn;
-    limbIn.start = hip, limbIn.mid = knee, limbIn.end = ankle;
-    limbIn.target = targets.ankle[side];
-    limbIn.pole = knee;
-    limbIn.bendHint = hint;
-    limbIn.hingeAxis = hingeOf(2 + side, leg);
-    limbIn.exactReach = legExtension[side];
-    const TwoBoneIkResult r = solveTwoBoneIk(limbIn, settings_.legs);
-    const Quat ankleParent = applyLimb(leg, r);
-    rotations[leg.end] = glm::normalize(glm::conjugate(ankleParent) * footWorld[side]);
-    flexionCheck(hip, r.mid, r.end, settings_.legs.maxFlexion, hip, knee, ankle);
-    knees[side] = r.mid;
-    legsCut |= limitLimb(leg);
+    for (std::size_t v = 0; v < 2; ++v)
+      p.wristDepth[side][v] = distanceToCoreCapped(at(p, arms_[side].end), inputVolumes[v], inputVolumes[v].radius);
+  }
+
+  placePelvis(p);
+  solveSpine(p);
+  forward(p);
+  setNeckPitch(p);
+  bool spineCut = limitTurn(p, neck_);
+  for (int j : spine_.chain()) spineCut |= limitTurn(p, j);
+  if (spineCut) forward(p);
+
+  std::array<Vec3, 2> knees{};
+  bool legsCut = false;
+  for (int side = 0; side < 2; ++side) {
+    knees[side] = solveLeg(p, side);
+    legsCut |= limitLimb(p, legs_[side]);
   }
   if (legsCut) {  // the continuity limit moved a knee from where the solve put it
-    fk();
-    for (int side = 0; side < 2; ++side) knees[side] = at(legs_[side].mid);
+    forward(p);
+    for (int side = 0; side < 2; ++side) knees[side] = at(p, legs_[side].mid);
   }
 
-  // 5 and 6. Arms: wrist targets held out of the body (never deeper than the input wrist was), then solved.
-  // Where the continuity limit would hold a hand inside the body, the hand wins: the arm is solved again
-  // without the limit.
-  const auto volumes = bodyVolumes(knees[0], knees[1]);
-  std::array<std::array<KeepOutVolume, 2>, 2> held{};
-  auto solveArm = [&](int side, bool limit) {
-    const Limb& arm = arms_[side];
-    const Vec3 shoulder = at(arm.start), elbow = at(arm.mid), wrist = at(arm.end);
-    held[side] = volumes;
-    for (std::size_t c = 0; c < 2; ++c) held[side][c].radius = std::min(volumes[c].radius, inputDepth[side][c]);
-    const Vec3 outward = heading.right * (side == 0 ? -1.0 : 1.0);
-    // Out of reach, the arm would stop short on the line to the target, possibly inside the body: bring
-    // the target into reach first, then slide it out of the body at that reach. The solve then meets it
-    // exactly (no second softening).
-    Vec3 target = reachableTarget(shoulder, elbow, wrist, targets.wrist[side], settings_.arms);
-    if (keepOutOfVolumesOnSphere(target, held[side], shoulder, outward) > 0.0 && limit) ++report.keptOut;
-    TwoBoneIkSettings exact = settings_.arms;
-    exact.softReach = 0.0;
-    TwoBoneIkInput limbIn;
-    limbIn.start = shoulder, limbIn.mid = elbow, limbIn.end = wrist;
-    limbIn.target = target;
-    limbIn.pole = targets.elbow[side];
-    limbIn.bendHint = outward * 0.5 - heading.forward;  // elbows point back and a little out
-    limbIn.hingeAxis = hingeOf(side, arm);
-    limbIn.weight = std::clamp(targets.weight, 0.0, 1.0);
-    const TwoBoneIkResult r = solveTwoBoneIk(limbIn, exact);
-    applyLimb(arm, r);
-    flexionCheck(shoulder, r.mid, r.end, settings_.arms.maxFlexion, shoulder, elbow, wrist);
-    return limit && limitLimb(arm);
-  };
-  // Where the limit holds a hand inside the body, the hand wins, but only as far as it must: the arm's
-  // two joints move from the limited pose toward the unlimited solve until the wrist is just outside.
+  // Hands held out of the body where the legs now are, never deeper than the input wrist was.
+  const auto volumes = bodyVolumes(p, knees[0], knees[1]);
+  std::array<std::array<KeepOutVolume, 2>, 2> held{volumes, volumes};
   std::array<bool, 2> armCut{};
-  for (int side = 0; side < 2; ++side) armCut[side] = solveArm(side, true);
+  for (int side = 0; side < 2; ++side) {
+    for (std::size_t v = 0; v < 2; ++v) held[side][v].radius = std::min(volumes[v].radius, p.wristDepth[side][v]);
+    armCut[side] = solveArm(p, side, held[side], true);
+  }
   if (armCut[0] || armCut[1]) {
-    fk();
-    for (int side = 0; side < 2; ++side) {
-      if (!armCut[side]) continue;
-      const Limb& arm = arms_[side];
-      auto insideBody = [&](const Vec3& wrist) {
-        for (const KeepOutVolume& v : held[side])
-          if (distanceToCore(wrist, v) < v.radius - 1e-3) return true;
-        return false;
-      };
-      if (!insideBody(at(arm.end))) continue;
-      const Quat startLimited = rotations[arm.start], midLimited = rotations[arm.mid];
-      rotations[arm.start] = ctx.input[static_cast<std::size_t>(arm.start)];
-      rotations[arm.mid] = ctx.input[static_cast<std::size_t>(arm.mid)];
-      fk();
-      solveArm(side, false);
-      const Quat startFree = rotations[arm.start], midFree = rotations[arm.mid];
-      // The wrist for a blend t of the two poses: forward kinematics along the arm only.
-      auto wristAt = [&](double t) {
-        rotations[arm.start] = glm::normalize(glm::slerp(startLimited, startFree, t));
-        rotations[arm.mid] = glm::normalize(glm::slerp(midLimited, midFree, t));
-        const auto parent = static_cast<std::size_t>(parents_[static_cast<std::size_t>(arm.start)]);
-        Vec3 pos = ctx.worldPos[parent];
-        Quat rot = ctx.worldRot[parent];
-        for (int j : arm.path) {
-          pos += rot * translations[j];
-          rot = rot * rotations[j];
-        }
-        return frame_.toCanonical(pos);
-      };
-      double lo = 0.0, hi = 1.0;
-      for (int i = 0; i < 12; ++i) {
-        const double mid = 0.5 * (lo + hi);
-        (insideBody(wristAt(mid)) ? lo : hi) = mid;
-      }
-      wristAt(hi);
-      ++report.keptOverContinuity;
-    }
+    forward(p);
+    for (int side = 0; side < 2; ++side)
+      if (armCut[side]) holdHandOut(p, side, held[side]);
   }
 
   std::copy(ctx.input.begin(), ctx.input.end(), ctx.previousInput.begin());
   std::copy(rotations.begin(), rotations.begin() + static_cast<std::ptrdiff_t>(n), ctx.previousOutput.begin());
   ctx.hasHistory = true;
   return report;
+}
+
+template <HumanoidSkeleton S>
+void BodyIkSolver<S>::forward(Pass& p) const {
+  auto& pos = p.ctx.worldPos;
+  auto& rot = p.ctx.worldRot;
+  for (std::size_t j = 0; j < static_cast<std::size_t>(jointCount_); ++j) {
+    const int parent = parents_[j];
+    if (parent < 0) {
+      pos[j] = p.translations[j];
+      rot[j] = p.rotations[j];
+    } else {
+      const auto q = static_cast<std::size_t>(parent);
+      pos[j] = pos[q] + rot[q] * p.translations[j];
+      rot[j] = rot[q] * p.rotations[j];
+    }
+  }
+}
+
+template <HumanoidSkeleton S>
+Quat BodyIkSolver<S>::toNative(const Quat& canonicalDelta) const {
+  if (frame_.up == Axis::kY) return canonicalDelta;  // canonical and native directions agree
+  return glm::conjugate(toCanonical_) * canonicalDelta * toCanonical_;
+}
+
+template <HumanoidSkeleton S>
+std::array<KeepOutVolume, 2> BodyIkSolver<S>::bodyVolumes(const Pass& p, const Vec3& leftKnee, const Vec3& rightKnee) const {
+  return bodyKeepOutVolumes(at(p, pelvis_), at(p, neck_), at(p, legs_[0].start), at(p, legs_[1].start), leftKnee, rightKnee, bodyScale_,
+                            settings_.torsoKeepOut, settings_.thighKeepOut);
+}
+
+// A target met (error: how far off) or out of reach (shortfall: by how much).
+template <HumanoidSkeleton S>
+void BodyIkSolver<S>::count(Pass& p, double shortfall, double error) const {
+  if (shortfall > 1e-6) {
+    ++p.report.unreachable;
+    p.report.maxShortfall = std::max(p.report.maxShortfall, shortfall);
+  } else {
+    p.report.maxError = std::max(p.report.maxError, error);
+  }
+}
+
+// 1. Pelvis: never so high that a leg cannot reach its ankle target (not beyond the soft reach, or the
+// input's own extension where that is longer), lowered where a target is farther (a longer stride).
+template <HumanoidSkeleton S>
+void BodyIkSolver<S>::placePelvis(Pass& p) const {
+  Vec3 shift = p.targets.pelvis - at(p, pelvis_);
+  double highest = shift.y;
+  for (int side = 0; side < 2; ++side) {
+    const Limb& leg = legs_[side];
+    const Vec3 hip = at(p, leg.start);
+    const double full = glm::length(at(p, leg.mid) - hip) + glm::length(at(p, leg.end) - at(p, leg.mid));
+    const double allowed = std::max(p.legExtension[side], (1.0 - settings_.legs.softReach) * full);
+    // The hip at height offset y is in reach when (w.y + y)^2 + |w_horizontal|^2 <= allowed^2.
+    const Vec3 w = hip + Vec3(shift.x, 0.0, shift.z) - p.targets.ankle[side];
+    highest = std::min(highest, -w.y + std::sqrt(std::max(0.0, allowed * allowed - w.x * w.x - w.z * w.z)));
+  }
+  if (shift.y > 0.0 && highest < shift.y) count(p, shift.y - std::max(0.0, highest), 0.0);  // a raise the legs cannot follow
+  // The drop below the rule's height comes at once (the feet must reach) but goes slowly: when the leg
+  // that needed it lifts off, the pelvis rises over a tenth of a second instead of popping up.
+  const double needed = std::max(0.0, shift.y - highest);
+  const double easing = p.ctx.hasHistory ? 1.0 - std::exp(-p.dt / detail::kPelvisReleaseSeconds) : 1.0;
+  p.ctx.pelvisDrop = std::max(needed, p.ctx.pelvisDrop - easing * (p.ctx.pelvisDrop - needed));
+  shift.y -= p.ctx.pelvisDrop;
+
+  const Vec3 native = frame_.directionFromCanonical(shift) / frame_.metresPerUnit;
+  const int parent = parents_[static_cast<std::size_t>(pelvis_)];
+  p.translations[pelvis_] += parent >= 0 ? glm::conjugate(p.ctx.worldRot[static_cast<std::size_t>(parent)]) * native : native;
+}
+
+// 2. Spine to the neck target, from the pelvis' (shifted) world transform.
+template <HumanoidSkeleton S>
+void BodyIkSolver<S>::solveSpine(Pass& p) const {
+  const int parent = parents_[static_cast<std::size_t>(pelvis_)];
+  const Quat parentRot = parent >= 0 ? p.ctx.worldRot[static_cast<std::size_t>(parent)] : Quat(1, 0, 0, 0);
+  const Vec3 parentPos = parent >= 0 ? p.ctx.worldPos[static_cast<std::size_t>(parent)] : Vec3(0.0);
+  const Vec3 pelvisPos = parent >= 0 ? parentPos + parentRot * p.translations[pelvis_] : p.translations[pelvis_];
+  const Quat pelvisRot = parentRot * p.rotations[pelvis_];
+  const JacobianIkReport spine = spine_.solve(p.translations, p.rotations, pelvisPos, pelvisRot, p.targets.neck, p.ctx.spineChange);
+  p.report.spineIterations = spine.iterations;
+  p.report.spineConverged = spine.converged;
+  count(p, spine.pulledIn, spine.error);
+}
+
+// 3. Neck pitch, about the heading frame's lateral axis in the neck's parent frame (after the spine).
+template <HumanoidSkeleton S>
+void BodyIkSolver<S>::setNeckPitch(Pass& p) const {
+  if (!(p.targets.neckPitchWeight > 0.0)) return;
+  const Vec3 axis = glm::normalize(glm::conjugate(parentWorld(p, neck_)) * frame_.directionFromCanonical(p.heading.right));
+  p.rotations[neck_] = detail::withTwistAngle(p.rotations[neck_], axis, p.targets.neckPitch, p.targets.neckPitchWeight);
+}
+
+// The middle joint's hinge axis (canonical, world) from the input limb: its own bend where it is bent,
+// the last bent frame's axis (carried in the upper segment's frame) where it is straight. A newly learnt
+// axis takes over over a third of a second, so the bend plane and the twist ease in instead of jumping
+// on the first bent frame (on a first frame there is nothing to be continuous with: trusted at once).
+template <HumanoidSkeleton S>
+Vec3 BodyIkSolver<S>::hingeAxis(Pass& p, int limbIndex, const Limb& limb) const {
+  BodyIkContext& ctx = p.ctx;
+  const Vec3 s0 = at(p, limb.start), m0 = at(p, limb.mid), e0 = at(p, limb.end);
+  const Quat& upper = ctx.worldRot[static_cast<std::size_t>(limb.start)];
+  const auto i = static_cast<std::size_t>(limbIndex);
+  Vec3 now = glm::cross(m0 - s0, e0 - m0);
+  const double len = glm::length(now);
+  const double bent = smoothStep(degToRad(5.0), degToRad(15.0), detail::limbFlexion(s0, m0, e0));
+  if (len > 1e-12) {
+    now /= len;
+    if (bent >= 1.0) {
+      ctx.hingeLocal[i] = glm::conjugate(upper) * frame_.directionFromCanonical(now);
+      ctx.hingeKnown[i] = true;
+    }
+  }
+  if (ctx.hingeKnown[i]) ctx.hingeTrust[i] = ctx.hasHistory ? std::min(1.0, ctx.hingeTrust[i] + p.dt / detail::kHingeTrustSeconds) : 1.0;
+  const Vec3 remembered = ctx.hingeKnown[i] ? frame_.directionToCanonical(upper * ctx.hingeLocal[i]) : Vec3(0.0);
+  return ctx.hingeTrust[i] * (len > 1e-12 ? bent * now + (1.0 - bent) * remembered : remembered);
+}
+
+// Applies a two-bone result (world deltas, canonical frame) to the limb's start and middle joints and
+// returns the world rotation the end joint's parent has afterwards (joints between the three keep their
+// local rotations, so they turn with the joint above them).
+template <HumanoidSkeleton S>
+Quat BodyIkSolver<S>::applyLimb(Pass& p, const Limb& limb, const TwoBoneIkResult& r) const {
+  const Quat startDelta = toNative(r.startDelta), midDelta = toNative(r.midDelta);
+  p.rotations[limb.start] = applyWorldRotationDelta(p.rotations[limb.start], parentWorld(p, limb.start), startDelta);
+  p.rotations[limb.mid] = applyWorldRotationDelta(p.rotations[limb.mid], startDelta * parentWorld(p, limb.mid), midDelta);
+  count(p, r.shortfall > 1e-6 ? r.shortfall : 0.0, r.shortfall);
+  return midDelta * startDelta * parentWorld(p, limb.end);
+}
+
+// A limb folded past its limit (or past the input's own fold a0-b0-c0, where that is more), compared as
+// cosines of the flexion: no acos.
+template <HumanoidSkeleton S>
+void BodyIkSolver<S>::checkFlexion(Pass& p, const Limb&, const TwoBoneIkResult& r, double maxFlexion, const Vec3& a, const Vec3& b,
+                                   const Vec3& c) const {
+  auto cosFlexion = [](const Vec3& x, const Vec3& y, const Vec3& z) {
+    const Vec3 u = y - x, v = z - y;
+    const double nu = glm::length(u), nv = glm::length(v);
+    return nu > 1e-12 && nv > 1e-12 ? glm::dot(u, v) / (nu * nv) : 1.0;
+  };
+  if (cosFlexion(a, r.mid, r.end) < std::min(std::cos(maxFlexion), cosFlexion(a, b, c)) - 1e-9) ++p.report.hingeViolations;
+}
+
+// 7. Continuity: a joint's turn since the last frame limited to the input's own turn plus a margin (a
+// safety net: the solves are continuous in their targets). Returns whether it cut the turn.
+template <HumanoidSkeleton S>
+bool BodyIkSolver<S>::limitTurn(Pass& p, int joint) const {
+  BodyIkContext& ctx = p.ctx;
+  if (!ctx.hasHistory || !(settings_.maxExtraTurnSpeed > 0.0)) return false;
+  const double margin = settings_.maxExtraTurnSpeed * p.dt;
+  const auto j = static_cast<std::size_t>(joint);
+  // Most joints turn by less than the margin alone: |dot| >= cos(margin / 2) says so without an acos.
+  const Quat& last = ctx.previousOutput[j];
+  const Quat& now = p.rotations[joint];
+  if (std::abs(last.w * now.w + last.x * now.x + last.y * now.y + last.z * now.z) >= std::cos(0.5 * margin)) return false;
+  const double inputTurn = detail::rotationAngle(ctx.previousInput[j], ctx.input[j]);
+  if (detail::rotationAngle(last, now) <= inputTurn + margin) return false;
+  // Where the last output goes if it turns as the input did; from there, at most `margin` toward the solve.
+  const Quat follow = glm::normalize(last * (glm::conjugate(ctx.previousInput[j]) * ctx.input[j]));
+  const double gap = detail::rotationAngle(follow, now);
+  if (gap <= margin) return false;
+  p.rotations[joint] = glm::normalize(glm::slerp(follow, now, margin / gap));
+  ++p.report.rateLimited;
+  return true;
+}
+
+template <HumanoidSkeleton S>
+bool BodyIkSolver<S>::limitLimb(Pass& p, const Limb& limb) const {
+  bool cut = false;
+  for (int j : {limb.start, limb.mid, limb.end}) cut |= limitTurn(p, j);
+  return cut;
+}
+
+// 4. A leg: the knee toward the input's own knee, hinted by the toes; the foot keeps its input world
+// orientation. Returns where the knee went.
+template <HumanoidSkeleton S>
+Vec3 BodyIkSolver<S>::solveLeg(Pass& p, int side) const {
+  const Limb& leg = legs_[side];
+  const Vec3 hip = at(p, leg.start), knee = at(p, leg.mid), ankle = at(p, leg.end);
+  Vec3 hint = p.heading.forward;
+  if (leg.toe >= 0) {
+    Vec3 toes = at(p, leg.toe) - ankle;
+    toes.y = 0.0;
+    if (glm::length(toes) > 1e-3 * bodyScale_) hint = toes;
+  }
+  TwoBoneIkInput in;
+  in.start = hip, in.mid = knee, in.end = ankle;
+  in.target = p.targets.ankle[side];
+  in.pole = knee;
+  in.bendHint = hint;
+  in.hingeAxis = hingeAxis(p, 2 + side, leg);
+  in.exactReach = p.legExtension[side];
+  const TwoBoneIkResult r = solveTwoBoneIk(in, settings_.legs);
+  const Quat ankleParent = applyLimb(p, leg, r);
+  p.rotations[leg.end] = glm::normalize(glm::conjugate(ankleParent) * p.footWorld[side]);
+  checkFlexion(p, leg, r, settings_.legs.maxFlexion, hip, knee, ankle);
+  return r.mid;
+}
+
+// 5 and 6. An arm: the wrist target brought into reach (out of reach, the arm would stop short on the
+// line to the target, possibly inside the body), slid out of the held volumes at that reach, then solved
+// exactly (no second softening), the elbow toward its target. Returns whether the continuity limit cut a
+// turn (when `limit`).
+template <HumanoidSkeleton S>
+bool BodyIkSolver<S>::solveArm(Pass& p, int side, const std::array<KeepOutVolume, 2>& held, bool limit) const {
+  const Limb& arm = arms_[side];
+  const Vec3 shoulder = at(p, arm.start), elbow = at(p, arm.mid), wrist = at(p, arm.end);
+  const Vec3 outward = p.heading.right * (side == 0 ? -1.0 : 1.0);
+  Vec3 target = p.targets.wrist[side];
+  {
+    // First out of the region the thighs sweep (it moves slowly), so a hand is not pushed about by each
+    // passing thigh, never deeper than the input wrist was; then out of the body as it is this frame.
+    std::array<KeepOutVolume, 1> sweep{p.sweep};
+    sweep[0].radius = std::min(p.sweep.radius, p.wristDepth[side][2]);
+    keepOutOfVolumes(target, sweep, outward);
+  }
+  target = reachableTarget(shoulder, elbow, wrist, target, settings_.arms);
+  if (keepOutOfVolumesOnSphere(target, held, shoulder, outward) > 0.0 && limit) ++p.report.keptOut;
+  TwoBoneIkSettings exact = settings_.arms;
+  exact.softReach = 0.0;
+  TwoBoneIkInput in;
+  in.start = shoulder, in.mid = elbow, in.end = wrist;
+  in.target = target;
+  in.pole = p.targets.elbow[side];
+  in.bendHint = outward * 0.5 - p.heading.forward;  // elbows point back and a little out
+  in.hingeAxis = hingeAxis(p, side, arm);
+  in.weight = std::clamp(p.targets.weight, 0.0, 1.0);
+  const TwoBoneIkResult r = solveTwoBoneIk(in, exact);
+  applyLimb(p, arm, r);
+  checkFlexion(p, arm, r, settings_.arms.maxFlexion, shoulder, elbow, wrist);
+  return limit && limitLimb(p, arm);
+}
+
+// Where the continuity limit holds a hand inside the body, the hand wins, but only as far as it must:
+// from where the limit left it, the wrist is moved out by the shortest way (the nearest surface point,
+// however it got in) and the arm solved to there from its limited pose.
+template <HumanoidSkeleton S>
+void BodyIkSolver<S>::holdHandOut(Pass& p, int side, const std::array<KeepOutVolume, 2>& held) const {
+  const Limb& arm = arms_[side];
+  Vec3 wrist = at(p, arm.end);
+  bool inside = false;
+  for (int round = 0; round < 4; ++round)
+    for (const KeepOutVolume& v : held) {
+      const CoreContact c = coreContact(wrist, v);
+      if (!(v.radius > 0.0) || c.distance >= v.radius - 1e-3) continue;
+      const Vec3 n = glm::length(c.normal) > 0.0 ? c.normal : p.heading.right * (side == 0 ? -1.0 : 1.0);
+      wrist = c.closest + v.radius * n;
+      inside = true;
+    }
+  if (!inside) return;
+  TwoBoneIkSettings exact = settings_.arms;
+  exact.softReach = 0.0;
+  TwoBoneIkInput in;
+  in.start = at(p, arm.start), in.mid = at(p, arm.mid), in.end = at(p, arm.end);
+  in.target = wrist;
+  in.pole = in.mid;  // keep the limited elbow's plane: the smallest change
+  in.hingeAxis = hingeAxis(p, side, arm);
+  const BodyIkReport before = p.report;
+  applyLimb(p, arm, solveTwoBoneIk(in, exact));
+  p.report.unreachable = before.unreachable;  // the arm's target was counted once already
+  p.report.maxShortfall = before.maxShortfall;
+  p.report.maxError = before.maxError;
+  ++p.report.keptOverContinuity;
 }
 
 }  // namespace eemc

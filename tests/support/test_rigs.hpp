@@ -1,0 +1,101 @@
+#pragma once
+// An engine-style skeleton for tests: the same body and motion as a clip's skeleton, but with every
+// joint's frame turned at rest by a random bind rotation, other joint names, another up axis and other
+// units (say Z up, inches, CMU names), plugged in through SkeletonTraits like a game's own rig. Poses
+// convert both ways, so a result on the test rig can be compared with the same result on the original.
+#include <cstdint>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <eemc/humanoid_roles.hpp>
+#include <eemc/math.hpp>
+#include <eemc/pose.hpp>
+#include <eemc/skeleton.hpp>
+
+namespace eemc::test {
+
+struct TestRig {
+  std::vector<std::string> names;
+  std::vector<int> parents;
+  std::vector<Vec3> offsets;  // native units, each in its parent's (turned) frame
+  RoleMap roles{};
+  Axis up = Axis::kY;
+  double unit = 1.0;          // metres per unit
+
+  int jointCount() const { return static_cast<int>(parents.size()); }
+  int parent(int j) const { return parents[static_cast<std::size_t>(j)]; }
+  Vec3 restOffset(int j) const { return offsets[static_cast<std::size_t>(j)]; }
+  int roleJoint(Role r) const { return roles[index(r)]; }
+  Axis upAxis() const { return up; }
+  double metresPerUnit() const { return unit; }
+};
+
+struct RigConversion {
+  TestRig rig;
+  std::vector<Quat> bind;  // per joint: its frame's turn at rest (native = original * bind)
+  Quat toNative{1, 0, 0, 0};  // canonical (Y up) directions to the rig's native ones
+};
+
+// Bandai-Namco names -> CMU names (CMU has no chest: Spine1 plays it); others keep their names.
+inline std::string cmuName(const std::string& bandai) {
+  static const std::pair<const char*, const char*> map[] = {
+      {"Chest", "Spine1"},          {"Shoulder_L", "LeftShoulder"}, {"UpperArm_L", "LeftArm"},  {"LowerArm_L", "LeftForeArm"},
+      {"Hand_L", "LeftHand"},       {"Shoulder_R", "RightShoulder"}, {"UpperArm_R", "RightArm"}, {"LowerArm_R", "RightForeArm"},
+      {"Hand_R", "RightHand"},      {"UpperLeg_L", "LeftUpLeg"},    {"LowerLeg_L", "LeftLeg"},  {"Foot_L", "LeftFoot"},
+      {"Toes_L", "LeftToeBase"},    {"UpperLeg_R", "RightUpLeg"},   {"LowerLeg_R", "RightLeg"}, {"Foot_R", "RightFoot"},
+      {"Toes_R", "RightToeBase"},   {"joint_Root", "Reference"}};
+  for (const auto& [from, to] : map)
+    if (bandai == from) return to;
+  return bandai;
+}
+
+// `source`: a skeleton in metres, Y up, with its roles mapped. The result has random bind rotations
+// (seeded), CMU names, `up` as its up axis and `unit` metres per unit.
+inline RigConversion convertRig(const Skeleton& source, Axis up, double unit, std::uint32_t seed) {
+  RigConversion c;
+  c.toNative = glm::conjugate(CanonicalFrame{up, 1.0}.rotationToCanonical());
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> g(0.0, 1.0);
+  const int n = source.jointCount();
+  c.bind.resize(static_cast<std::size_t>(n));
+  for (auto& q : c.bind) q = glm::normalize(Quat(g(rng), g(rng), g(rng), g(rng)));
+  for (int j = 0; j < n; ++j) {
+    const int p = source.parent(j);
+    c.rig.names.push_back(cmuName(source.jointName(j)));
+    c.rig.parents.push_back(p);
+    const Quat parentBind = p >= 0 ? c.bind[static_cast<std::size_t>(p)] : glm::conjugate(c.toNative);
+    c.rig.offsets.push_back(glm::conjugate(parentBind) * source.restOffset(j) / unit);
+  }
+  for (std::size_t r = 0; r < kRoleCount; ++r) c.rig.roles[r] = source.roleJoint(static_cast<Role>(r));
+  c.rig.up = up;
+  c.rig.unit = unit;
+  return c;
+}
+
+// A pose of the source skeleton (metres, Y up) as the test rig's pose, and back.
+inline Pose toRig(const RigConversion& c, const Pose& pose) {
+  Pose out(pose.jointCount());
+  for (int j = 0; j < pose.jointCount(); ++j) {
+    const int p = c.rig.parents[static_cast<std::size_t>(j)];
+    const Quat parentBind = p >= 0 ? c.bind[static_cast<std::size_t>(p)] : glm::conjugate(c.toNative);
+    out.rotations[static_cast<std::size_t>(j)] =
+        glm::normalize(glm::conjugate(parentBind) * pose.rotations[static_cast<std::size_t>(j)] * c.bind[static_cast<std::size_t>(j)]);
+    out.translations[static_cast<std::size_t>(j)] = glm::conjugate(parentBind) * pose.translations[static_cast<std::size_t>(j)] / c.rig.unit;
+  }
+  return out;
+}
+
+inline Pose fromRig(const RigConversion& c, const Pose& pose) {
+  Pose out(pose.jointCount());
+  for (int j = 0; j < pose.jointCount(); ++j) {
+    const int p = c.rig.parents[static_cast<std::size_t>(j)];
+    const Quat parentBind = p >= 0 ? c.bind[static_cast<std::size_t>(p)] : glm::conjugate(c.toNative);
+    out.rotations[static_cast<std::size_t>(j)] =
+        glm::normalize(parentBind * pose.rotations[static_cast<std::size_t>(j)] * glm::conjugate(c.bind[static_cast<std::size_t>(j)]));
+    out.translations[static_cast<std::size_t>(j)] = parentBind * pose.translations[static_cast<std::size_t>(j)] * c.rig.unit;
+  }
+  return out;
+}
+
+}  // namespace eemc::test
