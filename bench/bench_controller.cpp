@@ -151,7 +151,7 @@ void runCrowd(benchmark::State& state, bool siblings) {
 }
 void BM_Crowd(benchmark::State& state) { runCrowd(state, true); }
 void BM_CrowdSeparate(benchmark::State& state) { runCrowd(state, false); }
-BENCHMARK(BM_Crowd)->Arg(1000)->Unit(benchmark::kMillisecond)->Iterations(20);
+BENCHMARK(BM_Crowd)->Arg(1000)->Arg(100)->Arg(10)->Unit(benchmark::kMillisecond)->Iterations(20);
 BENCHMARK(BM_CrowdSeparate)->Arg(1000)->Unit(benchmark::kMillisecond)->Iterations(20);
 
 // The same on captured motion: a neutral dataset walk (../shared, or $EEMC_DATA), edited toward the

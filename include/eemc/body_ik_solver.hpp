@@ -111,6 +111,9 @@ class BodyIkContext {
 
   std::vector<Vec3> worldPos;                       // native, this frame
   std::vector<Quat> worldRot;                       // native, this frame
+  // Set by a caller that has just written the input pose's forward kinematics (native) into worldPos
+  // and worldRot itself: the next solve then uses them instead of computing them again (and clears it).
+  bool inputKinematicsReady = false;
   std::vector<Quat> input, previousInput, previousOutput;  // local rotations
   std::vector<Vec3> spineChange;                    // the spine's solution, warm start for the next frame
   bool hasHistory = false;
@@ -165,7 +168,8 @@ class BodyIkSolver {
     std::array<Quat, 2> footWorld{};                   // the input's, kept
     std::array<double, 2> legExtension{};              // hip to ankle in the input
     KeepOutVolume sweep;                                 // the region the thighs sweep
-    std::array<std::array<double, 3>, 2> wristDepth{};  // per wrist and keep-out volume (torso, thighs, their sweep): the input wrist's distance to its core
+    std::array<std::array<double, 3>, 2> wristDepth{};
+    double cosHalfMargin = 1.0;  // continuity: a turn with |dot| at least this is within the margin  // per wrist and keep-out volume (torso, thighs, their sweep): the input wrist's distance to its core
   };
 
   void forward(Pass& p) const;
@@ -181,7 +185,7 @@ class BodyIkSolver {
   void setNeckPitch(Pass& p) const;
   Vec3 hingeAxis(Pass& p, int limbIndex, const Limb& limb) const;
   Quat applyLimb(Pass& p, const Limb& limb, const TwoBoneIkResult& r) const;
-  void checkFlexion(Pass& p, const Limb& limb, const TwoBoneIkResult& r, double maxFlexion, const Vec3& a, const Vec3& b, const Vec3& c) const;
+  void checkFlexion(Pass& p, const TwoBoneIkResult& r, double cosMaxFlexion, const Vec3& a, const Vec3& b, const Vec3& c) const;
   bool limitTurn(Pass& p, int joint) const;
   bool limitLimb(Pass& p, const Limb& limb) const;
   Vec3 solveLeg(Pass& p, int side) const;
@@ -197,6 +201,7 @@ class BodyIkSolver {
   std::vector<int> parents_;
   std::array<Limb, 2> arms_{}, legs_{};
   JacobianIkSolver<S> spine_;
+  double cosArmFold_ = -1.0, cosLegFold_ = -1.0;  // cos(maxFlexion) of arms and legs
 };
 
 }  // namespace eemc

@@ -143,8 +143,8 @@ class EmotionController {
     report_.blend = blend_.progress();
     applyEdit(step);
 
-    forwardKinematics(*skeleton_, edited_, worldPos_, worldRot_);
-    canonicalRolePositions(*skeleton_, worldPos_, shownRoles_);
+    forwardKinematics(*skeleton_, edited_, ikContext_.worldPos, ikContext_.worldRot);  // scratch again, after the solve
+    canonicalRolePositions(*skeleton_, ikContext_.worldPos, shownRoles_);
     shown_.push(shownRoles_, step, *models_);
     std::copy(edited_.translations.begin(), edited_.translations.end(), outTranslations.begin());
     std::copy(edited_.rotations.begin(), edited_.rotations.end(), outRotations.begin());
@@ -235,16 +235,16 @@ class EmotionController {
         blend_(settings.transitionSeconds) {
     const int n = SkeletonTraits<S>::jointCount(skeleton);
     edited_ = Pose(n);
-    worldPos_.resize(n);
-    worldRot_.resize(n);
     ikContext_.prepare(*ik_);
   }
 
   // Baseline: forward kinematics, roles, heading frame, effort tracking, features (recorded for the
   // fit) and classification. edited_ holds the baseline pose.
   void observeBaseline(double step) {
-    forwardKinematics(*skeleton_, edited_, worldPos_, worldRot_);
-    canonicalRolePositions(*skeleton_, worldPos_, baselineRoles_);
+    // Into the IK's own arrays: a solve this frame starts from exactly this pose, so it need not
+    // compute them again.
+    forwardKinematics(*skeleton_, edited_, ikContext_.worldPos, ikContext_.worldRot);
+    canonicalRolePositions(*skeleton_, ikContext_.worldPos, baselineRoles_);
     computeHeadingFrame(baselineRoles_[index(Role::kPelvis)], baselineRoles_[index(Role::kLeftHip)],
                         baselineRoles_[index(Role::kRightHip)], heading_, &heading_);
     for (std::size_t r = 0; r < kRoleCount; ++r) localRoles_[r] = heading_.toLocal(baselineRoles_[r]);
@@ -302,6 +302,7 @@ class EmotionController {
     targets.neckPitch = pitchSum / total;
     targets.neckPitchWeight = std::min(1.0, total);
     targets.weight = std::min(1.0, total);
+    ikContext_.inputKinematicsReady = true;  // observeBaseline() left the baseline's kinematics there
     report_.ik = ik_->solve(edited_.translations, edited_.rotations, targets, heading_, step, ikContext_);
     report_.edited = true;
   }
@@ -340,8 +341,6 @@ class EmotionController {
   EditBlend blend_;
 
   Pose edited_;
-  std::vector<Vec3> worldPos_;
-  std::vector<Quat> worldRot_;
   PerRole<Vec3> baselineRoles_{}, shownRoles_{}, localRoles_{};
   HeadingFrame heading_;
   bool haveGood_ = false;

@@ -152,13 +152,14 @@ inline TwoBoneIkResult solveTwoBoneIk(const TwoBoneIkInput& in, const TwoBoneIkS
   // with it) by at most maxTwist, and not at all when it asks for the opposite bend (a half turn either
   // way would be ambiguous). Without a known axis the pole (and the hint) alone decide.
   const double sure = std::min(1.0, glm::length(in.hingeAxis));
+  const double cosMaxTwist = std::cos(settings.maxTwist);
   const Vec3 hingeNow = perpendicular(in.hingeAxis);
   if (sure > 0.0 && glm::length(hingeNow) > 1e-12) {
     const Vec3 natural = glm::normalize(glm::cross(u, hingeNow));
     // A pole close to the limb's line is a weak (and noisy) say about the plane: it turns it less.
     const double poleSay = smoothStep(0.01 * full, 0.05 * full, bentBy);
     Vec3 allowed = v;  // a clear pole within maxTwist of the hinge's own plane: no turn to limit
-    if (!(poleSay >= 1.0 && glm::dot(natural, v) >= std::cos(settings.maxTwist))) {
+    if (!(poleSay >= 1.0 && glm::dot(natural, v) >= cosMaxTwist)) {
       const double angle = std::atan2(glm::dot(glm::cross(natural, v), u), glm::dot(natural, v));
       const double say = (1.0 - smoothStep(degToRad(150.0), kPi, std::abs(angle))) * poleSay;
       const double turn = std::clamp(angle, -settings.maxTwist, settings.maxTwist) * say;
@@ -182,7 +183,7 @@ inline TwoBoneIkResult solveTwoBoneIk(const TwoBoneIkInput& in, const TwoBoneIkS
     wanted -= glm::dot(wanted, along) * along;
     const double hingeLen = glm::length(hinge), wantedLen = glm::length(wanted);
     if (hingeLen > 1e-12 && wantedLen > 1e-12) {
-      if (sure >= 1.0 && glm::dot(hinge, wanted) >= std::cos(settings.maxTwist) * hingeLen * wantedLen) {
+      if (sure >= 1.0 && glm::dot(hinge, wanted) >= cosMaxTwist * hingeLen * wantedLen) {
         // Within the limit and sure: the smallest rotation between the two (both across `along`) is
         // the twist itself, with no angle to compute.
         startDelta = glm::normalize(swingBetween(hinge, wanted, along) * startDelta);

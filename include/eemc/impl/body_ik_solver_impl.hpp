@@ -75,6 +75,8 @@ Result<BodyIkSolver<S>> BodyIkSolver<S>::create(const S& skeleton, BodyIkSetting
   auto spine = JacobianIkSolver<S>::create(skeleton, solver.pelvis_, solver.neck_, settings.spine);
   if (!spine) return Error{spine.error().code, "IK spine (pelvis to neck): " + spine.error().message};
   solver.spine_ = std::move(spine).value();
+  solver.cosArmFold_ = std::cos(settings.arms.maxFlexion);
+  solver.cosLegFold_ = std::cos(settings.legs.maxFlexion);
 
   auto isAncestor = [&](int a, int j) {
     for (int p = T::parent(skeleton, j); p >= 0; p = T::parent(skeleton, p)) if (p == a) return true;
@@ -115,9 +117,11 @@ BodyIkReport BodyIkSolver<S>::solve(std::span<Vec3> translations, std::span<Quat
   if (!(dt > 0.0)) ctx.reset();
   std::copy(rotations.begin(), rotations.begin() + static_cast<std::ptrdiff_t>(n), ctx.input.begin());
   Pass p{translations, rotations, targets, heading, dt, ctx, report};
+  p.cosHalfMargin = std::cos(0.5 * settings_.maxExtraTurnSpeed * dt);
 
   // The input as it is: feet orientations, leg extensions, how close each wrist already is to the body.
-  forward(p);
+  if (!ctx.inputKinematicsReady) forward(p);
+  ctx.inputKinematicsReady = false;
   for (int side = 0; side < 2; ++side) {
     p.footWorld[side] = ctx.worldRot[static_cast<std::size_t>(legs_[side].end)];
     p.legExtension[side] = glm::length(at(p, legs_[side].end) - at(p, legs_[side].start));
@@ -314,14 +318,14 @@ Quat BodyIkSolver<S>::applyLimb(Pass& p, const Limb& limb, const TwoBoneIkResult
 // A limb folded past its limit (or past the input's own fold a0-b0-c0, where that is more), compared as
 // cosines of the flexion: no acos.
 template <HumanoidSkeleton S>
-void BodyIkSolver<S>::checkFlexion(Pass& p, const Limb&, const TwoBoneIkResult& r, double maxFlexion, const Vec3& a, const Vec3& b,
+void BodyIkSolver<S>::checkFlexion(Pass& p, const TwoBoneIkResult& r, double cosMaxFlexion, const Vec3& a, const Vec3& b,
                                    const Vec3& c) const {
   auto cosFlexion = [](const Vec3& x, const Vec3& y, const Vec3& z) {
     const Vec3 u = y - x, v = z - y;
     const double nu = glm::length(u), nv = glm::length(v);
     return nu > 1e-12 && nv > 1e-12 ? glm::dot(u, v) / (nu * nv) : 1.0;
   };
-  if (cosFlexion(a, r.mid, r.end) < std::min(std::cos(maxFlexion), cosFlexion(a, b, c)) - 1e-9) ++p.report.hingeViolations;
+  if (cosFlexion(a, r.mid, r.end) < std::min(cosMaxFlexion, cosFlexion(a, b, c)) - 1e-9) ++p.report.hingeViolations;
 }
 
 // 7. Continuity: a joint's turn since the last frame limited to the input's own turn plus a margin (a
@@ -335,7 +339,7 @@ bool BodyIkSolver<S>::limitTurn(Pass& p, int joint) const {
   // Most joints turn by less than the margin alone: |dot| >= cos(margin / 2) says so without an acos.
   const Quat& last = ctx.previousOutput[j];
   const Quat& now = p.rotations[joint];
-  if (std::abs(last.w * now.w + last.x * now.x + last.y * now.y + last.z * now.z) >= std::cos(0.5 * margin)) return false;
+  if (std::abs(last.w * now.w + last.x * now.x + last.y * now.y + last.z * now.z) >= p.cosHalfMargin) return false;
   const double inputTurn = detail::rotationAngle(ctx.previousInput[j], ctx.input[j]);
   if (detail::rotationAngle(last, now) <= inputTurn + margin) return false;
   // Where the last output goes if it turns as the input did; from there, at most `margin` toward the solve.
@@ -376,7 +380,7 @@ Vec3 BodyIkSolver<S>::solveLeg(Pass& p, int side) const {
   const TwoBoneIkResult r = solveTwoBoneIk(in, settings_.legs);
   const Quat ankleParent = applyLimb(p, leg, r);
   p.rotations[leg.end] = glm::normalize(glm::conjugate(ankleParent) * p.footWorld[side]);
-  checkFlexion(p, leg, r, settings_.legs.maxFlexion, hip, knee, ankle);
+  checkFlexion(p, r, cosLegFold_, hip, knee, ankle);
   return r.mid;
 }
 
@@ -410,7 +414,7 @@ bool BodyIkSolver<S>::solveArm(Pass& p, int side, const std::array<KeepOutVolume
   in.weight = std::clamp(p.targets.weight, 0.0, 1.0);
   const TwoBoneIkResult r = solveTwoBoneIk(in, exact);
   applyLimb(p, arm, r);
-  checkFlexion(p, arm, r, settings_.arms.maxFlexion, shoulder, elbow, wrist);
+  checkFlexion(p, r, cosArmFold_, shoulder, elbow, wrist);
   return limit && limitLimb(p, arm);
 }
 
