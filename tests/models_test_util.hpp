@@ -10,7 +10,13 @@
 
 namespace eemc_test {
 
-inline std::string modelData(const std::string& rel) { return std::string(EEMC_TEST_DATA_DIR) + "/models/" + rel; }
+inline std::string modelData(const std::string& rel) {
+  // Appended step by step: GCC 12 warns (-Warray-bounds, a false positive) on the one-expression form.
+  std::string path = EEMC_TEST_DATA_DIR;
+  path += "/models/";
+  path += rel;
+  return path;
+}
 
 inline std::string readFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);

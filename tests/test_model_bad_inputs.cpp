@@ -166,10 +166,15 @@ TEST_CASE("bad forest: multi-output and other boosters are rejected clearly", "[
 
 TEST_CASE("bad forest: huge declared sizes and deep nesting fail fast", "[gbt][bad-input]") {
   Json m = goodForest();
-  tree(m, 0)["tree_param"]["num_nodes"] = "268435456";
-  CHECK_THAT(forestError(m).message, Contains("trees[0].left_children: has 7 entries, tree_param.num_nodes says 268435456"));
+  tree(m, 0)["tree_param"]["num_nodes"] = "524288";
+  CHECK_THAT(forestError(m).message, Contains("trees[0].left_children: has 7 entries, tree_param.num_nodes says 524288"));
+  tree(m, 0)["tree_param"]["num_nodes"] = "524289";
+  CHECK_THAT(forestError(m).message, Contains("num_nodes: must be in [1, 2^19], got 524289"));
   tree(m, 0)["tree_param"]["num_nodes"] = "999999999999";
-  CHECK_THAT(forestError(m).message, Contains("num_nodes: must be in [1, 2^28]"));
+  CHECK_THAT(forestError(m).message, Contains("num_nodes: must be in [1, 2^19]"));
+  m = goodForest();
+  m["learner"]["learner_model_param"]["num_feature"] = "4097";
+  CHECK_THAT(forestError(m).message, Contains("num_feature: at most 4096 features are supported, got 4097"));
   const std::string deep = std::string(100000, '[') + std::string(100000, ']');
   CHECK_THAT(forestError(deep).message, Contains("nested deeper than 64 levels"));
   auto missing = GradientBoostedForest::loadFile("/nonexistent/dir/p.json");

@@ -22,6 +22,11 @@ namespace eemc {
 
 class GradientBoostedForest {
  public:
+  // Limits of the compact node layout, checked at load: 12 bits name a feature, 19 bits a child's
+  // offset within its tree (room for complete trees of depth 18).
+  static constexpr std::size_t kMaxFeatures = 4096;
+  static constexpr std::size_t kMaxTreeNodes = std::size_t{1} << 19;
+
   // An empty forest has no trees and no features; predict() returns 0.
   GradientBoostedForest() = default;
 
@@ -48,57 +53,69 @@ class GradientBoostedForest {
   Status predictBatch(std::span<const float> rows, std::span<float> out) const;
 
  private:
-  // 12 bytes. Children of a node are adjacent (right = left + 1), so one index names both. A leaf points
-  // at itself and never moves, so a walk can take a fixed number of steps (the tree's depth) with no
-  // "is this a leaf?" branch on the way.
+  // 8 bytes, breadth-first within each tree, so a node's children are adjacent and a short way on:
+  // left = this + offset, right = left + 1. A leaf has offset 0 and threshold +inf: every finite x goes
+  // "left" by 0 and stays, so a walk takes a fixed number of steps (the tree's depth) with no "is this
+  // a leaf?" test on the way. Leaf values live apart (leafValues_), read once per tree.
   struct Node {
-    float value;          // split threshold, or leaf value
-    std::uint32_t meta;   // feature index | kDefaultLeft | kLeaf
-    std::uint32_t left;   // index of the left child in nodes_ (a leaf: its own index)
+    float threshold;
+    std::uint32_t word;  // feature | kDefaultLeft | offset << kOffsetShift
   };
   struct Tree {
     std::uint32_t root;
     std::uint32_t depth;  // longest root-to-leaf path, in steps
   };
-  static constexpr std::uint32_t kLeaf = 0x80000000u;
-  static constexpr std::uint32_t kDefaultLeft = 0x40000000u;
-  static constexpr std::uint32_t kFeatureMask = 0x3fffffffu;
+  static constexpr std::uint32_t kFeatureMask = 0xfffu;
+  static constexpr std::uint32_t kDefaultLeft = 0x1000u;
+  static constexpr int kOffsetShift = 13;
 
   // One step down, branch-free: with real data the direction is a coin flip the branch predictor loses.
-  // x < t is false for NaN, so a missing value goes right unless the node defaults left; a leaf stays put.
-  // `NaNFree`: the caller checked that the row has no NaN, so the default direction never applies (the
-  // same path for such rows, in fewer instructions; the controller's features are always finite).
-  template <bool NaNFree = false>
-  static std::uint32_t step(const Node& n, const float* row) noexcept {
-    const float x = row[n.meta & kFeatureMask];
-    const std::uint32_t right = static_cast<std::uint32_t>(!(x < n.value));
-    const std::uint32_t split = ~n.meta >> 31;
-    if constexpr (NaNFree) return n.left + (right & split);
-    const std::uint32_t nanLeft = static_cast<std::uint32_t>(x != x) & ((n.meta & kDefaultLeft) >> 30);
-    return n.left + (right & ~nanLeft & split);
+  // `Finite`: the caller checked that the row has no NaN or infinity, so the default direction never
+  // applies and a leaf's +inf keeps every value in place (the same path in fewer instructions; the
+  // controller's features are always finite). Otherwise x < t is false for NaN, so a missing value goes
+  // right unless the node defaults left, and a leaf (offset 0) is held explicitly.
+  template <bool Finite>
+  static std::uint32_t step(const Node& n, std::uint32_t idx, const float* row) noexcept {
+    const std::uint32_t w = n.word;
+    const float x = row[w & kFeatureMask];
+    const std::uint32_t offset = w >> kOffsetShift;
+    std::uint32_t right = static_cast<std::uint32_t>(!(x < n.threshold));
+    if constexpr (!Finite) {
+      const std::uint32_t nanLeft = static_cast<std::uint32_t>(x != x) & ((w & kDefaultLeft) >> 12);
+      right &= ~nanLeft & static_cast<std::uint32_t>(offset != 0);
+    }
+    return idx + offset + right;
   }
 
-  template <bool NaNFree = false>
-  static float leafOf(const Node* nodes, Tree tree, const float* row) noexcept {
+  template <bool Finite>
+  std::uint32_t leafOf(Tree tree, const float* row) const noexcept {
+    const Node* nodes = nodes_.data();
     std::uint32_t idx = tree.root;
-    for (std::uint32_t d = 0; d < tree.depth; ++d) idx = step<NaNFree>(nodes[idx], row);
-    return nodes[idx].value;
+    for (std::uint32_t d = 0; d < tree.depth; ++d) idx = step<Finite>(nodes[idx], idx, row);
+    return idx;
   }
 
   // K independent walks (K trees for one row, or one tree for K rows) in lock step for `depth` steps:
   // their load chains do not depend on each other, so the CPU overlaps them.
-  template <int K, bool NaNFree = false>
+  template <int K, bool Finite>
   static void walk(const Node* nodes, std::uint32_t (&idx)[K], const float* const (&rows)[K], std::uint32_t depth) noexcept {
     for (std::uint32_t d = 0; d < depth; ++d) {
-      for (int k = 0; k < K; ++k) idx[k] = step<NaNFree>(nodes[idx[k]], rows[k]);
+      for (int k = 0; k < K; ++k) idx[k] = step<Finite>(nodes[idx[k]], idx[k], rows[k]);
     }
   }
-  template <bool NaNFree>
+  template <int K, bool Finite>
+  static void walkOneRow(const Node* nodes, std::uint32_t (&idx)[K], const float* row, std::uint32_t depth) noexcept {
+    for (std::uint32_t d = 0; d < depth; ++d) {
+      for (int k = 0; k < K; ++k) idx[k] = step<Finite>(nodes[idx[k]], idx[k], row);
+    }
+  }
+  template <bool Finite>
   float predictRow(const float* x) const noexcept;
 
   friend struct ForestBuilder;
 
   std::vector<Node> nodes_;
+  std::vector<float> leafValues_;  // per node; meaningful at leaves
   std::vector<Tree> trees_;
   std::size_t featureCount_ = 0;
   std::size_t maxDepth_ = 0;

@@ -150,8 +150,8 @@ struct ForestBuilder {
     std::int64_t numNodes = 0, numDeleted = 0, leafVector = 0;
     const Json* nn = detail::member(*param, paramPath, "num_nodes", issues);
     if (!nn || !detail::asInt(*nn, detail::joinPath(paramPath, "num_nodes"), numNodes, issues)) return false;
-    if (numNodes < 1 || numNodes > (std::int64_t{1} << 28)) {
-      issues.add(detail::joinPath(paramPath, "num_nodes"), "must be in [1, 2^28], got " + std::to_string(numNodes));
+    if (numNodes < 1 || numNodes > static_cast<std::int64_t>(GradientBoostedForest::kMaxTreeNodes)) {
+      issues.add(detail::joinPath(paramPath, "num_nodes"), "must be in [1, 2^19], got " + std::to_string(numNodes));
       return false;
     }
     if (!detail::optionalInt(*param, paramPath, "num_deleted", 0, numDeleted, issues)) return false;
@@ -203,6 +203,7 @@ struct ForestBuilder {
       return false;
     }
     f.nodes_.resize(base + n);
+    f.leafValues_.resize(base + n, 0.0f);
     std::vector<std::uint32_t> order(n);  // BFS queue: original index at each new position
     std::vector<std::uint32_t> depth(n, 0);
     std::vector<std::uint8_t> seen(n, 0);
@@ -224,7 +225,8 @@ struct ForestBuilder {
           issues.add(detail::indexPath(path + ".split_conditions", i), "leaf value is not finite");
           return false;
         }
-        out = Node{cond[i], GradientBoostedForest::kLeaf, static_cast<std::uint32_t>(base + newIdx)};
+        out = Node{std::numeric_limits<float>::infinity(), GradientBoostedForest::kDefaultLeft};
+        f.leafValues_[base + newIdx] = cond[i];
         treeDepth = std::max(treeDepth, depth[i]);
         continue;
       }
@@ -259,9 +261,10 @@ struct ForestBuilder {
         issues.add(detail::indexPath(path + ".default_left", i), "expected 0 or 1, got " + std::to_string(defaultLeft[i]));
         return false;
       }
-      std::uint32_t meta = static_cast<std::uint32_t>(feature[i]) | (defaultLeft[i] ? GradientBoostedForest::kDefaultLeft : 0u);
       // Children were queued at positions tail-2 and tail-1, which become their new indices.
-      out = Node{cond[i], meta, static_cast<std::uint32_t>(base + tail - 2)};
+      const auto offset = static_cast<std::uint32_t>(tail - 2 - newIdx);
+      out = Node{cond[i], static_cast<std::uint32_t>(feature[i]) | (defaultLeft[i] ? GradientBoostedForest::kDefaultLeft : 0u) |
+                              (offset << GradientBoostedForest::kOffsetShift)};
     }
     const std::size_t reachable = tail;
     if (reachable < n) {
@@ -276,6 +279,7 @@ struct ForestBuilder {
       }
     }
     f.nodes_.resize(base + reachable);
+    f.leafValues_.resize(base + reachable);
     f.trees_.push_back({static_cast<std::uint32_t>(base), treeDepth});
     f.maxDepth_ = std::max<std::size_t>(f.maxDepth_, treeDepth);
     return true;
@@ -315,8 +319,14 @@ struct ForestBuilder {
     std::int64_t numFeature = 0, numClass = 0, numTarget = 1;
     const Json* nf = member(*mp, mpPath, "num_feature", issues);
     if (!nf || !asInt(*nf, mpPath + ".num_feature", numFeature, issues)) return failed();
-    if (numFeature < 1 || numFeature > static_cast<std::int64_t>(GradientBoostedForest::kFeatureMask)) {
+    if (numFeature < 1) {
       issues.add(mpPath + ".num_feature", "must be positive, got " + std::to_string(numFeature));
+      return failed();
+    }
+    if (numFeature > static_cast<std::int64_t>(GradientBoostedForest::kMaxFeatures)) {
+      issues.add(mpPath + ".num_feature",
+                 "at most " + std::to_string(GradientBoostedForest::kMaxFeatures) + " features are supported, got " + std::to_string(numFeature),
+                 ErrorCode::kUnsupported);
       return failed();
     }
     if (!optionalInt(*mp, mpPath, "num_class", 0, numClass, issues)) return failed();
@@ -405,6 +415,7 @@ struct ForestBuilder {
       if (!addTree((*trees)[t], indexPath(mPath + ".trees", t), f.featureCount_, f, issues)) return failed();
     }
     f.nodes_.shrink_to_fit();
+    f.leafValues_.shrink_to_fit();
     return f;
   }
 };
@@ -423,19 +434,18 @@ inline Result<GradientBoostedForest> GradientBoostedForest::loadFile(const std::
 }
 
 inline float GradientBoostedForest::predict(std::span<const float> row) const noexcept {
-  bool nan = false;
-  for (std::size_t f = 0; f < featureCount_; ++f) nan |= row[f] != row[f];
-  return nan ? predictRow<false>(row.data()) : predictRow<true>(row.data());
+  bool finite = true;
+  for (std::size_t f = 0; f < featureCount_; ++f) finite &= std::abs(row[f]) <= std::numeric_limits<float>::max();
+  return finite ? predictRow<true>(row.data()) : predictRow<false>(row.data());
 }
 
-template <bool NaNFree>
+template <bool Finite>
 inline float GradientBoostedForest::predictRow(const float* x) const noexcept {
-  constexpr int K = 16;  // trees walked in lock step: 16 independent load chains (8 measured 14 % slower)
+  constexpr int K = 16;  // trees walked in lock step: 16 independent load chains
   const Node* nodes = nodes_.data();
+  const float* leaves = leafValues_.data();
   const Tree* trees = trees_.data();
   const std::size_t n = trees_.size();
-  const float* rows[K];
-  std::fill(rows, rows + K, x);
   float sum = baseScore_;
   std::size_t t = 0;
   for (; t + K <= n; t += K) {
@@ -445,11 +455,11 @@ inline float GradientBoostedForest::predictRow(const float* x) const noexcept {
       idx[k] = trees[t + static_cast<std::size_t>(k)].root;
       depth = std::max(depth, trees[t + static_cast<std::size_t>(k)].depth);
     }
-    walk<K, NaNFree>(nodes, idx, rows, depth);
+    walkOneRow<K, Finite>(nodes, idx, x, depth);
     // Leaves are added in tree order: the same float roundings as XGBoost.
-    for (int k = 0; k < K; ++k) sum += nodes[idx[k]].value;
+    for (int k = 0; k < K; ++k) sum += leaves[idx[k]];
   }
-  for (; t < n; ++t) sum += leafOf<NaNFree>(nodes, trees[t], x);
+  for (; t < n; ++t) sum += leaves[leafOf<Finite>(trees[t], x)];
   return sum;
 }
 
@@ -462,6 +472,7 @@ inline Status GradientBoostedForest::predictBatch(std::span<const float> rows, s
   constexpr std::size_t kBlock = 64;  // rows per block: their features stay in L1 while the trees stream by
   constexpr int K = 8;                // rows of a block walked through one tree in lock step
   const Node* nodes = nodes_.data();
+  const float* leaves = leafValues_.data();
   const std::size_t n = out.size();
   const std::size_t F = featureCount_;
   for (std::size_t start = 0; start < n; start += kBlock) {
@@ -478,10 +489,10 @@ inline Status GradientBoostedForest::predictBatch(std::span<const float> rows, s
           idx[k] = tree.root;
           r[k] = x + (i + static_cast<std::size_t>(k)) * F;
         }
-        walk<K>(nodes, idx, r, tree.depth);
-        for (int k = 0; k < K; ++k) y[i + static_cast<std::size_t>(k)] += nodes[idx[k]].value;
+        walk<K, false>(nodes, idx, r, tree.depth);
+        for (int k = 0; k < K; ++k) y[i + static_cast<std::size_t>(k)] += leaves[idx[k]];
       }
-      for (; i < m; ++i) y[i] += leafOf(nodes, tree, x + i * F);
+      for (; i < m; ++i) y[i] += leaves[leafOf<false>(tree, x + i * F)];
     }
   }
   return Status::success();
