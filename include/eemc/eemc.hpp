@@ -13,6 +13,7 @@
 #include <eemc/feature_context.hpp>
 #include <eemc/feature_standardiser.hpp>
 #include <eemc/foot_plant_filter.hpp>
+#include <eemc/gait_phase.hpp>
 #include <eemc/gradient_boosted_forest.hpp>
 #include <eemc/heading_frame.hpp>
 #include <eemc/heuristic_rules.hpp>
