@@ -124,23 +124,29 @@ inline bool parsePadList(const std::string& text, Pad& pad) {
   return true;
 }
 
-// Every neutral walk (*_walk_normal_*.bvh) under --data, else $EEMC_DATA, else ../shared/data/bandai
-// beside the source tree; sorted. Fails when there are none.
-inline Result<std::vector<std::string>> findNeutralWalks(const Args& args) {
-  std::string data;
-  if (auto d = args.get("--data")) data = *d;
-  else if (const char* env = std::getenv("EEMC_DATA"); env && *env) data = env;
-  else data = std::string(EEMC_SOURCE_DIR) + "/../shared/data/bandai";
-  std::vector<std::string> walks;
+// The shared data directory: --data, else $EEMC_DATA, else ../shared/data/bandai beside the source tree.
+inline std::string dataDirectory(const Args& args) {
+  if (auto d = args.get("--data")) return *d;
+  if (const char* env = std::getenv("EEMC_DATA"); env && *env) return env;
+  return std::string(EEMC_SOURCE_DIR) + "/../shared/data/bandai";
+}
+
+// Every BVH under the data directory whose file name contains `part`, sorted; fails when there are none.
+inline Result<std::vector<std::string>> findDataClips(const Args& args, std::string_view part) {
+  const std::string data = dataDirectory(args);
+  std::vector<std::string> clips;
   std::error_code ec;
   for (const auto& e : std::filesystem::recursive_directory_iterator(data, ec)) {
     const std::string name = e.path().filename().string();
-    if (e.path().extension() == ".bvh" && name.find("_walk_normal_") != std::string::npos) walks.push_back(e.path().string());
+    if (e.path().extension() == ".bvh" && name.find(part) != std::string::npos) clips.push_back(e.path().string());
   }
-  if (ec || walks.empty()) return makeError(ErrorCode::kNotFound, data + ": no *_walk_normal_*.bvh clips found");
-  std::sort(walks.begin(), walks.end());
-  return walks;
+  if (ec || clips.empty()) return makeError(ErrorCode::kNotFound, data + ": no *" + std::string(part) + "*.bvh clips found");
+  std::sort(clips.begin(), clips.end());
+  return clips;
 }
+
+// Every neutral walk (*_walk_normal_*.bvh) in the data directory.
+inline Result<std::vector<std::string>> findNeutralWalks(const Args& args) { return findDataClips(args, "_walk_normal_"); }
 
 // --emotion NAME (a SPEC §3 preset, any case) or --pad P,A,D, as edit and physics take them. On a
 // malformed request `exitCode` holds the status to return (the message is already printed).

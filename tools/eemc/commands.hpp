@@ -20,6 +20,7 @@ int runPredict(int argc, char** argv);
 int runPhysics(int argc, char** argv);
 int runEvaluatePhysics(int argc, char** argv);
 int runRender(int argc, char** argv);
+int runLearnExpression(int argc, char** argv);
 
 inline constexpr Command kCommands[] = {
     {"info", "info FILE.bvh [--json]            joints, frames, frame time, roles and body scale", runInfo},
@@ -31,6 +32,7 @@ inline constexpr Command kCommands[] = {
     {"evaluate-edits", "evaluate-edits [--data DIR] [--generator ae|direct] [--effort on|off] [-o OUT.md]  closed loop over every neutral walk", runEvaluateEdits},
     {"physics", "physics IN.bvh [--emotion NAME | --pad P,A,D] [--seconds S] -o OUT.bvh [--policy MLP.json] [--compare] [--json]  Bullet simulation with the edit in the PD loop", runPhysics},
     {"evaluate-physics", "evaluate-physics [--data DIR] [--seconds S] [-o OUT.md]  every neutral walk simulated, unedited and toward six emotions", runEvaluatePhysics},
+    {"learn-expression", "learn-expression [--data DIR] -o OUT.json [--report OUT.md]  learn the expression layer from the labelled walks", runLearnExpression},
     {"render", "render IN.bvh [IN2.bvh ...] -o OUT.png [--frames K] [--labels A,B,...] [--ghost] [--view side|front]  contact sheet of poses", runRender},
 };
 

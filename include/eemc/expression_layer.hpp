@@ -1,0 +1,149 @@
+#pragma once
+// The expression layer: how the actors' emotional walks differ from their neutral walks, learned from
+// the labelled clips (tools: `eemc learn-expression`), per emotion label, as smooth functions of the gait
+// phase. It acts on body segment directions in the heading frame, never on a rig's joint axes, so one
+// layer serves any humanoid:
+//   * a swing per segment (lower trunk, upper trunk, head, upper arms, forearms): the rotation, as a
+//     rotation vector in the heading frame (lateral, up, forward), that takes the neutral walks' mean
+//     direction of the segment at this phase to the label's;
+//   * the pelvis height change at this phase (of the body scale L), the stance width change (of L);
+//   * tempo ratios against the neutral walks: cadence, speed, step length.
+// Each phase function is a mean plus two harmonics: c0 + c1 cos 2 pi phase + c2 sin 2 pi phase +
+// c3 cos 4 pi phase + c4 sin 4 pi phase.
+//
+// Run time: a requested PAD becomes label weights (a Gaussian kernel over the label table's PADs,
+// normalised, neutral included as no change), an ExpressionMix accumulates them (several edits fading
+// into each other add their weights), and evaluate() gives the blended change at a phase. Nothing here
+// allocates after loading. The file format (`eemc-expression`, version 1) is in docs/model-format.md.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <filesystem>
+#include <string>
+#include <string_view>
+
+#include <eemc/emotion_labels.hpp>
+#include <eemc/math.hpp>
+#include <eemc/pad.hpp>
+#include <eemc/result.hpp>
+
+namespace eemc {
+
+enum class ExpressionSegment : std::uint8_t { kLowerTrunk, kUpperTrunk, kHead, kLeftUpperArm, kRightUpperArm, kLeftForearm, kRightForearm };
+inline constexpr std::size_t kExpressionSegmentCount = 7;
+inline constexpr std::array<std::string_view, kExpressionSegmentCount> kExpressionSegmentNames = {
+    "lower_trunk", "upper_trunk", "head", "l_upper_arm", "r_upper_arm", "l_forearm", "r_forearm"};
+inline constexpr std::size_t kPhaseTerms = 5;  // mean and two harmonics
+inline constexpr std::size_t kLabelCount = kEmotionLabels.size();
+
+// The phase basis: 1, cos 2 pi phase, sin 2 pi phase, cos 4 pi phase, sin 4 pi phase.
+inline std::array<double, kPhaseTerms> phaseBasis(double phase) {
+  const double a = 2.0 * kPi * phase;
+  const double c1 = std::cos(a), s1 = std::sin(a);
+  return {1.0, c1, s1, c1 * c1 - s1 * s1, 2.0 * s1 * c1};
+}
+
+struct ExpressionStyle {
+  bool present = false;  // learned from data; an absent label changes nothing
+  int clips = 0;         // training clips behind it
+  std::array<std::array<Vec3, kPhaseTerms>, kExpressionSegmentCount> swing{};  // radians, heading frame
+  std::array<double, kPhaseTerms> pelvisHeight{};                               // of L
+  double stanceWidth = 0.0;                                                     // of L
+  double cadenceRatio = 1.0, speedRatio = 1.0, stepLengthRatio = 1.0;
+};
+
+// Blended change at one phase, what the rig applies.
+struct ExpressionSample {
+  std::array<Vec3, kExpressionSegmentCount> swing{};  // rotation vectors, heading frame
+  double pelvisHeight = 0.0;                          // of L
+  double stanceWidth = 0.0;                           // of L
+  double weight = 0.0;                                // total label weight behind it (0: nothing to do)
+};
+
+// Suggested tempo for the game's own locomotion (1 = unchanged).
+struct TempoSuggestion {
+  double playbackRate = 1.0;  // cadence ratio: play the walk cycle this much faster
+  double speedScale = 1.0;    // root speed ratio
+  double stepLengthScale = 1.0;
+};
+
+struct ExpressionMix {
+  std::array<double, kLabelCount> weight{};
+  void clear() { weight.fill(0.0); }
+  double total() const {
+    double t = 0.0;
+    for (double w : weight) t += w;
+    return t;
+  }
+};
+
+class ExpressionLayer {
+ public:
+  static constexpr std::string_view kFormat = "eemc-expression";
+  static constexpr int kFormatVersion = 1;
+  static constexpr double kDefaultKernelWidth = 0.2;  // PAD units
+
+  static Result<ExpressionLayer> parse(std::string_view jsonText, std::string_view sourceName);
+  static Result<ExpressionLayer> loadFile(const std::filesystem::path& path);
+  // The layer from already-learned styles (the learner's output); validated like a loaded file.
+  static Result<ExpressionLayer> fromStyles(const std::array<ExpressionStyle, kLabelCount>& styles, double kernelWidth = kDefaultKernelWidth);
+  // The file text (format above); `provenance` is written as given (a JSON object's text, or empty).
+  std::string toJson(std::string_view provenance = {}) const;
+
+  const ExpressionStyle& style(std::size_t label) const { return styles_[label]; }
+  double kernelWidth() const { return kernelWidth_; }
+
+  // Adds `weight` times the PAD's label weights (which sum to 1) to the mix.
+  void addTo(ExpressionMix& mix, const Pad& pad, double weight) const {
+    std::array<double, kLabelCount> k{};
+    double sum = 0.0, best = 1e300;
+    for (std::size_t l = 0; l < kLabelCount; ++l) {
+      const Pad& q = kEmotionLabels[l].pad;
+      k[l] = (pad.p - q.p) * (pad.p - q.p) + (pad.a - q.a) * (pad.a - q.a) + (pad.d - q.d) * (pad.d - q.d);
+      best = std::min(best, k[l]);
+    }
+    // Relative to the nearest label, so a PAD far from every label still gets weights that sum to 1.
+    for (std::size_t l = 0; l < kLabelCount; ++l) {
+      k[l] = std::exp(-(k[l] - best) / (2.0 * kernelWidth_ * kernelWidth_));
+      sum += k[l];
+    }
+    for (std::size_t l = 0; l < kLabelCount; ++l) mix.weight[l] += weight * k[l] / sum;
+  }
+
+  void evaluate(const ExpressionMix& mix, double phase, ExpressionSample& out) const {
+    const auto b = phaseBasis(phase);
+    out = ExpressionSample{};
+    for (std::size_t l = 0; l < kLabelCount; ++l) {
+      const double w = mix.weight[l];
+      out.weight += w;
+      const ExpressionStyle& st = styles_[l];
+      if (w == 0.0 || !st.present) continue;
+      for (std::size_t s = 0; s < kExpressionSegmentCount; ++s)
+        for (std::size_t t = 0; t < kPhaseTerms; ++t) out.swing[s] += (w * b[t]) * st.swing[s][t];
+      for (std::size_t t = 0; t < kPhaseTerms; ++t) out.pelvisHeight += w * b[t] * st.pelvisHeight[t];
+      out.stanceWidth += w * st.stanceWidth;
+    }
+  }
+
+  // Ratios blend geometrically (a half-weighted 0.5x cadence is 0.71x, not 0.75x).
+  TempoSuggestion tempo(const ExpressionMix& mix) const {
+    double c = 0.0, v = 0.0, s = 0.0;
+    for (std::size_t l = 0; l < kLabelCount; ++l) {
+      const ExpressionStyle& st = styles_[l];
+      if (!st.present) continue;
+      c += mix.weight[l] * std::log(st.cadenceRatio);
+      v += mix.weight[l] * std::log(st.speedRatio);
+      s += mix.weight[l] * std::log(st.stepLengthRatio);
+    }
+    return {std::exp(c), std::exp(v), std::exp(s)};
+  }
+
+ private:
+  friend struct ExpressionLayerReader;
+  std::array<ExpressionStyle, kLabelCount> styles_{};
+  double kernelWidth_ = kDefaultKernelWidth;
+};
+
+}  // namespace eemc
+
+#include <eemc/impl/expression_layer_impl.hpp>

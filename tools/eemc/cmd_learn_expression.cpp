@@ -1,0 +1,77 @@
+// eemc learn-expression [--data DIR] -o OUT.json [--report OUT.md]: learns the expression layer from
+// the labelled walks of the shared data and writes it (format eemc-expression), with a fit report.
+#include <cstdio>
+#include <sstream>
+
+#include <eemc/expression_learning.hpp>
+
+#include "cli_util.hpp"
+#include "commands.hpp"
+#include "expression_data.hpp"
+
+namespace eemc::cli {
+
+namespace {
+
+std::string fitReport(const ExpressionFitReport& rep, const std::vector<std::string>& notes, std::size_t walks) {
+  std::ostringstream md;
+  char buf[512];
+  md << "Learned from " << walks << " labelled walks (`eemc learn-expression`): per label, the change of each body segment's\n"
+        "direction against the same dataset's neutral walks, as a mean plus two harmonics of the gait phase. *Swing*: the\n"
+        "mean change in degrees; *fit*: the RMS difference over 20 phase bins between the bins' own change and the\n"
+        "fitted function, in degrees. Pelvis and stance changes in % of the leg length L; tempo as ratios to neutral.\n\n"
+        "| label | clips | lower trunk | upper trunk | head | upper arms (L/R) | forearms (L/R) | pelvis | stance | cadence | speed | step |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& r : rep.rows) {
+    auto seg = [&](ExpressionSegment s) { return static_cast<std::size_t>(s); };
+    auto cell = [&](ExpressionSegment s) {
+      std::snprintf(buf, sizeof buf, "%.1f (fit %.1f)", r.meanSwingDegrees[seg(s)], r.residualDegrees[seg(s)]);
+      return std::string(buf);
+    };
+    std::snprintf(buf, sizeof buf, "%.1f / %.1f (fit %.1f / %.1f)", r.meanSwingDegrees[seg(ExpressionSegment::kLeftUpperArm)],
+                  r.meanSwingDegrees[seg(ExpressionSegment::kRightUpperArm)], r.residualDegrees[seg(ExpressionSegment::kLeftUpperArm)],
+                  r.residualDegrees[seg(ExpressionSegment::kRightUpperArm)]);
+    const std::string arms = buf;
+    std::snprintf(buf, sizeof buf, "%.1f / %.1f (fit %.1f / %.1f)", r.meanSwingDegrees[seg(ExpressionSegment::kLeftForearm)],
+                  r.meanSwingDegrees[seg(ExpressionSegment::kRightForearm)], r.residualDegrees[seg(ExpressionSegment::kLeftForearm)],
+                  r.residualDegrees[seg(ExpressionSegment::kRightForearm)]);
+    const std::string fore = buf;
+    md << "| " << kEmotionLabels[r.label].key << " | " << r.clips << " | " << cell(ExpressionSegment::kLowerTrunk) << " | "
+       << cell(ExpressionSegment::kUpperTrunk) << " | " << cell(ExpressionSegment::kHead) << " | " << arms << " | " << fore << " |";
+    std::snprintf(buf, sizeof buf, " %+.1f %% | %+.1f %% | %.2f | %.2f | %.2f |\n", 100.0 * r.pelvisHeight, 100.0 * r.stanceWidth, r.cadenceRatio,
+                  r.speedRatio, r.stepLengthRatio);
+    md << buf;
+  }
+  for (const auto& n : rep.notes) md << "\n* " << n;
+  for (const auto& n : notes) md << "\n* " << n;
+  md << "\n";
+  return md.str();
+}
+
+}  // namespace
+
+int runLearnExpression(int argc, char** argv) {
+  Args args = parseArgs(argc, argv, {"--data", "-o", "--report"}, {});
+  if (!args.error.empty()) return usageError(args.error);
+  if (!args.positional.empty()) return usageError("learn-expression takes no positional arguments");
+  const auto out = args.get("-o");
+  if (!out) return usageError("learn-expression needs -o OUT.json");
+  std::vector<std::string> notes;
+  auto walks = loadLabelledWalks(args, notes);
+  if (!walks) return fail(walks.error());
+  ExpressionFitReport rep;
+  auto layer = learnExpressionLayer(statsOf(*walks), &rep);
+  if (!layer) return fail(layer.error());
+  const std::string provenance = "{\"data\": \"Bandai-Namco-Research-Motiondataset 1+2, labelled walks\", \"walks\": " +
+                                 std::to_string(walks->size()) + ", \"tool\": \"eemc learn-expression\"}";
+  if (auto st = writeFileAtomically(*out, layer->toJson(provenance)); !st) return fail(st.error());
+  const std::string md = fitReport(rep, notes, walks->size());
+  if (auto r = args.get("--report")) {
+    if (auto st = writeFileAtomically(*r, md); !st) return fail(st.error());
+  } else {
+    std::fwrite(md.data(), 1, md.size(), stdout);
+  }
+  return 0;
+}
+
+}  // namespace eemc::cli
