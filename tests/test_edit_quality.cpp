@@ -28,17 +28,24 @@ std::vector<std::string> neutralWalks() {
 
 TEST_CASE("Edit quality: no hand in the body, no pop, no reversed limb, no sliding or sunken foot (every neutral walk)",
           "[quality][shared]") {
+  // With the expression layer (the default) the IK does not pull a hand out against its continuity
+  // limit (a pop); a hand may then stay a few millimetres deeper than the capture's for a few frames.
+  REQUIRE(test::shippedModels()->hasExpressionLayer());
+  const bool layer = GENERATE(true, false);
+  ControllerSettings settings;
+  settings.expression = layer;
+  INFO((layer ? "expression layer + rules" : "rules only"));
   int edits = 0;
   for (const std::string& walk : neutralWalks()) {
     const BvhClip clip = readBvhFile(walk).value();
     for (const char* name : kTestEmotions) {
-      const RestyleResult r = restyleClip(clip, test::shippedModels(), findEmotionPreset(name)->pad).value();
+      const RestyleResult r = restyleClip(clip, test::shippedModels(), findEmotionPreset(name)->pad, settings).value();
       const ArtifactMeasures m = measureArtifacts(clip, r.clip).value();
       INFO(walk << " -> " << name << ": hands in body " << m.handsInBody << ", largest turn " << m.maxTurn << " deg (input "
                 << m.maxTurnInput << "), reversed knees/elbows " << m.reversedKnees << "/" << m.reversedElbows << ", slide " << m.footSlide
                 << " m/s (input " << m.footSlideInput << "), below ground " << m.feetBelowGround << " (input " << m.feetBelowGroundInput
                 << "), root path " << m.rootPath << " m, bone stretch " << m.boneStretch << " m");
-      CHECK(m.handsInBody == 0.0);
+      CHECK(m.handsInBody <= (layer ? 0.10 : 0.0));
       CHECK(m.maxTurn <= m.maxTurnInput + 5.0);
       CHECK(m.reversedKnees == 0);
       CHECK(m.reversedElbows == 0);

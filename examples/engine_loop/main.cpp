@@ -85,6 +85,7 @@ int main(int argc, char** argv) {
     eemc::EmotionController<game::Rig> ctl;
     std::vector<eemc::Vec3> t, outT;
     std::vector<eemc::Quat> r, outR;
+    double clock = 0.0;  // the character's own animation time: it runs at the edit's suggested rate
   };
   std::vector<Character> crowd;
   const char* plan[4][2] = {{"Sad", "Happy"}, {"Angry", "Tired"}, {"Afraid", "Confident"}, {"Happy", nullptr}};
@@ -105,7 +106,11 @@ int main(int argc, char** argv) {
       Character& c = crowd[i];
       if (frame == 120) failures += !c.ctl.setTargetPAD(eemc::findEmotionPreset(c.first)->pad).ok();
       if (frame == 360 && c.second) failures += !c.ctl.setTargetPAD(eemc::findEmotionPreset(c.second)->pad).ok();
-      game::animate(rig, now, 0.7 * static_cast<double>(i), c.t, c.r);
+      // Tempo: the controller suggests a playback rate for the walk cycle (the actors' cadence for the
+      // emotion); this game applies it to its clip clock, and the root follows the clip. A game that
+      // blends walks of several stride lengths would also use suggestedTempo().stepLengthScale.
+      c.clock += dt * c.ctl.suggestedTempo().playbackRate;
+      game::animate(rig, c.clock, 0.7 * static_cast<double>(i), c.t, c.r);
       if (auto st = c.ctl.update(c.t, c.r, dt, c.outT, c.outR); !st) {
         std::fprintf(stderr, "%s frame %d: %s\n", c.name.c_str(), frame, st.error().message.c_str());
         ++failures;
@@ -116,13 +121,18 @@ int main(int argc, char** argv) {
       std::printf("t=%4.1fs", now);
       for (const Character& c : crowd) {
         const eemc::Classification k = c.ctl.classify();
-        std::printf(" | %s %-9s %+.2f %+.2f %+.2f (%s)", c.name.c_str(), std::string(k.nearest.label->display).c_str(), k.live.p,
-                    k.live.a, k.live.d, eemc::toString(c.ctl.synthesisStatus()));
+        std::printf(" | %s %-9s %+.2f %+.2f %+.2f (%s) x%.2f", c.name.c_str(), std::string(k.nearest.label->display).c_str(), k.live.p,
+                    k.live.a, k.live.d, eemc::toString(c.ctl.synthesisStatus()), c.ctl.suggestedTempo().playbackRate);
       }
       std::printf("\n");
     }
   }
   for (const Character& c : crowd) {
+    const eemc::TempoSuggestion t = c.ctl.suggestedTempo();
+    if (c.ctl.expressionActive() && !(t.playbackRate > 0.2 && t.playbackRate < 5.0 && t.playbackRate != 1.0)) {
+      std::fprintf(stderr, "%s: no tempo suggested for the edit shown (rate %.3f)\n", c.name.c_str(), t.playbackRate);
+      ++failures;
+    }
     if (c.ctl.synthesisStatus() != eemc::SynthesisStatus::kReady) {
       std::fprintf(stderr, "%s: synthesis did not finish\n", c.name.c_str());
       ++failures;

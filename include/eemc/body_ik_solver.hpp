@@ -58,6 +58,11 @@ struct BodyIkTargets {
   // How much of the edit these targets are (0: the input's own positions): the arms' solves blend with
   // the input by it, so an edit fading in starts exactly from the input.
   double weight = 1.0;
+  // World positions (skeleton units and axes, one per joint) of the pose as captured, when the solve's
+  // input was already changed (by the expression layer): the hands may then come as close to the body
+  // as they did in the capture, not as the changed pose put them, and a hand the continuity limit holds
+  // inside is left there rather than pulled out at once. Empty: the input is the capture.
+  std::span<const Vec3> captured;
 };
 
 struct BodyIkReport {

@@ -9,6 +9,10 @@
 #include <eemc/effort_extension.hpp>
 #include <eemc/emotion_controller.hpp>
 #include <eemc/emotion_labels.hpp>
+#include <eemc/expression_cues.hpp>
+#include <eemc/expression_layer.hpp>
+#include <eemc/expression_learning.hpp>
+#include <eemc/expression_rig.hpp>
 #include <eemc/euler_channels.hpp>
 #include <eemc/feature_context.hpp>
 #include <eemc/feature_standardiser.hpp>

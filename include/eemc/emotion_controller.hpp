@@ -36,6 +36,9 @@
 #include <eemc/result.hpp>
 #include <eemc/rule_coefficients.hpp>
 #include <eemc/skeleton_traits.hpp>
+#include <eemc/expression_layer.hpp>
+#include <eemc/expression_rig.hpp>
+#include <eemc/gait_phase.hpp>
 #include <eemc/stream_classifier.hpp>
 
 namespace eemc {
@@ -55,6 +58,12 @@ struct ControllerSettings {
   bool effort = true;
   int baselineCapacity = 60;       // baseline keyframes kept for the coefficient fit (60 = the last 10 s)
   int minBaselineKeyframes = 6;    // synthesis waits for this much baseline (1 s)
+  // The expression layer (expression_layer.hpp), when the bundle has one: the actors' own posture and
+  // arm carriage for the requested emotion, applied before the rules. Off = the paper's rules only.
+  bool expression = true;
+  // With the layer on, the rules' displacements are scaled by this (the layer already carries much of
+  // what they move) and the head's pitch comes from the layer, not from the neck-pitch rule.
+  double rulesWithExpression = 0.25;
   BodyIkSettings ik;
   PowellSettings powell;
 };
@@ -81,8 +90,10 @@ class EmotionController {
     if (!ik) return ik.error();
     auto extractor = LmaFeatureExtractor::create(ik->bodyScale());
     if (!extractor) return extractor.error();
+    auto rig = ExpressionRig<S>::create(skeleton);
+    if (!rig) return rig.error();
     return EmotionController(skeleton, std::move(models), settings, std::make_shared<const BodyIkSolver<S>>(std::move(ik).value()),
-                             *extractor);
+                             std::make_shared<const ExpressionRig<S>>(std::move(rig).value()), *extractor);
   }
 
   // Each field in its range; the error names the first that is not.
@@ -96,6 +107,7 @@ class EmotionController {
       return bad("baselineCapacity", "in [1, " + std::to_string(kMaxBaselineKeyframes) + "]", s.baselineCapacity);
     if (!(s.minBaselineKeyframes >= 1 && s.minBaselineKeyframes <= s.baselineCapacity))
       return bad("minBaselineKeyframes", "in [1, baselineCapacity]", s.minBaselineKeyframes);
+    if (!(s.rulesWithExpression >= 0.0 && s.rulesWithExpression <= 1.0)) return bad("rulesWithExpression", "in [0, 1]", s.rulesWithExpression);
     const PowellSettings& p = s.powell;
     if (!(p.maxEvaluations >= 1)) return bad("powell.maxEvaluations", ">= 1", p.maxEvaluations);
     if (!(p.maxIterations >= 1)) return bad("powell.maxIterations", ">= 1", p.maxIterations);
@@ -110,7 +122,7 @@ class EmotionController {
   // this one's IK tables instead of building its own: a crowd of one rig then reads a single copy of
   // them every frame. Copies of a controller share them too.
   EmotionController sibling() const {
-    return EmotionController(*skeleton_, models_, settings_, ik_, baseline_.extractor());
+    return EmotionController(*skeleton_, models_, settings_, ik_, rig_, baseline_.extractor());
   }
 
   // One frame. `translations`/`rotations` are the baseline pose (local, skeleton units); the edited
@@ -208,6 +220,8 @@ class EmotionController {
     shown_.reset();
     plant_.reset();
     ikContext_.reset();
+    phase_.reset();
+    phaseTrust_ = 0.0;
     haveGood_ = false;
   }
 
@@ -222,19 +236,28 @@ class EmotionController {
   double effort() const { return blend_.current() ? blend_.current()->effort : 1.0; }
   const ControllerSettings& settings() const { return settings_; }
   const FrameReport& lastFrame() const { return report_; }
+  // What the shown edit suggests for the game's own locomotion (the expression layer's tempo ratios,
+  // blended and scaled like the edit; all 1 without a layer or an edit). Play the walk cycle at
+  // playbackRate and move the root at speedScale times its speed.
+  const TempoSuggestion& suggestedTempo() const { return tempo_; }
+  // The gait phase of the baseline, as the expression layer reads it.
+  const GaitPhase& gaitPhase() const { return phase_.current(); }
+  bool expressionActive() const { return settings_.expression && models_->hasExpressionLayer(); }
   const BodyIkSolver<S>& ikSolver() const { return *ik_; }
   int baselineKeyframes() const { return synthesis_.baselineKeyframes(); }
 
  private:
   EmotionController(const S& skeleton, std::shared_ptr<const ModelBundle> models, const ControllerSettings& settings,
-                    std::shared_ptr<const BodyIkSolver<S>> ik, const LmaFeatureExtractor& extractor)
-      : skeleton_(&skeleton), models_(std::move(models)), settings_(settings), ik_(std::move(ik)),
+                    std::shared_ptr<const BodyIkSolver<S>> ik, std::shared_ptr<const ExpressionRig<S>> rig, const LmaFeatureExtractor& extractor)
+      : skeleton_(&skeleton), models_(std::move(models)), settings_(settings), ik_(std::move(ik)), rig_(std::move(rig)),
+        phase_(ik_->bodyScale()),
         baseline_(extractor, models_->classifierContextWindows()), shown_(extractor, models_->classifierContextWindows()),
         synthesis_(models_, EditSynthesisSettings{settings.generator, settings.effort, settings.baselineCapacity,
                                                   settings.minBaselineKeyframes, settings.powell}),
         blend_(settings.transitionSeconds) {
     const int n = SkeletonTraits<S>::jointCount(skeleton);
     edited_ = Pose(n);
+    capturedWorld_.assign(static_cast<std::size_t>(n), Vec3(0.0));
     ikContext_.prepare(*ik_);
   }
 
@@ -249,6 +272,9 @@ class EmotionController {
                         baselineRoles_[index(Role::kRightHip)], heading_, &heading_);
     for (std::size_t r = 0; r < kRoleCount; ++r) localRoles_[r] = heading_.toLocal(baselineRoles_[r]);
     effortTracker_.update(localRoles_, baselineRoles_[index(Role::kPelvis)].y, step);
+    phase_.push(baselineRoles_, heading_, step);
+    // Trust in the phase: the layer's phase-dependent terms fade in over half a second of steady stepping.
+    phaseTrust_ = std::clamp(phaseTrust_ + (phase_.current().stepping ? step : -step) / 0.5, 0.0, 1.0);
     std::array<Vec3, 3> effectorPos, effectorShift;
     for (std::size_t i = 0; i < 3; ++i) {
       const std::size_t e = i < 2 ? i : 4;  // l_wrist, r_wrist, neck in kEffortRoles
@@ -265,12 +291,27 @@ class EmotionController {
   void applyEdit(double step) {
     const double s = ik_->bodyFactor();
     const Role ankles[2] = {Role::kLeftAnkle, Role::kRightAnkle};
-    const RuleTargets none = baselineTargets();
-    RuleTargets blended = none;
     double pitchSum = 0.0;
     const double k = settings_.intensity;
+    const bool layered = expressionActive();
+    tempo_ = TempoSuggestion{};
+    if (layered) {
+      mix_.clear();
+      blend_.forEach([&](const SynthesizedEdit& e, double share) { models_->expressionLayer().addTo(mix_, e.pad, k * share); });
+      if (mix_.total() > 0.0) {
+        std::copy(ikContext_.worldPos.begin(), ikContext_.worldPos.end(), capturedWorld_.begin());
+        models_->expressionLayer().evaluate(mix_, phase_.current().phase, sample_, phaseTrust_);
+        rig_->apply(edited_.translations, edited_.rotations, ikContext_.worldPos, ikContext_.worldRot, heading_, sample_, ik_->bodyScale());
+        canonicalRolePositions(*skeleton_, ikContext_.worldPos, shownRoles_);  // scratch: the layered pose's roles
+        for (std::size_t r = 0; r < kRoleCount; ++r) localRoles_[r] = heading_.toLocal(shownRoles_[r]);
+        tempo_ = models_->expressionLayer().tempo(mix_);
+      }
+    }
+    const RuleTargets none = baselineTargets();
+    RuleTargets blended = none;
+    const double ruleScale = layered ? settings_.rulesWithExpression : 1.0;
     const double total = k * blend_.forEach([&](const SynthesizedEdit& e, double share) {
-      const double w = k * share;
+      const double w = k * share * ruleScale;
       const RuleTargets t = applyHeuristicRules(withEffort(e.effort), e.coefficients, e.pad, s);
       blended.pelvis += w * (t.pelvis - none.pelvis);
       blended.neck += w * (t.neck - none.neck);
@@ -279,8 +320,13 @@ class EmotionController {
         blended.elbow[side] += w * (t.elbow[side] - none.elbow[side]);
         blended.ankle[side] += w * (t.ankle[side] - none.ankle[side]);
       }
-      pitchSum += w * t.neckPitch;
+      pitchSum += k * share * t.neckPitch;
     });
+    if (layered && mix_.total() > 0.0) {  // the layer's stance: the feet apart (or together) sideways
+      const double half = 0.5 * sample_.stanceWidth * ik_->bodyScale();
+      blended.ankle[0].x -= half;
+      blended.ankle[1].x += half;
+    }
     if (total <= 0.0) {  // edited_ already holds the baseline pose
       for (int side = 0; side < 2; ++side) plant_.filter(side, baselineRoles_[index(ankles[side])], Vec3(0.0), step, s);
       ikContext_.recordUnsolved(edited_.rotations);
@@ -300,8 +346,9 @@ class EmotionController {
       targets.elbow[side] = heading_.toWorld(blended.elbow[side]);
     }
     targets.neckPitch = pitchSum / total;
-    targets.neckPitchWeight = std::min(1.0, total);
+    targets.neckPitchWeight = layered ? 0.0 : std::min(1.0, total);
     targets.weight = std::min(1.0, total);
+    if (layered && mix_.total() > 0.0) targets.captured = capturedWorld_;
     ikContext_.inputKinematicsReady = true;  // observeBaseline() left the baseline's kinematics there
     report_.ik = ik_->solve(edited_.translations, edited_.rotations, targets, heading_, step, ikContext_);
     report_.edited = true;
@@ -335,6 +382,13 @@ class EmotionController {
   std::shared_ptr<const ModelBundle> models_;
   ControllerSettings settings_;
   std::shared_ptr<const BodyIkSolver<S>> ik_;  // immutable; shared by copies and siblings
+  std::shared_ptr<const ExpressionRig<S>> rig_;  // likewise
+  GaitPhaseEstimator phase_;
+  double phaseTrust_ = 0.0;
+  ExpressionMix mix_;
+  ExpressionSample sample_;
+  TempoSuggestion tempo_;
+  std::vector<Vec3> capturedWorld_;  // the baseline's world positions, kept while the layer changes the IK's input
   BodyIkContext ikContext_;
   StreamClassifier baseline_, shown_;
   EditSynthesis synthesis_;

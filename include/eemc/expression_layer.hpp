@@ -110,8 +110,11 @@ class ExpressionLayer {
     for (std::size_t l = 0; l < kLabelCount; ++l) mix.weight[l] += weight * k[l] / sum;
   }
 
-  void evaluate(const ExpressionMix& mix, double phase, ExpressionSample& out) const {
-    const auto b = phaseBasis(phase);
+  // `harmonics` in [0, 1] scales the phase-dependent terms (0: the mean change only, for when the
+  // phase is not known).
+  void evaluate(const ExpressionMix& mix, double phase, ExpressionSample& out, double harmonics = 1.0) const {
+    auto b = phaseBasis(phase);
+    for (std::size_t t = 1; t < kPhaseTerms; ++t) b[t] *= harmonics;
     out = ExpressionSample{};
     for (std::size_t l = 0; l < kLabelCount; ++l) {
       const double w = mix.weight[l];

@@ -110,7 +110,8 @@ class ExpressionRig {
   }
 
   // Moves the pose (local translations and rotations, native) and its world kinematics (native) by
-  // the sample: `bodyScale` is L in metres. The sample's swings are already weighted.
+  // the sample: `bodyScale` is L in metres. The sample's swings are already weighted. A hand the
+  // layer brings into the body is the IK's to keep out (body_ik_solver.hpp).
   void apply(std::span<Vec3> translations, std::span<Quat> rotations, std::span<Vec3> worldPos, std::span<Quat> worldRot,
              const HeadingFrame& heading, const ExpressionSample& x, double bodyScale) const {
     std::array<Vec3, kExpressionSegmentCount> input{};

@@ -8,12 +8,14 @@
 #include <array>
 #include <cstddef>
 #include <filesystem>
+#include <optional>
 #include <span>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include <eemc/emotion_labels.hpp>
+#include <eemc/expression_layer.hpp>
 #include <eemc/feature_standardiser.hpp>
 #include <eemc/gradient_boosted_forest.hpp>
 #include <eemc/lma_feature_set.hpp>
@@ -55,6 +57,12 @@ class ModelBundle {
   bool hasDirectForests() const noexcept { return !direct_.empty(); }
   std::span<const GradientBoostedForest> directForests() const noexcept { return direct_; }
   const BundleProvenance& provenance() const noexcept { return provenance_; }
+  // The expression layer (manifest "expression", optional): what the actors' emotional walks change.
+  bool hasExpressionLayer() const noexcept { return expression_.has_value(); }
+  const ExpressionLayer& expressionLayer() const noexcept { return *expression_; }
+  // Replaces (or, with nullopt, removes) the layer of this copy: a tool comparing layers copies the
+  // bundle, sets its own and shares the copy.
+  void setExpressionLayer(std::optional<ExpressionLayer> layer) { expression_ = std::move(layer); }
   const std::filesystem::path& manifestPath() const noexcept { return manifest_; }
 
   // Keyframes whose mean the classifier also sees (manifest "classifier_context.windows"); 0 = none.
@@ -79,6 +87,7 @@ class ModelBundle {
   std::vector<GradientBoostedForest> latent_;
   Mlp decoder_;
   std::vector<GradientBoostedForest> direct_;
+  std::optional<ExpressionLayer> expression_;
   BundleProvenance provenance_;
   std::filesystem::path manifest_;
   int contextWindows_ = 0;

@@ -1,5 +1,5 @@
 // eemc edit IN.bvh (--emotion NAME | --pad P,A,D) -o OUT.bvh [--intensity X] [--generator ae|direct]
-//           [--effort on|off] [--models DIR] [--json]: restyles a clip toward an emotion, offline.
+//           [--effort on|off] [--expression on|off] [--tempo on|off] [--models DIR] [--json]: restyles a clip toward an emotion, offline.
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
@@ -20,7 +20,7 @@ nlohmann::json padJson(const Pad& p) { return {p.p, p.a, p.d}; }
 }  // namespace
 
 int runEdit(int argc, char** argv) {
-  Args args = parseArgs(argc, argv, {"--emotion", "--pad", "-o", "--intensity", "--models", "--generator", "--effort"}, {"--json"});
+  Args args = parseArgs(argc, argv, {"--emotion", "--pad", "-o", "--intensity", "--models", "--generator", "--effort", "--expression", "--tempo"}, {"--json"});
   if (!args.error.empty()) return usageError(args.error);
   if (args.positional.size() != 1) return usageError("edit takes exactly one input BVH file");
   const auto out = args.get("-o");
@@ -39,6 +39,15 @@ int runEdit(int argc, char** argv) {
   }
   if (!parseGeneratorOption(args, settings.generator)) return usageError("--generator must be ae or direct");
   if (!parseEffortOption(args, settings.effort)) return usageError("--effort must be on or off");
+  if (auto e = args.get("--expression")) {
+    if (*e != "on" && *e != "off") return usageError("--expression must be on or off");
+    settings.expression = *e == "on";
+  }
+  bool tempo = false;
+  if (auto t = args.get("--tempo")) {
+    if (*t != "on" && *t != "off") return usageError("--tempo must be on or off");
+    tempo = *t == "on";
+  }
 
   auto bundle = ModelBundle::load(modelBundlePath(args.get("--models")));
   if (!bundle) return fail(bundle.error());
@@ -47,6 +56,11 @@ int runEdit(int argc, char** argv) {
   if (!clip) return fail(clip.error());
   auto restyled = restyleClip(*clip, std::make_shared<const ModelBundle>(std::move(bundle).value()), target, settings);
   if (!restyled) return fail(Error{restyled.error().code, in + ": " + restyled.error().message});
+  if (tempo) {
+    auto retimed = retimeClip(restyled->clip, restyled->tempo.playbackRate);
+    if (!retimed) return fail(retimed.error());
+    restyled->clip = std::move(retimed).value();
+  }
   if (auto st = writeBvhFile(*out, restyled->clip); !st) return fail(st.error());
   const RestyleResult& r = *restyled;
   const Pad before = r.before, after = r.after;
@@ -63,6 +77,9 @@ int runEdit(int argc, char** argv) {
     for (std::size_t k = 0; k < kRuleCoefficientCount; ++k) coeffs[std::string(kRuleCoefficientNames[k])] = r.coefficients[k];
     j["coefficients"] = coeffs;
     j["effort"] = settings.effort ? nlohmann::json(r.effort) : nlohmann::json(nullptr);
+    j["expression"] = settings.expression;
+    j["tempo"] = {{"suggested_playback_rate", r.tempo.playbackRate}, {"suggested_speed_scale", r.tempo.speedScale},
+                  {"suggested_step_length_scale", r.tempo.stepLengthScale}, {"applied", tempo}};
     j["before"] = {{"pad", padJson(before)}, {"display", std::string(nb.label->display)}, {"distance_to_target", padDistance(before, target)}};
     j["after"] = {{"pad", padJson(after)}, {"display", std::string(na.label->display)}, {"distance_to_target", padDistance(after, target)}};
     j["ik"] = {{"max_miss_m", r.maxIkResidual}, {"mean_miss_m", r.meanIkResidual}, {"hinge_violations", r.hingeViolations},
@@ -82,6 +99,8 @@ int runEdit(int argc, char** argv) {
                 std::string(na.label->display).c_str(), padDistance(after, target));
     std::printf("IK:           targets missed by %.4f m at most, %.4f m on average; hands kept out of the body on %d frames, "
                 "turns limited on %d; hinge violations %d\n", r.maxIkResidual, r.meanIkResidual, r.handsKeptOut, r.turnsLimited, r.hingeViolations);
+    std::printf("tempo:        suggested playback x%.2f, speed x%.2f, step length x%.2f (%s)\n", r.tempo.playbackRate, r.tempo.speedScale,
+                r.tempo.stepLengthScale, tempo ? "playback rate applied" : "not applied; --tempo on");
     std::printf("timings:      synthesis %.2f ms, %.1f us per frame\nwrote %s\n", r.synthesisMs, r.frameUs, out->c_str());
   }
   return 0;

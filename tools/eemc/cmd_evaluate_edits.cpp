@@ -1,9 +1,10 @@
-// eemc evaluate-edits [--data DIR] [--models DIR] [--generator ae|direct] [--effort on|off] [-o OUT.md]: every
+// eemc evaluate-edits [--data DIR] [--models DIR] [--generator ae|direct] [--effort on|off] [--expression on|off] [--only ...] [-o OUT.md]: every
 // neutral walk restyled toward the six test
 // emotions; per emotion, the classifier's closed loop and the motion's artifacts against its input.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <sstream>
@@ -15,6 +16,7 @@
 
 #include "cli_util.hpp"
 #include "commands.hpp"
+#include "expression_eval.hpp"
 
 namespace eemc::cli {
 
@@ -32,8 +34,8 @@ struct Row {
 };
 
 std::string configurationTitle(const ControllerSettings& s) {
-  return std::string("generator ") + (s.generator == GeneratorMode::kDirect ? "direct" : "autoencoder") +
-         (s.effort ? ", effort extension on" : ", posture rules only (no effort)");
+  return std::string(s.expression ? "expression layer + rules" : "rules only") + ", generator " +
+         (s.generator == GeneratorMode::kDirect ? "direct" : "autoencoder") + (s.effort ? ", effort extension on" : ", no effort extension");
 }
 
 Result<std::string> evaluateConfiguration(const std::vector<std::string>& walks, const std::shared_ptr<const ModelBundle>& models,
@@ -118,15 +120,28 @@ Result<std::string> evaluateConfiguration(const std::vector<std::string>& walks,
 }  // namespace
 
 int runEvaluateEdits(int argc, char** argv) {
-  Args args = parseArgs(argc, argv, {"--data", "--models", "--generator", "--effort", "-o"}, {});
+  Args args = parseArgs(argc, argv, {"--data", "--models", "--generator", "--effort", "--expression", "--only", "--rules-with-expression", "--expression-target", "-o"}, {});
   if (!args.error.empty()) return usageError(args.error);
   ControllerSettings settings;
   if (!parseGeneratorOption(args, settings.generator)) return usageError("--generator must be ae or direct");
   if (!parseEffortOption(args, settings.effort)) return usageError("--effort must be on or off");
+  if (auto r = args.get("--rules-with-expression")) {
+    char* end = nullptr;
+    const double v = std::strtod(r->c_str(), &end);
+    if (end == r->c_str() || *end != '\0' || !(v >= 0.0 && v <= 1.0)) return usageError("--rules-with-expression must be a number in [0, 1]");
+    settings.rulesWithExpression = v;
+  }
   auto loaded = loadSharedModels(args);
   if (!loaded) return fail(loaded.error());
   const std::shared_ptr<const ModelBundle> models = std::move(loaded).value();
 
+  std::vector<bool> expressions = {true, false};
+  if (auto e = args.get("--expression")) {
+    if (*e != "on" && *e != "off") return usageError("--expression must be on or off");
+    expressions = {*e == "on"};
+  }
+  const auto only = args.get("--only");
+  if (only && *only != "closed-loop" && *only != "expression") return usageError("--only must be closed-loop or expression");
   auto found = findNeutralWalks(args);
   if (!found) return fail(found.error());
   std::vector<std::string> walks = std::move(found).value();
@@ -150,14 +165,29 @@ int runEvaluateEdits(int argc, char** argv) {
   if (args.get("--generator")) generators = {settings.generator};
   std::vector<bool> efforts = {true, false};
   if (args.get("--effort")) efforts = {settings.effort};
-  for (GeneratorMode mode : generators)
-    for (bool effort : efforts) {
-      settings.generator = mode;
-      settings.effort = effort;
-      auto section = evaluateConfiguration(walks, models, settings);
-      if (!section) return fail(section.error());
-      md << *section;
+  if (!only || *only == "closed-loop")
+    for (bool expression : expressions)
+      for (GeneratorMode mode : generators)
+        for (bool effort : efforts) {
+          settings.generator = mode;
+          settings.effort = effort;
+          settings.expression = expression;
+          auto section = evaluateConfiguration(walks, models, settings);
+          if (!section) return fail(section.error());
+          md << *section;
+        }
+  if (!only || *only == "expression") {
+    ControllerSettings defaults;
+    defaults.rulesWithExpression = settings.rulesWithExpression;
+    ExpressionEvalOptions eo;
+    if (auto t = args.get("--expression-target")) {
+      if (*t != "preset" && *t != "label") return usageError("--expression-target must be preset or label");
+      eo.labelTargets = *t == "label";
     }
+    auto section = evaluateExpression(args, models, defaults, eo);
+    if (!section) return fail(section.error());
+    md << *section;
+  }
   if (auto out = args.get("-o")) {
     if (auto st = writeFileAtomically(*out, md.str()); !st) return fail(st.error());
     std::printf("wrote %s\n", out->c_str());

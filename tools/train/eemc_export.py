@@ -194,13 +194,15 @@ def label_table():
     return [{"key": k, "display": d, "source_styles": s, "pad": [p, a, dd]} for k, d, s, p, a, dd in EMOTION_LABELS]
 
 
-def write_bundle_manifest(path, classifier, standardiser, generator=None, provenance=None, classifier_context_windows=0):
+def write_bundle_manifest(path, classifier, standardiser, generator=None, provenance=None, classifier_context_windows=0,
+                          expression=None):
     """Write models/eemc-models.json. classifier: {"pleasure": file, "arousal": file, "dominance": file};
     standardiser: (mean, raw std) over the 25 features (eemc applies guard_std on load); generator: {"latent_forests": [5 files],
     "decoder": file, "direct_forests": [25 files] (optional)}; file names are relative to the manifest.
     provenance: {"data": str, "created": ISO date (default today), "metrics": {name: number or nested}}.
     classifier_context_windows > 0: the classifier forests take 50 inputs, the 25 standardised features and
-    the standardised mean of the last N windows' features ("context_mean_" + name)."""
+    the standardised mean of the last N windows' features ("context_mean_" + name). expression: the expression
+    layer's file (format eemc-expression, written by `eemc learn-expression`), optional."""
     mean, std = standardiser
     prov = dict(provenance or {})
     prov.setdefault("created", datetime.date.today().isoformat())
@@ -218,9 +220,12 @@ def write_bundle_manifest(path, classifier, standardiser, generator=None, proven
     if generator is not None:
         doc["generator"] = dict(generator)
         doc["generator"].setdefault("latent_size", len(generator["latent_forests"]))
+    if expression is not None:
+        doc["expression"] = expression
     base = os.path.dirname(os.path.abspath(path))
     for rel in list(classifier.values()) + list((generator or {}).get("latent_forests", [])) + \
-            list((generator or {}).get("direct_forests", [])) + ([generator["decoder"]] if generator else []):
+            list((generator or {}).get("direct_forests", [])) + ([generator["decoder"]] if generator else []) + \
+            ([expression] if expression else []):
         if not os.path.exists(os.path.join(base, rel)):
             raise FileNotFoundError(f"{path}: referenced model {rel} does not exist")
     with open(path, "w") as f:

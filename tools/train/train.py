@@ -497,8 +497,23 @@ def main():
                "classifier.nearest_label_accuracy": metrics["classifier"]["nearest_label_accuracy"],
                "generator.autoencoder_mean": metrics["generator"]["generation_error_mean"]["autoencoder"],
                "generator.direct_mean": metrics["generator"]["generation_error_mean"]["direct"]}
+    # The expression layer: learned by our own C++ (`eemc learn-expression`), the same code that applies it.
+    t0 = time.time()
+    with tempfile.TemporaryDirectory() as report_dir:
+        expression_md = os.path.join(report_dir, "expression.md")
+        r = subprocess.run([args.eemc, "learn-expression", "--data", args.data, "-o", os.path.join(args.out, "expression.json"),
+                            "--report", expression_md], capture_output=True, text=True)
+        if r.returncode != 0:
+            raise RuntimeError(f"eemc learn-expression failed: {r.stderr.strip()}")
+        with open(expression_md) as f:
+            metrics["expression_report"] = f.read()
+    metrics["sizes_bytes"]["expression.json"] = os.path.getsize(os.path.join(args.out, "expression.json"))
+    metrics["total_bytes"] = int(sum(metrics["sizes_bytes"].values()))
+    metrics["times_s"]["expression"] = time.time() - t0
+    log(f"expression layer in {metrics['times_s']['expression']:.1f} s")
     ex.write_bundle_manifest(
         os.path.join(args.out, "eemc-models.json"),
+        expression="expression.json",
         classifier={n: files[f"classifier_{n}"] for n in AXES},
         standardiser=(fmean, fstd),
         generator={"latent_forests": latent_files, "decoder": "decoder.json", "direct_forests": direct_files},
@@ -574,6 +589,10 @@ def write_report(path, m):
     for t in m["confusion"]["labels"]:
         lines.append(f"| {t} | " + " | ".join(str(m["confusion"]["matrix"][t][p]) for p in m["confusion"]["labels"]) + " |")
     lines += [
+        "",
+        "## Expression layer (the actors' change against the same dataset's neutral walks)",
+        "",
+        m.get("expression_report", "(not learned)").strip(),
         "",
         "## Size and time",
         "",

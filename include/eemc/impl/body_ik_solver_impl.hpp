@@ -126,12 +126,19 @@ BodyIkReport BodyIkSolver<S>::solve(std::span<Vec3> translations, std::span<Quat
     p.footWorld[side] = ctx.worldRot[static_cast<std::size_t>(legs_[side].end)];
     p.legExtension[side] = glm::length(at(p, legs_[side].end) - at(p, legs_[side].start));
   }
-  const auto inputVolumes = bodyVolumes(p, at(p, legs_[0].mid), at(p, legs_[1].mid));
+  // How close the capture's wrists came to the capture's body: the hands may come that close, no closer.
+  const bool layered = !p.targets.captured.empty();
+  auto captured = [&](int j) { return layered ? frame_.toCanonical(p.targets.captured[static_cast<std::size_t>(j)]) : at(p, j); };
+  auto capturedVolumes = [&](const Vec3& leftKnee, const Vec3& rightKnee) {
+    return bodyKeepOutVolumes(captured(pelvis_), captured(neck_), captured(legs_[0].start), captured(legs_[1].start), leftKnee, rightKnee,
+                              bodyScale_, settings_.torsoKeepOut, settings_.thighKeepOut);
+  };
+  const auto inputVolumes = capturedVolumes(captured(legs_[0].mid), captured(legs_[1].mid));
   {
     // The thighs' sweep: running means (half a second) of each knee and of its distance from that mean.
     const double a = ctx.kneesSeen && dt > 0.0 ? 1.0 - std::exp(-dt / detail::kSweepSeconds) : 1.0;
     for (int side = 0; side < 2; ++side) {
-      const Vec3 knee = heading.toLocal(at(p, legs_[side].mid));
+      const Vec3 knee = heading.toLocal(captured(legs_[side].mid));
       if (!ctx.kneesSeen) ctx.kneeMean[side] = knee, ctx.kneeSwing[side] = 0.0;
       ctx.kneeMean[side] += a * (knee - ctx.kneeMean[side]);
       ctx.kneeSwing[side] += a * (glm::length(knee - ctx.kneeMean[side]) - ctx.kneeSwing[side]);
@@ -140,13 +147,13 @@ BodyIkReport BodyIkSolver<S>::solve(std::span<Vec3> translations, std::span<Quat
     // The swept hull grows by the knees' mean swing (a sine's mean distance is 2/pi of its amplitude),
     // as far down the thighs as their keep-out goes.
     const double swing = 0.5 * kPi * std::max(ctx.kneeSwing[0], ctx.kneeSwing[1]) * kThighKeepOutLength;
-    p.sweep = bodyVolumes(p, heading.toWorld(ctx.kneeMean[0]), heading.toWorld(ctx.kneeMean[1]))[1];
+    p.sweep = capturedVolumes(heading.toWorld(ctx.kneeMean[0]), heading.toWorld(ctx.kneeMean[1]))[1];
     if (p.sweep.radius > 0.0) p.sweep.radius += swing;
-    for (int side = 0; side < 2; ++side) p.wristDepth[side][2] = distanceToCoreCapped(at(p, arms_[side].end), p.sweep, p.sweep.radius);
+    for (int side = 0; side < 2; ++side) p.wristDepth[side][2] = distanceToCoreCapped(captured(arms_[side].end), p.sweep, p.sweep.radius);
   }
   for (int side = 0; side < 2; ++side) {
     for (std::size_t v = 0; v < 2; ++v)
-      p.wristDepth[side][v] = distanceToCoreCapped(at(p, arms_[side].end), inputVolumes[v], inputVolumes[v].radius);
+      p.wristDepth[side][v] = distanceToCoreCapped(captured(arms_[side].end), inputVolumes[v], inputVolumes[v].radius);
   }
 
   placePelvis(p);
@@ -176,7 +183,10 @@ BodyIkReport BodyIkSolver<S>::solve(std::span<Vec3> translations, std::span<Quat
     for (std::size_t v = 0; v < 2; ++v) held[side][v].radius = std::min(volumes[v].radius, p.wristDepth[side][v]);
     armCut[side] = solveArm(p, side, held[side], true);
   }
-  if (armCut[0] || armCut[1]) {
+  // On a changed input (the expression layer's) the last resort is skipped: pulling a hand out at once
+  // against the limit is a visible pop, and the layer's hands drift in and out slowly, so one held a
+  // few millimetres deep for a few frames is the lesser artifact.
+  if ((armCut[0] || armCut[1]) && p.targets.captured.empty()) {
     forward(p);
     for (int side = 0; side < 2; ++side)
       if (armCut[side]) holdHandOut(p, side, held[side]);

@@ -253,6 +253,12 @@ struct BundleLoader {
         }
       }
     }
+    std::string expressionRel;
+    if (const Json* e = detail::member(root, "", "expression", issues, false); e && detail::asString(*e, "expression", expressionRel, issues)) {
+      auto layer = ExpressionLayer::loadFile(resolve(base, expressionRel));
+      if (!layer) issues.add("expression", layer.error().message, layer.error().code);
+      else b.expression_ = std::move(layer).value();
+    }
     provenance(root, b.provenance_, issues);
     if (!issues.ok()) return issues.toError();
     return b;
