@@ -198,7 +198,10 @@ TEST_CASE("Foot plant filter: a planted foot keeps its offset, a swinging foot f
 TEST_CASE("Foot plant: a planted foot follows the fade when the edit is cleared, no jump at the end", "[effort][plant][controller]") {
   const BvhClip clip = readBvhFile(test::sharedClip("dataset-1_walk_normal_001.bvh")).value();
   const Skeleton& s = clip.skeleton;
-  auto ctl = EmotionController<Skeleton>::create(s, shippedModels()).value();
+  // The rules at full strength: the feet rule must move the feet for the fade to be seen.
+  ControllerSettings rulesOnly;
+  rulesOnly.expression = false;
+  auto ctl = EmotionController<Skeleton>::create(s, shippedModels(), rulesOnly).value();
   Pose in(s.jointCount()), out(s.jointCount());
   std::vector<Vec3> wp(s.jointCount()), wb(s.jointCount());
   std::vector<Quat> wr(s.jointCount());
