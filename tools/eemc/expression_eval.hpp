@@ -56,7 +56,7 @@ inline Result<std::string> evaluateExpression(const Args& args, const std::share
         "Each neutral walk of a dataset is restyled toward each test emotion and compared with that dataset's actor takes of\n"
         "the emotion (dataset 1: one actor per style, two takes; dataset 2: up to "
      << options.takesPerStyle
-     << " takes per style held out in turn). Scores are SPEC-style gap closures\n"
+     << " takes per style held out in turn). Scores are gap closures\n"
         "(include/eemc/expression_cues.hpp): per cue 1 - |edit - actor| / |input - actor| over the cues where the actor differs\n"
         "noticeably from the input, then the mean; 1 = lands on the actor, 0 = no change. The layer used for a take was\n"
         "learned without that take. *Ceiling*: the input plus the training takes' mean change (style minus neutral), scored\n"
