@@ -41,7 +41,7 @@ EffortStream streamWithEffort(const RoleTrack& track, double e) {
   for (std::size_t f = 0; f < track.frames.size(); ++f) {
     const PerRole<Vec3>& roles = track.frames[f];
     const double dt = f == 0 ? 0.0 : track.frameTime;
-    computeHeadingFrame(roles[index(Role::kPelvis)], roles[index(Role::kLeftHip)], roles[index(Role::kRightHip)], heading, &heading);
+    followHeadingFrame(roles, heading);
     PerRole<Vec3> local;
     for (std::size_t r = 0; r < kRoleCount; ++r) local[r] = heading.toLocal(roles[r]);
     tracker.update(local, roles[index(Role::kPelvis)].y, dt);

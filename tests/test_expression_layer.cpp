@@ -24,10 +24,9 @@ using namespace eemc;
 namespace {
 
 std::size_t labelIndex(std::string_view key) {
-  for (std::size_t l = 0; l < kLabelCount; ++l)
-    if (kEmotionLabels[l].key == key) return l;
-  FAIL("no label " << key);
-  return 0;
+  const std::optional<std::size_t> l = emotionLabelIndex(key);
+  REQUIRE(l);
+  return *l;
 }
 
 const ExpressionLayer& shippedLayer() {
@@ -192,7 +191,7 @@ TEST_CASE("Expression rig: the same pose measures the same segment directions on
     forwardKinematics(c.rig, rigPose, pb, rb);
     PerRole<Vec3> roles{};
     canonicalRolePositions(s, pa, roles);
-    computeHeadingFrame(roles[index(Role::kPelvis)], roles[index(Role::kLeftHip)], roles[index(Role::kRightHip)], h, &h);
+    followHeadingFrame(roles, h);
     std::array<Vec3, kExpressionSegmentCount> da{}, db{};
     a.measure(pa, ra, h, da);
     b.measure(pb, rb, h, db);

@@ -40,7 +40,7 @@ PhaseRun run(const std::vector<PerRole<Vec3>>& frames, double dt, Travel travel)
   HeadingFrame heading;
   for (std::size_t f = 0; f < frames.size(); ++f) {
     const auto& roles = frames[f];
-    computeHeadingFrame(roles[index(Role::kPelvis)], roles[index(Role::kLeftHip)], roles[index(Role::kRightHip)], heading, &heading);
+    followHeadingFrame(roles, heading);
     const GaitPhase& p = est.push(roles, heading, f == 0 ? 0.0 : dt);
     r.phase.push_back(p.phase);
     r.stepping.push_back(p.stepping);
@@ -158,7 +158,7 @@ TEST_CASE("Gait phase: a captured walk locks to its own steps", "[gait_phase][sh
   std::vector<double> phase, lead;
   for (std::size_t f = 0; f < track.frames.size(); ++f) {
     const auto& roles = track.frames[f];
-    computeHeadingFrame(roles[index(Role::kPelvis)], roles[index(Role::kLeftHip)], roles[index(Role::kRightHip)], heading, &heading);
+    followHeadingFrame(roles, heading);
     phase.push_back(est.push(roles, heading, f == 0 ? 0.0 : track.frameTime).phase);
     lead.push_back(glm::dot(roles[index(Role::kLeftAnkle)] - roles[index(Role::kRightAnkle)], heading.forward));
   }

@@ -268,8 +268,7 @@ class EmotionController {
     // compute them again.
     forwardKinematics(*skeleton_, edited_, ikContext_.worldPos, ikContext_.worldRot);
     canonicalRolePositions(*skeleton_, ikContext_.worldPos, baselineRoles_);
-    computeHeadingFrame(baselineRoles_[index(Role::kPelvis)], baselineRoles_[index(Role::kLeftHip)],
-                        baselineRoles_[index(Role::kRightHip)], heading_, &heading_);
+    followHeadingFrame(baselineRoles_, heading_);
     for (std::size_t r = 0; r < kRoleCount; ++r) localRoles_[r] = heading_.toLocal(baselineRoles_[r]);
     effortTracker_.update(localRoles_, baselineRoles_[index(Role::kPelvis)].y, step);
     phase_.push(baselineRoles_, heading_, step);
@@ -287,26 +286,34 @@ class EmotionController {
                                 effortRecorder_.close(effectorPos, effectorShift, kf->tEnd - kf->tStart, baseline_.extractor().bodyScale()));
   }
 
-  // The blended rules' targets, solved. edited_ holds the baseline pose on entry, the edited one after.
+  // The expression layer's blend applied to edited_ (the baseline pose on entry) and to the IK's
+  // kinematics, localRoles_ then the changed pose's; the baseline's world positions kept in
+  // capturedWorld_. Returns whether anything was applied (some edit with weight, and a layer).
+  bool applyExpression(double intensity) {
+    tempo_ = TempoSuggestion{};
+    if (!expressionActive()) return false;
+    const ExpressionLayer& layer = models_->expressionLayer();
+    mix_.clear();
+    blend_.forEach([&](const SynthesizedEdit& e, double share) { layer.addTo(mix_, e.pad, intensity * share); });
+    if (!(mix_.total() > 0.0)) return false;
+    std::copy(ikContext_.worldPos.begin(), ikContext_.worldPos.end(), capturedWorld_.begin());
+    layer.evaluate(mix_, phase_.current().phase, sample_, phaseTrust_);
+    rig_->apply(edited_.translations, edited_.rotations, ikContext_.worldPos, ikContext_.worldRot, heading_, sample_, ik_->bodyScale());
+    canonicalRolePositions(*skeleton_, ikContext_.worldPos, shownRoles_);  // scratch: the layered pose's roles
+    for (std::size_t r = 0; r < kRoleCount; ++r) localRoles_[r] = heading_.toLocal(shownRoles_[r]);
+    tempo_ = layer.tempo(mix_);
+    return true;
+  }
+
+  // The expression layer, then the blended rules' targets, solved. edited_ holds the baseline pose on
+  // entry, the edited one after.
   void applyEdit(double step) {
     const double s = ik_->bodyFactor();
     const Role ankles[2] = {Role::kLeftAnkle, Role::kRightAnkle};
     double pitchSum = 0.0;
     const double k = settings_.intensity;
     const bool layered = expressionActive();
-    tempo_ = TempoSuggestion{};
-    if (layered) {
-      mix_.clear();
-      blend_.forEach([&](const SynthesizedEdit& e, double share) { models_->expressionLayer().addTo(mix_, e.pad, k * share); });
-      if (mix_.total() > 0.0) {
-        std::copy(ikContext_.worldPos.begin(), ikContext_.worldPos.end(), capturedWorld_.begin());
-        models_->expressionLayer().evaluate(mix_, phase_.current().phase, sample_, phaseTrust_);
-        rig_->apply(edited_.translations, edited_.rotations, ikContext_.worldPos, ikContext_.worldRot, heading_, sample_, ik_->bodyScale());
-        canonicalRolePositions(*skeleton_, ikContext_.worldPos, shownRoles_);  // scratch: the layered pose's roles
-        for (std::size_t r = 0; r < kRoleCount; ++r) localRoles_[r] = heading_.toLocal(shownRoles_[r]);
-        tempo_ = models_->expressionLayer().tempo(mix_);
-      }
-    }
+    const bool layerApplied = applyExpression(k);
     const RuleTargets none = baselineTargets();
     RuleTargets blended = none;
     const double ruleScale = layered ? settings_.rulesWithExpression : 1.0;
@@ -322,7 +329,7 @@ class EmotionController {
       }
       pitchSum += k * share * t.neckPitch;
     });
-    if (layered && mix_.total() > 0.0) {  // the layer's stance: the feet apart (or together) sideways
+    if (layerApplied) {  // the layer's stance: the feet apart (or together) sideways
       const double half = 0.5 * sample_.stanceWidth * ik_->bodyScale();
       blended.ankle[0].x -= half;
       blended.ankle[1].x += half;
@@ -348,7 +355,7 @@ class EmotionController {
     targets.neckPitch = pitchSum / total;
     targets.neckPitchWeight = layered ? 0.0 : std::min(1.0, total);
     targets.weight = std::min(1.0, total);
-    if (layered && mix_.total() > 0.0) targets.captured = capturedWorld_;
+    if (layerApplied) targets.captured = capturedWorld_;
     ikContext_.inputKinematicsReady = true;  // observeBaseline() left the baseline's kinematics there
     report_.ik = ik_->solve(edited_.translations, edited_.rotations, targets, heading_, step, ikContext_);
     report_.edited = true;

@@ -4,6 +4,7 @@
 #include <array>
 #include <cctype>
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -90,6 +91,12 @@ inline const EmotionLabel* findEmotionLabel(std::string_view key) {
     if (label.key == key) return &label;
   }
   return nullptr;
+}
+// The same lookup as an index into kEmotionLabels.
+inline std::optional<std::size_t> emotionLabelIndex(std::string_view key) {
+  const EmotionLabel* label = findEmotionLabel(key);
+  if (!label) return std::nullopt;
+  return static_cast<std::size_t>(label - kEmotionLabels.data());
 }
 
 struct NearestLabel {

@@ -66,81 +66,73 @@ inline double percentile(std::vector<double> v, double q) {
   return i + 1 < v.size() ? v[i] * (1.0 - f) + v[i + 1] * f : v[i];
 }
 inline double degreesBetween(const Vec3& a, const Vec3& b) {
-  return std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b)) * 180.0 / kPi;
+  return radToDeg(std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b)));
 }
-inline double sagittalLeanDegrees(const Vec3& local) { return std::atan2(local.z, local.y) * 180.0 / kPi; }  // + forward
+inline double sagittalLeanDegrees(const Vec3& local) { return radToDeg(std::atan2(local.z, local.y)); }  // + forward
 }  // namespace detail
 
 inline Result<ExpressionCues> measureExpressionCues(const BvhClip& clip) {
-  auto track = roleTrackOf(clip);
-  if (!track) return track.error();
-  auto rig = ExpressionRig<Skeleton>::create(clip.skeleton);
-  if (!rig) return rig.error();
-  auto phase = clipPhaseOf(*track);
-  if (!phase) return phase.error();
-  const Skeleton& s = clip.skeleton;
-  const double L = track->bodyScale;
-  Pose pose(s.jointCount());
-  std::vector<Vec3> wp(static_cast<std::size_t>(s.jointCount()));
-  std::vector<Quat> wr(wp.size());
-  HeadingFrame h;
+  if (clip.frameCount < 2) return makeError(ErrorCode::kValidationError, "expression cues need at least 2 frames");
+  auto walk = clipWalkOf(clip);
+  if (!walk) return walk.error();
+  const double L = walk->track.bodyScale;
+  using C = ExpressionCue;
   ExpressionCues sum{};
+  auto at = [&](C c) -> double& { return sum[static_cast<std::size_t>(c)]; };
   std::vector<double> pelvisY, wristForward[2];
   double ground = 0.0, path = 0.0, stride = 0.0;
   int n = 0;
-  for (int f = 0; f < clip.frameCount; ++f) {
-    const auto& r = track->frames[static_cast<std::size_t>(f)];
-    computeHeadingFrame(r[index(Role::kPelvis)], r[index(Role::kLeftHip)], r[index(Role::kRightHip)], h, &h);
-    clip.poseInto(f, pose);
-    forwardKinematics(s, pose, wp, wr);
+  Vec3 previousPelvis(0.0);
+  forEachClipFrame(clip, *walk, [&](const ClipFrame& fr) {
+    const auto& r = fr.roles;
+    const HeadingFrame& h = fr.heading;
     auto local = [&](Role role) { return h.toLocal(r[index(role)]) / L; };
     auto dir = [&](const Vec3& a, const Vec3& b) { return h.toLocal(b) - h.toLocal(a); };
-    const Vec3 head = rig->hasSegment(ExpressionSegment::kHead) ? rig->endPoint(static_cast<std::size_t>(ExpressionSegment::kHead), wp, wr)
-                                                                : r[index(Role::kNeck)];
-    const double g = std::min(r[index(Role::kLeftAnkle)].y, r[index(Role::kRightAnkle)].y);
-    ground += g;
-    sum[0] += detail::sagittalLeanDegrees(dir(r[index(Role::kPelvis)], r[index(Role::kNeck)]));
-    sum[1] += detail::sagittalLeanDegrees(dir(r[index(Role::kChest)], r[index(Role::kNeck)]));
-    sum[2] += detail::sagittalLeanDegrees(dir(r[index(Role::kNeck)], head));
-    sum[3] += head.y / L;
+    const Vec3 head = walk->rig.hasSegment(ExpressionSegment::kHead)
+                          ? walk->rig.endPoint(static_cast<std::size_t>(ExpressionSegment::kHead), fr.worldPos, fr.worldRot)
+                          : r[index(Role::kNeck)];
+    ground += std::min(r[index(Role::kLeftAnkle)].y, r[index(Role::kRightAnkle)].y);
+    at(C::kTrunkLean) += detail::sagittalLeanDegrees(dir(r[index(Role::kPelvis)], r[index(Role::kNeck)]));
+    at(C::kUpperTrunkLean) += detail::sagittalLeanDegrees(dir(r[index(Role::kChest)], r[index(Role::kNeck)]));
+    at(C::kHeadLean) += detail::sagittalLeanDegrees(dir(r[index(Role::kNeck)], head));
+    at(C::kHeadHeight) += head.y / L;
     pelvisY.push_back(r[index(Role::kPelvis)].y / L);
     const Role wrists[2] = {Role::kLeftWrist, Role::kRightWrist}, elbows[2] = {Role::kLeftElbow, Role::kRightElbow};
     const Role shoulders[2] = {Role::kLeftShoulder, Role::kRightShoulder};
     const Role hips[2] = {Role::kLeftHip, Role::kRightHip}, knees[2] = {Role::kLeftKnee, Role::kRightKnee}, ankles[2] = {Role::kLeftAnkle, Role::kRightAnkle};
     for (int k = 0; k < 2; ++k) {
       const Vec3 w = local(wrists[k]), e = local(elbows[k]);
-      sum[5] += 0.5 * glm::length(w);
-      sum[6] += 0.5 * std::abs(w.x);
-      sum[7] += 0.5 * std::abs(e.x);
-      sum[8] += 0.5 * w.y;
-      sum[9] += 0.5 * w.z;
+      at(C::kWristToPelvis) += 0.5 * glm::length(w);
+      at(C::kWristLateral) += 0.5 * std::abs(w.x);
+      at(C::kElbowLateral) += 0.5 * std::abs(e.x);
+      at(C::kWristHeight) += 0.5 * w.y;
+      at(C::kWristForward) += 0.5 * w.z;
       wristForward[k].push_back(w.z);
-      sum[11] += 0.5 * detail::degreesBetween(r[index(elbows[k])] - r[index(shoulders[k])], r[index(wrists[k])] - r[index(elbows[k])]);
-      sum[12] += 0.5 * detail::degreesBetween(r[index(knees[k])] - r[index(hips[k])], r[index(ankles[k])] - r[index(knees[k])]);
+      at(C::kElbowFlexion) += 0.5 * detail::degreesBetween(r[index(elbows[k])] - r[index(shoulders[k])], r[index(wrists[k])] - r[index(elbows[k])]);
+      at(C::kKneeFlexion) += 0.5 * detail::degreesBetween(r[index(knees[k])] - r[index(hips[k])], r[index(ankles[k])] - r[index(knees[k])]);
     }
-    sum[13] += std::abs(glm::dot(r[index(Role::kLeftAnkle)] - r[index(Role::kRightAnkle)], h.right)) / L;
-    if (f > 0) {
-      const Vec3 d = r[index(Role::kPelvis)] - track->frames[static_cast<std::size_t>(f - 1)][index(Role::kPelvis)];
-      path += std::hypot(d.x, d.z);
-    }
-    if (phase->stepping[static_cast<std::size_t>(f)]) { stride += phase->strideSeconds[static_cast<std::size_t>(f)]; ++n; }
-  }
-  const double frames = std::max(1, clip.frameCount);
-  if (clip.frameCount < 2) return makeError(ErrorCode::kValidationError, "expression cues need at least 2 frames");
+    at(C::kStanceWidth) += std::abs(glm::dot(r[index(Role::kLeftAnkle)] - r[index(Role::kRightAnkle)], h.right)) / L;
+    const Vec3 pelvis = r[index(Role::kPelvis)];
+    if (fr.index > 0) path += std::hypot(pelvis.x - previousPelvis.x, pelvis.z - previousPelvis.z);
+    previousPelvis = pelvis;
+    if (fr.phase.stepping) { stride += fr.phase.strideSeconds; ++n; }
+  });
+  const double frames = clip.frameCount;
   ExpressionCues c{};
   for (std::size_t i = 0; i < kExpressionCueCount; ++i) c[i] = sum[i] / frames;
+  auto cue = [&](C k) -> double& { return c[static_cast<std::size_t>(k)]; };
   ground /= frames * L;
-  c[3] -= ground;
+  cue(C::kHeadHeight) -= ground;
   double meanPelvis = 0.0;
   for (double y : pelvisY) meanPelvis += y;
-  c[4] = meanPelvis / frames - ground;
-  c[10] = 0.5 * ((detail::percentile(wristForward[0], 0.95) - detail::percentile(wristForward[0], 0.05)) +
-                 (detail::percentile(wristForward[1], 0.95) - detail::percentile(wristForward[1], 0.05)));
-  c[14] = detail::percentile(pelvisY, 0.95) - detail::percentile(pelvisY, 0.05);
-  c[15] = path / std::max(clip.duration(), 1e-9) / L;
+  cue(C::kPelvisHeight) = meanPelvis / frames - ground;
+  cue(C::kArmSwing) = 0.5 * ((detail::percentile(wristForward[0], 0.95) - detail::percentile(wristForward[0], 0.05)) +
+                             (detail::percentile(wristForward[1], 0.95) - detail::percentile(wristForward[1], 0.05)));
+  cue(C::kPelvisBounce) = detail::percentile(pelvisY, 0.95) - detail::percentile(pelvisY, 0.05);
+  cue(C::kSpeed) = path / std::max(clip.duration(), 1e-9) / L;
   const double strideSeconds = n > 0 ? stride / n : 0.0;
-  c[16] = strideSeconds > 0.0 ? 120.0 / strideSeconds : 0.0;
-  c[17] = strideSeconds > 0.0 ? c[15] * strideSeconds / 2.0 : 0.0;
+  cue(C::kCadence) = strideSeconds > 0.0 ? 120.0 / strideSeconds : 0.0;
+  cue(C::kStepLength) = strideSeconds > 0.0 ? cue(C::kSpeed) * strideSeconds / 2.0 : 0.0;
   return c;
 }
 

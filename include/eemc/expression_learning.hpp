@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -33,71 +34,83 @@ struct ClipExpressionStats {
   double cadence = 0.0;      // steps per minute
 };
 
-// Per-frame phase of a clip (what the controller would estimate streaming through it) and whether the
-// estimate had settled.
-struct ClipPhase {
-  std::vector<double> phase;
-  std::vector<bool> stepping;
-  std::vector<double> strideSeconds;
+// A clip as the layer's learner and the expression cues read it: its role track and its rig.
+struct ClipWalk {
+  RoleTrack track;
+  ExpressionRig<Skeleton> rig;
 };
-
-inline Result<ClipPhase> clipPhaseOf(const RoleTrack& track, GaitPhaseSettings settings = {}) {
-  ClipPhase out;
-  GaitPhaseEstimator est(track.bodyScale, settings);
-  HeadingFrame heading;
-  for (std::size_t f = 0; f < track.frames.size(); ++f) {
-    const auto& r = track.frames[f];
-    computeHeadingFrame(r[index(Role::kPelvis)], r[index(Role::kLeftHip)], r[index(Role::kRightHip)], heading, &heading);
-    const GaitPhase& p = est.push(r, heading, f == 0 ? 0.0 : track.frameTime);
-    out.phase.push_back(p.phase);
-    out.stepping.push_back(p.stepping);
-    out.strideSeconds.push_back(p.strideSeconds);
-  }
-  return out;
-}
-
-inline Result<ClipExpressionStats> clipExpressionStats(const BvhClip& clip) {
+inline Result<ClipWalk> clipWalkOf(const BvhClip& clip) {
   auto track = roleTrackOf(clip);
   if (!track) return track.error();
   auto rig = ExpressionRig<Skeleton>::create(clip.skeleton);
   if (!rig) return rig.error();
-  auto phase = clipPhaseOf(*track);
-  if (!phase) return phase.error();
+  return ClipWalk{std::move(track).value(), std::move(rig).value()};
+}
+
+// One frame of that walk: role positions (canonical), the heading frame, the gait phase as the
+// controller would estimate it streaming through the clip, and the world kinematics (native).
+struct ClipFrame {
+  int index = 0;
+  const PerRole<Vec3>& roles;
+  const HeadingFrame& heading;
+  const GaitPhase& phase;
+  std::span<const Vec3> worldPos;
+  std::span<const Quat> worldRot;
+};
+
+template <class Visit>
+void forEachClipFrame(const BvhClip& clip, const ClipWalk& walk, Visit&& visit) {
   const Skeleton& s = clip.skeleton;
-  const double L = track->bodyScale;
-  ClipExpressionStats st;
-  std::array<std::array<Vec3, kExpressionPhaseBins>, kExpressionSegmentCount> sum{};
+  GaitPhaseEstimator estimator(walk.track.bodyScale);
+  HeadingFrame heading;
   Pose pose(s.jointCount());
   std::vector<Vec3> wp(static_cast<std::size_t>(s.jointCount()));
   std::vector<Quat> wr(wp.size());
-  HeadingFrame heading;
+  for (int f = 0; f < clip.frameCount; ++f) {
+    const auto& r = walk.track.frames[static_cast<std::size_t>(f)];
+    followHeadingFrame(r, heading);
+    const GaitPhase& phase = estimator.push(r, heading, f == 0 ? 0.0 : walk.track.frameTime);
+    clip.poseInto(f, pose);
+    forwardKinematics(s, pose, wp, wr);
+    visit(ClipFrame{f, r, heading, phase, wp, wr});
+  }
+}
+
+inline Result<ClipExpressionStats> clipExpressionStats(const BvhClip& clip) {
+  auto walk = clipWalkOf(clip);
+  if (!walk) return walk.error();
+  const double L = walk->track.bodyScale;
+  ClipExpressionStats st;
+  std::array<std::array<Vec3, kExpressionPhaseBins>, kExpressionSegmentCount> sum{};
   double ground = 0.0, stance = 0.0, path = 0.0, stride = 0.0, time = 0.0;
   std::vector<double> height;
   std::vector<int> bins;
-  for (int f = 0; f < clip.frameCount; ++f) {
-    const auto i = static_cast<std::size_t>(f);
-    const auto& r = track->frames[i];
-    computeHeadingFrame(r[index(Role::kPelvis)], r[index(Role::kLeftHip)], r[index(Role::kRightHip)], heading, &heading);
-    if (!phase->stepping[i]) continue;
-    clip.poseInto(f, pose);
-    forwardKinematics(s, pose, wp, wr);
+  bool previousStepping = false;
+  Vec3 previousPelvis(0.0);
+  forEachClipFrame(clip, *walk, [&](const ClipFrame& fr) {
+    const auto& r = fr.roles;
+    const bool stepping = fr.phase.stepping, countsPath = stepping && fr.index > 0 && previousStepping;
+    const Vec3 pelvis = r[index(Role::kPelvis)], lastPelvis = previousPelvis;
+    previousStepping = stepping;
+    previousPelvis = pelvis;
+    if (!stepping) return;
     std::array<Vec3, kExpressionSegmentCount> dir{};
-    rig->measure(wp, wr, heading, dir);
-    const int b = std::min(kExpressionPhaseBins - 1, static_cast<int>(phase->phase[i] * kExpressionPhaseBins));
+    walk->rig.measure(fr.worldPos, fr.worldRot, fr.heading, dir);
+    const int b = std::min(kExpressionPhaseBins - 1, static_cast<int>(fr.phase.phase * kExpressionPhaseBins));
     for (std::size_t k = 0; k < kExpressionSegmentCount; ++k) sum[k][static_cast<std::size_t>(b)] += dir[k];
     const Vec3 la = r[index(Role::kLeftAnkle)], ra = r[index(Role::kRightAnkle)];
     ground += std::min(la.y, ra.y);
-    height.push_back(r[index(Role::kPelvis)].y);
+    height.push_back(pelvis.y);
     bins.push_back(b);
-    stance += std::abs(glm::dot(la - ra, heading.right));
-    if (f > 0 && phase->stepping[i - 1]) {
-      const Vec3 d = r[index(Role::kPelvis)] - track->frames[i - 1][index(Role::kPelvis)];
+    stance += std::abs(glm::dot(la - ra, fr.heading.right));
+    if (countsPath) {
+      const Vec3 d = pelvis - lastPelvis;
       path += std::hypot(d.x, d.z);
-      time += track->frameTime;
+      time += walk->track.frameTime;
     }
-    stride += phase->strideSeconds[i];
+    stride += fr.phase.strideSeconds;
     ++st.usableFrames;
-  }
+  });
   if (st.usableFrames < 10 || !(time > 0.0))
     return makeError(ErrorCode::kValidationError, "fewer than 10 frames of settled stepping (" + std::to_string(st.usableFrames) +
                                                       "): too short or not a walk");
@@ -191,13 +204,6 @@ std::array<T, kPhaseTerms> fitPhaseTerms(const std::array<T, kExpressionPhaseBin
   return c;
 }
 
-inline Vec3 rotationVectorBetween(const Vec3& a, const Vec3& b) {
-  const Vec3 axis = glm::cross(a, b);
-  const double s = glm::length(axis), c = glm::dot(a, b);
-  if (!(s > 1e-12)) return Vec3(0.0);
-  return axis / s * std::atan2(s, c);
-}
-
 struct GroupMeans {
   std::array<std::array<Vec3, kExpressionPhaseBins>, kExpressionSegmentCount> direction{};
   std::array<double, kExpressionPhaseBins> pelvisHeight{};
@@ -237,9 +243,7 @@ inline GroupMeans groupMeans(const std::vector<const ClipExpressionStats*>& clip
 // Learns every label present in `clips` against its dataset's neutral walks. A label whose dataset has
 // no neutral walk is left out (a note says so).
 inline Result<ExpressionLayer> learnExpressionLayer(const std::vector<LabelledClipStats>& clips, ExpressionFitReport* report = nullptr) {
-  std::size_t neutral = kLabelCount;
-  for (std::size_t l = 0; l < kLabelCount; ++l)
-    if (kEmotionLabels[l].key == "neutral") neutral = l;
+  const std::size_t neutral = *emotionLabelIndex("neutral");
   std::array<ExpressionStyle, kLabelCount> styles{};
   ExpressionFitReport rep;
   std::vector<int> datasets;
@@ -272,7 +276,7 @@ inline Result<ExpressionLayer> learnExpressionLayer(const std::vector<LabelledCl
       std::array<double, kExpressionPhaseBins> height{};
       for (std::size_t k = 0; k < kExpressionSegmentCount; ++k)
         for (std::size_t b = 0; b < static_cast<std::size_t>(kExpressionPhaseBins); ++b)
-          swing[k][b] = detail::rotationVectorBetween(n.direction[k][b], e.direction[k][b]);
+          swing[k][b] = rotationVectorBetween(n.direction[k][b], e.direction[k][b]);
       for (std::size_t b = 0; b < static_cast<std::size_t>(kExpressionPhaseBins); ++b) height[b] = e.pelvisHeight[b] - n.pelvisHeight[b];
       for (std::size_t k = 0; k < kExpressionSegmentCount; ++k) {
         const auto terms = detail::fitPhaseTerms(swing[k]);
@@ -300,7 +304,7 @@ inline Result<ExpressionLayer> learnExpressionLayer(const std::vector<LabelledCl
     st.present = true;
     row.clips = st.clips;
     for (std::size_t k = 0; k < kExpressionSegmentCount; ++k) {
-      row.meanSwingDegrees[k] = glm::length(st.swing[k][0]) * 180.0 / kPi;
+      row.meanSwingDegrees[k] = radToDeg(glm::length(st.swing[k][0]));
       double sq = 0.0;
       for (int b = 0; b < kExpressionPhaseBins; ++b) {
         const auto basis = phaseBasis((b + 0.5) / kExpressionPhaseBins);
@@ -309,7 +313,7 @@ inline Result<ExpressionLayer> learnExpressionLayer(const std::vector<LabelledCl
         const Vec3 d = binSwing[k][static_cast<std::size_t>(b)] / W - fit;
         sq += glm::dot(d, d);
       }
-      row.residualDegrees[k] = std::sqrt(sq / kExpressionPhaseBins) * 180.0 / kPi;
+      row.residualDegrees[k] = radToDeg(std::sqrt(sq / kExpressionPhaseBins));
     }
     row.pelvisHeight = st.pelvisHeight[0];
     row.stanceWidth = st.stanceWidth;

@@ -128,14 +128,12 @@ class ExpressionRig {
       const double angle = glm::length(x.swing[s]);
       if (seg.start < 0 || !(angle > 1e-9) || input[s] == Vec3(0.0)) continue;
       // Target direction: the input's, turned by the swing (both in the heading frame), then world.
-      const Quat swing = glm::angleAxis(angle, x.swing[s] / angle);
-      const Vec3 t = swing * input[s];
+      const Vec3 t = quatFromRotationVector(x.swing[s]) * input[s];
       const Vec3 target = t.x * heading.right + t.y * heading.up + t.z * heading.forward;
       const Vec3 a = startPoint(s, worldPos), b = endPoint(s, worldPos, worldRot);
       const Vec3 p = frame_.toCanonical(worldPos[static_cast<std::size_t>(seg.pivot)]);
       const Vec3 goal = a + glm::length(b - a) * target;
-      const Quat q = rotationBetween(b - p, goal - p);  // canonical
-      turnSubtree(seg.pivot, q, rotations, worldPos, worldRot);
+      turnSubtree(seg.pivot, rotationVectorBetween(b - p, goal - p), rotations, worldPos, worldRot);
     }
   }
 
@@ -150,23 +148,11 @@ class ExpressionRig {
     return false;
   }
 
-  // The shortest rotation taking direction u to direction v (identity for degenerate input).
-  static Quat rotationBetween(const Vec3& u, const Vec3& v) {
-    const double lu = glm::length(u), lv = glm::length(v);
-    if (!(lu > 1e-12) || !(lv > 1e-12)) return Quat(1, 0, 0, 0);
-    const Vec3 a = u / lu, b = v / lv;
-    const Vec3 axis = glm::cross(a, b);
-    const double s = glm::length(axis), c = glm::dot(a, b);
-    if (!(s > 1e-12)) return Quat(1, 0, 0, 0);  // parallel (or opposite: never asked for by a layer)
-    return glm::angleAxis(std::atan2(s, c), axis / s);
-  }
-
-  // Turns `pivot` and everything below it by the canonical rotation q about the pivot's position.
-  void turnSubtree(int pivot, const Quat& qCanonical, std::span<Quat> rotations, std::span<Vec3> worldPos, std::span<Quat> worldRot) const {
-    const double angle = glm::angle(qCanonical);
-    if (!(angle > 1e-12)) return;
-    const Vec3 axis = frame_.directionFromCanonical(glm::axis(qCanonical));
-    const Quat q = glm::angleAxis(angle, axis);  // the same turn in the skeleton's axes
+  // Turns `pivot` and everything below it about the pivot's position by a rotation vector given in the
+  // canonical frame.
+  void turnSubtree(int pivot, const Vec3& turnCanonical, std::span<Quat> rotations, std::span<Vec3> worldPos, std::span<Quat> worldRot) const {
+    if (!(glm::dot(turnCanonical, turnCanonical) > 1e-24)) return;
+    const Quat q = quatFromRotationVector(frame_.directionFromCanonical(turnCanonical));  // the same turn in the skeleton's axes
     const auto pv = static_cast<std::size_t>(pivot);
     const Vec3 centre = worldPos[pv];
     for (int k = subtreeBegin_[pv]; k < subtreeEnd_[pv]; ++k) {

@@ -46,6 +46,12 @@ inline bool computeHeadingFrame(const Vec3& pelvis, const Vec3& leftHip, const V
   return true;
 }
 
+// The heading frame of a stream's next pose: `frame` holds the previous one, whose orientation is kept
+// when the hips are vertically aligned. Returns false then.
+inline bool followHeadingFrame(const PerRole<Vec3>& roles, HeadingFrame& frame) {
+  return computeHeadingFrame(roles[index(Role::kPelvis)], roles[index(Role::kLeftHip)], roles[index(Role::kRightHip)], frame, &frame);
+}
+
 inline HeadingFrame headingFrameOf(const PerRole<Vec3>& roles) {
   HeadingFrame f;
   computeHeadingFrame(roles[index(Role::kPelvis)], roles[index(Role::kLeftHip)], roles[index(Role::kRightHip)], f);

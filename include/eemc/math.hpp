@@ -50,6 +50,15 @@ inline Quat quatFromRotationVector(const Vec3& v) {
   return Quat(c, k * v.x, k * v.y, k * v.z);
 }
 
+// The rotation vector of the shortest turn taking direction u to direction v (any lengths; zero when
+// either is zero or they are parallel).
+inline Vec3 rotationVectorBetween(const Vec3& u, const Vec3& v) {
+  const Vec3 axis = glm::cross(u, v);
+  const double s = glm::length(axis);
+  if (!(s > 1e-300)) return Vec3(0.0);
+  return axis * (std::atan2(s, glm::dot(u, v)) / s);
+}
+
 // The rotation vector (axis times angle, angle in [0, pi]) of a unit quaternion; inverse of the above.
 inline Vec3 rotationVectorOf(const Quat& q) {
   const Vec3 v(q.x, q.y, q.z);

@@ -87,12 +87,12 @@ bool parseGeneratorOption(const Args& args, Mode& mode) {
   return true;
 }
 
-// --effort on|off (absent: leave the default). Returns false on any other value.
-inline bool parseEffortOption(const Args& args, bool& effort) {
-  const auto e = args.get("--effort");
+// An on|off option such as --effort (absent: leave `value` as it is). Returns false on any other value.
+inline bool parseOnOffOption(const Args& args, std::string_view name, bool& value) {
+  const auto e = args.get(name);
   if (!e) return true;
-  if (*e == "on") effort = true;
-  else if (*e == "off") effort = false;
+  if (*e == "on") value = true;
+  else if (*e == "off") value = false;
   else return false;
   return true;
 }

@@ -38,16 +38,10 @@ int runEdit(int argc, char** argv) {
       return usageError("--intensity must be a number in [0, 1]");
   }
   if (!parseGeneratorOption(args, settings.generator)) return usageError("--generator must be ae or direct");
-  if (!parseEffortOption(args, settings.effort)) return usageError("--effort must be on or off");
-  if (auto e = args.get("--expression")) {
-    if (*e != "on" && *e != "off") return usageError("--expression must be on or off");
-    settings.expression = *e == "on";
-  }
+  if (!parseOnOffOption(args, "--effort", settings.effort)) return usageError("--effort must be on or off");
+  if (!parseOnOffOption(args, "--expression", settings.expression)) return usageError("--expression must be on or off");
   bool tempo = false;
-  if (auto t = args.get("--tempo")) {
-    if (*t != "on" && *t != "off") return usageError("--tempo must be on or off");
-    tempo = *t == "on";
-  }
+  if (!parseOnOffOption(args, "--tempo", tempo)) return usageError("--tempo must be on or off");
 
   auto bundle = ModelBundle::load(modelBundlePath(args.get("--models")));
   if (!bundle) return fail(bundle.error());

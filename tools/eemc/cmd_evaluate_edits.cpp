@@ -124,7 +124,7 @@ int runEvaluateEdits(int argc, char** argv) {
   if (!args.error.empty()) return usageError(args.error);
   ControllerSettings settings;
   if (!parseGeneratorOption(args, settings.generator)) return usageError("--generator must be ae or direct");
-  if (!parseEffortOption(args, settings.effort)) return usageError("--effort must be on or off");
+  if (!parseOnOffOption(args, "--effort", settings.effort)) return usageError("--effort must be on or off");
   if (auto r = args.get("--rules-with-expression")) {
     char* end = nullptr;
     const double v = std::strtod(r->c_str(), &end);
@@ -136,10 +136,8 @@ int runEvaluateEdits(int argc, char** argv) {
   const std::shared_ptr<const ModelBundle> models = std::move(loaded).value();
 
   std::vector<bool> expressions = {true, false};
-  if (auto e = args.get("--expression")) {
-    if (*e != "on" && *e != "off") return usageError("--expression must be on or off");
-    expressions = {*e == "on"};
-  }
+  if (!parseOnOffOption(args, "--expression", settings.expression)) return usageError("--expression must be on or off");
+  if (args.get("--expression")) expressions = {settings.expression};
   const auto only = args.get("--only");
   if (only && *only != "closed-loop" && *only != "expression") return usageError("--only must be closed-loop or expression");
   auto found = findNeutralWalks(args);

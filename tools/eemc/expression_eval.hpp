@@ -74,10 +74,11 @@ inline Result<std::string> evaluateExpression(const Args& args, const std::share
       if (!style) continue;
       EmotionPreset preset = *findEmotionPreset(ea.emotion);
       if (options.labelTargets) preset.pad = kEmotionLabels[*labelOfStyle(style)].pad;
+      const std::size_t neutral = *emotionLabelIndex("neutral");
       std::vector<const LabelledWalk*> neutrals, takes;
       for (const auto& w : walks) {
         if (w.name.dataset != ds) continue;
-        if (w.name.style == std::to_string(ds) + "-normal") neutrals.push_back(&w);
+        if (w.label == neutral) neutrals.push_back(&w);
         if (w.name.style == style) takes.push_back(&w);
       }
       if (neutrals.empty() || takes.empty()) continue;

@@ -91,13 +91,12 @@ struct ExpressionLayerReader {
     }
     for (auto it = styles->begin(); it != styles->end(); ++it) {
       const std::string path = detail::joinPath("styles", it.key());
-      std::size_t label = kLabelCount;
-      for (std::size_t l = 0; l < kLabelCount; ++l)
-        if (kEmotionLabels[l].key == it.key()) label = l;
-      if (label == kLabelCount) {
+      const std::optional<std::size_t> found = emotionLabelIndex(it.key());
+      if (!found) {
         issues.add(path, "unknown emotion label (see include/eemc/emotion_labels.hpp)");
         continue;
       }
+      const std::size_t label = *found;
       if (kEmotionLabels[label].key == "neutral") {
         issues.add(path, "neutral is the reference: it carries no style");
         continue;
