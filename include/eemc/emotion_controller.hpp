@@ -297,11 +297,15 @@ class EmotionController {
     blend_.forEach([&](const SynthesizedEdit& e, double share) { layer.addTo(mix_, e.pad, intensity * share); });
     if (!(mix_.total() > 0.0)) return false;
     std::copy(ikContext_.worldPos.begin(), ikContext_.worldPos.end(), capturedWorld_.begin());
-    layer.evaluate(mix_, phase_.current().phase, sample_, phaseTrust_);
+    if (mix_.weight != blendedFor_.weight) {  // the mix changes only while an edit fades in or out
+      layer.blend(mix_, blended_);
+      blendedFor_ = mix_;
+    }
+    ExpressionLayer::evaluate(blended_, phase_.current().phase, sample_, phaseTrust_);
     rig_->apply(edited_.translations, edited_.rotations, ikContext_.worldPos, ikContext_.worldRot, heading_, sample_, ik_->bodyScale());
     canonicalRolePositions(*skeleton_, ikContext_.worldPos, shownRoles_);  // scratch: the layered pose's roles
     for (std::size_t r = 0; r < kRoleCount; ++r) localRoles_[r] = heading_.toLocal(shownRoles_[r]);
-    tempo_ = layer.tempo(mix_);
+    tempo_ = blended_.tempo;
     return true;
   }
 
@@ -392,7 +396,8 @@ class EmotionController {
   std::shared_ptr<const ExpressionRig<S>> rig_;  // likewise
   GaitPhaseEstimator phase_;
   double phaseTrust_ = 0.0;
-  ExpressionMix mix_;
+  ExpressionMix mix_, blendedFor_;  // this frame's mix; the mix blended_ was made from
+  BlendedExpression blended_;
   ExpressionSample sample_;
   TempoSuggestion tempo_;
   std::vector<Vec3> capturedWorld_;  // the baseline's world positions, kept while the layer changes the IK's input

@@ -13,8 +13,8 @@
 //
 // Run time: a requested PAD becomes label weights (a Gaussian kernel over the label table's PADs,
 // normalised, neutral included as no change), an ExpressionMix accumulates them (several edits fading
-// into each other add their weights), and evaluate() gives the blended change at a phase. Nothing here
-// allocates after loading. The file format (`eemc-expression`, version 1) is in docs/model-format.md.
+// into each other add their weights), blend() adds the mix's styles into one and evaluate() gives its
+// change at a phase. Nothing here allocates after loading. The file format (`eemc-expression`, version 1) is in docs/model-format.md.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -67,6 +67,15 @@ struct TempoSuggestion {
   double stepLengthScale = 1.0;
 };
 
+// The styles of a mix added into one (ExpressionLayer::blend).
+struct BlendedExpression {
+  std::array<std::array<Vec3, kPhaseTerms>, kExpressionSegmentCount> swing{};
+  std::array<double, kPhaseTerms> pelvisHeight{};
+  double stanceWidth = 0.0;
+  double weight = 0.0;
+  TempoSuggestion tempo;
+};
+
 struct ExpressionMix {
   std::array<double, kLabelCount> weight{};
   void clear() { weight.fill(0.0); }
@@ -110,35 +119,52 @@ class ExpressionLayer {
     for (std::size_t l = 0; l < kLabelCount; ++l) mix.weight[l] += weight * k[l] / sum;
   }
 
-  // `harmonics` in [0, 1] scales the phase-dependent terms (0: the mean change only, for when the
-  // phase is not known).
-  void evaluate(const ExpressionMix& mix, double phase, ExpressionSample& out, double harmonics = 1.0) const {
-    auto b = phaseBasis(phase);
-    for (std::size_t t = 1; t < kPhaseTerms; ++t) b[t] *= harmonics;
-    out = ExpressionSample{};
+  // The mix's styles added into one: each phase term, the stance and the tempo weighted by the mix.
+  // It changes only when the mix does (an edit fading in or out), so a caller blends once and
+  // evaluates the blend every frame.
+  void blend(const ExpressionMix& mix, BlendedExpression& out) const {
+    out = BlendedExpression{};
+    double c = 0.0, v = 0.0, st = 0.0;
     for (std::size_t l = 0; l < kLabelCount; ++l) {
       const double w = mix.weight[l];
       out.weight += w;
-      const ExpressionStyle& st = styles_[l];
-      if (w == 0.0 || !st.present) continue;
+      const ExpressionStyle& style = styles_[l];
+      if (w == 0.0 || !style.present) continue;
       for (std::size_t s = 0; s < kExpressionSegmentCount; ++s)
-        for (std::size_t t = 0; t < kPhaseTerms; ++t) out.swing[s] += (w * b[t]) * st.swing[s][t];
-      for (std::size_t t = 0; t < kPhaseTerms; ++t) out.pelvisHeight += w * b[t] * st.pelvisHeight[t];
-      out.stanceWidth += w * st.stanceWidth;
+        for (std::size_t t = 0; t < kPhaseTerms; ++t) out.swing[s][t] += w * style.swing[s][t];
+      for (std::size_t t = 0; t < kPhaseTerms; ++t) out.pelvisHeight[t] += w * style.pelvisHeight[t];
+      out.stanceWidth += w * style.stanceWidth;
+      // Ratios blend geometrically (a half-weighted 0.5x cadence is 0.71x, not 0.75x).
+      c += w * std::log(style.cadenceRatio);
+      v += w * std::log(style.speedRatio);
+      st += w * std::log(style.stepLengthRatio);
     }
+    out.tempo = {std::exp(c), std::exp(v), std::exp(st)};
   }
 
-  // Ratios blend geometrically (a half-weighted 0.5x cadence is 0.71x, not 0.75x).
+  // The blend's change at a phase. `harmonics` in [0, 1] scales the phase-dependent terms (0: the
+  // mean change only, for when the phase is not known).
+  static void evaluate(const BlendedExpression& blended, double phase, ExpressionSample& out, double harmonics = 1.0) {
+    auto b = phaseBasis(phase);
+    for (std::size_t t = 1; t < kPhaseTerms; ++t) b[t] *= harmonics;
+    out = ExpressionSample{};
+    out.weight = blended.weight;
+    for (std::size_t s = 0; s < kExpressionSegmentCount; ++s)
+      for (std::size_t t = 0; t < kPhaseTerms; ++t) out.swing[s] += b[t] * blended.swing[s][t];
+    for (std::size_t t = 0; t < kPhaseTerms; ++t) out.pelvisHeight += b[t] * blended.pelvisHeight[t];
+    out.stanceWidth = blended.stanceWidth;
+  }
+
+  // Both in one step, and the tempo alone, for callers that do not keep a blend.
+  void evaluate(const ExpressionMix& mix, double phase, ExpressionSample& out, double harmonics = 1.0) const {
+    BlendedExpression blended;
+    blend(mix, blended);
+    evaluate(blended, phase, out, harmonics);
+  }
   TempoSuggestion tempo(const ExpressionMix& mix) const {
-    double c = 0.0, v = 0.0, s = 0.0;
-    for (std::size_t l = 0; l < kLabelCount; ++l) {
-      const ExpressionStyle& st = styles_[l];
-      if (!st.present) continue;
-      c += mix.weight[l] * std::log(st.cadenceRatio);
-      v += mix.weight[l] * std::log(st.speedRatio);
-      s += mix.weight[l] * std::log(st.stepLengthRatio);
-    }
-    return {std::exp(c), std::exp(v), std::exp(s)};
+    BlendedExpression blended;
+    blend(mix, blended);
+    return blended.tempo;
   }
 
  private:
