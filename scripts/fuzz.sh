@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# scripts/fuzz.sh [SECONDS]: build the libFuzzer targets of the model loaders (tests/fuzz/) with clang and
-# ASan + UBSan, and run each for SECONDS (default 60) over a seed corpus made from tests/data/models.
+# scripts/fuzz.sh [SECONDS]: build the libFuzzer targets of the model loaders and the BVH parser
+# (tests/fuzz/) with clang and ASan + UBSan, and run each for SECONDS (default 60) over a seed corpus made
+# from tests/data/models and tests/data/bvh.
 # Exits non-zero on any finding (crash, sanitizer report, timeout, out-of-memory).
 # Debian 12 packages: clang libclang-rt-14-dev libeigen3-dev nlohmann-json3-dev
 # Environment: CXX_FUZZ (default clang++), EEMC_BUILD_ROOT (default <repo>/build; the work dir is $EEMC_BUILD_ROOT/fuzz).
@@ -24,10 +25,11 @@ declare -A seeds=(
             tests/data/models/bundle/generator/direct_00.json"
   [mlp]="tests/data/models/mlp/logistic.json tests/data/models/mlp/tanh_scaled.json
          tests/data/models/bundle/generator/decoder.json"
+  [bvh]="tests/data/bvh/tiny.bvh tests/data/bvh/sample_walk.bvh"
 )
 
 status=0
-for target in forest mlp; do
+for target in forest mlp bvh; do
   echo "== fuzz_$target: build"
   "$cxx" "${flags[@]}" "$root/tests/fuzz/fuzz_$target.cpp" -o "$work/fuzz_$target"
   corpus="$work/corpus_$target"

@@ -3,7 +3,7 @@
 #   1. Release build, every CTest test (unit, shared-data, CLI, examples, package consumer);
 #   2. ASan + UBSan build, the same tests;
 #   3. TSan build, the [threads] tests;
-#   4. libFuzzer targets for the model loaders, 30 s each.
+#   4. libFuzzer targets for the model loaders and the BVH parser, 30 s each.
 # Set EEMC_TEST_QUICK=1 to run only step 1.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -43,6 +43,6 @@ cmake --build "$builds/tsan" -j"$jobs" --target eemc-tests-threads
 TSAN_OPTIONS=halt_on_error=1 "$builds/tsan/bin/eemc-tests-threads" "[threads]" --warn NoTests
 
 if [[ -x scripts/fuzz.sh ]]; then
-  step "Fuzzing the model loaders"
+  step "Fuzzing the model loaders and the BVH parser"
   scripts/fuzz.sh 30
 fi

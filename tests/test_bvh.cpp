@@ -1,6 +1,11 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <utility>
+
+#include <pthread.h>
+#include <sys/stat.h>
+#include <thread>
 
 #include <catch2/catch.hpp>
 
@@ -143,9 +148,21 @@ TEST_CASE("BVH: malformed input gives one clear error naming file and line", "[b
     CHECK_THAT(parseError(withReplaced(kTiny, "\t\t}\n\t}\n}\n", "\t\t}\n\t}\n")), Catch::Contains("unbalanced braces"));
     CHECK_THAT(parseError(withReplaced(kTiny, "\t\t{\n\t\t\tOFFSET 0 -40 0\n\t\t}", "\t\t{\n\t\t\tOFFSET 0 -40 0\n")), Catch::Contains("unbalanced braces"));
   }
-  SECTION("zero or negative frame time") {
-    CHECK_THAT(parseError(withReplaced(kTiny, "Frame Time: 0.0333333", "Frame Time: 0")), Catch::Contains("frame time must be positive"));
-    CHECK_THAT(parseError(withReplaced(kTiny, "Frame Time: 0.0333333", "Frame Time: -0.1")), Catch::Contains("frame time must be positive"));
+  SECTION("zero, negative, tiny or huge frame time") {
+    for (const char* t : {"0", "-0.1", "1e-9", "1e300", "11"})
+      CHECK_THAT(parseError(withReplaced(kTiny, "Frame Time: 0.0333333", std::string("Frame Time: ") + t)),
+                 Catch::Contains("frame time must be between 1e-5 and 10 s"));
+  }
+  SECTION("finite but absurd values") {
+    CHECK_THAT(parseError(withReplaced(kTiny, "OFFSET 0 -40 0\n\t\tCHANNELS", "OFFSET 0 1e308 0\n\t\tCHANNELS")),
+               Catch::Contains("OFFSET of 'Leg': value 1e308 is beyond +-1e7"));
+    CHECK_THAT(parseError(withReplaced(kTiny, "8 9 10", "8 9 2e7")), Catch::Contains("frame 1: value 2e7 is beyond +-1e7"));
+  }
+  SECTION("control characters in names are escaped in the message") {
+    const std::string e = parseError(withReplaced(withReplaced(kTiny, "JOINT Leg", "JOINT \x1b[31mLeg"), "Xrotation Yrotation Zrotation",
+                                                  "Xrotation Wrotation Zrotation"));
+    CHECK_THAT(e, Catch::Contains("\\x1b[31m"));
+    CHECK(e.find('\x1b') == std::string::npos);
   }
   SECTION("duplicate joint names") {
     CHECK_THAT(parseError(withReplaced(kTiny, "JOINT Leg", "JOINT Hips")), Catch::Contains("duplicate joint name 'Hips'"));
@@ -159,6 +176,125 @@ TEST_CASE("BVH: malformed input gives one clear error naming file and line", "[b
     auto r = readBvhFile("/nonexistent/x.bvh");
     REQUIRE_FALSE(r.ok());
     CHECK_THAT(r.error().message, Catch::Contains("/nonexistent/x.bvh: cannot open file"));
+  }
+}
+
+TEST_CASE("BVH: valid variations from the wild are accepted", "[bvh]") {
+  const auto plain = readBvhString(kTiny, "tiny.bvh");
+  REQUIRE(plain.ok());
+  SECTION("a UTF-8 byte order mark") {
+    auto r = readBvhString("\xEF\xBB\xBF" + std::string(kTiny), "bom.bvh");
+    REQUIRE(r.ok());
+    CHECK(r->values == plain->values);
+  }
+  SECTION("the opening brace on the joint's line") {
+    auto r = readBvhString(withReplaced(withReplaced(kTiny, "ROOT Hips\n{", "ROOT Hips {"), "JOINT Leg\n\t{", "JOINT Leg {"), "brace.bvh");
+    REQUIRE(r.ok());
+    CHECK(r->skeleton.jointName(1) == "Leg");
+    CHECK(r->values == plain->values);
+  }
+  SECTION("form feeds and vertical tabs between values (the reader once spun on them)") {
+    auto r = readBvhString(withReplaced(kTiny, "8 9 10", "8\f9\v10"), "ff.bvh");
+    REQUIRE(r.ok());
+    CHECK(r->values == plain->values);
+  }
+}
+
+namespace {
+// Same motion in other units: offsets and position channels divided by the new unit's metres.
+std::string inUnits(const BvhClip& clip, double metresPerUnit) {
+  BvhClip c = clip;
+  c.metresPerFileUnit = metresPerUnit;
+  for (int f = 0; f < c.frameCount; ++f)
+    for (int j = 0; j < c.skeleton.jointCount(); ++j) {
+      const auto ch = c.skeleton.channels(j);
+      for (std::size_t k = 0; k < ch.size(); ++k)
+        if (!isRotation(ch[k])) c.frame(f)[c.skeleton.channelOffset(j) + k] *= clip.metresPerFileUnit / metresPerUnit;
+    }
+  return writeBvhString(c);
+}
+}  // namespace
+
+TEST_CASE("BVH: units are detected from the body, or asked for", "[bvh]") {
+  const BvhClip walk = makeSampleWalk();  // a 0.82 m leg
+  const auto base = roleTrackOf(walk);
+  REQUIRE(base.ok());
+  for (const auto& [name, metres] : {std::pair{"metres", 1.0}, {"centimetres", 0.01}, {"millimetres", 0.001}, {"inches", 0.0254}, {"feet", 0.3048}}) {
+    INFO(name);
+    auto r = readBvhString(inUnits(walk, metres), "units.bvh");
+    REQUIRE(r.ok());
+    CHECK(r->metresPerFileUnit == metres);
+    auto track = roleTrackOf(*r);
+    REQUIRE(track.ok());
+    CHECK(track->bodyScale == Approx(base->bodyScale).epsilon(1e-9));
+    CHECK(track->frames[5][index(Role::kNeck)].y == Approx(base->frames[5][index(Role::kNeck)].y).epsilon(1e-9));
+  }
+  // A leg no usual unit makes human (CMU's 14.8-unit legs, a toy): refused, naming the way out.
+  const std::string odd = inUnits(walk, 0.82 / 14.8);
+  auto r = readBvhString(odd, "cmu.bvh");
+  REQUIRE_FALSE(r.ok());
+  CHECK_THAT(r.error().message, Catch::Contains("cannot tell the units: the leg is 14.8 file units long"));
+  CHECK_THAT(r.error().message, Catch::Contains("--units"));
+  BvhReadOptions given;
+  given.metresPerFileUnit = 0.82 / 14.8;
+  auto explicitUnits = readBvhString(odd, "cmu.bvh", given);
+  REQUIRE(explicitUnits.ok());
+  CHECK(roleTrackOf(*explicitUnits)->bodyScale == Approx(base->bodyScale).epsilon(1e-9));
+
+  CHECK(parseLengthUnit("in") == 0.0254);
+  CHECK(parseLengthUnit("0.056") == 0.056);
+  CHECK_FALSE(parseLengthUnit("furlong"));
+  CHECK_FALSE(parseLengthUnit("-1"));
+  CHECK_FALSE(parseLengthUnit("0"));
+}
+
+TEST_CASE("BVH: no input can exhaust memory or the stack", "[bvh][errors]") {
+  SECTION("size limit, for strings and for endless files") {
+    BvhReadOptions small;
+    small.maxBytes = 100;
+    auto r = readBvhString(kTiny, "big.bvh", small);
+    REQUIRE_FALSE(r.ok());
+    CHECK_THAT(r.error().message, Catch::Contains("big.bvh: larger than the limit of 100 bytes"));
+    small.maxBytes = std::size_t{1} << 20;
+    REQUIRE(std::filesystem::exists("/dev/zero"));
+    auto zero = readBvhFile("/dev/zero", small);
+    REQUIRE_FALSE(zero.ok());
+    CHECK_THAT(zero.error().message, Catch::Contains("/dev/zero: larger than the limit of 1 MiB"));
+  }
+  SECTION("5,000 nested joints parse and write on a 256 KiB stack") {
+    std::string text = "HIERARCHY\nROOT J0\n{\nOFFSET 0 0 0\nCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n";
+    const int depth = 5000;
+    for (int j = 1; j < depth; ++j) text += "JOINT J" + std::to_string(j) + "\n{\nOFFSET 0 0.1 0\n";
+    text += "End Site\n{\nOFFSET 0 0.1 0\n}\n";
+    for (int j = 0; j < depth; ++j) text += "}\n";
+    text += "MOTION\nFrames: 1\nFrame Time: 0.01\n0 0 0 0 0 0\n";
+    struct Job {
+      const std::string* text;
+      bool parsed = false, rewritten = false;
+      int joints = 0;
+    } job{&text};
+    pthread_attr_t attr;
+    pthread_attr_init(&attr);
+    pthread_attr_setstacksize(&attr, 256 * 1024);
+    pthread_t thread;
+    auto body = [](void* p) -> void* {
+      auto* jb = static_cast<Job*>(p);
+      BvhReadOptions metres;
+      metres.metresPerFileUnit = 1.0;
+      auto clip = readBvhString(*jb->text, "deep.bvh", metres);
+      jb->parsed = clip.ok();
+      if (clip.ok()) {
+        jb->joints = clip->skeleton.jointCount();
+        jb->rewritten = readBvhString(writeBvhString(*clip), "deep-again.bvh", metres).ok();
+      }
+      return nullptr;
+    };
+    REQUIRE(pthread_create(&thread, &attr, body, &job) == 0);
+    pthread_join(thread, nullptr);
+    pthread_attr_destroy(&attr);
+    CHECK(job.parsed);
+    CHECK(job.joints == depth);
+    CHECK(job.rewritten);
   }
 }
 
@@ -180,6 +316,79 @@ TEST_CASE("BVH: the writer never leaves a partial file", "[bvh][errors]") {
   CHECK(again->values == clip->values);
   for (const auto& e : std::filesystem::directory_iterator(EEMC_TEST_TMP_DIR))
     CHECK(e.path().string().find(".tmp") == std::string::npos);
+}
+
+TEST_CASE("BVH: the writer writes through links, into FIFOs and devices, and keeps permissions", "[bvh][errors]") {
+  namespace fs = std::filesystem;
+  auto clip = readBvhString(kTiny, "tiny.bvh");
+  REQUIRE(clip.ok());
+  const std::string expected = writeBvhString(*clip);
+  auto contents = [](const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const fs::path dir = test::tmpPath("writer-targets");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  SECTION("a symbolic link stays a link; the file it names is written, even through a dangling link") {
+    fs::create_symlink("named.bvh", dir / "link.bvh");
+    REQUIRE(writeBvhFile((dir / "link.bvh").string(), *clip).ok());
+    CHECK(fs::is_symlink(fs::symlink_status(dir / "link.bvh")));
+    CHECK(contents((dir / "named.bvh").string()) == expected);
+    REQUIRE(writeBvhFile((dir / "link.bvh").string(), *clip).ok());  // now to an existing file
+    CHECK(fs::is_symlink(fs::symlink_status(dir / "link.bvh")));
+  }
+  SECTION("an existing file keeps its mode") {
+    const fs::path p = dir / "readonly.bvh";
+    { std::ofstream(p) << "old"; }
+    fs::permissions(p, fs::perms::owner_read | fs::perms::group_read | fs::perms::others_read, fs::perm_options::replace);
+    REQUIRE(writeBvhFile(p.string(), *clip).ok());
+    CHECK(fs::status(p).permissions() == (fs::perms::owner_read | fs::perms::group_read | fs::perms::others_read));
+    CHECK(contents(p.string()) == expected);
+  }
+  SECTION("a FIFO is written into, not replaced") {
+    const fs::path p = dir / "pipe";
+    REQUIRE(mkfifo(p.c_str(), 0600) == 0);
+    std::string got;
+    std::thread reader([&] { got = contents(p.string()); });
+    const Status st = writeBvhFile(p.string(), *clip);
+    if (!st.ok()) std::ofstream(p.string()) << "";  // the reader still waits for a writer
+    reader.join();
+    REQUIRE(st.ok());
+    CHECK(fs::is_fifo(fs::status(p)));
+    CHECK(got == expected);
+  }
+  SECTION("/dev/null stays a device") {
+    REQUIRE(fs::is_character_file(fs::status("/dev/null")));
+    REQUIRE(writeBvhFile("/dev/null", *clip).ok());
+    CHECK(fs::is_character_file(fs::status("/dev/null")));
+  }
+  SECTION("a directory is an error") {
+    CHECK_THAT(writeBvhFile(dir.string(), *clip).error().message, Catch::Contains("is a directory"));
+  }
+  SECTION("a name of 250 characters fits (the temporary name is bounded)") {
+    const fs::path p = dir / (std::string(246, 'n') + ".bvh");
+    REQUIRE(writeBvhFile(p.string(), *clip).ok());
+    CHECK(contents(p.string()) == expected);
+  }
+  std::size_t leftovers = 0;
+  for (const auto& e : fs::directory_iterator(dir)) leftovers += e.path().filename().string().find(".tmp") != std::string::npos;
+  CHECK(leftovers == 0);
+}
+
+TEST_CASE("BVH: a signal handler can remove the temporary file of a write in flight", "[bvh][errors]") {
+  const std::string tmp = test::tmpPath(".pending.bvh.tmp1");
+  { std::ofstream(tmp) << "partial"; }
+  {
+    detail::PendingTemporaryFile pending(tmp);
+    removePendingTemporaryFile();
+    CHECK_FALSE(std::filesystem::exists(tmp));
+  }
+  // Once the write is over, nothing is tracked: the same name is left alone.
+  { std::ofstream(tmp) << "someone else's"; }
+  removePendingTemporaryFile();
+  CHECK(std::filesystem::exists(tmp));
+  std::filesystem::remove(tmp);
 }
 
 TEST_CASE("BVH: the bundled sample walk is a valid, role-mapped clip", "[bvh][sample]") {

@@ -1,7 +1,16 @@
+#include <filesystem>
 #include <fstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <sys/stat.h>
 
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
+
+#include <eemc/bvh.hpp>
+#include <eemc/sample_motion.hpp>
 
 #include "cli_util.hpp"
 #include "shared_data.hpp"
@@ -55,4 +64,162 @@ TEST_CASE("CLI: generated pages name files in the source tree relative to it", "
   CHECK(eemc::cli::pathForDocs(source + "/models/../models/eemc-models.json") == "models/eemc-models.json");
   CHECK(eemc::cli::pathForDocs("/elsewhere/bundle/eemc-models.json") == "/elsewhere/bundle/eemc-models.json");
   CHECK(eemc::cli::pathForDocs(source + "/../outside.json") == source + "/../outside.json");
+}
+
+namespace {
+std::string cli() { return std::string(EEMC_CLI_PATH); }
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+// The bundled walk written in other units: offsets and positions divided by the unit's metres.
+std::string writeWalkInUnits(const std::string& name, double metresPerUnit) {
+  eemc::BvhClip c = eemc::makeSampleWalk();
+  const double from = c.metresPerFileUnit;
+  c.metresPerFileUnit = metresPerUnit;
+  for (int f = 0; f < c.frameCount; ++f)
+    for (int j = 0; j < c.skeleton.jointCount(); ++j) {
+      const auto ch = c.skeleton.channels(j);
+      for (std::size_t k = 0; k < ch.size(); ++k)
+        if (!eemc::isRotation(ch[k])) c.frame(f)[c.skeleton.channelOffset(j) + k] *= from / metresPerUnit;
+    }
+  const std::string path = eemc::test::tmpPath(name);
+  REQUIRE(eemc::writeBvhFile(path, c).ok());
+  return path;
+}
+}  // namespace
+
+TEST_CASE("CLI: numbers are numbers, and nothing after them", "[cli][errors]") {
+  using namespace eemc::cli;
+  eemc::Pad pad;
+  CHECK(parsePadList("0.1,-0.2,0.3", pad));
+  CHECK(pad.a == Approx(-0.2));
+  for (const char* bad : {"0,0,0,", "0,0", ",0,0", "0,,0", "0,0,0,0", "0,0,x", " 0,0,0", "0,0,nan", "0,0,inf"}) {
+    INFO(bad);
+    CHECK_FALSE(parsePadList(bad, pad));
+  }
+  double v = 0;
+  CHECK(parseNumber("1e-3", v));
+  CHECK(v == 1e-3);
+  for (const char* bad : {"5abc", "", " 1", "inf", "nan", "1e999", "0x"}) {
+    INFO(bad);
+    CHECK_FALSE(parseNumber(bad, v));
+  }
+  int i = 0;
+  CHECK_FALSE(parseInt("99999999999999999999", i));
+  CHECK_FALSE(parseInt("3.5", i));
+
+  const std::string walk = eemc::test::tmpPath("cli_numbers.bvh");
+  REQUIRE(runCommand(cli() + " sample-walk --seconds 2 -o " + walk).status == 0);
+  auto trailing = runCommand(cli() + " edit " + walk + " --pad 0,0,0, -o " + eemc::test::tmpPath("never.bvh"));
+  CHECK(trailing.status == 2);
+  CHECK_THAT(trailing.output, Catch::Contains("--pad"));
+  auto garbage = runCommand(cli() + " edit " + walk + " --emotion sad --intensity 0.5abc -o " + eemc::test::tmpPath("never.bvh"));
+  CHECK(garbage.status == 2);
+  CHECK_THAT(garbage.output, Catch::Contains("--intensity must be a number in [0, 1], got '0.5abc'"));
+  for (const char* cmd : {" sample-walk --seconds 1e-9 -o ", " physics --seconds 1e-9 --emotion sad -o ", " physics --gain-scale 5abc -o "}) {
+    INFO(cmd);
+    auto r = runCommand(cli() + cmd + eemc::test::tmpPath("never.bvh") + (std::string(cmd).find("physics") != std::string::npos ? " " + walk : ""));
+    const bool noPhysics = r.output.find("built without Bullet") != std::string::npos;
+    CHECK((r.status == 2 || noPhysics));
+  }
+  CHECK_FALSE(std::filesystem::exists(eemc::test::tmpPath("never.bvh")));
+}
+
+TEST_CASE("CLI: every command that reads BVH takes --units and --max-bvh-mb", "[cli][errors]") {
+  const std::string out = " -o " + eemc::test::tmpPath("never.out");
+  for (const std::string& cmd : std::vector<std::string>{"info X.bvh", "features X.bvh" + out, "classify X.bvh", "edit X.bvh --emotion sad" + out,
+                                "evaluate-edits" + out, "physics X.bvh" + out, "evaluate-physics" + out, "render X.bvh" + out,
+                                "learn-expression" + out}) {
+    INFO(cmd);
+    auto units = runCommand(cli() + " " + cmd + " --units furlong");
+    CHECK(units.output.find("unknown option") == std::string::npos);
+    const bool noPhysics = units.output.find("built without Bullet") != std::string::npos;
+    if (!noPhysics) {
+      CHECK(units.status == 2);
+      CHECK_THAT(units.output, Catch::Contains("--units must be m, cm, mm, in, ft"));
+    }
+    auto size = runCommand(cli() + " " + cmd + " --max-bvh-mb 0");
+    if (!noPhysics) CHECK_THAT(size.output, Catch::Contains("--max-bvh-mb must be a whole number in [1, 65536]"));
+  }
+}
+
+TEST_CASE("CLI: units are detected, given, or asked for; endless input is refused", "[cli][errors]") {
+  const std::string inches = writeWalkInUnits("cli_inches.bvh", 0.0254);
+  auto detected = runCommand(cli() + " info --json " + inches, false);
+  REQUIRE(detected.status == 0);
+  CHECK(nlohmann::json::parse(detected.output)["metres_per_file_unit"].get<double>() == 0.0254);
+  CHECK(nlohmann::json::parse(detected.output)["body_scale"].get<double>() == Approx(0.82).epsilon(1e-6));
+  auto forced = runCommand(cli() + " info --json --units cm " + inches, false);
+  REQUIRE(forced.status == 0);
+  CHECK(nlohmann::json::parse(forced.output)["metres_per_file_unit"].get<double>() == 0.01);
+
+  const std::string cmu = writeWalkInUnits("cli_cmu.bvh", 0.82 / 14.8);
+  auto refused = runCommand(cli() + " classify " + cmu);
+  CHECK(refused.status == 1);
+  CHECK_THAT(refused.output, Catch::Contains("cannot tell the units"));
+  auto given = runCommand(cli() + " info --json --units 0.0554054 " + cmu, false);
+  REQUIRE(given.status == 0);
+  CHECK(nlohmann::json::parse(given.output)["body_scale"].get<double>() == Approx(0.82).epsilon(1e-4));
+
+  auto endless = runCommand(cli() + " info /dev/zero --max-bvh-mb 1");
+  CHECK(endless.status == 1);
+  CHECK_THAT(endless.output, Catch::Contains("/dev/zero: larger than the limit of 1 MiB"));
+}
+
+TEST_CASE("CLI: a clip shorter than one feature window is an error, not a Neutral reading", "[cli][errors]") {
+  const std::string tiny = eemc::test::tmpPath("cli_tiny.bvh");
+  REQUIRE(runCommand(cli() + " sample-walk --seconds 0.1 -o " + tiny).status == 0);
+  for (const char* cmd : {" classify ", " features "}) {
+    auto r = runCommand(cli() + cmd + tiny);
+    CHECK(r.status == 1);
+    CHECK_THAT(r.output, Catch::Contains("shorter than one feature window"));
+  }
+}
+
+TEST_CASE("CLI: -o writes through symbolic links and into FIFOs, and keeps an existing file's mode", "[cli][errors]") {
+  namespace fs = std::filesystem;
+  const fs::path dir = eemc::test::tmpPath("cli_targets");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string write = cli() + " sample-walk --seconds 1 -o ";
+  REQUIRE(runCommand(write + (dir / "plain.bvh").string()).status == 0);
+  const std::string expected = slurp((dir / "plain.bvh").string());
+
+  fs::create_symlink("named.bvh", dir / "link.bvh");
+  REQUIRE(runCommand(write + (dir / "link.bvh").string()).status == 0);
+  CHECK(fs::is_symlink(fs::symlink_status(dir / "link.bvh")));
+  CHECK(slurp((dir / "named.bvh").string()) == expected);
+
+  fs::permissions(dir / "plain.bvh", fs::perms::owner_read | fs::perms::group_read, fs::perm_options::replace);
+  REQUIRE(runCommand(write + (dir / "plain.bvh").string()).status == 0);
+  CHECK(fs::status(dir / "plain.bvh").permissions() == (fs::perms::owner_read | fs::perms::group_read));
+
+  const fs::path fifo = dir / "pipe";
+  REQUIRE(mkfifo(fifo.c_str(), 0600) == 0);
+  std::string got;
+  std::thread reader([&] { got = slurp(fifo.string()); });
+  const auto r = runCommand(write + fifo.string());
+  if (r.status != 0) std::ofstream(fifo.string()) << "";  // release the reader
+  reader.join();
+  CHECK(r.status == 0);
+  CHECK(fs::is_fifo(fs::status(fifo)));
+  CHECK(got == expected);
+
+  REQUIRE(runCommand(write + "/dev/null").status == 0);
+  CHECK(fs::is_character_file(fs::status("/dev/null")));
+
+  const std::string longName = (dir / (std::string(250, 'w') + ".bvh")).string();
+  CHECK(runCommand(write + longName).status == 0);
+  CHECK(fs::exists(longName));
+}
+
+TEST_CASE("CLI: control characters from a file are escaped before they reach the terminal", "[cli][errors]") {
+  const std::string path = eemc::test::tmpPath("cli_escape.bvh");
+  std::ofstream(path) << "HIERARCHY\nROOT Hips\x1b]0;owned\x07\n{\n OFFSET 0 0 0\n CHANNELS 3 Xposition Yposition Qposition\n}\n";
+  auto r = runCommand(cli() + " info " + path);
+  CHECK(r.status == 1);
+  CHECK(r.output.find('\x1b') == std::string::npos);
+  CHECK(r.output.find('\x07') == std::string::npos);
+  CHECK_THAT(r.output, Catch::Contains("Hips\\x1b]0;owned\\x07"));
 }

@@ -2,6 +2,7 @@
 #include <limits>
 #include <memory>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include <catch2/catch.hpp>
@@ -132,6 +133,14 @@ TEST_CASE("Controller: intensity scales the edit, and zero shows the baseline", 
   CHECK(half < full);
 }
 
+// The controller keeps a pointer to its skeleton, so binding a temporary must not compile.
+template <class S>
+constexpr bool kCreateTakesTemporary = requires(std::shared_ptr<const ModelBundle> m) { EmotionController<S>::create(std::declval<S>(), m); };
+template <class S>
+constexpr bool kCreateTakesLvalue = requires(const S& s, std::shared_ptr<const ModelBundle> m) { EmotionController<S>::create(s, m); };
+static_assert(!kCreateTakesTemporary<Skeleton>);
+static_assert(kCreateTakesLvalue<Skeleton>);
+
 TEST_CASE("Controller: bad input is rejected and the last good pose is kept", "[controller][errors]") {
   Run r;
   for (int f = 0; f < 10; ++f) REQUIRE(r.frame(f).ok());
@@ -144,10 +153,24 @@ TEST_CASE("Controller: bad input is rejected and the last good pose is kept", "[
   Pose out = r.out;
   CHECK_THAT(r.ctl.update(nan, r.clip.frameTime, out).error().message, Catch::Contains("joint 4 rotation is not finite"));
   CHECK(maxWorldDifference(r.clip.skeleton, out, good) == 0.0);
-  CHECK_THAT(r.ctl.update(r.in, 0.0, out).error().message, Catch::Contains("dt must be in (0, 1/6]"));
+  CHECK_THAT(r.ctl.update(r.in, 0.0, out).error().message, Catch::Contains("dt must be in [1e-5, 1/6]"));
   CHECK_THAT(r.ctl.update(r.in, -0.1, out).error().message, Catch::Contains("dt must be"));
+  CHECK_THAT(r.ctl.update(r.in, 1e-300, out).error().message, Catch::Contains("dt must be"));
   Pose small(3);
   CHECK_THAT(r.ctl.update(small, r.clip.frameTime, out).error().message, Catch::Contains("skeleton has 21 joints"));
+  // Finite but absurd: a zero or a 1e6-norm quaternion, a translation of 1e308.
+  for (const Quat q : {Quat(0, 0, 0, 0), Quat(1e6, 0, 0, 0), Quat(1.01, 0, 0, 0)}) {
+    Pose bad = r.in;
+    bad.rotations[4] = q;
+    CHECK_THAT(r.ctl.update(bad, r.clip.frameTime, out).error().message, Catch::Contains("joint 4 rotation is not a unit quaternion"));
+  }
+  Pose far = r.in;
+  far.translations[0].x = 1e308;
+  CHECK_THAT(r.ctl.update(far, r.clip.frameTime, out).error().message, Catch::Contains("joint 0 translation is beyond 1e7"));
+  CHECK(maxWorldDifference(r.clip.skeleton, out, good) == 0.0);
+  Pose drift = r.in;  // float round-off stays within the tolerance
+  drift.rotations[4] *= 1.0f + 1e-5f;
+  CHECK(r.ctl.update(drift, r.clip.frameTime, out).ok());
   CHECK(r.ctl.setIntensity(-0.1).ok() == false);
   // Still running normally afterwards.
   REQUIRE(r.frame(10).ok());

@@ -30,6 +30,13 @@ Json absoluteManifest() {
   return m;
 }
 
+// absoluteManifest()'s paths lie outside the written manifest's directory: opt in to them.
+Result<ModelBundle> loadAbsolute(const std::string& manifest) {
+  ModelBundleLoadOptions options;
+  options.allowPathsOutsideBundle = true;
+  return ModelBundle::load(manifest, options);
+}
+
 std::string writeManifest(const Json& m, const std::string& name) {
   std::filesystem::create_directories(EEMC_TEST_TMP_DIR);
   const std::string path = std::string(EEMC_TEST_TMP_DIR) + "/" + name;
@@ -96,7 +103,7 @@ TEST_CASE("bundle: classify and generate equal the Python pipeline", "[bundle][p
 
 TEST_CASE("bundle: every problem is reported, by file and field", "[bundle][bad-input]") {
   Json m = absoluteManifest();
-  REQUIRE(ModelBundle::load(writeManifest(m, "bundle_ok.json")).ok());  // control: the rewrite is sound
+  REQUIRE(loadAbsolute(writeManifest(m, "bundle_ok.json")).ok());  // control: the rewrite is sound
   m["feature_set"]["version"] = "lma-v0";
   m["feature_set"]["names"][3] = "stride";
   m["labels"][4]["pad"][1] = 0.7;
@@ -106,7 +113,7 @@ TEST_CASE("bundle: every problem is reported, by file and field", "[bundle][bad-
   m["standardiser"]["std"][2] = -1.0;
   m["provenance"].erase("created");
   const std::string path = writeManifest(m, "bundle_bad.json");
-  auto r = ModelBundle::load(path);
+  auto r = loadAbsolute(path);
   REQUIRE_FALSE(r.ok());
   const std::string& msg = r.error().message;
   using Catch::Contains;
@@ -125,7 +132,7 @@ TEST_CASE("bundle: shape and name checks on the models themselves", "[bundle][ba
   m["classifier"]["pleasure"] = m["generator"]["latent_forests"][0];  // a 3-input forest as a classifier
   m["generator"]["latent_forests"][1] = m["classifier"]["dominance"];  // a 25-input forest as a latent one
   m["generator"]["direct_forests"].erase(0);
-  auto r = ModelBundle::load(writeManifest(m, "bundle_shapes.json"));
+  auto r = loadAbsolute(writeManifest(m, "bundle_shapes.json"));
   REQUIRE_FALSE(r.ok());
   CHECK_THAT(r.error().message, Catch::Contains("classifier.pleasure: ") && Catch::Contains("has 3 input features, expected 25"));
   CHECK_THAT(r.error().message, Catch::Contains("generator.latent_forests[1]: ") && Catch::Contains("has 25 input features, expected 3"));
@@ -133,7 +140,7 @@ TEST_CASE("bundle: shape and name checks on the models themselves", "[bundle][ba
 
   Json w = absoluteManifest();
   w["format"] = "something-else";
-  auto f = ModelBundle::load(writeManifest(w, "bundle_format.json"));
+  auto f = loadAbsolute(writeManifest(w, "bundle_format.json"));
   REQUIRE_FALSE(f.ok());
   CHECK_THAT(f.error().message, Catch::Contains("format: expected \"eemc-models\""));
   auto missing = ModelBundle::load(std::string(EEMC_TEST_TMP_DIR) + "/no-such-manifest.json");
@@ -141,10 +148,30 @@ TEST_CASE("bundle: shape and name checks on the models themselves", "[bundle][ba
   CHECK(missing.error().code == ErrorCode::kIoError);
 }
 
+TEST_CASE("bundle: files outside the bundle's directory need the caller's consent", "[bundle][bad-input]") {
+  const std::string absolute = writeManifest(absoluteManifest(), "bundle_absolute.json");
+  auto refused = ModelBundle::load(absolute);
+  REQUIRE_FALSE(refused.ok());
+  CHECK_THAT(refused.error().message, Catch::Contains("classifier.pleasure"));
+  CHECK_THAT(refused.error().message, Catch::Contains("lies outside the bundle's directory"));
+  CHECK(loadAbsolute(absolute).ok());
+
+  // A relative path that climbs out with ".." is refused the same way.
+  const std::filesystem::path dir = std::filesystem::path(EEMC_TEST_TMP_DIR) / "bundle_climb" / "inner";
+  std::filesystem::create_directories(dir);
+  Json m = Json::parse(eemc_test::readFile(kManifest));
+  m["generator"]["decoder"] = "../../../" + m["generator"]["decoder"].get<std::string>();
+  std::ofstream(dir / "eemc-models.json") << m.dump(1);
+  auto climb = ModelBundle::load(dir / "eemc-models.json");
+  REQUIRE_FALSE(climb.ok());
+  CHECK_THAT(climb.error().message, Catch::Contains("generator.decoder"));
+  CHECK_THAT(climb.error().message, Catch::Contains("lies outside the bundle's directory"));
+}
+
 TEST_CASE("bundle: a bundle without a generator classifies but refuses to generate", "[bundle]") {
   Json m = absoluteManifest();
   m.erase("generator");
-  auto b = ModelBundle::load(writeManifest(m, "bundle_nogen.json"));
+  auto b = loadAbsolute(writeManifest(m, "bundle_nogen.json"));
   REQUIRE(b.ok());
   CHECK_FALSE(b->hasGenerator());
   LmaFeatureVector out{};

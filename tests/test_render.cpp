@@ -6,6 +6,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <eemc/bvh.hpp>
 #include <eemc/sample_motion.hpp>
 
 #include "png_test_decode.hpp"
@@ -172,6 +173,40 @@ TEST_CASE("Contact sheet: one row per clip, a figure in every cell, side view, f
   for (int y = top + o.cellHeight; y < top + 2 * o.cellHeight; ++y)
     for (int x = labelW; x < img.width(); ++x) ghost += img.at(x, y) == kGhostColours.centre;
   CHECK(ghost < 50);
+}
+
+namespace {
+// Height in pixels of the figure drawn in the first cell of row r.
+int figureHeight(const Image& img, const SheetOptions& o, int rows, int r) {
+  const int labelW = img.width() - o.frames * o.cellWidth;
+  const int top = img.height() - 22 - rows * o.cellHeight;
+  const FigureColours& c = r == 0 ? kBaselineColours : kEditColours;
+  int minY = 1 << 30, maxY = -1;
+  for (int y = top + r * o.cellHeight + 2; y < top + (r + 1) * o.cellHeight; ++y)
+    for (int x = labelW; x < labelW + o.cellWidth; ++x) {
+      const Rgb p = img.at(x, y);
+      if (p == c.far || p == c.centre || p == c.nearSide) minY = std::min(minY, y), maxY = std::max(maxY, y);
+    }
+  return maxY - minY;
+}
+}  // namespace
+
+TEST_CASE("Contact sheet: a clip of a very different size does not shrink the others", "[render][sheet]") {
+  const BvhClip walk = makeSampleWalk({.seconds = 1.0});
+  BvhReadOptions asMetres;  // the centimetre file read as metres: a 100x giant
+  asMetres.metresPerFileUnit = 1.0;
+  const BvhClip giant = readBvhString(writeBvhString(walk), "giant.bvh", asMetres).value();
+  SheetOptions o;
+  o.frames = 1;
+  const SheetClip pair[] = {{&walk, "walk"}, {&walk, "same"}};
+  const SheetClip mixed[] = {{&walk, "walk"}, {&giant, "giant"}};
+  auto a = renderContactSheet(pair, o), b = renderContactSheet(mixed, o);
+  REQUIRE(a.ok());
+  REQUIRE(b.ok());
+  const int normal = figureHeight(*a, o, 2, 0);
+  CHECK(normal > 150);
+  CHECK(std::abs(figureHeight(*b, o, 2, 0) - normal) <= 1);
+  CHECK(std::abs(figureHeight(*b, o, 2, 1) - normal) <= 3);  // drawn at its own scale, about as tall
 }
 
 TEST_CASE("Contact sheet: bad requests fail with a message", "[render][sheet][errors]") {

@@ -7,6 +7,7 @@
 
 #include <eemc/heading_frame.hpp>
 #include <eemc/pose.hpp>
+#include <eemc/role_track.hpp>
 #include <eemc/sample_motion.hpp>
 #include <eemc/skeleton.hpp>
 #include <eemc/skeleton_traits.hpp>
@@ -103,6 +104,12 @@ TEST_CASE("Skeleton: missing roles are listed; an explicit map fixes them", "[sk
   auto m = mapRolesAutomatically(names);
   REQUIRE_FALSE(m.ok());
   CHECK_THAT(m.error().message, Catch::Contains("roles not found: pelvis, l_wrist, r_wrist"));
+  // A rig without legs names exactly the six leg roles, not all fifteen.
+  const std::vector<std::string> noLegs = {"Hips", "Spine", "Chest", "Neck", "Head", "Shoulder_L", "UpperArm_L", "LowerArm_L", "Hand_L",
+                                           "Shoulder_R", "UpperArm_R", "LowerArm_R", "Hand_R"};
+  auto legless = mapRolesAutomatically(noLegs);
+  REQUIRE_FALSE(legless.ok());
+  CHECK_THAT(legless.error().message, Catch::EndsWith("roles not found: l_hip, r_hip, l_knee, r_knee, l_ankle, r_ankle"));
 
   std::vector<std::pair<std::string, std::string>> explicitMap;
   for (std::size_t r = 0; r < kRoleCount; ++r) explicitMap.emplace_back(std::string(kRoleNames[r]), names[r]);
@@ -176,8 +183,29 @@ TEST_CASE("Pose: validation names non-finite joints and size mismatches", "[skel
   CHECK(validatePose(clip.skeleton, p.translations, p.rotations).ok());
   p.rotations[3].x = std::nan("");
   CHECK_THAT(validatePose(clip.skeleton, p.translations, p.rotations).error().message, Catch::Contains("joint 3 rotation"));
+  p.rotations[3] = Quat(0, 0, 0, 0);
+  CHECK_THAT(validatePose(clip.skeleton, p.translations, p.rotations).error().message, Catch::Contains("joint 3 rotation is not a unit quaternion (norm 0"));
+  p.rotations[3] = Quat(1, 0, 0, 0);
+  p.translations[2].y = -2e7;
+  CHECK_THAT(validatePose(clip.skeleton, p.translations, p.rotations).error().message, Catch::Contains("joint 2 translation is beyond 1e7"));
   p.rotations.pop_back();
   CHECK_THAT(validatePose(clip.skeleton, p.translations, p.rotations).error().message, Catch::Contains("skeleton has 21 joints"));
+}
+
+TEST_CASE("Body scale: a zero and an overflowing leg are told apart", "[skeleton][errors]") {
+  const BvhClip clip = makeSampleWalk();
+  std::vector<JointDesc> joints;
+  for (int j = 0; j < clip.skeleton.jointCount(); ++j) joints.push_back(clip.skeleton.joint(j));
+  double L = 0.0;
+  REQUIRE(checkBodyScale(clip.skeleton, L).ok());
+  auto withLegBones = [&](double length) {  // thighs and shins
+    std::vector<JointDesc> changed = joints;
+    for (auto& j : changed)
+      if (j.name == "LowerLeg_L" || j.name == "LowerLeg_R" || j.name == "Foot_L" || j.name == "Foot_R") j.restOffset = Vec3(0.0, -length, 0.0);
+    return Skeleton::create(changed).value();
+  };
+  CHECK_THAT(checkBodyScale(withLegBones(0.0), L).error().message, Catch::Contains("is zero"));
+  CHECK_THAT(checkBodyScale(withLegBones(1e308), L).error().message, Catch::Contains("is not finite"));
 }
 
 TEST_CASE("Canonical frame: conversions are proper rotations and invert", "[skeleton]") {

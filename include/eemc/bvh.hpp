@@ -2,6 +2,7 @@
 // BVH motion clips: reading, writing, and conversion between channel values and poses.
 // Skeletons are stored in metres (file units are converted on load and restored on write);
 // channel values are kept exactly as read, so an unedited clip writes back unchanged.
+#include <cstddef>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -14,10 +15,18 @@
 namespace eemc {
 
 struct BvhReadOptions {
-  // Metres per file unit. Unset: detected from the leg length (above 5 units means centimetres,
-  // otherwise metres). Bandai-Namco, CMU and most mocap exports are in centimetres.
+  // Metres per file unit (0.01 for centimetres, 0.0254 for inches; parseLengthUnit reads names). Unset:
+  // detected from the leg length (hip to ankle), trying centimetres, metres, inches, millimetres and feet
+  // in that order, first for an adult's leg (0.6-1.25 m), then for anyone's (0.4-1.6 m); a clip none of
+  // them fits is an error that asks for the units. A child's leg of 24-49 units reads as inches: give
+  // the units for such clips.
   std::optional<double> metresPerFileUnit;
+  // Larger inputs are refused before they are parsed (a 20-minute 120 fps capture is about 250 MiB).
+  std::size_t maxBytes = std::size_t{256} << 20;
 };
+
+// "m", "cm", "mm", "in", "ft" or a positive number of metres per unit; nullopt for anything else.
+std::optional<double> parseLengthUnit(std::string_view text);
 
 class BvhClip {
  public:
@@ -46,8 +55,13 @@ class BvhClip {
 Result<BvhClip> readBvhString(std::string_view text, const std::string& sourceName, const BvhReadOptions& options = {});
 Result<BvhClip> readBvhFile(const std::string& path, const BvhReadOptions& options = {});
 std::string writeBvhString(const BvhClip& clip);
-// Writes to a temporary file beside `path` and renames it into place: never a partial file.
+// Writes to a temporary file beside `path` and renames it into place: never a partial file. Symbolic
+// links are followed, an existing file keeps its permissions, FIFOs and devices are written directly.
 Status writeBvhFile(const std::string& path, const BvhClip& clip);
+// The same for any contents (every file the library and the CLI write goes through it).
+Status writeFileAtomically(const std::string& path, std::string_view contents);
+// Async-signal-safe: removes the temporary file of a write in flight, for SIGINT/SIGTERM handlers.
+void removePendingTemporaryFile() noexcept;
 
 }  // namespace eemc
 

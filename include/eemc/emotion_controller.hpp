@@ -95,6 +95,8 @@ class EmotionController {
     return EmotionController(skeleton, std::move(models), settings, std::make_shared<const BodyIkSolver<S>>(std::move(ik).value()),
                              std::make_shared<const ExpressionRig<S>>(std::move(rig).value()), *extractor);
   }
+  // The controller keeps a pointer to the skeleton: a temporary would dangle, so it does not compile.
+  static Result<EmotionController> create(const S&& skeleton, std::shared_ptr<const ModelBundle> models, ControllerSettings settings = {}) = delete;
 
   // Each field in its range; the error names the first that is not.
   static Status validate(const ControllerSettings& s) {
@@ -127,7 +129,8 @@ class EmotionController {
 
   // One frame. `translations`/`rotations` are the baseline pose (local, skeleton units); the edited
   // pose is written to the out spans (which may alias the inputs). On bad input (NaN, wrong size,
-  // dt <= 0) nothing changes, the last good edited pose is written, and the error says why.
+  // dt outside [1e-5, 1/6] s, a rotation off unit length) nothing changes, the last good edited pose is
+  // written, and the error says why.
   Status update(std::span<const Vec3> translations, std::span<const Quat> rotations, double dt,
                 std::span<Vec3> outTranslations, std::span<Quat> outRotations) {
     const int n = SkeletonTraits<S>::jointCount(*skeleton_);
@@ -141,8 +144,8 @@ class EmotionController {
       return Status(std::move(e));
     };
     if (auto st = validatePose(*skeleton_, translations, rotations); !st) return rejectWithLastGood(st.error());
-    if (haveGood_ && !(dt > 0.0 && dt <= kLmaMaxStep))
-      return rejectWithLastGood(makeError(ErrorCode::kInvalidArgument, "EmotionController::update: dt must be in (0, 1/6] s, got " + std::to_string(dt)));
+    if (haveGood_ && !(dt >= kLmaMinStep && dt <= kLmaMaxStep))
+      return rejectWithLastGood(makeError(ErrorCode::kInvalidArgument, "EmotionController::update: dt must be in [1e-5, 1/6] s, got " + std::to_string(dt)));
     const double step = haveGood_ ? dt : 0.0;
 
     std::copy(translations.begin(), translations.end(), edited_.translations.begin());

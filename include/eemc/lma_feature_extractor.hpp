@@ -8,9 +8,11 @@
 //
 // Time convention
 //   * The first push after construction or reset() is the sample at t = 0; its dt is ignored.
-//   * Every later push is at t = t_prev + dt; dt must be finite, > 0 and ≤ kLmaMaxStep (1/6 s,
-//     one keyframe interval: a longer step means the caller lost frames, and a window would hold
-//     no motion detail). Anything else is an kInvalidArgument error.
+//   * Every later push is at t = t_prev + dt; dt must be finite, ≥ kLmaMinStep (10 µs: below it
+//     velocities and jerks lose all meaning and can overflow) and ≤ kLmaMaxStep (1/6 s, one keyframe
+//     interval: a longer step means the caller lost frames, and a window would hold no motion
+//     detail). Positions must be finite and within kLmaMaxRoleDistance body scales of the origin.
+//     Anything else is an kInvalidArgument error, so every feature of every keyframe is finite.
 //   * Boundaries are b_w = w/6 s, w = 1, 2, ... (computed from w, never accumulated, so they do not
 //     drift). Window w closes at the first sample with t ≥ b_w − dt/2 (the sample nearest to b_w,
 //     dt being that sample's own step). If that sample also satisfies later boundaries (possible
@@ -44,6 +46,8 @@ namespace eemc {
 
 inline constexpr double kLmaKeyframeInterval = 1.0 / 6.0;  // seconds of motion time per window
 inline constexpr double kLmaMaxStep = kLmaKeyframeInterval;  // largest accepted dt
+inline constexpr double kLmaMinStep = 1e-5;                  // smallest accepted dt
+inline constexpr double kLmaMaxRoleDistance = 1e6;           // body scales from the origin
 
 // One completed window.
 struct LmaKeyframe {
@@ -157,11 +161,15 @@ class LmaFeatureExtractor {
       if (!isFinite(positions[r]))
         return makeError(ErrorCode::kInvalidArgument,
                          "LMA extractor: role " + std::string(kRoleNames[r]) + " position is not finite");
+      const Vec3& p = positions[r];
+      if (!(std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z)}) * invL_ <= kLmaMaxRoleDistance))
+        return makeError(ErrorCode::kInvalidArgument,
+                         "LMA extractor: role " + std::string(kRoleNames[r]) + " position is more than 1e6 body scales from the origin");
     }
     const bool first = sampleCount_ == 0;
-    if (!first && !(dt > 0.0 && dt <= kLmaMaxStep))  // also rejects NaN
+    if (!first && !(dt >= kLmaMinStep && dt <= kLmaMaxStep))  // also rejects NaN
       return makeError(ErrorCode::kInvalidArgument,
-                       "LMA extractor: dt must be in (0, 1/6] s, got " + std::to_string(dt));
+                       "LMA extractor: dt must be in [1e-5, 1/6] s, got " + std::to_string(dt));
     // From here on nothing can fail, so the state changes only for accepted samples.
 
     HeadingFrame heading;
@@ -283,6 +291,10 @@ inline Result<std::vector<LmaKeyframe>> extractLmaFeatures(std::span<const PerRo
     if (!r) return makeError(r.error().code, "frame " + std::to_string(f) + ": " + r.error().message);
     if (r.value()) out.push_back(extractor->keyframe());
   }
+  if (out.empty())
+    return makeError(ErrorCode::kInvalidArgument, "the clip (" + std::to_string(frames.size()) + " frames, " +
+                                                      std::to_string(frames.empty() ? 0.0 : (frames.size() - 1) * frameTime) +
+                                                      " s) is shorter than one feature window (1/6 s)");
   return out;
 }
 

@@ -36,6 +36,11 @@ struct BundleProvenance {
   std::vector<std::pair<std::string, double>> metrics;
 };
 
+struct ModelBundleLoadOptions {
+  // The manifest's files must lie in its directory unless this is set (absolute paths, "..").
+  bool allowPathsOutsideBundle = false;
+};
+
 class ModelBundle {
  public:
   static constexpr int kFormatVersion = 1;
@@ -46,7 +51,7 @@ class ModelBundle {
     std::vector<double> latent, standardised;
   };
 
-  static Result<ModelBundle> load(const std::filesystem::path& manifestPath);
+  static Result<ModelBundle> load(const std::filesystem::path& manifestPath, const ModelBundleLoadOptions& options = {});
 
   const FeatureStandardiser& standardiser() const noexcept { return standardiser_; }
   // axis 0 = pleasure, 1 = arousal, 2 = dominance.

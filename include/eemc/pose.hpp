@@ -2,7 +2,9 @@
 // A pose is one local translation and one local rotation per joint (translations[0] is the root
 // translation; for other joints it is the rest offset unless the motion animates it). Forward
 // kinematics writes world transforms into caller-provided spans and never allocates.
+#include <algorithm>
 #include <cassert>
+#include <cmath>
 #include <span>
 #include <vector>
 
@@ -32,7 +34,14 @@ Pose restPose(const S& skeleton) {
   return p;
 }
 
-// Checks that a pose fits the skeleton and holds only finite numbers; names the first bad joint.
+// Rotations further than this from unit length are refused rather than silently normalised: they come
+// from a bug upstream (float drift after many products stays near 1e-6).
+inline constexpr double kQuaternionNormTolerance = 1e-3;
+// 100 km in centimetres: beyond it a translation is garbage, and squared distances would overflow.
+inline constexpr double kMaxPoseTranslation = 1e7;
+
+// Checks that a pose fits the skeleton and holds finite translations within kMaxPoseTranslation and
+// unit rotations (within kQuaternionNormTolerance); names the first bad joint.
 template <HumanoidSkeleton S>
 Status validatePose(const S& skeleton, std::span<const Vec3> translations, std::span<const Quat> rotations) {
   const int n = SkeletonTraits<S>::jointCount(skeleton);
@@ -41,8 +50,16 @@ Status validatePose(const S& skeleton, std::span<const Vec3> translations, std::
                                                       std::to_string(translations.size()) + " translations; skeleton has " +
                                                       std::to_string(n) + " joints");
   for (int j = 0; j < n; ++j) {
-    if (!isFinite(translations[j])) return makeError(ErrorCode::kInvalidArgument, "pose: joint " + std::to_string(j) + " translation is not finite");
-    if (!isFinite(rotations[j])) return makeError(ErrorCode::kInvalidArgument, "pose: joint " + std::to_string(j) + " rotation is not finite");
+    const Vec3& t = translations[j];
+    const Quat& q = rotations[j];
+    if (!isFinite(t)) return makeError(ErrorCode::kInvalidArgument, "pose: joint " + std::to_string(j) + " translation is not finite");
+    if (!isFinite(q)) return makeError(ErrorCode::kInvalidArgument, "pose: joint " + std::to_string(j) + " rotation is not finite");
+    if (!(std::max({std::abs(t.x), std::abs(t.y), std::abs(t.z)}) <= kMaxPoseTranslation))
+      return makeError(ErrorCode::kInvalidArgument, "pose: joint " + std::to_string(j) + " translation is beyond 1e7 skeleton units");
+    const double norm2 = double(q.w) * q.w + double(q.x) * q.x + double(q.y) * q.y + double(q.z) * q.z;
+    if (!(std::abs(norm2 - 1.0) <= 2.0 * kQuaternionNormTolerance))
+      return makeError(ErrorCode::kInvalidArgument, "pose: joint " + std::to_string(j) + " rotation is not a unit quaternion (norm " +
+                                                        std::to_string(std::sqrt(norm2)) + ")");
   }
   return {};
 }

@@ -18,7 +18,9 @@ struct RoleTrack {
 template <HumanoidSkeleton S>
 Status checkBodyScale(const S& skeleton, double& L) {
   L = bodyScaleOf(skeleton);
-  if (!(L > 1e-6) || !std::isfinite(L))
+  if (!std::isfinite(L))
+    return makeError(ErrorCode::kValidationError, "skeleton: leg length (body scale L) is not finite; a rest offset of the legs overflows");
+  if (!(L > 1e-6))
     return makeError(ErrorCode::kValidationError, "skeleton: leg length (body scale L) is zero; hips, knees and ankles coincide in the rest pose");
   return {};
 }

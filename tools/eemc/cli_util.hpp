@@ -1,5 +1,8 @@
 #pragma once
 // Small helpers shared by the subcommands: argument scanning and one-line errors.
+#include <cerrno>
+#include <cctype>
+#include <cmath>
 #include <cstdio>
 #include <algorithm>
 #include <cstdlib>
@@ -11,6 +14,7 @@
 #include <string_view>
 #include <vector>
 
+#include <eemc/bvh.hpp>
 #include <eemc/emotion_labels.hpp>
 #include <eemc/model_bundle.hpp>
 #include <eemc/pad.hpp>
@@ -22,13 +26,14 @@ namespace eemc::cli {
 inline constexpr int kExitData = 1;
 inline constexpr int kExitUsage = 2;
 
+// Messages may quote file contents and arguments: control characters are escaped before printing.
 inline int fail(const Error& error) {
-  std::fprintf(stderr, "eemc: error: %s\n", error.message.c_str());
+  std::fprintf(stderr, "eemc: error: %s\n", escapeControlCharacters(error.message).c_str());
   return kExitData;
 }
 
 inline int usageError(const std::string& message) {
-  std::fprintf(stderr, "eemc: usage error: %s (see 'eemc --help')\n", message.c_str());
+  std::fprintf(stderr, "eemc: usage error: %s (see 'eemc --help')\n", escapeControlCharacters(message).c_str());
   return kExitUsage;
 }
 
@@ -49,23 +54,27 @@ struct Args {
   }
 };
 
+// Accepted by every command that reads BVH files (see parseBvhReadOptions).
+inline constexpr std::string_view kBvhReadOptionNames[] = {"--units", "--max-bvh-mb"};
+enum class ReadsBvh { kNo, kYes };
+
 // valueOptions lists the options that consume the next argument (e.g. "-o", "--models");
-// knownSwitches the ones that do not. Anything else starting with '-' is an error.
+// knownSwitches the ones that do not; a command that reads BVH also takes kBvhReadOptionNames.
+// Anything else starting with '-' is an error.
 inline Args parseArgs(int argc, char** argv, std::initializer_list<std::string_view> valueOptions,
-                      std::initializer_list<std::string_view> knownSwitches) {
+                      std::initializer_list<std::string_view> knownSwitches, ReadsBvh readsBvh = ReadsBvh::kNo) {
   Args args;
   for (int i = 1; i < argc; ++i) {
     std::string_view a = argv[i];
     bool isOption = a.size() > 1 && a[0] == '-' && !(a.size() > 1 && (std::isdigit(static_cast<unsigned char>(a[1])) || a[1] == '.'));
     if (!isOption) { args.positional.emplace_back(a); continue; }
     bool matched = false;
-    for (auto v : valueOptions) {
-      if (a == v) {
-        if (i + 1 >= argc) { args.error = "option " + std::string(a) + " needs a value"; return args; }
-        args.options.emplace_back(std::string(a), argv[++i]);
-        matched = true;
-        break;
-      }
+    const bool bvhOption = readsBvh == ReadsBvh::kYes && std::find(std::begin(kBvhReadOptionNames), std::end(kBvhReadOptionNames), a) != std::end(kBvhReadOptionNames);
+    const bool takesValue = bvhOption || std::find(valueOptions.begin(), valueOptions.end(), a) != valueOptions.end();
+    if (takesValue) {
+      if (i + 1 >= argc) { args.error = "option " + std::string(a) + " needs a value"; return args; }
+      args.options.emplace_back(std::string(a), argv[++i]);
+      matched = true;
     }
     if (matched) continue;
     for (auto s : knownSwitches) {
@@ -100,27 +109,68 @@ inline bool parseOnOffOption(const Args& args, std::string_view name, bool& valu
 // A whole decimal number in [-1e6, 1e6] and nothing else; false otherwise.
 inline bool parseInt(const std::string& s, int& v) {
   char* end = nullptr;
+  errno = 0;
   const long x = std::strtol(s.c_str(), &end, 10);
-  if (end == s.c_str() || *end != '\0' || x < -1000000 || x > 1000000) return false;
+  if (end == s.c_str() || *end != '\0' || errno == ERANGE || x < -1000000 || x > 1000000) return false;
   v = static_cast<int>(x);
   return true;
 }
 
+// A finite decimal number and nothing else (no trailing characters, no inf or nan); false otherwise.
+inline bool parseNumber(const std::string& s, double& v) {
+  char* end = nullptr;
+  const double x = std::strtod(s.c_str(), &end);
+  if (s.empty() || end == s.c_str() || *end != '\0' || !std::isfinite(x) || std::isspace(static_cast<unsigned char>(s[0]))) return false;
+  v = x;
+  return true;
+}
+
+// Option `name` as a number in [lo, hi] into `value` (unchanged when absent); a usage message, or empty.
+inline std::string parseNumberOption(const Args& args, std::string_view name, double lo, double hi, double& value) {
+  const auto text = args.get(name);
+  if (!text) return {};
+  double v = 0.0;
+  if (!parseNumber(*text, v) || !(v >= lo && v <= hi)) {
+    std::ostringstream m;
+    m << name << " must be a number in [" << lo << ", " << hi << "], got '" << *text << "'";
+    return m.str();
+  }
+  value = v;
+  return {};
+}
+inline std::string parseIntOption(const Args& args, std::string_view name, int lo, int hi, int& value) {
+  const auto text = args.get(name);
+  if (!text) return {};
+  int v = 0;
+  if (!parseInt(*text, v) || v < lo || v > hi)
+    return std::string(name) + " must be a whole number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got '" + *text + "'";
+  value = v;
+  return {};
+}
+
+// --units m|cm|mm|in|ft|METRES_PER_UNIT and --max-bvh-mb N into `options`; the problem, or empty.
+inline std::string parseBvhReadOptions(const Args& args, BvhReadOptions& options) {
+  if (auto u = args.get("--units")) {
+    options.metresPerFileUnit = parseLengthUnit(*u);
+    if (!options.metresPerFileUnit) return "--units must be m, cm, mm, in, ft or a positive number of metres per file unit";
+  }
+  int mb = static_cast<int>(options.maxBytes >> 20);
+  if (auto e = parseIntOption(args, "--max-bvh-mb", 1, 65536, mb); !e.empty()) return e;
+  options.maxBytes = static_cast<std::size_t>(mb) << 20;
+  return {};
+}
+
 // "P,A,D": exactly three comma-separated numbers (range checks are the caller's).
 inline bool parsePadList(const std::string& text, Pad& pad) {
-  std::stringstream ss(text);
-  std::string part;
-  float v[3];
-  int n = 0;
-  while (std::getline(ss, part, ',')) {
-    if (n == 3) return false;
-    char* end = nullptr;
-    v[n] = std::strtof(part.c_str(), &end);
-    if (end == part.c_str() || *end != '\0') return false;
-    ++n;
+  double v[3];
+  std::size_t start = 0;
+  for (int n = 0; n < 3; ++n) {
+    const std::size_t comma = text.find(',', start);
+    if ((n < 2) != (comma != std::string::npos)) return false;  // two commas, none trailing
+    if (!parseNumber(text.substr(start, comma == std::string::npos ? std::string::npos : comma - start), v[n])) return false;
+    start = comma + 1;
   }
-  if (n != 3) return false;
-  pad = {v[0], v[1], v[2]};
+  pad = {static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2])};
   return true;
 }
 

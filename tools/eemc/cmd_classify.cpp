@@ -18,13 +18,15 @@
 namespace eemc::cli {
 
 int runClassify(int argc, char** argv) {
-  Args args = parseArgs(argc, argv, {"--models"}, {"--json"});
+  Args args = parseArgs(argc, argv, {"--models"}, {"--json"}, ReadsBvh::kYes);
   if (!args.error.empty()) return usageError(args.error);
   if (args.positional.size() != 1) return usageError("classify takes exactly one BVH file");
+  BvhReadOptions readOptions;
+  if (auto e = parseBvhReadOptions(args, readOptions); !e.empty()) return usageError(e);
   auto bundle = ModelBundle::load(modelBundlePath(args.get("--models")));
   if (!bundle) return fail(bundle.error());
   const std::string& path = args.positional[0];
-  auto clip = readBvhFile(path);
+  auto clip = readBvhFile(path, readOptions);
   if (!clip) return fail(clip.error());
   auto keyframes = extractClipFeatures(*clip);
   if (!keyframes) return fail(Error{keyframes.error().code, path + ": " + keyframes.error().message});

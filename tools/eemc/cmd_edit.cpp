@@ -20,7 +20,7 @@ nlohmann::json padJson(const Pad& p) { return {p.p, p.a, p.d}; }
 }  // namespace
 
 int runEdit(int argc, char** argv) {
-  Args args = parseArgs(argc, argv, {"--emotion", "--pad", "-o", "--intensity", "--models", "--generator", "--effort", "--expression", "--tempo"}, {"--json"});
+  Args args = parseArgs(argc, argv, {"--emotion", "--pad", "-o", "--intensity", "--models", "--generator", "--effort", "--expression", "--tempo"}, {"--json"}, ReadsBvh::kYes);
   if (!args.error.empty()) return usageError(args.error);
   if (args.positional.size() != 1) return usageError("edit takes exactly one input BVH file");
   const auto out = args.get("-o");
@@ -31,12 +31,9 @@ int runEdit(int argc, char** argv) {
   const Pad target = *request.pad;
   const std::string& targetName = request.name;
   ControllerSettings settings;
-  if (auto s = args.get("--intensity")) {
-    char* end = nullptr;
-    settings.intensity = std::strtod(s->c_str(), &end);
-    if (end == s->c_str() || *end != '\0' || !(settings.intensity >= 0.0 && settings.intensity <= 1.0))
-      return usageError("--intensity must be a number in [0, 1]");
-  }
+  if (auto e = parseNumberOption(args, "--intensity", 0.0, 1.0, settings.intensity); !e.empty()) return usageError(e);
+  BvhReadOptions readOptions;
+  if (auto e = parseBvhReadOptions(args, readOptions); !e.empty()) return usageError(e);
   if (!parseGeneratorOption(args, settings.generator)) return usageError("--generator must be ae or direct");
   if (!parseOnOffOption(args, "--effort", settings.effort)) return usageError("--effort must be on or off");
   if (!parseOnOffOption(args, "--expression", settings.expression)) return usageError("--expression must be on or off");
@@ -46,7 +43,7 @@ int runEdit(int argc, char** argv) {
   auto bundle = ModelBundle::load(modelBundlePath(args.get("--models")));
   if (!bundle) return fail(bundle.error());
   const std::string& in = args.positional[0];
-  auto clip = readBvhFile(in);
+  auto clip = readBvhFile(in, readOptions);
   if (!clip) return fail(clip.error());
   auto restyled = restyleClip(*clip, std::make_shared<const ModelBundle>(std::move(bundle).value()), target, settings);
   if (!restyled) return fail(Error{restyled.error().code, in + ": " + restyled.error().message});

@@ -39,10 +39,10 @@ std::string configurationTitle(const ControllerSettings& s) {
 }
 
 Result<std::string> evaluateConfiguration(const std::vector<std::string>& walks, const std::shared_ptr<const ModelBundle>& models,
-                                          const ControllerSettings& settings) {
+                                          const ControllerSettings& settings, const BvhReadOptions& readOptions) {
   std::map<std::string, Row> rows;
   for (const std::string& path : walks) {
-    auto clip = readBvhFile(path);
+    auto clip = readBvhFile(path, readOptions);
     if (!clip) return clip.error();
     for (const char* name : kTestEmotions) {
       const EmotionPreset preset = *findEmotionPreset(name);
@@ -120,17 +120,14 @@ Result<std::string> evaluateConfiguration(const std::vector<std::string>& walks,
 }  // namespace
 
 int runEvaluateEdits(int argc, char** argv) {
-  Args args = parseArgs(argc, argv, {"--data", "--models", "--generator", "--effort", "--expression", "--only", "--rules-with-expression", "--expression-target", "-o"}, {});
+  Args args = parseArgs(argc, argv, {"--data", "--models", "--generator", "--effort", "--expression", "--only", "--rules-with-expression", "--expression-target", "-o"}, {}, ReadsBvh::kYes);
   if (!args.error.empty()) return usageError(args.error);
   ControllerSettings settings;
   if (!parseGeneratorOption(args, settings.generator)) return usageError("--generator must be ae or direct");
   if (!parseOnOffOption(args, "--effort", settings.effort)) return usageError("--effort must be on or off");
-  if (auto r = args.get("--rules-with-expression")) {
-    char* end = nullptr;
-    const double v = std::strtod(r->c_str(), &end);
-    if (end == r->c_str() || *end != '\0' || !(v >= 0.0 && v <= 1.0)) return usageError("--rules-with-expression must be a number in [0, 1]");
-    settings.rulesWithExpression = v;
-  }
+  if (auto e = parseNumberOption(args, "--rules-with-expression", 0.0, 1.0, settings.rulesWithExpression); !e.empty()) return usageError(e);
+  BvhReadOptions readOptions;
+  if (auto e = parseBvhReadOptions(args, readOptions); !e.empty()) return usageError(e);
   auto loaded = loadSharedModels(args);
   if (!loaded) return fail(loaded.error());
   const std::shared_ptr<const ModelBundle> models = std::move(loaded).value();
@@ -170,7 +167,7 @@ int runEvaluateEdits(int argc, char** argv) {
           settings.generator = mode;
           settings.effort = effort;
           settings.expression = expression;
-          auto section = evaluateConfiguration(walks, models, settings);
+          auto section = evaluateConfiguration(walks, models, settings, readOptions);
           if (!section) return fail(section.error());
           md << *section;
         }

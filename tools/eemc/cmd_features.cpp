@@ -10,11 +10,13 @@
 namespace eemc::cli {
 
 int runFeatures(int argc, char** argv) {
-  Args args = parseArgs(argc, argv, {"-o", "--output"}, {});
+  Args args = parseArgs(argc, argv, {"-o", "--output"}, {}, ReadsBvh::kYes);
   if (!args.error.empty()) return usageError(args.error);
   if (args.positional.size() != 1) return usageError("features takes exactly one BVH file");
+  BvhReadOptions readOptions;
+  if (auto e = parseBvhReadOptions(args, readOptions); !e.empty()) return usageError(e);
   const std::string& path = args.positional[0];
-  auto clip = readBvhFile(path);
+  auto clip = readBvhFile(path, readOptions);
   if (!clip) return fail(clip.error());
   auto keys = extractClipFeatures(*clip);
   // Reader errors already name the file; extraction errors (roles, frames) do not.

@@ -12,11 +12,13 @@
 namespace eemc::cli {
 
 int runInfo(int argc, char** argv) {
-  Args args = parseArgs(argc, argv, {}, {"--json"});
+  Args args = parseArgs(argc, argv, {}, {"--json"}, ReadsBvh::kYes);
   if (!args.error.empty()) return usageError(args.error);
   if (args.positional.size() != 1) return usageError("info takes exactly one BVH file");
+  BvhReadOptions readOptions;
+  if (auto e = parseBvhReadOptions(args, readOptions); !e.empty()) return usageError(e);
   const std::string& path = args.positional[0];
-  auto clip = readBvhFile(path);
+  auto clip = readBvhFile(path, readOptions);
   if (!clip) return fail(clip.error());
   const Skeleton& s = clip->skeleton;
 
@@ -51,12 +53,12 @@ int runInfo(int argc, char** argv) {
     return 0;
   }
 
-  std::printf("file:        %s\n", path.c_str());
+  std::printf("file:        %s\n", escapeControlCharacters(path).c_str());
   std::printf("joints:      %d (%d channels)\n", s.jointCount(), s.channelCount());
   for (int i = 0; i < s.jointCount(); ++i) {
     int depth = 0;
     for (int p = s.parent(i); p >= 0; p = s.parent(p)) ++depth;
-    std::printf("  %*s%s\n", 2 * depth, "", s.jointName(i).c_str());
+    std::printf("  %*s%s\n", 2 * depth, "", escapeControlCharacters(s.jointName(i)).c_str());
   }
   std::printf("frames:      %d\n", clip->frameCount);
   std::printf("frame time:  %.7g s (%.3g fps), duration %.3f s\n", clip->frameTime, 1.0 / clip->frameTime, clip->duration());
@@ -64,9 +66,9 @@ int runInfo(int argc, char** argv) {
   if (s.hasRoles()) {
     std::printf("roles:       all 15 found (%s names)\n", s.roleConvention().c_str());
     for (std::size_t r = 0; r < kRoleCount; ++r)
-      std::printf("  %-10s = %s\n", std::string(kRoleNames[r]).c_str(), s.jointName(s.roleJoint(static_cast<Role>(r))).c_str());
+      std::printf("  %-10s = %s\n", std::string(kRoleNames[r]).c_str(), escapeControlCharacters(s.jointName(s.roleJoint(static_cast<Role>(r)))).c_str());
   } else {
-    std::printf("roles:       %s\n", roleProblem.c_str());
+    std::printf("roles:       %s\n", escapeControlCharacters(roleProblem).c_str());
   }
   if (roleProblem.empty()) std::printf("body scale:  L = %.4f m\n", L);
   return 0;

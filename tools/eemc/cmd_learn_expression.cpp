@@ -51,11 +51,13 @@ std::string fitReport(const ExpressionFitReport& rep, const std::vector<std::str
 }  // namespace
 
 int runLearnExpression(int argc, char** argv) {
-  Args args = parseArgs(argc, argv, {"--data", "-o", "--report"}, {});
+  Args args = parseArgs(argc, argv, {"--data", "-o", "--report"}, {}, ReadsBvh::kYes);
   if (!args.error.empty()) return usageError(args.error);
   if (!args.positional.empty()) return usageError("learn-expression takes no positional arguments");
   const auto out = args.get("-o");
   if (!out) return usageError("learn-expression needs -o OUT.json");
+  BvhReadOptions readOptions;
+  if (auto e = parseBvhReadOptions(args, readOptions); !e.empty()) return usageError(e);
   std::vector<std::string> notes;
   auto walks = loadLabelledWalks(args, notes);
   if (!walks) return fail(walks.error());

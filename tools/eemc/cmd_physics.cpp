@@ -32,14 +32,8 @@ int runEvaluatePhysics(int argc, char** argv) { return runPhysics(argc, argv); }
 
 namespace {
 
-bool parseSeconds(const Args& args, double& seconds) {
-  if (auto s = args.get("--seconds")) {
-    char* end = nullptr;
-    seconds = std::strtod(s->c_str(), &end);
-    if (end == s->c_str() || *end != '\0' || !(seconds > 0) || !std::isfinite(seconds) || seconds > 3600) return false;
-  }
-  return true;
-}
+// At least a few frames of simulation, at most an hour.
+std::string parseSeconds(const Args& args, double& seconds) { return parseNumberOption(args, "--seconds", 0.05, 3600.0, seconds); }
 
 nlohmann::json padJson(const Pad& p) { return {p.p, p.a, p.d}; }
 
@@ -64,7 +58,7 @@ nlohmann::json statsJson(const physics::PhysicsRunResult& r, double bodyWeight) 
 
 int runPhysics(int argc, char** argv) {
   Args args = parseArgs(argc, argv, {"--emotion", "--pad", "-o", "--seconds", "--models", "--policy", "--solver-iterations", "--gain-scale"},
-                        {"--json", "--compare", "--no-residual"});
+                        {"--json", "--compare", "--no-residual"}, ReadsBvh::kYes);
   if (!args.error.empty()) return usageError(args.error);
   if (args.positional.size() != 1) return usageError("physics takes exactly one input BVH file");
   const auto out = args.get("-o");
@@ -74,22 +68,18 @@ int runPhysics(int argc, char** argv) {
   const std::optional<Pad>& target = request.pad;
   const std::string& targetName = request.name;
   physics::PhysicsRunSettings settings;
-  if (!parseSeconds(args, settings.seconds)) return usageError("--seconds must be a number in (0, 3600]");
+  if (auto e = parseSeconds(args, settings.seconds); !e.empty()) return usageError(e);
   if (args.has("--no-residual")) settings.physics.residualRoot = false;
-  if (auto g = args.get("--gain-scale")) {
-    settings.physics.gainScale = std::strtod(g->c_str(), nullptr);
-    if (!(settings.physics.gainScale > 0 && settings.physics.gainScale <= 100)) return usageError("--gain-scale must be in (0, 100]");
-  }
-  if (auto it = args.get("--solver-iterations")) {
-    settings.physics.solverIterations = std::atoi(it->c_str());
-    if (settings.physics.solverIterations < 1 || settings.physics.solverIterations > 1000) return usageError("--solver-iterations must be in [1, 1000]");
-  }
+  if (auto e = parseNumberOption(args, "--gain-scale", 0.01, 100.0, settings.physics.gainScale); !e.empty()) return usageError(e);
+  if (auto e = parseIntOption(args, "--solver-iterations", 1, 1000, settings.physics.solverIterations); !e.empty()) return usageError(e);
+  BvhReadOptions readOptions;
+  if (auto e = parseBvhReadOptions(args, readOptions); !e.empty()) return usageError(e);
 
   auto loaded = loadSharedModels(args);
   if (!loaded) return fail(loaded.error());
   const std::shared_ptr<const ModelBundle> models = std::move(loaded).value();
   const std::string& in = args.positional[0];
-  auto clip = readBvhFile(in);
+  auto clip = readBvhFile(in, readOptions);
   if (!clip) return fail(clip.error());
 
   // The policy needs the humanoid (its dimensions) before it can be checked: build one to validate.
@@ -179,12 +169,15 @@ int runPhysics(int argc, char** argv) {
 }
 
 int runEvaluatePhysics(int argc, char** argv) {
-  Args args = parseArgs(argc, argv, {"--data", "--models", "--seconds", "-o", "--limit"}, {});
+  Args args = parseArgs(argc, argv, {"--data", "--models", "--seconds", "-o", "--limit"}, {}, ReadsBvh::kYes);
   if (!args.error.empty()) return usageError(args.error);
   physics::PhysicsRunSettings settings;
-  if (!parseSeconds(args, settings.seconds)) return usageError("--seconds must be a number in (0, 3600]");
-  std::size_t limit = 0;
-  if (auto l = args.get("--limit")) limit = static_cast<std::size_t>(std::max(0, std::atoi(l->c_str())));
+  if (auto e = parseSeconds(args, settings.seconds); !e.empty()) return usageError(e);
+  int limitArg = 0;
+  if (auto e = parseIntOption(args, "--limit", 0, 1000000, limitArg); !e.empty()) return usageError(e);
+  const auto limit = static_cast<std::size_t>(limitArg);
+  BvhReadOptions readOptions;
+  if (auto e = parseBvhReadOptions(args, readOptions); !e.empty()) return usageError(e);
   auto loaded = loadSharedModels(args);
   if (!loaded) return fail(loaded.error());
   const std::shared_ptr<const ModelBundle> models = std::move(loaded).value();
@@ -213,7 +206,7 @@ int runEvaluatePhysics(int argc, char** argv) {
   };
   double mass = 0;
   for (const std::string& path : walks) {
-    auto clip = readBvhFile(path);
+    auto clip = readBvhFile(path, readOptions);
     if (!clip) return fail(clip.error());
     const std::string name = std::filesystem::path(path).stem().string();
     auto base = physics::simulateClip(*clip, models, std::nullopt, settings);

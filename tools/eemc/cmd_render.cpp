@@ -17,11 +17,13 @@
 namespace eemc::cli {
 
 int runRender(int argc, char** argv) {
-  Args args = parseArgs(argc, argv, {"-o", "--frames", "--labels", "--cell", "--title", "--view"}, {"--ghost"});
+  Args args = parseArgs(argc, argv, {"-o", "--frames", "--labels", "--cell", "--title", "--view"}, {"--ghost"}, ReadsBvh::kYes);
   if (!args.error.empty()) return usageError(args.error);
   if (args.positional.empty()) return usageError("render needs at least one input BVH file");
   const auto out = args.get("-o");
   if (!out) return usageError("render needs -o OUT.png");
+  BvhReadOptions readOptions;
+  if (auto e = parseBvhReadOptions(args, readOptions); !e.empty()) return usageError(e);
   render::SheetOptions options;
   if (auto k = args.get("--frames")) {
     if (!parseInt(*k, options.frames) || options.frames < 1 || options.frames > render::kMaxSheetFrames)
@@ -61,7 +63,7 @@ int runRender(int argc, char** argv) {
   std::vector<BvhClip> clips;
   clips.reserve(args.positional.size());
   for (const auto& path : args.positional) {
-    auto clip = readBvhFile(path);
+    auto clip = readBvhFile(path, readOptions);
     if (!clip) return fail(clip.error());
     clips.push_back(std::move(clip).value());
   }

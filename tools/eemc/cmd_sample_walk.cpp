@@ -15,12 +15,7 @@ int runSampleWalk(int argc, char** argv) {
   auto out = args.get("-o");
   if (!out || !args.positional.empty()) return usageError("sample-walk needs -o OUT.bvh and no other arguments");
   SampleWalkOptions options;
-  if (auto s = args.get("--seconds")) {
-    char* end = nullptr;
-    options.seconds = std::strtod(s->c_str(), &end);
-    if (end == s->c_str() || *end != '\0' || !(options.seconds > 0.0) || options.seconds > 3600.0)
-      return usageError("--seconds must be a number in (0, 3600]");
-  }
+  if (auto e = parseNumberOption(args, "--seconds", 0.05, 3600.0, options.seconds); !e.empty()) return usageError(e);
   if (auto st = writeBvhFile(*out, makeSampleWalk(options)); !st) return fail(st.error());
   std::printf("wrote %s\n", out->c_str());
   return 0;

@@ -20,6 +20,8 @@ struct LabelledWalk {
 
 // Every walk (*_walk_*.bvh) whose style has a label; `notes` collects the clips left out and why.
 inline Result<std::vector<LabelledWalk>> loadLabelledWalks(const Args& args, std::vector<std::string>& notes) {
+  BvhReadOptions readOptions;
+  if (auto e = parseBvhReadOptions(args, readOptions); !e.empty()) return makeError(ErrorCode::kInvalidArgument, e);
   auto paths = findDataClips(args, "_walk_");
   if (!paths) return paths.error();
   std::vector<LabelledWalk> out;
@@ -34,7 +36,7 @@ inline Result<std::vector<LabelledWalk>> loadLabelledWalks(const Args& args, std
     auto label = labelOfStyle(name->style);
     if (!label) { ++unlabelled; continue; }
     w.label = *label;
-    auto clip = readBvhFile(p);
+    auto clip = readBvhFile(p, readOptions);
     if (!clip) return clip.error();
     auto stats = clipExpressionStats(*clip);
     if (!stats) {

@@ -3,7 +3,9 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
-#include <sstream>
+#include <cstdio>
+#include <unordered_set>
+#include <utility>
 
 #include <eemc/heading_frame.hpp>
 
@@ -55,7 +57,7 @@ class BvhLexer {
     }
     if (pos_ >= text_.size()) return false;
     while (pos_ < text_.size() && text_[pos_] != '\n') {
-      while (pos_ < text_.size() && (text_[pos_] == ' ' || text_[pos_] == '\t' || text_[pos_] == '\r')) ++pos_;
+      while (pos_ < text_.size() && text_[pos_] != '\n' && isSpace(text_[pos_])) ++pos_;  // \f and \v too, or this would spin
       const std::size_t start = pos_;
       while (pos_ < text_.size() && !isSpace(text_[pos_])) ++pos_;
       if (pos_ > start && !fn(text_.substr(start, pos_ - start))) return true;
@@ -64,7 +66,7 @@ class BvhLexer {
   }
 
   Error error(const std::string& what) const {
-    return makeError(ErrorCode::kParseError, source_ + ":" + std::to_string(line_) + ": " + what);
+    return makeError(ErrorCode::kParseError, escapeControlCharacters(source_ + ":" + std::to_string(line_) + ": " + what));
   }
 
  private:
@@ -119,7 +121,7 @@ class BvhParser {
     if (!iequals(head, "HIERARCHY")) return lex_.error("expected HIERARCHY, got '" + std::string(head.substr(0, 40)) + "'");
     auto root = lex_.next();
     if (!iequals(root, "ROOT")) return lex_.error("expected ROOT, got '" + std::string(root.substr(0, 40)) + "'");
-    if (auto st = parseJoint(-1); !st) return st.error();
+    if (auto st = parseHierarchy(); !st) return st.error();
     auto tok = lex_.next();
     if (iequals(tok, "ROOT")) return lex_.error("more than one ROOT hierarchy is not supported");
     if (tok.empty()) return lex_.error("missing MOTION section");
@@ -134,7 +136,8 @@ class BvhParser {
     auto ftTok = lex_.next();
     auto frameTime = parseFiniteNumber(ftTok);
     if (!frameTime) return lex_.error("frame time: " + describeBadNumber(ftTok));
-    if (!(*frameTime > 0.0)) return lex_.error("frame time must be positive, got " + std::string(ftTok));
+    if (!(*frameTime >= kMinFrameTime && *frameTime <= kMaxFrameTime))
+      return lex_.error("frame time must be between 1e-5 and 10 s, got " + std::string(ftTok.substr(0, 40)));
 
     // Everything but the channel values is known now: build and validate the skeleton first.
     double scale = 1.0;
@@ -142,7 +145,9 @@ class BvhParser {
       scale = *options.metresPerFileUnit;
       if (!(scale > 0.0) || !std::isfinite(scale)) return lex_.error("metres per file unit must be positive");
     } else {
-      scale = detectUnitScale();
+      auto detected = detectUnitScale();
+      if (!detected) return detected.error();
+      scale = *detected;
     }
     for (auto& j : joints_) {
       j.restOffset *= scale;
@@ -167,6 +172,10 @@ class BvhParser {
       const bool hadLine = lex_.forEachTokenOfNextLine([&](std::string_view t) {
         auto v = parseFiniteNumber(t);
         if (!v) { bad = lex_.error("frame " + std::to_string(f) + ": " + describeBadNumber(t)); return false; }
+        if (!(std::abs(*v) <= kMaxAbsValue)) {
+          bad = lex_.error("frame " + std::to_string(f) + ": value " + std::string(t.substr(0, 40)) + " is beyond +-1e7");
+          return false;
+        }
         if (got < channels) clip.values.push_back(*v);
         ++got;
         return true;
@@ -183,14 +192,15 @@ class BvhParser {
   }
 
  private:
-  // Leg length in file units decides: a human leg is under 5 m but over 5 cm.
-  double detectUnitScale() const {
+  // The leg (hip to ankle, summed over the chain) in file units decides: the first of the usual units
+  // that makes it an adult's leg wins, else the first that makes it anyone's. Skeletons without the leg
+  // roles use twice the longest bone.
+  Result<double> detectUnitScale() const {
     std::vector<std::string> names;
     for (const auto& j : joints_) names.push_back(j.name);
     auto roles = mapRolesAutomatically(names);
     double length = 0.0;
     if (roles) {
-      // Rest-pose distances: sum offsets along each chain from hip to ankle.
       auto chain = [&](Role from, Role to) {
         Vec3 d(0.0);
         for (int j = roles->joints[index(to)]; j >= 0 && j != roles->joints[index(from)]; j = joints_[j].parent) d += joints_[j].restOffset;
@@ -202,31 +212,62 @@ class BvhParser {
       for (const auto& j : joints_) length = std::max(length, glm::length(j.restOffset));
       length *= 2.0;  // longest bone is roughly half a leg
     }
-    return length > 5.0 ? 0.01 : 1.0;
+    struct Unit { const char* name; double metres; };
+    static constexpr Unit kUnits[] = {{"centimetres", 0.01}, {"metres", 1.0}, {"inches", 0.0254}, {"millimetres", 0.001}, {"feet", 0.3048}};
+    // An adult leg first (so 32 units is 32 inches, not a toddler's 32 cm), then anyone's.
+    for (const auto& [lo, hi] : {std::pair{kMinAdultLegMetres, kMaxAdultLegMetres}, std::pair{kMinLegMetres, kMaxLegMetres}})
+      for (const Unit& u : kUnits)
+        if (length * u.metres >= lo && length * u.metres <= hi) return u.metres;
+    char leg[64];
+    std::snprintf(leg, sizeof leg, "%.4g", length);
+    std::string tried;
+    for (const Unit& u : kUnits) {
+      char one[64];
+      std::snprintf(one, sizeof one, "%s%.3g m as %s", tried.empty() ? "" : ", ", length * u.metres, u.name);
+      tried += one;
+    }
+    return lex_.error(std::string("cannot tell the units: the leg is ") + leg + " file units long (" + tried +
+                      "), none a plausible human leg of 0.4 to 1.6 m; give the units (--units, BvhReadOptions::metresPerFileUnit)");
   }
 
-  Status parseJoint(int parent) {
+  // Joint name and its opening brace, after ROOT or JOINT. "JOINT Head {" on one line is accepted.
+  Status openJoint(int parent) {
     JointDesc joint;
     joint.parent = parent;
-    joint.name = std::string(lex_.restOfLine());
+    std::string_view name = lex_.restOfLine();
+    bool braceRead = false;
+    if (!name.empty() && name.back() == '{') {
+      name.remove_suffix(1);
+      while (!name.empty() && (name.back() == ' ' || name.back() == '\t')) name.remove_suffix(1);
+      braceRead = true;
+    }
+    joint.name = std::string(name);
     if (joint.name.empty()) return lex_.error("joint without a name");
-    if (joint.name == "{") return lex_.error("joint without a name");
-    for (const auto& j : joints_)
-      if (j.name == joint.name) return lex_.error("duplicate joint name '" + joint.name + "'");
-    if (lex_.next() != "{") return lex_.error("expected '{' after joint '" + joint.name + "'");
-    const int self = static_cast<int>(joints_.size());
-    if (self >= 10000) return lex_.error("more than 10000 joints");
+    if (!names_.insert(joint.name).second) return lex_.error("duplicate joint name '" + joint.name + "'");
+    if (!braceRead && lex_.next() != "{") return lex_.error("expected '{' after joint '" + joint.name + "'");
+    if (joints_.size() >= kMaxJoints) return lex_.error("more than 10000 joints");
     joints_.push_back(std::move(joint));
-    bool haveOffset = false;
-    for (;;) {
+    haveOffset_.push_back(false);
+    return {};
+  }
+
+  // ROOT's joint and everything under it, with an explicit stack of open joints: no recursion, so no
+  // nesting depth can overflow a small (game thread) stack.
+  Status parseHierarchy() {
+    if (auto st = openJoint(-1); !st) return st;
+    std::vector<int> open{0};
+    while (!open.empty()) {
+      const int self = open.back();
       auto tok = lex_.next();
       if (tok.empty()) return lex_.error("file ends inside joint '" + joints_[self].name + "' (unbalanced braces)");
-      if (tok == "}") break;
-      if (iequals(tok, "OFFSET")) {
+      if (tok == "}") {
+        if (!haveOffset_[self]) return lex_.error("joint '" + joints_[self].name + "' has no OFFSET");
+        open.pop_back();
+      } else if (iequals(tok, "OFFSET")) {
         Vec3 o;
         if (auto st = readVec3(o, "OFFSET of '" + joints_[self].name + "'"); !st) return st;
         joints_[self].restOffset = o;
-        haveOffset = true;
+        haveOffset_[self] = true;
       } else if (iequals(tok, "CHANNELS")) {
         auto nTok = lex_.next();
         auto n = parseFiniteNumber(nTok);
@@ -242,7 +283,8 @@ class BvhParser {
           joints_[self].channels.push_back(*ch);
         }
       } else if (iequals(tok, "JOINT")) {
-        if (auto st = parseJoint(self); !st) return st;
+        if (auto st = openJoint(self); !st) return st;
+        open.push_back(static_cast<int>(joints_.size()) - 1);
       } else if (iequals(tok, "End")) {
         if (!iequals(lex_.next(), "Site")) return lex_.error("expected 'End Site'");
         if (lex_.next() != "{") return lex_.error("expected '{' after End Site");
@@ -257,7 +299,6 @@ class BvhParser {
         return lex_.error("unexpected '" + std::string(tok.substr(0, 40)) + "' in joint '" + joints_[self].name + "'");
       }
     }
-    if (!haveOffset) return lex_.error("joint '" + joints_[self].name + "' has no OFFSET");
     return {};
   }
 
@@ -266,28 +307,68 @@ class BvhParser {
       auto t = lex_.next();
       auto v = parseFiniteNumber(t);
       if (!v) return lex_.error(what + ": " + describeBadNumber(t));
+      if (!(std::abs(*v) <= kMaxAbsValue)) return lex_.error(what + ": value " + std::string(t.substr(0, 40)) + " is beyond +-1e7");
       out[i] = *v;
     }
     return {};
   }
 
+  // Beyond these a file is not a human capture (offsets, positions and angles in file units; 1e7 cm is
+  // 100 km), and the arithmetic downstream would overflow.
+  static constexpr double kMaxAbsValue = 1e7;
+  static constexpr double kMinFrameTime = 1e-5, kMaxFrameTime = 10.0;
+  static constexpr double kMinAdultLegMetres = 0.6, kMaxAdultLegMetres = 1.25;  // hip to ankle
+  static constexpr double kMinLegMetres = 0.4, kMaxLegMetres = 1.6;
+  static constexpr std::size_t kMaxJoints = 10000;
+
   BvhLexer lex_;
   std::vector<JointDesc> joints_;
+  std::vector<bool> haveOffset_;
+  std::unordered_set<std::string> names_;
 };
 
 }  // namespace detail
 
+inline std::optional<double> parseLengthUnit(std::string_view text) {
+  if (text == "m") return 1.0;
+  if (text == "cm") return 0.01;
+  if (text == "mm") return 0.001;
+  if (text == "in") return 0.0254;
+  if (text == "ft") return 0.3048;
+  const auto v = detail::parseFiniteNumber(text);
+  if (v && *v > 0.0) return v;
+  return std::nullopt;
+}
+
+namespace detail {
+inline Error tooLargeError(const std::string& source, std::size_t limit) {
+  const std::string size = limit % (std::size_t{1} << 20) == 0 ? std::to_string(limit >> 20) + " MiB" : std::to_string(limit) + " bytes";
+  return makeError(ErrorCode::kUnsupported, escapeControlCharacters(source) + ": larger than the limit of " + size +
+                                                " for a BVH file (raise BvhReadOptions::maxBytes, --max-bvh-mb)");
+}
+}  // namespace detail
+
 inline Result<BvhClip> readBvhString(std::string_view text, const std::string& sourceName, const BvhReadOptions& options) {
+  if (text.size() > options.maxBytes) return detail::tooLargeError(sourceName, options.maxBytes);
+  if (text.starts_with("\xEF\xBB\xBF")) text.remove_prefix(3);  // UTF-8 byte order mark
   return detail::BvhParser(text, sourceName).parse(options);
 }
 
+// Reads at most options.maxBytes (+1 to tell): an endless stream such as /dev/zero is refused, not swallowed.
 inline Result<BvhClip> readBvhFile(const std::string& path, const BvhReadOptions& options) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) return makeError(ErrorCode::kIoError, path + ": cannot open file");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  if (in.bad()) return makeError(ErrorCode::kIoError, path + ": read failed");
-  return readBvhString(buffer.str(), path, options);
+  if (!in) return makeError(ErrorCode::kIoError, escapeControlCharacters(path) + ": cannot open file");
+  std::string text;
+  constexpr std::size_t kChunk = std::size_t{1} << 20;
+  while (in) {
+    const std::size_t have = text.size();
+    if (have > options.maxBytes) return detail::tooLargeError(path, options.maxBytes);
+    text.resize(have + kChunk);
+    in.read(text.data() + have, static_cast<std::streamsize>(kChunk));
+    text.resize(have + static_cast<std::size_t>(in.gcount()));
+  }
+  if (in.bad()) return makeError(ErrorCode::kIoError, escapeControlCharacters(path) + ": read failed");
+  return readBvhString(text, path, options);
 }
 
 }  // namespace eemc

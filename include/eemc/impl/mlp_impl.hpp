@@ -199,6 +199,10 @@ Status Mlp::run(std::span<const In> in, std::span<Out> out, Workspace& ws) const
     // noalias: the product goes straight into the workspace, no temporary.
     dst.noalias() = layer.weights * src;
     dst += layer.bias;
+    // Checked before the activation: tanh or a sigmoid would hide an overflow behind a saturated, finite value.
+    if (!dst.allFinite())
+      return makeError(ErrorCode::kInvalidArgument, "Mlp::predict: layer " + std::to_string(&layer - layers_.data()) +
+                                                        " overflows (non-finite values; the model's weights or the inputs are too large)");
     switch (layer.activation) {
       case MlpActivation::kIdentity: break;
       case MlpActivation::kRelu: dst = dst.cwiseMax(0.0); break;
@@ -212,6 +216,7 @@ Status Mlp::run(std::span<const In> in, std::span<Out> out, Workspace& ws) const
   }
   Vec y(cur, width);
   if (hasOutputDestandardiser()) y = y.cwiseProduct(outStd_) + outMean_;
+  if (!y.allFinite()) return makeError(ErrorCode::kInvalidArgument, "Mlp::predict: the output is not finite");
   for (Eigen::Index i = 0; i < width; ++i) out[static_cast<std::size_t>(i)] = static_cast<Out>(y[i]);
   return Status::success();
 }

@@ -2,6 +2,7 @@
 // Manifest loader and the classify/generate compositions of ModelBundle (included by model_bundle.hpp).
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -13,23 +14,43 @@ namespace eemc {
 struct BundleLoader {
   using Json = detail::Json;
 
-  static std::filesystem::path resolve(const std::filesystem::path& base, const std::string& rel) {
-    std::filesystem::path p(rel);
-    return p.is_absolute() ? p : base / p;
+  // The bundle's directory, and whether its files may live outside it.
+  struct BundleDir {
+    std::filesystem::path dir;
+    bool allowOutside = false;
+  };
+
+  // A file named by the manifest. Unless the caller opted in, it must lie inside the bundle's directory
+  // (relative, no ".." step): a manifest from elsewhere cannot make the loader read any file it likes.
+  static std::optional<std::filesystem::path> resolve(const BundleDir& base, const std::string& rel, const std::string& path,
+                                                      detail::JsonIssues& issues) {
+    const std::filesystem::path p(rel);
+    if (!base.allowOutside) {
+      bool outside = p.is_absolute() || p.has_root_name() || p.has_root_directory();
+      for (const auto& part : p) outside = outside || part == "..";
+      if (outside) {
+        issues.add(path, "'" + rel.substr(0, 80) + "' lies outside the bundle's directory (ModelBundleLoadOptions::allowPathsOutsideBundle)",
+                   ErrorCode::kValidationError);
+        return std::nullopt;
+      }
+    }
+    return p.is_absolute() ? p : base.dir / p;
   }
 
   // Loads a forest named by a string field; checks its input width (and names, when it has any).
-  static bool forest(const Json& parent, const std::string& path, const std::string& key, const std::filesystem::path& base,
+  static bool forest(const Json& parent, const std::string& path, const std::string& key, const BundleDir& base,
                      std::size_t inputs, bool lmaNames, GradientBoostedForest& out, detail::JsonIssues& issues) {
     const Json* v = detail::member(parent, path, key, issues);
     return v && forestAt(*v, detail::joinPath(path, key), base, inputs, lmaNames, out, issues);
   }
 
-  static bool forestAt(const Json& v, const std::string& path, const std::filesystem::path& base, std::size_t inputs,
+  static bool forestAt(const Json& v, const std::string& path, const BundleDir& base, std::size_t inputs,
                        bool lmaNames, GradientBoostedForest& out, detail::JsonIssues& issues) {
     std::string rel;
     if (!detail::asString(v, path, rel, issues)) return false;
-    auto f = GradientBoostedForest::loadFile(resolve(base, rel));
+    const auto file = resolve(base, rel, path, issues);
+    if (!file) return false;
+    auto f = GradientBoostedForest::loadFile(*file);
     if (!f) {
       issues.add(path, f.error().message, f.error().code);
       return false;
@@ -150,7 +171,7 @@ struct BundleLoader {
     }
   }
 
-  static Result<ModelBundle> load(const std::filesystem::path& manifestPath) {
+  static Result<ModelBundle> load(const std::filesystem::path& manifestPath, const ModelBundleLoadOptions& options) {
     auto text = detail::readTextFile(manifestPath);
     if (!text) return text.error();
     auto rootR = detail::parseJson(*text, manifestPath.string(), detail::JsonNumbers::kFloat64);
@@ -159,7 +180,7 @@ struct BundleLoader {
     detail::JsonIssues issues(manifestPath.string());
     ModelBundle b;
     b.manifest_ = manifestPath;
-    const std::filesystem::path base = manifestPath.parent_path();
+    const BundleDir base{manifestPath.parent_path(), options.allowPathsOutsideBundle};
 
     std::string format;
     if (const Json* f = detail::member(root, "", "format", issues);
@@ -230,8 +251,11 @@ struct BundleLoader {
       }
       std::string rel;
       if (const Json* d = detail::member(*g, "generator", "decoder", issues); d && detail::asString(*d, "generator.decoder", rel, issues)) {
-        auto mlp = Mlp::loadFile(resolve(base, rel));
-        if (!mlp) {
+        const auto file = resolve(base, rel, "generator.decoder", issues);
+        auto mlp = file ? Mlp::loadFile(*file) : Result<Mlp>(Error{});
+        if (!file) {
+          // resolve() said why
+        } else if (!mlp) {
           issues.add("generator.decoder", mlp.error().message, mlp.error().code);
         } else if (latentSize > 0 && (mlp->inputSize() != static_cast<std::size_t>(latentSize) || mlp->outputSize() != kLmaFeatureCount)) {
           issues.add("generator.decoder", rel + " maps " + std::to_string(mlp->inputSize()) + " -> " + std::to_string(mlp->outputSize()) +
@@ -255,9 +279,11 @@ struct BundleLoader {
     }
     std::string expressionRel;
     if (const Json* e = detail::member(root, "", "expression", issues, false); e && detail::asString(*e, "expression", expressionRel, issues)) {
-      auto layer = ExpressionLayer::loadFile(resolve(base, expressionRel));
-      if (!layer) issues.add("expression", layer.error().message, layer.error().code);
-      else b.expression_ = std::move(layer).value();
+      if (const auto file = resolve(base, expressionRel, "expression", issues)) {
+        auto layer = ExpressionLayer::loadFile(*file);
+        if (!layer) issues.add("expression", layer.error().message, layer.error().code);
+        else b.expression_ = std::move(layer).value();
+      }
     }
     provenance(root, b.provenance_, issues);
     if (!issues.ok()) return issues.toError();
@@ -265,8 +291,8 @@ struct BundleLoader {
   }
 };
 
-inline Result<ModelBundle> ModelBundle::load(const std::filesystem::path& manifestPath) {
-  return BundleLoader::load(manifestPath);
+inline Result<ModelBundle> ModelBundle::load(const std::filesystem::path& manifestPath, const ModelBundleLoadOptions& options) {
+  return BundleLoader::load(manifestPath, options);
 }
 
 inline Pad ModelBundle::classify(std::span<const float, kLmaFeatureCount> rawFeatures) const noexcept {

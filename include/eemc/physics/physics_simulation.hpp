@@ -176,8 +176,11 @@ class PhysicsSimulation {
   static Result<std::unique_ptr<PhysicsSimulation>> create(const BvhClip& clip, std::shared_ptr<const ModelBundle> models,
                                                            const PhysicsRunSettings& settings = {},
                                                            std::unique_ptr<MotionPolicy> policy = nullptr) {
-    if (!(settings.seconds > 0) || !std::isfinite(settings.seconds))
-      return makeError(ErrorCode::kInvalidArgument, "physics: --seconds must be a positive number, got " + std::to_string(settings.seconds));
+    // At least one recorded frame of the output clip, at most an hour.
+    const double shortest = 1.0 / settings.physics.controlHz;
+    if (!(settings.seconds >= shortest && settings.seconds <= 3600.0))
+      return makeError(ErrorCode::kInvalidArgument, "physics: seconds must be in [" + std::to_string(shortest) + ", 3600], got " +
+                                                        std::to_string(settings.seconds));
     std::unique_ptr<PhysicsSimulation> s(new PhysicsSimulation(clip, settings));
     auto ref = LoopedReference::create(s->clip_);
     if (!ref) return ref.error();

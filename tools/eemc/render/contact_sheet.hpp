@@ -242,7 +242,6 @@ inline Result<Image> renderContactSheet(std::span<const SheetClip> clips, const 
     return makeError(ErrorCode::kInvalidArgument, "contact sheet: cell size must be within 40x60 .. 1000x1000 pixels");
   std::vector<FigureRig> rigs;
   std::vector<SideViewBasis> bases;
-  double top = 0.0;
   for (const auto& c : clips) {
     if (c.clip->frameCount < o.frames)
       return makeError(ErrorCode::kInvalidArgument, c.label + ": --frames " + std::to_string(o.frames) + " exceeds the clip's " +
@@ -251,8 +250,18 @@ inline Result<Image> renderContactSheet(std::span<const SheetClip> clips, const 
     if (!rig) return Error{rig.error().code, c.label + ": " + rig.error().message};
     rigs.push_back(std::move(rig).value());
     bases.push_back(sideViewBasisOf(*c.clip, rigs.back()));
-    top = std::max(top, bases.back().top);
   }
+  // One scale for every figure, so heights compare, except for figures far from the median height (a
+  // clip in other units, a giant): each of those gets its own scale and says so in its label.
+  std::vector<double> tops;
+  for (const auto& b : bases) tops.push_back(std::max(b.top, 0.05));
+  std::vector<double> sorted = tops;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  const double median = sorted[sorted.size() / 2];
+  auto ownScale = [&](std::size_t r) { return tops[r] > 1.5 * median || tops[r] < median / 1.5; };
+  double sharedTop = 0.0;
+  for (std::size_t r = 0; r < tops.size(); ++r)
+    if (!ownScale(r)) sharedTop = std::max(sharedTop, tops[r]);
   const int textScale = 2;
   std::size_t longest = 0;
   for (const auto& c : clips) longest = std::max(longest, c.label.size());
@@ -275,7 +284,7 @@ inline Result<Image> renderContactSheet(std::span<const SheetClip> clips, const 
     drawText(img, x, titleH + 6 + 8 * (1 + (o.cellWidth >= 100)) + 2, b, soft, 1 + (o.cellWidth >= 100));
   }
   const double margin = 16.0;
-  const double ppm = (o.cellHeight - 2.0 * margin) / std::max(top, 0.5);
+  const double sharedPpm = (o.cellHeight - 2.0 * margin) / std::max(sharedTop, 0.5);
   FigureFrame fr, ghost;
   for (std::size_t r = 0; r < clips.size(); ++r) {
     const BvhClip& clip = *clips[r].clip;
@@ -284,6 +293,12 @@ inline Result<Image> renderContactSheet(std::span<const SheetClip> clips, const 
     fillRect(img, {0, y0, W, y0 + 1}, {215, 215, 215});
     const int labelY = y0 + o.cellHeight / 2 - 7 * textScale / 2;
     drawText(img, 12, labelY, clips[r].label, ink, textScale);
+    const double ppm = ownScale(r) ? (o.cellHeight - 2.0 * margin) / tops[r] : sharedPpm;
+    if (ownScale(r)) {
+      char note[48];
+      std::snprintf(note, sizeof note, "drawn x%.3g", ppm / sharedPpm);
+      drawText(img, 12, labelY + 9 * textScale, note, soft, 1);
+    }
     const double groundY = y0 + o.cellHeight - margin;
     const std::vector<int> frames = evenlySpacedFrames(clip.frameCount, o.frames);
     const bool drawGhost = o.ghostFirst && r > 0;
