@@ -1,10 +1,16 @@
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include <signal.h>
+#include <spawn.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
+
+extern char** environ;
 
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
@@ -222,4 +228,42 @@ TEST_CASE("CLI: control characters from a file are escaped before they reach the
   CHECK(r.output.find('\x1b') == std::string::npos);
   CHECK(r.output.find('\x07') == std::string::npos);
   CHECK_THAT(r.output, Catch::Contains("Hips\\x1b]0;owned\\x07"));
+}
+
+TEST_CASE("CLI: interrupted while writing, it leaves neither the output nor its temporary file", "[cli][errors]") {
+  namespace fs = std::filesystem;
+  const fs::path dir = eemc::test::tmpPath("cli_interrupted");
+  // The write of a 46 MB walk takes tens of milliseconds: catch it in the act, then SIGTERM. A run that
+  // finishes before it is caught proves nothing and is retried.
+  bool caught = false;
+  for (int attempt = 0; attempt < 10 && !caught; ++attempt) {
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    const std::string target = (dir / "big.bvh").string();
+    std::string exe = cli();
+    char* argv[] = {exe.data(), const_cast<char*>("sample-walk"), const_cast<char*>("--seconds"), const_cast<char*>("3600"),
+                    const_cast<char*>("-o"), const_cast<char*>(target.c_str()), nullptr};
+    pid_t pid = 0;
+    REQUIRE(posix_spawn(&pid, exe.c_str(), nullptr, nullptr, argv, environ) == 0);
+    int status = 0;
+    for (;;) {
+      bool temporary = false;
+      for (const auto& e : fs::directory_iterator(dir)) temporary |= e.path().filename().string().find(".tmp") != std::string::npos;
+      if (temporary) {
+        kill(pid, SIGTERM);
+        waitpid(pid, &status, 0);
+        caught = WIFSIGNALED(status) && WTERMSIG(status) == SIGTERM;
+        break;
+      }
+      if (waitpid(pid, &status, WNOHANG) == pid) break;  // finished first
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+    if (caught) {
+      std::vector<std::string> left;
+      for (const auto& e : fs::directory_iterator(dir)) left.push_back(e.path().filename().string());
+      INFO("attempt " << attempt);
+      CHECK(left.empty());
+    }
+  }
+  CHECK(caught);
 }

@@ -354,3 +354,15 @@ TEST_CASE("Physics: a skeleton the humanoid cannot be built from is an error, no
   REQUIRE_FALSE(sim.ok());
   CHECK_THAT(sim.error().message, Catch::Contains("implausible body scale"));
 }
+
+TEST_CASE("Physics: a run shorter than one recorded frame, or longer than an hour, is refused", "[physics][errors]") {
+  const BvhClip clip = makeSampleWalk();
+  for (const double seconds : {1e-9, 0.0, -1.0, 3601.0, std::nan("")}) {
+    INFO(seconds);
+    PhysicsRunSettings settings;
+    settings.seconds = seconds;
+    auto sim = PhysicsSimulation::create(clip, bundle(), settings);
+    REQUIRE_FALSE(sim.ok());
+    CHECK_THAT(sim.error().message, Catch::Contains("physics: seconds must be in"));
+  }
+}
