@@ -201,17 +201,9 @@ TEST_CASE("BVH: valid variations from the wild are accepted", "[bvh]") {
 }
 
 namespace {
-// Same motion in other units: offsets and position channels divided by the new unit's metres.
-std::string inUnits(const BvhClip& clip, double metresPerUnit) {
-  BvhClip c = clip;
-  c.metresPerFileUnit = metresPerUnit;
-  for (int f = 0; f < c.frameCount; ++f)
-    for (int j = 0; j < c.skeleton.jointCount(); ++j) {
-      const auto ch = c.skeleton.channels(j);
-      for (std::size_t k = 0; k < ch.size(); ++k)
-        if (!isRotation(ch[k])) c.frame(f)[c.skeleton.channelOffset(j) + k] *= clip.metresPerFileUnit / metresPerUnit;
-    }
-  return writeBvhString(c);
+std::string inUnits(BvhClip clip, double metresPerUnit) {
+  clip.setFileUnits(metresPerUnit);
+  return writeBvhString(clip);
 }
 }  // namespace
 

@@ -78,17 +78,10 @@ std::string slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
-// The bundled walk written in other units: offsets and positions divided by the unit's metres.
+// The bundled walk written in other units.
 std::string writeWalkInUnits(const std::string& name, double metresPerUnit) {
   eemc::BvhClip c = eemc::makeSampleWalk();
-  const double from = c.metresPerFileUnit;
-  c.metresPerFileUnit = metresPerUnit;
-  for (int f = 0; f < c.frameCount; ++f)
-    for (int j = 0; j < c.skeleton.jointCount(); ++j) {
-      const auto ch = c.skeleton.channels(j);
-      for (std::size_t k = 0; k < ch.size(); ++k)
-        if (!eemc::isRotation(ch[k])) c.frame(f)[c.skeleton.channelOffset(j) + k] *= from / metresPerUnit;
-    }
+  c.setFileUnits(metresPerUnit);
   const std::string path = eemc::test::tmpPath(name);
   REQUIRE(eemc::writeBvhFile(path, c).ok());
   return path;

@@ -138,13 +138,7 @@ TEST_CASE("LMA clips: yaw, translation, scale and unit changes leave features un
     {
       // Same clip written in metres (offsets and position channels / 100), read back with unit detection.
       BvhClip metres = clip;
-      metres.metresPerFileUnit = 1.0;
-      for (int f = 0; f < metres.frameCount; ++f)
-        for (int j = 0; j < metres.skeleton.jointCount(); ++j) {
-          const auto ch = metres.skeleton.channels(j);
-          for (std::size_t c = 0; c < ch.size(); ++c)
-            if (!eemc::isRotation(ch[c])) metres.frame(f)[metres.skeleton.channelOffset(j) + c] *= clip.metresPerFileUnit;
-        }
+      metres.setFileUnits(1.0);
       const std::string path = eemc::test::tmpPath(std::string("lma_metres_") + name);
       REQUIRE(eemc::writeBvhFile(path, metres).ok());
       auto back = eemc::readBvhFile(path);

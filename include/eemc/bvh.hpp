@@ -50,6 +50,9 @@ class BvhClip {
   // Writes a pose back into the channels of frame f. Joints without position channels keep their
   // offsets; rotations are decomposed in each joint's channel order (exact for three rotation channels).
   void setFrameFromPose(int f, const Pose& pose);
+  // Re-expresses the position channels in another file unit (metres per unit) and sets it, so that the
+  // clip writes in that unit; the motion and the skeleton (in metres) do not change.
+  void setFileUnits(double metresPerUnit);
 };
 
 Result<BvhClip> readBvhString(std::string_view text, const std::string& sourceName, const BvhReadOptions& options = {});

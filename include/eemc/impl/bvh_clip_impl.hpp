@@ -57,4 +57,15 @@ inline void BvhClip::setFrameFromPose(int f, const Pose& pose) {
   }
 }
 
+inline void BvhClip::setFileUnits(double metresPerUnit) {
+  const double factor = metresPerFileUnit / metresPerUnit;
+  for (int j = 0; j < skeleton.jointCount(); ++j) {
+    const auto chans = skeleton.channels(j);
+    for (std::size_t c = 0; c < chans.size(); ++c)
+      if (!isRotation(chans[c]))
+        for (int f = 0; f < frameCount; ++f) frame(f)[skeleton.channelOffset(j) + c] *= factor;
+  }
+  metresPerFileUnit = metresPerUnit;
+}
+
 }  // namespace eemc
