@@ -10,6 +10,7 @@
 
 #include <eemc/gradient_boosted_forest.hpp>
 #include <eemc/mlp.hpp>
+#include <nlohmann/json.hpp>
 
 #include "models_test_util.hpp"
 
@@ -144,6 +145,13 @@ TEST_CASE("cli predict: bad input gives exit codes and messages", "[cli][bad-inp
     r = runCli("predict --model " + forest + " --input /nonexistent/x.csv");
     CHECK(r.code == 1);
     CHECK_THAT(r.err, Catch::Contains("/nonexistent/x.csv"));
+  }
+  SECTION("a huge declared width is refused before anything is sized by it") {
+    auto m = nlohmann::json::parse(eemc_test::readFile(modelData("gbt/d2_t10.json")));
+    m["learner"]["learner_model_param"]["num_feature"] = "1073741823";
+    auto r = runCli("predict --model " + q(writeTmp("wide.json", m.dump())) + " --input " + q(modelData("gbt/rows.csv")));
+    CHECK(r.code == 1);
+    CHECK_THAT(r.err, Catch::Contains("at most 4096 features are supported, got 1073741823"));
   }
   SECTION("usage errors") {
     auto r = runCli("predict --model " + forest);

@@ -100,3 +100,17 @@ TEST_CASE("mlp rejects wrong sizes and foreign workspaces at predict time", "[ml
   REQUIRE_FALSE(s.ok());
   CHECK_THAT(s.error().message, Catch::Contains("workspace"));
 }
+
+TEST_CASE("mlp: an overflowing layer is an error, even when a saturating activation would hide it", "[mlp]") {
+  // 1e308 * 5 overflows; tanh(inf) would be a finite 1 and the answer a confident, meaningless value.
+  const char* text = R"({"format":"eemc-mlp","format_version":1,"input_size":1,
+    "layers":[{"weights":[[1e308]],"bias":[0],"activation":"tanh"},{"weights":[[1]],"bias":[0],"activation":"identity"}]})";
+  auto mlp = Mlp::parse(text, "huge.json");
+  REQUIRE(mlp.ok());
+  auto ws = mlp->makeWorkspace();
+  std::vector<double> out(1);
+  REQUIRE(mlp->predict(std::vector<double>{1e-300}, out, ws).ok());  // finite products are fine
+  const eemc::Status s = mlp->predict(std::vector<double>{5.0}, out, ws);
+  REQUIRE_FALSE(s.ok());
+  CHECK_THAT(s.error().message, Catch::Contains("layer 0 overflows"));
+}
