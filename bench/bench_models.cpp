@@ -53,7 +53,7 @@ void BM_GbtPredictBatch_eemc(benchmark::State& state) {
 BENCHMARK(BM_GbtPredictBatch_eemc)->Unit(benchmark::kMicrosecond);
 
 void BM_MlpPredict_eemc(benchmark::State& state) {
-  // SPEC §5 decoder shape 5 -> 10 -> 15 -> 20 -> 25 (ReLU / linear), from the parity fixtures.
+  // The generator decoder's shape (docs/method.md) 5 -> 10 -> 15 -> 20 -> 25 (ReLU / linear), from the parity fixtures.
   auto mlp = eemc::Mlp::loadFile(std::string(EEMC_SOURCE_DIR) + "/tests/data/models/mlp/mixed_numpy.json");
   if (!mlp) return state.SkipWithError(mlp.error().message.c_str());
   auto ws = mlp->makeWorkspace();

@@ -1,9 +1,9 @@
 #pragma once
-// A deliberately naive, independent re-implementation of SPEC §2 used as an oracle by the LMA
+// A deliberately naive, independent re-implementation of the LMA features (docs/method.md) used as an oracle by the LMA
 // tests. It shares no code with include/eemc/lma_feature_extractor.hpp: it works on the whole
 // sequence at once, finds each window's end by scanning sample times, re-collects the window's
 // samples by index, builds the heading frame from a yaw angle (atan2) instead of basis vectors,
-// measures every distance and area in that frame (as SPEC literally says) and computes everything
+// measures every distance and area in that frame (as the definition literally says) and computes everything
 // in double. Only the role enum and the glm vector type are shared.
 #include <array>
 #include <cmath>

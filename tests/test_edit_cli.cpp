@@ -1,5 +1,5 @@
 // eemc edit: output structure, report, and bad input. (Whether edits read as their emotion is
-// measured by the closed-loop evaluation of issue 6, not asserted here.)
+// measured by eemc evaluate-edits against the actors' takes, not asserted here.)
 #include <filesystem>
 
 #include <catch2/catch.hpp>

@@ -1,4 +1,4 @@
-// Emotion labels and presets of SPEC §3, and the nearest-label rule.
+// Emotion labels and presets (docs/method.md, Emotion labels), and the nearest-label rule.
 #include <catch2/catch.hpp>
 
 #include <set>

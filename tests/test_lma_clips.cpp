@@ -230,11 +230,11 @@ RateDeviation worse(const RateDeviation& a, const RateDeviation& b) {
 
 }  // namespace
 
-// What SPEC §2's window definition allows. Window w aggregates the samples in (t_start, t_end]: at
+// What the window definition of docs/method.md (LMA features) allows. Window w aggregates the samples in (t_start, t_end]: at
 // 30 Hz frames 5w-4..5w, at 60 Hz the same span plus the half-frame samples, whose centroid lies a
 // quarter frame earlier. For fast-changing geometry (stride, feet-hip area) that shift alone moves a
 // single window's mean or max by up to ~17 % (measured, printed below), so the 2 % tolerance cannot
-// hold window by window for a definition that is literally the SPEC's. It does hold for what the
+// hold window by window for a definition that is literally the documented one. It does hold for what the
 // shift cancels out of: each clip's average of every mean feature. Speeds and accelerations use the
 // window end samples, which 60 Hz shares with 30 Hz, and must agree within 10 % window by window.
 TEST_CASE("LMA clips: the same motion at 30 and 60 Hz gives the same features", "[lma][rate][data]") {

@@ -27,7 +27,7 @@ TEST_CASE("mlp fixtures match the trainer's own predictions", "[mlp][parity]") {
       {"decoder_relu", 5, 25, 400, false},   // sklearn MLPRegressor, ReLU, decoder-shaped
       {"tanh_scaled", 4, 3, 1000, true},     // sklearn, tanh, with input/output StandardScaler
       {"logistic", 3, 1, 1000, false},       // sklearn, logistic hidden layer
-      {"mixed_numpy", 5, 25, 200, false},    // SPEC §5 decoder activations, numpy reference
+      {"mixed_numpy", 5, 25, 200, false},    // the generator decoder's activations (docs/method.md, Generator), numpy reference
   };
   for (const auto& c : cases) {
     SECTION(c.name) {

@@ -10,7 +10,7 @@
 using namespace eemc;
 
 namespace {
-// SPEC §4 written the obvious way (sort everything), as the oracle for the streaming version.
+// The clip-final rule (docs/method.md, Classifier) written the obvious way (sort everything), as the oracle for the streaming version.
 double clipFinalBySorting(std::vector<double> x) {
   if (x.empty()) return 0.0;
   if (x.size() == 1) return x[0];

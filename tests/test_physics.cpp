@@ -1,4 +1,4 @@
-// Physics character (issue 7, docs/physics.md): model construction, pose <-> link round trip, the
+// Physics character (docs/physics.md): model construction, pose <-> link round trip, the
 // stable PD servo, the policy interface (reference and MLP residual with a known-weights fixture),
 // live setTargetPAD, determinism, and the CLI's outputs and errors. Short runs only; the 10 s x all
 // walks x 7 variants acceptance run is `eemc evaluate-physics` (docs/physics.md).
@@ -50,7 +50,7 @@ std::string constantMlp(std::size_t in, std::size_t out, const std::vector<doubl
 }
 }  // namespace
 
-TEST_CASE("Physics humanoid: SPEC masses and gains scaled to the character, hinges and feet fitted", "[physics]") {
+TEST_CASE("Physics humanoid: the original's masses and gains scaled to the character, hinges and feet fitted", "[physics]") {
   const BvhClip clip = walk();
   auto ref = LoopedReference::create(clip);
   REQUIRE(ref.ok());
@@ -98,7 +98,7 @@ TEST_CASE("Physics humanoid: a pose survives pose -> bodies -> pose", "[physics]
   CHECK(glm::length(a.pos[0] - b.pos[0]) < 1e-5);
 }
 
-TEST_CASE("Physics: stable PD holds a pose at the SPEC gains (no explosion, small error)", "[physics]") {
+TEST_CASE("Physics: stable PD holds a pose at the original's gains (no explosion, small error)", "[physics]") {
   const BvhClip clip = walk();
   auto ref = LoopedReference::create(clip);
   PhysicsSettings ps;

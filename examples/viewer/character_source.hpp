@@ -13,7 +13,7 @@
 
 namespace viewer {
 
-inline const char* kPhysicsUnavailable = "physics mode: needs the physics build (Bullet, libbullet-dev; issue 7)";
+inline const char* kPhysicsUnavailable = "physics mode: needs the physics build (Bullet: install libbullet-dev and rebuild)";
 
 class CharacterSource {
  public:

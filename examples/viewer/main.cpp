@@ -181,7 +181,7 @@ class App {
     }
     int col = 0;
     const float buttonW = (ImGui::GetContentRegionAvail().x - 4.0f * ImGui::GetStyle().ItemSpacing.x) / 5.0f;
-    for (const auto& preset : eemc::kEmotionPresets) {  // every preset of SPEC §3 (Tired and Exhausted are one)
+    for (const auto& preset : eemc::kEmotionPresets) {  // every preset (docs/method.md, Emotion labels; Tired and Exhausted are one)
       if (col++ % 5 != 0) ImGui::SameLine();
       if (ImGui::Button(std::string(preset.name).c_str(), ImVec2(buttonW, 0))) setSliders(preset.pad);
     }

@@ -1,5 +1,5 @@
 #pragma once
-// The "effort" extension: the six rules of SPEC §7 change posture only, while arousal lives mostly in
+// The "effort" extension: the six rules change posture only, while arousal lives mostly in
 // the speed and acceleration features (15-24). Effort scales the oscillation of the arms and the neck
 // about their running means (in the heading frame), and the pelvis bob about its running height, by
 // one coefficient e: e > 1 swings and bounces more, e < 1 less. The horizontal root path and the
@@ -8,7 +8,7 @@
 // per-keyframe model that reproduces the extractor's speed and acceleration features for any e
 // exactly (up to what IK cannot reach). Unlike the rule coefficients' objective, the *mean* over the
 // recorded windows is matched to the target: accelerations vary a lot from window to window, and
-// the per-window squared error of SPEC §6 then prefers shrinking every window (it fitted e = 0.08
+// the rule coefficients' per-window squared error then prefers shrinking every window (it fitted e = 0.08
 // for a target that e = 0.6 reproduces exactly; see tests/test_effort_plant.cpp). Only the accelerations
 // enter the fit: a window's speed is mostly the walking speed, which effort cannot change (the root
 // path is kept), so fitting speeds drove e to its bounds (measured in docs/evaluation.md's notes).

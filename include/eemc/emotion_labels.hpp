@@ -1,5 +1,5 @@
 #pragma once
-// The 14 emotion labels of SPEC §3 (key, display name, source styles, PAD), the user presets, and the
+// The 14 emotion labels of docs/method.md (key, display name, source styles, PAD), the user presets, and the
 // "closest emotion" rule: nearest label by Euclidean distance in PAD (first in table order on a tie).
 #include <array>
 #include <cctype>

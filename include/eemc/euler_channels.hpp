@@ -1,6 +1,6 @@
 #pragma once
 // BVH rotation channels compose in the order listed: "Zrotation Xrotation Yrotation" means
-// R = Rz * Rx * Ry (SPEC §1). This header converts between channel angles and quaternions.
+// R = Rz * Rx * Ry (docs/method.md, Skeleton and roles). This header converts between channel angles and quaternions.
 #include <algorithm>
 #include <array>
 #include <cmath>

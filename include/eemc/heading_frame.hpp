@@ -1,5 +1,5 @@
 #pragma once
-// Heading frame and body scale (SPEC §1). Inputs are canonical (Y up, metres).
+// Heading frame and body scale (docs/method.md). Inputs are canonical (Y up, metres).
 #include <cmath>
 
 #include <glm/geometric.hpp>
@@ -66,7 +66,7 @@ inline double bodyScaleFromRest(const PerRole<Vec3>& rest) {
   return 0.5 * (leg(Role::kLeftHip, Role::kLeftKnee, Role::kLeftAnkle) + leg(Role::kRightHip, Role::kRightKnee, Role::kRightAnkle));
 }
 
-// The reference skeleton of the original system; rule constants are in metres for it (SPEC §1).
+// The reference skeleton of the original system; rule constants are in metres for it (docs/method.md, Body scale).
 inline constexpr double kReferenceBodyScale = 0.8314;
 
 }  // namespace eemc

@@ -1,5 +1,5 @@
 #pragma once
-// The six heuristic rules of SPEC §7. Each is a small pure function of the unmodified frame's role
+// The six heuristic rules (docs/method.md, Heuristic rules). Each is a small pure function of the unmodified frame's role
 // positions in the heading frame (lateral, up, forward; metres, pelvis at the origin), its
 // coefficient, the target PAD and the body-size factor s = L / 0.8314. Only g3's second step reads
 // the first step's result.

@@ -1,5 +1,5 @@
 #pragma once
-// The 15 humanoid roles of SPEC §1 and the mapping of a skeleton's joint names onto them.
+// The 15 humanoid roles (docs/method.md, Skeleton and roles) and the mapping of a skeleton's joint names onto them.
 #include <array>
 #include <cctype>
 #include <cstdint>

@@ -1,5 +1,5 @@
 #pragma once
-// Streaming LMA feature extractor, feature set lma-v1 (SPEC §2).
+// Streaming LMA feature extractor, feature set lma-v1 (docs/method.md, LMA features).
 //
 // Feed it one sample of the 15 role positions at a time (canonical frame: Y up, metres) together
 // with the time step since the previous sample. Every 1/6 s of motion time it completes a window
@@ -60,7 +60,7 @@ struct LmaKeyframe {
 
 namespace lma_detail {
 
-// Feature indices, named once so the formulas below read like the SPEC table.
+// Feature indices, named once so the formulas below read like the table of docs/method.md.
 enum : std::size_t {
   kMaxHandDistance = 0, kLHandHip, kRHandHip, kMaxStride, kLHandChest, kRHandChest, kLElbowHip, kRElbowHip,
   kChestPelvis, kNeckChest, kTotalVolume, kLowerVolume, kUpperVolume, kAreaHandsNeck, kAreaFeetHip,

@@ -1,5 +1,5 @@
 #pragma once
-// The one place that defines feature set "lma-v1" (SPEC §2): its version string, size and names.
+// The one place that defines feature set "lma-v1" (docs/method.md, LMA features): its version string, size and names.
 // Model bundles record the version and names they were trained on; loaders compare against these,
 // so a model trained on one feature version can never be fed another.
 #include <array>

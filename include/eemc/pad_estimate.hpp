@@ -1,5 +1,5 @@
 #pragma once
-// Turning per-keyframe PAD predictions into what a game shows (SPEC §4): the live estimate (mean
+// Turning per-keyframe PAD predictions into what a game shows (docs/method.md, Classifier): the live estimate (mean
 // of the last 10 predictions) and the clip-final estimate. Both are O(1) memory and allocation-free,
 // so a character can be classified for hours.
 #include <array>

@@ -113,7 +113,7 @@ Status validateRoles(const S& skeleton) {
   return {};
 }
 
-// Body scale L (SPEC §1) in metres, from the rest pose. Allocates: call once per skeleton.
+// Body scale L (docs/method.md) in metres, from the rest pose. Allocates: call once per skeleton.
 template <HumanoidSkeleton S>
 double bodyScaleOf(const S& skeleton) {
   const Pose rest = restPose(skeleton);

@@ -1,5 +1,5 @@
 #pragma once
-// The seven rule coefficients of SPEC §6 and their fit against the recorded baseline features.
+// The seven rule coefficients (docs/method.md, Coefficient fit) and their fit against the recorded baseline features.
 // Each coefficient scales its feature subset S: E(c) = sum_i sum_{j in S} ((r_j - c f_ij) / sigma_j)^2,
 // minimised by Powell from c = 1. (The original summed raw squares, so large features dominated.)
 #include <array>

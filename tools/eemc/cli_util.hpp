@@ -198,7 +198,7 @@ inline Result<std::vector<std::string>> findDataClips(const Args& args, std::str
 // Every neutral walk (*_walk_normal_*.bvh) in the data directory.
 inline Result<std::vector<std::string>> findNeutralWalks(const Args& args) { return findDataClips(args, "_walk_normal_"); }
 
-// --emotion NAME (a SPEC §3 preset, any case) or --pad P,A,D, as edit and physics take them. On a
+// --emotion NAME (a preset of docs/method.md, Emotion labels, any case) or --pad P,A,D, as edit and physics take them. On a
 // malformed request `exitCode` holds the status to return (the message is already printed).
 struct TargetRequest {
   std::optional<Pad> pad;  // none when neither option is given

@@ -1,4 +1,4 @@
-"""The SPEC section 5 autoencoder in plain numpy (Debian has no trainer that mixes activations per
+"""The generator's autoencoder (docs/method.md, Generator) in plain numpy (Debian has no trainer that mixes activations per
 layer in one MLP): encoder 25 -> 20 (ReLU) -> 15 (linear) -> 10 (ReLU) -> 5 (linear), decoder
 5 -> 10 (ReLU) -> 15 (linear) -> 20 (ReLU) -> 25 (linear); Adam, mean squared error, mini-batches."""
 import numpy as np

@@ -29,7 +29,7 @@ LMA_FEATURE_NAMES = [
     "neck_acceleration",
 ]
 
-# SPEC section 3, the same table as include/eemc/emotion_labels.hpp: (key, display, source styles, P, A, D).
+# The emotion labels (docs/method.md), the same table as include/eemc/emotion_labels.hpp: (key, display, source styles, P, A, D).
 EMOTION_LABELS = [
     ("neutral", "Neutral", ["1-normal", "2-normal"], 0.05, -0.05, 0.00),
     ("happy", "Happy", ["1-happy"], 0.80, 0.50, 0.15),

@@ -4,7 +4,7 @@
     /usr/bin/python3 tools/train/train.py [--data DIR] [--eemc BUILD/bin/eemc] [--out models] [--quick]
 
 Steps (docs/training.md): features by our own `eemc features` (never re-implemented here), labels by
-SPEC section 3, a clip-level held-out evaluation (20 % of clips, stratified by label) with a grouped
+docs/method.md (Emotion labels), a clip-level held-out evaluation (20 % of clips, stratified by label) with a grouped
 randomised hyper-parameter search, a row-level split for comparison with the paper, the autoencoder,
 the latent and direct generators, and finally the shipped models trained on every labelled clip with
 the chosen hyper-parameters. Everything is seeded; models/REPORT.md and models/metrics.json are
@@ -173,7 +173,7 @@ def predict(booster, X):
 
 
 def clip_final(preds):
-    """SPEC section 4 clip-final rule for one axis of one clip's window predictions."""
+    """The clip-final rule (docs/method.md, Classifier) for one axis of one clip's window predictions."""
     preds = np.asarray(preds, dtype=np.float64)
     if preds.size == 0:
         return 0.0
@@ -384,7 +384,7 @@ def main():
     _, clip_mae, row_octant, per_clip = evaluate_classifier(eval_models, CZ[te], y[te], clip_of_row[te], clips)
     log(f"clip-level MAE {clip_mae}, label hits {sum(c['hit'] for c in per_clip)}/{len(per_clip)}")
 
-    # Generators on the training split, fed the classifier's out-of-fold PAD (SPEC section 5).
+    # Generators on the training split, fed the classifier's out-of-fold PAD (docs/method.md, Generator).
     ae_epochs = 8 if args.quick else 512
     oof = oof_predictions(CZ[tr], y[tr], clip_of_row[tr], labels[tr], clips_per_label, params, args.seed, folds)
     ae, latent_models, direct_models = train_generators(Z[tr], oof.astype(np.float32), ae_epochs, args.seed, args.quick, args.xgb_threads)
@@ -442,7 +442,7 @@ def main():
         direct_files.append(f"direct_{j:02d}.json")
         export_forest(m, os.path.join(args.out, direct_files[-1]))
     ex.export_mlp_layers(fae.decoder_layers(), os.path.join(args.out, "decoder.json"),
-                         meta={"maps": "latent(5) -> standardised lma-v1 features", "architecture": "SPEC section 5"})
+                         meta={"maps": "latent(5) -> standardised lma-v1 features", "architecture": "docs/method.md, Generator"})
     t_final = time.time() - t_final
 
     # Parity material for the C++ side: standardised rows and Python's own predictions.
@@ -555,7 +555,7 @@ def write_report(path, m):
         f"| row-level random 80/20 (neighbouring windows leak) | {f3(c['row_split_mae'])} | {c['row_split_mae_mean']:.4f} | "
         "0.0216 / 0.0618 / 0.0344 |",
         "",
-        f"Nearest display label (clip-final rule, SPEC §4) on held-out clips: **{100 * c['nearest_label_accuracy']:.1f} %**; "
+        f"Nearest display label (clip-final rule, docs/method.md) on held-out clips: **{100 * c['nearest_label_accuracy']:.1f} %**; "
         f"octant accuracy per clip {100 * c['clip_octant_accuracy']:.1f} %, per window {100 * c['row_octant_accuracy']:.1f} %.",
         "",
         "Rare dataset-1 labels on held-out clips: " +

@@ -7,7 +7,7 @@
 //  * ReferenceTrackingPolicy: the mocap pose at the current phase.
 //  * MlpResidualPolicy: an MLP (our "eemc-mlp" JSON, docs/model-format.md) maps a 197-value
 //    observation to 28 joint offsets added to the reference pose, the layout of the original
-//    system's policy (SPEC §9). docs/physics.md gives the exact layout so a policy trained
+//    system's policy (docs/method.md, Physics). docs/physics.md gives the exact layout so a policy trained
 //    elsewhere can be exported to it. We ship no trained policy.
 #include <array>
 #include <filesystem>

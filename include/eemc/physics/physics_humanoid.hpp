@@ -1,10 +1,10 @@
 #pragma once
 // PhysicsHumanoid: a Bullet (btMultiBody, Featherstone) humanoid built from any role-mapped skeleton
-// (docs/physics.md, SPEC §9). Fifteen links, one per role: the pelvis is the floating base; chest,
+// (docs/physics.md; docs/method.md, Physics). Fifteen links, one per role: the pelvis is the floating base; chest,
 // neck, hips, ankles and shoulders are spherical joints, knees and elbows hinges with limits,
 // wrists fixed (as in the original DeepMimic humanoid, which has no wrist gains). Capsules per bone,
 // a box per foot, a ground plane with friction 0.9. Every actuated joint is driven by an implicit
-// (stable) PD servo (stable_pd.hpp) with the SPEC §9 gains and torque limits scaled to the
+// (stable) PD servo (stable_pd.hpp) with the original's gains and torque limits scaled to the
 // character; balance is helped by a residual PD force and torque on the pelvis (reported).
 //
 // Geometry comes from the skeleton and a reference motion: link frames are the role joints' frames,
@@ -50,7 +50,7 @@ inline constexpr std::array<JointKind, kLinkCount> kLinkKinds = {
     JointKind::kRevolute,  JointKind::kFixed,     JointKind::kSpherical, JointKind::kRevolute,  JointKind::kFixed};
 inline constexpr bool isFootLink(std::size_t l) { return l == 5 || l == 8; }
 
-// SPEC §9 (the DeepMimic humanoid): kg, and Kp (N m/rad), Kd (N m s/rad), torque limit (N m) per link.
+// The original's humanoid (DeepMimic; docs/method.md, Physics): kg, and Kp (N m/rad), Kd (N m s/rad), torque limit (N m) per link.
 struct LinkGains {
   double mass, kp, kd, maxTorque;
 };
@@ -78,7 +78,7 @@ struct PhysicsSettings {
   int substeps = 20;               // 20 x 1/600 s per control step
   int solverIterations = 10;
   double groundFriction = 0.9;
-  // Mass of the character; <= 0: 45 kg x (L / 0.8314)^3 (same density as the SPEC humanoid).
+  // Mass of the character; <= 0: 45 kg x (L / 0.8314)^3 (same density as the original's humanoid).
   double totalMass = 0.0;
   // Multiplies every Kp, Kd and torque limit after the automatic (M / 45) (L / 0.8314)^2 scaling.
   double gainScale = 1.0;

@@ -1,6 +1,6 @@
 #pragma once
 // PhysicsSimulation: policy -> EmotionController edit -> stable PD -> Bullet, at 30 Hz control with
-// 20 substeps of 1/600 s (docs/physics.md, SPEC §9). Unlike the original system, the edited pose is
+// 20 substeps of 1/600 s (docs/physics.md; docs/method.md, Physics). Unlike the original system, the edited pose is
 // the PD target, so the simulated body itself moves the way the emotion asks. setTargetPAD() works
 // at any step; the controller's synthesis and 0.5 s blend run inside the control loop.
 //

@@ -155,7 +155,7 @@ inline SideViewBasis sideViewBasisOf(const BvhClip& clip, const FigureRig& rig) 
   }
   sumForward.y = 0.0;
   if (glm::length(sumForward) > 1e-9) b.forward = glm::normalize(sumForward);
-  b.right = glm::cross(b.forward, kCanonicalUp);  // forward x up = right (SPEC §1)
+  b.right = glm::cross(b.forward, kCanonicalUp);  // forward x up = right (docs/method.md, Heading frame)
   b.ground = lowest - 0.01;  // the ankle/toe joint centres sit a little above the floor
   b.top = highest - b.ground;
   return b;
