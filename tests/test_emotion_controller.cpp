@@ -153,9 +153,8 @@ TEST_CASE("Controller: bad input is rejected and the last good pose is kept", "[
   Pose out = r.out;
   CHECK_THAT(r.ctl.update(nan, r.clip.frameTime, out).error().message, Catch::Contains("joint 4 rotation is not finite"));
   CHECK(maxWorldDifference(r.clip.skeleton, out, good) == 0.0);
-  CHECK_THAT(r.ctl.update(r.in, 0.0, out).error().message, Catch::Contains("dt must be in [1e-5, 1/6]"));
-  CHECK_THAT(r.ctl.update(r.in, -0.1, out).error().message, Catch::Contains("dt must be"));
-  CHECK_THAT(r.ctl.update(r.in, 1e-300, out).error().message, Catch::Contains("dt must be"));
+  for (const double dt : {-0.1, 1e-300, 1e-6, std::numeric_limits<double>::infinity(), std::nan(""), 1e9})
+    CHECK_THAT(r.ctl.update(r.in, dt, out).error().message, Catch::Contains("dt must be 0 (a pause) or a finite time of at least 1e-5 s"));
   Pose small(3);
   CHECK_THAT(r.ctl.update(small, r.clip.frameTime, out).error().message, Catch::Contains("skeleton has 21 joints"));
   // Finite but absurd: a zero or a 1e6-norm quaternion, a translation of 1e308.
@@ -174,6 +173,33 @@ TEST_CASE("Controller: bad input is rejected and the last good pose is kept", "[
   CHECK(r.ctl.setIntensity(-0.1).ok() == false);
   // Still running normally afterwards.
   REQUIRE(r.frame(10).ok());
+}
+
+TEST_CASE("Controller: a pause holds the pose; a hitch counts as one sixth of a second", "[controller]") {
+  Run r;
+  REQUIRE(r.ctl.setTargetPAD(-0.6f, -0.4f, -0.3f).ok());
+  for (int f = 0; f < 60; ++f) REQUIRE(r.frame(f).ok());
+  const Pose shown = r.out;
+  const int baseline = r.ctl.baselineKeyframes();
+  // Paused for many frames, with the game still passing poses: nothing moves, nothing advances.
+  for (int f = 60; f < 90; ++f) {
+    r.clip.poseInto(f, r.in);
+    Pose out = r.out;
+    REQUIRE(r.ctl.update(r.in, 0.0, out).ok());
+    CHECK(r.ctl.lastFrame().held);
+    CHECK(maxWorldDifference(r.clip.skeleton, out, shown) == 0.0);
+  }
+  CHECK(r.ctl.baselineKeyframes() == baseline);
+  // Resumed: the next frame continues from where the pause began, without a jump.
+  REQUIRE(r.frame(60).ok());
+  CHECK_FALSE(r.ctl.lastFrame().held);
+  CHECK(maxWorldDifference(r.clip.skeleton, r.out, shown) < 0.15);  // one frame of walking, no reset
+  // A half-second hitch is accepted and advances the controller by 1/6 s.
+  r.clip.poseInto(75, r.in);
+  REQUIRE(r.ctl.update(r.in, 0.5, r.out).ok());
+  CHECK(r.ctl.lastFrame().timeStep == EmotionController<Skeleton>::kMaxFrameStep);
+  for (int f = 76; f < 120; ++f) REQUIRE(r.frame(f).ok());
+  CHECK(r.ctl.baselineKeyframes() > baseline);
 }
 
 TEST_CASE("Controller: zero heap allocations per frame after warm-up, synthesis included", "[controller][alloc]") {

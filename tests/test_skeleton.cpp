@@ -1,10 +1,13 @@
 #include <array>
 #include <cmath>
+#include <limits>
+#include <utility>
 #include <string>
 #include <vector>
 
 #include <catch2/catch.hpp>
 
+#include <eemc/body_ik_solver.hpp>
 #include <eemc/heading_frame.hpp>
 #include <eemc/pose.hpp>
 #include <eemc/role_track.hpp>
@@ -175,6 +178,28 @@ TEST_CASE("Skeleton concept: an engine rig (Z up, own storage) runs FK and role 
   broken.roleBones[index(Role::kNeck)] = -1;
   broken.roleBones[index(Role::kLeftAnkle)] = 99;
   CHECK_THAT(validateRoles(broken).error().message, Catch::Contains("roles not found: neck, l_ankle"));
+}
+
+TEST_CASE("Skeleton validation: children before parents, second roots, bad offsets and units are refused", "[skeleton][errors]") {
+  const EngineRig rig = makeEngineRig();
+  REQUIRE(validateSkeleton(rig).ok());
+  // Swap calf_l (5) and foot_l (6): the foot now comes first and names a parent listed after it.
+  EngineRig swapped = rig;
+  std::swap(swapped.bones[5], swapped.bones[6]);
+  swapped.bones[5].parentBone = 6;
+  swapped.bones[6].parentBone = 4;
+  std::swap(swapped.roleBones[index(Role::kLeftKnee)], swapped.roleBones[index(Role::kLeftAnkle)]);
+  CHECK_THAT(validateSkeleton(swapped).error().message, Catch::Contains("joint 5 has parent 6, which is listed after it"));
+  CHECK_THAT(BodyIkSolver<EngineRig>::create(swapped).error().message, Catch::Contains("joint 5 has parent 6"));
+  EngineRig twoRoots = rig;
+  twoRoots.bones[7].parentBone = -1;
+  CHECK_THAT(validateSkeleton(twoRoots).error().message, Catch::Contains("joint 7 is a second root"));
+  EngineRig outside = rig;
+  outside.bones[3].parentBone = -5;
+  CHECK_THAT(validateSkeleton(outside).error().message, Catch::Contains("joint 3 has parent -5, which is not a joint"));
+  EngineRig inf = rig;
+  inf.bones[2].bind[1] = std::numeric_limits<float>::infinity();
+  CHECK_THAT(validateSkeleton(inf).error().message, Catch::Contains("joint 2 has a non-finite rest offset"));
 }
 
 TEST_CASE("Pose: validation names non-finite joints and size mismatches", "[skeleton][errors]") {

@@ -72,12 +72,18 @@ struct ControllerSettings {
 struct FrameReport {
   bool edited = false;      // the IK ran (some edit had non-zero weight)
   double blend = 0.0;       // progress of the current transition, 0..1
+  bool held = false;        // dt was 0 (a pause): nothing advanced, the last edited pose was shown again
+  double timeStep = 0.0;    // seconds the controller advanced: dt, or kMaxFrameStep for a longer hitch
   BodyIkReport ik;
 };
 
 template <HumanoidSkeleton S>
 class EmotionController {
  public:
+  // The longest step a frame advances the controller by (see update()).
+  static constexpr double kMaxFrameStep = kLmaMaxStep;
+  // Longer dt are refused as garbage rather than clamped: no game frame lasts an hour.
+  static constexpr double kMaxHitchSeconds = 3600.0;
   // `skeleton` must outlive the controller; `models` is shared (immutable) between characters.
   static Result<EmotionController> create(const S& skeleton, std::shared_ptr<const ModelBundle> models,
                                           ControllerSettings settings = {}) {
@@ -128,9 +134,14 @@ class EmotionController {
   }
 
   // One frame. `translations`/`rotations` are the baseline pose (local, skeleton units); the edited
-  // pose is written to the out spans (which may alias the inputs). On bad input (NaN, wrong size,
-  // dt outside [1e-5, 1/6] s, a rotation off unit length) nothing changes, the last good edited pose is
-  // written, and the error says why.
+  // pose is written to the out spans (which may alias the inputs). The time step, as a game has it:
+  //   * dt = 0 is a pause: nothing advances (features, synthesis, transitions, IK history) and the last
+  //     edited pose is written again (FrameReport::held), whatever pose is passed;
+  //   * dt in [1e-5, 1/6] s is a normal frame;
+  //   * a hitch longer than 1/6 s counts as 1/6 s (FrameReport::timeStep): the features then see one
+  //     slow moment instead of a jump, and transitions slow down for that frame only.
+  // On bad input (NaN, wrong size, a negative, infinite or sub-10-microsecond dt, a rotation off unit
+  // length) nothing changes, the last good edited pose is written, and the error says why.
   Status update(std::span<const Vec3> translations, std::span<const Quat> rotations, double dt,
                 std::span<Vec3> outTranslations, std::span<Quat> outRotations) {
     const int n = SkeletonTraits<S>::jointCount(*skeleton_);
@@ -144,9 +155,18 @@ class EmotionController {
       return Status(std::move(e));
     };
     if (auto st = validatePose(*skeleton_, translations, rotations); !st) return rejectWithLastGood(st.error());
-    if (haveGood_ && !(dt >= kLmaMinStep && dt <= kLmaMaxStep))
-      return rejectWithLastGood(makeError(ErrorCode::kInvalidArgument, "EmotionController::update: dt must be in [1e-5, 1/6] s, got " + std::to_string(dt)));
-    const double step = haveGood_ ? dt : 0.0;
+    if (haveGood_ && !(dt == 0.0 || (dt >= kLmaMinStep && dt <= kMaxHitchSeconds)))
+      return rejectWithLastGood(makeError(ErrorCode::kInvalidArgument,
+                                          "EmotionController::update: dt must be 0 (a pause) or a finite time of at least 1e-5 s, got " + std::to_string(dt)));
+    if (haveGood_ && dt == 0.0) {
+      report_ = FrameReport{};
+      report_.held = true;
+      report_.blend = blend_.progress();
+      std::copy(edited_.translations.begin(), edited_.translations.end(), outTranslations.begin());
+      std::copy(edited_.rotations.begin(), edited_.rotations.end(), outRotations.begin());
+      return {};
+    }
+    const double step = haveGood_ ? std::min(dt, kMaxFrameStep) : 0.0;
 
     std::copy(translations.begin(), translations.end(), edited_.translations.begin());
     std::copy(rotations.begin(), rotations.end(), edited_.rotations.begin());
@@ -155,6 +175,7 @@ class EmotionController {
     if (auto done = synthesis_.step()) blend_.begin(done);
     blend_.advance(step);
     report_ = FrameReport{};
+    report_.timeStep = step;
     report_.blend = blend_.progress();
     applyEdit(step);
 

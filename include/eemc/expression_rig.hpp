@@ -30,7 +30,7 @@ class ExpressionRig {
  public:
   static Result<ExpressionRig> create(const S& skeleton) {
     using T = SkeletonTraits<S>;
-    if (auto st = validateRoles(skeleton); !st) return st.error();
+    if (auto st = validateSkeleton(skeleton); !st) return st.error();
     ExpressionRig rig;
     const int n = T::jointCount(skeleton);
     rig.frame_ = canonicalFrameOf(skeleton);

@@ -113,6 +113,31 @@ Status validateRoles(const S& skeleton) {
   return {};
 }
 
+// Everything EEMC assumes of a skeleton before it runs on it: joints listed parents first (forward
+// kinematics walks them in order once), finite rest offsets, positive finite units, every role mapped to
+// a joint. Errors name the joint by index (the traits carry no names).
+template <HumanoidSkeleton S>
+Status validateSkeleton(const S& skeleton) {
+  using T = SkeletonTraits<S>;
+  const int n = T::jointCount(skeleton);
+  if (n < 1) return makeError(ErrorCode::kValidationError, "skeleton has no joints");
+  if (T::parent(skeleton, 0) >= 0) return makeError(ErrorCode::kValidationError, "skeleton: joint 0 must be the root (parent -1)");
+  for (int j = 1; j < n; ++j) {
+    const int p = T::parent(skeleton, j);
+    if (p >= j || p < -1)
+      return makeError(ErrorCode::kValidationError, "skeleton: joint " + std::to_string(j) + " has parent " + std::to_string(p) +
+                                                        (p >= j ? ", which is listed after it" : ", which is not a joint") +
+                                                        "; list every parent before its children");
+    if (p < 0) return makeError(ErrorCode::kValidationError, "skeleton: joint " + std::to_string(j) + " is a second root; one root only");
+    if (!isFinite(T::restOffset(skeleton, j)))
+      return makeError(ErrorCode::kValidationError, "skeleton: joint " + std::to_string(j) + " has a non-finite rest offset");
+  }
+  const double unit = T::metresPerUnit(skeleton);
+  if (!(unit > 0.0 && std::isfinite(unit)))
+    return makeError(ErrorCode::kValidationError, "skeleton: metres per unit must be finite and > 0, got " + std::to_string(unit));
+  return validateRoles(skeleton);
+}
+
 // Body scale L (docs/method.md) in metres, from the rest pose. Allocates: call once per skeleton.
 template <HumanoidSkeleton S>
 double bodyScaleOf(const S& skeleton) {

@@ -45,7 +45,7 @@ inline double limbFlexion(const Vec3& a, const Vec3& b, const Vec3& c) {
 template <HumanoidSkeleton S>
 Result<BodyIkSolver<S>> BodyIkSolver<S>::create(const S& skeleton, BodyIkSettings settings) {
   using T = SkeletonTraits<S>;
-  if (auto st = validateRoles(skeleton); !st) return st.error();
+  if (auto st = validateSkeleton(skeleton); !st) return st.error();
   auto bad = [](const char* field, const std::string& rule, double v) {
     return makeError(ErrorCode::kInvalidArgument, std::string("BodyIkSettings::") + field + " must be " + rule + ", got " + std::to_string(v));
   };
