@@ -80,17 +80,25 @@ if(EEMC_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 
+# Where the shipped models are, for a consumer that builds us in (add_subdirectory, FetchContent): a
+# cache entry, because FetchContent adds the directory from inside a function.
+set(eemc_MODELS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/models" CACHE INTERNAL "EEMC's shipped model bundle (eemc-models.json)")
+
 if(EEMC_INSTALL)
   include(CMakePackageConfigHelpers)
   install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
   install(TARGETS eemc EXPORT eemcTargets)
   set(EEMC_CMAKE_DIR ${CMAKE_INSTALL_DATADIR}/cmake/eemc)
   install(EXPORT eemcTargets NAMESPACE eemc:: DESTINATION ${EEMC_CMAKE_DIR})
+  set(EEMC_MODELS_INSTALL_DIR ${CMAKE_INSTALL_DATADIR}/eemc/models)
   configure_package_config_file(cmake/eemcConfig.cmake.in
-    ${CMAKE_CURRENT_BINARY_DIR}/eemcConfig.cmake INSTALL_DESTINATION ${EEMC_CMAKE_DIR})
+    ${CMAKE_CURRENT_BINARY_DIR}/eemcConfig.cmake INSTALL_DESTINATION ${EEMC_CMAKE_DIR} PATH_VARS EEMC_MODELS_INSTALL_DIR)
   # Header-only: the package fits any architecture.
   write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/eemcConfigVersion.cmake
     COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
   install(FILES ${CMAKE_CURRENT_BINARY_DIR}/eemcConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/eemcConfigVersion.cmake
     DESTINATION ${EEMC_CMAKE_DIR})
+  # The shipped model bundle, found by consumers through eemc_MODELS_DIR.
+  install(DIRECTORY models/ DESTINATION ${EEMC_MODELS_INSTALL_DIR} FILES_MATCHING PATTERN "*.json" PATTERN "REPORT.md")
+  install(FILES LICENSE README.md CHANGELOG.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
 endif()

@@ -4,7 +4,9 @@
 #include <catch2/catch.hpp>
 
 #include <filesystem>
+#include <algorithm>
 #include <fstream>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -146,6 +148,49 @@ TEST_CASE("bundle: shape and name checks on the models themselves", "[bundle][ba
   auto missing = ModelBundle::load(std::string(EEMC_TEST_TMP_DIR) + "/no-such-manifest.json");
   REQUIRE_FALSE(missing.ok());
   CHECK(missing.error().code == ErrorCode::kIoError);
+}
+
+TEST_CASE("bundle: loads from memory and through an engine's own reader, the same as from files", "[bundle]") {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(kManifest).parent_path();
+  std::map<std::string, std::string> owned;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.is_regular_file() && e.path().extension() == ".json") owned[fs::relative(e.path(), dir).generic_string()] = eemc_test::readFile(e.path().string());
+  std::map<std::string, std::string_view, std::less<>> files(owned.begin(), owned.end());
+  auto fromFiles = ModelBundle::load(kManifest);
+  auto fromMemory = ModelBundle::loadFromMemory(files);
+  INFO((fromMemory.ok() ? std::string() : fromMemory.error().message));
+  REQUIRE(fromFiles.ok());
+  REQUIRE(fromMemory.ok());
+  LmaFeatureVector raw;
+  for (std::size_t i = 0; i < kLmaFeatureCount; ++i) raw[i] = 0.1f * static_cast<float>(i);
+  const Pad a = fromFiles->classify(raw), b = fromMemory->classify(raw);
+  CHECK(a.p == b.p);
+  CHECK(a.a == b.a);
+  CHECK(a.d == b.d);
+  auto wsA = fromFiles->makeGeneratorWorkspace(), wsB = fromMemory->makeGeneratorWorkspace();
+  LmaFeatureVector ga, gb;
+  REQUIRE(fromFiles->generate(Pad{-0.6f, -0.4f, -0.3f}, ga, wsA).ok());
+  REQUIRE(fromMemory->generate(Pad{-0.6f, -0.4f, -0.3f}, gb, wsB).ok());
+  CHECK(ga == gb);
+
+  // A file the manifest names but the caller did not pass: the error names the field and the file.
+  files.erase("generator/decoder.json");
+  auto missing = ModelBundle::loadFromMemory(files);
+  REQUIRE_FALSE(missing.ok());
+  CHECK_THAT(missing.error().message, Catch::Contains("generator.decoder: generator/decoder.json: not among the bundle's in-memory files"));
+
+  // An engine's reader sees every file once, the manifest first.
+  std::vector<std::string> asked;
+  ModelBundleLoadOptions options;
+  options.reader = [&](const fs::path& path) -> Result<std::string> {
+    asked.push_back(path.filename().string());
+    return eemc_test::readFile(path.string());
+  };
+  REQUIRE(ModelBundle::load(kManifest, options).ok());
+  REQUIRE_FALSE(asked.empty());
+  CHECK(asked.front() == "eemc-models.json");
+  CHECK(asked.size() == owned.size());  // every .json beside the manifest is a file it names
 }
 
 TEST_CASE("bundle: files outside the bundle's directory need the caller's consent", "[bundle][bad-input]") {

@@ -8,6 +8,9 @@
 #include <array>
 #include <cstddef>
 #include <filesystem>
+#include <functional>
+#include <map>
+#include <string_view>
 #include <optional>
 #include <span>
 #include <string>
@@ -36,9 +39,16 @@ struct BundleProvenance {
   std::vector<std::pair<std::string, double>> metrics;
 };
 
+// Reads one file of a bundle: the manifest, then each file it names, joined to the manifest's directory.
+// An engine passes its own (a pak file, an asset system); the error it returns is reported under the
+// manifest field that named the file.
+using ModelFileReader = std::function<Result<std::string>(const std::filesystem::path& path)>;
+
 struct ModelBundleLoadOptions {
   // The manifest's files must lie in its directory unless this is set (absolute paths, "..").
   bool allowPathsOutsideBundle = false;
+  // Unset: the file system.
+  ModelFileReader reader;
 };
 
 class ModelBundle {
@@ -52,6 +62,11 @@ class ModelBundle {
   };
 
   static Result<ModelBundle> load(const std::filesystem::path& manifestPath, const ModelBundleLoadOptions& options = {});
+  // From bytes in memory: every file of the bundle by its path relative to the manifest (as the
+  // manifest names it, '/' separated), the manifest itself under `manifestName`. The bytes are parsed,
+  // not kept: the views need only live through the call.
+  static Result<ModelBundle> loadFromMemory(const std::map<std::string, std::string_view, std::less<>>& files,
+                                            std::string_view manifestName = "eemc-models.json");
 
   const FeatureStandardiser& standardiser() const noexcept { return standardiser_; }
   // axis 0 = pleasure, 1 = arousal, 2 = dominance.

@@ -15,7 +15,8 @@ endfunction()
 run(${CMAKE_COMMAND} -S ${EEMC_SOURCE_DIR} -B ${WORK_DIR}/eemc-build -DEEMC_BUILD_TOOLS=OFF -DEEMC_BUILD_TESTS=OFF
     -DEEMC_BUILD_BENCH=OFF -DEEMC_BUILD_EXAMPLES=OFF -DEEMC_INSTALL=ON -DCMAKE_INSTALL_PREFIX=${WORK_DIR}/prefix)
 run(${CMAKE_COMMAND} --install ${WORK_DIR}/eemc-build)
-foreach(f share/cmake/eemc/eemcConfig.cmake share/cmake/eemc/eemcConfigVersion.cmake include/eemc/eemc.hpp)
+foreach(f share/cmake/eemc/eemcConfig.cmake share/cmake/eemc/eemcConfigVersion.cmake include/eemc/eemc.hpp
+          share/eemc/models/eemc-models.json share/eemc/models/expression.json share/doc/eemc/LICENSE)
   if(NOT EXISTS ${WORK_DIR}/prefix/${f})
     message(FATAL_ERROR "install is missing ${f}")
   endif()

@@ -14,10 +14,15 @@ namespace eemc {
 struct BundleLoader {
   using Json = detail::Json;
 
-  // The bundle's directory, and whether its files may live outside it.
+  // The bundle's directory, whether its files may live outside it, and how they are read.
   struct BundleDir {
     std::filesystem::path dir;
     bool allowOutside = false;
+    const ModelFileReader* reader = nullptr;
+
+    Result<std::string> read(const std::filesystem::path& path) const {
+      return reader && *reader ? (*reader)(path) : detail::readTextFile(path);
+    }
   };
 
   // A file named by the manifest. Unless the caller opted in, it must lie inside the bundle's directory
@@ -50,7 +55,8 @@ struct BundleLoader {
     if (!detail::asString(v, path, rel, issues)) return false;
     const auto file = resolve(base, rel, path, issues);
     if (!file) return false;
-    auto f = GradientBoostedForest::loadFile(*file);
+    auto text = base.read(*file);
+    auto f = text ? GradientBoostedForest::parse(*text, file->string()) : Result<GradientBoostedForest>(text.error());
     if (!f) {
       issues.add(path, f.error().message, f.error().code);
       return false;
@@ -172,7 +178,8 @@ struct BundleLoader {
   }
 
   static Result<ModelBundle> load(const std::filesystem::path& manifestPath, const ModelBundleLoadOptions& options) {
-    auto text = detail::readTextFile(manifestPath);
+    const BundleDir base{manifestPath.parent_path(), options.allowPathsOutsideBundle, &options.reader};
+    auto text = base.read(manifestPath);
     if (!text) return text.error();
     auto rootR = detail::parseJson(*text, manifestPath.string(), detail::JsonNumbers::kFloat64);
     if (!rootR) return rootR.error();
@@ -180,7 +187,6 @@ struct BundleLoader {
     detail::JsonIssues issues(manifestPath.string());
     ModelBundle b;
     b.manifest_ = manifestPath;
-    const BundleDir base{manifestPath.parent_path(), options.allowPathsOutsideBundle};
 
     std::string format;
     if (const Json* f = detail::member(root, "", "format", issues);
@@ -252,7 +258,8 @@ struct BundleLoader {
       std::string rel;
       if (const Json* d = detail::member(*g, "generator", "decoder", issues); d && detail::asString(*d, "generator.decoder", rel, issues)) {
         const auto file = resolve(base, rel, "generator.decoder", issues);
-        auto mlp = file ? Mlp::loadFile(*file) : Result<Mlp>(Error{});
+        auto mlpText = file ? base.read(*file) : Result<std::string>(Error{});
+        auto mlp = mlpText ? Mlp::parse(*mlpText, file->string()) : Result<Mlp>(mlpText.error());
         if (!file) {
           // resolve() said why
         } else if (!mlp) {
@@ -280,7 +287,8 @@ struct BundleLoader {
     std::string expressionRel;
     if (const Json* e = detail::member(root, "", "expression", issues, false); e && detail::asString(*e, "expression", expressionRel, issues)) {
       if (const auto file = resolve(base, expressionRel, "expression", issues)) {
-        auto layer = ExpressionLayer::loadFile(*file);
+        auto layerText = base.read(*file);
+        auto layer = layerText ? ExpressionLayer::parse(*layerText, file->string()) : Result<ExpressionLayer>(layerText.error());
         if (!layer) issues.add("expression", layer.error().message, layer.error().code);
         else b.expression_ = std::move(layer).value();
       }
@@ -293,6 +301,17 @@ struct BundleLoader {
 
 inline Result<ModelBundle> ModelBundle::load(const std::filesystem::path& manifestPath, const ModelBundleLoadOptions& options) {
   return BundleLoader::load(manifestPath, options);
+}
+
+inline Result<ModelBundle> ModelBundle::loadFromMemory(const std::map<std::string, std::string_view, std::less<>>& files,
+                                                       std::string_view manifestName) {
+  ModelBundleLoadOptions options;
+  options.reader = [&files](const std::filesystem::path& path) -> Result<std::string> {
+    const auto it = files.find(path.generic_string());
+    if (it == files.end()) return makeError(ErrorCode::kNotFound, path.generic_string() + ": not among the bundle's in-memory files");
+    return std::string(it->second);
+  };
+  return BundleLoader::load(std::filesystem::path(std::string(manifestName)), options);
 }
 
 inline Pad ModelBundle::classify(std::span<const float, kLmaFeatureCount> rawFeatures) const noexcept {

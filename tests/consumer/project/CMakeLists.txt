@@ -8,3 +8,8 @@ else()
 endif()
 add_executable(consumer main.cpp)
 target_link_libraries(consumer PRIVATE eemc::eemc)
+# Both ways of getting EEMC say where its models are.
+if(NOT EXISTS "${eemc_MODELS_DIR}/eemc-models.json")
+  message(FATAL_ERROR "eemc_MODELS_DIR (${eemc_MODELS_DIR}) holds no eemc-models.json")
+endif()
+target_compile_definitions(consumer PRIVATE EEMC_CONSUMER_MODELS="${eemc_MODELS_DIR}/eemc-models.json")
