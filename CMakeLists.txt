@@ -86,7 +86,9 @@ set(eemc_MODELS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/models" CACHE INTERNAL "EEMC's 
 
 if(EEMC_INSTALL)
   include(CMakePackageConfigHelpers)
-  install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  # The physics headers need Bullet, which the package does not export: they serve the tools and
+  # examples of a source build only.
+  install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} PATTERN physics EXCLUDE)
   install(TARGETS eemc EXPORT eemcTargets)
   set(EEMC_CMAKE_DIR ${CMAKE_INSTALL_DATADIR}/cmake/eemc)
   install(EXPORT eemcTargets NAMESPACE eemc:: DESTINATION ${EEMC_CMAKE_DIR})

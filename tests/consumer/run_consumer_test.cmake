@@ -22,6 +22,10 @@ foreach(f share/cmake/eemc/eemcConfig.cmake share/cmake/eemc/eemcConfigVersion.c
   endif()
 endforeach()
 
+if(EXISTS ${WORK_DIR}/prefix/include/eemc/physics)
+  message(FATAL_ERROR "install ships include/eemc/physics, which needs Bullet the package does not export")
+endif()
+
 # 2. Consumer via find_package(eemc CONFIG REQUIRED).
 run(${CMAKE_COMMAND} -S ${project_dir} -B ${WORK_DIR}/via-package -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix -DCMAKE_BUILD_TYPE=Release)
 run(${CMAKE_COMMAND} --build ${WORK_DIR}/via-package)
