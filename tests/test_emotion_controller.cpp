@@ -154,7 +154,7 @@ TEST_CASE("Controller: bad input is rejected and the last good pose is kept", "[
   CHECK_THAT(r.ctl.update(nan, r.clip.frameTime, out).error().message, Catch::Contains("joint 4 rotation is not finite"));
   CHECK(maxWorldDifference(r.clip.skeleton, out, good) == 0.0);
   for (const double dt : {-0.1, 1e-300, 1e-6, std::numeric_limits<double>::infinity(), std::nan(""), 1e9})
-    CHECK_THAT(r.ctl.update(r.in, dt, out).error().message, Catch::Contains("dt must be 0 (a pause) or a finite time of at least 1e-5 s"));
+    CHECK_THAT(r.ctl.update(r.in, dt, out).error().message, Catch::Contains("dt must be 0 (a pause) or between 1e-5 s and an hour"));
   Pose small(3);
   CHECK_THAT(r.ctl.update(small, r.clip.frameTime, out).error().message, Catch::Contains("skeleton has 21 joints"));
   // Finite but absurd: a zero or a 1e6-norm quaternion, a translation of 1e308.

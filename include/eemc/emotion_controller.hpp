@@ -157,7 +157,7 @@ class EmotionController {
     if (auto st = validatePose(*skeleton_, translations, rotations); !st) return rejectWithLastGood(st.error());
     if (haveGood_ && !(dt == 0.0 || (dt >= kLmaMinStep && dt <= kMaxHitchSeconds)))
       return rejectWithLastGood(makeError(ErrorCode::kInvalidArgument,
-                                          "EmotionController::update: dt must be 0 (a pause) or a finite time of at least 1e-5 s, got " + std::to_string(dt)));
+                                          "EmotionController::update: dt must be 0 (a pause) or between 1e-5 s and an hour, got " + std::to_string(dt)));
     if (haveGood_ && dt == 0.0) {
       report_ = FrameReport{};
       report_.held = true;
