@@ -1,7 +1,12 @@
 #include <chrono>
 #include <filesystem>
+#include <map>
+#include <set>
+#include <sstream>
 #include <fstream>
+#include <initializer_list>
 #include <string>
+#include <string_view>
 #include <thread>
 #include <vector>
 
@@ -74,6 +79,15 @@ TEST_CASE("CLI: generated pages name files in the source tree relative to it", "
 
 namespace {
 std::string cli() { return std::string(EEMC_CLI_PATH); }
+// The CLI and its words, joined by spaces (appending, not operator+ chains, which GCC 12 warns about falsely).
+std::string cliCommand(std::initializer_list<std::string_view> words) {
+  std::string c = cli();
+  for (const std::string_view w : words) {
+    c += ' ';
+    c += w;
+  }
+  return c;
+}
 std::string slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   return std::string(std::istreambuf_iterator<char>(in), {});
@@ -138,7 +152,7 @@ TEST_CASE("CLI: every command that reads BVH takes --units and --max-bvh-mb", "[
       CHECK(units.status == 2);
       CHECK_THAT(units.output, Catch::Contains("--units must be m, cm, mm, in, ft"));
     }
-    auto size = runCommand(cli() + " " + cmd + " --max-bvh-mb 0");
+    auto size = runCommand(cliCommand({cmd, "--max-bvh-mb 0"}));
     if (!noPhysics) CHECK_THAT(size.output, Catch::Contains("--max-bvh-mb must be a whole number in [1, 65536]"));
   }
 }
@@ -259,4 +273,50 @@ TEST_CASE("CLI: interrupted while writing, it leaves neither the output nor its 
     }
   }
   CHECK(caught);
+}
+
+TEST_CASE("CLI: --help for every command; the usage lists only options the command takes; the README lists every command", "[cli]") {
+  const auto help = runCommand(cli() + " --help");
+  REQUIRE(help.status == 0);
+  // "  name arguments" lines, each followed by an indented summary.
+  std::map<std::string, std::string> commands;
+  std::istringstream lines(help.output);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("  ", 0) != 0 || line.rfind("   ", 0) == 0 || line.rfind("  --", 0) == 0) continue;
+    const auto space = line.find(' ', 2);
+    commands[line.substr(2, space - 2)] = space == std::string::npos ? "" : line.substr(space + 1);
+  }
+  REQUIRE(commands.size() == 11);
+  for (const auto& [name, arguments] : commands) {
+    INFO(name);
+    const auto one = runCommand(cli() + " " + name + " --help");
+    CHECK(one.status == 0);
+    CHECK_THAT(one.output, Catch::StartsWith("usage: eemc " + name + " " + arguments));
+    // Every option the usage names is one the parser knows.
+    std::istringstream words(arguments);
+    for (std::string w; words >> w;) {
+      const auto start = w.find_first_not_of("[(");
+      if (start == std::string::npos || w[start] != '-') continue;  // positional arguments and values
+      std::string option = w.substr(start);
+      option = option.substr(0, option.find_first_of("|] ,"));
+      if (option.size() < 2) continue;
+      // The parser reads left to right: reaching the trailing unknown option proves it took this one,
+      // and stops the command before it does anything.
+      const auto r = runCommand(cliCommand({name, option, "x --zz-not-an-option"}));
+      INFO(option);
+      if (r.output.find("built without Bullet") == std::string::npos) CHECK_THAT(r.output, Catch::Contains("unknown option --zz-not-an-option"));
+    }
+  }
+  // The README's command list names exactly these commands.
+  std::ifstream readme(std::string(EEMC_SOURCE_DIR) + "/README.md");
+  std::set<std::string> listed;
+  bool inBlock = false;
+  for (std::string line; std::getline(readme, line);) {
+    if (line == "## Command line") inBlock = true;
+    else if (inBlock && line.rfind("## ", 0) == 0) break;
+    else if (inBlock && line.rfind("eemc ", 0) == 0) listed.insert(line.substr(5, line.find(' ', 5) - 5));
+  }
+  std::set<std::string> names;
+  for (const auto& [name, arguments] : commands) names.insert(name);
+  CHECK(listed == names);
 }

@@ -1,4 +1,4 @@
-// eemc classify FILE.bvh [--models DIR] [--json]: which emotion a clip conveys.
+// eemc classify: which emotion a clip conveys (arguments: kCommands in commands.hpp).
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>

@@ -1,5 +1,4 @@
-// eemc edit IN.bvh (--emotion NAME | --pad P,A,D) -o OUT.bvh [--intensity X] [--generator ae|direct]
-//           [--effort on|off] [--expression on|off] [--tempo on|off] [--models DIR] [--json]: restyles a clip toward an emotion, offline.
+// eemc edit: restyles a clip toward an emotion, offline (arguments: kCommands in commands.hpp).
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>

@@ -1,6 +1,5 @@
-// eemc evaluate-edits [--data DIR] [--models DIR] [--generator ae|direct] [--effort on|off] [--expression on|off] [--only ...] [-o OUT.md]: every
-// neutral walk restyled toward the six test
-// emotions; per emotion, the classifier's closed loop and the motion's artifacts against its input.
+// eemc evaluate-edits (arguments: kCommands in commands.hpp): every neutral walk restyled toward the
+// six test emotions; per emotion, the classifier's closed loop and the motion's artifacts against its input.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>

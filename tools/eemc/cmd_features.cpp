@@ -1,4 +1,4 @@
-// eemc features FILE.bvh [-o OUT.csv]: the lma-v1 features of every keyframe of a clip, as CSV.
+// eemc features: the lma-v1 features of every keyframe of a clip, as CSV (arguments: commands.hpp).
 #include <cstdio>
 
 #include <eemc/bvh.hpp>

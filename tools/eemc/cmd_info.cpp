@@ -1,4 +1,4 @@
-// eemc info FILE.bvh [--json]: what a clip holds and how EEMC sees it.
+// eemc info: what a clip holds and how EEMC sees it (arguments: kCommands in commands.hpp).
 #include <cstdio>
 
 #include <nlohmann/json.hpp>

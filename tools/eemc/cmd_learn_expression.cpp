@@ -1,4 +1,4 @@
-// eemc learn-expression [--data DIR] -o OUT.json [--report OUT.md]: learns the expression layer from
+// eemc learn-expression (arguments: kCommands in commands.hpp): learns the expression layer from
 // the labelled walks of the shared data and writes it (format eemc-expression), with a fit report.
 #include <cstdio>
 #include <sstream>

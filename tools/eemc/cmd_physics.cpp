@@ -1,8 +1,6 @@
-// eemc physics IN.bvh [--emotion NAME | --pad P,A,D] [--seconds S] -o OUT.bvh [--policy MLP.json]
-//              [--compare] [--no-residual] [--models DIR] [--json]
-//   simulates the clip on the Bullet humanoid with the emotion edit in the control loop.
-// eemc evaluate-physics [--data DIR] [--seconds S] [--models DIR] [-o OUT.md]
-//   every neutral walk, unedited and toward the six test emotions (docs/physics.md).
+// eemc physics: simulates the clip on the Bullet humanoid with the emotion edit in the control loop.
+// eemc evaluate-physics: every neutral walk, unedited and toward the six test emotions (docs/physics.md).
+// Arguments of both: kCommands in commands.hpp.
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>

@@ -1,4 +1,4 @@
-// eemc predict --model M.json --input X.csv: evaluate an XGBoost JSON forest or an eemc MLP on CSV rows.
+// eemc predict: evaluate an XGBoost JSON forest or an eemc MLP on CSV rows (arguments: commands.hpp).
 // X.csv: one sample per row, comma-separated; a first line that is not numeric is a header and skipped;
 // empty fields and "nan" are missing values (a forest follows default_left; an MLP refuses them).
 // Output: one line per row, outputs comma-separated, 9 significant digits.

@@ -1,5 +1,4 @@
-// eemc render IN.bvh [IN2.bvh ...] -o OUT.png [--frames K] [--labels A,B,...] [--ghost] [--cell WxH]
-//             [--title TEXT] [--view side|front]: a contact sheet of K evenly spaced poses per clip
+// eemc render (arguments: kCommands in commands.hpp): a contact sheet of K evenly spaced poses per clip
 // (capsule figures, side view by default), one row per clip. No GL needed.
 #include <chrono>
 #include <cstdio>

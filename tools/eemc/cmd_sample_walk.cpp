@@ -1,4 +1,4 @@
-// eemc sample-walk -o OUT.bvh [--seconds S]: writes the bundled procedural neutral walk.
+// eemc sample-walk: writes the bundled procedural neutral walk (arguments: kCommands in commands.hpp).
 #include <cstdio>
 #include <cstdlib>
 

@@ -6,7 +6,9 @@ using CommandFn = int (*)(int argc, char** argv);  // argv[0] is the subcommand 
 
 struct Command {
   const char* name;
-  const char* usage;
+  const char* arguments;  // every argument and option the command takes
+  const char* summary;
+  bool readsBvh;          // also takes --units and --max-bvh-mb
   CommandFn run;
 };
 
@@ -22,18 +24,33 @@ int runEvaluatePhysics(int argc, char** argv);
 int runRender(int argc, char** argv);
 int runLearnExpression(int argc, char** argv);
 
+// `eemc --help` lists these; `eemc <command> --help` prints one. The README's command list matches this
+// table (a test checks the names).
 inline constexpr Command kCommands[] = {
-    {"info", "info FILE.bvh [--json]            joints, frames, frame time, roles and body scale", runInfo},
-    {"features", "features FILE.bvh [-o OUT.csv]    lma-v1 features of every keyframe (1/6 s) as CSV", runFeatures},
-    {"sample-walk", "sample-walk -o OUT.bvh [--seconds S]  write the bundled procedural neutral walk", runSampleWalk},
-    {"predict", "predict --model M.json --input X.csv  evaluate an XGBoost JSON forest or eemc MLP, one line per row", runPredict},
-    {"classify", "classify FILE.bvh [--models DIR] [--json]  clip-final PAD, nearest emotion, live estimate per window", runClassify},
-    {"edit", "edit IN.bvh (--emotion NAME | --pad P,A,D) -o OUT.bvh [--intensity X] [--generator ae|direct] [--effort on|off] [--expression on|off] [--tempo on|off] [--json]  restyle a clip", runEdit},
-    {"evaluate-edits", "evaluate-edits [--data DIR] [--generator ae|direct] [--effort on|off] [--expression on|off] [--only closed-loop|expression] [-o OUT.md]  closed loop, artifacts and the expression scores over every neutral walk", runEvaluateEdits},
-    {"physics", "physics IN.bvh [--emotion NAME | --pad P,A,D] [--seconds S] -o OUT.bvh [--policy MLP.json] [--compare] [--json]  Bullet simulation with the edit in the PD loop", runPhysics},
-    {"evaluate-physics", "evaluate-physics [--data DIR] [--seconds S] [-o OUT.md]  every neutral walk simulated, unedited and toward six emotions", runEvaluatePhysics},
-    {"learn-expression", "learn-expression [--data DIR] -o OUT.json [--report OUT.md]  learn the expression layer from the labelled walks", runLearnExpression},
-    {"render", "render IN.bvh [IN2.bvh ...] -o OUT.png [--frames K] [--labels A,B,...] [--ghost] [--view side|front]  contact sheet of poses", runRender},
+    {"info", "FILE.bvh [--json]", "joints, frames, frame time, units, humanoid roles and body scale", true, runInfo},
+    {"features", "FILE.bvh [-o|--output OUT.csv]", "the lma-v1 features of every 1/6 s keyframe, as CSV", true, runFeatures},
+    {"sample-walk", "-o OUT.bvh [--seconds S]", "write the bundled procedural neutral walk", false, runSampleWalk},
+    {"predict", "--model M.json --input X.csv", "evaluate an XGBoost JSON forest or an eemc MLP, one line per CSV row", false, runPredict},
+    {"classify", "FILE.bvh [--models DIR] [--json]", "clip-final PAD, nearest emotion, live estimate per keyframe", true, runClassify},
+    {"edit",
+     "IN.bvh (--emotion NAME | --pad P,A,D) -o OUT.bvh [--intensity X] [--generator ae|direct] [--effort on|off] "
+     "[--expression on|off] [--tempo on|off] [--models DIR] [--json]",
+     "restyle a clip toward an emotion", true, runEdit},
+    {"evaluate-edits",
+     "[--data DIR] [--models DIR] [--generator ae|direct] [--effort on|off] [--expression on|off] [--only closed-loop|expression] "
+     "[--rules-with-expression X] [--expression-target preset|label] [-o OUT.md]",
+     "closed loop, artifacts and expression scores over every neutral walk", true, runEvaluateEdits},
+    {"physics",
+     "IN.bvh [--emotion NAME | --pad P,A,D] -o OUT.bvh [--seconds S] [--models DIR] [--policy MLP.json] [--solver-iterations N] "
+     "[--gain-scale X] [--no-residual] [--compare] [--json]",
+     "Bullet simulation with the edit in the PD loop", true, runPhysics},
+    {"evaluate-physics", "[--data DIR] [--models DIR] [--seconds S] [--limit N] [-o OUT.md]",
+     "every neutral walk simulated, unedited and toward six emotions", true, runEvaluatePhysics},
+    {"learn-expression", "[--data DIR] -o OUT.json [--report OUT.md]", "learn the expression layer from the labelled walks", true,
+     runLearnExpression},
+    {"render",
+     "IN.bvh [IN2.bvh ...] -o OUT.png [--frames K] [--labels A,B,...] [--ghost] [--view side|front] [--cell WxH] [--title TEXT]",
+     "contact sheet of evenly spaced poses per clip", true, runRender},
 };
 
 }  // namespace eemc::cli
