@@ -221,6 +221,10 @@ TEST_CASE("CLI: -o writes through symbolic links and into FIFOs, and keeps an ex
 
   REQUIRE(runCommand(write + "/dev/null").status == 0);
   CHECK(fs::is_character_file(fs::status("/dev/null")));
+  // /dev/stdout on a pipe: a link into /proc that names no file on disk; the clip goes down the pipe.
+  const auto piped = runCommand(write + "/dev/stdout", false);
+  CHECK(piped.status == 0);
+  CHECK(piped.output.rfind("HIERARCHY", 0) == 0);
 
   const std::string longName = (dir / (std::string(250, 'w') + ".bvh")).string();
   CHECK(runCommand(write + longName).status == 0);

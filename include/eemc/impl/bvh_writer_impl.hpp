@@ -150,22 +150,26 @@ inline Status writeFileAtomically(const std::string& path, std::string_view cont
   namespace fs = std::filesystem;
   const std::string shown = escapeControlCharacters(path);
   std::error_code ec;
+  // What the path ends at, as the system resolves it (this also sees through /proc's magic links, such
+  // as /dev/stdout on a pipe): anything but a regular file is opened and written as it is.
+  const fs::file_status existing = fs::status(path, ec);
+  if (fs::exists(existing) && !fs::is_regular_file(existing)) {
+    if (fs::is_directory(existing)) return makeError(ErrorCode::kIoError, shown + ": is a directory");
+    std::ofstream out(path, std::ios::binary);
+    if (!out) return makeError(ErrorCode::kIoError, shown + ": cannot open for writing");
+    out.write(contents.data(), static_cast<std::streamsize>(contents.size()));
+    out.flush();
+    if (!out) return makeError(ErrorCode::kIoError, shown + ": write failed");
+    return {};
+  }
+  // A regular file or none yet: follow symbolic links to the name to rename onto (a dangling link
+  // names the file to create).
   fs::path target(path);
   for (int hops = 0; fs::is_symlink(fs::symlink_status(target, ec)); ++hops) {
     if (hops == 40) return makeError(ErrorCode::kIoError, shown + ": too many levels of symbolic links");
     const fs::path to = fs::read_symlink(target, ec);
     if (ec) return makeError(ErrorCode::kIoError, shown + ": cannot read the symbolic link");
     target = to.is_absolute() ? to : target.parent_path() / to;
-  }
-  const fs::file_status existing = fs::status(target, ec);
-  if (fs::exists(existing) && !fs::is_regular_file(existing)) {
-    if (fs::is_directory(existing)) return makeError(ErrorCode::kIoError, shown + ": is a directory");
-    std::ofstream out(target, std::ios::binary);
-    if (!out) return makeError(ErrorCode::kIoError, shown + ": cannot open for writing");
-    out.write(contents.data(), static_cast<std::streamsize>(contents.size()));
-    out.flush();
-    if (!out) return makeError(ErrorCode::kIoError, shown + ": write failed");
-    return {};
   }
   // A hidden name of bounded length, so that a target name near the file system's limit still fits.
   std::random_device rd;
