@@ -42,6 +42,21 @@ struct BundleLoader {
     return p.is_absolute() ? p : base.dir / p;
   }
 
+  // A model file the manifest names at `field`: resolved, read and parsed, or nullopt with the reason
+  // reported under the field.
+  template <class Model>
+  static std::optional<Model> loadNamed(const BundleDir& base, const std::string& rel, const std::string& field, detail::JsonIssues& issues) {
+    const auto file = resolve(base, rel, field, issues);
+    if (!file) return std::nullopt;
+    auto text = base.read(*file);
+    auto model = text ? Model::parse(*text, file->string()) : Result<Model>(text.error());
+    if (!model) {
+      issues.add(field, model.error().message, model.error().code);
+      return std::nullopt;
+    }
+    return std::move(model).value();
+  }
+
   // Loads a forest named by a string field; checks its input width (and names, when it has any).
   static bool forest(const Json& parent, const std::string& path, const std::string& key, const BundleDir& base,
                      std::size_t inputs, bool lmaNames, GradientBoostedForest& out, detail::JsonIssues& issues) {
@@ -53,14 +68,8 @@ struct BundleLoader {
                        bool lmaNames, GradientBoostedForest& out, detail::JsonIssues& issues) {
     std::string rel;
     if (!detail::asString(v, path, rel, issues)) return false;
-    const auto file = resolve(base, rel, path, issues);
-    if (!file) return false;
-    auto text = base.read(*file);
-    auto f = text ? GradientBoostedForest::parse(*text, file->string()) : Result<GradientBoostedForest>(text.error());
-    if (!f) {
-      issues.add(path, f.error().message, f.error().code);
-      return false;
-    }
+    auto f = loadNamed<GradientBoostedForest>(base, rel, path, issues);
+    if (!f) return false;
     bool ok = true;
     if (f->featureCount() != inputs) {
       issues.add(path, rel + " has " + std::to_string(f->featureCount()) + " input features, expected " + std::to_string(inputs));
@@ -79,7 +88,7 @@ struct BundleLoader {
         }
       }
     }
-    if (ok) out = std::move(f).value();
+    if (ok) out = std::move(*f);
     return ok;
   }
 
@@ -257,18 +266,14 @@ struct BundleLoader {
       }
       std::string rel;
       if (const Json* d = detail::member(*g, "generator", "decoder", issues); d && detail::asString(*d, "generator.decoder", rel, issues)) {
-        const auto file = resolve(base, rel, "generator.decoder", issues);
-        auto mlpText = file ? base.read(*file) : Result<std::string>(Error{});
-        auto mlp = mlpText ? Mlp::parse(*mlpText, file->string()) : Result<Mlp>(mlpText.error());
-        if (!file) {
-          // resolve() said why
-        } else if (!mlp) {
-          issues.add("generator.decoder", mlp.error().message, mlp.error().code);
+        auto mlp = loadNamed<Mlp>(base, rel, "generator.decoder", issues);
+        if (!mlp) {
+          // loadNamed said why
         } else if (latentSize > 0 && (mlp->inputSize() != static_cast<std::size_t>(latentSize) || mlp->outputSize() != kLmaFeatureCount)) {
           issues.add("generator.decoder", rel + " maps " + std::to_string(mlp->inputSize()) + " -> " + std::to_string(mlp->outputSize()) +
                                               ", expected " + std::to_string(latentSize) + " -> " + std::to_string(kLmaFeatureCount));
         } else {
-          b.decoder_ = std::move(mlp).value();
+          b.decoder_ = std::move(*mlp);
         }
       }
       if (const Json* df = detail::member(*g, "generator", "direct_forests", issues, false);
@@ -286,12 +291,7 @@ struct BundleLoader {
     }
     std::string expressionRel;
     if (const Json* e = detail::member(root, "", "expression", issues, false); e && detail::asString(*e, "expression", expressionRel, issues)) {
-      if (const auto file = resolve(base, expressionRel, "expression", issues)) {
-        auto layerText = base.read(*file);
-        auto layer = layerText ? ExpressionLayer::parse(*layerText, file->string()) : Result<ExpressionLayer>(layerText.error());
-        if (!layer) issues.add("expression", layer.error().message, layer.error().code);
-        else b.expression_ = std::move(layer).value();
-      }
+      if (auto layer = loadNamed<ExpressionLayer>(base, expressionRel, "expression", issues)) b.expression_ = std::move(*layer);
     }
     provenance(root, b.provenance_, issues);
     if (!issues.ok()) return issues.toError();
