@@ -32,4 +32,8 @@ for emotion in Sad Confident Tired Afraid Angry Happy; do
   "$eemc" edit "$clip" --emotion "$emotion" -o "$out/walk_${emotion,,}.bvh"
 done
 echo
-echo "== wrote the six restyled clips to $out"
+echo "== contact sheet: the input and its six edits, side view (eemc render)"
+"$eemc" render "$clip" "$out"/walk_sad.bvh "$out"/walk_confident.bvh "$out"/walk_tired.bvh "$out"/walk_afraid.bvh \
+  "$out"/walk_angry.bvh "$out"/walk_happy.bvh --labels input,Sad,Confident,Tired,Afraid,Angry,Happy -o "$out/contact_sheet.png"
+echo
+echo "== wrote the six restyled clips to $out and their contact sheet to $out/contact_sheet.png"

@@ -35,7 +35,10 @@ TEST_CASE("CLI classify: clips of distinct labels land in their octant", "[class
       {"dataset-2_walk_active_001.bvh", "Active", {1, 1, 1}},
   };
   for (const Case& c : cases) {
-    const auto r = runCommand(std::string(EEMC_CLI_PATH) + " classify --json " + eemc::test::sharedClip(c.clip), false);
+    std::string command = EEMC_CLI_PATH;  // appended, not chained (GCC 12 -Warray-bounds)
+    command += " classify --json ";
+    command += eemc::test::sharedClip(c.clip);
+    const auto r = runCommand(command, false);
     INFO(c.clip << "\n" << r.output.substr(0, 400));
     REQUIRE(r.status == 0);
     const auto j = nlohmann::json::parse(r.output);
@@ -57,4 +60,21 @@ TEST_CASE("CLI classify: missing models or a bad clip give one clear line", "[cl
   CHECK_THAT(noFile.output, Catch::Contains("/nonexistent.bvh: cannot open file"));
   const auto usage = runCommand(std::string(EEMC_CLI_PATH) + " classify");
   CHECK(usage.status == 2);
+}
+
+TEST_CASE("CLI classify: the bundled procedural walk reads Neutral", "[classify][cli]") {
+  // A newcomer's first clip (the demo without data): it must not read as an emotion unedited.
+  const std::string clip = eemc::test::tmpPath("classify_sample_walk.bvh");
+  std::string write = EEMC_CLI_PATH, classify = EEMC_CLI_PATH;  // appended, not chained (GCC 12 -Warray-bounds)
+  write += " sample-walk -o ";
+  write += clip;
+  classify += " classify --json ";
+  classify += clip;
+  REQUIRE(runCommand(write, false).status == 0);
+  const auto r = runCommand(classify, false);
+  INFO(r.output.substr(0, 400));
+  REQUIRE(r.status == 0);
+  const auto j = nlohmann::json::parse(r.output);
+  CHECK(j["display"] == "Neutral");
+  CHECK(j["distance"].get<double>() < 0.35);
 }

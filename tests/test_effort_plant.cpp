@@ -127,7 +127,10 @@ TEST_CASE("Effort: switchable in the controller; off leaves the rule coefficient
   int changed = 0;
   for (const char* name : {"Sad", "Happy", "Angry", "Tired"}) {
     const Pad target = findEmotionPreset(name)->pad;
+    // Rules only: with the expression layer the rules, and the effort with them, act at a quarter of
+    // their strength, and the layer's own arm carriage decides the wrists' accelerations.
     ControllerSettings on, off;
+    on.expression = off.expression = false;
     off.effort = false;
     const RestyleResult a = restyleClip(clip, shippedModels(), target, on).value();
     const RestyleResult b = restyleClip(clip, shippedModels(), target, off).value();

@@ -8,6 +8,7 @@
 #include <memory>
 
 #include <eemc/bvh.hpp>
+#include <eemc/clip_tempo.hpp>
 #include <eemc/emotion_controller.hpp>
 
 namespace eemc {
@@ -24,7 +25,7 @@ struct RestyleResult {
   int handsKeptOut = 0;           // frames where a wrist target was moved out of the body
   int turnsLimited = 0;           // frames where the continuity limit cut some joint's turn
   double synthesisMs = 0.0, frameUs = 0.0;
-  TempoSuggestion tempo;          // what the edit suggests for the clip's timing (retimeClip applies it)
+  TempoSuggestion tempo;          // what the edit suggests for the clip's timing (applyTempo applies it)
 };
 
 inline Result<RestyleResult> restyleClip(const BvhClip& clip, std::shared_ptr<const ModelBundle> models, const Pad& target,
@@ -76,34 +77,6 @@ inline Result<RestyleResult> restyleClip(const BvhClip& clip, std::shared_ptr<co
   out.tempo = ctl->suggestedTempo();
   out.coefficients = ctl->coefficients();
   out.effort = ctl->effort();
-  return out;
-}
-
-// The clip played `rate` times as fast (below 1: slower), resampled at its own frame time: positions
-// interpolated linearly, rotations by slerp. Cadence and speed change by `rate`, step length does not.
-// Changes the clip's duration and the root's speed, so it is an option for offline use, never implied.
-inline Result<BvhClip> retimeClip(const BvhClip& clip, double rate) {
-  if (!(rate >= 0.1 && rate <= 10.0)) return makeError(ErrorCode::kInvalidArgument, "retime: the rate must be in [0.1, 10], got " + std::to_string(rate));
-  if (clip.frameCount < 2) return clip;
-  const Skeleton& s = clip.skeleton;
-  const int frames = static_cast<int>(std::floor(static_cast<double>(clip.frameCount - 1) / rate)) + 1;
-  BvhClip out = clip;
-  out.frameCount = frames;
-  out.values.assign(static_cast<std::size_t>(frames) * static_cast<std::size_t>(s.channelCount()), 0.0);
-  Pose a(s.jointCount()), b(s.jointCount()), p(s.jointCount());
-  for (int i = 0; i < frames; ++i) {
-    const double t = std::min(static_cast<double>(clip.frameCount - 1), i * rate);
-    const int f0 = std::min(clip.frameCount - 2, static_cast<int>(std::floor(t)));
-    const double w = t - f0;
-    clip.poseInto(f0, a);
-    clip.poseInto(f0 + 1, b);
-    for (int j = 0; j < s.jointCount(); ++j) {
-      const auto k = static_cast<std::size_t>(j);
-      p.translations[k] = a.translations[k] + w * (b.translations[k] - a.translations[k]);
-      p.rotations[k] = glm::slerp(a.rotations[k], b.rotations[k], w);
-    }
-    out.setFrameFromPose(i, p);
-  }
   return out;
 }
 

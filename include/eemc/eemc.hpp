@@ -4,6 +4,7 @@
 #include <eemc/body_keep_out.hpp>
 #include <eemc/bvh.hpp>
 #include <eemc/clip_restyler.hpp>
+#include <eemc/clip_tempo.hpp>
 #include <eemc/edit_blend.hpp>
 #include <eemc/edit_synthesis.hpp>
 #include <eemc/effort_extension.hpp>

@@ -64,6 +64,12 @@ struct ControllerSettings {
   // With the layer on, the rules' displacements are scaled by this (the layer already carries much of
   // what they move) and the head's pitch comes from the layer, not from the neck-pitch rule.
   double rulesWithExpression = 0.25;
+  // How the layer turns a PAD into label weights: the width of its kernel over the label table, in
+  // PAD units; 0 = the layer file's own. Several actor styles share one emotion name at nearly one PAD
+  // (dataset-1's stooping "tired" actor and dataset-2's "exhausted" ones are 0.07 apart): the file's
+  // width blends them, which is what a preset means across actors; a narrow one (0.03) gives each
+  // label's PAD its own actor's style.
+  double expressionKernelWidth = 0.0;
   BodyIkSettings ik;
   PowellSettings powell;
 };
@@ -116,6 +122,9 @@ class EmotionController {
     if (!(s.minBaselineKeyframes >= 1 && s.minBaselineKeyframes <= s.baselineCapacity))
       return bad("minBaselineKeyframes", "in [1, baselineCapacity]", s.minBaselineKeyframes);
     if (!(s.rulesWithExpression >= 0.0 && s.rulesWithExpression <= 1.0)) return bad("rulesWithExpression", "in [0, 1]", s.rulesWithExpression);
+    if (!(s.expressionKernelWidth == 0.0 || (s.expressionKernelWidth >= ExpressionLayer::kMinKernelWidth && s.expressionKernelWidth <= ExpressionLayer::kMaxKernelWidth)))
+      return bad("expressionKernelWidth", "0 (the layer's own) or in [" + std::to_string(ExpressionLayer::kMinKernelWidth) + ", " +
+                                              std::to_string(ExpressionLayer::kMaxKernelWidth) + "]", s.expressionKernelWidth);
     const PowellSettings& p = s.powell;
     if (!(p.maxEvaluations >= 1)) return bad("powell.maxEvaluations", ">= 1", p.maxEvaluations);
     if (!(p.maxIterations >= 1)) return bad("powell.maxIterations", ">= 1", p.maxIterations);
@@ -318,7 +327,7 @@ class EmotionController {
     if (!expressionActive()) return false;
     const ExpressionLayer& layer = models_->expressionLayer();
     mix_.clear();
-    blend_.forEach([&](const SynthesizedEdit& e, double share) { layer.addTo(mix_, e.pad, intensity * share); });
+    blend_.forEach([&](const SynthesizedEdit& e, double share) { layer.addTo(mix_, e.pad, intensity * share, settings_.expressionKernelWidth); });
     if (!(mix_.total() > 0.0)) return false;
     std::copy(ikContext_.worldPos.begin(), ikContext_.worldPos.end(), capturedWorld_.begin());
     if (mix_.weight != blendedFor_.weight) {  // the mix changes only while an edit fades in or out

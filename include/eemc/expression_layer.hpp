@@ -91,6 +91,7 @@ class ExpressionLayer {
   static constexpr std::string_view kFormat = "eemc-expression";
   static constexpr int kFormatVersion = 1;
   static constexpr double kDefaultKernelWidth = 0.2;  // PAD units
+  static constexpr double kMinKernelWidth = 0.01, kMaxKernelWidth = 2.0;
 
   static Result<ExpressionLayer> parse(std::string_view jsonText, std::string_view sourceName);
   static Result<ExpressionLayer> loadFile(const std::filesystem::path& path);
@@ -102,8 +103,10 @@ class ExpressionLayer {
   const ExpressionStyle& style(std::size_t label) const { return styles_[label]; }
   double kernelWidth() const { return kernelWidth_; }
 
-  // Adds `weight` times the PAD's label weights (which sum to 1) to the mix.
-  void addTo(ExpressionMix& mix, const Pad& pad, double weight) const {
+  // Adds `weight` times the PAD's label weights (which sum to 1) to the mix; `kernelWidth` > 0
+  // replaces the layer's own width.
+  void addTo(ExpressionMix& mix, const Pad& pad, double weight, double kernelWidth = 0.0) const {
+    const double width = kernelWidth > 0.0 ? kernelWidth : kernelWidth_;
     std::array<double, kLabelCount> k{};
     double sum = 0.0, best = 1e300;
     for (std::size_t l = 0; l < kLabelCount; ++l) {
@@ -113,7 +116,7 @@ class ExpressionLayer {
     }
     // Relative to the nearest label, so a PAD far from every label still gets weights that sum to 1.
     for (std::size_t l = 0; l < kLabelCount; ++l) {
-      k[l] = std::exp(-(k[l] - best) / (2.0 * kernelWidth_ * kernelWidth_));
+      k[l] = std::exp(-(k[l] - best) / (2.0 * width * width));
       sum += k[l];
     }
     for (std::size_t l = 0; l < kLabelCount; ++l) mix.weight[l] += weight * k[l] / sum;

@@ -34,23 +34,26 @@ inline BvhClip makeSampleWalk(const SampleWalkOptions& o = {}) {
     j.push_back(d);
     return static_cast<int>(j.size()) - 1;
   };
+  // Proportions as the Bandai-Namco actors' rig (segment lengths in cm): with the wider shoulders and
+  // longer arms of a first version, our classifier read this walk as Confident (PAD +0.28 +0.03 +0.50);
+  // with these it reads Neutral.
   const int hips = add("Hips", -1, {0, 0, 0});
-  const int spine = add("Spine", hips, {0, 10, 0});
-  const int chest = add("Chest", spine, {0, 15, 0});
-  const int neck = add("Neck", chest, {0, 22, 0});
+  const int spine = add("Spine", hips, {0, 15.7, 0});
+  const int chest = add("Chest", spine, {0, 9, 0});
+  const int neck = add("Neck", chest, {0, 16.4, 0});
   add("Head", neck, {0, 10, 0}, Vec3{0, 14, 0});
   for (int side = 0; side < 2; ++side) {  // left is +X for a character facing +Z
     const double sx = side == 0 ? 1.0 : -1.0;
     const char* names[2][4] = {{"Shoulder_L", "UpperArm_L", "LowerArm_L", "Hand_L"}, {"Shoulder_R", "UpperArm_R", "LowerArm_R", "Hand_R"}};
-    const int sh = add(names[side][0], chest, {sx * 4, 18, 0});
-    const int ua = add(names[side][1], sh, {sx * 12, 0, 0});
-    const int la = add(names[side][2], ua, {0, -28, 0});
-    add(names[side][3], la, {0, -25, 0}, Vec3{0, -9, 0});
+    const int sh = add(names[side][0], chest, {sx * 5, 13, 0});
+    const int ua = add(names[side][1], sh, {sx * 5.3, 0, 0});
+    const int la = add(names[side][2], ua, {0, -24.3, 0});
+    add(names[side][3], la, {0, -22.3, 0}, Vec3{0, -9, 0});
   }
   for (int side = 0; side < 2; ++side) {
     const double sx = side == 0 ? 1.0 : -1.0;
     const char* names[2][4] = {{"UpperLeg_L", "LowerLeg_L", "Foot_L", "Toes_L"}, {"UpperLeg_R", "LowerLeg_R", "Foot_R", "Toes_R"}};
-    const int ul = add(names[side][0], hips, {sx * 9, -5, 0});
+    const int ul = add(names[side][0], hips, {sx * 6.5, -2.2, 0});
     const int ll = add(names[side][1], ul, {0, -42, 0});
     const int ft = add(names[side][2], ll, {0, -40, 0});
     add(names[side][3], ft, {0, -7, 13}, Vec3{0, 0, 6});

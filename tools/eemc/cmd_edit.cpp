@@ -19,7 +19,7 @@ nlohmann::json padJson(const Pad& p) { return {p.p, p.a, p.d}; }
 }  // namespace
 
 int runEdit(int argc, char** argv) {
-  Args args = parseArgs(argc, argv, {"--emotion", "--pad", "-o", "--intensity", "--models", "--generator", "--effort", "--expression", "--tempo"}, {"--json"}, ReadsBvh::kYes);
+  Args args = parseArgs(argc, argv, {"--emotion", "--pad", "-o", "--intensity", "--models", "--generator", "--effort", "--expression", "--kernel-width", "--tempo"}, {"--json"}, ReadsBvh::kYes);
   if (!args.error.empty()) return usageError(args.error);
   if (args.positional.size() != 1) return usageError("edit takes exactly one input BVH file");
   const auto out = args.get("-o");
@@ -36,6 +36,9 @@ int runEdit(int argc, char** argv) {
   if (!parseGeneratorOption(args, settings.generator)) return usageError("--generator must be ae or direct");
   if (!parseOnOffOption(args, "--effort", settings.effort)) return usageError("--effort must be on or off");
   if (!parseOnOffOption(args, "--expression", settings.expression)) return usageError("--expression must be on or off");
+  if (auto e = parseNumberOption(args, "--kernel-width", ExpressionLayer::kMinKernelWidth, ExpressionLayer::kMaxKernelWidth, settings.expressionKernelWidth);
+      !e.empty())
+    return usageError(e);
   bool tempo = false;
   if (!parseOnOffOption(args, "--tempo", tempo)) return usageError("--tempo must be on or off");
 
@@ -47,7 +50,7 @@ int runEdit(int argc, char** argv) {
   auto restyled = restyleClip(*clip, std::make_shared<const ModelBundle>(std::move(bundle).value()), target, settings);
   if (!restyled) return fail(Error{restyled.error().code, in + ": " + restyled.error().message});
   if (tempo) {
-    auto retimed = retimeClip(restyled->clip, restyled->tempo.playbackRate);
+    auto retimed = applyTempo(restyled->clip, restyled->tempo);
     if (!retimed) return fail(retimed.error());
     restyled->clip = std::move(retimed).value();
   }
@@ -90,7 +93,7 @@ int runEdit(int argc, char** argv) {
     std::printf("IK:           targets missed by %.4f m at most, %.4f m on average; hands kept out of the body on %d frames, "
                 "turns limited on %d; hinge violations %d\n", r.maxIkResidual, r.meanIkResidual, r.handsKeptOut, r.turnsLimited, r.hingeViolations);
     std::printf("tempo:        suggested playback x%.2f, speed x%.2f, step length x%.2f (%s)\n", r.tempo.playbackRate, r.tempo.speedScale,
-                r.tempo.stepLengthScale, tempo ? "playback rate applied" : "not applied; --tempo on");
+                r.tempo.stepLengthScale, tempo ? "applied: steps scaled, then retimed" : "not applied; --tempo on");
     std::printf("timings:      synthesis %.2f ms, %.1f us per frame\nwrote %s\n", r.synthesisMs, r.frameUs, out->c_str());
   }
   return 0;

@@ -11,6 +11,8 @@
 #include <eemc/bvh.hpp>
 #include <eemc/clip_restyler.hpp>
 #include <eemc/emotion_labels.hpp>
+#include <eemc/feature_context.hpp>
+#include <eemc/lma_clip_features.hpp>
 #include <eemc/motion_quality.hpp>
 
 #include "cli_util.hpp"
@@ -20,6 +22,10 @@
 namespace eemc::cli {
 
 namespace {
+
+// The kernel width that separates the labels of one emotion from different actors (tired and tired_2
+// are 0.07 apart in PAD): a label's own PAD gets 94 % of the weight against that neighbour.
+constexpr double kStyleKernelWidth = 0.03;
 
 struct Row {
   double before = 0, after = 0;
@@ -37,8 +43,21 @@ std::string configurationTitle(const ControllerSettings& s) {
          (s.generator == GeneratorMode::kDirect ? "direct" : "autoencoder") + (s.effort ? ", effort extension on" : ", no effort extension");
 }
 
+// Clip-final PAD of a clip (the `eemc classify` aggregation).
+Result<Pad> clipFinalPad(const BvhClip& clip, const ModelBundle& models) {
+  auto keyframes = extractClipFeatures(clip);
+  if (!keyframes) return keyframes.error();
+  FeatureContext context(models.classifierContextWindows());
+  ClipFinalPad final;
+  for (const LmaKeyframe& k : *keyframes) {
+    context.add(k.features);
+    final.add(models.classify(k.features, context.mean()));
+  }
+  return final.value();
+}
+
 Result<std::string> evaluateConfiguration(const std::vector<std::string>& walks, const std::shared_ptr<const ModelBundle>& models,
-                                          const ControllerSettings& settings, const BvhReadOptions& readOptions) {
+                                          const ControllerSettings& settings, const BvhReadOptions& readOptions, bool tempo) {
   std::map<std::string, Row> rows;
   for (const std::string& path : walks) {
     auto clip = readBvhFile(path, readOptions);
@@ -49,6 +68,13 @@ Result<std::string> evaluateConfiguration(const std::vector<std::string>& walks,
       if (!r) return Error{r.error().code, path + ": " + r.error().message};
       auto m = measureArtifacts(*clip, r->clip);
       if (!m) return Error{m.error().code, path + ": " + m.error().message};
+      if (tempo) {  // the closed loop reads the retimed edit
+        auto retimed = applyTempo(r->clip, r->tempo);
+        if (!retimed) return Error{retimed.error().code, path + ": " + retimed.error().message};
+        auto pad = clipFinalPad(*retimed, *models);
+        if (!pad) return Error{pad.error().code, path + ": " + pad.error().message};
+        r->after = *pad;
+      }
       Row& row = rows[name];
       const double db = padDistance(r->before, preset.pad), da = padDistance(r->after, preset.pad);
       row.before += db;
@@ -119,12 +145,15 @@ Result<std::string> evaluateConfiguration(const std::vector<std::string>& walks,
 }  // namespace
 
 int runEvaluateEdits(int argc, char** argv) {
-  Args args = parseArgs(argc, argv, {"--data", "--models", "--generator", "--effort", "--expression", "--only", "--rules-with-expression", "--expression-target", "-o"}, {}, ReadsBvh::kYes);
+  Args args = parseArgs(argc, argv, {"--data", "--models", "--generator", "--effort", "--expression", "--only", "--rules-with-expression", "--expression-target", "--kernel-width", "--tempo", "-o"}, {}, ReadsBvh::kYes);
   if (!args.error.empty()) return usageError(args.error);
   ControllerSettings settings;
   if (!parseGeneratorOption(args, settings.generator)) return usageError("--generator must be ae or direct");
   if (!parseOnOffOption(args, "--effort", settings.effort)) return usageError("--effort must be on or off");
   if (auto e = parseNumberOption(args, "--rules-with-expression", 0.0, 1.0, settings.rulesWithExpression); !e.empty()) return usageError(e);
+  if (auto e = parseNumberOption(args, "--kernel-width", ExpressionLayer::kMinKernelWidth, ExpressionLayer::kMaxKernelWidth, settings.expressionKernelWidth);
+      !e.empty())
+    return usageError(e);
   BvhReadOptions readOptions;
   if (auto e = parseBvhReadOptions(args, readOptions); !e.empty()) return usageError(e);
   auto loaded = loadSharedModels(args);
@@ -134,6 +163,8 @@ int runEvaluateEdits(int argc, char** argv) {
   std::vector<bool> expressions = {true, false};
   if (!parseOnOffOption(args, "--expression", settings.expression)) return usageError("--expression must be on or off");
   if (args.get("--expression")) expressions = {settings.expression};
+  bool tempo = false;
+  if (!parseOnOffOption(args, "--tempo", tempo)) return usageError("--tempo must be on or off");
   const auto only = args.get("--only");
   if (only && *only != "closed-loop" && *only != "expression") return usageError("--only must be closed-loop or expression");
   auto found = findNeutralWalks(args);
@@ -166,13 +197,14 @@ int runEvaluateEdits(int argc, char** argv) {
           settings.generator = mode;
           settings.effort = effort;
           settings.expression = expression;
-          auto section = evaluateConfiguration(walks, models, settings, readOptions);
+          auto section = evaluateConfiguration(walks, models, settings, readOptions, tempo);
           if (!section) return fail(section.error());
           md << *section;
         }
   if (!only || *only == "expression") {
     ControllerSettings defaults;
     defaults.rulesWithExpression = settings.rulesWithExpression;
+    defaults.expressionKernelWidth = settings.expressionKernelWidth;
     ExpressionEvalOptions eo;
     if (auto t = args.get("--expression-target")) {
       if (*t != "preset" && *t != "label") return usageError("--expression-target must be preset or label");
@@ -181,6 +213,23 @@ int runEvaluateEdits(int argc, char** argv) {
     auto section = evaluateExpression(args, models, defaults, eo);
     if (!section) return fail(section.error());
     md << *section;
+    if (!args.get("--expression-target")) {
+      // The same scores with each actor style addressed on its own: its label's PAD, a kernel narrow
+      // enough that labels of one emotion from different actors do not blend.
+      ExpressionEvalOptions styles = eo;
+      styles.labelTargets = true;
+      styles.fullSection = false;
+      ControllerSettings narrow = defaults;
+      if (!args.get("--kernel-width")) narrow.expressionKernelWidth = kStyleKernelWidth;
+      char heading[256];
+      std::snprintf(heading, sizeof heading,
+                    "Toward each actor style's own label PAD, kernel width %.2f (`ControllerSettings::expressionKernelWidth`)",
+                    narrow.expressionKernelWidth > 0.0 ? narrow.expressionKernelWidth : models->expressionLayer().kernelWidth());
+      styles.heading = heading;
+      auto second = evaluateExpression(args, models, narrow, styles);
+      if (!second) return fail(second.error());
+      md << *second;
+    }
   }
   if (auto out = args.get("-o")) {
     if (auto st = writeFileAtomically(*out, md.str()); !st) return fail(st.error());

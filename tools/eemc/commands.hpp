@@ -34,11 +34,11 @@ inline constexpr Command kCommands[] = {
     {"classify", "FILE.bvh [--models DIR] [--json]", "clip-final PAD, nearest emotion, live estimate per keyframe", true, runClassify},
     {"edit",
      "IN.bvh (--emotion NAME | --pad P,A,D) -o OUT.bvh [--intensity X] [--generator ae|direct] [--effort on|off] "
-     "[--expression on|off] [--tempo on|off] [--models DIR] [--json]",
+     "[--expression on|off] [--kernel-width W] [--tempo on|off] [--models DIR] [--json]",
      "restyle a clip toward an emotion", true, runEdit},
     {"evaluate-edits",
      "[--data DIR] [--models DIR] [--generator ae|direct] [--effort on|off] [--expression on|off] [--only closed-loop|expression] "
-     "[--rules-with-expression X] [--expression-target preset|label] [-o OUT.md]",
+     "[--rules-with-expression X] [--expression-target preset|label] [--kernel-width W] [--tempo on|off] [-o OUT.md]",
      "closed loop, artifacts and expression scores over every neutral walk", true, runEvaluateEdits},
     {"physics",
      "IN.bvh [--emotion NAME | --pad P,A,D] -o OUT.bvh [--seconds S] [--models DIR] [--policy MLP.json] [--solver-iterations N] "

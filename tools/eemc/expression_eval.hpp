@@ -30,6 +30,9 @@ inline constexpr std::array<EmotionActors, 6> kEmotionActors = {{
 struct ExpressionEvalOptions {
   int takesPerStyle = 3;  // held-out actor takes per style and dataset (dataset-1 has 2)
   bool labelTargets = false;  // target each actor style's own label PAD instead of the emotion's preset
+  // The full section (heading, explanation, every table) or, false, only the scores under `heading`.
+  bool fullSection = true;
+  std::string heading;
 };
 
 inline Result<std::string> evaluateExpression(const Args& args, const std::shared_ptr<const ModelBundle>& models, ControllerSettings settings,
@@ -52,21 +55,31 @@ inline Result<std::string> evaluateExpression(const Args& args, const std::share
   };
   std::ostringstream md;
   char buf[512];
-  md << "\n## Expression: the edit beside the actors' own walks\n\n"
-        "Each neutral walk of a dataset is restyled toward each test emotion and compared with that dataset's actor takes of\n"
-        "the emotion (dataset 1: one actor per style, two takes; dataset 2: up to "
-     << options.takesPerStyle
-     << " takes per style held out in turn). Scores are gap closures\n"
-        "(include/eemc/expression_cues.hpp): per cue 1 - |edit - actor| / |input - actor| over the cues where the actor differs\n"
-        "noticeably from the input, then the mean; 1 = lands on the actor, 0 = no change. The layer used for a take was\n"
-        "learned without that take. *Ceiling*: the input plus the training takes' mean change (style minus neutral), scored\n"
-        "the same way: takes of one style differ, so this is what an edit can expect on a take it never saw. *Tempo*: the\n"
-        "controller's suggested cadence, speed and step length (the input's times the suggested ratios) scored the same way.\n\n"
-        "| emotion | actor style | pairs | posture: rules only | rules + layer | ceiling | tempo: suggested | ceiling |\n"
-        "|---|---|---|---|---|---|---|---|\n";
+  if (options.fullSection) {
+    md << "\n## Expression: the edit beside the actors' own walks\n\n"
+          "Each neutral walk of a dataset is restyled toward each test emotion and compared with that dataset's actor takes of\n"
+          "the emotion (dataset 1: one actor per style, two takes; dataset 2: up to "
+       << options.takesPerStyle
+       << " takes per style held out in turn). Scores are gap closures\n"
+          "(include/eemc/expression_cues.hpp): per cue 1 - |edit - actor| / |input - actor| over the cues where the actor differs\n"
+          "noticeably from the input, then the mean; 1 = lands on the actor, 0 = no change. The layer used for a take was\n"
+          "learned without that take. *Ceiling*: the input plus the training takes' mean change (style minus neutral), scored\n"
+          "the same way: takes of one style differ, so this is what an edit can expect on a take it never saw. *+ tempo* and\n"
+          "*tempo: applied*: the layered edit with the suggested tempo applied as `eemc edit --tempo on` does (steps scaled with\n"
+          "the feet planted, then the clip retimed), its posture and its tempo cues (speed, cadence, step length) scored.\n\n"
+          "*Reproduction*: the same score for the edit against the ceiling instead of the actor's take: how much of the\n"
+          "training takes' mean change the edit carries out (1 = all of it, over the cues whose change is noticeable).\n\n";
+    md << (options.labelTargets ? "### Toward each actor style's own label PAD\n\n" : "### Toward the emotion presets\n\n");
+  } else {
+    md << "\n### " << options.heading << "\n\n";
+  }
+  md <<
+        "| emotion | actor style | pairs | posture: rules only | rules + layer | + tempo | ceiling | reproduction | tempo: applied | ceiling |\n"
+        "|---|---|---|---|---|---|---|---|---|---|\n";
   std::map<std::string, std::array<double, kExpressionCueCount>> perCueSum;
   std::map<std::string, std::array<int, kExpressionCueCount>> perCueCount;
-  double layerSum = 0.0, rulesSum = 0.0, ceilSum = 0.0;
+  std::vector<std::pair<std::string, std::array<double, kPostureCueCount>>> reproductionRows;  // per style, NaN: never counted
+  double layerSum = 0.0, rulesSum = 0.0, ceilSum = 0.0, reproSumAll = 0.0;
   int rowsCount = 0;
   for (const EmotionActors& ea : kEmotionActors) {
     for (int ds = 1; ds <= 2; ++ds) {
@@ -83,7 +96,9 @@ inline Result<std::string> evaluateExpression(const Args& args, const std::share
       }
       if (neutrals.empty() || takes.empty()) continue;
       if (static_cast<int>(takes.size()) > options.takesPerStyle) takes.resize(static_cast<std::size_t>(options.takesPerStyle));
-      double sumRules = 0, sumLayer = 0, sumCeil = 0, sumTempo = 0, sumTempoCeil = 0;
+      double sumRules = 0, sumLayer = 0, sumCeil = 0, sumTempo = 0, sumTempoCeil = 0, sumRepro = 0, sumTempoPosture = 0;
+      std::array<double, kPostureCueCount> reproSum{};
+      std::array<int, kPostureCueCount> reproCount{};
       int pairs = 0;
       for (const LabelledWalk* take : takes) {
         // The layer without this take.
@@ -115,20 +130,25 @@ inline Result<std::string> evaluateExpression(const Args& args, const std::share
           auto ca = measureExpressionCues(a->clip), cb = measureExpressionCues(b->clip);
           if (!ca || !cb) return Error{ErrorCode::kValidationError, input->path + ": cues of the edit could not be measured"};
           const GapClosure gr = gapClosure(in, *ca, actor, 0, kPostureCueCount), gl = gapClosure(in, *cb, actor, 0, kPostureCueCount),
-                           gc = gapClosure(in, ceiling, actor, 0, kPostureCueCount);
-          // Tempo as the controller suggests it.
-          ExpressionCues tempo = in;
-          ExpressionMix mix;
-          layer->addTo(mix, preset.pad, 1.0);
-          const TempoSuggestion t = layer->tempo(mix);
-          tempo[static_cast<std::size_t>(ExpressionCue::kSpeed)] *= t.speedScale;
-          tempo[static_cast<std::size_t>(ExpressionCue::kCadence)] *= t.playbackRate;
-          tempo[static_cast<std::size_t>(ExpressionCue::kStepLength)] *= t.stepLengthScale;
+                           gc = gapClosure(in, ceiling, actor, 0, kPostureCueCount),
+                           gp = gapClosure(in, *cb, ceiling, 0, kPostureCueCount);
+          // Tempo as the restyler applies it (eemc edit --tempo on): the layered edit's steps scaled and
+          // the clip retimed by the suggestion, its cues measured.
+          auto timed = applyTempo(b->clip, b->tempo);
+          if (!timed) return Error{timed.error().code, input->path + ": " + timed.error().message};
+          auto ct = measureExpressionCues(*timed);
+          if (!ct) return Error{ErrorCode::kValidationError, input->path + ": cues of the retimed edit could not be measured"};
+          const ExpressionCues& tempo = *ct;
+          const GapClosure gtp = gapClosure(in, tempo, actor, 0, kPostureCueCount);
+          sumTempoPosture += gtp.mean;
           const GapClosure gt = gapClosure(in, tempo, actor, kPostureCueCount, kExpressionCueCount),
                            gtc = gapClosure(in, ceiling, actor, kPostureCueCount, kExpressionCueCount);
           sumRules += gr.mean;
           sumLayer += gl.mean;
           sumCeil += gc.mean;
+          sumRepro += gp.mean;
+          for (std::size_t i = 0; i < kPostureCueCount; ++i)
+            if (!std::isnan(gp.perCue[i])) { reproSum[i] += gp.perCue[i]; ++reproCount[i]; }
           sumTempo += gt.mean;
           sumTempoCeil += gtc.mean;
           ++pairs;
@@ -140,9 +160,13 @@ inline Result<std::string> evaluateExpression(const Args& args, const std::share
       }
       if (pairs == 0) continue;
       const double p = pairs;
-      std::snprintf(buf, sizeof buf, "| %s | %s | %d | %+.2f | %+.2f | %+.2f | %+.2f | %+.2f |\n", ea.emotion, style, pairs, sumRules / p,
-                    sumLayer / p, sumCeil / p, sumTempo / p, sumTempoCeil / p);
+      std::snprintf(buf, sizeof buf, "| %s | %s | %d | %+.2f | %+.2f | %+.2f | %+.2f | %+.2f | %+.2f | %+.2f |\n", ea.emotion, style, pairs,
+                    sumRules / p, sumLayer / p, sumTempoPosture / p, sumCeil / p, sumRepro / p, sumTempo / p, sumTempoCeil / p);
       md << buf;
+      std::array<double, kPostureCueCount> repro{};
+      for (std::size_t i = 0; i < kPostureCueCount; ++i) repro[i] = reproCount[i] > 0 ? reproSum[i] / reproCount[i] : std::nan("");
+      reproductionRows.emplace_back(std::string(ea.emotion) + " | " + style, repro);
+      reproSumAll += sumRepro / p;
       rulesSum += sumRules / p;
       layerSum += sumLayer / p;
       ceilSum += sumCeil / p;
@@ -150,10 +174,14 @@ inline Result<std::string> evaluateExpression(const Args& args, const std::share
     }
   }
   if (rowsCount > 0) {
-    std::snprintf(buf, sizeof buf, "\nMean over the %d rows: posture rules only **%+.2f**, rules + layer **%+.2f**, ceiling **%+.2f**.\n", rowsCount,
-                  rulesSum / rowsCount, layerSum / rowsCount, ceilSum / rowsCount);
+    std::snprintf(buf, sizeof buf,
+                  "\nMean over the %d rows: posture rules only **%+.2f**, rules + layer **%+.2f**, ceiling **%+.2f** (layer / ceiling %.2f); "
+                  "reproduction **%+.2f**.\n",
+                  rowsCount, rulesSum / rowsCount, layerSum / rowsCount, ceilSum / rowsCount, ceilSum != 0.0 ? layerSum / ceilSum : 0.0,
+                  reproSumAll / rowsCount);
     md << buf;
   }
+  if (!options.fullSection) return md.str();
   md << "\nPer cue, rules + layer (mean closure over the pairs where the cue counts; blank: it never did):\n\n| emotion |";
   for (std::size_t i = 0; i < kPostureCueCount; ++i) md << " " << kExpressionCues[i].name << " |";
   md << "\n|---|";
@@ -168,6 +196,82 @@ inline Result<std::string> evaluateExpression(const Args& args, const std::share
       md << buf;
     }
     md << "\n";
+  }
+  md << "\nReproduction per cue, rules + layer (blank: the training change was below the cue's threshold):\n\n| emotion | actor style |";
+  for (std::size_t i = 0; i < kPostureCueCount; ++i) md << " " << kExpressionCues[i].name << " |";
+  md << "\n|---|---|";
+  for (std::size_t i = 0; i < kPostureCueCount; ++i) md << "---|";
+  md << "\n";
+  for (const auto& [name, repro] : reproductionRows) {
+    md << "| " << name << " |";
+    for (double v : repro) {
+      if (std::isnan(v)) { md << " |"; continue; }
+      std::snprintf(buf, sizeof buf, " %+.2f |", v);
+      md << buf;
+    }
+    md << "\n";
+  }
+  md << "\nWhat the actors change (every take of the style minus the same dataset's neutral walks; degrees, or lengths in L):\n\n"
+        "| emotion | actor style | takes |";
+  for (std::size_t i = 0; i < kPostureCueCount; ++i) md << " " << kExpressionCues[i].name << " |";
+  md << "\n|---|---|---|";
+  for (std::size_t i = 0; i < kPostureCueCount; ++i) md << "---|";
+  md << "\n";
+  for (const EmotionActors& ea : kEmotionActors)
+    for (int ds = 1; ds <= 2; ++ds) {
+      const char* style = ea.styles[static_cast<std::size_t>(ds - 1)];
+      if (!style) continue;
+      std::vector<const LabelledWalk*> neutrals, takes;
+      for (const auto& w : walks) {
+        if (w.name.dataset != ds) continue;
+        if (w.label == *emotionLabelIndex("neutral")) neutrals.push_back(&w);
+        if (w.name.style == style) takes.push_back(&w);
+      }
+      if (neutrals.empty() || takes.empty()) continue;
+      const ExpressionCues a = meanCues(takes), b = meanCues(neutrals);
+      md << "| " << ea.emotion << " | " << style << " | " << takes.size() << " |";
+      for (std::size_t i = 0; i < kPostureCueCount; ++i) {
+        std::snprintf(buf, sizeof buf, kExpressionCues[i].unit == "deg" ? " %+.1f |" : " %+.3f |", a[i] - b[i]);
+        md << buf;
+      }
+      md << "\n";
+    }
+  // How far apart the six edits are from one another, on the same inputs (the shipped layer, presets).
+  {
+    std::array<std::vector<ExpressionCues>, kEmotionActors.size()> edits;
+    const std::size_t neutral = *emotionLabelIndex("neutral");
+    for (const auto& w : walks) {
+      if (w.label != neutral) continue;
+      for (std::size_t e = 0; e < kEmotionActors.size(); ++e) {
+        auto r = restyleClip(w.clip, models, findEmotionPreset(kEmotionActors[e].emotion)->pad, settings);
+        if (!r) return Error{r.error().code, w.path + ": " + r.error().message};
+        auto c = measureExpressionCues(r->clip);
+        if (!c) return Error{c.error().code, w.path + ": " + c.error().message};
+        edits[e].push_back(*c);
+      }
+    }
+    md << "\nHow the six edits differ from one another (the shipped layer, presets, every neutral walk): per pair, the mean\n"
+          "difference of each posture cue (second minus first; degrees, or lengths in L) and how many of the 15 cues differ\n"
+          "by at least their threshold.\n\n| pair | cues apart |";
+    for (std::size_t i = 0; i < kPostureCueCount; ++i) md << " " << kExpressionCues[i].name << " |";
+    md << "\n|---|---|";
+    for (std::size_t i = 0; i < kPostureCueCount; ++i) md << "---|";
+    md << "\n";
+    const std::size_t inputs = edits[0].size();
+    for (std::size_t a = 0; a < edits.size(); ++a)
+      for (std::size_t b = a + 1; b < edits.size(); ++b) {
+        std::array<double, kPostureCueCount> d{};
+        for (std::size_t k = 0; k < inputs; ++k)
+          for (std::size_t i = 0; i < kPostureCueCount; ++i) d[i] += (edits[b][k][i] - edits[a][k][i]) / static_cast<double>(inputs);
+        int apart = 0;
+        for (std::size_t i = 0; i < kPostureCueCount; ++i) apart += std::abs(d[i]) >= kExpressionCues[i].threshold;
+        md << "| " << kEmotionActors[a].emotion << " / " << kEmotionActors[b].emotion << " | " << apart << " |";
+        for (std::size_t i = 0; i < kPostureCueCount; ++i) {
+          std::snprintf(buf, sizeof buf, kExpressionCues[i].unit == "deg" ? " %+.1f |" : " %+.3f |", d[i]);
+          md << buf;
+        }
+        md << "\n";
+      }
   }
   for (const auto& n : notes) md << "\n* " << n;
   md << "\n";
