@@ -120,6 +120,33 @@ TEST_CASE("Expression layer: PAD -> label weights sum to the weight given; a pre
   CHECK(layer.tempo(mix).playbackRate == 1.0);
 }
 
+TEST_CASE("Expression layer: a narrow kernel gives each actor style's label its own style", "[expression]") {
+  const ExpressionLayer& layer = shippedLayer();
+  const Pad tired = findEmotionLabel("tired")->pad, tired2 = findEmotionLabel("tired_2")->pad;
+  ExpressionMix wide, narrow;
+  layer.addTo(wide, tired, 1.0);  // the file's width blends the two tired actors
+  layer.addTo(narrow, tired, 1.0, 0.03);
+  CHECK(wide.weight[labelIndex("tired")] < 0.6);
+  CHECK(wide.weight[labelIndex("tired_2")] > 0.3);
+  CHECK(narrow.total() == Approx(1.0));
+  CHECK(narrow.weight[labelIndex("tired")] > 0.9);
+  narrow.clear();
+  layer.addTo(narrow, tired2, 1.0, 0.03);
+  CHECK(narrow.weight[labelIndex("tired_2")] > 0.9);
+  // The controller takes the width as a setting, validated.
+  const BvhClip clip = makeSampleWalk();
+  for (double bad : {-1.0, 0.001, 3.0, std::nan("")}) {
+    ControllerSettings s;
+    s.expressionKernelWidth = bad;
+    const auto c = EmotionController<Skeleton>::create(clip.skeleton, test::shippedModels(), s);
+    REQUIRE_FALSE(c.ok());
+    CHECK(c.error().message.find("expressionKernelWidth") != std::string::npos);
+  }
+  ControllerSettings s;
+  s.expressionKernelWidth = 0.03;
+  CHECK(EmotionController<Skeleton>::create(clip.skeleton, test::shippedModels(), s).ok());
+}
+
 TEST_CASE("Expression layer: the learner recovers a known change from constructed statistics", "[expression]") {
   ClipExpressionStats neutral, style;
   const double angle = degToRad(12.0);
