@@ -56,6 +56,13 @@ if(EEMC_IS_TOP_LEVEL)
   endif()
 endif()
 
+# Where our own programs find the Bandai-Namco data when $EEMC_DATA is not set (tools/common/eemc_data_dir.hpp).
+set(EEMC_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data/bandai" CACHE PATH
+    "Bandai-Namco data directory the CLI, examples, benches and tests default to ($EEMC_DATA overrides it at run time)")
+add_library(eemc_data_dir INTERFACE)
+target_include_directories(eemc_data_dir INTERFACE ${PROJECT_SOURCE_DIR}/tools/common)
+target_compile_definitions(eemc_data_dir INTERFACE EEMC_DEFAULT_DATA_DIR="${EEMC_DATA_DIR}")
+
 # Warnings and sanitizers for our own executables (never imposed on consumers).
 add_library(eemc_dev_flags INTERFACE)
 target_compile_options(eemc_dev_flags INTERFACE -Wall -Wextra -Wpedantic)

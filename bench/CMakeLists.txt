@@ -5,7 +5,7 @@ if(NOT TARGET eemc_physics)  # BM_Physics* need Bullet
   list(FILTER EEMC_BENCH_SOURCES EXCLUDE REGEX "/bench_physics\\.cpp$")
 endif()
 add_executable(eemc-bench ${EEMC_BENCH_SOURCES})
-target_link_libraries(eemc-bench PRIVATE eemc::eemc benchmark::benchmark_main eemc_dev_flags)
+target_link_libraries(eemc-bench PRIVATE eemc::eemc benchmark::benchmark_main eemc_dev_flags eemc_data_dir)
 if(TARGET eemc_physics)
   target_link_libraries(eemc-bench PRIVATE eemc::physics)
 endif()

@@ -1,16 +1,16 @@
 # Examples double as headless CTest tests.
 add_executable(eemc-example-restyle restyle/main.cpp)
-target_link_libraries(eemc-example-restyle PRIVATE eemc::eemc eemc_dev_flags)
+target_link_libraries(eemc-example-restyle PRIVATE eemc::eemc eemc_dev_flags eemc_data_dir)
 target_compile_definitions(eemc-example-restyle PRIVATE EEMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(eemc-example-engine-loop engine_loop/main.cpp)
-target_link_libraries(eemc-example-engine-loop PRIVATE eemc::eemc eemc_dev_flags)
+target_link_libraries(eemc-example-engine-loop PRIVATE eemc::eemc eemc_dev_flags eemc_data_dir)
 target_compile_definitions(eemc-example-engine-loop PRIVATE EEMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The physics example needs Bullet (eemc::physics).
 if(TARGET eemc_physics)
   add_executable(eemc-example-physics physics/main.cpp)
-  target_link_libraries(eemc-example-physics PRIVATE eemc::physics eemc_dev_flags)
+  target_link_libraries(eemc-example-physics PRIVATE eemc::physics eemc_dev_flags eemc_data_dir)
   target_compile_definitions(eemc-example-physics PRIVATE EEMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 

@@ -9,12 +9,11 @@
 
 #include <catch2/catch.hpp>
 
+#include "eemc_data_dir.hpp"
+
 namespace eemc::test {
 
-inline std::string sharedDataDir() {
-  if (const char* env = std::getenv("EEMC_DATA"); env && *env) return env;
-  return std::string(EEMC_SOURCE_DIR) + "/../shared/data/bandai";
-}
+inline std::string sharedDataDir() { return tools::sharedDataDirectory(); }
 
 // Every BVH under the data directory, sorted; fails the calling test when there are none.
 inline std::vector<std::string> sharedBvhFiles() {

@@ -259,9 +259,8 @@ TEST_CASE("Body IK: the same edit on a rig with turned bind frames, CMU names, Z
     const Pose in = clip.pose(f);
     const Kin<Skeleton> k(s, in);
     BodyIkTargets t = ruleTargets(k, {0.7, 1.3, 0.6, 0.6, 1.3, 0.7, 0.5}, Pad{-0.6f, -0.4f, -0.3f}, a.bodyFactor());
-    // The neck pitch is measured from the rest pose, which the bind rotations change: it is the one
-    // part that differs between the rigs (engine-rig conventions are handled outside the IK).
-    t.neckPitchWeight = 0.0;
+    // The neck pitch is measured from each rig's own rest pose (its restRotation), so it agrees too.
+    REQUIRE(t.neckPitchWeight > 0.0);
     Pose outA = in, outB = test::toRig(c, in);
     const double dt = f == 0 ? 0.0 : clip.frameTime;
     const BodyIkReport ra = a.solve(outA.translations, outA.rotations, t, k.heading, dt, ca);
@@ -384,4 +383,17 @@ TEST_CASE("Body IK: a solve allocates nothing; bad settings are errors naming th
   JointDesc lone;
   lone.name = "Hips";
   CHECK_THAT(BodyIkSolver<Skeleton>::create(Skeleton::create({lone}).value()).error().message, Catch::Contains("roles not found"));
+}
+
+TEST_CASE("Body IK: a rig's rest rotations must be unit quaternions", "[ik][body][rigs][errors]") {
+  const BvhClip clip = makeSampleWalk();
+  test::RigConversion c = test::convertRig(clip.skeleton, Axis::kY, 1.0, 3);
+  REQUIRE(BodyIkSolver<test::TestRig>::create(c.rig).ok());
+  const int neck = c.rig.roleJoint(Role::kNeck);
+  c.rig.rests[static_cast<std::size_t>(neck)] = Quat(2, 0, 0, 0);
+  const auto bad = BodyIkSolver<test::TestRig>::create(c.rig);
+  REQUIRE_FALSE(bad.ok());
+  CHECK_THAT(bad.error().message, Catch::Contains("joint " + std::to_string(neck)) && Catch::Contains("rest rotation"));
+  c.rig.rests[static_cast<std::size_t>(neck)] = Quat(std::nan(""), 0, 0, 0);
+  CHECK_FALSE(BodyIkSolver<test::TestRig>::create(c.rig).ok());
 }

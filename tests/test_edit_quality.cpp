@@ -62,49 +62,75 @@ TEST_CASE("Edit quality: no hand in the body, no pop, no reversed limb, no slidi
   CHECK(edits >= 120);
 }
 
-TEST_CASE("Edit quality: a captured walk edited on a rig with turned bind frames, CMU names, Z up and inches", "[quality][shared][rigs]") {
+namespace {
+// `undeclared`: the rig's coordinates are left-handed but its traits do not say so (the check then
+// expects the edits to differ: what the declaration is for).
+void checkSameEditOnRig(Axis up, double unit, Handedness hand, bool undeclared = false) {
   const BvhClip clip = readBvhFile(test::sharedClip("dataset-1_walk_normal_001.bvh")).value();
   const Skeleton& s = clip.skeleton;
-  const test::RigConversion c = test::convertRig(s, Axis::kZ, 0.0254, 23);
-  ControllerSettings settings;
-  settings.baselineCapacity = 60;
-  auto a = EmotionController<Skeleton>::create(s, test::shippedModels(), settings).value();
-  auto b = EmotionController<test::TestRig>::create(c.rig, test::shippedModels(), settings).value();
-  // Everything but the head: the neck pitch is measured from the rest pose, which the bind rotations
-  // change (engine rest poses are a separate convention).
-  std::vector<bool> compared(static_cast<std::size_t>(s.jointCount()), true);
-  const int neck = s.roleJoint(Role::kNeck);
-  for (int j = 0; j < s.jointCount(); ++j)
-    for (int k = s.parent(j); k >= 0; k = s.parent(k))
-      if (k == neck) compared[static_cast<std::size_t>(j)] = false;
-  Pose in(s.jointCount()), outA(s.jointCount()), outB(s.jointCount());
-  std::vector<Vec3> pa(s.jointCount()), pb(s.jointCount());
-  std::vector<Quat> ra(s.jointCount()), rb(s.jointCount());
-  double worst = 0.0;
-  int edited = 0;
-  for (int f = 0; f < 2 * clip.frameCount; ++f) {
-    if (f == 60) {
-      REQUIRE(a.setTargetPAD(findEmotionPreset("Sad")->pad).ok());
-      REQUIRE(b.setTargetPAD(findEmotionPreset("Sad")->pad).ok());
+  test::RigConversion c = test::convertRig(s, up, unit, 23, hand);
+  if (undeclared) c.rig.hand = Handedness::kRight;
+  INFO("up " << static_cast<int>(up) << ", " << unit << " m per unit, " << (hand == Handedness::kLeft ? "left" : "right") << "-handed");
+  // With the layer (the default) and with the rules alone, whose neck pitch is measured from each
+  // rig's own rest pose (SkeletonTraits::restRotation): every joint, the head included, agrees.
+  for (bool expression : {true, false}) {
+    if (undeclared && !expression) break;  // one run shows it
+    INFO("expression layer " << (expression ? "on" : "off"));
+    ControllerSettings settings;
+    settings.baselineCapacity = 60;
+    settings.expression = expression;
+    auto a = EmotionController<Skeleton>::create(s, test::shippedModels(), settings).value();
+    auto b = EmotionController<test::TestRig>::create(c.rig, test::shippedModels(), settings).value();
+    Pose in(s.jointCount()), outA(s.jointCount()), outB(s.jointCount());
+    std::vector<Vec3> pa(s.jointCount()), pb(s.jointCount());
+    std::vector<Quat> ra(s.jointCount()), rb(s.jointCount());
+    double worst = 0.0;
+    int edited = 0;
+    for (int f = 0; f < 2 * clip.frameCount; ++f) {
+      if (f == 60) {
+        REQUIRE(a.setTargetPAD(findEmotionPreset("Sad")->pad).ok());
+        REQUIRE(b.setTargetPAD(findEmotionPreset("Sad")->pad).ok());
+      }
+      clip.poseInto(f % clip.frameCount, in);
+      if (f == clip.frameCount) {
+        a.resetStream();
+        b.resetStream();
+      }
+      REQUIRE(a.update(in, clip.frameTime, outA).ok());
+      const Pose inB = test::toRig(c, in);
+      Pose rigOut(s.jointCount());
+      REQUIRE(b.update(inB, clip.frameTime, rigOut).ok());
+      const Pose backB = test::fromRig(c, rigOut);
+      forwardKinematics(s, outA, pa, ra);
+      forwardKinematics(s, backB, pb, rb);
+      for (int j = 0; j < s.jointCount(); ++j) worst = std::max(worst, glm::length(pa[j] - pb[j]));
+      edited += a.lastFrame().edited;
     }
-    clip.poseInto(f % clip.frameCount, in);
-    if (f == clip.frameCount) {
-      a.resetStream();
-      b.resetStream();
+    INFO("largest joint difference " << worst << " m over " << edited << " edited frames");
+    CHECK(edited > clip.frameCount);
+    if (undeclared) {
+      CHECK(worst > 0.02);
+      continue;
     }
-    REQUIRE(a.update(in, clip.frameTime, outA).ok());
-    const Pose inB = test::toRig(c, in);
-    Pose rigOut(s.jointCount());
-    REQUIRE(b.update(inB, clip.frameTime, rigOut).ok());
-    const Pose backB = test::fromRig(c, rigOut);
-    forwardKinematics(s, outA, pa, ra);
-    forwardKinematics(s, backB, pb, rb);
-    for (int j = 0; j < s.jointCount(); ++j)
-      if (compared[static_cast<std::size_t>(j)]) worst = std::max(worst, glm::length(pa[j] - pb[j]));
-    edited += a.lastFrame().edited;
+    CHECK(worst < 1e-5);
+    CHECK(a.coefficients() == b.coefficients());
   }
-  INFO("largest joint difference " << worst << " m over " << edited << " edited frames");
-  CHECK(edited > clip.frameCount);
-  CHECK(worst < 1e-5);
-  CHECK(a.coefficients() == b.coefficients());
 }
+}  // namespace
+
+TEST_CASE("Edit quality: a captured walk edited on a rig with turned bind frames, CMU names, Z up and inches", "[quality][shared][rigs]") {
+  checkSameEditOnRig(Axis::kZ, 0.0254, Handedness::kRight);
+}
+
+TEST_CASE("Edit quality: the same walk on a left-handed rig (Z up, centimetres, as Unreal) gives the same edit", "[quality][shared][rigs]") {
+  checkSameEditOnRig(Axis::kZ, 0.01, Handedness::kLeft);
+}
+
+TEST_CASE("Edit quality: the same walk on a left-handed Y-up rig (as Unity) gives the same edit", "[quality][shared][rigs]") {
+  checkSameEditOnRig(Axis::kY, 1.0, Handedness::kLeft);
+}
+
+TEST_CASE("Edit quality: a left-handed rig that does not declare it gets another edit", "[quality][shared][rigs]") {
+  checkSameEditOnRig(Axis::kZ, 0.01, Handedness::kLeft, true);
+}
+

@@ -15,6 +15,20 @@ double rosenbrock(std::span<const double> x) {
   for (std::size_t i = 0; i + 1 < x.size(); ++i) s += 100.0 * std::pow(x[i + 1] - x[i] * x[i], 2) + std::pow(1.0 - x[i], 2);
   return s;
 }
+
+// The closed form of the coefficient fit's 1-D quadratic (rule_coefficients.hpp): Powell's oracle.
+double ruleCoefficientClosedForm(RuleCoefficient k, std::span<const float> baseline, const LmaFeatureVector& target,
+                                 const std::array<double, kLmaFeatureCount>& sigma) {
+  const auto subset = kRuleFeatureSubsets[static_cast<int>(k)].view();
+  double num = 0.0, den = 0.0;
+  for (std::size_t row = 0; row + kLmaFeatureCount <= baseline.size(); row += kLmaFeatureCount)
+    for (int j : subset) {
+      const double w = 1.0 / (sigma[j] * sigma[j]);
+      num += w * target[j] * baseline[row + j];
+      den += w * double(baseline[row + j]) * baseline[row + j];
+    }
+  return den > 0.0 ? num / den : 1.0;
+}
 }  // namespace
 
 TEST_CASE("Powell: quadratic bowls reach the closed-form minimum", "[powell]") {

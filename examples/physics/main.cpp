@@ -13,6 +13,8 @@
 #include <eemc/eemc.hpp>
 #include <eemc/physics/physics_simulation.hpp>
 
+#include "eemc_data_dir.hpp"
+
 int main(int argc, char** argv) {
   std::string in, outDir = ".", models = std::string(EEMC_SOURCE_DIR) + "/models";
   double seconds = 6.0;
@@ -27,9 +29,7 @@ int main(int argc, char** argv) {
   if (!(seconds > 0 && seconds <= 3600)) { std::fprintf(stderr, "physics: --seconds must be in (0, 3600]\n"); return 2; }
   eemc::BvhClip clip;
   if (in.empty()) {
-    const char* env = std::getenv("EEMC_DATA");
-    const std::string candidate = (env ? std::string(env) : std::string(EEMC_SOURCE_DIR) + "/../shared/data/bandai") +
-                                  "/dataset-1/data/dataset-1_walk_normal_001.bvh";
+    const std::string candidate = eemc::tools::defaultNeutralWalk();
     if (std::filesystem::exists(candidate)) in = candidate;
   }
   if (!in.empty()) {
@@ -68,7 +68,7 @@ int main(int argc, char** argv) {
   }
   const eemc::physics::PhysicsStats s = sim.stats();
   const eemc::BvhClip motion = sim.simulatedClip();
-  auto pad = eemc::physics::classifyClipFinal(motion, *shared);
+  auto pad = eemc::classifyClipFinal(motion, *shared);
   if (!pad) { std::fprintf(stderr, "physics: %s\n", pad.error().message.c_str()); return 1; }
   const std::string path = outDir + "/physics_walk.bvh";
   if (auto st = eemc::writeBvhFile(path, motion); !st) { std::fprintf(stderr, "physics: %s\n", st.error().message.c_str()); return 1; }

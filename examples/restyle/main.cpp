@@ -10,6 +10,8 @@
 
 #include <eemc/eemc.hpp>
 
+#include "eemc_data_dir.hpp"
+
 int main(int argc, char** argv) {
   std::string in, outDir = ".", models = std::string(EEMC_SOURCE_DIR) + "/models";
   for (int i = 1; i < argc; ++i) {
@@ -21,9 +23,7 @@ int main(int argc, char** argv) {
   }
   eemc::BvhClip clip;
   if (in.empty()) {
-    const char* env = std::getenv("EEMC_DATA");
-    const std::string candidate = (env ? std::string(env) : std::string(EEMC_SOURCE_DIR) + "/../shared/data/bandai") +
-                                  "/dataset-1/data/dataset-1_walk_normal_001.bvh";
+    const std::string candidate = eemc::tools::defaultNeutralWalk();
     if (std::filesystem::exists(candidate)) in = candidate;
   }
   if (!in.empty()) {

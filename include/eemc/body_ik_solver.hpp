@@ -203,6 +203,7 @@ class BodyIkSolver {
   int jointCount_ = 0;
   double bodyScale_ = 1.0;
   int pelvis_ = -1, neck_ = -1;
+  Quat neckRest_{1, 0, 0, 0};  // the neck's rest rotation (native): its pitch is measured from there
   std::vector<int> parents_;
   std::array<Limb, 2> arms_{}, legs_{};
   JacobianIkSolver<S> spine_;

@@ -3,6 +3,7 @@
 #include <eemc/body_ik_solver.hpp>
 #include <eemc/body_keep_out.hpp>
 #include <eemc/bvh.hpp>
+#include <eemc/clip_classification.hpp>
 #include <eemc/clip_restyler.hpp>
 #include <eemc/clip_tempo.hpp>
 #include <eemc/edit_blend.hpp>
@@ -36,6 +37,7 @@
 #include <eemc/pose.hpp>
 #include <eemc/powell_minimizer.hpp>
 #include <eemc/result.hpp>
+#include <eemc/right_handed_view.hpp>
 #include <eemc/role_track.hpp>
 #include <eemc/rule_coefficients.hpp>
 #include <eemc/sample_motion.hpp>
@@ -43,3 +45,4 @@
 #include <eemc/skeleton_traits.hpp>
 #include <eemc/stream_classifier.hpp>
 #include <eemc/two_bone_ik.hpp>
+#include <eemc/version.hpp>

@@ -33,6 +33,7 @@
 #include <eemc/pad.hpp>
 #include <eemc/pose.hpp>
 #include <eemc/powell_minimizer.hpp>
+#include <eemc/right_handed_view.hpp>
 #include <eemc/result.hpp>
 #include <eemc/rule_coefficients.hpp>
 #include <eemc/skeleton_traits.hpp>
@@ -86,6 +87,10 @@ struct FrameReport {
 template <HumanoidSkeleton S>
 class EmotionController {
  public:
+  // What the controller works on: the rig itself, or, when its traits declare a handedness, the rig
+  // seen right-handed (right_handed_view.hpp; a left-handed rig's poses are mirrored in and out).
+  using Rig = std::conditional_t<DeclaresHandedness<S>, RightHandedView<S>, S>;
+
   // The longest step a frame advances the controller by (see update()).
   static constexpr double kMaxFrameStep = kLmaMaxStep;
   // Longer dt are refused as garbage rather than clamped: no game frame lasts an hour.
@@ -98,14 +103,15 @@ class EmotionController {
     if (settings.generator == GeneratorMode::kDirect && !models->hasDirectForests())
       return makeError(ErrorCode::kInvalidArgument, "EmotionController: direct generator requested but the bundle has no direct forests");
     if (auto st = validate(settings); !st) return st.error();
-    auto ik = BodyIkSolver<S>::create(skeleton, settings.ik);
+    const Rig& view = viewOf(skeleton);
+    auto ik = BodyIkSolver<Rig>::create(view, settings.ik);
     if (!ik) return ik.error();
     auto extractor = LmaFeatureExtractor::create(ik->bodyScale());
     if (!extractor) return extractor.error();
-    auto rig = ExpressionRig<S>::create(skeleton);
+    auto rig = ExpressionRig<Rig>::create(view);
     if (!rig) return rig.error();
-    return EmotionController(skeleton, std::move(models), settings, std::make_shared<const BodyIkSolver<S>>(std::move(ik).value()),
-                             std::make_shared<const ExpressionRig<S>>(std::move(rig).value()), *extractor);
+    return EmotionController(skeleton, std::move(models), settings, std::make_shared<const BodyIkSolver<Rig>>(std::move(ik).value()),
+                             std::make_shared<const ExpressionRig<Rig>>(std::move(rig).value()), *extractor);
   }
   // The controller keeps a pointer to the skeleton: a temporary would dangle, so it does not compile.
   static Result<EmotionController> create(const S&& skeleton, std::shared_ptr<const ModelBundle> models, ControllerSettings settings = {}) = delete;
@@ -158,8 +164,7 @@ class EmotionController {
       return makeError(ErrorCode::kInvalidArgument, "EmotionController::update: output spans must have one entry per joint");
     auto rejectWithLastGood = [&](Error e) {
       if (haveGood_) {
-        std::copy(edited_.translations.begin(), edited_.translations.end(), outTranslations.begin());
-        std::copy(edited_.rotations.begin(), edited_.rotations.end(), outRotations.begin());
+        convertPose(edited_.translations, edited_.rotations, outTranslations, outRotations);
       }
       return Status(std::move(e));
     };
@@ -171,14 +176,12 @@ class EmotionController {
       report_ = FrameReport{};
       report_.held = true;
       report_.blend = blend_.progress();
-      std::copy(edited_.translations.begin(), edited_.translations.end(), outTranslations.begin());
-      std::copy(edited_.rotations.begin(), edited_.rotations.end(), outRotations.begin());
+      convertPose(edited_.translations, edited_.rotations, outTranslations, outRotations);
       return {};
     }
     const double step = haveGood_ ? std::min(dt, kMaxFrameStep) : 0.0;
 
-    std::copy(translations.begin(), translations.end(), edited_.translations.begin());
-    std::copy(rotations.begin(), rotations.end(), edited_.rotations.begin());
+    convertPose(translations, rotations, edited_.translations, edited_.rotations);
     observeBaseline(step);
 
     if (auto done = synthesis_.step()) blend_.begin(done);
@@ -188,11 +191,10 @@ class EmotionController {
     report_.blend = blend_.progress();
     applyEdit(step);
 
-    forwardKinematics(*skeleton_, edited_, ikContext_.worldPos, ikContext_.worldRot);  // scratch again, after the solve
-    canonicalRolePositions(*skeleton_, ikContext_.worldPos, shownRoles_);
+    forwardKinematics(rig(), edited_, ikContext_.worldPos, ikContext_.worldRot);  // scratch again, after the solve
+    canonicalRolePositions(rig(), ikContext_.worldPos, shownRoles_);
     shown_.push(shownRoles_, step, *models_);
-    std::copy(edited_.translations.begin(), edited_.translations.end(), outTranslations.begin());
-    std::copy(edited_.rotations.begin(), edited_.rotations.end(), outRotations.begin());
+    convertPose(edited_.translations, edited_.rotations, outTranslations, outRotations);
     haveGood_ = true;
     return {};
   }
@@ -276,13 +278,13 @@ class EmotionController {
   // The gait phase of the baseline, as the expression layer reads it.
   const GaitPhase& gaitPhase() const { return phase_.current(); }
   bool expressionActive() const { return settings_.expression && models_->hasExpressionLayer(); }
-  const BodyIkSolver<S>& ikSolver() const { return *ik_; }
+  const BodyIkSolver<Rig>& ikSolver() const { return *ik_; }
   int baselineKeyframes() const { return synthesis_.baselineKeyframes(); }
 
  private:
   EmotionController(const S& skeleton, std::shared_ptr<const ModelBundle> models, const ControllerSettings& settings,
-                    std::shared_ptr<const BodyIkSolver<S>> ik, std::shared_ptr<const ExpressionRig<S>> rig, const LmaFeatureExtractor& extractor)
-      : skeleton_(&skeleton), models_(std::move(models)), settings_(settings), ik_(std::move(ik)), rig_(std::move(rig)),
+                    std::shared_ptr<const BodyIkSolver<Rig>> ik, std::shared_ptr<const ExpressionRig<Rig>> rig, const LmaFeatureExtractor& extractor)
+      : skeleton_(&skeleton), view_(makeView(skeleton)), models_(std::move(models)), settings_(settings), ik_(std::move(ik)), rig_(std::move(rig)),
         phase_(ik_->bodyScale()),
         baseline_(extractor, models_->classifierContextWindows()), shown_(extractor, models_->classifierContextWindows()),
         synthesis_(models_, EditSynthesisSettings{settings.generator, settings.effort, settings.baselineCapacity,
@@ -299,8 +301,8 @@ class EmotionController {
   void observeBaseline(double step) {
     // Into the IK's own arrays: a solve this frame starts from exactly this pose, so it need not
     // compute them again.
-    forwardKinematics(*skeleton_, edited_, ikContext_.worldPos, ikContext_.worldRot);
-    canonicalRolePositions(*skeleton_, ikContext_.worldPos, baselineRoles_);
+    forwardKinematics(rig(), edited_, ikContext_.worldPos, ikContext_.worldRot);
+    canonicalRolePositions(rig(), ikContext_.worldPos, baselineRoles_);
     followHeadingFrame(baselineRoles_, heading_);
     for (std::size_t r = 0; r < kRoleCount; ++r) localRoles_[r] = heading_.toLocal(baselineRoles_[r]);
     effortTracker_.update(localRoles_, baselineRoles_[index(Role::kPelvis)].y, step);
@@ -336,7 +338,7 @@ class EmotionController {
     }
     ExpressionLayer::evaluate(blended_, phase_.current().phase, sample_, phaseTrust_);
     rig_->apply(edited_.translations, edited_.rotations, ikContext_.worldPos, ikContext_.worldRot, heading_, sample_, ik_->bodyScale());
-    canonicalRolePositions(*skeleton_, ikContext_.worldPos, shownRoles_);  // scratch: the layered pose's roles
+    canonicalRolePositions(rig(), ikContext_.worldPos, shownRoles_);  // scratch: the layered pose's roles
     for (std::size_t r = 0; r < kRoleCount; ++r) localRoles_[r] = heading_.toLocal(shownRoles_[r]);
     tempo_ = blended_.tempo;
     return true;
@@ -422,11 +424,36 @@ class EmotionController {
     return t;
   }
 
+  // The rig as the controller sees it: the skeleton itself, or its right-handed view (held here).
+  static constexpr bool kViewed = !std::is_same_v<Rig, S>;
+  using ViewStore = std::conditional_t<kViewed, Rig, const S*>;
+  static ViewStore makeView(const S& skeleton) {
+    if constexpr (kViewed) return Rig(skeleton);
+    else return &skeleton;
+  }
+  const Rig& rig() const {
+    if constexpr (kViewed) return view_;
+    else return *view_;
+  }
+  // create() builds its solvers on a view of its own before the controller exists.
+  static Rig viewOf(const S& skeleton) requires kViewed { return Rig(skeleton); }
+  static const S& viewOf(const S& skeleton) requires(!kViewed) { return skeleton; }
+  // Between the rig's own frame and the one the controller works in, either way (a mirror for a
+  // left-handed rig, which is its own inverse; else a copy). In and out may alias.
+  void convertPose(std::span<const Vec3> translations, std::span<const Quat> rotations, std::span<Vec3> outT, std::span<Quat> outR) const {
+    if constexpr (kViewed) {
+      if (view_.mirrors()) return view_.mirrorPose(translations, rotations, outT, outR);
+    }
+    std::copy(translations.begin(), translations.end(), outT.begin());
+    std::copy(rotations.begin(), rotations.end(), outR.begin());
+  }
+
   const S* skeleton_;
+  ViewStore view_;
   std::shared_ptr<const ModelBundle> models_;
   ControllerSettings settings_;
-  std::shared_ptr<const BodyIkSolver<S>> ik_;  // immutable; shared by copies and siblings
-  std::shared_ptr<const ExpressionRig<S>> rig_;  // likewise
+  std::shared_ptr<const BodyIkSolver<Rig>> ik_;  // immutable; shared by copies and siblings
+  std::shared_ptr<const ExpressionRig<Rig>> rig_;  // likewise
   GaitPhaseEstimator phase_;
   double phaseTrust_ = 0.0;
   ExpressionMix mix_, blendedFor_;  // this frame's mix; the mix blended_ was made from

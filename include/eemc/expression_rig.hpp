@@ -37,14 +37,19 @@ class ExpressionRig {
     rig.parents_.resize(static_cast<std::size_t>(n));
     for (int j = 0; j < n; ++j) rig.parents_[static_cast<std::size_t>(j)] = T::parent(skeleton, j);
     auto role = [&](Role r) { return T::roleJoint(skeleton, r); };
-    // The head's end: up the chain above the neck.
+    // The head's end: up the chain above the neck, judged in the rest pose (bone frames may be turned).
+    const Pose rest = restPose(skeleton);
+    std::vector<Vec3> restWorld(static_cast<std::size_t>(n));
+    std::vector<Quat> restWorldRot(static_cast<std::size_t>(n));
+    forwardKinematics(skeleton, rest, restWorld, restWorldRot);
     int head = -1;
     for (int at = role(Role::kNeck);;) {
       int best = -1;
       double bestUp = -1e300;
       for (int j = 0; j < n; ++j) {
         if (rig.parents_[static_cast<std::size_t>(j)] != at) continue;
-        const double up = rig.frame_.directionToCanonical(T::restOffset(skeleton, j)).y;
+        const double up =
+            rig.frame_.directionToCanonical(restWorld[static_cast<std::size_t>(j)] - restWorld[static_cast<std::size_t>(at)]).y;
         if (up > bestUp) { bestUp = up; best = j; }
       }
       if (best < 0) break;

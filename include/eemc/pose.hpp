@@ -25,12 +25,15 @@ struct Pose {
   int jointCount() const { return static_cast<int>(rotations.size()); }
 };
 
-// The rest pose: identity rotations, rest offsets.
+// The rest pose: rest offsets and rest rotations (identity unless the rig gives them).
 template <HumanoidSkeleton S>
 Pose restPose(const S& skeleton) {
   using T = SkeletonTraits<S>;
   Pose p(T::jointCount(skeleton));
-  for (int j = 0; j < p.jointCount(); ++j) p.translations[j] = T::restOffset(skeleton, j);
+  for (int j = 0; j < p.jointCount(); ++j) {
+    p.translations[j] = T::restOffset(skeleton, j);
+    p.rotations[j] = restRotationOf(skeleton, j);
+  }
   return p;
 }
 
@@ -131,6 +134,13 @@ Status validateSkeleton(const S& skeleton) {
     if (p < 0) return makeError(ErrorCode::kValidationError, "skeleton: joint " + std::to_string(j) + " is a second root; one root only");
     if (!isFinite(T::restOffset(skeleton, j)))
       return makeError(ErrorCode::kValidationError, "skeleton: joint " + std::to_string(j) + " has a non-finite rest offset");
+  }
+  for (int j = 0; j < n; ++j) {
+    const Quat q = restRotationOf(skeleton, j);
+    const double norm = std::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
+    if (!(std::abs(norm - 1.0) <= kQuaternionNormTolerance))
+      return makeError(ErrorCode::kValidationError, "skeleton: joint " + std::to_string(j) + " has a rest rotation of norm " +
+                                                        std::to_string(norm) + " (a unit quaternion is needed)");
   }
   const double unit = T::metresPerUnit(skeleton);
   if (!(unit > 0.0 && std::isfinite(unit)))

@@ -3,6 +3,7 @@
 // Each coefficient scales its feature subset S: E(c) = sum_i sum_{j in S} ((r_j - c f_ij) / sigma_j)^2,
 // minimised by Powell from c = 1. (The original summed raw squares, so large features dominated.)
 #include <array>
+#include <initializer_list>
 #include <cmath>
 #include <span>
 #include <string>
@@ -24,17 +25,23 @@ inline constexpr std::array<std::string_view, kRuleCoefficientCount> kRuleCoeffi
 struct FeatureSubset {
   std::array<int, 6> indices{};
   int size = 0;
+  constexpr FeatureSubset(std::initializer_list<LmaFeature> features) {
+    for (LmaFeature f : features) indices[static_cast<std::size_t>(size++)] = featureIndex(f);
+  }
   std::span<const int> view() const { return {indices.data(), static_cast<std::size_t>(size)}; }
 };
 
+// The features each coefficient is fitted on, in RuleCoefficient order.
 inline constexpr std::array<FeatureSubset, kRuleCoefficientCount> kRuleFeatureSubsets = {{
-    {{8, 10, 11, 14}, 4},
-    {{8, 10, 12}, 3},
-    {{0, 1, 2, 10, 12, 13}, 6},
-    {{0, 4, 5, 10, 12, 13}, 6},
-    {{6, 7, 10, 12}, 4},
-    {{3, 10, 11, 14}, 4},
-    {{9, 10, 12}, 3},
+    {LmaFeature::kChestPelvisDistance, LmaFeature::kTotalBodyVolume, LmaFeature::kLowerBodyVolume, LmaFeature::kFeetHipArea},
+    {LmaFeature::kChestPelvisDistance, LmaFeature::kTotalBodyVolume, LmaFeature::kUpperBodyVolume},
+    {LmaFeature::kMaxHandDistance, LmaFeature::kLeftHandHipDistance, LmaFeature::kRightHandHipDistance, LmaFeature::kTotalBodyVolume,
+     LmaFeature::kUpperBodyVolume, LmaFeature::kHandsNeckArea},
+    {LmaFeature::kMaxHandDistance, LmaFeature::kLeftHandChestDistance, LmaFeature::kRightHandChestDistance, LmaFeature::kTotalBodyVolume,
+     LmaFeature::kUpperBodyVolume, LmaFeature::kHandsNeckArea},
+    {LmaFeature::kLeftElbowHipDistance, LmaFeature::kRightElbowHipDistance, LmaFeature::kTotalBodyVolume, LmaFeature::kUpperBodyVolume},
+    {LmaFeature::kMaxStrideLength, LmaFeature::kTotalBodyVolume, LmaFeature::kLowerBodyVolume, LmaFeature::kFeetHipArea},
+    {LmaFeature::kNeckChestDistance, LmaFeature::kTotalBodyVolume, LmaFeature::kUpperBodyVolume},
 }};
 
 inline constexpr RuleCoefficients kNeutralCoefficients = {1, 1, 1, 1, 1, 1, 1};
@@ -50,20 +57,6 @@ inline double ruleCoefficientError(double c, RuleCoefficient k, std::span<const 
       e += d * d;
     }
   return e;
-}
-
-// The closed form of the same 1-D quadratic; the tests use it as Powell's oracle.
-inline double ruleCoefficientClosedForm(RuleCoefficient k, std::span<const float> baseline, const LmaFeatureVector& target,
-                                        const std::array<double, kLmaFeatureCount>& sigma) {
-  const auto subset = kRuleFeatureSubsets[static_cast<int>(k)].view();
-  double num = 0.0, den = 0.0;
-  for (std::size_t row = 0; row + kLmaFeatureCount <= baseline.size(); row += kLmaFeatureCount)
-    for (int j : subset) {
-      const double w = 1.0 / (sigma[j] * sigma[j]);
-      num += w * target[j] * baseline[row + j];
-      den += w * double(baseline[row + j]) * baseline[row + j];
-    }
-  return den > 0.0 ? num / den : 1.0;
 }
 
 // One coefficient by 1-D Powell from c = 1 (inputs as fitRuleCoefficients checks them). Adds the

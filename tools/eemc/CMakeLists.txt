@@ -2,7 +2,7 @@
 file(GLOB EEMC_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(eemc-cli ${EEMC_CLI_SOURCES})
 set_target_properties(eemc-cli PROPERTIES OUTPUT_NAME eemc)
-target_link_libraries(eemc-cli PRIVATE eemc::eemc eemc_dev_flags)
+target_link_libraries(eemc-cli PRIVATE eemc::eemc eemc_dev_flags eemc_data_dir)
 target_compile_definitions(eemc-cli PRIVATE EEMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_precompile_headers(eemc-cli PRIVATE <nlohmann/json.hpp> <Eigen/Core> <glm/gtc/quaternion.hpp> <string> <vector>)
 if(TARGET eemc_physics)

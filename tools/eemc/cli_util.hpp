@@ -20,6 +20,8 @@
 #include <eemc/pad.hpp>
 #include <eemc/result.hpp>
 
+#include "eemc_data_dir.hpp"
+
 namespace eemc::cli {
 
 // Exit codes: 0 success, 1 bad input data, 2 bad usage.
@@ -174,11 +176,10 @@ inline bool parsePadList(const std::string& text, Pad& pad) {
   return true;
 }
 
-// The shared data directory: --data, else $EEMC_DATA, else ../shared/data/bandai beside the source tree.
+// The shared data directory: --data, else as every program of ours finds it (eemc_data_dir.hpp).
 inline std::string dataDirectory(const Args& args) {
   if (auto d = args.get("--data")) return *d;
-  if (const char* env = std::getenv("EEMC_DATA"); env && *env) return env;
-  return std::string(EEMC_SOURCE_DIR) + "/../shared/data/bandai";
+  return tools::sharedDataDirectory();
 }
 
 // Every BVH under the data directory whose file name contains `part`, sorted; fails when there are none.

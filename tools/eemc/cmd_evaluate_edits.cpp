@@ -9,10 +9,9 @@
 #include <sstream>
 
 #include <eemc/bvh.hpp>
+#include <eemc/clip_classification.hpp>
 #include <eemc/clip_restyler.hpp>
 #include <eemc/emotion_labels.hpp>
-#include <eemc/feature_context.hpp>
-#include <eemc/lma_clip_features.hpp>
 #include <eemc/motion_quality.hpp>
 
 #include "cli_util.hpp"
@@ -43,19 +42,6 @@ std::string configurationTitle(const ControllerSettings& s) {
          (s.generator == GeneratorMode::kDirect ? "direct" : "autoencoder") + (s.effort ? ", effort extension on" : ", no effort extension");
 }
 
-// Clip-final PAD of a clip (the `eemc classify` aggregation).
-Result<Pad> clipFinalPad(const BvhClip& clip, const ModelBundle& models) {
-  auto keyframes = extractClipFeatures(clip);
-  if (!keyframes) return keyframes.error();
-  FeatureContext context(models.classifierContextWindows());
-  ClipFinalPad final;
-  for (const LmaKeyframe& k : *keyframes) {
-    context.add(k.features);
-    final.add(models.classify(k.features, context.mean()));
-  }
-  return final.value();
-}
-
 Result<std::string> evaluateConfiguration(const std::vector<std::string>& walks, const std::shared_ptr<const ModelBundle>& models,
                                           const ControllerSettings& settings, const BvhReadOptions& readOptions, bool tempo) {
   std::map<std::string, Row> rows;
@@ -71,7 +57,7 @@ Result<std::string> evaluateConfiguration(const std::vector<std::string>& walks,
       if (tempo) {  // the closed loop reads the retimed edit
         auto retimed = applyTempo(r->clip, r->tempo);
         if (!retimed) return Error{retimed.error().code, path + ": " + retimed.error().message};
-        auto pad = clipFinalPad(*retimed, *models);
+        auto pad = classifyClipFinal(*retimed, *models);
         if (!pad) return Error{pad.error().code, path + ": " + pad.error().message};
         r->after = *pad;
       }

@@ -80,6 +80,8 @@ inline Result<std::string> evaluateExpression(const Args& args, const std::share
   std::map<std::string, std::array<int, kExpressionCueCount>> perCueCount;
   std::vector<std::pair<std::string, std::array<double, kPostureCueCount>>> reproductionRows;  // per style, NaN: never counted
   double layerSum = 0.0, rulesSum = 0.0, ceilSum = 0.0, reproSumAll = 0.0;
+  std::map<std::string, int> wrongWay;  // "emotion / style: cue" -> pairs
+  int wrongWayChecked = 0;
   int rowsCount = 0;
   for (const EmotionActors& ea : kEmotionActors) {
     for (int ds = 1; ds <= 2; ++ds) {
@@ -147,6 +149,13 @@ inline Result<std::string> evaluateExpression(const Args& args, const std::share
           sumLayer += gl.mean;
           sumCeil += gc.mean;
           sumRepro += gp.mean;
+          // A cue the actors change noticeably, moved the other way by more than its threshold.
+          for (std::size_t i = 0; i < kPostureCueCount; ++i) {
+            const double threshold = kExpressionCues[i].threshold, moved = (*cb)[i] - in[i];
+            if (!(std::abs(change[i]) >= threshold)) continue;
+            ++wrongWayChecked;
+            if (moved * change[i] < 0.0 && std::abs(moved) > threshold) ++wrongWay[std::string(ea.emotion) + " / " + style + ": " + std::string(kExpressionCues[i].name)];
+          }
           for (std::size_t i = 0; i < kPostureCueCount; ++i)
             if (!std::isnan(gp.perCue[i])) { reproSum[i] += gp.perCue[i]; ++reproCount[i]; }
           sumTempo += gt.mean;
@@ -180,6 +189,21 @@ inline Result<std::string> evaluateExpression(const Args& args, const std::share
                   rowsCount, rulesSum / rowsCount, layerSum / rowsCount, ceilSum / rowsCount, ceilSum != 0.0 ? layerSum / ceilSum : 0.0,
                   reproSumAll / rowsCount);
     md << buf;
+    int wrong = 0;
+    for (const auto& [what, n] : wrongWay) wrong += n;
+    std::snprintf(buf, sizeof buf, "Cues moved the wrong way by more than their threshold, against the training takes' change: %d of %d", wrong,
+                  wrongWayChecked);
+    md << buf;
+    if (!wrongWay.empty()) {
+      md << " (";
+      bool first = true;
+      for (const auto& [what, n] : wrongWay) {
+        md << (first ? "" : "; ") << what << " " << n;
+        first = false;
+      }
+      md << ")";
+    }
+    md << ".\n";
   }
   if (!options.fullSection) return md.str();
   md << "\nPer cue, rules + layer (mean closure over the pairs where the cue counts; blank: it never did):\n\n| emotion |";

@@ -72,6 +72,7 @@ Result<BodyIkSolver<S>> BodyIkSolver<S>::create(const S& skeleton, BodyIkSetting
   auto role = [&](Role r) { return T::roleJoint(skeleton, r); };
   solver.pelvis_ = role(Role::kPelvis);
   solver.neck_ = role(Role::kNeck);
+  solver.neckRest_ = glm::normalize(restRotationOf(skeleton, solver.neck_));
   auto spine = JacobianIkSolver<S>::create(skeleton, solver.pelvis_, solver.neck_, settings.spine);
   if (!spine) return Error{spine.error().code, "IK spine (pelvis to neck): " + spine.error().message};
   solver.spine_ = std::move(spine).value();
@@ -284,8 +285,10 @@ void BodyIkSolver<S>::solveSpine(Pass& p) const {
 template <HumanoidSkeleton S>
 void BodyIkSolver<S>::setNeckPitch(Pass& p) const {
   if (!(p.targets.neckPitchWeight > 0.0)) return;
+  // The pitch is the neck's turn from its rest rotation (in the parent's frame: local = turn * rest).
   const Vec3 axis = glm::normalize(glm::conjugate(parentWorld(p, neck_)) * frame_.directionFromCanonical(p.heading.right));
-  p.rotations[neck_] = detail::withTwistAngle(p.rotations[neck_], axis, p.targets.neckPitch, p.targets.neckPitchWeight);
+  const Quat fromRest = p.rotations[neck_] * glm::conjugate(neckRest_);
+  p.rotations[neck_] = glm::normalize(detail::withTwistAngle(fromRest, axis, p.targets.neckPitch, p.targets.neckPitchWeight) * neckRest_);
 }
 
 // The middle joint's hinge axis (canonical, world) from the input limb: its own bend where it is bent,

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include <eemc/bvh.hpp>
+#include <eemc/clip_classification.hpp>
 #include <eemc/emotion_controller.hpp>
 #include <eemc/feature_context.hpp>
 #include <eemc/lma_clip_features.hpp>
@@ -382,19 +383,6 @@ class PhysicsSimulation {
   double errSum_ = 0, forceSum_ = 0, torqueSum_ = 0, verticalSum_ = 0, horizontalSum_ = 0;
   std::vector<Pose> recorded_, recordedTargets_;
 };
-
-// Clip-final PAD of a clip (the `eemc classify` aggregation).
-inline Result<Pad> classifyClipFinal(const BvhClip& clip, const ModelBundle& models) {
-  auto keyframes = extractClipFeatures(clip);
-  if (!keyframes) return keyframes.error();
-  FeatureContext context(models.classifierContextWindows());
-  ClipFinalPad final;
-  for (const LmaKeyframe& k : *keyframes) {
-    context.add(k.features);
-    final.add(models.classify(k.features, context.mean()));
-  }
-  return final.value();
-}
 
 struct PhysicsRunResult {
   BvhClip motion;              // simulated, same hierarchy as the input, 1/30 s frames

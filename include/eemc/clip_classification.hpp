@@ -1,0 +1,25 @@
+#pragma once
+// A whole clip's reading: its keyframes' features through the classifier, each with the mean of the
+// keyframes before it as context, aggregated by the clip-final rule (pad_estimate.hpp). What
+// `eemc classify` prints, offline; a game reads a stream with StreamClassifier instead.
+#include <eemc/bvh.hpp>
+#include <eemc/feature_context.hpp>
+#include <eemc/lma_clip_features.hpp>
+#include <eemc/model_bundle.hpp>
+#include <eemc/pad_estimate.hpp>
+
+namespace eemc {
+
+inline Result<Pad> classifyClipFinal(const BvhClip& clip, const ModelBundle& models) {
+  auto keyframes = extractClipFeatures(clip);
+  if (!keyframes) return keyframes.error();
+  FeatureContext context(models.classifierContextWindows());
+  ClipFinalPad final;
+  for (const LmaKeyframe& k : *keyframes) {
+    context.add(k.features);
+    final.add(models.classify(k.features, context.mean()));
+  }
+  return final.value();
+}
+
+}  // namespace eemc
