@@ -75,7 +75,7 @@ inline Result<BvhClip> scaleStepLength(const BvhClip& clip, double ratio) {
     ankle[side] = T::roleJoint(s, ankleRoles[side]);
     if (hip[side] < 0 || knee[side] < 0 || ankle[side] < 0) return makeError(ErrorCode::kValidationError, "step length: the skeleton needs hips, knees and ankles");
   }
-  const double plantScale = track->bodyScale / 0.8314;  // FootPlantFilter's s
+  const double plantScale = track->bodyScale / kReferenceBodyScale;  // FootPlantFilter's s
   BvhClip out = clip;
   Pose pose(n);
   std::vector<Vec3> wp(static_cast<std::size_t>(n));

@@ -43,6 +43,10 @@ inline constexpr double kQuaternionNormTolerance = 1e-3;
 // 100 km in centimetres: beyond it a translation is garbage, and squared distances would overflow.
 inline constexpr double kMaxPoseTranslation = 1e7;
 
+// A rotation within kQuaternionNormTolerance of unit length (NaN is not), and its length.
+inline bool isUnitQuaternion(const Quat& q) { return std::abs(glm::dot(q, q) - 1.0) <= 2.0 * kQuaternionNormTolerance; }
+inline double quaternionNorm(const Quat& q) { return std::sqrt(glm::dot(q, q)); }
+
 // Checks that a pose fits the skeleton and holds finite translations within kMaxPoseTranslation and
 // unit rotations (within kQuaternionNormTolerance); names the first bad joint.
 template <HumanoidSkeleton S>
@@ -59,10 +63,9 @@ Status validatePose(const S& skeleton, std::span<const Vec3> translations, std::
     if (!isFinite(q)) return makeError(ErrorCode::kInvalidArgument, "pose: joint " + std::to_string(j) + " rotation is not finite");
     if (!(std::max({std::abs(t.x), std::abs(t.y), std::abs(t.z)}) <= kMaxPoseTranslation))
       return makeError(ErrorCode::kInvalidArgument, "pose: joint " + std::to_string(j) + " translation is beyond 1e7 skeleton units");
-    const double norm2 = double(q.w) * q.w + double(q.x) * q.x + double(q.y) * q.y + double(q.z) * q.z;
-    if (!(std::abs(norm2 - 1.0) <= 2.0 * kQuaternionNormTolerance))
+    if (!isUnitQuaternion(q))
       return makeError(ErrorCode::kInvalidArgument, "pose: joint " + std::to_string(j) + " rotation is not a unit quaternion (norm " +
-                                                        std::to_string(std::sqrt(norm2)) + ")");
+                                                        std::to_string(quaternionNorm(q)) + ")");
   }
   return {};
 }
@@ -137,10 +140,9 @@ Status validateSkeleton(const S& skeleton) {
   }
   for (int j = 0; j < n; ++j) {
     const Quat q = restRotationOf(skeleton, j);
-    const double norm = std::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
-    if (!(std::abs(norm - 1.0) <= kQuaternionNormTolerance))
+    if (!isUnitQuaternion(q))
       return makeError(ErrorCode::kValidationError, "skeleton: joint " + std::to_string(j) + " has a rest rotation of norm " +
-                                                        std::to_string(norm) + " (a unit quaternion is needed)");
+                                                        std::to_string(quaternionNorm(q)) + " (a unit quaternion is needed)");
   }
   const double unit = T::metresPerUnit(skeleton);
   if (!(unit > 0.0 && std::isfinite(unit)))

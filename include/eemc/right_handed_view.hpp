@@ -30,7 +30,6 @@ class RightHandedView {
   Axis upAxis() const { return T::upAxis(*skeleton_); }
   double metresPerUnit() const { return T::metresPerUnit(*skeleton_); }
 
-  const S& skeleton() const { return *skeleton_; }
   bool mirrors() const { return mirrored_; }
   // The native axis that is negated (0 = x, 1 = y, 2 = z): the one EEMC's forward axis comes from.
   int mirroredAxis() const { return axis_; }

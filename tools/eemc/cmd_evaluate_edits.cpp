@@ -196,7 +196,9 @@ int runEvaluateEdits(int argc, char** argv) {
       if (*t != "preset" && *t != "label") return usageError("--expression-target must be preset or label");
       eo.labelTargets = *t == "label";
     }
-    auto section = evaluateExpression(args, models, defaults, eo);
+    auto data = loadExpressionData(args);  // read once for both sections
+    if (!data) return fail(data.error());
+    auto section = evaluateExpression(*data, models, defaults, eo);
     if (!section) return fail(section.error());
     md << *section;
     if (!args.get("--expression-target")) {
@@ -212,7 +214,7 @@ int runEvaluateEdits(int argc, char** argv) {
                     "Toward each actor style's own label PAD, kernel width %.2f (`ControllerSettings::expressionKernelWidth`)",
                     narrow.expressionKernelWidth > 0.0 ? narrow.expressionKernelWidth : models->expressionLayer().kernelWidth());
       styles.heading = heading;
-      auto second = evaluateExpression(args, models, narrow, styles);
+      auto second = evaluateExpression(*data, models, narrow, styles);
       if (!second) return fail(second.error());
       md << *second;
     }

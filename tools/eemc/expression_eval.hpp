@@ -4,8 +4,12 @@
 // (include/eemc/expression_cues.hpp), leave-take-out: the layer used for a take was learned without it.
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <map>
+#include <span>
 #include <sstream>
+#include <string_view>
+#include <utility>
 
 #include <eemc/clip_restyler.hpp>
 #include <eemc/expression_cues.hpp>
@@ -35,23 +39,72 @@ struct ExpressionEvalOptions {
   std::string heading;
 };
 
-inline Result<std::string> evaluateExpression(const Args& args, const std::shared_ptr<const ModelBundle>& models, ControllerSettings settings,
-                                              ExpressionEvalOptions options = {}) {
-  std::vector<std::string> notes;
-  auto loaded = loadLabelledWalks(args, notes);
+// The labelled walks and their cues, read once for every section that scores against them.
+struct ExpressionData {
+  std::vector<LabelledWalk> walks;
+  std::map<std::string, ExpressionCues, std::less<>> cues;  // by stem
+  std::vector<std::string> notes;                             // walks left out, and why
+};
+
+inline Result<ExpressionData> loadExpressionData(const Args& args) {
+  ExpressionData data;
+  auto loaded = loadLabelledWalks(args, data.notes);
   if (!loaded) return loaded.error();
-  const std::vector<LabelledWalk>& walks = *loaded;
-  std::map<std::string, ExpressionCues> cues;
-  for (const auto& w : walks) {
+  data.walks = std::move(loaded).value();
+  for (const auto& w : data.walks) {
     auto c = measureExpressionCues(w.clip);
     if (!c) return Error{c.error().code, w.path + ": " + c.error().message};
-    cues[w.stem] = *c;
+    data.cues[w.stem] = *c;
   }
+  return data;
+}
+
+// The header of a table with a column per posture cue after `leadingColumns` others, whose header
+// cells `leading` holds ("| emotion |").
+inline void appendCueTableHeader(std::ostringstream& md, std::string_view leading, int leadingColumns) {
+  md << leading;
+  for (std::size_t i = 0; i < kPostureCueCount; ++i) md << " " << kExpressionCues[i].name << " |";
+  md << "\n|";
+  for (int c = 0; c < leadingColumns; ++c) md << "---|";
+  for (std::size_t i = 0; i < kPostureCueCount; ++i) md << "---|";
+  md << "\n";
+}
+// A row's cells: closures (blank where NaN: the cue never counted), or cue values in their unit.
+inline void appendClosureCells(std::ostringstream& md, std::span<const double> closures) {
+  char buf[32];
+  for (double v : closures) {
+    if (std::isnan(v)) { md << " |"; continue; }
+    std::snprintf(buf, sizeof buf, " %+.2f |", v);
+    md << buf;
+  }
+}
+inline void appendCueValueCells(std::ostringstream& md, std::span<const double> values) {
+  char buf[32];
+  for (std::size_t i = 0; i < kPostureCueCount; ++i) {
+    std::snprintf(buf, sizeof buf, kExpressionCues[i].unit == "deg" ? " %+.1f |" : " %+.3f |", values[i]);
+    md << buf;
+  }
+}
+
+inline Result<std::string> evaluateExpression(const ExpressionData& data, const std::shared_ptr<const ModelBundle>& models,
+                                              ControllerSettings settings, ExpressionEvalOptions options = {}) {
+  const std::vector<LabelledWalk>& walks = data.walks;
   auto meanCues = [&](const std::vector<const LabelledWalk*>& of) {
     ExpressionCues m{};
     for (const auto* w : of)
-      for (std::size_t i = 0; i < kExpressionCueCount; ++i) m[i] += cues[w->stem][i] / static_cast<double>(of.size());
+      for (std::size_t i = 0; i < kExpressionCueCount; ++i) m[i] += data.cues.find(w->stem)->second[i] / static_cast<double>(of.size());
     return m;
+  };
+  // A dataset's neutral walks and its takes of one style.
+  const std::size_t neutral = *emotionLabelIndex("neutral");
+  auto walksOf = [&](int dataset, std::string_view style) {
+    std::pair<std::vector<const LabelledWalk*>, std::vector<const LabelledWalk*>> found;
+    for (const auto& w : walks) {
+      if (w.name.dataset != dataset) continue;
+      if (w.label == neutral) found.first.push_back(&w);
+      if (w.name.style == style) found.second.push_back(&w);
+    }
+    return found;
   };
   std::ostringstream md;
   char buf[512];
@@ -89,13 +142,7 @@ inline Result<std::string> evaluateExpression(const Args& args, const std::share
       if (!style) continue;
       EmotionPreset preset = *findEmotionPreset(ea.emotion);
       if (options.labelTargets) preset.pad = kEmotionLabels[*labelOfStyle(style)].pad;
-      const std::size_t neutral = *emotionLabelIndex("neutral");
-      std::vector<const LabelledWalk*> neutrals, takes;
-      for (const auto& w : walks) {
-        if (w.name.dataset != ds) continue;
-        if (w.label == neutral) neutrals.push_back(&w);
-        if (w.name.style == style) takes.push_back(&w);
-      }
+      auto [neutrals, takes] = walksOf(ds, style);
       if (neutrals.empty() || takes.empty()) continue;
       if (static_cast<int>(takes.size()) > options.takesPerStyle) takes.resize(static_cast<std::size_t>(options.takesPerStyle));
       double sumRules = 0, sumLayer = 0, sumCeil = 0, sumTempo = 0, sumTempoCeil = 0, sumRepro = 0, sumTempoPosture = 0;
@@ -117,9 +164,9 @@ inline Result<std::string> evaluateExpression(const Args& args, const std::share
           for (std::size_t i = 0; i < kExpressionCueCount; ++i) d[i] = a[i] - b[i];
           return d;
         }();
-        const ExpressionCues& actor = cues[take->stem];
+        const ExpressionCues& actor = data.cues.find(take->stem)->second;
         for (const LabelledWalk* input : neutrals) {
-          const ExpressionCues& in = cues[input->stem];
+          const ExpressionCues& in = data.cues.find(input->stem)->second;
           ExpressionCues ceiling{};
           for (std::size_t i = 0; i < kExpressionCueCount; ++i) ceiling[i] = in[i] + change[i];
           ControllerSettings rulesOnly = settings, withLayer = settings;
@@ -206,64 +253,43 @@ inline Result<std::string> evaluateExpression(const Args& args, const std::share
     md << ".\n";
   }
   if (!options.fullSection) return md.str();
-  md << "\nPer cue, rules + layer (mean closure over the pairs where the cue counts; blank: it never did):\n\n| emotion |";
-  for (std::size_t i = 0; i < kPostureCueCount; ++i) md << " " << kExpressionCues[i].name << " |";
-  md << "\n|---|";
-  for (std::size_t i = 0; i < kPostureCueCount; ++i) md << "---|";
-  md << "\n";
+  md << "\nPer cue, rules + layer (mean closure over the pairs where the cue counts; blank: it never did):\n\n";
+  appendCueTableHeader(md, "| emotion |", 1);
   for (const EmotionActors& ea : kEmotionActors) {
-    md << "| " << ea.emotion << " |";
+    std::array<double, kPostureCueCount> closure{};
     for (std::size_t i = 0; i < kPostureCueCount; ++i) {
       const int n = perCueCount[ea.emotion][i];
-      if (n == 0) { md << " |"; continue; }
-      std::snprintf(buf, sizeof buf, " %+.2f |", perCueSum[ea.emotion][i] / n);
-      md << buf;
+      closure[i] = n == 0 ? std::nan("") : perCueSum[ea.emotion][i] / n;
     }
+    md << "| " << ea.emotion << " |";
+    appendClosureCells(md, closure);
     md << "\n";
   }
-  md << "\nReproduction per cue, rules + layer (blank: the training change was below the cue's threshold):\n\n| emotion | actor style |";
-  for (std::size_t i = 0; i < kPostureCueCount; ++i) md << " " << kExpressionCues[i].name << " |";
-  md << "\n|---|---|";
-  for (std::size_t i = 0; i < kPostureCueCount; ++i) md << "---|";
-  md << "\n";
+  md << "\nReproduction per cue, rules + layer (blank: the training change was below the cue's threshold):\n\n";
+  appendCueTableHeader(md, "| emotion | actor style |", 2);
   for (const auto& [name, repro] : reproductionRows) {
     md << "| " << name << " |";
-    for (double v : repro) {
-      if (std::isnan(v)) { md << " |"; continue; }
-      std::snprintf(buf, sizeof buf, " %+.2f |", v);
-      md << buf;
-    }
+    appendClosureCells(md, repro);
     md << "\n";
   }
-  md << "\nWhat the actors change (every take of the style minus the same dataset's neutral walks; degrees, or lengths in L):\n\n"
-        "| emotion | actor style | takes |";
-  for (std::size_t i = 0; i < kPostureCueCount; ++i) md << " " << kExpressionCues[i].name << " |";
-  md << "\n|---|---|---|";
-  for (std::size_t i = 0; i < kPostureCueCount; ++i) md << "---|";
-  md << "\n";
+  md << "\nWhat the actors change (every take of the style minus the same dataset's neutral walks; degrees, or lengths in L):\n\n";
+  appendCueTableHeader(md, "| emotion | actor style | takes |", 3);
   for (const EmotionActors& ea : kEmotionActors)
     for (int ds = 1; ds <= 2; ++ds) {
       const char* style = ea.styles[static_cast<std::size_t>(ds - 1)];
       if (!style) continue;
-      std::vector<const LabelledWalk*> neutrals, takes;
-      for (const auto& w : walks) {
-        if (w.name.dataset != ds) continue;
-        if (w.label == *emotionLabelIndex("neutral")) neutrals.push_back(&w);
-        if (w.name.style == style) takes.push_back(&w);
-      }
+      const auto [neutrals, takes] = walksOf(ds, style);
       if (neutrals.empty() || takes.empty()) continue;
       const ExpressionCues a = meanCues(takes), b = meanCues(neutrals);
+      std::array<double, kPostureCueCount> change{};
+      for (std::size_t i = 0; i < kPostureCueCount; ++i) change[i] = a[i] - b[i];
       md << "| " << ea.emotion << " | " << style << " | " << takes.size() << " |";
-      for (std::size_t i = 0; i < kPostureCueCount; ++i) {
-        std::snprintf(buf, sizeof buf, kExpressionCues[i].unit == "deg" ? " %+.1f |" : " %+.3f |", a[i] - b[i]);
-        md << buf;
-      }
+      appendCueValueCells(md, change);
       md << "\n";
     }
   // How far apart the six edits are from one another, on the same inputs (the shipped layer, presets).
   {
     std::array<std::vector<ExpressionCues>, kEmotionActors.size()> edits;
-    const std::size_t neutral = *emotionLabelIndex("neutral");
     for (const auto& w : walks) {
       if (w.label != neutral) continue;
       for (std::size_t e = 0; e < kEmotionActors.size(); ++e) {
@@ -276,11 +302,8 @@ inline Result<std::string> evaluateExpression(const Args& args, const std::share
     }
     md << "\nHow the six edits differ from one another (the shipped layer, presets, every neutral walk): per pair, the mean\n"
           "difference of each posture cue (second minus first; degrees, or lengths in L) and how many of the 15 cues differ\n"
-          "by at least their threshold.\n\n| pair | cues apart |";
-    for (std::size_t i = 0; i < kPostureCueCount; ++i) md << " " << kExpressionCues[i].name << " |";
-    md << "\n|---|---|";
-    for (std::size_t i = 0; i < kPostureCueCount; ++i) md << "---|";
-    md << "\n";
+          "by at least their threshold.\n\n";
+    appendCueTableHeader(md, "| pair | cues apart |", 2);
     const std::size_t inputs = edits[0].size();
     for (std::size_t a = 0; a < edits.size(); ++a)
       for (std::size_t b = a + 1; b < edits.size(); ++b) {
@@ -290,14 +313,11 @@ inline Result<std::string> evaluateExpression(const Args& args, const std::share
         int apart = 0;
         for (std::size_t i = 0; i < kPostureCueCount; ++i) apart += std::abs(d[i]) >= kExpressionCues[i].threshold;
         md << "| " << kEmotionActors[a].emotion << " / " << kEmotionActors[b].emotion << " | " << apart << " |";
-        for (std::size_t i = 0; i < kPostureCueCount; ++i) {
-          std::snprintf(buf, sizeof buf, kExpressionCues[i].unit == "deg" ? " %+.1f |" : " %+.3f |", d[i]);
-          md << buf;
-        }
+        appendCueValueCells(md, d);
         md << "\n";
       }
   }
-  for (const auto& n : notes) md << "\n* " << n;
+  for (const auto& n : data.notes) md << "\n* " << n;
   md << "\n";
   return md.str();
 }
