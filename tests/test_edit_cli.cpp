@@ -27,7 +27,7 @@ TEST_CASE("CLI edit: same hierarchy, channels, frames and frame time; root path 
   CHECK(j["before"]["pad"].size() == 3);
   CHECK(j["after"]["pad"].size() == 3);
   CHECK(j["ik"]["hinge_violations"] == 0);
-  CHECK(j["timings"]["synthesis_ms"].get<double>() > 0.0);
+  CHECK(j["timings"]["restyle_ms"].get<double>() > 0.0);
 
   auto a = readBvhFile(in), b = readBvhFile(out);
   REQUIRE(a.ok());

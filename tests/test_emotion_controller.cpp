@@ -59,8 +59,14 @@ TEST_CASE("Controller: creation validates its inputs", "[controller][errors]") {
   CHECK_THAT(EmotionController<Skeleton>::create(*noRoles, shippedModels()).error().message, Catch::Contains("roles not found"));
 }
 
+static ControllerSettings readingBaseline() {
+  ControllerSettings s;
+  s.classifyBaseline = true;
+  return s;
+}
+
 TEST_CASE("Controller: without a target the shown pose is the baseline", "[controller]") {
-  Run r;
+  Run r(readingBaseline());
   for (int f = 0; f < 120; ++f) {
     REQUIRE(r.frame(f).ok());
     CHECK(maxWorldDifference(r.clip.skeleton, r.in, r.out) == 0.0);
@@ -70,6 +76,21 @@ TEST_CASE("Controller: without a target the shown pose is the baseline", "[contr
   CHECK(shown.status == ClassificationStatus::kFinished);
   CHECK(shown.live == base.live);
   CHECK(r.ctl.clipFinal() == r.ctl.baselineClipFinal());
+}
+
+TEST_CASE("Controller: the baseline is read only when asked; its features feed the fit either way", "[controller]") {
+  Run quiet, reading(readingBaseline());
+  for (int f = 0; f < 120; ++f) REQUIRE((quiet.frame(f).ok() && reading.frame(f).ok()));
+  CHECK(quiet.ctl.classifyBaseline().status == ClassificationStatus::kStopped);
+  CHECK(quiet.ctl.classifyBaseline().keyframes == 0);
+  CHECK(reading.ctl.classifyBaseline().keyframes == quiet.ctl.classify().keyframes);
+  CHECK(quiet.ctl.classify().live == reading.ctl.classify().live);
+  CHECK(quiet.ctl.baselineKeyframes() == reading.ctl.baselineKeyframes());
+  REQUIRE(quiet.ctl.setTargetPAD(-0.6f, -0.4f, -0.3f).ok());
+  REQUIRE(reading.ctl.setTargetPAD(-0.6f, -0.4f, -0.3f).ok());
+  REQUIRE(quiet.ctl.finishSynthesis().ok());
+  REQUIRE(reading.ctl.finishSynthesis().ok());
+  CHECK(quiet.ctl.coefficients() == reading.ctl.coefficients());
 }
 
 TEST_CASE("Controller: a target is synthesised without blocking, then blended in without a pop", "[controller]") {

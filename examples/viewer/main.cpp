@@ -120,6 +120,7 @@ class App {
     eemc::ControllerSettings settings;
     settings.intensity = intensity_;
     settings.transitionSeconds = transition_;
+    settings.classifyBaseline = true;  // the panel shows the input's reading beside the edit's
     auto ctl = eemc::EmotionController<eemc::Skeleton>::create(next->clip.skeleton, models_, settings);
     if (!ctl) return eemc::Error{ctl.error().code, next->name + ": " + ctl.error().message};
     next->controller.emplace(std::move(ctl).value());

@@ -52,6 +52,7 @@ class PhysicsSource final : public CharacterSource {
     eemc::physics::PhysicsRunSettings settings;
     settings.controller.intensity = intensity;
     settings.controller.transitionSeconds = transition;
+    settings.controller.classifyBaseline = true;  // the reference's reading, shown beside the simulated one
     auto sim = eemc::physics::PhysicsSimulation::create(clip, models_, settings);
     if (!sim) return sim.error();
     if (auto st = (*sim)->prepareBaseline(); !st) return st;  // one loop of baseline: synthesis can start at once

@@ -3,7 +3,6 @@
 // classifies the baseline, synthesis runs to completion, a second pass applies the full edit from
 // the first frame and classifies the result.
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <memory>
 
@@ -24,17 +23,16 @@ struct RestyleResult {
   double meanIkIterations = 0.0;  // the spine solve's, per frame
   int handsKeptOut = 0;           // frames where a wrist target was moved out of the body
   int turnsLimited = 0;           // frames where the continuity limit cut some joint's turn
-  double synthesisMs = 0.0, frameUs = 0.0;
   TempoSuggestion tempo;          // what the edit suggests for the clip's timing (applyTempo applies it)
 };
 
 inline Result<RestyleResult> restyleClip(const BvhClip& clip, std::shared_ptr<const ModelBundle> models, const Pad& target,
                                          ControllerSettings settings = {}) {
-  using Clock = std::chrono::steady_clock;
   const Skeleton& skel = clip.skeleton;
   const double keyframes = clip.duration() * 6.0;
   settings.baselineCapacity = static_cast<int>(keyframes) + 2;  // the fit sees every keyframe of the clip
   settings.minBaselineKeyframes = std::max(1, std::min(6, static_cast<int>(keyframes)));
+  settings.classifyBaseline = true;  // `before`
   auto ctl = EmotionController<Skeleton>::create(skel, std::move(models), settings);
   if (!ctl) return ctl.error();
   if (!isValidPad(target)) return makeError(ErrorCode::kInvalidArgument, "restyle: every PAD axis must be a finite number in [-1, 1]");
@@ -47,16 +45,13 @@ inline Result<RestyleResult> restyleClip(const BvhClip& clip, std::shared_ptr<co
   }
   RestyleResult out;
   out.before = ctl->baselineClipFinal();
-  const auto t0 = Clock::now();
   if (auto st = ctl->setTargetPAD(target); !st) return st.error();
   if (auto st = ctl->finishSynthesis(); !st) return st.error();
-  out.synthesisMs = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   ctl->completeTransition();
   ctl->resetStream();
 
   out.clip = clip;
   double sumIk = 0.0;
-  const auto t1 = Clock::now();
   for (int f = 0; f < clip.frameCount; ++f) {
     clip.poseInto(f, pose);
     if (auto st = ctl->update(pose, clip.frameTime, edited); !st) return frameError(f, st.error());
@@ -70,7 +65,6 @@ inline Result<RestyleResult> restyleClip(const BvhClip& clip, std::shared_ptr<co
     out.handsKeptOut += ik.keptOut > 0;
     out.turnsLimited += ik.rateLimited > 0;
   }
-  out.frameUs = std::chrono::duration<double, std::micro>(Clock::now() - t1).count() / std::max(1, clip.frameCount);
   out.meanIkResidual = sumIk / std::max(1, clip.frameCount);
   out.meanIkIterations /= std::max(1, clip.frameCount);
   out.after = ctl->clipFinal();

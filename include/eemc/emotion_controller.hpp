@@ -72,6 +72,10 @@ struct ControllerSettings {
   // width blends them, which is what a preset means across actors; a narrow one (0.03) gives each
   // label's PAD its own actor's style.
   double expressionKernelWidth = 0.0;
+  // Also classify the baseline (classifyBaseline(), baselineClipFinal()): what the input motion reads
+  // as, for tools that compare before and after. Off, the baseline's features are still recorded for the
+  // fit, its readings stay "stopped", and a frame costs about a sixth less.
+  bool classifyBaseline = false;
   BodyIkSettings ik;
   PowellSettings powell;
 };
@@ -262,6 +266,7 @@ class EmotionController {
   }
 
   Classification classify() const { return shown_.classification(); }
+  // The baseline's readings; stopped (no keyframes) unless ControllerSettings::classifyBaseline.
   Classification classifyBaseline() const { return baseline_.classification(); }
   Pad clipFinal() const { return shown_.clipFinal(); }
   Pad baselineClipFinal() const { return baseline_.clipFinal(); }
@@ -287,7 +292,7 @@ class EmotionController {
                     std::shared_ptr<const BodyIkSolver<Rig>> ik, std::shared_ptr<const ExpressionRig<Rig>> rig, const LmaFeatureExtractor& extractor)
       : skeleton_(&skeleton), view_(makeView(skeleton)), models_(std::move(models)), settings_(settings), ik_(std::move(ik)), rig_(std::move(rig)),
         phase_(ik_->bodyScale()),
-        baseline_(extractor, models_->classifierContextWindows()), shown_(extractor, models_->classifierContextWindows()),
+        baseline_(extractor, models_->classifierContextWindows(), settings.classifyBaseline), shown_(extractor, models_->classifierContextWindows()),
         synthesis_(models_, EditSynthesisSettings{settings.generator, settings.effort, settings.baselineCapacity,
                                                   settings.minBaselineKeyframes, settings.powell}),
         blend_(settings.transitionSeconds) {

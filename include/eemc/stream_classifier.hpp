@@ -1,8 +1,8 @@
 #pragma once
 // Classifies one stream of poses as it plays: LMA features every keyframe, the classifier's PAD for
 // each, and the live (last 10 keyframes) and clip-final estimates a game reads. The controller runs
-// one on the baseline and one on the motion it shows. Fixed size after construction: push() never
-// allocates.
+// one on the motion it shows and, when asked to, one on the baseline. Fixed size after construction:
+// push() never allocates.
 #include <cstdint>
 
 #include <eemc/emotion_labels.hpp>
@@ -28,7 +28,10 @@ struct Classification {
 
 class StreamClassifier {
  public:
-  StreamClassifier(const LmaFeatureExtractor& extractor, int contextWindows) : extractor_(extractor), context_(contextWindows) {
+  // `classifies` = false: features only (no readings, classification() stays stopped); the forests are
+  // most of a keyframe's cost, and a stream whose features are all that is used need not pay for them.
+  StreamClassifier(const LmaFeatureExtractor& extractor, int contextWindows, bool classifies = true)
+      : extractor_(extractor), context_(contextWindows), classifies_(classifies) {
     extractor_.reset();
   }
 
@@ -38,6 +41,7 @@ class StreamClassifier {
     auto closed = extractor_.push(roles, dt);
     if (!closed.ok() || !*closed) return nullptr;
     const LmaKeyframe& kf = extractor_.keyframe();
+    if (!classifies_) return &kf;
     context_.add(kf.features);
     const Pad pad = models.classify(kf.features, context_.mean());
     live_.add(pad);
@@ -56,6 +60,7 @@ class StreamClassifier {
   }
   Pad clipFinal() const { return final_.value(); }
   const LmaFeatureExtractor& extractor() const { return extractor_; }
+  bool classifies() const { return classifies_; }
   // A new stream (a clip loops): features and estimates start over.
   void reset() {
     extractor_.reset();
@@ -69,6 +74,7 @@ class StreamClassifier {
   FeatureContext context_;
   LivePadEstimate live_;
   ClipFinalPad final_;
+  bool classifies_ = true;
 };
 
 }  // namespace eemc

@@ -1,4 +1,5 @@
 // eemc edit: restyles a clip toward an emotion, offline (arguments: kCommands in commands.hpp).
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
@@ -47,8 +48,10 @@ int runEdit(int argc, char** argv) {
   const std::string& in = args.positional[0];
   auto clip = readBvhFile(in, readOptions);
   if (!clip) return fail(clip.error());
+  const auto t0 = std::chrono::steady_clock::now();
   auto restyled = restyleClip(*clip, std::make_shared<const ModelBundle>(std::move(bundle).value()), target, settings);
   if (!restyled) return fail(Error{restyled.error().code, in + ": " + restyled.error().message});
+  const double restyleMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   if (tempo) {
     auto retimed = applyTempo(restyled->clip, restyled->tempo);
     if (!retimed) return fail(retimed.error());
@@ -78,7 +81,7 @@ int runEdit(int argc, char** argv) {
     j["ik"] = {{"max_miss_m", r.maxIkResidual}, {"mean_miss_m", r.meanIkResidual}, {"hinge_violations", r.hingeViolations},
                {"mean_spine_iterations", r.meanIkIterations}, {"frames_hands_kept_out", r.handsKeptOut},
                {"frames_turns_limited", r.turnsLimited}};
-    j["timings"] = {{"synthesis_ms", r.synthesisMs}, {"frame_us", r.frameUs}};
+    j["timings"] = {{"restyle_ms", restyleMs}, {"frames", r.clip.frameCount}};
     std::printf("%s\n", j.dump(1).c_str());
   } else {
     std::printf("target:       %+.2f %+.2f %+.2f%s%s\n", target.p, target.a, target.d, targetName.empty() ? "" : "  ", targetName.c_str());
@@ -94,7 +97,8 @@ int runEdit(int argc, char** argv) {
                 "turns limited on %d; hinge violations %d\n", r.maxIkResidual, r.meanIkResidual, r.handsKeptOut, r.turnsLimited, r.hingeViolations);
     std::printf("tempo:        suggested playback x%.2f, speed x%.2f, step length x%.2f (%s)\n", r.tempo.playbackRate, r.tempo.speedScale,
                 r.tempo.stepLengthScale, tempo ? "applied: steps scaled, then retimed" : "not applied; --tempo on");
-    std::printf("timings:      synthesis %.2f ms, %.1f us per frame\nwrote %s\n", r.synthesisMs, r.frameUs, out->c_str());
+    std::printf("timing:       restyled in %.1f ms (%d frames, both passes and the synthesis; bench/ measures each part)\nwrote %s\n",
+                restyleMs, r.clip.frameCount, out->c_str());
   }
   return 0;
 }
