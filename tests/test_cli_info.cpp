@@ -145,7 +145,8 @@ TEST_CASE("CLI: every command that reads BVH takes --units and --max-bvh-mb", "[
                                 "evaluate-edits" + out, "physics X.bvh" + out, "evaluate-physics" + out, "render X.bvh" + out,
                                 "learn-expression" + out}) {
     INFO(cmd);
-    auto units = runCommand(cli() + " " + cmd + " --units furlong");
+    const std::string command = cli().append(" ").append(cmd);
+    auto units = runCommand(command + " --units furlong");
     CHECK(units.output.find("unknown option") == std::string::npos);
     const bool noPhysics = units.output.find("built without Bullet") != std::string::npos;
     if (!noPhysics) {
@@ -277,6 +278,83 @@ TEST_CASE("CLI: interrupted while writing, it leaves neither the output nor its 
     }
   }
   CHECK(caught);
+}
+
+TEST_CASE("CLI options: the parser checks what each declaration says", "[cli][errors]") {
+  using namespace eemc::cli;
+  static constexpr Option options[] = {
+      {"--target", "NAME", "", OptionKind::kText, 0, 0, {}, {}, 1, true},
+      {"--pad", "P,A,D", "", OptionKind::kText, 0, 0, {}, {}, 1, true},
+      {"--out", "F", "", OptionKind::kText, 0, 0, {}, "-o", 0, true},
+      {"--gain", "X", "", OptionKind::kNumber, 0.5, 2.0},
+      {"--count", "N", "", OptionKind::kInteger, 1, 9},
+      {"--mode", "", "", OptionKind::kChoice, 0, 0, "fast|slow"},
+      {"--loud", "", "", OptionKind::kSwitch},
+  };
+  const Command command{"try", "IN", "", options, false, nullptr};
+  auto parse = [&](std::vector<std::string> words) {
+    words.insert(words.begin(), "try");
+    std::vector<char*> argv;
+    for (auto& w : words) argv.push_back(w.data());
+    return parseArgs(static_cast<int>(argv.size()), argv.data(), command);
+  };
+  CHECK(synopsis(command) == "IN (--target NAME | --pad P,A,D) -o|--out F [--gain X] [--count N] [--mode fast|slow] [--loud]");
+  const Args good = parse({"in", "--pad", "0,0,0", "-o", "f", "--gain", "2", "--count", "3", "--mode", "slow", "--loud"});
+  REQUIRE(good.error.empty());
+  double gain = 0.0;
+  int count = 0;
+  good.number("--gain", gain);
+  good.integer("--count", count);
+  CHECK(gain == 2.0);
+  CHECK(count == 3);
+  CHECK(good.get("--out") == "f");  // stored under its declared name, whichever spelling was used
+  CHECK(good.has("--loud"));
+  CHECK(good.positional == std::vector<std::string>{"in"});
+  const std::pair<std::vector<std::string>, std::string> bad[] = {
+      {{"--pad", "0,0,0", "-o", "f", "--gain", "2.5"}, "--gain must be a number in [0.5, 2], got '2.5'"},
+      {{"--pad", "0,0,0", "-o", "f", "--gain", "1x"}, "--gain must be a number in [0.5, 2], got '1x'"},
+      {{"--pad", "0,0,0", "-o", "f", "--count", "0"}, "--count must be a whole number in [1, 9], got '0'"},
+      {{"--pad", "0,0,0", "-o", "f", "--count", "2.5"}, "--count must be a whole number in [1, 9]"},
+      {{"--pad", "0,0,0", "-o", "f", "--mode", "medium"}, "--mode must be one of fast,slow, got 'medium'"},
+      {{"--pad", "0,0,0", "-o", "f", "--gain"}, "option --gain needs a value"},
+      {{"--pad", "0,0,0", "-o", "f", "--gain", "9", "--what"}, "unknown option --what"},  // unknown options first
+      {{"--pad", "0,0,0", "--target", "x", "-o", "f"}, "try takes one of --target NAME or --pad P,A,D, not both"},
+      {{"-o", "f"}, "try needs one of --target NAME or --pad P,A,D"},
+      {{"--pad", "0,0,0"}, "try needs -o|--out F"},
+  };
+  for (const auto& [words, message] : bad) {
+    INFO(message);
+    CHECK_THAT(parse(words).error, Catch::Contains(message));
+  }
+}
+
+TEST_CASE("CLI: every ranged option of every command refuses a value outside its declared range", "[cli][errors]") {
+  const auto help = runCommand(cli() + " --help");
+  REQUIRE(help.status == 0);
+  std::vector<std::string> names;
+  std::istringstream lines(help.output);
+  for (std::string line; std::getline(lines, line);)
+    if (line.rfind("  ", 0) == 0 && line.rfind("   ", 0) != 0 && line.rfind("  --", 0) != 0) names.push_back(line.substr(2, line.find(' ', 2) - 2));
+  REQUIRE(names.size() == 11);
+  int ranged = 0;
+  for (const auto& name : names) {
+    const auto one = runCommand(cli() + " " + name + " --help");
+    std::istringstream options(one.output);
+    for (std::string line; std::getline(options, line);) {
+      const auto in = line.find("(in [");
+      if (line.rfind("  -", 0) != 0 || in == std::string::npos) continue;
+      const std::string option = line.substr(2, line.find(' ', 2) - 2);
+      const std::string range = line.substr(in + 4, line.find(']', in) - in - 3);  // "[lo, hi]"
+      const double hi = std::stod(range.substr(range.find(',') + 1));
+      const auto r = runCommand(cliCommand({name, option, std::to_string(hi * 2.0 + 1.0)}));
+      INFO(name << " " << option << " " << range);
+      ++ranged;
+      if (r.output.find("built without Bullet") != std::string::npos) continue;
+      CHECK(r.status == 2);
+      CHECK_THAT(r.output, Catch::Contains(option + " must be a") && Catch::Contains("in " + range));
+    }
+  }
+  CHECK(ranged >= 10);
 }
 
 TEST_CASE("CLI: --help for every command; the usage lists only options the command takes; the README lists every command", "[cli]") {

@@ -156,7 +156,7 @@ TEST_CASE("cli predict: bad input gives exit codes and messages", "[cli][bad-inp
   SECTION("usage errors") {
     auto r = runCli("predict --model " + forest);
     CHECK(r.code == 2);
-    CHECK_THAT(r.err, Catch::Contains("needs --model M.json and --input X.csv"));
+    CHECK_THAT(r.err, Catch::Contains("predict needs --input X.csv"));
     r = runCli("predict --model " + forest + " --input x.csv --frobnicate");
     CHECK(r.code == 2);
     CHECK_THAT(r.err, Catch::Contains("unknown option --frobnicate"));

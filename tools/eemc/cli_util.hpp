@@ -20,6 +20,7 @@
 #include <eemc/pad.hpp>
 #include <eemc/result.hpp>
 
+#include "cli_options.hpp"
 #include "eemc_data_dir.hpp"
 
 namespace eemc::cli {
@@ -39,115 +40,10 @@ inline int usageError(const std::string& message) {
   return kExitUsage;
 }
 
-// Parsed command line: flags that take a value, boolean switches, and positional arguments.
-struct Args {
-  std::vector<std::string> positional;
-  std::vector<std::pair<std::string, std::string>> options;  // --name value
-  std::vector<std::string> switches;                         // --name
-  std::string error;                                         // non-empty when parsing failed
-
-  bool has(std::string_view name) const {
-    for (const auto& s : switches) if (s == name) return true;
-    return false;
-  }
-  std::optional<std::string> get(std::string_view name) const {
-    for (const auto& [k, v] : options) if (k == name) return v;
-    return std::nullopt;
-  }
-};
-
-// Accepted by every command that reads BVH files (see parseBvhReadOptions).
-inline constexpr std::string_view kBvhReadOptionNames[] = {"--units", "--max-bvh-mb"};
-enum class ReadsBvh { kNo, kYes };
-
-// valueOptions lists the options that consume the next argument (e.g. "-o", "--models");
-// knownSwitches the ones that do not; a command that reads BVH also takes kBvhReadOptionNames.
-// Anything else starting with '-' is an error.
-inline Args parseArgs(int argc, char** argv, std::initializer_list<std::string_view> valueOptions,
-                      std::initializer_list<std::string_view> knownSwitches, ReadsBvh readsBvh = ReadsBvh::kNo) {
-  Args args;
-  for (int i = 1; i < argc; ++i) {
-    std::string_view a = argv[i];
-    bool isOption = a.size() > 1 && a[0] == '-' && !(a.size() > 1 && (std::isdigit(static_cast<unsigned char>(a[1])) || a[1] == '.'));
-    if (!isOption) { args.positional.emplace_back(a); continue; }
-    bool matched = false;
-    const bool bvhOption = readsBvh == ReadsBvh::kYes && std::find(std::begin(kBvhReadOptionNames), std::end(kBvhReadOptionNames), a) != std::end(kBvhReadOptionNames);
-    const bool takesValue = bvhOption || std::find(valueOptions.begin(), valueOptions.end(), a) != valueOptions.end();
-    if (takesValue) {
-      if (i + 1 >= argc) { args.error = "option " + std::string(a) + " needs a value"; return args; }
-      args.options.emplace_back(std::string(a), argv[++i]);
-      matched = true;
-    }
-    if (matched) continue;
-    for (auto s : knownSwitches) {
-      if (a == s) { args.switches.emplace_back(a); matched = true; break; }
-    }
-    if (!matched) { args.error = "unknown option " + std::string(a); return args; }
-  }
-  return args;
-}
-
-// --generator ae|direct into `mode` (unchanged when absent); false on any other value.
+// --generator ae|direct into `mode` (unchanged when absent; the value was checked by parseArgs).
 template <class Mode>
-bool parseGeneratorOption(const Args& args, Mode& mode) {
-  const auto g = args.get("--generator");
-  if (!g) return true;
-  if (*g == "direct") mode = Mode::kDirect;
-  else if (*g == "ae") mode = Mode::kAutoencoder;
-  else return false;
-  return true;
-}
-
-// An on|off option such as --effort (absent: leave `value` as it is). Returns false on any other value.
-inline bool parseOnOffOption(const Args& args, std::string_view name, bool& value) {
-  const auto e = args.get(name);
-  if (!e) return true;
-  if (*e == "on") value = true;
-  else if (*e == "off") value = false;
-  else return false;
-  return true;
-}
-
-// A whole decimal number in [-1e6, 1e6] and nothing else; false otherwise.
-inline bool parseInt(const std::string& s, int& v) {
-  char* end = nullptr;
-  errno = 0;
-  const long x = std::strtol(s.c_str(), &end, 10);
-  if (end == s.c_str() || *end != '\0' || errno == ERANGE || x < -1000000 || x > 1000000) return false;
-  v = static_cast<int>(x);
-  return true;
-}
-
-// A finite decimal number and nothing else (no trailing characters, no inf or nan); false otherwise.
-inline bool parseNumber(const std::string& s, double& v) {
-  char* end = nullptr;
-  const double x = std::strtod(s.c_str(), &end);
-  if (s.empty() || end == s.c_str() || *end != '\0' || !std::isfinite(x) || std::isspace(static_cast<unsigned char>(s[0]))) return false;
-  v = x;
-  return true;
-}
-
-// Option `name` as a number in [lo, hi] into `value` (unchanged when absent); a usage message, or empty.
-inline std::string parseNumberOption(const Args& args, std::string_view name, double lo, double hi, double& value) {
-  const auto text = args.get(name);
-  if (!text) return {};
-  double v = 0.0;
-  if (!parseNumber(*text, v) || !(v >= lo && v <= hi)) {
-    std::ostringstream m;
-    m << name << " must be a number in [" << lo << ", " << hi << "], got '" << *text << "'";
-    return m.str();
-  }
-  value = v;
-  return {};
-}
-inline std::string parseIntOption(const Args& args, std::string_view name, int lo, int hi, int& value) {
-  const auto text = args.get(name);
-  if (!text) return {};
-  int v = 0;
-  if (!parseInt(*text, v) || v < lo || v > hi)
-    return std::string(name) + " must be a whole number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got '" + *text + "'";
-  value = v;
-  return {};
+void parseGeneratorOption(const Args& args, Mode& mode) {
+  if (const auto g = args.get("--generator")) mode = *g == "direct" ? Mode::kDirect : Mode::kAutoencoder;
 }
 
 // --units m|cm|mm|in|ft|METRES_PER_UNIT and --max-bvh-mb N into `options`; the problem, or empty.
@@ -157,7 +53,7 @@ inline std::string parseBvhReadOptions(const Args& args, BvhReadOptions& options
     if (!options.metresPerFileUnit) return "--units must be m, cm, mm, in, ft or a positive number of metres per file unit";
   }
   int mb = static_cast<int>(options.maxBytes >> 20);
-  if (auto e = parseIntOption(args, "--max-bvh-mb", 1, 65536, mb); !e.empty()) return e;
+  args.integer("--max-bvh-mb", mb);
   options.maxBytes = static_cast<std::size_t>(mb) << 20;
   return {};
 }
@@ -206,12 +102,10 @@ struct TargetRequest {
   std::string name;        // the preset's name, for --emotion
   std::optional<int> exitCode;
 };
-inline TargetRequest parseTargetRequest(const Args& args, const std::string& command) {
+inline TargetRequest parseTargetRequest(const Args& args) {
   TargetRequest r;
   const auto emotion = args.get("--emotion"), padText = args.get("--pad");
-  if (emotion && padText) {
-    r.exitCode = usageError(command + " takes one of --emotion NAME or --pad P,A,D, not both");
-  } else if (emotion) {
+  if (emotion) {  // parseArgs refused both
     if (auto preset = findEmotionPreset(*emotion)) r.pad = preset->pad, r.name = std::string(preset->name);
     else r.exitCode = fail(preset.error());
   } else if (padText) {

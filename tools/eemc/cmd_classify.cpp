@@ -1,4 +1,4 @@
-// eemc classify: which emotion a clip conveys (arguments: kCommands in commands.hpp).
+// eemc classify: which emotion a clip conveys.
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -17,8 +17,12 @@
 
 namespace eemc::cli {
 
-int runClassify(int argc, char** argv) {
-  Args args = parseArgs(argc, argv, {"--models"}, {"--json"}, ReadsBvh::kYes);
+namespace {
+constexpr Option kOptions[] = {kModelsOption, kJsonOption};
+}  // namespace
+
+static int runClassify(int argc, char** argv) {
+  Args args = parseArgs(argc, argv, kClassifyCommand);
   if (!args.error.empty()) return usageError(args.error);
   if (args.positional.size() != 1) return usageError("classify takes exactly one BVH file");
   BvhReadOptions readOptions;
@@ -65,5 +69,7 @@ int runClassify(int argc, char** argv) {
   }
   return 0;
 }
+
+extern const Command kClassifyCommand{"classify", "FILE.bvh", "clip-final PAD, nearest emotion, live estimate per keyframe", kOptions, true, runClassify};
 
 }  // namespace eemc::cli

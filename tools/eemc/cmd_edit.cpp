@@ -1,4 +1,4 @@
-// eemc edit: restyles a clip toward an emotion, offline (arguments: kCommands in commands.hpp).
+// eemc edit: restyles a clip toward an emotion, offline.
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -16,32 +16,37 @@
 namespace eemc::cli {
 
 namespace {
+constexpr Option kOptions[] = {
+    required(kEmotionOption), required(kPadOption), kOutBvhOption,
+    {"--intensity", "X", "how much of the edit is applied", OptionKind::kNumber, 0.0, 1.0},
+    kGeneratorOption, kEffortOption, kExpressionOption,
+    {"--kernel-width", "W", "the expression layer's kernel over the label table, PAD units (default: the layer's own)", OptionKind::kNumber, ExpressionLayer::kMinKernelWidth, ExpressionLayer::kMaxKernelWidth},
+    kTempoOption, kModelsOption, kJsonOption};
+}  // namespace
+
+namespace {
 nlohmann::json padJson(const Pad& p) { return {p.p, p.a, p.d}; }
 }  // namespace
 
-int runEdit(int argc, char** argv) {
-  Args args = parseArgs(argc, argv, {"--emotion", "--pad", "-o", "--intensity", "--models", "--generator", "--effort", "--expression", "--kernel-width", "--tempo"}, {"--json"}, ReadsBvh::kYes);
+static int runEdit(int argc, char** argv) {
+  Args args = parseArgs(argc, argv, kEditCommand);
   if (!args.error.empty()) return usageError(args.error);
   if (args.positional.size() != 1) return usageError("edit takes exactly one input BVH file");
   const auto out = args.get("-o");
-  if (!out) return usageError("edit needs -o OUT.bvh");
-  const TargetRequest request = parseTargetRequest(args, "edit");
+  const TargetRequest request = parseTargetRequest(args);
   if (request.exitCode) return *request.exitCode;
-  if (!request.pad) return usageError("edit needs one of --emotion NAME or --pad P,A,D");
   const Pad target = *request.pad;
   const std::string& targetName = request.name;
   ControllerSettings settings;
-  if (auto e = parseNumberOption(args, "--intensity", 0.0, 1.0, settings.intensity); !e.empty()) return usageError(e);
+  args.number("--intensity", settings.intensity);
   BvhReadOptions readOptions;
   if (auto e = parseBvhReadOptions(args, readOptions); !e.empty()) return usageError(e);
-  if (!parseGeneratorOption(args, settings.generator)) return usageError("--generator must be ae or direct");
-  if (!parseOnOffOption(args, "--effort", settings.effort)) return usageError("--effort must be on or off");
-  if (!parseOnOffOption(args, "--expression", settings.expression)) return usageError("--expression must be on or off");
-  if (auto e = parseNumberOption(args, "--kernel-width", ExpressionLayer::kMinKernelWidth, ExpressionLayer::kMaxKernelWidth, settings.expressionKernelWidth);
-      !e.empty())
-    return usageError(e);
+  parseGeneratorOption(args, settings.generator);
+  args.onOff("--effort", settings.effort);
+  args.onOff("--expression", settings.expression);
+  args.number("--kernel-width", settings.expressionKernelWidth);
   bool tempo = false;
-  if (!parseOnOffOption(args, "--tempo", tempo)) return usageError("--tempo must be on or off");
+  args.onOff("--tempo", tempo);
 
   auto bundle = ModelBundle::load(modelBundlePath(args.get("--models")));
   if (!bundle) return fail(bundle.error());
@@ -102,5 +107,7 @@ int runEdit(int argc, char** argv) {
   }
   return 0;
 }
+
+extern const Command kEditCommand{"edit", "IN.bvh", "restyle a clip toward an emotion", kOptions, true, runEdit};
 
 }  // namespace eemc::cli

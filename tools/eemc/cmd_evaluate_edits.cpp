@@ -21,6 +21,17 @@
 namespace eemc::cli {
 
 namespace {
+constexpr Option kOptions[] = {
+    kDataOption, kModelsOption, kGeneratorOption, kEffortOption, kExpressionOption,
+    {"--only", "", "one part of the report", OptionKind::kChoice, 0, 0, "closed-loop|expression"},
+    {"--rules-with-expression", "X", "the rules' share with the layer on", OptionKind::kNumber, 0.0, 1.0},
+    {"--expression-target", "", "score toward the presets or each actor style's label PAD", OptionKind::kChoice, 0, 0, "preset|label"},
+    {"--kernel-width", "W", "the expression layer's kernel over the label table, PAD units (default: the layer's own)", OptionKind::kNumber, ExpressionLayer::kMinKernelWidth, ExpressionLayer::kMaxKernelWidth},
+    kTempoOption,
+    {"-o", "OUT.md", "also write the report there"}};
+}  // namespace
+
+namespace {
 
 // The kernel width that separates the labels of one emotion from different actors (tired and tired_2
 // are 0.07 apart in PAD): a label's own PAD gets 94 % of the weight against that neighbour.
@@ -130,16 +141,14 @@ Result<std::string> evaluateConfiguration(const std::vector<std::string>& walks,
 
 }  // namespace
 
-int runEvaluateEdits(int argc, char** argv) {
-  Args args = parseArgs(argc, argv, {"--data", "--models", "--generator", "--effort", "--expression", "--only", "--rules-with-expression", "--expression-target", "--kernel-width", "--tempo", "-o"}, {}, ReadsBvh::kYes);
+static int runEvaluateEdits(int argc, char** argv) {
+  Args args = parseArgs(argc, argv, kEvaluateEditsCommand);
   if (!args.error.empty()) return usageError(args.error);
   ControllerSettings settings;
-  if (!parseGeneratorOption(args, settings.generator)) return usageError("--generator must be ae or direct");
-  if (!parseOnOffOption(args, "--effort", settings.effort)) return usageError("--effort must be on or off");
-  if (auto e = parseNumberOption(args, "--rules-with-expression", 0.0, 1.0, settings.rulesWithExpression); !e.empty()) return usageError(e);
-  if (auto e = parseNumberOption(args, "--kernel-width", ExpressionLayer::kMinKernelWidth, ExpressionLayer::kMaxKernelWidth, settings.expressionKernelWidth);
-      !e.empty())
-    return usageError(e);
+  parseGeneratorOption(args, settings.generator);
+  args.onOff("--effort", settings.effort);
+  args.number("--rules-with-expression", settings.rulesWithExpression);
+  args.number("--kernel-width", settings.expressionKernelWidth);
   BvhReadOptions readOptions;
   if (auto e = parseBvhReadOptions(args, readOptions); !e.empty()) return usageError(e);
   auto loaded = loadSharedModels(args);
@@ -147,12 +156,11 @@ int runEvaluateEdits(int argc, char** argv) {
   const std::shared_ptr<const ModelBundle> models = std::move(loaded).value();
 
   std::vector<bool> expressions = {true, false};
-  if (!parseOnOffOption(args, "--expression", settings.expression)) return usageError("--expression must be on or off");
+  args.onOff("--expression", settings.expression);
   if (args.get("--expression")) expressions = {settings.expression};
   bool tempo = false;
-  if (!parseOnOffOption(args, "--tempo", tempo)) return usageError("--tempo must be on or off");
+  args.onOff("--tempo", tempo);
   const auto only = args.get("--only");
-  if (only && *only != "closed-loop" && *only != "expression") return usageError("--only must be closed-loop or expression");
   auto found = findNeutralWalks(args);
   if (!found) return fail(found.error());
   std::vector<std::string> walks = std::move(found).value();
@@ -193,7 +201,6 @@ int runEvaluateEdits(int argc, char** argv) {
     defaults.expressionKernelWidth = settings.expressionKernelWidth;
     ExpressionEvalOptions eo;
     if (auto t = args.get("--expression-target")) {
-      if (*t != "preset" && *t != "label") return usageError("--expression-target must be preset or label");
       eo.labelTargets = *t == "label";
     }
     auto data = loadExpressionData(args);  // read once for both sections
@@ -226,5 +233,7 @@ int runEvaluateEdits(int argc, char** argv) {
   std::printf("%s", md.str().c_str());
   return 0;
 }
+
+extern const Command kEvaluateEditsCommand{"evaluate-edits", "", "closed loop, artifacts and expression scores over every neutral walk", kOptions, true, runEvaluateEdits};
 
 }  // namespace eemc::cli

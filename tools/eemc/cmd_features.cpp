@@ -1,4 +1,4 @@
-// eemc features: the lma-v1 features of every keyframe of a clip, as CSV (arguments: commands.hpp).
+// eemc features: the lma-v1 features of every keyframe of a clip, as CSV.
 #include <cstdio>
 
 #include <eemc/bvh.hpp>
@@ -9,8 +9,12 @@
 
 namespace eemc::cli {
 
-int runFeatures(int argc, char** argv) {
-  Args args = parseArgs(argc, argv, {"-o", "--output"}, {}, ReadsBvh::kYes);
+namespace {
+constexpr Option kOptions[] = {{"--output", "OUT.csv", "write the CSV there (default: standard output)", OptionKind::kText, 0, 0, {}, "-o"}};
+}  // namespace
+
+static int runFeatures(int argc, char** argv) {
+  Args args = parseArgs(argc, argv, kFeaturesCommand);
   if (!args.error.empty()) return usageError(args.error);
   if (args.positional.size() != 1) return usageError("features takes exactly one BVH file");
   BvhReadOptions readOptions;
@@ -22,8 +26,7 @@ int runFeatures(int argc, char** argv) {
   // Reader errors already name the file; extraction errors (roles, frames) do not.
   if (!keys) return fail(makeError(keys.error().code, path + ": " + keys.error().message));
 
-  auto out = args.get("-o");
-  if (!out) out = args.get("--output");
+  const auto out = args.get("--output");
   if (!out) {
     const std::string csv = formatLmaCsv(*keys);
     std::fwrite(csv.data(), 1, csv.size(), stdout);
@@ -32,5 +35,7 @@ int runFeatures(int argc, char** argv) {
   if (Status s = writeLmaCsvFile(*out, *keys); !s) return fail(s.error());
   return 0;
 }
+
+extern const Command kFeaturesCommand{"features", "FILE.bvh", "the lma-v1 features of every 1/6 s keyframe, as CSV", kOptions, true, runFeatures};
 
 }  // namespace eemc::cli

@@ -1,4 +1,4 @@
-// eemc info: what a clip holds and how EEMC sees it (arguments: kCommands in commands.hpp).
+// eemc info: what a clip holds and how EEMC sees it.
 #include <cstdio>
 
 #include <nlohmann/json.hpp>
@@ -11,8 +11,12 @@
 
 namespace eemc::cli {
 
-int runInfo(int argc, char** argv) {
-  Args args = parseArgs(argc, argv, {}, {"--json"}, ReadsBvh::kYes);
+namespace {
+constexpr Option kOptions[] = {kJsonOption};
+}  // namespace
+
+static int runInfo(int argc, char** argv) {
+  Args args = parseArgs(argc, argv, kInfoCommand);
   if (!args.error.empty()) return usageError(args.error);
   if (args.positional.size() != 1) return usageError("info takes exactly one BVH file");
   BvhReadOptions readOptions;
@@ -73,5 +77,7 @@ int runInfo(int argc, char** argv) {
   if (roleProblem.empty()) std::printf("body scale:  L = %.4f m\n", L);
   return 0;
 }
+
+extern const Command kInfoCommand{"info", "FILE.bvh", "joints, frames, frame time, units, humanoid roles and body scale", kOptions, true, runInfo};
 
 }  // namespace eemc::cli

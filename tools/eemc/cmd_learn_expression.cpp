@@ -12,6 +12,10 @@
 namespace eemc::cli {
 
 namespace {
+constexpr Option kOptions[] = {kDataOption, {"-o", "OUT.json", "the layer file to write", OptionKind::kText, 0, 0, {}, {}, 0, true}, {"--report", "OUT.md", "write the fit report there (default: standard output)"}};
+}  // namespace
+
+namespace {
 
 std::string fitReport(const ExpressionFitReport& rep, const std::vector<std::string>& notes, std::size_t walks) {
   std::ostringstream md;
@@ -50,12 +54,11 @@ std::string fitReport(const ExpressionFitReport& rep, const std::vector<std::str
 
 }  // namespace
 
-int runLearnExpression(int argc, char** argv) {
-  Args args = parseArgs(argc, argv, {"--data", "-o", "--report"}, {}, ReadsBvh::kYes);
+static int runLearnExpression(int argc, char** argv) {
+  Args args = parseArgs(argc, argv, kLearnExpressionCommand);
   if (!args.error.empty()) return usageError(args.error);
   if (!args.positional.empty()) return usageError("learn-expression takes no positional arguments");
   const auto out = args.get("-o");
-  if (!out) return usageError("learn-expression needs -o OUT.json");
   BvhReadOptions readOptions;
   if (auto e = parseBvhReadOptions(args, readOptions); !e.empty()) return usageError(e);
   std::vector<std::string> notes;
@@ -75,5 +78,7 @@ int runLearnExpression(int argc, char** argv) {
   }
   return 0;
 }
+
+extern const Command kLearnExpressionCommand{"learn-expression", "", "learn the expression layer from the labelled walks", kOptions, true, runLearnExpression};
 
 }  // namespace eemc::cli

@@ -1,6 +1,5 @@
 // eemc physics: simulates the clip on the Bullet humanoid with the emotion edit in the control loop.
 // eemc evaluate-physics: every neutral walk, unedited and toward the six test emotions (docs/physics.md).
-// Arguments of both: kCommands in commands.hpp.
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -21,17 +20,27 @@
 
 namespace eemc::cli {
 
+namespace {
+constexpr Option kPhysicsOptions[] = {
+    kEmotionOption, kPadOption, kOutBvhOption, kSecondsOption, kModelsOption,
+    {"--policy", "MLP.json", "a learned residual policy on top of the PD tracking"},
+    {"--solver-iterations", "N", "Bullet's constraint solver iterations", OptionKind::kInteger, 1, 1000},
+    {"--gain-scale", "X", "scales every PD gain", OptionKind::kNumber, 0.01, 100.0},
+    {"--no-residual", "", "no residual root support", OptionKind::kSwitch},
+    {"--compare", "", "also simulate the unedited clip", OptionKind::kSwitch},
+    kJsonOption};
+constexpr Option kEvaluateOptions[] = {kDataOption, kModelsOption, kSecondsOption, {"--limit", "N", "only the first N neutral walks (0: all)", OptionKind::kInteger, 0, 1000000},
+    {"-o", "OUT.md", "also write the report there"}};
+}  // namespace
+
 #ifndef EEMC_HAVE_PHYSICS
-int runPhysics(int, char**) {
+static int runPhysics(int, char**) {
   return fail(makeError(ErrorCode::kUnsupported, "physics: this eemc was built without Bullet (Debian: libbullet-dev); reconfigure with it installed"));
 }
-int runEvaluatePhysics(int argc, char** argv) { return runPhysics(argc, argv); }
+static int runEvaluatePhysics(int argc, char** argv) { return runPhysics(argc, argv); }
 #else
 
 namespace {
-
-// At least a few frames of simulation, at most an hour.
-std::string parseSeconds(const Args& args, double& seconds) { return parseNumberOption(args, "--seconds", 0.05, 3600.0, seconds); }
 
 nlohmann::json padJson(const Pad& p) { return {p.p, p.a, p.d}; }
 
@@ -54,22 +63,20 @@ nlohmann::json statsJson(const physics::PhysicsRunResult& r, double bodyWeight) 
 }
 }  // namespace
 
-int runPhysics(int argc, char** argv) {
-  Args args = parseArgs(argc, argv, {"--emotion", "--pad", "-o", "--seconds", "--models", "--policy", "--solver-iterations", "--gain-scale"},
-                        {"--json", "--compare", "--no-residual"}, ReadsBvh::kYes);
+static int runPhysics(int argc, char** argv) {
+  Args args = parseArgs(argc, argv, kPhysicsCommand);
   if (!args.error.empty()) return usageError(args.error);
   if (args.positional.size() != 1) return usageError("physics takes exactly one input BVH file");
   const auto out = args.get("-o");
-  if (!out) return usageError("physics needs -o OUT.bvh");
-  const TargetRequest request = parseTargetRequest(args, "physics");
+  const TargetRequest request = parseTargetRequest(args);
   if (request.exitCode) return *request.exitCode;
   const std::optional<Pad>& target = request.pad;
   const std::string& targetName = request.name;
   physics::PhysicsRunSettings settings;
-  if (auto e = parseSeconds(args, settings.seconds); !e.empty()) return usageError(e);
+  args.number("--seconds", settings.seconds);
   if (args.has("--no-residual")) settings.physics.residualRoot = false;
-  if (auto e = parseNumberOption(args, "--gain-scale", 0.01, 100.0, settings.physics.gainScale); !e.empty()) return usageError(e);
-  if (auto e = parseIntOption(args, "--solver-iterations", 1, 1000, settings.physics.solverIterations); !e.empty()) return usageError(e);
+  args.number("--gain-scale", settings.physics.gainScale);
+  args.integer("--solver-iterations", settings.physics.solverIterations);
   BvhReadOptions readOptions;
   if (auto e = parseBvhReadOptions(args, readOptions); !e.empty()) return usageError(e);
 
@@ -167,12 +174,12 @@ int runPhysics(int argc, char** argv) {
 }
 
 int runEvaluatePhysics(int argc, char** argv) {
-  Args args = parseArgs(argc, argv, {"--data", "--models", "--seconds", "-o", "--limit"}, {}, ReadsBvh::kYes);
+  Args args = parseArgs(argc, argv, kEvaluatePhysicsCommand);
   if (!args.error.empty()) return usageError(args.error);
   physics::PhysicsRunSettings settings;
-  if (auto e = parseSeconds(args, settings.seconds); !e.empty()) return usageError(e);
+  args.number("--seconds", settings.seconds);
   int limitArg = 0;
-  if (auto e = parseIntOption(args, "--limit", 0, 1000000, limitArg); !e.empty()) return usageError(e);
+  args.integer("--limit", limitArg);
   const auto limit = static_cast<std::size_t>(limitArg);
   BvhReadOptions readOptions;
   if (auto e = parseBvhReadOptions(args, readOptions); !e.empty()) return usageError(e);
@@ -274,5 +281,8 @@ int runEvaluatePhysics(int argc, char** argv) {
   return 0;
 }
 #endif
+
+extern const Command kPhysicsCommand{"physics", "IN.bvh", "Bullet simulation with the edit in the PD loop", kPhysicsOptions, true, runPhysics};
+extern const Command kEvaluatePhysicsCommand{"evaluate-physics", "", "every neutral walk simulated, unedited and toward six emotions", kEvaluateOptions, true, runEvaluatePhysics};
 
 }  // namespace eemc::cli

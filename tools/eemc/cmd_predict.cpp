@@ -1,4 +1,4 @@
-// eemc predict: evaluate an XGBoost JSON forest or an eemc MLP on CSV rows (arguments: commands.hpp).
+// eemc predict: evaluate an XGBoost JSON forest or an eemc MLP on CSV rows.
 // X.csv: one sample per row, comma-separated; a first line that is not numeric is a header and skipped;
 // empty fields and "nan" are missing values (a forest follows default_left; an MLP refuses them).
 // Output: one line per row, outputs comma-separated, 9 significant digits.
@@ -19,6 +19,10 @@
 #include "commands.hpp"
 
 namespace eemc::cli {
+
+namespace {
+constexpr Option kOptions[] = {{"--model", "M.json", "an XGBoost JSON forest or an eemc MLP", OptionKind::kText, 0, 0, {}, {}, 0, true}, {"--input", "X.csv", "rows of features, comma-separated", OptionKind::kText, 0, 0, {}, {}, 0, true}};
+}  // namespace
 namespace {
 
 std::string_view trim(std::string_view s) {
@@ -51,13 +55,12 @@ std::string formatValue(double v) {
 
 }  // namespace
 
-int runPredict(int argc, char** argv) {
-  Args args = parseArgs(argc, argv, {"--model", "--input"}, {});
+static int runPredict(int argc, char** argv) {
+  Args args = parseArgs(argc, argv, kPredictCommand);
   if (!args.error.empty()) return usageError(args.error);
   if (!args.positional.empty()) return usageError("predict takes no positional arguments (use --model and --input)");
   auto modelPath = args.get("--model");
   auto inputPath = args.get("--input");
-  if (!modelPath || !inputPath) return usageError("predict needs --model M.json and --input X.csv");
 
   auto modelText = detail::readTextFile(*modelPath);
   if (!modelText) return fail(modelText.error());
@@ -147,5 +150,7 @@ int runPredict(int argc, char** argv) {
   std::fwrite(out.data(), 1, out.size(), stdout);
   return std::fflush(stdout) == 0 ? 0 : fail(makeError(ErrorCode::kIoError, "stdout: write failed"));
 }
+
+extern const Command kPredictCommand{"predict", "", "evaluate an XGBoost JSON forest or an eemc MLP, one line per CSV row", kOptions, false, runPredict};
 
 }  // namespace eemc::cli

@@ -15,19 +15,26 @@
 
 namespace eemc::cli {
 
-int runRender(int argc, char** argv) {
-  Args args = parseArgs(argc, argv, {"-o", "--frames", "--labels", "--cell", "--title", "--view"}, {"--ghost"}, ReadsBvh::kYes);
+namespace {
+constexpr Option kOptions[] = {
+    {"-o", "OUT.png", "the PNG to write", OptionKind::kText, 0, 0, {}, {}, 0, true},
+    {"--frames", "K", "poses per clip", OptionKind::kInteger, 1, render::kMaxSheetFrames},
+    {"--labels", "A,B,...", "one label per clip"},
+    {"--ghost", "", "draw the first clip faintly behind each of the others", OptionKind::kSwitch},
+    {"--view", "", "camera", OptionKind::kChoice, 0, 0, "side|front"},
+    {"--cell", "WxH", "pixels per pose, e.g. 130x230"},
+    {"--title", "TEXT", "a line above the sheet"}};
+}  // namespace
+
+static int runRender(int argc, char** argv) {
+  Args args = parseArgs(argc, argv, kRenderCommand);
   if (!args.error.empty()) return usageError(args.error);
   if (args.positional.empty()) return usageError("render needs at least one input BVH file");
   const auto out = args.get("-o");
-  if (!out) return usageError("render needs -o OUT.png");
   BvhReadOptions readOptions;
   if (auto e = parseBvhReadOptions(args, readOptions); !e.empty()) return usageError(e);
   render::SheetOptions options;
-  if (auto k = args.get("--frames")) {
-    if (!parseInt(*k, options.frames) || options.frames < 1 || options.frames > render::kMaxSheetFrames)
-      return usageError("--frames must be an integer in [1, " + std::to_string(render::kMaxSheetFrames) + "]");
-  }
+  args.integer("--frames", options.frames);
   if (auto c = args.get("--cell")) {
     const auto x = c->find('x');
     if (x == std::string::npos || !parseInt(c->substr(0, x), options.cellWidth) || !parseInt(c->substr(x + 1), options.cellHeight))
@@ -49,9 +56,7 @@ int runRender(int argc, char** argv) {
   }
   options.ghostFirst = args.has("--ghost");
   if (auto v = args.get("--view")) {
-    if (*v == "side") options.view = render::SheetView::kSide;
-    else if (*v == "front") options.view = render::SheetView::kFront;
-    else return usageError("--view must be side or front");
+    options.view = *v == "front" ? render::SheetView::kFront : render::SheetView::kSide;
   }
   if (auto t = args.get("--title")) {
     if (t->size() > 200) return usageError("--title is limited to 200 characters");
@@ -80,5 +85,7 @@ int runRender(int argc, char** argv) {
               clips.size() == 1 ? "" : "s", options.frames, ms);
   return 0;
 }
+
+extern const Command kRenderCommand{"render", "IN.bvh [IN2.bvh ...]", "contact sheet of evenly spaced poses per clip", kOptions, true, runRender};
 
 }  // namespace eemc::cli

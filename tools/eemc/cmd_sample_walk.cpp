@@ -1,4 +1,4 @@
-// eemc sample-walk: writes the bundled procedural neutral walk (arguments: kCommands in commands.hpp).
+// eemc sample-walk: writes the bundled procedural neutral walk.
 #include <cstdio>
 #include <cstdlib>
 
@@ -9,16 +9,22 @@
 
 namespace eemc::cli {
 
-int runSampleWalk(int argc, char** argv) {
-  Args args = parseArgs(argc, argv, {"-o", "--seconds"}, {});
+namespace {
+constexpr Option kOptions[] = {kOutBvhOption, kSecondsOption};
+}  // namespace
+
+static int runSampleWalk(int argc, char** argv) {
+  Args args = parseArgs(argc, argv, kSampleWalkCommand);
   if (!args.error.empty()) return usageError(args.error);
   auto out = args.get("-o");
-  if (!out || !args.positional.empty()) return usageError("sample-walk needs -o OUT.bvh and no other arguments");
+  if (!args.positional.empty()) return usageError("sample-walk takes no positional arguments");
   SampleWalkOptions options;
-  if (auto e = parseNumberOption(args, "--seconds", 0.05, 3600.0, options.seconds); !e.empty()) return usageError(e);
+  args.number("--seconds", options.seconds);
   if (auto st = writeBvhFile(*out, makeSampleWalk(options)); !st) return fail(st.error());
   std::printf("wrote %s\n", out->c_str());
   return 0;
 }
+
+extern const Command kSampleWalkCommand{"sample-walk", "", "write the bundled procedural neutral walk", kOptions, false, runSampleWalk};
 
 }  // namespace eemc::cli

@@ -2,25 +2,29 @@
 #include <csignal>
 #include <cstdio>
 #include <cstring>
+#include <string>
 
 #include <eemc/bvh.hpp>
 
 #include "commands.hpp"
 
 namespace {
-constexpr const char* kBvhOptionsHelp =
-    "  --units m|cm|mm|in|ft|X   file units (X metres per unit); default: detected from the leg length\n"
-    "  --max-bvh-mb N            refuse BVH files larger than N MiB (default 256)\n";
-
 void printHelp() {
   std::printf("usage: eemc <command> [arguments]   (eemc <command> --help for one command)\n\ncommands:\n");
-  for (const auto& c : eemc::cli::kCommands) std::printf("  %s %s\n      %s\n", c.name, c.arguments, c.summary);
-  std::printf("\nevery command that reads BVH files also takes:\n%s", kBvhOptionsHelp);
+  for (const eemc::cli::Command* c : eemc::cli::kCommands) {
+    const std::string args = eemc::cli::synopsis(*c);
+    std::printf("  %.*s%s%s\n      %.*s\n", static_cast<int>(c->name.size()), c->name.data(), args.empty() ? "" : " ", args.c_str(),
+                static_cast<int>(c->summary.size()), c->summary.data());
+  }
+  std::printf("\nevery command that reads BVH files also takes:\n%s", eemc::cli::optionList(eemc::cli::kBvhReadOptions).c_str());
 }
 
 void printCommandHelp(const eemc::cli::Command& c) {
-  std::printf("usage: eemc %s %s\n\n%s\n", c.name, c.arguments, c.summary);
-  if (c.readsBvh) std::printf("\nBVH input:\n%s", kBvhOptionsHelp);
+  const std::string args = eemc::cli::synopsis(c);
+  std::printf("usage: eemc %.*s%s%s\n\n%.*s\n", static_cast<int>(c.name.size()), c.name.data(), args.empty() ? "" : " ", args.c_str(),
+              static_cast<int>(c.summary.size()), c.summary.data());
+  if (!c.options.empty()) std::printf("\noptions:\n%s", eemc::cli::optionList(c.options).c_str());
+  if (c.readsBvh) std::printf("\nBVH input:\n%s", eemc::cli::optionList(eemc::cli::kBvhReadOptions).c_str());
 }
 
 // Interrupted mid-write: remove the temporary file, then die of the signal as the caller expects.
@@ -41,14 +45,14 @@ int main(int argc, char** argv) {
     printHelp();
     return argc < 2 ? 2 : 0;
   }
-  for (const auto& c : eemc::cli::kCommands) {
-    if (std::strcmp(argv[1], c.name) != 0) continue;
+  for (const eemc::cli::Command* c : eemc::cli::kCommands) {
+    if (c->name != argv[1]) continue;
     for (int i = 2; i < argc; ++i)
       if (!std::strcmp(argv[i], "--help") || (i == 2 && !std::strcmp(argv[i], "-h"))) {
-        printCommandHelp(c);
+        printCommandHelp(*c);
         return 0;
       }
-    return c.run(argc - 1, argv + 1);
+    return c->run(argc - 1, argv + 1);
   }
   std::fprintf(stderr, "eemc: unknown command '%s' (see 'eemc --help')\n", argv[1]);
   return 2;
