@@ -63,6 +63,19 @@ add_library(eemc_data_dir INTERFACE)
 target_include_directories(eemc_data_dir INTERFACE ${PROJECT_SOURCE_DIR}/tools/common)
 target_compile_definitions(eemc_data_dir INTERFACE EEMC_DEFAULT_DATA_DIR="${EEMC_DATA_DIR}")
 
+# The software renderer (tools/render/: raster images, a 5x7 font, PNG in and out, contact sheets) that
+# the CLI, the viewer and the tests draw with; PNGs are deflated by zlib (Debian zlib1g-dev).
+if(EEMC_BUILD_TOOLS OR EEMC_BUILD_TESTS)
+  find_package(ZLIB REQUIRED)
+elseif(EEMC_BUILD_EXAMPLES)
+  find_package(ZLIB QUIET)  # the viewer is skipped without it
+endif()
+if(TARGET ZLIB::ZLIB)
+  add_library(eemc_render INTERFACE)
+  target_include_directories(eemc_render INTERFACE ${PROJECT_SOURCE_DIR}/tools)
+  target_link_libraries(eemc_render INTERFACE eemc::eemc ZLIB::ZLIB)
+endif()
+
 # Warnings and sanitizers for our own executables (never imposed on consumers).
 add_library(eemc_dev_flags INTERFACE)
 target_compile_options(eemc_dev_flags INTERFACE -Wall -Wextra -Wpedantic)

@@ -12,10 +12,9 @@ if(TARGET eemc_physics)
   target_link_libraries(eemc-tests PRIVATE eemc::physics)
 endif()
 target_include_directories(eemc-tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-# The renderer tests (test_render*.cpp) use the PNG writer and rasteriser of tools/eemc/render/ and zlib.
-find_package(ZLIB REQUIRED)
+# The renderer tests draw with eemc_render; the CLI tests also check the option parser's headers.
 target_include_directories(eemc-tests PRIVATE ${PROJECT_SOURCE_DIR}/tools/eemc)
-target_link_libraries(eemc-tests PRIVATE ZLIB::ZLIB)
+target_link_libraries(eemc-tests PRIVATE eemc_render)
 # Tests keep assert() and Eigen's checks on in every build type, and can detect Eigen heap use:
 # eigen_test_config.hpp must precede every Eigen include, so it opens the precompiled header, which
 # every test translation unit gets first. (The heavy third-party headers parse once, not 40 times.)

@@ -2,8 +2,8 @@
 # ImGui GLFW/OpenGL3 backends are compiled from the sources libimgui-dev ships as documentation).
 # Included by examples/CMakeLists.txt only when every dependency was found.
 add_executable(eemc-viewer main.cpp ${EEMC_IMGUI_BACKEND_SOURCES})
-target_include_directories(eemc-viewer PRIVATE ${PROJECT_SOURCE_DIR}/tools/eemc ${EEMC_IMGUI_INCLUDE_DIRS} ${EEMC_IMGUI_BACKENDS_INCLUDE_DIR})
-target_link_libraries(eemc-viewer PRIVATE eemc::eemc eemc_dev_flags glfw OpenGL::GL ${EEMC_IMGUI_LIBRARIES} ZLIB::ZLIB)
+target_include_directories(eemc-viewer PRIVATE ${EEMC_IMGUI_INCLUDE_DIRS} ${EEMC_IMGUI_BACKENDS_INCLUDE_DIR})
+target_link_libraries(eemc-viewer PRIVATE eemc::eemc eemc_dev_flags eemc_render glfw OpenGL::GL ${EEMC_IMGUI_LIBRARIES})
 target_compile_definitions(eemc-viewer PRIVATE EEMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # Third-party backend sources: no warnings flags of ours.
 set_source_files_properties(${EEMC_IMGUI_BACKEND_SOURCES} PROPERTIES COMPILE_OPTIONS "-w")
@@ -17,8 +17,7 @@ else()
 endif()
 
 add_executable(eemc-viewer-check screenshot_check.cpp)
-target_include_directories(eemc-viewer-check PRIVATE ${PROJECT_SOURCE_DIR}/tools/eemc)
-target_link_libraries(eemc-viewer-check PRIVATE eemc::eemc eemc_dev_flags ZLIB::ZLIB)
+target_link_libraries(eemc-viewer-check PRIVATE eemc::eemc eemc_dev_flags eemc_render)
 
 if(EEMC_BUILD_TESTS)
   # No display: a clear one-line error and no PNG (needs no X server).

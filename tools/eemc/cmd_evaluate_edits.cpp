@@ -1,4 +1,4 @@
-// eemc evaluate-edits (arguments: kCommands in commands.hpp): every neutral walk restyled toward the
+// eemc evaluate-edits: every neutral walk restyled toward the
 // six test emotions; per emotion, the classifier's closed loop and the motion's artifacts against its input.
 #include <algorithm>
 #include <cmath>
