@@ -20,7 +20,7 @@ target_link_libraries(eemc-tests PRIVATE eemc_render)
 # every test translation unit gets first. (The heavy third-party headers parse once, not 40 times.)
 target_compile_options(eemc-tests PRIVATE -UNDEBUG)
 target_precompile_headers(eemc-tests PRIVATE
-  ${CMAKE_CURRENT_SOURCE_DIR}/eigen_test_config.hpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/support/eigen_test_config.hpp
   <catch2/catch.hpp> <nlohmann/json.hpp> <Eigen/Core> <Eigen/Cholesky> <glm/gtc/quaternion.hpp>
   <string> <vector> <filesystem> <span>)
 # main.cpp instantiates Catch2's runner (CATCH_CONFIG_MAIN before catch.hpp), so it cannot share it.
@@ -40,7 +40,7 @@ file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 add_executable(eemc-tests-threads EXCLUDE_FROM_ALL main.cpp test_model_threads.cpp test_emotion_controller.cpp test_alloc_counter.cpp)
 target_link_libraries(eemc-tests-threads PRIVATE eemc::eemc Catch2::Catch2 eemc_dev_flags eemc_data_dir)
 target_include_directories(eemc-tests-threads PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_options(eemc-tests-threads PRIVATE -UNDEBUG "SHELL:-include ${CMAKE_CURRENT_SOURCE_DIR}/eigen_test_config.hpp")
+target_compile_options(eemc-tests-threads PRIVATE -UNDEBUG "SHELL:-include ${CMAKE_CURRENT_SOURCE_DIR}/support/eigen_test_config.hpp")
 target_compile_definitions(eemc-tests-threads PRIVATE
   EEMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   EEMC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"

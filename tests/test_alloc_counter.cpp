@@ -7,7 +7,7 @@
 
 #include <catch2/catch.hpp>
 
-#include "alloc_counter.hpp"
+#include "support/alloc_counter.hpp"
 
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
 #define EEMC_TEST_COUNT_MALLOC 0

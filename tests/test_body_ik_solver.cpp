@@ -9,7 +9,7 @@
 #include <eemc/heuristic_rules.hpp>
 #include <eemc/sample_motion.hpp>
 
-#include "no_allocation_scope.hpp"
+#include "support/no_allocation_scope.hpp"
 #include "support/test_rigs.hpp"
 
 using namespace eemc;

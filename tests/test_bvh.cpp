@@ -13,7 +13,7 @@
 #include <eemc/role_track.hpp>
 #include <eemc/sample_motion.hpp>
 
-#include "shared_data.hpp"
+#include "support/shared_data.hpp"
 
 using namespace eemc;
 

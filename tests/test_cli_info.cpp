@@ -24,7 +24,7 @@ extern char** environ;
 #include <eemc/sample_motion.hpp>
 
 #include "cli_util.hpp"
-#include "shared_data.hpp"
+#include "support/shared_data.hpp"
 
 using eemc::test::runCommand;
 

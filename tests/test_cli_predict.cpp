@@ -12,7 +12,7 @@
 #include <eemc/mlp.hpp>
 #include <nlohmann/json.hpp>
 
-#include "models_test_util.hpp"
+#include "support/models_test_util.hpp"
 
 using eemc_test::modelData;
 

@@ -9,7 +9,7 @@
 #include <eemc/motion_quality.hpp>
 #include <eemc/sample_motion.hpp>
 
-#include "shared_data.hpp"
+#include "support/shared_data.hpp"
 
 using namespace eemc;
 

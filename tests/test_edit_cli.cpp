@@ -8,7 +8,7 @@
 #include <eemc/bvh.hpp>
 #include <eemc/role_track.hpp>
 
-#include "shared_data.hpp"
+#include "support/shared_data.hpp"
 
 using namespace eemc;
 using eemc::test::runCommand;

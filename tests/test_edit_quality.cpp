@@ -8,8 +8,8 @@
 #include <eemc/emotion_labels.hpp>
 #include <eemc/motion_quality.hpp>
 
-#include "shared_data.hpp"
-#include "shipped_models.hpp"
+#include "support/shared_data.hpp"
+#include "support/shipped_models.hpp"
 #include "support/test_rigs.hpp"
 
 using namespace eemc;

@@ -11,9 +11,9 @@
 #include <eemc/emotion_controller.hpp>
 #include <eemc/sample_motion.hpp>
 
-#include "no_allocation_scope.hpp"
-#include "shared_data.hpp"
-#include "shipped_models.hpp"
+#include "support/no_allocation_scope.hpp"
+#include "support/shared_data.hpp"
+#include "support/shipped_models.hpp"
 
 using namespace eemc;
 

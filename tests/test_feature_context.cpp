@@ -7,7 +7,7 @@
 #include <eemc/feature_context.hpp>
 #include <eemc/model_bundle.hpp>
 
-#include "shared_data.hpp"
+#include "support/shared_data.hpp"
 
 using namespace eemc;
 

@@ -11,7 +11,7 @@
 #include <eemc/role_track.hpp>
 #include <eemc/sample_motion.hpp>
 
-#include "shared_data.hpp"
+#include "support/shared_data.hpp"
 
 namespace {
 

@@ -9,7 +9,7 @@
 
 #include <eemc/gradient_boosted_forest.hpp>
 
-#include "models_test_util.hpp"
+#include "support/models_test_util.hpp"
 
 using eemc::GradientBoostedForest;
 using eemc_test::modelData;

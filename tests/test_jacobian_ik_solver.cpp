@@ -8,7 +8,7 @@
 #include <eemc/jacobian_ik_solver.hpp>
 #include <eemc/sample_motion.hpp>
 
-#include "no_allocation_scope.hpp"
+#include "support/no_allocation_scope.hpp"
 
 using namespace eemc;
 

@@ -17,9 +17,9 @@
 #include <eemc/role_track.hpp>
 #include <eemc/sample_motion.hpp>
 
-#include "alloc_counter.hpp"
-#include "lma_reference.hpp"
-#include "shared_data.hpp"
+#include "support/alloc_counter.hpp"
+#include "support/lma_reference.hpp"
+#include "support/shared_data.hpp"
 
 using eemc::BvhClip;
 using eemc::LmaKeyframe;

@@ -9,9 +9,9 @@
 
 #include <eemc/lma_feature_extractor.hpp>
 
-#include "alloc_counter.hpp"
-#include "lma_reference.hpp"
-#include "lma_test_motion.hpp"
+#include "support/alloc_counter.hpp"
+#include "support/lma_reference.hpp"
+#include "support/lma_test_motion.hpp"
 
 using eemc::LmaFeatureExtractor;
 using eemc::LmaKeyframe;

@@ -7,7 +7,7 @@
 
 #include <eemc/mlp.hpp>
 
-#include "models_test_util.hpp"
+#include "support/models_test_util.hpp"
 
 using eemc::Mlp;
 using eemc_test::modelData;

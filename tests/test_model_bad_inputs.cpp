@@ -6,7 +6,7 @@
 #include <eemc/gradient_boosted_forest.hpp>
 #include <eemc/mlp.hpp>
 
-#include "models_test_util.hpp"
+#include "support/models_test_util.hpp"
 
 using eemc::ErrorCode;
 using eemc::GradientBoostedForest;

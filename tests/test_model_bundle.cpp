@@ -12,7 +12,7 @@
 
 #include <eemc/model_bundle.hpp>
 
-#include "models_test_util.hpp"
+#include "support/models_test_util.hpp"
 
 using namespace eemc;
 using eemc_test::modelData;

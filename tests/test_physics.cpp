@@ -13,8 +13,8 @@
 #include <eemc/physics/physics_simulation.hpp>
 #include <eemc/sample_motion.hpp>
 
-#include "no_allocation_scope.hpp"
-#include "shared_data.hpp"
+#include "support/no_allocation_scope.hpp"
+#include "support/shared_data.hpp"
 
 using namespace eemc;
 using namespace eemc::physics;

@@ -9,11 +9,11 @@
 #include <eemc/bvh.hpp>
 #include <eemc/sample_motion.hpp>
 
-#include "png_test_decode.hpp"
+#include "support/png_test_decode.hpp"
 #include "render/contact_sheet.hpp"
 #include "render/png.hpp"
 #include "render/png_read.hpp"
-#include "shared_data.hpp"
+#include "support/shared_data.hpp"
 
 using namespace eemc;
 using namespace eemc::render;

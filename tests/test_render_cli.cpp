@@ -5,8 +5,8 @@
 
 #include <catch2/catch.hpp>
 
-#include "png_test_decode.hpp"
-#include "shared_data.hpp"
+#include "support/png_test_decode.hpp"
+#include "support/shared_data.hpp"
 
 using eemc::test::runCommand;
 

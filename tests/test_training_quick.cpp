@@ -10,7 +10,7 @@
 
 #include <eemc/model_bundle.hpp>
 
-#include "shared_data.hpp"
+#include "support/shared_data.hpp"
 
 using namespace eemc;
 
