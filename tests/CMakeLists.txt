@@ -54,6 +54,9 @@ foreach(source ${EEMC_TEST_SOURCES})
   set_tests_properties(${name} PROPERTIES ENVIRONMENT "EEMC_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endforeach()
 
+# Tests mirror headers: each public header has a test file of its name that includes it.
+add_test(NAME every_header_has_a_test COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_header_tests.cmake)
+
 # Each public header must compile on its own: one generated translation unit per header.
 file(GLOB EEMC_PUBLIC_HEADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/include/eemc/*.hpp)
 set(EEMC_HEADER_TUS "")

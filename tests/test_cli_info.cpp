@@ -335,7 +335,7 @@ TEST_CASE("CLI: every ranged option of every command refuses a value outside its
   std::istringstream lines(help.output);
   for (std::string line; std::getline(lines, line);)
     if (line.rfind("  ", 0) == 0 && line.rfind("   ", 0) != 0 && line.rfind("  --", 0) != 0) names.push_back(line.substr(2, line.find(' ', 2) - 2));
-  REQUIRE(names.size() == 11);
+  REQUIRE(names.size() == 12);
   int ranged = 0;
   for (const auto& name : names) {
     const auto one = runCommand(cli() + " " + name + " --help");
@@ -368,7 +368,7 @@ TEST_CASE("CLI: --help for every command; the usage lists only options the comma
     const auto space = line.find(' ', 2);
     commands[line.substr(2, space - 2)] = space == std::string::npos ? "" : line.substr(space + 1);
   }
-  REQUIRE(commands.size() == 11);
+  REQUIRE(commands.size() == 12);
   for (const auto& [name, arguments] : commands) {
     INFO(name);
     const auto one = runCommand(cli() + " " + name + " --help");
@@ -401,4 +401,24 @@ TEST_CASE("CLI: --help for every command; the usage lists only options the comma
   std::set<std::string> names;
   for (const auto& [name, arguments] : commands) names.insert(name);
   CHECK(listed == names);
+}
+
+TEST_CASE("CLI labels: the table as JSON, entry for entry the library's", "[cli]") {
+  const auto r = runCommand(cli() + " labels --json", false);
+  REQUIRE(r.status == 0);
+  const auto j = nlohmann::json::parse(r.output);
+  REQUIRE(j.size() == eemc::kEmotionLabels.size());
+  for (std::size_t i = 0; i < j.size(); ++i) {
+    const eemc::EmotionLabel& l = eemc::kEmotionLabels[i];
+    INFO(l.key);
+    CHECK(j[i]["key"] == std::string(l.key));
+    CHECK(j[i]["display"] == std::string(l.display));
+    CHECK(j[i]["pad"][0].get<double>() == Approx(l.pad.p).margin(1e-6));
+    CHECK(j[i]["pad"][1].get<double>() == Approx(l.pad.a).margin(1e-6));
+    CHECK(j[i]["pad"][2].get<double>() == Approx(l.pad.d).margin(1e-6));
+    std::string styles;
+    for (const auto& s : j[i]["source_styles"]) styles += (styles.empty() ? "" : ", ") + s.get<std::string>();
+    CHECK(styles == std::string(l.sourceStyles));
+  }
+  CHECK(j[0]["pad"][0].dump() == "0.05");  // as the table writes it, not as a float widened
 }

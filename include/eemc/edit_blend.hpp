@@ -3,7 +3,8 @@
 // shown: the current mixture (earlier edits fading out, the current one fading in) is frozen as the
 // "from" set and fades out together while the new one fades in, so nothing pops even when edits arrive
 // faster than the transition time. At most kMaxFading earlier edits are kept; the faintest is dropped
-// (by then its share is below 1/kMaxFading of the mix). Fixed size: nothing here allocates.
+// (by then its share is below 1/kMaxFading of the mix) and the kept ones take over its share, so the
+// mix always sums to the edit's full weight. Fixed size: nothing here allocates.
 #include <algorithm>
 #include <array>
 #include <cstddef>
@@ -31,8 +32,11 @@ class EditBlend {
     for (std::size_t i = 1; i < m; ++i)  // strongest first; at most four entries
       for (std::size_t k = i; k > 0 && merged[k].weight > merged[k - 1].weight; --k) std::swap(merged[k], merged[k - 1]);
     fadingCount_ = 0;
+    double all = 0.0, kept = 0.0;
+    for (std::size_t i = 0; i < m; ++i) all += merged[i].weight;
     for (std::size_t i = 0; i < m && fadingCount_ < kMaxFading; ++i)
-      if (merged[i].weight > 1e-9) fading_[fadingCount_++] = merged[i];
+      if (merged[i].weight > 1e-9) kept += (fading_[fadingCount_++] = merged[i]).weight;
+    for (std::size_t i = 0; i < fadingCount_; ++i) fading_[i].weight *= all / kept;
     to_ = next;
     elapsed_ = 0.0;
   }

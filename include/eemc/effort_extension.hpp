@@ -9,7 +9,7 @@
 // exactly (up to what IK cannot reach). Unlike the rule coefficients' objective, the *mean* over the
 // recorded windows is matched to the target: accelerations vary a lot from window to window, and
 // the rule coefficients' per-window squared error then prefers shrinking every window (it fitted e = 0.08
-// for a target that e = 0.6 reproduces exactly; see tests/test_effort_plant.cpp). Only the accelerations
+// for a target that e = 0.6 reproduces exactly; see tests/test_effort_extension.cpp). Only the accelerations
 // enter the fit: a window's speed is mostly the walking speed, which effort cannot change (the root
 // path is kept), so fitting speeds drove e to its bounds (measured in docs/evaluation.md's notes).
 #include <array>

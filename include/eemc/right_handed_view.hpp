@@ -1,6 +1,6 @@
 #pragma once
 // A left-handed rig seen in a right-handed world. EEMC measures and edits in a right-handed frame
-// (docs/method.md, Skeleton conventions); a rig whose SkeletonTraits declare Handedness::kLeft (Unity,
+// (docs/method.md, Skeleton and roles); a rig whose SkeletonTraits declare Handedness::kLeft (Unity,
 // Unreal) is handled through this view: one native axis is mirrored (the one that maps onto EEMC's
 // forward axis), which turns the rig's coordinates into a right-handed description of the same body.
 // Rest offsets and rest rotations are mirrored here; poses are mirrored on the way in and out by

@@ -23,7 +23,7 @@ struct Classification {
   Pad live;                       // mean of the last 10 keyframe predictions
   NearestLabel nearest;           // closest emotion label to `live`
   ClassificationStatus status = ClassificationStatus::kStopped;  // finished once 10 keyframes are in
-  std::int64_t keyframes = 0;
+  std::int64_t keyframes = 0;    // keyframes classified since the stream (re)started
 };
 
 class StreamClassifier {
@@ -51,7 +51,7 @@ class StreamClassifier {
 
   Classification classification() const {
     Classification c;
-    c.keyframes = static_cast<std::int64_t>(live_.count());
+    c.keyframes = final_.count();
     c.live = live_.value();
     c.nearest = nearestEmotionLabel(c.live);
     c.status = live_.count() == 0 ? ClassificationStatus::kStopped

@@ -9,6 +9,8 @@
 
 #include <catch2/catch.hpp>
 
+#include <eemc/bvh.hpp>
+
 #include "eemc_data_dir.hpp"
 
 namespace eemc::test {
@@ -34,6 +36,14 @@ inline std::string sharedClip(const std::string& name) {
   INFO("shared clip: " << path);
   REQUIRE(std::filesystem::is_regular_file(path));
   return path;
+}
+
+// A clip of the shared data, read (the test stops when it is missing or malformed).
+inline BvhClip readSharedClip(const std::string& name = "dataset-1_walk_normal_001.bvh") {
+  auto clip = readBvhFile(sharedClip(name));
+  INFO((clip.ok() ? std::string() : clip.error().message));
+  REQUIRE(clip.ok());
+  return std::move(clip).value();
 }
 
 inline std::string tmpPath(const std::string& name) {

@@ -6,11 +6,11 @@
 namespace eemc::cli {
 
 extern const Command kInfoCommand, kFeaturesCommand, kSampleWalkCommand, kPredictCommand, kClassifyCommand, kEditCommand,
-    kEvaluateEditsCommand, kPhysicsCommand, kEvaluatePhysicsCommand, kLearnExpressionCommand, kRenderCommand;
+    kEvaluateEditsCommand, kPhysicsCommand, kEvaluatePhysicsCommand, kLearnExpressionCommand, kRenderCommand, kLabelsCommand;
 
 // `eemc --help` lists these, in this order; the README's command list matches it (a test checks).
 inline const Command* const kCommands[] = {&kInfoCommand,    &kFeaturesCommand,      &kSampleWalkCommand,      &kPredictCommand,
                                            &kClassifyCommand, &kEditCommand,          &kEvaluateEditsCommand,   &kPhysicsCommand,
-                                           &kEvaluatePhysicsCommand, &kLearnExpressionCommand, &kRenderCommand};
+                                           &kEvaluatePhysicsCommand, &kLearnExpressionCommand, &kRenderCommand, &kLabelsCommand};
 
 }  // namespace eemc::cli

@@ -29,23 +29,29 @@ LMA_FEATURE_NAMES = [
     "neck_acceleration",
 ]
 
-# The emotion labels (docs/method.md), the same table as include/eemc/emotion_labels.hpp: (key, display, source styles, P, A, D).
-EMOTION_LABELS = [
-    ("neutral", "Neutral", ["1-normal", "2-normal"], 0.05, -0.05, 0.00),
-    ("happy", "Happy", ["1-happy"], 0.80, 0.50, 0.15),
-    ("happy_2", "Happy", ["2-youthful"], 0.60, 0.40, 0.10),
-    ("sad", "Sad", ["1-sad"], -0.60, -0.40, -0.30),
-    ("angry", "Angry", ["1-angry"], -0.50, 0.80, 0.90),
-    ("proud", "Proud", ["1-proud"], 0.40, 0.20, 0.35),
-    ("afraid", "Afraid", ["1-not-confident"], -0.60, 0.70, -0.80),
-    ("confident", "Confident", ["1-giant"], 0.30, 0.30, 0.90),
-    ("confident_2", "Confident", ["1-masculinity"], 0.25, 0.15, 0.40),
-    ("confident_3", "Confident", ["2-masculine"], 0.30, 0.40, 0.60),
-    ("exhausted", "Exhausted", ["1-old", "2-elderly"], -0.10, -0.60, -0.15),
-    ("tired", "Tired", ["1-tired"], 0.10, -0.70, -0.20),
-    ("tired_2", "Tired", ["2-exhausted"], 0.10, -0.75, -0.25),
-    ("active", "Active", ["1-active", "2-active"], 0.10, 0.60, 0.40),
-]
+# The emotion labels (docs/method.md, Emotion labels) come from the C++ table (include/eemc/emotion_labels.hpp)
+# through `eemc labels --json`, so trainer and runtime cannot disagree: (key, display, source styles, P, A, D).
+_EEMC_CLI = os.environ.get("EEMC_CLI", os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "build", "release", "bin", "eemc"))
+_EMOTION_LABELS = None
+
+
+def use_eemc(path):
+    """The eemc CLI the label table is read from (train.py passes its --eemc)."""
+    global _EEMC_CLI, _EMOTION_LABELS
+    _EEMC_CLI, _EMOTION_LABELS = path, None
+
+
+def emotion_labels():
+    global _EMOTION_LABELS
+    if _EMOTION_LABELS is None:
+        import subprocess
+        try:
+            r = subprocess.run([_EEMC_CLI, "labels", "--json"], capture_output=True, text=True, check=True)
+        except (OSError, subprocess.CalledProcessError) as e:
+            raise SystemExit(f"eemc_export: cannot read the label table from '{_EEMC_CLI} labels --json' ({e}); build the CLI or set EEMC_CLI")
+        _EMOTION_LABELS = [(l["key"], l["display"], list(l["source_styles"]), *[float(v) for v in l["pad"]]) for l in json.loads(r.stdout)]
+    return _EMOTION_LABELS
+
 
 IDENTITY_OBJECTIVES = ("reg:squarederror", "reg:absoluteerror", "reg:pseudohubererror")
 
@@ -191,7 +197,7 @@ def mlp_reference_predict(doc, rows):
 
 
 def label_table():
-    return [{"key": k, "display": d, "source_styles": s, "pad": [p, a, dd]} for k, d, s, p, a, dd in EMOTION_LABELS]
+    return [{"key": k, "display": d, "source_styles": s, "pad": [p, a, dd]} for k, d, s, p, a, dd in emotion_labels()]
 
 
 def write_bundle_manifest(path, classifier, standardiser, generator=None, provenance=None, classifier_context_windows=0,

@@ -63,7 +63,7 @@ def log(msg):
 
 def style_to_label():
     table = {}
-    for key, display, styles, p, a, d in ex.EMOTION_LABELS:
+    for key, display, styles, p, a, d in ex.emotion_labels():
         for s in styles:
             table[s] = (key, display, (p, a, d))
     return table
@@ -193,7 +193,7 @@ def clip_final(preds):
 
 def nearest_label(pad):
     best = None
-    for key, display, _, p, a, d in ex.EMOTION_LABELS:
+    for key, display, _, p, a, d in ex.emotion_labels():
         dist = float(np.linalg.norm(np.asarray(pad) - np.array([p, a, d])))
         if best is None or dist < best[2]:
             best = (key, display, dist)
@@ -241,7 +241,7 @@ def evaluate_classifier(models, Xte, yte, clip_of_row, clips):
 
 
 def confusion(per_clip):
-    names = sorted({d for _, d, *_ in ex.EMOTION_LABELS})
+    names = sorted({d for _, d, *_ in ex.emotion_labels()})
     m = {t: {p: 0 for p in names} for t in names}
     for c in per_clip:
         m[c["display"]][c["predicted_display"]] += 1
@@ -322,6 +322,7 @@ def main():
     t0 = time.time()
     if not os.path.exists(args.eemc):
         raise SystemExit(f"train: {args.eemc} not found; build the eemc CLI first or pass --eemc")
+    ex.use_eemc(args.eemc)  # the label table comes from the same CLI as the features
     os.makedirs(args.out, exist_ok=True)
     rng = np.random.default_rng(args.seed)
     import random

@@ -1,0 +1,127 @@
+// The simulated character: the reference loop, a short walk that stays up and tracks its edit, live
+// setTargetPAD, determinism, no allocation per control step, refused run lengths. Short runs only; the
+// 10 s x every walk x 7 variants acceptance run is `eemc evaluate-physics` (docs/physics.md).
+#include <vector>
+
+#include <catch2/catch.hpp>
+
+#include <eemc/bvh.hpp>
+#include <eemc/physics/physics_simulation.hpp>
+#include <eemc/sample_motion.hpp>
+
+#include "support/no_allocation_scope.hpp"
+#include "support/shared_data.hpp"
+#include "support/shipped_models.hpp"
+
+using namespace eemc;
+using namespace eemc::physics;
+using eemc::test::readSharedClip;
+
+TEST_CASE("Physics: the loop is inside the clip and the root is carried forward at each wrap", "[physics]") {
+  const BvhClip clip = readSharedClip();
+  auto ref = LoopedReference::create(clip);
+  REQUIRE(ref.ok());
+  CHECK(ref->loopStartFrame() >= 0);
+  CHECK(ref->loopEndFrame() < clip.frameCount);
+  CHECK(ref->loopDuration() >= 0.8);
+  Pose a(clip.skeleton.jointCount()), b(clip.skeleton.jointCount());
+  const double D = ref->loopDuration();
+  ref->sample(D - 1e-9, a);
+  ref->sample(D, b);
+  // Just across the wrap the pelvis is where it was just before (horizontally), not back at the start.
+  std::vector<Vec3> wa(a.jointCount()), wb(a.jointCount());
+  std::vector<Quat> ra(a.jointCount()), rb(a.jointCount());
+  forwardKinematics(clip.skeleton, a, wa, ra);
+  forwardKinematics(clip.skeleton, b, wb, rb);
+  const int pelvis = clip.skeleton.roleJoint(Role::kPelvis);
+  CHECK(std::hypot(wa[pelvis].x - wb[pelvis].x, wa[pelvis].z - wb[pelvis].z) < 0.15);
+  ref->sample(0.0, b);
+  forwardKinematics(clip.skeleton, b, wb, rb);
+  ref->sample(3 * D, a);
+  forwardKinematics(clip.skeleton, a, wa, ra);
+  CHECK(std::hypot(wa[pelvis].x - wb[pelvis].x, wa[pelvis].z - wb[pelvis].z) > 1.0);  // it walked on
+}
+
+TEST_CASE("Physics: a short walk stays up, tracks its target, and the edit reaches the PD", "[physics][shared-data]") {
+  const BvhClip clip = readSharedClip();
+  PhysicsRunSettings rs;
+  rs.seconds = 3.0;
+  auto base = simulateClip(clip, test::shippedModels(), std::nullopt, rs);
+  REQUIRE(base.ok());
+  CHECK_FALSE(base->stats.fell);
+  CHECK(base->stats.trackingErrorDeg < 15.0);
+  CHECK(base->motion.frameCount == 91);
+  CHECK(base->motion.frameTime == Approx(1.0 / 30.0));
+  auto sad = simulateClip(clip, test::shippedModels(), findEmotionPreset("Sad")->pad, rs);
+  REQUIRE(sad.ok());
+  CHECK_FALSE(sad->stats.fell);
+  // The simulated motion differs from the unedited simulation (the edit is in the control loop).
+  CHECK(sad->motion.values != base->motion.values);
+  const Pad target = findEmotionPreset("Sad")->pad;
+  CHECK(padDistance(sad->simulatedPad, target) < padDistance(base->simulatedPad, target));
+}
+
+TEST_CASE("Physics: deterministic, bit for bit", "[physics][shared-data]") {
+  const BvhClip clip = readSharedClip();
+  PhysicsRunSettings rs;
+  rs.seconds = 1.5;
+  const Pad target = findEmotionPreset("Angry")->pad;
+  auto a = simulateClip(clip, test::shippedModels(), target, rs);
+  auto b = simulateClip(clip, test::shippedModels(), target, rs);
+  REQUIRE(a.ok());
+  REQUIRE(b.ok());
+  CHECK(writeBvhString(a->motion) == writeBvhString(b->motion));
+  CHECK(a->motion.values == b->motion.values);
+}
+
+TEST_CASE("Physics: setTargetPAD works live during the simulation", "[physics][shared-data]") {
+  const BvhClip clip = readSharedClip();
+  auto sim = PhysicsSimulation::create(clip, test::shippedModels());
+  REQUIRE(sim.ok());
+  PhysicsSimulation& s = **sim;
+  REQUIRE(s.prepareBaseline().ok());
+  for (int i = 0; i < 30; ++i) REQUIRE(s.step().ok());
+  CHECK_FALSE(s.controller().lastFrame().edited);
+  REQUIRE(s.setTargetPAD(findEmotionPreset("Sad")->pad).ok());
+  for (int i = 0; i < 45; ++i) REQUIRE(s.step().ok());  // synthesis (8 stages) + the 0.5 s blend
+  CHECK(s.controller().lastFrame().edited);
+  CHECK(s.controller().synthesisStatus() == SynthesisStatus::kReady);
+  // The PD target is the edited pose, not the reference.
+  CHECK(s.targetPoses().back().rotations != s.targetPoses().front().rotations);
+  CHECK_FALSE(s.stats().fell);
+  CHECK_FALSE(s.setTargetPAD(Pad{2.0f, 0.0f, 0.0f}).ok());
+}
+
+TEST_CASE("Physics: a control step with an edit allocates nothing once warmed up (recording off)", "[physics][alloc]") {
+  const BvhClip clip = readSharedClip();
+  auto sim = PhysicsSimulation::create(clip, test::shippedModels());
+  REQUIRE(sim.ok());
+  PhysicsSimulation& s = **sim;
+  REQUIRE(s.prepareBaseline().ok());
+  s.setRecording(false);
+  REQUIRE(s.setTargetPAD(findEmotionPreset("Angry")->pad).ok());
+  for (int i = 0; i < 90; ++i) REQUIRE(s.step().ok());  // synthesis, the blend, contacts of both feet
+  REQUIRE(s.controller().synthesisStatus() == SynthesisStatus::kReady);
+  std::uint64_t allocations = 0;
+  bool ok = true;
+  {
+    eemc_test::NoAllocationScope scope;
+    for (int i = 0; i < 60; ++i) ok = ok && s.step().ok();
+    allocations = scope.allocations();
+  }
+  CHECK(ok);
+  CHECK_FALSE(s.stats().fell);
+  if (eemc_test::allocationCountingAvailable()) CHECK(allocations == 0);
+}
+
+TEST_CASE("Physics: a run shorter than one recorded frame, or longer than an hour, is refused", "[physics][errors]") {
+  const BvhClip clip = makeSampleWalk();
+  for (const double seconds : {1e-9, 0.0, -1.0, 3601.0, std::nan("")}) {
+    INFO(seconds);
+    PhysicsRunSettings settings;
+    settings.seconds = seconds;
+    auto sim = PhysicsSimulation::create(clip, test::shippedModels(), settings);
+    REQUIRE_FALSE(sim.ok());
+    CHECK_THAT(sim.error().message, Catch::Contains("physics: seconds must be in"));
+  }
+}

@@ -1,0 +1,63 @@
+// A stream classified as it plays: a keyframe every 1/6 s, its PAD in the live and clip-final
+// estimates, status from stopped to finished; a features-only stream reads nothing.
+#include <catch2/catch.hpp>
+
+#include <eemc/clip_classification.hpp>
+#include <eemc/role_track.hpp>
+#include <eemc/sample_motion.hpp>
+#include <eemc/stream_classifier.hpp>
+
+#include "support/shipped_models.hpp"
+
+using namespace eemc;
+
+TEST_CASE("Stream classifier: keyframes every 1/6 s, stopped -> in progress -> finished, the clip-final of the clip", "[classifier]") {
+  const BvhClip clip = makeSampleWalk();
+  const RoleTrack track = roleTrackOf(clip).value();
+  const auto models = test::shippedModels();
+  StreamClassifier stream(LmaFeatureExtractor::create(track.bodyScale).value(), models->classifierContextWindows());
+  CHECK(stream.classification().status == ClassificationStatus::kStopped);
+  int keyframes = 0;
+  for (std::size_t f = 0; f < track.frames.size(); ++f) {
+    if (stream.push(track.frames[f], f == 0 ? 0.0 : track.frameTime, *models)) ++keyframes;
+    const Classification c = stream.classification();
+    CHECK(c.keyframes == keyframes);
+    CHECK(c.status == (keyframes == 0 ? ClassificationStatus::kStopped
+                       : keyframes < static_cast<int>(LivePadEstimate::kWindow) ? ClassificationStatus::kInProgress
+                                                                                : ClassificationStatus::kFinished));
+  }
+  const double seconds = track.frameTime * static_cast<double>(track.frames.size() - 1);
+  CHECK(keyframes == static_cast<int>(seconds * 6.0 + 1e-9));
+  REQUIRE(keyframes >= static_cast<int>(LivePadEstimate::kWindow));
+  // Streaming gives what the whole-clip path gives.
+  const Pad offline = classifyClipFinal(clip, *models).value();
+  CHECK(padDistance(stream.clipFinal(), offline) < 1e-6);
+  CHECK(stream.classification().nearest.label != nullptr);
+
+  stream.reset();
+  CHECK(stream.classification().status == ClassificationStatus::kStopped);
+  CHECK(stream.classification().keyframes == 0);
+}
+
+TEST_CASE("Stream classifier: a features-only stream closes the same keyframes and reads nothing", "[classifier]") {
+  const BvhClip clip = makeSampleWalk();
+  const RoleTrack track = roleTrackOf(clip).value();
+  const auto models = test::shippedModels();
+  const auto extractor = LmaFeatureExtractor::create(track.bodyScale).value();
+  StreamClassifier reading(extractor, models->classifierContextWindows()), quiet(extractor, models->classifierContextWindows(), false);
+  CHECK_FALSE(quiet.classifies());
+  int both = 0;
+  for (std::size_t f = 0; f < track.frames.size(); ++f) {
+    const double dt = f == 0 ? 0.0 : track.frameTime;
+    const LmaKeyframe* a = reading.push(track.frames[f], dt, *models);
+    const LmaKeyframe* b = quiet.push(track.frames[f], dt, *models);
+    REQUIRE((a == nullptr) == (b == nullptr));
+    if (a) {
+      CHECK(a->features == b->features);
+      ++both;
+    }
+  }
+  CHECK(both > 0);
+  CHECK(quiet.classification().status == ClassificationStatus::kStopped);
+  CHECK(reading.classification().status == ClassificationStatus::kFinished);
+}
