@@ -89,6 +89,27 @@ if(TARGET eemc_physics)
     COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target eemc-physics-header-alone)
 endif()
 
+# An engine builds us with its own strict warnings and -Werror: the umbrella header and controllers on
+# the bundled skeleton and on a left-handed engine rig must compile clean with GCC and with Clang.
+set(EEMC_STRICT_FLAGS -std=c++20 -fsyntax-only -Werror -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wsign-conversion)
+get_target_property(EEMC_STRICT_EIGEN Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
+find_program(EEMC_STRICT_GXX NAMES g++ g++-12)
+find_program(EEMC_STRICT_CLANGXX NAMES clang++ clang++-14)
+foreach(compiler GXX CLANGXX)
+  set(name gcc)
+  if(compiler STREQUAL "CLANGXX")
+    set(name clang)
+  endif()
+  if(EEMC_STRICT_${compiler})
+    add_test(NAME strict_warnings_${name}
+      COMMAND ${EEMC_STRICT_${compiler}} ${EEMC_STRICT_FLAGS} -I${PROJECT_SOURCE_DIR}/include -I${CMAKE_CURRENT_SOURCE_DIR}
+              -isystem ${EEMC_STRICT_EIGEN} -DGLM_ENABLE_EXPERIMENTAL -DGLM_FORCE_CXX17
+              ${CMAKE_CURRENT_SOURCE_DIR}/strict_warnings/controller_use.cpp)
+  elseif(DEFINED ENV{CI})
+    add_test(NAME strict_warnings_${name}_compiler_missing COMMAND ${CMAKE_COMMAND} -E false)
+  endif()
+endforeach()
+
 # A consumer project builds against the package both ways: installed (find_package) and add_subdirectory.
 add_test(NAME package_consumer
   COMMAND ${CMAKE_COMMAND} -DEEMC_SOURCE_DIR=${PROJECT_SOURCE_DIR}

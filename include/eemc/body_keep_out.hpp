@@ -61,10 +61,11 @@ struct KeepOutVolume {
     const double volume = std::abs(glm::dot(b - a, glm::cross(c - a, d - a)));
     const double scale = std::max({glm::length(b - a), glm::length(c - a), glm::length(d - a), 1e-12});
     v.solid = volume > 1e-6 * scale * scale * scale;
+    const auto pt = [&v](int i) -> const Vec3& { return v.points[static_cast<std::size_t>(i)]; };
     for (int f = 0; f < 4; ++f) {
       Face face{corners[f][0], corners[f][1], corners[f][2]};
-      face.normal = glm::cross(v.points[face.b] - v.points[face.a], v.points[face.c] - v.points[face.a]);
-      if (glm::dot(face.normal, v.points[corners[f][3]] - v.points[face.a]) > 0.0) {
+      face.normal = glm::cross(pt(face.b) - pt(face.a), pt(face.c) - pt(face.a));
+      if (glm::dot(face.normal, pt(corners[f][3]) - pt(face.a)) > 0.0) {
         std::swap(face.b, face.c);
         face.normal = -face.normal;
       }
@@ -130,19 +131,19 @@ inline CoreContact coreContact(const Vec3& p, const KeepOutVolume& v) {
   if (v.count == 2) {
     c.closest = detail::closestOnSegment(p, v.points[0], v.points[1]);
   } else {
-    const auto& q = v.points;
+    const auto q = [&v](int i) -> const Vec3& { return v.points[static_cast<std::size_t>(i)]; };
     double best = 1e300, insideDepth = 1e300;
     bool inside = v.solid;
     Vec3 insideNormal(0.0);
     for (const KeepOutVolume::Face& f : v.faces) {
-      const Vec3 x = detail::closestOnTriangle(p, q[f.a], q[f.b], q[f.c]);
+      const Vec3 x = detail::closestOnTriangle(p, q(f.a), q(f.b), q(f.c));
       const double d2 = glm::dot(p - x, p - x);
       if (d2 < best) {
         best = d2;
         c.closest = x;
       }
       if (v.solid) {
-        const double side = glm::dot(p - q[f.a], f.unitNormal);
+        const double side = glm::dot(p - q(f.a), f.unitNormal);
         if (side > 0.0) inside = false;
         else if (-side < insideDepth) { insideDepth = -side; insideNormal = f.unitNormal; }
       }

@@ -36,8 +36,8 @@ class BvhClip {
   double metresPerFileUnit = 1.0;  // applied to offsets and position channels
   std::vector<double> values;      // frameCount x skeleton.channelCount(), file units and degrees
 
-  double* frame(int f) { return values.data() + static_cast<std::size_t>(f) * skeleton.channelCount(); }
-  const double* frame(int f) const { return values.data() + static_cast<std::size_t>(f) * skeleton.channelCount(); }
+  double* frame(int f) { return values.data() + static_cast<std::size_t>(f) * static_cast<std::size_t>(skeleton.channelCount()); }
+  const double* frame(int f) const { return values.data() + static_cast<std::size_t>(f) * static_cast<std::size_t>(skeleton.channelCount()); }
   double duration() const { return frameCount > 0 ? (frameCount - 1) * frameTime : 0.0; }
 
   // Local pose of one frame, in metres. `pose` must already have jointCount() joints to stay allocation-free.

@@ -56,7 +56,7 @@ class EditSynthesis {
 
   // One baseline keyframe: its features and its effort window (the oldest is dropped when full).
   void recordBaseline(const LmaFeatureVector& features, const EffortWindow& window) {
-    std::copy(features.begin(), features.end(), baseline_.begin() + static_cast<std::ptrdiff_t>(next_ * kLmaFeatureCount));
+    std::copy(features.begin(), features.end(), baseline_.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(next_) * kLmaFeatureCount));
     windows_[static_cast<std::size_t>(next_)] = window;
     next_ = (next_ + 1) % settings_.baselineCapacity;
     count_ = std::min(count_ + 1, settings_.baselineCapacity);

@@ -149,7 +149,7 @@ inline double effortError(double e, std::span<const EffortWindow> windows, const
   }
   double err = 0.0;
   for (std::size_t k = kEffortFittedFrom; k < kEffortFeatures.size(); ++k) {
-    const int j = kEffortFeatures[k];
+    const auto j = static_cast<std::size_t>(kEffortFeatures[k]);
     const double r = (target[j] - mean[k] / static_cast<double>(windows.size())) / sigma[j];
     err += r * r;
   }

@@ -393,9 +393,10 @@ class EmotionController {
     for (int side = 0; side < 2; ++side) {
       const Vec3& ankle = baselineRoles_[index(ankles[side])];
       const Vec3 offset = heading_.directionToWorld(blended.ankle[side] - none.ankle[side]) / total;
-      targets.ankle[side] = ankle + total * plant_.filter(side, ankle, offset, step, s);
-      targets.wrist[side] = heading_.toWorld(blended.wrist[side]);
-      targets.elbow[side] = heading_.toWorld(blended.elbow[side]);
+      const auto i = static_cast<std::size_t>(side);
+      targets.ankle[i] = ankle + total * plant_.filter(side, ankle, offset, step, s);
+      targets.wrist[i] = heading_.toWorld(blended.wrist[side]);
+      targets.elbow[i] = heading_.toWorld(blended.elbow[side]);
     }
     targets.neckPitch = pitchSum / total;
     targets.neckPitchWeight = layered ? 0.0 : std::min(1.0, total);

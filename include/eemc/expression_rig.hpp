@@ -158,12 +158,15 @@ class ExpressionRig {
   void turnSubtree(int pivot, const Vec3& turnCanonical, std::span<Quat> rotations, std::span<Vec3> worldPos, std::span<Quat> worldRot) const {
     if (!(glm::dot(turnCanonical, turnCanonical) > 1e-24)) return;
     const Quat q = quatFromRotationVector(frame_.directionFromCanonical(turnCanonical));  // the same turn in the skeleton's axes
+    const glm::dmat3 m = glm::mat3_cast(q);  // a subtree has up to a dozen joints: a matrix turns each for less
     const auto pv = static_cast<std::size_t>(pivot);
     const Vec3 centre = worldPos[pv];
+    // World rotations stay unit to rounding (a frame turns each at most seven times, and forward
+    // kinematics rebuilds them every frame); the local rotation written back is normalised.
     for (int k = subtreeBegin_[pv]; k < subtreeEnd_[pv]; ++k) {
       const auto j = static_cast<std::size_t>(subtrees_[static_cast<std::size_t>(k)]);
-      worldPos[j] = centre + q * (worldPos[j] - centre);
-      worldRot[j] = glm::normalize(q * worldRot[j]);
+      worldPos[j] = centre + m * (worldPos[j] - centre);
+      worldRot[j] = q * worldRot[j];
     }
     const int parent = parents_[pv];
     rotations[pv] = parent >= 0 ? glm::normalize(glm::conjugate(worldRot[static_cast<std::size_t>(parent)]) * worldRot[pv]) : worldRot[pv];

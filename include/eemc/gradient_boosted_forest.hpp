@@ -97,16 +97,16 @@ class GradientBoostedForest {
 
   // K independent walks (K trees for one row, or one tree for K rows) in lock step for `depth` steps:
   // their load chains do not depend on each other, so the CPU overlaps them.
-  template <int K, bool Finite>
+  template <std::size_t K, bool Finite>
   static void walk(const Node* nodes, std::uint32_t (&idx)[K], const float* const (&rows)[K], std::uint32_t depth) noexcept {
     for (std::uint32_t d = 0; d < depth; ++d) {
-      for (int k = 0; k < K; ++k) idx[k] = step<Finite>(nodes[idx[k]], idx[k], rows[k]);
+      for (std::size_t k = 0; k < K; ++k) idx[k] = step<Finite>(nodes[idx[k]], idx[k], rows[k]);
     }
   }
-  template <int K, bool Finite>
+  template <std::size_t K, bool Finite>
   static void walkOneRow(const Node* nodes, std::uint32_t (&idx)[K], const float* row, std::uint32_t depth) noexcept {
     for (std::uint32_t d = 0; d < depth; ++d) {
-      for (int k = 0; k < K; ++k) idx[k] = step<Finite>(nodes[idx[k]], idx[k], row);
+      for (std::size_t k = 0; k < K; ++k) idx[k] = step<Finite>(nodes[idx[k]], idx[k], row);
     }
   }
   template <bool Finite>

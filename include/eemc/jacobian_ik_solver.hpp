@@ -104,10 +104,12 @@ JacobianIkReport JacobianIkSolver<S>::solve(std::span<const Vec3> translations, 
                                             const Quat& baseWorldRot, const Vec3& target, std::span<Vec3> change) const {
   JacobianIkReport report;
   const std::size_t n = chain_.size();
+  const auto joint = [this](std::size_t k) { return static_cast<std::size_t>(chain_[k]); };
+  const auto effectorJoint = static_cast<std::size_t>(effector_);
   std::array<Quat, kMaxIkChainJoints> input{}, parentWorld{}, turn{};
   std::array<Vec3, kMaxIkChainJoints> position{};
   for (std::size_t k = 0; k < n; ++k) {
-    input[k] = rotations[chain_[k]];
+    input[k] = rotations[joint(k)];
     turn[k] = quatFromRotationVector(change[k]);
   }
   auto toCanonicalDir = [&](const Vec3& v) { return frame_.directionToCanonical(v); };
@@ -118,14 +120,14 @@ JacobianIkReport JacobianIkSolver<S>::solve(std::span<const Vec3> translations, 
     Vec3 p = baseWorldPos;
     Quat w = baseWorldRot;
     for (std::size_t k = 0; k < n; ++k) {
-      p += w * translations[chain_[k]];
+      p += w * translations[joint(k)];
       position[k] = frame_.toCanonical(p);
       parentWorld[k] = w;
       const Quat q = turn[k] * input[k];
-      rotations[chain_[k]] = q;
+      rotations[joint(k)] = q;
       w = w * q;
     }
-    return frame_.toCanonical(p + w * translations[effector_]);
+    return frame_.toCanonical(p + w * translations[effectorJoint]);
   };
 
   // Reach: the chain's first joint does not move; the rest can at most straighten out. A target is
@@ -138,14 +140,14 @@ JacobianIkReport JacobianIkSolver<S>::solve(std::span<const Vec3> translations, 
     Quat w = baseWorldRot;
     Vec3 previous{0.0};
     for (std::size_t k = 0; k < n; ++k) {
-      p += w * translations[chain_[k]];
+      p += w * translations[joint(k)];
       const Vec3 c = frame_.toCanonical(p);
       if (k > 0) length += glm::length(c - previous);
       if (k == 0) position[0] = c;
       previous = c;
       w = w * input[k];
     }
-    inputEffector = frame_.toCanonical(p + w * translations[effector_]);
+    inputEffector = frame_.toCanonical(p + w * translations[effectorJoint]);
     length += glm::length(inputEffector - previous);
   }
   const double allowed = std::max(settings_.reach * length, glm::length(inputEffector - position[0]));
@@ -230,7 +232,7 @@ JacobianIkReport JacobianIkSolver<S>::solve(std::span<const Vec3> translations, 
     }
   }
   for (std::size_t k = 0; k < n; ++k) {
-    rotations[chain_[k]] = glm::normalize(rotations[chain_[k]]);
+    rotations[joint(k)] = glm::normalize(rotations[joint(k)]);
     change[k] = rotationVectorOf(turn[k]);
   }
   report.error = glm::length(goal - effector);

@@ -293,7 +293,7 @@ inline Result<std::vector<LmaKeyframe>> extractLmaFeatures(std::span<const PerRo
   }
   if (out.empty())
     return makeError(ErrorCode::kInvalidArgument, "the clip (" + std::to_string(frames.size()) + " frames, " +
-                                                      std::to_string(frames.empty() ? 0.0 : (frames.size() - 1) * frameTime) +
+                                                      std::to_string(frames.empty() ? 0.0 : static_cast<double>(frames.size() - 1) * frameTime) +
                                                       " s) is shorter than one feature window (1/6 s)");
   return out;
 }

@@ -28,7 +28,8 @@ class LivePadEstimate {
     double s[3] = {0, 0, 0};
     for (std::size_t i = 0; i < count_; ++i)
       for (std::size_t a = 0; a < 3; ++a) s[a] += ring_[i][a];
-    return {static_cast<float>(s[0] / count_), static_cast<float>(s[1] / count_), static_cast<float>(s[2] / count_)};
+    const auto n = static_cast<double>(count_);
+    return {static_cast<float>(s[0] / n), static_cast<float>(s[1] / n), static_cast<float>(s[2] / n)};
   }
 
  private:
@@ -47,10 +48,10 @@ class ClipFinalAxis {
     ++n_;
     sum_ += x;
     if (x >= 0.0) ++positive_;
-    int at = static_cast<int>(filled_);
+    std::size_t at = filled_;
     while (at > 0 && std::abs(x) > std::abs(top_[at - 1])) --at;
     if (at < 3) {
-      for (int i = std::min<int>(static_cast<int>(filled_), 2); i > at; --i) top_[i] = top_[i - 1];
+      for (std::size_t i = std::min<std::size_t>(filled_, 2); i > at; --i) top_[i] = top_[i - 1];
       top_[at] = x;
       if (filled_ < 3) ++filled_;
     }

@@ -21,7 +21,8 @@ struct Pose {
   std::vector<Quat> rotations;     // local, unit quaternions
 
   Pose() = default;
-  explicit Pose(int jointCount) : translations(jointCount, Vec3(0.0)), rotations(jointCount, Quat(1, 0, 0, 0)) {}
+  explicit Pose(int jointCount)
+      : translations(static_cast<std::size_t>(jointCount), Vec3(0.0)), rotations(static_cast<std::size_t>(jointCount), Quat(1, 0, 0, 0)) {}
   int jointCount() const { return static_cast<int>(rotations.size()); }
 };
 
@@ -31,8 +32,9 @@ Pose restPose(const S& skeleton) {
   using T = SkeletonTraits<S>;
   Pose p(T::jointCount(skeleton));
   for (int j = 0; j < p.jointCount(); ++j) {
-    p.translations[j] = T::restOffset(skeleton, j);
-    p.rotations[j] = restRotationOf(skeleton, j);
+    const auto k = static_cast<std::size_t>(j);
+    p.translations[k] = T::restOffset(skeleton, j);
+    p.rotations[k] = restRotationOf(skeleton, j);
   }
   return p;
 }
@@ -57,8 +59,8 @@ Status validatePose(const S& skeleton, std::span<const Vec3> translations, std::
                                                       std::to_string(translations.size()) + " translations; skeleton has " +
                                                       std::to_string(n) + " joints");
   for (int j = 0; j < n; ++j) {
-    const Vec3& t = translations[j];
-    const Quat& q = rotations[j];
+    const Vec3& t = translations[static_cast<std::size_t>(j)];
+    const Quat& q = rotations[static_cast<std::size_t>(j)];
     if (!isFinite(t)) return makeError(ErrorCode::kInvalidArgument, "pose: joint " + std::to_string(j) + " translation is not finite");
     if (!isFinite(q)) return makeError(ErrorCode::kInvalidArgument, "pose: joint " + std::to_string(j) + " rotation is not finite");
     if (!(std::max({std::abs(t.x), std::abs(t.y), std::abs(t.z)}) <= kMaxPoseTranslation))
@@ -80,12 +82,14 @@ void forwardKinematics(const S& skeleton, std::span<const Vec3> localTranslation
   assert(static_cast<int>(worldPositions.size()) >= n && static_cast<int>(worldRotations.size()) >= n);
   for (int j = 0; j < n; ++j) {
     const int p = T::parent(skeleton, j);
+    const auto k = static_cast<std::size_t>(j);
     if (p < 0) {
-      worldPositions[j] = localTranslations[j];
-      worldRotations[j] = localRotations[j];
+      worldPositions[k] = localTranslations[k];
+      worldRotations[k] = localRotations[k];
     } else {
-      worldPositions[j] = worldPositions[p] + worldRotations[p] * localTranslations[j];
-      worldRotations[j] = worldRotations[p] * localRotations[j];
+      const auto pk = static_cast<std::size_t>(p);
+      worldPositions[k] = worldPositions[pk] + worldRotations[pk] * localTranslations[k];
+      worldRotations[k] = worldRotations[pk] * localRotations[k];
     }
   }
 }
@@ -102,7 +106,7 @@ void canonicalRolePositions(const S& skeleton, std::span<const Vec3> worldPositi
   using T = SkeletonTraits<S>;
   const CanonicalFrame frame = canonicalFrameOf(skeleton);
   for (std::size_t r = 0; r < kRoleCount; ++r)
-    out[r] = frame.toCanonical(worldPositions[T::roleJoint(skeleton, static_cast<Role>(r))]);
+    out[r] = frame.toCanonical(worldPositions[static_cast<std::size_t>(T::roleJoint(skeleton, static_cast<Role>(r)))]);
 }
 
 // Fails with the list of unmapped roles, or when a role names a joint out of range.
@@ -154,8 +158,8 @@ Status validateSkeleton(const S& skeleton) {
 template <HumanoidSkeleton S>
 double bodyScaleOf(const S& skeleton) {
   const Pose rest = restPose(skeleton);
-  std::vector<Vec3> wp(rest.jointCount());
-  std::vector<Quat> wr(rest.jointCount());
+  std::vector<Vec3> wp(rest.rotations.size());
+  std::vector<Quat> wr(rest.rotations.size());
   forwardKinematics(skeleton, rest, wp, wr);
   PerRole<Vec3> roles{};
   canonicalRolePositions(skeleton, wp, roles);

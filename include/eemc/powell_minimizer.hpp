@@ -43,8 +43,9 @@ struct PowellResult {
 class PowellMinimizer {
  public:
   explicit PowellMinimizer(int dimension, PowellSettings settings = {})
-      : n_(dimension), settings_(settings), directions_(static_cast<std::size_t>(dimension) * dimension),
-        start_(dimension), trial_(dimension), extrapolated_(dimension), base_(dimension) {}
+      : n_(dimension), settings_(settings), directions_(static_cast<std::size_t>(dimension) * static_cast<std::size_t>(dimension)),
+        start_(static_cast<std::size_t>(dimension)), trial_(static_cast<std::size_t>(dimension)),
+        extrapolated_(static_cast<std::size_t>(dimension)), base_(static_cast<std::size_t>(dimension)) {}
 
   int dimension() const { return n_; }
   const PowellSettings& settings() const { return settings_; }
@@ -76,7 +77,7 @@ class PowellMinimizer {
         return finish(r, PowellStatus::kConverged, fx);
 
       // Net displacement of this iteration; try to adopt it as a new direction.
-      for (int k = 0; k < n_; ++k) {
+      for (std::size_t k = 0; k < static_cast<std::size_t>(n_); ++k) {
         trial_[k] = x[k] - start_[k];
         extrapolated_[k] = x[k] + trial_[k];
       }
@@ -100,7 +101,7 @@ class PowellMinimizer {
   }
 
  private:
-  double* dir(int i) { return directions_.data() + static_cast<std::size_t>(i) * n_; }
+  double* dir(int i) { return directions_.data() + static_cast<std::size_t>(i) * static_cast<std::size_t>(n_); }
 
   PowellResult finish(PowellResult r, PowellStatus status, double value) const {
     r.status = status;
@@ -122,7 +123,7 @@ class PowellMinimizer {
   // f along base_ + t * d.
   template <class F>
   double along(F& f, std::span<double> x, const double* d, double t) {
-    for (int k = 0; k < n_; ++k) x[k] = base_[k] + t * d[k];
+    for (std::size_t k = 0; k < static_cast<std::size_t>(n_); ++k) x[k] = base_[k] + t * d[k];
     return eval(f, std::span<const double>(x.data(), x.size()));
   }
 
@@ -205,7 +206,7 @@ class PowellMinimizer {
       }
     }
     if (!(fbest < f0)) return restore(x, f0);
-    for (int k = 0; k < n_; ++k) x[k] = base_[k] + best * d[k];
+    for (std::size_t k = 0; k < static_cast<std::size_t>(n_); ++k) x[k] = base_[k] + best * d[k];
     return fbest;
   }
 

@@ -31,14 +31,14 @@ inline Result<RoleTrack> roleTrackOf(const BvhClip& clip) {
   RoleTrack track;
   track.frameTime = clip.frameTime;
   if (auto st = checkBodyScale(s, track.bodyScale); !st) return st.error();
-  track.frames.resize(clip.frameCount);
+  track.frames.resize(static_cast<std::size_t>(clip.frameCount));
   Pose pose(s.jointCount());
-  std::vector<Vec3> wp(s.jointCount());
-  std::vector<Quat> wr(s.jointCount());
+  std::vector<Vec3> wp(static_cast<std::size_t>(s.jointCount()));
+  std::vector<Quat> wr(wp.size());
   for (int f = 0; f < clip.frameCount; ++f) {
     clip.poseInto(f, pose);
     forwardKinematics(s, pose, wp, wr);
-    canonicalRolePositions(s, wp, track.frames[f]);
+    canonicalRolePositions(s, wp, track.frames[static_cast<std::size_t>(f)]);
   }
   return track;
 }

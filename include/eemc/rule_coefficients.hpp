@@ -49,10 +49,11 @@ inline constexpr RuleCoefficients kNeutralCoefficients = {1, 1, 1, 1, 1, 1, 1};
 // Weighted squared error of one coefficient (the objective above). `baseline` is row-major, n x 25.
 inline double ruleCoefficientError(double c, RuleCoefficient k, std::span<const float> baseline,
                                    const LmaFeatureVector& target, const std::array<double, kLmaFeatureCount>& sigma) {
-  const auto subset = kRuleFeatureSubsets[static_cast<int>(k)].view();
+  const auto subset = kRuleFeatureSubsets[static_cast<std::size_t>(k)].view();
   double e = 0.0;
   for (std::size_t row = 0; row + kLmaFeatureCount <= baseline.size(); row += kLmaFeatureCount)
-    for (int j : subset) {
+    for (const int feature : subset) {
+      const auto j = static_cast<std::size_t>(feature);
       const double d = (target[j] - c * baseline[row + j]) / sigma[j];
       e += d * d;
     }

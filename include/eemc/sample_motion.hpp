@@ -65,7 +65,7 @@ inline BvhClip makeSampleWalk(const SampleWalkOptions& o = {}) {
   clip.frameCount = static_cast<int>(std::lround(o.seconds * o.frameRate)) + 1;
   clip.metresPerFileUnit = cm;
   const Skeleton& s = clip.skeleton;
-  clip.values.assign(static_cast<std::size_t>(clip.frameCount) * s.channelCount(), 0.0);
+  clip.values.assign(static_cast<std::size_t>(clip.frameCount) * static_cast<std::size_t>(s.channelCount()), 0.0);
 
   auto setRot = [&](double* frame, const char* joint, double zDeg, double xDeg, double yDeg) {
     double* v = frame + s.channelOffset(s.findJoint(joint)) + (std::string_view(joint) == "Hips" ? 3 : 0);

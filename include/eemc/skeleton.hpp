@@ -96,16 +96,16 @@ class Skeleton {
   }
 
   int jointCount() const { return static_cast<int>(joints_.size()); }
-  int parent(int j) const { return joints_[j].parent; }
-  const Vec3& restOffset(int j) const { return joints_[j].restOffset; }
-  const std::string& jointName(int j) const { return joints_[j].name; }
+  int parent(int j) const { return joints_[static_cast<std::size_t>(j)].parent; }
+  const Vec3& restOffset(int j) const { return joints_[static_cast<std::size_t>(j)].restOffset; }
+  const std::string& jointName(int j) const { return joints_[static_cast<std::size_t>(j)].name; }
   std::span<const std::string> jointNames() const { return names_; }
-  const JointDesc& joint(int j) const { return joints_[j]; }
-  std::span<const Channel> channels(int j) const { return joints_[j].channels; }
-  int channelOffset(int j) const { return channelOffsets_[j]; }
+  const JointDesc& joint(int j) const { return joints_[static_cast<std::size_t>(j)]; }
+  std::span<const Channel> channels(int j) const { return joints_[static_cast<std::size_t>(j)].channels; }
+  int channelOffset(int j) const { return channelOffsets_[static_cast<std::size_t>(j)]; }
   int channelCount() const { return channelCount_; }
   int findJoint(std::string_view name) const {
-    for (int j = 0; j < jointCount(); ++j) if (joints_[j].name == name) return j;
+    for (int j = 0; j < jointCount(); ++j) if (joints_[static_cast<std::size_t>(j)].name == name) return j;
     return -1;
   }
 

@@ -87,7 +87,7 @@ Result<BodyIkSolver<S>> BodyIkSolver<S>::create(const S& skeleton, BodyIkSetting
                                 {Role::kRightShoulder, Role::kRightElbow, Role::kRightWrist},
                                 {Role::kLeftHip, Role::kLeftKnee, Role::kLeftAnkle},
                                 {Role::kRightHip, Role::kRightKnee, Role::kRightAnkle}};
-  for (int l = 0; l < 4; ++l) {
+  for (std::size_t l = 0; l < 4; ++l) {
     Limb limb;
     limb.start = role(limbRoles[l][0]), limb.mid = role(limbRoles[l][1]), limb.end = role(limbRoles[l][2]);
     if (!isAncestor(limb.start, limb.mid) || !isAncestor(limb.mid, limb.end))
@@ -123,7 +123,7 @@ BodyIkReport BodyIkSolver<S>::solve(std::span<Vec3> translations, std::span<Quat
   // The input as it is: feet orientations, leg extensions, how close each wrist already is to the body.
   if (!ctx.inputKinematicsReady) forward(p);
   ctx.inputKinematicsReady = false;
-  for (int side = 0; side < 2; ++side) {
+  for (std::size_t side = 0; side < 2; ++side) {
     p.footWorld[side] = ctx.worldRot[static_cast<std::size_t>(legs_[side].end)];
     p.legExtension[side] = glm::length(at(p, legs_[side].end) - at(p, legs_[side].start));
   }
@@ -138,7 +138,7 @@ BodyIkReport BodyIkSolver<S>::solve(std::span<Vec3> translations, std::span<Quat
   {
     // The thighs' sweep: running means (half a second) of each knee and of its distance from that mean.
     const double a = ctx.kneesSeen && dt > 0.0 ? 1.0 - std::exp(-dt / detail::kSweepSeconds) : 1.0;
-    for (int side = 0; side < 2; ++side) {
+    for (std::size_t side = 0; side < 2; ++side) {
       const Vec3 knee = heading.toLocal(captured(legs_[side].mid));
       if (!ctx.kneesSeen) ctx.kneeMean[side] = knee, ctx.kneeSwing[side] = 0.0;
       ctx.kneeMean[side] += a * (knee - ctx.kneeMean[side]);
@@ -150,9 +150,9 @@ BodyIkReport BodyIkSolver<S>::solve(std::span<Vec3> translations, std::span<Quat
     const double swing = 0.5 * kPi * std::max(ctx.kneeSwing[0], ctx.kneeSwing[1]) * kThighKeepOutLength;
     p.sweep = capturedVolumes(heading.toWorld(ctx.kneeMean[0]), heading.toWorld(ctx.kneeMean[1]))[1];
     if (p.sweep.radius > 0.0) p.sweep.radius += swing;
-    for (int side = 0; side < 2; ++side) p.wristDepth[side][2] = distanceToCoreCapped(captured(arms_[side].end), p.sweep, p.sweep.radius);
+    for (std::size_t side = 0; side < 2; ++side) p.wristDepth[side][2] = distanceToCoreCapped(captured(arms_[side].end), p.sweep, p.sweep.radius);
   }
-  for (int side = 0; side < 2; ++side) {
+  for (std::size_t side = 0; side < 2; ++side) {
     for (std::size_t v = 0; v < 2; ++v)
       p.wristDepth[side][v] = distanceToCoreCapped(captured(arms_[side].end), inputVolumes[v], inputVolumes[v].radius);
   }
@@ -167,30 +167,30 @@ BodyIkReport BodyIkSolver<S>::solve(std::span<Vec3> translations, std::span<Quat
 
   std::array<Vec3, 2> knees{};
   bool legsCut = false;
-  for (int side = 0; side < 2; ++side) {
-    knees[side] = solveLeg(p, side);
+  for (std::size_t side = 0; side < 2; ++side) {
+    knees[side] = solveLeg(p, static_cast<int>(side));
     legsCut |= limitLimb(p, legs_[side]);
   }
   if (legsCut) {  // the continuity limit moved a knee from where the solve put it
     forward(p);
-    for (int side = 0; side < 2; ++side) knees[side] = at(p, legs_[side].mid);
+    for (std::size_t side = 0; side < 2; ++side) knees[side] = at(p, legs_[side].mid);
   }
 
   // Hands held out of the body where the legs now are, never deeper than the input wrist was.
   const auto volumes = bodyVolumes(p, knees[0], knees[1]);
   std::array<std::array<KeepOutVolume, 2>, 2> held{volumes, volumes};
   std::array<bool, 2> armCut{};
-  for (int side = 0; side < 2; ++side) {
+  for (std::size_t side = 0; side < 2; ++side) {
     for (std::size_t v = 0; v < 2; ++v) held[side][v].radius = std::min(volumes[v].radius, p.wristDepth[side][v]);
-    armCut[side] = solveArm(p, side, held[side], true);
+    armCut[side] = solveArm(p, static_cast<int>(side), held[side], true);
   }
   // On a changed input (the expression layer's) the last resort is skipped: pulling a hand out at once
   // against the limit is a visible pop, and the layer's hands drift in and out slowly, so one held a
   // few millimetres deep for a few frames is the lesser artifact.
   if ((armCut[0] || armCut[1]) && p.targets.captured.empty()) {
     forward(p);
-    for (int side = 0; side < 2; ++side)
-      if (armCut[side]) holdHandOut(p, side, held[side]);
+    for (std::size_t side = 0; side < 2; ++side)
+      if (armCut[side]) holdHandOut(p, static_cast<int>(side), held[side]);
   }
 
   std::copy(ctx.input.begin(), ctx.input.end(), ctx.previousInput.begin());
@@ -245,7 +245,7 @@ template <HumanoidSkeleton S>
 void BodyIkSolver<S>::placePelvis(Pass& p) const {
   Vec3 shift = p.targets.pelvis - at(p, pelvis_);
   double highest = shift.y;
-  for (int side = 0; side < 2; ++side) {
+  for (std::size_t side = 0; side < 2; ++side) {
     const Limb& leg = legs_[side];
     const Vec3 hip = at(p, leg.start);
     const double full = glm::length(at(p, leg.mid) - hip) + glm::length(at(p, leg.end) - at(p, leg.mid));
@@ -263,18 +263,20 @@ void BodyIkSolver<S>::placePelvis(Pass& p) const {
   shift.y -= p.ctx.pelvisDrop;
 
   const Vec3 native = frame_.directionFromCanonical(shift) / frame_.metresPerUnit;
-  const int parent = parents_[static_cast<std::size_t>(pelvis_)];
-  p.translations[pelvis_] += parent >= 0 ? glm::conjugate(p.ctx.worldRot[static_cast<std::size_t>(parent)]) * native : native;
+  const auto pelvis = static_cast<std::size_t>(pelvis_);
+  const int parent = parents_[pelvis];
+  p.translations[pelvis] += parent >= 0 ? glm::conjugate(p.ctx.worldRot[static_cast<std::size_t>(parent)]) * native : native;
 }
 
 // 2. Spine to the neck target, from the pelvis' (shifted) world transform.
 template <HumanoidSkeleton S>
 void BodyIkSolver<S>::solveSpine(Pass& p) const {
-  const int parent = parents_[static_cast<std::size_t>(pelvis_)];
+  const auto pelvis = static_cast<std::size_t>(pelvis_);
+  const int parent = parents_[pelvis];
   const Quat parentRot = parent >= 0 ? p.ctx.worldRot[static_cast<std::size_t>(parent)] : Quat(1, 0, 0, 0);
   const Vec3 parentPos = parent >= 0 ? p.ctx.worldPos[static_cast<std::size_t>(parent)] : Vec3(0.0);
-  const Vec3 pelvisPos = parent >= 0 ? parentPos + parentRot * p.translations[pelvis_] : p.translations[pelvis_];
-  const Quat pelvisRot = parentRot * p.rotations[pelvis_];
+  const Vec3 pelvisPos = parent >= 0 ? parentPos + parentRot * p.translations[pelvis] : p.translations[pelvis];
+  const Quat pelvisRot = parentRot * p.rotations[pelvis];
   const JacobianIkReport spine = spine_.solve(p.translations, p.rotations, pelvisPos, pelvisRot, p.targets.neck, p.ctx.spineChange);
   p.report.spineIterations = spine.iterations;
   p.report.spineConverged = spine.converged;
@@ -287,8 +289,9 @@ void BodyIkSolver<S>::setNeckPitch(Pass& p) const {
   if (!(p.targets.neckPitchWeight > 0.0)) return;
   // The pitch is the neck's turn from its rest rotation (in the parent's frame: local = turn * rest).
   const Vec3 axis = glm::normalize(glm::conjugate(parentWorld(p, neck_)) * frame_.directionFromCanonical(p.heading.right));
-  const Quat fromRest = p.rotations[neck_] * glm::conjugate(neckRest_);
-  p.rotations[neck_] = glm::normalize(detail::withTwistAngle(fromRest, axis, p.targets.neckPitch, p.targets.neckPitchWeight) * neckRest_);
+  const auto neck = static_cast<std::size_t>(neck_);
+  const Quat fromRest = p.rotations[neck] * glm::conjugate(neckRest_);
+  p.rotations[neck] = glm::normalize(detail::withTwistAngle(fromRest, axis, p.targets.neckPitch, p.targets.neckPitchWeight) * neckRest_);
 }
 
 // The middle joint's hinge axis (canonical, world) from the input limb: its own bend where it is bent,
@@ -322,8 +325,9 @@ Vec3 BodyIkSolver<S>::hingeAxis(Pass& p, int limbIndex, const Limb& limb) const 
 template <HumanoidSkeleton S>
 Quat BodyIkSolver<S>::applyLimb(Pass& p, const Limb& limb, const TwoBoneIkResult& r) const {
   const Quat startDelta = toNative(r.startDelta), midDelta = toNative(r.midDelta);
-  p.rotations[limb.start] = applyWorldRotationDelta(p.rotations[limb.start], parentWorld(p, limb.start), startDelta);
-  p.rotations[limb.mid] = applyWorldRotationDelta(p.rotations[limb.mid], startDelta * parentWorld(p, limb.mid), midDelta);
+  const auto start = static_cast<std::size_t>(limb.start), mid = static_cast<std::size_t>(limb.mid);
+  p.rotations[start] = applyWorldRotationDelta(p.rotations[start], parentWorld(p, limb.start), startDelta);
+  p.rotations[mid] = applyWorldRotationDelta(p.rotations[mid], startDelta * parentWorld(p, limb.mid), midDelta);
   count(p, r.shortfall > 1e-6 ? r.shortfall : 0.0, r.shortfall);
   return midDelta * startDelta * parentWorld(p, limb.end);
 }
@@ -351,7 +355,7 @@ bool BodyIkSolver<S>::limitTurn(Pass& p, int joint) const {
   const auto j = static_cast<std::size_t>(joint);
   // Most joints turn by less than the margin alone: |dot| >= cos(margin / 2) says so without an acos.
   const Quat& last = ctx.previousOutput[j];
-  const Quat& now = p.rotations[joint];
+  const Quat& now = p.rotations[j];
   if (std::abs(last.w * now.w + last.x * now.x + last.y * now.y + last.z * now.z) >= p.cosHalfMargin) return false;
   const double inputTurn = detail::rotationAngle(ctx.previousInput[j], ctx.input[j]);
   if (detail::rotationAngle(last, now) <= inputTurn + margin) return false;
@@ -359,7 +363,7 @@ bool BodyIkSolver<S>::limitTurn(Pass& p, int joint) const {
   const Quat follow = glm::normalize(last * (glm::conjugate(ctx.previousInput[j]) * ctx.input[j]));
   const double gap = detail::rotationAngle(follow, now);
   if (gap <= margin) return false;
-  p.rotations[joint] = glm::normalize(glm::slerp(follow, now, margin / gap));
+  p.rotations[j] = glm::normalize(glm::slerp(follow, now, margin / gap));
   ++p.report.rateLimited;
   return true;
 }
@@ -375,7 +379,8 @@ bool BodyIkSolver<S>::limitLimb(Pass& p, const Limb& limb) const {
 // orientation. Returns where the knee went.
 template <HumanoidSkeleton S>
 Vec3 BodyIkSolver<S>::solveLeg(Pass& p, int side) const {
-  const Limb& leg = legs_[side];
+  const auto i = static_cast<std::size_t>(side);
+  const Limb& leg = legs_[i];
   const Vec3 hip = at(p, leg.start), knee = at(p, leg.mid), ankle = at(p, leg.end);
   Vec3 hint = p.heading.forward;
   if (leg.toe >= 0) {
@@ -385,14 +390,14 @@ Vec3 BodyIkSolver<S>::solveLeg(Pass& p, int side) const {
   }
   TwoBoneIkInput in;
   in.start = hip, in.mid = knee, in.end = ankle;
-  in.target = p.targets.ankle[side];
+  in.target = p.targets.ankle[i];
   in.pole = knee;
   in.bendHint = hint;
   in.hingeAxis = hingeAxis(p, 2 + side, leg);
-  in.exactReach = p.legExtension[side];
+  in.exactReach = p.legExtension[i];
   const TwoBoneIkResult r = solveTwoBoneIk(in, settings_.legs);
   const Quat ankleParent = applyLimb(p, leg, r);
-  p.rotations[leg.end] = glm::normalize(glm::conjugate(ankleParent) * p.footWorld[side]);
+  p.rotations[static_cast<std::size_t>(leg.end)] = glm::normalize(glm::conjugate(ankleParent) * p.footWorld[i]);
   checkFlexion(p, r, cosLegFold_, hip, knee, ankle);
   return r.mid;
 }
@@ -403,15 +408,16 @@ Vec3 BodyIkSolver<S>::solveLeg(Pass& p, int side) const {
 // turn (when `limit`).
 template <HumanoidSkeleton S>
 bool BodyIkSolver<S>::solveArm(Pass& p, int side, const std::array<KeepOutVolume, 2>& held, bool limit) const {
-  const Limb& arm = arms_[side];
+  const auto i = static_cast<std::size_t>(side);
+  const Limb& arm = arms_[i];
   const Vec3 shoulder = at(p, arm.start), elbow = at(p, arm.mid), wrist = at(p, arm.end);
   const Vec3 outward = p.heading.right * (side == 0 ? -1.0 : 1.0);
-  Vec3 target = p.targets.wrist[side];
+  Vec3 target = p.targets.wrist[i];
   {
     // First out of the region the thighs sweep (it moves slowly), so a hand is not pushed about by each
     // passing thigh, never deeper than the input wrist was; then out of the body as it is this frame.
     std::array<KeepOutVolume, 1> sweep{p.sweep};
-    sweep[0].radius = std::min(p.sweep.radius, p.wristDepth[side][2]);
+    sweep[0].radius = std::min(p.sweep.radius, p.wristDepth[i][2]);
     keepOutOfVolumes(target, sweep, outward);
   }
   target = reachableTarget(shoulder, elbow, wrist, target, settings_.arms);
@@ -421,7 +427,7 @@ bool BodyIkSolver<S>::solveArm(Pass& p, int side, const std::array<KeepOutVolume
   TwoBoneIkInput in;
   in.start = shoulder, in.mid = elbow, in.end = wrist;
   in.target = target;
-  in.pole = p.targets.elbow[side];
+  in.pole = p.targets.elbow[i];
   in.bendHint = outward * 0.5 - p.heading.forward;  // elbows point back and a little out
   in.hingeAxis = hingeAxis(p, side, arm);
   in.weight = std::clamp(p.targets.weight, 0.0, 1.0);
@@ -436,7 +442,7 @@ bool BodyIkSolver<S>::solveArm(Pass& p, int side, const std::array<KeepOutVolume
 // however it got in) and the arm solved to there from its limited pose.
 template <HumanoidSkeleton S>
 void BodyIkSolver<S>::holdHandOut(Pass& p, int side, const std::array<KeepOutVolume, 2>& held) const {
-  const Limb& arm = arms_[side];
+  const Limb& arm = arms_[static_cast<std::size_t>(side)];
   Vec3 wrist = at(p, arm.end);
   bool inside = false;
   for (int round = 0; round < 4; ++round)

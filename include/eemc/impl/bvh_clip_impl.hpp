@@ -23,8 +23,8 @@ inline void BvhClip::poseInto(int f, Pose& pose) const {
         t[axisOf(chans[c])] = jv[c] * metresPerFileUnit;
       }
     }
-    pose.translations[j] = t;
-    pose.rotations[j] = q;
+    pose.translations[static_cast<std::size_t>(j)] = t;
+    pose.rotations[static_cast<std::size_t>(j)] = q;
   }
 }
 
@@ -35,7 +35,7 @@ inline void BvhClip::setFrameFromPose(int f, const Pose& pose) {
     double* jv = v + skeleton.channelOffset(j);
     std::array<int, 3> axes{};
     std::array<int, 3> slots{};
-    int nrot = 0;
+    std::size_t nrot = 0;
     unsigned used = 0;
     for (std::size_t c = 0; c < chans.size(); ++c) {
       if (isRotation(chans[c])) {
@@ -43,17 +43,17 @@ inline void BvhClip::setFrameFromPose(int f, const Pose& pose) {
         used |= 1u << axisOf(chans[c]);
         ++nrot;
       } else {
-        jv[c] = pose.translations[j][axisOf(chans[c])] / metresPerFileUnit;
+        jv[c] = pose.translations[static_cast<std::size_t>(j)][axisOf(chans[c])] / metresPerFileUnit;
       }
     }
     if (nrot == 0) continue;
     // Fewer than three rotation channels: complete the order with the missing axes, which
     // the file cannot store (the projection is then approximate).
-    const int stored = nrot;
+    const std::size_t stored = nrot;
     for (int a = 0; a < 3 && nrot < 3; ++a)
       if (!(used & (1u << a))) axes[nrot++] = a;
-    const auto angles = decomposeEulerDegrees(pose.rotations[j], axes);
-    for (int i = 0; i < stored; ++i) jv[slots[i]] = angles[i];
+    const auto angles = decomposeEulerDegrees(pose.rotations[static_cast<std::size_t>(j)], axes);
+    for (std::size_t i = 0; i < stored; ++i) jv[slots[i]] = angles[i];
   }
 }
 
@@ -63,7 +63,7 @@ inline void BvhClip::setFileUnits(double metresPerUnit) {
     const auto chans = skeleton.channels(j);
     for (std::size_t c = 0; c < chans.size(); ++c)
       if (!isRotation(chans[c]))
-        for (int f = 0; f < frameCount; ++f) frame(f)[skeleton.channelOffset(j) + c] *= factor;
+        for (int f = 0; f < frameCount; ++f) frame(f)[static_cast<std::size_t>(skeleton.channelOffset(j)) + c] *= factor;
   }
   metresPerFileUnit = metresPerUnit;
 }

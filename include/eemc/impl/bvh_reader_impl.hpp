@@ -203,7 +203,8 @@ class BvhParser {
     if (roles) {
       auto chain = [&](Role from, Role to) {
         Vec3 d(0.0);
-        for (int j = roles->joints[index(to)]; j >= 0 && j != roles->joints[index(from)]; j = joints_[j].parent) d += joints_[j].restOffset;
+        for (int j = roles->joints[index(to)]; j >= 0 && j != roles->joints[index(from)]; j = joints_[static_cast<std::size_t>(j)].parent)
+          d += joints_[static_cast<std::size_t>(j)].restOffset;
         return glm::length(d);
       };
       length = 0.5 * (chain(Role::kLeftHip, Role::kLeftKnee) + chain(Role::kLeftKnee, Role::kLeftAnkle) +
@@ -258,29 +259,30 @@ class BvhParser {
     std::vector<int> open{0};
     while (!open.empty()) {
       const int self = open.back();
+      const auto j = static_cast<std::size_t>(self);
       auto tok = lex_.next();
-      if (tok.empty()) return lex_.error("file ends inside joint '" + joints_[self].name + "' (unbalanced braces)");
+      if (tok.empty()) return lex_.error("file ends inside joint '" + joints_[j].name + "' (unbalanced braces)");
       if (tok == "}") {
-        if (!haveOffset_[self]) return lex_.error("joint '" + joints_[self].name + "' has no OFFSET");
+        if (!haveOffset_[j]) return lex_.error("joint '" + joints_[j].name + "' has no OFFSET");
         open.pop_back();
       } else if (iequals(tok, "OFFSET")) {
         Vec3 o;
-        if (auto st = readVec3(o, "OFFSET of '" + joints_[self].name + "'"); !st) return st;
-        joints_[self].restOffset = o;
-        haveOffset_[self] = true;
+        if (auto st = readVec3(o, "OFFSET of '" + joints_[j].name + "'"); !st) return st;
+        joints_[j].restOffset = o;
+        haveOffset_[j] = true;
       } else if (iequals(tok, "CHANNELS")) {
         auto nTok = lex_.next();
         auto n = parseFiniteNumber(nTok);
         if (!n || *n < 0 || *n > 6 || *n != std::floor(*n))
           return lex_.error("CHANNELS count must be 0 to 6, got '" + std::string(nTok.substr(0, 40)) + "'");
-        joints_[self].channels.clear();
+        joints_[j].channels.clear();
         for (int c = 0; c < static_cast<int>(*n); ++c) {
           auto name = lex_.next();
           auto ch = parseChannelName(name);
-          if (!ch) return lex_.error("unknown channel '" + std::string(name.substr(0, 40)) + "' in joint '" + joints_[self].name + "'");
-          for (Channel prev : joints_[self].channels)
-            if (prev == *ch) return lex_.error("channel " + std::string(name) + " listed twice in joint '" + joints_[self].name + "'");
-          joints_[self].channels.push_back(*ch);
+          if (!ch) return lex_.error("unknown channel '" + std::string(name.substr(0, 40)) + "' in joint '" + joints_[j].name + "'");
+          for (Channel prev : joints_[j].channels)
+            if (prev == *ch) return lex_.error("channel " + std::string(name) + " listed twice in joint '" + joints_[j].name + "'");
+          joints_[j].channels.push_back(*ch);
         }
       } else if (iequals(tok, "JOINT")) {
         if (auto st = openJoint(self); !st) return st;
@@ -291,12 +293,12 @@ class BvhParser {
         if (!iequals(lex_.next(), "OFFSET")) return lex_.error("expected OFFSET in End Site");
         Vec3 o;
         if (auto st = readVec3(o, "End Site OFFSET"); !st) return st;
-        joints_[self].endSite = o;
+        joints_[j].endSite = o;
         if (lex_.next() != "}") return lex_.error("expected '}' closing End Site (unbalanced braces)");
       } else if (iequals(tok, "MOTION")) {
-        return lex_.error("MOTION inside joint '" + joints_[self].name + "' (unbalanced braces)");
+        return lex_.error("MOTION inside joint '" + joints_[j].name + "' (unbalanced braces)");
       } else {
-        return lex_.error("unexpected '" + std::string(tok.substr(0, 40)) + "' in joint '" + joints_[self].name + "'");
+        return lex_.error("unexpected '" + std::string(tok.substr(0, 40)) + "' in joint '" + joints_[j].name + "'");
       }
     }
     return {};

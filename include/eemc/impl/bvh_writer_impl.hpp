@@ -29,7 +29,7 @@ inline void appendNumber(std::string& out, double v) {
 inline void writeHierarchy(const BvhClip& clip, const std::vector<std::vector<int>>& children, std::vector<int>& order, std::string& out) {
   const Skeleton& s = clip.skeleton;
   const double inv = 1.0 / clip.metresPerFileUnit;
-  auto indent = [&](std::size_t depth, int extra) { out.append(std::min<std::size_t>(depth, 64) + extra, '\t'); };
+  auto indent = [&](std::size_t depth, std::size_t extra) { out.append(std::min<std::size_t>(depth, 64) + extra, '\t'); };
   std::vector<std::pair<int, std::size_t>> open;  // joint, next child to write
   auto begin = [&](int j) {
     const std::size_t depth = open.size();
@@ -54,8 +54,8 @@ inline void writeHierarchy(const BvhClip& clip, const std::vector<std::vector<in
   begin(0);
   while (!open.empty()) {
     auto& [j, next] = open.back();
-    if (next < children[j].size()) {
-      begin(children[j][next++]);
+    if (next < children[static_cast<std::size_t>(j)].size()) {
+      begin(children[static_cast<std::size_t>(j)][next++]);
       continue;
     }
     const std::size_t depth = open.size() - 1;
@@ -81,8 +81,8 @@ inline void writeHierarchy(const BvhClip& clip, const std::vector<std::vector<in
 
 inline std::string writeBvhString(const BvhClip& clip) {
   const Skeleton& s = clip.skeleton;
-  std::vector<std::vector<int>> children(s.jointCount());
-  for (int j = 1; j < s.jointCount(); ++j) children[s.parent(j)].push_back(j);
+  std::vector<std::vector<int>> children(static_cast<std::size_t>(s.jointCount()));
+  for (int j = 1; j < s.jointCount(); ++j) children[static_cast<std::size_t>(s.parent(j))].push_back(j);
   std::string out = "HIERARCHY\n";
   std::vector<int> order;  // depth-first file order; channel values follow it
   detail::writeHierarchy(clip, children, order, out);
@@ -93,7 +93,7 @@ inline std::string writeBvhString(const BvhClip& clip) {
     const double* v = clip.frame(f);
     bool first = true;
     for (int j : order) {
-      const int off = s.channelOffset(j);
+      const auto off = static_cast<std::size_t>(s.channelOffset(j));
       for (std::size_t c = 0; c < s.channels(j).size(); ++c) {
         if (!first) out += ' ';
         first = false;
@@ -198,7 +198,7 @@ inline Status writeFileAtomically(const std::string& path, std::string_view cont
 
 inline Status writeBvhFile(const std::string& path, const BvhClip& clip) {
   if (clip.skeleton.jointCount() == 0) return makeError(ErrorCode::kInvalidArgument, path + ": clip has no skeleton");
-  if (clip.values.size() != static_cast<std::size_t>(clip.frameCount) * clip.skeleton.channelCount())
+  if (clip.values.size() != static_cast<std::size_t>(clip.frameCount) * static_cast<std::size_t>(clip.skeleton.channelCount()))
     return makeError(ErrorCode::kInvalidArgument, path + ": clip holds " + std::to_string(clip.values.size()) +
                                                       " values, expected frames x channels");
   if (!(clip.frameTime > 0.0)) return makeError(ErrorCode::kInvalidArgument, path + ": frame time must be positive");

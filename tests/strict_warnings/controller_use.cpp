@@ -1,0 +1,66 @@
+// Compiled (not run) by the strict_warnings_* tests with an engine's strict flags and -Werror: the
+// umbrella header, and controllers on the bundled skeleton and on a left-handed Z-up engine rig with its
+// own storage, so every template a game instantiates is compiled too.
+#include <array>
+#include <cstddef>
+#include <memory>
+#include <vector>
+
+#include <eemc/eemc.hpp>
+
+namespace game {
+
+// An engine's skeleton: bones in its own arrays, Z up, centimetres, left-handed.
+struct Rig {
+  struct Bone {
+    int parent;
+    std::array<float, 3> bind;
+  };
+  std::vector<Bone> bones;
+  std::array<int, eemc::kRoleCount> roles{};
+};
+
+}  // namespace game
+
+template <>
+struct eemc::SkeletonTraits<game::Rig> {
+  static int jointCount(const game::Rig& r) { return static_cast<int>(r.bones.size()); }
+  static int parent(const game::Rig& r, int j) { return r.bones[static_cast<std::size_t>(j)].parent; }
+  static Vec3 restOffset(const game::Rig& r, int j) {
+    const auto& b = r.bones[static_cast<std::size_t>(j)].bind;
+    return {b[0], b[1], b[2]};
+  }
+  static Quat restRotation(const game::Rig&, int) { return Quat(1, 0, 0, 0); }
+  static int roleJoint(const game::Rig& r, Role role) { return r.roles[index(role)]; }
+  static Axis upAxis(const game::Rig&) { return Axis::kZ; }
+  static double metresPerUnit(const game::Rig&) { return 0.01; }
+  static Handedness handedness(const game::Rig&) { return Handedness::kLeft; }
+};
+
+template <class S>
+int run(const S& skeleton, std::shared_ptr<const eemc::ModelBundle> models, int frames) {
+  auto ctl = eemc::EmotionController<S>::create(skeleton, std::move(models));
+  if (!ctl) return 1;
+  const int n = eemc::SkeletonTraits<S>::jointCount(skeleton);
+  const eemc::Pose rest = eemc::restPose(skeleton);
+  eemc::Pose out(n);
+  if (!ctl->setTargetPAD(-0.6f, -0.4f, -0.3f)) return 1;
+  for (int f = 0; f < frames; ++f)
+    if (!ctl->update(rest, 1.0 / 60.0, out)) return 1;
+  const eemc::Classification c = ctl->classify();
+  const eemc::TempoSuggestion& tempo = ctl->suggestedTempo();
+  return c.keyframes >= 0 && tempo.playbackRate > 0.0 ? 0 : 1;
+}
+
+int main() {
+  auto loaded = eemc::ModelBundle::load("models/eemc-models.json");
+  if (!loaded) return 1;
+  const auto models = std::make_shared<const eemc::ModelBundle>(std::move(loaded).value());
+  const eemc::BvhClip clip = eemc::makeSampleWalk();
+  game::Rig rig;
+  rig.bones = {{-1, {0, 0, 95}}, {0, {0, 0, 37}}, {1, {0, 0, 20}}, {0, {-10, 0, -5}}, {3, {0, 0, -44}}, {4, {0, 0, -42}},
+               {0, {10, 0, -5}},  {6, {0, 0, -44}}, {7, {0, 0, -42}}, {1, {-18, 0, 18}}, {9, {0, 0, -28}}, {10, {0, 0, -25}},
+               {1, {18, 0, 18}},  {12, {0, 0, -28}}, {13, {0, 0, -25}}};
+  rig.roles = {0, 1, 2, 3, 6, 4, 7, 5, 8, 9, 12, 10, 13, 11, 14};
+  return run(clip.skeleton, models, 30) + run(rig, models, 30);
+}
