@@ -1,5 +1,6 @@
 #pragma once
-// LMA features of whole clips and of skeleton poses, and the features CSV of `eemc features`.
+// LMA features of whole clips and of skeleton poses, and the features CSV: the one format between
+// `eemc features` and the trainer (tools/train reads it; docs/features.md), so they never compute apart.
 #include <cstdio>
 #include <span>
 #include <string>
