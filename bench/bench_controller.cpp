@@ -107,7 +107,7 @@ void BM_ControllerFrame(benchmark::State& state) {
   for (auto _ : state) {
     benchmark::DoNotOptimize(ctl.update(poses[f++ % poses.size()], clip().frameTime, out).ok());
   }
-  state.SetLabel("expression layer + rules + IK + 2x extraction + classification");
+  state.SetLabel("expression layer + rules + IK + 2x extraction + classification of the shown motion");
 }
 BENCHMARK(BM_ControllerFrame)->Unit(benchmark::kMicrosecond);
 
