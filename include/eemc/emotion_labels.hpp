@@ -85,6 +85,20 @@ inline Result<EmotionPreset> findEmotionPreset(std::string_view name) {
   return makeError(ErrorCode::kNotFound, "unknown emotion '" + std::string(name) + "' (presets: " + known + ")");
 }
 
+// Calls visit(style) for each dataset style of a label's comma-separated list ("1-old, 2-elderly").
+template <class Visit>
+void forEachSourceStyle(const EmotionLabel& label, Visit&& visit) {
+  std::string_view list = label.sourceStyles;
+  while (!list.empty()) {
+    const std::size_t comma = list.find(',');
+    std::string_view item = list.substr(0, comma);
+    while (!item.empty() && item.front() == ' ') item.remove_prefix(1);
+    visit(item);
+    if (comma == std::string_view::npos) break;
+    list.remove_prefix(comma + 1);
+  }
+}
+
 // Exact, case-sensitive key lookup ("happy_2"); nullptr when absent.
 inline const EmotionLabel* findEmotionLabel(std::string_view key) {
   for (const auto& label : kEmotionLabels) {

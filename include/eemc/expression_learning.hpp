@@ -157,15 +157,9 @@ inline std::optional<DatasetClipName> parseDatasetClipName(std::string_view stem
 // The label whose source styles list `style` ("1-sad"), if any.
 inline std::optional<std::size_t> labelOfStyle(std::string_view style) {
   for (std::size_t l = 0; l < kLabelCount; ++l) {
-    std::string_view list = kEmotionLabels[l].sourceStyles;
-    while (!list.empty()) {
-      const auto comma = list.find(',');
-      std::string_view item = list.substr(0, comma);
-      while (!item.empty() && item.front() == ' ') item.remove_prefix(1);
-      if (item == style) return l;
-      if (comma == std::string_view::npos) break;
-      list.remove_prefix(comma + 1);
-    }
+    bool found = false;
+    forEachSourceStyle(kEmotionLabels[l], [&](std::string_view item) { found |= item == style; });
+    if (found) return l;
   }
   return std::nullopt;
 }

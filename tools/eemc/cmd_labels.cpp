@@ -28,14 +28,7 @@ static int runLabels(int argc, char** argv) {
     nlohmann::json labels = nlohmann::json::array();
     for (const EmotionLabel& l : kEmotionLabels) {
       nlohmann::json styles = nlohmann::json::array();
-      std::string_view rest = l.sourceStyles;
-      while (!rest.empty()) {
-        const std::size_t comma = rest.find(',');
-        std::string_view s = rest.substr(0, comma);
-        while (!s.empty() && s.front() == ' ') s.remove_prefix(1);
-        styles.push_back(std::string(s));
-        rest = comma == std::string_view::npos ? std::string_view{} : rest.substr(comma + 1);
-      }
+      forEachSourceStyle(l, [&](std::string_view s) { styles.push_back(std::string(s)); });
       labels.push_back({{"key", std::string(l.key)},
                         {"display", std::string(l.display)},
                         {"source_styles", styles},
