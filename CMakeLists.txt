@@ -28,9 +28,9 @@ target_compile_features(eemc INTERFACE cxx_std_20)
 target_include_directories(eemc INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# No glm macros are set for consumers: the headers use only glm's stable API (no GLM_ENABLE_EXPERIMENTAL)
+# and build with the game's own glm settings (GLM_FORCE_INTRINSICS included; a test builds that way).
 target_link_libraries(eemc INTERFACE Eigen3::Eigen glm::glm nlohmann_json::nlohmann_json)
-# glm's quaternion helpers (quat_cast, eulerAngles) sit behind this switch.
-target_compile_definitions(eemc INTERFACE GLM_ENABLE_EXPERIMENTAL GLM_FORCE_CXX17)
 
 # Physics (docs/physics.md): Bullet's btMultiBody humanoid, a separate target because it needs Bullet
 # (Debian: libbullet-dev). Its headers live in include/eemc/physics/ and are not in <eemc/eemc.hpp>.
@@ -121,6 +121,6 @@ if(EEMC_INSTALL)
   install(FILES ${CMAKE_CURRENT_BINARY_DIR}/eemcConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/eemcConfigVersion.cmake
     DESTINATION ${EEMC_CMAKE_DIR})
   # The shipped model bundle, found by consumers through eemc_MODELS_DIR.
-  install(DIRECTORY models/ DESTINATION ${EEMC_MODELS_INSTALL_DIR} FILES_MATCHING PATTERN "*.json" PATTERN "REPORT.md")
+  install(DIRECTORY models/ DESTINATION ${EEMC_MODELS_INSTALL_DIR} FILES_MATCHING PATTERN "*.json" PATTERN "*.pack" PATTERN "REPORT.md")
   install(FILES LICENSE README.md CHANGELOG.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
 endif()

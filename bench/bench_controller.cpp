@@ -1,6 +1,8 @@
 // Synthesis benchmarks: IK, one controller frame, synthesis, and a crowd.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <chrono>
 #include <memory>
 #include <optional>
 #include <string>
@@ -10,6 +12,8 @@
 #include <eemc/emotion_controller.hpp>
 #include <eemc/emotion_labels.hpp>
 #include <eemc/sample_motion.hpp>
+#include <eemc/synthesis_budget.hpp>
+#include <eemc/io/model_bundle_json.hpp>
 
 #include "bench_data.hpp"
 
@@ -17,7 +21,7 @@ namespace {
 
 std::shared_ptr<const eemc::ModelBundle> models() {
   static auto m = [] {
-    auto b = eemc::ModelBundle::load(std::string(EEMC_SOURCE_DIR) + "/models/eemc-models.json");
+    auto b = eemc::loadModelBundle(std::string(EEMC_SOURCE_DIR) + "/models/eemc-models.json");
     return b ? std::make_shared<const eemc::ModelBundle>(std::move(b).value()) : nullptr;
   }();
   return m;
@@ -153,6 +157,58 @@ void BM_Crowd(benchmark::State& state) { runCrowd(state, true); }
 void BM_CrowdSeparate(benchmark::State& state) { runCrowd(state, false); }
 BENCHMARK(BM_Crowd)->Arg(1000)->Arg(100)->Arg(10)->Unit(benchmark::kMillisecond)->Iterations(20);
 BENCHMARK(BM_CrowdSeparate)->Arg(1000)->Unit(benchmark::kMillisecond)->Iterations(20);
+
+// A crowd of siblings showing Sad, all given a new target (Happy, then Sad again, ...) in one frame;
+// one iteration is that frame and the 40 after it. Reported: the steady frame before the switch (median
+// of 10), the slowest frame after it, and their ratio. Arg 1: the crowd's synthesis budget in stages per
+// frame (0: none, each character runs a stage per frame).
+void BM_CrowdSwitch(benchmark::State& state) {
+  if (!models()) { state.SkipWithError("models/eemc-models.json not loadable"); return; }
+  using Clock = std::chrono::steady_clock;
+  const int n = static_cast<int>(state.range(0));
+  const int stages = static_cast<int>(state.range(1));
+  eemc::SynthesisBudget budget(std::max(1, stages));
+  eemc::ControllerSettings settings;
+  if (stages > 0) settings.synthesisBudget = &budget;
+  auto prototype = eemc::EmotionController<eemc::Skeleton>::create(clip().skeleton, models(), settings).value();
+  std::vector<eemc::EmotionController<eemc::Skeleton>> crowd;
+  crowd.reserve(n);
+  for (int i = 0; i < n; ++i) {
+    crowd.push_back(editedController(60 + i % 30, &prototype));
+    (void)crowd.back().finishSynthesis();  // the warm-up's own request, whatever the budget left of it
+    crowd.back().completeTransition();
+  }
+  const std::vector<eemc::Pose> poses = posesOf(clip());
+  eemc::Pose out(clip().skeleton.jointCount());
+  std::size_t f = 100;
+  auto frame = [&] {
+    const auto t0 = Clock::now();
+    budget.newFrame();
+    const eemc::Pose& in = poses[f++ % poses.size()];
+    for (auto& c : crowd) benchmark::DoNotOptimize(c.update(in, clip().frameTime, out).ok());
+    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  };
+  const eemc::Pad targets[2] = {eemc::findEmotionPreset("Happy")->pad, eemc::findEmotionPreset("Sad")->pad};
+  double steady = 0.0, worst = 0.0;
+  int switches = 0, waiting = 0;
+  for (auto _ : state) {
+    std::vector<double> before;
+    for (int k = 0; k < 10; ++k) before.push_back(frame());
+    std::nth_element(before.begin(), before.begin() + 5, before.end());
+    steady = std::max(steady, before[5]);
+    for (auto& c : crowd) (void)c.setTargetPAD(targets[switches % 2]);
+    ++switches;
+    for (int k = 0; k < 41; ++k) worst = std::max(worst, frame());
+    waiting = 0;
+    for (const auto& c : crowd) waiting += c.synthesisStatus() == eemc::SynthesisStatus::kInProgress ? 1 : 0;
+  }
+  state.counters["steady_ms"] = steady;
+  state.counters["worst_ms"] = worst;
+  state.counters["worst_over_steady"] = worst / steady;
+  state.counters["waiting_after_41"] = waiting;
+  state.SetLabel(stages > 0 ? std::to_string(stages) + " synthesis stages per frame" : "no synthesis budget");
+}
+BENCHMARK(BM_CrowdSwitch)->Args({1000, 0})->Args({1000, 300})->Unit(benchmark::kMillisecond)->Iterations(2);
 
 // The same on captured motion: a neutral dataset walk (../shared, or $EEMC_DATA), edited toward the
 // six test emotions.

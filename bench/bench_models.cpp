@@ -8,6 +8,10 @@
 
 #include <eemc/gradient_boosted_forest.hpp>
 #include <eemc/mlp.hpp>
+#include <eemc/io/gradient_boosted_forest_json.hpp>
+#include <eemc/io/mlp_json.hpp>
+#include <eemc/io/model_bundle_json.hpp>
+#include <eemc/io/model_pack.hpp>
 
 #include "models_bench_model.hpp"
 
@@ -15,7 +19,7 @@ namespace {
 
 const eemc::GradientBoostedForest* benchForest() {
   static const auto forest = [] {
-    auto f = eemc::GradientBoostedForest::loadFile(eemc_bench::synthModelPath());
+    auto f = eemc::loadGradientBoostedForest(eemc_bench::synthModelPath());
     if (!f) {
       std::fprintf(stderr, "%s\n", f.error().message.c_str());
       return eemc::GradientBoostedForest();
@@ -54,7 +58,7 @@ BENCHMARK(BM_GbtPredictBatch_eemc)->Unit(benchmark::kMicrosecond);
 
 void BM_MlpPredict_eemc(benchmark::State& state) {
   // The generator decoder's shape (docs/method.md) 5 -> 10 -> 15 -> 20 -> 25 (ReLU / linear), from the parity fixtures.
-  auto mlp = eemc::Mlp::loadFile(std::string(EEMC_SOURCE_DIR) + "/tests/data/models/mlp/mixed_numpy.json");
+  auto mlp = eemc::loadMlp(std::string(EEMC_SOURCE_DIR) + "/tests/data/models/mlp/mixed_numpy.json");
   if (!mlp) return state.SkipWithError(mlp.error().message.c_str());
   auto ws = mlp->makeWorkspace();
   std::vector<double> in = {0.1, -0.2, 0.3, 0.05, -0.4}, out(mlp->outputSize());
@@ -71,10 +75,32 @@ BENCHMARK(BM_MlpPredict_eemc);
 void BM_GbtLoad_eemc(benchmark::State& state) {
   const std::string& path = eemc_bench::synthModelPath();
   for (auto _ : state) {
-    auto f = eemc::GradientBoostedForest::loadFile(path);
+    auto f = eemc::loadGradientBoostedForest(path);
     benchmark::DoNotOptimize(f.ok());
   }
 }
 BENCHMARK(BM_GbtLoad_eemc)->Unit(benchmark::kMillisecond);
+
+// The shipped bundle, as a game loads it: the JSON manifest and its 33 forest dumps, or the binary pack
+// (`eemc pack`), from the file each time (the page cache keeps the reads off the disk).
+void BM_BundleLoadJson(benchmark::State& state) {
+  const std::string path = std::string(EEMC_SOURCE_DIR) + "/models/eemc-models.json";
+  for (auto _ : state) {
+    auto b = eemc::loadModelBundle(path);
+    if (!b) return state.SkipWithError(b.error().message.c_str());
+    benchmark::DoNotOptimize(b->classifierContextWindows());
+  }
+}
+BENCHMARK(BM_BundleLoadJson)->Unit(benchmark::kMillisecond)->Iterations(5);
+
+void BM_BundleLoadPack(benchmark::State& state) {
+  const std::string path = std::string(EEMC_SOURCE_DIR) + "/models/eemc-models.pack";
+  for (auto _ : state) {
+    auto b = eemc::loadModelPack(path);
+    if (!b) return state.SkipWithError(b.error().message.c_str());
+    benchmark::DoNotOptimize(b->classifierContextWindows());
+  }
+}
+BENCHMARK(BM_BundleLoadPack)->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -7,12 +7,13 @@
 
 #include <eemc/physics/physics_simulation.hpp>
 #include <eemc/sample_motion.hpp>
+#include <eemc/io/model_bundle_json.hpp>
 
 namespace {
 
 std::shared_ptr<const eemc::ModelBundle> physicsModels() {
   static auto m = [] {
-    auto b = eemc::ModelBundle::load(std::string(EEMC_SOURCE_DIR) + "/models/eemc-models.json");
+    auto b = eemc::loadModelBundle(std::string(EEMC_SOURCE_DIR) + "/models/eemc-models.json");
     return b ? std::make_shared<const eemc::ModelBundle>(std::move(b).value()) : nullptr;
   }();
   return m;

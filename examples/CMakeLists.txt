@@ -3,7 +3,7 @@ add_executable(eemc-example-restyle restyle/main.cpp)
 target_link_libraries(eemc-example-restyle PRIVATE eemc::eemc eemc_dev_flags eemc_data_dir)
 target_compile_definitions(eemc-example-restyle PRIVATE EEMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-add_executable(eemc-example-engine-loop engine_loop/main.cpp)
+add_executable(eemc-example-engine-loop engine_loop/main.cpp engine_loop/controllers.cpp)
 target_link_libraries(eemc-example-engine-loop PRIVATE eemc::eemc eemc_dev_flags eemc_data_dir)
 target_compile_definitions(eemc-example-engine-loop PRIVATE EEMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

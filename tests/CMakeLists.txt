@@ -37,7 +37,8 @@ file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 
 # The ThreadSanitizer pass needs only the [threads] tests: a small binary of the files that hold
 # them builds in a fraction of the time of eemc-tests (not built by default).
-add_executable(eemc-tests-threads EXCLUDE_FROM_ALL main.cpp test_model_threads.cpp test_emotion_controller.cpp test_alloc_counter.cpp)
+add_executable(eemc-tests-threads EXCLUDE_FROM_ALL main.cpp test_model_threads.cpp test_emotion_controller.cpp test_alloc_counter.cpp
+               test_synthesis_budget.cpp)
 target_link_libraries(eemc-tests-threads PRIVATE eemc::eemc Catch2::Catch2 eemc_dev_flags eemc_data_dir)
 target_include_directories(eemc-tests-threads PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(eemc-tests-threads PRIVATE -UNDEBUG "SHELL:-include ${CMAKE_CURRENT_SOURCE_DIR}/support/eigen_test_config.hpp")
@@ -57,13 +58,20 @@ endforeach()
 # Tests mirror headers: each public header has a test file of its name that includes it.
 add_test(NAME every_header_has_a_test COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_header_tests.cmake)
 
+# What a game's per-frame code includes compiles no JSON parser and no Eigen (docs/engine-integration.md).
+add_test(NAME controller_headers_are_light
+  COMMAND ${CMAKE_COMMAND} -DCOMPILER=${CMAKE_CXX_COMPILER} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/light_headers -P ${CMAKE_CURRENT_SOURCE_DIR}/check_light_headers.cmake)
+
 # Each public header must compile on its own: one generated translation unit per header.
-file(GLOB EEMC_PUBLIC_HEADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/include/eemc/*.hpp)
+file(GLOB EEMC_PUBLIC_HEADERS CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR}/include
+     ${PROJECT_SOURCE_DIR}/include/eemc/*.hpp ${PROJECT_SOURCE_DIR}/include/eemc/io/*.hpp)
 set(EEMC_HEADER_TUS "")
 foreach(header ${EEMC_PUBLIC_HEADERS})
-  get_filename_component(name ${header} NAME_WE)
+  string(REGEX REPLACE "^eemc/(.*)\\.hpp$" "\\1" name ${header})
+  string(REPLACE "/" "_" name ${name})
   set(tu ${CMAKE_CURRENT_BINARY_DIR}/header_alone/${name}.cpp)
-  file(CONFIGURE OUTPUT ${tu} CONTENT "#include <eemc/${name}.hpp>\n#include <eemc/${name}.hpp>\n")
+  file(CONFIGURE OUTPUT ${tu} CONTENT "#include <${header}>\n#include <${header}>\n")
   list(APPEND EEMC_HEADER_TUS ${tu})
 endforeach()
 add_library(eemc-header-alone OBJECT ${EEMC_HEADER_TUS})
@@ -103,12 +111,37 @@ foreach(compiler GXX CLANGXX)
   if(EEMC_STRICT_${compiler})
     add_test(NAME strict_warnings_${name}
       COMMAND ${EEMC_STRICT_${compiler}} ${EEMC_STRICT_FLAGS} -I${PROJECT_SOURCE_DIR}/include -I${CMAKE_CURRENT_SOURCE_DIR}
-              -isystem ${EEMC_STRICT_EIGEN} -DGLM_ENABLE_EXPERIMENTAL -DGLM_FORCE_CXX17
+              -isystem ${EEMC_STRICT_EIGEN}
               ${CMAKE_CURRENT_SOURCE_DIR}/strict_warnings/controller_use.cpp)
   elseif(DEFINED ENV{CI})
     add_test(NAME strict_warnings_${name}_compiler_missing COMMAND ${CMAKE_COMMAND} -E false)
   endif()
 endforeach()
+
+# Toolchains an engine may use: Clang with libc++ (no floating-point from_chars in libc++ 14), and glm's
+# SIMD types (GLM_FORCE_INTRINSICS). Each builds and runs tests/portability/portable_use.cpp.
+set(EEMC_LIBCXX_WORKS OFF)
+if(EEMC_STRICT_CLANGXX)
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/libcxx_probe.cpp "#include <vector>\nint main() { return static_cast<int>(std::vector<int>{}.size()); }\n")
+  execute_process(COMMAND ${EEMC_STRICT_CLANGXX} -stdlib=libc++ ${CMAKE_CURRENT_BINARY_DIR}/libcxx_probe.cpp -o ${CMAKE_CURRENT_BINARY_DIR}/libcxx_probe
+                  RESULT_VARIABLE probe OUTPUT_QUIET ERROR_QUIET)
+  if(probe EQUAL 0)
+    set(EEMC_LIBCXX_WORKS ON)
+  endif()
+endif()
+if(EEMC_LIBCXX_WORKS)
+  add_test(NAME portable_build_libcxx
+    COMMAND ${CMAKE_COMMAND} -DCOMPILER=${EEMC_STRICT_CLANGXX} "-DFLAGS=-stdlib=libc++" -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+            -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/portable_libcxx -P ${CMAKE_CURRENT_SOURCE_DIR}/portability/run_portable_build.cmake)
+  set_tests_properties(portable_build_libcxx PROPERTIES TIMEOUT 600)
+elseif(DEFINED ENV{CI})
+  # clang++ with libc++ (Debian: clang libc++-dev libc++abi-dev) is part of the suite: missing is a failure.
+  add_test(NAME portable_build_libcxx_toolchain_missing COMMAND ${CMAKE_COMMAND} -E false)
+endif()
+add_test(NAME portable_build_glm_intrinsics
+  COMMAND ${CMAKE_COMMAND} -DCOMPILER=${CMAKE_CXX_COMPILER} "-DFLAGS=-DGLM_FORCE_INTRINSICS" -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/portable_glm_simd -P ${CMAKE_CURRENT_SOURCE_DIR}/portability/run_portable_build.cmake)
+set_tests_properties(portable_build_glm_intrinsics PROPERTIES TIMEOUT 600)
 
 # A consumer project builds against the package both ways: installed (find_package) and add_subdirectory.
 add_test(NAME package_consumer

@@ -1,7 +1,9 @@
 # Every public header has a test named after it: include/eemc/X.hpp -> tests/test_X.cpp,
-# include/eemc/physics/X.hpp -> tests/test_physics_X.cpp (or test_X.cpp), and that test includes it.
+# include/eemc/physics/X.hpp -> tests/test_physics_X.cpp (or test_X.cpp), include/eemc/io/X.hpp ->
+# tests/test_io_X.cpp, and that test includes it.
 # Run as: cmake -DSOURCE_DIR=<repo> -P check_header_tests.cmake
-file(GLOB headers RELATIVE ${SOURCE_DIR}/include ${SOURCE_DIR}/include/eemc/*.hpp ${SOURCE_DIR}/include/eemc/physics/*.hpp)
+file(GLOB headers RELATIVE ${SOURCE_DIR}/include ${SOURCE_DIR}/include/eemc/*.hpp ${SOURCE_DIR}/include/eemc/physics/*.hpp
+     ${SOURCE_DIR}/include/eemc/io/*.hpp)
 set(missing "")
 foreach(header ${headers})
   get_filename_component(name ${header} NAME_WE)
@@ -9,6 +11,8 @@ foreach(header ${headers})
   set(candidates ${SOURCE_DIR}/tests/test_${name}.cpp)
   if(dir STREQUAL "eemc/physics")
     list(PREPEND candidates ${SOURCE_DIR}/tests/test_physics_${name}.cpp)
+  elseif(dir STREQUAL "eemc/io")
+    set(candidates ${SOURCE_DIR}/tests/test_io_${name}.cpp)
   endif()
   set(found "")
   foreach(candidate ${candidates})

@@ -5,13 +5,14 @@
 #include <nlohmann/json.hpp>
 
 #include <eemc/model_bundle.hpp>
+#include <eemc/io/model_bundle_json.hpp>
 
 #include "support/shared_data.hpp"
 
 using eemc::test::runCommand;
 
 TEST_CASE("Shipped bundle loads with its generator and context classifier", "[classify][bundle]") {
-  auto b = eemc::ModelBundle::load(std::string(EEMC_SOURCE_DIR) + "/models/eemc-models.json");
+  auto b = eemc::loadModelBundle(std::string(EEMC_SOURCE_DIR) + "/models/eemc-models.json");
   INFO((b.ok() ? std::string() : b.error().message));
   REQUIRE(b.ok());
   CHECK(b->hasGenerator());

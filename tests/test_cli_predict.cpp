@@ -10,6 +10,7 @@
 
 #include <eemc/gradient_boosted_forest.hpp>
 #include <eemc/mlp.hpp>
+#include <eemc/io/gradient_boosted_forest_json.hpp>
 #include <nlohmann/json.hpp>
 
 #include "support/models_test_util.hpp"
@@ -91,7 +92,7 @@ TEST_CASE("cli predict: MLP rows, comma-separated outputs, header skipped", "[cl
 }
 
 TEST_CASE("cli predict: empty fields and nan are missing values", "[cli][gbt]") {
-  auto forest = eemc::GradientBoostedForest::loadFile(modelData("gbt/d12_t8_missing.json"));
+  auto forest = eemc::loadGradientBoostedForest(modelData("gbt/d12_t8_missing.json"));
   REQUIRE(forest.ok());
   const float nan = std::numeric_limits<float>::quiet_NaN();
   const std::vector<std::vector<float>> rows = {

@@ -6,6 +6,7 @@
 
 #include <eemc/feature_context.hpp>
 #include <eemc/model_bundle.hpp>
+#include <eemc/io/model_bundle_json.hpp>
 
 #include "support/shared_data.hpp"
 
@@ -42,7 +43,7 @@ TEST_CASE("Model bundle: classifier_context is validated against the forests", "
     nlohmann::json m = manifest;
     m["classifier_context"] = context;
     std::ofstream(dir / "eemc-models.json") << m.dump();
-    return ModelBundle::load(dir / "eemc-models.json");
+    return eemc::loadModelBundle(dir / "eemc-models.json");
   };
   // The fixture's forests read the 25 features only: a context bundle needs 50 inputs.
   auto wide = loadWith({{"windows", 10}});
@@ -57,7 +58,7 @@ TEST_CASE("Model bundle: classifier_context is validated against the forests", "
   CHECK_THAT(text.error().message, Catch::Contains("classifier_context.windows"));
   // Without the key the same bundle loads and has no context.
   std::ofstream(dir / "eemc-models.json") << manifest.dump();
-  auto plain = ModelBundle::load(dir / "eemc-models.json");
+  auto plain = eemc::loadModelBundle(dir / "eemc-models.json");
   REQUIRE(plain.ok());
   CHECK(plain->classifierContextWindows() == 0);
 }

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include <eemc/gradient_boosted_forest.hpp>
+#include <eemc/io/gradient_boosted_forest_json.hpp>
 
 #include "support/models_test_util.hpp"
 
@@ -42,7 +43,7 @@ std::vector<float> expectedColumn(const std::string& name) {
 }
 
 GradientBoostedForest loadForest(const std::string& file) {
-  auto f = GradientBoostedForest::loadFile(modelData("gbt/" + file));
+  auto f = eemc::loadGradientBoostedForest(modelData("gbt/" + file));
   INFO((f.ok() ? std::string() : f.error().message));
   REQUIRE(f.ok());
   return std::move(f).value();
@@ -143,7 +144,7 @@ TEST_CASE("gbt semantics: x < threshold goes left, NaN follows default_left", "[
       "split_indices":[1,0,0],"split_conditions":[0.5,10,20],"default_left":[)" + std::to_string(defaultLeft) +
            R"(,0,0],"split_type":[0,0,0]}]}}},"version":[1,7,4]})";
   };
-  auto right = GradientBoostedForest::parse(make(0, "0"), "t.json");
+  auto right = eemc::parseGradientBoostedForest(make(0, "0"), "t.json");
   REQUIRE(right.ok());
   const float nan = std::numeric_limits<float>::quiet_NaN();
   const float below = std::nextafter(0.5f, 0.0f);
@@ -152,7 +153,7 @@ TEST_CASE("gbt semantics: x < threshold goes left, NaN follows default_left", "[
   CHECK(right->predict(std::vector<float>{0.0f, nan}) == 20.0f);
   CHECK(right->predict(std::vector<float>{0.0f, -std::numeric_limits<float>::infinity()}) == 10.0f);
   CHECK(right->predict(std::vector<float>{0.0f, std::numeric_limits<float>::infinity()}) == 20.0f);
-  auto left = GradientBoostedForest::parse(make(1, "[1.5E0]"), "t.json");
+  auto left = eemc::parseGradientBoostedForest(make(1, "[1.5E0]"), "t.json");
   REQUIRE(left.ok());
   CHECK(left->predict(std::vector<float>{0.0f, nan}) == 11.5f);
   CHECK(left->predict(std::vector<float>{nan, 0.75f}) == 21.5f);  // NaN in an unused feature is harmless
@@ -176,7 +177,7 @@ TEST_CASE("gbt: XGBoost's float accumulation order matters on real models", "[gb
     m["tree_info"] = nlohmann::json::array({0});
     m["gbtree_model_param"]["num_trees"] = "1";
     one["learner"]["learner_model_param"]["base_score"] = "0";
-    auto f = GradientBoostedForest::parse(one.dump(), "one-tree");
+    auto f = eemc::parseGradientBoostedForest(one.dump(), "one-tree");
     REQUIRE(f.ok());
     single.push_back(std::move(f).value());
   }

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include <eemc/mlp.hpp>
+#include <eemc/io/mlp_json.hpp>
 
 #include "support/models_test_util.hpp"
 
@@ -13,8 +14,8 @@ using eemc::Mlp;
 using eemc_test::modelData;
 
 namespace {
-Mlp loadMlp(const std::string& name) {
-  auto m = Mlp::loadFile(modelData("mlp/" + name + ".json"));
+Mlp fixtureMlp(const std::string& name) {
+  auto m = eemc::loadMlp(modelData("mlp/" + name + ".json"));
   INFO((m.ok() ? std::string() : m.error().message));
   REQUIRE(m.ok());
   return std::move(m).value();
@@ -31,7 +32,7 @@ TEST_CASE("mlp fixtures match the trainer's own predictions", "[mlp][parity]") {
   };
   for (const auto& c : cases) {
     SECTION(c.name) {
-      const Mlp mlp = loadMlp(c.name);
+      const Mlp mlp = fixtureMlp(c.name);
       CHECK(mlp.inputSize() == c.in);
       CHECK(mlp.outputSize() == c.out);
       CHECK(mlp.hasInputStandardiser() == c.scaled);
@@ -60,7 +61,7 @@ TEST_CASE("mlp fixtures match the trainer's own predictions", "[mlp][parity]") {
 }
 
 TEST_CASE("mlp float overload agrees with the double one", "[mlp]") {
-  const Mlp mlp = loadMlp("tanh_scaled");
+  const Mlp mlp = fixtureMlp("tanh_scaled");
   auto ws = mlp.makeWorkspace();
   const std::vector<float> inF = {1.5f, -2.25f, 7.0f, 0.125f};
   const std::vector<double> inD(inF.begin(), inF.end());
@@ -78,7 +79,7 @@ TEST_CASE("mlp evaluates a hand-written network exactly", "[mlp]") {
     "layers":[{"weights":[[1,0],[0,-1],[1,1]],"bias":[0,0.5,-10],"activation":"relu"},
               {"weights":[[1,1,1]],"bias":[0],"activation":"sigmoid"}],
     "output_destandardiser":{"mean":[3],"std":[10]}})";
-  auto mlp = Mlp::parse(text, "hand.json");
+  auto mlp = eemc::parseMlp(text, "hand.json");
   REQUIRE(mlp.ok());
   auto ws = mlp->makeWorkspace();
   std::vector<double> out(1);
@@ -88,7 +89,7 @@ TEST_CASE("mlp evaluates a hand-written network exactly", "[mlp]") {
 }
 
 TEST_CASE("mlp rejects wrong sizes and foreign workspaces at predict time", "[mlp]") {
-  const Mlp mlp = loadMlp("decoder_relu");
+  const Mlp mlp = fixtureMlp("decoder_relu");
   auto ws = mlp.makeWorkspace();
   std::vector<double> in(4), out(25);
   auto s = mlp.predict(in, out, ws);
@@ -105,7 +106,7 @@ TEST_CASE("mlp: an overflowing layer is an error, even when a saturating activat
   // 1e308 * 5 overflows; tanh(inf) would be a finite 1 and the answer a confident, meaningless value.
   const char* text = R"({"format":"eemc-mlp","format_version":1,"input_size":1,
     "layers":[{"weights":[[1e308]],"bias":[0],"activation":"tanh"},{"weights":[[1]],"bias":[0],"activation":"identity"}]})";
-  auto mlp = Mlp::parse(text, "huge.json");
+  auto mlp = eemc::parseMlp(text, "huge.json");
   REQUIRE(mlp.ok());
   auto ws = mlp->makeWorkspace();
   std::vector<double> out(1);

@@ -8,6 +8,9 @@
 #include <eemc/gradient_boosted_forest.hpp>
 #include <eemc/mlp.hpp>
 #include <eemc/model_bundle.hpp>
+#include <eemc/io/gradient_boosted_forest_json.hpp>
+#include <eemc/io/mlp_json.hpp>
+#include <eemc/io/model_bundle_json.hpp>
 
 #include "support/models_test_util.hpp"
 #include "support/no_allocation_scope.hpp"
@@ -20,9 +23,9 @@ TEST_CASE("no allocation in predict paths", "[noalloc][gbt][mlp][bundle]") {
     WARN("allocation counting is unavailable in sanitizer builds");
     return;
   }
-  auto forest = GradientBoostedForest::loadFile(modelData("gbt/d12_t8_missing.json"));
-  auto mlp = Mlp::loadFile(modelData("mlp/tanh_scaled.json"));
-  auto bundle = ModelBundle::load(modelData("bundle/eemc-models.json"));
+  auto forest = eemc::loadGradientBoostedForest(modelData("gbt/d12_t8_missing.json"));
+  auto mlp = eemc::loadMlp(modelData("mlp/tanh_scaled.json"));
+  auto bundle = eemc::loadModelBundle(modelData("bundle/eemc-models.json"));
   REQUIRE(forest.ok());
   REQUIRE(mlp.ok());
   REQUIRE(bundle.ok());

@@ -9,6 +9,9 @@
 #include <eemc/gradient_boosted_forest.hpp>
 #include <eemc/mlp.hpp>
 #include <eemc/model_bundle.hpp>
+#include <eemc/io/gradient_boosted_forest_json.hpp>
+#include <eemc/io/mlp_json.hpp>
+#include <eemc/io/model_bundle_json.hpp>
 
 #include "support/models_test_util.hpp"
 
@@ -30,7 +33,7 @@ std::size_t runThreads(Fn fn) {
 }  // namespace
 
 TEST_CASE("threads: one forest evaluated from many threads", "[threads][gbt]") {
-  auto forest = GradientBoostedForest::loadFile(modelData("gbt/d6_t30_base.json"));
+  auto forest = eemc::loadGradientBoostedForest(modelData("gbt/d6_t30_base.json"));
   REQUIRE(forest.ok());
   std::vector<std::vector<float>> rows;
   for (const auto& r : eemc_test::readCsv(modelData("gbt/rows.csv")).rows) rows.push_back(eemc_test::toFloats(r));
@@ -58,7 +61,7 @@ TEST_CASE("threads: one forest evaluated from many threads", "[threads][gbt]") {
 }
 
 TEST_CASE("threads: one MLP, one workspace per thread", "[threads][mlp]") {
-  auto mlp = Mlp::loadFile(modelData("mlp/decoder_relu.json"));
+  auto mlp = eemc::loadMlp(modelData("mlp/decoder_relu.json"));
   REQUIRE(mlp.ok());
   const auto inputs = eemc_test::readCsv(modelData("mlp/decoder_relu.inputs.csv")).rows;
   std::vector<std::vector<double>> single;
@@ -85,7 +88,7 @@ TEST_CASE("threads: one MLP, one workspace per thread", "[threads][mlp]") {
 }
 
 TEST_CASE("threads: one bundle classifying and generating from many threads", "[threads][bundle]") {
-  auto bundle = ModelBundle::load(modelData("bundle/eemc-models.json"));
+  auto bundle = eemc::loadModelBundle(modelData("bundle/eemc-models.json"));
   REQUIRE(bundle.ok());
   const auto raw = eemc_test::readCsv(modelData("bundle/classify_inputs.csv")).rows;
   std::vector<LmaFeatureVector> rows(raw.size());

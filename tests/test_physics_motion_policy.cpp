@@ -7,6 +7,7 @@
 #include <eemc/bvh.hpp>
 #include <eemc/physics/motion_policy.hpp>
 #include <eemc/physics/physics_simulation.hpp>
+#include <eemc/io/mlp_json.hpp>
 
 #include "support/constant_mlp.hpp"
 #include "support/shared_data.hpp"
@@ -26,7 +27,7 @@ TEST_CASE("Physics: the MLP residual policy adds its outputs to the reference jo
   std::vector<double> bias(kActionSize, 0.0);
   bias[9] = 0.3;   // left knee (action index 9: chest 0-2, neck 3-5, l hip 6-8, l knee 9)
   bias[0] = 0.1;   // chest, x of its exp map
-  auto mlp = Mlp::parse(constantMlp(kObservationSize, kActionSize, bias), "fixture");
+  auto mlp = eemc::parseMlp(constantMlp(kObservationSize, kActionSize, bias), "fixture");
   REQUIRE(mlp.ok());
   auto policy = MlpResidualPolicy::create(std::move(mlp).value(), H);
   REQUIRE(policy.ok());
@@ -44,7 +45,7 @@ TEST_CASE("Physics: the MLP residual policy adds its outputs to the reference jo
   CHECK(r.y == Approx(0.0).margin(1e-5));
   CHECK(tt.hingeAngle[7] == Approx(tr.hingeAngle[7]).margin(1e-9));  // right knee untouched
   // Zero output: the MLP policy reproduces reference tracking exactly.
-  auto zero = Mlp::parse(constantMlp(kObservationSize, kActionSize, std::vector<double>(kActionSize, 0.0)), "zero");
+  auto zero = eemc::parseMlp(constantMlp(kObservationSize, kActionSize, std::vector<double>(kActionSize, 0.0)), "zero");
   auto p0 = MlpResidualPolicy::create(std::move(zero).value(), H);
   Pose t0(reference.jointCount());
   REQUIRE((*p0)->act(pc, t0).ok());
@@ -58,7 +59,7 @@ TEST_CASE("Physics: MLP policies of the wrong shape are refused with the expecte
   auto ref = LoopedReference::create(clip);
   auto h = PhysicsHumanoid::create(clip.skeleton, ref->clipPoses());
   REQUIRE(h.ok());
-  auto bad = Mlp::parse(constantMlp(10, kActionSize, std::vector<double>(kActionSize, 0.0)), "bad.json");
+  auto bad = eemc::parseMlp(constantMlp(10, kActionSize, std::vector<double>(kActionSize, 0.0)), "bad.json");
   REQUIRE(bad.ok());
   auto p = MlpResidualPolicy::create(std::move(bad).value(), **h, "bad.json");
   REQUIRE_FALSE(p.ok());

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include <eemc/model_bundle.hpp>
+#include <eemc/io/model_bundle_json.hpp>
 
 #include "support/shared_data.hpp"
 
@@ -41,7 +42,7 @@ TEST_CASE("Training pipeline --quick: Python and C++ agree, classify works", "[t
   INFO(run.output);
   REQUIRE(run.status == 0);
 
-  auto bundle = ModelBundle::load(out + "/eemc-models.json");
+  auto bundle = eemc::loadModelBundle(out + "/eemc-models.json");
   REQUIRE(bundle.ok());
   REQUIRE(bundle->hasGenerator());
   REQUIRE(bundle->hasDirectForests());

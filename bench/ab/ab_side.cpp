@@ -13,6 +13,7 @@
 #include <eemc/emotion_controller.hpp>
 #include <eemc/emotion_labels.hpp>
 #include <eemc/sample_motion.hpp>
+#include <eemc/io/model_bundle_json.hpp>
 
 #define AB_CAT2(a, b) a##b
 #define AB_CAT(a, b) AB_CAT2(a, b)
@@ -64,7 +65,7 @@ EmotionController<Skeleton> prepared(const Workload& w, const std::shared_ptr<co
 // Returns an error message, or empty on success.
 std::string AB_FN(Setup)(const std::string& modelsPath, const std::string& capturedPath) {
   Side& s = side();
-  auto bundle = ModelBundle::load(modelsPath);
+  auto bundle = eemc::loadModelBundle(modelsPath);
   if (!bundle) return bundle.error().message;
   s.models = std::make_shared<const ModelBundle>(std::move(bundle).value());
   auto clip = readBvhFile(capturedPath);

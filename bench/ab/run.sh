@@ -23,7 +23,7 @@ read -r -a extraA <<<"${AB_FLAGS_A:-}"
 read -r -a extraB <<<"${AB_FLAGS_B:-}"
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
-flags=(-std=c++20 -O3 -DNDEBUG -DGLM_ENABLE_EXPERIMENTAL -DGLM_FORCE_CXX17 -I/usr/include/eigen3
+flags=(-std=c++20 -O3 -DNDEBUG -I/usr/include/eigen3
        -fPIC -shared -fvisibility=hidden -fvisibility-inlines-hidden -Wl,-Bsymbolic)
 "$cxxA" "${flags[@]}" "${extraA[@]}" -I"$a" -Deemc=eemcA -DAB_SIDE=abA "$here/ab_side.cpp" -o "$out/libabA.so" & pa=$!
 "$cxxB" "${flags[@]}" "${extraB[@]}" -I"$b" -Deemc=eemcB -DAB_SIDE=abB "$here/ab_side.cpp" -o "$out/libabB.so" & pb=$!

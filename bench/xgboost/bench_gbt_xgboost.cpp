@@ -13,6 +13,7 @@
 #include <xgboost/c_api.h>
 
 #include <eemc/gradient_boosted_forest.hpp>
+#include <eemc/io/gradient_boosted_forest_json.hpp>
 
 #include "../models_bench_model.hpp"
 
@@ -41,7 +42,7 @@ const Xgb& xgb() {
       r.error = XGBGetLastError();
       return r;
     }
-    auto forest = eemc::GradientBoostedForest::loadFile(eemc_bench::synthModelPath());
+    auto forest = eemc::loadGradientBoostedForest(eemc_bench::synthModelPath());
     if (!forest) {
       r.error = forest.error().message;
       return r;

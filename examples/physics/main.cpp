@@ -40,7 +40,7 @@ int main(int argc, char** argv) {
     in = "(bundled procedural walk)";
     clip = eemc::makeSampleWalk();
   }
-  auto bundle = eemc::ModelBundle::load(models + "/eemc-models.json");
+  auto bundle = eemc::loadModelBundle(models + "/eemc-models.json");
   if (!bundle) { std::fprintf(stderr, "physics: %s\n", bundle.error().message.c_str()); return 1; }
   auto shared = std::make_shared<const eemc::ModelBundle>(std::move(bundle).value());
 

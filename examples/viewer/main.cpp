@@ -36,6 +36,7 @@
 #include <eemc/emotion_controller.hpp>
 #include <eemc/emotion_labels.hpp>
 #include <eemc/sample_motion.hpp>
+#include <eemc/io/model_bundle_json.hpp>
 
 #include "character_source.hpp"
 #include "render/contact_sheet.hpp"
@@ -621,7 +622,7 @@ int run(int argc, char** argv) {
     models = env && *env ? env : std::string(EEMC_SOURCE_DIR) + "/models";
   }
   if (std::filesystem::is_directory(models)) models += "/eemc-models.json";
-  auto bundle = eemc::ModelBundle::load(models);
+  auto bundle = eemc::loadModelBundle(models);
   if (!bundle) { std::fprintf(stderr, "eemc-viewer: error: %s\n", bundle.error().message.c_str()); return 1; }
   App app(std::make_shared<const eemc::ModelBundle>(std::move(bundle).value()));
   if (auto st = app.open(o.file); !st) { std::fprintf(stderr, "eemc-viewer: error: %s\n", st.error().message.c_str()); return 1; }

@@ -7,6 +7,7 @@
 // even when a game sets its target every frame. Fixed size after construction: step() never allocates.
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -85,9 +86,12 @@ class EditSynthesis {
     queued_.reset();
   }
 
+  // Whether step() would do work: a synthesis in progress with enough baseline.
+  bool stageDue() const { return status_ == SynthesisStatus::kInProgress && count_ >= settings_.minBaselineKeyframes; }
+
   // One stage. Returns the edit when this stage finished it (the next queued target, if any, starts).
   std::optional<SynthesizedEdit> step() {
-    if (status_ != SynthesisStatus::kInProgress || count_ < settings_.minBaselineKeyframes) return std::nullopt;
+    if (!stageDue()) return std::nullopt;
     if (stage_ == 0) {
       lastError_.clear();
       const Status st = settings_.generator == GeneratorMode::kDirect ? models_->generateDirect(current_, target_)

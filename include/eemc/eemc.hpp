@@ -24,6 +24,11 @@
 #include <eemc/heading_frame.hpp>
 #include <eemc/heuristic_rules.hpp>
 #include <eemc/humanoid_roles.hpp>
+#include <eemc/io/expression_layer_json.hpp>
+#include <eemc/io/gradient_boosted_forest_json.hpp>
+#include <eemc/io/mlp_json.hpp>
+#include <eemc/io/model_bundle_json.hpp>
+#include <eemc/io/model_pack.hpp>
 #include <eemc/jacobian_ik_solver.hpp>
 #include <eemc/lma_clip_features.hpp>
 #include <eemc/lma_feature_extractor.hpp>
@@ -44,5 +49,6 @@
 #include <eemc/skeleton.hpp>
 #include <eemc/skeleton_traits.hpp>
 #include <eemc/stream_classifier.hpp>
+#include <eemc/synthesis_budget.hpp>
 #include <eemc/two_bone_ik.hpp>
 #include <eemc/version.hpp>

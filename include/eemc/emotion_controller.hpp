@@ -42,6 +42,7 @@
 #include <eemc/expression_rig.hpp>
 #include <eemc/gait_phase.hpp>
 #include <eemc/stream_classifier.hpp>
+#include <eemc/synthesis_budget.hpp>
 
 namespace eemc {
 
@@ -76,6 +77,9 @@ struct ControllerSettings {
   // as, for tools that compare before and after. Off, the baseline's features are still recorded for the
   // fit, its readings stay "stopped", and a frame costs about a sixth less.
   bool classifyBaseline = false;
+  // A crowd's shared cap on synthesis stages per frame (synthesis_budget.hpp); it must outlive the
+  // controllers that use it. None: each controller runs one stage per update() while it has one due.
+  SynthesisBudget* synthesisBudget = nullptr;
   BodyIkSettings ik;
   PowellSettings powell;
 };
@@ -86,6 +90,7 @@ struct FrameReport {
   double blend = 0.0;       // progress of the current transition, 0..1
   bool held = false;        // dt was 0 (a pause): nothing advanced, the last edited pose was shown again
   double timeStep = 0.0;    // seconds the controller advanced: dt, or kMaxFrameStep for a longer hitch
+  bool synthesisDeferred = false;  // a synthesis stage was due, but the crowd's budget for the frame was spent
   BodyIkReport ik;
 };
 
@@ -102,49 +107,12 @@ class EmotionController {
   static constexpr double kMaxHitchSeconds = 3600.0;
   // `skeleton` must outlive the controller; `models` is shared (immutable) between characters.
   static Result<EmotionController> create(const S& skeleton, std::shared_ptr<const ModelBundle> models,
-                                          ControllerSettings settings = {}) {
-    if (!models) return makeError(ErrorCode::kInvalidArgument, "EmotionController: no model bundle");
-    if (!models->hasGenerator()) return makeError(ErrorCode::kInvalidArgument, "EmotionController: the model bundle has no generator");
-    if (settings.generator == GeneratorMode::kDirect && !models->hasDirectForests())
-      return makeError(ErrorCode::kInvalidArgument, "EmotionController: direct generator requested but the bundle has no direct forests");
-    if (auto st = validate(settings); !st) return st.error();
-    const Rig& view = viewOf(skeleton);
-    auto ik = BodyIkSolver<Rig>::create(view, settings.ik);
-    if (!ik) return ik.error();
-    auto extractor = LmaFeatureExtractor::create(ik->bodyScale());
-    if (!extractor) return extractor.error();
-    auto rig = ExpressionRig<Rig>::create(view);
-    if (!rig) return rig.error();
-    return EmotionController(skeleton, std::move(models), settings, std::make_shared<const BodyIkSolver<Rig>>(std::move(ik).value()),
-                             std::make_shared<const ExpressionRig<Rig>>(std::move(rig).value()), *extractor);
-  }
+                                          ControllerSettings settings = {});
   // The controller keeps a pointer to the skeleton: a temporary would dangle, so it does not compile.
   static Result<EmotionController> create(const S&& skeleton, std::shared_ptr<const ModelBundle> models, ControllerSettings settings = {}) = delete;
 
   // Each field in its range; the error names the first that is not.
-  static Status validate(const ControllerSettings& s) {
-    auto bad = [](const char* field, const std::string& rule, double v) {
-      return Status(makeError(ErrorCode::kInvalidArgument, std::string("ControllerSettings::") + field + " must be " + rule + ", got " + std::to_string(v)));
-    };
-    if (!(s.transitionSeconds >= 0.0 && std::isfinite(s.transitionSeconds))) return bad("transitionSeconds", "finite and >= 0", s.transitionSeconds);
-    if (!(s.intensity >= 0.0 && s.intensity <= 1.0)) return bad("intensity", "in [0, 1]", s.intensity);
-    if (!(s.baselineCapacity >= 1 && s.baselineCapacity <= kMaxBaselineKeyframes))
-      return bad("baselineCapacity", "in [1, " + std::to_string(kMaxBaselineKeyframes) + "]", s.baselineCapacity);
-    if (!(s.minBaselineKeyframes >= 1 && s.minBaselineKeyframes <= s.baselineCapacity))
-      return bad("minBaselineKeyframes", "in [1, baselineCapacity]", s.minBaselineKeyframes);
-    if (!(s.rulesWithExpression >= 0.0 && s.rulesWithExpression <= 1.0)) return bad("rulesWithExpression", "in [0, 1]", s.rulesWithExpression);
-    if (!(s.expressionKernelWidth == 0.0 || (s.expressionKernelWidth >= ExpressionLayer::kMinKernelWidth && s.expressionKernelWidth <= ExpressionLayer::kMaxKernelWidth)))
-      return bad("expressionKernelWidth", "0 (the layer's own) or in [" + std::to_string(ExpressionLayer::kMinKernelWidth) + ", " +
-                                              std::to_string(ExpressionLayer::kMaxKernelWidth) + "]", s.expressionKernelWidth);
-    const PowellSettings& p = s.powell;
-    if (!(p.maxEvaluations >= 1)) return bad("powell.maxEvaluations", ">= 1", p.maxEvaluations);
-    if (!(p.maxIterations >= 1)) return bad("powell.maxIterations", ">= 1", p.maxIterations);
-    if (!(p.relativeTolerance >= 0.0 && std::isfinite(p.relativeTolerance))) return bad("powell.relativeTolerance", "finite and >= 0", p.relativeTolerance);
-    if (!(p.absoluteTolerance >= 0.0 && std::isfinite(p.absoluteTolerance))) return bad("powell.absoluteTolerance", "finite and >= 0", p.absoluteTolerance);
-    if (!(p.lineTolerance > 0.0 && std::isfinite(p.lineTolerance))) return bad("powell.lineTolerance", "finite and > 0", p.lineTolerance);
-    if (!(p.initialStep > 0.0 && std::isfinite(p.initialStep))) return bad("powell.initialStep", "finite and > 0", p.initialStep);
-    return {};
-  }
+  static Status validate(const ControllerSettings& s);
 
   // A fresh controller (no history, no target) for the same skeleton, models and settings that shares
   // this one's IK tables instead of building its own: a crowd of one rig then reads a single copy of
@@ -163,46 +131,7 @@ class EmotionController {
   // On bad input (NaN, wrong size, a negative, infinite or sub-10-microsecond dt, a rotation off unit
   // length) nothing changes, the last good edited pose is written, and the error says why.
   Status update(std::span<const Vec3> translations, std::span<const Quat> rotations, double dt,
-                std::span<Vec3> outTranslations, std::span<Quat> outRotations) {
-    const int n = SkeletonTraits<S>::jointCount(*skeleton_);
-    if (static_cast<int>(outTranslations.size()) != n || static_cast<int>(outRotations.size()) != n)
-      return makeError(ErrorCode::kInvalidArgument, "EmotionController::update: output spans must have one entry per joint");
-    auto rejectWithLastGood = [&](Error e) {
-      if (haveGood_) {
-        convertPose(edited_.translations, edited_.rotations, outTranslations, outRotations);
-      }
-      return Status(std::move(e));
-    };
-    if (auto st = validatePose(*skeleton_, translations, rotations); !st) return rejectWithLastGood(st.error());
-    if (haveGood_ && !(dt == 0.0 || (dt >= kLmaMinStep && dt <= kMaxHitchSeconds)))
-      return rejectWithLastGood(makeError(ErrorCode::kInvalidArgument,
-                                          "EmotionController::update: dt must be 0 (a pause) or between 1e-5 s and an hour, got " + std::to_string(dt)));
-    if (haveGood_ && dt == 0.0) {
-      report_ = FrameReport{};
-      report_.held = true;
-      report_.blend = blend_.progress();
-      convertPose(edited_.translations, edited_.rotations, outTranslations, outRotations);
-      return {};
-    }
-    const double step = haveGood_ ? std::min(dt, kMaxFrameStep) : 0.0;
-
-    convertPose(translations, rotations, edited_.translations, edited_.rotations);
-    observeBaseline(step);
-
-    if (auto done = synthesis_.step()) blend_.begin(done);
-    blend_.advance(step);
-    report_ = FrameReport{};
-    report_.timeStep = step;
-    report_.blend = blend_.progress();
-    applyEdit(step);
-
-    forwardKinematics(rig(), edited_, ikContext_.worldPos, ikContext_.worldRot);  // scratch again, after the solve
-    canonicalRolePositions(rig(), ikContext_.worldPos, shownRoles_);
-    shown_.push(shownRoles_, step, *models_);
-    convertPose(edited_.translations, edited_.rotations, outTranslations, outRotations);
-    haveGood_ = true;
-    return {};
-  }
+                std::span<Vec3> outTranslations, std::span<Quat> outRotations);
 
   Status update(const Pose& baseline, double dt, Pose& edited) {
     if (edited.jointCount() != SkeletonTraits<S>::jointCount(*skeleton_))
@@ -214,15 +143,7 @@ class EmotionController {
   // synthesised or shown changes nothing; a new target while one is being synthesised is synthesised
   // next. PAD axes must be finite, in [-1, 1].
   Status setTargetPAD(float p, float a, float d) { return setTargetPAD(Pad{p, a, d}); }
-  Status setTargetPAD(const Pad& pad) {
-    if (!isValidPad(pad))
-      return makeError(ErrorCode::kInvalidArgument, "setTargetPAD: every axis must be a finite number in [-1, 1], got (" +
-                                                        std::to_string(pad.p) + ", " + std::to_string(pad.a) + ", " + std::to_string(pad.d) + ")");
-    request_ = pad;
-    const std::optional<SynthesizedEdit>& shown = blend_.current();
-    synthesis_.request(pad, shown ? std::optional<Pad>(shown->pad) : std::nullopt);
-    return {};
-  }
+  Status setTargetPAD(const Pad& pad);
   // Back to the baseline, blended over the transition time.
   void clearTarget() {
     request_.reset();
@@ -242,15 +163,7 @@ class EmotionController {
   }
 
   // Runs any pending synthesis to completion now. For offline tools; a game lets update() do it.
-  Status finishSynthesis() {
-    while (synthesis_.status() == SynthesisStatus::kInProgress) {
-      if (synthesis_.baselineKeyframes() < settings_.minBaselineKeyframes)
-        return makeError(ErrorCode::kInvalidArgument, "finishSynthesis: only " + std::to_string(synthesis_.baselineKeyframes()) +
-                                                          " baseline keyframes recorded; need " + std::to_string(settings_.minBaselineKeyframes));
-      if (auto done = synthesis_.step()) blend_.begin(done);
-    }
-    return synthesis_.lastError().empty() ? Status{} : Status(makeError(ErrorCode::kInvalidArgument, synthesis_.lastError()));
-  }
+  Status finishSynthesis();
   // Jumps to the end of the current transition (offline edits start fully applied).
   void completeTransition() { blend_.complete(); }
   // Starts a new motion stream (e.g. the clip loops): resets extractors and classification, keeps
@@ -289,123 +202,20 @@ class EmotionController {
 
  private:
   EmotionController(const S& skeleton, std::shared_ptr<const ModelBundle> models, const ControllerSettings& settings,
-                    std::shared_ptr<const BodyIkSolver<Rig>> ik, std::shared_ptr<const ExpressionRig<Rig>> rig, const LmaFeatureExtractor& extractor)
-      : skeleton_(&skeleton), view_(makeView(skeleton)), models_(std::move(models)), settings_(settings), ik_(std::move(ik)), rig_(std::move(rig)),
-        phase_(ik_->bodyScale()),
-        baseline_(extractor, models_->classifierContextWindows(), settings.classifyBaseline), shown_(extractor, models_->classifierContextWindows()),
-        synthesis_(models_, EditSynthesisSettings{settings.generator, settings.effort, settings.baselineCapacity,
-                                                  settings.minBaselineKeyframes, settings.powell}),
-        blend_(settings.transitionSeconds) {
-    const int n = SkeletonTraits<S>::jointCount(skeleton);
-    edited_ = Pose(n);
-    capturedWorld_.assign(static_cast<std::size_t>(n), Vec3(0.0));
-    ikContext_.prepare(*ik_);
-  }
+                    std::shared_ptr<const BodyIkSolver<Rig>> ik, std::shared_ptr<const ExpressionRig<Rig>> rig, const LmaFeatureExtractor& extractor);
 
   // Baseline: forward kinematics, roles, heading frame, effort tracking, features (recorded for the
   // fit) and classification. edited_ holds the baseline pose.
-  void observeBaseline(double step) {
-    // Into the IK's own arrays: a solve this frame starts from exactly this pose, so it need not
-    // compute them again.
-    forwardKinematics(rig(), edited_, ikContext_.worldPos, ikContext_.worldRot);
-    canonicalRolePositions(rig(), ikContext_.worldPos, baselineRoles_);
-    followHeadingFrame(baselineRoles_, heading_);
-    for (std::size_t r = 0; r < kRoleCount; ++r) localRoles_[r] = heading_.toLocal(baselineRoles_[r]);
-    effortTracker_.update(localRoles_, baselineRoles_[index(Role::kPelvis)].y, step);
-    phase_.push(baselineRoles_, heading_, step);
-    // Trust in the phase: the layer's phase-dependent terms fade in over half a second of steady stepping.
-    phaseTrust_ = std::clamp(phaseTrust_ + (phase_.current().stepping ? step : -step) / 0.5, 0.0, 1.0);
-    std::array<Vec3, 3> effectorPos, effectorShift;
-    for (std::size_t i = 0; i < 3; ++i) {
-      const std::size_t e = i < 2 ? i : 4;  // l_wrist, r_wrist, neck in kEffortRoles
-      effectorPos[i] = baselineRoles_[index(kEffortRoles[e])];
-      effectorShift[i] = effortTracker_.worldShiftPerUnit(e, heading_);
-    }
-    if (baseline_.extractor().sampleCount() == 0) effortRecorder_.start(effectorPos, effectorShift);
-    if (const LmaKeyframe* kf = baseline_.push(baselineRoles_, step, *models_))
-      synthesis_.recordBaseline(kf->features,
-                                effortRecorder_.close(effectorPos, effectorShift, kf->tEnd - kf->tStart, baseline_.extractor().bodyScale()));
-  }
+  void observeBaseline(double step);
 
   // The expression layer's blend applied to edited_ (the baseline pose on entry) and to the IK's
   // kinematics, localRoles_ then the changed pose's; the baseline's world positions kept in
   // capturedWorld_. Returns whether anything was applied (some edit with weight, and a layer).
-  bool applyExpression(double intensity) {
-    tempo_ = TempoSuggestion{};
-    if (!expressionActive()) return false;
-    const ExpressionLayer& layer = models_->expressionLayer();
-    mix_.clear();
-    blend_.forEach([&](const SynthesizedEdit& e, double share) { layer.addTo(mix_, e.pad, intensity * share, settings_.expressionKernelWidth); });
-    if (!(mix_.total() > 0.0)) return false;
-    std::copy(ikContext_.worldPos.begin(), ikContext_.worldPos.end(), capturedWorld_.begin());
-    if (mix_.weight != blendedFor_.weight) {  // the mix changes only while an edit fades in or out
-      layer.blend(mix_, blended_);
-      blendedFor_ = mix_;
-    }
-    ExpressionLayer::evaluate(blended_, phase_.current().phase, sample_, phaseTrust_);
-    rig_->apply(edited_.translations, edited_.rotations, ikContext_.worldPos, ikContext_.worldRot, heading_, sample_, ik_->bodyScale());
-    canonicalRolePositions(rig(), ikContext_.worldPos, shownRoles_);  // scratch: the layered pose's roles
-    for (std::size_t r = 0; r < kRoleCount; ++r) localRoles_[r] = heading_.toLocal(shownRoles_[r]);
-    tempo_ = blended_.tempo;
-    return true;
-  }
+  bool applyExpression(double intensity);
 
   // The expression layer, then the blended rules' targets, solved. edited_ holds the baseline pose on
   // entry, the edited one after.
-  void applyEdit(double step) {
-    const double s = ik_->bodyFactor();
-    const Role ankles[2] = {Role::kLeftAnkle, Role::kRightAnkle};
-    double pitchSum = 0.0;
-    const double k = settings_.intensity;
-    const bool layered = expressionActive();
-    const bool layerApplied = applyExpression(k);
-    const RuleTargets none = baselineTargets();
-    RuleTargets blended = none;
-    const double ruleScale = layered ? settings_.rulesWithExpression : 1.0;
-    const double total = k * blend_.forEach([&](const SynthesizedEdit& e, double share) {
-      const double w = k * share * ruleScale;
-      const RuleTargets t = applyHeuristicRules(withEffort(e.effort), e.coefficients, e.pad, s);
-      blended.pelvis += w * (t.pelvis - none.pelvis);
-      blended.neck += w * (t.neck - none.neck);
-      for (int side = 0; side < 2; ++side) {
-        blended.wrist[side] += w * (t.wrist[side] - none.wrist[side]);
-        blended.elbow[side] += w * (t.elbow[side] - none.elbow[side]);
-        blended.ankle[side] += w * (t.ankle[side] - none.ankle[side]);
-      }
-      pitchSum += k * share * t.neckPitch;
-    });
-    if (layerApplied) {  // the layer's stance: the feet apart (or together) sideways
-      const double half = 0.5 * sample_.stanceWidth * ik_->bodyScale();
-      blended.ankle[0].x -= half;
-      blended.ankle[1].x += half;
-    }
-    if (total <= 0.0) {  // edited_ already holds the baseline pose
-      for (int side = 0; side < 2; ++side) plant_.filter(side, baselineRoles_[index(ankles[side])], Vec3(0.0), step, s);
-      ikContext_.recordUnsolved(edited_.rotations);
-      return;
-    }
-    BodyIkTargets targets;
-    targets.pelvis = heading_.toWorld(blended.pelvis);
-    targets.neck = heading_.toWorld(blended.neck);
-    // The filter latches the mix's offset per unit of edit weight, and the weight of this frame scales
-    // it back: a foot planted while an edit fades in or out follows the fade (a few millimetres per
-    // frame) instead of jumping when the weight reaches 0.
-    for (int side = 0; side < 2; ++side) {
-      const Vec3& ankle = baselineRoles_[index(ankles[side])];
-      const Vec3 offset = heading_.directionToWorld(blended.ankle[side] - none.ankle[side]) / total;
-      const auto i = static_cast<std::size_t>(side);
-      targets.ankle[i] = ankle + total * plant_.filter(side, ankle, offset, step, s);
-      targets.wrist[i] = heading_.toWorld(blended.wrist[side]);
-      targets.elbow[i] = heading_.toWorld(blended.elbow[side]);
-    }
-    targets.neckPitch = pitchSum / total;
-    targets.neckPitchWeight = layered ? 0.0 : std::min(1.0, total);
-    targets.weight = std::min(1.0, total);
-    if (layerApplied) targets.captured = capturedWorld_;
-    ikContext_.inputKinematicsReady = true;  // observeBaseline() left the baseline's kinematics there
-    report_.ik = ik_->solve(edited_.translations, edited_.rotations, targets, heading_, step, ikContext_);
-    report_.edited = true;
-  }
+  void applyEdit(double step);
 
   // The baseline roles with arm and neck oscillation and the pelvis bob scaled by `effort`.
   PerRole<Vec3> withEffort(double effort) const {
@@ -486,3 +296,5 @@ class EmotionController {
 };
 
 }  // namespace eemc
+
+#include <eemc/impl/emotion_controller_impl.hpp>

@@ -14,11 +14,11 @@
 // Run time: a requested PAD becomes label weights (a Gaussian kernel over the label table's PADs,
 // normalised, neutral included as no change), an ExpressionMix accumulates them (several edits fading
 // into each other add their weights), blend() adds the mix's styles into one and evaluate() gives its
-// change at a phase. Nothing here allocates after loading. The file format (`eemc-expression`, version 1) is in docs/model-format.md.
+// change at a phase. Nothing here allocates after loading. The file format (`eemc-expression`, version 1)
+// is in docs/model-format.md.
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <filesystem>
 #include <string>
 #include <string_view>
 
@@ -93,12 +93,11 @@ class ExpressionLayer {
   static constexpr double kDefaultKernelWidth = 0.2;  // PAD units
   static constexpr double kMinKernelWidth = 0.01, kMaxKernelWidth = 2.0;
 
-  static Result<ExpressionLayer> parse(std::string_view jsonText, std::string_view sourceName);
-  static Result<ExpressionLayer> loadFile(const std::filesystem::path& path);
-  // The layer from already-learned styles (the learner's output); validated like a loaded file.
-  static Result<ExpressionLayer> fromStyles(const std::array<ExpressionStyle, kLabelCount>& styles, double kernelWidth = kDefaultKernelWidth);
-  // The file text (format above); `provenance` is written as given (a JSON object's text, or empty).
-  std::string toJson(std::string_view provenance = {}) const;
+  // The layer from already-learned styles (the learner's output, a binary pack's contents); validated
+  // like a loaded file; `sourceName` opens its error messages. Reading and writing the JSON file:
+  // <eemc/io/expression_layer_json.hpp>.
+  static Result<ExpressionLayer> fromStyles(const std::array<ExpressionStyle, kLabelCount>& styles, double kernelWidth = kDefaultKernelWidth,
+                                            std::string_view sourceName = "expression layer");
 
   const ExpressionStyle& style(std::size_t label) const { return styles_[label]; }
   double kernelWidth() const { return kernelWidth_; }

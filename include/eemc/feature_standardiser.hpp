@@ -65,6 +65,7 @@ class FeatureStandardiser {
   }
 
  private:
+  friend struct ModelPackCodec;
   std::vector<double> mean_, scale_;
   std::vector<std::size_t> degenerate_;
 };

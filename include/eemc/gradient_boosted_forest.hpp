@@ -1,16 +1,15 @@
 #pragma once
-// GradientBoostedForest: an XGBoost regression model (JSON from Booster.save_model("m.json"), XGBoost 1.7
-// and later) turned at load time into one flat, immutable node array that is evaluated without
-// allocation and gives XGBoost's own float32 predictions bit for bit:
+// GradientBoostedForest: an XGBoost regression model turned at load time into one flat, immutable node
+// array that is evaluated without allocation and gives XGBoost's own float32 predictions bit for bit:
 //   * features are float; a split sends x left when x < threshold (float compare), NaN follows default_left;
 //   * a leaf's value is split_conditions[leaf];
 //   * prediction = base_score, then += each tree's leaf value in tree order, in float, exactly like
 //     XGBoost's CPU predictor (PredictByAllTrees adds one tree at a time into a float output buffer).
-// Load-time validation rejects anything the evaluator would misread: see docs/model-format.md.
+// Loading: <eemc/io/gradient_boosted_forest_json.hpp> reads XGBoost's JSON dumps, <eemc/io/model_pack.hpp>
+// the binary model pack; both reject anything the evaluator would misread (docs/model-format.md).
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <filesystem>
 #include <span>
 #include <string>
 #include <string_view>
@@ -29,10 +28,6 @@ class GradientBoostedForest {
 
   // An empty forest has no trees and no features; predict() returns 0.
   GradientBoostedForest() = default;
-
-  static Result<GradientBoostedForest> loadFile(const std::filesystem::path& path);
-  // sourceName prefixes every error message (usually the file name).
-  static Result<GradientBoostedForest> parse(std::string_view jsonText, std::string_view sourceName = "<json>");
 
   std::size_t featureCount() const noexcept { return featureCount_; }
   std::size_t treeCount() const noexcept { return trees_.size(); }
@@ -113,6 +108,7 @@ class GradientBoostedForest {
   float predictRow(const float* x) const noexcept;
 
   friend struct ForestBuilder;
+  friend struct ModelPackCodec;
 
   std::vector<Node> nodes_;
   std::vector<float> leafValues_;  // per node; meaningful at leaves

@@ -9,7 +9,7 @@
 
 namespace eemc {
 
-inline constexpr Vec3 kCanonicalUp{0.0, 1.0, 0.0};
+inline const Vec3 kCanonicalUp{0.0, 1.0, 0.0};  // not constexpr: glm's SIMD vectors (GLM_FORCE_INTRINSICS) are not literal types
 
 // Origin at the pelvis, up = world up, right = horizontal (right hip - left hip) direction,
 // forward = up x right, so that forward x up = right. Coordinates in this frame are

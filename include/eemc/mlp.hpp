@@ -1,15 +1,14 @@
 #pragma once
 // Mlp: a dense feed-forward network (our JSON format "eemc-mlp", docs/model-format.md) evaluated in
-// double precision with Eigen. The loaded model is immutable; evaluation writes only into a caller-owned
-// Workspace, so predict() never allocates and one model serves many threads (one Workspace each).
+// double precision. The loaded model is immutable; evaluation writes only into a caller-owned Workspace,
+// so predict() never allocates and one model serves many threads (one Workspace each). The networks are
+// small (tens of units), so plain loops serve, and code that runs them does not compile a linear
+// algebra library. Loading: <eemc/io/mlp_json.hpp> (JSON), <eemc/io/model_pack.hpp> (binary pack).
 #include <cstddef>
-#include <filesystem>
 #include <span>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include <eemc/result.hpp>
 
@@ -23,8 +22,9 @@ const char* toString(MlpActivation a);
 class Mlp {
  public:
   struct Layer {
-    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> weights;  // [out][in]
-    Eigen::VectorXd bias;                                                             // [out]
+    std::size_t inputs = 0, outputs = 0;
+    std::vector<double> weights;  // outputs x inputs, row-major
+    std::vector<double> bias;     // outputs
     MlpActivation activation = MlpActivation::kIdentity;
   };
 
@@ -42,14 +42,11 @@ class Mlp {
 
   Mlp() = default;
 
-  static Result<Mlp> loadFile(const std::filesystem::path& path);
-  static Result<Mlp> parse(std::string_view jsonText, std::string_view sourceName = "<json>");
-
   std::size_t inputSize() const noexcept { return inputSize_; }
-  std::size_t outputSize() const noexcept { return layers_.empty() ? inputSize_ : static_cast<std::size_t>(layers_.back().bias.size()); }
+  std::size_t outputSize() const noexcept { return layers_.empty() ? inputSize_ : layers_.back().outputs; }
   const std::vector<Layer>& layers() const noexcept { return layers_; }
-  bool hasInputStandardiser() const noexcept { return inMean_.size() != 0; }
-  bool hasOutputDestandardiser() const noexcept { return outMean_.size() != 0; }
+  bool hasInputStandardiser() const noexcept { return !inMean_.empty(); }
+  bool hasOutputDestandardiser() const noexcept { return !outMean_.empty(); }
 
   Workspace makeWorkspace() const { return Workspace(maxWidth_); }
 
@@ -60,13 +57,14 @@ class Mlp {
 
  private:
   friend struct MlpBuilder;
+  friend struct ModelPackCodec;
   template <class In, class Out>
   Status run(std::span<const In> in, std::span<Out> out, Workspace& ws) const;
 
   std::vector<Layer> layers_;
   std::size_t inputSize_ = 0;
   std::size_t maxWidth_ = 0;
-  Eigen::VectorXd inMean_, inStd_, outMean_, outStd_;
+  std::vector<double> inMean_, inStd_, outMean_, outStd_;
 };
 
 }  // namespace eemc

@@ -4,12 +4,11 @@
 // features -> P, A, D), the generator (latent forests PAD -> latent code, decoder MLP latent ->
 // standardised features, optionally direct forests PAD -> each standardised feature), the label table and
 // provenance. Loading checks the feature set version and names, the label table and every model's shape,
-// and reports all problems at once, each by file and field.
+// and reports all problems at once, each by file and field. Loading: <eemc/io/model_bundle_json.hpp>
+// (the manifest and the JSON dumps it names, or a pack), <eemc/io/model_pack.hpp> (the binary pack,
+// without a JSON parser). Code that only runs controllers includes neither.
 #include <array>
 #include <cstddef>
-#include <filesystem>
-#include <functional>
-#include <map>
 #include <string_view>
 #include <optional>
 #include <span>
@@ -39,18 +38,6 @@ struct BundleProvenance {
   std::vector<std::pair<std::string, double>> metrics;
 };
 
-// Reads one file of a bundle: the manifest, then each file it names, joined to the manifest's directory.
-// An engine passes its own (a pak file, an asset system); the error it returns is reported under the
-// manifest field that named the file.
-using ModelFileReader = std::function<Result<std::string>(const std::filesystem::path& path)>;
-
-struct ModelBundleLoadOptions {
-  // The manifest's files must lie in its directory unless this is set (absolute paths, "..").
-  bool allowPathsOutsideBundle = false;
-  // Unset: the file system.
-  ModelFileReader reader;
-};
-
 class ModelBundle {
  public:
   static constexpr int kFormatVersion = 1;
@@ -60,13 +47,6 @@ class ModelBundle {
     Mlp::Workspace mlp;
     std::vector<double> latent, standardised;
   };
-
-  static Result<ModelBundle> load(const std::filesystem::path& manifestPath, const ModelBundleLoadOptions& options = {});
-  // From bytes in memory: every file of the bundle by its path relative to the manifest (as the
-  // manifest names it, '/' separated), the manifest itself under `manifestName`. The bytes are parsed,
-  // not kept: the views need only live through the call.
-  static Result<ModelBundle> loadFromMemory(const std::map<std::string, std::string_view, std::less<>>& files,
-                                            std::string_view manifestName = "eemc-models.json");
 
   const FeatureStandardiser& standardiser() const noexcept { return standardiser_; }
   // axis 0 = pleasure, 1 = arousal, 2 = dominance.
@@ -83,7 +63,8 @@ class ModelBundle {
   // Replaces (or, with nullopt, removes) the layer of this copy: a tool comparing layers copies the
   // bundle, sets its own and shares the copy.
   void setExpressionLayer(std::optional<ExpressionLayer> layer) { expression_ = std::move(layer); }
-  const std::filesystem::path& manifestPath() const noexcept { return manifest_; }
+  // The manifest or pack it was loaded from, as the loader was given it (empty when from memory).
+  const std::string& sourcePath() const noexcept { return source_; }
 
   // Keyframes whose mean the classifier also sees (manifest "classifier_context.windows"); 0 = none.
   int classifierContextWindows() const noexcept { return contextWindows_; }
@@ -102,6 +83,7 @@ class ModelBundle {
 
  private:
   friend struct BundleLoader;
+  friend struct ModelPackCodec;
   FeatureStandardiser standardiser_;
   std::array<GradientBoostedForest, 3> classifier_;
   std::vector<GradientBoostedForest> latent_;
@@ -109,7 +91,7 @@ class ModelBundle {
   std::vector<GradientBoostedForest> direct_;
   std::optional<ExpressionLayer> expression_;
   BundleProvenance provenance_;
-  std::filesystem::path manifest_;
+  std::string source_;
   int contextWindows_ = 0;
 };
 

@@ -8,10 +8,11 @@
 #include <vector>
 
 #include <eemc/gradient_boosted_forest.hpp>
+#include <eemc/io/gradient_boosted_forest_json.hpp>
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);
-  auto forest = eemc::GradientBoostedForest::parse(text, "fuzz.json");
+  auto forest = eemc::parseGradientBoostedForest(text, "fuzz.json");
   if (!forest.ok()) {
     if (forest.error().message.empty()) __builtin_trap();  // every failure must say why
     return 0;

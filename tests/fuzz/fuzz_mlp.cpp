@@ -6,10 +6,11 @@
 #include <vector>
 
 #include <eemc/mlp.hpp>
+#include <eemc/io/mlp_json.hpp>
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);
-  auto mlp = eemc::Mlp::parse(text, "fuzz.json");
+  auto mlp = eemc::parseMlp(text, "fuzz.json");
   if (!mlp.ok()) {
     if (mlp.error().message.empty()) __builtin_trap();
     return 0;

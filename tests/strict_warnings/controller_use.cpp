@@ -53,7 +53,7 @@ int run(const S& skeleton, std::shared_ptr<const eemc::ModelBundle> models, int 
 }
 
 int main() {
-  auto loaded = eemc::ModelBundle::load("models/eemc-models.json");
+  auto loaded = eemc::loadModelBundle("models/eemc-models.json");
   if (!loaded) return 1;
   const auto models = std::make_shared<const eemc::ModelBundle>(std::move(loaded).value());
   const eemc::BvhClip clip = eemc::makeSampleWalk();

@@ -6,12 +6,13 @@
 #include <catch2/catch.hpp>
 
 #include <eemc/model_bundle.hpp>
+#include <eemc/io/model_bundle_json.hpp>
 
 namespace eemc::test {
 
 inline std::shared_ptr<const ModelBundle> shippedModels() {
   static std::shared_ptr<const ModelBundle> models = [] {
-    auto b = ModelBundle::load(std::string(EEMC_SOURCE_DIR) + "/models/eemc-models.json");
+    auto b = eemc::loadModelBundle(std::string(EEMC_SOURCE_DIR) + "/models/eemc-models.json");
     INFO((b.ok() ? std::string() : b.error().message));
     REQUIRE(b.ok());
     return std::make_shared<const ModelBundle>(std::move(b).value());

@@ -19,6 +19,7 @@
 #include <eemc/model_bundle.hpp>
 #include <eemc/pad.hpp>
 #include <eemc/result.hpp>
+#include <eemc/io/model_bundle_json.hpp>
 
 #include "cli_options.hpp"
 #include "eemc_data_dir.hpp"
@@ -143,7 +144,7 @@ inline std::string pathForDocs(const std::filesystem::path& p) {
 
 // The bundle named by --models (see modelBundlePath), loaded once and shareable between controllers.
 inline Result<std::shared_ptr<const ModelBundle>> loadSharedModels(const Args& args) {
-  auto bundle = ModelBundle::load(modelBundlePath(args.get("--models")));
+  auto bundle = eemc::loadModelBundle(modelBundlePath(args.get("--models")));
   if (!bundle) return bundle.error();
   return std::make_shared<const ModelBundle>(std::move(bundle).value());
 }

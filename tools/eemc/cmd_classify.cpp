@@ -11,6 +11,7 @@
 #include <eemc/lma_clip_features.hpp>
 #include <eemc/model_bundle.hpp>
 #include <eemc/pad_estimate.hpp>
+#include <eemc/io/model_bundle_json.hpp>
 
 #include "cli_util.hpp"
 #include "commands.hpp"
@@ -27,7 +28,7 @@ static int runClassify(int argc, char** argv) {
   if (args.positional.size() != 1) return usageError("classify takes exactly one BVH file");
   BvhReadOptions readOptions;
   if (auto e = parseBvhReadOptions(args, readOptions); !e.empty()) return usageError(e);
-  auto bundle = ModelBundle::load(modelBundlePath(args.get("--models")));
+  auto bundle = eemc::loadModelBundle(modelBundlePath(args.get("--models")));
   if (!bundle) return fail(bundle.error());
   const std::string& path = args.positional[0];
   auto clip = readBvhFile(path, readOptions);

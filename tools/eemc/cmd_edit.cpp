@@ -9,6 +9,7 @@
 #include <eemc/bvh.hpp>
 #include <eemc/clip_restyler.hpp>
 #include <eemc/emotion_labels.hpp>
+#include <eemc/io/model_bundle_json.hpp>
 
 #include "cli_util.hpp"
 #include "commands.hpp"
@@ -48,7 +49,7 @@ static int runEdit(int argc, char** argv) {
   bool tempo = false;
   args.onOff("--tempo", tempo);
 
-  auto bundle = ModelBundle::load(modelBundlePath(args.get("--models")));
+  auto bundle = eemc::loadModelBundle(modelBundlePath(args.get("--models")));
   if (!bundle) return fail(bundle.error());
   const std::string& in = args.positional[0];
   auto clip = readBvhFile(in, readOptions);

@@ -166,7 +166,7 @@ static int runEvaluateEdits(int argc, char** argv) {
   std::vector<std::string> walks = std::move(found).value();
 
   std::ostringstream md;
-  md << "# Evaluation of the edit\n\nWritten by `eemc evaluate-edits` (models: " << pathForDocs(models->manifestPath())
+  md << "# Evaluation of the edit\n\nWritten by `eemc evaluate-edits` (models: " << pathForDocs(models->sourcePath())
      << "). Every neutral walk in the data (" << walks.size()
      << " clips) is restyled toward each test emotion with `restyleClip` (the `eemc edit` path).\n\n"
         "*Closed loop*: the distance between our classifier's clip-final PAD and the target preset, before and after; a\n"

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include <eemc/expression_learning.hpp>
+#include <eemc/io/expression_layer_json.hpp>
 
 #include "cli_util.hpp"
 #include "commands.hpp"
@@ -69,7 +70,7 @@ static int runLearnExpression(int argc, char** argv) {
   if (!layer) return fail(layer.error());
   const std::string provenance = "{\"data\": \"Bandai-Namco-Research-Motiondataset 1+2, labelled walks\", \"walks\": " +
                                  std::to_string(walks->size()) + ", \"tool\": \"eemc learn-expression\"}";
-  if (auto st = writeFileAtomically(*out, layer->toJson(provenance)); !st) return fail(st.error());
+  if (auto st = writeFileAtomically(*out, eemc::expressionLayerToJson(*layer, provenance)); !st) return fail(st.error());
   const std::string md = fitReport(rep, notes, walks->size());
   if (auto r = args.get("--report")) {
     if (auto st = writeFileAtomically(*r, md); !st) return fail(st.error());

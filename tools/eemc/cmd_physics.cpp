@@ -16,6 +16,7 @@
 
 #ifdef EEMC_HAVE_PHYSICS
 #include <eemc/physics/physics_simulation.hpp>
+#include <eemc/io/mlp_json.hpp>
 #endif
 
 namespace eemc::cli {
@@ -94,7 +95,7 @@ static int runPhysics(int argc, char** argv) {
     auto ref = physics::LoopedReference::create(*clip);
     if (!ref) return ref.error();
     // The MLP policy only reads the humanoid it is given at act() time; this one checks the file.
-    auto mlp = Mlp::loadFile(*path);
+    auto mlp = eemc::loadMlp(*path);
     if (!mlp) return mlp.error();
     if (mlp->inputSize() != physics::kObservationSize || mlp->outputSize() != physics::kActionSize)
       return makeError(ErrorCode::kValidationError, *path + ": policy MLP must map " + std::to_string(physics::kObservationSize) + " observations to " +

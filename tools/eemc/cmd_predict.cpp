@@ -12,8 +12,10 @@
 #include <vector>
 
 #include <eemc/gradient_boosted_forest.hpp>
-#include <eemc/impl/json_reader.hpp>
+#include <eemc/io/impl/json_reader.hpp>
 #include <eemc/mlp.hpp>
+#include <eemc/io/gradient_boosted_forest_json.hpp>
+#include <eemc/io/mlp_json.hpp>
 
 #include "cli_util.hpp"
 #include "commands.hpp"
@@ -35,7 +37,7 @@ bool isNanWord(std::string_view s) {
   return s.size() == 3 && (s[0] | 0x20) == 'n' && (s[1] | 0x20) == 'a' && (s[2] | 0x20) == 'n';
 }
 
-// One field: empty or nan -> NaN; otherwise a complete number (from_chars also takes inf).
+// One field: empty or nan -> NaN; otherwise a complete number (inf is taken too).
 bool parseField(std::string_view f, double& out) {
   f = trim(f);
   if (f.empty() || isNanWord(f)) {
@@ -43,8 +45,7 @@ bool parseField(std::string_view f, double& out) {
     return true;
   }
   if (f.front() == '+') f.remove_prefix(1);
-  auto [ptr, ec] = std::from_chars(f.data(), f.data() + f.size(), out);
-  return ec == std::errc() && ptr == f.data() + f.size();
+  return detail::parseWholeNumber(f, out);
 }
 
 std::string formatValue(double v) {
@@ -76,12 +77,12 @@ static int runPredict(int argc, char** argv) {
   Mlp mlp;
   std::size_t inputs = 0, outputs = 1;
   if (isForest) {
-    auto f = GradientBoostedForest::parse(*modelText, *modelPath);
+    auto f = eemc::parseGradientBoostedForest(*modelText, *modelPath);
     if (!f) return fail(f.error());
     forest = std::move(f).value();
     inputs = forest.featureCount();
   } else {
-    auto m = Mlp::parse(*modelText, *modelPath);
+    auto m = eemc::parseMlp(*modelText, *modelPath);
     if (!m) return fail(m.error());
     mlp = std::move(m).value();
     inputs = mlp.inputSize();

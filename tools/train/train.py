@@ -525,6 +525,12 @@ def main():
                     "notes": ("quick CI models, not for use" if args.quick else "shipped models") +
                              f"; seed {args.seed}; tools/train/train.py",
                     "metrics": summary})
+    # The binary pack an engine loads (`eemc pack` checks it against the JSON bundle it comes from).
+    r = subprocess.run([args.eemc, "pack", "--models", args.out, "-o", os.path.join(args.out, "eemc-models.pack")],
+                       capture_output=True, text=True)
+    if r.returncode != 0:
+        raise RuntimeError(f"eemc pack failed: {r.stderr.strip()}")
+    log(r.stdout.strip())
     with open(os.path.join(args.out, "metrics.json"), "w") as f:
         json.dump(metrics, f, indent=1, allow_nan=False)
         f.write("\n")

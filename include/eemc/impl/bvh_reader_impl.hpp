@@ -8,6 +8,7 @@
 #include <utility>
 
 #include <eemc/heading_frame.hpp>
+#include <eemc/impl/number_text.hpp>
 
 namespace eemc {
 namespace detail {
@@ -95,8 +96,7 @@ inline bool iequals(std::string_view a, std::string_view b) {
 inline std::optional<double> parseFiniteNumber(std::string_view token) {
   if (!token.empty() && token.front() == '+') token.remove_prefix(1);
   double v = 0.0;
-  auto [ptr, ec] = std::from_chars(token.data(), token.data() + token.size(), v);
-  if (ec != std::errc() || ptr != token.data() + token.size() || !std::isfinite(v)) return std::nullopt;
+  if (!detail::parseWholeNumber(token, v) || !std::isfinite(v)) return std::nullopt;
   return v;
 }
 
@@ -106,8 +106,7 @@ inline std::string describeBadNumber(std::string_view token) {
   double v = 0.0;
   std::string_view s = token;
   if (!s.empty() && s.front() == '+') s.remove_prefix(1);
-  auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (ec == std::errc() && ptr == s.data() + s.size() && !std::isfinite(v)) return "value '" + t + "' is not finite";
+  if (detail::parseWholeNumber(s, v) && !std::isfinite(v)) return "value '" + t + "' is not finite";
   return "expected a number, got '" + t + "'";
 }
 

@@ -20,6 +20,7 @@
 #include <eemc/physics/physics_humanoid.hpp>
 #include <eemc/pose.hpp>
 #include <eemc/result.hpp>
+#include <eemc/io/mlp_json.hpp>
 
 namespace eemc::physics {
 
@@ -125,7 +126,7 @@ class MlpResidualPolicy final : public MotionPolicy {
     return std::unique_ptr<MlpResidualPolicy>(new MlpResidualPolicy(std::move(mlp)));
   }
   static Result<std::unique_ptr<MlpResidualPolicy>> load(const std::filesystem::path& path, const PhysicsHumanoid& humanoid) {
-    auto mlp = Mlp::loadFile(path);
+    auto mlp = loadMlp(path);
     if (!mlp) return mlp.error();
     return create(std::move(mlp).value(), humanoid, path.string());
   }

@@ -7,9 +7,22 @@
 // a few seconds of the bundled walk with an edit, and a reading.
 int main() {
   const eemc::BvhClip clip = eemc::makeSampleWalk();
-  auto loaded = eemc::ModelBundle::load(EEMC_CONSUMER_MODELS);
+  auto loaded = eemc::loadModelBundle(EEMC_CONSUMER_MODELS);
   if (!loaded) {
     std::fprintf(stderr, "consumer: %s\n", loaded.error().message.c_str());
+    return 1;
+  }
+  // The pack, as an engine ships the models: the same readings as the JSON bundle.
+  auto pack = eemc::loadModelPack(EEMC_CONSUMER_PACK);
+  if (!pack) {
+    std::fprintf(stderr, "consumer: %s\n", pack.error().message.c_str());
+    return 1;
+  }
+  eemc::LmaFeatureVector features{};
+  if (!pack->generateDirect(eemc::Pad{-0.6f, -0.4f, -0.3f}, features)) return 1;
+  const eemc::Pad a = loaded->classify(features), b = pack->classify(features);
+  if (a.p != b.p || a.a != b.a || a.d != b.d) {
+    std::fprintf(stderr, "consumer: the pack and the JSON bundle read differently\n");
     return 1;
   }
   auto models = std::make_shared<const eemc::ModelBundle>(std::move(loaded).value());

@@ -1,14 +1,11 @@
 #pragma once
-// Internal JSON helpers shared by the model loaders: an exception-free parser with a nesting limit,
-// float-exact number parsing for XGBoost dumps, and typed field access whose errors name the file and
-// the JSON path ("p.json: learner.objective.name: expected a string, got number").
+// Internal JSON helpers shared by the JSON model readers: an exception-free parser with a nesting
+// limit, float-exact number parsing for XGBoost dumps, and typed field access whose errors name the file
+// and the JSON path ("p.json: learner.objective.name: expected a string, got number").
 #include <charconv>
-#include <cstdio>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <filesystem>
-#include <fstream>
 #include <limits>
 #include <string>
 #include <string_view>
@@ -18,6 +15,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include <eemc/impl/load_issues.hpp>
+#include <eemc/impl/number_text.hpp>
+#include <eemc/io/impl/file_reader.hpp>
 #include <eemc/result.hpp>
 
 namespace eemc::detail {
@@ -43,8 +43,7 @@ class JsonDomBuilder {
   bool number_float(Json::number_float_t v, const std::string& text) {
     if (numbers_ == JsonNumbers::kFloat32) {
       float f = 0.0f;
-      auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), f);
-      if (ec == std::errc() && ptr == text.data() + text.size()) return put(Json(static_cast<double>(f)));
+      if (parseWholeNumber(text, f)) return put(Json(static_cast<double>(f)));
       // Out of float range: keep the double; the loader reports it as not representable.
     }
     return put(Json(v));
@@ -128,22 +127,6 @@ inline Result<Json> parseJson(std::string_view text, std::string_view source, Js
   return root;
 }
 
-inline Result<std::string> readTextFile(const std::filesystem::path& path,
-                                        std::uintmax_t maxBytes = std::uintmax_t{1} << 31) {
-  std::error_code ec;
-  auto size = std::filesystem::file_size(path, ec);
-  if (ec) return makeError(ErrorCode::kIoError, path.string() + ": cannot open: " + ec.message());
-  if (size > maxBytes) return makeError(ErrorCode::kIoError, path.string() + ": file too large");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return makeError(ErrorCode::kIoError, path.string() + ": cannot open for reading");
-  std::string text(static_cast<std::size_t>(size), '\0');
-  in.read(text.data(), static_cast<std::streamsize>(size));
-  if (in.gcount() != static_cast<std::streamsize>(size)) {
-    return makeError(ErrorCode::kIoError, path.string() + ": read failed");
-  }
-  return text;
-}
-
 inline const char* jsonTypeName(const Json& j) {
   switch (j.type()) {
     case Json::value_t::null: return "null";
@@ -157,67 +140,8 @@ inline const char* jsonTypeName(const Json& j) {
   }
 }
 
-inline std::string formatNumber(double v, int digits = 9) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-  return buf;
-}
-
-inline std::string joinPath(std::string_view parent, std::string_view key) {
-  if (parent.empty()) return std::string(key);
-  std::string out(parent);
-  out += '.';
-  out += key;
-  return out;
-}
-
-inline std::string indexPath(std::string_view parent, std::size_t i) {
-  return std::string(parent) + "[" + std::to_string(i) + "]";
-}
-
-// Collects problems as "source: path: message". Loaders that fail fast use the first one; the bundle
-// loader reports them all.
-class JsonIssues {
- public:
-  explicit JsonIssues(std::string source) : source_(std::move(source)) {}
-
-  void add(std::string_view path, std::string_view message, ErrorCode code = ErrorCode::kValidationError) {
-    std::string line = source_ + ": ";
-    if (!path.empty()) {
-      line += path;
-      line += ": ";
-    }
-    line += message;
-    if (problems_.empty()) code_ = code;
-    problems_.push_back(std::move(line));
-  }
-  void addRaw(std::string line, ErrorCode code) {
-    if (problems_.empty()) code_ = code;
-    problems_.push_back(std::move(line));
-  }
-  bool ok() const { return problems_.empty(); }
-  std::size_t count() const { return problems_.size(); }
-  const std::string& source() const { return source_; }
-  const std::vector<std::string>& problems() const { return problems_; }
-
-  Error toError() const {
-    if (problems_.size() == 1) return makeError(code_, problems_.front());
-    std::string msg = std::to_string(problems_.size()) + " problems: ";
-    for (std::size_t i = 0; i < problems_.size(); ++i) {
-      if (i) msg += "; ";
-      msg += problems_[i];
-    }
-    return makeError(code_, msg);
-  }
-
- private:
-  std::string source_;
-  std::vector<std::string> problems_;
-  ErrorCode code_ = ErrorCode::kValidationError;
-};
-
 // Typed accessors: each returns false (and records the problem) when the value is absent or mistyped.
-inline const Json* member(const Json& obj, std::string_view path, std::string_view key, JsonIssues& issues,
+inline const Json* member(const Json& obj, std::string_view path, std::string_view key, LoadIssues& issues,
                           bool required = true) {
   if (!obj.is_object()) {
     issues.add(path, std::string("expected an object, got ") + jsonTypeName(obj));
@@ -231,7 +155,7 @@ inline const Json* member(const Json& obj, std::string_view path, std::string_vi
   return &*it;
 }
 
-inline bool asString(const Json& j, std::string_view path, std::string& out, JsonIssues& issues) {
+inline bool asString(const Json& j, std::string_view path, std::string& out, LoadIssues& issues) {
   if (!j.is_string()) {
     issues.add(path, std::string("expected a string, got ") + jsonTypeName(j));
     return false;
@@ -249,7 +173,7 @@ inline bool parseIntText(std::string_view text, std::int64_t& out) {
 }
 
 // Integers: JSON integers, or strings holding one (XGBoost writes its parameters as strings).
-inline bool asInt(const Json& j, std::string_view path, std::int64_t& out, JsonIssues& issues) {
+inline bool asInt(const Json& j, std::string_view path, std::int64_t& out, LoadIssues& issues) {
   if (j.is_number_unsigned()) {
     auto u = j.get<std::uint64_t>();
     if (u > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())) {
@@ -272,7 +196,7 @@ inline bool asInt(const Json& j, std::string_view path, std::int64_t& out, JsonI
   return false;
 }
 
-inline bool asFiniteDouble(const Json& j, std::string_view path, double& out, JsonIssues& issues) {
+inline bool asFiniteDouble(const Json& j, std::string_view path, double& out, LoadIssues& issues) {
   if (!j.is_number()) {
     issues.add(path, std::string("expected a number, got ") + jsonTypeName(j));
     return false;
@@ -285,7 +209,7 @@ inline bool asFiniteDouble(const Json& j, std::string_view path, double& out, Js
   return true;
 }
 
-inline const Json* asArray(const Json& j, std::string_view path, JsonIssues& issues) {
+inline const Json* asArray(const Json& j, std::string_view path, LoadIssues& issues) {
   if (!j.is_array()) {
     issues.add(path, std::string("expected an array, got ") + jsonTypeName(j));
     return nullptr;
@@ -294,7 +218,7 @@ inline const Json* asArray(const Json& j, std::string_view path, JsonIssues& iss
 }
 
 // An array of finite numbers; reports the first bad element by index.
-inline bool asDoubleArray(const Json& j, std::string_view path, std::vector<double>& out, JsonIssues& issues) {
+inline bool asDoubleArray(const Json& j, std::string_view path, std::vector<double>& out, LoadIssues& issues) {
   if (!asArray(j, path, issues)) return false;
   out.clear();
   out.reserve(j.size());

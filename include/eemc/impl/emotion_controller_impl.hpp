@@ -1,0 +1,242 @@
+#pragma once
+// Bodies of EmotionController's larger members (included by emotion_controller.hpp). Defined out of the
+// class so that a game can compile them once: `extern template class eemc::EmotionController<Rig>;`
+// where the controller is used, `template class eemc::EmotionController<Rig>;` in one source file
+// (docs/engine-integration.md, "Compile time").
+#include <eemc/emotion_controller.hpp>
+
+namespace eemc {
+
+template <HumanoidSkeleton S>
+Result<EmotionController<S>> EmotionController<S>::create(const S& skeleton, std::shared_ptr<const ModelBundle> models,
+                                                         ControllerSettings settings) {
+  if (!models) return makeError(ErrorCode::kInvalidArgument, "EmotionController: no model bundle");
+  if (!models->hasGenerator()) return makeError(ErrorCode::kInvalidArgument, "EmotionController: the model bundle has no generator");
+  if (settings.generator == GeneratorMode::kDirect && !models->hasDirectForests())
+    return makeError(ErrorCode::kInvalidArgument, "EmotionController: direct generator requested but the bundle has no direct forests");
+  if (auto st = validate(settings); !st) return st.error();
+  const Rig& view = viewOf(skeleton);
+  auto ik = BodyIkSolver<Rig>::create(view, settings.ik);
+  if (!ik) return ik.error();
+  auto extractor = LmaFeatureExtractor::create(ik->bodyScale());
+  if (!extractor) return extractor.error();
+  auto rig = ExpressionRig<Rig>::create(view);
+  if (!rig) return rig.error();
+  return EmotionController(skeleton, std::move(models), settings, std::make_shared<const BodyIkSolver<Rig>>(std::move(ik).value()),
+                           std::make_shared<const ExpressionRig<Rig>>(std::move(rig).value()), *extractor);
+}
+
+template <HumanoidSkeleton S>
+Status EmotionController<S>::validate(const ControllerSettings& s) {
+  auto bad = [](const char* field, const std::string& rule, double v) {
+    return Status(makeError(ErrorCode::kInvalidArgument, std::string("ControllerSettings::") + field + " must be " + rule + ", got " + std::to_string(v)));
+  };
+  if (!(s.transitionSeconds >= 0.0 && std::isfinite(s.transitionSeconds))) return bad("transitionSeconds", "finite and >= 0", s.transitionSeconds);
+  if (!(s.intensity >= 0.0 && s.intensity <= 1.0)) return bad("intensity", "in [0, 1]", s.intensity);
+  if (!(s.baselineCapacity >= 1 && s.baselineCapacity <= kMaxBaselineKeyframes))
+    return bad("baselineCapacity", "in [1, " + std::to_string(kMaxBaselineKeyframes) + "]", s.baselineCapacity);
+  if (!(s.minBaselineKeyframes >= 1 && s.minBaselineKeyframes <= s.baselineCapacity))
+    return bad("minBaselineKeyframes", "in [1, baselineCapacity]", s.minBaselineKeyframes);
+  if (!(s.rulesWithExpression >= 0.0 && s.rulesWithExpression <= 1.0)) return bad("rulesWithExpression", "in [0, 1]", s.rulesWithExpression);
+  if (!(s.expressionKernelWidth == 0.0 || (s.expressionKernelWidth >= ExpressionLayer::kMinKernelWidth && s.expressionKernelWidth <= ExpressionLayer::kMaxKernelWidth)))
+    return bad("expressionKernelWidth", "0 (the layer's own) or in [" + std::to_string(ExpressionLayer::kMinKernelWidth) + ", " +
+                                            std::to_string(ExpressionLayer::kMaxKernelWidth) + "]", s.expressionKernelWidth);
+  const PowellSettings& p = s.powell;
+  if (!(p.maxEvaluations >= 1)) return bad("powell.maxEvaluations", ">= 1", p.maxEvaluations);
+  if (!(p.maxIterations >= 1)) return bad("powell.maxIterations", ">= 1", p.maxIterations);
+  if (!(p.relativeTolerance >= 0.0 && std::isfinite(p.relativeTolerance))) return bad("powell.relativeTolerance", "finite and >= 0", p.relativeTolerance);
+  if (!(p.absoluteTolerance >= 0.0 && std::isfinite(p.absoluteTolerance))) return bad("powell.absoluteTolerance", "finite and >= 0", p.absoluteTolerance);
+  if (!(p.lineTolerance > 0.0 && std::isfinite(p.lineTolerance))) return bad("powell.lineTolerance", "finite and > 0", p.lineTolerance);
+  if (!(p.initialStep > 0.0 && std::isfinite(p.initialStep))) return bad("powell.initialStep", "finite and > 0", p.initialStep);
+  return {};
+}
+
+template <HumanoidSkeleton S>
+Status EmotionController<S>::update(std::span<const Vec3> translations, std::span<const Quat> rotations, double dt,
+                                   std::span<Vec3> outTranslations, std::span<Quat> outRotations) {
+  const int n = SkeletonTraits<S>::jointCount(*skeleton_);
+  if (static_cast<int>(outTranslations.size()) != n || static_cast<int>(outRotations.size()) != n)
+    return makeError(ErrorCode::kInvalidArgument, "EmotionController::update: output spans must have one entry per joint");
+  auto rejectWithLastGood = [&](Error e) {
+    if (haveGood_) {
+      convertPose(edited_.translations, edited_.rotations, outTranslations, outRotations);
+    }
+    return Status(std::move(e));
+  };
+  if (auto st = validatePose(*skeleton_, translations, rotations); !st) return rejectWithLastGood(st.error());
+  if (haveGood_ && !(dt == 0.0 || (dt >= kLmaMinStep && dt <= kMaxHitchSeconds)))
+    return rejectWithLastGood(makeError(ErrorCode::kInvalidArgument,
+                                        "EmotionController::update: dt must be 0 (a pause) or between 1e-5 s and an hour, got " + std::to_string(dt)));
+  if (haveGood_ && dt == 0.0) {
+    report_ = FrameReport{};
+    report_.held = true;
+    report_.blend = blend_.progress();
+    convertPose(edited_.translations, edited_.rotations, outTranslations, outRotations);
+    return {};
+  }
+  const double step = haveGood_ ? std::min(dt, kMaxFrameStep) : 0.0;
+
+  convertPose(translations, rotations, edited_.translations, edited_.rotations);
+  observeBaseline(step);
+
+  report_ = FrameReport{};
+  if (synthesis_.stageDue()) {
+    if (!settings_.synthesisBudget || settings_.synthesisBudget->take()) {
+      if (auto done = synthesis_.step()) blend_.begin(done);
+    } else {
+      report_.synthesisDeferred = true;
+    }
+  }
+  blend_.advance(step);
+  report_.timeStep = step;
+  report_.blend = blend_.progress();
+  applyEdit(step);
+
+  forwardKinematics(rig(), edited_, ikContext_.worldPos, ikContext_.worldRot);  // scratch again, after the solve
+  canonicalRolePositions(rig(), ikContext_.worldPos, shownRoles_);
+  shown_.push(shownRoles_, step, *models_);
+  convertPose(edited_.translations, edited_.rotations, outTranslations, outRotations);
+  haveGood_ = true;
+  return {};
+}
+
+template <HumanoidSkeleton S>
+Status EmotionController<S>::setTargetPAD(const Pad& pad) {
+  if (!isValidPad(pad))
+    return makeError(ErrorCode::kInvalidArgument, "setTargetPAD: every axis must be a finite number in [-1, 1], got (" +
+                                                      std::to_string(pad.p) + ", " + std::to_string(pad.a) + ", " + std::to_string(pad.d) + ")");
+  request_ = pad;
+  const std::optional<SynthesizedEdit>& shown = blend_.current();
+  synthesis_.request(pad, shown ? std::optional<Pad>(shown->pad) : std::nullopt);
+  return {};
+}
+
+template <HumanoidSkeleton S>
+Status EmotionController<S>::finishSynthesis() {
+  while (synthesis_.status() == SynthesisStatus::kInProgress) {
+    if (synthesis_.baselineKeyframes() < settings_.minBaselineKeyframes)
+      return makeError(ErrorCode::kInvalidArgument, "finishSynthesis: only " + std::to_string(synthesis_.baselineKeyframes()) +
+                                                        " baseline keyframes recorded; need " + std::to_string(settings_.minBaselineKeyframes));
+    if (auto done = synthesis_.step()) blend_.begin(done);
+  }
+  return synthesis_.lastError().empty() ? Status{} : Status(makeError(ErrorCode::kInvalidArgument, synthesis_.lastError()));
+}
+
+template <HumanoidSkeleton S>
+EmotionController<S>::EmotionController(const S& skeleton, std::shared_ptr<const ModelBundle> models, const ControllerSettings& settings,
+                                        std::shared_ptr<const BodyIkSolver<Rig>> ik, std::shared_ptr<const ExpressionRig<Rig>> rig,
+                                        const LmaFeatureExtractor& extractor)
+    : skeleton_(&skeleton), view_(makeView(skeleton)), models_(std::move(models)), settings_(settings), ik_(std::move(ik)), rig_(std::move(rig)),
+      phase_(ik_->bodyScale()),
+      baseline_(extractor, models_->classifierContextWindows(), settings.classifyBaseline), shown_(extractor, models_->classifierContextWindows()),
+      synthesis_(models_, EditSynthesisSettings{settings.generator, settings.effort, settings.baselineCapacity,
+                                                settings.minBaselineKeyframes, settings.powell}),
+      blend_(settings.transitionSeconds) {
+  const int n = SkeletonTraits<S>::jointCount(skeleton);
+  edited_ = Pose(n);
+  capturedWorld_.assign(static_cast<std::size_t>(n), Vec3(0.0));
+  ikContext_.prepare(*ik_);
+}
+
+template <HumanoidSkeleton S>
+void EmotionController<S>::observeBaseline(double step) {
+  // Into the IK's own arrays: a solve this frame starts from exactly this pose, so it need not
+  // compute them again.
+  forwardKinematics(rig(), edited_, ikContext_.worldPos, ikContext_.worldRot);
+  canonicalRolePositions(rig(), ikContext_.worldPos, baselineRoles_);
+  followHeadingFrame(baselineRoles_, heading_);
+  for (std::size_t r = 0; r < kRoleCount; ++r) localRoles_[r] = heading_.toLocal(baselineRoles_[r]);
+  effortTracker_.update(localRoles_, baselineRoles_[index(Role::kPelvis)].y, step);
+  phase_.push(baselineRoles_, heading_, step);
+  // Trust in the phase: the layer's phase-dependent terms fade in over half a second of steady stepping.
+  phaseTrust_ = std::clamp(phaseTrust_ + (phase_.current().stepping ? step : -step) / 0.5, 0.0, 1.0);
+  std::array<Vec3, 3> effectorPos, effectorShift;
+  for (std::size_t i = 0; i < 3; ++i) {
+    const std::size_t e = i < 2 ? i : 4;  // l_wrist, r_wrist, neck in kEffortRoles
+    effectorPos[i] = baselineRoles_[index(kEffortRoles[e])];
+    effectorShift[i] = effortTracker_.worldShiftPerUnit(e, heading_);
+  }
+  if (baseline_.extractor().sampleCount() == 0) effortRecorder_.start(effectorPos, effectorShift);
+  if (const LmaKeyframe* kf = baseline_.push(baselineRoles_, step, *models_))
+    synthesis_.recordBaseline(kf->features,
+                              effortRecorder_.close(effectorPos, effectorShift, kf->tEnd - kf->tStart, baseline_.extractor().bodyScale()));
+}
+
+template <HumanoidSkeleton S>
+bool EmotionController<S>::applyExpression(double intensity) {
+  tempo_ = TempoSuggestion{};
+  if (!expressionActive()) return false;
+  const ExpressionLayer& layer = models_->expressionLayer();
+  mix_.clear();
+  blend_.forEach([&](const SynthesizedEdit& e, double share) { layer.addTo(mix_, e.pad, intensity * share, settings_.expressionKernelWidth); });
+  if (!(mix_.total() > 0.0)) return false;
+  std::copy(ikContext_.worldPos.begin(), ikContext_.worldPos.end(), capturedWorld_.begin());
+  if (mix_.weight != blendedFor_.weight) {  // the mix changes only while an edit fades in or out
+    layer.blend(mix_, blended_);
+    blendedFor_ = mix_;
+  }
+  ExpressionLayer::evaluate(blended_, phase_.current().phase, sample_, phaseTrust_);
+  rig_->apply(edited_.translations, edited_.rotations, ikContext_.worldPos, ikContext_.worldRot, heading_, sample_, ik_->bodyScale());
+  canonicalRolePositions(rig(), ikContext_.worldPos, shownRoles_);  // scratch: the layered pose's roles
+  for (std::size_t r = 0; r < kRoleCount; ++r) localRoles_[r] = heading_.toLocal(shownRoles_[r]);
+  tempo_ = blended_.tempo;
+  return true;
+}
+
+template <HumanoidSkeleton S>
+void EmotionController<S>::applyEdit(double step) {
+  const double s = ik_->bodyFactor();
+  const Role ankles[2] = {Role::kLeftAnkle, Role::kRightAnkle};
+  double pitchSum = 0.0;
+  const double k = settings_.intensity;
+  const bool layered = expressionActive();
+  const bool layerApplied = applyExpression(k);
+  const RuleTargets none = baselineTargets();
+  RuleTargets blended = none;
+  const double ruleScale = layered ? settings_.rulesWithExpression : 1.0;
+  const double total = k * blend_.forEach([&](const SynthesizedEdit& e, double share) {
+    const double w = k * share * ruleScale;
+    const RuleTargets t = applyHeuristicRules(withEffort(e.effort), e.coefficients, e.pad, s);
+    blended.pelvis += w * (t.pelvis - none.pelvis);
+    blended.neck += w * (t.neck - none.neck);
+    for (int side = 0; side < 2; ++side) {
+      blended.wrist[side] += w * (t.wrist[side] - none.wrist[side]);
+      blended.elbow[side] += w * (t.elbow[side] - none.elbow[side]);
+      blended.ankle[side] += w * (t.ankle[side] - none.ankle[side]);
+    }
+    pitchSum += k * share * t.neckPitch;
+  });
+  if (layerApplied) {  // the layer's stance: the feet apart (or together) sideways
+    const double half = 0.5 * sample_.stanceWidth * ik_->bodyScale();
+    blended.ankle[0].x -= half;
+    blended.ankle[1].x += half;
+  }
+  if (total <= 0.0) {  // edited_ already holds the baseline pose
+    for (int side = 0; side < 2; ++side) plant_.filter(side, baselineRoles_[index(ankles[side])], Vec3(0.0), step, s);
+    ikContext_.recordUnsolved(edited_.rotations);
+    return;
+  }
+  BodyIkTargets targets;
+  targets.pelvis = heading_.toWorld(blended.pelvis);
+  targets.neck = heading_.toWorld(blended.neck);
+  // The filter latches the mix's offset per unit of edit weight, and the weight of this frame scales
+  // it back: a foot planted while an edit fades in or out follows the fade (a few millimetres per
+  // frame) instead of jumping when the weight reaches 0.
+  for (int side = 0; side < 2; ++side) {
+    const Vec3& ankle = baselineRoles_[index(ankles[side])];
+    const Vec3 offset = heading_.directionToWorld(blended.ankle[side] - none.ankle[side]) / total;
+    const auto i = static_cast<std::size_t>(side);
+    targets.ankle[i] = ankle + total * plant_.filter(side, ankle, offset, step, s);
+    targets.wrist[i] = heading_.toWorld(blended.wrist[side]);
+    targets.elbow[i] = heading_.toWorld(blended.elbow[side]);
+  }
+  targets.neckPitch = pitchSum / total;
+  targets.neckPitchWeight = layered ? 0.0 : std::min(1.0, total);
+  targets.weight = std::min(1.0, total);
+  if (layerApplied) targets.captured = capturedWorld_;
+  ikContext_.inputKinematicsReady = true;  // observeBaseline() left the baseline's kinematics there
+  report_.ik = ik_->solve(edited_.translations, edited_.rotations, targets, heading_, step, ikContext_);
+  report_.edited = true;
+}
+
+}  // namespace eemc

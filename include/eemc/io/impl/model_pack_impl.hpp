@@ -1,0 +1,561 @@
+#pragma once
+// Bodies of the binary model pack (included by io/model_pack.hpp). Layout, all little-endian:
+//   header   "EEMCPACK", u32 version, u32 0, u64 payload size, u64 FNV-1a 64 of the payload
+//   payload  the sections below, in this order; a string is u32 length + bytes, a flag one byte.
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include <eemc/emotion_labels.hpp>
+#include <eemc/expression_layer.hpp>
+#include <eemc/impl/load_issues.hpp>
+#include <eemc/io/impl/file_reader.hpp>
+#include <eemc/lma_feature_set.hpp>
+#include <eemc/model_bundle.hpp>
+
+namespace eemc {
+
+namespace detail {
+
+inline constexpr std::size_t kPackHeaderBytes = 32;
+
+// FNV-1a over little-endian 64-bit words (then the tail bytes): a damaged byte changes it, and it
+// runs at memory speed.
+inline std::uint64_t packChecksum(std::span<const std::byte> bytes) {
+  constexpr std::uint64_t kPrime = 0x100000001b3ull;
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  std::size_t i = 0;
+  for (; i + 8 <= bytes.size(); i += 8) {
+    std::uint64_t w = 0;
+    for (std::size_t k = 0; k < 8; ++k) w |= static_cast<std::uint64_t>(bytes[i + k]) << (8 * k);
+    h = (h ^ w) * kPrime;
+  }
+  for (; i < bytes.size(); ++i) h = (h ^ static_cast<std::uint64_t>(bytes[i])) * kPrime;
+  return h;
+}
+
+class PackWriter {
+ public:
+  void u8(std::uint8_t v) { out_.push_back(static_cast<char>(v)); }
+  void u32(std::uint32_t v) {
+    for (int i = 0; i < 4; ++i) u8(static_cast<std::uint8_t>(v >> (8 * i)));
+  }
+  void u64(std::uint64_t v) {
+    for (int i = 0; i < 8; ++i) u8(static_cast<std::uint8_t>(v >> (8 * i)));
+  }
+  void i32(std::int32_t v) { u32(static_cast<std::uint32_t>(v)); }
+  void f32(float v) { u32(std::bit_cast<std::uint32_t>(v)); }
+  void f64(double v) { u64(std::bit_cast<std::uint64_t>(v)); }
+  void size(std::size_t n) { u32(static_cast<std::uint32_t>(n)); }
+  void str(std::string_view s) {
+    size(s.size());
+    out_.append(s.data(), s.size());
+  }
+  std::string& bytes() { return out_; }
+
+ private:
+  std::string out_;
+};
+
+// Reads the payload front to back. Running past the end sets a sticky failure naming the byte offset
+// and the field, after which every read returns zeros, so a reader checks once per section.
+class PackReader {
+ public:
+  PackReader(std::span<const std::byte> bytes, std::size_t base) : bytes_(bytes), base_(base) {}
+
+  bool ok() const { return truncatedAt_.empty(); }
+  const std::string& truncation() const { return truncatedAt_; }
+  std::size_t remaining() const { return bytes_.size() - pos_; }
+  bool atEnd() const { return pos_ == bytes_.size(); }
+  std::size_t offset() const { return base_ + pos_; }
+
+  std::uint8_t u8(std::string_view field) {
+    if (!take(1, field)) return 0;
+    return static_cast<std::uint8_t>(bytes_[pos_++]);
+  }
+  std::uint32_t u32(std::string_view field) {
+    if (!take(4, field)) return 0;
+    std::uint32_t v = 0;
+    for (int i = 0; i < 4; ++i) v |= static_cast<std::uint32_t>(bytes_[pos_++]) << (8 * i);
+    return v;
+  }
+  std::uint64_t u64(std::string_view field) {
+    if (!take(8, field)) return 0;
+    std::uint64_t v = 0;
+    for (int i = 0; i < 8; ++i) v |= static_cast<std::uint64_t>(bytes_[pos_++]) << (8 * i);
+    return v;
+  }
+  std::int32_t i32(std::string_view field) { return static_cast<std::int32_t>(u32(field)); }
+  float f32(std::string_view field) { return std::bit_cast<float>(u32(field)); }
+  double f64(std::string_view field) { return std::bit_cast<double>(u64(field)); }
+  // n 32-bit little-endian words (floats or integers) into `out`, as one copy on little-endian hosts.
+  template <class T>
+  void words(T* out, std::size_t n, std::string_view field) {
+    static_assert(sizeof(T) % 4 == 0 && std::is_trivially_copyable_v<T>);
+    const std::size_t bytes = n * sizeof(T);
+    if (!take(bytes, field)) return;
+    if constexpr (std::endian::native == std::endian::little) {
+      if (bytes) std::memcpy(static_cast<void*>(out), bytes_.data() + pos_, bytes);
+      pos_ += bytes;
+    } else {
+      auto* w = reinterpret_cast<std::uint32_t*>(out);
+      for (std::size_t i = 0; i < bytes / 4; ++i) w[i] = u32(field);
+    }
+  }
+  std::string str(std::string_view field) {
+    const std::uint32_t n = u32(field);
+    if (!take(n, field)) return {};
+    std::string s(reinterpret_cast<const char*>(bytes_.data() + pos_), n);
+    pos_ += n;
+    return s;
+  }
+  // A count of elements of `elementBytes` each, checked against what is left before anyone sizes a
+  // vector by it: a damaged count cannot ask for gigabytes.
+  std::size_t count(std::size_t elementBytes, std::string_view field) {
+    const std::uint32_t n = u32(field);
+    if (!ok()) return 0;
+    if (elementBytes > 0 && n > remaining() / elementBytes) {
+      fail(field, "says " + std::to_string(n) + " entries, more than the " + std::to_string(remaining()) + " bytes left hold");
+      return 0;
+    }
+    return n;
+  }
+  void fail(std::string_view field, std::string why) {
+    if (ok()) truncatedAt_ = "byte " + std::to_string(offset()) + ": " + std::string(field) + ": " + why;
+  }
+
+ private:
+  bool take(std::size_t n, std::string_view field) {
+    if (!ok()) return false;
+    if (n > remaining()) {
+      fail(field, "the file ends " + std::to_string(n - remaining()) + " bytes short (truncated)");
+      return false;
+    }
+    return true;
+  }
+
+  std::span<const std::byte> bytes_;
+  std::size_t base_;
+  std::size_t pos_ = 0;
+  std::string truncatedAt_;
+};
+
+}  // namespace detail
+
+struct ModelPackCodec {
+  using Node = GradientBoostedForest::Node;
+  using Tree = GradientBoostedForest::Tree;
+  static constexpr std::uint32_t kMaxMlpWidth = 1u << 16;
+  static constexpr std::uint32_t kMaxMlpLayers = 1024;
+
+  // ---- writing ----
+  static void put(detail::PackWriter& w, const GradientBoostedForest& f) {
+    w.size(f.featureCount_);
+    w.size(f.maxDepth_);
+    w.f32(f.baseScore_);
+    w.str(f.objective_);
+    for (std::size_t i = 0; i < 3; ++i) w.i32(i < f.version_.size() ? f.version_[i] : 0);
+    w.size(f.trees_.size());
+    for (const Tree& t : f.trees_) {
+      w.u32(t.root);
+      w.u32(t.depth);
+    }
+    w.size(f.nodes_.size());
+    for (const Node& n : f.nodes_) {
+      w.f32(n.threshold);
+      w.u32(n.word);
+    }
+    for (float v : f.leafValues_) w.f32(v);
+  }
+  static void put(detail::PackWriter& w, const Mlp& m) {
+    w.size(m.inputSize_);
+    w.size(m.layers_.size());
+    for (const Mlp::Layer& l : m.layers_) {
+      w.size(l.inputs);
+      w.size(l.outputs);
+      w.u8(static_cast<std::uint8_t>(l.activation));
+      for (double v : l.weights) w.f64(v);
+      for (double v : l.bias) w.f64(v);
+    }
+    const std::pair<const std::vector<double>*, const std::vector<double>*> scalers[] = {{&m.inMean_, &m.inStd_}, {&m.outMean_, &m.outStd_}};
+    for (auto [mean, sd] : scalers) {
+      w.u8(mean->empty() ? 0 : 1);
+      for (double v : *mean) w.f64(v);
+      for (double v : *sd) w.f64(v);
+    }
+  }
+  static void put(detail::PackWriter& w, const ExpressionStyle& st) {
+    w.u8(st.present ? 1 : 0);
+    if (!st.present) return;
+    w.i32(st.clips);
+    for (const auto& segment : st.swing)
+      for (const Vec3& v : segment) {
+        w.f64(v.x);
+        w.f64(v.y);
+        w.f64(v.z);
+      }
+    for (double v : st.pelvisHeight) w.f64(v);
+    for (double v : {st.stanceWidth, st.cadenceRatio, st.speedRatio, st.stepLengthRatio}) w.f64(v);
+  }
+
+  static std::string write(const ModelBundle& b) {
+    detail::PackWriter w;
+    w.str(kLmaFeatureSetVersion);
+    w.size(kLmaFeatureCount);
+    for (std::string_view name : kLmaFeatureNames) w.str(name);
+    w.size(kEmotionLabels.size());
+    for (const EmotionLabel& l : kEmotionLabels) {
+      w.str(l.key);
+      w.str(l.display);
+      for (std::size_t a = 0; a < kPadAxes; ++a) w.f32(l.pad[a]);
+    }
+    const FeatureStandardiser& s = b.standardiser_;
+    w.size(s.mean_.size());
+    for (double v : s.mean_) w.f64(v);
+    for (double v : s.scale_) w.f64(v);
+    w.size(s.degenerate_.size());
+    for (std::size_t i : s.degenerate_) w.size(i);
+    w.i32(b.contextWindows_);
+    for (const GradientBoostedForest& f : b.classifier_) put(w, f);
+    w.size(b.latent_.size());
+    for (const GradientBoostedForest& f : b.latent_) put(w, f);
+    if (b.hasGenerator()) put(w, b.decoder_);
+    w.size(b.direct_.size());
+    for (const GradientBoostedForest& f : b.direct_) put(w, f);
+    w.u8(b.expression_ ? 1 : 0);
+    if (b.expression_) {
+      w.f64(b.expression_->kernelWidth());
+      for (std::size_t l = 0; l < kLabelCount; ++l) put(w, b.expression_->style(l));
+    }
+    w.str(b.provenance_.data);
+    w.str(b.provenance_.created);
+    w.str(b.provenance_.notes);
+    w.size(b.provenance_.metrics.size());
+    for (const auto& [name, value] : b.provenance_.metrics) {
+      w.str(name);
+      w.f64(value);
+    }
+
+    detail::PackWriter header;
+    header.bytes().append(kModelPackMagic.data(), kModelPackMagic.size());
+    header.u32(static_cast<std::uint32_t>(kModelPackVersion));
+    header.u32(0);
+    header.u64(w.bytes().size());
+    header.u64(detail::packChecksum(std::as_bytes(std::span<const char>(w.bytes()))));
+    return header.bytes() + w.bytes();
+  }
+
+  // ---- reading ----
+  struct ReadContext {
+    detail::PackReader& in;
+    detail::LoadIssues& issues;
+    std::vector<std::uint32_t> depth;  // scratch for the depth check, reused across forests
+  };
+
+  // Reads every array of the forest before validating it, so a bad forest leaves the reader at the next
+  // section. Field names are only turned into text for an error message: reading allocates nothing else.
+  static bool get(ReadContext& cx, const std::string& field, GradientBoostedForest& f) {
+    detail::PackReader& in = cx.in;
+    f.featureCount_ = in.u32(field);
+    f.maxDepth_ = in.u32(field);
+    f.baseScore_ = in.f32(field);
+    f.objective_ = in.str(field);
+    f.version_ = {in.i32(field), in.i32(field), in.i32(field)};
+    // The runtime layouts themselves: a tree is two u32 (root, depth), a node a float and a u32.
+    static_assert(sizeof(Tree) == 8 && sizeof(Node) == 8);
+    const std::size_t treeCount = in.count(8, field);
+    f.trees_.resize(treeCount);
+    in.words(f.trees_.data(), treeCount, field);
+    const std::size_t nodeCount = in.count(12, field);
+    f.nodes_.resize(nodeCount);
+    in.words(f.nodes_.data(), nodeCount, field);
+    f.leafValues_.resize(nodeCount);
+    in.words(f.leafValues_.data(), nodeCount, field);
+    if (!in.ok()) return false;
+    return validate(cx, field, f);
+  }
+
+  // Everything the branch-free walk relies on: each tree a contiguous run of nodes, every child after
+  // its parent and inside its tree, every feature index inside the row, leaves marked as the walk
+  // expects, and each tree's depth the longest path it has.
+  static bool validate(ReadContext& cx, const std::string& field, const GradientBoostedForest& f) {
+    detail::LoadIssues& issues = cx.issues;
+    const std::size_t before = issues.count();
+    if (f.featureCount_ < 1 || f.featureCount_ > GradientBoostedForest::kMaxFeatures)
+      issues.add(field, "feature count " + std::to_string(f.featureCount_) + " outside [1, " + std::to_string(GradientBoostedForest::kMaxFeatures) + "]");
+    if (!std::isfinite(f.baseScore_)) issues.add(field, "base score is not finite");
+    if (!detail::isIdentityLinkObjective(f.objective_))
+      issues.add(field, "objective " + quoted(f.objective_) + " is not an identity-link regression", ErrorCode::kUnsupported);
+    if (issues.count() != before) return false;
+    const std::size_t n = f.nodes_.size();
+    cx.depth.assign(n, 0);
+    std::uint32_t maxDepth = 0;
+    for (std::size_t t = 0; t < f.trees_.size(); ++t) {
+      const std::size_t begin = f.trees_[t].root;
+      const std::size_t end = t + 1 < f.trees_.size() ? f.trees_[t + 1].root : n;
+      // Later trees start where the one before ends (checked below as end > begin).
+      if (t == 0 && begin != 0) {
+        issues.add(field, "tree 0 starts at node " + std::to_string(begin) + ", not 0");
+        return false;
+      }
+      if (end <= begin || end > n) {
+        issues.add(field, "tree " + std::to_string(t) + " spans nodes [" + std::to_string(begin) + ", " + std::to_string(end) + ") of " + std::to_string(n));
+        return false;
+      }
+      for (std::size_t i = end; i-- > begin;) {
+        const Node& node = f.nodes_[i];
+        const std::uint32_t feature = node.word & GradientBoostedForest::kFeatureMask;
+        const std::uint32_t offset = node.word >> GradientBoostedForest::kOffsetShift;
+        auto bad = [&](const std::string& why) {
+          issues.add(field, "tree " + std::to_string(t) + ", node " + std::to_string(i) + ": " + why);
+          return false;
+        };
+        if (feature >= f.featureCount_) return bad("feature " + std::to_string(feature) + " outside the " + std::to_string(f.featureCount_) + " features");
+        if (!std::isfinite(f.leafValues_[i])) return bad("value is not finite");
+        if (offset == 0) {
+          if (node.threshold != std::numeric_limits<float>::infinity()) return bad("a leaf's threshold must be +inf");
+          continue;
+        }
+        if (!std::isfinite(node.threshold)) return bad("split threshold is not finite");
+        const std::size_t left = i + offset;
+        if (left + 1 >= end) return bad("children " + std::to_string(left) + ", " + std::to_string(left + 1) + " lie outside the tree's nodes [" + std::to_string(begin) + ", " + std::to_string(end) + ")");
+        cx.depth[i] = 1 + std::max(cx.depth[left], cx.depth[left + 1]);
+      }
+      if (f.trees_[t].depth != cx.depth[begin])
+        return issues.add(field, "tree " + std::to_string(t) + " says depth " + std::to_string(f.trees_[t].depth) + ", its longest path has " + std::to_string(cx.depth[begin])), false;
+      maxDepth = std::max(maxDepth, cx.depth[begin]);
+    }
+    if (f.maxDepth_ != maxDepth)
+      return issues.add(field, "says maximum depth " + std::to_string(f.maxDepth_) + ", its trees reach " + std::to_string(maxDepth)), false;
+    return true;
+  }
+
+  static bool get(ReadContext& cx, const std::string& field, Mlp& m) {
+    detail::PackReader& in = cx.in;
+    detail::LoadIssues& issues = cx.issues;
+    m.inputSize_ = in.u32(field + ".input_size");
+    const std::uint32_t layers = in.u32(field + ".layers");
+    if (!in.ok()) return false;
+    if (m.inputSize_ < 1 || m.inputSize_ > kMaxMlpWidth) return issues.add(field + ".input_size", "outside [1, 65536]: " + std::to_string(m.inputSize_)), false;
+    if (layers < 1 || layers > kMaxMlpLayers) return issues.add(field + ".layers", "outside [1, 1024]: " + std::to_string(layers)), false;
+    std::size_t width = m.inputSize_;
+    m.maxWidth_ = width;
+    m.layers_.resize(layers);
+    for (std::size_t l = 0; l < layers; ++l) {
+      Mlp::Layer& layer = m.layers_[l];
+      layer.inputs = in.u32(field);
+      layer.outputs = in.u32(field);
+      const std::uint8_t activation = in.u8(field);
+      if (!in.ok()) return false;
+      const std::string lp = detail::indexPath(field + ".layers", l);
+      if (layer.inputs != width) return issues.add(lp, "takes " + std::to_string(layer.inputs) + " inputs, the layer before gives " + std::to_string(width)), false;
+      if (layer.outputs < 1 || layer.outputs > kMaxMlpWidth) return issues.add(lp, "outputs outside [1, 65536]: " + std::to_string(layer.outputs)), false;
+      if (activation > static_cast<std::uint8_t>(MlpActivation::kSigmoid)) return issues.add(lp + ".activation", "unknown activation " + std::to_string(activation)), false;
+      layer.activation = static_cast<MlpActivation>(activation);
+      if (!doubles(in, layer.outputs * layer.inputs, lp + ".weights", layer.weights) || !doubles(in, layer.outputs, lp + ".bias", layer.bias)) return false;
+      if (!allFinite(layer.weights) || !allFinite(layer.bias)) return issues.add(lp, "weights and biases must be finite"), false;
+      width = layer.outputs;
+      m.maxWidth_ = std::max(m.maxWidth_, width);
+    }
+    return scaler(cx, field + ".input_standardiser", m.inputSize_, m.inMean_, m.inStd_) &&
+           scaler(cx, field + ".output_destandardiser", width, m.outMean_, m.outStd_);
+  }
+
+  static bool doubles(detail::PackReader& in, std::size_t n, const std::string& field, std::vector<double>& out) {
+    if (n > in.remaining() / 8) {
+      in.fail(field, "needs " + std::to_string(n) + " values, more than the file holds (truncated)");
+      return false;
+    }
+    out.resize(n);
+    for (double& v : out) v = in.f64(field);
+    return in.ok();
+  }
+  static bool allFinite(const std::vector<double>& v) {
+    return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
+  }
+  static bool scaler(ReadContext& cx, const std::string& field, std::size_t n, std::vector<double>& mean, std::vector<double>& sd) {
+    const std::uint8_t present = cx.in.u8(field);
+    if (!cx.in.ok()) return false;
+    if (present == 0) return true;
+    if (!doubles(cx.in, n, field + ".mean", mean) || !doubles(cx.in, n, field + ".std", sd)) return false;
+    if (!allFinite(mean) || !std::all_of(sd.begin(), sd.end(), [](double x) { return std::isfinite(x) && x > 0.0; }))
+      return cx.issues.add(field, "means must be finite and stds finite and positive"), false;
+    return true;
+  }
+
+  static ExpressionStyle style(detail::PackReader& in, std::string_view field) {
+    ExpressionStyle st;
+    st.present = in.u8(field) != 0;
+    if (!st.present) return st;
+    st.clips = in.i32(field);
+    for (auto& segment : st.swing)
+      for (Vec3& v : segment) {
+        v.x = in.f64(field);
+        v.y = in.f64(field);
+        v.z = in.f64(field);
+      }
+    for (double& v : st.pelvisHeight) v = in.f64(field);
+    for (double* v : {&st.stanceWidth, &st.cadenceRatio, &st.speedRatio, &st.stepLengthRatio}) *v = in.f64(field);
+    return st;
+  }
+
+  static std::string quoted(std::string_view text) {
+    std::string out(1, '\'');
+    out.append(text.substr(0, 40));
+    out += '\'';
+    return out;
+  }
+
+  // The feature set and the label table must be this library's.
+  static void checkTables(detail::PackReader& in, detail::LoadIssues& issues) {
+    const std::string version = in.str("feature_set.version");
+    const std::size_t names = in.count(4, "feature_set.names");
+    std::vector<std::string> got(names);
+    for (std::string& s : got) s = in.str("feature_set.names");
+    if (!in.ok()) return;
+    if (version != kLmaFeatureSetVersion)
+      issues.add("feature_set.version", "models were trained on feature set " + quoted(version) + ", this library computes " + quoted(kLmaFeatureSetVersion));
+    if (got.size() != kLmaFeatureCount) {
+      issues.add("feature_set.names", std::to_string(got.size()) + " names, expected " + std::to_string(kLmaFeatureCount));
+    } else {
+      for (std::size_t i = 0; i < kLmaFeatureCount; ++i)
+        if (got[i] != kLmaFeatureNames[i]) issues.add(detail::indexPath("feature_set.names", i), quoted(got[i]) + ", expected " + quoted(kLmaFeatureNames[i]));
+    }
+    const std::size_t labels = in.count(12, "labels");
+    if (labels != kEmotionLabels.size() && in.ok())
+      issues.add("labels", std::to_string(labels) + " labels, this library has " + std::to_string(kEmotionLabels.size()));
+    for (std::size_t i = 0; i < labels && in.ok(); ++i) {
+      const std::string key = in.str("labels"), display = in.str("labels");
+      const float pad[3] = {in.f32("labels"), in.f32("labels"), in.f32("labels")};
+      if (!in.ok() || i >= kEmotionLabels.size()) continue;
+      const EmotionLabel& want = kEmotionLabels[i];
+      if (key != want.key || display != want.display || pad[0] != want.pad.p || pad[1] != want.pad.a || pad[2] != want.pad.d)
+        issues.add(detail::indexPath("labels", i), quoted(key) + " differs from this library's label " + quoted(want.key) + " (key, display name or PAD)");
+    }
+  }
+
+  static Result<ModelBundle> read(std::span<const std::byte> bytes, std::string_view source) {
+    const std::string src(source);
+    auto parseError = [&](const std::string& why) -> Result<ModelBundle> { return makeError(ErrorCode::kParseError, src + ": " + why); };
+    if (bytes.size() < detail::kPackHeaderBytes) return parseError("too short for a model pack (" + std::to_string(bytes.size()) + " bytes)");
+    if (std::memcmp(bytes.data(), kModelPackMagic.data(), kModelPackMagic.size()) != 0) return parseError("not a model pack (no EEMCPACK magic)");
+    detail::PackReader header(bytes.subspan(kModelPackMagic.size(), detail::kPackHeaderBytes - kModelPackMagic.size()), kModelPackMagic.size());
+    const std::uint32_t version = header.u32("version");
+    (void)header.u32("reserved");
+    const std::uint64_t payloadBytes = header.u64("payload size");
+    const std::uint64_t checksum = header.u64("checksum");
+    if (version != static_cast<std::uint32_t>(kModelPackVersion))
+      return makeError(ErrorCode::kUnsupported, src + ": pack version " + std::to_string(version) + " (this library reads " + std::to_string(kModelPackVersion) + ")");
+    const std::span<const std::byte> payload = bytes.subspan(detail::kPackHeaderBytes);
+    if (payloadBytes != payload.size())
+      return parseError("the header says " + std::to_string(payloadBytes) + " payload bytes, the file has " + std::to_string(payload.size()) + (payloadBytes > payload.size() ? " (truncated)" : ""));
+    if (detail::packChecksum(payload) != checksum) return parseError("checksum mismatch: the file is damaged");
+
+    detail::PackReader in(payload, detail::kPackHeaderBytes);
+    detail::LoadIssues issues(src);
+    ReadContext cx{in, issues, {}};
+    ModelBundle b;
+    b.source_ = src;
+    checkTables(in, issues);
+
+    {
+      FeatureStandardiser& s = b.standardiser_;
+      const std::size_t n = in.count(16, "standardiser");
+      if (in.ok() && n != kLmaFeatureCount) issues.add("standardiser", std::to_string(n) + " features, expected " + std::to_string(kLmaFeatureCount));
+      doubles(in, n, "standardiser.mean", s.mean_);
+      doubles(in, n, "standardiser.scale", s.scale_);
+      const std::size_t degenerate = in.count(4, "standardiser.degenerate");
+      s.degenerate_.resize(degenerate);
+      for (std::size_t& i : s.degenerate_) i = in.u32("standardiser.degenerate");
+      if (in.ok()) {
+        if (!allFinite(s.mean_) || !std::all_of(s.scale_.begin(), s.scale_.end(), [](double x) { return std::isfinite(x) && x > 0.0; }))
+          issues.add("standardiser", "means must be finite and scales finite and positive");
+        for (std::size_t i : s.degenerate_)
+          if (i >= n || s.scale_[i] != 1.0) issues.add("standardiser.degenerate", "feature " + std::to_string(i) + " is not a constant feature of scale 1");
+      }
+    }
+    b.contextWindows_ = in.i32("classifier_context.windows");
+    if (in.ok() && (b.contextWindows_ < 0 || b.contextWindows_ > 600))
+      issues.add("classifier_context.windows", "must be in [0, 600], got " + std::to_string(b.contextWindows_));
+    const std::size_t classifierInputs = b.contextWindows_ > 0 ? 2 * kLmaFeatureCount : kLmaFeatureCount;
+    auto forest = [&](const std::string& field, GradientBoostedForest& f, std::size_t inputs) {
+      if (!in.ok() || !get(cx, field, f)) return;
+      if (f.featureCount() != inputs) issues.add(field, std::to_string(f.featureCount()) + " input features, expected " + std::to_string(inputs));
+    };
+    const char* axes[3] = {"classifier.pleasure", "classifier.arousal", "classifier.dominance"};
+    for (std::size_t a = 0; a < 3; ++a) forest(axes[a], b.classifier_[a], classifierInputs);
+
+    // Every section is read whatever was wrong before it, so each problem is reported where it is.
+    const std::size_t latent = in.count(12, "generator.latent_forests");
+    if (latent > 1024) issues.add("generator.latent_forests", std::to_string(latent) + " forests, at most 1024");
+    b.latent_.resize(latent);
+    for (std::size_t k = 0; k < b.latent_.size(); ++k) forest(detail::indexPath("generator.latent_forests", k), b.latent_[k], kPadAxes);
+    if (!b.latent_.empty() && in.ok()) {
+      // A decoder with a bad shape cannot be read past: its problem ends the read.
+      if (!get(cx, "generator.decoder", b.decoder_)) return in.ok() ? Result<ModelBundle>(issues.toError()) : parseError(in.truncation());
+      if (b.decoder_.inputSize() != b.latent_.size() || b.decoder_.outputSize() != kLmaFeatureCount)
+        issues.add("generator.decoder", "maps " + std::to_string(b.decoder_.inputSize()) + " -> " + std::to_string(b.decoder_.outputSize()) +
+                                            ", expected " + std::to_string(b.latent_.size()) + " -> " + std::to_string(kLmaFeatureCount));
+    }
+    const std::size_t direct = in.count(12, "generator.direct_forests");
+    if (in.ok() && direct != 0 && direct != kLmaFeatureCount)
+      issues.add("generator.direct_forests", std::to_string(direct) + " forests, expected none or one per feature (" + std::to_string(kLmaFeatureCount) + ")");
+    b.direct_.resize(direct);
+    for (std::size_t k = 0; k < b.direct_.size(); ++k) forest(detail::indexPath("generator.direct_forests", k), b.direct_[k], kPadAxes);
+
+    if (in.ok() && in.u8("expression") != 0) {
+      const double kernelWidth = in.f64("expression.kernel_width");
+      std::array<ExpressionStyle, kLabelCount> styles;
+      for (std::size_t l = 0; l < kLabelCount; ++l) styles[l] = style(in, "expression.styles");
+      if (in.ok()) {
+        auto layer = ExpressionLayer::fromStyles(styles, kernelWidth, src + ": expression");
+        if (layer) b.expression_ = std::move(layer).value();
+        else issues.addRaw(layer.error().message, layer.error().code);
+      }
+    }
+    b.provenance_.data = in.str("provenance.data");
+    b.provenance_.created = in.str("provenance.created");
+    b.provenance_.notes = in.str("provenance.notes");
+    const std::size_t metrics = in.count(12, "provenance.metrics");
+    b.provenance_.metrics.resize(metrics);
+    for (auto& [name, value] : b.provenance_.metrics) {
+      name = in.str("provenance.metrics");
+      value = in.f64("provenance.metrics");
+    }
+    if (!in.ok()) return parseError(in.truncation());
+    if (!in.atEnd()) return parseError(std::to_string(in.remaining()) + " bytes after the last section");
+    if (!issues.ok()) return issues.toError();
+    return b;
+  }
+};
+
+inline Result<std::string> writeModelPack(const ModelBundle& bundle) {
+  if (!bundle.hasGenerator() && !bundle.hasDirectForests() && bundle.classifier(0).treeCount() == 0)
+    return makeError(ErrorCode::kInvalidArgument, "writeModelPack: the bundle is empty (not loaded)");
+  return ModelPackCodec::write(bundle);
+}
+
+inline Result<ModelBundle> readModelPack(std::span<const std::byte> bytes, std::string_view sourceName) {
+  return ModelPackCodec::read(bytes, sourceName);
+}
+
+inline Result<ModelBundle> loadModelPack(const std::filesystem::path& path) {
+  auto bytes = detail::readTextFile(path);
+  if (!bytes) return bytes.error();
+  return readModelPack(std::as_bytes(std::span<const char>(*bytes)), path.string());
+}
+
+inline bool isModelPackFile(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  char magic[8] = {};
+  return in.read(magic, sizeof magic) && std::string_view(magic, sizeof magic) == kModelPackMagic;
+}
+
+}  // namespace eemc
