@@ -26,15 +26,24 @@ declare -A seeds=(
   [mlp]="tests/data/models/mlp/logistic.json tests/data/models/mlp/tanh_scaled.json
          tests/data/models/bundle/generator/decoder.json"
   [bvh]="tests/data/bvh/tiny.bvh tests/data/bvh/sample_walk.bvh"
+  [pack]=""
 )
+# The pack target's seed: the test fixture bundle as a pack, when a built eemc CLI is at hand.
+cli="${EEMC_BUILD_ROOT:-$root/build}/release/bin/eemc"
+if [[ -x "$cli" ]]; then
+  "$cli" pack --models "$root/tests/data/models/bundle" -o "$work/seed_fixture.pack" >/dev/null && seeds[pack]="$work/seed_fixture.pack"
+fi
 
 status=0
-for target in forest mlp bvh; do
+for target in forest mlp bvh pack; do
   echo "== fuzz_$target: build"
   "$cxx" "${flags[@]}" "$root/tests/fuzz/fuzz_$target.cpp" -o "$work/fuzz_$target"
   corpus="$work/corpus_$target"
   mkdir -p "$corpus" "$work/artifacts_$target"
-  for s in ${seeds[$target]}; do cp "$root/$s" "$corpus/seed_$(basename "$s")"; done
+  for s in ${seeds[$target]}; do
+    [[ "$s" == /* ]] || s="$root/$s"
+    cp "$s" "$corpus/seed_$(basename "$s")"
+  done
   echo "== fuzz_$target: run ${seconds}s"
   # The corpus persists between runs in $work, so later runs start where earlier ones stopped.
   if ! "$work/fuzz_$target" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=32768 \

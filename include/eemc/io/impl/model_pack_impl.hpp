@@ -547,9 +547,9 @@ inline Result<ModelBundle> readModelPack(std::span<const std::byte> bytes, std::
 }
 
 inline Result<ModelBundle> loadModelPack(const std::filesystem::path& path) {
-  auto bytes = detail::readTextFile(path);
-  if (!bytes) return bytes.error();
-  return readModelPack(std::as_bytes(std::span<const char>(*bytes)), path.string());
+  auto file = detail::FileBytes::open(path);
+  if (!file) return file.error();
+  return readModelPack(file->bytes(), path.string());
 }
 
 inline bool isModelPackFile(const std::filesystem::path& path) {
