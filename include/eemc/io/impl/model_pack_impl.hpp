@@ -105,8 +105,12 @@ class PackReader {
       if (bytes) std::memcpy(static_cast<void*>(out), bytes_.data() + pos_, bytes);
       pos_ += bytes;
     } else {
-      auto* w = reinterpret_cast<std::uint32_t*>(out);
-      for (std::size_t i = 0; i < bytes / 4; ++i) w[i] = u32(field);
+      // Word by word into the object's bytes (a float or a struct is not a uint32_t to write through).
+      auto* dst = reinterpret_cast<unsigned char*>(out);
+      for (std::size_t i = 0; i < bytes / 4; ++i) {
+        const std::uint32_t w = u32(field);
+        std::memcpy(dst + 4 * i, &w, 4);
+      }
     }
   }
   std::string str(std::string_view field) {
