@@ -28,7 +28,7 @@ void BM_LmaPush(benchmark::State& state) {
   std::string label;
   const auto track = eemc::roleTrackOf(lmaBenchClip(label));
   if (!track) { state.SkipWithError(track.error().message.c_str()); return; }
-  auto ex = eemc::LmaFeatureExtractor::create(track->bodyScale);
+  auto ex = eemc::LmaFeatureExtractor::create(track->bodyScale, track->restSpine);
   std::size_t f = 0;
   for (auto _ : state) {
     auto r = ex->push(track->frames[f], track->frameTime);
@@ -63,7 +63,7 @@ void BM_LmaClipFromPoses(benchmark::State& state) {
   for (int f = 0; f < clip.frameCount; ++f) poses.push_back(clip.pose(f));
   std::vector<eemc::Vec3> wp(s.jointCount());
   std::vector<eemc::Quat> wr(s.jointCount());
-  auto ex = eemc::LmaFeatureExtractor::create(eemc::bodyScaleOf(s));
+  auto ex = eemc::lmaFeatureExtractorFor(s);
   for (auto _ : state) {
     ex->reset();
     for (const auto& p : poses) {

@@ -30,7 +30,7 @@ struct EffortStream {
 
 EffortStream streamWithEffort(const RoleTrack& track, double e) {
   EffortStream out;
-  auto a = LmaFeatureExtractor::create(track.bodyScale).value();
+  auto a = LmaFeatureExtractor::create(track.bodyScale, track.restSpine).value();
   auto b = a;
   EffortTracker tracker;
   EffortWindowRecorder recorder;

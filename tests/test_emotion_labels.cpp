@@ -1,6 +1,7 @@
 // Emotion labels and presets (docs/method.md, Emotion labels), and the nearest-label rule.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <set>
 #include <string>
 
@@ -56,4 +57,29 @@ TEST_CASE("nearest label by Euclidean distance in PAD", "[labels]") {
   CHECK(nearestEmotionLabel({0, -1, -0.2f}).label->key == "tired_2");
   CHECK(padDistance({0, 0, 0}, {0.3f, 0.4f, 0}) == Approx(0.5).epsilon(1e-7));
   CHECK_FALSE(isValidPad({1.5f, 0, 0}));
+}
+
+TEST_CASE("label margin: how much nearer the nearest emotion is than the next", "[labels]") {
+  // Between happy and happy_2 (one display name): the margin is to the next emotion, not to the twin.
+  const Pad between{0.7f, 0.45f, 0.125f};
+  const NearestLabel n = nearestEmotionLabel(between);
+  double next = 1e9;
+  for (const EmotionLabel& l : kEmotionLabels)
+    if (l.display != n.label->display) next = std::min(next, padDistance(between, l.pad));
+  CHECK(labelMargin(between) == Approx(next - n.distance));
+  CHECK(labelMargin(between) > 0.1);
+  // Where the nearest emotion changes, walking from angry to afraid, the margin is zero; it never goes below.
+  const Pad angry = findEmotionLabel("angry")->pad, afraid = findEmotionLabel("afraid")->pad;
+  auto at = [&](double t) {
+    return Pad{static_cast<float>(angry.p + t * (afraid.p - angry.p)), static_cast<float>(angry.a + t * (afraid.a - angry.a)),
+               static_cast<float>(angry.d + t * (afraid.d - angry.d))};
+  };
+  double lo = 0.0, hi = 1.0;  // nearest is Angry at lo, not at hi
+  for (int i = 0; i < 40; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (nearestEmotionLabel(at(mid)).label->display == "Angry" ? lo : hi) = mid;
+  }
+  CHECK(labelMargin(at(lo)) == Approx(0.0).margin(1e-5));
+  CHECK(labelMargin(at(0.0)) > 0.3);
+  for (const EmotionLabel& l : kEmotionLabels) CHECK(labelMargin(l.pad) >= 0.0);
 }

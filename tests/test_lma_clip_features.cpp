@@ -333,7 +333,7 @@ TEST_CASE("LMA clips: streaming poses through pushPose equals the batch helper a
   REQUIRE(batch.ok());
   REQUIRE(batch->size() == static_cast<std::size_t>((clip.frameCount - 1) / 5));
   const Skeleton& s = clip.skeleton;
-  auto ex = eemc::LmaFeatureExtractor::create(eemc::bodyScaleOf(s));
+  auto ex = eemc::lmaFeatureExtractorFor(s);  // the rig's body scale and rest spine, as extractClipFeatures reads it
   REQUIRE(ex.ok());
   std::vector<Pose> poses;
   for (int f = 0; f < clip.frameCount; ++f) poses.push_back(clip.pose(f));

@@ -398,3 +398,39 @@ TEST_CASE("LMA: push does not allocate", "[lma][alloc]") {
   if (eemc_test::allocationCountingAvailable()) CHECK(after - before == 0);
   else WARN("allocation counting is unavailable in sanitizer builds");
 }
+
+TEST_CASE("LMA: the two spine lengths are read at the reference rig's rest proportions", "[lma][invariance]") {
+  const Frame p = lma_test::standingPose();
+  const double L = lma_test::standingBodyScale();
+  const auto q = lma_ref::sampleValues(p);
+  auto featuresWith = [&](const eemc::LmaRestSpine& spine) {
+    auto e = LmaFeatureExtractor::create(L, spine);
+    REQUIRE(e.ok());
+    for (int f = 0; f < 10; ++f) REQUIRE(e->push(p, f == 0 ? 0.0 : 1.0 / 30.0).ok());
+    return e->keyframe().features;
+  };
+  // The reference rig, and one within the snap, read as they are.
+  const eemc::LmaFeatureVector reference = featuresWith(eemc::kReferenceRestSpine);
+  CHECK(closeRel(reference[8], q[8] / L, 1e-6));
+  const eemc::LmaFeatureVector near = featuresWith({eemc::kReferenceRestSpine.chestPelvis * 1.001, eemc::kReferenceRestSpine.neckChest * 0.999});
+  CHECK(near == reference);
+  // A rig whose back is 10 % longer and neck 5 % shorter at rest: its spine read as the reference's.
+  const eemc::LmaFeatureVector longBack = featuresWith({eemc::kReferenceRestSpine.chestPelvis * 1.1, eemc::kReferenceRestSpine.neckChest * 0.95});
+  CHECK(closeRel(longBack[8], reference[8] / 1.1, 1e-6));
+  CHECK(closeRel(longBack[9], reference[9] / 0.95, 1e-6));
+  for (std::size_t i = 0; i < eemc::kLmaFeatureCount; ++i)
+    if (i != 8 && i != 9) CHECK(longBack[i] == reference[i]);
+  // reset() keeps the rig's proportions; bad ones are refused and change nothing.
+  auto e = LmaFeatureExtractor::create(L, {0.4, 0.2}).value();
+  const auto factor = e.spineFactor();
+  CHECK(factor[0] == Approx(eemc::kReferenceRestSpine.chestPelvis / 0.4));
+  REQUIRE(e.reset(L).ok());
+  CHECK(e.spineFactor() == factor);
+  for (const eemc::LmaRestSpine bad : {eemc::LmaRestSpine{0.0, 0.2}, eemc::LmaRestSpine{0.3, -1.0}, eemc::LmaRestSpine{std::nan(""), 0.2}}) {
+    const eemc::Status s = e.setRestSpine(bad);
+    REQUIRE_FALSE(s.ok());
+    CHECK_THAT(s.error().message, Catch::Contains("rest spine lengths must be finite and > 0"));
+    CHECK(e.spineFactor() == factor);
+  }
+  CHECK_FALSE(LmaFeatureExtractor::create(L, {0.0, 0.0}).ok());
+}

@@ -81,3 +81,13 @@ TEST_CASE("Live estimate: mean of the last ten", "[pad]") {
   CHECK(all.value().p == Approx(0.2));
   CHECK(all.count() == 2);
 }
+
+TEST_CASE("Live estimate: the spread of the last ten about their mean", "[pad]") {
+  LivePadEstimate e;
+  CHECK(e.spread() == 0.0);
+  for (int i = 0; i < 10; ++i) e.add({0.2f, -0.1f, 0.3f});
+  CHECK(e.spread() == Approx(0.0).margin(1e-7));
+  // Five at +0.1 and five at -0.1 on one axis: every reading 0.1 from the mean.
+  for (int i = 0; i < 10; ++i) e.add({i % 2 ? 0.1f : -0.1f, 0.0f, 0.0f});
+  CHECK(e.spread() == Approx(0.1).epsilon(1e-6));
+}

@@ -1,10 +1,13 @@
 // Role tracks: a clip as the analysis sees it, and the body scale L it is measured in.
+#include <array>
 #include <vector>
 
 #include <catch2/catch.hpp>
 
 #include <eemc/role_track.hpp>
 #include <eemc/sample_motion.hpp>
+
+#include "support/shared_data.hpp"
 
 using namespace eemc;
 
@@ -36,4 +39,20 @@ TEST_CASE("Role track: one entry per frame, canonical (Y up, metres), at the cli
     CHECK(roles[index(Role::kNeck)].y > roles[index(Role::kPelvis)].y);
     CHECK(roles[index(Role::kPelvis)].y > roles[index(Role::kLeftAnkle)].y);
   }
+}
+
+TEST_CASE("Role track: the rest spine of the rigs the models learned from is the reference", "[skeleton][shared]") {
+  // Every skeleton of both datasets reads its spine as it is: their features are what training saw.
+  for (const char* name : {"dataset-1_walk_normal_001.bvh", "dataset-1_dash_normal_001.bvh", "dataset-2_walk_normal_001.bvh",
+                           "dataset-2_run_feminine_001.bvh"}) {
+    INFO(name);
+    const RoleTrack t = roleTrackOf(test::readSharedClip(name)).value();
+    const auto e = LmaFeatureExtractor::create(t.bodyScale, t.restSpine).value();
+    CHECK(e.spineFactor() == std::array<double, 2>{1.0, 1.0});
+  }
+  // The bundled walk's back is 2.5 % shorter for its legs: it is read at the reference's proportions.
+  const RoleTrack sample = roleTrackOf(makeSampleWalk()).value();
+  CHECK(sample.restSpine.chestPelvis == Approx(0.3012).epsilon(1e-3));
+  const auto e = LmaFeatureExtractor::create(sample.bodyScale, sample.restSpine).value();
+  CHECK(e.spineFactor()[0] == Approx(kReferenceRestSpine.chestPelvis / sample.restSpine.chestPelvis));
 }

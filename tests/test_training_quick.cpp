@@ -89,10 +89,18 @@ TEST_CASE("Training pipeline --quick: Python and C++ agree, classify works", "[t
   CHECK(j["windows"].get<int>() == static_cast<int>(j["live"].size()));
   CHECK(j["windows"].get<int>() > 30);
   CHECK(!j["display"].get<std::string>().empty());
+  CHECK(j["live_end"]["label_margin"].get<double>() >= 0.0);
+  CHECK(j["live_end"]["sure"].is_boolean());
 
   std::ifstream metrics(out + "/metrics.json");
   REQUIRE(metrics);
   const auto m = nlohmann::json::parse(metrics);
   CHECK(m["mode"] == "quick");
   CHECK(m["data"]["skipped_unlabelled_clips"]["2-feminine"].get<int>() > 0);
+  // Augmented rows: three variants of every training clip; the held-out check covers five variants.
+  CHECK(m["data"]["augmentation"].size() == 3);
+  CHECK(m["data"]["augmented_rows"].get<int>() > m["data"]["rows"].get<int>());
+  CHECK(m["classifier"]["held_out_variants"].size() == 5);
+  CHECK(m["classifier"]["live_reliability"]["readings"].get<int>() > 0);
+  CHECK(m["variants"]["clips"].get<int>() == 20);
 }

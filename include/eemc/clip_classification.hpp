@@ -10,8 +10,8 @@
 
 namespace eemc {
 
-inline Result<Pad> classifyClipFinal(const BvhClip& clip, const ModelBundle& models) {
-  auto keyframes = extractClipFeatures(clip);
+inline Result<Pad> classifyClipFinal(const RoleTrack& track, const ModelBundle& models) {
+  auto keyframes = extractClipFeatures(track);
   if (!keyframes) return keyframes.error();
   FeatureContext context(models.classifierContextWindows());
   ClipFinalPad final;
@@ -20,6 +20,12 @@ inline Result<Pad> classifyClipFinal(const BvhClip& clip, const ModelBundle& mod
     final.add(models.classify(k.features, context.mean()));
   }
   return final.value();
+}
+
+inline Result<Pad> classifyClipFinal(const BvhClip& clip, const ModelBundle& models) {
+  auto track = roleTrackOf(clip);
+  if (!track) return track.error();
+  return classifyClipFinal(*track, models);
 }
 
 }  // namespace eemc

@@ -44,6 +44,7 @@
 #include <eemc/result.hpp>
 #include <eemc/right_handed_view.hpp>
 #include <eemc/role_track.hpp>
+#include <eemc/role_track_variants.hpp>
 #include <eemc/rule_coefficients.hpp>
 #include <eemc/sample_motion.hpp>
 #include <eemc/skeleton.hpp>

@@ -1,9 +1,11 @@
 #pragma once
 // The 14 emotion labels of docs/method.md (key, display name, source styles, PAD), the user presets, and the
 // "closest emotion" rule: nearest label by Euclidean distance in PAD (first in table order on a tie).
+#include <algorithm>
 #include <array>
 #include <cctype>
 #include <cstddef>
+#include <limits>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -125,6 +127,17 @@ inline NearestLabel nearestEmotionLabel(const Pad& pad) {
     if (dist < best.distance) best = {&kEmotionLabels[i], dist};  // strict: ties keep the earlier label
   }
   return best;
+}
+
+// How much nearer `pad` is to its nearest display label than to the nearest label of another display
+// name (labels sharing a display name, "Happy" from two datasets, count as one): 0 on the boundary
+// between two emotions, large deep inside one.
+inline double labelMargin(const Pad& pad) {
+  const NearestLabel nearest = nearestEmotionLabel(pad);
+  double next = std::numeric_limits<double>::infinity();
+  for (const EmotionLabel& l : kEmotionLabels)
+    if (l.display != nearest.label->display) next = std::min(next, padDistance(pad, l.pad));
+  return next - nearest.distance;
 }
 
 }  // namespace eemc

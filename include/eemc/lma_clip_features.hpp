@@ -16,7 +16,7 @@ namespace eemc {
 
 // Every keyframe of a role track (uniform frame time). Errors name the frame.
 inline Result<std::vector<LmaKeyframe>> extractClipFeatures(const RoleTrack& track) {
-  return extractLmaFeatures(track.frames, track.frameTime, track.bodyScale);
+  return extractLmaFeatures(track.frames, track.frameTime, track.bodyScale, track.restSpine);
 }
 
 // Every keyframe of a BVH clip: roles, body scale and canonical positions from the skeleton.
@@ -24,6 +24,15 @@ inline Result<std::vector<LmaKeyframe>> extractClipFeatures(const BvhClip& clip)
   auto track = roleTrackOf(clip);
   if (!track) return track.error();
   return extractClipFeatures(*track);
+}
+
+// An extractor for a skeleton: its body scale and rest spine, from its rest pose. Allocates (once per
+// skeleton); use it, or the same two values, for every stream read through pushPose.
+template <HumanoidSkeleton S>
+Result<LmaFeatureExtractor> lmaFeatureExtractorFor(const S& skeleton) {
+  if (Status s = validateRoles(skeleton); !s) return s.error();
+  const PerRole<Vec3> rest = restRolePositions(skeleton);
+  return LmaFeatureExtractor::create(bodyScaleFromRest(rest), restSpineFromRest(rest));
 }
 
 // Streaming from an engine pose: forward kinematics into the caller's scratch spans (jointCount()

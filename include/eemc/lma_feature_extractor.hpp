@@ -58,6 +58,26 @@ struct LmaKeyframe {
   LmaFeatureVector features{};  // kLmaFeatureNames order, normalised by the body scale
 };
 
+// A rig's spine at rest, in body scales: pelvis to chest role and chest to neck. Nobody's spine
+// stretches as they walk, so these two features say mostly what the rig's proportions are; read as
+// they are, a rig a few per cent longer in the back than the models' reads as another emotion. The
+// extractor rescales them by the reference rig's rest spine over this rig's own.
+struct LmaRestSpine {
+  double chestPelvis = 0.0;
+  double neckChest = 0.0;
+};
+// The Bandai-Namco rigs' (every skeleton of both datasets): the models learned from them.
+inline constexpr LmaRestSpine kReferenceRestSpine{0.30878812, 0.20454619};
+// A rig within this fraction of the reference is read as it is (the datasets' skeletons differ in
+// the last digits of their offsets).
+inline constexpr double kRestSpineSnap = 2e-3;
+
+inline LmaRestSpine restSpineFromRest(const PerRole<Vec3>& rest) {
+  const double L = bodyScaleFromRest(rest);
+  return {glm::length(rest[index(Role::kChest)] - rest[index(Role::kPelvis)]) / L,
+          glm::length(rest[index(Role::kNeck)] - rest[index(Role::kChest)]) / L};
+}
+
 namespace lma_detail {
 
 // Feature indices, named once so the formulas below read like the table of docs/method.md.
@@ -97,10 +117,11 @@ double aabbVolume(const PerRole<Vec3>& local, const std::array<Role, N>& roles) 
   return e.x * e.y * e.z;
 }
 
-// Features 0-14 of one sample, already normalised (lengths / L, areas / L², volumes / L³).
+// Features 0-14 of one sample, already normalised (lengths / L, areas / L², volumes / L³; the two
+// spine lengths also by `spineFactor`, the reference rest spine over the rig's).
 // Distances and areas are invariant under the rigid heading-frame transform, so they are taken
 // directly from world positions; only the axis-aligned boxes need the heading frame.
-inline void perSampleQuantities(const PerRole<Vec3>& p, const HeadingFrame& heading, double invL,
+inline void perSampleQuantities(const PerRole<Vec3>& p, const HeadingFrame& heading, double invL, const std::array<double, 2>& spineFactor,
                                 std::array<double, kPerSampleCount>& q) {
   q[kMaxHandDistance] = distance(p, Role::kLeftWrist, Role::kRightWrist);
   q[kLHandHip] = distance(p, Role::kLeftWrist, Role::kPelvis);
@@ -113,6 +134,8 @@ inline void perSampleQuantities(const PerRole<Vec3>& p, const HeadingFrame& head
   q[kChestPelvis] = distance(p, Role::kChest, Role::kPelvis);
   q[kNeckChest] = distance(p, Role::kNeck, Role::kChest);
   for (std::size_t i = 0; i <= kNeckChest; ++i) q[i] *= invL;
+  q[kChestPelvis] *= spineFactor[0];
+  q[kNeckChest] *= spineFactor[1];
 
   PerRole<Vec3> local;
   for (std::size_t r = 0; r < kRoleCount; ++r) local[r] = heading.toLocal(p[r]);
@@ -138,11 +161,29 @@ class LmaFeatureExtractor {
   // Uses the reference body scale; call reset(L) for any other skeleton.
   LmaFeatureExtractor() { resetState(kReferenceBodyScale); }
 
-  static Result<LmaFeatureExtractor> create(double bodyScale) {
+  static Result<LmaFeatureExtractor> create(double bodyScale, const LmaRestSpine& restSpine = kReferenceRestSpine) {
     LmaFeatureExtractor e;
     if (Status s = e.reset(bodyScale); !s) return s.error();
+    if (Status s = e.setRestSpine(restSpine); !s) return s.error();
     return e;
   }
+
+  // The rig's rest spine (restSpineFromRest of its rest pose); kept across reset(). Fails (state
+  // unchanged) unless both lengths are finite and > 0.
+  Status setRestSpine(const LmaRestSpine& spine) {
+    if (!(std::isfinite(spine.chestPelvis) && spine.chestPelvis > 0.0 && std::isfinite(spine.neckChest) && spine.neckChest > 0.0))
+      return makeError(ErrorCode::kInvalidArgument, "LMA extractor: the rest spine lengths must be finite and > 0, got " +
+                                                        std::to_string(spine.chestPelvis) + " and " + std::to_string(spine.neckChest) +
+                                                        " body scales (pelvis to chest, chest to neck)");
+    auto factor = [](double reference, double rig) {
+      const double f = reference / rig;
+      return std::abs(f - 1.0) <= kRestSpineSnap ? 1.0 : f;
+    };
+    spineFactor_ = {factor(kReferenceRestSpine.chestPelvis, spine.chestPelvis), factor(kReferenceRestSpine.neckChest, spine.neckChest)};
+    return {};
+  }
+  // The factors the two spine features are read with (1 for a rig of the reference's proportions).
+  const std::array<double, 2>& spineFactor() const { return spineFactor_; }
 
   // Forgets all samples; the next push is t = 0. Fails (state unchanged) unless L is finite and > 0.
   Status reset(double bodyScale) {
@@ -177,7 +218,7 @@ class LmaFeatureExtractor {
                         positions[index(Role::kRightHip)], heading, &heading_);
     heading_ = heading;
     std::array<double, lma_detail::kPerSampleCount> q;
-    lma_detail::perSampleQuantities(positions, heading, invL_, q);
+    lma_detail::perSampleQuantities(positions, heading, invL_, spineFactor_, q);
 
     if (first) {
       time_ = 0.0;
@@ -262,6 +303,7 @@ class LmaFeatureExtractor {
 
   double bodyScale_ = kReferenceBodyScale;
   double invL_ = 1.0 / kReferenceBodyScale;
+  std::array<double, 2> spineFactor_{1.0, 1.0};
   double time_ = 0.0;
   std::int64_t sampleCount_ = 0;
   std::int64_t nextBoundary_ = 1;
@@ -280,8 +322,8 @@ class LmaFeatureExtractor {
 
 // Batch form: all keyframes of a uniformly sampled sequence. Errors name the offending frame.
 inline Result<std::vector<LmaKeyframe>> extractLmaFeatures(std::span<const PerRole<Vec3>> frames, double frameTime,
-                                                           double bodyScale) {
-  auto extractor = LmaFeatureExtractor::create(bodyScale);
+                                                           double bodyScale, const LmaRestSpine& restSpine = kReferenceRestSpine) {
+  auto extractor = LmaFeatureExtractor::create(bodyScale, restSpine);
   if (!extractor) return extractor.error();
   std::vector<LmaKeyframe> out;
   if (frameTime > 0.0 && frameTime <= kLmaMaxStep)  // a bad frameTime fails at frame 1 below

@@ -31,6 +31,17 @@ class LivePadEstimate {
     const auto n = static_cast<double>(count_);
     return {static_cast<float>(s[0] / n), static_cast<float>(s[1] / n), static_cast<float>(s[2] / n)};
   }
+  // How far the window's readings lie from their mean: the root mean square of their PAD distances.
+  double spread() const {
+    if (count_ == 0) return 0.0;
+    const Pad m = value();
+    double sum = 0.0;
+    for (std::size_t i = 0; i < count_; ++i) {
+      const double d = padDistance(ring_[i], m);
+      sum += d * d;
+    }
+    return std::sqrt(sum / static_cast<double>(count_));
+  }
 
  private:
   std::array<Pad, kWindow> ring_{};

@@ -100,13 +100,64 @@ void forwardKinematics(const S& skeleton, const Pose& pose, std::span<Vec3> worl
                     worldPositions, worldRotations);
 }
 
-// Role positions in EEMC's canonical frame (Y up, metres) from world joint positions.
+// Where the chest role sits: this far up the spine, from the pelvis joint to the neck joint, as a
+// fraction of the spine's rest length (bone by bone). It is where the Bandai-Namco rigs' chest joint
+// sits, the rigs the models learned from; rigs differ in which spine joint they call the chest (one
+// with a single spine joint maps it 9 cm lower), and a chest taken from the mapped joint carries that
+// choice into every distance and volume the classifier reads.
+inline constexpr double kChestSpineFraction = (15.7357 + 8.99373) / (15.7357 + 8.99373 + 16.3773);
+// A spine joint this close to that point (as a fraction of the spine's length) is taken as it is.
+inline constexpr double kChestSnapFraction = 0.02;
+
+namespace detail {
+
+// The chest role's position (world): on the spine's polyline, kChestSpineFraction of its rest
+// length up from the pelvis joint. Falls back to the mapped chest joint when the neck joint is not
+// below the pelvis joint within 32 joints.
+template <HumanoidSkeleton S>
+Vec3 chestOnSpine(const S& skeleton, std::span<const Vec3> worldPositions) {
+  using T = SkeletonTraits<S>;
+  const int pelvis = T::roleJoint(skeleton, Role::kPelvis), neck = T::roleJoint(skeleton, Role::kNeck);
+  const Vec3 mapped = worldPositions[static_cast<std::size_t>(T::roleJoint(skeleton, Role::kChest))];
+  constexpr int kMaxChain = 32;
+  int chain[kMaxChain];  // neck first, up to the pelvis
+  double length[kMaxChain];  // rest length from each chain joint up to its parent
+  int n = 0;
+  double total = 0.0;
+  for (int j = neck; j != pelvis; j = T::parent(skeleton, j)) {
+    if (j < 0 || n == kMaxChain - 1) return mapped;
+    chain[n] = j;
+    length[n] = glm::length(Vec3(T::restOffset(skeleton, j)));
+    total += length[n++];
+  }
+  chain[n++] = pelvis;
+  if (!(total > 0.0)) return mapped;
+  // Walk down from the neck: the chest is (1 - fraction) of the length below it.
+  double below = (1.0 - kChestSpineFraction) * total;
+  for (int k = 0; k + 1 < n; ++k) {
+    const auto upper = static_cast<std::size_t>(chain[k]), lower = static_cast<std::size_t>(chain[k + 1]);
+    if (std::abs(below) <= kChestSnapFraction * total) return worldPositions[upper];
+    if (below <= length[k]) {
+      if (std::abs(length[k] - below) <= kChestSnapFraction * total) return worldPositions[lower];
+      return glm::mix(worldPositions[upper], worldPositions[lower], below / length[k]);
+    }
+    below -= length[k];
+  }
+  return worldPositions[static_cast<std::size_t>(pelvis)];
+}
+
+}  // namespace detail
+
+// Role positions in EEMC's canonical frame (Y up, metres) from world joint positions. Every role is
+// its mapped joint's position but the chest, which is placed by the spine's proportions
+// (kChestSpineFraction) whichever joint a rig maps as its chest.
 template <HumanoidSkeleton S>
 void canonicalRolePositions(const S& skeleton, std::span<const Vec3> worldPositions, PerRole<Vec3>& out) {
   using T = SkeletonTraits<S>;
   const CanonicalFrame frame = canonicalFrameOf(skeleton);
   for (std::size_t r = 0; r < kRoleCount; ++r)
     out[r] = frame.toCanonical(worldPositions[static_cast<std::size_t>(T::roleJoint(skeleton, static_cast<Role>(r)))]);
+  out[index(Role::kChest)] = frame.toCanonical(detail::chestOnSpine(skeleton, worldPositions));
 }
 
 // Fails with the list of unmapped roles, or when a role names a joint out of range.
@@ -154,16 +205,22 @@ Status validateSkeleton(const S& skeleton) {
   return validateRoles(skeleton);
 }
 
-// Body scale L (docs/method.md) in metres, from the rest pose. Allocates: call once per skeleton.
+// The role positions of the rest pose (canonical frame). Allocates: call once per skeleton.
 template <HumanoidSkeleton S>
-double bodyScaleOf(const S& skeleton) {
+PerRole<Vec3> restRolePositions(const S& skeleton) {
   const Pose rest = restPose(skeleton);
   std::vector<Vec3> wp(rest.rotations.size());
   std::vector<Quat> wr(rest.rotations.size());
   forwardKinematics(skeleton, rest, wp, wr);
   PerRole<Vec3> roles{};
   canonicalRolePositions(skeleton, wp, roles);
-  return bodyScaleFromRest(roles);
+  return roles;
+}
+
+// Body scale L (docs/method.md) in metres, from the rest pose. Allocates: call once per skeleton.
+template <HumanoidSkeleton S>
+double bodyScaleOf(const S& skeleton) {
+  return bodyScaleFromRest(restRolePositions(skeleton));
 }
 
 }  // namespace eemc

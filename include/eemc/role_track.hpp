@@ -5,6 +5,7 @@
 #include <vector>
 
 #include <eemc/bvh.hpp>
+#include <eemc/lma_feature_extractor.hpp>
 #include <eemc/pose.hpp>
 
 namespace eemc {
@@ -12,6 +13,7 @@ namespace eemc {
 struct RoleTrack {
   double frameTime = 0.0;
   double bodyScale = 0.0;  // L, metres
+  LmaRestSpine restSpine = kReferenceRestSpine;  // the skeleton's, for the feature extractor
   std::vector<PerRole<Vec3>> frames;
 };
 
@@ -31,6 +33,7 @@ inline Result<RoleTrack> roleTrackOf(const BvhClip& clip) {
   RoleTrack track;
   track.frameTime = clip.frameTime;
   if (auto st = checkBodyScale(s, track.bodyScale); !st) return st.error();
+  track.restSpine = restSpineFromRest(restRolePositions(s));
   track.frames.resize(static_cast<std::size_t>(clip.frameCount));
   Pose pose(s.jointCount());
   std::vector<Vec3> wp(static_cast<std::size_t>(s.jointCount()));

@@ -19,11 +19,20 @@ inline const char* toString(ClassificationStatus s) {
   return s == ClassificationStatus::kStopped ? "stopped" : s == ClassificationStatus::kInProgress ? "in progress" : "finished";
 }
 
+// A finished reading whose label margin is at least this is "sure". On the clips the classifier never
+// saw (models/REPORT.md, live readings and their label margin, after every training run) 97.0 % of
+// such readings name the right emotion, and 61 % of all readings are sure; a margin of 0.20 gave
+// 94.9 %, short of the 95 % a sure reading promises.
+inline constexpr double kSureLabelMargin = 0.25;
+
 struct Classification {
   Pad live;                       // mean of the last 10 keyframe predictions
   NearestLabel nearest;           // closest emotion label to `live`
   ClassificationStatus status = ClassificationStatus::kStopped;  // finished once 10 keyframes are in
   std::int64_t keyframes = 0;    // keyframes classified since the stream (re)started
+  double labelMargin = 0.0;       // labelMargin(live): how much nearer `nearest` is than the next emotion
+  double spread = 0.0;            // RMS distance of the 10 keyframe predictions from `live`
+  bool sure = false;              // finished, and labelMargin >= kSureLabelMargin
 };
 
 class StreamClassifier {
@@ -56,6 +65,11 @@ class StreamClassifier {
     c.nearest = nearestEmotionLabel(c.live);
     c.status = live_.count() == 0 ? ClassificationStatus::kStopped
                                   : (live_.count() < LivePadEstimate::kWindow ? ClassificationStatus::kInProgress : ClassificationStatus::kFinished);
+    if (c.status != ClassificationStatus::kStopped) {
+      c.labelMargin = labelMargin(c.live);
+      c.spread = live_.spread();
+    }
+    c.sure = c.status == ClassificationStatus::kFinished && c.labelMargin >= kSureLabelMargin;
     return c;
   }
   Pad clipFinal() const { return final_.value(); }

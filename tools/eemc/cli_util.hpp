@@ -88,7 +88,8 @@ inline Result<std::vector<std::string>> findDataClips(const Args& args, std::str
     const std::string name = e.path().filename().string();
     if (e.path().extension() == ".bvh" && name.find(part) != std::string::npos) clips.push_back(e.path().string());
   }
-  if (ec || clips.empty()) return makeError(ErrorCode::kNotFound, data + ": no *" + std::string(part) + "*.bvh clips found");
+  if (ec || clips.empty())
+    return makeError(ErrorCode::kNotFound, data + (part.empty() ? std::string(": no .bvh clips found") : ": no *" + std::string(part) + "*.bvh clips found"));
   std::sort(clips.begin(), clips.end());
   return clips;
 }

@@ -11,6 +11,7 @@
 #include <eemc/lma_clip_features.hpp>
 #include <eemc/model_bundle.hpp>
 #include <eemc/pad_estimate.hpp>
+#include <eemc/stream_classifier.hpp>
 #include <eemc/io/model_bundle_json.hpp>
 
 #include "cli_util.hpp"
@@ -53,6 +54,11 @@ static int runClassify(int argc, char** argv) {
   }
   const Pad pad = final.value();
   const NearestLabel nearest = nearestEmotionLabel(pad);
+  // The last live reading's confidence, as a game streaming the clip would see it at its end.
+  const Pad lastLive = live.value();
+  const bool finished = live.count() >= LivePadEstimate::kWindow;
+  const double margin = live.count() > 0 ? labelMargin(lastLive) : 0.0;
+  const bool sure = finished && margin >= kSureLabelMargin;
   if (json) {
     nlohmann::json j;
     j["file"] = path;
@@ -61,12 +67,24 @@ static int runClassify(int argc, char** argv) {
     j["display"] = std::string(nearest.label->display);
     j["distance"] = nearest.distance;
     j["windows"] = keyframes->size();
+    j["final_label_margin"] = labelMargin(pad);
+    j["live_end"] = {{"pad", {lastLive.p, lastLive.a, lastLive.d}},
+                     {"label", std::string(nearestEmotionLabel(lastLive).label->display)},
+                     {"label_margin", margin},
+                     {"spread", live.spread()},
+                     {"sure", sure}};
     j["live"] = liveJson;
     std::printf("%s\n", j.dump(1).c_str());
   } else {
-    std::printf("windows: %zu\nclip-final PAD: %+.3f %+.3f %+.3f\nnearest label: %s (%s), distance %.3f\n", keyframes->size(),
+    std::printf("windows: %zu\nclip-final PAD: %+.3f %+.3f %+.3f\nnearest label: %s (%s), distance %.3f, label margin %.3f\n", keyframes->size(),
                 pad.p, pad.a, pad.d, std::string(nearest.label->display).c_str(), std::string(nearest.label->key).c_str(),
-                nearest.distance);
+                nearest.distance, labelMargin(pad));
+    char verdict[64];
+    if (sure) std::snprintf(verdict, sizeof verdict, "sure");
+    else if (finished) std::snprintf(verdict, sizeof verdict, "not sure (margin below %.2f)", kSureLabelMargin);
+    else std::snprintf(verdict, sizeof verdict, "not finished (fewer than %zu keyframes)", LivePadEstimate::kWindow);
+    std::printf("live reading at the end: %s, label margin %.3f, spread %.3f: %s\n", std::string(nearestEmotionLabel(lastLive).label->display).c_str(),
+                margin, live.spread(), verdict);
   }
   return 0;
 }

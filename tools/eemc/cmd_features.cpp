@@ -3,6 +3,8 @@
 
 #include <eemc/bvh.hpp>
 #include <eemc/lma_clip_features.hpp>
+#include <eemc/role_track.hpp>
+#include <eemc/role_track_variants.hpp>
 
 #include "cli_util.hpp"
 #include "commands.hpp"
@@ -10,7 +12,8 @@
 namespace eemc::cli {
 
 namespace {
-constexpr Option kOptions[] = {{"--output", "OUT.csv", "write the CSV there (default: standard output)", OptionKind::kText, 0, 0, {}, "-o"}};
+constexpr Option kOptions[] = {{"--output", "OUT.csv", "write the CSV there (default: standard output)", OptionKind::kText, 0, 0, {}, "-o"},
+                               {"--variant", "NAME", "features of a constructed variant of the clip: mirrored, reversed, tempo:R (R times as fast), turning:W (W rad/s)"}};
 }  // namespace
 
 static int runFeatures(int argc, char** argv) {
@@ -22,7 +25,14 @@ static int runFeatures(int argc, char** argv) {
   const std::string& path = args.positional[0];
   auto clip = readBvhFile(path, readOptions);
   if (!clip) return fail(clip.error());
-  auto keys = extractClipFeatures(*clip);
+  auto track = roleTrackOf(*clip);
+  if (!track) return fail(makeError(track.error().code, path + ": " + track.error().message));
+  if (auto v = args.get("--variant")) {
+    auto variant = roleTrackVariant(*track, *v);
+    if (!variant) return usageError("--variant: " + variant.error().message);
+    *track = std::move(*variant);
+  }
+  auto keys = extractClipFeatures(*track);
   // Reader errors already name the file; extraction errors (roles, frames) do not.
   if (!keys) return fail(makeError(keys.error().code, path + ": " + keys.error().message));
 

@@ -6,11 +6,12 @@
 namespace eemc::cli {
 
 extern const Command kInfoCommand, kFeaturesCommand, kSampleWalkCommand, kPredictCommand, kClassifyCommand, kEditCommand,
-    kEvaluateEditsCommand, kPhysicsCommand, kEvaluatePhysicsCommand, kLearnExpressionCommand, kRenderCommand, kLabelsCommand, kPackCommand;
+    kEvaluateEditsCommand, kPhysicsCommand, kEvaluatePhysicsCommand, kLearnExpressionCommand, kRenderCommand, kLabelsCommand, kPackCommand,
+    kVariantsCommand;
 
 // `eemc --help` lists these, in this order; the README's command list matches it (a test checks).
 inline const Command* const kCommands[] = {&kInfoCommand,    &kFeaturesCommand,      &kSampleWalkCommand,      &kPredictCommand,
-                                           &kClassifyCommand, &kEditCommand,          &kEvaluateEditsCommand,   &kPhysicsCommand,
+                                           &kClassifyCommand, &kVariantsCommand, &kEditCommand,          &kEvaluateEditsCommand,   &kPhysicsCommand,
                                            &kEvaluatePhysicsCommand, &kLearnExpressionCommand, &kRenderCommand, &kLabelsCommand,
                                            &kPackCommand};
 

@@ -34,6 +34,7 @@ from autoencoder import Autoencoder  # noqa: E402
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 CONTENTS = ("walk", "run", "dash")
 AXES = ("pleasure", "arousal", "dominance")
+CLIP_NAMES = []  # original clips' names by index, for the held-out variant check
 NAME_RE = re.compile(r"^dataset-(\d)_([a-z-]+)_([a-z-]+)_(\d+)\.bvh$")
 
 # Randomised-search space for every forest (classifier axes); documented in docs/training.md.
@@ -47,8 +48,14 @@ SEARCH_SPACE = {
     "reg_lambda": [0.5, 1.0, 3.0, 10.0],
     "class_weight_power": [0.0, 0.5, 1.0],  # rows weighted by (clips of their label)^-power
 }
+# Each classifier axis gets at most this many trees x 2^depth: with augmentation the search prefers ever
+# larger forests (400 trees of depth 8 per axis: 12 MB of JSON, and 250 of depth 7 still took 1.6x the
+# time per classification); this keeps the three axes within the node count of the unaugmented models.
+CLASSIFIER_NODE_BUDGET = 400 * 2 ** 6
 DEFAULT_PARAMS = {"n_estimators": 400, "max_depth": 8, "learning_rate": 0.05, "subsample": 1.0,
                   "colsample_bytree": 1.0, "min_child_weight": 1, "reg_lambda": 1.0, "class_weight_power": 0.0}
+# The untuned baseline of a budgeted search (DEFAULT_PARAMS is over the budget).
+BUDGET_BASELINE_PARAMS = dict(DEFAULT_PARAMS, n_estimators=400, max_depth=6)
 GENERATOR_PARAMS = {"n_estimators": 200, "max_depth": 5, "learning_rate": 0.08, "subsample": 0.9,
                     "colsample_bytree": 1.0, "min_child_weight": 3, "reg_lambda": 1.0}
 DIRECT_PARAMS = {"n_estimators": 120, "max_depth": 4, "learning_rate": 0.1, "subsample": 0.9,
@@ -91,10 +98,13 @@ def find_clips(data_dir):
 
 
 def extract_features(eemc, clips, jobs, workdir):
-    """Runs `eemc features` on every clip; returns per clip an (n, 25) float64 array."""
+    """Runs `eemc features` on every clip (a constructed variant's with --variant); returns per clip an
+    (n, 25) float64 array."""
     def one(clip):
-        out = os.path.join(workdir, clip["name"] + ".csv")
-        r = subprocess.run([eemc, "features", clip["path"], "-o", out], capture_output=True, text=True)
+        variant = clip.get("variant", "original")
+        out = os.path.join(workdir, clip["name"] + "." + re.sub(r"[^a-z0-9]", "_", variant) + ".csv")
+        cmd = [eemc, "features", clip["path"], "-o", out] + ([] if variant == "original" else ["--variant", variant])
+        r = subprocess.run(cmd, capture_output=True, text=True)
         if r.returncode != 0:
             raise RuntimeError(f"eemc features {clip['path']} failed: {r.stderr.strip()}")
         with open(out) as f:
@@ -191,6 +201,45 @@ def clip_final(preds):
     return float(preds.mean())
 
 
+def label_margin(pad):
+    """How much nearer the reading is to its nearest display label than to the next one (the
+    runtime's Classification::labelMargin)."""
+    best = {}
+    for _, display, _, p, a, d in ex.emotion_labels():
+        dist = float(np.linalg.norm(np.asarray(pad) - np.array([p, a, d])))
+        best[display] = min(best.get(display, dist), dist)
+    first, second = sorted(best.values())[:2]
+    return second - first
+
+
+MARGIN_BINS = [0.0, 0.05, 0.1, 0.15, 0.2, 0.3, float("inf")]
+MARGIN_THRESHOLDS = [0.0, 0.05, 0.1, 0.15, 0.2, 0.25, 0.3]
+
+
+def live_reliability(pred, clip_of_row, clips, window=10):
+    """Every live reading of the held-out clips from their 10th keyframe on (the mean of the last 10
+    keyframes' PAD, as the runtime streams it): its label margin and whether its nearest display
+    label is the clip's. Returns the reliability table by margin and the precision above each
+    threshold."""
+    readings = []
+    for ci in sorted(set(clip_of_row.tolist())):
+        rows = pred[clip_of_row == ci]
+        for k in range(window - 1, len(rows)):
+            live = rows[k - window + 1:k + 1].mean(axis=0)
+            readings.append((label_margin(live), nearest_label(live)[1] == clips[ci]["display"]))
+    table = []
+    for lo, hi in zip(MARGIN_BINS[:-1], MARGIN_BINS[1:]):
+        sel = [r for m, r in readings if lo <= m < hi]
+        table.append({"from": lo, "to": hi if np.isfinite(hi) else None, "readings": len(sel),
+                      "right": float(np.mean(sel)) if sel else None})
+    above = []
+    for t in MARGIN_THRESHOLDS:
+        sel = [r for m, r in readings if m >= t]
+        above.append({"margin": t, "share_of_readings": len(sel) / max(1, len(readings)),
+                      "right": float(np.mean(sel)) if sel else None})
+    return {"readings": len(readings), "by_margin": table, "above": above}
+
+
 def nearest_label(pad):
     best = None
     for key, display, _, p, a, d in ex.emotion_labels():
@@ -200,12 +249,17 @@ def nearest_label(pad):
     return best
 
 
-def search_axis(X, y, groups, labels, clips_per_label, n_iter, folds, seed, axis_name):
-    """Randomised search with grouped K-fold (groups = clips); returns (best params, cv MAE, all trials)."""
+def search_axis(X, y, groups, labels, clips_per_label, n_iter, folds, seed, axis_name, scored, budget=None):
+    """Randomised search with grouped K-fold (groups = clips; a variant is in its original's group),
+    scored on the original clips' rows of each validation fold (`scored`), candidates within `budget`
+    trees x 2^depth when given; returns (best params, cv MAE, all trials)."""
     rng = np.random.default_rng(seed)
-    candidates = [dict(DEFAULT_PARAMS)]
-    for _ in range(n_iter):
-        candidates.append({k: v[int(rng.integers(len(v)))] for k, v in SEARCH_SPACE.items()})
+    within_budget = lambda p: budget is None or p["n_estimators"] * 2 ** p["max_depth"] <= budget  # noqa: E731
+    candidates = [dict(DEFAULT_PARAMS) if within_budget(DEFAULT_PARAMS) else dict(BUDGET_BASELINE_PARAMS)]
+    while len(candidates) < n_iter + 1:
+        c = {k: v[int(rng.integers(len(v)))] for k, v in SEARCH_SPACE.items()}
+        if within_budget(c):
+            candidates.append(c)
     gkf = GroupKFold(n_splits=folds)
     trials = []
     for ci, params in enumerate(candidates):
@@ -213,6 +267,7 @@ def search_axis(X, y, groups, labels, clips_per_label, n_iter, folds, seed, axis
         for tr, va in gkf.split(X, y, groups):
             w = row_weights(labels[tr], clips_per_label, params["class_weight_power"])
             b = fit_forest(X[tr], y[tr], params, seed, w)
+            va = va[scored[va]]
             errs.append(float(np.mean(np.abs(predict(b, X[va]) - y[va]))))
         trials.append({"params": params, "cv_mae": float(np.mean(errs))})
         log(f"  search {axis_name} {ci + 1}/{len(candidates)}: cv MAE {np.mean(errs):.4f} {params}")
@@ -238,6 +293,30 @@ def evaluate_classifier(models, Xte, yte, clip_of_row, clips):
                          "hit": display == clips[ci]["display"],
                          "octant_hit": bool(np.all(np.sign(final + 1e-12) == np.sign(truth + 1e-12)))})
     return pred, mae, row_octant, per_clip
+
+
+def held_out_variants(models, CZ, clip_of_row, group_of_row, variant_of_row, test_clips, checked, per_clip):
+    """For each checked variant, the held-out clips' clip-final readings of the variant against their
+    originals': how often every axis stays within 0.1, and the nearest label's agreement."""
+    finals = {}
+    for c in per_clip:
+        finals[c["clip"]] = np.array(c["final"])
+    out = []
+    test = set(test_clips)
+    for v in checked:
+        rows = np.isin(group_of_row, list(test)) & (variant_of_row == v)
+        pred = np.stack([predict(models[a], CZ[rows]) for a in range(3)], axis=1)
+        within, same, n = 0, 0, 0
+        for src in sorted(set(group_of_row[rows].tolist())):
+            sel = group_of_row[rows] == src
+            final = np.array([clip_final(pred[sel, a]) for a in range(3)])
+            name = next(c for c in per_clip if c["clip"] == CLIP_NAMES[src])
+            d = float(np.max(np.abs(final - finals[name["clip"]])))
+            within += d <= 0.1
+            same += nearest_label(final)[1] == name["predicted_display"]
+            n += 1
+        out.append({"name": v, "clips": n, "within_0.1": within / max(1, n), "same_label": same / max(1, n)})
+    return out
 
 
 def confusion(per_clip):
@@ -316,6 +395,11 @@ def main():
     ap.add_argument("--jobs", type=int, default=2, help="parallel feature extraction processes")
     ap.add_argument("--xgb-threads", type=int, default=1)
     ap.add_argument("--seed", type=int, default=20261212)
+    ap.add_argument("--augment", default="mirrored,tempo:0.85,tempo:1.15",
+                    help="constructed variants of every training clip added to the classifier's training rows "
+                         "(eemc features --variant; comma-separated; empty for none)")
+    ap.add_argument("--check-variants", default="mirrored,reversed,tempo:0.85,tempo:1.15,turning:0.6",
+                    help="constructed variants of the held-out clips whose readings are compared with their originals'")
     ap.add_argument("--context-windows", type=int, default=10,
                     help="classifier also sees the mean features of the last N windows (0: the window alone)")
     args = ap.parse_args()
@@ -338,21 +422,35 @@ def main():
                 per[c["label"]] = per.get(c["label"], 0) + 1
         clips = chosen
     log(f"{len(clips)} labelled clips; skipped unlabelled styles: {skipped}")
+    # Augmentation: each clip's constructed variants, after the originals. They train the classifier
+    # only, and only where their original does (a variant of a held-out clip is never trained on);
+    # evaluation, the standardiser and the generators see original clips alone.
+    variants = [v for v in args.augment.split(",") if v]
+    checked = [v for v in args.check_variants.split(",") if v]
+    n_orig = len(clips)
+    extracted = variants + [v for v in checked if v not in variants]
+    all_clips = clips + [dict(c, variant=v, source=i) for v in extracted for i, c in enumerate(clips)]
 
     with tempfile.TemporaryDirectory() as work:
         t_feat = time.time()
-        feats = extract_features(args.eemc, clips, args.jobs, work)
+        feats = extract_features(args.eemc, all_clips, args.jobs, work)
         t_feat = time.time() - t_feat
     X = np.concatenate(feats).astype(np.float64)
     ctx = args.context_windows
     XC = np.concatenate(context_means(feats, ctx)).astype(np.float32).astype(np.float64) if ctx > 0 else None
     clip_of_row = np.concatenate([np.full(len(f), i) for i, f in enumerate(feats)])
-    y = np.array([clips[i]["pad"] for i in clip_of_row], dtype=np.float64)
-    labels = np.array([clips[i]["label"] for i in clip_of_row])
+    group_of_row = np.array([all_clips[i].get("source", i) for i in clip_of_row])  # a variant is its original's group
+    orig = clip_of_row < n_orig
+    variant_of_row = np.array([all_clips[i].get("variant", "original") for i in clip_of_row])
+    trains = orig | np.isin(variant_of_row, variants)  # rows the classifier may learn from
+    y = np.array([all_clips[i]["pad"] for i in clip_of_row], dtype=np.float64)
+    labels = np.array([all_clips[i]["label"] for i in clip_of_row])
+    CLIP_NAMES[:] = [c["name"] for c in clips]
     clips_per_label = {}
     for c in clips:
         clips_per_label[c["label"]] = clips_per_label.get(c["label"], 0) + 1
-    log(f"features: {X.shape[0]} rows from {len(clips)} clips in {t_feat:.1f} s")
+    log(f"features: {int(orig.sum())} rows from {len(clips)} clips, {int((~orig).sum())} from their variants {extracted}, "
+        f"in {t_feat:.1f} s")
 
     folds = 2 if args.quick else 3
     n_iter = 0 if args.quick else (args.search_iterations if args.search_iterations is not None else 8)
@@ -360,9 +458,9 @@ def main():
 
     # ---- Clip-level held-out evaluation -------------------------------------------------------------
     train_clips, test_clips = stratified_clip_split(clips, 0.2, prng)
-    tr = np.isin(clip_of_row, train_clips)
+    tr = np.isin(group_of_row, train_clips) & trains
     te = np.isin(clip_of_row, test_clips)
-    mean, std = ex.standardiser_from_rows(X[tr])
+    mean, std = ex.standardiser_from_rows(X[tr & orig])
     Z = ex.standardise(X, mean, std)
     CZ = classifier_input(Z, ex.standardise(XC, mean, std) if ctx > 0 else None)
     t_search = time.time()
@@ -370,7 +468,8 @@ def main():
     trials = {}
     for a in range(3):
         if n_iter > 0:
-            p, c, t = search_axis(CZ[tr], y[tr, a], clip_of_row[tr], labels[tr], clips_per_label, n_iter, folds, args.seed + a, AXES[a])
+            p, c, t = search_axis(CZ[tr], y[tr, a], group_of_row[tr], labels[tr], clips_per_label, n_iter, folds, args.seed + a, AXES[a],
+                                  orig[tr], CLASSIFIER_NODE_BUDGET if variants else None)
         else:
             p, c, t = dict(base_params), None, []
         params.append(p)
@@ -382,13 +481,30 @@ def main():
     for a in range(3):
         w = row_weights(labels[tr], clips_per_label, params[a]["class_weight_power"])
         eval_models.append(fit_forest(CZ[tr], y[tr, a], params[a], args.seed + a, w, nthread=args.xgb_threads))
-    _, clip_mae, row_octant, per_clip = evaluate_classifier(eval_models, CZ[te], y[te], clip_of_row[te], clips)
+    held_pred, clip_mae, row_octant, per_clip = evaluate_classifier(eval_models, CZ[te], y[te], clip_of_row[te], clips)
+    reliability = live_reliability(held_pred, clip_of_row[te], clips, ctx if ctx > 0 else 10)
     log(f"clip-level MAE {clip_mae}, label hits {sum(c['hit'] for c in per_clip)}/{len(per_clip)}")
+    log(f"live readings right above each label margin: {[(a['margin'], a['right']) for a in reliability['above']]}")
+    held_variants = held_out_variants(eval_models, CZ, clip_of_row, group_of_row, variant_of_row, test_clips, checked, per_clip)
+    log(f"held-out variants within 0.1: {[(v['name'], v['within_0.1']) for v in held_variants]}")
 
     # Generators on the training split, fed the classifier's out-of-fold PAD (docs/method.md, Generator).
     ae_epochs = 8 if args.quick else 512
-    oof = oof_predictions(CZ[tr], y[tr], clip_of_row[tr], labels[tr], clips_per_label, params, args.seed, folds)
-    ae, latent_models, direct_models = train_generators(Z[tr], oof.astype(np.float32), ae_epochs, args.seed, args.quick, args.xgb_threads)
+    # The generators learn from original clips with the out-of-fold PAD of classifiers that learned
+    # original clips too (their own search), so augmentation changes the classifier and nothing else.
+    gtr = tr & orig
+    gen_params = params
+    if variants:
+        gen_params = []
+        for a in range(3):
+            if n_iter > 0:
+                p, _, _ = search_axis(CZ[gtr], y[gtr, a], group_of_row[gtr], labels[gtr], clips_per_label, n_iter, folds, args.seed + a,
+                                      AXES[a] + " (generators' classifier)", np.ones(int(gtr.sum()), dtype=bool))
+            else:
+                p = dict(base_params)
+            gen_params.append(p)
+    oof = oof_predictions(CZ[gtr], y[gtr], group_of_row[gtr], labels[gtr], clips_per_label, gen_params, args.seed, folds)
+    ae, latent_models, direct_models = train_generators(Z[gtr], oof.astype(np.float32), ae_epochs, args.seed, args.quick, args.xgb_threads)
     ae_recon = float(np.mean((ae.reconstruct(Z[te]) - Z[te]) ** 2))
     requests = y[te].astype(np.float32)
 
@@ -407,8 +523,8 @@ def main():
     log(f"generation error: {gen}")
 
     # ---- Row-level random split (what the original code did) ---------------------------------------
-    perm = rng.permutation(len(X))
-    cut = int(0.8 * len(X))
+    perm = rng.permutation(np.flatnonzero(orig))
+    cut = int(0.8 * len(perm))
     rtr, rte = perm[:cut], perm[cut:]
     rmean, rstd = ex.standardiser_from_rows(X[rtr])
     RZ = classifier_input(ex.standardise(X, rmean, rstd), ex.standardise(XC, rmean, rstd) if ctx > 0 else None)
@@ -421,15 +537,15 @@ def main():
 
     # ---- Shipped models: every labelled clip, the chosen parameters --------------------------------
     t_final = time.time()
-    fmean, fstd = ex.standardiser_from_rows(X)
+    fmean, fstd = ex.standardiser_from_rows(X[orig])
     FZ = ex.standardise(X, fmean, fstd)
     FCZ = classifier_input(FZ, ex.standardise(XC, fmean, fstd) if ctx > 0 else None)
     final = []
     for a in range(3):
-        w = row_weights(labels, clips_per_label, params[a]["class_weight_power"])
-        final.append(fit_forest(FCZ, y[:, a], params[a], args.seed + a, w, nthread=args.xgb_threads))
-    foof = oof_predictions(FCZ, y, clip_of_row, labels, clips_per_label, params, args.seed, folds)
-    fae, flatent, fdirect = train_generators(FZ, foof.astype(np.float32), ae_epochs, args.seed, args.quick, args.xgb_threads)
+        w = row_weights(labels[trains], clips_per_label, params[a]["class_weight_power"])
+        final.append(fit_forest(FCZ[trains], y[trains, a], params[a], args.seed + a, w, nthread=args.xgb_threads))
+    foof = oof_predictions(FCZ[orig], y[orig], group_of_row[orig], labels[orig], clips_per_label, gen_params, args.seed, folds)
+    fae, flatent, fdirect = train_generators(FZ[orig], foof.astype(np.float32), ae_epochs, args.seed, args.quick, args.xgb_threads)
     files = {}
     for a, name in enumerate(AXES):
         files[f"classifier_{name}"] = f"classifier_{name}.json"
@@ -473,7 +589,8 @@ def main():
     metrics = {
         "mode": "quick" if args.quick else "full",
         "folds": folds, "context_windows": ctx,
-        "data": {"clips": len(clips), "rows": int(len(X)), "skipped_unlabelled_clips": skipped,
+        "data": {"clips": len(clips), "rows": int(orig.sum()), "augmented_rows": int((trains & ~orig).sum()), "augmentation": variants,
+                 "skipped_unlabelled_clips": skipped,
                  "held_out_clips": len(test_clips), "train_clips": len(train_clips)},
         "classifier": {
             "params": dict(zip(AXES, params)), "cv_mae": dict(zip(AXES, cv)),
@@ -481,7 +598,8 @@ def main():
             "row_split_mae": dict(zip(AXES, map(float, row_mae))), "row_split_mae_mean": float(np.mean(row_mae)),
             "nearest_label_accuracy": hits / max(1, len(per_clip)),
             "clip_octant_accuracy": float(np.mean([c["octant_hit"] for c in per_clip])) if per_clip else 0.0,
-            "row_octant_accuracy": row_octant, "rare_labels": rare,
+            "row_octant_accuracy": row_octant, "rare_labels": rare, "live_reliability": reliability,
+            "held_out_variants": held_variants,
             "trees_per_axis": [int(p["n_estimators"]) for p in params],
         },
         "generator": {"autoencoder_reconstruction_mse": ae_recon,
@@ -520,7 +638,9 @@ def main():
         generator={"latent_forests": latent_files, "decoder": "decoder.json", "direct_forests": direct_files},
         classifier_context_windows=ctx,
         provenance={"data": "Bandai-Namco-Research-Motiondataset 1+2, walk/run/dash, labelled styles "
-                            f"({len(clips)} clips, {len(X)} feature rows); CC BY-NC 4.0",
+                            f"({len(clips)} clips, {int(orig.sum())} feature rows"
+                            + (f", plus {int((trains & ~orig).sum())} of their variants {variants} for the classifier" if variants else "")
+                            + "); CC BY-NC 4.0",
                     "created": datetime.date.today().isoformat(),
                     "notes": ("quick CI models, not for use" if args.quick else "shipped models") +
                              f"; seed {args.seed}; tools/train/train.py",
@@ -531,6 +651,12 @@ def main():
     if r.returncode != 0:
         raise RuntimeError(f"eemc pack failed: {r.stderr.strip()}")
     log(r.stdout.strip())
+    # How the shipped classifier's readings move on constructed variants of the labelled clips.
+    r = subprocess.run([args.eemc, "variants", "--data", args.data, "--models", args.out, "--json"] +
+                       (["--limit", "20"] if args.quick else []), capture_output=True, text=True)
+    if r.returncode != 0:
+        raise RuntimeError(f"eemc variants failed: {r.stderr.strip()}")
+    metrics["variants"] = json.loads(r.stdout)
     with open(os.path.join(args.out, "metrics.json"), "w") as f:
         json.dump(metrics, f, indent=1, allow_nan=False)
         f.write("\n")
@@ -571,6 +697,36 @@ def write_report(path, m):
         f"Classifier input: the window's 25 features" +
         (f" and their mean over the last {m['context_windows']} windows (1.67 s)" if m["context_windows"] else "") + ".",
         "",
+        "Training augmentation: " + (", ".join(m["data"].get("augmentation", [])) +
+                                     f" variants of every training clip ({m['data'].get('augmented_rows', 0)} rows), "
+                                     "for the classifier only" if m["data"].get("augmentation") else "none") + ".",
+        "",
+        "### Constructed variants of the held-out clips",
+        "",
+        "The held-out clips' clip-final readings (models that never saw the clip nor its variants) of each variant against "
+        "the clip's own: share of clips with every PAD axis within 0.1, and with the same nearest label.",
+        "",
+        "| variant | clips | within 0.1 | same label |",
+        "|---|---|---|---|",
+    ] + [f"| {v['name']} | {v['clips']} | {100 * v['within_0.1']:.1f} % | {100 * v['same_label']:.1f} % |"
+         for v in c.get("held_out_variants", [])] + [
+        "",
+        "### Live readings and their label margin (held-out clips)",
+        "",
+        "A live reading (the mean of the last 10 keyframes' PAD, from the 10th keyframe on) with its label margin: "
+        "how much nearer it is to its nearest display label than to the next (`Classification::labelMargin`). "
+        f"{c['live_reliability']['readings']} readings.",
+        "",
+        "| label margin | readings | nearest label right |",
+        "|---|---|---|",
+    ] + [f"| {b['from']:.2f} - {'' if b['to'] is None else format(b['to'], '.2f')} | {b['readings']} | "
+         f"{'—' if b['right'] is None else format(100 * b['right'], '.1f') + ' %'} |" for b in c["live_reliability"]["by_margin"]] + [
+        "",
+        "| margin at least | share of readings | nearest label right |",
+        "|---|---|---|",
+    ] + [f"| {a['margin']:.2f} | {100 * a['share_of_readings']:.1f} % | "
+         f"{'—' if a['right'] is None else format(100 * a['right'], '.1f') + ' %'} |" for a in c["live_reliability"]["above"]] + [
+        "",
         f"Chosen parameters per axis (grouped {m['folds']}-fold randomised search): "
         + "; ".join(f"{a}: {c['params'][a]}" for a in AXES),
         "",
@@ -595,6 +751,22 @@ def write_report(path, m):
     ]
     for t in m["confusion"]["labels"]:
         lines.append(f"| {t} | " + " | ".join(str(m["confusion"]["matrix"][t][p]) for p in m["confusion"]["labels"]) + " |")
+    v = m.get("variants")
+    if v:
+        lines += [
+            "",
+            "## Constructed variants (`eemc variants`, the shipped models)",
+            "",
+            f"Each of {v['clips']} labelled clips beside the same motion mirrored, played backwards, retimed, walked along a "
+            "circle, or read through another rig's joint choice or units. The shipped models learned every original clip "
+            "(and, with augmentation, its mirrored and retimed variants), so this measures how much a reading moves, not "
+            f"held-out accuracy. Within: every PAD axis within {v['tolerance']:.2f} of the original's clip-final reading.",
+            "",
+            "| variant | within | median / mean / worst axis change | same label | right label |",
+            "|---|---|---|---|---|",
+        ] + [f"| {t['name']} | {100 * t['within_tolerance']:.1f} % | {t['median_max_axis_change']:.3f} / "
+             f"{t['mean_max_axis_change']:.3f} / {t['worst_max_axis_change']:.3f} | {100 * t['same_label']:.1f} % | "
+             f"{100 * t['right_label']:.1f} % |" for t in v["variants"]]
     lines += [
         "",
         "## Expression layer (the actors' change against the same dataset's neutral walks)",

@@ -18,7 +18,7 @@ Result<EmotionController<S>> EmotionController<S>::create(const S& skeleton, std
   const Rig& view = viewOf(skeleton);
   auto ik = BodyIkSolver<Rig>::create(view, settings.ik);
   if (!ik) return ik.error();
-  auto extractor = LmaFeatureExtractor::create(ik->bodyScale());
+  auto extractor = LmaFeatureExtractor::create(ik->bodyScale(), restSpineFromRest(restRolePositions(view)));
   if (!extractor) return extractor.error();
   auto rig = ExpressionRig<Rig>::create(view);
   if (!rig) return rig.error();

@@ -1,0 +1,172 @@
+// eemc variants: how the classifier's reading of each labelled clip moves when the same motion is
+// mirrored, played backwards, played faster or slower, walked along a circle, or read through another
+// rig's choice of joints or units.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include <eemc/bvh.hpp>
+#include <eemc/clip_classification.hpp>
+#include <eemc/emotion_labels.hpp>
+#include <eemc/expression_learning.hpp>
+#include <eemc/model_bundle.hpp>
+#include <eemc/role_track.hpp>
+#include <eemc/role_track_variants.hpp>
+#include <eemc/io/model_bundle_json.hpp>
+
+#include "cli_util.hpp"
+#include "commands.hpp"
+
+namespace eemc::cli {
+
+namespace {
+
+constexpr Option kOptions[] = {kDataOption, kModelsOption, kJsonOption,
+                               {"--limit", "N", "only the first N labelled clips (0: all)", OptionKind::kInteger, 0, 1000000},
+                               {"--tolerance", "X", "a variant agrees when every PAD axis is within X of the original's (default 0.1)",
+                                OptionKind::kNumber, 0.0, 2.0}};
+
+// Motion variants act on the role track; rig variants on the skeleton the track is read through.
+constexpr const char* kMotionVariants[] = {"mirrored", "reversed", "tempo:0.85", "tempo:1.15", "turning:0.6"};
+struct RigVariant {
+  const char* name;
+  const char* help;
+};
+constexpr RigVariant kRigVariants[] = {
+    {"chest-on-spine", "the chest role on the lower spine joint (Spine, 9 cm below Chest), as rigs with one spine joint map it"},
+    {"shoulders-on-clavicles", "the shoulder roles on the clavicle joints (Shoulder_L/R) instead of the upper arms"},
+    {"inches", "the clip written in inches and read back with unit detection"},
+};
+
+Result<RoleTrack> rigVariant(const BvhClip& clip, std::string_view name) {
+  BvhClip c = clip;
+  if (name == "inches") {
+    c.setFileUnits(0.0254);
+    auto back = readBvhString(writeBvhString(c), "inches variant");
+    if (!back) return back.error();
+    return roleTrackOf(*back);
+  }
+  std::vector<std::pair<std::string, std::string>> roles;
+  for (std::size_t r = 0; r < kRoleCount; ++r) roles.emplace_back(std::string(kRoleNames[r]), c.skeleton.jointName(c.skeleton.roleJoint(static_cast<Role>(r))));
+  auto set = [&](Role r, const char* joint) { roles[index(r)].second = joint; };
+  if (name == "chest-on-spine") set(Role::kChest, "Spine");
+  else if (name == "shoulders-on-clavicles") set(Role::kLeftShoulder, "Shoulder_L"), set(Role::kRightShoulder, "Shoulder_R");
+  if (Status s = c.skeleton.setRoleMap(roles); !s) return s.error();
+  return roleTrackOf(c);
+}
+
+struct Tally {
+  std::string name;
+  int clips = 0, within = 0, sameLabel = 0, rightLabel = 0;
+  double sumMax = 0.0, worst = 0.0;
+  std::vector<double> maxDiffs;
+  void add(const Pad& original, const Pad& v, double tolerance, std::size_t truth) {
+    const double d = std::max({std::abs(v.p - original.p), std::abs(v.a - original.a), std::abs(v.d - original.d)});
+    ++clips;
+    within += d <= tolerance ? 1 : 0;
+    sumMax += d;
+    worst = std::max(worst, d);
+    maxDiffs.push_back(d);
+    sameLabel += nearestEmotionLabel(v).label->display == nearestEmotionLabel(original).label->display ? 1 : 0;
+    rightLabel += nearestEmotionLabel(v).label->display == kEmotionLabels[truth].display ? 1 : 0;
+  }
+  double median() {
+    if (maxDiffs.empty()) return 0.0;
+    std::nth_element(maxDiffs.begin(), maxDiffs.begin() + static_cast<std::ptrdiff_t>(maxDiffs.size() / 2), maxDiffs.end());
+    return maxDiffs[maxDiffs.size() / 2];
+  }
+};
+
+double percent(int n, int of) { return of > 0 ? 100.0 * n / of : 0.0; }
+
+}  // namespace
+
+static int runVariants(int argc, char** argv) {
+  Args args = parseArgs(argc, argv, kVariantsCommand);
+  if (!args.error.empty()) return usageError(args.error);
+  if (!args.positional.empty()) return usageError("variants takes no files: it reads every labelled clip of --data");
+  BvhReadOptions readOptions;
+  if (auto e = parseBvhReadOptions(args, readOptions); !e.empty()) return usageError(e);
+  double tolerance = 0.1;
+  int limitArg = 0;
+  args.number("--tolerance", tolerance);
+  args.integer("--limit", limitArg);
+  const auto limit = static_cast<std::size_t>(limitArg);
+  auto bundle = eemc::loadModelBundle(modelBundlePath(args.get("--models")));
+  if (!bundle) return fail(bundle.error());
+  auto paths = findDataClips(args, "");
+  if (!paths) return fail(paths.error());
+
+  std::vector<Tally> tallies;
+  for (const char* v : kMotionVariants) tallies.push_back(Tally{v, 0, 0, 0, 0, 0.0, 0.0, {}});
+  for (const RigVariant& v : kRigVariants) tallies.push_back(Tally{v.name, 0, 0, 0, 0, 0.0, 0.0, {}});
+  Tally originals{"original", 0, 0, 0, 0, 0.0, 0.0, {}};
+  int unlabelled = 0;
+  for (const std::string& path : *paths) {
+    if (limit > 0 && static_cast<std::size_t>(originals.clips) >= limit) break;
+    const std::string stem = std::filesystem::path(path).stem().string();
+    auto name = parseDatasetClipName(stem);
+    auto label = name ? labelOfStyle(name->style) : std::nullopt;
+    if (!label) { ++unlabelled; continue; }
+    auto clip = readBvhFile(path, readOptions);
+    if (!clip) return fail(clip.error());
+    auto track = roleTrackOf(*clip);
+    if (!track) return fail(makeError(track.error().code, path + ": " + track.error().message));
+    auto original = classifyClipFinal(*track, *bundle);
+    if (!original) return fail(makeError(original.error().code, path + ": " + original.error().message));
+    originals.add(*original, *original, tolerance, *label);
+    std::size_t t = 0;
+    for (const char* v : kMotionVariants) {
+      auto variant = roleTrackVariant(*track, v);
+      auto pad = variant ? classifyClipFinal(*variant, *bundle) : Result<Pad>(variant.error());
+      if (!pad) return fail(makeError(pad.error().code, path + " (" + v + "): " + pad.error().message));
+      tallies[t++].add(*original, *pad, tolerance, *label);
+    }
+    for (const RigVariant& v : kRigVariants) {
+      auto variant = rigVariant(*clip, v.name);
+      auto pad = variant ? classifyClipFinal(*variant, *bundle) : Result<Pad>(variant.error());
+      if (!pad) return fail(makeError(pad.error().code, path + " (" + v.name + "): " + pad.error().message));
+      tallies[t++].add(*original, *pad, tolerance, *label);
+    }
+  }
+  if (originals.clips == 0) return fail(makeError(ErrorCode::kNotFound, dataDirectory(args) + ": no labelled clips"));
+
+  if (args.has("--json")) {
+    nlohmann::json j;
+    j["clips"] = originals.clips;
+    j["tolerance"] = tolerance;
+    j["original_right_label"] = percent(originals.rightLabel, originals.clips) / 100.0;
+    for (Tally& t : tallies)
+      j["variants"].push_back({{"name", t.name},
+                               {"within_tolerance", percent(t.within, t.clips) / 100.0},
+                               {"median_max_axis_change", t.median()},
+                               {"mean_max_axis_change", t.sumMax / t.clips},
+                               {"worst_max_axis_change", t.worst},
+                               {"same_label", percent(t.sameLabel, t.clips) / 100.0},
+                               {"right_label", percent(t.rightLabel, t.clips) / 100.0}});
+    std::printf("%s\n", j.dump(1).c_str());
+    return 0;
+  }
+  std::printf("%d labelled clips (%d unlabelled left out); the original readings name the right label for %.1f %%.\n"
+              "Per variant: clips whose clip-final PAD stays within %.2f on every axis, the largest axis change\n"
+              "(median, mean, worst), and how often the nearest label stays the same and is right.\n\n",
+              originals.clips, unlabelled, percent(originals.rightLabel, originals.clips), tolerance);
+  std::printf("| variant | within %.2f | median | mean | worst | same label | right label |\n|---|---|---|---|---|---|---|\n", tolerance);
+  for (Tally& t : tallies)
+    std::printf("| %s | %.1f %% | %.3f | %.3f | %.3f | %.1f %% | %.1f %% |\n", t.name.c_str(), percent(t.within, t.clips), t.median(),
+                t.sumMax / t.clips, t.worst, percent(t.sameLabel, t.clips), percent(t.rightLabel, t.clips));
+  std::printf("\nRig variants:\n");
+  for (const RigVariant& v : kRigVariants) std::printf("  %s: %s\n", v.name, v.help);
+  return 0;
+}
+
+extern const Command kVariantsCommand{"variants", "", "the classifier's reading of each labelled clip beside its mirrored, backward, retimed, turning and re-rigged variants",
+                                      kOptions, true, runVariants};
+
+}  // namespace eemc::cli
