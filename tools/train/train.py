@@ -34,7 +34,6 @@ from autoencoder import Autoencoder  # noqa: E402
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 CONTENTS = ("walk", "run", "dash")
 AXES = ("pleasure", "arousal", "dominance")
-CLIP_NAMES = []  # original clips' names by index, for the held-out variant check
 NAME_RE = re.compile(r"^dataset-(\d)_([a-z-]+)_([a-z-]+)_(\d+)\.bvh$")
 
 # Randomised-search space for every forest (classifier axes); documented in docs/training.md.
@@ -295,7 +294,7 @@ def evaluate_classifier(models, Xte, yte, clip_of_row, clips):
     return pred, mae, row_octant, per_clip
 
 
-def held_out_variants(models, CZ, clip_of_row, group_of_row, variant_of_row, test_clips, checked, per_clip):
+def held_out_variants(models, CZ, group_of_row, variant_of_row, test_clips, checked, per_clip, clips):
     """For each checked variant, the held-out clips' clip-final readings of the variant against their
     originals': how often every axis stays within 0.1, and the nearest label's agreement."""
     finals = {}
@@ -310,7 +309,7 @@ def held_out_variants(models, CZ, clip_of_row, group_of_row, variant_of_row, tes
         for src in sorted(set(group_of_row[rows].tolist())):
             sel = group_of_row[rows] == src
             final = np.array([clip_final(pred[sel, a]) for a in range(3)])
-            name = next(c for c in per_clip if c["clip"] == CLIP_NAMES[src])
+            name = next(c for c in per_clip if c["clip"] == clips[src]["name"])
             d = float(np.max(np.abs(final - finals[name["clip"]])))
             within += d <= 0.1
             same += nearest_label(final)[1] == name["predicted_display"]
@@ -445,7 +444,6 @@ def main():
     trains = orig | np.isin(variant_of_row, variants)  # rows the classifier may learn from
     y = np.array([all_clips[i]["pad"] for i in clip_of_row], dtype=np.float64)
     labels = np.array([all_clips[i]["label"] for i in clip_of_row])
-    CLIP_NAMES[:] = [c["name"] for c in clips]
     clips_per_label = {}
     for c in clips:
         clips_per_label[c["label"]] = clips_per_label.get(c["label"], 0) + 1
@@ -482,10 +480,10 @@ def main():
         w = row_weights(labels[tr], clips_per_label, params[a]["class_weight_power"])
         eval_models.append(fit_forest(CZ[tr], y[tr, a], params[a], args.seed + a, w, nthread=args.xgb_threads))
     held_pred, clip_mae, row_octant, per_clip = evaluate_classifier(eval_models, CZ[te], y[te], clip_of_row[te], clips)
-    reliability = live_reliability(held_pred, clip_of_row[te], clips, ctx if ctx > 0 else 10)
+    reliability = live_reliability(held_pred, clip_of_row[te], clips)  # the live estimate's 10 keyframes, whatever the context
     log(f"clip-level MAE {clip_mae}, label hits {sum(c['hit'] for c in per_clip)}/{len(per_clip)}")
     log(f"live readings right above each label margin: {[(a['margin'], a['right']) for a in reliability['above']]}")
-    held_variants = held_out_variants(eval_models, CZ, clip_of_row, group_of_row, variant_of_row, test_clips, checked, per_clip)
+    held_variants = held_out_variants(eval_models, CZ, group_of_row, variant_of_row, test_clips, checked, per_clip, clips)
     log(f"held-out variants within 0.1: {[(v['name'], v['within_0.1']) for v in held_variants]}")
 
     # Generators on the training split, fed the classifier's out-of-fold PAD (docs/method.md, Generator).
