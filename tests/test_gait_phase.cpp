@@ -9,6 +9,7 @@
 
 #include <eemc/gait_phase.hpp>
 #include <eemc/role_track.hpp>
+#include <eemc/role_track_variants.hpp>
 #include <eemc/sample_motion.hpp>
 
 #include "support/shared_data.hpp"
@@ -17,11 +18,13 @@ namespace {
 
 using namespace eemc;
 
-std::vector<PerRole<Vec3>> sampleFrames(double seconds = 12.0) {
+RoleTrack sampleTrack(double seconds = 12.0) {
   SampleWalkOptions o;
   o.seconds = seconds;
-  return roleTrackOf(makeSampleWalk(o)).value().frames;
+  return roleTrackOf(makeSampleWalk(o)).value();
 }
+
+std::vector<PerRole<Vec3>> sampleFrames(double seconds = 12.0) { return sampleTrack(seconds).frames; }
 
 double bodyScale() { return roleTrackOf(makeSampleWalk()).value().bodyScale; }
 
@@ -95,15 +98,9 @@ TEST_CASE("Gait phase: the walk played backwards in time walks backwards", "[gai
 }
 
 TEST_CASE("Gait phase: a mirrored walk is half a stride on", "[gait_phase]") {
-  const auto frames = sampleFrames();
-  std::vector<PerRole<Vec3>> mirrored = frames;
-  const std::pair<Role, Role> pairs[] = {{Role::kLeftHip, Role::kRightHip},       {Role::kLeftKnee, Role::kRightKnee},
-                                         {Role::kLeftAnkle, Role::kRightAnkle},   {Role::kLeftShoulder, Role::kRightShoulder},
-                                         {Role::kLeftElbow, Role::kRightElbow},   {Role::kLeftWrist, Role::kRightWrist}};
-  for (auto& roles : mirrored) {
-    for (Vec3& p : roles) p.x = -p.x;
-    for (auto [l, r] : pairs) std::swap(roles[index(l)], roles[index(r)]);
-  }
+  const RoleTrack track = sampleTrack();
+  const auto& frames = track.frames;
+  const std::vector<PerRole<Vec3>> mirrored = mirroredRoleTrack(track).frames;
   const PhaseRun a = run(frames, 1.0 / 30.0, [](std::size_t) { return Vec3(0, 0, 1); });
   const PhaseRun b = run(mirrored, 1.0 / 30.0, [](std::size_t) { return Vec3(0, 0, 1); });
   checkLocked(b, 1.0 / 30.0, 1.1);
@@ -111,20 +108,10 @@ TEST_CASE("Gait phase: a mirrored walk is half a stride on", "[gait_phase]") {
 }
 
 TEST_CASE("Gait phase: a turning walk", "[gait_phase]") {
-  const auto frames = sampleFrames();
-  const double dt = 1.0 / 30.0, rate = 0.6;  // rad/s: a full circle every 10 s
-  std::vector<PerRole<Vec3>> turned = frames;
+  const RoleTrack track = sampleTrack();
+  const double dt = track.frameTime, rate = 0.6;  // rad/s: a full circle every 10 s
   // Each frame's pose is turned about its pelvis and placed along a circle walked at the same speed.
-  Vec3 at(0.0);
-  for (std::size_t f = 0; f < frames.size(); ++f) {
-    const double a = rate * dt * static_cast<double>(f);
-    const Vec3 pelvis = frames[f][index(Role::kPelvis)];
-    if (f > 0) at += rotateY(pelvis - frames[f - 1][index(Role::kPelvis)], a);
-    for (std::size_t k = 0; k < kRoleCount; ++k) {
-      const Vec3 rel = frames[f][k] - pelvis;
-      turned[f][k] = Vec3(at.x, pelvis.y, at.z) + rotateY(Vec3(rel.x, rel.y, rel.z), a);
-    }
-  }
+  const std::vector<PerRole<Vec3>> turned = turnedRoleTrack(track, rate).frames;
   const PhaseRun r = run(turned, dt, [&](std::size_t f) { return rotateY(Vec3(0, 0, 1), rate * dt * static_cast<double>(f)); });
   checkLocked(r, dt, 1.1);
 }

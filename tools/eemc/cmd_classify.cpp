@@ -56,8 +56,9 @@ static int runClassify(int argc, char** argv) {
   const NearestLabel nearest = nearestEmotionLabel(pad);
   // The last live reading's confidence, as a game streaming the clip would see it at its end.
   const Pad lastLive = live.value();
+  const std::string liveLabel(nearestEmotionLabel(lastLive).label->display);
   const bool finished = live.count() >= LivePadEstimate::kWindow;
-  const double margin = live.count() > 0 ? labelMargin(lastLive) : 0.0;
+  const double margin = live.count() > 0 ? labelMargin(lastLive) : 0.0, spread = live.spread(), finalMargin = labelMargin(pad);
   const bool sure = finished && margin >= kSureLabelMargin;
   if (json) {
     nlohmann::json j;
@@ -67,24 +68,23 @@ static int runClassify(int argc, char** argv) {
     j["display"] = std::string(nearest.label->display);
     j["distance"] = nearest.distance;
     j["windows"] = keyframes->size();
-    j["final_label_margin"] = labelMargin(pad);
+    j["final_label_margin"] = finalMargin;
     j["live_end"] = {{"pad", {lastLive.p, lastLive.a, lastLive.d}},
-                     {"label", std::string(nearestEmotionLabel(lastLive).label->display)},
+                     {"label", liveLabel},
                      {"label_margin", margin},
-                     {"spread", live.spread()},
+                     {"spread", spread},
                      {"sure", sure}};
     j["live"] = liveJson;
     std::printf("%s\n", j.dump(1).c_str());
   } else {
     std::printf("windows: %zu\nclip-final PAD: %+.3f %+.3f %+.3f\nnearest label: %s (%s), distance %.3f, label margin %.3f\n", keyframes->size(),
                 pad.p, pad.a, pad.d, std::string(nearest.label->display).c_str(), std::string(nearest.label->key).c_str(),
-                nearest.distance, labelMargin(pad));
+                nearest.distance, finalMargin);
     char verdict[64];
     if (sure) std::snprintf(verdict, sizeof verdict, "sure");
     else if (finished) std::snprintf(verdict, sizeof verdict, "not sure (margin below %.2f)", kSureLabelMargin);
     else std::snprintf(verdict, sizeof verdict, "not finished (fewer than %zu keyframes)", LivePadEstimate::kWindow);
-    std::printf("live reading at the end: %s, label margin %.3f, spread %.3f: %s\n", std::string(nearestEmotionLabel(lastLive).label->display).c_str(),
-                margin, live.spread(), verdict);
+    std::printf("live reading at the end: %s, label margin %.3f, spread %.3f: %s\n", liveLabel.c_str(), margin, spread, verdict);
   }
   return 0;
 }

@@ -5,7 +5,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <numeric>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -63,23 +65,24 @@ Result<RoleTrack> rigVariant(const BvhClip& clip, std::string_view name) {
 
 struct Tally {
   std::string name;
-  int clips = 0, within = 0, sameLabel = 0, rightLabel = 0;
-  double sumMax = 0.0, worst = 0.0;
-  std::vector<double> maxDiffs;
+  std::vector<double> maxDiffs;  // per clip: the largest PAD axis change against the original
+  int within = 0, sameLabel = 0, rightLabel = 0;
   void add(const Pad& original, const Pad& v, double tolerance, std::size_t truth) {
     const double d = std::max({std::abs(v.p - original.p), std::abs(v.a - original.a), std::abs(v.d - original.d)});
-    ++clips;
-    within += d <= tolerance ? 1 : 0;
-    sumMax += d;
-    worst = std::max(worst, d);
     maxDiffs.push_back(d);
-    sameLabel += nearestEmotionLabel(v).label->display == nearestEmotionLabel(original).label->display ? 1 : 0;
-    rightLabel += nearestEmotionLabel(v).label->display == kEmotionLabels[truth].display ? 1 : 0;
+    within += d <= tolerance ? 1 : 0;
+    const std::string_view label = nearestEmotionLabel(v).label->display;
+    sameLabel += label == nearestEmotionLabel(original).label->display ? 1 : 0;
+    rightLabel += label == kEmotionLabels[truth].display ? 1 : 0;
   }
-  double median() {
+  int clips() const { return static_cast<int>(maxDiffs.size()); }
+  double mean() const { return maxDiffs.empty() ? 0.0 : std::accumulate(maxDiffs.begin(), maxDiffs.end(), 0.0) / clips(); }
+  double worst() const { return maxDiffs.empty() ? 0.0 : *std::max_element(maxDiffs.begin(), maxDiffs.end()); }
+  double median() const {
     if (maxDiffs.empty()) return 0.0;
-    std::nth_element(maxDiffs.begin(), maxDiffs.begin() + static_cast<std::ptrdiff_t>(maxDiffs.size() / 2), maxDiffs.end());
-    return maxDiffs[maxDiffs.size() / 2];
+    std::vector<double> sorted = maxDiffs;
+    std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
+    return sorted[sorted.size() / 2];
   }
 };
 
@@ -104,12 +107,12 @@ static int runVariants(int argc, char** argv) {
   if (!paths) return fail(paths.error());
 
   std::vector<Tally> tallies;
-  for (const char* v : kMotionVariants) tallies.push_back(Tally{v, 0, 0, 0, 0, 0.0, 0.0, {}});
-  for (const RigVariant& v : kRigVariants) tallies.push_back(Tally{v.name, 0, 0, 0, 0, 0.0, 0.0, {}});
-  Tally originals{"original", 0, 0, 0, 0, 0.0, 0.0, {}};
+  for (const char* v : kMotionVariants) tallies.push_back(Tally{v, {}});
+  for (const RigVariant& v : kRigVariants) tallies.push_back(Tally{v.name, {}});
+  Tally originals{"original", {}};
   int unlabelled = 0;
   for (const std::string& path : *paths) {
-    if (limit > 0 && static_cast<std::size_t>(originals.clips) >= limit) break;
+    if (limit > 0 && static_cast<std::size_t>(originals.clips()) >= limit) break;
     const std::string stem = std::filesystem::path(path).stem().string();
     auto name = parseDatasetClipName(stem);
     auto label = name ? labelOfStyle(name->style) : std::nullopt;
@@ -135,32 +138,32 @@ static int runVariants(int argc, char** argv) {
       tallies[t++].add(*original, *pad, tolerance, *label);
     }
   }
-  if (originals.clips == 0) return fail(makeError(ErrorCode::kNotFound, dataDirectory(args) + ": no labelled clips"));
+  if (originals.clips() == 0) return fail(makeError(ErrorCode::kNotFound, dataDirectory(args) + ": no labelled clips"));
 
   if (args.has("--json")) {
     nlohmann::json j;
-    j["clips"] = originals.clips;
+    j["clips"] = originals.clips();
     j["tolerance"] = tolerance;
-    j["original_right_label"] = percent(originals.rightLabel, originals.clips) / 100.0;
-    for (Tally& t : tallies)
+    j["original_right_label"] = percent(originals.rightLabel, originals.clips()) / 100.0;
+    for (const Tally& t : tallies)
       j["variants"].push_back({{"name", t.name},
-                               {"within_tolerance", percent(t.within, t.clips) / 100.0},
+                               {"within_tolerance", percent(t.within, t.clips()) / 100.0},
                                {"median_max_axis_change", t.median()},
-                               {"mean_max_axis_change", t.sumMax / t.clips},
-                               {"worst_max_axis_change", t.worst},
-                               {"same_label", percent(t.sameLabel, t.clips) / 100.0},
-                               {"right_label", percent(t.rightLabel, t.clips) / 100.0}});
+                               {"mean_max_axis_change", t.mean()},
+                               {"worst_max_axis_change", t.worst()},
+                               {"same_label", percent(t.sameLabel, t.clips()) / 100.0},
+                               {"right_label", percent(t.rightLabel, t.clips()) / 100.0}});
     std::printf("%s\n", j.dump(1).c_str());
     return 0;
   }
   std::printf("%d labelled clips (%d unlabelled left out); the original readings name the right label for %.1f %%.\n"
               "Per variant: clips whose clip-final PAD stays within %.2f on every axis, the largest axis change\n"
               "(median, mean, worst), and how often the nearest label stays the same and is right.\n\n",
-              originals.clips, unlabelled, percent(originals.rightLabel, originals.clips), tolerance);
+              originals.clips(), unlabelled, percent(originals.rightLabel, originals.clips()), tolerance);
   std::printf("| variant | within %.2f | median | mean | worst | same label | right label |\n|---|---|---|---|---|---|---|\n", tolerance);
-  for (Tally& t : tallies)
-    std::printf("| %s | %.1f %% | %.3f | %.3f | %.3f | %.1f %% | %.1f %% |\n", t.name.c_str(), percent(t.within, t.clips), t.median(),
-                t.sumMax / t.clips, t.worst, percent(t.sameLabel, t.clips), percent(t.rightLabel, t.clips));
+  for (const Tally& t : tallies)
+    std::printf("| %s | %.1f %% | %.3f | %.3f | %.3f | %.1f %% | %.1f %% |\n", t.name.c_str(), percent(t.within, t.clips()), t.median(),
+                t.mean(), t.worst(), percent(t.sameLabel, t.clips()), percent(t.rightLabel, t.clips()));
   std::printf("\nRig variants:\n");
   for (const RigVariant& v : kRigVariants) std::printf("  %s: %s\n", v.name, v.help);
   return 0;
