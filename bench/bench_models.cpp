@@ -3,10 +3,15 @@
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
+#include <cstdlib>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include <eemc/feature_context.hpp>
 #include <eemc/gradient_boosted_forest.hpp>
+#include <eemc/lma_clip_features.hpp>
+#include <eemc/sample_motion.hpp>
 #include <eemc/mlp.hpp>
 #include <eemc/io/gradient_boosted_forest_json.hpp>
 #include <eemc/io/mlp_json.hpp>
@@ -102,5 +107,35 @@ void BM_BundleLoadPack(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_BundleLoadPack)->Unit(benchmark::kMillisecond);
+
+// One keyframe's classification (standardise, three forests, with the context mean), what a stream pays
+// every 1/6 s, over the bundled walk's keyframes in turn. The shipped bundle; with
+// EEMC_BENCH_COMPARE_MODELS=path/to/eemc-models.json also that bundle, in the same run, for a ratio.
+void classifyKeyframes(benchmark::State& state, const std::string& path) {
+  auto b = eemc::loadModelBundle(path);
+  if (!b) return state.SkipWithError(b.error().message.c_str());
+  auto keyframes = eemc::extractClipFeatures(eemc::makeSampleWalk());
+  if (!keyframes || keyframes->empty()) return state.SkipWithError("the bundled walk gave no keyframes");
+  eemc::FeatureContext context(b->classifierContextWindows());
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const eemc::LmaKeyframe& kf = (*keyframes)[k];
+    context.add(kf.features);
+    const eemc::Pad pad = b->classify(kf.features, context.mean());
+    benchmark::DoNotOptimize(pad.p);  // all three axes: an unused axis' forest would be optimised away
+    benchmark::DoNotOptimize(pad.a);
+    benchmark::DoNotOptimize(pad.d);
+    k = k + 1 == keyframes->size() ? 0 : k + 1;
+  }
+}
+
+const int kClassifyRegistered = [] {
+  benchmark::RegisterBenchmark("BM_ClassifyKeyframe", [](benchmark::State& s) {
+    classifyKeyframes(s, std::string(EEMC_SOURCE_DIR) + "/models/eemc-models.json");
+  });
+  if (const char* other = std::getenv("EEMC_BENCH_COMPARE_MODELS"); other && *other)
+    benchmark::RegisterBenchmark("BM_ClassifyKeyframe_compare", [path = std::string(other)](benchmark::State& s) { classifyKeyframes(s, path); });
+  return 0;
+}();
 
 }  // namespace

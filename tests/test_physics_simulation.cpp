@@ -57,8 +57,17 @@ TEST_CASE("Physics: a short walk stays up, tracks its target, and the edit reach
   CHECK_FALSE(sad->stats.fell);
   // The simulated motion differs from the unedited simulation (the edit is in the control loop).
   CHECK(sad->motion.values != base->motion.values);
+  // Read over 8 s, not 3: the edit is synthesised from the baseline's keyframes and blends in over the
+  // first seconds (at 3 s its own PD-target stream does not read as Sad yet). `eemc evaluate-physics`
+  // measures every walk over 10 s.
+  PhysicsRunSettings longer = rs;
+  longer.seconds = 8.0;
+  auto base8 = simulateClip(clip, test::shippedModels(), std::nullopt, longer);
+  auto sad8 = simulateClip(clip, test::shippedModels(), findEmotionPreset("Sad")->pad, longer);
+  REQUIRE(base8.ok());
+  REQUIRE(sad8.ok());
   const Pad target = findEmotionPreset("Sad")->pad;
-  CHECK(padDistance(sad->simulatedPad, target) < padDistance(base->simulatedPad, target));
+  CHECK(padDistance(sad8->simulatedPad, target) < padDistance(base8->simulatedPad, target));
 }
 
 TEST_CASE("Physics: deterministic, bit for bit", "[physics][shared-data]") {

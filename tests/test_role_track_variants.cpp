@@ -1,4 +1,4 @@
-// Constructed variants of a walk: mirrored, reversed, retimed, turning; their names; and what each
+// Constructed variants of a walk: mirrored, reversed, retimed, turning, delayed; their names; and what each
 // does to the LMA features (a mirror swaps every left feature with its right one).
 #include <algorithm>
 #include <cmath>
@@ -98,6 +98,17 @@ TEST_CASE("Role track variants: a turning walk keeps every pose's shape", "[vari
   CHECK(std::abs(turn) == Approx(std::remainder(0.6 * 5.0, 2.0 * kPi)).margin(1e-6));
 }
 
+TEST_CASE("Role track variants: a delayed walk is the walk from a later frame", "[variants]") {
+  const RoleTrack t = sampleTrack();
+  const RoleTrack d = delayedRoleTrack(t, 2).value();
+  REQUIRE(d.frames.size() == t.frames.size() - 2);
+  for (std::size_t f = 0; f < d.frames.size(); ++f)
+    for (std::size_t r = 0; r < kRoleCount; ++r) CHECK(d.frames[f][r] == t.frames[f + 2][r]);
+  CHECK(d.frameTime == t.frameTime);
+  CHECK(delayedRoleTrack(t, 0).value().frames.size() == t.frames.size());
+  CHECK(delayedRoleTrack(t, 1000).value().frames.empty());  // more than the walk: nothing left
+}
+
 TEST_CASE("Role track variants: names, and the errors for bad ones", "[variants][errors]") {
   const RoleTrack t = sampleTrack();
   CHECK(largestDifference(roleTrackVariant(t, "original").value(), t) == 0.0);
@@ -105,12 +116,15 @@ TEST_CASE("Role track variants: names, and the errors for bad ones", "[variants]
   CHECK(largestDifference(roleTrackVariant(t, "reversed").value(), reversedRoleTrack(t)) == 0.0);
   CHECK(roleTrackVariant(t, "tempo:0.85").value().frames.size() == retimedRoleTrack(t, 0.85).value().frames.size());
   CHECK(largestDifference(roleTrackVariant(t, "turning:-0.3").value(), turnedRoleTrack(t, -0.3)) == 0.0);
+  CHECK(largestDifference(roleTrackVariant(t, "delayed:3").value(), delayedRoleTrack(t, 3).value()) == 0.0);
   CHECK_THAT(roleTrackVariant(t, "upside-down").error().message, Catch::Contains("unknown variant 'upside-down'"));
   CHECK_THAT(roleTrackVariant(t, "tempo:").error().message, Catch::Contains("unknown variant"));
   CHECK_THAT(roleTrackVariant(t, "tempo:fast").error().message, Catch::Contains("unknown variant"));
   CHECK_THAT(roleTrackVariant(t, "tempo:0").error().message, Catch::Contains("rate must be within [0.25, 4]"));
   CHECK_THAT(roleTrackVariant(t, "tempo:nan").error().message, Catch::Contains("unknown variant"));
   CHECK_THAT(roleTrackVariant(t, "turning:9").error().message, Catch::Contains("within 3 rad/s"));
+  CHECK_THAT(roleTrackVariant(t, "delayed:-1").error().message, Catch::Contains("whole number within [0, 1000]"));
+  CHECK_THAT(roleTrackVariant(t, "delayed:1.5").error().message, Catch::Contains("whole number within [0, 1000]"));
   RoleTrack one;
   one.frameTime = t.frameTime;
   one.bodyScale = t.bodyScale;

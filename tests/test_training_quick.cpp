@@ -97,10 +97,10 @@ TEST_CASE("Training pipeline --quick: Python and C++ agree, classify works", "[t
   const auto m = nlohmann::json::parse(metrics);
   CHECK(m["mode"] == "quick");
   CHECK(m["data"]["skipped_unlabelled_clips"]["2-feminine"].get<int>() > 0);
-  // Augmented rows: three variants of every training clip; the held-out check covers five variants.
-  CHECK(m["data"]["augmentation"].size() == 3);
+  // Augmented rows: four variants of every training clip; the held-out check covers six variants.
+  CHECK(m["data"]["augmentation"].size() == 4);
   CHECK(m["data"]["augmented_rows"].get<int>() > m["data"]["rows"].get<int>());
-  CHECK(m["classifier"]["held_out_variants"].size() == 5);
+  CHECK(m["classifier"]["held_out_variants"].size() == 6);
   CHECK(m["classifier"]["live_reliability"]["readings"].get<int>() > 0);
   CHECK(m["variants"]["clips"].get<int>() == 20);
 }

@@ -43,17 +43,20 @@ TEST_CASE("CLI variants: rigs that choose other joints or units read the same", 
   CHECK(within("shoulders-on-clavicles") == 1.0);
 }
 
-TEST_CASE("CLI variants: mirrored, retimed and turning walks read within 0.1 of the original", "[variants][cli][shared]") {
-  // The shipped classifier learned each of these clips' mirrored and retimed variants (models/REPORT.md
-  // measures them on held-out clips); a turning walk is read in the body's own heading frame.
-  CHECK(within("mirrored") >= 0.95);
-  CHECK(within("tempo:0.85") >= 0.95);
-  CHECK(within("tempo:1.15") >= 0.95);
-  CHECK(within("turning:0.6") >= 0.95);
-  // Played backwards: not trained on; most readings stay, and the nearest label nearly always does.
-  CHECK(within("reversed") >= 0.75);
-  for (const auto& v : variantsOfAll()["variants"])
-    if (v["name"] == "reversed") CHECK(v["same_label"].get<double>() >= 0.9);
+TEST_CASE("CLI variants: mirrored, retimed, turning, delayed and backward walks read within 0.1 of the original", "[variants][cli][shared]") {
+  // The shipped classifier learned each of these clips' mirrored, reversed and retimed variants
+  // (models/REPORT.md measures them on held-out clips); a turning walk is read in the body's own heading
+  // frame; a delayed one (not trained on) closes its keyframe windows at other points of the gait cycle.
+  for (const char* v : {"mirrored", "tempo:0.85", "tempo:1.15", "turning:0.6", "delayed:2"}) {
+    INFO(v);
+    CHECK(within(v) >= 0.95);
+  }
+  // Backwards: the readings' order changes the context means and the clip-final extreme (94 %).
+  CHECK(within("reversed") >= 0.93);
+  for (const auto& v : variantsOfAll()["variants"]) {
+    INFO(v["name"].get<std::string>());
+    CHECK(v["same_label"].get<double>() >= 0.97);
+  }
 }
 
 TEST_CASE("CLI variants and features --variant: bad requests give one clear line", "[variants][cli][errors]") {

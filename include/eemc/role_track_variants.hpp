@@ -64,6 +64,16 @@ inline Result<RoleTrack> retimedRoleTrack(const RoleTrack& track, double rate) {
   return out;
 }
 
+// The first `frames` frames left out: the same walk, its stream started later, so every keyframe
+// window closes at another point of the gait cycle.
+inline Result<RoleTrack> delayedRoleTrack(RoleTrack track, double frames) {
+  if (!(frames >= 0.0 && frames <= 1000.0) || frames != std::floor(frames))
+    return makeError(ErrorCode::kInvalidArgument, "delayedRoleTrack: frames must be a whole number within [0, 1000], got " + std::to_string(frames));
+  const auto k = std::min(static_cast<std::size_t>(frames), track.frames.size());
+  track.frames.erase(track.frames.begin(), track.frames.begin() + static_cast<std::ptrdiff_t>(k));
+  return track;
+}
+
 // Each frame turned about the vertical through its pelvis by `radiansPerSecond` times its time, and
 // placed so the pelvis walks the original's horizontal steps along the turned heading: the same walk
 // along a circle (0.6 rad/s closes one every 10.5 s).
@@ -84,7 +94,8 @@ inline RoleTrack turnedRoleTrack(const RoleTrack& track, double radiansPerSecond
 }
 
 // The variants by name, as `eemc features --variant` and `eemc variants` spell them: "mirrored",
-// "reversed", "tempo:R" (R times as fast), "turning:W" (W rad/s); "original" changes nothing.
+// "reversed", "tempo:R" (R times as fast), "turning:W" (W rad/s), "delayed:K" (K frames later);
+// "original" changes nothing.
 inline Result<RoleTrack> roleTrackVariant(const RoleTrack& track, std::string_view name) {
   auto number = [&](std::string_view prefix) -> std::optional<double> {
     if (name.substr(0, prefix.size()) != prefix) return std::nullopt;
@@ -96,13 +107,14 @@ inline Result<RoleTrack> roleTrackVariant(const RoleTrack& track, std::string_vi
   if (name == "mirrored") return mirroredRoleTrack(track);
   if (name == "reversed") return reversedRoleTrack(track);
   if (auto r = number("tempo:")) return retimedRoleTrack(track, *r);
+  if (auto k = number("delayed:")) return delayedRoleTrack(track, *k);
   if (auto w = number("turning:")) {
     if (std::abs(*w) > 3.0)
       return makeError(ErrorCode::kInvalidArgument, "variant " + std::string(name) + ": a turn rate must be within 3 rad/s");
     return turnedRoleTrack(track, *w);
   }
   return makeError(ErrorCode::kInvalidArgument, "unknown variant '" + std::string(name) +
-                                                    "' (original, mirrored, reversed, tempo:R, turning:W)");
+                                                    "' (original, mirrored, reversed, tempo:R, turning:W, delayed:K)");
 }
 
 }  // namespace eemc

@@ -20,9 +20,10 @@ inline const char* toString(ClassificationStatus s) {
 }
 
 // A finished reading whose label margin is at least this is "sure". On the clips the classifier never
-// saw (models/REPORT.md, live readings and their label margin, after every training run) 97.0 % of
-// such readings name the right emotion, and 61 % of all readings are sure; a margin of 0.20 gave
-// 94.9 %, short of the 95 % a sure reading promises.
+// saw (models/REPORT.md, live readings and their label margin, after every training run) 97.8 % of
+// such readings name the right emotion, and 59 % of all readings are sure. Lower margins are right
+// often enough with the shipped classifier (0.10: 97.3 %) but fell short of 95 % with an earlier one
+// (0.20: 94.9 %), so the threshold keeps room for a retrain.
 inline constexpr double kSureLabelMargin = 0.25;
 
 struct Classification {

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include <eemc/bvh.hpp>
+#include <eemc/clip_classification.hpp>
 #include <eemc/clip_restyler.hpp>
 #include <eemc/emotion_labels.hpp>
 #include <eemc/io/model_bundle_json.hpp>
@@ -55,13 +56,18 @@ static int runEdit(int argc, char** argv) {
   auto clip = readBvhFile(in, readOptions);
   if (!clip) return fail(clip.error());
   const auto t0 = std::chrono::steady_clock::now();
-  auto restyled = restyleClip(*clip, std::make_shared<const ModelBundle>(std::move(bundle).value()), target, settings);
+  auto models = std::make_shared<const ModelBundle>(std::move(bundle).value());
+  auto restyled = restyleClip(*clip, models, target, settings);
   if (!restyled) return fail(Error{restyled.error().code, in + ": " + restyled.error().message});
   const double restyleMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   if (tempo) {
     auto retimed = applyTempo(restyled->clip, restyled->tempo);
     if (!retimed) return fail(retimed.error());
     restyled->clip = std::move(retimed).value();
+    // "after" reads the clip as written: retiming changes what the classifier sees (speeds, strides).
+    auto afterTempo = classifyClipFinal(restyled->clip, *models);
+    if (!afterTempo) return fail(Error{afterTempo.error().code, *out + ": " + afterTempo.error().message});
+    restyled->after = *afterTempo;
   }
   if (auto st = writeBvhFile(*out, restyled->clip); !st) return fail(st.error());
   const RestyleResult& r = *restyled;

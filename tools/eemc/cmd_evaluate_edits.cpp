@@ -48,9 +48,10 @@ struct Row {
   int reversedKnees = 0, reversedElbows = 0;
 };
 
-std::string configurationTitle(const ControllerSettings& s) {
+std::string configurationTitle(const ControllerSettings& s, bool tempo) {
   return std::string(s.expression ? "expression layer + rules" : "rules only") + ", generator " +
-         (s.generator == GeneratorMode::kDirect ? "direct" : "autoencoder") + (s.effort ? ", effort extension on" : ", no effort extension");
+         (s.generator == GeneratorMode::kDirect ? "direct" : "autoencoder") + (s.effort ? ", effort extension on" : ", no effort extension") +
+         (tempo ? ", suggested tempo applied (the closed loop reads the retimed clip; the artifacts are the edit's before retiming)" : "");
 }
 
 Result<std::string> evaluateConfiguration(const std::vector<std::string>& walks, const std::shared_ptr<const ModelBundle>& models,
@@ -103,7 +104,7 @@ Result<std::string> evaluateConfiguration(const std::vector<std::string>& walks,
   }
 
   std::ostringstream md;
-  md << "\n## " << configurationTitle(settings) << "\n\n### Closed loop (our classifier)\n\n"
+  md << "\n## " << configurationTitle(settings, tempo) << "\n\n### Closed loop (our classifier)\n\n"
         "| emotion | mean distance before | after | reduction | closer | nearest-label hits | mean effort | IK miss mean / max | hinge violations |\n"
         "|---|---|---|---|---|---|---|---|---|\n";
   double reductionSum = 0.0;
@@ -195,6 +196,18 @@ static int runEvaluateEdits(int argc, char** argv) {
           if (!section) return fail(section.error());
           md << *section;
         }
+  // The full report also reads the shipped configuration with its suggested tempo applied, as a game
+  // that follows the controller's playback rate and speed scale shows it (`eemc edit --tempo on`).
+  if (!only && !args.get("--tempo") && !args.get("--expression") && !args.get("--generator") && !args.get("--effort")) {
+    ControllerSettings shipped = settings;
+    const ControllerSettings defaults;
+    shipped.generator = defaults.generator;
+    shipped.effort = defaults.effort;
+    shipped.expression = defaults.expression;
+    auto section = evaluateConfiguration(walks, models, shipped, readOptions, true);
+    if (!section) return fail(section.error());
+    md << *section;
+  }
   if (!only || *only == "expression") {
     ControllerSettings defaults;
     defaults.rulesWithExpression = settings.rulesWithExpression;

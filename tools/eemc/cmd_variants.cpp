@@ -1,6 +1,7 @@
 // eemc variants: how the classifier's reading of each labelled clip moves when the same motion is
-// mirrored, played backwards, played faster or slower, walked along a circle, or read through another
-// rig's choice of joints or units.
+// mirrored, played backwards, played faster or slower, walked along a circle, started two frames later
+// (its keyframe windows at another point of the gait cycle), or read through another rig's choice of
+// joints or units.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -35,7 +36,7 @@ constexpr Option kOptions[] = {kDataOption, kModelsOption, kJsonOption,
                                 OptionKind::kNumber, 0.0, 2.0}};
 
 // Motion variants act on the role track; rig variants on the skeleton the track is read through.
-constexpr const char* kMotionVariants[] = {"mirrored", "reversed", "tempo:0.85", "tempo:1.15", "turning:0.6"};
+constexpr const char* kMotionVariants[] = {"mirrored", "reversed", "tempo:0.85", "tempo:1.15", "turning:0.6", "delayed:2"};
 struct RigVariant {
   const char* name;
   const char* help;
@@ -169,7 +170,7 @@ static int runVariants(int argc, char** argv) {
   return 0;
 }
 
-extern const Command kVariantsCommand{"variants", "", "the classifier's reading of each labelled clip beside its mirrored, backward, retimed, turning and re-rigged variants",
+extern const Command kVariantsCommand{"variants", "", "the classifier's reading of each labelled clip beside its mirrored, backward, retimed, turning, delayed and re-rigged variants",
                                       kOptions, true, runVariants};
 
 }  // namespace eemc::cli

@@ -50,11 +50,8 @@ SEARCH_SPACE = {
 # Each classifier axis gets at most this many trees x 2^depth: with augmentation the search prefers ever
 # larger forests (400 trees of depth 8 per axis: 12 MB of JSON, and 250 of depth 7 still took 1.6x the
 # time per classification); this keeps the three axes within the node count of the unaugmented models.
-CLASSIFIER_NODE_BUDGET = 400 * 2 ** 6
 DEFAULT_PARAMS = {"n_estimators": 400, "max_depth": 8, "learning_rate": 0.05, "subsample": 1.0,
                   "colsample_bytree": 1.0, "min_child_weight": 1, "reg_lambda": 1.0, "class_weight_power": 0.0}
-# The untuned baseline of a budgeted search (DEFAULT_PARAMS is over the budget).
-BUDGET_BASELINE_PARAMS = dict(DEFAULT_PARAMS, n_estimators=400, max_depth=6)
 GENERATOR_PARAMS = {"n_estimators": 200, "max_depth": 5, "learning_rate": 0.08, "subsample": 0.9,
                     "colsample_bytree": 1.0, "min_child_weight": 3, "reg_lambda": 1.0}
 DIRECT_PARAMS = {"n_estimators": 120, "max_depth": 4, "learning_rate": 0.1, "subsample": 0.9,
@@ -250,11 +247,14 @@ def nearest_label(pad):
 
 def search_axis(X, y, groups, labels, clips_per_label, n_iter, folds, seed, axis_name, scored, budget=None):
     """Randomised search with grouped K-fold (groups = clips; a variant is in its original's group),
-    scored on the original clips' rows of each validation fold (`scored`), candidates within `budget`
-    trees x 2^depth when given; returns (best params, cv MAE, all trials)."""
+    scored on the original clips' rows of each validation fold (`scored`). With `budget` = (trees,
+    depth), every candidate stays within trees x 2^depth and the untuned baseline has that many trees
+    of that depth. Returns (best params, cv MAE, all trials)."""
     rng = np.random.default_rng(seed)
-    within_budget = lambda p: budget is None or p["n_estimators"] * 2 ** p["max_depth"] <= budget  # noqa: E731
-    candidates = [dict(DEFAULT_PARAMS) if within_budget(DEFAULT_PARAMS) else dict(BUDGET_BASELINE_PARAMS)]
+    limit = None if budget is None else budget[0] * 2 ** budget[1]
+    within_budget = lambda p: limit is None or p["n_estimators"] * 2 ** p["max_depth"] <= limit  # noqa: E731
+    baseline = DEFAULT_PARAMS if within_budget(DEFAULT_PARAMS) else dict(DEFAULT_PARAMS, n_estimators=budget[0], max_depth=budget[1])
+    candidates = [dict(baseline)]
     while len(candidates) < n_iter + 1:
         c = {k: v[int(rng.integers(len(v)))] for k, v in SEARCH_SPACE.items()}
         if within_budget(c):
@@ -394,14 +394,22 @@ def main():
     ap.add_argument("--jobs", type=int, default=2, help="parallel feature extraction processes")
     ap.add_argument("--xgb-threads", type=int, default=1)
     ap.add_argument("--seed", type=int, default=20261212)
-    ap.add_argument("--augment", default="mirrored,tempo:0.85,tempo:1.15",
+    ap.add_argument("--augment", default="mirrored,reversed,tempo:0.85,tempo:1.15",
                     help="constructed variants of every training clip added to the classifier's training rows "
                          "(eemc features --variant; comma-separated; empty for none)")
-    ap.add_argument("--check-variants", default="mirrored,reversed,tempo:0.85,tempo:1.15,turning:0.6",
+    ap.add_argument("--check-variants", default="mirrored,reversed,tempo:0.85,tempo:1.15,turning:0.6,delayed:2",
                     help="constructed variants of the held-out clips whose readings are compared with their originals'")
     ap.add_argument("--context-windows", type=int, default=10,
                     help="classifier also sees the mean features of the last N windows (0: the window alone)")
+    ap.add_argument("--classifier-budget", default="250x6",
+                    help="with augmentation, each classifier axis stays within TREESxDEPTH (trees x 2^depth)")
     args = ap.parse_args()
+    try:
+        classifier_budget = tuple(int(v) for v in args.classifier_budget.split("x"))
+        if len(classifier_budget) != 2 or min(classifier_budget) < 1:
+            raise ValueError
+    except ValueError:
+        raise SystemExit(f"train: --classifier-budget {args.classifier_budget!r}: expected TREESxDEPTH, e.g. 400x6")
     t0 = time.time()
     if not os.path.exists(args.eemc):
         raise SystemExit(f"train: {args.eemc} not found; build the eemc CLI first or pass --eemc")
@@ -467,7 +475,7 @@ def main():
     for a in range(3):
         if n_iter > 0:
             p, c, t = search_axis(CZ[tr], y[tr, a], group_of_row[tr], labels[tr], clips_per_label, n_iter, folds, args.seed + a, AXES[a],
-                                  orig[tr], CLASSIFIER_NODE_BUDGET if variants else None)
+                                  orig[tr], classifier_budget if variants else None)
         else:
             p, c, t = dict(base_params), None, []
         params.append(p)
@@ -756,9 +764,11 @@ def write_report(path, m):
             "## Constructed variants (`eemc variants`, the shipped models)",
             "",
             f"Each of {v['clips']} labelled clips beside the same motion mirrored, played backwards, retimed, walked along a "
-            "circle, or read through another rig's joint choice or units. The shipped models learned every original clip "
-            "(and, with augmentation, its mirrored and retimed variants), so this measures how much a reading moves, not "
-            f"held-out accuracy. Within: every PAD axis within {v['tolerance']:.2f} of the original's clip-final reading.",
+            "circle, started two frames later, or read through another rig's joint choice or units. The shipped models "
+            "learned every original clip" + (" and its " + ", ".join(m["data"]["augmentation"]) + " variants"
+                                            if m["data"].get("augmentation") else "") +
+            ", so this measures how much a reading moves, not held-out accuracy (the table above has that). "
+            f"Within: every PAD axis within {v['tolerance']:.2f} of the original's clip-final reading.",
             "",
             "| variant | within | median / mean / worst axis change | same label | right label |",
             "|---|---|---|---|---|",
