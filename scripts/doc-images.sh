@@ -2,7 +2,8 @@
 # Regenerates the pictures in docs/images/ from a built tree:
 #   scripts/doc-images.sh [BUILD_DIR]      (default: build/release)
 # before-after*.png: a neutral walk and its six edits (eemc edit), as contact sheets (eemc render);
-# viewer.png: the viewer after 5 s of the Sad edit (eemc-viewer --screenshot, under xvfb-run).
+# viewer.png: the viewer after 5 s of the Sad edit (eemc-viewer --screenshot, under xvfb-run);
+# edits/*.png (with the shared data only): each emotion's edits beside the actor's take.
 # Uses the first shared neutral walk (scripts/find-data.sh), else the bundled procedural walk.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -33,6 +34,22 @@ for view in side front; do
   "$eemc" render "${clips[@]}" -o "$out/before-after$suffix.png" --frames 6 --cell 120x210 --ghost --view "$view" \
     --labels "$labels" --title "$name: baseline and its six edits ($view view)"
 done
+# edits/EMOTION-{side,front}.png: per emotion, the neutral input, the rules-only edit, the default edit
+# (expression layer), the same with its suggested tempo applied, and the same dataset's actor take.
+if [[ $name == dataset-1_walk_normal_001 ]]; then
+  mkdir -p "$out/edits"
+  declare -A actor=([Sad]=sad [Confident]=giant [Tired]=tired [Afraid]=not-confident [Angry]=angry [Happy]=happy)
+  for e in "${emotions[@]}"; do
+    "$eemc" edit "$in" --emotion "$e" --expression off -o "$tmp/$e-rules.bvh" >/dev/null
+    "$eemc" edit "$in" --emotion "$e" --tempo on -o "$tmp/$e-tempo.bvh" >/dev/null
+    take="$data/dataset-1/data/dataset-1_walk_${actor[$e]}_001.bvh"
+    lower=$(echo "$e" | tr '[:upper:]' '[:lower:]')
+    for view in side front; do
+      "$eemc" render "$in" "$tmp/$e-rules.bvh" "$tmp/$e.bvh" "$tmp/$e-tempo.bvh" "$take" -o "$out/edits/$lower-$view.png" \
+        --frames 4 --cell 130x230 --view "$view" --labels "input,rules,layer,+ tempo,actor" >/dev/null
+    done
+  done
+fi
 if [[ -x "$build/bin/eemc-viewer" ]] && command -v xvfb-run >/dev/null; then
   xvfb-run -a -s "-screen 0 1280x720x24" "$build/bin/eemc-viewer" "$in" --screenshot "$out/viewer.png" --frames 150 --emotion sad
 fi

@@ -212,6 +212,8 @@ static int runEvaluateEdits(int argc, char** argv) {
     ControllerSettings defaults;
     defaults.rulesWithExpression = settings.rulesWithExpression;
     defaults.expressionKernelWidth = settings.expressionKernelWidth;
+    if (args.get("--generator")) defaults.generator = settings.generator;
+    if (args.get("--effort")) defaults.effort = settings.effort;
     ExpressionEvalOptions eo;
     if (auto t = args.get("--expression-target")) {
       eo.labelTargets = *t == "label";
