@@ -51,8 +51,14 @@ TEST_CASE("CLI variants: mirrored, retimed, turning, delayed and backward walks 
     INFO(v);
     CHECK(within(v) >= 0.95);
   }
-  // Backwards: the readings' order changes the context means and the clip-final extreme (94 %).
+  // Backwards: the readings' order changes the context means and the clip-final extreme (94 %); a run
+  // played backwards changes more than a walk does.
   CHECK(within("reversed") >= 0.93);
+  for (const auto& v : variantsOfAll()["variants"]) {
+    INFO(v["name"].get<std::string>());
+    CHECK(v["walks"].get<int>() >= 150);
+    CHECK(v["walks_within_tolerance"].get<double>() >= 0.95);
+  }
   for (const auto& v : variantsOfAll()["variants"]) {
     INFO(v["name"].get<std::string>());
     CHECK(v["same_label"].get<double>() >= 0.97);

@@ -68,10 +68,13 @@ struct Tally {
   std::string name;
   std::vector<double> maxDiffs;  // per clip: the largest PAD axis change against the original
   int within = 0, sameLabel = 0, rightLabel = 0;
-  void add(const Pad& original, const Pad& v, double tolerance, std::size_t truth) {
+  int walks = 0, walksWithin = 0;  // the same for walks alone (runs and dashes change more, backwards)
+  void add(const Pad& original, const Pad& v, double tolerance, std::size_t truth, bool walk) {
     const double d = std::max({std::abs(v.p - original.p), std::abs(v.a - original.a), std::abs(v.d - original.d)});
     maxDiffs.push_back(d);
     within += d <= tolerance ? 1 : 0;
+    walks += walk ? 1 : 0;
+    walksWithin += walk && d <= tolerance ? 1 : 0;
     const std::string_view label = nearestEmotionLabel(v).label->display;
     sameLabel += label == nearestEmotionLabel(original).label->display ? 1 : 0;
     rightLabel += label == kEmotionLabels[truth].display ? 1 : 0;
@@ -124,19 +127,20 @@ static int runVariants(int argc, char** argv) {
     if (!track) return fail(makeError(track.error().code, path + ": " + track.error().message));
     auto original = classifyClipFinal(*track, *bundle);
     if (!original) return fail(makeError(original.error().code, path + ": " + original.error().message));
-    originals.add(*original, *original, tolerance, *label);
+    const bool walk = name->content == "walk";
+    originals.add(*original, *original, tolerance, *label, walk);
     std::size_t t = 0;
     for (const char* v : kMotionVariants) {
       auto variant = roleTrackVariant(*track, v);
       auto pad = variant ? classifyClipFinal(*variant, *bundle) : Result<Pad>(variant.error());
       if (!pad) return fail(makeError(pad.error().code, path + " (" + v + "): " + pad.error().message));
-      tallies[t++].add(*original, *pad, tolerance, *label);
+      tallies[t++].add(*original, *pad, tolerance, *label, walk);
     }
     for (const RigVariant& v : kRigVariants) {
       auto variant = rigVariant(*clip, v.name);
       auto pad = variant ? classifyClipFinal(*variant, *bundle) : Result<Pad>(variant.error());
       if (!pad) return fail(makeError(pad.error().code, path + " (" + v.name + "): " + pad.error().message));
-      tallies[t++].add(*original, *pad, tolerance, *label);
+      tallies[t++].add(*original, *pad, tolerance, *label, walk);
     }
   }
   if (originals.clips() == 0) return fail(makeError(ErrorCode::kNotFound, dataDirectory(args) + ": no labelled clips"));
@@ -149,6 +153,8 @@ static int runVariants(int argc, char** argv) {
     for (const Tally& t : tallies)
       j["variants"].push_back({{"name", t.name},
                                {"within_tolerance", percent(t.within, t.clips()) / 100.0},
+                               {"walks", t.walks},
+                               {"walks_within_tolerance", percent(t.walksWithin, t.walks) / 100.0},
                                {"median_max_axis_change", t.median()},
                                {"mean_max_axis_change", t.mean()},
                                {"worst_max_axis_change", t.worst()},
@@ -158,13 +164,16 @@ static int runVariants(int argc, char** argv) {
     return 0;
   }
   std::printf("%d labelled clips (%d unlabelled left out); the original readings name the right label for %.1f %%.\n"
-              "Per variant: clips whose clip-final PAD stays within %.2f on every axis, the largest axis change\n"
-              "(median, mean, worst), and how often the nearest label stays the same and is right.\n\n",
+              "Per variant: clips whose clip-final PAD stays within %.2f on every axis (all clips, and the walks\n"
+              "alone), the largest axis change (median, mean, worst), and how often the nearest label stays the\n"
+              "same and is right.\n\n",
               originals.clips(), unlabelled, percent(originals.rightLabel, originals.clips()), tolerance);
-  std::printf("| variant | within %.2f | median | mean | worst | same label | right label |\n|---|---|---|---|---|---|---|\n", tolerance);
+  std::printf("| variant | within %.2f | walks within | median | mean | worst | same label | right label |\n|---|---|---|---|---|---|---|---|\n",
+              tolerance);
   for (const Tally& t : tallies)
-    std::printf("| %s | %.1f %% | %.3f | %.3f | %.3f | %.1f %% | %.1f %% |\n", t.name.c_str(), percent(t.within, t.clips()), t.median(),
-                t.mean(), t.worst(), percent(t.sameLabel, t.clips()), percent(t.rightLabel, t.clips()));
+    std::printf("| %s | %.1f %% | %.1f %% | %.3f | %.3f | %.3f | %.1f %% | %.1f %% |\n", t.name.c_str(), percent(t.within, t.clips()),
+                percent(t.walksWithin, t.walks), t.median(), t.mean(), t.worst(), percent(t.sameLabel, t.clips()),
+                percent(t.rightLabel, t.clips()));
   std::printf("\nRig variants:\n");
   for (const RigVariant& v : kRigVariants) std::printf("  %s: %s\n", v.name, v.help);
   return 0;

@@ -305,7 +305,7 @@ def held_out_variants(models, CZ, group_of_row, variant_of_row, test_clips, chec
     for v in checked:
         rows = np.isin(group_of_row, list(test)) & (variant_of_row == v)
         pred = np.stack([predict(models[a], CZ[rows]) for a in range(3)], axis=1)
-        within, same, n = 0, 0, 0
+        within, same, n, walks, walks_within = 0, 0, 0, 0, 0
         for src in sorted(set(group_of_row[rows].tolist())):
             sel = group_of_row[rows] == src
             final = np.array([clip_final(pred[sel, a]) for a in range(3)])
@@ -314,7 +314,11 @@ def held_out_variants(models, CZ, group_of_row, variant_of_row, test_clips, chec
             within += d <= 0.1
             same += nearest_label(final)[1] == name["predicted_display"]
             n += 1
-        out.append({"name": v, "clips": n, "within_0.1": within / max(1, n), "same_label": same / max(1, n)})
+            if clips[src]["content"] == "walk":
+                walks += 1
+                walks_within += d <= 0.1
+        out.append({"name": v, "clips": n, "within_0.1": within / max(1, n), "same_label": same / max(1, n),
+                    "walks": walks, "walks_within_0.1": walks_within / max(1, walks)})
     return out
 
 
@@ -710,12 +714,14 @@ def write_report(path, m):
         "### Constructed variants of the held-out clips",
         "",
         "The held-out clips' clip-final readings (models that never saw the clip nor its variants) of each variant against "
-        "the clip's own: share of clips with every PAD axis within 0.1, and with the same nearest label.",
+        "the clip's own: share of clips with every PAD axis within 0.1 (all, and the walks alone), and with the same "
+        "nearest label.",
         "",
-        "| variant | clips | within 0.1 | same label |",
-        "|---|---|---|---|",
-    ] + [f"| {v['name']} | {v['clips']} | {100 * v['within_0.1']:.1f} % | {100 * v['same_label']:.1f} % |"
-         for v in c.get("held_out_variants", [])] + [
+        "| variant | clips | within 0.1 | walks within 0.1 | same label |",
+        "|---|---|---|---|---|",
+    ] + [f"| {v['name']} | {v['clips']} | {100 * v['within_0.1']:.1f} % | "
+         + (f"{100 * v['walks_within_0.1']:.1f} % of {v['walks']}" if "walks" in v else "—")
+         + f" | {100 * v['same_label']:.1f} % |" for v in c.get("held_out_variants", [])] + [
         "",
         "### Live readings and their label margin (held-out clips)",
         "",
@@ -770,9 +776,11 @@ def write_report(path, m):
             ", so this measures how much a reading moves, not held-out accuracy (the table above has that). "
             f"Within: every PAD axis within {v['tolerance']:.2f} of the original's clip-final reading.",
             "",
-            "| variant | within | median / mean / worst axis change | same label | right label |",
-            "|---|---|---|---|---|",
-        ] + [f"| {t['name']} | {100 * t['within_tolerance']:.1f} % | {t['median_max_axis_change']:.3f} / "
+            "| variant | within | walks within | median / mean / worst axis change | same label | right label |",
+            "|---|---|---|---|---|---|",
+        ] + [f"| {t['name']} | {100 * t['within_tolerance']:.1f} % | "
+             + (f"{100 * t['walks_within_tolerance']:.1f} %" if "walks_within_tolerance" in t else "—")
+             + f" | {t['median_max_axis_change']:.3f} / "
              f"{t['mean_max_axis_change']:.3f} / {t['worst_max_axis_change']:.3f} | {100 * t['same_label']:.1f} % | "
              f"{100 * t['right_label']:.1f} % |" for t in v["variants"]]
     lines += [
