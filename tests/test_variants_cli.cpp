@@ -58,9 +58,6 @@ TEST_CASE("CLI variants: mirrored, retimed, turning, delayed and backward walks 
     INFO(v["name"].get<std::string>());
     CHECK(v["walks"].get<int>() >= 150);
     CHECK(v["walks_within_tolerance"].get<double>() >= 0.95);
-  }
-  for (const auto& v : variantsOfAll()["variants"]) {
-    INFO(v["name"].get<std::string>());
     CHECK(v["same_label"].get<double>() >= 0.97);
   }
 }

@@ -131,13 +131,14 @@ inline NearestLabel nearestEmotionLabel(const Pad& pad) {
 
 // How much nearer `pad` is to its nearest display label than to the nearest label of another display
 // name (labels sharing a display name, "Happy" from two datasets, count as one): 0 on the boundary
-// between two emotions, large deep inside one.
-inline double labelMargin(const Pad& pad) {
-  const NearestLabel nearest = nearestEmotionLabel(pad);
+// between two emotions, large deep inside one. `nearest` is nearestEmotionLabel(pad), when the caller
+// has it already.
+inline double labelMargin(const Pad& pad, const NearestLabel& nearest) {
   double next = std::numeric_limits<double>::infinity();
   for (const EmotionLabel& l : kEmotionLabels)
     if (l.display != nearest.label->display) next = std::min(next, padDistance(pad, l.pad));
   return next - nearest.distance;
 }
+inline double labelMargin(const Pad& pad) { return labelMargin(pad, nearestEmotionLabel(pad)); }
 
 }  // namespace eemc

@@ -17,9 +17,7 @@ struct RoleTrack {
   std::vector<PerRole<Vec3>> frames;
 };
 
-template <HumanoidSkeleton S>
-Status checkBodyScale(const S& skeleton, double& L) {
-  L = bodyScaleOf(skeleton);
+inline Status checkBodyScaleValue(double L) {
   if (!std::isfinite(L))
     return makeError(ErrorCode::kValidationError, "skeleton: leg length (body scale L) is not finite; a rest offset of the legs overflows");
   if (!(L > 1e-6))
@@ -27,13 +25,21 @@ Status checkBodyScale(const S& skeleton, double& L) {
   return {};
 }
 
+template <HumanoidSkeleton S>
+Status checkBodyScale(const S& skeleton, double& L) {
+  L = bodyScaleOf(skeleton);
+  return checkBodyScaleValue(L);
+}
+
 inline Result<RoleTrack> roleTrackOf(const BvhClip& clip) {
   const Skeleton& s = clip.skeleton;
   if (!s.hasRoles()) return makeError(ErrorCode::kNotFound, s.roleMappingError());
   RoleTrack track;
   track.frameTime = clip.frameTime;
-  if (auto st = checkBodyScale(s, track.bodyScale); !st) return st.error();
-  track.restSpine = restSpineFromRest(restRolePositions(s));
+  const PerRole<Vec3> rest = restRolePositions(s);  // one rest pose for the body scale and the spine
+  track.bodyScale = bodyScaleFromRest(rest);
+  if (auto st = checkBodyScaleValue(track.bodyScale); !st) return st.error();
+  track.restSpine = restSpineFromRest(rest);
   track.frames.resize(static_cast<std::size_t>(clip.frameCount));
   Pose pose(s.jointCount());
   std::vector<Vec3> wp(static_cast<std::size_t>(s.jointCount()));

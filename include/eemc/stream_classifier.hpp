@@ -67,7 +67,7 @@ class StreamClassifier {
     c.status = live_.count() == 0 ? ClassificationStatus::kStopped
                                   : (live_.count() < LivePadEstimate::kWindow ? ClassificationStatus::kInProgress : ClassificationStatus::kFinished);
     if (c.status != ClassificationStatus::kStopped) {
-      c.labelMargin = labelMargin(c.live);
+      c.labelMargin = labelMargin(c.live, c.nearest);
       c.spread = live_.spread();
     }
     c.sure = c.status == ClassificationStatus::kFinished && c.labelMargin >= kSureLabelMargin;

@@ -56,9 +56,11 @@ static int runClassify(int argc, char** argv) {
   const NearestLabel nearest = nearestEmotionLabel(pad);
   // The last live reading's confidence, as a game streaming the clip would see it at its end.
   const Pad lastLive = live.value();
-  const std::string liveLabel(nearestEmotionLabel(lastLive).label->display);
+  const NearestLabel liveNearest = nearestEmotionLabel(lastLive);
+  const std::string liveLabel(liveNearest.label->display);
   const bool finished = live.count() >= LivePadEstimate::kWindow;
-  const double margin = live.count() > 0 ? labelMargin(lastLive) : 0.0, spread = live.spread(), finalMargin = labelMargin(pad);
+  const double margin = live.count() > 0 ? labelMargin(lastLive, liveNearest) : 0.0, spread = live.spread(),
+               finalMargin = labelMargin(pad, nearest);
   const bool sure = finished && margin >= kSureLabelMargin;
   if (json) {
     nlohmann::json j;

@@ -196,22 +196,23 @@ static int runEvaluateEdits(int argc, char** argv) {
           if (!section) return fail(section.error());
           md << *section;
         }
+  // The shipped settings but the rules' share and the kernel width the options give (the loops above
+  // leave `settings` at their last combination).
+  auto shippedSettings = [&] {
+    ControllerSettings s;
+    s.rulesWithExpression = settings.rulesWithExpression;
+    s.expressionKernelWidth = settings.expressionKernelWidth;
+    return s;
+  };
   // The full report also reads the shipped configuration with its suggested tempo applied, as a game
   // that follows the controller's playback rate and speed scale shows it (`eemc edit --tempo on`).
   if (!only && !args.get("--tempo") && !args.get("--expression") && !args.get("--generator") && !args.get("--effort")) {
-    ControllerSettings shipped = settings;
-    const ControllerSettings defaults;
-    shipped.generator = defaults.generator;
-    shipped.effort = defaults.effort;
-    shipped.expression = defaults.expression;
-    auto section = evaluateConfiguration(walks, models, shipped, readOptions, true);
+    auto section = evaluateConfiguration(walks, models, shippedSettings(), readOptions, true);
     if (!section) return fail(section.error());
     md << *section;
   }
   if (!only || *only == "expression") {
-    ControllerSettings defaults;
-    defaults.rulesWithExpression = settings.rulesWithExpression;
-    defaults.expressionKernelWidth = settings.expressionKernelWidth;
+    ControllerSettings defaults = shippedSettings();
     if (args.get("--generator")) defaults.generator = settings.generator;
     if (args.get("--effort")) defaults.effort = settings.effort;
     ExpressionEvalOptions eo;

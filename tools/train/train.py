@@ -47,9 +47,6 @@ SEARCH_SPACE = {
     "reg_lambda": [0.5, 1.0, 3.0, 10.0],
     "class_weight_power": [0.0, 0.5, 1.0],  # rows weighted by (clips of their label)^-power
 }
-# Each classifier axis gets at most this many trees x 2^depth: with augmentation the search prefers ever
-# larger forests (400 trees of depth 8 per axis: 12 MB of JSON, and 250 of depth 7 still took 1.6x the
-# time per classification); this keeps the three axes within the node count of the unaugmented models.
 DEFAULT_PARAMS = {"n_estimators": 400, "max_depth": 8, "learning_rate": 0.05, "subsample": 1.0,
                   "colsample_bytree": 1.0, "min_child_weight": 1, "reg_lambda": 1.0, "class_weight_power": 0.0}
 GENERATOR_PARAMS = {"n_estimators": 200, "max_depth": 5, "learning_rate": 0.08, "subsample": 0.9,
@@ -297,9 +294,7 @@ def evaluate_classifier(models, Xte, yte, clip_of_row, clips):
 def held_out_variants(models, CZ, group_of_row, variant_of_row, test_clips, checked, per_clip, clips):
     """For each checked variant, the held-out clips' clip-final readings of the variant against their
     originals': how often every axis stays within 0.1, and the nearest label's agreement."""
-    finals = {}
-    for c in per_clip:
-        finals[c["clip"]] = np.array(c["final"])
+    by_name = {c["clip"]: c for c in per_clip}
     out = []
     test = set(test_clips)
     for v in checked:
@@ -309,10 +304,10 @@ def held_out_variants(models, CZ, group_of_row, variant_of_row, test_clips, chec
         for src in sorted(set(group_of_row[rows].tolist())):
             sel = group_of_row[rows] == src
             final = np.array([clip_final(pred[sel, a]) for a in range(3)])
-            name = next(c for c in per_clip if c["clip"] == clips[src]["name"])
-            d = float(np.max(np.abs(final - finals[name["clip"]])))
+            original = by_name[clips[src]["name"]]
+            d = float(np.max(np.abs(final - np.array(original["final"]))))
             within += d <= 0.1
-            same += nearest_label(final)[1] == name["predicted_display"]
+            same += nearest_label(final)[1] == original["predicted_display"]
             n += 1
             if clips[src]["content"] == "walk":
                 walks += 1
@@ -405,6 +400,8 @@ def main():
                     help="constructed variants of the held-out clips whose readings are compared with their originals'")
     ap.add_argument("--context-windows", type=int, default=10,
                     help="classifier also sees the mean features of the last N windows (0: the window alone)")
+    # With augmentation the search prefers ever larger forests (400 trees of depth 8 per axis: 12 MB of
+    # JSON); a classification walks every tree to its depth (docs/training.md compares budgets).
     ap.add_argument("--classifier-budget", default="250x6",
                     help="with augmentation, each classifier axis stays within TREESxDEPTH (trees x 2^depth)")
     args = ap.parse_args()
@@ -719,9 +716,8 @@ def write_report(path, m):
         "",
         "| variant | clips | within 0.1 | walks within 0.1 | same label |",
         "|---|---|---|---|---|",
-    ] + [f"| {v['name']} | {v['clips']} | {100 * v['within_0.1']:.1f} % | "
-         + (f"{100 * v['walks_within_0.1']:.1f} % of {v['walks']}" if "walks" in v else "—")
-         + f" | {100 * v['same_label']:.1f} % |" for v in c.get("held_out_variants", [])] + [
+    ] + [f"| {v['name']} | {v['clips']} | {100 * v['within_0.1']:.1f} % | {100 * v['walks_within_0.1']:.1f} % of {v['walks']} | "
+         f"{100 * v['same_label']:.1f} % |" for v in c.get("held_out_variants", [])] + [
         "",
         "### Live readings and their label margin (held-out clips)",
         "",
@@ -778,9 +774,8 @@ def write_report(path, m):
             "",
             "| variant | within | walks within | median / mean / worst axis change | same label | right label |",
             "|---|---|---|---|---|---|",
-        ] + [f"| {t['name']} | {100 * t['within_tolerance']:.1f} % | "
-             + (f"{100 * t['walks_within_tolerance']:.1f} %" if "walks_within_tolerance" in t else "—")
-             + f" | {t['median_max_axis_change']:.3f} / "
+        ] + [f"| {t['name']} | {100 * t['within_tolerance']:.1f} % | {100 * t['walks_within_tolerance']:.1f} % | "
+             f"{t['median_max_axis_change']:.3f} / "
              f"{t['mean_max_axis_change']:.3f} / {t['worst_max_axis_change']:.3f} | {100 * t['same_label']:.1f} % | "
              f"{100 * t['right_label']:.1f} % |" for t in v["variants"]]
     lines += [
