@@ -6,6 +6,7 @@
 #include <eemc/bvh.hpp>
 #include <eemc/clip_restyler.hpp>
 #include <eemc/emotion_labels.hpp>
+#include <eemc/expression_cues.hpp>
 #include <eemc/motion_quality.hpp>
 
 #include "support/shared_data.hpp"
@@ -56,6 +57,13 @@ TEST_CASE("Edit quality: no hand in the body, no pop, no reversed limb, no slidi
       CHECK(m.rootPath <= 0.01);
       CHECK(m.boneStretch < 1e-6);
       CHECK(r.hingeViolations == 0);
+      if (layer) {  // every actor bends the elbows more than the neutral walk: no edit may straighten them
+        constexpr auto elbow = static_cast<std::size_t>(ExpressionCue::kElbowFlexion);
+        const double input = measureExpressionCues(clip).value()[elbow];
+        const double edit = measureExpressionCues(r.clip).value()[elbow];
+        INFO("elbow flexion " << edit << " deg (input " << input << ")");
+        CHECK(edit >= input - kExpressionCues[elbow].threshold);
+      }
       ++edits;
     }
   }

@@ -64,6 +64,35 @@ TEST_CASE("Clip-final rule: streaming equals sorting on random and tied data", "
   }
 }
 
+TEST_CASE("Clip-final reading: past two seconds the first second is left out", "[pad]") {
+  constexpr auto warmup = static_cast<int>(ClipFinalPad::kWarmupKeyframes);
+  // A start from standing (strongly negative) followed by steady walking (slightly positive).
+  auto reading = [](int n) {
+    std::vector<double> x;
+    for (int i = 0; i < n; ++i) x.push_back(i < warmup ? -0.6 + 0.01 * i : 0.05 + 0.002 * i);
+    return x;
+  };
+  auto clipFinal = [](const std::vector<double>& x) {
+    ClipFinalPad pad;
+    for (double v : x) pad.add(Pad{static_cast<float>(v), static_cast<float>(-v), 0.0f});
+    return pad;
+  };
+  for (int n : {1, warmup, 2 * warmup}) {  // short clips: every keyframe counts
+    const std::vector<double> x = reading(n);
+    INFO(n << " keyframes");
+    CHECK(clipFinal(x).value().p == Approx(clipFinalBySorting(std::vector<double>(x.begin(), x.end()))).margin(1e-6));
+  }
+  for (int n : {2 * warmup + 1, 40}) {
+    const std::vector<double> x = reading(n);
+    INFO(n << " keyframes");
+    const ClipFinalPad pad = clipFinal(x);
+    CHECK(pad.count() == n);
+    CHECK(pad.value().p == Approx(clipFinalBySorting(std::vector<double>(x.begin() + warmup, x.end()))).margin(1e-6));
+    CHECK(pad.value().a == Approx(-pad.value().p).margin(1e-6));
+    CHECK(pad.value().p > 0.0);  // the standing start no longer decides the reading
+  }
+}
+
 TEST_CASE("Live estimate: mean of the last ten", "[pad]") {
   LivePadEstimate live;
   CHECK(live.value() == Pad{});

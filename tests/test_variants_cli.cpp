@@ -47,13 +47,13 @@ TEST_CASE("CLI variants: mirrored, retimed, turning, delayed and backward walks 
   // The shipped classifier learned each of these clips' mirrored, reversed and retimed variants
   // (models/REPORT.md measures them on held-out clips); a turning walk is read in the body's own heading
   // frame; a delayed one (not trained on) closes its keyframe windows at other points of the gait cycle.
-  for (const char* v : {"mirrored", "tempo:0.85", "tempo:1.15", "turning:0.6", "delayed:2"}) {
+  // Backwards, the keyframes' order changes their context means; the clip-final reading leaves the
+  // first second out (a start from standing, read with almost no context), which is what keeps a
+  // backward clip's reading within 0.1 of the forward one's.
+  for (const char* v : {"mirrored", "reversed", "tempo:0.85", "tempo:1.15", "turning:0.6", "delayed:2"}) {
     INFO(v);
     CHECK(within(v) >= 0.95);
   }
-  // Backwards: the readings' order changes the context means and the clip-final extreme (94 %); a run
-  // played backwards changes more than a walk does.
-  CHECK(within("reversed") >= 0.93);
   for (const auto& v : variantsOfAll()["variants"]) {
     INFO(v["name"].get<std::string>());
     CHECK(v["walks"].get<int>() >= 150);

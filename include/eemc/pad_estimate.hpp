@@ -89,19 +89,30 @@ class ClipFinalAxis {
   std::size_t filled_ = 0;
 };
 
+// The clip-final reading of a whole clip: the rule above per axis, over the keyframes after the first
+// second once the clip is longer than two seconds. Why the warm-up: the first keyframes are read with
+// almost no context and often catch the start from standing; their extreme readings then decide the
+// rule (a neutral walk read -0.39 arousal forwards, -0.16 played backwards, where the same keyframes
+// were its last ones). Shorter clips keep every keyframe, so a one-second clip still has a reading.
 class ClipFinalPad {
  public:
+  static constexpr std::int64_t kWarmupKeyframes = 6;  // 1 s of keyframes
+
   void reset() { *this = ClipFinalPad(); }
   void add(const Pad& pad) {
-    for (std::size_t a = 0; a < 3; ++a) axes_[a].add(pad[a]);
+    for (std::size_t a = 0; a < 3; ++a) {
+      all_[a].add(pad[a]);
+      if (all_[a].count() > kWarmupKeyframes) settled_[a].add(pad[a]);
+    }
   }
-  std::int64_t count() const { return axes_[0].count(); }
+  std::int64_t count() const { return all_[0].count(); }
   Pad value() const {
-    return {static_cast<float>(axes_[0].value()), static_cast<float>(axes_[1].value()), static_cast<float>(axes_[2].value())};
+    const auto& axes = count() > 2 * kWarmupKeyframes ? settled_ : all_;
+    return {static_cast<float>(axes[0].value()), static_cast<float>(axes[1].value()), static_cast<float>(axes[2].value())};
   }
 
  private:
-  std::array<ClipFinalAxis, 3> axes_{};
+  std::array<ClipFinalAxis, 3> all_{}, settled_{};
 };
 
 }  // namespace eemc

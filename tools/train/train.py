@@ -175,9 +175,15 @@ def predict(booster, X):
     return booster.predict(xgb.DMatrix(X, feature_names=booster.feature_names), validate_features=False)
 
 
+CLIP_FINAL_WARMUP = 6  # the runtime's ClipFinalPad::kWarmupKeyframes
+
+
 def clip_final(preds):
-    """The clip-final rule (docs/method.md, Classifier) for one axis of one clip's window predictions."""
+    """The clip-final rule (docs/method.md, Classifier) for one axis of one clip's window predictions,
+    in keyframe order: past two seconds, the first second's keyframes are left out."""
     preds = np.asarray(preds, dtype=np.float64)
+    if preds.size > 2 * CLIP_FINAL_WARMUP:
+        preds = preds[CLIP_FINAL_WARMUP:]
     if preds.size == 0:
         return 0.0
     if preds.size == 1:

@@ -183,6 +183,25 @@ bool EmotionController<S>::applyExpression(double intensity) {
   return true;
 }
 
+// The rules reach for the wrists along the arm, which on a layered pose straightens elbows the actors
+// bend. A wrist target may go no farther from its shoulder than the wrist is in the input or in the
+// layered pose, whichever is farther: the rules still swing and lift the arm, and never unbend an
+// elbow past the input's.
+template <HumanoidSkeleton S>
+void EmotionController<S>::capArmReach(RuleTargets& blended) const {
+  const Role shoulders[2] = {Role::kLeftShoulder, Role::kRightShoulder};
+  const Role wrists[2] = {Role::kLeftWrist, Role::kRightWrist};
+  for (int side = 0; side < 2; ++side) {
+    const Vec3& shoulder = localRoles_[index(shoulders[side])];
+    const double layered = glm::length(localRoles_[index(wrists[side])] - shoulder);
+    const double input = glm::length(baselineRoles_[index(wrists[side])] - baselineRoles_[index(shoulders[side])]);
+    const double cap = std::max(layered, input);
+    const Vec3 reach = blended.wrist[side] - shoulder;
+    const double d = glm::length(reach);
+    if (d > cap) blended.wrist[side] = shoulder + reach * (cap / d);
+  }
+}
+
 template <HumanoidSkeleton S>
 void EmotionController<S>::applyEdit(double step) {
   const double s = ik_->bodyFactor();
@@ -210,6 +229,7 @@ void EmotionController<S>::applyEdit(double step) {
     const double half = 0.5 * sample_.stanceWidth * ik_->bodyScale();
     blended.ankle[0].x -= half;
     blended.ankle[1].x += half;
+    capArmReach(blended);  // after the rules, which would unbend the layer's elbows
   }
   if (total <= 0.0) {  // edited_ already holds the baseline pose
     for (int side = 0; side < 2; ++side) plant_.filter(side, baselineRoles_[index(ankles[side])], Vec3(0.0), step, s);
