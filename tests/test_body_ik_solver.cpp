@@ -3,6 +3,8 @@
 #include <cmath>
 #include <vector>
 
+#include <array>
+
 #include <catch2/catch.hpp>
 
 #include <eemc/body_ik_solver.hpp>
@@ -152,6 +154,38 @@ TEST_CASE("Body IK: the pelvis is never raised beyond the legs' reach and drops 
   CHECK(o[Role::kPelvis].y < k[Role::kPelvis].y - 1e-3);
   CHECK(glm::length(o[Role::kLeftAnkle] - t.ankle[0]) < 1e-3);
   CHECK(glm::length(o[Role::kRightAnkle] - t.ankle[1]) < 1e-3);
+}
+
+TEST_CASE("Body IK: a raise the legs cannot follow carries the upper body's targets down with the pelvis", "[ik][body]") {
+  // The expression layer raises the whole body (pelvis, neck, elbows and wrists alike) for a style
+  // that walks taller; where the legs cannot follow, the arms must keep their shape, not reach up.
+  const BvhClip clip = makeSampleWalk();
+  const Skeleton& s = clip.skeleton;
+  auto solver = BodyIkSolver<Skeleton>::create(s).value();
+  BodyIkContext ctx;
+  ctx.prepare(solver);
+  const Pose base = clip.pose(33);
+  const Kin<Skeleton> k(s, base);
+  BodyIkTargets t = targetsAt(k);
+  const Vec3 up(0.0, 0.05, 0.0);
+  t.pelvis += up, t.neck += up;
+  for (std::size_t side = 0; side < 2; ++side) t.wrist[side] += up, t.elbow[side] += up;
+  Pose out = base;
+  solver.solve(out.translations, out.rotations, t, k.heading, 0.0, ctx);
+  const Kin<Skeleton> o(s, out);
+  const double drop = k[Role::kPelvis].y + up.y - o[Role::kPelvis].y;
+  REQUIRE(drop > 0.01);  // the legs could not follow the whole raise
+  auto flexion = [](const Kin<Skeleton>& g, Role a, Role b, Role c) {
+    const Vec3 u = g[a] - g[b], v = g[c] - g[b];
+    return radToDeg(std::atan2(glm::length(glm::cross(u, v)), glm::dot(u, v)));
+  };
+  for (auto [shoulder, elbow, wrist] : {std::array{Role::kLeftShoulder, Role::kLeftElbow, Role::kLeftWrist},
+                                        std::array{Role::kRightShoulder, Role::kRightElbow, Role::kRightWrist}}) {
+    CHECK(flexion(o, shoulder, elbow, wrist) == Approx(flexion(k, shoulder, elbow, wrist)).margin(0.5));
+    // Each wrist is where its target is once the pelvis' drop is taken off.
+    CHECK(glm::length(o[wrist] - (k[wrist] + up - Vec3(0.0, drop, 0.0))) < 2e-3);
+  }
+  CHECK(glm::length((o[Role::kNeck] - o[Role::kPelvis]) - (k[Role::kNeck] - k[Role::kPelvis])) < 2e-3);  // the spine as it was
 }
 
 TEST_CASE("Body IK: neck pitch is absolute, positive looks up, and blends by its weight", "[ik][body]") {

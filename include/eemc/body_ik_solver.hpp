@@ -173,8 +173,11 @@ class BodyIkSolver {
     std::array<Quat, 2> footWorld{};                   // the input's, kept
     std::array<double, 2> legExtension{};              // hip to ankle in the input
     KeepOutVolume sweep;                                 // the region the thighs sweep
-    std::array<std::array<double, 3>, 2> wristDepth{};
-    double cosHalfMargin = 1.0;  // continuity: a turn with |dot| at least this is within the margin  // per wrist and keep-out volume (torso, thighs, their sweep): the input wrist's distance to its core
+    std::array<std::array<double, 3>, 2> wristDepth{};  // per wrist and keep-out volume (torso, thighs, their sweep): the input wrist's distance to its core
+    double cosHalfMargin = 1.0;  // continuity: a turn with |dot| at least this is within the margin
+    // Where the pelvis went below its target (legs that cannot reach), the neck, elbow and wrist
+    // targets go down with it, so the upper body keeps its shape instead of reaching up for them.
+    Vec3 carried{0.0};
   };
 
   void forward(Pass& p) const;

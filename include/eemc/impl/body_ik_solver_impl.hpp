@@ -261,6 +261,7 @@ void BodyIkSolver<S>::placePelvis(Pass& p) const {
   const double easing = p.ctx.hasHistory ? 1.0 - std::exp(-p.dt / detail::kPelvisReleaseSeconds) : 1.0;
   p.ctx.pelvisDrop = std::max(needed, p.ctx.pelvisDrop - easing * (p.ctx.pelvisDrop - needed));
   shift.y -= p.ctx.pelvisDrop;
+  p.carried = Vec3(0.0, -p.ctx.pelvisDrop, 0.0);
 
   const Vec3 native = frame_.directionFromCanonical(shift) / frame_.metresPerUnit;
   const auto pelvis = static_cast<std::size_t>(pelvis_);
@@ -277,7 +278,7 @@ void BodyIkSolver<S>::solveSpine(Pass& p) const {
   const Vec3 parentPos = parent >= 0 ? p.ctx.worldPos[static_cast<std::size_t>(parent)] : Vec3(0.0);
   const Vec3 pelvisPos = parent >= 0 ? parentPos + parentRot * p.translations[pelvis] : p.translations[pelvis];
   const Quat pelvisRot = parentRot * p.rotations[pelvis];
-  const JacobianIkReport spine = spine_.solve(p.translations, p.rotations, pelvisPos, pelvisRot, p.targets.neck, p.ctx.spineChange);
+  const JacobianIkReport spine = spine_.solve(p.translations, p.rotations, pelvisPos, pelvisRot, p.targets.neck + p.carried, p.ctx.spineChange);
   p.report.spineIterations = spine.iterations;
   p.report.spineConverged = spine.converged;
   count(p, spine.pulledIn, spine.error);
@@ -412,7 +413,7 @@ bool BodyIkSolver<S>::solveArm(Pass& p, int side, const std::array<KeepOutVolume
   const Limb& arm = arms_[i];
   const Vec3 shoulder = at(p, arm.start), elbow = at(p, arm.mid), wrist = at(p, arm.end);
   const Vec3 outward = p.heading.right * (side == 0 ? -1.0 : 1.0);
-  Vec3 target = p.targets.wrist[i];
+  Vec3 target = p.targets.wrist[i] + p.carried;
   {
     // First out of the region the thighs sweep (it moves slowly), so a hand is not pushed about by each
     // passing thigh, never deeper than the input wrist was; then out of the body as it is this frame.
@@ -427,7 +428,7 @@ bool BodyIkSolver<S>::solveArm(Pass& p, int side, const std::array<KeepOutVolume
   TwoBoneIkInput in;
   in.start = shoulder, in.mid = elbow, in.end = wrist;
   in.target = target;
-  in.pole = p.targets.elbow[i];
+  in.pole = p.targets.elbow[i] + p.carried;
   in.bendHint = outward * 0.5 - p.heading.forward;  // elbows point back and a little out
   in.hingeAxis = hingeAxis(p, side, arm);
   in.weight = std::clamp(p.targets.weight, 0.0, 1.0);
