@@ -1,6 +1,7 @@
 // The streaming gait phase on the procedural walk and on walks built from it: played backwards in
 // time (a backward walk), mirrored left for right, turning, and stepping sideways; and on a captured
 // walk. Phase 0 is defined as the left ankle leading the travel most, so each case knows its truth.
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <vector>
@@ -88,6 +89,20 @@ TEST_CASE("Gait phase: the procedural walk, forward", "[gait_phase]") {
   const auto frames = sampleFrames();
   const PhaseRun r = run(frames, 1.0 / 30.0, [](std::size_t) { return Vec3(0, 0, 1); });
   checkLocked(r, 1.0 / 30.0, 1.1);
+}
+
+TEST_CASE("Gait phase: settled within the first stride and a half, and on the steps from then on", "[gait_phase]") {
+  // The layer's phase terms wait for a settled phase, so a late settle leaves the start of every
+  // stream (a third of a typical captured clip) without them.
+  const double dt = 1.0 / 30.0;
+  const PhaseRun r = run(sampleFrames(), dt, [](std::size_t) { return Vec3(0, 0, 1); });
+  const auto first = static_cast<std::size_t>(std::find(r.stepping.begin(), r.stepping.end(), true) - r.stepping.begin());
+  REQUIRE(first < r.stepping.size());
+  CHECK(static_cast<double>(first) * dt <= 1.5);
+  for (std::size_t f = std::max<std::size_t>(first, 1); f + 1 < r.phase.size(); ++f) {
+    if (r.lead[f] > r.lead[f - 1] && r.lead[f] >= r.lead[f + 1]) CHECK(circularDistance(r.phase[f], 0.0) < 0.08);
+    if (r.lead[f] < r.lead[f - 1] && r.lead[f] <= r.lead[f + 1]) CHECK(circularDistance(r.phase[f], 0.5) < 0.08);
+  }
 }
 
 TEST_CASE("Gait phase: the walk played backwards in time walks backwards", "[gait_phase]") {

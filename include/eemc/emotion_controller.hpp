@@ -66,7 +66,7 @@ struct ControllerSettings {
   bool expression = true;
   // With the layer on, the rules' displacements are scaled by this (the layer already carries much of
   // what they move) and the head's pitch comes from the layer, not from the neck-pitch rule.
-  double rulesWithExpression = 0.3;
+  double rulesWithExpression = 0.25;
   // How the layer turns a PAD into label weights: the width of its kernel over the label table, in
   // PAD units; 0 = the layer file's own. Several actor styles share one emotion name at nearly one PAD
   // (dataset-1's stooping "tired" actor and dataset-2's "exhausted" ones are 0.07 apart): the file's

@@ -31,6 +31,7 @@ struct GaitPhaseSettings {
   double velocitySeconds = 0.4;       // time constant of the travel direction
   double lockSeconds = 0.15;          // the loop's pull toward the measured phase
   double minAmplitude = 0.04;         // of L: below, the feet are not stepping (phase coasts)
+  double settleStrides = 1.0;         // strides of stepping before the phase counts as settled
 };
 
 struct GaitPhase {
@@ -55,6 +56,7 @@ class GaitPhaseEstimator {
     travel_[0] = travel_[1] = 0.0;
     prevS_ = 0.0;
     settled_ = 0.0;
+    elapsed_ = 0.0;
     out_ = {};
     out_.strideSeconds = s_.strideSeconds;
   }
@@ -73,7 +75,10 @@ class GaitPhaseEstimator {
       prevS_ = 0.0;
       return out_;
     }
-    const double am = 1.0 - std::exp(-dt / s_.meanSeconds);
+    // Until a time constant has passed the mean and covariance are plain averages of what came, so a
+    // stream's first stride already has its stepping amplitude instead of one decayed from zero.
+    elapsed_ += dt;
+    const double am = std::max(1.0 - std::exp(-dt / s_.meanSeconds), dt / elapsed_);
     mean_[0] += am * (dx - mean_[0]);
     mean_[1] += am * (dz - mean_[1]);
     const double ex = dx - mean_[0], ez = dz - mean_[1];
@@ -120,7 +125,7 @@ class GaitPhaseEstimator {
       const double minW = 2.0 * std::numbers::pi / s_.maxStrideSeconds, maxW = 2.0 * std::numbers::pi / s_.minStrideSeconds;
       const double ki = 0.25 / (s_.lockSeconds * s_.lockSeconds);  // critically damped with the pull above
       omega_ = std::clamp(omega_ + ki * error * dt, minW, maxW);
-      settled_ = std::min(1.0, settled_ + dt / (2.0 * s_.strideSeconds));
+      settled_ = std::min(1.0, settled_ + dt / (s_.settleStrides * s_.strideSeconds));
     } else {
       settled_ = std::max(0.0, settled_ - dt / s_.strideSeconds);
     }
@@ -149,7 +154,7 @@ class GaitPhaseEstimator {
   double phase_ = 0.0, omega_ = 0.0;
   double mean_[2]{}, cov_[3]{}, axis_[2]{}, travel_[2]{};
   Vec3 prevPelvis_{0.0};
-  double prevS_ = 0.0, settled_ = 0.0;
+  double prevS_ = 0.0, settled_ = 0.0, elapsed_ = 0.0;
   GaitPhase out_;
 };
 
