@@ -92,8 +92,8 @@ class ClipFinalAxis {
 // The clip-final reading of a whole clip: the rule above per axis, over the keyframes after the first
 // second once the clip is longer than two seconds. Why the warm-up: the first keyframes are read with
 // almost no context and often catch the start from standing; their extreme readings then decide the
-// rule (a neutral walk read -0.39 arousal forwards, -0.16 played backwards, where the same keyframes
-// were its last ones). Shorter clips keep every keyframe, so a one-second clip still has a reading.
+// rule (a neutral walk read -0.39 arousal forwards and -0.16 played backwards, where the same standing
+// start came last, read with ten keyframes of context). Shorter clips keep every keyframe.
 class ClipFinalPad {
  public:
   static constexpr std::int64_t kWarmupKeyframes = 6;  // 1 s of keyframes
