@@ -31,8 +31,8 @@ TEST_CASE("Edit quality: no hand in the body, no pop, no reversed limb, no slidi
           "[quality][shared]") {
   // With the expression layer (the default) the IK does not pull a hand out against its continuity
   // limit (a pop); a hand may then stay deeper than the capture's for a while. Known open defect:
-  // Afraid's folded forearms (the actor's) reach into the torso's keep-out on 4 % of frames on average,
-  // 35 % on the worst (1 s) clip; this bound guards it from getting worse, rules only must stay at 0.
+  // Afraid's folded forearms (the actor's) reach into the torso's keep-out on 2.6 % of frames on average,
+  // 32 % on the worst (1 s) clip; this bound guards it from getting worse, rules only must stay at 0.
   REQUIRE(test::shippedModels()->hasExpressionLayer());
   const bool layer = GENERATE(true, false);
   ControllerSettings settings;
