@@ -8,8 +8,9 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include <eemc/model_bundle.hpp>
 #include <eemc/io/model_bundle_json.hpp>
+#include <eemc/model_bundle.hpp>
+#include <eemc/pad_estimate.hpp>
 
 #include "support/shared_data.hpp"
 
@@ -69,6 +70,20 @@ TEST_CASE("Training pipeline --quick: Python and C++ agree, classify works", "[t
     }
     INFO(axes[a] << " worst relative difference " << worst);
     CHECK(worst <= 1e-6);
+  }
+  // The clip-final rule (warm-up included) over the first n arousal predictions, against Python's.
+  {
+    const auto arousal = readCsv(out + "/parity_arousal.csv");
+    const auto finals = readCsv(out + "/parity_clip_final.csv");
+    REQUIRE(finals.size() >= 6);
+    for (const auto& row : finals) {
+      const auto n = static_cast<std::size_t>(row[0]);
+      REQUIRE(n <= arousal.size());
+      ClipFinalPad final;
+      for (std::size_t r = 0; r < n; ++r) final.add(Pad{0.0f, static_cast<float>(arousal[r][0]), 0.0f});
+      INFO(n << " predictions");
+      CHECK(final.value().a == Approx(row[1]).margin(1e-6));
+    }
   }
   // The decoder, through the bundle's MLP, against numpy.
   const auto latent = readCsv(out + "/parity_decoder_inputs.csv");

@@ -584,6 +584,12 @@ def main():
         np.savetxt(os.path.join(args.out, "parity_standardised.csv"), FCZ[sample], delimiter=",", fmt="%.9g")
         for a, name in enumerate(AXES):
             np.savetxt(os.path.join(args.out, f"parity_{name}.csv"), predict(final[a], FCZ[sample]), fmt="%.9g")
+        # The clip-final rule over the first n of those arousal predictions (as float32, what the
+        # runtime's Pad holds), short clips and long ones, for the runtime's ClipFinalPad to match.
+        arousal = predict(final[1], FCZ[sample]).astype(np.float32).astype(np.float64)
+        lengths = [n for n in (1, 2, 5, 12, 13, 20, 60, len(arousal)) if n <= len(arousal)]
+        np.savetxt(os.path.join(args.out, "parity_clip_final.csv"),
+                   np.array([[n, clip_final(arousal[:n])] for n in lengths]), delimiter=",", fmt="%.9g")
         lat = np.stack([predict(m, presets) for m in flatent], axis=1)
         np.savetxt(os.path.join(args.out, "parity_decoder_inputs.csv"), lat, delimiter=",", fmt="%.9g")
         np.savetxt(os.path.join(args.out, "parity_decoder.csv"), fae.decode(lat), delimiter=",", fmt="%.9g")
