@@ -175,10 +175,7 @@ TEST_CASE("Body IK: a raise the legs cannot follow carries the upper body's targ
   const Kin<Skeleton> o(s, out);
   const double drop = k[Role::kPelvis].y + up.y - o[Role::kPelvis].y;
   REQUIRE(drop > 0.01);  // the legs could not follow the whole raise
-  auto flexion = [](const Kin<Skeleton>& g, Role a, Role b, Role c) {
-    const Vec3 u = g[a] - g[b], v = g[c] - g[b];
-    return radToDeg(std::atan2(glm::length(glm::cross(u, v)), glm::dot(u, v)));
-  };
+  auto flexion = [](const Kin<Skeleton>& g, Role a, Role b, Role c) { return degreesBetween(g[a] - g[b], g[c] - g[b]); };
   for (auto [shoulder, elbow, wrist] : {std::array{Role::kLeftShoulder, Role::kLeftElbow, Role::kLeftWrist},
                                         std::array{Role::kRightShoulder, Role::kRightElbow, Role::kRightWrist}}) {
     CHECK(flexion(o, shoulder, elbow, wrist) == Approx(flexion(k, shoulder, elbow, wrist)).margin(0.5));

@@ -65,9 +65,6 @@ inline double percentile(std::vector<double> v, double q) {
   const double f = at - static_cast<double>(i);
   return i + 1 < v.size() ? v[i] * (1.0 - f) + v[i + 1] * f : v[i];
 }
-inline double degreesBetween(const Vec3& a, const Vec3& b) {
-  return radToDeg(std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b)));
-}
 inline double sagittalLeanDegrees(const Vec3& local) { return radToDeg(std::atan2(local.z, local.y)); }  // + forward
 }  // namespace detail
 
@@ -108,8 +105,8 @@ inline Result<ExpressionCues> measureExpressionCues(const BvhClip& clip) {
       at(C::kWristHeight) += 0.5 * w.y;
       at(C::kWristForward) += 0.5 * w.z;
       wristForward[k].push_back(w.z);
-      at(C::kElbowFlexion) += 0.5 * detail::degreesBetween(r[index(elbows[k])] - r[index(shoulders[k])], r[index(wrists[k])] - r[index(elbows[k])]);
-      at(C::kKneeFlexion) += 0.5 * detail::degreesBetween(r[index(knees[k])] - r[index(hips[k])], r[index(ankles[k])] - r[index(knees[k])]);
+      at(C::kElbowFlexion) += 0.5 * degreesBetween(r[index(elbows[k])] - r[index(shoulders[k])], r[index(wrists[k])] - r[index(elbows[k])]);
+      at(C::kKneeFlexion) += 0.5 * degreesBetween(r[index(knees[k])] - r[index(hips[k])], r[index(ankles[k])] - r[index(knees[k])]);
     }
     at(C::kStanceWidth) += std::abs(glm::dot(r[index(Role::kLeftAnkle)] - r[index(Role::kRightAnkle)], h.right)) / L;
     const Vec3 pelvis = r[index(Role::kPelvis)];

@@ -72,6 +72,10 @@ inline Vec3 rotationVectorOf(const Quat& q) {
 inline constexpr double kPi = 3.14159265358979323846;
 inline double degToRad(double d) { return d * (kPi / 180.0); }
 inline double radToDeg(double r) { return r * (180.0 / kPi); }
+// The angle between two directions in degrees, [0, 180]; atan2 keeps it accurate near 0 and 180.
+inline double degreesBetween(const Vec3& a, const Vec3& b) {
+  return radToDeg(std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b)));
+}
 
 // Maps a skeleton's native frame (any up axis, any unit) to EEMC's canonical frame: Y up, metres.
 // The map is a proper rotation (no mirroring) followed by a uniform scale.
