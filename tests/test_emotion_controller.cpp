@@ -331,6 +331,11 @@ TEST_CASE("Controller: settings out of range are errors naming the field", "[con
   s = {}; s.baselineCapacity = std::numeric_limits<int>::max(); expectError(s, "baselineCapacity");
   s = {}; s.baselineCapacity = 0; expectError(s, "baselineCapacity");
   s = {}; s.minBaselineKeyframes = 61; expectError(s, "minBaselineKeyframes");
+  s = {}; s.rulesWithExpression = -0.1; expectError(s, "rulesWithExpression");
+  s = {}; s.effortWithExpression = 1.5; expectError(s, "effortWithExpression");
+  s = {}; s.effortWithExpression = std::nan(""); expectError(s, "effortWithExpression");
+  s = {}; s.rulesReachBack = -0.5; expectError(s, "rulesReachBack");
+  s = {}; s.rulesReachBack = std::nan(""); expectError(s, "rulesReachBack");
   s = {}; s.powell.maxEvaluations = 0; expectError(s, "powell.maxEvaluations");
   s = {}; s.powell.maxIterations = -1; expectError(s, "powell.maxIterations");
   s = {}; s.powell.lineTolerance = 0.0; expectError(s, "powell.lineTolerance");

@@ -97,3 +97,30 @@ TEST_CASE("Expression layer in the edit: Tired stoops and drops the head like th
   CHECK(m.rootPath <= 0.01);
   CHECK(m.footSlide <= 1.10 * m.footSlideInput);
 }
+
+TEST_CASE("Expression layer in the edit: the rules straighten the layer's bent elbows only as far as rulesReachBack lets them",
+          "[expression][shared]") {
+  // Every actor style bends the elbows more than the neutral walk; the rules reach for the wrists along
+  // the arm. With no reach back the edit keeps the layer's bend, with all of it the arms may straighten
+  // to the input's reach.
+  const BvhClip clip = readBvhFile(test::sharedClip("dataset-1_walk_normal_001.bvh")).value();
+  constexpr auto elbow = static_cast<std::size_t>(ExpressionCue::kElbowFlexion);
+  auto elbowFlexion = [&](const char* emotion, double rulesShare, double reachBack) {
+    ControllerSettings s;
+    s.rulesWithExpression = rulesShare;
+    s.rulesReachBack = reachBack;
+    const auto r = restyleClip(clip, test::shippedModels(), findEmotionPreset(emotion)->pad, s).value();
+    return measureExpressionCues(r.clip).value()[elbow];
+  };
+  for (const char* emotion : {"Happy", "Confident", "Angry"}) {
+    const double layerAlone = elbowFlexion(emotion, 0.0, 0.0);
+    const double none = elbowFlexion(emotion, 0.25, 0.0), shipped = elbowFlexion(emotion, 0.25, ControllerSettings{}.rulesReachBack),
+                 all = elbowFlexion(emotion, 0.25, 1.0);
+    INFO(emotion << ": elbow flexion, layer alone " << layerAlone << ", with the rules and reach back 0 / shipped / 1: " << none << " / " << shipped
+                 << " / " << all << " deg");
+    CHECK(none >= layerAlone - 1.0);
+    CHECK(none >= shipped - 0.5);
+    CHECK(shipped >= all - 0.5);
+    CHECK(none > all + 2.0);  // the bound is what keeps the bend
+  }
+}

@@ -39,6 +39,18 @@ TEST_CASE("CLI physics: output, report, MLP policy and errors", "[physics][cli]"
   for (int k = 0; k < a->skeleton.jointCount(); ++k) CHECK(a->skeleton.jointName(k) == b->skeleton.jointName(k));
   CHECK(b->frameCount == 61);
 
+  // The residual's cap bounds the force's and the torque's magnitudes, in body weights (M g, M g L).
+  r = runCommand(cli + " --seconds 2 --residual-cap 0.25 --json -o " + out, false);
+  INFO(r.output);
+  REQUIRE(r.status == 0);
+  {
+    const auto capped = nlohmann::json::parse(r.output)["residual_root"];
+    const double weight = capped["body_weight_n"].get<double>();
+    CHECK(capped["force_max_n"].get<double>() <= 0.25 * weight * 1.0001);
+    CHECK(capped["force_max_n"].get<double>() > 0.2 * weight);  // it binds: uncapped, the support is larger
+    CHECK(j["residual_root"]["force_max_n"].get<double>() > 0.3 * weight);
+  }
+
   const std::string policy = test::tmpPath("physics_zero_policy.json");
   { std::ofstream(policy) << constantMlp(kObservationSize, kActionSize, std::vector<double>(kActionSize, 0.0)); }
   r = runCommand(cli + " --seconds 1 --policy " + policy + " --json -o " + out, false);
@@ -59,6 +71,7 @@ TEST_CASE("CLI physics: output, report, MLP policy and errors", "[physics][cli]"
                                          {" --pad 0,0,0 --emotion sad -o " + bad, 2, "not both"},
                                          {" --policy " + wrongPolicy + " -o " + bad, 1, "197"},
                                          {" --policy /nonexistent/p.json -o " + bad, 1, "p.json"},
+                                         {" --residual-cap -1 -o " + bad, 2, "--residual-cap"},
                                          {" --seconds 1", 2, "-o"}}) {
     const auto e = runCommand(cli + c.args);
     INFO(c.args << "\n" << e.output);

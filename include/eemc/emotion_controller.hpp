@@ -67,6 +67,14 @@ struct ControllerSettings {
   // With the layer on, the rules' displacements are scaled by this (the layer already carries much of
   // what they move) and the head's pitch comes from the layer, not from the neck-pitch rule.
   double rulesWithExpression = 0.25;
+  // With the layer on, an effort extension that enlarges the arms', neck's and pelvis' oscillation is
+  // scaled by this instead (the layer moves the posture more than the swing's size); one that calms
+  // it keeps the rules' share, since the layer already narrows the calm styles' swing.
+  double effortWithExpression = 0.5;
+  // With the layer on, how far the rules may straighten an arm the layer bends: a wrist target lies no
+  // farther from its shoulder than the layered wrist plus this fraction of the way out to the input's
+  // reach (0: never straighter than the layer, 1: as straight as the input).
+  double rulesReachBack = 0.75;
   // How the layer turns a PAD into label weights: the width of its kernel over the label table, in
   // PAD units; 0 = the layer file's own. Several actor styles share one emotion name at nearly one PAD
   // (dataset-1's stooping "tired" actor and dataset-2's "exhausted" ones are 0.07 apart): the file's

@@ -25,6 +25,8 @@ constexpr Option kOptions[] = {
     kDataOption, kModelsOption, kGeneratorOption, kEffortOption, kExpressionOption,
     {"--only", "", "one part of the report", OptionKind::kChoice, 0, 0, "closed-loop|expression"},
     {"--rules-with-expression", "X", "the rules' share with the layer on", OptionKind::kNumber, 0.0, 1.0},
+    {"--effort-with-expression", "X", "the effort extension's share with the layer on", OptionKind::kNumber, 0.0, 1.0},
+    {"--rules-reach-back", "X", "how far the rules may straighten an arm the layer bends, toward the input's reach", OptionKind::kNumber, 0.0, 1.0},
     {"--expression-target", "", "score toward the presets or each actor style's label PAD", OptionKind::kChoice, 0, 0, "preset|label"},
     {"--kernel-width", "W", "the expression layer's kernel over the label table, PAD units (default: the layer's own)", OptionKind::kNumber, ExpressionLayer::kMinKernelWidth, ExpressionLayer::kMaxKernelWidth},
     kTempoOption,
@@ -149,6 +151,8 @@ static int runEvaluateEdits(int argc, char** argv) {
   parseGeneratorOption(args, settings.generator);
   args.onOff("--effort", settings.effort);
   args.number("--rules-with-expression", settings.rulesWithExpression);
+  args.number("--effort-with-expression", settings.effortWithExpression);
+  args.number("--rules-reach-back", settings.rulesReachBack);
   args.number("--kernel-width", settings.expressionKernelWidth);
   BvhReadOptions readOptions;
   if (auto e = parseBvhReadOptions(args, readOptions); !e.empty()) return usageError(e);
@@ -196,11 +200,13 @@ static int runEvaluateEdits(int argc, char** argv) {
           if (!section) return fail(section.error());
           md << *section;
         }
-  // The shipped settings but the rules' share and the kernel width the options give (the loops above
-  // leave `settings` at their last combination).
+  // The shipped settings but the shares, the reach bound and the kernel width the options give (the
+  // loops above leave `settings` at their last combination).
   auto shippedSettings = [&] {
     ControllerSettings s;
     s.rulesWithExpression = settings.rulesWithExpression;
+    s.effortWithExpression = settings.effortWithExpression;
+    s.rulesReachBack = settings.rulesReachBack;
     s.expressionKernelWidth = settings.expressionKernelWidth;
     return s;
   };

@@ -28,6 +28,7 @@ constexpr Option kPhysicsOptions[] = {
     {"--solver-iterations", "N", "Bullet's constraint solver iterations", OptionKind::kInteger, 1, 1000},
     {"--gain-scale", "X", "scales every PD gain", OptionKind::kNumber, 0.01, 100.0},
     {"--no-residual", "", "no residual root support", OptionKind::kSwitch},
+    {"--residual-cap", "X", "cap the residual root force at X body weights M g (its torque at X M g L)", OptionKind::kNumber, 0.0, 10.0},
     {"--compare", "", "also simulate the unedited clip", OptionKind::kSwitch},
     kJsonOption};
 constexpr Option kEvaluateOptions[] = {kDataOption, kModelsOption, kSecondsOption, {"--limit", "N", "only the first N neutral walks (0: all)", OptionKind::kInteger, 0, 1000000},
@@ -76,6 +77,10 @@ static int runPhysics(int argc, char** argv) {
   physics::PhysicsRunSettings settings;
   args.number("--seconds", settings.seconds);
   if (args.has("--no-residual")) settings.physics.residualRoot = false;
+  if (args.get("--residual-cap")) {
+    args.number("--residual-cap", settings.physics.rootMaxForceBodyWeights);
+    settings.physics.rootMaxTorqueBodyWeights = settings.physics.rootMaxForceBodyWeights;
+  }
   args.number("--gain-scale", settings.physics.gainScale);
   args.integer("--solver-iterations", settings.physics.solverIterations);
   BvhReadOptions readOptions;

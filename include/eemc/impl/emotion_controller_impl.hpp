@@ -38,6 +38,8 @@ Status EmotionController<S>::validate(const ControllerSettings& s) {
   if (!(s.minBaselineKeyframes >= 1 && s.minBaselineKeyframes <= s.baselineCapacity))
     return bad("minBaselineKeyframes", "in [1, baselineCapacity]", s.minBaselineKeyframes);
   if (!(s.rulesWithExpression >= 0.0 && s.rulesWithExpression <= 1.0)) return bad("rulesWithExpression", "in [0, 1]", s.rulesWithExpression);
+  if (!(s.effortWithExpression >= 0.0 && s.effortWithExpression <= 1.0)) return bad("effortWithExpression", "in [0, 1]", s.effortWithExpression);
+  if (!(s.rulesReachBack >= 0.0 && s.rulesReachBack <= 1.0)) return bad("rulesReachBack", "in [0, 1]", s.rulesReachBack);
   if (!(s.expressionKernelWidth == 0.0 || (s.expressionKernelWidth >= ExpressionLayer::kMinKernelWidth && s.expressionKernelWidth <= ExpressionLayer::kMaxKernelWidth)))
     return bad("expressionKernelWidth", "0 (the layer's own) or in [" + std::to_string(ExpressionLayer::kMinKernelWidth) + ", " +
                                             std::to_string(ExpressionLayer::kMaxKernelWidth) + "]", s.expressionKernelWidth);
@@ -184,9 +186,9 @@ bool EmotionController<S>::applyExpression(double intensity) {
 }
 
 // The rules reach for the wrists along the arm, which on a layered pose straightens elbows the actors
-// bend. A wrist target may go no farther from its shoulder than the wrist is in the input or in the
-// layered pose, whichever is farther: the rules still swing and lift the arm, and never unbend an
-// elbow past the input's.
+// bend. A wrist target may go no farther from its shoulder than the layered wrist, plus
+// rulesReachBack of the way out to the input's reach where the input's arm is the straighter: the
+// rules still swing and lift the arm, and never unbend an elbow past the input's.
 template <HumanoidSkeleton S>
 void EmotionController<S>::capArmReach(RuleTargets& blended) const {
   const Role shoulders[2] = {Role::kLeftShoulder, Role::kRightShoulder};
@@ -195,7 +197,7 @@ void EmotionController<S>::capArmReach(RuleTargets& blended) const {
     const Vec3& shoulder = localRoles_[index(shoulders[side])];
     const double layered = glm::length(localRoles_[index(wrists[side])] - shoulder);
     const double input = glm::length(baselineRoles_[index(wrists[side])] - baselineRoles_[index(shoulders[side])]);
-    const double cap = std::max(layered, input);
+    const double cap = layered + settings_.rulesReachBack * std::max(0.0, input - layered);
     const Vec3 reach = blended.wrist[side] - shoulder;
     const double d = glm::length(reach);
     if (d > cap) blended.wrist[side] = shoulder + reach * (cap / d);
@@ -213,15 +215,26 @@ void EmotionController<S>::applyEdit(double step) {
   const RuleTargets none = baselineTargets();
   RuleTargets blended = none;
   const double ruleScale = layered ? settings_.rulesWithExpression : 1.0;
-  const double total = k * blend_.forEach([&](const SynthesizedEdit& e, double share) {
-    const double w = k * share * ruleScale;
-    const RuleTargets t = applyHeuristicRules(withEffort(e.effort), e.coefficients, e.pad, s);
-    blended.pelvis += w * (t.pelvis - none.pelvis);
-    blended.neck += w * (t.neck - none.neck);
+  const double effortScale = layered ? settings_.effortWithExpression : 1.0;  // a livelier swing
+  auto add = [&blended](double w, const RuleTargets& to, const RuleTargets& from) {
+    blended.pelvis += w * (to.pelvis - from.pelvis);
+    blended.neck += w * (to.neck - from.neck);
     for (int side = 0; side < 2; ++side) {
-      blended.wrist[side] += w * (t.wrist[side] - none.wrist[side]);
-      blended.elbow[side] += w * (t.elbow[side] - none.elbow[side]);
-      blended.ankle[side] += w * (t.ankle[side] - none.ankle[side]);
+      blended.wrist[side] += w * (to.wrist[side] - from.wrist[side]);
+      blended.elbow[side] += w * (to.elbow[side] - from.elbow[side]);
+      blended.ankle[side] += w * (to.ankle[side] - from.ankle[side]);
+    }
+  };
+  const double total = k * blend_.forEach([&](const SynthesizedEdit& e, double share) {
+    const RuleTargets t = applyHeuristicRules(withEffort(e.effort), e.coefficients, e.pad, s);
+    if (ruleScale == effortScale || e.effort == 1.0) {
+      add(k * share * ruleScale, t, none);
+    } else {  // the posture rules and the effort's oscillation change, each at its own share
+      const RuleTargets still = applyHeuristicRules(localRoles_, e.coefficients, e.pad, s);
+      add(k * share * ruleScale, still, none);
+      // A calmer swing keeps the rules' share: the layer already narrows the calm styles' swing, and
+      // taking the input's swing out a second time folds hands into the body.
+      add(k * share * (e.effort < 1.0 ? ruleScale : effortScale), t, still);
     }
     pitchSum += k * share * t.neckPitch;
   });

@@ -161,9 +161,11 @@ class StablePdRootServo : public btMultiBodyConstraint {
   explicit StablePdRootServo(btMultiBody* body) : btMultiBodyConstraint(body, nullptr, -1, -1, 6, false, MULTIBODY_CONSTRAINT_FIXED) {
     m_maxAppliedImpulse = 0;
   }
+  // maxForce and maxTorque bound the magnitudes: each world axis gets 1/sqrt(3) of them.
   void setGains(btScalar kpLin, btScalar kdLin, btScalar kpAng, btScalar kdAng, btScalar maxForce, btScalar maxTorque) {
     kp_[0] = kpLin; kd_[0] = kdLin; kp_[1] = kpAng; kd_[1] = kdAng;
-    max_[0] = maxForce; max_[1] = maxTorque;
+    const btScalar perAxis = btScalar(1) / btSqrt(btScalar(3));
+    max_[0] = maxForce * perAxis; max_[1] = maxTorque * perAxis;
   }
   void setTarget(const btVector3& com, const btVector3& vel, const btQuaternion& rot, const btVector3& omega) {
     com_ = com; vel_ = vel; rot_ = rot; omega_ = omega;
