@@ -98,3 +98,25 @@ TEST_CASE("Motion quality: each artifact put into a clip is found", "[quality]")
   }
   CHECK_FALSE(measureArtifacts(clip, makeSampleWalk({.seconds = 2.0})).ok());  // another frame count
 }
+
+TEST_CASE("Motion quality: foot clearance is how high the ankles lift, not how far they travel", "[quality]") {
+  // Synthetic ankles: one lifts 8 cm once a second while stepping forward, the other slides along the floor.
+  RoleTrack t;
+  t.frameTime = 1.0 / 30.0;
+  t.bodyScale = 0.8;
+  for (int f = 0; f < 90; ++f) {
+    PerRole<Vec3> r{};
+    const double s = f * t.frameTime;
+    r[index(Role::kLeftAnkle)] = Vec3(-0.1, 0.08 + 0.08 * std::max(0.0, std::sin(2.0 * 3.14159265358979 * s)), 1.4 * s);
+    r[index(Role::kRightAnkle)] = Vec3(0.1, 0.08, 1.4 * s);
+    t.frames.push_back(r);
+  }
+  const double c = footClearance(t);
+  INFO("clearance " << c << " m");
+  CHECK(c == Approx(0.5 * 0.08).margin(0.004));  // one ankle lifts 8 cm, the other 0
+  CHECK(footSkating(t) > 1.0);                   // the floor-bound ankle glides at the walking speed
+  // A walk's own clearance is that of its lifting feet: the sample walk lifts them several centimetres.
+  const RoleTrack walk = roleTrackOf(makeSampleWalk()).value();
+  CHECK(footClearance(walk) > 0.03);
+  CHECK(footClearance(RoleTrack{}) == 0.0);
+}

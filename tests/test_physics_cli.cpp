@@ -32,6 +32,13 @@ TEST_CASE("CLI physics: output, report, MLP policy and errors", "[physics][cli]"
   CHECK(j["tracking_error_deg"]["mean"].get<double>() > 0.0);
   CHECK(j["residual_root"]["force_mean_n"].get<double>() >= 0.0);
   CHECK(j["timing"]["realtime_factor"].get<double>() > 0.0);
+  // The feet of the simulated motion and of the kinematic edit it tracked: the capture lifts its feet.
+  CHECK(j["feet"]["clearance_kinematic_m"].get<double>() > 0.03);
+  CHECK(j["feet"]["clearance_m"].get<double>() > 0.0);
+  CHECK(j["feet"]["planted_slide_mps"].get<double>() > 0.0);
+  CHECK(j["feet"]["planted_slide_kinematic_mps"].get<double>() > 0.0);
+  CHECK(j["residual_root"]["force_mean_body_weights"].get<double>() ==
+        Approx(j["residual_root"]["force_mean_n"].get<double>() / j["residual_root"]["body_weight_n"].get<double>()));
   auto a = readBvhFile(in), b = readBvhFile(out);
   REQUIRE(a.ok());
   REQUIRE(b.ok());

@@ -34,6 +34,22 @@ inline double footSkating(const RoleTrack& t) {
   return n ? sum / n : 0.0;
 }
 
+// How high the feet lift (m): per ankle, the spread of its height between the 5th and 95th
+// percentile of the clip's frames, averaged over both ankles. A walk whose feet never leave the floor
+// scores about 0 however long its steps.
+inline double footClearance(const RoleTrack& t) {
+  if (t.frames.empty()) return 0.0;
+  double sum = 0.0;
+  std::vector<double> h(t.frames.size());
+  for (Role ankle : {Role::kLeftAnkle, Role::kRightAnkle}) {
+    for (std::size_t i = 0; i < t.frames.size(); ++i) h[i] = t.frames[i][index(ankle)].y;
+    std::sort(h.begin(), h.end());
+    const auto at = [&](double q) { return h[static_cast<std::size_t>(std::lround(q * double(h.size() - 1)))]; };
+    sum += at(0.95) - at(0.05);
+  }
+  return 0.5 * sum;
+}
+
 // Largest horizontal distance (m) between the two tracks' pelvis positions on the same frame.
 inline double maxRootPathDeviation(const RoleTrack& a, const RoleTrack& b) {
   double m = 0.0;

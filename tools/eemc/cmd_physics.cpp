@@ -32,6 +32,7 @@ constexpr Option kPhysicsOptions[] = {
     {"--compare", "", "also simulate the unedited clip", OptionKind::kSwitch},
     kJsonOption};
 constexpr Option kEvaluateOptions[] = {kDataOption, kModelsOption, kSecondsOption, {"--limit", "N", "only the first N neutral walks (0: all)", OptionKind::kInteger, 0, 1000000},
+    {"--residual-cap", "X", "cap the residual root force at X body weights M g (its torque at X M g L)", OptionKind::kNumber, 0.0, 10.0},
     {"-o", "OUT.md", "also write the report there"}};
 }  // namespace
 
@@ -46,6 +47,12 @@ namespace {
 
 nlohmann::json padJson(const Pad& p) { return {p.p, p.a, p.d}; }
 
+void applyResidualCap(const Args& args, physics::PhysicsSettings& physics) {
+  if (!args.get("--residual-cap")) return;
+  args.number("--residual-cap", physics.rootMaxForceBodyWeights);
+  physics.rootMaxTorqueBodyWeights = physics.rootMaxForceBodyWeights;
+}
+
 nlohmann::json statsJson(const physics::PhysicsRunResult& r, double bodyWeight) {
   const physics::PhysicsStats& s = r.stats;
   nlohmann::json j;
@@ -56,7 +63,10 @@ nlohmann::json statsJson(const physics::PhysicsRunResult& r, double bodyWeight) 
   j["residual_root"] = {{"force_mean_n", s.residualForceMean}, {"force_max_n", s.residualForceMax},
                         {"torque_mean_nm", s.residualTorqueMean}, {"torque_max_nm", s.residualTorqueMax},
                         {"vertical_mean_n", s.residualVerticalMean}, {"horizontal_mean_n", s.residualHorizontalMean},
-                        {"body_weight_n", bodyWeight}};
+                        {"body_weight_n", bodyWeight}, {"force_mean_body_weights", s.residualForceMean / bodyWeight},
+                        {"force_max_body_weights", s.residualForceMax / bodyWeight}};
+  j["feet"] = {{"planted_slide_mps", r.footSlide}, {"planted_slide_kinematic_mps", r.footSlideTarget},
+               {"clearance_m", r.footClearance}, {"clearance_kinematic_m", r.footClearanceTarget}};
   j["min_pelvis_height_m"] = s.minPelvisHeight;
   j["simulated_pad"] = padJson(r.simulatedPad);
   j["target_stream_pad"] = padJson(r.targetPad);
@@ -77,10 +87,7 @@ static int runPhysics(int argc, char** argv) {
   physics::PhysicsRunSettings settings;
   args.number("--seconds", settings.seconds);
   if (args.has("--no-residual")) settings.physics.residualRoot = false;
-  if (args.get("--residual-cap")) {
-    args.number("--residual-cap", settings.physics.rootMaxForceBodyWeights);
-    settings.physics.rootMaxTorqueBodyWeights = settings.physics.rootMaxForceBodyWeights;
-  }
+  applyResidualCap(args, settings.physics);
   args.number("--gain-scale", settings.physics.gainScale);
   args.integer("--solver-iterations", settings.physics.solverIterations);
   BvhReadOptions readOptions;
@@ -128,12 +135,7 @@ static int runPhysics(int argc, char** argv) {
   }
   if (auto st = writeBvhFile(*out, run->motion); !st) return fail(st.error());
 
-  const double mass = [&] {
-    auto ref = physics::LoopedReference::create(*clip);
-    auto h = physics::PhysicsHumanoid::create(clip->skeleton, ref->clipPoses(), settings.physics);
-    return h ? (*h)->totalMass() : 0.0;
-  }();
-  const double weight = mass * 9.81;
+  const double weight = run->bodyWeight, mass = weight / 9.81;
   const physics::PhysicsStats& s = run->stats;
   if (args.has("--json")) {
     nlohmann::json j = statsJson(*run, weight);
@@ -166,6 +168,8 @@ static int runPhysics(int argc, char** argv) {
     std::printf("residual root:  force mean %.1f N (vertical %.1f N, horizontal %.1f N), max %.1f N; torque mean %.1f N m, max %.1f N m (body weight %.0f N)%s\n",
                 s.residualForceMean, s.residualVerticalMean, s.residualHorizontalMean, s.residualForceMax, s.residualTorqueMean, s.residualTorqueMax, weight,
                 settings.physics.residualRoot ? "" : " [disabled]");
+    std::printf("feet:           planted slide %.3f m/s (kinematic %.3f), clearance %.1f cm (kinematic %.1f)\n", run->footSlide, run->footSlideTarget,
+                100.0 * run->footClearance, 100.0 * run->footClearanceTarget);
     std::printf("simulated PAD:  %+.3f %+.3f %+.3f  %s", run->simulatedPad.p, run->simulatedPad.a, run->simulatedPad.d,
                 std::string(nearestEmotionLabel(run->simulatedPad).label->display).c_str());
     if (target) std::printf(", distance to target %.3f", padDistance(run->simulatedPad, *target));
@@ -184,6 +188,7 @@ int runEvaluatePhysics(int argc, char** argv) {
   if (!args.error.empty()) return usageError(args.error);
   physics::PhysicsRunSettings settings;
   args.number("--seconds", settings.seconds);
+  applyResidualCap(args, settings.physics);
   int limitArg = 0;
   args.integer("--limit", limitArg);
   const auto limit = static_cast<std::size_t>(limitArg);
@@ -201,19 +206,25 @@ int runEvaluatePhysics(int argc, char** argv) {
   struct Row {
     int runs = 0, falls = 0, closer = 0;
     double before = 0, after = 0, track = 0, force = 0, forceMax = 0, torque = 0, torqueMax = 0, rtf = 0, kinAfter = 0;
+    double slide = 0, slideTarget = 0, clearance = 0, clearanceTarget = 0;
+    double fellAt = 0;  // sum of the fall times
     std::vector<std::string> fallen;
   };
   std::vector<Row> rows(7);  // 0 = unedited, 1..6 = emotions
   char buf[640];
   auto add = [](Row& row, const physics::PhysicsRunResult& r, const std::string& clipName) {
     ++row.runs;
-    if (r.stats.fell) { ++row.falls; row.fallen.push_back(clipName); }
+    if (r.stats.fell) { ++row.falls; row.fellAt += r.stats.fellTime; row.fallen.push_back(clipName); }
     row.track += r.stats.trackingErrorDeg;
     row.force += r.stats.residualForceMean;
     row.forceMax = std::max(row.forceMax, r.stats.residualForceMax);
     row.torque += r.stats.residualTorqueMean;
     row.torqueMax = std::max(row.torqueMax, r.stats.residualTorqueMax);
     row.rtf += r.realTimeFactor;
+    row.slide += r.footSlide;
+    row.slideTarget += r.footSlideTarget;
+    row.clearance += r.footClearance;
+    row.clearanceTarget += r.footClearanceTarget;
   };
   double mass = 0;
   for (const std::string& path : walks) {
@@ -223,11 +234,7 @@ int runEvaluatePhysics(int argc, char** argv) {
     auto base = physics::simulateClip(*clip, models, std::nullopt, settings);
     if (!base) return fail(Error{base.error().code, path + ": " + base.error().message});
     add(rows[0], *base, name);
-    if (mass == 0) {
-      auto ref = physics::LoopedReference::create(*clip);
-      auto h = physics::PhysicsHumanoid::create(clip->skeleton, ref->clipPoses(), settings.physics);
-      if (h) mass = (*h)->totalMass();
-    }
+    if (mass == 0) mass = base->bodyWeight / 9.81;
     for (int e = 0; e < 6; ++e) {
       const Pad target = findEmotionPreset(kTestEmotions[e])->pad;
       auto r = physics::simulateClip(*clip, models, target, settings);
@@ -244,25 +251,37 @@ int runEvaluatePhysics(int argc, char** argv) {
   }
 
   std::ostringstream md;
-  md << "Written by `eemc evaluate-physics --seconds " << settings.seconds << "` over " << walks.size()
-     << " neutral walks (`*_walk_normal_*.bvh`), reference-tracking policy, residual root support on. Distances are between the\n"
+  const double weight = mass * 9.81;
+  md << "Written by `eemc evaluate-physics --seconds " << settings.seconds;
+  if (args.get("--residual-cap")) md << " --residual-cap " << *args.get("--residual-cap");
+  md << "` over " << walks.size()
+     << " neutral walks (`*_walk_normal_*.bvh`), reference-tracking policy, residual root support on";
+  if (args.get("--residual-cap")) md << ", capped at " << *args.get("--residual-cap") << " body weights";
+  md << ". Distances are between the\n"
         "classifier's clip-final PAD of the **simulated** motion and the target preset; \"before\" is the simulated unedited walk.\n"
-        "\"kinematic\" is the distance of the edited PD-target stream itself (what the physics was asked to do).\n\n"
-        "| run | falls | mean distance before | after (simulated) | kinematic target | closer | tracking error | residual force mean / max | residual torque mean / max | real-time factor |\n"
-        "|---|---|---|---|---|---|---|---|---|---|\n";
+        "\"kinematic\" is the distance of the edited PD-target stream itself (what the physics was asked to do). The residual is in\n"
+        "body weights (M g). The feet, simulated / kinematic target: planted slide is the ankles' mean horizontal speed in ground\n"
+        "contact, clearance how high they lift (include/eemc/motion_quality.hpp).\n\n"
+        "| run | falls | mean distance before | after (simulated) | kinematic target | closer | tracking error | residual force mean / max | residual torque mean / max | planted slide | clearance | real-time factor |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   int emotionsCloser = 0;
   for (int i = 0; i < 7; ++i) {
     const Row& r = rows[i];
     const double n = std::max(1, r.runs);
+    char falls[64];
+    if (r.falls) std::snprintf(falls, sizeof falls, "%d/%d (at %.1f s)", r.falls, r.runs, r.fellAt / r.falls);
+    else std::snprintf(falls, sizeof falls, "0/%d", r.runs);
+    char feet[160];
+    std::snprintf(feet, sizeof feet, "%.2f / %.2f m/s | %.1f / %.1f cm", r.slide / n, r.slideTarget / n, 100.0 * r.clearance / n, 100.0 * r.clearanceTarget / n);
     if (i == 0) {
-      std::snprintf(buf, sizeof buf, "| unedited | %d/%d | | | | | %.2f deg | %.1f / %.1f N | %.1f / %.1f N m | %.1fx |\n", r.falls, r.runs, r.track / n,
-                    r.force / n, r.forceMax, r.torque / n, r.torqueMax, r.rtf / n);
+      std::snprintf(buf, sizeof buf, "| unedited | %s | | | | | %.2f deg | %.2f / %.2f | %.1f / %.1f N m | %s | %.1fx |\n", falls, r.track / n,
+                    r.force / n / weight, r.forceMax / weight, r.torque / n, r.torqueMax, feet, r.rtf / n);
     } else {
       const bool closer = r.after < r.before;
       emotionsCloser += closer;
-      std::snprintf(buf, sizeof buf, "| %s | %d/%d | %.3f | %.3f | %.3f | %d/%d | %.2f deg | %.1f / %.1f N | %.1f / %.1f N m | %.1fx |\n", kTestEmotions[i - 1],
-                    r.falls, r.runs, r.before / n, r.after / n, r.kinAfter / n, r.closer, r.runs, r.track / n, r.force / n, r.forceMax, r.torque / n,
-                    r.torqueMax, r.rtf / n);
+      std::snprintf(buf, sizeof buf, "| %s | %s | %.3f | %.3f | %.3f | %d/%d | %.2f deg | %.2f / %.2f | %.1f / %.1f N m | %s | %.1fx |\n", kTestEmotions[i - 1],
+                    falls, r.before / n, r.after / n, r.kinAfter / n, r.closer, r.runs, r.track / n, r.force / n / weight, r.forceMax / weight,
+                    r.torque / n, r.torqueMax, feet, r.rtf / n);
     }
     md << buf;
   }
@@ -273,6 +292,7 @@ int runEvaluatePhysics(int argc, char** argv) {
   int falls = 0;
   for (const Row& r : rows) falls += r.falls;
   if (falls == 0) md << "No run fell.\n";
+  else if (falls > 10) md << falls << " runs fell; their feet are measured up to the fall.\n";
   else {
     md << "Runs that fell:";
     for (int i = 0; i < 7; ++i)

@@ -19,6 +19,7 @@
 #include <eemc/emotion_controller.hpp>
 #include <eemc/feature_context.hpp>
 #include <eemc/lma_clip_features.hpp>
+#include <eemc/motion_quality.hpp>
 #include <eemc/pad_estimate.hpp>
 #include <eemc/physics/motion_policy.hpp>
 #include <eemc/physics/physics_humanoid.hpp>
@@ -392,6 +393,12 @@ struct PhysicsRunResult {
   std::optional<Pad> target;   // requested emotion, if any
   int loopStart = 0, loopEnd = 0;
   double wallSeconds = 0, realTimeFactor = 0;  // control loop only (setup excluded)
+  double bodyWeight = 0;       // N, M g of the simulated body
+  // The feet (motion_quality.hpp), of the simulated motion and of the kinematic target stream it
+  // tracked, up to a fall: mean horizontal ankle speed in ground contact (m/s) and how high the ankles
+  // lift (m).
+  double footSlide = 0, footSlideTarget = 0;
+  double footClearance = 0, footClearanceTarget = 0;
 };
 
 // Offline: simulate `settings.seconds` of the clip, edited toward `target` when given.
@@ -416,12 +423,27 @@ inline Result<PhysicsRunResult> simulateClip(const BvhClip& clip, std::shared_pt
   r.target = target;
   r.loopStart = s.reference().loopStartFrame();
   r.loopEnd = s.reference().loopEndFrame();
+  r.bodyWeight = s.humanoid().totalMass() * 9.81;
+  const BvhClip targets = s.targetClip();
   auto pad = classifyClipFinal(r.motion, bundle);
   if (!pad) return pad.error();
   r.simulatedPad = *pad;
-  auto tpad = classifyClipFinal(s.targetClip(), bundle);
+  auto tpad = classifyClipFinal(targets, bundle);
   if (!tpad) return tpad.error();
   r.targetPad = *tpad;
+  auto simTrack = roleTrackOf(r.motion);
+  if (!simTrack) return simTrack.error();
+  auto targetTrack = roleTrackOf(targets);
+  if (!targetTrack) return targetTrack.error();
+  if (r.stats.fell) {  // the feet of a body on the ground say nothing about its walk
+    const auto upright = static_cast<std::size_t>(std::max(2.0, std::floor(r.stats.fellTime * settings.physics.controlHz)));
+    if (simTrack->frames.size() > upright) simTrack->frames.resize(upright);
+    if (targetTrack->frames.size() > upright) targetTrack->frames.resize(upright);
+  }
+  r.footSlide = footSkating(*simTrack);
+  r.footSlideTarget = footSkating(*targetTrack);
+  r.footClearance = footClearance(*simTrack);
+  r.footClearanceTarget = footClearance(*targetTrack);
   return r;
 }
 
