@@ -107,7 +107,7 @@ TEST_CASE("Motion quality: foot clearance is how high the ankles lift, not how f
   for (int f = 0; f < 90; ++f) {
     PerRole<Vec3> r{};
     const double s = f * t.frameTime;
-    r[index(Role::kLeftAnkle)] = Vec3(-0.1, 0.08 + 0.08 * std::max(0.0, std::sin(2.0 * 3.14159265358979 * s)), 1.4 * s);
+    r[index(Role::kLeftAnkle)] = Vec3(-0.1, 0.08 + 0.08 * std::max(0.0, std::sin(2.0 * kPi * s)), 1.4 * s);
     r[index(Role::kRightAnkle)] = Vec3(0.1, 0.08, 1.4 * s);
     t.frames.push_back(r);
   }

@@ -22,17 +22,19 @@
 namespace eemc::cli {
 
 namespace {
+constexpr Option kResidualCapOption{"--residual-cap", "X", "cap the residual root force at X body weights M g (its torque at X M g L)",
+                                    OptionKind::kNumber, 0.0, 10.0};
 constexpr Option kPhysicsOptions[] = {
     kEmotionOption, kPadOption, kOutBvhOption, kSecondsOption, kModelsOption,
     {"--policy", "MLP.json", "a learned residual policy on top of the PD tracking"},
     {"--solver-iterations", "N", "Bullet's constraint solver iterations", OptionKind::kInteger, 1, 1000},
     {"--gain-scale", "X", "scales every PD gain", OptionKind::kNumber, 0.01, 100.0},
     {"--no-residual", "", "no residual root support", OptionKind::kSwitch},
-    {"--residual-cap", "X", "cap the residual root force at X body weights M g (its torque at X M g L)", OptionKind::kNumber, 0.0, 10.0},
+    kResidualCapOption,
     {"--compare", "", "also simulate the unedited clip", OptionKind::kSwitch},
     kJsonOption};
 constexpr Option kEvaluateOptions[] = {kDataOption, kModelsOption, kSecondsOption, {"--limit", "N", "only the first N neutral walks (0: all)", OptionKind::kInteger, 0, 1000000},
-    {"--residual-cap", "X", "cap the residual root force at X body weights M g (its torque at X M g L)", OptionKind::kNumber, 0.0, 10.0},
+    kResidualCapOption,
     {"-o", "OUT.md", "also write the report there"}};
 }  // namespace
 
@@ -268,19 +270,19 @@ int runEvaluatePhysics(int argc, char** argv) {
   for (int i = 0; i < 7; ++i) {
     const Row& r = rows[i];
     const double n = std::max(1, r.runs);
-    char falls[64];
-    if (r.falls) std::snprintf(falls, sizeof falls, "%d/%d (at %.1f s)", r.falls, r.runs, r.fellAt / r.falls);
-    else std::snprintf(falls, sizeof falls, "0/%d", r.runs);
+    char fellCell[64];
+    if (r.falls) std::snprintf(fellCell, sizeof fellCell, "%d/%d (at %.1f s)", r.falls, r.runs, r.fellAt / r.falls);
+    else std::snprintf(fellCell, sizeof fellCell, "0/%d", r.runs);
     char feet[160];
     std::snprintf(feet, sizeof feet, "%.2f / %.2f m/s | %.1f / %.1f cm", r.slide / n, r.slideTarget / n, 100.0 * r.clearance / n, 100.0 * r.clearanceTarget / n);
     if (i == 0) {
-      std::snprintf(buf, sizeof buf, "| unedited | %s | | | | | %.2f deg | %.2f / %.2f | %.1f / %.1f N m | %s | %.1fx |\n", falls, r.track / n,
+      std::snprintf(buf, sizeof buf, "| unedited | %s | | | | | %.2f deg | %.2f / %.2f | %.1f / %.1f N m | %s | %.1fx |\n", fellCell, r.track / n,
                     r.force / n / weight, r.forceMax / weight, r.torque / n, r.torqueMax, feet, r.rtf / n);
     } else {
       const bool closer = r.after < r.before;
       emotionsCloser += closer;
       std::snprintf(buf, sizeof buf, "| %s | %s | %.3f | %.3f | %.3f | %d/%d | %.2f deg | %.2f / %.2f | %.1f / %.1f N m | %s | %.1fx |\n", kTestEmotions[i - 1],
-                    falls, r.before / n, r.after / n, r.kinAfter / n, r.closer, r.runs, r.track / n, r.force / n / weight, r.forceMax / weight,
+                    fellCell, r.before / n, r.after / n, r.kinAfter / n, r.closer, r.runs, r.track / n, r.force / n / weight, r.forceMax / weight,
                     r.torque / n, r.torqueMax, feet, r.rtf / n);
     }
     md << buf;
