@@ -50,6 +50,17 @@ if [[ $name == dataset-1_walk_normal_001 ]]; then
     done
   done
 fi
+# physics-EMOTION.png (when built with Bullet): the kinematic edit beside the simulated body tracking it,
+# and the simulated unedited walk, 6 s each.
+if "$eemc" physics "$in" --seconds 1 -o "$tmp/probe.bvh" >/dev/null 2>&1; then
+  for e in Sad Happy; do
+    lower=$(echo "$e" | tr '[:upper:]' '[:lower:]')
+    "$eemc" physics "$in" --emotion "$e" --seconds 6 -o "$tmp/$e-sim.bvh" >/dev/null
+    "$eemc" physics "$in" --seconds 6 -o "$tmp/sim.bvh" >/dev/null
+    "$eemc" render "$tmp/$e.bvh" "$tmp/$e-sim.bvh" "$tmp/sim.bvh" -o "$out/physics-$lower.png" --frames 8 --cell 110x210 --view side \
+      --labels "kinematic $e,simulated $e,simulated unedited" --title "$name: $e, kinematic edit and simulated body (side view)" >/dev/null
+  done
+fi
 if [[ -x "$build/bin/eemc-viewer" ]] && command -v xvfb-run >/dev/null; then
   xvfb-run -a -s "-screen 0 1280x720x24" "$build/bin/eemc-viewer" "$in" --screenshot "$out/viewer.png" --frames 150 --emotion sad
 fi

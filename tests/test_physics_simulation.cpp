@@ -134,3 +134,34 @@ TEST_CASE("Physics: a run shorter than one recorded frame, or longer than an hou
     CHECK_THAT(sim.error().message, Catch::Contains("physics: seconds must be in"));
   }
 }
+
+TEST_CASE("Physics: with the root following the planted feet and the legs carrying the weight, feet plant and lift",
+          "[physics][shared-data]") {
+  // Towed along the reference path on servos alone, the body sags and its feet glide along the floor
+  // (measured: 1.2 m/s in contact, 3 cm of lift, against the edit's 0.5 m/s and 12 cm).
+  const BvhClip clip = readSharedClip();
+  PhysicsRunSettings rs;
+  rs.seconds = 6.0;
+  auto now = simulateClip(clip, test::shippedModels(), std::nullopt, rs);
+  REQUIRE(now.ok());
+  PhysicsRunSettings towed = rs;
+  towed.physics.rootFollowsFeetRate = 0.0;
+  towed.physics.legSupport = false;
+  auto old = simulateClip(clip, test::shippedModels(), std::nullopt, towed);
+  REQUIRE(old.ok());
+  INFO("planted slide " << now->footSlide << " m/s (towed " << old->footSlide << ", kinematic " << now->footSlideTarget << "); clearance "
+                        << now->footClearance << " m (towed " << old->footClearance << ", kinematic " << now->footClearanceTarget << "); residual "
+                        << now->stats.residualForceMean / now->bodyWeight << " body weights (towed " << old->stats.residualForceMean / old->bodyWeight << ")");
+  CHECK_FALSE(now->stats.fell);
+  CHECK(now->footSlide <= 2.0 * now->footSlideTarget);
+  CHECK(now->footClearance >= 0.6 * now->footClearanceTarget);
+  CHECK(old->footSlide > 2.0 * old->footSlideTarget);
+  CHECK(old->footClearance < 0.6 * old->footClearanceTarget);
+  CHECK(now->stats.residualForceMean < 0.85 * old->stats.residualForceMean);
+  // Settings out of range are refused, naming what is allowed.
+  PhysicsRunSettings bad = rs;
+  bad.physics.rootFollowsFeetRate = -1.0;
+  auto refused = simulateClip(clip, test::shippedModels(), std::nullopt, bad);
+  REQUIRE_FALSE(refused.ok());
+  CHECK_THAT(refused.error().message, Catch::Contains("rootFollowsFeetRate"));
+}

@@ -5,7 +5,9 @@
 // wrists fixed (as in the original DeepMimic humanoid, which has no wrist gains). Capsules per bone,
 // a box per foot, a ground plane with friction 0.9. Every actuated joint is driven by an implicit
 // (stable) PD servo (stable_pd.hpp) with the original's gains and torque limits scaled to the
-// character; balance is helped by a residual PD force and torque on the pelvis (reported).
+// character. Feed-forward torques carry the limbs against gravity and put the body's weight through
+// the planted legs; balance is helped by a residual PD force and torque on the pelvis (reported),
+// whose horizontal target follows the planted feet rather than the reference path.
 //
 // Geometry comes from the skeleton and a reference motion: link frames are the role joints' frames,
 // bone vectors and pivots are averaged over the reference poses (joints between two roles, such as
@@ -49,6 +51,8 @@ inline constexpr std::array<JointKind, kLinkCount> kLinkKinds = {
     JointKind::kSpherical, JointKind::kSpherical, JointKind::kRevolute,  JointKind::kSpherical, JointKind::kSpherical,
     JointKind::kRevolute,  JointKind::kFixed,     JointKind::kSpherical, JointKind::kRevolute,  JointKind::kFixed};
 inline constexpr bool isFootLink(std::size_t l) { return l == 5 || l == 8; }
+inline constexpr std::array<std::size_t, 2> kFootLinks = {5, 8};                                    // left, right
+inline constexpr std::array<std::array<std::size_t, 3>, 2> kLegLinks = {{{3, 4, 5}, {6, 7, 8}}};  // hip, knee, ankle
 
 // The original's humanoid (DeepMimic; docs/method.md, Physics): kg, and Kp (N m/rad), Kd (N m s/rad), torque limit (N m) per link.
 struct LinkGains {
@@ -91,6 +95,16 @@ struct PhysicsSettings {
   double rootMaxForceBodyWeights = 2.0;   // force limit, in body weights (M g)
   double rootMaxTorqueBodyWeights = 2.0;  // torque limit, in M g L
   double hingeMarginDeg = 10.0;  // hinge limits: the reference range widened by this, and at least [0, 150] deg of flexion
+  // The residual's horizontal target follows the planted feet: the reference root shifted by how far
+  // the simulated planted ankles are from the target's, that shift low-passed at this rate (1/s).
+  // A root towed along the reference path drags feet that cannot keep up; 0 tows it.
+  double rootFollowsFeetRate = 20.0;
+  // Weight support through the legs: every joint carries its limb against gravity, and a foot that
+  // touches the ground while the target plants it pushes up with its share of the body's weight plus a
+  // vertical PD on the pelvis, G = M (g + w^2 (y* - y) + 2 z w (v* - v)), as the leg's joint torques
+  // (p_joint - contact) x G (the Jacobian transpose). The residual root servo makes up the rest.
+  bool legSupport = true;
+  double legSupportOmega = 10.0, legSupportZeta = 1.0;  // rad/s
 };
 
 // Per-link geometry and servo parameters (computed once by create()).
@@ -119,6 +133,8 @@ struct LinkTargets {
   std::array<Quat, kLinkCount> relative;           // joint-frame rotation relative to the parent (all links >= 1)
   Vec3 rootCom{0.0};                               // base COM, world (canonical)
   Quat rootBody{1, 0, 0, 0};                       // base (Bullet frame) orientation
+  std::array<bool, 2> footPlanted{};               // left, right: the target's ankle within 0.04 L of its lowest
+  std::array<Vec3, 2> ankle{};                     // left, right: the target's ankle positions, world
 };
 
 struct SubstepReport {
@@ -183,8 +199,10 @@ class PhysicsHumanoid {
     if (!skeleton.hasRoles()) return makeError(ErrorCode::kValidationError, "physics: the skeleton's humanoid roles are not mapped: " + skeleton.roleMappingError());
     if (reference.empty()) return makeError(ErrorCode::kInvalidArgument, "physics: the reference motion has no frames");
     if (!(settings.controlHz > 0) || settings.substeps < 1 || settings.solverIterations < 1 || !(settings.groundFriction >= 0) ||
-        !(settings.gainScale > 0) || !std::isfinite(settings.totalMass))
-      return makeError(ErrorCode::kInvalidArgument, "physics: settings out of range (controlHz > 0, substeps >= 1, friction >= 0, gainScale > 0)");
+        !(settings.gainScale > 0) || !std::isfinite(settings.totalMass) || !(settings.rootFollowsFeetRate >= 0 && std::isfinite(settings.rootFollowsFeetRate)) ||
+        !(settings.legSupportOmega >= 0 && std::isfinite(settings.legSupportOmega)) || !(settings.legSupportZeta >= 0 && std::isfinite(settings.legSupportZeta)))
+      return makeError(ErrorCode::kInvalidArgument, "physics: settings out of range (controlHz > 0, substeps >= 1, friction >= 0, gainScale > 0, "
+                                                    "rootFollowsFeetRate, legSupportOmega and legSupportZeta finite and >= 0)");
     for (std::size_t f = 0; f < reference.size(); ++f)
       if (auto st = validatePose(skeleton, reference[f].translations, reference[f].rotations); !st)
         return makeError(ErrorCode::kInvalidArgument, "physics: reference frame " + std::to_string(f) + ": " + st.error().message);
@@ -250,6 +268,10 @@ class PhysicsHumanoid {
     }
     t.rootBody = glm::normalize(fr.rot[0] * links_[0].jointToBody);
     t.rootCom = fr.pos[0] + t.rootBody * links_[0].comInBody;
+    for (int side = 0; side < 2; ++side) {
+      t.ankle[side] = fr.pos[kFootLinks[side]];
+      t.footPlanted[side] = t.ankle[side].y < lowestAnkle_[side] + 0.04 * L_;
+    }
   }
 
   // Joint-frame rotations of the simulated links (relative to their parent link) and the pelvis.
@@ -323,6 +345,7 @@ class PhysicsHumanoid {
     body_->updateCollisionObjectWorldTransforms(scratchQ_, scratchV_);
     prevTarget_ = b;
     havePrevTarget_ = false;
+    feetShift_ = Vec3(0.0);
   }
 
   // Sets the PD targets (and the residual root target) for the next control step.
@@ -343,15 +366,19 @@ class PhysicsHumanoid {
     }
     rootComTarget_ = t.rootCom;
     rootBodyTarget_ = t.rootBody;
+    footPlanted_ = t.footPlanted;
+    targetAnkle_ = t.ankle;
     prevTarget_ = t;
     havePrevTarget_ = true;
   }
 
-  // One substep of substepDt(): residual root force, Bullet step, contact check.
+  // One substep of substepDt(): residual root force, leg support, Bullet step, contact check.
   SubstepReport substep() {
     SubstepReport r;
-    if (rootServo_) rootServo_->setTarget(detail::toBt(rootComTarget_), detail::toBt(rootVelTarget_), detail::toBt(rootBodyTarget_),
+    followFeet();
+    if (rootServo_) rootServo_->setTarget(detail::toBt(rootComTarget_ + feetShift_), detail::toBt(rootVelTarget_), detail::toBt(rootBodyTarget_),
                                           detail::toBt(rootOmegaTarget_));
+    if (settings_.legSupport) applyLegSupport();
     world_->stepSimulation(btScalar(substepDt()), 0, btScalar(substepDt()));
     r.nonFootContact = nonFootGroundContact();
     if (rootServo_) {
@@ -363,6 +390,97 @@ class PhysicsHumanoid {
       r.torque = detail::fromBt(t);
     }
     return r;
+  }
+
+  // Where the planted feet put the root: the mean horizontal offset of the simulated planted ankles
+  // from the target's, low-passed (PhysicsSettings::rootFollowsFeetRate).
+  void followFeet() {
+    if (!(settings_.rootFollowsFeetRate > 0)) return;
+    Vec3 sum(0.0);
+    int n = 0;
+    for (int side = 0; side < 2; ++side) {
+      if (!footPlanted_[side]) continue;
+      sum += detail::fromBt(pivotOf(kFootLinks[side])) - targetAnkle_[side];
+      ++n;
+    }
+    if (n == 0) return;
+    Vec3 want = sum / double(n);
+    want.y = 0.0;
+    feetShift_ += (want - feetShift_) * std::min(1.0, settings_.rootFollowsFeetRate * substepDt());
+  }
+
+  // Feed-forward joint torques for the next substep (PhysicsSettings::legSupport).
+  void applyLegSupport() {
+    const btVector3 up(0, btScalar(9.81), 0);
+    std::array<btVector3, kLinkCount> pivot, moment;  // moment: mass times COM, summed over the link's subtree
+    std::array<btScalar, kLinkCount> mass;
+    for (std::size_t l = 0; l < kLinkCount; ++l) {
+      pivot[l] = pivotOf(l);
+      mass[l] = btScalar(links_[l].mass);
+      moment[l] = colliders_[l]->getWorldTransform().getOrigin() * mass[l];
+    }
+    for (std::size_t l = kLinkCount - 1; l >= 1; --l) {  // parents come first in the link order
+      mass[kLinkParents[l]] += mass[l];
+      moment[kLinkParents[l]] += moment[l];
+    }
+    std::array<btVector3, kLinkCount> torque;  // world, each joint on its child
+    for (std::size_t l = 1; l < kLinkCount; ++l) torque[l] = (moment[l] - pivot[l] * mass[l]).cross(up);
+    // A foot touching the ground pushes only where the target plants it: a swing foot that scrapes the
+    // floor would otherwise be pressed into it.
+    std::array<btVector3, 2> contact{btVector3(0, 0, 0), btVector3(0, 0, 0)};
+    std::array<int, 2> touching{0, 0};
+    btDispatcher* d = world_->getDispatcher();
+    for (int i = 0; i < d->getNumManifolds(); ++i) {
+      const btPersistentManifold* m = d->getManifoldByIndexInternal(i);
+      const bool groundFirst = m->getBody0() == ground_.get();
+      const btCollisionObject* other = groundFirst ? m->getBody1() : (m->getBody1() == ground_.get() ? m->getBody0() : nullptr);
+      for (int side = 0; side < 2; ++side) {
+        if (other != colliders_[kFootLinks[side]] || !footPlanted_[side]) continue;
+        for (int c = 0; c < m->getNumContacts(); ++c) {
+          const btManifoldPoint& pt = m->getContactPoint(c);
+          if (pt.getDistance() > btScalar(0.005)) continue;
+          contact[side] += groundFirst ? pt.getPositionWorldOnA() : pt.getPositionWorldOnB();
+          ++touching[side];
+        }
+      }
+    }
+    if (touching[0] + touching[1] > 0) {
+      const btScalar M = btScalar(totalMass_), w = btScalar(settings_.legSupportOmega), z = btScalar(settings_.legSupportZeta);
+      const btVector3 p = body_->getBasePos(), v = body_->getBaseVel();
+      const btScalar lift = M * (up.y() + w * w * (btScalar(rootComTarget_.y) - p.y()) + 2 * z * w * (btScalar(rootVelTarget_.y) - v.y()));
+      const btVector3 G(0, btMax(btScalar(0), lift), 0);
+      // Two feet down: the one nearer under the pelvis carries more.
+      std::array<btScalar, 2> share{0, 0};
+      for (int side = 0; side < 2; ++side) {
+        if (!touching[side]) continue;
+        contact[side] /= btScalar(touching[side]);
+        btVector3 dxz = contact[side] - p;
+        dxz.setY(0);
+        share[side] = btScalar(1) / (btScalar(0.05 * L_) + dxz.length());
+      }
+      const btScalar total = share[0] + share[1];
+      for (int side = 0; side < 2; ++side)
+        if (touching[side])
+          for (std::size_t l : kLegLinks[side]) torque[l] += (pivot[l] - contact[side]).cross(G * (share[side] / total));
+    }
+    for (std::size_t l = 1; l < kLinkCount; ++l) {
+      const LinkModel& m = links_[l];
+      if (m.kind != JointKind::kSpherical && m.kind != JointKind::kRevolute) continue;
+      const int bl = static_cast<int>(l) - 1;
+      // A joint's dofs are its child's frame axes; each stays within the joint's torque limit.
+      const btVector3 local = colliders_[l]->getWorldTransform().getBasis().transpose() * torque[l];
+      const btScalar lim = btScalar(m.maxTorque);
+      if (m.kind == JointKind::kSpherical)
+        for (int k = 0; k < 3; ++k) body_->addJointTorqueMultiDof(bl, k, btMax(-lim, btMin(lim, local[k])));
+      else
+        body_->addJointTorque(bl, btMax(-lim, btMin(lim, local.dot(detail::toBt(m.hingeAxis)))));
+    }
+  }
+
+  // The world position of link l's joint (the base: its COM).
+  btVector3 pivotOf(std::size_t l) const {
+    const btTransform& tr = colliders_[l]->getWorldTransform();
+    return l == 0 ? tr.getOrigin() : tr * (-body_->getLink(static_cast<int>(l) - 1).m_dVector);
   }
 
   bool nonFootGroundContact() const {
@@ -567,6 +685,7 @@ class PhysicsHumanoid {
     std::size_t best = 0;
     for (std::size_t f = 1; f < fr.size(); ++f)
       if (fr[f].pos[l].y < fr[best].pos[l].y) best = f;
+    lowestAnkle_[l == kFootLinks[0] ? 0 : 1] = fr[best].pos[l].y;
     const Quat R = fr[best].rot[l];
     const Vec3 down = glm::normalize(glm::conjugate(R) * Vec3(0, -1, 0));
     // Toe direction: the ankle joint's first non-role child (the toes) if any, else the heading forward.
@@ -736,6 +855,10 @@ class PhysicsHumanoid {
   bool havePrevTarget_ = false;
   Vec3 rootComTarget_{0.0}, rootVelTarget_{0.0}, rootOmegaTarget_{0.0};
   Quat rootBodyTarget_{1, 0, 0, 0};
+  std::array<bool, 2> footPlanted_{};
+  std::array<Vec3, 2> targetAnkle_{};
+  std::array<double, 2> lowestAnkle_{};  // world height of each ankle at its lowest in the reference
+  Vec3 feetShift_{0.0};                  // followFeet(): the residual's horizontal target offset
 
   // Scratch (mutable: conversions are logically const).
   mutable std::vector<Vec3> worldPos_;
