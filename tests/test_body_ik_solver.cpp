@@ -61,16 +61,20 @@ BodyIkTargets ruleTargets(const Kin<Skeleton>& base, const RuleCoefficients& c, 
   return t;
 }
 
+// The sample walk with a solver and its context ready: where most cases start.
+struct SampleWalkSolve {
+  SampleWalkSolve() { ctx.prepare(solver); }
+  const BvhClip clip = makeSampleWalk();
+  const Skeleton& s = clip.skeleton;
+  BodyIkSolver<Skeleton> solver = BodyIkSolver<Skeleton>::create(s).value();
+  BodyIkContext ctx;
+};
+
 double angleBetween(const Quat& a, const Quat& b) { return 2.0 * std::acos(std::min(1.0, std::abs(glm::dot(a, b)))); }
 
 }  // namespace
 
-TEST_CASE("Body IK: targets where the input has them change nothing", "[ik][body]") {
-  const BvhClip clip = makeSampleWalk();
-  const Skeleton& s = clip.skeleton;
-  auto solver = BodyIkSolver<Skeleton>::create(s).value();
-  BodyIkContext ctx;
-  ctx.prepare(solver);
+TEST_CASE_METHOD(SampleWalkSolve, "Body IK: targets where the input has them change nothing", "[ik][body]") {
   for (int f : {0, 13, 40, 77}) {
     const Pose base = clip.pose(f);
     const Kin<Skeleton> k(s, base);
@@ -86,12 +90,7 @@ TEST_CASE("Body IK: targets where the input has them change nothing", "[ik][body
   }
 }
 
-TEST_CASE("Body IK: reachable targets of a known pose are met to a millimetre; feet keep their orientation", "[ik][body]") {
-  const BvhClip clip = makeSampleWalk();
-  const Skeleton& s = clip.skeleton;
-  auto solver = BodyIkSolver<Skeleton>::create(s).value();
-  BodyIkContext ctx;
-  ctx.prepare(solver);
+TEST_CASE_METHOD(SampleWalkSolve, "Body IK: reachable targets of a known pose are met to a millimetre; feet keep their orientation", "[ik][body]") {
   const Pose base = clip.pose(20);
   // The goal: the pelvis 4 cm lower, the chest bent, an arm raised, an elbow and a knee flexed.
   Pose goal = base;
@@ -125,12 +124,7 @@ TEST_CASE("Body IK: reachable targets of a known pose are met to a millimetre; f
   CHECK(out.rotations[0] == base.rotations[0]);
 }
 
-TEST_CASE("Body IK: the pelvis is never raised beyond the legs' reach and drops for a longer stride", "[ik][body]") {
-  const BvhClip clip = makeSampleWalk();
-  const Skeleton& s = clip.skeleton;
-  auto solver = BodyIkSolver<Skeleton>::create(s).value();
-  BodyIkContext ctx;
-  ctx.prepare(solver);
+TEST_CASE_METHOD(SampleWalkSolve, "Body IK: the pelvis is never raised beyond the legs' reach and drops for a longer stride", "[ik][body]") {
   const Pose base = clip.pose(33);
   const Kin<Skeleton> k(s, base);
   BodyIkTargets t = targetsAt(k);
@@ -156,14 +150,9 @@ TEST_CASE("Body IK: the pelvis is never raised beyond the legs' reach and drops 
   CHECK(glm::length(o[Role::kRightAnkle] - t.ankle[1]) < 1e-3);
 }
 
-TEST_CASE("Body IK: a raise the legs cannot follow carries the upper body's targets down with the pelvis", "[ik][body]") {
+TEST_CASE_METHOD(SampleWalkSolve, "Body IK: a raise the legs cannot follow carries the upper body's targets down with the pelvis", "[ik][body]") {
   // The expression layer raises the whole body (pelvis, neck, elbows and wrists alike) for a style
   // that walks taller; where the legs cannot follow, the arms must keep their shape, not reach up.
-  const BvhClip clip = makeSampleWalk();
-  const Skeleton& s = clip.skeleton;
-  auto solver = BodyIkSolver<Skeleton>::create(s).value();
-  BodyIkContext ctx;
-  ctx.prepare(solver);
   const Pose base = clip.pose(33);
   const Kin<Skeleton> k(s, base);
   BodyIkTargets t = targetsAt(k);
@@ -185,12 +174,7 @@ TEST_CASE("Body IK: a raise the legs cannot follow carries the upper body's targ
   CHECK(glm::length((o[Role::kNeck] - o[Role::kPelvis]) - (k[Role::kNeck] - k[Role::kPelvis])) < 2e-3);  // the spine as it was
 }
 
-TEST_CASE("Body IK: neck pitch is absolute, positive looks up, and blends by its weight", "[ik][body]") {
-  const BvhClip clip = makeSampleWalk();
-  const Skeleton& s = clip.skeleton;
-  auto solver = BodyIkSolver<Skeleton>::create(s).value();
-  BodyIkContext ctx;
-  ctx.prepare(solver);
+TEST_CASE_METHOD(SampleWalkSolve, "Body IK: neck pitch is absolute, positive looks up, and blends by its weight", "[ik][body]") {
   const Pose base = clip.pose(10);
   const Kin<Skeleton> k(s, base);
   const auto head = static_cast<std::size_t>(s.findJoint("Head")), neck = static_cast<std::size_t>(s.findJoint("Neck"));
@@ -214,12 +198,7 @@ TEST_CASE("Body IK: neck pitch is absolute, positive looks up, and blends by its
   CHECK(halfway == Approx(0.5 * (own + down)).margin(0.02));
 }
 
-TEST_CASE("Body IK: a wrist target inside the thighs or the torso is held out; never deeper than the input", "[ik][body][keepout]") {
-  const BvhClip clip = makeSampleWalk();
-  const Skeleton& s = clip.skeleton;
-  auto solver = BodyIkSolver<Skeleton>::create(s).value();
-  BodyIkContext ctx;
-  ctx.prepare(solver);
+TEST_CASE_METHOD(SampleWalkSolve, "Body IK: a wrist target inside the thighs or the torso is held out; never deeper than the input", "[ik][body][keepout]") {
   const Pose base = clip.pose(40);
   const Kin<Skeleton> k(s, base);
   BodyIkTargets t = targetsAt(k);
@@ -246,12 +225,7 @@ TEST_CASE("Body IK: a wrist target inside the thighs or the torso is held out; n
   CHECK(free.solve(freeOut.translations, freeOut.rotations, t, k.heading, 0.0, ctx).keptOut == 0);
 }
 
-TEST_CASE("Body IK: a target that jumps between frames turns joints no faster than the input plus the margin", "[ik][body]") {
-  const BvhClip clip = makeSampleWalk();
-  const Skeleton& s = clip.skeleton;
-  auto solver = BodyIkSolver<Skeleton>::create(s).value();
-  BodyIkContext ctx;
-  ctx.prepare(solver);
+TEST_CASE_METHOD(SampleWalkSolve, "Body IK: a target that jumps between frames turns joints no faster than the input plus the margin", "[ik][body]") {
   Pose previousIn = clip.pose(0), previousOut = previousIn;
   {
     const Kin<Skeleton> k(s, previousIn);
@@ -382,12 +356,7 @@ TEST_CASE("Body IK: longer spines and legs that hang from the spine solve too", 
   }
 }
 
-TEST_CASE("Body IK: a solve allocates nothing; bad settings are errors naming the field", "[ik][body][alloc][errors]") {
-  const BvhClip clip = makeSampleWalk();
-  const Skeleton& s = clip.skeleton;
-  auto solver = BodyIkSolver<Skeleton>::create(s).value();
-  BodyIkContext ctx;
-  ctx.prepare(solver);
+TEST_CASE_METHOD(SampleWalkSolve, "Body IK: a solve allocates nothing; bad settings are errors naming the field", "[ik][body][alloc][errors]") {
   const Pose base = clip.pose(50);
   const Kin<Skeleton> k(s, base);
   const BodyIkTargets t = ruleTargets(k, {0.8, 1.3, 1.2, 0.7, 1.1, 1.3, 0.6}, Pad{-0.6f, -0.4f, -0.3f}, solver.bodyFactor());
