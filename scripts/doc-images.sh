@@ -53,10 +53,10 @@ fi
 # physics-EMOTION.png (when built with Bullet): the kinematic edit beside the simulated body tracking it,
 # and the simulated unedited walk, 6 s each.
 if "$eemc" physics "$in" --seconds 1 -o "$tmp/probe.bvh" >/dev/null 2>&1; then
+  "$eemc" physics "$in" --seconds 6 -o "$tmp/sim.bvh" >/dev/null
   for e in Sad Happy; do
     lower=$(echo "$e" | tr '[:upper:]' '[:lower:]')
     "$eemc" physics "$in" --emotion "$e" --seconds 6 -o "$tmp/$e-sim.bvh" >/dev/null
-    "$eemc" physics "$in" --seconds 6 -o "$tmp/sim.bvh" >/dev/null
     "$eemc" render "$tmp/$e.bvh" "$tmp/$e-sim.bvh" "$tmp/sim.bvh" -o "$out/physics-$lower.png" --frames 8 --cell 110x210 --view side \
       --labels "kinematic $e,simulated $e,simulated unedited" --title "$name: $e, kinematic edit and simulated body (side view)" >/dev/null
   done
