@@ -228,7 +228,7 @@ int runEvaluatePhysics(int argc, char** argv) {
     row.clearance += r.footClearance;
     row.clearanceTarget += r.footClearanceTarget;
   };
-  double mass = 0;
+  double weight = 0;  // N, of the first walk's body
   for (const std::string& path : walks) {
     auto clip = readBvhFile(path, readOptions);
     if (!clip) return fail(clip.error());
@@ -236,7 +236,7 @@ int runEvaluatePhysics(int argc, char** argv) {
     auto base = physics::simulateClip(*clip, models, std::nullopt, settings);
     if (!base) return fail(Error{base.error().code, path + ": " + base.error().message});
     add(rows[0], *base, name);
-    if (mass == 0) mass = base->bodyWeight / 9.81;
+    if (weight == 0) weight = base->bodyWeight;
     for (int e = 0; e < 6; ++e) {
       const Pad target = findEmotionPreset(kTestEmotions[e])->pad;
       auto r = physics::simulateClip(*clip, models, target, settings);
@@ -253,7 +253,6 @@ int runEvaluatePhysics(int argc, char** argv) {
   }
 
   std::ostringstream md;
-  const double weight = mass * 9.81;
   md << "Written by `eemc evaluate-physics --seconds " << settings.seconds;
   if (args.get("--residual-cap")) md << " --residual-cap " << *args.get("--residual-cap");
   md << "` over " << walks.size()
@@ -289,7 +288,7 @@ int runEvaluatePhysics(int argc, char** argv) {
   }
   std::snprintf(buf, sizeof buf,
                 "\nEmotions whose mean simulated distance fell below the unedited simulation's: **%d of 6**. Body mass %.1f kg (weight %.0f N).\n",
-                emotionsCloser, mass, mass * 9.81);
+                emotionsCloser, weight / 9.81, weight);
   md << buf;
   int falls = 0;
   for (const Row& r : rows) falls += r.falls;

@@ -432,8 +432,8 @@ class PhysicsHumanoid {
     btDispatcher* d = world_->getDispatcher();
     for (int i = 0; i < d->getNumManifolds(); ++i) {
       const btPersistentManifold* m = d->getManifoldByIndexInternal(i);
+      const btCollisionObject* other = groundPartner(m);
       const bool groundFirst = m->getBody0() == ground_.get();
-      const btCollisionObject* other = groundFirst ? m->getBody1() : (m->getBody1() == ground_.get() ? m->getBody0() : nullptr);
       for (int side = 0; side < 2; ++side) {
         if (other != colliders_[kFootLinks[side]] || !footPlanted_[side]) continue;
         for (int c = 0; c < m->getNumContacts(); ++c) {
@@ -477,6 +477,12 @@ class PhysicsHumanoid {
     }
   }
 
+  // The body a contact manifold pairs with the ground; nullptr when the ground is not in it.
+  const btCollisionObject* groundPartner(const btPersistentManifold* m) const {
+    if (m->getBody0() == ground_.get()) return m->getBody1();
+    return m->getBody1() == ground_.get() ? m->getBody0() : nullptr;
+  }
+
   // The world position of link l's joint (the base: its COM).
   btVector3 pivotOf(std::size_t l) const {
     const btTransform& tr = colliders_[l]->getWorldTransform();
@@ -487,9 +493,7 @@ class PhysicsHumanoid {
     btDispatcher* d = world_->getDispatcher();
     for (int i = 0; i < d->getNumManifolds(); ++i) {
       const btPersistentManifold* m = d->getManifoldByIndexInternal(i);
-      const btCollisionObject* a = m->getBody0();
-      const btCollisionObject* b = m->getBody1();
-      const btCollisionObject* other = a == ground_.get() ? b : (b == ground_.get() ? a : nullptr);
+      const btCollisionObject* other = groundPartner(m);
       if (!other) continue;
       bool touching = false;
       for (int c = 0; c < m->getNumContacts(); ++c) touching |= m->getContactPoint(c).getDistance() < btScalar(0.002);
