@@ -24,10 +24,10 @@ const eemc::BvhClip& physicsClip() {
   return c;
 }
 
-std::unique_ptr<eemc::physics::PhysicsSimulation> makeSim(bool edited, double seconds) {
+std::unique_ptr<eemc::physics::PhysicsSimulation<eemc::Skeleton>> makeSim(bool edited, double seconds) {
   eemc::physics::PhysicsRunSettings rs;
   rs.seconds = seconds;
-  auto sim = eemc::physics::PhysicsSimulation::create(physicsClip(), physicsModels(), rs).value();
+  auto sim = eemc::physics::PhysicsSimulation<eemc::Skeleton>::create(physicsClip(), physicsModels(), rs).value();
   if (edited) (void)sim->prepareEdit(eemc::Pad{-0.6f, -0.4f, -0.3f});
   else (void)sim->prepareBaseline();
   sim->reserve(seconds);

@@ -18,11 +18,11 @@ using eemc::test::readSharedClip;
 
 TEST_CASE("Physics humanoid: the original's masses and gains scaled to the character, hinges and feet fitted", "[physics]") {
   const BvhClip clip = readSharedClip();
-  auto ref = LoopedReference::create(clip);
+  auto ref = LoopedReference<Skeleton>::create(clip);
   REQUIRE(ref.ok());
-  auto h = PhysicsHumanoid::create(clip.skeleton, ref->clipPoses());
+  auto h = PhysicsHumanoid<Skeleton>::create(clip.skeleton, ref->clipPoses());
   REQUIRE(h.ok());
-  const PhysicsHumanoid& H = **h;
+  const PhysicsHumanoid<Skeleton>& H = **h;
   const double s = H.bodyScale() / eemc::kReferenceBodyScale;
   CHECK(H.totalMass() == Approx(45.0 * s * s * s));
   double sum = 0;
@@ -46,10 +46,10 @@ TEST_CASE("Physics humanoid: the original's masses and gains scaled to the chara
 
 TEST_CASE("Physics humanoid: a pose survives pose -> bodies -> pose", "[physics]") {
   const BvhClip clip = readSharedClip();
-  auto ref = LoopedReference::create(clip);
-  auto h = PhysicsHumanoid::create(clip.skeleton, ref->clipPoses());
+  auto ref = LoopedReference<Skeleton>::create(clip);
+  auto h = PhysicsHumanoid<Skeleton>::create(clip.skeleton, ref->clipPoses());
   REQUIRE(h.ok());
-  PhysicsHumanoid& H = **h;
+  PhysicsHumanoid<Skeleton>& H = **h;
   const Pose& p0 = ref->clipPoses()[70];
   H.resetToPose(p0, ref->clipPoses()[71], clip.frameTime);
   RoleFrames a, b;
@@ -83,7 +83,7 @@ TEST_CASE("Physics: a skeleton the humanoid cannot be built from is an error, no
   centimetres.metresPerFileUnit = 0.01;  // no unit detection: the skeleton stays tiny
   auto clip = readBvhString(shrunk, "tiny.bvh", centimetres);
   REQUIRE(clip.ok());
-  auto sim = PhysicsSimulation::create(*clip, test::shippedModels());
+  auto sim = PhysicsSimulation<Skeleton>::create(*clip, test::shippedModels());
   REQUIRE_FALSE(sim.ok());
   CHECK_THAT(sim.error().message, Catch::Contains("implausible body scale"));
 }

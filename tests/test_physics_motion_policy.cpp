@@ -20,19 +20,19 @@ using eemc::test::readSharedClip;
 
 TEST_CASE("Physics: the MLP residual policy adds its outputs to the reference joints", "[physics][mlp]") {
   const BvhClip clip = readSharedClip();
-  auto ref = LoopedReference::create(clip);
-  auto h = PhysicsHumanoid::create(clip.skeleton, ref->clipPoses());
+  auto ref = LoopedReference<Skeleton>::create(clip);
+  auto h = PhysicsHumanoid<Skeleton>::create(clip.skeleton, ref->clipPoses());
   REQUIRE(h.ok());
-  const PhysicsHumanoid& H = **h;
+  const PhysicsHumanoid<Skeleton>& H = **h;
   std::vector<double> bias(kActionSize, 0.0);
   bias[9] = 0.3;   // left knee (action index 9: chest 0-2, neck 3-5, l hip 6-8, l knee 9)
   bias[0] = 0.1;   // chest, x of its exp map
   auto mlp = eemc::parseMlp(constantMlp(kObservationSize, kActionSize, bias), "fixture");
   REQUIRE(mlp.ok());
-  auto policy = MlpResidualPolicy::create(std::move(mlp).value(), H);
+  auto policy = MlpResidualPolicy<Skeleton>::create(std::move(mlp).value(), H);
   REQUIRE(policy.ok());
   Pose reference = ref->clipPoses()[80], target(reference.jointCount());
-  PolicyContext pc{H, 0.0, 0.25, reference};
+  PolicyContext<Skeleton> pc{H, 0.0, 0.25, reference};
   REQUIRE((*policy)->act(pc, target).ok());
   CHECK((*policy)->lastObservation()[0] == 0.25);
   LinkTargets tr, tt;
@@ -46,7 +46,7 @@ TEST_CASE("Physics: the MLP residual policy adds its outputs to the reference jo
   CHECK(tt.hingeAngle[7] == Approx(tr.hingeAngle[7]).margin(1e-9));  // right knee untouched
   // Zero output: the MLP policy reproduces reference tracking exactly.
   auto zero = eemc::parseMlp(constantMlp(kObservationSize, kActionSize, std::vector<double>(kActionSize, 0.0)), "zero");
-  auto p0 = MlpResidualPolicy::create(std::move(zero).value(), H);
+  auto p0 = MlpResidualPolicy<Skeleton>::create(std::move(zero).value(), H);
   Pose t0(reference.jointCount());
   REQUIRE((*p0)->act(pc, t0).ok());
   LinkTargets tz;
@@ -56,12 +56,12 @@ TEST_CASE("Physics: the MLP residual policy adds its outputs to the reference jo
 
 TEST_CASE("Physics: MLP policies of the wrong shape are refused with the expected sizes", "[physics][mlp][errors]") {
   const BvhClip clip = readSharedClip();
-  auto ref = LoopedReference::create(clip);
-  auto h = PhysicsHumanoid::create(clip.skeleton, ref->clipPoses());
+  auto ref = LoopedReference<Skeleton>::create(clip);
+  auto h = PhysicsHumanoid<Skeleton>::create(clip.skeleton, ref->clipPoses());
   REQUIRE(h.ok());
   auto bad = eemc::parseMlp(constantMlp(10, kActionSize, std::vector<double>(kActionSize, 0.0)), "bad.json");
   REQUIRE(bad.ok());
-  auto p = MlpResidualPolicy::create(std::move(bad).value(), **h, "bad.json");
+  auto p = MlpResidualPolicy<Skeleton>::create(std::move(bad).value(), **h, "bad.json");
   REQUIRE_FALSE(p.ok());
   CHECK_THAT(p.error().message, Catch::Contains("197") && Catch::Contains("28") && Catch::Contains("10 -> 28"));
 }

@@ -19,7 +19,7 @@ using eemc::test::readSharedClip;
 
 TEST_CASE("Physics: the loop is inside the clip and the root is carried forward at each wrap", "[physics]") {
   const BvhClip clip = readSharedClip();
-  auto ref = LoopedReference::create(clip);
+  auto ref = LoopedReference<Skeleton>::create(clip);
   REQUIRE(ref.ok());
   CHECK(ref->loopStartFrame() >= 0);
   CHECK(ref->loopEndFrame() < clip.frameCount);
@@ -85,9 +85,9 @@ TEST_CASE("Physics: deterministic, bit for bit", "[physics][shared-data]") {
 
 TEST_CASE("Physics: setTargetPAD works live during the simulation", "[physics][shared-data]") {
   const BvhClip clip = readSharedClip();
-  auto sim = PhysicsSimulation::create(clip, test::shippedModels());
+  auto sim = PhysicsSimulation<Skeleton>::create(clip, test::shippedModels());
   REQUIRE(sim.ok());
-  PhysicsSimulation& s = **sim;
+  PhysicsSimulation<Skeleton>& s = **sim;
   REQUIRE(s.prepareBaseline().ok());
   for (int i = 0; i < 30; ++i) REQUIRE(s.step().ok());
   CHECK_FALSE(s.controller().lastFrame().edited);
@@ -103,9 +103,9 @@ TEST_CASE("Physics: setTargetPAD works live during the simulation", "[physics][s
 
 TEST_CASE("Physics: a control step with an edit allocates nothing once warmed up (recording off)", "[physics][alloc]") {
   const BvhClip clip = readSharedClip();
-  auto sim = PhysicsSimulation::create(clip, test::shippedModels());
+  auto sim = PhysicsSimulation<Skeleton>::create(clip, test::shippedModels());
   REQUIRE(sim.ok());
-  PhysicsSimulation& s = **sim;
+  PhysicsSimulation<Skeleton>& s = **sim;
   REQUIRE(s.prepareBaseline().ok());
   s.setRecording(false);
   REQUIRE(s.setTargetPAD(findEmotionPreset("Angry")->pad).ok());
@@ -129,7 +129,7 @@ TEST_CASE("Physics: a run shorter than one recorded frame, or longer than an hou
     INFO(seconds);
     PhysicsRunSettings settings;
     settings.seconds = seconds;
-    auto sim = PhysicsSimulation::create(clip, test::shippedModels(), settings);
+    auto sim = PhysicsSimulation<Skeleton>::create(clip, test::shippedModels(), settings);
     REQUIRE_FALSE(sim.ok());
     CHECK_THAT(sim.error().message, Catch::Contains("physics: seconds must be in"));
   }

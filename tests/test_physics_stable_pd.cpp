@@ -15,11 +15,11 @@ using eemc::test::readSharedClip;
 
 TEST_CASE("Physics: stable PD holds a pose at the original's gains (no explosion, small error)", "[physics]") {
   const BvhClip clip = readSharedClip();
-  auto ref = LoopedReference::create(clip);
+  auto ref = LoopedReference<Skeleton>::create(clip);
   PhysicsSettings ps;
-  auto h = PhysicsHumanoid::create(clip.skeleton, ref->clipPoses(), ps);
+  auto h = PhysicsHumanoid<Skeleton>::create(clip.skeleton, ref->clipPoses(), ps);
   REQUIRE(h.ok());
-  PhysicsHumanoid& H = **h;
+  PhysicsHumanoid<Skeleton>& H = **h;
   const Pose& p = ref->clipPoses()[0];
   H.resetToPose(p, p, clip.frameTime);
   LinkTargets t;

@@ -46,9 +46,9 @@ int main(int argc, char** argv) {
 
   eemc::physics::PhysicsRunSettings settings;
   settings.seconds = seconds;
-  auto created = eemc::physics::PhysicsSimulation::create(clip, shared, settings);  // reference-tracking policy
+  auto created = eemc::physics::PhysicsSimulation<eemc::Skeleton>::create(clip, shared, settings);  // reference-tracking policy
   if (!created) { std::fprintf(stderr, "physics: %s\n", created.error().message.c_str()); return 1; }
-  eemc::physics::PhysicsSimulation& sim = **created;
+  eemc::physics::PhysicsSimulation<eemc::Skeleton>& sim = **created;
   if (auto st = sim.prepareBaseline(); !st) { std::fprintf(stderr, "physics: %s\n", st.error().message.c_str()); return 1; }
   sim.reserve(seconds);
 

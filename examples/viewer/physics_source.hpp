@@ -53,15 +53,15 @@ class PhysicsSource final : public CharacterSource {
     settings.controller.intensity = intensity;
     settings.controller.transitionSeconds = transition;
     settings.controller.classifyBaseline = true;  // the reference's reading, shown beside the simulated one
-    auto sim = eemc::physics::PhysicsSimulation::create(clip, models_, settings);
+    auto sim = eemc::physics::PhysicsSimulation<eemc::Skeleton>::create(clip, models_, settings);
     if (!sim) return sim.error();
     if (auto st = (*sim)->prepareBaseline(); !st) return st;  // one loop of baseline: synthesis can start at once
     (*sim)->setRecording(false);                              // interactive runs are unbounded in time
-    auto cls = eemc::EmotionController<eemc::Skeleton>::create((*sim)->clip().skeleton, models_);
+    auto cls = eemc::EmotionController<eemc::Skeleton>::create((*sim)->skeleton(), models_);
     if (!cls) return cls.error();
     sim_ = std::move(sim).value();
     classifier_.emplace(std::move(cls).value());
-    const int n = sim_->clip().skeleton.jointCount();
+    const int n = sim_->skeleton().jointCount();
     prev_ = cur_ = scratch_ = Pose(n);
     if (target) {
       if (auto st = sim_->setTargetPAD(*target); !st) return stopWith(st);
@@ -169,7 +169,7 @@ class PhysicsSource final : public CharacterSource {
   }
 
   std::shared_ptr<const eemc::ModelBundle> models_;
-  std::unique_ptr<eemc::physics::PhysicsSimulation> sim_;
+  std::unique_ptr<eemc::physics::PhysicsSimulation<eemc::Skeleton>> sim_;
   std::optional<eemc::EmotionController<eemc::Skeleton>> classifier_;
   Pose prev_, cur_, scratch_;
   double accumulated_ = 0, alpha_ = 1;

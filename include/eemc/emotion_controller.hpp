@@ -107,7 +107,7 @@ class EmotionController {
  public:
   // What the controller works on: the rig itself, or, when its traits declare a handedness, the rig
   // seen right-handed (right_handed_view.hpp; a left-handed rig's poses are mirrored in and out).
-  using Rig = std::conditional_t<DeclaresHandedness<S>, RightHandedView<S>, S>;
+  using Rig = typename RightHandedRig<S>::View;
 
   // The longest step a frame advances the controller by (see update()).
   static constexpr double kMaxFrameStep = kLmaMaxStep;
@@ -250,32 +250,13 @@ class EmotionController {
     return t;
   }
 
-  // The rig as the controller sees it: the skeleton itself, or its right-handed view (held here).
-  static constexpr bool kViewed = !std::is_same_v<Rig, S>;
-  using ViewStore = std::conditional_t<kViewed, Rig, const S*>;
-  static ViewStore makeView(const S& skeleton) {
-    if constexpr (kViewed) return Rig(skeleton);
-    else return &skeleton;
-  }
-  const Rig& rig() const {
-    if constexpr (kViewed) return view_;
-    else return *view_;
-  }
-  // create() builds its solvers on a view of its own before the controller exists.
-  static Rig viewOf(const S& skeleton) requires kViewed { return Rig(skeleton); }
-  static const S& viewOf(const S& skeleton) requires(!kViewed) { return skeleton; }
-  // Between the rig's own frame and the one the controller works in, either way (a mirror for a
-  // left-handed rig, which is its own inverse; else a copy). In and out may alias.
+  const Rig& rig() const { return work_.view(); }
   void convertPose(std::span<const Vec3> translations, std::span<const Quat> rotations, std::span<Vec3> outT, std::span<Quat> outR) const {
-    if constexpr (kViewed) {
-      if (view_.mirrors()) return view_.mirrorPose(translations, rotations, outT, outR);
-    }
-    std::copy(translations.begin(), translations.end(), outT.begin());
-    std::copy(rotations.begin(), rotations.end(), outR.begin());
+    work_.convertPose(translations, rotations, outT, outR);
   }
 
   const S* skeleton_;
-  ViewStore view_;
+  RightHandedRig<S> work_;
   std::shared_ptr<const ModelBundle> models_;
   ControllerSettings settings_;
   std::shared_ptr<const BodyIkSolver<Rig>> ik_;  // immutable; shared by copies and siblings

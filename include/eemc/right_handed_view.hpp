@@ -5,11 +5,14 @@
 // forward axis), which turns the rig's coordinates into a right-handed description of the same body.
 // Rest offsets and rest rotations are mirrored here; poses are mirrored on the way in and out by
 // mirrorPose() (the map is its own inverse). A right-handed rig's view changes nothing.
+#include <algorithm>
 #include <cstddef>
 #include <span>
+#include <type_traits>
 
 #include <eemc/humanoid_roles.hpp>
 #include <eemc/math.hpp>
+#include <eemc/pose.hpp>
 #include <eemc/skeleton_traits.hpp>
 
 namespace eemc {
@@ -63,6 +66,48 @@ class RightHandedView {
   const S* skeleton_;
   bool mirrored_ = false;
   int axis_ = 2;
+};
+
+// The rig as EEMC works on it: the skeleton itself, or, when its traits declare a handedness, the
+// skeleton seen right-handed through a RightHandedView held here. Poses cross between the rig's own
+// frame and the working one with convertPose(), either way.
+template <HumanoidSkeleton S>
+class RightHandedRig {
+  static constexpr bool kViewed = DeclaresHandedness<S>;
+
+ public:
+  using View = std::conditional_t<kViewed, RightHandedView<S>, S>;
+
+  explicit RightHandedRig(const S& skeleton) : store_(make(skeleton)) {}
+
+  const View& view() const {
+    if constexpr (kViewed) return store_;
+    else return *store_;
+  }
+  bool mirrors() const {
+    if constexpr (kViewed) return store_.mirrors();
+    else return false;
+  }
+  // A mirror for a left-handed rig (its own inverse, so one function serves both ways), else a copy.
+  // In and out may alias.
+  void convertPose(std::span<const Vec3> translations, std::span<const Quat> rotations, std::span<Vec3> outT, std::span<Quat> outR) const {
+    if constexpr (kViewed) {
+      if (store_.mirrors()) return store_.mirrorPose(translations, rotations, outT, outR);
+    }
+    std::copy(translations.begin(), translations.end(), outT.begin());
+    std::copy(rotations.begin(), rotations.end(), outR.begin());
+  }
+  void convertPose(const Pose& in, Pose& out) const {
+    convertPose(std::span<const Vec3>(in.translations), std::span<const Quat>(in.rotations), std::span<Vec3>(out.translations),
+                std::span<Quat>(out.rotations));
+  }
+
+ private:
+  static auto make(const S& skeleton) {
+    if constexpr (kViewed) return View(skeleton);
+    else return &skeleton;
+  }
+  std::conditional_t<kViewed, View, const S*> store_;
 };
 
 }  // namespace eemc

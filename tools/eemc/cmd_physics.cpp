@@ -103,10 +103,10 @@ static int runPhysics(int argc, char** argv) {
   if (!clip) return fail(clip.error());
 
   // The policy needs the humanoid (its dimensions) before it can be checked: build one to validate.
-  auto makePolicy = [&]() -> Result<std::unique_ptr<physics::MotionPolicy>> {
+  auto makePolicy = [&]() -> Result<std::unique_ptr<physics::MotionPolicy<Skeleton>>> {
     const auto path = args.get("--policy");
-    if (!path) return std::unique_ptr<physics::MotionPolicy>(nullptr);
-    auto ref = physics::LoopedReference::create(*clip);
+    if (!path) return std::unique_ptr<physics::MotionPolicy<Skeleton>>(nullptr);
+    auto ref = physics::LoopedReference<Skeleton>::create(*clip);
     if (!ref) return ref.error();
     // The MLP policy only reads the humanoid it is given at act() time; this one checks the file.
     auto mlp = eemc::loadMlp(*path);
@@ -115,11 +115,11 @@ static int runPhysics(int argc, char** argv) {
       return makeError(ErrorCode::kValidationError, *path + ": policy MLP must map " + std::to_string(physics::kObservationSize) + " observations to " +
                                                         std::to_string(physics::kActionSize) + " joint offsets, got " + std::to_string(mlp->inputSize()) +
                                                         " -> " + std::to_string(mlp->outputSize()));
-    auto h = physics::PhysicsHumanoid::create(clip->skeleton, ref->clipPoses(), settings.physics);
+    auto h = physics::PhysicsHumanoid<Skeleton>::create(clip->skeleton, ref->clipPoses(), settings.physics);
     if (!h) return h.error();
-    auto p = physics::MlpResidualPolicy::create(std::move(mlp).value(), **h, *path);
+    auto p = physics::MlpResidualPolicy<Skeleton>::create(std::move(mlp).value(), **h, *path);
     if (!p) return p.error();
-    return std::unique_ptr<physics::MotionPolicy>(std::move(p).value());
+    return std::unique_ptr<physics::MotionPolicy<Skeleton>>(std::move(p).value());
   };
   auto policy = makePolicy();
   if (!policy) return fail(Error{policy.error().code, policy.error().message});

@@ -15,7 +15,8 @@ Result<EmotionController<S>> EmotionController<S>::create(const S& skeleton, std
   if (settings.generator == GeneratorMode::kDirect && !models->hasDirectForests())
     return makeError(ErrorCode::kInvalidArgument, "EmotionController: direct generator requested but the bundle has no direct forests");
   if (auto st = validate(settings); !st) return st.error();
-  const Rig& view = viewOf(skeleton);
+  const RightHandedRig<S> work(skeleton);  // the solvers are built on a view of their own, before the controller exists
+  const Rig& view = work.view();
   auto ik = BodyIkSolver<Rig>::create(view, settings.ik);
   if (!ik) return ik.error();
   auto extractor = LmaFeatureExtractor::create(ik->bodyScale(), restSpineFromRest(restRolePositions(view)));
@@ -128,7 +129,7 @@ template <HumanoidSkeleton S>
 EmotionController<S>::EmotionController(const S& skeleton, std::shared_ptr<const ModelBundle> models, const ControllerSettings& settings,
                                         std::shared_ptr<const BodyIkSolver<Rig>> ik, std::shared_ptr<const ExpressionRig<Rig>> rig,
                                         const LmaFeatureExtractor& extractor)
-    : skeleton_(&skeleton), view_(makeView(skeleton)), models_(std::move(models)), settings_(settings), ik_(std::move(ik)), rig_(std::move(rig)),
+    : skeleton_(&skeleton), work_(skeleton), models_(std::move(models)), settings_(settings), ik_(std::move(ik)), rig_(std::move(rig)),
       phase_(ik_->bodyScale()),
       baseline_(extractor, models_->classifierContextWindows(), settings.classifyBaseline), shown_(extractor, models_->classifierContextWindows()),
       synthesis_(models_, EditSynthesisSettings{settings.generator, settings.effort, settings.baselineCapacity,

@@ -24,24 +24,28 @@
 
 namespace eemc::physics {
 
+// S: the rig (PhysicsHumanoid<S>).
+template <HumanoidSkeleton S>
 struct PolicyContext {
-  const PhysicsHumanoid& humanoid;  // the simulated state (read it through linkStates / simulatedFrames)
+  const PhysicsHumanoid<S>& humanoid;  // the simulated state (read it through linkStates / simulatedFrames)
   double time = 0.0;                // simulated seconds since the start
   double phase = 0.0;               // [0, 1) within the reference loop
   const Pose& reference;            // the reference pose at this phase (looped, root carried forward)
 };
 
+template <HumanoidSkeleton S>
 class MotionPolicy {
  public:
   virtual ~MotionPolicy() = default;
   // Writes the target pose; `target` has the skeleton's joint count. Must not allocate.
-  virtual Status act(const PolicyContext& context, Pose& target) = 0;
+  virtual Status act(const PolicyContext<S>& context, Pose& target) = 0;
   virtual const char* name() const = 0;
 };
 
-class ReferenceTrackingPolicy final : public MotionPolicy {
+template <HumanoidSkeleton S>
+class ReferenceTrackingPolicy final : public MotionPolicy<S> {
  public:
-  Status act(const PolicyContext& c, Pose& target) override {
+  Status act(const PolicyContext<S>& c, Pose& target) override {
     std::copy(c.reference.translations.begin(), c.reference.translations.end(), target.translations.begin());
     std::copy(c.reference.rotations.begin(), c.reference.rotations.end(), target.rotations.begin());
     return {};
@@ -62,8 +66,9 @@ inline constexpr std::size_t kActionSize = 28;
 //   [2, 47) per link: COM position in H, [47, 107) per link: orientation quaternion (w, x, y, z) of
 //   the Bullet link frame in H with w >= 0, [107, 152) per link: linear velocity in H,
 //   [152, 197) per link: angular velocity in H. Links in kLinkRoles order.
-inline void policyObservation(const PhysicsHumanoid& h, double phase, std::span<double, kObservationSize> obs,
-                              PhysicsHumanoid::LinkState& state, RoleFrames& frames) {
+template <HumanoidSkeleton S>
+void policyObservation(const PhysicsHumanoid<S>& h, double phase, std::span<double, kObservationSize> obs, LinkState& state,
+                       RoleFrames& frames) {
   h.linkStates(state);
   h.simulatedFrames(frames);
   HeadingFrame hf;
@@ -92,8 +97,9 @@ inline void policyObservation(const PhysicsHumanoid& h, double phase, std::span<
 }
 
 // target = reference with the action's joint offsets (see kActionLinks). `frames` is scratch.
-inline void applyJointOffsets(const PhysicsHumanoid& h, const Pose& reference, std::span<const double, kActionSize> action,
-                              Pose& target, RoleFrames& frames) {
+template <HumanoidSkeleton S>
+void applyJointOffsets(const PhysicsHumanoid<S>& h, const Pose& reference, std::span<const double, kActionSize> action, Pose& target,
+                       RoleFrames& frames) {
   h.roleFrames(reference, frames);
   std::array<Quat, kLinkCount> rel{};
   for (std::size_t l = 1; l < kLinkCount; ++l) rel[l] = glm::conjugate(frames.rot[kLinkParents[l]]) * frames.rot[l];
@@ -114,10 +120,11 @@ inline void applyJointOffsets(const PhysicsHumanoid& h, const Pose& reference, s
   h.poseFromFrames(reference, frames, target);
 }
 
-class MlpResidualPolicy final : public MotionPolicy {
+template <HumanoidSkeleton S>
+class MlpResidualPolicy final : public MotionPolicy<S> {
  public:
   // The MLP must map kObservationSize inputs to kActionSize outputs; anything else is refused.
-  static Result<std::unique_ptr<MlpResidualPolicy>> create(Mlp mlp, const PhysicsHumanoid& humanoid, std::string source = "<mlp>") {
+  static Result<std::unique_ptr<MlpResidualPolicy>> create(Mlp mlp, const PhysicsHumanoid<S>& humanoid, std::string source = "<mlp>") {
     if (mlp.inputSize() != kObservationSize || mlp.outputSize() != kActionSize)
       return makeError(ErrorCode::kValidationError, source + ": policy MLP must map " + std::to_string(kObservationSize) + " observations to " +
                                                         std::to_string(kActionSize) + " joint offsets for this humanoid, got " +
@@ -125,13 +132,13 @@ class MlpResidualPolicy final : public MotionPolicy {
     (void)humanoid;  // every PhysicsHumanoid has the same 197/28 layout; the policy keeps no pointer to it
     return std::unique_ptr<MlpResidualPolicy>(new MlpResidualPolicy(std::move(mlp)));
   }
-  static Result<std::unique_ptr<MlpResidualPolicy>> load(const std::filesystem::path& path, const PhysicsHumanoid& humanoid) {
+  static Result<std::unique_ptr<MlpResidualPolicy>> load(const std::filesystem::path& path, const PhysicsHumanoid<S>& humanoid) {
     auto mlp = loadMlp(path);
     if (!mlp) return mlp.error();
     return create(std::move(mlp).value(), humanoid, path.string());
   }
 
-  Status act(const PolicyContext& c, Pose& target) override {
+  Status act(const PolicyContext<S>& c, Pose& target) override {
     policyObservation(c.humanoid, c.phase, obs_, state_, frames_);
     if (auto st = mlp_.predict(std::span<const double>(obs_), std::span<double>(action_), ws_); !st) return st;
     for (double a : action_)
@@ -149,7 +156,7 @@ class MlpResidualPolicy final : public MotionPolicy {
   Mlp::Workspace ws_;
   std::array<double, kObservationSize> obs_{};
   std::array<double, kActionSize> action_{};
-  PhysicsHumanoid::LinkState state_;
+  LinkState state_;
   RoleFrames frames_;
 };
 

@@ -9,8 +9,9 @@
 // the planted legs; balance is helped by a residual PD force and torque on the pelvis (reported),
 // whose horizontal target follows the planted feet rather than the reference path.
 //
-// Geometry comes from the skeleton and a reference motion: link frames are the role joints' frames,
-// bone vectors and pivots are averaged over the reference poses (joints between two roles, such as
+// Geometry comes from the skeleton and a reference motion: link frames are the role joints' frames
+// with the rest pose's turn taken out (so a rig's bind frames change nothing, and joint angles count
+// from the rest pose: knees and elbows straight), bone vectors and pivots are averaged over the reference poses (joints between two roles, such as
 // a spine or a clavicle, are folded into the parent link), the hinge axis of a knee or elbow is the
 // principal axis of its rotations in the reference, and each foot's sole is fitted to the frame in
 // which that ankle is lowest. Everything runs in EEMC's canonical frame (Y up, metres).
@@ -29,7 +30,9 @@
 #include <eemc/physics/stable_pd.hpp>
 #include <eemc/pose.hpp>
 #include <eemc/result.hpp>
+#include <eemc/right_handed_view.hpp>
 #include <eemc/skeleton.hpp>
+#include <eemc/skeleton_traits.hpp>
 
 #include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
@@ -185,18 +188,31 @@ inline double rotationAngle(const Quat& a, const Quat& b) {
 }
 }  // namespace detail
 
+// Link states for observations: world COM positions, orientations (Bullet link frames), velocities.
+struct LinkState {
+  std::array<Vec3, kLinkCount> pos, vel, omega;
+  std::array<Quat, kLinkCount> rot;
+};
+
 // The world transforms of the role joints (canonical frame) of one pose.
 struct RoleFrames {
   std::array<Vec3, kLinkCount> pos{};
   std::array<Quat, kLinkCount> rot{};
 };
 
+// S: any rig with SkeletonTraits (skeleton_traits.hpp): bind rotations, up axis, units and handedness
+// are the rig's own; poses in and out are the rig's.
+template <HumanoidSkeleton S>
 class PhysicsHumanoid {
  public:
+  // What the humanoid measures the rig on: the rig, or its right-handed view (right_handed_view.hpp).
+  using Rig = typename RightHandedRig<S>::View;
+
   // `reference`: poses of the motion to be tracked (geometry, hinge axes and the feet are fitted to it).
-  static Result<std::unique_ptr<PhysicsHumanoid>> create(const Skeleton& skeleton, std::span<const Pose> reference,
+  // `skeleton` must outlive the humanoid.
+  static Result<std::unique_ptr<PhysicsHumanoid>> create(const S& skeleton, std::span<const Pose> reference,
                                                          const PhysicsSettings& settings = {}) {
-    if (!skeleton.hasRoles()) return makeError(ErrorCode::kValidationError, "physics: the skeleton's humanoid roles are not mapped: " + skeleton.roleMappingError());
+    if (auto st = validateSkeleton(skeleton); !st) return makeError(st.error().code, "physics: " + st.error().message);
     if (reference.empty()) return makeError(ErrorCode::kInvalidArgument, "physics: the reference motion has no frames");
     if (!(settings.controlHz > 0) || settings.substeps < 1 || settings.solverIterations < 1 || !(settings.groundFriction >= 0) ||
         !(settings.gainScale > 0) || !std::isfinite(settings.totalMass) || !(settings.rootFollowsFeetRate >= 0 && std::isfinite(settings.rootFollowsFeetRate)) ||
@@ -211,6 +227,7 @@ class PhysicsHumanoid {
     h->buildWorld();
     return h;
   }
+  static Result<std::unique_ptr<PhysicsHumanoid>> create(const S&& skeleton, std::span<const Pose> reference, const PhysicsSettings& settings = {}) = delete;
 
   PhysicsHumanoid(const PhysicsHumanoid&) = delete;
   PhysicsHumanoid& operator=(const PhysicsHumanoid&) = delete;
@@ -228,7 +245,7 @@ class PhysicsHumanoid {
     world_->removeCollisionObject(ground_.get());
   }
 
-  const Skeleton& skeleton() const { return *skeleton_; }
+  const S& skeleton() const { return *skeleton_; }
   const PhysicsSettings& settings() const { return settings_; }
   const LinkModel& link(std::size_t l) const { return links_[l]; }
   double totalMass() const { return totalMass_; }
@@ -244,12 +261,12 @@ class PhysicsHumanoid {
   // --- conversions between poses and link terms -------------------------------------------
 
   void roleFrames(const Pose& pose, RoleFrames& out) const {
-    forwardKinematics(*skeleton_, pose, worldPos_, worldRot_);
+    forwardKinematics(rig(), inRig(pose), worldPos_, worldRot_);
     const Quat rc = frame_.rotationToCanonical();
     for (std::size_t l = 0; l < kLinkCount; ++l) {
       const int j = links_[l].joint;
       out.pos[l] = frame_.toCanonical(worldPos_[j]);
-      out.rot[l] = glm::normalize(rc * worldRot_[j]);
+      out.rot[l] = glm::normalize(rc * worldRot_[j] * restTurn_[l]);
     }
   }
 
@@ -288,17 +305,27 @@ class PhysicsHumanoid {
   // `frames` (fixed links keep `base`'s), every other joint keeps `base`'s local values, and the root
   // translation moves so that the pelvis lands on frames.pos[0]. `out` may alias `base`.
   void poseFromFrames(const Pose& base, const RoleFrames& fr, Pose& out) const {
-    const int n = skeleton_->jointCount();
+    if (work_.mirrors()) {
+      work_.convertPose(base, rigPose_);
+      poseFromFramesInRig(rigPose_, fr, rigPose_);
+      work_.convertPose(rigPose_, out);
+    } else {
+      poseFromFramesInRig(base, fr, out);
+    }
+  }
+  // poseFromFrames() on a pose of the working rig.
+  void poseFromFramesInRig(const Pose& base, const RoleFrames& fr, Pose& out) const {
+    const int n = RT::jointCount(rig());
     if (&out != &base) {
       std::copy(base.translations.begin(), base.translations.end(), out.translations.begin());
       std::copy(base.rotations.begin(), base.rotations.end(), out.rotations.begin());
     }
     const Quat rcInv = glm::conjugate(frame_.rotationToCanonical());
     for (int j = 0; j < n; ++j) {
-      const int p = skeleton_->parent(j);
+      const int p = RT::parent(rig(), j);
       const int l = linkOfJoint_[j];
       if (l >= 0 && links_[l].kind != JointKind::kFixed) {
-        const Quat wantNative = glm::normalize(rcInv * fr.rot[l]);
+        const Quat wantNative = glm::normalize(rcInv * fr.rot[l] * glm::conjugate(restTurn_[l]));
         out.rotations[j] = p < 0 ? wantNative : glm::normalize(glm::conjugate(worldRot_[p]) * wantNative);
       }
       worldRot_[j] = p < 0 ? out.rotations[j] : glm::normalize(worldRot_[p] * out.rotations[j]);
@@ -507,11 +534,6 @@ class PhysicsHumanoid {
 
   double pelvisHeight() const { return detail::fromBt(colliders_[0]->getWorldTransform().getOrigin()).y - groundY_; }
 
-  // Link states for observations: world COM positions, orientations (Bullet link frames), velocities.
-  struct LinkState {
-    std::array<Vec3, kLinkCount> pos, vel, omega;
-    std::array<Quat, kLinkCount> rot;
-  };
   void linkStates(LinkState& s) const {
     body_->compTreeLinkVelocities(&treeOmega_[0], &treeVel_[0]);
     for (std::size_t l = 0; l < kLinkCount; ++l) {
@@ -525,36 +547,58 @@ class PhysicsHumanoid {
   }
 
  private:
-  PhysicsHumanoid(const Skeleton& skeleton, const PhysicsSettings& settings)
-      : skeleton_(&skeleton), settings_(settings), frame_(skeleton.canonicalFrame()) {
-    const int n = skeleton.jointCount();
+  using RT = SkeletonTraits<Rig>;
+
+  PhysicsHumanoid(const S& skeleton, const PhysicsSettings& settings)
+      : skeleton_(&skeleton), work_(skeleton), settings_(settings), frame_(canonicalFrameOf(skeleton)) {
+    const int n = SkeletonTraits<S>::jointCount(skeleton);
     worldPos_.resize(n);
     worldRot_.resize(n);
     linkOfJoint_.assign(n, -1);
+    if (work_.mirrors()) rigPose_ = Pose(n);
+  }
+
+  const Rig& rig() const { return work_.view(); }
+  // A pose of the rig as the working rig has it (a left-handed rig's mirrored into scratch).
+  const Pose& inRig(const Pose& pose) const {
+    if (!work_.mirrors()) return pose;
+    work_.convertPose(pose, rigPose_);
+    return rigPose_;
+  }
+  // For errors: the joint's name when the rig has names, else its index.
+  std::string jointLabel(int j) const {
+    if constexpr (requires(const S& x) { std::string(x.jointName(j)); }) return "joint '" + std::string(skeleton_->jointName(j)) + "'";
+    else return "joint " + std::to_string(j);
   }
 
   Status buildModel(std::span<const Pose> reference) {
     for (std::size_t l = 0; l < kLinkCount; ++l) {
       links_[l].role = kLinkRoles[l];
-      links_[l].joint = skeleton_->roleJoint(kLinkRoles[l]);
+      links_[l].joint = RT::roleJoint(rig(), kLinkRoles[l]);
       links_[l].parent = kLinkParents[l];
       links_[l].kind = kLinkKinds[l];
-      if (links_[l].joint < 0 || links_[l].joint >= skeleton_->jointCount())
+      if (links_[l].joint < 0 || links_[l].joint >= RT::jointCount(rig()))
         return makeError(ErrorCode::kValidationError, "physics: role " + std::string(roleName(kLinkRoles[l])) + " is not mapped to a joint");
       if (linkOfJoint_[links_[l].joint] >= 0)
-        return makeError(ErrorCode::kValidationError, "physics: two roles map to joint '" + skeleton_->jointName(links_[l].joint) + "'");
+        return makeError(ErrorCode::kValidationError, "physics: two roles map to " + jointLabel(links_[l].joint));
       linkOfJoint_[links_[l].joint] = static_cast<int>(l);
     }
     // Each role's joint must descend from its parent role's joint.
     for (std::size_t l = 1; l < kLinkCount; ++l) {
-      int j = skeleton_->parent(links_[l].joint);
-      while (j >= 0 && j != links_[links_[l].parent].joint) j = skeleton_->parent(j);
+      int j = RT::parent(rig(), links_[l].joint);
+      while (j >= 0 && j != links_[links_[l].parent].joint) j = RT::parent(rig(), j);
       if (j < 0)
-        return makeError(ErrorCode::kValidationError, "physics: joint '" + skeleton_->jointName(links_[l].joint) + "' (" + std::string(roleName(links_[l].role)) +
+        return makeError(ErrorCode::kValidationError, "physics: " + jointLabel(links_[l].joint) + " (" + std::string(roleName(links_[l].role)) +
                                                           ") does not descend from the " + std::string(roleName(links_[links_[l].parent].role)) + " joint");
     }
 
-    // Reference statistics in joint frames.
+    {
+      const Pose rp = restPose(rig());
+      forwardKinematics(rig(), rp, worldPos_, worldRot_);
+      for (std::size_t l = 0; l < kLinkCount; ++l) restTurn_[l] = glm::conjugate(worldRot_[links_[l].joint]);
+    }
+
+    // Reference statistics in link frames.
     const std::size_t F = reference.size();
     std::vector<RoleFrames> fr(F);
     for (std::size_t f = 0; f < F; ++f) roleFrames(reference[f], fr[f]);
@@ -571,9 +615,9 @@ class PhysicsHumanoid {
 
     PerRole<Vec3> rest{};
     {
-      const Pose rp = restPose(*skeleton_);
-      forwardKinematics(*skeleton_, rp, worldPos_, worldRot_);
-      canonicalRolePositions(*skeleton_, worldPos_, rest);
+      const Pose rp = restPose(rig());
+      forwardKinematics(rig(), rp, worldPos_, worldRot_);
+      canonicalRolePositions(rig(), worldPos_, rest);
     }
     L_ = bodyScaleFromRest(rest);
     if (!(L_ > 0.05 && L_ < 10.0)) return makeError(ErrorCode::kValidationError, "physics: implausible body scale L = " + std::to_string(L_) + " m");
@@ -624,10 +668,10 @@ class PhysicsHumanoid {
     {
       // Neck + head: toward the neck joint's first child (the head) if any, else along chest -> neck.
       Vec3 dir(0.0);
-      for (int j = 0; j < skeleton_->jointCount(); ++j)
-        if (skeleton_->parent(j) == links_[2].joint && linkOfJoint_[j] < 0 && glm::length(skeleton_->restOffset(j)) > 1e-9) {
+      for (int j = 0; j < RT::jointCount(rig()); ++j)
+        if (RT::parent(rig(), j) == links_[2].joint && linkOfJoint_[j] < 0 && glm::length(Vec3(RT::restOffset(rig(), j))) > 1e-9) {
           dir = meanInFrame(2, [&](std::size_t f) {
-            forwardKinematics(*skeleton_, reference[f], worldPos_, worldRot_);
+            forwardKinematics(rig(), inRig(reference[f]), worldPos_, worldRot_);
             return frame_.toCanonical(worldPos_[j]);
           });
           break;
@@ -650,19 +694,19 @@ class PhysicsHumanoid {
     // Hinge axes: principal axis of the knee/elbow rotation vectors (in the Bullet link frame).
     for (std::size_t l : {4u, 7u, 10u, 13u}) {
       LinkModel& m = links_[l];
-      Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
+      Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
       std::vector<Vec3> v(F);
       for (std::size_t f = 0; f < F; ++f) {
         const Quat rel = glm::conjugate(fr[f].rot[m.parent]) * fr[f].rot[l];
         v[f] = detail::logQuat(glm::conjugate(m.jointToBody) * rel * m.jointToBody);
         const Eigen::Vector3d e(v[f].x, v[f].y, v[f].z);
-        S += e * e.transpose();
+        scatter += e * e.transpose();
       }
       Vec3 axis;
-      if (S.trace() < 1e-10) {
+      if (scatter.trace() < 1e-10) {
         axis = Vec3(1, 0, 0);
       } else {
-        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(S);
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(scatter);
         const Eigen::Vector3d a = es.eigenvectors().col(2);
         axis = glm::normalize(Vec3(a.x(), a.y(), a.z()));
       }
@@ -694,9 +738,9 @@ class PhysicsHumanoid {
     const Vec3 down = glm::normalize(glm::conjugate(R) * Vec3(0, -1, 0));
     // Toe direction: the ankle joint's first non-role child (the toes) if any, else the heading forward.
     Vec3 toe(0.0);
-    for (int j = 0; j < skeleton_->jointCount(); ++j)
-      if (skeleton_->parent(j) == m.joint && linkOfJoint_[j] < 0 && glm::length(skeleton_->restOffset(j)) > 1e-9) {
-        forwardKinematics(*skeleton_, reference[best], worldPos_, worldRot_);
+    for (int j = 0; j < RT::jointCount(rig()); ++j)
+      if (RT::parent(rig(), j) == m.joint && linkOfJoint_[j] < 0 && glm::length(Vec3(RT::restOffset(rig(), j))) > 1e-9) {
+        forwardKinematics(rig(), inRig(reference[best]), worldPos_, worldRot_);
         toe = glm::conjugate(R) * (frame_.toCanonical(worldPos_[j]) - fr[best].pos[l]);
         break;
       }
@@ -834,11 +878,13 @@ class PhysicsHumanoid {
 
   static constexpr int kGroundGroup = 1 << 6, kBodyGroup = 1 << 7;
 
-  const Skeleton* skeleton_;
+  const S* skeleton_;
+  RightHandedRig<S> work_;
   PhysicsSettings settings_;
   CanonicalFrame frame_;
   std::array<LinkModel, kLinkCount> links_{};
   std::vector<int> linkOfJoint_;
+  std::array<Quat, kLinkCount> restTurn_{};  // per link: the inverse of its joint's world rotation at rest (native axes)
   double L_ = 1.0, totalMass_ = kSpecTotalMass, groundY_ = 0.0, standingHeight_ = 1.0;
 
   std::unique_ptr<btDefaultCollisionConfiguration> collisionConfig_;
@@ -865,6 +911,7 @@ class PhysicsHumanoid {
   Vec3 feetShift_{0.0};                  // followFeet(): the residual's horizontal target offset
 
   // Scratch (mutable: conversions are logically const).
+  mutable Pose rigPose_;  // a left-handed rig's pose, mirrored
   mutable std::vector<Vec3> worldPos_;
   mutable std::vector<Quat> worldRot_;
   mutable RoleFrames frames_, simFrames_;

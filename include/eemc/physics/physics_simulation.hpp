@@ -9,6 +9,7 @@
 // wrap the root's horizontal displacement and heading are carried forward, so the character keeps
 // walking for as long as it is simulated.
 #include <chrono>
+#include <concepts>
 #include <cmath>
 #include <memory>
 #include <optional>
@@ -23,25 +24,36 @@
 #include <eemc/pad_estimate.hpp>
 #include <eemc/physics/motion_policy.hpp>
 #include <eemc/physics/physics_humanoid.hpp>
+#include <eemc/right_handed_view.hpp>
 
 namespace eemc::physics {
 
-// A clip played in a loop with the root carried forward.
+// A clip played in a loop with the root carried forward. S: any rig with SkeletonTraits; poses are the rig's.
+template <HumanoidSkeleton S>
 class LoopedReference {
  public:
-  static Result<LoopedReference> create(const BvhClip& clip) {
-    if (clip.frameCount < 2 || !(clip.frameTime > 0)) return makeError(ErrorCode::kInvalidArgument, "physics: the reference clip needs at least 2 frames");
-    if (!clip.skeleton.hasRoles()) return makeError(ErrorCode::kValidationError, "physics: " + clip.skeleton.roleMappingError());
-    LoopedReference r;
-    r.skeleton_ = &clip.skeleton;
-    r.frameTime_ = clip.frameTime;
-    r.frame_ = clip.skeleton.canonicalFrame();
-    r.frames_.reserve(clip.frameCount);
-    for (int f = 0; f < clip.frameCount; ++f) r.frames_.push_back(clip.pose(f));
-    for (const Pose& p : r.frames_)
-      if (auto st = validatePose(clip.skeleton, p.translations, p.rotations); !st) return st.error();
+  // `poses`: the clip's frames, `frameTime` seconds apart. `skeleton` must outlive the reference.
+  static Result<LoopedReference> create(const S& skeleton, std::vector<Pose> poses, double frameTime) {
+    if (poses.size() < 2 || !(frameTime > 0) || !std::isfinite(frameTime))
+      return makeError(ErrorCode::kInvalidArgument, "physics: the reference clip needs at least 2 frames and a frame time > 0");
+    if (auto st = validateSkeleton(skeleton); !st) return makeError(st.error().code, "physics: " + st.error().message);
+    for (std::size_t f = 0; f < poses.size(); ++f)
+      if (auto st = validatePose(skeleton, poses[f].translations, poses[f].rotations); !st)
+        return makeError(st.error().code, "physics: reference frame " + std::to_string(f) + ": " + st.error().message);
+    LoopedReference r(skeleton);
+    r.frameTime_ = frameTime;
+    r.frames_ = std::move(poses);
     r.findLoop();
     return r;
+  }
+  static Result<LoopedReference> create(const S&& skeleton, std::vector<Pose> poses, double frameTime) = delete;
+  // A BVH clip's frames on its skeleton (which must outlive the reference).
+  static Result<LoopedReference> create(const BvhClip& clip) requires std::same_as<S, Skeleton> {
+    if (clip.frameCount < 2) return makeError(ErrorCode::kInvalidArgument, "physics: the reference clip needs at least 2 frames");
+    std::vector<Pose> poses;
+    poses.reserve(static_cast<std::size_t>(clip.frameCount));
+    for (int f = 0; f < clip.frameCount; ++f) poses.push_back(clip.pose(f));
+    return create(clip.skeleton, std::move(poses), clip.frameTime);
   }
 
   int loopStartFrame() const { return a_; }
@@ -53,6 +65,7 @@ class LoopedReference {
     return x < 0 ? x + 1 : x;
   }
   const std::vector<Pose>& clipPoses() const { return frames_; }
+  double frameTime() const { return frameTime_; }
 
   // The reference pose at simulated time t >= 0. `out` must have the joint count (no allocation).
   void sample(double t, Pose& out) const {
@@ -78,22 +91,32 @@ class LoopedReference {
       yaw = glm::normalize(yaw * deltaYaw_);
     }
     if (k > 0) {
+      // In the right-handed working frame: a left-handed rig's pose is mirrored there and back.
+      work_.convertPose(out, out);
       const Quat rc = frame_.rotationToCanonical();
       const Vec3 p = frame_.toCanonical(out.translations[0]);
       out.translations[0] = frame_.fromCanonical(yaw * p + shift);
       out.rotations[0] = glm::normalize(glm::conjugate(rc) * yaw * rc * out.rotations[0]);
+      work_.convertPose(out, out);
     }
   }
 
  private:
+  explicit LoopedReference(const S& skeleton) : work_(skeleton), frame_(canonicalFrameOf(skeleton)) {}
+
+  // The role positions of frame f (canonical frame). `scratch` has the joint count.
+  void rolesOf(int f, Pose& scratch, std::vector<Vec3>& wp, std::vector<Quat>& wr, PerRole<Vec3>& roles) const {
+    work_.convertPose(frames_[static_cast<std::size_t>(f)], scratch);
+    forwardKinematics(work_.view(), scratch, wp, wr);
+    canonicalRolePositions(work_.view(), wp, roles);
+  }
+
   // Heading-frame descriptor of frame f: role positions relative to the pelvis and their velocities.
-  std::vector<double> descriptor(int f, std::vector<Vec3>& wp, std::vector<Quat>& wr) const {
+  std::vector<double> descriptor(int f, Pose& scratch, std::vector<Vec3>& wp, std::vector<Quat>& wr) const {
     PerRole<Vec3> r0{}, r1{};
     const int g = std::min(f + 1, static_cast<int>(frames_.size()) - 1), h = g == f ? f - 1 : f;
-    forwardKinematics(*skeleton_, frames_[h], wp, wr);
-    canonicalRolePositions(*skeleton_, wp, r0);
-    forwardKinematics(*skeleton_, frames_[g], wp, wr);
-    canonicalRolePositions(*skeleton_, wp, r1);
+    rolesOf(h, scratch, wp, wr, r0);
+    rolesOf(g, scratch, wp, wr, r1);
     HeadingFrame hf;
     computeHeadingFrame(r0[index(Role::kPelvis)], r0[index(Role::kLeftHip)], r0[index(Role::kRightHip)], hf);
     std::vector<double> d;
@@ -109,10 +132,12 @@ class LoopedReference {
 
   void findLoop() {
     const int n = static_cast<int>(frames_.size());
-    std::vector<Vec3> wp(skeleton_->jointCount());
-    std::vector<Quat> wr(skeleton_->jointCount());
+    const int joints = frames_[0].jointCount();
+    Pose scratch(joints);
+    std::vector<Vec3> wp(static_cast<std::size_t>(joints));
+    std::vector<Quat> wr(static_cast<std::size_t>(joints));
     std::vector<std::vector<double>> d(n);
-    for (int f = 0; f < n; ++f) d[f] = descriptor(f, wp, wr);
+    for (int f = 0; f < n; ++f) d[f] = descriptor(f, scratch, wp, wr);
     const int minLen = std::max(1, std::min(n - 1, std::max(static_cast<int>(std::lround(0.8 / frameTime_)), (n - 1) / 2)));
     double best = 1e300;
     a_ = 0;
@@ -126,10 +151,8 @@ class LoopedReference {
       }
     // Wrap transform Delta: maps frame a onto frame b (yaw about up + horizontal shift).
     PerRole<Vec3> ra{}, rb{};
-    forwardKinematics(*skeleton_, frames_[a_], wp, wr);
-    canonicalRolePositions(*skeleton_, wp, ra);
-    forwardKinematics(*skeleton_, frames_[b_], wp, wr);
-    canonicalRolePositions(*skeleton_, wp, rb);
+    rolesOf(a_, scratch, wp, wr, ra);
+    rolesOf(b_, scratch, wp, wr, rb);
     HeadingFrame ha, hb;
     computeHeadingFrame(ra[index(Role::kPelvis)], ra[index(Role::kLeftHip)], ra[index(Role::kRightHip)], ha);
     computeHeadingFrame(rb[index(Role::kPelvis)], rb[index(Role::kLeftHip)], rb[index(Role::kRightHip)], hb);
@@ -143,7 +166,7 @@ class LoopedReference {
     deltaShift_ = s;
   }
 
-  const Skeleton* skeleton_ = nullptr;
+  RightHandedRig<S> work_;
   CanonicalFrame frame_;
   double frameTime_ = 1.0 / 30.0;
   std::vector<Pose> frames_;
@@ -172,22 +195,48 @@ struct PhysicsStats {
   long substeps = 0, controlSteps = 0;
 };
 
+// S: any rig with SkeletonTraits (poses in and out are the rig's); a BVH clip's Skeleton has a
+// create() of its own and gives its motion back as clips.
+template <HumanoidSkeleton S>
 class PhysicsSimulation {
  public:
-  // `policy` defaults to reference tracking. The clip is copied (the simulation owns its skeleton).
+  // `reference`: the motion to track, `frameTime` seconds apart; `skeleton` must outlive the simulation.
+  // `policy` defaults to reference tracking.
+  static Result<std::unique_ptr<PhysicsSimulation>> create(const S& skeleton, std::vector<Pose> reference, double frameTime,
+                                                           std::shared_ptr<const ModelBundle> models, const PhysicsRunSettings& settings = {},
+                                                           std::unique_ptr<MotionPolicy<S>> policy = nullptr) {
+    return createOn(skeleton, nullptr, std::move(reference), frameTime, std::move(models), settings, std::move(policy));
+  }
+  static Result<std::unique_ptr<PhysicsSimulation>> create(const S&& skeleton, std::vector<Pose> reference, double frameTime,
+                                                           std::shared_ptr<const ModelBundle> models, const PhysicsRunSettings& settings = {},
+                                                           std::unique_ptr<MotionPolicy<S>> policy = nullptr) = delete;
+  // A BVH clip, copied: the simulation owns its skeleton.
   static Result<std::unique_ptr<PhysicsSimulation>> create(const BvhClip& clip, std::shared_ptr<const ModelBundle> models,
-                                                           const PhysicsRunSettings& settings = {},
-                                                           std::unique_ptr<MotionPolicy> policy = nullptr) {
+                                                           const PhysicsRunSettings& settings = {}, std::unique_ptr<MotionPolicy<S>> policy = nullptr)
+    requires std::same_as<S, Skeleton>
+  {
+    if (clip.frameCount < 2) return makeError(ErrorCode::kInvalidArgument, "physics: the reference clip needs at least 2 frames");
+    auto owned = std::make_unique<const BvhClip>(clip);
+    std::vector<Pose> poses;
+    poses.reserve(static_cast<std::size_t>(clip.frameCount));
+    for (int f = 0; f < clip.frameCount; ++f) poses.push_back(clip.pose(f));
+    const Skeleton& skeleton = owned->skeleton;
+    return createOn(skeleton, std::move(owned), std::move(poses), clip.frameTime, std::move(models), settings, std::move(policy));
+  }
+
+ private:
+  static Result<std::unique_ptr<PhysicsSimulation>> createOn(const S& skeleton, std::unique_ptr<const BvhClip> clip, std::vector<Pose> reference,
+                                                             double frameTime, std::shared_ptr<const ModelBundle> models,
+                                                             const PhysicsRunSettings& settings, std::unique_ptr<MotionPolicy<S>> policy) {
     // At least one recorded frame of the output clip, at most an hour.
     const double shortest = 1.0 / settings.physics.controlHz;
     if (!(settings.seconds >= shortest && settings.seconds <= 3600.0))
       return makeError(ErrorCode::kInvalidArgument, "physics: seconds must be in [" + std::to_string(shortest) + ", 3600], got " +
                                                         std::to_string(settings.seconds));
-    std::unique_ptr<PhysicsSimulation> s(new PhysicsSimulation(clip, settings));
-    auto ref = LoopedReference::create(s->clip_);
+    auto ref = LoopedReference<S>::create(skeleton, std::move(reference), frameTime);
     if (!ref) return ref.error();
-    s->reference_ = std::move(ref).value();
-    auto h = PhysicsHumanoid::create(s->clip_.skeleton, s->reference_.clipPoses(), settings.physics);
+    std::unique_ptr<PhysicsSimulation> s(new PhysicsSimulation(skeleton, std::move(clip), std::move(ref).value(), settings));
+    auto h = PhysicsHumanoid<S>::create(skeleton, s->reference_.clipPoses(), settings.physics);
     if (!h) return h.error();
     s->humanoid_ = std::move(h).value();
     // The controller records the baseline of one loop for its coefficient fit.
@@ -195,12 +244,14 @@ class PhysicsSimulation {
     const int loopKeyframes = static_cast<int>(s->reference_.loopDuration() * 6.0);
     cs.baselineCapacity = std::max(cs.baselineCapacity, loopKeyframes + 2);
     cs.minBaselineKeyframes = std::max(1, std::min(cs.minBaselineKeyframes, loopKeyframes));
-    auto ctl = EmotionController<Skeleton>::create(s->clip_.skeleton, std::move(models), cs);
+    auto ctl = EmotionController<S>::create(skeleton, std::move(models), cs);
     if (!ctl) return ctl.error();
-    s->controller_ = std::make_unique<EmotionController<Skeleton>>(std::move(ctl).value());
-    s->policy_ = policy ? std::move(policy) : std::make_unique<ReferenceTrackingPolicy>();
+    s->controller_ = std::make_unique<EmotionController<S>>(std::move(ctl).value());
+    s->policy_ = policy ? std::move(policy) : std::make_unique<ReferenceTrackingPolicy<S>>();
     return s;
   }
+
+ public:
 
   // Offline edit: records the baseline over one loop of the reference, finishes synthesis toward
   // `target` and starts the simulation with the edit fully applied. Call before the first step().
@@ -233,9 +284,9 @@ class PhysicsSimulation {
     if (!started_) {
       if (auto st = computeTarget(t); !st) return st;
       // Velocities of the start state: the same edit one step later, on a copy of the controller.
-      EmotionController<Skeleton> probe = *controller_;
+      EmotionController<S> probe = *controller_;
       reference_.sample(t + dtc, ref_);
-      PolicyContext pc{*humanoid_, t + dtc, reference_.phase(t + dtc), ref_};
+      PolicyContext<S> pc{*humanoid_, t + dtc, reference_.phase(t + dtc), ref_};
       if (auto st = policy_->act(pc, policyTarget_); !st) return st;
       if (auto st = probe.update(policyTarget_, dtc, nextTarget_); !st) return st;
       humanoid_->resetToPose(edited_, nextTarget_, dtc);
@@ -306,12 +357,12 @@ class PhysicsSimulation {
   // Whether step() appends to simulatedPoses()/targetPoses() (default on). An interactive run that
   // goes on indefinitely turns it off so memory stays bounded; simulatedPose() is kept either way.
   void setRecording(bool on) { recording_ = on; }
-  const PhysicsHumanoid& humanoid() const { return *humanoid_; }
-  PhysicsHumanoid& humanoid() { return *humanoid_; }
-  EmotionController<Skeleton>& controller() { return *controller_; }
-  const LoopedReference& reference() const { return reference_; }
-  MotionPolicy& policy() { return *policy_; }
-  const BvhClip& clip() const { return clip_; }
+  const PhysicsHumanoid<S>& humanoid() const { return *humanoid_; }
+  PhysicsHumanoid<S>& humanoid() { return *humanoid_; }
+  EmotionController<S>& controller() { return *controller_; }
+  const LoopedReference<S>& reference() const { return reference_; }
+  MotionPolicy<S>& policy() { return *policy_; }
+  const S& skeleton() const { return *skeleton_; }
   // Reserves room for `seconds` of recorded motion (so steps do not reallocate).
   void reserve(double seconds) {
     const std::size_t n = static_cast<std::size_t>(std::ceil(seconds * humanoid_->settings().controlHz)) + 2;
@@ -319,13 +370,15 @@ class PhysicsSimulation {
     recordedTargets_.reserve(n);
   }
 
-  // The recorded motion as a clip with the input's hierarchy and channels, one frame per control step.
-  BvhClip simulatedClip() const { return toClip(recorded_); }
-  BvhClip targetClip() const { return toClip(recordedTargets_); }
+  // The recorded motion as a clip with the skeleton's hierarchy and channels (and the input clip's file
+  // units when made from one), one frame per control step.
+  BvhClip simulatedClip() const requires std::same_as<S, Skeleton> { return toClip(recorded_); }
+  BvhClip targetClip() const requires std::same_as<S, Skeleton> { return toClip(recordedTargets_); }
 
  private:
-  PhysicsSimulation(const BvhClip& clip, const PhysicsRunSettings& settings) : clip_(clip), settings_(settings) {
-    const int n = clip_.skeleton.jointCount();
+  PhysicsSimulation(const S& skeleton, std::unique_ptr<const BvhClip> clip, LoopedReference<S> reference, const PhysicsRunSettings& settings)
+      : skeleton_(&skeleton), clip_(std::move(clip)), settings_(settings), reference_(std::move(reference)) {
+    const int n = SkeletonTraits<S>::jointCount(skeleton);
     ref_ = Pose(n);
     policyTarget_ = Pose(n);
     edited_ = Pose(n);
@@ -345,7 +398,7 @@ class PhysicsSimulation {
 
   Status computeTarget(double t) {
     reference_.sample(t, ref_);
-    PolicyContext pc{*humanoid_, t, reference_.phase(t), ref_};
+    PolicyContext<S> pc{*humanoid_, t, reference_.phase(t), ref_};
     if (auto st = policy_->act(pc, policyTarget_); !st) return st;
     if (auto st = controller_->update(policyTarget_, humanoid_->controlDt(), edited_); !st) return st;
     humanoid_->targetsFromPose(edited_, targets_);
@@ -359,8 +412,14 @@ class PhysicsSimulation {
     recordedTargets_.push_back(edited_);
   }
 
-  BvhClip toClip(const std::vector<Pose>& poses) const {
-    BvhClip out = clip_;
+  BvhClip toClip(const std::vector<Pose>& poses) const requires std::same_as<S, Skeleton> {
+    BvhClip out;
+    if (clip_) {
+      out.skeleton = clip_->skeleton;
+      out.metresPerFileUnit = clip_->metresPerFileUnit;
+    } else {
+      out.skeleton = *skeleton_;
+    }
     out.frameCount = static_cast<int>(poses.size());
     out.frameTime = humanoid_->controlDt();
     out.values.assign(static_cast<std::size_t>(out.frameCount) * out.skeleton.channelCount(), 0.0);
@@ -368,12 +427,13 @@ class PhysicsSimulation {
     return out;
   }
 
-  BvhClip clip_;
+  const S* skeleton_;
+  std::unique_ptr<const BvhClip> clip_;  // the input clip when made from one (it owns the skeleton)
   PhysicsRunSettings settings_;
-  LoopedReference reference_;
-  std::unique_ptr<PhysicsHumanoid> humanoid_;
-  std::unique_ptr<EmotionController<Skeleton>> controller_;
-  std::unique_ptr<MotionPolicy> policy_;
+  LoopedReference<S> reference_;
+  std::unique_ptr<PhysicsHumanoid<S>> humanoid_;
+  std::unique_ptr<EmotionController<S>> controller_;
+  std::unique_ptr<MotionPolicy<S>> policy_;
   Pose ref_, policyTarget_, edited_, nextTarget_, sim_;
   LinkTargets targets_;
   RoleFrames simFrames_;
@@ -403,12 +463,12 @@ struct PhysicsRunResult {
 
 // Offline: simulate `settings.seconds` of the clip, edited toward `target` when given.
 inline Result<PhysicsRunResult> simulateClip(const BvhClip& clip, std::shared_ptr<const ModelBundle> models, std::optional<Pad> target,
-                                             const PhysicsRunSettings& settings = {}, std::unique_ptr<MotionPolicy> policy = nullptr) {
+                                             const PhysicsRunSettings& settings = {}, std::unique_ptr<MotionPolicy<Skeleton>> policy = nullptr) {
   if (target && !isValidPad(*target)) return makeError(ErrorCode::kInvalidArgument, "physics: every PAD axis must be a finite number in [-1, 1]");
   const ModelBundle& bundle = *models;
-  auto sim = PhysicsSimulation::create(clip, models, settings, std::move(policy));
+  auto sim = PhysicsSimulation<Skeleton>::create(clip, models, settings, std::move(policy));
   if (!sim) return sim.error();
-  PhysicsSimulation& s = **sim;
+  PhysicsSimulation<Skeleton>& s = **sim;
   if (auto st = target ? s.prepareEdit(*target) : s.prepareBaseline(); !st) return st.error();
   s.reserve(settings.seconds);
   const long steps = std::lround(settings.seconds * settings.physics.controlHz);
