@@ -1,6 +1,9 @@
 // The simulated character: the reference loop, a short walk that stays up and tracks its edit, live
 // setTargetPAD, determinism, no allocation per control step, refused run lengths. Short runs only; the
 // 10 s x every walk x 7 variants acceptance run is `eemc evaluate-physics` (docs/physics.md).
+#include <algorithm>
+#include <cmath>
+#include <memory>
 #include <vector>
 
 #include <catch2/catch.hpp>
@@ -135,6 +138,20 @@ TEST_CASE("Physics: a run shorter than one recorded frame, or longer than an hou
   }
 }
 
+namespace {
+// The character as it was before the feet, the weight, the servos' velocity and balance were its own:
+// towed along the reference path by a stiff residual on pose-only servos.
+PhysicsSettings towedOnServos(PhysicsSettings p) {
+  p.rootFollowsFeetRate = 0.0;
+  p.legSupport = false;
+  p.targetVelocity = false;
+  p.stanceHipPelvisWeight = p.swingThighWorldWeight = 0.0;
+  p.footPlacementPosition = p.footPlacementVelocity = 0.0;
+  p.rootLinearOmega = 10.0;
+  return p;
+}
+}  // namespace
+
 TEST_CASE("Physics: with the root following the planted feet and the legs carrying the weight, feet plant and lift",
           "[physics][shared-data]") {
   // Towed along the reference path on servos alone, the body sags and its feet glide along the floor
@@ -145,8 +162,7 @@ TEST_CASE("Physics: with the root following the planted feet and the legs carryi
   auto now = simulateClip(clip, test::shippedModels(), std::nullopt, rs);
   REQUIRE(now.ok());
   PhysicsRunSettings towed = rs;
-  towed.physics.rootFollowsFeetRate = 0.0;
-  towed.physics.legSupport = false;
+  towed.physics = towedOnServos(rs.physics);
   auto old = simulateClip(clip, test::shippedModels(), std::nullopt, towed);
   REQUIRE(old.ok());
   INFO("planted slide " << now->footSlide << " m/s (towed " << old->footSlide << ", kinematic " << now->footSlideTarget << "); clearance "
@@ -164,4 +180,88 @@ TEST_CASE("Physics: with the root following the planted feet and the legs carryi
   auto refused = simulateClip(clip, test::shippedModels(), std::nullopt, bad);
   REQUIRE_FALSE(refused.ok());
   CHECK_THAT(refused.error().message, Catch::Contains("rootFollowsFeetRate"));
+}
+
+TEST_CASE("Physics: servos that track the target's velocity follow the walk closely", "[physics][shared-data]") {
+  // Aiming at the pose alone, a servo lags a moving target by Kd / Kp (0.1 s) times its speed: the
+  // knees straighten 40 deg late before heel strike and the feet land short.
+  const BvhClip clip = readSharedClip();
+  PhysicsRunSettings rs;
+  rs.seconds = 6.0;
+  auto with = simulateClip(clip, test::shippedModels(), std::nullopt, rs);
+  PhysicsRunSettings poseOnly = rs;
+  poseOnly.physics.targetVelocity = false;
+  auto without = simulateClip(clip, test::shippedModels(), std::nullopt, poseOnly);
+  REQUIRE(with.ok());
+  REQUIRE(without.ok());
+  INFO("tracking error " << with->stats.trackingErrorDeg << " deg (pose only " << without->stats.trackingErrorDeg << ")");
+  CHECK(with->stats.trackingErrorDeg < 0.5 * without->stats.trackingErrorDeg);
+  CHECK(with->stats.residualForceMean < 0.75 * without->stats.residualForceMean);
+}
+
+TEST_CASE("Physics: with the residual capped at a quarter of body weight the balance feedback keeps the body up",
+          "[physics][shared-data]") {
+  // Measured on this walk, Afraid (a hunched, fast edit): without the stance hips holding the pelvis
+  // and the swing foot placed by the body's error, its trunk folds over at 3.5 s.
+  const BvhClip clip = readSharedClip("dataset-2_walk_normal_001.bvh");
+  PhysicsRunSettings rs;
+  rs.seconds = 10.0;
+  rs.physics.rootMaxForceBodyWeights = rs.physics.rootMaxTorqueBodyWeights = 0.25;
+  const Pad afraid = findEmotionPreset("Afraid")->pad;
+  auto with = simulateClip(clip, test::shippedModels(), afraid, rs);
+  REQUIRE(with.ok());
+  PhysicsRunSettings none = rs;
+  none.physics.stanceHipPelvisWeight = none.physics.swingThighWorldWeight = 0.0;
+  none.physics.footPlacementPosition = none.physics.footPlacementVelocity = 0.0;
+  auto without = simulateClip(clip, test::shippedModels(), afraid, none);
+  REQUIRE(without.ok());
+  INFO("residual " << with->stats.residualForceMean / with->bodyWeight << " body weights; without balance: fell " << without->stats.fell << " at "
+                   << without->stats.fellTime << " s (" << without->stats.fellReason << ")");
+  CHECK_FALSE(with->stats.fell);
+  CHECK(with->stats.residualForceMax <= 0.25 * with->bodyWeight * 1.0001);
+  CHECK(with->stats.residualForceMean < 0.15 * with->bodyWeight);
+  CHECK(without->stats.fell);
+  // Out of range is refused, naming the fields.
+  for (auto bad : {+[](PhysicsSettings& p) { p.stanceHipPelvisWeight = 1.5; }, +[](PhysicsSettings& p) { p.swingThighWorldWeight = -0.1; },
+                   +[](PhysicsSettings& p) { p.stanceHipGainScale = 0.0; }, +[](PhysicsSettings& p) { p.footPlacementVelocity = std::nan(""); }}) {
+    PhysicsRunSettings b = rs;
+    bad(b.physics);
+    auto refused = simulateClip(clip, test::shippedModels(), std::nullopt, b);
+    REQUIRE_FALSE(refused.ok());
+    CHECK_THAT(refused.error().message, Catch::Contains("stanceHip") || Catch::Contains("swingThigh") || Catch::Contains("footPlacement"));
+  }
+}
+
+namespace {
+// From `from` seconds on, the target pitches the whole body 90 deg about a horizontal axis through the
+// root, all at once: no body follows that in one control step.
+class SuddenPitchPolicy final : public MotionPolicy<Skeleton> {
+ public:
+  explicit SuddenPitchPolicy(double from) : from_(from) {}
+  Status act(const PolicyContext<Skeleton>& c, Pose& target) override {
+    std::copy(c.reference.translations.begin(), c.reference.translations.end(), target.translations.begin());
+    std::copy(c.reference.rotations.begin(), c.reference.rotations.end(), target.rotations.begin());
+    if (c.time >= from_) target.rotations[0] = glm::normalize(axisAngle(Vec3(1, 0, 0), degToRad(90.0)) * target.rotations[0]);  // Y up
+    return {};
+  }
+  const char* name() const override { return "sudden pitch"; }
+
+ private:
+  double from_;
+};
+}  // namespace
+
+TEST_CASE("Physics: a trunk far from the target's counts as a fall, whatever the pelvis's height", "[physics][shared-data]") {
+  const BvhClip clip = readSharedClip();
+  PhysicsRunSettings rs;
+  rs.seconds = 2.0;
+  auto r = simulateClip(clip, test::shippedModels(), std::nullopt, rs, std::make_unique<SuddenPitchPolicy>(1.0));
+  REQUIRE(r.ok());
+  INFO(r->stats.fellReason << " at " << r->stats.fellTime << " s; pelvis at least " << r->stats.minPelvisHeight << " m");
+  CHECK(r->stats.fell);
+  CHECK(r->stats.fellTime >= 1.0);
+  CHECK_THAT(r->stats.fellReason, Catch::Contains("trunk"));
+  auto straight = simulateClip(clip, test::shippedModels(), std::nullopt, rs);
+  REQUIRE(straight.ok());
+  CHECK_FALSE(straight->stats.fell);
 }

@@ -24,17 +24,21 @@ namespace eemc::cli {
 namespace {
 constexpr Option kResidualCapOption{"--residual-cap", "X", "cap the residual root force at X body weights M g (its torque at X M g L)",
                                     OptionKind::kNumber, 0.0, 10.0};
+constexpr Option kNoBalanceOption{"--no-balance", "", "no balance feedback on the hips (stance hip holding the pelvis, swing-foot placement)",
+                                   OptionKind::kSwitch};
+constexpr Option kNoTargetVelocityOption{"--no-target-velocity", "", "the joint servos aim at the target pose only, not its velocity",
+                                         OptionKind::kSwitch};
 constexpr Option kPhysicsOptions[] = {
     kEmotionOption, kPadOption, kOutBvhOption, kSecondsOption, kModelsOption,
     {"--policy", "MLP.json", "a learned residual policy on top of the PD tracking"},
     {"--solver-iterations", "N", "Bullet's constraint solver iterations", OptionKind::kInteger, 1, 1000},
     {"--gain-scale", "X", "scales every PD gain", OptionKind::kNumber, 0.01, 100.0},
     {"--no-residual", "", "no residual root support", OptionKind::kSwitch},
-    kResidualCapOption,
+    kResidualCapOption, kNoBalanceOption, kNoTargetVelocityOption,
     {"--compare", "", "also simulate the unedited clip", OptionKind::kSwitch},
     kJsonOption};
 constexpr Option kEvaluateOptions[] = {kDataOption, kModelsOption, kSecondsOption, {"--limit", "N", "only the first N neutral walks (0: all)", OptionKind::kInteger, 0, 1000000},
-    kResidualCapOption,
+    kResidualCapOption, kNoBalanceOption, kNoTargetVelocityOption,
     {"-o", "OUT.md", "also write the report there"}};
 }  // namespace
 
@@ -49,7 +53,14 @@ namespace {
 
 nlohmann::json padJson(const Pad& p) { return {p.p, p.a, p.d}; }
 
-void applyResidualCap(const Args& args, physics::PhysicsSettings& physics) {
+// --residual-cap, --no-balance, --no-target-velocity.
+void applyControlOptions(const Args& args, physics::PhysicsSettings& physics) {
+  if (args.has("--no-balance")) {
+    physics.stanceHipPelvisWeight = 0.0;
+    physics.swingThighWorldWeight = 0.0;
+    physics.footPlacementPosition = physics.footPlacementVelocity = 0.0;
+  }
+  if (args.has("--no-target-velocity")) physics.targetVelocity = false;
   if (!args.get("--residual-cap")) return;
   args.number("--residual-cap", physics.rootMaxForceBodyWeights);
   physics.rootMaxTorqueBodyWeights = physics.rootMaxForceBodyWeights;
@@ -89,7 +100,7 @@ static int runPhysics(int argc, char** argv) {
   physics::PhysicsRunSettings settings;
   args.number("--seconds", settings.seconds);
   if (args.has("--no-residual")) settings.physics.residualRoot = false;
-  applyResidualCap(args, settings.physics);
+  applyControlOptions(args, settings.physics);
   args.number("--gain-scale", settings.physics.gainScale);
   args.integer("--solver-iterations", settings.physics.solverIterations);
   BvhReadOptions readOptions;
@@ -190,7 +201,7 @@ int runEvaluatePhysics(int argc, char** argv) {
   if (!args.error.empty()) return usageError(args.error);
   physics::PhysicsRunSettings settings;
   args.number("--seconds", settings.seconds);
-  applyResidualCap(args, settings.physics);
+  applyControlOptions(args, settings.physics);
   int limitArg = 0;
   args.integer("--limit", limitArg);
   const auto limit = static_cast<std::size_t>(limitArg);
@@ -255,6 +266,8 @@ int runEvaluatePhysics(int argc, char** argv) {
   std::ostringstream md;
   md << "Written by `eemc evaluate-physics --seconds " << settings.seconds;
   if (args.get("--residual-cap")) md << " --residual-cap " << *args.get("--residual-cap");
+  if (args.has("--no-balance")) md << " --no-balance";
+  if (args.has("--no-target-velocity")) md << " --no-target-velocity";
   md << "` over " << walks.size()
      << " neutral walks (`*_walk_normal_*.bvh`), reference-tracking policy, residual root support on";
   if (args.get("--residual-cap")) md << ", capped at " << *args.get("--residual-cap") << " body weights";
@@ -290,6 +303,13 @@ int runEvaluatePhysics(int argc, char** argv) {
                 "\nEmotions whose mean simulated distance fell below the unedited simulation's: **%d of 6**. Body mass %.1f kg (weight %.0f N).\n",
                 emotionsCloser, weight / 9.81, weight);
   md << buf;
+  {
+    double force = 0;
+    int runs = 0;
+    for (const Row& r : rows) { force += r.force; runs += r.runs; }
+    std::snprintf(buf, sizeof buf, "Residual force over all %d runs: mean %.3f body weights.\n", runs, force / std::max(1, runs) / weight);
+    md << buf;
+  }
   int falls = 0;
   for (const Row& r : rows) falls += r.falls;
   if (falls == 0) md << "No run fell.\n";

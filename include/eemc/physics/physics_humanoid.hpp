@@ -93,7 +93,7 @@ struct PhysicsSettings {
   // force = M (w^2 (p* - p) + 2 z w (v* - v)), torque = M L^2 (wa^2 log(q* q^-1) + 2 za wa (w* - w)),
   // both evaluated at the end of the substep.
   bool residualRoot = true;
-  double rootLinearOmega = 10.0, rootLinearZeta = 1.0;    // rad/s
+  double rootLinearOmega = 4.0, rootLinearZeta = 1.0;     // rad/s
   double rootAngularOmega = 12.0, rootAngularZeta = 1.0;  // rad/s
   double rootMaxForceBodyWeights = 2.0;   // force limit, in body weights (M g)
   double rootMaxTorqueBodyWeights = 2.0;  // torque limit, in M g L
@@ -108,6 +108,21 @@ struct PhysicsSettings {
   // (p_joint - contact) x G (the Jacobian transpose). The residual root servo makes up the rest.
   bool legSupport = true;
   double legSupportOmega = 10.0, legSupportZeta = 1.0;  // rad/s
+  // The joint servos track the target's velocity too (the change from the previous control step's
+  // target), not only its pose: a servo aiming at a pose with zero velocity lags a moving target.
+  bool targetVelocity = true;
+  // Balance feedback on the hips (after SIMBICON): a stance hip (its foot planted by the target and on
+  // the ground) servos the pelvis toward the target's world orientation against the thigh, with this
+  // weight in [0, 1] (0: the hip's own target) ...
+  double stanceHipPelvisWeight = 1.0;
+  // ... with its gains and torque limit multiplied by this (it carries the trunk, not only its limb) ...
+  double stanceHipGainScale = 3.0;
+  // ... a swing thigh keeps the target's world orientation with this weight in [0, 1] (0: it follows
+  // the pelvis's tilt) ...
+  double swingThighWorldWeight = 1.0;
+  // ... and is turned (at most 0.6 rad) to step toward c_d (d - d*) + c_v (v - v*): d the pelvis's
+  // horizontal offset from the stance ankle, v its velocity, starred the target's. rad/m, rad/(m/s).
+  double footPlacementPosition = 0.3, footPlacementVelocity = 0.1;
 };
 
 // Per-link geometry and servo parameters (computed once by create()).
@@ -219,6 +234,13 @@ class PhysicsHumanoid {
         !(settings.legSupportOmega >= 0 && std::isfinite(settings.legSupportOmega)) || !(settings.legSupportZeta >= 0 && std::isfinite(settings.legSupportZeta)))
       return makeError(ErrorCode::kInvalidArgument, "physics: settings out of range (controlHz > 0, substeps >= 1, friction >= 0, gainScale > 0, "
                                                     "rootFollowsFeetRate, legSupportOmega and legSupportZeta finite and >= 0)");
+    if (!(settings.stanceHipPelvisWeight >= 0 && settings.stanceHipPelvisWeight <= 1) || !(settings.swingThighWorldWeight >= 0 && settings.swingThighWorldWeight <= 1))
+      return makeError(ErrorCode::kInvalidArgument, "physics: stanceHipPelvisWeight and swingThighWorldWeight must be in [0, 1]");
+    if (!(settings.stanceHipGainScale > 0 && std::isfinite(settings.stanceHipGainScale)))
+      return makeError(ErrorCode::kInvalidArgument, "physics: stanceHipGainScale must be finite and > 0");
+    if (!(settings.footPlacementPosition >= 0 && std::isfinite(settings.footPlacementPosition)) ||
+        !(settings.footPlacementVelocity >= 0 && std::isfinite(settings.footPlacementVelocity)))
+      return makeError(ErrorCode::kInvalidArgument, "physics: footPlacementPosition and footPlacementVelocity must be finite and >= 0");
     for (std::size_t f = 0; f < reference.size(); ++f)
       if (auto st = validatePose(skeleton, reference[f].translations, reference[f].rotations); !st)
         return makeError(ErrorCode::kInvalidArgument, "physics: reference frame " + std::to_string(f) + ": " + st.error().message);
@@ -377,13 +399,20 @@ class PhysicsHumanoid {
 
   // Sets the PD targets (and the residual root target) for the next control step.
   void setTargets(const LinkTargets& t) {
+    const double dtc = controlDt();
+    const bool moving = settings_.targetVelocity && havePrevTarget_;
     for (std::size_t l = 1; l < kLinkCount; ++l) {
       StablePdJointMotor* m = motorOfLink_[l];
       if (!m) continue;
-      if (links_[l].kind == JointKind::kSpherical) m->setTarget(t.jointQuat[l]);
-      else m->setTarget(btScalar(t.hingeAngle[l]));
+      if (links_[l].kind == JointKind::kSpherical) {
+        m->setTarget(t.jointQuat[l]);
+        const Vec3 w = moving ? detail::logQuat(glm::conjugate(detail::fromBt(prevTarget_.jointQuat[l])) * detail::fromBt(t.jointQuat[l])) / dtc : Vec3(0.0);
+        m->setTargetVelocity(detail::toBt(w));
+      } else {
+        m->setTarget(btScalar(t.hingeAngle[l]));
+        m->setTargetVelocity(btVector3(btScalar(moving ? (t.hingeAngle[l] - prevTarget_.hingeAngle[l]) / dtc : 0.0), 0, 0));
+      }
     }
-    const double dtc = controlDt();
     if (havePrevTarget_) {
       rootVelTarget_ = (t.rootCom - prevTarget_.rootCom) / dtc;
       rootOmegaTarget_ = detail::logQuat(t.rootBody * glm::conjugate(prevTarget_.rootBody)) / dtc;
@@ -405,7 +434,9 @@ class PhysicsHumanoid {
     followFeet();
     if (rootServo_) rootServo_->setTarget(detail::toBt(rootComTarget_ + feetShift_), detail::toBt(rootVelTarget_), detail::toBt(rootBodyTarget_),
                                           detail::toBt(rootOmegaTarget_));
-    if (settings_.legSupport) applyLegSupport();
+    const FootContacts feet = footContacts();
+    applyBalance(feet);
+    if (settings_.legSupport) applyLegSupport(feet);
     world_->stepSimulation(btScalar(substepDt()), 0, btScalar(substepDt()));
     r.nonFootContact = nonFootGroundContact();
     if (rootServo_) {
@@ -418,6 +449,74 @@ class PhysicsHumanoid {
     }
     return r;
   }
+
+  // The ground contacts of each foot (left, right): how many points touch, and their sum (world).
+  struct FootContacts {
+    std::array<int, 2> points{0, 0};
+    std::array<btVector3, 2> sum{btVector3(0, 0, 0), btVector3(0, 0, 0)};
+  };
+  FootContacts footContacts() const {
+    FootContacts feet;
+    btDispatcher* d = world_->getDispatcher();
+    for (int i = 0; i < d->getNumManifolds(); ++i) {
+      const btPersistentManifold* m = d->getManifoldByIndexInternal(i);
+      const btCollisionObject* other = groundPartner(m);
+      const bool groundFirst = m->getBody0() == ground_.get();
+      for (int side = 0; side < 2; ++side) {
+        if (other != colliders_[kFootLinks[side]]) continue;
+        for (int c = 0; c < m->getNumContacts(); ++c) {
+          const btManifoldPoint& pt = m->getContactPoint(c);
+          if (pt.getDistance() > btScalar(0.005)) continue;
+          feet.sum[side] += groundFirst ? pt.getPositionWorldOnA() : pt.getPositionWorldOnB();
+          ++feet.points[side];
+        }
+      }
+    }
+    return feet;
+  }
+
+  // Balance feedback on the hips' servo targets for the next substep (PhysicsSettings, balance).
+  // A stance hip turns the pelvis, against its planted thigh, toward the target's world orientation; a
+  // swing thigh keeps the target's world orientation rather than the pelvis's tilt, turned to step
+  // where the pelvis's offset from the stance ankle and its velocity, against the target's, say it must.
+  void applyBalance(const FootContacts& feet) {
+    const double hold = settings_.stanceHipPelvisWeight, world = settings_.swingThighWorldWeight;
+    const double cd = settings_.footPlacementPosition, cv = settings_.footPlacementVelocity;
+    if (hold <= 0 && world <= 0 && cd == 0 && cv == 0) return;
+    auto jointFrame = [&](std::size_t l) {
+      return glm::normalize(detail::fromBt(colliders_[l]->getWorldTransform().getRotation()) * glm::conjugate(links_[l].jointToBody));
+    };
+    const Quat pelvisNow = jointFrame(0);
+    const Quat pelvisWant = glm::normalize(rootBodyTarget_ * glm::conjugate(links_[0].jointToBody));
+    std::array<bool, 2> stance{};
+    for (int side = 0; side < 2; ++side) stance[side] = footPlanted_[side] && feet.points[side] > 0;
+    const Vec3 p = detail::fromBt(body_->getBasePos()), v = detail::fromBt(body_->getBaseVel());
+    for (int side = 0; side < 2; ++side) {
+      const std::size_t hip = kLegLinks[side][0];
+      StablePdJointMotor* motor = motorOfLink_[hip];
+      const LinkModel& m = links_[hip];
+      const double k = stance[side] && hold > 0 ? settings_.stanceHipGainScale : 1.0;
+      motor->setGains(btScalar(m.kp * k), btScalar(m.kd * k), btScalar(m.maxTorque * k));
+      const Quat target = prevTarget_.relative[hip];
+      Quat rel = target;  // planted by the target but not down yet: the hip's own target
+      if (stance[side]) {
+        rel = glm::normalize(glm::slerp(target, glm::normalize(glm::conjugate(pelvisWant) * jointFrame(hip)), hold));
+      } else if (!footPlanted_[side]) {
+        Quat thigh = glm::normalize(glm::slerp(pelvisNow * target, pelvisWant * target, world));
+        const int other = 1 - side;
+        if (cd != 0 || cv != 0) {
+          const Vec3 offset = (p - detail::fromBt(pivotOf(kFootLinks[other]))) - (rootComTarget_ + feetShift_ - targetAnkle_[other]);
+          Vec3 e = cd * offset + cv * (v - rootVelTarget_);
+          e.y = 0.0;
+          const double a = glm::length(e);
+          if (a > 1e-9) thigh = glm::normalize(axisAngle(glm::normalize(glm::cross(e, Vec3(0, 1, 0))), std::min(a, kMaxFootPlacementTurn)) * thigh);
+        }
+        rel = glm::normalize(glm::conjugate(pelvisNow) * thigh);
+      }
+      motor->setTarget(detail::toBt(glm::normalize(glm::conjugate(m.jointToBody) * rel * m.jointToBody)));
+    }
+  }
+  static constexpr double kMaxFootPlacementTurn = 0.6;  // rad
 
   // Where the planted feet put the root: the mean horizontal offset of the simulated planted ankles
   // from the target's, low-passed (PhysicsSettings::rootFollowsFeetRate).
@@ -437,7 +536,7 @@ class PhysicsHumanoid {
   }
 
   // Feed-forward joint torques for the next substep (PhysicsSettings::legSupport).
-  void applyLegSupport() {
+  void applyLegSupport(const FootContacts& feet) {
     const btVector3 up(0, btScalar(9.81), 0);
     std::array<btVector3, kLinkCount> pivot, moment;  // moment: mass times COM, summed over the link's subtree
     std::array<btScalar, kLinkCount> mass;
@@ -454,23 +553,13 @@ class PhysicsHumanoid {
     for (std::size_t l = 1; l < kLinkCount; ++l) torque[l] = (moment[l] - pivot[l] * mass[l]).cross(up);
     // A foot touching the ground pushes only where the target plants it: a swing foot that scrapes the
     // floor would otherwise be pressed into it.
-    std::array<btVector3, 2> contact{btVector3(0, 0, 0), btVector3(0, 0, 0)};
+    std::array<btVector3, 2> contact{};
     std::array<int, 2> touching{0, 0};
-    btDispatcher* d = world_->getDispatcher();
-    for (int i = 0; i < d->getNumManifolds(); ++i) {
-      const btPersistentManifold* m = d->getManifoldByIndexInternal(i);
-      const btCollisionObject* other = groundPartner(m);
-      const bool groundFirst = m->getBody0() == ground_.get();
-      for (int side = 0; side < 2; ++side) {
-        if (other != colliders_[kFootLinks[side]] || !footPlanted_[side]) continue;
-        for (int c = 0; c < m->getNumContacts(); ++c) {
-          const btManifoldPoint& pt = m->getContactPoint(c);
-          if (pt.getDistance() > btScalar(0.005)) continue;
-          contact[side] += groundFirst ? pt.getPositionWorldOnA() : pt.getPositionWorldOnB();
-          ++touching[side];
-        }
+    for (int side = 0; side < 2; ++side)
+      if (footPlanted_[side]) {
+        touching[side] = feet.points[side];
+        contact[side] = feet.sum[side];
       }
-    }
     if (touching[0] + touching[1] > 0) {
       const btScalar M = btScalar(totalMass_), w = btScalar(settings_.legSupportOmega), z = btScalar(settings_.legSupportZeta);
       const btVector3 p = body_->getBasePos(), v = body_->getBaseVel();

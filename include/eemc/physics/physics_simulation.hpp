@@ -184,7 +184,7 @@ struct PhysicsRunSettings {
 struct PhysicsStats {
   bool fell = false;
   double fellTime = -1.0;       // s, first time the fall criterion held
-  std::string fellReason;       // "pelvis low" or "non-foot contact"
+  std::string fellReason;       // what the fall test (kFallTrunkTiltDeg) saw first: pelvis low, non-foot contact or trunk tilted
   double trackingErrorDeg = 0;  // mean joint angle error against the (edited) PD target, actuated joints
   double trackingErrorMaxDeg = 0;  // largest per-step mean
   double residualForceMean = 0, residualForceMax = 0;    // N
@@ -200,6 +200,10 @@ struct PhysicsStats {
 template <HumanoidSkeleton S>
 class PhysicsSimulation {
  public:
+  // The fall test: the pelvis below half its standing height, a non-foot link on the ground, or the
+  // trunk (pelvis to neck) turned this far from the target's.
+  static constexpr double kFallTrunkTiltDeg = 45.0;
+
   // `reference`: the motion to track, `frameTime` seconds apart; `skeleton` must outlive the simulation.
   // `policy` defaults to reference tracking.
   static Result<std::unique_ptr<PhysicsSimulation>> create(const S& skeleton, std::vector<Pose> reference, double frameTime,
@@ -330,6 +334,15 @@ class PhysicsSimulation {
     }
     err /= joints;
     errSum_ += err;
+    // A body that goes on walking bent far over has fallen too (the pelvis may stay high).
+    humanoid_->roleFrames(edited_, targetFrames_);
+    const Vec3 trunk = simFrames_.pos[2] - simFrames_.pos[0], wanted = targetFrames_.pos[2] - targetFrames_.pos[0];
+    const double tilt = std::acos(std::clamp(glm::dot(glm::normalize(trunk), glm::normalize(wanted)), -1.0, 1.0));
+    if (!stats_.fell && tilt > degToRad(kFallTrunkTiltDeg)) {
+      stats_.fell = true;
+      stats_.fellTime = t + dtc;
+      stats_.fellReason = "trunk tilted more than 45 deg from the target's";
+    }
     stats_.trackingErrorMaxDeg = std::max(stats_.trackingErrorMaxDeg, err);
     record();
     return {};
@@ -436,7 +449,7 @@ class PhysicsSimulation {
   std::unique_ptr<MotionPolicy<S>> policy_;
   Pose ref_, policyTarget_, edited_, nextTarget_, sim_;
   LinkTargets targets_;
-  RoleFrames simFrames_;
+  RoleFrames simFrames_, targetFrames_;
   bool started_ = false, recording_ = true;
   long steps_ = 0;
   double lastStepForce_ = 0;

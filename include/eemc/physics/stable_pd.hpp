@@ -3,8 +3,10 @@
 // btMultiBody, solved by Bullet's constraint solver together with the contacts.
 //
 // The torque of an implicit PD controller evaluated at the end of the step is
-//     tau = Kp (q* - q_n - dt qdot_{n+1}) - Kd qdot_{n+1} = D (v_t - qdot_{n+1}),
-//     D = Kp dt + Kd,  v_t = Kp (q* - q_n) / D.
+//     tau = Kp (q* - q_n - dt qdot_{n+1}) + Kd (qdot* - qdot_{n+1}) = D (v_t - qdot_{n+1}),
+//     D = Kp dt + Kd,  v_t = (Kp (q* - q_n) + Kd qdot*) / D.
+// qdot* is the target's own velocity: without it a servo lags a moving target by Kd/Kp times its speed
+// (0.1 s with the original's gains: 40 degrees of a knee that straightens at 7 rad/s before heel strike).
 // That is a soft velocity constraint toward v_t whose impulse lambda = tau dt obeys
 // qdot_{n+1} = v_t - cfm lambda with cfm = 1 / (D dt). Bullet's sequential-impulse solver converges
 // to exactly this when a row carries rhs = (v_t - qdot_free) / (A + cfm), m_cfm = cfm / (A + cfm) and
@@ -67,6 +69,9 @@ class StablePdJointMotor : public btMultiBodyConstraint {
   // Spherical: the joint quaternion target (Bullet's joint-space convention). Revolute: angle in radians.
   void setTarget(const btQuaternion& q) { targetQuat_ = q; }
   void setTarget(btScalar angle) { targetAngle_ = angle; }
+  // The target's velocity: spherical, the angular velocity in the child frame (the dof axes); revolute,
+  // rad/s in x. Zero by default.
+  void setTargetVelocity(const btVector3& v) { targetVel_ = v; }
   btScalar kp() const { return kp_; }
   btScalar kd() const { return kd_; }
   btScalar maxTorque() const { return maxTorque_; }
@@ -110,7 +115,7 @@ class StablePdJointMotor : public btMultiBodyConstraint {
       btMultiBodySolverConstraint& row = newRow(rows, data);
       const btScalar relVel = fillMultiBodyConstraint(row, data, jacobianA(r), nullptr, zero, zero, zero, zero, 0, info,
                                                       -maxImpulse, maxImpulse, false, 1, false, 0, 0, 1);
-      setSoftRow(row, relVel, kp_ * err[r] / D, cfm, -maxImpulse, maxImpulse, r);
+      setSoftRow(row, relVel, (kp_ * err[r] + kd_ * targetVel_[r]) / D, cfm, -maxImpulse, maxImpulse, r);
     }
     if (!spherical_ && hasLimits_) {
       // A hard unilateral row only while the hinge is within 2 degrees of a limit.
@@ -150,6 +155,7 @@ class StablePdJointMotor : public btMultiBodyConstraint {
   btScalar kp_ = 0, kd_ = 0, maxTorque_ = 0, lo_ = 0, hi_ = 0;
   btQuaternion targetQuat_ = btQuaternion::getIdentity();
   btScalar targetAngle_ = 0;
+  btVector3 targetVel_{0, 0, 0};
 };
 
 // StablePdRootServo: the residual root support, an implicit PD on the floating base (the pelvis)
