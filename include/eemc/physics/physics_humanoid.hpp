@@ -1,20 +1,22 @@
 #pragma once
-// PhysicsHumanoid: a Bullet (btMultiBody, Featherstone) humanoid built from any role-mapped skeleton
-// (docs/physics.md; docs/method.md, Physics). Fifteen links, one per role: the pelvis is the floating base; chest,
-// neck, hips, ankles and shoulders are spherical joints, knees and elbows hinges with limits,
-// wrists fixed (as in the original DeepMimic humanoid, which has no wrist gains). Capsules per bone,
-// a box per foot, a ground plane with friction 0.9. Every actuated joint is driven by an implicit
-// (stable) PD servo (stable_pd.hpp) with the original's gains and torque limits scaled to the
-// character. Feed-forward torques carry the limbs against gravity and put the body's weight through
-// the planted legs; balance is helped by a residual PD force and torque on the pelvis (reported),
-// whose horizontal target follows the planted feet rather than the reference path.
+// PhysicsHumanoid: a Bullet (btMultiBody, Featherstone) humanoid built from any role-mapped rig
+// (docs/physics.md; docs/method.md, Physics). Fifteen links, one per role: the pelvis is the floating
+// base; chest, neck, hips, ankles and shoulders are spherical joints, knees and elbows hinges with
+// limits, wrists fixed (as in the original DeepMimic humanoid, which has no wrist gains). Capsules per
+// bone, a box per foot, a ground plane with friction 0.9. Every actuated joint is driven by an implicit
+// (stable) PD servo (stable_pd.hpp) toward the target's pose and velocity, with the original's gains and
+// torque limits scaled to the character. Balance feedback retargets the hips (a stance hip holds the
+// pelvis, a swing thigh places the foot); feed-forward torques carry the limbs against gravity and put
+// the body's weight through the planted legs; a light residual PD force and torque on the pelvis
+// (reported, capped by a setting) helps, its horizontal target following the planted feet.
 //
 // Geometry comes from the skeleton and a reference motion: link frames are the role joints' frames
 // with the rest pose's turn taken out (so a rig's bind frames change nothing, and joint angles count
-// from the rest pose: knees and elbows straight), bone vectors and pivots are averaged over the reference poses (joints between two roles, such as
-// a spine or a clavicle, are folded into the parent link), the hinge axis of a knee or elbow is the
-// principal axis of its rotations in the reference, and each foot's sole is fitted to the frame in
-// which that ankle is lowest. Everything runs in EEMC's canonical frame (Y up, metres).
+// from the rest pose: knees and elbows straight), bone vectors and pivots are averaged over the
+// reference poses (joints between two roles, such as a spine or a clavicle, are folded into the parent
+// link), the hinge axis of a knee or elbow is the principal axis of its rotations in the reference,
+// and each foot's sole is fitted to the frame in which that ankle is lowest. Everything runs in EEMC's
+// canonical frame (Y up, metres).
 #include <algorithm>
 #include <array>
 #include <cmath>
