@@ -319,10 +319,13 @@ class PhysicsHumanoid {
   void simulatedFrames(RoleFrames& fr) const {
     for (std::size_t l = 0; l < kLinkCount; ++l) {
       const btTransform& tr = colliders_[l]->getWorldTransform();
-      const Quat body = detail::fromBt(tr.getRotation());
-      fr.rot[l] = glm::normalize(body * glm::conjugate(links_[l].jointToBody));
-      fr.pos[l] = detail::fromBt(tr.getOrigin()) - body * links_[l].comInBody;
+      fr.rot[l] = simulatedLinkFrame(l);
+      fr.pos[l] = detail::fromBt(tr.getOrigin()) - detail::fromBt(tr.getRotation()) * links_[l].comInBody;
     }
+  }
+  // The simulated world rotation of link l's frame (the role joint's, rest turn taken out).
+  Quat simulatedLinkFrame(std::size_t l) const {
+    return glm::normalize(detail::fromBt(colliders_[l]->getWorldTransform().getRotation()) * glm::conjugate(links_[l].jointToBody));
   }
 
   // Writes a skeleton pose with the given role-joint frames: role joints get the rotations of
@@ -485,10 +488,7 @@ class PhysicsHumanoid {
     const double hold = settings_.stanceHipPelvisWeight, world = settings_.swingThighWorldWeight;
     const double cd = settings_.footPlacementPosition, cv = settings_.footPlacementVelocity;
     if (hold <= 0 && world <= 0 && cd == 0 && cv == 0) return;
-    auto jointFrame = [&](std::size_t l) {
-      return glm::normalize(detail::fromBt(colliders_[l]->getWorldTransform().getRotation()) * glm::conjugate(links_[l].jointToBody));
-    };
-    const Quat pelvisNow = jointFrame(0);
+    const Quat pelvisNow = simulatedLinkFrame(0);
     const Quat pelvisWant = glm::normalize(rootBodyTarget_ * glm::conjugate(links_[0].jointToBody));
     std::array<bool, 2> stance{};
     for (int side = 0; side < 2; ++side) stance[side] = footPlanted_[side] && feet.points[side] > 0;
@@ -502,7 +502,7 @@ class PhysicsHumanoid {
       const Quat target = prevTarget_.relative[hip];
       Quat rel = target;  // planted by the target but not down yet: the hip's own target
       if (stance[side]) {
-        rel = glm::normalize(glm::slerp(target, glm::normalize(glm::conjugate(pelvisWant) * jointFrame(hip)), hold));
+        rel = glm::normalize(glm::slerp(target, glm::normalize(glm::conjugate(pelvisWant) * simulatedLinkFrame(hip)), hold));
       } else if (!footPlanted_[side]) {
         Quat thigh = glm::normalize(glm::slerp(pelvisNow * target, pelvisWant * target, world));
         const int other = 1 - side;
@@ -683,10 +683,12 @@ class PhysicsHumanoid {
                                                           ") does not descend from the " + std::string(roleName(links_[links_[l].parent].role)) + " joint");
     }
 
+    PerRole<Vec3> rest{};  // role positions of the rest pose, for the body scale below
     {
       const Pose rp = restPose(rig());
       forwardKinematics(rig(), rp, worldPos_, worldRot_);
       for (std::size_t l = 0; l < kLinkCount; ++l) restTurn_[l] = glm::conjugate(worldRot_[links_[l].joint]);
+      canonicalRolePositions(rig(), worldPos_, rest);
     }
 
     // Reference statistics in link frames.
@@ -704,12 +706,6 @@ class PhysicsHumanoid {
     for (std::size_t l = 1; l < kLinkCount; ++l)
       links_[l].pivotInParentJoint = meanInFrame(links_[l].parent, [&](std::size_t f) { return fr[f].pos[l]; });
 
-    PerRole<Vec3> rest{};
-    {
-      const Pose rp = restPose(rig());
-      forwardKinematics(rig(), rp, worldPos_, worldRot_);
-      canonicalRolePositions(rig(), worldPos_, rest);
-    }
     L_ = bodyScaleFromRest(rest);
     if (!(L_ > 0.05 && L_ < 10.0)) return makeError(ErrorCode::kValidationError, "physics: implausible body scale L = " + std::to_string(L_) + " m");
     const double s = L_ / kReferenceBodyScale;

@@ -335,7 +335,6 @@ class PhysicsSimulation {
     err /= joints;
     errSum_ += err;
     // A body that goes on walking bent far over has fallen too (the pelvis may stay high).
-    humanoid_->roleFrames(edited_, targetFrames_);
     const Vec3 trunk = simFrames_.pos[2] - simFrames_.pos[0], wanted = targetFrames_.pos[2] - targetFrames_.pos[0];
     const double tilt = std::acos(std::clamp(glm::dot(glm::normalize(trunk), glm::normalize(wanted)), -1.0, 1.0));
     if (!stats_.fell && tilt > degToRad(kFallTrunkTiltDeg)) {
@@ -414,7 +413,8 @@ class PhysicsSimulation {
     PolicyContext<S> pc{*humanoid_, t, reference_.phase(t), ref_};
     if (auto st = policy_->act(pc, policyTarget_); !st) return st;
     if (auto st = controller_->update(policyTarget_, humanoid_->controlDt(), edited_); !st) return st;
-    humanoid_->targetsFromPose(edited_, targets_);
+    humanoid_->roleFrames(edited_, targetFrames_);  // kept for the fall test after the substeps
+    humanoid_->targetsFromFrames(targetFrames_, targets_);
     return {};
   }
 
