@@ -303,15 +303,15 @@ int runEvaluatePhysics(int argc, char** argv) {
                 "\nEmotions whose mean simulated distance fell below the unedited simulation's: **%d of 6**. Body mass %.1f kg (weight %.0f N).\n",
                 emotionsCloser, weight / 9.81, weight);
   md << buf;
-  {
-    double force = 0;
-    int runs = 0;
-    for (const Row& r : rows) { force += r.force; runs += r.runs; }
-    std::snprintf(buf, sizeof buf, "Residual force over all %d runs: mean %.3f body weights.\n", runs, force / std::max(1, runs) / weight);
-    md << buf;
+  int falls = 0, runs = 0;
+  double force = 0;
+  for (const Row& r : rows) {
+    falls += r.falls;
+    runs += r.runs;
+    force += r.force;
   }
-  int falls = 0;
-  for (const Row& r : rows) falls += r.falls;
+  std::snprintf(buf, sizeof buf, "Residual force over all %d runs: mean %.3f body weights.\n", runs, force / std::max(1, runs) / weight);
+  md << buf;
   if (falls == 0) md << "No run fell.\n";
   else if (falls > 10) md << falls << " runs fell; their feet are measured up to the fall.\n";
   else {
