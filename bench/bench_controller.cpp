@@ -32,13 +32,9 @@ const eemc::BvhClip& clip() {
   return c;
 }
 
-// Every frame of a clip as a pose, decoded before timing: the timed loops then only index (pausing the
-// timer per iteration would add about a microsecond of Google Benchmark's own bookkeeping).
-std::vector<eemc::Pose> posesOf(const eemc::BvhClip& c) {
-  std::vector<eemc::Pose> poses;
-  for (int f = 0; f < c.frameCount; ++f) poses.push_back(c.pose(f));
-  return poses;
-}
+// The benchmarks decode every frame of a clip before timing (BvhClip::poses()): the timed loops then
+// only index (pausing the timer per iteration would add about a microsecond of Google Benchmark's own
+// bookkeeping).
 
 // A controller that has seen `warmup` frames and shows a fully blended Sad edit; a sibling of
 // `prototype` when given (sharing its IK tables, as a crowd of one rig should).
@@ -105,7 +101,7 @@ BENCHMARK(BM_IkSolve)->Unit(benchmark::kMicrosecond);
 void BM_ControllerFrame(benchmark::State& state) {
   if (!models()) { state.SkipWithError("models/eemc-models.json not loadable"); return; }
   auto ctl = editedController();
-  const std::vector<eemc::Pose> poses = posesOf(clip());
+  const std::vector<eemc::Pose> poses = clip().poses();
   eemc::Pose out(clip().skeleton.jointCount());
   std::size_t f = 90;
   for (auto _ : state) {
@@ -139,7 +135,7 @@ void runCrowd(benchmark::State& state, bool siblings) {
   std::vector<eemc::EmotionController<eemc::Skeleton>> crowd;
   crowd.reserve(n);
   for (int i = 0; i < n; ++i) crowd.push_back(editedController(60 + i % 30, prototype ? &*prototype : nullptr));
-  const std::vector<eemc::Pose> poses = posesOf(clip());
+  const std::vector<eemc::Pose> poses = clip().poses();
   eemc::Pose out(clip().skeleton.jointCount());
   std::size_t f = 100;
   double iterations = 0.0;
@@ -178,7 +174,7 @@ void BM_CrowdSwitch(benchmark::State& state) {
     (void)crowd.back().finishSynthesis();  // the warm-up's own request, whatever the budget left of it
     crowd.back().completeTransition();
   }
-  const std::vector<eemc::Pose> poses = posesOf(clip());
+  const std::vector<eemc::Pose> poses = clip().poses();
   eemc::Pose out(clip().skeleton.jointCount());
   std::size_t f = 100;
   auto frame = [&] {
@@ -242,7 +238,7 @@ void BM_ControllerFrameCaptured(benchmark::State& state) {
   const eemc::BvhClip& walk = *capturedWalk();
   const int emotion = static_cast<int>(state.range(0));
   auto ctl = capturedController(emotion);
-  const std::vector<eemc::Pose> poses = posesOf(walk);
+  const std::vector<eemc::Pose> poses = walk.poses();
   eemc::Pose out(walk.skeleton.jointCount());
   std::size_t f = 0;
   double iterations = 0.0;
@@ -272,7 +268,7 @@ void BM_CrowdCaptured(benchmark::State& state) {
       (void)crowd.back().update(in, walk.frameTime, out);
     }
   }
-  const std::vector<eemc::Pose> poses = posesOf(walk);
+  const std::vector<eemc::Pose> poses = walk.poses();
   std::size_t f = 30;
   for (auto _ : state) {
     const eemc::Pose& at = poses[f++ % poses.size()];

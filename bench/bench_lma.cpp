@@ -59,8 +59,7 @@ void BM_LmaClipFromPoses(benchmark::State& state) {
   std::string label;
   const eemc::BvhClip clip = lmaBenchClip(label);
   const eemc::Skeleton& s = clip.skeleton;
-  std::vector<eemc::Pose> poses;
-  for (int f = 0; f < clip.frameCount; ++f) poses.push_back(clip.pose(f));
+  const std::vector<eemc::Pose> poses = clip.poses();
   std::vector<eemc::Vec3> wp(s.jointCount());
   std::vector<eemc::Quat> wr(s.jointCount());
   auto ex = eemc::lmaFeatureExtractorFor(s);

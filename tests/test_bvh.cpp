@@ -95,6 +95,13 @@ TEST_CASE("BVH: position channels of a non-root joint replace its offset", "[bvh
   const Pose p = clip->pose(1);
   CHECK(p.translations[1].y == Approx(-0.30));
   CHECK(p.translations[1].x == Approx(0.0));  // X keeps the offset's value
+  // poses(): every frame, in order, as pose(f) gives it.
+  const std::vector<Pose> all = clip->poses();
+  REQUIRE(all.size() == static_cast<std::size_t>(clip->frameCount));
+  for (int f = 0; f < clip->frameCount; ++f) {
+    CHECK(all[f].translations == clip->pose(f).translations);
+    CHECK(all[f].rotations == clip->pose(f).rotations);
+  }
 }
 
 TEST_CASE("BVH: every rotation order round-trips through pose and back", "[bvh]") {

@@ -335,8 +335,7 @@ TEST_CASE("LMA clips: streaming poses through pushPose equals the batch helper a
   const Skeleton& s = clip.skeleton;
   auto ex = eemc::lmaFeatureExtractorFor(s);  // the rig's body scale and rest spine, as extractClipFeatures reads it
   REQUIRE(ex.ok());
-  std::vector<Pose> poses;
-  for (int f = 0; f < clip.frameCount; ++f) poses.push_back(clip.pose(f));
+  const std::vector<Pose> poses = clip.poses();
   std::vector<Vec3> wp(s.jointCount());
   std::vector<Quat> wr(s.jointCount());
   std::vector<LmaKeyframe> streamed;

@@ -20,12 +20,6 @@ using eemc::test::readSharedClip;
 
 namespace {
 
-std::vector<Pose> posesOf(const BvhClip& clip) {
-  std::vector<Pose> poses;
-  for (int f = 0; f < clip.frameCount; ++f) poses.push_back(clip.pose(f));
-  return poses;
-}
-
 std::vector<Pose> onRig(const test::RigConversion& c, const std::vector<Pose>& poses) {
   std::vector<Pose> out;
   for (const Pose& p : poses) out.push_back(test::toRig(c, p));
@@ -46,7 +40,7 @@ const std::tuple<Axis, double, Handedness> kRigs[] = {{Axis::kZ, 0.0254, Handedn
 
 TEST_CASE("Physics on an engine rig: the same body as on the BVH skeleton, poses in the rig's own terms", "[physics][shared-data]") {
   const BvhClip clip = readSharedClip();
-  const std::vector<Pose> poses = posesOf(clip);
+  const std::vector<Pose> poses = clip.poses();
   auto original = PhysicsHumanoid<Skeleton>::create(clip.skeleton, poses);
   REQUIRE(original.ok());
   const PhysicsHumanoid<Skeleton>& A = **original;
@@ -92,7 +86,7 @@ TEST_CASE("Physics on an engine rig: the same body as on the BVH skeleton, poses
 
 TEST_CASE("Physics on an engine rig: the simulated walk and its edit match the BVH skeleton's", "[physics][shared-data]") {
   const BvhClip clip = readSharedClip();
-  const std::vector<Pose> poses = posesOf(clip);
+  const std::vector<Pose> poses = clip.poses();
   const auto models = test::shippedModels();
   PhysicsRunSettings rs;
   rs.seconds = 3.0;
@@ -136,7 +130,7 @@ TEST_CASE("Physics on an engine rig: a rig with a role left unmapped is refused,
   const BvhClip clip = readSharedClip();
   test::RigConversion c = test::convertRig(clip.skeleton, Axis::kZ, 0.01, 3);
   c.rig.roles[index(Role::kLeftKnee)] = -1;
-  const std::vector<Pose> native = onRig(c, posesOf(clip));
+  const std::vector<Pose> native = onRig(c, clip.poses());
   auto h = PhysicsHumanoid<test::TestRig>::create(c.rig, native);
   REQUIRE_FALSE(h.ok());
   CHECK_THAT(h.error().message, Catch::Contains("physics") && Catch::Contains(std::string(roleName(Role::kLeftKnee))));

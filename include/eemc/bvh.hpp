@@ -47,6 +47,13 @@ class BvhClip {
     poseInto(f, p);
     return p;
   }
+  // Every frame's local pose, in order (one allocation per frame).
+  std::vector<Pose> poses() const {
+    std::vector<Pose> out;
+    out.reserve(static_cast<std::size_t>(frameCount > 0 ? frameCount : 0));
+    for (int f = 0; f < frameCount; ++f) out.push_back(pose(f));
+    return out;
+  }
   // Writes a pose back into the channels of frame f. Joints without position channels keep their
   // offsets; rotations are decomposed in each joint's channel order (exact for three rotation channels).
   void setFrameFromPose(int f, const Pose& pose);

@@ -50,10 +50,7 @@ class LoopedReference {
   // A BVH clip's frames on its skeleton (which must outlive the reference).
   static Result<LoopedReference> create(const BvhClip& clip) requires std::same_as<S, Skeleton> {
     if (clip.frameCount < 2) return makeError(ErrorCode::kInvalidArgument, "physics: the reference clip needs at least 2 frames");
-    std::vector<Pose> poses;
-    poses.reserve(static_cast<std::size_t>(clip.frameCount));
-    for (int f = 0; f < clip.frameCount; ++f) poses.push_back(clip.pose(f));
-    return create(clip.skeleton, std::move(poses), clip.frameTime);
+    return create(clip.skeleton, clip.poses(), clip.frameTime);
   }
 
   int loopStartFrame() const { return a_; }
@@ -221,11 +218,8 @@ class PhysicsSimulation {
   {
     if (clip.frameCount < 2) return makeError(ErrorCode::kInvalidArgument, "physics: the reference clip needs at least 2 frames");
     auto owned = std::make_unique<const BvhClip>(clip);
-    std::vector<Pose> poses;
-    poses.reserve(static_cast<std::size_t>(clip.frameCount));
-    for (int f = 0; f < clip.frameCount; ++f) poses.push_back(clip.pose(f));
     const Skeleton& skeleton = owned->skeleton;
-    return createOn(skeleton, std::move(owned), std::move(poses), clip.frameTime, std::move(models), settings, std::move(policy));
+    return createOn(skeleton, std::move(owned), clip.poses(), clip.frameTime, std::move(models), settings, std::move(policy));
   }
 
  private:
