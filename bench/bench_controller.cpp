@@ -8,11 +8,11 @@
 #include <string>
 #include <vector>
 
-#include <eemc/bvh.hpp>
+#include <eemc/bvh/bvh.hpp>
 #include <eemc/emotion_controller.hpp>
-#include <eemc/emotion_labels.hpp>
-#include <eemc/sample_motion.hpp>
-#include <eemc/synthesis_budget.hpp>
+#include <eemc/models/emotion_labels.hpp>
+#include <eemc/offline/sample_motion.hpp>
+#include <eemc/synthesis/synthesis_budget.hpp>
 #include <eemc/io/model_bundle_json.hpp>
 
 #include "bench_data.hpp"

@@ -5,8 +5,8 @@
 #include <sstream>
 #include <string>
 
-#include <eemc/bvh.hpp>
-#include <eemc/sample_motion.hpp>
+#include <eemc/bvh/bvh.hpp>
+#include <eemc/offline/sample_motion.hpp>
 
 #include "bench_data.hpp"
 

@@ -4,10 +4,10 @@
 #include <string>
 #include <vector>
 
-#include <eemc/bvh.hpp>
-#include <eemc/lma_clip_features.hpp>
-#include <eemc/role_track.hpp>
-#include <eemc/sample_motion.hpp>
+#include <eemc/bvh/bvh.hpp>
+#include <eemc/offline/lma_clip_features.hpp>
+#include <eemc/offline/role_track.hpp>
+#include <eemc/offline/sample_motion.hpp>
 
 #include "bench_data.hpp"
 

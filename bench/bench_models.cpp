@@ -8,11 +8,11 @@
 #include <string>
 #include <vector>
 
-#include <eemc/feature_context.hpp>
-#include <eemc/gradient_boosted_forest.hpp>
-#include <eemc/lma_clip_features.hpp>
-#include <eemc/sample_motion.hpp>
-#include <eemc/mlp.hpp>
+#include <eemc/analysis/feature_context.hpp>
+#include <eemc/models/gradient_boosted_forest.hpp>
+#include <eemc/offline/lma_clip_features.hpp>
+#include <eemc/offline/sample_motion.hpp>
+#include <eemc/models/mlp.hpp>
 #include <eemc/io/gradient_boosted_forest_json.hpp>
 #include <eemc/io/mlp_json.hpp>
 #include <eemc/io/model_bundle_json.hpp>

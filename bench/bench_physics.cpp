@@ -6,7 +6,7 @@
 #include <memory>
 
 #include <eemc/physics/physics_simulation.hpp>
-#include <eemc/sample_motion.hpp>
+#include <eemc/offline/sample_motion.hpp>
 #include <eemc/io/model_bundle_json.hpp>
 
 namespace {

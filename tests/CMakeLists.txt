@@ -1,7 +1,9 @@
 find_package(Catch2 2 REQUIRED)
 
-# Every tests/test_*.cpp joins one executable, so modules can add tests without touching this file.
-file(GLOB EEMC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+# Every tests/**/test_*.cpp joins one executable, so modules can add tests without touching this file.
+# The folders mirror include/eemc/ (tests/core/ for include/eemc/core/, ...); tools/ holds the CLI's.
+file(GLOB_RECURSE EEMC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+list(FILTER EEMC_TEST_SOURCES EXCLUDE REGEX "/(consumer|fuzz|portability|strict_warnings|data)/")
 # The physics tests need Bullet (eemc::physics); without it they are left out.
 if(NOT TARGET eemc_physics)
   list(FILTER EEMC_TEST_SOURCES EXCLUDE REGEX "/test_physics[^/]*\\.cpp$")
@@ -37,8 +39,8 @@ file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 
 # The ThreadSanitizer pass needs only the [threads] tests: a small binary of the files that hold
 # them builds in a fraction of the time of eemc-tests (not built by default).
-add_executable(eemc-tests-threads EXCLUDE_FROM_ALL main.cpp test_model_threads.cpp test_emotion_controller.cpp test_alloc_counter.cpp
-               test_synthesis_budget.cpp)
+add_executable(eemc-tests-threads EXCLUDE_FROM_ALL main.cpp models/test_model_threads.cpp test_emotion_controller.cpp
+               support/test_alloc_counter.cpp synthesis/test_synthesis_budget.cpp)
 target_link_libraries(eemc-tests-threads PRIVATE eemc::eemc Catch2::Catch2 eemc_dev_flags eemc_data_dir)
 target_include_directories(eemc-tests-threads PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(eemc-tests-threads PRIVATE -UNDEBUG "SHELL:-include ${CMAKE_CURRENT_SOURCE_DIR}/support/eigen_test_config.hpp")
@@ -58,14 +60,19 @@ endforeach()
 # Tests mirror headers: each public header has a test file of its name that includes it.
 add_test(NAME every_header_has_a_test COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_header_tests.cmake)
 
+# The module folders keep their layering (docs/architecture.md, "Module folders").
+add_test(NAME module_layers COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_module_layers.cmake)
+
 # What a game's per-frame code includes compiles no JSON parser and no Eigen (docs/engine-integration.md).
 add_test(NAME controller_headers_are_light
   COMMAND ${CMAKE_COMMAND} -DCOMPILER=${CMAKE_CXX_COMPILER} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
           -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/light_headers -P ${CMAKE_CURRENT_SOURCE_DIR}/check_light_headers.cmake)
 
 # Each public header must compile on its own: one generated translation unit per header.
-file(GLOB EEMC_PUBLIC_HEADERS CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR}/include
-     ${PROJECT_SOURCE_DIR}/include/eemc/*.hpp ${PROJECT_SOURCE_DIR}/include/eemc/io/*.hpp)
+# (physics/ needs Bullet: checked below; impl/ folders are bodies, included by their headers.)
+file(GLOB_RECURSE EEMC_PUBLIC_HEADERS CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR}/include
+     ${PROJECT_SOURCE_DIR}/include/eemc/*.hpp)
+list(FILTER EEMC_PUBLIC_HEADERS EXCLUDE REGEX "(^eemc/physics/|/impl/)")
 set(EEMC_HEADER_TUS "")
 foreach(header ${EEMC_PUBLIC_HEADERS})
   string(REGEX REPLACE "^eemc/(.*)\\.hpp$" "\\1" name ${header})

@@ -1,18 +1,18 @@
-# Every public header has a test named after it: include/eemc/X.hpp -> tests/test_X.cpp,
-# include/eemc/physics/X.hpp -> tests/test_physics_X.cpp (or test_X.cpp), include/eemc/io/X.hpp ->
-# tests/test_io_X.cpp, and that test includes it.
+# Every public header has a test named after it, in the folder that mirrors its own:
+# include/eemc/DIR/X.hpp -> tests/DIR/test_X.cpp (or tests/DIR/test_DIR_X.cpp, as io/ and physics/ name
+# theirs), include/eemc/X.hpp -> tests/test_X.cpp, and that test includes it.
 # Run as: cmake -DSOURCE_DIR=<repo> -P check_header_tests.cmake
-file(GLOB headers RELATIVE ${SOURCE_DIR}/include ${SOURCE_DIR}/include/eemc/*.hpp ${SOURCE_DIR}/include/eemc/physics/*.hpp
-     ${SOURCE_DIR}/include/eemc/io/*.hpp)
+file(GLOB_RECURSE headers RELATIVE ${SOURCE_DIR}/include ${SOURCE_DIR}/include/eemc/*.hpp)
+list(FILTER headers EXCLUDE REGEX "/impl/")
 set(missing "")
 foreach(header ${headers})
   get_filename_component(name ${header} NAME_WE)
   get_filename_component(dir ${header} DIRECTORY)
-  set(candidates ${SOURCE_DIR}/tests/test_${name}.cpp)
-  if(dir STREQUAL "eemc/physics")
-    list(PREPEND candidates ${SOURCE_DIR}/tests/test_physics_${name}.cpp)
-  elseif(dir STREQUAL "eemc/io")
-    set(candidates ${SOURCE_DIR}/tests/test_io_${name}.cpp)
+  string(REGEX REPLACE "^eemc/?" "" sub "${dir}")
+  if(sub STREQUAL "")
+    set(candidates ${SOURCE_DIR}/tests/test_${name}.cpp)
+  else()
+    set(candidates ${SOURCE_DIR}/tests/${sub}/test_${name}.cpp ${SOURCE_DIR}/tests/${sub}/test_${sub}_${name}.cpp)
   endif()
   set(found "")
   foreach(candidate ${candidates})

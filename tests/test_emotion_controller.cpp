@@ -7,9 +7,9 @@
 
 #include <catch2/catch.hpp>
 
-#include <eemc/bvh.hpp>
+#include <eemc/bvh/bvh.hpp>
 #include <eemc/emotion_controller.hpp>
-#include <eemc/sample_motion.hpp>
+#include <eemc/offline/sample_motion.hpp>
 
 #include "support/no_allocation_scope.hpp"
 #include "support/shared_data.hpp"

@@ -9,10 +9,10 @@
 
 #include <x86intrin.h>
 
-#include <eemc/bvh.hpp>
+#include <eemc/bvh/bvh.hpp>
 #include <eemc/emotion_controller.hpp>
-#include <eemc/emotion_labels.hpp>
-#include <eemc/sample_motion.hpp>
+#include <eemc/models/emotion_labels.hpp>
+#include <eemc/offline/sample_motion.hpp>
 #include <eemc/io/model_bundle_json.hpp>
 
 #define AB_CAT2(a, b) a##b

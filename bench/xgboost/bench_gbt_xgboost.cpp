@@ -12,7 +12,7 @@
 
 #include <xgboost/c_api.h>
 
-#include <eemc/gradient_boosted_forest.hpp>
+#include <eemc/models/gradient_boosted_forest.hpp>
 #include <eemc/io/gradient_boosted_forest_json.hpp>
 
 #include "../models_bench_model.hpp"

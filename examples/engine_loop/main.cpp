@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include <eemc/emotion_labels.hpp>
+#include <eemc/models/emotion_labels.hpp>
 #include <eemc/io/model_pack.hpp>
 
 #include "game_rig.hpp"

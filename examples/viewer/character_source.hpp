@@ -7,9 +7,9 @@
 #include <memory>
 #include <string>
 
-#include <eemc/bvh.hpp>
-#include <eemc/pose.hpp>
-#include <eemc/skeleton.hpp>
+#include <eemc/bvh/bvh.hpp>
+#include <eemc/core/pose.hpp>
+#include <eemc/bvh/skeleton.hpp>
 
 namespace viewer {
 

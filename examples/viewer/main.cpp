@@ -31,11 +31,11 @@
 #include <string>
 #include <vector>
 
-#include <eemc/bvh.hpp>
-#include <eemc/clip_restyler.hpp>
+#include <eemc/bvh/bvh.hpp>
+#include <eemc/offline/clip_restyler.hpp>
 #include <eemc/emotion_controller.hpp>
-#include <eemc/emotion_labels.hpp>
-#include <eemc/sample_motion.hpp>
+#include <eemc/models/emotion_labels.hpp>
+#include <eemc/offline/sample_motion.hpp>
 #include <eemc/io/model_bundle_json.hpp>
 
 #include "character_source.hpp"

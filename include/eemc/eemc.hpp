@@ -1,55 +1,75 @@
 #pragma once
-// Umbrella header: the whole public API of EEMC. (A test checks that every public header is listed.)
-#include <eemc/body_ik_solver.hpp>
-#include <eemc/body_keep_out.hpp>
-#include <eemc/bvh.hpp>
-#include <eemc/clip_classification.hpp>
-#include <eemc/clip_restyler.hpp>
-#include <eemc/clip_tempo.hpp>
-#include <eemc/edit_blend.hpp>
-#include <eemc/edit_synthesis.hpp>
-#include <eemc/effort_extension.hpp>
+// Umbrella header: the whole public API of EEMC but physics/ (it needs Bullet). A test checks that
+// every public header is listed.
 #include <eemc/emotion_controller.hpp>
-#include <eemc/emotion_labels.hpp>
-#include <eemc/expression_cues.hpp>
-#include <eemc/expression_layer.hpp>
-#include <eemc/expression_learning.hpp>
-#include <eemc/expression_rig.hpp>
-#include <eemc/euler_channels.hpp>
-#include <eemc/feature_context.hpp>
-#include <eemc/feature_standardiser.hpp>
-#include <eemc/foot_plant_filter.hpp>
-#include <eemc/gait_phase.hpp>
-#include <eemc/gradient_boosted_forest.hpp>
-#include <eemc/heading_frame.hpp>
-#include <eemc/heuristic_rules.hpp>
-#include <eemc/humanoid_roles.hpp>
+#include <eemc/fwd.hpp>
+#include <eemc/version.hpp>
+
+// core/: results, maths, PAD, skeleton traits, poses, roles, heading frame
+#include <eemc/core/heading_frame.hpp>
+#include <eemc/core/humanoid_roles.hpp>
+#include <eemc/core/math.hpp>
+#include <eemc/core/pad.hpp>
+#include <eemc/core/pose.hpp>
+#include <eemc/core/result.hpp>
+#include <eemc/core/right_handed_view.hpp>
+#include <eemc/core/skeleton_traits.hpp>
+
+// bvh/: BVH files and the bundled skeleton type
+#include <eemc/bvh/bvh.hpp>
+#include <eemc/bvh/euler_channels.hpp>
+#include <eemc/bvh/skeleton.hpp>
+
+// analysis/: LMA features, context, gait phase, PAD estimates, the stream classifier
+#include <eemc/analysis/feature_context.hpp>
+#include <eemc/models/feature_standardiser.hpp>
+#include <eemc/analysis/gait_phase.hpp>
+#include <eemc/analysis/lma_feature_extractor.hpp>
+#include <eemc/core/lma_feature_set.hpp>
+#include <eemc/analysis/pad_estimate.hpp>
+#include <eemc/analysis/stream_classifier.hpp>
+
+// models/: the model runtime: forests, MLPs, the bundle, the label table
+#include <eemc/models/emotion_labels.hpp>
+#include <eemc/models/gradient_boosted_forest.hpp>
+#include <eemc/models/mlp.hpp>
+#include <eemc/models/model_bundle.hpp>
+
+// synthesis/: from a target PAD to rule coefficients, within a budget
+#include <eemc/synthesis/edit_synthesis.hpp>
+#include <eemc/core/powell_minimizer.hpp>
+#include <eemc/edit/rule_coefficients.hpp>
+#include <eemc/synthesis/synthesis_budget.hpp>
+
+// edit/: what changes the pose each frame: expression layer, rules, effort, foot plants, blending
+#include <eemc/synthesis/edit_blend.hpp>
+#include <eemc/edit/effort_extension.hpp>
+#include <eemc/models/expression_layer.hpp>
+#include <eemc/edit/expression_rig.hpp>
+#include <eemc/edit/foot_plant_filter.hpp>
+#include <eemc/edit/heuristic_rules.hpp>
+
+// ik/: inverse kinematics
+#include <eemc/ik/body_ik_solver.hpp>
+#include <eemc/ik/body_keep_out.hpp>
+#include <eemc/ik/jacobian_ik_solver.hpp>
+#include <eemc/ik/two_bone_ik.hpp>
+
+// io/: model files: JSON readers and the binary pack
 #include <eemc/io/expression_layer_json.hpp>
 #include <eemc/io/gradient_boosted_forest_json.hpp>
 #include <eemc/io/mlp_json.hpp>
 #include <eemc/io/model_bundle_json.hpp>
 #include <eemc/io/model_pack.hpp>
-#include <eemc/jacobian_ik_solver.hpp>
-#include <eemc/lma_clip_features.hpp>
-#include <eemc/lma_feature_extractor.hpp>
-#include <eemc/lma_feature_set.hpp>
-#include <eemc/math.hpp>
-#include <eemc/mlp.hpp>
-#include <eemc/model_bundle.hpp>
-#include <eemc/motion_quality.hpp>
-#include <eemc/pad.hpp>
-#include <eemc/pad_estimate.hpp>
-#include <eemc/pose.hpp>
-#include <eemc/powell_minimizer.hpp>
-#include <eemc/result.hpp>
-#include <eemc/right_handed_view.hpp>
-#include <eemc/role_track.hpp>
-#include <eemc/role_track_variants.hpp>
-#include <eemc/rule_coefficients.hpp>
-#include <eemc/sample_motion.hpp>
-#include <eemc/skeleton.hpp>
-#include <eemc/skeleton_traits.hpp>
-#include <eemc/stream_classifier.hpp>
-#include <eemc/synthesis_budget.hpp>
-#include <eemc/two_bone_ik.hpp>
-#include <eemc/version.hpp>
+
+// offline/: whole-clip tools: classification, restyling, tempo, learning, quality
+#include <eemc/offline/clip_classification.hpp>
+#include <eemc/offline/clip_restyler.hpp>
+#include <eemc/offline/clip_tempo.hpp>
+#include <eemc/offline/expression_cues.hpp>
+#include <eemc/offline/expression_learning.hpp>
+#include <eemc/offline/lma_clip_features.hpp>
+#include <eemc/offline/motion_quality.hpp>
+#include <eemc/offline/role_track.hpp>
+#include <eemc/offline/role_track_variants.hpp>
+#include <eemc/offline/sample_motion.hpp>

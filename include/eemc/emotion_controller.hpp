@@ -21,28 +21,28 @@
 #include <type_traits>
 #include <vector>
 
-#include <eemc/body_ik_solver.hpp>
-#include <eemc/edit_blend.hpp>
-#include <eemc/edit_synthesis.hpp>
-#include <eemc/effort_extension.hpp>
-#include <eemc/emotion_labels.hpp>
-#include <eemc/foot_plant_filter.hpp>
-#include <eemc/heading_frame.hpp>
-#include <eemc/heuristic_rules.hpp>
-#include <eemc/lma_feature_extractor.hpp>
-#include <eemc/model_bundle.hpp>
-#include <eemc/pad.hpp>
-#include <eemc/pose.hpp>
-#include <eemc/powell_minimizer.hpp>
-#include <eemc/right_handed_view.hpp>
-#include <eemc/result.hpp>
-#include <eemc/rule_coefficients.hpp>
-#include <eemc/skeleton_traits.hpp>
-#include <eemc/expression_layer.hpp>
-#include <eemc/expression_rig.hpp>
-#include <eemc/gait_phase.hpp>
-#include <eemc/stream_classifier.hpp>
-#include <eemc/synthesis_budget.hpp>
+#include <eemc/ik/body_ik_solver.hpp>
+#include <eemc/synthesis/edit_blend.hpp>
+#include <eemc/synthesis/edit_synthesis.hpp>
+#include <eemc/edit/effort_extension.hpp>
+#include <eemc/models/emotion_labels.hpp>
+#include <eemc/edit/foot_plant_filter.hpp>
+#include <eemc/core/heading_frame.hpp>
+#include <eemc/edit/heuristic_rules.hpp>
+#include <eemc/analysis/lma_feature_extractor.hpp>
+#include <eemc/models/model_bundle.hpp>
+#include <eemc/core/pad.hpp>
+#include <eemc/core/pose.hpp>
+#include <eemc/core/powell_minimizer.hpp>
+#include <eemc/core/right_handed_view.hpp>
+#include <eemc/core/result.hpp>
+#include <eemc/edit/rule_coefficients.hpp>
+#include <eemc/core/skeleton_traits.hpp>
+#include <eemc/models/expression_layer.hpp>
+#include <eemc/edit/expression_rig.hpp>
+#include <eemc/analysis/gait_phase.hpp>
+#include <eemc/analysis/stream_classifier.hpp>
+#include <eemc/synthesis/synthesis_budget.hpp>
 
 namespace eemc {
 

@@ -7,7 +7,7 @@
 #include <string_view>
 #include <vector>
 
-#include <eemc/gradient_boosted_forest.hpp>
+#include <eemc/models/gradient_boosted_forest.hpp>
 #include <eemc/io/gradient_boosted_forest_json.hpp>
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -5,7 +5,7 @@
 #include <string_view>
 #include <vector>
 
-#include <eemc/mlp.hpp>
+#include <eemc/models/mlp.hpp>
 #include <eemc/io/mlp_json.hpp>
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

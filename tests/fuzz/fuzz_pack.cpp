@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <string>
 
-#include <eemc/emotion_labels.hpp>
+#include <eemc/models/emotion_labels.hpp>
 #include <eemc/io/model_pack.hpp>
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -4,7 +4,7 @@
 #include <array>
 #include <vector>
 
-#include <eemc/skeleton_traits.hpp>
+#include <eemc/core/skeleton_traits.hpp>
 
 namespace eemc::test {
 

@@ -6,7 +6,7 @@
 
 #include <catch2/catch.hpp>
 
-#include <eemc/emotion_labels.hpp>
+#include <eemc/models/emotion_labels.hpp>
 
 namespace eemc::test {
 

@@ -1,6 +1,6 @@
 #pragma once
 // A deliberately naive, independent re-implementation of the LMA features (docs/method.md) used as an oracle by the LMA
-// tests. It shares no code with include/eemc/lma_feature_extractor.hpp: it works on the whole
+// tests. It shares no code with include/eemc/analysis/lma_feature_extractor.hpp: it works on the whole
 // sequence at once, finds each window's end by scanning sample times, re-collects the window's
 // samples by index, builds the heading frame from a yaw angle (atan2) instead of basis vectors,
 // measures every distance and area in that frame (as the definition literally says) and computes everything
@@ -9,8 +9,8 @@
 #include <cmath>
 #include <vector>
 
-#include <eemc/humanoid_roles.hpp>
-#include <eemc/math.hpp>
+#include <eemc/core/humanoid_roles.hpp>
+#include <eemc/core/math.hpp>
 
 namespace lma_ref {
 

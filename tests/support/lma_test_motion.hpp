@@ -4,8 +4,8 @@
 #include <cmath>
 #include <vector>
 
-#include <eemc/humanoid_roles.hpp>
-#include <eemc/math.hpp>
+#include <eemc/core/humanoid_roles.hpp>
+#include <eemc/core/math.hpp>
 
 namespace lma_test {
 

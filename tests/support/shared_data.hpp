@@ -9,7 +9,7 @@
 
 #include <catch2/catch.hpp>
 
-#include <eemc/bvh.hpp>
+#include <eemc/bvh/bvh.hpp>
 
 #include "eemc_data_dir.hpp"
 

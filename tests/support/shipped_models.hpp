@@ -5,7 +5,7 @@
 
 #include <catch2/catch.hpp>
 
-#include <eemc/model_bundle.hpp>
+#include <eemc/models/model_bundle.hpp>
 #include <eemc/io/model_bundle_json.hpp>
 
 namespace eemc::test {

@@ -8,11 +8,11 @@
 #include <string>
 #include <vector>
 
-#include <eemc/humanoid_roles.hpp>
-#include <eemc/math.hpp>
-#include <eemc/pose.hpp>
-#include <eemc/skeleton.hpp>
-#include <eemc/skeleton_traits.hpp>
+#include <eemc/core/humanoid_roles.hpp>
+#include <eemc/core/math.hpp>
+#include <eemc/core/pose.hpp>
+#include <eemc/bvh/skeleton.hpp>
+#include <eemc/core/skeleton_traits.hpp>
 
 namespace eemc::test {
 

@@ -14,11 +14,11 @@
 #include <string_view>
 #include <vector>
 
-#include <eemc/bvh.hpp>
-#include <eemc/emotion_labels.hpp>
-#include <eemc/model_bundle.hpp>
-#include <eemc/pad.hpp>
-#include <eemc/result.hpp>
+#include <eemc/bvh/bvh.hpp>
+#include <eemc/models/emotion_labels.hpp>
+#include <eemc/models/model_bundle.hpp>
+#include <eemc/core/pad.hpp>
+#include <eemc/core/result.hpp>
 #include <eemc/io/model_bundle_json.hpp>
 
 #include "cli_options.hpp"

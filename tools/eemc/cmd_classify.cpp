@@ -5,13 +5,13 @@
 
 #include <nlohmann/json.hpp>
 
-#include <eemc/bvh.hpp>
-#include <eemc/emotion_labels.hpp>
-#include <eemc/feature_context.hpp>
-#include <eemc/lma_clip_features.hpp>
-#include <eemc/model_bundle.hpp>
-#include <eemc/pad_estimate.hpp>
-#include <eemc/stream_classifier.hpp>
+#include <eemc/bvh/bvh.hpp>
+#include <eemc/models/emotion_labels.hpp>
+#include <eemc/analysis/feature_context.hpp>
+#include <eemc/offline/lma_clip_features.hpp>
+#include <eemc/models/model_bundle.hpp>
+#include <eemc/analysis/pad_estimate.hpp>
+#include <eemc/analysis/stream_classifier.hpp>
 #include <eemc/io/model_bundle_json.hpp>
 
 #include "cli_util.hpp"

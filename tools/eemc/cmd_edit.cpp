@@ -6,10 +6,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include <eemc/bvh.hpp>
-#include <eemc/clip_classification.hpp>
-#include <eemc/clip_restyler.hpp>
-#include <eemc/emotion_labels.hpp>
+#include <eemc/bvh/bvh.hpp>
+#include <eemc/offline/clip_classification.hpp>
+#include <eemc/offline/clip_restyler.hpp>
+#include <eemc/models/emotion_labels.hpp>
 #include <eemc/io/model_bundle_json.hpp>
 
 #include "cli_util.hpp"

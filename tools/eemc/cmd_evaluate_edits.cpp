@@ -8,11 +8,11 @@
 #include <map>
 #include <sstream>
 
-#include <eemc/bvh.hpp>
-#include <eemc/clip_classification.hpp>
-#include <eemc/clip_restyler.hpp>
-#include <eemc/emotion_labels.hpp>
-#include <eemc/motion_quality.hpp>
+#include <eemc/bvh/bvh.hpp>
+#include <eemc/offline/clip_classification.hpp>
+#include <eemc/offline/clip_restyler.hpp>
+#include <eemc/models/emotion_labels.hpp>
+#include <eemc/offline/motion_quality.hpp>
 
 #include "cli_util.hpp"
 #include "commands.hpp"
@@ -178,7 +178,7 @@ static int runEvaluateEdits(int argc, char** argv) {
         "nearest-label hit means the edited clip's closest label has the preset's display name. Our classifier is a proxy,\n"
         "not the judge (docs/evaluation-notes.md). *IK miss*: how far the IK left its targets (out of reach, or softened near\n"
         "full extension).\n\n"
-        "*Artifacts* (include/eemc/motion_quality.hpp), each against the same clip unedited: frames with a wrist inside the\n"
+        "*Artifacts* (include/eemc/offline/motion_quality.hpp), each against the same clip unedited: frames with a wrist inside the\n"
         "torso's or the thighs' keep-out volume and deeper than the input's; the largest one-frame change of any joint's\n"
         "local rotation, and the largest excess of one joint's over its own in the input; knee or elbow frames bent the\n"
         "other way from the input's bend; mean horizontal ankle speed in ground contact; frames with a foot point more\n"

@@ -1,10 +1,10 @@
 // eemc features: the lma-v1 features of every keyframe of a clip, as CSV.
 #include <cstdio>
 
-#include <eemc/bvh.hpp>
-#include <eemc/lma_clip_features.hpp>
-#include <eemc/role_track.hpp>
-#include <eemc/role_track_variants.hpp>
+#include <eemc/bvh/bvh.hpp>
+#include <eemc/offline/lma_clip_features.hpp>
+#include <eemc/offline/role_track.hpp>
+#include <eemc/offline/role_track_variants.hpp>
 
 #include "cli_util.hpp"
 #include "commands.hpp"

@@ -3,8 +3,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include <eemc/bvh.hpp>
-#include <eemc/role_track.hpp>
+#include <eemc/bvh/bvh.hpp>
+#include <eemc/offline/role_track.hpp>
 
 #include "cli_util.hpp"
 #include "commands.hpp"

@@ -1,4 +1,4 @@
-// eemc labels: the emotion label table (include/eemc/emotion_labels.hpp), for people and for the
+// eemc labels: the emotion label table (include/eemc/models/emotion_labels.hpp), for people and for the
 // trainer, which reads it here instead of keeping a copy.
 #include <cmath>
 #include <cstdio>
@@ -6,7 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include <eemc/emotion_labels.hpp>
+#include <eemc/models/emotion_labels.hpp>
 
 #include "cli_util.hpp"
 #include "commands.hpp"

@@ -3,7 +3,7 @@
 #include <cstdio>
 #include <sstream>
 
-#include <eemc/expression_learning.hpp>
+#include <eemc/offline/expression_learning.hpp>
 #include <eemc/io/expression_layer_json.hpp>
 
 #include "cli_util.hpp"

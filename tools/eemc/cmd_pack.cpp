@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <string>
 
-#include <eemc/emotion_labels.hpp>
+#include <eemc/models/emotion_labels.hpp>
 #include <eemc/io/model_bundle_json.hpp>
 #include <eemc/io/model_pack.hpp>
 

@@ -8,8 +8,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include <eemc/bvh.hpp>
-#include <eemc/emotion_labels.hpp>
+#include <eemc/bvh/bvh.hpp>
+#include <eemc/models/emotion_labels.hpp>
 
 #include "cli_util.hpp"
 #include "commands.hpp"
@@ -275,7 +275,7 @@ int runEvaluatePhysics(int argc, char** argv) {
         "classifier's clip-final PAD of the **simulated** motion and the target preset; \"before\" is the simulated unedited walk.\n"
         "\"kinematic\" is the distance of the edited PD-target stream itself (what the physics was asked to do). The residual is in\n"
         "body weights (M g). The feet, simulated / kinematic target: planted slide is the ankles' mean horizontal speed in ground\n"
-        "contact, clearance how high they lift (include/eemc/motion_quality.hpp).\n\n"
+        "contact, clearance how high they lift (include/eemc/offline/motion_quality.hpp).\n\n"
         "| run | falls | mean distance before | after (simulated) | kinematic target | closer | tracking error | residual force mean / max | residual torque mean / max | planted slide | clearance | real-time factor |\n"
         "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   int emotionsCloser = 0;

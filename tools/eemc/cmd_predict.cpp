@@ -11,9 +11,9 @@
 #include <system_error>
 #include <vector>
 
-#include <eemc/gradient_boosted_forest.hpp>
+#include <eemc/models/gradient_boosted_forest.hpp>
 #include <eemc/io/impl/json_reader.hpp>
-#include <eemc/mlp.hpp>
+#include <eemc/models/mlp.hpp>
 #include <eemc/io/gradient_boosted_forest_json.hpp>
 #include <eemc/io/mlp_json.hpp>
 

@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <sstream>
 
-#include <eemc/bvh.hpp>
+#include <eemc/bvh/bvh.hpp>
 
 #include "cli_util.hpp"
 #include "commands.hpp"

@@ -2,7 +2,7 @@
 #include <cstdio>
 #include <cstdlib>
 
-#include <eemc/sample_motion.hpp>
+#include <eemc/offline/sample_motion.hpp>
 
 #include "cli_util.hpp"
 #include "commands.hpp"

@@ -14,13 +14,13 @@
 
 #include <nlohmann/json.hpp>
 
-#include <eemc/bvh.hpp>
-#include <eemc/clip_classification.hpp>
-#include <eemc/emotion_labels.hpp>
-#include <eemc/expression_learning.hpp>
-#include <eemc/model_bundle.hpp>
-#include <eemc/role_track.hpp>
-#include <eemc/role_track_variants.hpp>
+#include <eemc/bvh/bvh.hpp>
+#include <eemc/offline/clip_classification.hpp>
+#include <eemc/models/emotion_labels.hpp>
+#include <eemc/offline/expression_learning.hpp>
+#include <eemc/models/model_bundle.hpp>
+#include <eemc/offline/role_track.hpp>
+#include <eemc/offline/role_track_variants.hpp>
 #include <eemc/io/model_bundle_json.hpp>
 
 #include "cli_util.hpp"

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include <eemc/expression_learning.hpp>
+#include <eemc/offline/expression_learning.hpp>
 
 #include "cli_util.hpp"
 

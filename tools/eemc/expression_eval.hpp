@@ -1,7 +1,7 @@
 #pragma once
 // The expression section of `eemc evaluate-edits`: each neutral walk restyled toward each test emotion,
 // its posture and tempo cues scored against the same dataset's actor takes of that emotion
-// (include/eemc/expression_cues.hpp), leave-take-out: the layer used for a take was learned without it.
+// (include/eemc/offline/expression_cues.hpp), leave-take-out: the layer used for a take was learned without it.
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -11,8 +11,8 @@
 #include <string_view>
 #include <utility>
 
-#include <eemc/clip_restyler.hpp>
-#include <eemc/expression_cues.hpp>
+#include <eemc/offline/clip_restyler.hpp>
+#include <eemc/offline/expression_cues.hpp>
 
 #include "expression_data.hpp"
 
@@ -114,7 +114,7 @@ inline Result<std::string> evaluateExpression(const ExpressionData& data, const 
           "the emotion (dataset 1: one actor per style, two takes; dataset 2: up to "
        << options.takesPerStyle
        << " takes per style held out in turn). Scores are gap closures\n"
-          "(include/eemc/expression_cues.hpp): per cue 1 - |edit - actor| / |input - actor| over the cues where the actor differs\n"
+          "(include/eemc/offline/expression_cues.hpp): per cue 1 - |edit - actor| / |input - actor| over the cues where the actor differs\n"
           "noticeably from the input, then the mean; 1 = lands on the actor, 0 = no change. The layer used for a take was\n"
           "learned without that take. *Ceiling*: the input plus the training takes' mean change (style minus neutral), scored\n"
           "the same way: takes of one style differ, so this is what an edit can expect on a take it never saw. *+ tempo* and\n"

@@ -4,7 +4,7 @@
 #include <cstring>
 #include <string>
 
-#include <eemc/bvh.hpp>
+#include <eemc/bvh/bvh.hpp>
 
 #include "commands.hpp"
 

@@ -10,10 +10,10 @@
 #include <string>
 #include <vector>
 
-#include <eemc/bvh.hpp>
-#include <eemc/heading_frame.hpp>
-#include <eemc/pose.hpp>
-#include <eemc/result.hpp>
+#include <eemc/bvh/bvh.hpp>
+#include <eemc/core/heading_frame.hpp>
+#include <eemc/core/pose.hpp>
+#include <eemc/core/result.hpp>
 
 #include "image.hpp"
 

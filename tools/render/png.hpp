@@ -11,8 +11,8 @@
 
 #include <zlib.h>
 
-#include <eemc/bvh.hpp>  // writeFileAtomically
-#include <eemc/result.hpp>
+#include <eemc/bvh/bvh.hpp>  // writeFileAtomically
+#include <eemc/core/result.hpp>
 
 #include "image.hpp"
 

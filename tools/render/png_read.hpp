@@ -10,7 +10,7 @@
 
 #include <zlib.h>
 
-#include <eemc/result.hpp>
+#include <eemc/core/result.hpp>
 
 #include "image.hpp"
 

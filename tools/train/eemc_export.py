@@ -18,7 +18,7 @@ import os
 import numpy as np
 
 FEATURE_SET_VERSION = "lma-v1"
-# Must match include/eemc/lma_feature_set.hpp; the C++ bundle loader compares them.
+# Must match include/eemc/core/lma_feature_set.hpp; the C++ bundle loader compares them.
 LMA_FEATURE_NAMES = [
     "max_hand_distance", "avg_l_hand_hip_distance", "avg_r_hand_hip_distance", "max_stride_length",
     "avg_l_hand_chest_distance", "avg_r_hand_chest_distance", "avg_l_elbow_hip_distance",
@@ -29,7 +29,7 @@ LMA_FEATURE_NAMES = [
     "neck_acceleration",
 ]
 
-# The emotion labels (docs/method.md, Emotion labels) come from the C++ table (include/eemc/emotion_labels.hpp)
+# The emotion labels (docs/method.md, Emotion labels) come from the C++ table (include/eemc/models/emotion_labels.hpp)
 # through `eemc labels --json`, so trainer and runtime cannot disagree: (key, display, source styles, P, A, D).
 _EEMC_CLI = os.environ.get("EEMC_CLI", os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "build", "release", "bin", "eemc"))
 _EMOTION_LABELS = None
@@ -55,7 +55,7 @@ def emotion_labels():
 
 IDENTITY_OBJECTIVES = ("reg:squarederror", "reg:absoluteerror", "reg:pseudohubererror")
 
-# eemc's guard (include/eemc/feature_standardiser.hpp): a std this small relative to the mean is float
+# eemc's guard (include/eemc/models/feature_standardiser.hpp): a std this small relative to the mean is float
 # noise or a constant feature, and dividing by it would amplify noise; such a feature is only centred.
 STD_REL_TOL = 1e-6
 STD_ABS_TOL = 1e-12

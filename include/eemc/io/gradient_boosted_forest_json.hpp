@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <string_view>
 
-#include <eemc/gradient_boosted_forest.hpp>
-#include <eemc/result.hpp>
+#include <eemc/models/gradient_boosted_forest.hpp>
+#include <eemc/core/result.hpp>
 
 namespace eemc {
 

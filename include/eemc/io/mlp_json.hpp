@@ -4,8 +4,8 @@
 #include <filesystem>
 #include <string_view>
 
-#include <eemc/mlp.hpp>
-#include <eemc/result.hpp>
+#include <eemc/models/mlp.hpp>
+#include <eemc/core/result.hpp>
 
 namespace eemc {
 

@@ -15,11 +15,11 @@
 #include <span>
 #include <string>
 
-#include <eemc/heading_frame.hpp>
-#include <eemc/mlp.hpp>
+#include <eemc/core/heading_frame.hpp>
+#include <eemc/models/mlp.hpp>
 #include <eemc/physics/physics_humanoid.hpp>
-#include <eemc/pose.hpp>
-#include <eemc/result.hpp>
+#include <eemc/core/pose.hpp>
+#include <eemc/core/result.hpp>
 #include <eemc/io/mlp_json.hpp>
 
 namespace eemc::physics {

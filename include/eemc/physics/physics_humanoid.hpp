@@ -27,14 +27,14 @@
 
 #include <Eigen/Eigenvalues>
 
-#include <eemc/humanoid_roles.hpp>
-#include <eemc/math.hpp>
+#include <eemc/core/humanoid_roles.hpp>
+#include <eemc/core/math.hpp>
 #include <eemc/physics/stable_pd.hpp>
-#include <eemc/pose.hpp>
-#include <eemc/result.hpp>
-#include <eemc/right_handed_view.hpp>
-#include <eemc/skeleton.hpp>
-#include <eemc/skeleton_traits.hpp>
+#include <eemc/core/pose.hpp>
+#include <eemc/core/result.hpp>
+#include <eemc/core/right_handed_view.hpp>
+#include <eemc/bvh/skeleton.hpp>
+#include <eemc/core/skeleton_traits.hpp>
 
 #include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>

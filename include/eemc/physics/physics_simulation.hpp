@@ -15,16 +15,16 @@
 #include <optional>
 #include <vector>
 
-#include <eemc/bvh.hpp>
-#include <eemc/clip_classification.hpp>
+#include <eemc/bvh/bvh.hpp>
+#include <eemc/offline/clip_classification.hpp>
 #include <eemc/emotion_controller.hpp>
-#include <eemc/feature_context.hpp>
-#include <eemc/lma_clip_features.hpp>
-#include <eemc/motion_quality.hpp>
-#include <eemc/pad_estimate.hpp>
+#include <eemc/analysis/feature_context.hpp>
+#include <eemc/offline/lma_clip_features.hpp>
+#include <eemc/offline/motion_quality.hpp>
+#include <eemc/analysis/pad_estimate.hpp>
 #include <eemc/physics/motion_policy.hpp>
 #include <eemc/physics/physics_humanoid.hpp>
-#include <eemc/right_handed_view.hpp>
+#include <eemc/core/right_handed_view.hpp>
 
 namespace eemc::physics {
 

@@ -5,7 +5,7 @@
 #include <optional>
 #include <string>
 
-#include <eemc/expression_layer.hpp>
+#include <eemc/models/expression_layer.hpp>
 #include <eemc/io/impl/json_reader.hpp>
 
 namespace eemc {
@@ -68,7 +68,7 @@ struct ExpressionLayerReader {
       const std::string path = detail::joinPath("styles", it.key());
       const std::optional<std::size_t> found = emotionLabelIndex(it.key());
       if (!found) {
-        issues.add(path, "unknown emotion label (see include/eemc/emotion_labels.hpp)");
+        issues.add(path, "unknown emotion label (see include/eemc/models/emotion_labels.hpp)");
         continue;
       }
       const std::size_t label = *found;

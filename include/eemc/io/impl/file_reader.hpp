@@ -20,7 +20,7 @@
 #define EEMC_HAVE_MMAP 0
 #endif
 
-#include <eemc/result.hpp>
+#include <eemc/core/result.hpp>
 
 namespace eemc::detail {
 

@@ -10,7 +10,7 @@
 #include <system_error>
 #include <vector>
 
-#include <eemc/gradient_boosted_forest.hpp>
+#include <eemc/models/gradient_boosted_forest.hpp>
 #include <eemc/io/impl/json_reader.hpp>
 
 namespace eemc {

@@ -15,10 +15,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include <eemc/impl/load_issues.hpp>
-#include <eemc/impl/number_text.hpp>
+#include <eemc/models/impl/load_issues.hpp>
+#include <eemc/core/impl/number_text.hpp>
 #include <eemc/io/impl/file_reader.hpp>
-#include <eemc/result.hpp>
+#include <eemc/core/result.hpp>
 
 namespace eemc::detail {
 

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include <eemc/io/impl/json_reader.hpp>
-#include <eemc/mlp.hpp>
+#include <eemc/models/mlp.hpp>
 
 namespace eemc {
 

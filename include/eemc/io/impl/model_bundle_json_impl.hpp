@@ -11,7 +11,7 @@
 #include <eemc/io/impl/json_reader.hpp>
 #include <eemc/io/mlp_json.hpp>
 #include <eemc/io/model_pack.hpp>
-#include <eemc/model_bundle.hpp>
+#include <eemc/models/model_bundle.hpp>
 
 namespace eemc {
 

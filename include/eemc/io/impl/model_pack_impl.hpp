@@ -13,12 +13,12 @@
 #include <type_traits>
 #include <vector>
 
-#include <eemc/emotion_labels.hpp>
-#include <eemc/expression_layer.hpp>
-#include <eemc/impl/load_issues.hpp>
+#include <eemc/models/emotion_labels.hpp>
+#include <eemc/models/expression_layer.hpp>
+#include <eemc/models/impl/load_issues.hpp>
 #include <eemc/io/impl/file_reader.hpp>
-#include <eemc/lma_feature_set.hpp>
-#include <eemc/model_bundle.hpp>
+#include <eemc/core/lma_feature_set.hpp>
+#include <eemc/models/model_bundle.hpp>
 
 namespace eemc {
 

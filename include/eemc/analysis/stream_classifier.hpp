@@ -1,0 +1,95 @@
+#pragma once
+// Classifies one stream of poses as it plays: LMA features every keyframe, the classifier's PAD for
+// each, and the live (last 10 keyframes) and clip-final estimates a game reads. The controller runs
+// one on the motion it shows and, when asked to, one on the baseline. Fixed size after construction:
+// push() never allocates.
+#include <cstdint>
+
+#include <eemc/models/emotion_labels.hpp>
+#include <eemc/analysis/feature_context.hpp>
+#include <eemc/analysis/lma_feature_extractor.hpp>
+#include <eemc/models/model_bundle.hpp>
+#include <eemc/analysis/pad_estimate.hpp>
+
+namespace eemc {
+
+enum class ClassificationStatus { kStopped, kInProgress, kFinished };
+
+inline const char* toString(ClassificationStatus s) {
+  return s == ClassificationStatus::kStopped ? "stopped" : s == ClassificationStatus::kInProgress ? "in progress" : "finished";
+}
+
+// A finished reading whose label margin is at least this is "sure". On the clips the classifier never
+// saw (models/REPORT.md, live readings and their label margin, after every training run) 97.8 % of
+// such readings name the right emotion, and 59 % of all readings are sure. Lower margins are right
+// often enough with the shipped classifier (0.10: 97.3 %) but fell short of 95 % with an earlier one
+// (0.20: 94.9 %), so the threshold keeps room for a retrain.
+inline constexpr double kSureLabelMargin = 0.25;
+
+struct Classification {
+  Pad live;                       // mean of the last 10 keyframe predictions
+  NearestLabel nearest;           // closest emotion label to `live`
+  ClassificationStatus status = ClassificationStatus::kStopped;  // finished once 10 keyframes are in
+  std::int64_t keyframes = 0;    // keyframes classified since the stream (re)started
+  double labelMargin = 0.0;       // labelMargin(live): how much nearer `nearest` is than the next emotion
+  double spread = 0.0;            // RMS distance of the 10 keyframe predictions from `live`
+  bool sure = false;              // finished, and labelMargin >= kSureLabelMargin
+};
+
+class StreamClassifier {
+ public:
+  // `classifies` = false: features only (no readings, classification() stays stopped); the forests are
+  // most of a keyframe's cost, and a stream whose features are all that is used need not pay for them.
+  StreamClassifier(const LmaFeatureExtractor& extractor, int contextWindows, bool classifies = true)
+      : extractor_(extractor), context_(contextWindows), classifies_(classifies) {
+    extractor_.reset();
+  }
+
+  // One sample of role positions (canonical frame) dt seconds after the previous one (0 for the first).
+  // Returns the keyframe when this sample closed one (its PAD is then in the estimates), else null.
+  const LmaKeyframe* push(const PerRole<Vec3>& roles, double dt, const ModelBundle& models) {
+    auto closed = extractor_.push(roles, dt);
+    if (!closed.ok() || !*closed) return nullptr;
+    const LmaKeyframe& kf = extractor_.keyframe();
+    if (!classifies_) return &kf;
+    context_.add(kf.features);
+    const Pad pad = models.classify(kf.features, context_.mean());
+    live_.add(pad);
+    final_.add(pad);
+    return &kf;
+  }
+
+  Classification classification() const {
+    Classification c;
+    c.keyframes = final_.count();
+    c.live = live_.value();
+    c.nearest = nearestEmotionLabel(c.live);
+    c.status = live_.count() == 0 ? ClassificationStatus::kStopped
+                                  : (live_.count() < LivePadEstimate::kWindow ? ClassificationStatus::kInProgress : ClassificationStatus::kFinished);
+    if (c.status != ClassificationStatus::kStopped) {
+      c.labelMargin = labelMargin(c.live, c.nearest);
+      c.spread = live_.spread();
+    }
+    c.sure = c.status == ClassificationStatus::kFinished && c.labelMargin >= kSureLabelMargin;
+    return c;
+  }
+  Pad clipFinal() const { return final_.value(); }
+  const LmaFeatureExtractor& extractor() const { return extractor_; }
+  bool classifies() const { return classifies_; }
+  // A new stream (a clip loops): features and estimates start over.
+  void reset() {
+    extractor_.reset();
+    context_.reset();
+    live_.reset();
+    final_.reset();
+  }
+
+ private:
+  LmaFeatureExtractor extractor_;
+  FeatureContext context_;
+  LivePadEstimate live_;
+  ClipFinalPad final_;
+  bool classifies_ = true;
+};
+
+}  // namespace eemc

@@ -1,0 +1,80 @@
+#pragma once
+// BVH motion clips: reading, writing, and conversion between channel values and poses.
+// Skeletons are stored in metres (file units are converted on load and restored on write);
+// channel values are kept exactly as read, so an unedited clip writes back unchanged.
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <eemc/core/pose.hpp>
+#include <eemc/core/result.hpp>
+#include <eemc/bvh/skeleton.hpp>
+
+namespace eemc {
+
+struct BvhReadOptions {
+  // Metres per file unit (0.01 for centimetres, 0.0254 for inches; parseLengthUnit reads names). Unset:
+  // detected from the leg length (hip to ankle), trying centimetres, metres, inches, millimetres and feet
+  // in that order, first for an adult's leg (0.6-1.25 m), then for anyone's (0.4-1.6 m); a clip none of
+  // them fits is an error that asks for the units. A child's leg of 24-49 units reads as inches: give
+  // the units for such clips.
+  std::optional<double> metresPerFileUnit;
+  // Larger inputs are refused before they are parsed (a 20-minute 120 fps capture is about 250 MiB).
+  std::size_t maxBytes = std::size_t{256} << 20;
+};
+
+// "m", "cm", "mm", "in", "ft" or a positive number of metres per unit; nullopt for anything else.
+std::optional<double> parseLengthUnit(std::string_view text);
+
+class BvhClip {
+ public:
+  Skeleton skeleton;               // metres, Y up
+  int frameCount = 0;
+  double frameTime = 0.0;          // seconds
+  double metresPerFileUnit = 1.0;  // applied to offsets and position channels
+  std::vector<double> values;      // frameCount x skeleton.channelCount(), file units and degrees
+
+  double* frame(int f) { return values.data() + static_cast<std::size_t>(f) * static_cast<std::size_t>(skeleton.channelCount()); }
+  const double* frame(int f) const { return values.data() + static_cast<std::size_t>(f) * static_cast<std::size_t>(skeleton.channelCount()); }
+  double duration() const { return frameCount > 0 ? (frameCount - 1) * frameTime : 0.0; }
+
+  // Local pose of one frame, in metres. `pose` must already have jointCount() joints to stay allocation-free.
+  void poseInto(int f, Pose& pose) const;
+  Pose pose(int f) const {
+    Pose p(skeleton.jointCount());
+    poseInto(f, p);
+    return p;
+  }
+  // Every frame's local pose, in order (one allocation per frame).
+  std::vector<Pose> poses() const {
+    std::vector<Pose> out;
+    out.reserve(static_cast<std::size_t>(frameCount > 0 ? frameCount : 0));
+    for (int f = 0; f < frameCount; ++f) out.push_back(pose(f));
+    return out;
+  }
+  // Writes a pose back into the channels of frame f. Joints without position channels keep their
+  // offsets; rotations are decomposed in each joint's channel order (exact for three rotation channels).
+  void setFrameFromPose(int f, const Pose& pose);
+  // Re-expresses the position channels in another file unit (metres per unit) and sets it, so that the
+  // clip writes in that unit; the motion and the skeleton (in metres) do not change.
+  void setFileUnits(double metresPerUnit);
+};
+
+Result<BvhClip> readBvhString(std::string_view text, const std::string& sourceName, const BvhReadOptions& options = {});
+Result<BvhClip> readBvhFile(const std::string& path, const BvhReadOptions& options = {});
+std::string writeBvhString(const BvhClip& clip);
+// Writes to a temporary file beside `path` and renames it into place: never a partial file. Symbolic
+// links are followed, an existing file keeps its permissions, FIFOs and devices are written directly.
+Status writeBvhFile(const std::string& path, const BvhClip& clip);
+// The same for any contents (every file the library and the CLI write goes through it).
+Status writeFileAtomically(const std::string& path, std::string_view contents);
+// Async-signal-safe: removes the temporary file of a write in flight, for SIGINT/SIGTERM handlers.
+void removePendingTemporaryFile() noexcept;
+
+}  // namespace eemc
+
+#include <eemc/bvh/impl/bvh_clip_impl.hpp>
+#include <eemc/bvh/impl/bvh_reader_impl.hpp>
+#include <eemc/bvh/impl/bvh_writer_impl.hpp>

@@ -1,0 +1,375 @@
+#pragma once
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <cstdio>
+#include <unordered_set>
+#include <utility>
+
+#include <eemc/core/heading_frame.hpp>
+#include <eemc/core/impl/number_text.hpp>
+
+namespace eemc {
+namespace detail {
+
+// Line-aware tokenizer over the whole file; every error it reports carries "file:line".
+class BvhLexer {
+ public:
+  BvhLexer(std::string_view text, const std::string& source) : text_(text), source_(source) {}
+
+  bool atEnd() {
+    skipSpace();
+    return pos_ >= text_.size();
+  }
+  int line() const { return line_; }
+  std::size_t remainingBytes() const { return text_.size() - pos_; }
+
+  // Next whitespace-separated token; empty at end of input.
+  std::string_view next() {
+    skipSpace();
+    const std::size_t start = pos_;
+    while (pos_ < text_.size() && !isSpace(text_[pos_])) ++pos_;
+    return text_.substr(start, pos_ - start);
+  }
+  std::string_view peek() {
+    const std::size_t p = pos_;
+    const int l = line_;
+    auto t = next();
+    pos_ = p;
+    line_ = l;
+    return t;
+  }
+  // Remainder of the current line, trimmed (joint names may contain spaces).
+  std::string_view restOfLine() {
+    while (pos_ < text_.size() && (text_[pos_] == ' ' || text_[pos_] == '\t')) ++pos_;
+    const std::size_t start = pos_;
+    while (pos_ < text_.size() && text_[pos_] != '\n' && text_[pos_] != '\r') ++pos_;
+    std::size_t end = pos_;
+    while (end > start && (text_[end - 1] == ' ' || text_[end - 1] == '\t')) --end;
+    return text_.substr(start, end - start);
+  }
+  // Tokens of the next non-empty line; false at end of input.
+  template <class Fn>
+  bool forEachTokenOfNextLine(Fn&& fn) {
+    while (pos_ < text_.size() && isSpace(text_[pos_])) {
+      if (text_[pos_] == '\n') ++line_;
+      ++pos_;
+    }
+    if (pos_ >= text_.size()) return false;
+    while (pos_ < text_.size() && text_[pos_] != '\n') {
+      while (pos_ < text_.size() && text_[pos_] != '\n' && isSpace(text_[pos_])) ++pos_;  // \f and \v too, or this would spin
+      const std::size_t start = pos_;
+      while (pos_ < text_.size() && !isSpace(text_[pos_])) ++pos_;
+      if (pos_ > start && !fn(text_.substr(start, pos_ - start))) return true;
+    }
+    return true;
+  }
+
+  Error error(const std::string& what) const {
+    return makeError(ErrorCode::kParseError, escapeControlCharacters(source_ + ":" + std::to_string(line_) + ": " + what));
+  }
+
+ private:
+  static bool isSpace(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\f' || c == '\v'; }
+  void skipSpace() {
+    while (pos_ < text_.size() && isSpace(text_[pos_])) {
+      if (text_[pos_] == '\n') ++line_;
+      ++pos_;
+    }
+  }
+
+  std::string_view text_;
+  const std::string& source_;
+  std::size_t pos_ = 0;
+  int line_ = 1;
+};
+
+inline bool iequals(std::string_view a, std::string_view b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (std::tolower(static_cast<unsigned char>(a[i])) != std::tolower(static_cast<unsigned char>(b[i]))) return false;
+  return true;
+}
+
+// Strict finite number: no trailing garbage, no nan/inf.
+inline std::optional<double> parseFiniteNumber(std::string_view token) {
+  if (!token.empty() && token.front() == '+') token.remove_prefix(1);
+  double v = 0.0;
+  if (!detail::parseWholeNumber(token, v) || !std::isfinite(v)) return std::nullopt;
+  return v;
+}
+
+inline std::string describeBadNumber(std::string_view token) {
+  if (token.empty()) return "expected a number, got end of file";
+  std::string t(token.substr(0, 40));
+  double v = 0.0;
+  std::string_view s = token;
+  if (!s.empty() && s.front() == '+') s.remove_prefix(1);
+  if (detail::parseWholeNumber(s, v) && !std::isfinite(v)) return "value '" + t + "' is not finite";
+  return "expected a number, got '" + t + "'";
+}
+
+class BvhParser {
+ public:
+  BvhParser(std::string_view text, const std::string& source) : lex_(text, source) {}
+
+  Result<BvhClip> parse(const BvhReadOptions& options) {
+    if (lex_.atEnd()) return lex_.error("empty file");
+    auto head = lex_.next();
+    if (!iequals(head, "HIERARCHY")) return lex_.error("expected HIERARCHY, got '" + std::string(head.substr(0, 40)) + "'");
+    auto root = lex_.next();
+    if (!iequals(root, "ROOT")) return lex_.error("expected ROOT, got '" + std::string(root.substr(0, 40)) + "'");
+    if (auto st = parseHierarchy(); !st) return st.error();
+    auto tok = lex_.next();
+    if (iequals(tok, "ROOT")) return lex_.error("more than one ROOT hierarchy is not supported");
+    if (tok.empty()) return lex_.error("missing MOTION section");
+    if (!iequals(tok, "MOTION")) return lex_.error("expected MOTION after the hierarchy, got '" + std::string(tok.substr(0, 40)) + "'");
+
+    if (!iequals(lex_.next(), "Frames:")) return lex_.error("expected 'Frames:'");
+    auto framesTok = lex_.next();
+    auto frames = parseFiniteNumber(framesTok);
+    if (!frames || *frames != std::floor(*frames) || *frames < 1 || *frames > 1e9)
+      return lex_.error("frame count must be a whole number between 1 and 1e9, got '" + std::string(framesTok.substr(0, 40)) + "'");
+    if (!iequals(lex_.next(), "Frame") || !iequals(lex_.next(), "Time:")) return lex_.error("expected 'Frame Time:'");
+    auto ftTok = lex_.next();
+    auto frameTime = parseFiniteNumber(ftTok);
+    if (!frameTime) return lex_.error("frame time: " + describeBadNumber(ftTok));
+    if (!(*frameTime >= kMinFrameTime && *frameTime <= kMaxFrameTime))
+      return lex_.error("frame time must be between 1e-5 and 10 s, got " + std::string(ftTok.substr(0, 40)));
+
+    // Everything but the channel values is known now: build and validate the skeleton first.
+    double scale = 1.0;
+    if (options.metresPerFileUnit) {
+      scale = *options.metresPerFileUnit;
+      if (!(scale > 0.0) || !std::isfinite(scale)) return lex_.error("metres per file unit must be positive");
+    } else {
+      auto detected = detectUnitScale();
+      if (!detected) return detected.error();
+      scale = *detected;
+    }
+    for (auto& j : joints_) {
+      j.restOffset *= scale;
+      if (j.endSite) *j.endSite *= scale;
+    }
+    auto skeleton = Skeleton::create(std::move(joints_), CanonicalFrame{Axis::kY, 1.0});
+    if (!skeleton) return lex_.error(skeleton.error().message);
+
+    BvhClip clip;
+    clip.skeleton = std::move(skeleton.value());
+    clip.frameCount = static_cast<int>(*frames);
+    clip.frameTime = *frameTime;
+    clip.metresPerFileUnit = scale;
+    const std::size_t channels = static_cast<std::size_t>(clip.skeleton.channelCount());
+    const std::size_t total = channels * static_cast<std::size_t>(clip.frameCount);
+    // Never trust the declared count for the allocation: each value needs at least two bytes.
+    clip.values.reserve(std::min(total, lex_.remainingBytes() / 2 + 1));
+
+    for (int f = 0; f < clip.frameCount; ++f) {
+      std::size_t got = 0;
+      std::optional<Error> bad;
+      const bool hadLine = lex_.forEachTokenOfNextLine([&](std::string_view t) {
+        auto v = parseFiniteNumber(t);
+        if (!v) { bad = lex_.error("frame " + std::to_string(f) + ": " + describeBadNumber(t)); return false; }
+        if (!(std::abs(*v) <= kMaxAbsValue)) {
+          bad = lex_.error("frame " + std::to_string(f) + ": value " + std::string(t.substr(0, 40)) + " is beyond +-1e7");
+          return false;
+        }
+        if (got < channels) clip.values.push_back(*v);
+        ++got;
+        return true;
+      });
+      if (bad) return *bad;
+      if (!hadLine)
+        return lex_.error("file ends after " + std::to_string(f) + " frames; 'Frames:' declares " + std::to_string(clip.frameCount));
+      if (got != channels)
+        return lex_.error("frame " + std::to_string(f) + " has " + std::to_string(got) + " values; the hierarchy declares " +
+                          std::to_string(channels) + " channels");
+    }
+    if (!lex_.atEnd()) return lex_.error("more frame data than 'Frames:' declares (" + std::to_string(clip.frameCount) + ")");
+    return clip;
+  }
+
+ private:
+  // The leg (hip to ankle, summed over the chain) in file units decides: the first of the usual units
+  // that makes it an adult's leg wins, else the first that makes it anyone's. Skeletons without the leg
+  // roles use twice the longest bone.
+  Result<double> detectUnitScale() const {
+    std::vector<std::string> names;
+    for (const auto& j : joints_) names.push_back(j.name);
+    auto roles = mapRolesAutomatically(names);
+    double length = 0.0;
+    if (roles) {
+      auto chain = [&](Role from, Role to) {
+        Vec3 d(0.0);
+        for (int j = roles->joints[index(to)]; j >= 0 && j != roles->joints[index(from)]; j = joints_[static_cast<std::size_t>(j)].parent)
+          d += joints_[static_cast<std::size_t>(j)].restOffset;
+        return glm::length(d);
+      };
+      length = 0.5 * (chain(Role::kLeftHip, Role::kLeftKnee) + chain(Role::kLeftKnee, Role::kLeftAnkle) +
+                      chain(Role::kRightHip, Role::kRightKnee) + chain(Role::kRightKnee, Role::kRightAnkle));
+    } else {
+      for (const auto& j : joints_) length = std::max(length, glm::length(j.restOffset));
+      length *= 2.0;  // longest bone is roughly half a leg
+    }
+    struct Unit { const char* name; double metres; };
+    static constexpr Unit kUnits[] = {{"centimetres", 0.01}, {"metres", 1.0}, {"inches", 0.0254}, {"millimetres", 0.001}, {"feet", 0.3048}};
+    // An adult leg first (so 32 units is 32 inches, not a toddler's 32 cm), then anyone's.
+    for (const auto& [lo, hi] : {std::pair{kMinAdultLegMetres, kMaxAdultLegMetres}, std::pair{kMinLegMetres, kMaxLegMetres}})
+      for (const Unit& u : kUnits)
+        if (length * u.metres >= lo && length * u.metres <= hi) return u.metres;
+    char leg[64];
+    std::snprintf(leg, sizeof leg, "%.4g", length);
+    std::string tried;
+    for (const Unit& u : kUnits) {
+      char one[64];
+      std::snprintf(one, sizeof one, "%s%.3g m as %s", tried.empty() ? "" : ", ", length * u.metres, u.name);
+      tried += one;
+    }
+    return lex_.error(std::string("cannot tell the units: the leg is ") + leg + " file units long (" + tried +
+                      "), none a plausible human leg of 0.4 to 1.6 m; give the units (--units, BvhReadOptions::metresPerFileUnit)");
+  }
+
+  // Joint name and its opening brace, after ROOT or JOINT. "JOINT Head {" on one line is accepted.
+  Status openJoint(int parent) {
+    JointDesc joint;
+    joint.parent = parent;
+    std::string_view name = lex_.restOfLine();
+    bool braceRead = false;
+    if (!name.empty() && name.back() == '{') {
+      name.remove_suffix(1);
+      while (!name.empty() && (name.back() == ' ' || name.back() == '\t')) name.remove_suffix(1);
+      braceRead = true;
+    }
+    joint.name = std::string(name);
+    if (joint.name.empty()) return lex_.error("joint without a name");
+    if (!names_.insert(joint.name).second) return lex_.error("duplicate joint name '" + joint.name + "'");
+    if (!braceRead && lex_.next() != "{") return lex_.error("expected '{' after joint '" + joint.name + "'");
+    if (joints_.size() >= kMaxJoints) return lex_.error("more than 10000 joints");
+    joints_.push_back(std::move(joint));
+    haveOffset_.push_back(false);
+    return {};
+  }
+
+  // ROOT's joint and everything under it, with an explicit stack of open joints: no recursion, so no
+  // nesting depth can overflow a small (game thread) stack.
+  Status parseHierarchy() {
+    if (auto st = openJoint(-1); !st) return st;
+    std::vector<int> open{0};
+    while (!open.empty()) {
+      const int self = open.back();
+      const auto j = static_cast<std::size_t>(self);
+      auto tok = lex_.next();
+      if (tok.empty()) return lex_.error("file ends inside joint '" + joints_[j].name + "' (unbalanced braces)");
+      if (tok == "}") {
+        if (!haveOffset_[j]) return lex_.error("joint '" + joints_[j].name + "' has no OFFSET");
+        open.pop_back();
+      } else if (iequals(tok, "OFFSET")) {
+        Vec3 o;
+        if (auto st = readVec3(o, "OFFSET of '" + joints_[j].name + "'"); !st) return st;
+        joints_[j].restOffset = o;
+        haveOffset_[j] = true;
+      } else if (iequals(tok, "CHANNELS")) {
+        auto nTok = lex_.next();
+        auto n = parseFiniteNumber(nTok);
+        if (!n || *n < 0 || *n > 6 || *n != std::floor(*n))
+          return lex_.error("CHANNELS count must be 0 to 6, got '" + std::string(nTok.substr(0, 40)) + "'");
+        joints_[j].channels.clear();
+        for (int c = 0; c < static_cast<int>(*n); ++c) {
+          auto name = lex_.next();
+          auto ch = parseChannelName(name);
+          if (!ch) return lex_.error("unknown channel '" + std::string(name.substr(0, 40)) + "' in joint '" + joints_[j].name + "'");
+          for (Channel prev : joints_[j].channels)
+            if (prev == *ch) return lex_.error("channel " + std::string(name) + " listed twice in joint '" + joints_[j].name + "'");
+          joints_[j].channels.push_back(*ch);
+        }
+      } else if (iequals(tok, "JOINT")) {
+        if (auto st = openJoint(self); !st) return st;
+        open.push_back(static_cast<int>(joints_.size()) - 1);
+      } else if (iequals(tok, "End")) {
+        if (!iequals(lex_.next(), "Site")) return lex_.error("expected 'End Site'");
+        if (lex_.next() != "{") return lex_.error("expected '{' after End Site");
+        if (!iequals(lex_.next(), "OFFSET")) return lex_.error("expected OFFSET in End Site");
+        Vec3 o;
+        if (auto st = readVec3(o, "End Site OFFSET"); !st) return st;
+        joints_[j].endSite = o;
+        if (lex_.next() != "}") return lex_.error("expected '}' closing End Site (unbalanced braces)");
+      } else if (iequals(tok, "MOTION")) {
+        return lex_.error("MOTION inside joint '" + joints_[j].name + "' (unbalanced braces)");
+      } else {
+        return lex_.error("unexpected '" + std::string(tok.substr(0, 40)) + "' in joint '" + joints_[j].name + "'");
+      }
+    }
+    return {};
+  }
+
+  Status readVec3(Vec3& out, const std::string& what) {
+    for (int i = 0; i < 3; ++i) {
+      auto t = lex_.next();
+      auto v = parseFiniteNumber(t);
+      if (!v) return lex_.error(what + ": " + describeBadNumber(t));
+      if (!(std::abs(*v) <= kMaxAbsValue)) return lex_.error(what + ": value " + std::string(t.substr(0, 40)) + " is beyond +-1e7");
+      out[i] = *v;
+    }
+    return {};
+  }
+
+  // Beyond these a file is not a human capture (offsets, positions and angles in file units; 1e7 cm is
+  // 100 km), and the arithmetic downstream would overflow.
+  static constexpr double kMaxAbsValue = 1e7;
+  static constexpr double kMinFrameTime = 1e-5, kMaxFrameTime = 10.0;
+  static constexpr double kMinAdultLegMetres = 0.6, kMaxAdultLegMetres = 1.25;  // hip to ankle
+  static constexpr double kMinLegMetres = 0.4, kMaxLegMetres = 1.6;
+  static constexpr std::size_t kMaxJoints = 10000;
+
+  BvhLexer lex_;
+  std::vector<JointDesc> joints_;
+  std::vector<bool> haveOffset_;
+  std::unordered_set<std::string> names_;
+};
+
+}  // namespace detail
+
+inline std::optional<double> parseLengthUnit(std::string_view text) {
+  if (text == "m") return 1.0;
+  if (text == "cm") return 0.01;
+  if (text == "mm") return 0.001;
+  if (text == "in") return 0.0254;
+  if (text == "ft") return 0.3048;
+  const auto v = detail::parseFiniteNumber(text);
+  if (v && *v > 0.0) return v;
+  return std::nullopt;
+}
+
+namespace detail {
+inline Error tooLargeError(const std::string& source, std::size_t limit) {
+  const std::string size = limit % (std::size_t{1} << 20) == 0 ? std::to_string(limit >> 20) + " MiB" : std::to_string(limit) + " bytes";
+  return makeError(ErrorCode::kUnsupported, escapeControlCharacters(source) + ": larger than the limit of " + size +
+                                                " for a BVH file (raise BvhReadOptions::maxBytes, --max-bvh-mb)");
+}
+}  // namespace detail
+
+inline Result<BvhClip> readBvhString(std::string_view text, const std::string& sourceName, const BvhReadOptions& options) {
+  if (text.size() > options.maxBytes) return detail::tooLargeError(sourceName, options.maxBytes);
+  if (text.starts_with("\xEF\xBB\xBF")) text.remove_prefix(3);  // UTF-8 byte order mark
+  return detail::BvhParser(text, sourceName).parse(options);
+}
+
+// Reads at most options.maxBytes (+1 to tell): an endless stream such as /dev/zero is refused, not swallowed.
+inline Result<BvhClip> readBvhFile(const std::string& path, const BvhReadOptions& options) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return makeError(ErrorCode::kIoError, escapeControlCharacters(path) + ": cannot open file");
+  std::string text;
+  constexpr std::size_t kChunk = std::size_t{1} << 20;
+  while (in) {
+    const std::size_t have = text.size();
+    if (have > options.maxBytes) return detail::tooLargeError(path, options.maxBytes);
+    text.resize(have + kChunk);
+    in.read(text.data() + have, static_cast<std::streamsize>(kChunk));
+    text.resize(have + static_cast<std::size_t>(in.gcount()));
+  }
+  if (in.bad()) return makeError(ErrorCode::kIoError, escapeControlCharacters(path) + ": read failed");
+  return readBvhString(text, path, options);
+}
+
+}  // namespace eemc

@@ -1,0 +1,180 @@
+#pragma once
+// The expression layer: how the actors' emotional walks differ from their neutral walks, learned from
+// the labelled clips (tools: `eemc learn-expression`), per emotion label, as smooth functions of the gait
+// phase. It acts on body segment directions in the heading frame, never on a rig's joint axes, so one
+// layer serves any humanoid:
+//   * a swing per segment (lower trunk, upper trunk, head, upper arms, forearms): the rotation, as a
+//     rotation vector in the heading frame (lateral, up, forward), that takes the neutral walks' mean
+//     direction of the segment at this phase to the label's;
+//   * the pelvis height change at this phase (of the body scale L), the stance width change (of L);
+//   * tempo ratios against the neutral walks: cadence, speed, step length.
+// Each phase function is a mean plus two harmonics: c0 + c1 cos 2 pi phase + c2 sin 2 pi phase +
+// c3 cos 4 pi phase + c4 sin 4 pi phase.
+//
+// Run time: a requested PAD becomes label weights (a Gaussian kernel over the label table's PADs,
+// normalised, neutral included as no change), an ExpressionMix accumulates them (several edits fading
+// into each other add their weights), blend() adds the mix's styles into one and evaluate() gives its
+// change at a phase. Nothing here allocates after loading. The file format (`eemc-expression`, version 1)
+// is in docs/model-format.md.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <string>
+#include <string_view>
+
+#include <eemc/models/emotion_labels.hpp>
+#include <eemc/core/math.hpp>
+#include <eemc/core/pad.hpp>
+#include <eemc/core/result.hpp>
+
+namespace eemc {
+
+enum class ExpressionSegment : std::uint8_t { kLowerTrunk, kUpperTrunk, kHead, kLeftUpperArm, kRightUpperArm, kLeftForearm, kRightForearm };
+inline constexpr std::size_t kExpressionSegmentCount = 7;
+inline constexpr std::array<std::string_view, kExpressionSegmentCount> kExpressionSegmentNames = {
+    "lower_trunk", "upper_trunk", "head", "l_upper_arm", "r_upper_arm", "l_forearm", "r_forearm"};
+inline constexpr std::size_t kPhaseTerms = 5;  // mean and two harmonics
+inline constexpr std::size_t kLabelCount = kEmotionLabels.size();
+
+// The phase basis: 1, cos 2 pi phase, sin 2 pi phase, cos 4 pi phase, sin 4 pi phase.
+inline std::array<double, kPhaseTerms> phaseBasis(double phase) {
+  const double a = 2.0 * kPi * phase;
+  const double c1 = std::cos(a), s1 = std::sin(a);
+  return {1.0, c1, s1, c1 * c1 - s1 * s1, 2.0 * s1 * c1};
+}
+
+struct ExpressionStyle {
+  bool present = false;  // learned from data; an absent label changes nothing
+  int clips = 0;         // training clips behind it
+  std::array<std::array<Vec3, kPhaseTerms>, kExpressionSegmentCount> swing{};  // radians, heading frame
+  std::array<double, kPhaseTerms> pelvisHeight{};                               // of L
+  double stanceWidth = 0.0;                                                     // of L
+  double cadenceRatio = 1.0, speedRatio = 1.0, stepLengthRatio = 1.0;
+};
+
+// Blended change at one phase, what the rig applies.
+struct ExpressionSample {
+  std::array<Vec3, kExpressionSegmentCount> swing{};  // rotation vectors, heading frame
+  double pelvisHeight = 0.0;                          // of L
+  double stanceWidth = 0.0;                           // of L
+  double weight = 0.0;                                // total label weight behind it (0: nothing to do)
+};
+
+// Suggested tempo for the game's own locomotion (1 = unchanged).
+struct TempoSuggestion {
+  double playbackRate = 1.0;  // cadence ratio: play the walk cycle this much faster
+  double speedScale = 1.0;    // root speed ratio
+  double stepLengthScale = 1.0;
+};
+
+// The styles of a mix added into one (ExpressionLayer::blend).
+struct BlendedExpression {
+  std::array<std::array<Vec3, kPhaseTerms>, kExpressionSegmentCount> swing{};
+  std::array<double, kPhaseTerms> pelvisHeight{};
+  double stanceWidth = 0.0;
+  double weight = 0.0;
+  TempoSuggestion tempo;
+};
+
+struct ExpressionMix {
+  std::array<double, kLabelCount> weight{};
+  void clear() { weight.fill(0.0); }
+  double total() const {
+    double t = 0.0;
+    for (double w : weight) t += w;
+    return t;
+  }
+};
+
+class ExpressionLayer {
+ public:
+  static constexpr std::string_view kFormat = "eemc-expression";
+  static constexpr int kFormatVersion = 1;
+  static constexpr double kDefaultKernelWidth = 0.2;  // PAD units
+  static constexpr double kMinKernelWidth = 0.01, kMaxKernelWidth = 2.0;
+
+  // The layer from already-learned styles (the learner's output, a binary pack's contents); validated
+  // like a loaded file; `sourceName` opens its error messages. Reading and writing the JSON file:
+  // <eemc/io/expression_layer_json.hpp>.
+  static Result<ExpressionLayer> fromStyles(const std::array<ExpressionStyle, kLabelCount>& styles, double kernelWidth = kDefaultKernelWidth,
+                                            std::string_view sourceName = "expression layer");
+
+  const ExpressionStyle& style(std::size_t label) const { return styles_[label]; }
+  double kernelWidth() const { return kernelWidth_; }
+
+  // Adds `weight` times the PAD's label weights (which sum to 1) to the mix; `kernelWidth` > 0
+  // replaces the layer's own width.
+  void addTo(ExpressionMix& mix, const Pad& pad, double weight, double kernelWidth = 0.0) const {
+    const double width = kernelWidth > 0.0 ? kernelWidth : kernelWidth_;
+    std::array<double, kLabelCount> k{};
+    double sum = 0.0, best = 1e300;
+    for (std::size_t l = 0; l < kLabelCount; ++l) {
+      const Pad& q = kEmotionLabels[l].pad;
+      k[l] = (pad.p - q.p) * (pad.p - q.p) + (pad.a - q.a) * (pad.a - q.a) + (pad.d - q.d) * (pad.d - q.d);
+      best = std::min(best, k[l]);
+    }
+    // Relative to the nearest label, so a PAD far from every label still gets weights that sum to 1.
+    for (std::size_t l = 0; l < kLabelCount; ++l) {
+      k[l] = std::exp(-(k[l] - best) / (2.0 * width * width));
+      sum += k[l];
+    }
+    for (std::size_t l = 0; l < kLabelCount; ++l) mix.weight[l] += weight * k[l] / sum;
+  }
+
+  // The mix's styles added into one: each phase term, the stance and the tempo weighted by the mix.
+  // It changes only when the mix does (an edit fading in or out), so a caller blends once and
+  // evaluates the blend every frame.
+  void blend(const ExpressionMix& mix, BlendedExpression& out) const {
+    out = BlendedExpression{};
+    double c = 0.0, v = 0.0, st = 0.0;
+    for (std::size_t l = 0; l < kLabelCount; ++l) {
+      const double w = mix.weight[l];
+      out.weight += w;
+      const ExpressionStyle& style = styles_[l];
+      if (w == 0.0 || !style.present) continue;
+      for (std::size_t s = 0; s < kExpressionSegmentCount; ++s)
+        for (std::size_t t = 0; t < kPhaseTerms; ++t) out.swing[s][t] += w * style.swing[s][t];
+      for (std::size_t t = 0; t < kPhaseTerms; ++t) out.pelvisHeight[t] += w * style.pelvisHeight[t];
+      out.stanceWidth += w * style.stanceWidth;
+      // Ratios blend geometrically (a half-weighted 0.5x cadence is 0.71x, not 0.75x).
+      c += w * std::log(style.cadenceRatio);
+      v += w * std::log(style.speedRatio);
+      st += w * std::log(style.stepLengthRatio);
+    }
+    out.tempo = {std::exp(c), std::exp(v), std::exp(st)};
+  }
+
+  // The blend's change at a phase. `harmonics` in [0, 1] scales the phase-dependent terms (0: the
+  // mean change only, for when the phase is not known).
+  static void evaluate(const BlendedExpression& blended, double phase, ExpressionSample& out, double harmonics = 1.0) {
+    auto b = phaseBasis(phase);
+    for (std::size_t t = 1; t < kPhaseTerms; ++t) b[t] *= harmonics;
+    out = ExpressionSample{};
+    out.weight = blended.weight;
+    for (std::size_t s = 0; s < kExpressionSegmentCount; ++s)
+      for (std::size_t t = 0; t < kPhaseTerms; ++t) out.swing[s] += b[t] * blended.swing[s][t];
+    for (std::size_t t = 0; t < kPhaseTerms; ++t) out.pelvisHeight += b[t] * blended.pelvisHeight[t];
+    out.stanceWidth = blended.stanceWidth;
+  }
+
+  // Both in one step, and the tempo alone, for callers that do not keep a blend.
+  void evaluate(const ExpressionMix& mix, double phase, ExpressionSample& out, double harmonics = 1.0) const {
+    BlendedExpression blended;
+    blend(mix, blended);
+    evaluate(blended, phase, out, harmonics);
+  }
+  TempoSuggestion tempo(const ExpressionMix& mix) const {
+    BlendedExpression blended;
+    blend(mix, blended);
+    return blended.tempo;
+  }
+
+ private:
+  friend struct ExpressionLayerReader;
+  std::array<ExpressionStyle, kLabelCount> styles_{};
+  double kernelWidth_ = kDefaultKernelWidth;
+};
+
+}  // namespace eemc
+
+#include <eemc/models/impl/expression_layer_impl.hpp>

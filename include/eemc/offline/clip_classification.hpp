@@ -1,0 +1,31 @@
+#pragma once
+// A whole clip's reading: its keyframes' features through the classifier, each with the mean of the
+// keyframes before it as context, aggregated by the clip-final rule (pad_estimate.hpp). What
+// `eemc classify` prints, offline; a game reads a stream with StreamClassifier instead.
+#include <eemc/bvh/bvh.hpp>
+#include <eemc/analysis/feature_context.hpp>
+#include <eemc/offline/lma_clip_features.hpp>
+#include <eemc/models/model_bundle.hpp>
+#include <eemc/analysis/pad_estimate.hpp>
+
+namespace eemc {
+
+inline Result<Pad> classifyClipFinal(const RoleTrack& track, const ModelBundle& models) {
+  auto keyframes = extractClipFeatures(track);
+  if (!keyframes) return keyframes.error();
+  FeatureContext context(models.classifierContextWindows());
+  ClipFinalPad final;
+  for (const LmaKeyframe& k : *keyframes) {
+    context.add(k.features);
+    final.add(models.classify(k.features, context.mean()));
+  }
+  return final.value();
+}
+
+inline Result<Pad> classifyClipFinal(const BvhClip& clip, const ModelBundle& models) {
+  auto track = roleTrackOf(clip);
+  if (!track) return track.error();
+  return classifyClipFinal(*track, models);
+}
+
+}  // namespace eemc

@@ -1,0 +1,153 @@
+#pragma once
+// Tempo for whole clips, offline (docs/method.md, "Tempo"): a clip played faster or
+// slower (retimeClip), its steps made longer or shorter with the planted feet kept planted
+// (scaleStepLength), and both from a TempoSuggestion (applyTempo). These change the clip's duration
+// and the root's path, which a game owns at run time; so they are options for offline restyling and
+// never implied by an edit.
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include <eemc/bvh/bvh.hpp>
+#include <eemc/models/expression_layer.hpp>
+#include <eemc/edit/foot_plant_filter.hpp>
+#include <eemc/core/heading_frame.hpp>
+#include <eemc/offline/role_track.hpp>
+#include <eemc/core/skeleton_traits.hpp>
+#include <eemc/ik/two_bone_ik.hpp>
+
+namespace eemc {
+
+// The clip played `rate` times as fast (below 1: slower), resampled at its own frame time: positions
+// interpolated linearly, rotations by slerp. Cadence and speed change by `rate`, step length does not.
+// Changes the clip's duration and the root's speed, so it is an option for offline use, never implied.
+inline Result<BvhClip> retimeClip(const BvhClip& clip, double rate) {
+  if (!(rate >= 0.1 && rate <= 10.0)) return makeError(ErrorCode::kInvalidArgument, "retime: the rate must be in [0.1, 10], got " + std::to_string(rate));
+  if (clip.frameCount < 2) return clip;
+  const Skeleton& s = clip.skeleton;
+  const int frames = static_cast<int>(std::floor(static_cast<double>(clip.frameCount - 1) / rate)) + 1;
+  BvhClip out = clip;
+  out.frameCount = frames;
+  out.values.assign(static_cast<std::size_t>(frames) * static_cast<std::size_t>(s.channelCount()), 0.0);
+  Pose a(s.jointCount()), b(s.jointCount()), p(s.jointCount());
+  for (int i = 0; i < frames; ++i) {
+    const double t = std::min(static_cast<double>(clip.frameCount - 1), i * rate);
+    const int f0 = std::min(clip.frameCount - 2, static_cast<int>(std::floor(t)));
+    const double w = t - f0;
+    clip.poseInto(f0, a);
+    clip.poseInto(f0 + 1, b);
+    for (int j = 0; j < s.jointCount(); ++j) {
+      const auto k = static_cast<std::size_t>(j);
+      p.translations[k] = a.translations[k] + w * (b.translations[k] - a.translations[k]);
+      p.rotations[k] = glm::slerp(a.rotations[k], b.rotations[k], w);
+    }
+    out.setFrameFromPose(i, p);
+  }
+  return out;
+}
+
+// The clip with its steps `ratio` times as long at the same timing: the root's travel over the ground
+// is scaled by `ratio` about its first position, each ankle's offset from the root along the heading
+// by the same ratio, and the legs reach the new ankle positions by two-bone IK (the knee bending in
+// its own plane, the foot keeping its world orientation). A planted foot keeps its place: the ankles'
+// offsets are latched in contact and eased in swing (FootPlantFilter), so only swinging feet take
+// the shorter or longer steps. Heights, the upper body and the heading are left as they are.
+inline Result<BvhClip> scaleStepLength(const BvhClip& clip, double ratio) {
+  if (!(ratio >= 0.25 && ratio <= 4.0))
+    return makeError(ErrorCode::kInvalidArgument, "step length: the ratio must be in [0.25, 4], got " + std::to_string(ratio));
+  if (ratio == 1.0 || clip.frameCount < 2) return clip;
+  using T = SkeletonTraits<Skeleton>;
+  const Skeleton& s = clip.skeleton;
+  auto track = roleTrackOf(clip);
+  if (!track) return track.error();
+  const CanonicalFrame frame = canonicalFrameOf(s);
+  const int n = s.jointCount();
+  // The pelvis carries the travel (a rig's root joint may stand still at the origin).
+  const int pelvis = T::roleJoint(s, Role::kPelvis);
+  if (pelvis < 0) return makeError(ErrorCode::kValidationError, "step length: the skeleton needs a pelvis");
+  const Role hipRoles[2] = {Role::kLeftHip, Role::kRightHip}, kneeRoles[2] = {Role::kLeftKnee, Role::kRightKnee},
+             ankleRoles[2] = {Role::kLeftAnkle, Role::kRightAnkle};
+  int hip[2], knee[2], ankle[2];
+  for (int side = 0; side < 2; ++side) {
+    hip[side] = T::roleJoint(s, hipRoles[side]);
+    knee[side] = T::roleJoint(s, kneeRoles[side]);
+    ankle[side] = T::roleJoint(s, ankleRoles[side]);
+    if (hip[side] < 0 || knee[side] < 0 || ankle[side] < 0) return makeError(ErrorCode::kValidationError, "step length: the skeleton needs hips, knees and ankles");
+  }
+  const double plantScale = track->bodyScale / kReferenceBodyScale;  // FootPlantFilter's s
+  BvhClip out = clip;
+  Pose pose(n);
+  std::vector<Vec3> wp(static_cast<std::size_t>(n));
+  std::vector<Quat> wr(wp.size());
+  HeadingFrame heading;
+  FootPlantFilter plant;
+  Vec3 start(0.0);
+  for (int f = 0; f < clip.frameCount; ++f) {
+    const auto& roles = track->frames[static_cast<std::size_t>(f)];
+    followHeadingFrame(roles, heading);
+    clip.poseInto(f, pose);
+    forwardKinematics(s, pose, wp, wr);
+    const Vec3 rootNow = roles[index(Role::kPelvis)];
+    if (f == 0) start = rootNow;
+    // The root's travel scaled about the start, in the horizontal plane (canonical: y up, metres).
+    Vec3 rootShift = (ratio - 1.0) * (rootNow - start);
+    rootShift.y = 0.0;
+    Vec3 forward(heading.forward.x, 0.0, heading.forward.z);
+    const double fl = glm::length(forward);
+    forward = fl > 1e-9 ? forward / fl : Vec3(0.0, 0.0, 1.0);
+    Vec3 target[2];
+    for (int side = 0; side < 2; ++side) {
+      const Vec3 a = roles[index(ankleRoles[side])];
+      const double along = glm::dot(a - rootNow, forward);
+      const Vec3 free = rootShift + (ratio - 1.0) * along * forward;  // where the scaled walk puts this ankle, as an offset
+      target[side] = a + plant.filter(side, a, free, f == 0 ? 0.0 : clip.frameTime, plantScale);
+    }
+    // Move the root, then solve each leg onto its ankle's target.
+    const auto pe = static_cast<std::size_t>(pelvis);
+    const Vec3 shift = frame.directionFromCanonical(rootShift / frame.metresPerUnit);
+    const int parent = T::parent(s, pelvis);
+    pose.translations[pe] += parent >= 0 ? glm::conjugate(wr[static_cast<std::size_t>(parent)]) * shift : shift;
+    forwardKinematics(s, pose, wp, wr);
+    for (int side = 0; side < 2; ++side) {
+      const auto h = static_cast<std::size_t>(hip[side]), k = static_cast<std::size_t>(knee[side]), an = static_cast<std::size_t>(ankle[side]);
+      const Quat ankleWorld = wr[an];
+      TwoBoneIkInput in;
+      in.start = frame.toCanonical(wp[h]);
+      in.mid = frame.toCanonical(wp[k]);
+      in.end = frame.toCanonical(wp[an]);
+      in.target = target[side];
+      in.pole = in.mid + (in.mid - 0.5 * (in.start + in.end));
+      in.bendHint = forward;
+      in.hingeAxis = glm::cross(in.mid - in.start, in.end - in.mid);
+      const double hl = glm::length(in.hingeAxis);
+      in.hingeAxis = hl > 1e-9 ? in.hingeAxis / std::max(hl, glm::length(in.mid - in.start) * glm::length(in.end - in.mid)) : Vec3(0.0);
+      const TwoBoneIkResult res = solveTwoBoneIk(in);
+      // The deltas are canonical rotations; in the skeleton's own axes they are the same turns.
+      auto native = [&](const Quat& q) { return Quat(q.w, Vec3(frame.directionFromCanonical(Vec3(q.x, q.y, q.z)))); };
+      const int hp = T::parent(s, hip[side]);
+      const Quat hipParent = hp >= 0 ? wr[static_cast<std::size_t>(hp)] : Quat(1, 0, 0, 0);
+      pose.rotations[h] = applyWorldRotationDelta(pose.rotations[h], hipParent, native(res.startDelta));
+      forwardKinematics(s, pose, wp, wr);
+      const int kp = T::parent(s, knee[side]);
+      pose.rotations[k] = applyWorldRotationDelta(pose.rotations[k], wr[static_cast<std::size_t>(kp)], native(res.midDelta));
+      forwardKinematics(s, pose, wp, wr);
+      const int ap = T::parent(s, ankle[side]);
+      pose.rotations[an] = glm::normalize(glm::conjugate(wr[static_cast<std::size_t>(ap)]) * ankleWorld);
+      forwardKinematics(s, pose, wp, wr);
+    }
+    out.setFrameFromPose(f, pose);
+  }
+  return out;
+}
+
+// A suggestion applied to a clip: the steps scaled first (at the clip's own timing), then the clip
+// played at the suggested rate, so cadence changes by playbackRate and speed by playbackRate times
+// stepLengthScale.
+inline Result<BvhClip> applyTempo(const BvhClip& clip, const TempoSuggestion& tempo) {
+  auto scaled = scaleStepLength(clip, std::clamp(tempo.stepLengthScale, 0.25, 4.0));
+  if (!scaled) return scaled.error();
+  return retimeClip(*scaled, std::clamp(tempo.playbackRate, 0.1, 10.0));
+}
+
+}  // namespace eemc

@@ -1,0 +1,169 @@
+#pragma once
+// Synthesis of an edit, spread over frames: given a target PAD, the generator's target features, then
+// the seven rule coefficients fitted one per step against the recorded baseline features, then the
+// effort coefficient. Each step() does one stage, so no frame waits for the whole fit. Requests are
+// coalesced: asking again for the target being synthesised (or already done) changes nothing, and a new
+// target asked for meanwhile is synthesised right after the current one, so an edit always arrives
+// even when a game sets its target every frame. Fixed size after construction: step() never allocates.
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <eemc/edit/effort_extension.hpp>
+#include <eemc/models/model_bundle.hpp>
+#include <eemc/core/pad.hpp>
+#include <eemc/core/powell_minimizer.hpp>
+#include <eemc/core/result.hpp>
+#include <eemc/edit/rule_coefficients.hpp>
+
+namespace eemc {
+
+enum class GeneratorMode { kAutoencoder, kDirect };
+enum class SynthesisStatus { kIdle, kInProgress, kReady };
+
+inline const char* toString(SynthesisStatus s) {
+  return s == SynthesisStatus::kIdle ? "idle" : s == SynthesisStatus::kInProgress ? "in progress" : "ready";
+}
+
+// What synthesis produces: the rules' coefficients and the effort for one target.
+struct SynthesizedEdit {
+  Pad pad;
+  RuleCoefficients coefficients = kNeutralCoefficients;
+  double effort = 1.0;
+};
+
+struct EditSynthesisSettings {
+  GeneratorMode generator = GeneratorMode::kDirect;
+  bool effort = true;                 // also fit the effort coefficient
+  int baselineCapacity = 60;          // baseline keyframes kept for the fit (the most recent)
+  int minBaselineKeyframes = 6;       // synthesis waits for this much baseline
+  PowellSettings powell;
+};
+
+class EditSynthesis {
+ public:
+  EditSynthesis(std::shared_ptr<const ModelBundle> models, const EditSynthesisSettings& settings)
+      : models_(std::move(models)), settings_(settings), powell_(1, settings.powell) {
+    genWs_ = models_->makeGeneratorWorkspace();
+    baseline_.assign(static_cast<std::size_t>(settings.baselineCapacity) * kLmaFeatureCount, 0.0f);
+    windows_.assign(static_cast<std::size_t>(settings.baselineCapacity), EffortWindow{});
+    const auto& scale = models_->standardiser().scale();
+    for (std::size_t j = 0; j < kLmaFeatureCount; ++j) sigma_[j] = scale[j];
+  }
+
+  // One baseline keyframe: its features and its effort window (the oldest is dropped when full).
+  void recordBaseline(const LmaFeatureVector& features, const EffortWindow& window) {
+    std::copy(features.begin(), features.end(), baseline_.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(next_) * kLmaFeatureCount));
+    windows_[static_cast<std::size_t>(next_)] = window;
+    next_ = (next_ + 1) % settings_.baselineCapacity;
+    count_ = std::min(count_ + 1, settings_.baselineCapacity);
+  }
+  int baselineKeyframes() const { return count_; }
+
+  // Asks for `pad`. Returns true when that starts (or queues) a synthesis, false when it is the target
+  // already being synthesised, already queued, or `done` (the edit on screen, if any).
+  bool request(const Pad& pad, const std::optional<Pad>& done) {
+    if (status_ == SynthesisStatus::kInProgress) {
+      if (samePad(current_, pad)) {
+        queued_.reset();  // back to the one in progress: nothing after it
+        return false;
+      }
+      if (queued_ && samePad(*queued_, pad)) return false;
+      queued_ = pad;
+      return true;
+    }
+    if (done && samePad(*done, pad)) return false;
+    start(pad);
+    return true;
+  }
+  // Drops what is in progress and queued.
+  void cancel() {
+    status_ = SynthesisStatus::kIdle;
+    queued_.reset();
+  }
+
+  // Whether step() would do work: a synthesis in progress with enough baseline.
+  bool stageDue() const { return status_ == SynthesisStatus::kInProgress && count_ >= settings_.minBaselineKeyframes; }
+
+  // One stage. Returns the edit when this stage finished it (the next queued target, if any, starts).
+  std::optional<SynthesizedEdit> step() {
+    if (!stageDue()) return std::nullopt;
+    if (stage_ == 0) {
+      lastError_.clear();
+      const Status st = settings_.generator == GeneratorMode::kDirect ? models_->generateDirect(current_, target_)
+                                                                       : models_->generate(current_, target_, genWs_);
+      if (!st) return fail(st.error().message);
+      for (std::size_t j = 0; j < kLmaFeatureCount; ++j)
+        if (!std::isfinite(target_[j])) return fail("synthesis: the generator gave a non-finite target for feature " + std::string(kLmaFeatureNames[j]));
+      result_ = SynthesizedEdit{current_, kNeutralCoefficients, 1.0};
+      ++stage_;
+      return std::nullopt;
+    }
+    const std::span<const float> rows(baseline_.data(), static_cast<std::size_t>(count_) * kLmaFeatureCount);
+    constexpr int kEffortStage = static_cast<int>(kRuleCoefficientCount) + 1;
+    if (stage_ < kEffortStage) {
+      const auto k = static_cast<std::size_t>(stage_ - 1);
+      const double c = fitRuleCoefficient(static_cast<RuleCoefficient>(k), rows, target_, sigma_, powell_);
+      result_.coefficients[k] = std::isfinite(c) ? c : 1.0;
+      if (++stage_ < kEffortStage || settings_.effort) return std::nullopt;
+    } else {
+      const std::span<const EffortWindow> windows(windows_.data(), static_cast<std::size_t>(count_));
+      double e = 1.0;
+      auto objective = [&](std::span<const double> x) { return effortError(x[0], windows, target_, sigma_); };
+      powell_.minimize(objective, std::span<double>(&e, 1));
+      result_.effort = std::isfinite(e) ? std::clamp(e, kEffortMin, kEffortMax) : 1.0;
+    }
+    status_ = SynthesisStatus::kReady;
+    if (queued_) {
+      start(*queued_);
+      queued_.reset();
+    }
+    return result_;
+  }
+
+  SynthesisStatus status() const { return status_; }
+  // Why the last synthesis failed (empty when it did not).
+  const std::string& lastError() const { return lastError_; }
+  const std::optional<Pad>& queued() const { return queued_; }
+  const EditSynthesisSettings& settings() const { return settings_; }
+
+ private:
+  static bool samePad(const Pad& a, const Pad& b) { return a.p == b.p && a.a == b.a && a.d == b.d; }
+  void start(const Pad& pad) {
+    current_ = pad;
+    stage_ = 0;
+    status_ = SynthesisStatus::kInProgress;
+  }
+  std::optional<SynthesizedEdit> fail(std::string message) {
+    lastError_ = std::move(message);
+    status_ = SynthesisStatus::kIdle;
+    if (queued_) {
+      start(*queued_);
+      queued_.reset();
+    }
+    return std::nullopt;
+  }
+
+  std::shared_ptr<const ModelBundle> models_;
+  EditSynthesisSettings settings_;
+  PowellMinimizer powell_;
+  ModelBundle::GeneratorWorkspace genWs_;
+  std::vector<float> baseline_;         // ring of baselineCapacity x 25 raw features
+  std::vector<EffortWindow> windows_;   // the same keyframes as the effort fit sees them
+  int next_ = 0, count_ = 0;
+  std::array<double, kLmaFeatureCount> sigma_{};
+
+  SynthesisStatus status_ = SynthesisStatus::kIdle;
+  Pad current_{};
+  std::optional<Pad> queued_;
+  int stage_ = 0;
+  LmaFeatureVector target_{};
+  SynthesizedEdit result_;
+  std::string lastError_;
+};
+
+}  // namespace eemc

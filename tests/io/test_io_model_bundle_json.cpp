@@ -1,0 +1,211 @@
+// Reading a JSON bundle (io/model_bundle_json.hpp): the synthetic bundle of tests/data/models/bundle (made
+// by tools/fixtures/make_parity_fixtures.py with tools/train/eemc_export.py) loads from files, from memory
+// and through an engine's reader, and bad manifests list every problem by file and field.
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <algorithm>
+#include <fstream>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <eemc/models/model_bundle.hpp>
+#include <eemc/io/model_bundle_json.hpp>
+
+#include "support/models_test_util.hpp"
+
+using namespace eemc;
+using eemc_test::modelData;
+using Json = nlohmann::json;
+
+namespace {
+const std::string kManifest = modelData("bundle/eemc-models.json");
+
+// A copy of the fixture manifest with model paths made absolute, written where tests may write.
+Json absoluteManifest() {
+  Json m = Json::parse(eemc_test::readFile(kManifest));
+  const std::string dir = modelData("bundle/");
+  for (auto& [k, v] : m["classifier"].items()) v = dir + v.get<std::string>();
+  for (auto& v : m["generator"]["latent_forests"]) v = dir + v.get<std::string>();
+  for (auto& v : m["generator"]["direct_forests"]) v = dir + v.get<std::string>();
+  m["generator"]["decoder"] = dir + m["generator"]["decoder"].get<std::string>();
+  return m;
+}
+
+// absoluteManifest()'s paths lie outside the written manifest's directory: opt in to them.
+Result<ModelBundle> loadAbsolute(const std::string& manifest) {
+  ModelBundleLoadOptions options;
+  options.allowPathsOutsideBundle = true;
+  return eemc::loadModelBundle(manifest, options);
+}
+
+std::string writeManifest(const Json& m, const std::string& name) {
+  std::filesystem::create_directories(EEMC_TEST_TMP_DIR);
+  const std::string path = std::string(EEMC_TEST_TMP_DIR) + "/" + name;
+  std::ofstream(path) << m.dump(1);
+  return path;
+}
+}  // namespace
+
+TEST_CASE("bundle: the fixture loads with all its parts", "[bundle]") {
+  auto b = eemc::loadModelBundle(kManifest);
+  INFO((b.ok() ? std::string() : b.error().message));
+  REQUIRE(b.ok());
+  CHECK(b->standardiser().size() == kLmaFeatureCount);
+  CHECK(b->standardiser().degenerateFeatures() == std::vector<std::size_t>{7});  // constant in the data
+  CHECK(b->standardiser().scale()[7] == 1.0);
+  for (std::size_t a = 0; a < 3; ++a) {
+    CHECK(b->classifier(a).featureCount() == kLmaFeatureCount);
+    CHECK(b->classifier(a).featureNames().size() == kLmaFeatureCount);
+  }
+  CHECK(b->latentForests().size() == 5);
+  CHECK(b->decoder().inputSize() == 5);
+  CHECK(b->decoder().outputSize() == 25);
+  CHECK(b->hasDirectForests());
+  CHECK(b->provenance().created == "2024-05-01");
+  CHECK_THAT(b->provenance().data, Catch::Contains("synthetic"));
+  bool found = false;
+  for (const auto& [name, v] : b->provenance().metrics) found |= name == "classifier.mae.a" && v == 0.25;
+  CHECK(found);
+}
+
+TEST_CASE("bundle: every problem is reported, by file and field", "[bundle][bad-input]") {
+  Json m = absoluteManifest();
+  REQUIRE(loadAbsolute(writeManifest(m, "bundle_ok.json")).ok());  // control: the rewrite is sound
+  m["feature_set"]["version"] = "lma-v0";
+  m["feature_set"]["names"][3] = "stride";
+  m["labels"][4]["pad"][1] = 0.7;
+  m["classifier"]["arousal"] = "/nonexistent/arousal.json";
+  m["generator"]["latent_forests"].erase(4);
+  m["generator"]["latent_size"] = 4;
+  m["standardiser"]["std"][2] = -1.0;
+  m["provenance"].erase("created");
+  const std::string path = writeManifest(m, "bundle_bad.json");
+  auto r = loadAbsolute(path);
+  REQUIRE_FALSE(r.ok());
+  const std::string& msg = r.error().message;
+  using Catch::Contains;
+  CHECK_THAT(msg, Contains("7 problems"));
+  CHECK_THAT(msg, Contains(path + ": feature_set.version: models were trained on feature set 'lma-v0', this library computes 'lma-v1'"));
+  CHECK_THAT(msg, Contains("feature_set.names[3]: 'stride', expected 'max_stride_length'"));
+  CHECK_THAT(msg, Contains("labels[4].pad: arousal 0.7 differs from angry's 0.8"));
+  CHECK_THAT(msg, Contains("classifier.arousal: /nonexistent/arousal.json: cannot open"));
+  CHECK_THAT(msg, Contains("generator.decoder: ") && Contains("maps 5 -> 25, expected 4 -> 25"));
+  CHECK_THAT(msg, Contains("standardiser: standardiser: std[2] must be finite and >= 0"));
+  CHECK_THAT(msg, Contains("provenance.created: missing"));
+}
+
+TEST_CASE("bundle: shape and name checks on the models themselves", "[bundle][bad-input]") {
+  Json m = absoluteManifest();
+  m["classifier"]["pleasure"] = m["generator"]["latent_forests"][0];  // a 3-input forest as a classifier
+  m["generator"]["latent_forests"][1] = m["classifier"]["dominance"];  // a 25-input forest as a latent one
+  m["generator"]["direct_forests"].erase(0);
+  auto r = loadAbsolute(writeManifest(m, "bundle_shapes.json"));
+  REQUIRE_FALSE(r.ok());
+  CHECK_THAT(r.error().message, Catch::Contains("classifier.pleasure: ") && Catch::Contains("has 3 input features, expected 25"));
+  CHECK_THAT(r.error().message, Catch::Contains("generator.latent_forests[1]: ") && Catch::Contains("has 25 input features, expected 3"));
+  CHECK_THAT(r.error().message, Catch::Contains("generator.direct_forests: 24 forests, expected one per feature (25)"));
+
+  Json w = absoluteManifest();
+  w["format"] = "something-else";
+  auto f = loadAbsolute(writeManifest(w, "bundle_format.json"));
+  REQUIRE_FALSE(f.ok());
+  CHECK_THAT(f.error().message, Catch::Contains("format: expected \"eemc-models\""));
+  auto missing = eemc::loadModelBundle(std::string(EEMC_TEST_TMP_DIR) + "/no-such-manifest.json");
+  REQUIRE_FALSE(missing.ok());
+  CHECK(missing.error().code == ErrorCode::kIoError);
+}
+
+TEST_CASE("bundle: loads from memory and through an engine's own reader, the same as from files", "[bundle]") {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(kManifest).parent_path();
+  std::map<std::string, std::string> owned;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.is_regular_file() && e.path().extension() == ".json") owned[fs::relative(e.path(), dir).generic_string()] = eemc_test::readFile(e.path().string());
+  std::map<std::string, std::string_view, std::less<>> files(owned.begin(), owned.end());
+  auto fromFiles = eemc::loadModelBundle(kManifest);
+  auto fromMemory = eemc::loadModelBundleFromMemory(files);
+  INFO((fromMemory.ok() ? std::string() : fromMemory.error().message));
+  REQUIRE(fromFiles.ok());
+  REQUIRE(fromMemory.ok());
+  LmaFeatureVector raw;
+  for (std::size_t i = 0; i < kLmaFeatureCount; ++i) raw[i] = 0.1f * static_cast<float>(i);
+  const Pad a = fromFiles->classify(raw), b = fromMemory->classify(raw);
+  CHECK(a.p == b.p);
+  CHECK(a.a == b.a);
+  CHECK(a.d == b.d);
+  auto wsA = fromFiles->makeGeneratorWorkspace(), wsB = fromMemory->makeGeneratorWorkspace();
+  LmaFeatureVector ga, gb;
+  REQUIRE(fromFiles->generate(Pad{-0.6f, -0.4f, -0.3f}, ga, wsA).ok());
+  REQUIRE(fromMemory->generate(Pad{-0.6f, -0.4f, -0.3f}, gb, wsB).ok());
+  CHECK(ga == gb);
+
+  // A file the manifest names but the caller did not pass: the error names the field and the file.
+  files.erase("generator/decoder.json");
+  auto missing = eemc::loadModelBundleFromMemory(files);
+  REQUIRE_FALSE(missing.ok());
+  CHECK_THAT(missing.error().message, Catch::Contains("generator.decoder: generator/decoder.json: not among the bundle's in-memory files"));
+
+  // An engine's reader sees every file once, the manifest first.
+  std::vector<std::string> asked;
+  ModelBundleLoadOptions options;
+  options.reader = [&](const fs::path& path) -> Result<std::string> {
+    asked.push_back(path.filename().string());
+    return eemc_test::readFile(path.string());
+  };
+  REQUIRE(eemc::loadModelBundle(kManifest, options).ok());
+  REQUIRE_FALSE(asked.empty());
+  CHECK(asked.front() == "eemc-models.json");
+  CHECK(asked.size() == owned.size());  // every .json beside the manifest is a file it names
+}
+
+TEST_CASE("bundle: files outside the bundle's directory need the caller's consent", "[bundle][bad-input]") {
+  const std::string absolute = writeManifest(absoluteManifest(), "bundle_absolute.json");
+  auto refused = eemc::loadModelBundle(absolute);
+  REQUIRE_FALSE(refused.ok());
+  CHECK_THAT(refused.error().message, Catch::Contains("classifier.pleasure"));
+  CHECK_THAT(refused.error().message, Catch::Contains("lies outside the bundle's directory"));
+  CHECK(loadAbsolute(absolute).ok());
+
+  // A relative path that climbs out with ".." is refused the same way.
+  const std::filesystem::path dir = std::filesystem::path(EEMC_TEST_TMP_DIR) / "bundle_climb" / "inner";
+  std::filesystem::create_directories(dir);
+  Json m = Json::parse(eemc_test::readFile(kManifest));
+  m["generator"]["decoder"] = "../../../" + m["generator"]["decoder"].get<std::string>();
+  std::ofstream(dir / "eemc-models.json") << m.dump(1);
+  auto climb = eemc::loadModelBundle(dir / "eemc-models.json");
+  REQUIRE_FALSE(climb.ok());
+  CHECK_THAT(climb.error().message, Catch::Contains("generator.decoder"));
+  CHECK_THAT(climb.error().message, Catch::Contains("lies outside the bundle's directory"));
+}
+
+TEST_CASE("bundle: a bundle without a generator classifies but refuses to generate", "[bundle]") {
+  Json m = absoluteManifest();
+  m.erase("generator");
+  auto b = loadAbsolute(writeManifest(m, "bundle_nogen.json"));
+  REQUIRE(b.ok());
+  CHECK_FALSE(b->hasGenerator());
+  LmaFeatureVector out{};
+  auto ws = b->makeGeneratorWorkspace();
+  auto s = b->generate(Pad{0, 0, 0}, out, ws);
+  REQUIRE_FALSE(s.ok());
+  CHECK(s.error().code == ErrorCode::kUnsupported);
+  CHECK(b->generateDirect(Pad{0, 0, 0}, out).error().code == ErrorCode::kUnsupported);
+}
+
+TEST_CASE("feature standardiser: guard, round trip, errors", "[bundle]") {
+  auto s = FeatureStandardiser::create({1.0, 1000.0, 5.0, -2.0}, {2.0, 1e-7, 0.0, 0.5});
+  REQUIRE(s.ok());
+  CHECK(s->degenerateFeatures() == std::vector<std::size_t>{1, 2});  // noise-level and zero std
+  const std::vector<float> raw = {3.0f, 1000.5f, 5.0f, -1.0f};
+  std::vector<float> z(4);
+  s->standardise(raw, z);
+  CHECK(z == std::vector<float>{1.0f, 0.5f, 0.0f, 2.0f});
+  std::vector<double> zd(z.begin(), z.end()), back(4);
+  s->destandardise(zd, back);
+  for (int i = 0; i < 4; ++i) CHECK(back[i] == Approx(raw[i]));
+  CHECK_FALSE(FeatureStandardiser::create({1.0}, {-1.0}).ok());
+  CHECK_FALSE(FeatureStandardiser::create({1.0, 2.0}, {1.0}).ok());
+  CHECK_THAT(FeatureStandardiser::create({std::nan("")}, {1.0}).error().message, Catch::Contains("mean[0] is not finite"));
+}

@@ -1,0 +1,227 @@
+// The binary model pack (io/model_pack.hpp): the shipped pack is the shipped JSON bundle, bit for bit in
+// every reading; loading it takes few allocations; and every damaged or inconsistent pack is refused with
+// an error naming the field or the byte, never a crash.
+#include <catch2/catch.hpp>
+
+#include <cstdint>
+#include <cstring>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <eemc/models/emotion_labels.hpp>
+#include <eemc/io/model_bundle_json.hpp>
+#include <eemc/io/model_pack.hpp>
+
+#include "support/alloc_counter.hpp"
+#include "support/models_test_util.hpp"
+#include "support/shipped_models.hpp"
+
+using namespace eemc;
+using Catch::Contains;
+
+namespace {
+
+const std::string kShippedPack = std::string(EEMC_SOURCE_DIR) + "/models/eemc-models.pack";
+
+std::span<const std::byte> bytesOf(const std::string& s) { return std::as_bytes(std::span<const char>(s)); }
+
+const std::string& packOfShipped() {
+  static const std::string bytes = writeModelPack(*test::shippedModels()).value();
+  return bytes;
+}
+
+// Re-seals a tampered payload (header checksum), so the check under test is the one that fires.
+void reseal(std::string& pack) {
+  const std::uint64_t sum = detail::packChecksum(bytesOf(pack).subspan(32));
+  for (int i = 0; i < 8; ++i) pack[24 + static_cast<std::size_t>(i)] = static_cast<char>((sum >> (8 * i)) & 0xff);
+}
+
+std::uint32_t u32At(const std::string& s, std::size_t at) {
+  std::uint32_t v = 0;
+  for (int i = 0; i < 4; ++i) v |= static_cast<std::uint32_t>(static_cast<unsigned char>(s[at + static_cast<std::size_t>(i)])) << (8 * i);
+  return v;
+}
+void putU32(std::string& s, std::size_t at, std::uint32_t v) {
+  for (int i = 0; i < 4; ++i) s[at + static_cast<std::size_t>(i)] = static_cast<char>((v >> (8 * i)) & 0xff);
+}
+
+// Byte offsets of the first sections, walked the way docs/model-format.md lays them out.
+struct Layout {
+  std::size_t labels = 0, standardiser = 0, contextWindows = 0, forest = 0, forestTrees = 0, forestNodes = 0, forestNodeCount = 0;
+};
+Layout layoutOf(const std::string& p) {
+  Layout l;
+  std::size_t at = 32;
+  auto str = [&] { at += 4 + u32At(p, at); };
+  str();  // feature set version
+  const std::uint32_t names = u32At(p, at);
+  at += 4;
+  for (std::uint32_t i = 0; i < names; ++i) str();
+  l.labels = at;
+  const std::uint32_t labels = u32At(p, at);
+  at += 4;
+  for (std::uint32_t i = 0; i < labels; ++i) {
+    str();
+    str();
+    at += 12;
+  }
+  l.standardiser = at;
+  const std::uint32_t n = u32At(p, at);
+  at += 4 + 16 * n;
+  at += 4 + 4 * u32At(p, at);  // degenerate features
+  l.contextWindows = at;
+  at += 4;
+  l.forest = at;     // classifier.pleasure
+  at += 4 + 4 + 4;   // features, max depth, base score
+  str();             // objective
+  at += 12;          // writer version
+  l.forestTrees = at;
+  at += 4 + 8 * u32At(p, at);
+  l.forestNodeCount = at;
+  l.forestNodes = at + 4;
+  return l;
+}
+
+Error packError(const std::string& pack) {
+  auto r = readModelPack(bytesOf(pack), "bad.pack");
+  REQUIRE_FALSE(r.ok());
+  return r.error();
+}
+
+}  // namespace
+
+TEST_CASE("model pack: the shipped pack is the shipped JSON bundle, reading for reading", "[pack]") {
+  const ModelBundle& json = *test::shippedModels();
+  auto loaded = loadModelPack(kShippedPack);
+  INFO((loaded.ok() ? "" : loaded.error().message) << " (rebuild it: eemc pack -o models/eemc-models.pack)");
+  REQUIRE(loaded.ok());
+  // Byte for byte what `eemc pack` makes of the JSON bundle today: a retrained bundle needs a new pack.
+  CHECK(eemc_test::readFile(kShippedPack) == packOfShipped());
+  const ModelBundle& pack = *loaded;
+  CHECK(pack.sourcePath() == kShippedPack);
+  CHECK(pack.classifierContextWindows() == json.classifierContextWindows());
+  CHECK(pack.standardiser().mean() == json.standardiser().mean());
+  CHECK(pack.standardiser().scale() == json.standardiser().scale());
+  CHECK(pack.standardiser().degenerateFeatures() == json.standardiser().degenerateFeatures());
+  CHECK(pack.latentForests().size() == json.latentForests().size());
+  CHECK(pack.directForests().size() == json.directForests().size());
+  for (std::size_t a = 0; a < 3; ++a) {
+    CHECK(pack.classifier(a).nodeCount() == json.classifier(a).nodeCount());
+    CHECK(pack.classifier(a).treeCount() == json.classifier(a).treeCount());
+    CHECK(pack.classifier(a).maxDepth() == json.classifier(a).maxDepth());
+  }
+  auto wj = json.makeGeneratorWorkspace(), wp = pack.makeGeneratorWorkspace();
+  for (const EmotionLabel& label : kEmotionLabels) {
+    INFO(label.key);
+    LmaFeatureVector gj{}, gp{}, dj{}, dp{};
+    REQUIRE(json.generate(label.pad, gj, wj).ok());
+    REQUIRE(pack.generate(label.pad, gp, wp).ok());
+    REQUIRE(json.generateDirect(label.pad, dj).ok());
+    REQUIRE(pack.generateDirect(label.pad, dp).ok());
+    CHECK(gj == gp);
+    CHECK(dj == dp);
+    const Pad cj = json.classify(dj, gj), cp = pack.classify(dp, gp);
+    CHECK(cj.p == cp.p);
+    CHECK(cj.a == cp.a);
+    CHECK(cj.d == cp.d);
+  }
+  REQUIRE(pack.hasExpressionLayer() == json.hasExpressionLayer());
+  CHECK(pack.expressionLayer().kernelWidth() == json.expressionLayer().kernelWidth());
+  for (std::size_t l = 0; l < kLabelCount; ++l) {
+    const ExpressionStyle &a = pack.expressionLayer().style(l), &b = json.expressionLayer().style(l);
+    CHECK(a.present == b.present);
+    CHECK(a.clips == b.clips);
+    CHECK(a.swing == b.swing);
+    CHECK(a.pelvisHeight == b.pelvisHeight);
+    CHECK(a.stepLengthRatio == b.stepLengthRatio);
+  }
+  CHECK(pack.provenance().data == json.provenance().data);
+  CHECK(pack.provenance().metrics == json.provenance().metrics);
+  // Writing the read pack again gives the same bytes.
+  CHECK(writeModelPack(pack).value() == packOfShipped());
+}
+
+TEST_CASE("model pack: loading the shipped pack takes a few hundred allocations", "[pack]") {
+  const std::string bytes = eemc_test::readFile(kShippedPack);
+  REQUIRE(bytes.size() > 1000);
+  if (!eemc_test::allocationCountingAvailable()) return;  // a sanitizer owns malloc
+  const std::uint64_t before = eemc_test::allocationCount();
+  auto pack = readModelPack(bytesOf(bytes), "pack");
+  const std::uint64_t allocations = eemc_test::allocationCount() - before;
+  REQUIRE(pack.ok());
+  INFO(allocations << " allocations");
+  CHECK(allocations <= 1000);
+  CHECK(allocations >= 50);  // the counter sees them: one per forest array at least
+}
+
+TEST_CASE("model pack: loadModelBundle takes a pack as well as a manifest; a missing file names its path", "[pack]") {
+  CHECK(isModelPackFile(kShippedPack));
+  CHECK_FALSE(isModelPackFile(std::string(EEMC_SOURCE_DIR) + "/models/eemc-models.json"));
+  CHECK_FALSE(isModelPackFile("/nonexistent/x.pack"));
+  auto viaManifestLoader = loadModelBundle(kShippedPack);
+  REQUIRE(viaManifestLoader.ok());
+  CHECK(viaManifestLoader->classifier(0).nodeCount() == test::shippedModels()->classifier(0).nodeCount());
+  auto missing = loadModelPack("/nonexistent/dir/m.pack");
+  REQUIRE_FALSE(missing.ok());
+  CHECK(missing.error().code == ErrorCode::kIoError);
+  CHECK_THAT(missing.error().message, Contains("/nonexistent/dir/m.pack"));
+}
+
+TEST_CASE("model pack: every damaged or inconsistent pack is an error naming the field or byte", "[pack][bad-input]") {
+  const std::string good = packOfShipped();
+  REQUIRE(readModelPack(bytesOf(good), "bad.pack").ok());  // control
+  const Layout at = layoutOf(good);
+  REQUIRE(u32At(good, at.forestNodeCount) == test::shippedModels()->classifier(0).nodeCount());  // the layout walk is right
+
+  struct Case {
+    const char* what;
+    std::function<void(std::string&)> damage;
+    bool reseal;
+    ErrorCode code;
+    const char* expect;
+  };
+  // The first node of classifier.pleasure is the root of its first tree (an inner node).
+  const std::size_t node0 = at.forestNodes;
+  const std::size_t node0Word = node0 + 4;
+  const Case cases[] = {
+      {"empty", [](std::string& p) { p.clear(); }, false, ErrorCode::kParseError, "too short"},
+      {"not a pack", [](std::string& p) { p[0] = '{'; }, false, ErrorCode::kParseError, "no EEMCPACK magic"},
+      {"newer version", [](std::string& p) { putU32(p, 8, 2); }, false, ErrorCode::kUnsupported, "pack version 2"},
+      {"truncated", [](std::string& p) { p.resize(p.size() / 2); }, false, ErrorCode::kParseError, "(truncated)"},
+      {"a flipped bit", [](std::string& p) { p[p.size() / 3] = static_cast<char>(p[p.size() / 3] ^ 0x10); }, false, ErrorCode::kParseError, "checksum mismatch"},
+      {"trailing bytes", [](std::string& p) { p += "xx"; putU32(p, 16, u32At(p, 16) + 2); }, true, ErrorCode::kParseError, "2 bytes after the last section"},
+      {"a count past the end", [&](std::string& p) { putU32(p, at.forestTrees, 0x7fffffff); }, true, ErrorCode::kParseError, "classifier.pleasure: says 2147483647 entries"},
+      {"a child outside its tree", [&](std::string& p) { putU32(p, node0Word, (u32At(p, node0Word) & 0x1fffu) | (400000u << 13)); }, true,
+       ErrorCode::kValidationError, "classifier.pleasure: tree 0, node 0: children"},
+      {"a feature outside the row", [&](std::string& p) { putU32(p, node0Word, (u32At(p, node0Word) & ~0xfffu) | 60u); }, true,
+       ErrorCode::kValidationError, "feature 60 outside the 50 features"},
+      {"a leaf threshold", [&](std::string& p) { putU32(p, node0Word, u32At(p, node0Word) & 0x1fffu); }, true,
+       ErrorCode::kValidationError, "a leaf's threshold must be +inf"},
+      {"a NaN split", [&](std::string& p) { putU32(p, node0, 0x7fc00000u); }, true, ErrorCode::kValidationError, "split threshold is not finite"},
+      {"a wrong depth", [&](std::string& p) { putU32(p, at.forestTrees + 8, u32At(p, at.forestTrees + 8) + 1); }, true,
+       ErrorCode::kValidationError, "tree 0 says depth"},
+      {"a wrong maximum depth", [&](std::string& p) { putU32(p, at.forest + 4, 99); }, true, ErrorCode::kValidationError, "says maximum depth 99"},
+      {"a forest of another width", [&](std::string& p) { putU32(p, at.forest, 3); }, true, ErrorCode::kValidationError, "outside the 3 features"},
+      {"another label table", [&](std::string& p) { p[at.labels + 8] = 'N'; }, true, ErrorCode::kValidationError, "labels[0]"},
+      {"another feature set", [](std::string& p) { p[32 + 4 + 4] = '9'; }, true, ErrorCode::kValidationError, "feature_set.version"},
+      {"a zero scale", [&](std::string& p) { std::memset(p.data() + at.standardiser + 4 + 8 * 25, 0, 8); }, true, ErrorCode::kValidationError,
+       "standardiser: means must be finite and scales finite and positive"},
+      {"context windows", [&](std::string& p) { putU32(p, at.contextWindows, 601); }, true, ErrorCode::kValidationError, "classifier_context.windows"},
+  };
+  for (const Case& c : cases) {
+    INFO(c.what);
+    std::string pack = good;
+    c.damage(pack);
+    if (c.reseal) reseal(pack);
+    const Error e = packError(pack);
+    CHECK(e.code == c.code);
+    CHECK_THAT(e.message, Contains("bad.pack: ") && Contains(c.expect));
+  }
+}
+
+TEST_CASE("model pack: an empty bundle is not written", "[pack][bad-input]") {
+  auto r = writeModelPack(ModelBundle{});
+  REQUIRE_FALSE(r.ok());
+  CHECK(r.error().code == ErrorCode::kInvalidArgument);
+}
