@@ -10,10 +10,10 @@
 
 #include <eemc/bvh/bvh.hpp>
 #include <eemc/emotion_controller.hpp>
+#include <eemc/io/model_bundle_json.hpp>
 #include <eemc/models/emotion_labels.hpp>
 #include <eemc/offline/sample_motion.hpp>
 #include <eemc/synthesis/synthesis_budget.hpp>
-#include <eemc/io/model_bundle_json.hpp>
 
 #include "bench_data.hpp"
 
@@ -38,8 +38,7 @@ const eemc::BvhClip& clip() {
 
 // A controller that has seen `warmup` frames and shows a fully blended Sad edit; a sibling of
 // `prototype` when given (sharing its IK tables, as a crowd of one rig should).
-eemc::EmotionController<eemc::Skeleton> editedController(int warmup = 90,
-                                                          const eemc::EmotionController<eemc::Skeleton>* prototype = nullptr) {
+eemc::EmotionController<eemc::Skeleton> editedController(int warmup = 90, const eemc::EmotionController<eemc::Skeleton>* prototype = nullptr) {
   auto ctl = prototype ? prototype->sibling() : eemc::EmotionController<eemc::Skeleton>::create(clip().skeleton, models()).value();
   eemc::Pose in(clip().skeleton.jointCount()), out(clip().skeleton.jointCount());
   for (int f = 0; f < warmup; ++f) {
@@ -65,8 +64,7 @@ void BM_IkSolve(benchmark::State& state) {
     eemc::canonicalRolePositions(s, wp, roles);
     h = eemc::headingFrameOf(roles);
     for (std::size_t r = 0; r < eemc::kRoleCount; ++r) local[r] = h.toLocal(roles[r]);
-    const eemc::RuleTargets t =
-        eemc::applyHeuristicRules(local, {0.8, 1.2, 0.8, 0.8, 1.2, 1.2, 0.7}, {-0.6f, -0.4f, -0.3f}, solver.bodyFactor());
+    const eemc::RuleTargets t = eemc::applyHeuristicRules(local, {0.8, 1.2, 0.8, 0.8, 1.2, 1.2, 0.7}, {-0.6f, -0.4f, -0.3f}, solver.bodyFactor());
     eemc::BodyIkTargets targets;
     targets.pelvis = h.toWorld(t.pelvis);
     targets.neck = h.toWorld(t.neck);
@@ -99,7 +97,10 @@ void BM_IkSolve(benchmark::State& state) {
 BENCHMARK(BM_IkSolve)->Unit(benchmark::kMicrosecond);
 
 void BM_ControllerFrame(benchmark::State& state) {
-  if (!models()) { state.SkipWithError("models/eemc-models.json not loadable"); return; }
+  if (!models()) {
+    state.SkipWithError("models/eemc-models.json not loadable");
+    return;
+  }
   auto ctl = editedController();
   const std::vector<eemc::Pose> poses = clip().poses();
   eemc::Pose out(clip().skeleton.jointCount());
@@ -112,7 +113,10 @@ void BM_ControllerFrame(benchmark::State& state) {
 BENCHMARK(BM_ControllerFrame)->Unit(benchmark::kMicrosecond);
 
 void BM_SetTargetPAD(benchmark::State& state) {
-  if (!models()) { state.SkipWithError("models/eemc-models.json not loadable"); return; }
+  if (!models()) {
+    state.SkipWithError("models/eemc-models.json not loadable");
+    return;
+  }
   auto ctl = editedController(400);  // 60 baseline keyframes for the fit
   bool flip = false;
   for (auto _ : state) {
@@ -128,7 +132,10 @@ BENCHMARK(BM_SetTargetPAD)->Unit(benchmark::kMicrosecond);
 // Sad edit, spread over 30 keyframe phases; every character at full quality. BM_CrowdSeparate builds
 // each with its own create().
 void runCrowd(benchmark::State& state, bool siblings) {
-  if (!models()) { state.SkipWithError("models/eemc-models.json not loadable"); return; }
+  if (!models()) {
+    state.SkipWithError("models/eemc-models.json not loadable");
+    return;
+  }
   const int n = static_cast<int>(state.range(0));
   std::optional<eemc::EmotionController<eemc::Skeleton>> prototype;
   if (siblings) prototype = eemc::EmotionController<eemc::Skeleton>::create(clip().skeleton, models()).value();
@@ -159,7 +166,10 @@ BENCHMARK(BM_CrowdSeparate)->Arg(1000)->Unit(benchmark::kMillisecond)->Iteration
 // of 10), the slowest frame after it, and their ratio. Arg 1: the crowd's synthesis budget in stages per
 // frame (0: none, each character runs a stage per frame).
 void BM_CrowdSwitch(benchmark::State& state) {
-  if (!models()) { state.SkipWithError("models/eemc-models.json not loadable"); return; }
+  if (!models()) {
+    state.SkipWithError("models/eemc-models.json not loadable");
+    return;
+  }
   using Clock = std::chrono::steady_clock;
   const int n = static_cast<int>(state.range(0));
   const int stages = static_cast<int>(state.range(1));
@@ -233,8 +243,14 @@ eemc::EmotionController<eemc::Skeleton> capturedController(int emotion) {
 }
 
 void BM_ControllerFrameCaptured(benchmark::State& state) {
-  if (!models()) { state.SkipWithError("models/eemc-models.json not loadable"); return; }
-  if (!capturedWalk()) { state.SkipWithError("dataset-1_walk_normal_001.bvh not found (set EEMC_DATA)"); return; }
+  if (!models()) {
+    state.SkipWithError("models/eemc-models.json not loadable");
+    return;
+  }
+  if (!capturedWalk()) {
+    state.SkipWithError("dataset-1_walk_normal_001.bvh not found (set EEMC_DATA)");
+    return;
+  }
   const eemc::BvhClip& walk = *capturedWalk();
   const int emotion = static_cast<int>(state.range(0));
   auto ctl = capturedController(emotion);
@@ -252,8 +268,14 @@ void BM_ControllerFrameCaptured(benchmark::State& state) {
 BENCHMARK(BM_ControllerFrameCaptured)->DenseRange(0, 5)->Unit(benchmark::kMicrosecond);
 
 void BM_CrowdCaptured(benchmark::State& state) {
-  if (!models()) { state.SkipWithError("models/eemc-models.json not loadable"); return; }
-  if (!capturedWalk()) { state.SkipWithError("dataset-1_walk_normal_001.bvh not found (set EEMC_DATA)"); return; }
+  if (!models()) {
+    state.SkipWithError("models/eemc-models.json not loadable");
+    return;
+  }
+  if (!capturedWalk()) {
+    state.SkipWithError("dataset-1_walk_normal_001.bvh not found (set EEMC_DATA)");
+    return;
+  }
   const eemc::BvhClip& walk = *capturedWalk();
   const int n = static_cast<int>(state.range(0));
   std::vector<eemc::EmotionController<eemc::Skeleton>> prepared;

@@ -31,7 +31,10 @@ void BM_BvhLoad(benchmark::State& state) {
   int frames = 0;
   for (auto _ : state) {
     auto clip = eemc::readBvhString(text, "bench.bvh");
-    if (!clip) { state.SkipWithError(clip.error().message.c_str()); return; }
+    if (!clip) {
+      state.SkipWithError(clip.error().message.c_str());
+      return;
+    }
     frames = clip->frameCount;
     benchmark::DoNotOptimize(clip->values.data());
   }

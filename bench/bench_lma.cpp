@@ -27,7 +27,10 @@ eemc::BvhClip lmaBenchClip(std::string& label) {
 void BM_LmaPush(benchmark::State& state) {
   std::string label;
   const auto track = eemc::roleTrackOf(lmaBenchClip(label));
-  if (!track) { state.SkipWithError(track.error().message.c_str()); return; }
+  if (!track) {
+    state.SkipWithError(track.error().message.c_str());
+    return;
+  }
   auto ex = eemc::LmaFeatureExtractor::create(track->bodyScale, track->restSpine);
   std::size_t f = 0;
   for (auto _ : state) {
@@ -44,7 +47,10 @@ BENCHMARK(BM_LmaPush);
 void BM_LmaClip(benchmark::State& state) {
   std::string label;
   const auto track = eemc::roleTrackOf(lmaBenchClip(label));
-  if (!track) { state.SkipWithError(track.error().message.c_str()); return; }
+  if (!track) {
+    state.SkipWithError(track.error().message.c_str());
+    return;
+  }
   for (auto _ : state) {
     auto keys = eemc::extractClipFeatures(*track);
     benchmark::DoNotOptimize(keys);
@@ -66,8 +72,8 @@ void BM_LmaClipFromPoses(benchmark::State& state) {
   for (auto _ : state) {
     ex->reset();
     for (const auto& p : poses) {
-      auto r = eemc::pushPose(*ex, s, std::span<const eemc::Vec3>(p.translations), std::span<const eemc::Quat>(p.rotations),
-                              clip.frameTime, std::span<eemc::Vec3>(wp), std::span<eemc::Quat>(wr));
+      auto r = eemc::pushPose(*ex, s, std::span<const eemc::Vec3>(p.translations), std::span<const eemc::Quat>(p.rotations), clip.frameTime,
+                              std::span<eemc::Vec3>(wp), std::span<eemc::Quat>(wr));
       benchmark::DoNotOptimize(r);
     }
   }

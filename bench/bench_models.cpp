@@ -9,14 +9,14 @@
 #include <vector>
 
 #include <eemc/analysis/feature_context.hpp>
-#include <eemc/models/gradient_boosted_forest.hpp>
-#include <eemc/offline/lma_clip_features.hpp>
-#include <eemc/offline/sample_motion.hpp>
-#include <eemc/models/mlp.hpp>
 #include <eemc/io/gradient_boosted_forest_json.hpp>
 #include <eemc/io/mlp_json.hpp>
 #include <eemc/io/model_bundle_json.hpp>
 #include <eemc/io/model_pack.hpp>
+#include <eemc/models/gradient_boosted_forest.hpp>
+#include <eemc/models/mlp.hpp>
+#include <eemc/offline/lma_clip_features.hpp>
+#include <eemc/offline/sample_motion.hpp>
 
 #include "models_bench_model.hpp"
 
@@ -130,9 +130,8 @@ void classifyKeyframes(benchmark::State& state, const std::string& path) {
 }
 
 const int kClassifyRegistered = [] {
-  benchmark::RegisterBenchmark("BM_ClassifyKeyframe", [](benchmark::State& s) {
-    classifyKeyframes(s, std::string(EEMC_SOURCE_DIR) + "/models/eemc-models.json");
-  });
+  benchmark::RegisterBenchmark("BM_ClassifyKeyframe",
+                               [](benchmark::State& s) { classifyKeyframes(s, std::string(EEMC_SOURCE_DIR) + "/models/eemc-models.json"); });
   if (const char* other = std::getenv("EEMC_BENCH_COMPARE_MODELS"); other && *other)
     benchmark::RegisterBenchmark("BM_ClassifyKeyframe_compare", [path = std::string(other)](benchmark::State& s) { classifyKeyframes(s, path); });
   return 0;

@@ -5,9 +5,9 @@
 
 #include <memory>
 
-#include <eemc/physics/physics_simulation.hpp>
-#include <eemc/offline/sample_motion.hpp>
 #include <eemc/io/model_bundle_json.hpp>
+#include <eemc/offline/sample_motion.hpp>
+#include <eemc/physics/physics_simulation.hpp>
 
 namespace {
 
@@ -28,8 +28,10 @@ std::unique_ptr<eemc::physics::PhysicsSimulation<eemc::Skeleton>> makeSim(bool e
   eemc::physics::PhysicsRunSettings rs;
   rs.seconds = seconds;
   auto sim = eemc::physics::PhysicsSimulation<eemc::Skeleton>::create(physicsClip(), physicsModels(), rs).value();
-  if (edited) (void)sim->prepareEdit(eemc::Pad{-0.6f, -0.4f, -0.3f});
-  else (void)sim->prepareBaseline();
+  if (edited)
+    (void)sim->prepareEdit(eemc::Pad{-0.6f, -0.4f, -0.3f});
+  else
+    (void)sim->prepareBaseline();
   sim->reserve(seconds);
   (void)sim->step();  // the first step places the body
   return sim;

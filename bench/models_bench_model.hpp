@@ -29,8 +29,9 @@ inline std::string synthModelJson() {
     if (out.find_first_of(".eE") == std::string::npos) out += ".0";  // XGBoost wants a JSON float here
     return out;
   };
-  std::string s = R"({"learner":{"attributes":{},"feature_names":[],"feature_types":[],"gradient_booster":{"model":{"gbtree_model_param":{"num_parallel_tree":"1","num_trees":")" +
-                  std::to_string(kTrees) + R"(","size_leaf_vector":"0"},"tree_info":[)";
+  std::string s =
+      R"({"learner":{"attributes":{},"feature_names":[],"feature_types":[],"gradient_booster":{"model":{"gbtree_model_param":{"num_parallel_tree":"1","num_trees":")" +
+      std::to_string(kTrees) + R"(","size_leaf_vector":"0"},"tree_info":[)";
   for (int t = 0; t < kTrees; ++t) s += t ? ",0" : "0";
   s += R"(],"trees":[)";
   for (int t = 0; t < kTrees; ++t) {
@@ -53,15 +54,16 @@ inline std::string synthModelJson() {
       add(hess, n, "1.0");
     }
     if (t) s += ",";
-    s += R"({"base_weights":[)" + zeros + R"(],"categories":[],"categories_nodes":[],"categories_segments":[],"categories_sizes":[],"default_left":[)" +
-         dl + R"(],"id":)" + std::to_string(t) + R"(,"left_children":[)" + left + R"(],"loss_changes":[)" + zeros +
-         R"(],"parents":[)" + parents + R"(],"right_children":[)" + right + R"(],"split_conditions":[)" + cond +
-         R"(],"split_indices":[)" + idx + R"(],"split_type":[)" + zerosInt + R"(],"sum_hessian":[)" + hess +
-         R"(],"tree_param":{"num_deleted":"0","num_feature":")" + std::to_string(kFeatures) + R"(","num_nodes":")" +
+    s += R"({"base_weights":[)" + zeros +
+         R"(],"categories":[],"categories_nodes":[],"categories_segments":[],"categories_sizes":[],"default_left":[)" + dl + R"(],"id":)" +
+         std::to_string(t) + R"(,"left_children":[)" + left + R"(],"loss_changes":[)" + zeros + R"(],"parents":[)" + parents +
+         R"(],"right_children":[)" + right + R"(],"split_conditions":[)" + cond + R"(],"split_indices":[)" + idx + R"(],"split_type":[)" + zerosInt +
+         R"(],"sum_hessian":[)" + hess + R"(],"tree_param":{"num_deleted":"0","num_feature":")" + std::to_string(kFeatures) + R"(","num_nodes":")" +
          std::to_string(nodes) + R"(","size_leaf_vector":"0"}})";
   }
   s += R"(]},"name":"gbtree"},"learner_model_param":{"base_score":"5E-1","boost_from_average":"1","num_class":"0","num_feature":")" +
-       std::to_string(kFeatures) + R"(","num_target":"1"},"objective":{"name":"reg:squarederror","reg_loss_param":{"scale_pos_weight":"1"}}},"version":[1,7,4]})";
+       std::to_string(kFeatures) +
+       R"(","num_target":"1"},"objective":{"name":"reg:squarederror","reg_loss_param":{"scale_pos_weight":"1"}}},"version":[1,7,4]})";
   return s;
 }
 

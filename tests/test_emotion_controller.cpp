@@ -37,7 +37,8 @@ struct Run {
   Pose in, out;
   explicit Run(ControllerSettings settings = {})
       : ctl(EmotionController<Skeleton>::create(clip.skeleton, shippedModels(), settings).value()),
-        in(clip.skeleton.jointCount()), out(clip.skeleton.jointCount()) {}
+        in(clip.skeleton.jointCount()),
+        out(clip.skeleton.jointCount()) {}
   Status frame(int f) {
     clip.poseInto(f % clip.frameCount, in);
     return ctl.update(in, clip.frameTime, out);
@@ -156,9 +157,13 @@ TEST_CASE("Controller: intensity scales the edit, and zero shows the baseline", 
 
 // The controller keeps a pointer to its skeleton, so binding a temporary must not compile.
 template <class S>
-constexpr bool kCreateTakesTemporary = requires(std::shared_ptr<const ModelBundle> m) { EmotionController<S>::create(std::declval<S>(), m); };
+constexpr bool kCreateTakesTemporary = requires(std::shared_ptr<const ModelBundle> m) {
+  EmotionController<S>::create(std::declval<S>(), m);
+};
 template <class S>
-constexpr bool kCreateTakesLvalue = requires(const S& s, std::shared_ptr<const ModelBundle> m) { EmotionController<S>::create(s, m); };
+constexpr bool kCreateTakesLvalue = requires(const S& s, std::shared_ptr<const ModelBundle> m) {
+  EmotionController<S>::create(s, m);
+};
 static_assert(!kCreateTakesTemporary<Skeleton>);
 static_assert(kCreateTakesLvalue<Skeleton>);
 
@@ -325,24 +330,60 @@ TEST_CASE("Controller: settings out of range are errors naming the field", "[con
     CHECK_THAT(c.error().message, Catch::Contains(field));
   };
   ControllerSettings s;
-  s = {}; s.transitionSeconds = std::numeric_limits<double>::infinity(); expectError(s, "transitionSeconds");
-  s = {}; s.transitionSeconds = -1.0; expectError(s, "transitionSeconds");
-  s = {}; s.intensity = std::nan(""); expectError(s, "intensity");
-  s = {}; s.baselineCapacity = std::numeric_limits<int>::max(); expectError(s, "baselineCapacity");
-  s = {}; s.baselineCapacity = 0; expectError(s, "baselineCapacity");
-  s = {}; s.minBaselineKeyframes = 61; expectError(s, "minBaselineKeyframes");
-  s = {}; s.rulesWithExpression = -0.1; expectError(s, "rulesWithExpression");
-  s = {}; s.effortWithExpression = 1.5; expectError(s, "effortWithExpression");
-  s = {}; s.effortWithExpression = std::nan(""); expectError(s, "effortWithExpression");
-  s = {}; s.rulesReachBack = -0.5; expectError(s, "rulesReachBack");
-  s = {}; s.rulesReachBack = std::nan(""); expectError(s, "rulesReachBack");
-  s = {}; s.powell.maxEvaluations = 0; expectError(s, "powell.maxEvaluations");
-  s = {}; s.powell.maxIterations = -1; expectError(s, "powell.maxIterations");
-  s = {}; s.powell.lineTolerance = 0.0; expectError(s, "powell.lineTolerance");
-  s = {}; s.powell.initialStep = std::nan(""); expectError(s, "powell.initialStep");
-  s = {}; s.ik.arms.softReach = 1.0; expectError(s, "BodyIkSettings::arms.softReach");
-  s = {}; s.ik.maxExtraTurnSpeed = -1.0; expectError(s, "BodyIkSettings::maxExtraTurnSpeed");
-  s = {}; s.ik.spine.damping = 0.0; expectError(s, "JacobianIkSettings::damping");
+  s = {};
+  s.transitionSeconds = std::numeric_limits<double>::infinity();
+  expectError(s, "transitionSeconds");
+  s = {};
+  s.transitionSeconds = -1.0;
+  expectError(s, "transitionSeconds");
+  s = {};
+  s.intensity = std::nan("");
+  expectError(s, "intensity");
+  s = {};
+  s.baselineCapacity = std::numeric_limits<int>::max();
+  expectError(s, "baselineCapacity");
+  s = {};
+  s.baselineCapacity = 0;
+  expectError(s, "baselineCapacity");
+  s = {};
+  s.minBaselineKeyframes = 61;
+  expectError(s, "minBaselineKeyframes");
+  s = {};
+  s.rulesWithExpression = -0.1;
+  expectError(s, "rulesWithExpression");
+  s = {};
+  s.effortWithExpression = 1.5;
+  expectError(s, "effortWithExpression");
+  s = {};
+  s.effortWithExpression = std::nan("");
+  expectError(s, "effortWithExpression");
+  s = {};
+  s.rulesReachBack = -0.5;
+  expectError(s, "rulesReachBack");
+  s = {};
+  s.rulesReachBack = std::nan("");
+  expectError(s, "rulesReachBack");
+  s = {};
+  s.powell.maxEvaluations = 0;
+  expectError(s, "powell.maxEvaluations");
+  s = {};
+  s.powell.maxIterations = -1;
+  expectError(s, "powell.maxIterations");
+  s = {};
+  s.powell.lineTolerance = 0.0;
+  expectError(s, "powell.lineTolerance");
+  s = {};
+  s.powell.initialStep = std::nan("");
+  expectError(s, "powell.initialStep");
+  s = {};
+  s.ik.arms.softReach = 1.0;
+  expectError(s, "BodyIkSettings::arms.softReach");
+  s = {};
+  s.ik.maxExtraTurnSpeed = -1.0;
+  expectError(s, "BodyIkSettings::maxExtraTurnSpeed");
+  s = {};
+  s.ik.spine.damping = 0.0;
+  expectError(s, "JacobianIkSettings::damping");
   CHECK(EmotionController<Skeleton>::create(clip.skeleton, shippedModels(), ControllerSettings{}).ok());
 }
 
@@ -353,7 +394,8 @@ TEST_CASE("Controller: many characters on many threads share one bundle", "[cont
   const auto prototype = EmotionController<Skeleton>::create(clip.skeleton, shippedModels()).value();
   // Odd characters are siblings of one prototype: its IK tables are then read from several threads.
   auto runOne = [&](int who, Pad& finalPad, bool& ok) {
-    auto ctl = who % 2 ? Result<EmotionController<Skeleton>>(prototype.sibling()) : EmotionController<Skeleton>::create(clip.skeleton, shippedModels());
+    auto ctl =
+        who % 2 ? Result<EmotionController<Skeleton>>(prototype.sibling()) : EmotionController<Skeleton>::create(clip.skeleton, shippedModels());
     ok = ctl.ok();
     if (!ok) return;
     Pose in(clip.skeleton.jointCount()), out(clip.skeleton.jointCount());

@@ -28,18 +28,21 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "ab: %s\n", e.c_str());
       return 1;
     }
-  const char* names[] = {"synthetic (-0.6,-0.4,-0.3)", "captured Sad", "captured Confident", "captured Tired",
-                         "captured Afraid", "captured Angry", "captured Happy"};
+  const char* names[] = {
+      "synthetic (-0.6,-0.4,-0.3)", "captured Sad", "captured Confident", "captured Tired", "captured Afraid", "captured Angry", "captured Happy"};
   constexpr int kBurst = 60;
-  std::printf("%-27s %9s %9s %7s %7s   %-11s %s\n", "workload", "A k/frame", "B k/frame", "B/A", "B/A p10", "iterations", "joints: max / mean |B - A|");
+  std::printf("%-27s %9s %9s %7s %7s   %-11s %s\n", "workload", "A k/frame", "B k/frame", "B/A", "B/A p10", "iterations",
+              "joints: max / mean |B - A|");
   double sumA = 0.0, sumB = 0.0;
   int different = 0;
   for (int w = 0; w < abAWorkloadCount(); ++w) {
     (void)abARun(w, kBurst), (void)abBRun(w, kBurst);  // warm both
     std::vector<double> a, b;
     for (int r = 0; r < rounds; ++r) {  // alternate which goes first
-      if (r % 2) a.push_back(static_cast<double>(abARun(w, kBurst))), b.push_back(static_cast<double>(abBRun(w, kBurst)));
-      else b.push_back(static_cast<double>(abBRun(w, kBurst))), a.push_back(static_cast<double>(abARun(w, kBurst)));
+      if (r % 2)
+        a.push_back(static_cast<double>(abARun(w, kBurst))), b.push_back(static_cast<double>(abBRun(w, kBurst)));
+      else
+        b.push_back(static_cast<double>(abBRun(w, kBurst))), a.push_back(static_cast<double>(abARun(w, kBurst)));
     }
     std::sort(a.begin(), a.end());
     std::sort(b.begin(), b.end());
@@ -47,7 +50,8 @@ int main(int argc, char** argv) {
     const double la = a[a.size() / 10] / kBurst / 1e3, lb = b[b.size() / 10] / kBurst / 1e3;
     double ia = 0.0, ib = 0.0, worst = 0.0, sum = 0.0;
     const std::vector<double> pa = abAPositions(w, ia), pb = abBPositions(w, ib);
-    if (pa.size() != pb.size()) worst = INFINITY;
+    if (pa.size() != pb.size())
+      worst = INFINITY;
     else
       for (std::size_t i = 0; i < pa.size(); i += 3) {
         const double d = std::hypot(pa[i] - pb[i], pa[i + 1] - pb[i + 1], pa[i + 2] - pb[i + 2]);
@@ -59,6 +63,8 @@ int main(int argc, char** argv) {
     if (w > 0) sumA += ma, sumB += mb;
     std::printf("%-27s %9.2f %9.2f %7.3f %7.3f   %5.2f %5.2f %.3g / %.3g m\n", names[w], ma, mb, mb / ma, lb / la, ia, ib, worst, mean);
   }
-  std::printf("captured mean B/A %.3f (k = thousand time-stamp-counter cycles, medians of %d bursts of %d frames); "
-              "%d of %d workloads with different poses\n", sumB / sumA, rounds, kBurst, different, abAWorkloadCount());
+  std::printf(
+      "captured mean B/A %.3f (k = thousand time-stamp-counter cycles, medians of %d bursts of %d frames); "
+      "%d of %d workloads with different poses\n",
+      sumB / sumA, rounds, kBurst, different, abAWorkloadCount());
 }

@@ -11,9 +11,9 @@
 
 #include <eemc/bvh/bvh.hpp>
 #include <eemc/emotion_controller.hpp>
+#include <eemc/io/model_bundle_json.hpp>
 #include <eemc/models/emotion_labels.hpp>
 #include <eemc/offline/sample_motion.hpp>
-#include <eemc/io/model_bundle_json.hpp>
 
 #define AB_CAT2(a, b) a##b
 #define AB_CAT(a, b) AB_CAT2(a, b)

@@ -12,16 +12,16 @@
 
 #include <xgboost/c_api.h>
 
-#include <eemc/models/gradient_boosted_forest.hpp>
 #include <eemc/io/gradient_boosted_forest_json.hpp>
+#include <eemc/models/gradient_boosted_forest.hpp>
 
 #include "../models_bench_model.hpp"
 
 namespace {
 
 std::string arrayInterface(const float* data, int rows, int cols) {
-  return "{\"data\": [" + std::to_string(reinterpret_cast<std::uintptr_t>(data)) + ", true], \"shape\": [" +
-         std::to_string(rows) + ", " + std::to_string(cols) + "], \"typestr\": \"<f4\", \"version\": 3}";
+  return "{\"data\": [" + std::to_string(reinterpret_cast<std::uintptr_t>(data)) + ", true], \"shape\": [" + std::to_string(rows) + ", " +
+         std::to_string(cols) + "], \"typestr\": \"<f4\", \"version\": 3}";
 }
 
 const char* kPredictConfig =

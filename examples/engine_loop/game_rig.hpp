@@ -22,21 +22,22 @@ struct Rig {
   std::vector<Bone> bones;
   std::array<int, eemc::kRoleCount> roleBone{};
   int find(const char* n) const {
-    for (std::size_t i = 0; i < bones.size(); ++i) if (bones[i].name == n) return static_cast<int>(i);
+    for (std::size_t i = 0; i < bones.size(); ++i)
+      if (bones[i].name == n) return static_cast<int>(i);
     return -1;
   }
 };
 
 inline Rig makeRig() {
   Rig r;
-  r.bones = {{"root_pelvis", -1, {0, 0, 0.95f}}, {"spine_01", 0, {0, 0, 0.12f}},   {"spine_03", 1, {0, 0, 0.25f}},
-             {"neck_01", 2, {0, 0, 0.2f}},       {"head", 3, {0, 0, 0.1f}},        {"thigh_l", 0, {-0.1f, 0, -0.05f}},
-             {"calf_l", 5, {0, 0, -0.44f}},      {"foot_l", 6, {0, 0, -0.42f}},    {"thigh_r", 0, {0.1f, 0, -0.05f}},
-             {"calf_r", 8, {0, 0, -0.44f}},      {"foot_r", 9, {0, 0, -0.42f}},    {"upperarm_l", 2, {-0.18f, 0, 0.18f}},
-             {"lowerarm_l", 11, {0, 0, -0.28f}}, {"hand_l", 12, {0, 0, -0.25f}},   {"upperarm_r", 2, {0.18f, 0, 0.18f}},
+  r.bones = {{"root_pelvis", -1, {0, 0, 0.95f}}, {"spine_01", 0, {0, 0, 0.12f}}, {"spine_03", 1, {0, 0, 0.25f}},
+             {"neck_01", 2, {0, 0, 0.2f}},       {"head", 3, {0, 0, 0.1f}},      {"thigh_l", 0, {-0.1f, 0, -0.05f}},
+             {"calf_l", 5, {0, 0, -0.44f}},      {"foot_l", 6, {0, 0, -0.42f}},  {"thigh_r", 0, {0.1f, 0, -0.05f}},
+             {"calf_r", 8, {0, 0, -0.44f}},      {"foot_r", 9, {0, 0, -0.42f}},  {"upperarm_l", 2, {-0.18f, 0, 0.18f}},
+             {"lowerarm_l", 11, {0, 0, -0.28f}}, {"hand_l", 12, {0, 0, -0.25f}}, {"upperarm_r", 2, {0.18f, 0, 0.18f}},
              {"lowerarm_r", 14, {0, 0, -0.28f}}, {"hand_r", 15, {0, 0, -0.25f}}};
-  const char* roles[eemc::kRoleCount] = {"root_pelvis", "spine_03", "neck_01", "thigh_l", "thigh_r", "calf_l", "calf_r", "foot_l",
-                                         "foot_r", "upperarm_l", "upperarm_r", "lowerarm_l", "lowerarm_r", "hand_l", "hand_r"};
+  const char* roles[eemc::kRoleCount] = {"root_pelvis", "spine_03",   "neck_01",    "thigh_l",    "thigh_r",    "calf_l", "calf_r", "foot_l",
+                                         "foot_r",      "upperarm_l", "upperarm_r", "lowerarm_l", "lowerarm_r", "hand_l", "hand_r"};
   for (std::size_t i = 0; i < eemc::kRoleCount; ++i) r.roleBone[i] = r.find(roles[i]);
   return r;
 }
@@ -52,7 +53,7 @@ inline void animate(const Rig& rig, double t, double phaseOffset, std::vector<ee
   auto aboutX = [](double rad) { return eemc::axisAngle({1, 0, 0}, rad); };
   for (int side = 0; side < 2; ++side) {
     const double p = ph + side * eemc::kPi;
-    rot[rig.find(side ? "thigh_r" : "thigh_l")] = aboutX(0.42 * std::sin(p));                              // + swings forward
+    rot[rig.find(side ? "thigh_r" : "thigh_l")] = aboutX(0.42 * std::sin(p));                                         // + swings forward
     rot[rig.find(side ? "calf_r" : "calf_l")] = aboutX(-0.1 - 0.8 * std::pow(std::max(0.0, std::cos(p - 0.35)), 2));  // flex back
     rot[rig.find(side ? "upperarm_r" : "upperarm_l")] = aboutX(-0.3 * std::sin(p));
     rot[rig.find(side ? "lowerarm_r" : "lowerarm_l")] = aboutX(0.25);

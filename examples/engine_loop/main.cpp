@@ -7,15 +7,18 @@
 #include <string>
 #include <vector>
 
-#include <eemc/models/emotion_labels.hpp>
 #include <eemc/io/model_pack.hpp>
+#include <eemc/models/emotion_labels.hpp>
 
 #include "game_rig.hpp"
 
 int main(int argc, char** argv) {
   const std::string models = argc > 1 ? argv[1] : std::string(EEMC_SOURCE_DIR) + "/models";
   auto bundle = eemc::loadModelPack(models + "/eemc-models.pack");
-  if (!bundle) { std::fprintf(stderr, "engine_loop: %s\n", bundle.error().message.c_str()); return 1; }
+  if (!bundle) {
+    std::fprintf(stderr, "engine_loop: %s\n", bundle.error().message.c_str());
+    return 1;
+  }
   auto shared = std::make_shared<const eemc::ModelBundle>(std::move(bundle).value());
   const game::Rig rig = game::makeRig();
 
@@ -32,7 +35,10 @@ int main(int argc, char** argv) {
   const char* plan[4][2] = {{"Sad", "Happy"}, {"Angry", "Tired"}, {"Afraid", "Confident"}, {"Happy", nullptr}};
   // One controller per character; characters of one rig are siblings of the first, sharing its IK tables.
   auto first = eemc::EmotionController<game::Rig>::create(rig, shared);
-  if (!first) { std::fprintf(stderr, "engine_loop: %s\n", first.error().message.c_str()); return 1; }
+  if (!first) {
+    std::fprintf(stderr, "engine_loop: %s\n", first.error().message.c_str());
+    return 1;
+  }
   for (int i = 0; i < 4; ++i) {
     const std::size_t n = rig.bones.size();
     crowd.push_back({"npc" + std::to_string(i), plan[i][0], plan[i][1], i == 0 ? *first : first->sibling(), std::vector<eemc::Vec3>(n),
@@ -62,8 +68,8 @@ int main(int argc, char** argv) {
       std::printf("t=%4.1fs", now);
       for (const Character& c : crowd) {
         const eemc::Classification k = c.ctl.classify();
-        std::printf(" | %s %-9s %+.2f %+.2f %+.2f (%s) x%.2f", c.name.c_str(), std::string(k.nearest.label->display).c_str(), k.live.p,
-                    k.live.a, k.live.d, eemc::toString(c.ctl.synthesisStatus()), c.ctl.suggestedTempo().playbackRate);
+        std::printf(" | %s %-9s %+.2f %+.2f %+.2f (%s) x%.2f", c.name.c_str(), std::string(k.nearest.label->display).c_str(), k.live.p, k.live.a,
+                    k.live.d, eemc::toString(c.ctl.synthesisStatus()), c.ctl.suggestedTempo().playbackRate);
       }
       std::printf("\n");
     }

@@ -8,8 +8,8 @@
 #include <string>
 
 #include <eemc/bvh/bvh.hpp>
-#include <eemc/core/pose.hpp>
 #include <eemc/bvh/skeleton.hpp>
+#include <eemc/core/pose.hpp>
 
 namespace viewer {
 

@@ -133,8 +133,8 @@ void main() {
   }
 
   // One capsule character: `fr` in canonical metres, shifted by `offset`, feet on y = 0 via `groundY`.
-  void drawCharacter(const eemc::render::FigureRig& rig, const eemc::Skeleton& s, const eemc::render::FigureFrame& fr,
-                     const glm::dvec3& offset, double groundY, const glm::vec3& colour) {
+  void drawCharacter(const eemc::render::FigureRig& rig, const eemc::Skeleton& s, const eemc::render::FigureFrame& fr, const glm::dvec3& offset,
+                     double groundY, const glm::vec3& colour) {
     glUniform1i(uGround_, 0);
     const glm::dvec3 lift = offset - glm::dvec3(0.0, groundY, 0.0);
     auto shade = [&](int side) { return side < 0 ? colour * 0.78f : colour; };

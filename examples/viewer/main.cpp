@@ -32,11 +32,11 @@
 #include <vector>
 
 #include <eemc/bvh/bvh.hpp>
-#include <eemc/offline/clip_restyler.hpp>
 #include <eemc/emotion_controller.hpp>
-#include <eemc/models/emotion_labels.hpp>
-#include <eemc/offline/sample_motion.hpp>
 #include <eemc/io/model_bundle_json.hpp>
+#include <eemc/models/emotion_labels.hpp>
+#include <eemc/offline/clip_restyler.hpp>
+#include <eemc/offline/sample_motion.hpp>
 
 #include "character_source.hpp"
 #include "render/contact_sheet.hpp"
@@ -191,7 +191,10 @@ class App {
       const Pad p{pad_[0], pad_[1], pad_[2]};
       std::string name = "custom";
       for (const auto& preset : eemc::kEmotionPresets)
-        if (eemc::padDistance(p, preset.pad) < 1e-4) { name = std::string(preset.name); break; }
+        if (eemc::padDistance(p, preset.pad) < 1e-4) {
+          name = std::string(preset.name);
+          break;
+        }
       if (auto st = confirm(p, name); !st) say(st.error().message, true);
     }
     ImGui::SameLine();
@@ -215,7 +218,8 @@ class App {
     // In physics mode: the simulated motion's classification, and the reference stream it tracks.
     eemc::Classification shown = physicsOn_ ? physicsSource_->classify() : ctl.classify();
     eemc::Classification base = physicsOn_ ? physicsSource_->classifyReference() : ctl.classifyBaseline();
-    if (shown.keyframes > 0) lastShown_ = shown, lastBase_ = base;
+    if (shown.keyframes > 0)
+      lastShown_ = shown, lastBase_ = base;
     else if (lastShown_) {
       const auto status = shown.status;
       shown = *lastShown_, base = *lastBase_;
@@ -234,13 +238,16 @@ class App {
     ImGui::Text("animation:      %s (loop %d)", anim, loops_);
     ImGui::Text("classification: %s (%lld keyframes)", eemc::toString(shown.status), static_cast<long long>(shown.keyframes));
     ImGui::Text("synthesis:      %s", eemc::toString(synthesisStatus()));
-    if (confirmed_) ImGui::Text("target:         %s (%+.2f %+.2f %+.2f)", confirmedName_.c_str(), confirmed_->p, confirmed_->a, confirmed_->d);
-    else ImGui::Text("target:         none (baseline)");
+    if (confirmed_)
+      ImGui::Text("target:         %s (%+.2f %+.2f %+.2f)", confirmedName_.c_str(), confirmed_->p, confirmed_->a, confirmed_->d);
+    else
+      ImGui::Text("target:         none (baseline)");
     if (physicsOn_) {
       const PhysicsStatus ps = physicsSource_->status();
       ImGui::Text("physics:        simulated t = %.1f s, fell: %s,", ps.time, ps.fell ? "yes" : "no");
       ImGui::Text("                support force %.0f N (mean %.0f N)", ps.supportForce, ps.supportForceMean);
-      if (ps.fell) ImGui::TextColored(ImVec4(1.0f, 0.6f, 0.4f, 1.0f), "                fell at %.2f s (restart: toggle off/on or scrub)", ps.fellTime);
+      if (ps.fell)
+        ImGui::TextColored(ImVec4(1.0f, 0.6f, 0.4f, 1.0f), "                fell at %.2f s (restart: toggle off/on or scrub)", ps.fellTime);
       if (!physicsSource_->error().empty()) ImGui::TextColored(ImVec4(1.0f, 0.45f, 0.4f, 1.0f), "physics error: %s", physicsSource_->error().c_str());
     }
 
@@ -333,8 +340,10 @@ class App {
     const std::string path = *pendingOpen_;
     pendingOpen_.reset();
     std::snprintf(openPath_, sizeof openPath_, "%s", path.c_str());
-    if (auto st = open(path); !st) say(st.error().message, true);
-    else say("opened " + path, false);
+    if (auto st = open(path); !st)
+      say(st.error().message, true);
+    else
+      say("opened " + path, false);
   }
 
   // The Export button's action, for headless runs: true when the file was written.
@@ -470,7 +479,8 @@ class App {
     if (auto st = eemc::writeBvhFile(exportPath_, r->clip); !st) return say("export: " + st.error().message, true);
     const auto nearest = eemc::nearestEmotionLabel(r->after);
     char buf[256];
-    std::snprintf(buf, sizeof buf, " (clip-final %+.2f %+.2f %+.2f, %s)", r->after.p, r->after.a, r->after.d, std::string(nearest.label->display).c_str());
+    std::snprintf(buf, sizeof buf, " (clip-final %+.2f %+.2f %+.2f, %s)", r->after.p, r->after.a, r->after.d,
+                  std::string(nearest.label->display).c_str());
     say(std::string("wrote ") + exportPath_ + buf, false);
   }
 
@@ -587,12 +597,20 @@ int run(int argc, char** argv) {
       return true;
     };
     std::string v;
-    if (a == "-h" || a == "--help") { std::printf("%s", kUsage); return 0; }
-    if (a == "--screenshot") { if (!value(o.screenshot)) return usage("--screenshot needs a file"); }
-    else if (a == "--emotion") { if (!value(o.emotion)) return usage("--emotion needs a name"); }
-    else if (a == "--models") { if (!value(o.models)) return usage("--models needs a directory"); }
-    else if (a == "--export") { if (!value(o.exportPath)) return usage("--export needs a file"); }
-    else if (a == "--physics") o.physics = true;
+    if (a == "-h" || a == "--help") {
+      std::printf("%s", kUsage);
+      return 0;
+    }
+    if (a == "--screenshot") {
+      if (!value(o.screenshot)) return usage("--screenshot needs a file");
+    } else if (a == "--emotion") {
+      if (!value(o.emotion)) return usage("--emotion needs a name");
+    } else if (a == "--models") {
+      if (!value(o.models)) return usage("--models needs a directory");
+    } else if (a == "--export") {
+      if (!value(o.exportPath)) return usage("--export needs a file");
+    } else if (a == "--physics")
+      o.physics = true;
     else if (a == "--frames") {
       if (!value(v)) return usage("--frames needs a number");
       char* end = nullptr;
@@ -604,16 +622,22 @@ int run(int argc, char** argv) {
       if (!value(v) || std::sscanf(v.c_str(), "%dx%d", &o.width, &o.height) != 2 || o.width < 640 || o.height < 480 || o.width > 4096 ||
           o.height > 4096)
         return usage("--size must be WIDTHxHEIGHT, at least 640x480");
-    } else if (!a.empty() && a[0] == '-') return usage("unknown option " + a);
-    else if (o.file.empty()) o.file = a;
-    else return usage("one BVH file at most");
+    } else if (!a.empty() && a[0] == '-')
+      return usage("unknown option " + a);
+    else if (o.file.empty())
+      o.file = a;
+    else
+      return usage("one BVH file at most");
   }
   if (o.framesGiven && o.screenshot.empty()) return usage("--frames goes with --screenshot");
   if (!o.exportPath.empty() && (o.screenshot.empty() || o.emotion.empty())) return usage("--export goes with --screenshot and --emotion");
   std::optional<eemc::EmotionPreset> preset;
   if (!o.emotion.empty()) {
     auto p = eemc::findEmotionPreset(o.emotion);
-    if (!p) { std::fprintf(stderr, "eemc-viewer: error: %s\n", p.error().message.c_str()); return 1; }
+    if (!p) {
+      std::fprintf(stderr, "eemc-viewer: error: %s\n", p.error().message.c_str());
+      return 1;
+    }
     preset = *p;
   }
   std::string models = o.models;
@@ -623,9 +647,15 @@ int run(int argc, char** argv) {
   }
   if (std::filesystem::is_directory(models)) models += "/eemc-models.json";
   auto bundle = eemc::loadModelBundle(models);
-  if (!bundle) { std::fprintf(stderr, "eemc-viewer: error: %s\n", bundle.error().message.c_str()); return 1; }
+  if (!bundle) {
+    std::fprintf(stderr, "eemc-viewer: error: %s\n", bundle.error().message.c_str());
+    return 1;
+  }
   App app(std::make_shared<const eemc::ModelBundle>(std::move(bundle).value()));
-  if (auto st = app.open(o.file); !st) { std::fprintf(stderr, "eemc-viewer: error: %s\n", st.error().message.c_str()); return 1; }
+  if (auto st = app.open(o.file); !st) {
+    std::fprintf(stderr, "eemc-viewer: error: %s\n", st.error().message.c_str());
+    return 1;
+  }
   if (preset) {
     app.setSliders(preset->pad);
     if (auto st = app.confirm(preset->pad, std::string(preset->name)); !st) return 1;
@@ -635,8 +665,10 @@ int run(int argc, char** argv) {
   const bool headless = !o.screenshot.empty();
   glfwSetErrorCallback(onGlfwError);
   if (!glfwInit()) {
-    std::fprintf(stderr, "eemc-viewer: error: cannot initialise GLFW (%s); no display? For headless screenshots run under "
-                 "xvfb-run -a -s \"-screen 0 %dx%dx24\"\n", glfwError.c_str(), o.width, o.height);
+    std::fprintf(stderr,
+                 "eemc-viewer: error: cannot initialise GLFW (%s); no display? For headless screenshots run under "
+                 "xvfb-run -a -s \"-screen 0 %dx%dx24\"\n",
+                 glfwError.c_str(), o.width, o.height);
     return 1;
   }
   glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
@@ -717,22 +749,26 @@ int run(int argc, char** argv) {
         }
         const eemc::Classification k = app.classification();
         const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-        std::printf("eemc-viewer: %d frames of %s (t = %.2f s), target %s, synthesis %s, classification %s, "
-                    "live P %+.2f A %+.2f D %+.2f (%s, distance %.2f); wrote %s (%dx%d) in %.0f ms\n",
-                    o.frames, app.current().name.c_str(), app.time(), app.confirmed() ? app.confirmedName().c_str() : "none",
-                    eemc::toString(app.synthesisStatus()), eemc::toString(k.status), k.live.p, k.live.a, k.live.d,
-                    std::string(k.nearest.label->display).c_str(), k.nearest.distance, o.screenshot.c_str(), img.width(), img.height(), ms);
+        std::printf(
+            "eemc-viewer: %d frames of %s (t = %.2f s), target %s, synthesis %s, classification %s, "
+            "live P %+.2f A %+.2f D %+.2f (%s, distance %.2f); wrote %s (%dx%d) in %.0f ms\n",
+            o.frames, app.current().name.c_str(), app.time(), app.confirmed() ? app.confirmedName().c_str() : "none",
+            eemc::toString(app.synthesisStatus()), eemc::toString(k.status), k.live.p, k.live.a, k.live.d,
+            std::string(k.nearest.label->display).c_str(), k.nearest.distance, o.screenshot.c_str(), img.width(), img.height(), ms);
         if (app.physicsOn()) {
           const PhysicsStatus ps = app.physicsStatus();
-          std::printf("physics: active, simulated %.2f s, fell %s, support force %.0f N (mean %.0f N), tracking error %.1f deg, "
-                      "%ld control steps, %ld dropped\n",
-                      ps.time, ps.fell ? "yes" : "no", ps.supportForce, ps.supportForceMean, ps.trackingErrorDeg, ps.controlSteps, ps.droppedSteps);
+          std::printf(
+              "physics: active, simulated %.2f s, fell %s, support force %.0f N (mean %.0f N), tracking error %.1f deg, "
+              "%ld control steps, %ld dropped\n",
+              ps.time, ps.fell ? "yes" : "no", ps.supportForce, ps.supportForceMean, ps.trackingErrorDeg, ps.controlSteps, ps.droppedSteps);
         }
         if (!o.exportPath.empty() && !app.exportTo(o.exportPath)) status = 1;
         break;
       }
-      if (!headless) glfwSwapBuffers(window);
-      else glFinish();  // no swap offscreen: without it Mesa queues every frame's commands (GBs over 600 frames)
+      if (!headless)
+        glfwSwapBuffers(window);
+      else
+        glFinish();  // no swap offscreen: without it Mesa queues every frame's commands (GBs over 600 frames)
     }
   }
   ImGui_ImplOpenGL3_Shutdown();

@@ -29,14 +29,14 @@ using eemc::Pose;
 
 struct PhysicsStatus {
   bool active = false;
-  double time = 0;           // simulated seconds since the (re)start
+  double time = 0;  // simulated seconds since the (re)start
   bool fell = false;
   double fellTime = -1;
-  double supportForce = 0;   // N, residual root force of the last control step
+  double supportForce = 0;  // N, residual root force of the last control step
   double supportForceMean = 0;
   double trackingErrorDeg = 0;
   long controlSteps = 0;
-  long droppedSteps = 0;     // control steps skipped because frames came too slowly
+  long droppedSteps = 0;  // control steps skipped because frames came too slowly
 };
 
 class PhysicsSource final : public CharacterSource {

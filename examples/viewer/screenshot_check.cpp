@@ -19,11 +19,18 @@ int main(int argc, char** argv) {
   long minEdited = 1500, minReference = 1500;
   double minPanel = 0.5;
   for (int i = 2; i + 1 < argc; i += 2) {
-    if (!std::strcmp(argv[i], "--panel-width")) panelWidth = std::atoi(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--min-edited")) minEdited = std::atol(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--min-reference")) minReference = std::atol(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--min-panel")) minPanel = std::atof(argv[i + 1]);
-    else { std::fprintf(stderr, "eemc-viewer-check: unknown option %s\n", argv[i]); return 2; }
+    if (!std::strcmp(argv[i], "--panel-width"))
+      panelWidth = std::atoi(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--min-edited"))
+      minEdited = std::atol(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--min-reference"))
+      minReference = std::atol(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--min-panel"))
+      minPanel = std::atof(argv[i + 1]);
+    else {
+      std::fprintf(stderr, "eemc-viewer-check: unknown option %s\n", argv[i]);
+      return 2;
+    }
   }
   auto img = eemc::render::readPngFile(argv[1]);
   if (!img) {
@@ -41,20 +48,25 @@ int main(int argc, char** argv) {
       const auto p = img->at(x, y);
       const int r = p.r, g = p.g, b = p.b;
       if (x < sceneW) {
-        if (r > 110 && r - b > 70 && r - g > 25) ++edited;                 // lit orange capsules
-        else if (b > 90 && b - r > 45 && b - g > 20) ++reference;          // lit blue capsules
-        else ++sceneOther;
+        if (r > 110 && r - b > 70 && r - g > 25)
+          ++edited;  // lit orange capsules
+        else if (b > 90 && b - r > 45 && b - g > 20)
+          ++reference;  // lit blue capsules
+        else
+          ++sceneOther;
       } else {
-        if (r < 45 && g < 45 && b < 50) ++panelDark;                       // ImGui window background
-        else if (r > 215 && g > 215 && b > 215) ++panelText;               // light text (ImGui draws it white)
+        if (r < 45 && g < 45 && b < 50)
+          ++panelDark;  // ImGui window background
+        else if (r > 215 && g > 215 && b > 215)
+          ++panelText;  // light text (ImGui draws it white)
       }
     }
   const double panelArea = static_cast<double>(panelWidth) * h;
   const double darkShare = panelDark / panelArea;
   const bool ok = edited >= minEdited && reference >= minReference && darkShare >= minPanel && panelText >= 800;
-  std::printf("eemc-viewer-check: %dx%d; scene: edited-character pixels %ld (min %ld), reference pixels %ld (min %ld), other %ld; "
-              "panel: dark background %.1f%% (min %.0f%%), text pixels %ld (min 800) -> %s\n",
-              w, h, edited, minEdited, reference, minReference, sceneOther, 100.0 * darkShare, 100.0 * minPanel, panelText,
-              ok ? "PASS" : "FAIL");
+  std::printf(
+      "eemc-viewer-check: %dx%d; scene: edited-character pixels %ld (min %ld), reference pixels %ld (min %ld), other %ld; "
+      "panel: dark background %.1f%% (min %.0f%%), text pixels %ld (min 800) -> %s\n",
+      w, h, edited, minEdited, reference, minReference, sceneOther, 100.0 * darkShare, 100.0 * minPanel, panelText, ok ? "PASS" : "FAIL");
   return ok ? 0 : 1;
 }

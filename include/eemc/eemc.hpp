@@ -22,12 +22,12 @@
 
 // analysis/: LMA features, context, gait phase, PAD estimates, the stream classifier
 #include <eemc/analysis/feature_context.hpp>
-#include <eemc/models/feature_standardiser.hpp>
 #include <eemc/analysis/gait_phase.hpp>
 #include <eemc/analysis/lma_feature_extractor.hpp>
-#include <eemc/core/lma_feature_set.hpp>
 #include <eemc/analysis/pad_estimate.hpp>
 #include <eemc/analysis/stream_classifier.hpp>
+#include <eemc/core/lma_feature_set.hpp>
+#include <eemc/models/feature_standardiser.hpp>
 
 // models/: the model runtime: forests, MLPs, the bundle, the label table
 #include <eemc/models/emotion_labels.hpp>
@@ -36,18 +36,18 @@
 #include <eemc/models/model_bundle.hpp>
 
 // synthesis/: from a target PAD to rule coefficients, within a budget
-#include <eemc/synthesis/edit_synthesis.hpp>
 #include <eemc/core/powell_minimizer.hpp>
 #include <eemc/edit/rule_coefficients.hpp>
+#include <eemc/synthesis/edit_synthesis.hpp>
 #include <eemc/synthesis/synthesis_budget.hpp>
 
 // edit/: what changes the pose each frame: expression layer, rules, effort, foot plants, blending
-#include <eemc/synthesis/edit_blend.hpp>
 #include <eemc/edit/effort_extension.hpp>
-#include <eemc/models/expression_layer.hpp>
 #include <eemc/edit/expression_rig.hpp>
 #include <eemc/edit/foot_plant_filter.hpp>
 #include <eemc/edit/heuristic_rules.hpp>
+#include <eemc/models/expression_layer.hpp>
+#include <eemc/synthesis/edit_blend.hpp>
 
 // ik/: inverse kinematics
 #include <eemc/ik/body_ik_solver.hpp>

@@ -21,27 +21,27 @@
 #include <type_traits>
 #include <vector>
 
-#include <eemc/ik/body_ik_solver.hpp>
-#include <eemc/synthesis/edit_blend.hpp>
-#include <eemc/synthesis/edit_synthesis.hpp>
-#include <eemc/edit/effort_extension.hpp>
-#include <eemc/models/emotion_labels.hpp>
-#include <eemc/edit/foot_plant_filter.hpp>
-#include <eemc/core/heading_frame.hpp>
-#include <eemc/edit/heuristic_rules.hpp>
+#include <eemc/analysis/gait_phase.hpp>
 #include <eemc/analysis/lma_feature_extractor.hpp>
-#include <eemc/models/model_bundle.hpp>
+#include <eemc/analysis/stream_classifier.hpp>
+#include <eemc/core/heading_frame.hpp>
 #include <eemc/core/pad.hpp>
 #include <eemc/core/pose.hpp>
 #include <eemc/core/powell_minimizer.hpp>
-#include <eemc/core/right_handed_view.hpp>
 #include <eemc/core/result.hpp>
-#include <eemc/edit/rule_coefficients.hpp>
+#include <eemc/core/right_handed_view.hpp>
 #include <eemc/core/skeleton_traits.hpp>
-#include <eemc/models/expression_layer.hpp>
+#include <eemc/edit/effort_extension.hpp>
 #include <eemc/edit/expression_rig.hpp>
-#include <eemc/analysis/gait_phase.hpp>
-#include <eemc/analysis/stream_classifier.hpp>
+#include <eemc/edit/foot_plant_filter.hpp>
+#include <eemc/edit/heuristic_rules.hpp>
+#include <eemc/edit/rule_coefficients.hpp>
+#include <eemc/ik/body_ik_solver.hpp>
+#include <eemc/models/emotion_labels.hpp>
+#include <eemc/models/expression_layer.hpp>
+#include <eemc/models/model_bundle.hpp>
+#include <eemc/synthesis/edit_blend.hpp>
+#include <eemc/synthesis/edit_synthesis.hpp>
 #include <eemc/synthesis/synthesis_budget.hpp>
 
 namespace eemc {
@@ -59,8 +59,8 @@ struct ControllerSettings {
   // The effort extension (effort_extension.hpp): also scale arm, neck and pelvis-bob oscillation by a
   // coefficient fitted on the wrist and neck accelerations. Off = the posture rules only.
   bool effort = true;
-  int baselineCapacity = 60;       // baseline keyframes kept for the coefficient fit (60 = the last 10 s)
-  int minBaselineKeyframes = 6;    // synthesis waits for this much baseline (1 s)
+  int baselineCapacity = 60;     // baseline keyframes kept for the coefficient fit (60 = the last 10 s)
+  int minBaselineKeyframes = 6;  // synthesis waits for this much baseline (1 s)
   // The expression layer (expression_layer.hpp), when the bundle has one: the actors' own posture and
   // arm carriage for the requested emotion, applied before the rules. Off = the paper's rules only.
   bool expression = true;
@@ -94,10 +94,10 @@ struct ControllerSettings {
 
 // What the controller did on the last frame, for tools and tests.
 struct FrameReport {
-  bool edited = false;      // the IK ran (some edit had non-zero weight)
-  double blend = 0.0;       // progress of the current transition, 0..1
-  bool held = false;        // dt was 0 (a pause): nothing advanced, the last edited pose was shown again
-  double timeStep = 0.0;    // seconds the controller advanced: dt, or kMaxFrameStep for a longer hitch
+  bool edited = false;             // the IK ran (some edit had non-zero weight)
+  double blend = 0.0;              // progress of the current transition, 0..1
+  bool held = false;               // dt was 0 (a pause): nothing advanced, the last edited pose was shown again
+  double timeStep = 0.0;           // seconds the controller advanced: dt, or kMaxFrameStep for a longer hitch
   bool synthesisDeferred = false;  // a synthesis stage was due, but the crowd's budget for the frame was spent
   BodyIkReport ik;
 };
@@ -114,8 +114,7 @@ class EmotionController {
   // Longer dt are refused as garbage rather than clamped: no game frame lasts an hour.
   static constexpr double kMaxHitchSeconds = 3600.0;
   // `skeleton` must outlive the controller; `models` is shared (immutable) between characters.
-  static Result<EmotionController> create(const S& skeleton, std::shared_ptr<const ModelBundle> models,
-                                          ControllerSettings settings = {});
+  static Result<EmotionController> create(const S& skeleton, std::shared_ptr<const ModelBundle> models, ControllerSettings settings = {});
   // The controller keeps a pointer to the skeleton: a temporary would dangle, so it does not compile.
   static Result<EmotionController> create(const S&& skeleton, std::shared_ptr<const ModelBundle> models, ControllerSettings settings = {}) = delete;
 
@@ -125,9 +124,7 @@ class EmotionController {
   // A fresh controller (no history, no target) for the same skeleton, models and settings that shares
   // this one's IK tables instead of building its own: a crowd of one rig then reads a single copy of
   // them every frame. Copies of a controller share them too.
-  EmotionController sibling() const {
-    return EmotionController(*skeleton_, models_, settings_, ik_, rig_, baseline_.extractor());
-  }
+  EmotionController sibling() const { return EmotionController(*skeleton_, models_, settings_, ik_, rig_, baseline_.extractor()); }
 
   // One frame. `translations`/`rotations` are the baseline pose (local, skeleton units); the edited
   // pose is written to the out spans (which may alias the inputs). The time step, as a game has it:
@@ -138,8 +135,8 @@ class EmotionController {
   //     slow moment instead of a jump, and transitions slow down for that frame only.
   // On bad input (NaN, wrong size, a negative, infinite or sub-10-microsecond dt, a rotation off unit
   // length) nothing changes, the last good edited pose is written, and the error says why.
-  Status update(std::span<const Vec3> translations, std::span<const Quat> rotations, double dt,
-                std::span<Vec3> outTranslations, std::span<Quat> outRotations);
+  Status update(std::span<const Vec3> translations, std::span<const Quat> rotations, double dt, std::span<Vec3> outTranslations,
+                std::span<Quat> outRotations);
 
   Status update(const Pose& baseline, double dt, Pose& edited) {
     if (edited.jointCount() != SkeletonTraits<S>::jointCount(*skeleton_))
@@ -259,7 +256,7 @@ class EmotionController {
   RightHandedRig<S> work_;
   std::shared_ptr<const ModelBundle> models_;
   ControllerSettings settings_;
-  std::shared_ptr<const BodyIkSolver<Rig>> ik_;  // immutable; shared by copies and siblings
+  std::shared_ptr<const BodyIkSolver<Rig>> ik_;    // immutable; shared by copies and siblings
   std::shared_ptr<const ExpressionRig<Rig>> rig_;  // likewise
   GaitPhaseEstimator phase_;
   double phaseTrust_ = 0.0;

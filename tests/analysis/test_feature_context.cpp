@@ -5,8 +5,8 @@
 #include <nlohmann/json.hpp>
 
 #include <eemc/analysis/feature_context.hpp>
-#include <eemc/models/model_bundle.hpp>
 #include <eemc/io/model_bundle_json.hpp>
+#include <eemc/models/model_bundle.hpp>
 
 #include "support/shared_data.hpp"
 

@@ -74,8 +74,14 @@ void checkLocked(const PhaseRun& r, double dt, double expectedStride, double tol
     CHECK(step < 3.0 * dt / expectedStride);
     const bool peak = r.lead[f] > r.lead[f - 1] && r.lead[f] >= r.lead[f + 1];
     const bool trough = r.lead[f] < r.lead[f - 1] && r.lead[f] <= r.lead[f + 1];
-    if (peak) { ++peaks; CHECK(circularDistance(r.phase[f], 0.0) < tolerance); }
-    if (trough) { ++troughs; CHECK(circularDistance(r.phase[f], 0.5) < tolerance); }
+    if (peak) {
+      ++peaks;
+      CHECK(circularDistance(r.phase[f], 0.0) < tolerance);
+    }
+    if (trough) {
+      ++troughs;
+      CHECK(circularDistance(r.phase[f], 0.5) < tolerance);
+    }
   }
   CHECK(peaks >= 5);
   CHECK(troughs >= 5);

@@ -91,9 +91,9 @@ TEST_CASE("LMA: static pose gives zero speeds and accelerations, constant geomet
   const auto q = lma_ref::sampleValues(p);
   for (const auto& k : keys) {
     for (int j = 15; j <= 24; ++j) CHECK(k.features[j] == 0.0f);
-    CHECK(closeRel(k.features[8], q[8] / L, 1e-6));   // chest-pelvis
+    CHECK(closeRel(k.features[8], q[8] / L, 1e-6));  // chest-pelvis
     CHECK(closeRel(k.features[10], q[10] / (L * L * L), 1e-6));
-    CHECK(closeRel(k.features[0], 0.52 / L, 1e-6));   // wrists at ±0.26 lateral, same height/depth
+    CHECK(closeRel(k.features[0], 0.52 / L, 1e-6));  // wrists at ±0.26 lateral, same height/depth
   }
 }
 
@@ -101,10 +101,10 @@ TEST_CASE("LMA: triangle areas of known triangles", "[lma]") {
   Frame p = lma_test::standingPose();
   at(p, Role::kLeftWrist) = {0.4, 1.0, 0.0};
   at(p, Role::kRightWrist) = {-0.4, 1.0, 0.0};
-  at(p, Role::kNeck) = {0.0, 1.6, 0.0};             // base 0.8, height 0.6: area 0.24
+  at(p, Role::kNeck) = {0.0, 1.6, 0.0};  // base 0.8, height 0.6: area 0.24
   at(p, Role::kLeftAnkle) = {0.15, 0.0, 0.3};
   at(p, Role::kRightAnkle) = {-0.15, 0.0, -0.3};
-  at(p, Role::kPelvis) = {0.0, 1.0, 0.0};           // base sqrt(0.45), pelvis 1 m from that line
+  at(p, Role::kPelvis) = {0.0, 1.0, 0.0};  // base sqrt(0.45), pelvis 1 m from that line
   const double L = 0.9;
   for (double yaw : {0.0, 0.8, -2.4}) {
     const Frame q = lma_test::transformed(p, yaw, Vec3(3.0, 0.0, -2.0), 1.0);
@@ -168,7 +168,10 @@ TEST_CASE("LMA: means and maxima run over exactly the samples of (t_start, t_end
     const int first = k == 0 ? 0 : 5 * static_cast<int>(k) + 1;  // window 1 includes its start sample
     const int last = 5 * static_cast<int>(k) + 5;
     double sum = 0, mx = 0;
-    for (int i = first; i <= last; ++i) { sum += 1.0 + 0.01 * i; mx = std::max(mx, strideOf(i)); }
+    for (int i = first; i <= last; ++i) {
+      sum += 1.0 + 0.01 * i;
+      mx = std::max(mx, strideOf(i));
+    }
     INFO("keyframe " << k);
     CHECK(keys[k].sampleCount == last - first + 1);
     CHECK(closeRel(keys[k].features[1], sum / (last - first + 1), 1e-6));
@@ -199,9 +202,12 @@ TEST_CASE("LMA: 30 Hz with frame time 0.0333333 gives one keyframe every 5 frame
 }
 
 TEST_CASE("LMA: window ends are the samples nearest to w/6 s at any rate", "[lma][windows]") {
-  struct Case { double dt; int framesPerKey; };  // framesPerKey 0: not an integer, check the rule only
-  for (Case c : {Case{1.0 / 30.0, 5}, Case{0.0166667, 10}, Case{0.00833333, 20}, Case{0.0416667, 4},
-                 Case{0.02, 0}, Case{1.0 / 90.0, 15}, Case{0.0123, 0}}) {
+  struct Case {
+    double dt;
+    int framesPerKey;
+  };  // framesPerKey 0: not an integer, check the rule only
+  for (Case c :
+       {Case{1.0 / 30.0, 5}, Case{0.0166667, 10}, Case{0.00833333, 20}, Case{0.0416667, 4}, Case{0.02, 0}, Case{1.0 / 90.0, 15}, Case{0.0123, 0}}) {
     INFO("dt " << c.dt);
     const int n = static_cast<int>(40.0 / c.dt);
     std::vector<double> times(n, 0.0);
@@ -255,7 +261,7 @@ TEST_CASE("LMA: irregular steps follow the nearest-sample rule; a boundary insid
   REQUIRE(ex.ok());
   REQUIRE(!*ex->push(lma_test::standingPose(), 0.0));
   for (int i = 0; i < 100; ++i) REQUIRE(!*ex->push(lma_test::standingPose(), 0.001));  // t = 0.1
-  auto r = ex->push(lma_test::standingPose(), 0.16);                                    // t = 0.26 ≥ 2/6 − 0.08
+  auto r = ex->push(lma_test::standingPose(), 0.16);                                   // t = 0.26 ≥ 2/6 − 0.08
   REQUIRE(r.ok());
   REQUIRE(*r);
   CHECK(ex->keyframe().boundary == 1);
@@ -341,8 +347,7 @@ TEST_CASE("LMA: extractor matches the naive oracle", "[lma][oracle]") {
   for (double dt : {1.0 / 30.0, 0.0333333, 1.0 / 60.0, 0.02}) {
     const std::size_t n = static_cast<std::size_t>(12.0 / dt);
     std::vector<Frame> frames;
-    for (std::size_t i = 0; i < n; ++i)
-      frames.push_back(lma_test::transformed(lma_test::gait(i * dt), 0.9, Vec3(1, 0, 2), 1.0));
+    for (std::size_t i = 0; i < n; ++i) frames.push_back(lma_test::transformed(lma_test::gait(i * dt), 0.9, Vec3(1, 0, 2), 1.0));
     const auto keys = runUniform(frames, dt, L);
     const auto ref = lma_ref::windows(frames, lma_ref::uniformTimes(n, dt), L);
     INFO("dt " << dt);
@@ -373,7 +378,8 @@ TEST_CASE("LMA: features are invariant to yaw, translation and uniform scale", "
     return runUniform(frames, dt, L * scale);
   };
   double worst = 0.0;
-  for (double yaw : {0.1, 0.5, 1.0, eemc::kPi / 2, 2.5, eemc::kPi, -0.7, -2.9}) worst = std::max(worst, maxRelDiff(ref, variant(yaw, Vec3(0.0), 1.0)));
+  for (double yaw : {0.1, 0.5, 1.0, eemc::kPi / 2, 2.5, eemc::kPi, -0.7, -2.9})
+    worst = std::max(worst, maxRelDiff(ref, variant(yaw, Vec3(0.0), 1.0)));
   for (Vec3 off : {Vec3(10, 0, 0), Vec3(-35.5, 2.0, 120.25), Vec3(0, -1, 0)}) worst = std::max(worst, maxRelDiff(ref, variant(0.0, off, 1.0)));
   for (double s : {2.0, 0.5, 100.0, 0.01}) worst = std::max(worst, maxRelDiff(ref, variant(0.0, Vec3(0.0), s)));
   worst = std::max(worst, maxRelDiff(ref, variant(1.3, Vec3(4, 0, -7), 2.0)));
@@ -395,8 +401,10 @@ TEST_CASE("LMA: push does not allocate", "[lma][alloc]") {
   }
   const auto after = eemc_test::allocationCount();
   CHECK(keys == 119);
-  if (eemc_test::allocationCountingAvailable()) CHECK(after - before == 0);
-  else WARN("allocation counting is unavailable in sanitizer builds");
+  if (eemc_test::allocationCountingAvailable())
+    CHECK(after - before == 0);
+  else
+    WARN("allocation counting is unavailable in sanitizer builds");
 }
 
 TEST_CASE("LMA: the two spine lengths are read at the reference rig's rest proportions", "[lma][invariance]") {

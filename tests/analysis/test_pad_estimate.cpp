@@ -25,7 +25,8 @@ double clipFinalBySorting(std::vector<double> x) {
       const double v = x[order[k]];
       if ((v >= 0.0 ? 1 : -1) == majority) {
         double rest = 0.0;
-        for (std::size_t i = 0; i < x.size(); ++i) if (i != order[k]) rest += x[i];
+        for (std::size_t i = 0; i < x.size(); ++i)
+          if (i != order[k]) rest += x[i];
         return 0.5 * v + 0.5 * rest / static_cast<double>(x.size() - 1);
       }
     }

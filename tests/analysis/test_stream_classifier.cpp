@@ -7,10 +7,10 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
+#include <eemc/analysis/stream_classifier.hpp>
 #include <eemc/offline/clip_classification.hpp>
 #include <eemc/offline/role_track.hpp>
 #include <eemc/offline/sample_motion.hpp>
-#include <eemc/analysis/stream_classifier.hpp>
 
 #include "support/shipped_models.hpp"
 
@@ -27,7 +27,7 @@ TEST_CASE("Stream classifier: keyframes every 1/6 s, stopped -> in progress -> f
     if (stream.push(track.frames[f], f == 0 ? 0.0 : track.frameTime, *models)) ++keyframes;
     const Classification c = stream.classification();
     CHECK(c.keyframes == keyframes);
-    CHECK(c.status == (keyframes == 0 ? ClassificationStatus::kStopped
+    CHECK(c.status == (keyframes == 0                                           ? ClassificationStatus::kStopped
                        : keyframes < static_cast<int>(LivePadEstimate::kWindow) ? ClassificationStatus::kInProgress
                                                                                 : ClassificationStatus::kFinished));
     if (c.status != ClassificationStatus::kFinished) CHECK_FALSE(c.sure);

@@ -72,8 +72,10 @@ TEST_CASE("BVH: a small file parses with channels, offsets, end sites and units"
 TEST_CASE("BVH: tabs, CRLF line ends and explicit units are accepted", "[bvh]") {
   std::string crlf;
   for (char c : std::string(kTiny)) {
-    if (c == '\n') crlf += "\r\n";
-    else crlf += c;
+    if (c == '\n')
+      crlf += "\r\n";
+    else
+      crlf += c;
   }
   auto a = readBvhString(kTiny, "a.bvh");
   auto b = readBvhString(crlf, "b.bvh");
@@ -89,7 +91,8 @@ TEST_CASE("BVH: tabs, CRLF line ends and explicit units are accepted", "[bvh]") 
 
 TEST_CASE("BVH: position channels of a non-root joint replace its offset", "[bvh]") {
   const std::string text = withReplaced(kTiny, "CHANNELS 3 Xrotation Yrotation Zrotation", "CHANNELS 4 Yposition Xrotation Yrotation Zrotation");
-  const std::string data = withReplaced(withReplaced(text, "1 90 3 10 20 30 5 6 7", "1 90 3 10 20 30 -35 5 6 7"), "2 91 4 11 21 31 8 9 10", "2 91 4 11 21 31 -30 8 9 10");
+  const std::string data =
+      withReplaced(withReplaced(text, "1 90 3 10 20 30 5 6 7", "1 90 3 10 20 30 -35 5 6 7"), "2 91 4 11 21 31 8 9 10", "2 91 4 11 21 31 -30 8 9 10");
   auto clip = readBvhString(data, "pos.bvh");
   REQUIRE(clip.ok());
   const Pose p = clip->pose(1);
@@ -134,9 +137,7 @@ TEST_CASE("BVH: malformed input gives one clear error naming file and line", "[b
   SECTION("frame count larger than the data") {
     CHECK_THAT(parseError(withReplaced(kTiny, "Frames: 2", "Frames: 3")), Catch::Contains("file ends after 2 frames; 'Frames:' declares 3"));
   }
-  SECTION("more data than declared") {
-    CHECK_THAT(parseError(withReplaced(kTiny, "Frames: 2", "Frames: 1")), Catch::Contains("more frame data"));
-  }
+  SECTION("more data than declared") { CHECK_THAT(parseError(withReplaced(kTiny, "Frames: 2", "Frames: 1")), Catch::Contains("more frame data")); }
   SECTION("non-numeric value") {
     CHECK_THAT(parseError(withReplaced(kTiny, "8 9 10", "8 abc 10")), Catch::Contains("bad.bvh:20: frame 1: expected a number, got 'abc'"));
   }
@@ -149,11 +150,13 @@ TEST_CASE("BVH: malformed input gives one clear error naming file and line", "[b
     CHECK_THAT(parseError(withReplaced(kTiny, "8 9 10", "8 9")), Catch::Contains("frame 1 has 8 values; the hierarchy declares 9 channels"));
   }
   SECTION("unknown channel name") {
-    CHECK_THAT(parseError(withReplaced(kTiny, "Xrotation Yrotation Zrotation", "Xrotation Wrotation Zrotation")), Catch::Contains("bad.bvh:9: unknown channel 'Wrotation'"));
+    CHECK_THAT(parseError(withReplaced(kTiny, "Xrotation Yrotation Zrotation", "Xrotation Wrotation Zrotation")),
+               Catch::Contains("bad.bvh:9: unknown channel 'Wrotation'"));
   }
   SECTION("unbalanced braces") {
     CHECK_THAT(parseError(withReplaced(kTiny, "\t\t}\n\t}\n}\n", "\t\t}\n\t}\n")), Catch::Contains("unbalanced braces"));
-    CHECK_THAT(parseError(withReplaced(kTiny, "\t\t{\n\t\t\tOFFSET 0 -40 0\n\t\t}", "\t\t{\n\t\t\tOFFSET 0 -40 0\n")), Catch::Contains("unbalanced braces"));
+    CHECK_THAT(parseError(withReplaced(kTiny, "\t\t{\n\t\t\tOFFSET 0 -40 0\n\t\t}", "\t\t{\n\t\t\tOFFSET 0 -40 0\n")),
+               Catch::Contains("unbalanced braces"));
   }
   SECTION("zero, negative, tiny or huge frame time") {
     for (const char* t : {"0", "-0.1", "1e-9", "1e300", "11"})
@@ -166,8 +169,8 @@ TEST_CASE("BVH: malformed input gives one clear error naming file and line", "[b
     CHECK_THAT(parseError(withReplaced(kTiny, "8 9 10", "8 9 2e7")), Catch::Contains("frame 1: value 2e7 is beyond +-1e7"));
   }
   SECTION("control characters in names are escaped in the message") {
-    const std::string e = parseError(withReplaced(withReplaced(kTiny, "JOINT Leg", "JOINT \x1b[31mLeg"), "Xrotation Yrotation Zrotation",
-                                                  "Xrotation Wrotation Zrotation"));
+    const std::string e = parseError(
+        withReplaced(withReplaced(kTiny, "JOINT Leg", "JOINT \x1b[31mLeg"), "Xrotation Yrotation Zrotation", "Xrotation Wrotation Zrotation"));
     CHECK_THAT(e, Catch::Contains("\\x1b[31m"));
     CHECK(e.find('\x1b') == std::string::npos);
   }
@@ -313,8 +316,7 @@ TEST_CASE("BVH: the writer never leaves a partial file", "[bvh][errors]") {
   auto again = readBvhFile(path);
   REQUIRE(again.ok());
   CHECK(again->values == clip->values);
-  for (const auto& e : std::filesystem::directory_iterator(EEMC_TEST_TMP_DIR))
-    CHECK(e.path().string().find(".tmp") == std::string::npos);
+  for (const auto& e : std::filesystem::directory_iterator(EEMC_TEST_TMP_DIR)) CHECK(e.path().string().find(".tmp") == std::string::npos);
 }
 
 TEST_CASE("BVH: the writer writes through links, into FIFOs and devices, and keeps permissions", "[bvh][errors]") {
@@ -362,9 +364,7 @@ TEST_CASE("BVH: the writer writes through links, into FIFOs and devices, and kee
     REQUIRE(writeBvhFile("/dev/null", *clip).ok());
     CHECK(fs::is_character_file(fs::status("/dev/null")));
   }
-  SECTION("a directory is an error") {
-    CHECK_THAT(writeBvhFile(dir.string(), *clip).error().message, Catch::Contains("is a directory"));
-  }
+  SECTION("a directory is an error") { CHECK_THAT(writeBvhFile(dir.string(), *clip).error().message, Catch::Contains("is a directory")); }
   SECTION("a name of 250 characters fits (the temporary name is bounded)") {
     const fs::path p = dir / (std::string(246, 'n') + ".bvh");
     REQUIRE(writeBvhFile(p.string(), *clip).ok());
@@ -421,8 +421,10 @@ TEST_CASE("BVH: every shared Bandai file loads with plausible anatomy and round-
     while (std::getline(in, line)) {
       if (!line.empty() && line.back() == '\r') line.pop_back();
       if (motion) {
-        if (line.rfind("Frames:", 0) == 0) declaredFrames = std::stoi(line.substr(7));
-        else if (line.rfind("Frame Time:", 0) != 0 && line.find_first_not_of(" \t") != std::string::npos) ++dataLines;
+        if (line.rfind("Frames:", 0) == 0)
+          declaredFrames = std::stoi(line.substr(7));
+        else if (line.rfind("Frame Time:", 0) != 0 && line.find_first_not_of(" \t") != std::string::npos)
+          ++dataLines;
       } else if (line.find("ROOT ") != std::string::npos || line.find("JOINT ") != std::string::npos) {
         ++joints;
       } else if (line.rfind("MOTION", 0) == 0) {

@@ -1,19 +1,19 @@
 #include <array>
 #include <cmath>
 #include <limits>
-#include <utility>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <catch2/catch.hpp>
 
-#include <eemc/ik/body_ik_solver.hpp>
+#include <eemc/bvh/skeleton.hpp>
 #include <eemc/core/heading_frame.hpp>
 #include <eemc/core/pose.hpp>
+#include <eemc/core/skeleton_traits.hpp>
+#include <eemc/ik/body_ik_solver.hpp>
 #include <eemc/offline/role_track.hpp>
 #include <eemc/offline/sample_motion.hpp>
-#include <eemc/bvh/skeleton.hpp>
-#include <eemc/core/skeleton_traits.hpp>
 
 #include "support/engine_rig.hpp"
 
@@ -27,7 +27,12 @@ static_assert(HumanoidSkeleton<EngineRig>);
 static_assert(!HumanoidSkeleton<int>);
 
 TEST_CASE("Skeleton: validation rejects bad hierarchies with a named joint", "[skeleton][errors]") {
-  auto joint = [](std::string name, int parent) { JointDesc d; d.name = std::move(name); d.parent = parent; return d; };
+  auto joint = [](std::string name, int parent) {
+    JointDesc d;
+    d.name = std::move(name);
+    d.parent = parent;
+    return d;
+  };
   CHECK_THAT(Skeleton::create({}).error().message, Catch::Contains("no joints"));
   CHECK_THAT(Skeleton::create({joint("a", -1), joint("a", 0)}).error().message, Catch::Contains("duplicate joint name 'a'"));
   CHECK_THAT(Skeleton::create({joint("a", -1), joint("b", 1)}).error().message, Catch::Contains("joint 1 'b': parent 1"));

@@ -45,18 +45,19 @@ TEST_CASE("Roles: names match whatever their case and punctuation", "[roles]") {
 }
 
 TEST_CASE("Skeleton: roles map automatically for Bandai, CMU and Mixamo names", "[roles]") {
-  const std::vector<std::string> cmu = {"Hips", "LHipJoint", "LeftUpLeg", "LeftLeg", "LeftFoot", "RightUpLeg", "RightLeg", "RightFoot",
-                                        "LowerBack", "Spine", "Spine1", "Neck", "Neck1", "Head", "LeftShoulder", "LeftArm",
-                                        "LeftForeArm", "LeftHand", "RightShoulder", "RightArm", "RightForeArm", "RightHand"};
+  const std::vector<std::string> cmu = {"Hips",          "LHipJoint", "LeftUpLeg",    "LeftLeg",  "LeftFoot",    "RightUpLeg",
+                                        "RightLeg",      "RightFoot", "LowerBack",    "Spine",    "Spine1",      "Neck",
+                                        "Neck1",         "Head",      "LeftShoulder", "LeftArm",  "LeftForeArm", "LeftHand",
+                                        "RightShoulder", "RightArm",  "RightForeArm", "RightHand"};
   auto m = mapRolesAutomatically(cmu);
   REQUIRE(m.ok());
   CHECK(m->convention == "cmu");
   CHECK(cmu[m->joints[index(Role::kChest)]] == "Spine1");
 
-  const std::vector<std::string> mixamo = {"mixamorig:Hips", "mixamorig:Spine", "mixamorig:Spine1", "mixamorig:Spine2", "mixamorig:Neck",
-                                           "mixamorig:LeftUpLeg", "mixamorig:LeftLeg", "mixamorig:LeftFoot", "mixamorig:RightUpLeg",
-                                           "mixamorig:RightLeg", "mixamorig:RightFoot", "mixamorig:LeftArm", "mixamorig:LeftForeArm",
-                                           "mixamorig:LeftHand", "mixamorig:RightArm", "mixamorig:RightForeArm", "mixamorig:RightHand"};
+  const std::vector<std::string> mixamo = {
+      "mixamorig:Hips",        "mixamorig:Spine",    "mixamorig:Spine1",     "mixamorig:Spine2",       "mixamorig:Neck",      "mixamorig:LeftUpLeg",
+      "mixamorig:LeftLeg",     "mixamorig:LeftFoot", "mixamorig:RightUpLeg", "mixamorig:RightLeg",     "mixamorig:RightFoot", "mixamorig:LeftArm",
+      "mixamorig:LeftForeArm", "mixamorig:LeftHand", "mixamorig:RightArm",   "mixamorig:RightForeArm", "mixamorig:RightHand"};
   auto mx = mapRolesAutomatically(mixamo);
   REQUIRE(mx.ok());
   CHECK(mx->convention == "mixamo");
@@ -67,14 +68,14 @@ TEST_CASE("Skeleton: roles map automatically for Bandai, CMU and Mixamo names", 
 }
 
 TEST_CASE("Skeleton: missing roles are listed; an explicit map fixes them", "[roles][errors]") {
-  const std::vector<std::string> names = {"pelvis_bone", "Chest", "Neck", "UpperLeg_L", "UpperLeg_R", "LowerLeg_L", "LowerLeg_R",
-                                          "Foot_L", "Foot_R", "UpperArm_L", "UpperArm_R", "LowerArm_L", "LowerArm_R", "wristL", "wristR"};
+  const std::vector<std::string> names = {"pelvis_bone", "Chest",      "Neck",       "UpperLeg_L", "UpperLeg_R", "LowerLeg_L", "LowerLeg_R", "Foot_L",
+                                          "Foot_R",      "UpperArm_L", "UpperArm_R", "LowerArm_L", "LowerArm_R", "wristL",     "wristR"};
   auto m = mapRolesAutomatically(names);
   REQUIRE_FALSE(m.ok());
   CHECK_THAT(m.error().message, Catch::Contains("roles not found: pelvis, l_wrist, r_wrist"));
   // A rig without legs names exactly the six leg roles, not all fifteen.
-  const std::vector<std::string> noLegs = {"Hips", "Spine", "Chest", "Neck", "Head", "Shoulder_L", "UpperArm_L", "LowerArm_L", "Hand_L",
-                                           "Shoulder_R", "UpperArm_R", "LowerArm_R", "Hand_R"};
+  const std::vector<std::string> noLegs = {"Hips",       "Spine",  "Chest",      "Neck",       "Head",       "Shoulder_L", "UpperArm_L",
+                                           "LowerArm_L", "Hand_L", "Shoulder_R", "UpperArm_R", "LowerArm_R", "Hand_R"};
   auto legless = mapRolesAutomatically(noLegs);
   REQUIRE_FALSE(legless.ok());
   CHECK_THAT(legless.error().message, Catch::EndsWith("roles not found: l_hip, r_hip, l_knee, r_knee, l_ankle, r_ankle"));

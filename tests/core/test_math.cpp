@@ -8,7 +8,6 @@
 
 using namespace eemc;
 
-
 TEST_CASE("Rotation vectors: the series quaternion matches angle-axis, up to a quarter turn and beyond", "[math]") {
   const Vec3 axis = glm::normalize(Vec3(0.3, -0.8, 0.52));
   for (double angle : {0.0, 1e-12, 1e-6, 0.01, 0.3, 0.7, kPi / 4, kPi / 4 + 1e-9, 1.0, 2.5, kPi}) {

@@ -17,7 +17,8 @@ TEST_CASE("Pose: validation names non-finite joints and size mismatches", "[skel
   p.rotations[3].x = std::nan("");
   CHECK_THAT(validatePose(clip.skeleton, p.translations, p.rotations).error().message, Catch::Contains("joint 3 rotation"));
   p.rotations[3] = Quat(0, 0, 0, 0);
-  CHECK_THAT(validatePose(clip.skeleton, p.translations, p.rotations).error().message, Catch::Contains("joint 3 rotation is not a unit quaternion (norm 0"));
+  CHECK_THAT(validatePose(clip.skeleton, p.translations, p.rotations).error().message,
+             Catch::Contains("joint 3 rotation is not a unit quaternion (norm 0"));
   p.rotations[3] = Quat(1, 0, 0, 0);
   p.translations[2].y = -2e7;
   CHECK_THAT(validatePose(clip.skeleton, p.translations, p.rotations).error().message, Catch::Contains("joint 2 translation is beyond 1e7"));

@@ -117,8 +117,8 @@ TEST_CASE("Powell: evaluation limit and non-finite objectives stop cleanly", "[p
 
   PowellMinimizer nanny(1);
   double y = 0.0;
-  const PowellResult n = nanny.minimize([](std::span<const double> v) { return v[0] > 0.1 ? std::nan("") : (v[0] - 1) * (v[0] - 1); },
-                                        std::span<double>(&y, 1));
+  const PowellResult n =
+      nanny.minimize([](std::span<const double> v) { return v[0] > 0.1 ? std::nan("") : (v[0] - 1) * (v[0] - 1); }, std::span<double>(&y, 1));
   CHECK(n.status == PowellStatus::kNonFinite);
   CHECK(std::isfinite(y));
 }

@@ -31,8 +31,8 @@ TEST_CASE("Result: holds a value or an error, never both", "[result]") {
 
 TEST_CASE("Result: every error code has its own name", "[result]") {
   std::set<std::string> names;
-  for (ErrorCode c : {ErrorCode::kInvalidArgument, ErrorCode::kParseError, ErrorCode::kValidationError, ErrorCode::kIoError,
-                      ErrorCode::kNotFound, ErrorCode::kUnsupported})
+  for (ErrorCode c : {ErrorCode::kInvalidArgument, ErrorCode::kParseError, ErrorCode::kValidationError, ErrorCode::kIoError, ErrorCode::kNotFound,
+                      ErrorCode::kUnsupported})
     names.insert(toString(c));
   CHECK(names.size() == 6);
   CHECK(names.count("error") == 0);

@@ -6,9 +6,9 @@
 #include <catch2/catch.hpp>
 
 #include <eemc/bvh/bvh.hpp>
-#include <eemc/offline/clip_restyler.hpp>
 #include <eemc/edit/effort_extension.hpp>
 #include <eemc/models/emotion_labels.hpp>
+#include <eemc/offline/clip_restyler.hpp>
 #include <eemc/offline/lma_clip_features.hpp>
 #include <eemc/offline/sample_motion.hpp>
 
@@ -85,8 +85,10 @@ TEST_CASE("Effort: the per-window model reproduces the extractor's speeds and ac
     }
     INFO("e = " << e << ": worst relative model error " << worst << ", largest feature change " << largestChange);
     CHECK(worst < 1e-5);  // float rounding of the extractor's output
-    if (e == 1.0) CHECK(largestChange == 0.0);
-    else CHECK(largestChange > 0.05);  // effort moves these features visibly
+    if (e == 1.0)
+      CHECK(largestChange == 0.0);
+    else
+      CHECK(largestChange > 0.05);  // effort moves these features visibly
   }
 }
 

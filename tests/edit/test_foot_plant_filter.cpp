@@ -6,9 +6,9 @@
 #include <catch2/catch.hpp>
 
 #include <eemc/bvh/bvh.hpp>
+#include <eemc/edit/foot_plant_filter.hpp>
 #include <eemc/emotion_controller.hpp>
 #include <eemc/models/emotion_labels.hpp>
-#include <eemc/edit/foot_plant_filter.hpp>
 #include <eemc/offline/motion_quality.hpp>
 #include <eemc/offline/sample_motion.hpp>
 

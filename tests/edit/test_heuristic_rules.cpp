@@ -63,4 +63,3 @@ TEST_CASE("Rules: each rule moves what it says by the stated amount", "[rules]")
     CHECK(rules::neckPitch(0.5, Pad{-0.5f, 0.8f, 0.9f}) == Approx(-0.1));  // aroused: at least -0.1
   }
 }
-

@@ -7,8 +7,8 @@
 #include <string_view>
 #include <vector>
 
-#include <eemc/models/gradient_boosted_forest.hpp>
 #include <eemc/io/gradient_boosted_forest_json.hpp>
+#include <eemc/models/gradient_boosted_forest.hpp>
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);

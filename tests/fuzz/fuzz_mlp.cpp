@@ -5,8 +5,8 @@
 #include <string_view>
 #include <vector>
 
-#include <eemc/models/mlp.hpp>
 #include <eemc/io/mlp_json.hpp>
+#include <eemc/models/mlp.hpp>
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);

@@ -5,8 +5,8 @@
 #include <cstdint>
 #include <string>
 
-#include <eemc/models/emotion_labels.hpp>
 #include <eemc/io/model_pack.hpp>
+#include <eemc/models/emotion_labels.hpp>
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   // The corpus holds whole packs (seeds from `eemc pack`): reseal what follows their header.

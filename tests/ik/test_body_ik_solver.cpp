@@ -7,8 +7,8 @@
 
 #include <catch2/catch.hpp>
 
-#include <eemc/ik/body_ik_solver.hpp>
 #include <eemc/edit/heuristic_rules.hpp>
+#include <eemc/ik/body_ik_solver.hpp>
 #include <eemc/offline/sample_motion.hpp>
 
 #include "support/no_allocation_scope.hpp"
@@ -198,7 +198,8 @@ TEST_CASE_METHOD(SampleWalkSolve, "Body IK: neck pitch is absolute, positive loo
   CHECK(halfway == Approx(0.5 * (own + down)).margin(0.02));
 }
 
-TEST_CASE_METHOD(SampleWalkSolve, "Body IK: a wrist target inside the thighs or the torso is held out; never deeper than the input", "[ik][body][keepout]") {
+TEST_CASE_METHOD(SampleWalkSolve, "Body IK: a wrist target inside the thighs or the torso is held out; never deeper than the input",
+                 "[ik][body][keepout]") {
   const Pose base = clip.pose(40);
   const Kin<Skeleton> k(s, base);
   BodyIkTargets t = targetsAt(k);
@@ -210,8 +211,8 @@ TEST_CASE_METHOD(SampleWalkSolve, "Body IK: a wrist target inside the thighs or 
   const Kin<Skeleton> o(s, out);
   CHECK(r.keptOut == 2);
   const double L = solver.bodyScale();
-  const auto [torso, thighs] = bodyKeepOutVolumes(o[Role::kPelvis], o[Role::kNeck], o[Role::kLeftHip], o[Role::kRightHip],
-                                                  o[Role::kLeftKnee], o[Role::kRightKnee], L);
+  const auto [torso, thighs] =
+      bodyKeepOutVolumes(o[Role::kPelvis], o[Role::kNeck], o[Role::kLeftHip], o[Role::kRightHip], o[Role::kLeftKnee], o[Role::kRightKnee], L);
   for (Role w : {Role::kLeftWrist, Role::kRightWrist}) {
     CHECK(distanceToCore(o[w], torso) >= torso.radius - 1e-3);
     CHECK(distanceToCore(o[w], thighs) >= thighs.radius - 1e-3);
@@ -374,12 +375,24 @@ TEST_CASE_METHOD(SampleWalkSolve, "Body IK: a solve allocates nothing; bad setti
     CHECK_THAT(r.error().message, Catch::Contains(field));
   };
   BodyIkSettings b;
-  b = {}; b.arms.softReach = -0.1; expectError(b, "arms.softReach");
-  b = {}; b.legs.maxFlexion = 4.0; expectError(b, "legs.maxFlexion");
-  b = {}; b.torsoKeepOut = 2.0; expectError(b, "torsoKeepOut");
-  b = {}; b.thighKeepOut = std::nan(""); expectError(b, "thighKeepOut");
-  b = {}; b.maxExtraTurnSpeed = std::numeric_limits<double>::infinity(); expectError(b, "maxExtraTurnSpeed");
-  b = {}; b.spine.reach = 0.0; expectError(b, "reach");
+  b = {};
+  b.arms.softReach = -0.1;
+  expectError(b, "arms.softReach");
+  b = {};
+  b.legs.maxFlexion = 4.0;
+  expectError(b, "legs.maxFlexion");
+  b = {};
+  b.torsoKeepOut = 2.0;
+  expectError(b, "torsoKeepOut");
+  b = {};
+  b.thighKeepOut = std::nan("");
+  expectError(b, "thighKeepOut");
+  b = {};
+  b.maxExtraTurnSpeed = std::numeric_limits<double>::infinity();
+  expectError(b, "maxExtraTurnSpeed");
+  b = {};
+  b.spine.reach = 0.0;
+  expectError(b, "reach");
   JointDesc lone;
   lone.name = "Hips";
   CHECK_THAT(BodyIkSolver<Skeleton>::create(Skeleton::create({lone}).value()).error().message, Catch::Contains("roles not found"));

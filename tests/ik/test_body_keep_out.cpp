@@ -53,8 +53,10 @@ TEST_CASE("Keep-out: hull distances match a brute-force search; inside a solid h
     const Vec3 p(u(rng), 0.7 + u(rng), u(rng));
     const double d = distanceToCore(p, v);
     INFO("p " << p.x << " " << p.y << " " << p.z);
-    if (d >= 0.0) CHECK(d == Approx(bruteDistance(p, v.points)).margin(3e-3));  // the grid's spacing
-    else CHECK(bruteDistance(p, v.points) < 3e-3);                             // inside: the hull holds p
+    if (d >= 0.0)
+      CHECK(d == Approx(bruteDistance(p, v.points)).margin(3e-3));  // the grid's spacing
+    else
+      CHECK(bruteDistance(p, v.points) < 3e-3);  // inside: the hull holds p
   }
   CHECK(v.solid);
   CHECK(distanceToCore(v.centre, v) < 0.0);

@@ -62,7 +62,8 @@ TEST_CASE("Jacobian IK: a reachable neck target is met, with the least turn of t
   CHECK(r.error < 1e-5);  // the damping leaves a few micrometres
   CHECK(glm::length(c.neckOf(out) - target) < 1e-5);
   // The goal turned 21 degrees in all; the solve meets the same neck with less.
-  const std::vector<Vec3> goalChange = {Vec3(degToRad(12.0)) * glm::normalize(Vec3(1, 0.2, 0)), Vec3(degToRad(9.0)) * glm::normalize(Vec3(0.3, 0, 1))};
+  const std::vector<Vec3> goalChange = {Vec3(degToRad(12.0)) * glm::normalize(Vec3(1, 0.2, 0)),
+                                        Vec3(degToRad(9.0)) * glm::normalize(Vec3(0.3, 0, 1))};
   CHECK(totalTurn(change) < totalTurn(goalChange));
   // Nothing but the chain turned.
   for (int j = 0; j < c.s.jointCount(); ++j)
@@ -132,12 +133,24 @@ TEST_CASE("Jacobian IK: a solve allocates nothing; bad settings and chains are e
     CHECK_THAT(r.error().message, Catch::Contains(field));
   };
   JacobianIkSettings s;
-  s = {}; s.damping = 0.0; expectError(s, "damping");
-  s = {}; s.tolerance = -1.0; expectError(s, "tolerance");
-  s = {}; s.maxIterations = 0; expectError(s, "maxIterations");
-  s = {}; s.maxIterations = 1001; expectError(s, "maxIterations");
-  s = {}; s.maxStepRadians = std::nan(""); expectError(s, "maxStepRadians");
-  s = {}; s.reach = 1.5; expectError(s, "reach");
+  s = {};
+  s.damping = 0.0;
+  expectError(s, "damping");
+  s = {};
+  s.tolerance = -1.0;
+  expectError(s, "tolerance");
+  s = {};
+  s.maxIterations = 0;
+  expectError(s, "maxIterations");
+  s = {};
+  s.maxIterations = 1001;
+  expectError(s, "maxIterations");
+  s = {};
+  s.maxStepRadians = std::nan("");
+  expectError(s, "maxStepRadians");
+  s = {};
+  s.reach = 1.5;
+  expectError(s, "reach");
   // The end must descend from the base through at least one joint.
   CHECK_THAT(JacobianIkSolver<Skeleton>::create(c.s, c.neck, c.pelvis).error().message, Catch::Contains("does not descend"));
   CHECK_THAT(JacobianIkSolver<Skeleton>::create(c.s, c.s.findJoint("Chest"), c.neck).error().message, Catch::Contains("no joint lies between"));

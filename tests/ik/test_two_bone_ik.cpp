@@ -31,9 +31,7 @@ Limb applied(const Limb& l, const TwoBoneIkResult& r) {
   return out;
 }
 
-double flexionOf(const Limb& l) {
-  return std::acos(std::clamp(glm::dot(glm::normalize(l.mid - l.start), glm::normalize(l.end - l.mid)), -1.0, 1.0));
-}
+double flexionOf(const Limb& l) { return std::acos(std::clamp(glm::dot(glm::normalize(l.mid - l.start), glm::normalize(l.end - l.mid)), -1.0, 1.0)); }
 
 }  // namespace
 
@@ -100,11 +98,13 @@ TEST_CASE("Two-bone IK: out of reach the limb stops softly short, never past str
     const Limb out = applied(l, r);
     const double reach = glm::length(out.end - out.start);
     INFO("target distance " << d);
-    CHECK(reach <= 0.55 + 1e-12);      // never beyond straight
-    CHECK(reach >= previousReach);     // farther targets reach no less
+    CHECK(reach <= 0.55 + 1e-12);   // never beyond straight
+    CHECK(reach >= previousReach);  // farther targets reach no less
     CHECK(r.shortfall == Approx(d - reach).margin(1e-9));
-    if (d <= 0.5225) CHECK(reach == Approx(d).margin(1e-9));  // exact up to the soft zone
-    else CHECK(reach < d);
+    if (d <= 0.5225)
+      CHECK(reach == Approx(d).margin(1e-9));  // exact up to the soft zone
+    else
+      CHECK(reach < d);
     previousReach = reach;
   }
   // Too close: folded no more than maxFlexion (150 degrees).
@@ -170,8 +170,8 @@ TEST_CASE("Two-bone IK: a straight limb bends toward the hint where the pole is 
   const Limb l = bentLimb(0.4, 0.4, 0.0);  // straight, along -Y
   TwoBoneIkInput in;
   in.start = l.start, in.mid = l.mid, in.end = l.end;
-  in.pole = l.mid;                     // on the line: no plane
-  in.bendHint = Vec3(0.0, 0.0, 1.0);   // the toes point forward: a knee bends forward
+  in.pole = l.mid;                    // on the line: no plane
+  in.bendHint = Vec3(0.0, 0.0, 1.0);  // the toes point forward: a knee bends forward
   in.target = Vec3(0.0, -0.7, 0.0);
   const Limb out = applied(l, solveTwoBoneIk(in));
   CHECK(glm::length(out.end - in.target) < 1e-9);

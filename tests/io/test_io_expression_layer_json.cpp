@@ -4,8 +4,8 @@
 
 #include <catch2/catch.hpp>
 
-#include <eemc/models/expression_layer.hpp>
 #include <eemc/io/expression_layer_json.hpp>
+#include <eemc/models/expression_layer.hpp>
 
 #include "support/labels.hpp"
 #include "support/shipped_models.hpp"
@@ -46,8 +46,7 @@ TEST_CASE("Expression layer: the shipped layer has every labelled style and surv
   REQUIRE(again.ok());
   for (std::size_t l = 0; l < kLabelCount; ++l)
     for (std::size_t s = 0; s < kExpressionSegmentCount; ++s)
-      for (std::size_t t = 0; t < kPhaseTerms; ++t)
-        CHECK(glm::length(again->style(l).swing[s][t] - layer.style(l).swing[s][t]) < 1e-5);
+      for (std::size_t t = 0; t < kPhaseTerms; ++t) CHECK(glm::length(again->style(l).swing[s][t] - layer.style(l).swing[s][t]) < 1e-5);
 }
 
 TEST_CASE("Expression layer: every malformed file is an error naming the field", "[expression][errors]") {

@@ -4,8 +4,8 @@
 
 #include <string>
 
-#include <eemc/models/gradient_boosted_forest.hpp>
 #include <eemc/io/gradient_boosted_forest_json.hpp>
+#include <eemc/models/gradient_boosted_forest.hpp>
 
 #include "support/models_test_util.hpp"
 
@@ -78,7 +78,8 @@ TEST_CASE("bad forest: child index out of range", "[gbt][bad-input]") {
   tree(m, 3)["left_children"][1] = 99;
   auto e = forestError(m);
   CHECK(e.code == ErrorCode::kValidationError);
-  CHECK_THAT(e.message, Contains("bad.json: learner.gradient_booster.model.trees[3].left_children[1]: child index 99 out of range (tree has 7 nodes)"));
+  CHECK_THAT(e.message,
+             Contains("bad.json: learner.gradient_booster.model.trees[3].left_children[1]: child index 99 out of range (tree has 7 nodes)"));
   m = goodForest();
   tree(m, 0)["right_children"][0] = -5;
   CHECK_THAT(forestError(m).message, Contains("trees[0].right_children[0]: child index -5 out of range"));

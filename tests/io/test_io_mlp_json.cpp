@@ -4,8 +4,8 @@
 
 #include <string>
 
-#include <eemc/models/mlp.hpp>
 #include <eemc/io/mlp_json.hpp>
+#include <eemc/models/mlp.hpp>
 
 #include "support/models_test_util.hpp"
 
@@ -30,9 +30,7 @@ using Catch::Contains;
 
 }  // namespace
 
-TEST_CASE("bad mlp: the unmodified fixture loads (control)", "[mlp][bad-input]") {
-  CHECK(eemc::parseMlp(goodMlp().dump(), "net.json").ok());
-}
+TEST_CASE("bad mlp: the unmodified fixture loads (control)", "[mlp][bad-input]") { CHECK(eemc::parseMlp(goodMlp().dump(), "net.json").ok()); }
 
 TEST_CASE("bad mlp: truncated JSON and wrong types", "[mlp][bad-input]") {
   const std::string text = goodMlp().dump();

@@ -3,15 +3,15 @@
 // and through an engine's reader, and bad manifests list every problem by file and field.
 #include <catch2/catch.hpp>
 
-#include <filesystem>
 #include <algorithm>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <string>
 #include <vector>
 
-#include <eemc/models/model_bundle.hpp>
 #include <eemc/io/model_bundle_json.hpp>
+#include <eemc/models/model_bundle.hpp>
 
 #include "support/models_test_util.hpp"
 
@@ -98,7 +98,7 @@ TEST_CASE("bundle: every problem is reported, by file and field", "[bundle][bad-
 
 TEST_CASE("bundle: shape and name checks on the models themselves", "[bundle][bad-input]") {
   Json m = absoluteManifest();
-  m["classifier"]["pleasure"] = m["generator"]["latent_forests"][0];  // a 3-input forest as a classifier
+  m["classifier"]["pleasure"] = m["generator"]["latent_forests"][0];   // a 3-input forest as a classifier
   m["generator"]["latent_forests"][1] = m["classifier"]["dominance"];  // a 25-input forest as a latent one
   m["generator"]["direct_forests"].erase(0);
   auto r = loadAbsolute(writeManifest(m, "bundle_shapes.json"));
@@ -122,7 +122,8 @@ TEST_CASE("bundle: loads from memory and through an engine's own reader, the sam
   const fs::path dir = fs::path(kManifest).parent_path();
   std::map<std::string, std::string> owned;
   for (const auto& e : fs::recursive_directory_iterator(dir))
-    if (e.is_regular_file() && e.path().extension() == ".json") owned[fs::relative(e.path(), dir).generic_string()] = eemc_test::readFile(e.path().string());
+    if (e.is_regular_file() && e.path().extension() == ".json")
+      owned[fs::relative(e.path(), dir).generic_string()] = eemc_test::readFile(e.path().string());
   std::map<std::string, std::string_view, std::less<>> files(owned.begin(), owned.end());
   auto fromFiles = eemc::loadModelBundle(kManifest);
   auto fromMemory = eemc::loadModelBundleFromMemory(files);

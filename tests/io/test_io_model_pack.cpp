@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include <eemc/models/emotion_labels.hpp>
 #include <eemc/io/model_bundle_json.hpp>
 #include <eemc/io/model_pack.hpp>
+#include <eemc/models/emotion_labels.hpp>
 
 #include "support/alloc_counter.hpp"
 #include "support/models_test_util.hpp"
@@ -72,10 +72,10 @@ Layout layoutOf(const std::string& p) {
   at += 4 + 4 * u32At(p, at);  // degenerate features
   l.contextWindows = at;
   at += 4;
-  l.forest = at;     // classifier.pleasure
-  at += 4 + 4 + 4;   // features, max depth, base score
-  str();             // objective
-  at += 12;          // writer version
+  l.forest = at;    // classifier.pleasure
+  at += 4 + 4 + 4;  // features, max depth, base score
+  str();            // objective
+  at += 12;         // writer version
   l.forestTrees = at;
   at += 4 + 8 * u32At(p, at);
   l.forestNodeCount = at;
@@ -189,25 +189,33 @@ TEST_CASE("model pack: every damaged or inconsistent pack is an error naming the
       {"not a pack", [](std::string& p) { p[0] = '{'; }, false, ErrorCode::kParseError, "no EEMCPACK magic"},
       {"newer version", [](std::string& p) { putU32(p, 8, 2); }, false, ErrorCode::kUnsupported, "pack version 2"},
       {"truncated", [](std::string& p) { p.resize(p.size() / 2); }, false, ErrorCode::kParseError, "(truncated)"},
-      {"a flipped bit", [](std::string& p) { p[p.size() / 3] = static_cast<char>(p[p.size() / 3] ^ 0x10); }, false, ErrorCode::kParseError, "checksum mismatch"},
-      {"trailing bytes", [](std::string& p) { p += "xx"; putU32(p, 16, u32At(p, 16) + 2); }, true, ErrorCode::kParseError, "2 bytes after the last section"},
-      {"a count past the end", [&](std::string& p) { putU32(p, at.forestTrees, 0x7fffffff); }, true, ErrorCode::kParseError, "classifier.pleasure: says 2147483647 entries"},
+      {"a flipped bit", [](std::string& p) { p[p.size() / 3] = static_cast<char>(p[p.size() / 3] ^ 0x10); }, false, ErrorCode::kParseError,
+       "checksum mismatch"},
+      {"trailing bytes",
+       [](std::string& p) {
+         p += "xx";
+         putU32(p, 16, u32At(p, 16) + 2);
+       },
+       true, ErrorCode::kParseError, "2 bytes after the last section"},
+      {"a count past the end", [&](std::string& p) { putU32(p, at.forestTrees, 0x7fffffff); }, true, ErrorCode::kParseError,
+       "classifier.pleasure: says 2147483647 entries"},
       {"a child outside its tree", [&](std::string& p) { putU32(p, node0Word, (u32At(p, node0Word) & 0x1fffu) | (400000u << 13)); }, true,
        ErrorCode::kValidationError, "classifier.pleasure: tree 0, node 0: children"},
       {"a feature outside the row", [&](std::string& p) { putU32(p, node0Word, (u32At(p, node0Word) & ~0xfffu) | 60u); }, true,
        ErrorCode::kValidationError, "feature 60 outside the 50 features"},
-      {"a leaf threshold", [&](std::string& p) { putU32(p, node0Word, u32At(p, node0Word) & 0x1fffu); }, true,
-       ErrorCode::kValidationError, "a leaf's threshold must be +inf"},
+      {"a leaf threshold", [&](std::string& p) { putU32(p, node0Word, u32At(p, node0Word) & 0x1fffu); }, true, ErrorCode::kValidationError,
+       "a leaf's threshold must be +inf"},
       {"a NaN split", [&](std::string& p) { putU32(p, node0, 0x7fc00000u); }, true, ErrorCode::kValidationError, "split threshold is not finite"},
-      {"a wrong depth", [&](std::string& p) { putU32(p, at.forestTrees + 8, u32At(p, at.forestTrees + 8) + 1); }, true,
-       ErrorCode::kValidationError, "tree 0 says depth"},
+      {"a wrong depth", [&](std::string& p) { putU32(p, at.forestTrees + 8, u32At(p, at.forestTrees + 8) + 1); }, true, ErrorCode::kValidationError,
+       "tree 0 says depth"},
       {"a wrong maximum depth", [&](std::string& p) { putU32(p, at.forest + 4, 99); }, true, ErrorCode::kValidationError, "says maximum depth 99"},
       {"a forest of another width", [&](std::string& p) { putU32(p, at.forest, 3); }, true, ErrorCode::kValidationError, "outside the 3 features"},
       {"another label table", [&](std::string& p) { p[at.labels + 8] = 'N'; }, true, ErrorCode::kValidationError, "labels[0]"},
       {"another feature set", [](std::string& p) { p[32 + 4 + 4] = '9'; }, true, ErrorCode::kValidationError, "feature_set.version"},
       {"a zero scale", [&](std::string& p) { std::memset(p.data() + at.standardiser + 4 + 8 * 25, 0, 8); }, true, ErrorCode::kValidationError,
        "standardiser: means must be finite and scales finite and positive"},
-      {"context windows", [&](std::string& p) { putU32(p, at.contextWindows, 601); }, true, ErrorCode::kValidationError, "classifier_context.windows"},
+      {"context windows", [&](std::string& p) { putU32(p, at.contextWindows, 601); }, true, ErrorCode::kValidationError,
+       "classifier_context.windows"},
   };
   for (const Case& c : cases) {
     INFO(c.what);

@@ -7,11 +7,11 @@
 #include <catch2/catch.hpp>
 
 #include <eemc/bvh/bvh.hpp>
+#include <eemc/edit/expression_rig.hpp>
+#include <eemc/models/expression_layer.hpp>
 #include <eemc/offline/clip_restyler.hpp>
 #include <eemc/offline/expression_cues.hpp>
-#include <eemc/models/expression_layer.hpp>
 #include <eemc/offline/expression_learning.hpp>
-#include <eemc/edit/expression_rig.hpp>
 #include <eemc/offline/motion_quality.hpp>
 #include <eemc/offline/sample_motion.hpp>
 
@@ -23,7 +23,6 @@
 using namespace eemc;
 
 namespace {
-
 
 const ExpressionLayer& shippedLayer() {
   REQUIRE(test::shippedModels()->hasExpressionLayer());

@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include <eemc/models/gradient_boosted_forest.hpp>
 #include <eemc/io/gradient_boosted_forest_json.hpp>
+#include <eemc/models/gradient_boosted_forest.hpp>
 
 #include "support/models_test_util.hpp"
 
@@ -57,7 +57,10 @@ TEST_CASE("gbt fixtures: every model matches XGBoost on every row", "[gbt][parit
   std::size_t nanRows = 0;
   for (const auto& r : fx.rows) {
     for (float v : r) {
-      if (std::isnan(v)) { ++nanRows; break; }
+      if (std::isnan(v)) {
+        ++nanRows;
+        break;
+      }
     }
   }
   REQUIRE(nanRows >= 100);
@@ -138,11 +141,12 @@ TEST_CASE("gbt semantics: x < threshold goes left, NaN follows default_left", "[
   // One split on feature 1 at 0.5: left leaf 10, right leaf 20; missing goes right (default_left 0).
   auto make = [](int defaultLeft, const char* base) {
     return std::string(R"({"learner":{"objective":{"name":"reg:squarederror"},
-      "learner_model_param":{"base_score":")") + base + R"(","num_feature":"2","num_class":"0","num_target":"1"},
+      "learner_model_param":{"base_score":")") +
+           base + R"(","num_feature":"2","num_class":"0","num_target":"1"},
       "gradient_booster":{"name":"gbtree","model":{"gbtree_model_param":{"num_trees":"1"},"tree_info":[0],
       "trees":[{"tree_param":{"num_nodes":"3"},"left_children":[1,-1,-1],"right_children":[2,-1,-1],
-      "split_indices":[1,0,0],"split_conditions":[0.5,10,20],"default_left":[)" + std::to_string(defaultLeft) +
-           R"(,0,0],"split_type":[0,0,0]}]}}},"version":[1,7,4]})";
+      "split_indices":[1,0,0],"split_conditions":[0.5,10,20],"default_left":[)" +
+           std::to_string(defaultLeft) + R"(,0,0],"split_type":[0,0,0]}]}}},"version":[1,7,4]})";
   };
   auto right = eemc::parseGradientBoostedForest(make(0, "0"), "t.json");
   REQUIRE(right.ok());

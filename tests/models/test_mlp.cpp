@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include <eemc/models/mlp.hpp>
 #include <eemc/io/mlp_json.hpp>
+#include <eemc/models/mlp.hpp>
 
 #include "support/models_test_util.hpp"
 
@@ -23,12 +23,16 @@ Mlp fixtureMlp(const std::string& name) {
 }  // namespace
 
 TEST_CASE("mlp fixtures match the trainer's own predictions", "[mlp][parity]") {
-  struct Case { const char* name; std::size_t in, out, rows; bool scaled; };
+  struct Case {
+    const char* name;
+    std::size_t in, out, rows;
+    bool scaled;
+  };
   const Case cases[] = {
-      {"decoder_relu", 5, 25, 400, false},   // sklearn MLPRegressor, ReLU, decoder-shaped
-      {"tanh_scaled", 4, 3, 1000, true},     // sklearn, tanh, with input/output StandardScaler
-      {"logistic", 3, 1, 1000, false},       // sklearn, logistic hidden layer
-      {"mixed_numpy", 5, 25, 200, false},    // the generator decoder's activations (docs/method.md, Generator), numpy reference
+      {"decoder_relu", 5, 25, 400, false},  // sklearn MLPRegressor, ReLU, decoder-shaped
+      {"tanh_scaled", 4, 3, 1000, true},    // sklearn, tanh, with input/output StandardScaler
+      {"logistic", 3, 1, 1000, false},      // sklearn, logistic hidden layer
+      {"mixed_numpy", 5, 25, 200, false},   // the generator decoder's activations (docs/method.md, Generator), numpy reference
   };
   for (const auto& c : cases) {
     SECTION(c.name) {

@@ -5,12 +5,12 @@
 #include <cmath>
 #include <vector>
 
-#include <eemc/models/gradient_boosted_forest.hpp>
-#include <eemc/models/mlp.hpp>
-#include <eemc/models/model_bundle.hpp>
 #include <eemc/io/gradient_boosted_forest_json.hpp>
 #include <eemc/io/mlp_json.hpp>
 #include <eemc/io/model_bundle_json.hpp>
+#include <eemc/models/gradient_boosted_forest.hpp>
+#include <eemc/models/mlp.hpp>
+#include <eemc/models/model_bundle.hpp>
 
 #include "support/models_test_util.hpp"
 #include "support/no_allocation_scope.hpp"

@@ -6,12 +6,12 @@
 #include <thread>
 #include <vector>
 
-#include <eemc/models/gradient_boosted_forest.hpp>
-#include <eemc/models/mlp.hpp>
-#include <eemc/models/model_bundle.hpp>
 #include <eemc/io/gradient_boosted_forest_json.hpp>
 #include <eemc/io/mlp_json.hpp>
 #include <eemc/io/model_bundle_json.hpp>
+#include <eemc/models/gradient_boosted_forest.hpp>
+#include <eemc/models/mlp.hpp>
+#include <eemc/models/model_bundle.hpp>
 
 #include "support/models_test_util.hpp"
 

@@ -4,13 +4,13 @@
 
 #include <catch2/catch.hpp>
 
-#include <eemc/offline/clip_classification.hpp>
-#include <eemc/models/emotion_labels.hpp>
 #include <eemc/core/right_handed_view.hpp>
+#include <eemc/models/emotion_labels.hpp>
+#include <eemc/offline/clip_classification.hpp>
 
 #include "support/shared_data.hpp"
-#include "support/test_rigs.hpp"
 #include "support/shipped_models.hpp"
+#include "support/test_rigs.hpp"
 
 using namespace eemc;
 

@@ -3,9 +3,9 @@
 
 #include <catch2/catch.hpp>
 
+#include <eemc/models/emotion_labels.hpp>
 #include <eemc/offline/clip_classification.hpp>
 #include <eemc/offline/clip_restyler.hpp>
-#include <eemc/models/emotion_labels.hpp>
 #include <eemc/offline/sample_motion.hpp>
 
 #include "support/shipped_models.hpp"

@@ -4,8 +4,8 @@
 #include <catch2/catch.hpp>
 
 #include <eemc/bvh/bvh.hpp>
-#include <eemc/offline/clip_restyler.hpp>
 #include <eemc/models/emotion_labels.hpp>
+#include <eemc/offline/clip_restyler.hpp>
 #include <eemc/offline/expression_cues.hpp>
 #include <eemc/offline/motion_quality.hpp>
 
@@ -27,8 +27,7 @@ std::vector<std::string> neutralWalks() {
 
 }  // namespace
 
-TEST_CASE("Edit quality: no hand in the body, no pop, no reversed limb, no sliding or sunken foot (every neutral walk)",
-          "[quality][shared]") {
+TEST_CASE("Edit quality: no hand in the body, no pop, no reversed limb, no sliding or sunken foot (every neutral walk)", "[quality][shared]") {
   // With the expression layer (the default) the IK does not pull a hand out against its continuity
   // limit (a pop); a hand may then stay deeper than the capture's for a while. Known open defect:
   // Afraid's folded forearms (the actor's) reach into the torso's keep-out on 2.6 % of frames on average,
@@ -44,10 +43,10 @@ TEST_CASE("Edit quality: no hand in the body, no pop, no reversed limb, no slidi
     for (const char* name : kTestEmotions) {
       const RestyleResult r = restyleClip(clip, test::shippedModels(), findEmotionPreset(name)->pad, settings).value();
       const ArtifactMeasures m = measureArtifacts(clip, r.clip).value();
-      INFO(walk << " -> " << name << ": hands in body " << m.handsInBody << ", largest turn " << m.maxTurn << " deg (input "
-                << m.maxTurnInput << "), reversed knees/elbows " << m.reversedKnees << "/" << m.reversedElbows << ", slide " << m.footSlide
-                << " m/s (input " << m.footSlideInput << "), below ground " << m.feetBelowGround << " (input " << m.feetBelowGroundInput
-                << "), root path " << m.rootPath << " m, bone stretch " << m.boneStretch << " m");
+      INFO(walk << " -> " << name << ": hands in body " << m.handsInBody << ", largest turn " << m.maxTurn << " deg (input " << m.maxTurnInput
+                << "), reversed knees/elbows " << m.reversedKnees << "/" << m.reversedElbows << ", slide " << m.footSlide << " m/s (input "
+                << m.footSlideInput << "), below ground " << m.feetBelowGround << " (input " << m.feetBelowGroundInput << "), root path "
+                << m.rootPath << " m, bone stretch " << m.boneStretch << " m");
       CHECK(m.handsInBody <= (layer ? 0.40 : 0.0));
       CHECK(m.maxTurn <= m.maxTurnInput + 5.0);
       CHECK(m.reversedKnees == 0);
@@ -141,4 +140,3 @@ TEST_CASE("Edit quality: the same walk on a left-handed Y-up rig (as Unity) give
 TEST_CASE("Edit quality: a left-handed rig that does not declare it gets another edit", "[quality][shared][rigs]") {
   checkSameEditOnRig(Axis::kZ, 0.01, Handedness::kLeft, true);
 }
-

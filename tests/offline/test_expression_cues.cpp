@@ -27,7 +27,7 @@ TEST_CASE("Expression cues: the sample walk's tempo cues are the ones it was mad
 TEST_CASE("Expression cues: gap closure is 1 on the actor, 0 on the input, negative away from it", "[cues]") {
   ExpressionCues input{}, actor{};
   for (std::size_t i = 0; i < kExpressionCueCount; ++i) actor[i] = 4.0 * kExpressionCues[i].threshold;  // every gap noticeable
-  actor[0] = 0.5 * kExpressionCues[0].threshold;  // except one, which does not count
+  actor[0] = 0.5 * kExpressionCues[0].threshold;                                                        // except one, which does not count
   CHECK(gapClosure(input, actor, actor, 0, kPostureCueCount).mean == Approx(1.0));
   const GapClosure none = gapClosure(input, input, actor, 0, kPostureCueCount);
   CHECK(none.mean == Approx(0.0));

@@ -17,7 +17,7 @@ TEST_CASE("Expression layer: the learner recovers a known change from constructe
   for (std::size_t s = 0; s < kExpressionSegmentCount; ++s)
     for (std::size_t b = 0; b < static_cast<std::size_t>(kExpressionPhaseBins); ++b) {
       const double phase = (b + 0.5) / kExpressionPhaseBins;
-      const double wobble = 0.1 * std::sin(2.0 * kPi * phase);  // the neutral walk's own sway
+      const double wobble = 0.1 * std::sin(2.0 * kPi * phase);           // the neutral walk's own sway
       neutral.direction[s][b] = glm::normalize(Vec3(0.0, 1.0, wobble));  // sways in the plane the change turns in
       style.direction[s][b] = glm::angleAxis(angle, Vec3(1, 0, 0)) * neutral.direction[s][b];
     }

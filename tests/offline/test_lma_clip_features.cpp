@@ -96,8 +96,7 @@ std::string slurp(const std::string& path) {
   return ss.str();
 }
 
-const char* kInvarianceClips[] = {"dataset-1_walk_normal_001.bvh", "dataset-1_run_angry_001.bvh",
-                                  "dataset-2_walk_elderly_001.bvh"};
+const char* kInvarianceClips[] = {"dataset-1_walk_normal_001.bvh", "dataset-1_run_angry_001.bvh", "dataset-2_walk_elderly_001.bvh"};
 
 }  // namespace
 
@@ -131,7 +130,9 @@ TEST_CASE("LMA clips: yaw, translation, scale and unit changes leave features un
       }
       auto big = Skeleton::create(joints, clip.skeleton.canonicalFrame());
       REQUIRE(big.ok());
-      const RoleTrack t = trackOf(*big, clip, [](Pose& p) { for (auto& v : p.translations) v *= 2.0; });
+      const RoleTrack t = trackOf(*big, clip, [](Pose& p) {
+        for (auto& v : p.translations) v *= 2.0;
+      });
       CHECK(t.bodyScale == Approx(2.0 * eemc::bodyScaleOf(clip.skeleton)).epsilon(1e-12));
       worstScale = std::max(worstScale, maxRelDiff(ref, features(t)));
     }
@@ -150,8 +151,7 @@ TEST_CASE("LMA clips: yaw, translation, scale and unit changes leave features un
       worstUnits = std::max(worstUnits, maxRelDiff(ref, *k));
     }
   }
-  WARN("max relative deviation: yaw " << worstYaw << ", translation " << worstMove << ", scale x2 " << worstScale
-                                      << ", cm->m " << worstUnits);
+  WARN("max relative deviation: yaw " << worstYaw << ", translation " << worstMove << ", scale x2 " << worstScale << ", cm->m " << worstUnits);
   CHECK(worstYaw <= 1e-6);
   CHECK(worstMove <= 1e-6);
   CHECK(worstScale <= 1e-6);
@@ -192,7 +192,7 @@ RoleTrack resampled(const BvhClip& clip, double factor) {
 
 struct RateDeviation {
   double windowGeometry = 0, windowSpeed = 0, windowAcceleration = 0;  // max over matched windows
-  double clipMeanOfMeans = 0, clipMeanOfMaxima = 0;                     // deviation of per-clip averages
+  double clipMeanOfMeans = 0, clipMeanOfMaxima = 0;                    // deviation of per-clip averages
 };
 
 // Windows are matched by boundary index; deviations are relative to the 30 Hz value.
@@ -223,9 +223,8 @@ RateDeviation compareRates(const std::vector<LmaKeyframe>& base, const std::vect
 }
 
 RateDeviation worse(const RateDeviation& a, const RateDeviation& b) {
-  return {std::max(a.windowGeometry, b.windowGeometry), std::max(a.windowSpeed, b.windowSpeed),
-          std::max(a.windowAcceleration, b.windowAcceleration), std::max(a.clipMeanOfMeans, b.clipMeanOfMeans),
-          std::max(a.clipMeanOfMaxima, b.clipMeanOfMaxima)};
+  return {std::max(a.windowGeometry, b.windowGeometry), std::max(a.windowSpeed, b.windowSpeed), std::max(a.windowAcceleration, b.windowAcceleration),
+          std::max(a.clipMeanOfMeans, b.clipMeanOfMeans), std::max(a.clipMeanOfMaxima, b.clipMeanOfMaxima)};
 }
 
 }  // namespace
@@ -254,12 +253,12 @@ TEST_CASE("LMA clips: the same motion at 30 and 60 Hz gives the same features", 
     // 50 Hz: window ends fall between the 30 Hz frames, so speeds are measured over other intervals.
     all50 = worse(all50, compareRates(k30, features(resampled(clip, 5.0 / 3.0))));
   }
-  WARN("30 vs 60 Hz, max relative deviation per window: distances/areas/volumes " << all60.windowGeometry
-       << ", speeds " << all60.windowSpeed << ", accelerations " << all60.windowAcceleration
+  WARN("30 vs 60 Hz, max relative deviation per window: distances/areas/volumes "
+       << all60.windowGeometry << ", speeds " << all60.windowSpeed << ", accelerations " << all60.windowAcceleration
        << "; per-clip average: mean features " << all60.clipMeanOfMeans << ", max features " << all60.clipMeanOfMaxima);
-  WARN("30 vs 50 Hz (informational), per window: geometry " << all50.windowGeometry << ", speeds " << all50.windowSpeed
-       << ", accelerations " << all50.windowAcceleration << "; per-clip average: mean features "
-       << all50.clipMeanOfMeans << ", max features " << all50.clipMeanOfMaxima);
+  WARN("30 vs 50 Hz (informational), per window: geometry " << all50.windowGeometry << ", speeds " << all50.windowSpeed << ", accelerations "
+                                                            << all50.windowAcceleration << "; per-clip average: mean features "
+                                                            << all50.clipMeanOfMeans << ", max features " << all50.clipMeanOfMaxima);
 }
 
 TEST_CASE("LMA clips: a 10,000-frame file with frame time 0.0333333 has a keyframe every 5 frames", "[lma][windows][cli]") {
@@ -308,8 +307,8 @@ TEST_CASE("LMA clips: a skeleton missing a role is a clear error, in batch and s
   std::vector<Vec3> wp(s.jointCount());
   std::vector<Quat> wr(s.jointCount());
   const Pose p = broken->pose(0);
-  auto r = eemc::pushPose(*ex, s, std::span<const Vec3>(p.translations), std::span<const Quat>(p.rotations),
-                          clip.frameTime, std::span<Vec3>(wp), std::span<Quat>(wr));
+  auto r = eemc::pushPose(*ex, s, std::span<const Vec3>(p.translations), std::span<const Quat>(p.rotations), clip.frameTime, std::span<Vec3>(wp),
+                          std::span<Quat>(wr));
   REQUIRE(!r.ok());
   CHECK_THAT(r.error().message, Catch::Contains("l_wrist"));
   CHECK(ex->sampleCount() == 0);
@@ -342,8 +341,8 @@ TEST_CASE("LMA clips: streaming poses through pushPose equals the batch helper a
   streamed.reserve(batch->size());
   const auto before = eemc_test::allocationCount();
   for (const Pose& p : poses) {
-    auto r = eemc::pushPose(*ex, s, std::span<const Vec3>(p.translations), std::span<const Quat>(p.rotations),
-                            clip.frameTime, std::span<Vec3>(wp), std::span<Quat>(wr));
+    auto r = eemc::pushPose(*ex, s, std::span<const Vec3>(p.translations), std::span<const Quat>(p.rotations), clip.frameTime, std::span<Vec3>(wp),
+                            std::span<Quat>(wr));
     REQUIRE(r.ok());
     if (*r) streamed.push_back(ex->keyframe());
   }
@@ -366,8 +365,7 @@ TEST_CASE("LMA clips: every shared Bandai clip extracts and matches the naive or
     auto keys = eemc::extractClipFeatures(*track);
     REQUIRE(keys.ok());
     REQUIRE(keys->size() == static_cast<std::size_t>((clip->frameCount - 1) / 5));  // 30 Hz: every 5 frames
-    const auto ref = lma_ref::windows(track->frames, lma_ref::uniformTimes(track->frames.size(), track->frameTime),
-                                      track->bodyScale);
+    const auto ref = lma_ref::windows(track->frames, lma_ref::uniformTimes(track->frames.size(), track->frameTime), track->bodyScale);
     REQUIRE(ref.size() == keys->size());
     for (std::size_t k = 0; k < keys->size(); ++k) {
       const auto& f = (*keys)[k].features;
@@ -381,8 +379,7 @@ TEST_CASE("LMA clips: every shared Bandai clip extracts and matches the naive or
     keyframes += keys->size();
     frames += track->frames.size();
   }
-  WARN(files.size() << " clips, " << frames << " frames, " << keyframes << " keyframes; max relative deviation from oracle "
-                     << worst);
+  WARN(files.size() << " clips, " << frames << " frames, " << keyframes << " keyframes; max relative deviation from oracle " << worst);
   CHECK(worst <= 1e-6);
 }
 
@@ -407,8 +404,7 @@ TEST_CASE("LMA clips: golden CSV of one Bandai clip, verified against the naive 
   REQUIRE(clip.ok());
   auto track = eemc::roleTrackOf(*clip);
   REQUIRE(track.ok());
-  const auto ref = lma_ref::windows(track->frames, lma_ref::uniformTimes(track->frames.size(), track->frameTime),
-                                    track->bodyScale);
+  const auto ref = lma_ref::windows(track->frames, lma_ref::uniformTimes(track->frames.size(), track->frameTime), track->bodyScale);
   REQUIRE(ref.size() + 1 == golden.size());
   for (std::size_t k = 1; k < golden.size(); ++k) {
     REQUIRE(golden[k].size() == 27);

@@ -46,13 +46,15 @@ TEST_CASE("Motion quality: each artifact put into a clip is found", "[quality]")
   SECTION("a hand inside the body") {
     // The left arm turned in by 20 degrees on frames 20-39: as it swings, the wrist passes through the
     // thighs on some of them (7 here).
-    const BvhClip e = edited(clip, 20, 40, [&](Pose& p, int) { p.rotations[upperArm] = axisAngle(Vec3(0, 0, 1), degToRad(-20.0)) * p.rotations[upperArm]; });
+    const BvhClip e =
+        edited(clip, 20, 40, [&](Pose& p, int) { p.rotations[upperArm] = axisAngle(Vec3(0, 0, 1), degToRad(-20.0)) * p.rotations[upperArm]; });
     const ArtifactMeasures m = measureArtifacts(clip, e).value();
     CHECK(m.handsInBody * clip.frameCount >= 5.0);
     CHECK(m.handsInBody <= 20.0 / clip.frameCount);
   }
   SECTION("a joint that spins in one frame") {
-    const BvhClip e = edited(clip, 30, 31, [&](Pose& p, int) { p.rotations[lowerArm] = axisAngle(Vec3(0, 1, 0), degToRad(40.0)) * p.rotations[lowerArm]; });
+    const BvhClip e =
+        edited(clip, 30, 31, [&](Pose& p, int) { p.rotations[lowerArm] = axisAngle(Vec3(0, 1, 0), degToRad(40.0)) * p.rotations[lowerArm]; });
     const ArtifactMeasures m = measureArtifacts(clip, e).value();
     CHECK(m.maxTurnExcess > 30.0);
     CHECK(m.maxTurn > m.maxTurnInput + 30.0);

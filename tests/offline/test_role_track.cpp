@@ -43,8 +43,8 @@ TEST_CASE("Role track: one entry per frame, canonical (Y up, metres), at the cli
 
 TEST_CASE("Role track: the rest spine of the rigs the models learned from is the reference", "[skeleton][shared]") {
   // Every skeleton of both datasets reads its spine as it is: their features are what training saw.
-  for (const char* name : {"dataset-1_walk_normal_001.bvh", "dataset-1_dash_normal_001.bvh", "dataset-2_walk_normal_001.bvh",
-                           "dataset-2_run_feminine_001.bvh"}) {
+  for (const char* name :
+       {"dataset-1_walk_normal_001.bvh", "dataset-1_dash_normal_001.bvh", "dataset-2_walk_normal_001.bvh", "dataset-2_run_feminine_001.bvh"}) {
     INFO(name);
     const RoleTrack t = roleTrackOf(test::readSharedClip(name)).value();
     const auto e = LmaFeatureExtractor::create(t.bodyScale, t.restSpine).value();

@@ -42,11 +42,13 @@ TEST_CASE("Role track variants: a mirrored walk's features are the walk's with l
   const auto original = extractClipFeatures(t).value();
   const auto mirrored = extractClipFeatures(mirroredRoleTrack(t)).value();
   REQUIRE(original.size() == mirrored.size());
-  const std::pair<LmaFeature, LmaFeature> sides[] = {
-      {LmaFeature::kLeftHandHipDistance, LmaFeature::kRightHandHipDistance}, {LmaFeature::kLeftHandChestDistance, LmaFeature::kRightHandChestDistance},
-      {LmaFeature::kLeftElbowHipDistance, LmaFeature::kRightElbowHipDistance}, {LmaFeature::kLeftHandSpeed, LmaFeature::kRightHandSpeed},
-      {LmaFeature::kLeftFootSpeed, LmaFeature::kRightFootSpeed},             {LmaFeature::kLeftHandAcceleration, LmaFeature::kRightHandAcceleration},
-      {LmaFeature::kLeftFootAcceleration, LmaFeature::kRightFootAcceleration}};
+  const std::pair<LmaFeature, LmaFeature> sides[] = {{LmaFeature::kLeftHandHipDistance, LmaFeature::kRightHandHipDistance},
+                                                     {LmaFeature::kLeftHandChestDistance, LmaFeature::kRightHandChestDistance},
+                                                     {LmaFeature::kLeftElbowHipDistance, LmaFeature::kRightElbowHipDistance},
+                                                     {LmaFeature::kLeftHandSpeed, LmaFeature::kRightHandSpeed},
+                                                     {LmaFeature::kLeftFootSpeed, LmaFeature::kRightFootSpeed},
+                                                     {LmaFeature::kLeftHandAcceleration, LmaFeature::kRightHandAcceleration},
+                                                     {LmaFeature::kLeftFootAcceleration, LmaFeature::kRightFootAcceleration}};
   for (std::size_t k = 0; k < original.size(); ++k) {
     LmaFeatureVector swapped = original[k].features;
     for (auto [l, r] : sides) std::swap(swapped[static_cast<std::size_t>(featureIndex(l))], swapped[static_cast<std::size_t>(featureIndex(r))]);

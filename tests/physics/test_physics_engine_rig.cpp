@@ -33,8 +33,8 @@ RoleFrames framesOf(const PhysicsHumanoid<Skeleton>& h, const Pose& pose) {
   return fr;
 }
 
-const std::tuple<Axis, double, Handedness> kRigs[] = {{Axis::kZ, 0.0254, Handedness::kRight}, {Axis::kY, 0.01, Handedness::kLeft},
-                                                      {Axis::kZ, 0.01, Handedness::kLeft}};
+const std::tuple<Axis, double, Handedness> kRigs[] = {
+    {Axis::kZ, 0.0254, Handedness::kRight}, {Axis::kY, 0.01, Handedness::kLeft}, {Axis::kZ, 0.01, Handedness::kLeft}};
 
 }  // namespace
 

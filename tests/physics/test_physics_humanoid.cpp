@@ -5,9 +5,9 @@
 #include <catch2/catch.hpp>
 
 #include <eemc/bvh/bvh.hpp>
+#include <eemc/offline/sample_motion.hpp>
 #include <eemc/physics/physics_humanoid.hpp>
 #include <eemc/physics/physics_simulation.hpp>
-#include <eemc/offline/sample_motion.hpp>
 
 #include "support/shared_data.hpp"
 #include "support/shipped_models.hpp"
@@ -29,8 +29,8 @@ TEST_CASE("Physics humanoid: the original's masses and gains scaled to the chara
   for (std::size_t l = 0; l < kLinkCount; ++l) sum += H.link(l).mass;
   CHECK(sum == Approx(H.totalMass()));
   const double g = (H.totalMass() / 45.0) * s * s;
-  CHECK(H.link(1).kp == Approx(1000 * g));   // chest
-  CHECK(H.link(4).kd == Approx(50 * g));     // knee
+  CHECK(H.link(1).kp == Approx(1000 * g));        // chest
+  CHECK(H.link(4).kd == Approx(50 * g));          // knee
   CHECK(H.link(10).maxTorque == Approx(60 * g));  // elbow
   CHECK(H.link(11).kind == JointKind::kFixed);
   for (std::size_t l : {4u, 7u, 10u, 13u}) {

@@ -5,9 +5,9 @@
 #include <catch2/catch.hpp>
 
 #include <eemc/bvh/bvh.hpp>
+#include <eemc/io/mlp_json.hpp>
 #include <eemc/physics/motion_policy.hpp>
 #include <eemc/physics/physics_simulation.hpp>
-#include <eemc/io/mlp_json.hpp>
 
 #include "support/constant_mlp.hpp"
 #include "support/shared_data.hpp"
@@ -25,8 +25,8 @@ TEST_CASE("Physics: the MLP residual policy adds its outputs to the reference jo
   REQUIRE(h.ok());
   const PhysicsHumanoid<Skeleton>& H = **h;
   std::vector<double> bias(kActionSize, 0.0);
-  bias[9] = 0.3;   // left knee (action index 9: chest 0-2, neck 3-5, l hip 6-8, l knee 9)
-  bias[0] = 0.1;   // chest, x of its exp map
+  bias[9] = 0.3;  // left knee (action index 9: chest 0-2, neck 3-5, l hip 6-8, l knee 9)
+  bias[0] = 0.1;  // chest, x of its exp map
   auto mlp = eemc::parseMlp(constantMlp(kObservationSize, kActionSize, bias), "fixture");
   REQUIRE(mlp.ok());
   auto policy = MlpResidualPolicy<Skeleton>::create(std::move(mlp).value(), H);

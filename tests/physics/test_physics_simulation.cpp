@@ -9,8 +9,8 @@
 #include <catch2/catch.hpp>
 
 #include <eemc/bvh/bvh.hpp>
-#include <eemc/physics/physics_simulation.hpp>
 #include <eemc/offline/sample_motion.hpp>
+#include <eemc/physics/physics_simulation.hpp>
 
 #include "support/no_allocation_scope.hpp"
 #include "support/shared_data.hpp"
@@ -152,8 +152,7 @@ PhysicsSettings towedOnServos(PhysicsSettings p) {
 }
 }  // namespace
 
-TEST_CASE("Physics: with the root following the planted feet and the legs carrying the weight, feet plant and lift",
-          "[physics][shared-data]") {
+TEST_CASE("Physics: with the root following the planted feet and the legs carrying the weight, feet plant and lift", "[physics][shared-data]") {
   // Towed along the reference path on servos alone, the body sags and its feet glide along the floor
   // (measured: 1.2 m/s in contact, 3 cm of lift, against the edit's 0.5 m/s and 12 cm).
   const BvhClip clip = readSharedClip();
@@ -167,7 +166,8 @@ TEST_CASE("Physics: with the root following the planted feet and the legs carryi
   REQUIRE(old.ok());
   INFO("planted slide " << now->footSlide << " m/s (towed " << old->footSlide << ", kinematic " << now->footSlideTarget << "); clearance "
                         << now->footClearance << " m (towed " << old->footClearance << ", kinematic " << now->footClearanceTarget << "); residual "
-                        << now->stats.residualForceMean / now->bodyWeight << " body weights (towed " << old->stats.residualForceMean / old->bodyWeight << ")");
+                        << now->stats.residualForceMean / now->bodyWeight << " body weights (towed " << old->stats.residualForceMean / old->bodyWeight
+                        << ")");
   CHECK_FALSE(now->stats.fell);
   CHECK(now->footSlide <= 2.0 * now->footSlideTarget);
   CHECK(now->footClearance >= 0.6 * now->footClearanceTarget);
@@ -199,8 +199,7 @@ TEST_CASE("Physics: servos that track the target's velocity follow the walk clos
   CHECK(with->stats.residualForceMean < 0.75 * without->stats.residualForceMean);
 }
 
-TEST_CASE("Physics: with the residual capped at a quarter of body weight the balance feedback keeps the body up",
-          "[physics][shared-data]") {
+TEST_CASE("Physics: with the residual capped at a quarter of body weight the balance feedback keeps the body up", "[physics][shared-data]") {
   // Measured on this walk, Afraid (a hunched, fast edit): without the stance hips holding the pelvis
   // and the swing foot placed by the body's error, its trunk folds over at 3.5 s.
   const BvhClip clip = readSharedClip("dataset-2_walk_normal_001.bvh");

@@ -11,5 +11,7 @@ struct EigenAssertion : std::logic_error {
   using std::logic_error::logic_error;
 };
 }  // namespace eemc_test
-#define eigen_assert(x) \
-  do { if (!(x)) throw ::eemc_test::EigenAssertion("Eigen assertion failed: " #x); } while (false)
+#define eigen_assert(x)                                                         \
+  do {                                                                          \
+    if (!(x)) throw ::eemc_test::EigenAssertion("Eigen assertion failed: " #x); \
+  } while (false)

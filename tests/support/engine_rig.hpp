@@ -22,11 +22,11 @@ inline EngineRig makeEngineRig() {
   // Z up, facing +Y, left = -X... the rig's own choice: right-handed, facing +Y, so right is +X.
   EngineRig rig;
   rig.bones = {
-      {"root_pelvis", -1, {0, 0, 0.95f}},  {"spine_01", 0, {0, 0, 0.12f}}, {"spine_03", 1, {0, 0, 0.25f}},
-      {"neck_01", 2, {0, 0, 0.2f}},        {"thigh_l", 0, {-0.1f, 0, -0.05f}}, {"calf_l", 4, {0, 0, -0.44f}},
-      {"foot_l", 5, {0, 0, -0.42f}},       {"thigh_r", 0, {0.1f, 0, -0.05f}}, {"calf_r", 7, {0, 0, -0.44f}},
-      {"foot_r", 8, {0, 0, -0.42f}},       {"upperarm_l", 2, {-0.18f, 0, 0.18f}}, {"lowerarm_l", 10, {0, 0, -0.28f}},
-      {"hand_l", 11, {0, 0, -0.25f}},      {"upperarm_r", 2, {0.18f, 0, 0.18f}}, {"lowerarm_r", 13, {0, 0, -0.28f}},
+      {"root_pelvis", -1, {0, 0, 0.95f}}, {"spine_01", 0, {0, 0, 0.12f}},        {"spine_03", 1, {0, 0, 0.25f}},
+      {"neck_01", 2, {0, 0, 0.2f}},       {"thigh_l", 0, {-0.1f, 0, -0.05f}},    {"calf_l", 4, {0, 0, -0.44f}},
+      {"foot_l", 5, {0, 0, -0.42f}},      {"thigh_r", 0, {0.1f, 0, -0.05f}},     {"calf_r", 7, {0, 0, -0.44f}},
+      {"foot_r", 8, {0, 0, -0.42f}},      {"upperarm_l", 2, {-0.18f, 0, 0.18f}}, {"lowerarm_l", 10, {0, 0, -0.28f}},
+      {"hand_l", 11, {0, 0, -0.25f}},     {"upperarm_r", 2, {0.18f, 0, 0.18f}},  {"lowerarm_r", 13, {0, 0, -0.28f}},
       {"hand_r", 14, {0, 0, -0.25f}},
   };
   // pelvis, chest, neck, l/r hip, l/r knee, l/r ankle, l/r shoulder, l/r elbow, l/r wrist

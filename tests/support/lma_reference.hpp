@@ -56,7 +56,10 @@ inline double box(const Frame& h, const std::vector<Role>& roles) {
   for (Role r : roles) {
     const Vec3 v = at(h, r);
     const double c[3] = {v.x, v.y, v.z};
-    for (int k = 0; k < 3; ++k) { lo[k] = std::min(lo[k], c[k]); hi[k] = std::max(hi[k], c[k]); }
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::min(lo[k], c[k]);
+      hi[k] = std::max(hi[k], c[k]);
+    }
   }
   return (hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2]);
 }
@@ -67,17 +70,22 @@ inline std::array<double, 15> sampleValues(const Frame& world) {
   using R = Role;
   std::vector<Role> all;
   for (std::size_t r = 0; r < eemc::kRoleCount; ++r) all.push_back(static_cast<Role>(r));
-  return {dist(h, R::kLeftWrist, R::kRightWrist),  dist(h, R::kLeftWrist, R::kPelvis),
-          dist(h, R::kRightWrist, R::kPelvis),     dist(h, R::kLeftAnkle, R::kRightAnkle),
-          dist(h, R::kLeftWrist, R::kChest),       dist(h, R::kRightWrist, R::kChest),
-          dist(h, R::kLeftElbow, R::kPelvis),      dist(h, R::kRightElbow, R::kPelvis),
-          dist(h, R::kChest, R::kPelvis),          dist(h, R::kNeck, R::kChest),
-          box(h, all),
-          box(h, {R::kPelvis, R::kLeftHip, R::kRightHip, R::kLeftKnee, R::kRightKnee, R::kLeftAnkle, R::kRightAnkle}),
-          box(h, {R::kPelvis, R::kChest, R::kNeck, R::kLeftShoulder, R::kRightShoulder, R::kLeftElbow,
-                  R::kRightElbow, R::kLeftWrist, R::kRightWrist}),
-          area(at(h, R::kLeftWrist), at(h, R::kRightWrist), at(h, R::kNeck)),
-          area(at(h, R::kLeftAnkle), at(h, R::kRightAnkle), at(h, R::kPelvis))};
+  return {
+      dist(h, R::kLeftWrist, R::kRightWrist),
+      dist(h, R::kLeftWrist, R::kPelvis),
+      dist(h, R::kRightWrist, R::kPelvis),
+      dist(h, R::kLeftAnkle, R::kRightAnkle),
+      dist(h, R::kLeftWrist, R::kChest),
+      dist(h, R::kRightWrist, R::kChest),
+      dist(h, R::kLeftElbow, R::kPelvis),
+      dist(h, R::kRightElbow, R::kPelvis),
+      dist(h, R::kChest, R::kPelvis),
+      dist(h, R::kNeck, R::kChest),
+      box(h, all),
+      box(h, {R::kPelvis, R::kLeftHip, R::kRightHip, R::kLeftKnee, R::kRightKnee, R::kLeftAnkle, R::kRightAnkle}),
+      box(h, {R::kPelvis, R::kChest, R::kNeck, R::kLeftShoulder, R::kRightShoulder, R::kLeftElbow, R::kRightElbow, R::kLeftWrist, R::kRightWrist}),
+      area(at(h, R::kLeftWrist), at(h, R::kRightWrist), at(h, R::kNeck)),
+      area(at(h, R::kLeftAnkle), at(h, R::kRightAnkle), at(h, R::kPelvis))};
 }
 
 // times[i] is the time of frames[i] (times[0] = 0).
@@ -102,7 +110,10 @@ inline std::vector<Window> windows(const std::vector<Frame>& frames, const std::
     mx.fill(-1e300);
     for (std::size_t i = first; i <= end; ++i) {
       const auto q = sampleValues(frames[i]);
-      for (int k = 0; k < 15; ++k) { sum[k] += q[k]; mx[k] = std::max(mx[k], q[k]); }
+      for (int k = 0; k < 15; ++k) {
+        sum[k] += q[k];
+        mx[k] = std::max(mx[k], q[k]);
+      }
     }
     const double n = static_cast<double>(end - first + 1);
     const double powL[4] = {1.0, L, L * L, L * L * L};

@@ -41,8 +41,8 @@ inline Frame standingPose() {
 inline double standingBodyScale() {
   const Frame p = standingPose();
   auto d = [&](Role a, Role b) { return std::sqrt([](Vec3 v) { return v.x * v.x + v.y * v.y + v.z * v.z; }(at(p, a) - at(p, b))); };
-  return 0.5 * (d(Role::kLeftHip, Role::kLeftKnee) + d(Role::kLeftKnee, Role::kLeftAnkle) +
-                d(Role::kRightHip, Role::kRightKnee) + d(Role::kRightKnee, Role::kRightAnkle));
+  return 0.5 * (d(Role::kLeftHip, Role::kLeftKnee) + d(Role::kLeftKnee, Role::kLeftAnkle) + d(Role::kRightHip, Role::kRightKnee) +
+                d(Role::kRightKnee, Role::kRightAnkle));
 }
 
 // Procedural gait at time t (s), walking along +z at 1.3 m/s, then rotated by `yaw` about up.

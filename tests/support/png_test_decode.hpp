@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include <catch2/catch.hpp>
 #include <zlib.h>
+#include <catch2/catch.hpp>
 
 namespace eemc::test {
 
@@ -53,8 +53,8 @@ inline DecodedPng decodePng(const std::string& bytes) {
       REQUIRE(len == 13);
       out.width = static_cast<int>(u32(pos + 8));
       out.height = static_cast<int>(u32(pos + 12));
-      REQUIRE(data[8] == 8);   // bit depth
-      REQUIRE(data[9] == 2);   // RGB
+      REQUIRE(data[8] == 8);  // bit depth
+      REQUIRE(data[9] == 2);  // RGB
       REQUIRE(data[10] == 0);
       REQUIRE(data[11] == 0);
       REQUIRE(data[12] == 0);  // no interlace
@@ -90,15 +90,22 @@ inline DecodedPng decodePng(const std::string& bytes) {
       const int a = i >= 3 ? row[i - 3] : 0, u = up ? up[i] : 0, c = (up && i >= 3) ? up[i - 3] : 0;
       int pred = 0;
       switch (filter) {
-        case 1: pred = a; break;
-        case 2: pred = u; break;
-        case 3: pred = (a + u) >> 1; break;
+        case 1:
+          pred = a;
+          break;
+        case 2:
+          pred = u;
+          break;
+        case 3:
+          pred = (a + u) >> 1;
+          break;
         case 4: {
           const int p = a + u - c, pa = std::abs(p - a), pb = std::abs(p - u), pc = std::abs(p - c);
           pred = (pa <= pb && pa <= pc) ? a : (pb <= pc ? u : c);
           break;
         }
-        default: break;
+        default:
+          break;
       }
       row[i] = static_cast<std::uint8_t>(in[i] + pred);
     }

@@ -5,8 +5,8 @@
 
 #include <catch2/catch.hpp>
 
-#include <eemc/models/model_bundle.hpp>
 #include <eemc/io/model_bundle_json.hpp>
+#include <eemc/models/model_bundle.hpp>
 
 namespace eemc::test {
 

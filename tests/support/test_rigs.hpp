@@ -8,10 +8,10 @@
 #include <string>
 #include <vector>
 
+#include <eemc/bvh/skeleton.hpp>
 #include <eemc/core/humanoid_roles.hpp>
 #include <eemc/core/math.hpp>
 #include <eemc/core/pose.hpp>
-#include <eemc/bvh/skeleton.hpp>
 #include <eemc/core/skeleton_traits.hpp>
 
 namespace eemc::test {
@@ -23,7 +23,7 @@ struct TestRig {
   std::vector<Quat> rests;    // local rotations at rest: the turned frames' bind pose
   RoleMap roles{};
   Axis up = Axis::kY;
-  double unit = 1.0;          // metres per unit
+  double unit = 1.0;  // metres per unit
   Handedness hand = Handedness::kRight;
 
   int jointCount() const { return static_cast<int>(parents.size()); }
@@ -38,7 +38,7 @@ struct TestRig {
 
 struct RigConversion {
   TestRig rig;
-  std::vector<Quat> bind;  // per joint: its frame's turn at rest (native = original * bind)
+  std::vector<Quat> bind;     // per joint: its frame's turn at rest (native = original * bind)
   Quat toNative{1, 0, 0, 0};  // canonical (Y up) directions to the rig's native ones
   int mirrorAxis = -1;        // a left-handed rig: the native axis negated after the turns above
 };
@@ -59,11 +59,11 @@ inline Quat mirrored(const Quat& q, int axis) {
 // Bandai-Namco names -> CMU names (CMU has no chest: Spine1 plays it); others keep their names.
 inline std::string cmuName(const std::string& bandai) {
   static const std::pair<const char*, const char*> map[] = {
-      {"Chest", "Spine1"},          {"Shoulder_L", "LeftShoulder"}, {"UpperArm_L", "LeftArm"},  {"LowerArm_L", "LeftForeArm"},
-      {"Hand_L", "LeftHand"},       {"Shoulder_R", "RightShoulder"}, {"UpperArm_R", "RightArm"}, {"LowerArm_R", "RightForeArm"},
-      {"Hand_R", "RightHand"},      {"UpperLeg_L", "LeftUpLeg"},    {"LowerLeg_L", "LeftLeg"},  {"Foot_L", "LeftFoot"},
-      {"Toes_L", "LeftToeBase"},    {"UpperLeg_R", "RightUpLeg"},   {"LowerLeg_R", "RightLeg"}, {"Foot_R", "RightFoot"},
-      {"Toes_R", "RightToeBase"},   {"joint_Root", "Reference"}};
+      {"Chest", "Spine1"},        {"Shoulder_L", "LeftShoulder"},  {"UpperArm_L", "LeftArm"},  {"LowerArm_L", "LeftForeArm"},
+      {"Hand_L", "LeftHand"},     {"Shoulder_R", "RightShoulder"}, {"UpperArm_R", "RightArm"}, {"LowerArm_R", "RightForeArm"},
+      {"Hand_R", "RightHand"},    {"UpperLeg_L", "LeftUpLeg"},     {"LowerLeg_L", "LeftLeg"},  {"Foot_L", "LeftFoot"},
+      {"Toes_L", "LeftToeBase"},  {"UpperLeg_R", "RightUpLeg"},    {"LowerLeg_R", "RightLeg"}, {"Foot_R", "RightFoot"},
+      {"Toes_R", "RightToeBase"}, {"joint_Root", "Reference"}};
   for (const auto& [from, to] : map)
     if (bandai == from) return to;
   return bandai;

@@ -4,9 +4,9 @@
 
 #include <catch2/catch.hpp>
 
-#include <eemc/synthesis/edit_synthesis.hpp>
 #include <eemc/offline/lma_clip_features.hpp>
 #include <eemc/offline/sample_motion.hpp>
+#include <eemc/synthesis/edit_synthesis.hpp>
 
 #include "support/shipped_models.hpp"
 

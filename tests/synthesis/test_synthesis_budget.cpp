@@ -8,10 +8,10 @@
 #include <thread>
 #include <vector>
 
+#include <eemc/bvh/skeleton.hpp>
 #include <eemc/emotion_controller.hpp>
 #include <eemc/models/emotion_labels.hpp>
 #include <eemc/offline/sample_motion.hpp>
-#include <eemc/bvh/skeleton.hpp>
 #include <eemc/synthesis/synthesis_budget.hpp>
 
 #include "support/shipped_models.hpp"

@@ -4,8 +4,8 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include <eemc/models/model_bundle.hpp>
 #include <eemc/io/model_bundle_json.hpp>
+#include <eemc/models/model_bundle.hpp>
 
 #include "support/shared_data.hpp"
 
@@ -27,12 +27,9 @@ TEST_CASE("CLI classify: clips of distinct labels land in their octant", "[class
     int sign[3];
   };
   const Case cases[] = {
-      {"dataset-1_walk_sad_001.bvh", "Sad", {-1, -1, -1}},
-      {"dataset-1_walk_angry_002.bvh", "Angry", {-1, 1, 1}},
-      {"dataset-1_run_happy_001.bvh", "Happy", {1, 1, 1}},
-      {"dataset-2_walk_elderly_001.bvh", "Exhausted", {-1, -1, -1}},
-      {"dataset-2_run_exhausted_001.bvh", "Tired", {1, -1, -1}},
-      {"dataset-2_walk_masculine_001.bvh", "Confident", {1, 1, 1}},
+      {"dataset-1_walk_sad_001.bvh", "Sad", {-1, -1, -1}},       {"dataset-1_walk_angry_002.bvh", "Angry", {-1, 1, 1}},
+      {"dataset-1_run_happy_001.bvh", "Happy", {1, 1, 1}},       {"dataset-2_walk_elderly_001.bvh", "Exhausted", {-1, -1, -1}},
+      {"dataset-2_run_exhausted_001.bvh", "Tired", {1, -1, -1}}, {"dataset-2_walk_masculine_001.bvh", "Confident", {1, 1, 1}},
       {"dataset-2_walk_active_001.bvh", "Active", {1, 1, 1}},
   };
   for (const Case& c : cases) {

@@ -1,10 +1,10 @@
 #include <chrono>
 #include <filesystem>
+#include <fstream>
+#include <initializer_list>
 #include <map>
 #include <set>
 #include <sstream>
-#include <fstream>
-#include <initializer_list>
 #include <string>
 #include <string_view>
 #include <thread>
@@ -141,9 +141,9 @@ TEST_CASE("CLI: numbers are numbers, and nothing after them", "[cli][errors]") {
 
 TEST_CASE("CLI: every command that reads BVH takes --units and --max-bvh-mb", "[cli][errors]") {
   const std::string out = " -o " + eemc::test::tmpPath("never.out");
-  for (const std::string& cmd : std::vector<std::string>{"info X.bvh", "features X.bvh" + out, "classify X.bvh", "edit X.bvh --emotion sad" + out,
-                                "evaluate-edits" + out, "physics X.bvh" + out, "evaluate-physics" + out, "render X.bvh" + out,
-                                "learn-expression" + out}) {
+  for (const std::string& cmd :
+       std::vector<std::string>{"info X.bvh", "features X.bvh" + out, "classify X.bvh", "edit X.bvh --emotion sad" + out, "evaluate-edits" + out,
+                                "physics X.bvh" + out, "evaluate-physics" + out, "render X.bvh" + out, "learn-expression" + out}) {
     INFO(cmd);
     const std::string command = cli().append(" ").append(cmd);
     auto units = runCommand(command + " --units furlong");
@@ -253,8 +253,13 @@ TEST_CASE("CLI: interrupted while writing, it leaves neither the output nor its 
     fs::create_directories(dir);
     const std::string target = (dir / "big.bvh").string();
     std::string exe = cli();
-    char* argv[] = {exe.data(), const_cast<char*>("sample-walk"), const_cast<char*>("--seconds"), const_cast<char*>("3600"),
-                    const_cast<char*>("-o"), const_cast<char*>(target.c_str()), nullptr};
+    char* argv[] = {exe.data(),
+                    const_cast<char*>("sample-walk"),
+                    const_cast<char*>("--seconds"),
+                    const_cast<char*>("3600"),
+                    const_cast<char*>("-o"),
+                    const_cast<char*>(target.c_str()),
+                    nullptr};
     pid_t pid = 0;
     REQUIRE(posix_spawn(&pid, exe.c_str(), nullptr, nullptr, argv, environ) == 0);
     int status = 0;
@@ -394,9 +399,12 @@ TEST_CASE("CLI: --help for every command; the usage lists only options the comma
   std::set<std::string> listed;
   bool inBlock = false;
   for (std::string line; std::getline(readme, line);) {
-    if (line == "## Command line") inBlock = true;
-    else if (inBlock && line.rfind("## ", 0) == 0) break;
-    else if (inBlock && line.rfind("eemc ", 0) == 0) listed.insert(line.substr(5, line.find(' ', 5) - 5));
+    if (line == "## Command line")
+      inBlock = true;
+    else if (inBlock && line.rfind("## ", 0) == 0)
+      break;
+    else if (inBlock && line.rfind("eemc ", 0) == 0)
+      listed.insert(line.substr(5, line.find(' ', 5) - 5));
   }
   std::set<std::string> names;
   for (const auto& [name, arguments] : commands) names.insert(name);

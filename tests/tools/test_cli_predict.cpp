@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
+#include <eemc/io/gradient_boosted_forest_json.hpp>
 #include <eemc/models/gradient_boosted_forest.hpp>
 #include <eemc/models/mlp.hpp>
-#include <eemc/io/gradient_boosted_forest_json.hpp>
 #include <nlohmann/json.hpp>
 
 #include "support/models_test_util.hpp"
@@ -133,8 +133,7 @@ TEST_CASE("cli predict: bad input gives exit codes and messages", "[cli][bad-inp
   }
   SECTION("broken model files") {
     const std::string text = eemc_test::readFile(modelData("gbt/d2_t10.json"));
-    auto r = runCli("predict --model " + q(writeTmp("trunc.json", text.substr(0, text.size() / 2))) + " --input " +
-                    q(modelData("gbt/rows.csv")));
+    auto r = runCli("predict --model " + q(writeTmp("trunc.json", text.substr(0, text.size() / 2))) + " --input " + q(modelData("gbt/rows.csv")));
     CHECK(r.code == 1);
     CHECK_THAT(r.err, Catch::Contains("trunc.json: parse error"));
     r = runCli("predict --model " + q(writeTmp("other.json", "{\"hello\": 1}")) + " --input " + q(modelData("gbt/rows.csv")));

@@ -52,7 +52,6 @@ TEST_CASE("CLI edit: same hierarchy, channels, frames and frame time; root path 
     worstHorizontal = std::max(worstHorizontal, std::hypot(d.x, d.z));
   }
   CHECK(worstHorizontal <= 0.01);
-
 }
 
 TEST_CASE("CLI edit: --pad, --intensity 0 and text output", "[edit][cli]") {

@@ -67,7 +67,11 @@ TEST_CASE("CLI physics: output, report, MLP policy and errors", "[physics][cli]"
 
   const std::string bad = test::tmpPath("physics_bad.bvh");
   std::filesystem::remove(bad);
-  struct Case { std::string args; int status; std::string message; };
+  struct Case {
+    std::string args;
+    int status;
+    std::string message;
+  };
   const std::string wrongPolicy = test::tmpPath("physics_wrong_policy.json");
   { std::ofstream(wrongPolicy) << constantMlp(5, 3, {0, 0, 0}); }
   for (const Case& c : std::vector<Case>{{" --seconds 0 -o " + bad, 2, "--seconds"},

@@ -9,10 +9,10 @@
 #include <eemc/bvh/bvh.hpp>
 #include <eemc/offline/sample_motion.hpp>
 
-#include "support/png_test_decode.hpp"
 #include "render/contact_sheet.hpp"
 #include "render/png.hpp"
 #include "render/png_read.hpp"
+#include "support/png_test_decode.hpp"
 #include "support/shared_data.hpp"
 
 using namespace eemc;
@@ -35,9 +35,12 @@ TEST_CASE("PNG: encodes RGB losslessly, every chunk CRC and the IHDR check out",
   for (int y = 0; y < img.height(); ++y)
     for (int x = 0; x < img.width(); ++x) {
       seed = seed * 1664525u + 1013904223u;
-      if (y < 10) img.set(x, y, {static_cast<std::uint8_t>(x * 3), static_cast<std::uint8_t>(y * 20), 7});
-      else if (y < 20) img.set(x, y, {static_cast<std::uint8_t>(seed >> 24), static_cast<std::uint8_t>(seed >> 16), static_cast<std::uint8_t>(seed >> 8)});
-      else if (y < 30) img.set(x, y, {static_cast<std::uint8_t>(x * y), static_cast<std::uint8_t>(255 - x), static_cast<std::uint8_t>((x + y) * 5)});
+      if (y < 10)
+        img.set(x, y, {static_cast<std::uint8_t>(x * 3), static_cast<std::uint8_t>(y * 20), 7});
+      else if (y < 20)
+        img.set(x, y, {static_cast<std::uint8_t>(seed >> 24), static_cast<std::uint8_t>(seed >> 16), static_cast<std::uint8_t>(seed >> 8)});
+      else if (y < 30)
+        img.set(x, y, {static_cast<std::uint8_t>(x * y), static_cast<std::uint8_t>(255 - x), static_cast<std::uint8_t>((x + y) * 5)});
     }
   auto png = encodePng(img);
   REQUIRE(png.ok());

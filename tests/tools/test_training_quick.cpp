@@ -8,9 +8,9 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
+#include <eemc/analysis/pad_estimate.hpp>
 #include <eemc/io/model_bundle_json.hpp>
 #include <eemc/models/model_bundle.hpp>
-#include <eemc/analysis/pad_estimate.hpp>
 
 #include "support/shared_data.hpp"
 
@@ -37,8 +37,8 @@ std::vector<std::vector<double>> readCsv(const std::string& path) {
 TEST_CASE("Training pipeline --quick: Python and C++ agree, classify works", "[training]") {
   const std::string out = test::tmpPath("quick-models");
   std::filesystem::remove_all(out);
-  const std::string cmd = "/usr/bin/python3 " + std::string(EEMC_SOURCE_DIR) + "/tools/train/train.py --quick --eemc " +
-                          EEMC_CLI_PATH + " --data " + test::sharedDataDir() + " --out " + out;
+  const std::string cmd = "/usr/bin/python3 " + std::string(EEMC_SOURCE_DIR) + "/tools/train/train.py --quick --eemc " + EEMC_CLI_PATH + " --data " +
+                          test::sharedDataDir() + " --out " + out;
   const auto run = test::runCommand(cmd);
   INFO(run.output);
   REQUIRE(run.status == 0);
@@ -96,8 +96,8 @@ TEST_CASE("Training pipeline --quick: Python and C++ agree, classify works", "[t
     for (std::size_t j = 0; j < kLmaFeatureCount; ++j) CHECK(z[j] == Approx(decoded[r][j]).epsilon(1e-6).margin(1e-7));
   }
 
-  const auto classify = test::runCommand(std::string(EEMC_CLI_PATH) + " classify --json --models " + out + " " +
-                                         test::sharedClip("dataset-1_walk_normal_001.bvh"), false);
+  const auto classify = test::runCommand(
+      std::string(EEMC_CLI_PATH) + " classify --json --models " + out + " " + test::sharedClip("dataset-1_walk_normal_001.bvh"), false);
   REQUIRE(classify.status == 0);
   const auto j = nlohmann::json::parse(classify.output);
   CHECK(j["pad"].size() == 3);

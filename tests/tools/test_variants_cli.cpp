@@ -14,7 +14,7 @@ namespace {
 
 const nlohmann::json& variantsOfAll() {
   static const nlohmann::json j = [] {
-    std::string command = EEMC_CLI_PATH;  // appended, not chained (GCC 12 -Warray-bounds)
+    std::string command = EEMC_CLI_PATH;    // appended, not chained (GCC 12 -Warray-bounds)
     command += " variants --json --data ";  // every labelled clip: about 2 s
     command += eemc::test::sharedDataDir();
     const auto r = runCommand(command, false);

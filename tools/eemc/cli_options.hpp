@@ -1,8 +1,8 @@
 #pragma once
 // The CLI's options, each declared once. A command lists its declarations; the parser, the range
 // checks, the synopsis in `eemc --help` and the option list in `eemc <command> --help` all read them.
-#include <cerrno>
 #include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -25,15 +25,15 @@ enum class OptionKind {
 };
 
 struct Option {
-  std::string_view name;            // "--intensity"
-  std::string_view value;           // the synopsis' name for its value ("X"); a choice shows its choices
-  std::string_view help;            // one line for `eemc <command> --help`
+  std::string_view name;   // "--intensity"
+  std::string_view value;  // the synopsis' name for its value ("X"); a choice shows its choices
+  std::string_view help;   // one line for `eemc <command> --help`
   OptionKind kind = OptionKind::kText;
-  double lo = 0.0, hi = 0.0;        // kNumber, kInteger
-  std::string_view choices = {};    // kChoice
-  std::string_view alias = {};      // another spelling ("-o" for "--output")
-  int group = 0;                    // options sharing a nonzero group are alternatives: at most one
-  bool required = false;            // for a group: one of them
+  double lo = 0.0, hi = 0.0;      // kNumber, kInteger
+  std::string_view choices = {};  // kChoice
+  std::string_view alias = {};    // another spelling ("-o" for "--output")
+  int group = 0;                  // options sharing a nonzero group are alternatives: at most one
+  bool required = false;          // for a group: one of them
 };
 
 using CommandFn = int (*)(int argc, char** argv);  // argv[0] is the subcommand name
@@ -43,7 +43,7 @@ struct Command {
   std::string_view positional;  // the synopsis' positional arguments ("IN.bvh")
   std::string_view summary;
   std::span<const Option> options;
-  bool readsBvh;                // also takes kBvhReadOptions
+  bool readsBvh;  // also takes kBvhReadOptions
   CommandFn run;
 };
 
@@ -58,17 +58,17 @@ inline constexpr Option kOutBvhOption{"-o", "OUT.bvh", "the BVH file to write", 
 inline constexpr Option kModelsOption{"--models", "DIR", "model bundle: a directory or its manifest (default: $EEMC_MODELS, else models/)"};
 inline constexpr Option kDataOption{"--data", "DIR", "the shared data directory (default: $EEMC_DATA, else the configured EEMC_DATA_DIR)"};
 inline constexpr Option kJsonOption{"--json", "", "print JSON instead of text", OptionKind::kSwitch};
-inline constexpr Option kEmotionOption{"--emotion", "NAME", "target: an emotion preset (Sad, Happy, Afraid, Angry, Tired, Confident, ...)",
-                                       OptionKind::kText, 0, 0, {}, {}, 1};
+inline constexpr Option kEmotionOption{
+    "--emotion", "NAME", "target: an emotion preset (Sad, Happy, Afraid, Angry, Tired, Confident, ...)", OptionKind::kText, 0, 0, {}, {}, 1};
 inline constexpr Option kPadOption{"--pad", "P,A,D", "target: pleasure, arousal, dominance, each in [-1, 1]", OptionKind::kText, 0, 0, {}, {}, 1};
-inline constexpr Option kGeneratorOption{"--generator", "", "target features from the direct forests or the autoencoder's decoder",
-                                         OptionKind::kChoice, 0, 0, "ae|direct"};
-inline constexpr Option kEffortOption{"--effort", "", "also scale the arms', neck's and pelvis' oscillation (the effort extension)",
-                                      OptionKind::kChoice, 0, 0, "on|off"};
-inline constexpr Option kExpressionOption{"--expression", "", "the expression layer learned from the actors (off: the paper's rules only)",
-                                          OptionKind::kChoice, 0, 0, "on|off"};
-inline constexpr Option kTempoOption{"--tempo", "", "apply the edit's suggested tempo (step length with planted feet, then retiming)",
-                                     OptionKind::kChoice, 0, 0, "on|off"};
+inline constexpr Option kGeneratorOption{
+    "--generator", "", "target features from the direct forests or the autoencoder's decoder", OptionKind::kChoice, 0, 0, "ae|direct"};
+inline constexpr Option kEffortOption{
+    "--effort", "", "also scale the arms', neck's and pelvis' oscillation (the effort extension)", OptionKind::kChoice, 0, 0, "on|off"};
+inline constexpr Option kExpressionOption{
+    "--expression", "", "the expression layer learned from the actors (off: the paper's rules only)", OptionKind::kChoice, 0, 0, "on|off"};
+inline constexpr Option kTempoOption{
+    "--tempo", "", "apply the edit's suggested tempo (step length with planted feet, then retiming)", OptionKind::kChoice, 0, 0, "on|off"};
 inline constexpr Option kSecondsOption{"--seconds", "S", "length to generate or simulate, seconds", OptionKind::kNumber, 0.05, 3600.0};
 
 // Accepted by every command that reads BVH files.
@@ -85,11 +85,13 @@ struct Args {
   std::string error;                                         // non-empty when parsing failed
 
   bool has(std::string_view name) const {
-    for (const auto& s : switches) if (s == name) return true;
+    for (const auto& s : switches)
+      if (s == name) return true;
     return false;
   }
   std::optional<std::string> get(std::string_view name) const {
-    for (const auto& [k, v] : options) if (k == name) return v;
+    for (const auto& [k, v] : options)
+      if (k == name) return v;
     return std::nullopt;
   }
   // Values already checked against their declarations: these only convert (`v` unchanged when absent).
@@ -168,10 +170,12 @@ inline std::string checkValue(const Option& o, const std::string& v) {
     case OptionKind::kChoice: {
       if (isChoice(o.choices, v)) return {};
       std::string alternatives(o.choices);
-      for (auto& c : alternatives) if (c == '|') c = ',';
+      for (auto& c : alternatives)
+        if (c == '|') c = ',';
       return std::string(o.name) + " must be one of " + alternatives + ", got '" + v + "'";
     }
-    default: return {};
+    default:
+      return {};
   }
 }
 
@@ -212,26 +216,49 @@ inline Args parseArgs(int argc, char** argv, const Command& c) {
   for (int i = 1; i < argc; ++i) {
     const std::string_view a = argv[i];
     const bool isOption = a.size() > 1 && a[0] == '-' && !(std::isdigit(static_cast<unsigned char>(a[1])) || a[1] == '.');
-    if (!isOption) { args.positional.emplace_back(a); continue; }
+    if (!isOption) {
+      args.positional.emplace_back(a);
+      continue;
+    }
     const Option* o = find(c, a);
-    if (!o) { args.error = "unknown option " + std::string(a); return args; }
-    if (o->kind == OptionKind::kSwitch) { args.switches.emplace_back(o->name); given.emplace_back(o, ""); continue; }
-    if (i + 1 >= argc) { args.error = "option " + std::string(a) + " needs a value"; return args; }
+    if (!o) {
+      args.error = "unknown option " + std::string(a);
+      return args;
+    }
+    if (o->kind == OptionKind::kSwitch) {
+      args.switches.emplace_back(o->name);
+      given.emplace_back(o, "");
+      continue;
+    }
+    if (i + 1 >= argc) {
+      args.error = "option " + std::string(a) + " needs a value";
+      return args;
+    }
     args.options.emplace_back(std::string(o->name), argv[++i]);
     given.emplace_back(o, argv[i]);
   }
   for (const auto& [o, v] : given)
-    if (auto e = checkValue(*o, v); !e.empty()) { args.error = e; return args; }
+    if (auto e = checkValue(*o, v); !e.empty()) {
+      args.error = e;
+      return args;
+    }
   auto isGiven = [&](const Option& o) {
-    for (const auto& g : given) if (g.first == &o) return true;
+    for (const auto& g : given)
+      if (g.first == &o) return true;
     return false;
   };
   for (const Option& o : c.options) {
     if (o.group != 0) {
       int count = 0;
       for (const Option& other : c.options) count += other.group == o.group && isGiven(other);
-      if (count > 1) { args.error = std::string(c.name) + " takes one of " + groupText(c, o.group, " or ") + ", not both"; return args; }
-      if (count == 0 && o.required) { args.error = std::string(c.name) + " needs one of " + groupText(c, o.group, " or "); return args; }
+      if (count > 1) {
+        args.error = std::string(c.name) + " takes one of " + groupText(c, o.group, " or ") + ", not both";
+        return args;
+      }
+      if (count == 0 && o.required) {
+        args.error = std::string(c.name) + " needs one of " + groupText(c, o.group, " or ");
+        return args;
+      }
     } else if (o.required && !isGiven(o)) {
       args.error = std::string(c.name) + " needs " + spelled(o);
       return args;
@@ -248,9 +275,12 @@ inline std::string synopsis(const Command& c) {
   auto add = [&](const std::string& part, bool required) {  // an optional part in [ ], a required group in ( )
     if (!s.empty()) s.append(" ");
     const bool group = part.find(" | ") != std::string::npos;
-    if (!required) s.append("[").append(part).append("]");
-    else if (group) s.append("(").append(part).append(")");
-    else s.append(part);
+    if (!required)
+      s.append("[").append(part).append("]");
+    else if (group)
+      s.append("(").append(part).append(")");
+    else
+      s.append(part);
   };
   for (const Option& o : c.options) {
     if (o.group != 0) {
@@ -274,8 +304,7 @@ inline std::string optionList(std::span<const Option> options) {
     std::string line = "  " + spelled(o);
     line.resize(std::max<std::size_t>(line.size() + 2, 30), ' ');
     line += o.help;
-    if (o.kind == OptionKind::kNumber || o.kind == OptionKind::kInteger)
-      line += " (in [" + formatNumber(o.lo) + ", " + formatNumber(o.hi) + "])";
+    if (o.kind == OptionKind::kNumber || o.kind == OptionKind::kInteger) line += " (in [" + formatNumber(o.lo) + ", " + formatNumber(o.hi) + "])";
     s += line + "\n";
   }
   return s;

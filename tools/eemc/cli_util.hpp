@@ -1,25 +1,25 @@
 #pragma once
 // Small helpers shared by the subcommands: argument scanning and one-line errors.
-#include <cerrno>
+#include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
-#include <sstream>
 #include <memory>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include <eemc/bvh/bvh.hpp>
-#include <eemc/models/emotion_labels.hpp>
-#include <eemc/models/model_bundle.hpp>
 #include <eemc/core/pad.hpp>
 #include <eemc/core/result.hpp>
 #include <eemc/io/model_bundle_json.hpp>
+#include <eemc/models/emotion_labels.hpp>
+#include <eemc/models/model_bundle.hpp>
 
 #include "cli_options.hpp"
 #include "eemc_data_dir.hpp"
@@ -89,7 +89,8 @@ inline Result<std::vector<std::string>> findDataClips(const Args& args, std::str
     if (e.path().extension() == ".bvh" && name.find(part) != std::string::npos) clips.push_back(e.path().string());
   }
   if (ec || clips.empty())
-    return makeError(ErrorCode::kNotFound, data + (part.empty() ? std::string(": no .bvh clips found") : ": no *" + std::string(part) + "*.bvh clips found"));
+    return makeError(ErrorCode::kNotFound,
+                     data + (part.empty() ? std::string(": no .bvh clips found") : ": no *" + std::string(part) + "*.bvh clips found"));
   std::sort(clips.begin(), clips.end());
   return clips;
 }
@@ -108,13 +109,18 @@ inline TargetRequest parseTargetRequest(const Args& args) {
   TargetRequest r;
   const auto emotion = args.get("--emotion"), padText = args.get("--pad");
   if (emotion) {  // parseArgs refused both
-    if (auto preset = findEmotionPreset(*emotion)) r.pad = preset->pad, r.name = std::string(preset->name);
-    else r.exitCode = fail(preset.error());
+    if (auto preset = findEmotionPreset(*emotion))
+      r.pad = preset->pad, r.name = std::string(preset->name);
+    else
+      r.exitCode = fail(preset.error());
   } else if (padText) {
     Pad p;
-    if (!parsePadList(*padText, p)) r.exitCode = usageError("--pad needs three comma-separated numbers, e.g. --pad -0.6,-0.4,-0.3");
-    else if (!isValidPad(p)) r.exitCode = fail(makeError(ErrorCode::kInvalidArgument, "--pad: every axis must be a finite number in [-1, 1]"));
-    else r.pad = p;
+    if (!parsePadList(*padText, p))
+      r.exitCode = usageError("--pad needs three comma-separated numbers, e.g. --pad -0.6,-0.4,-0.3");
+    else if (!isValidPad(p))
+      r.exitCode = fail(makeError(ErrorCode::kInvalidArgument, "--pad: every axis must be a finite number in [-1, 1]"));
+    else
+      r.pad = p;
   }
   return r;
 }
@@ -123,9 +129,12 @@ inline TargetRequest parseTargetRequest(const Args& args) {
 // bundle shipped in this source tree.
 inline std::string modelBundlePath(const std::optional<std::string>& given) {
   std::string p;
-  if (given) p = *given;
-  else if (const char* env = std::getenv("EEMC_MODELS"); env && *env) p = env;
-  else p = std::string(EEMC_SOURCE_DIR) + "/models";
+  if (given)
+    p = *given;
+  else if (const char* env = std::getenv("EEMC_MODELS"); env && *env)
+    p = env;
+  else
+    p = std::string(EEMC_SOURCE_DIR) + "/models";
   if (std::filesystem::is_directory(p)) p += "/eemc-models.json";
   return p;
 }

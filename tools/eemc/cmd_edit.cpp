@@ -7,10 +7,10 @@
 #include <nlohmann/json.hpp>
 
 #include <eemc/bvh/bvh.hpp>
+#include <eemc/io/model_bundle_json.hpp>
+#include <eemc/models/emotion_labels.hpp>
 #include <eemc/offline/clip_classification.hpp>
 #include <eemc/offline/clip_restyler.hpp>
-#include <eemc/models/emotion_labels.hpp>
-#include <eemc/io/model_bundle_json.hpp>
 
 #include "cli_util.hpp"
 #include "commands.hpp"
@@ -18,12 +18,18 @@
 namespace eemc::cli {
 
 namespace {
-constexpr Option kOptions[] = {
-    required(kEmotionOption), required(kPadOption), kOutBvhOption,
-    {"--intensity", "X", "how much of the edit is applied", OptionKind::kNumber, 0.0, 1.0},
-    kGeneratorOption, kEffortOption, kExpressionOption,
-    {"--kernel-width", "W", "the expression layer's kernel over the label table, PAD units (default: the layer's own)", OptionKind::kNumber, ExpressionLayer::kMinKernelWidth, ExpressionLayer::kMaxKernelWidth},
-    kTempoOption, kModelsOption, kJsonOption};
+constexpr Option kOptions[] = {required(kEmotionOption),
+                               required(kPadOption),
+                               kOutBvhOption,
+                               {"--intensity", "X", "how much of the edit is applied", OptionKind::kNumber, 0.0, 1.0},
+                               kGeneratorOption,
+                               kEffortOption,
+                               kExpressionOption,
+                               {"--kernel-width", "W", "the expression layer's kernel over the label table, PAD units (default: the layer's own)",
+                                OptionKind::kNumber, ExpressionLayer::kMinKernelWidth, ExpressionLayer::kMaxKernelWidth},
+                               kTempoOption,
+                               kModelsOption,
+                               kJsonOption};
 }  // namespace
 
 namespace {
@@ -86,31 +92,37 @@ static int runEdit(int argc, char** argv) {
     j["coefficients"] = coeffs;
     j["effort"] = settings.effort ? nlohmann::json(r.effort) : nlohmann::json(nullptr);
     j["expression"] = settings.expression;
-    j["tempo"] = {{"suggested_playback_rate", r.tempo.playbackRate}, {"suggested_speed_scale", r.tempo.speedScale},
-                  {"suggested_step_length_scale", r.tempo.stepLengthScale}, {"applied", tempo}};
+    j["tempo"] = {{"suggested_playback_rate", r.tempo.playbackRate},
+                  {"suggested_speed_scale", r.tempo.speedScale},
+                  {"suggested_step_length_scale", r.tempo.stepLengthScale},
+                  {"applied", tempo}};
     j["before"] = {{"pad", padJson(before)}, {"display", std::string(nb.label->display)}, {"distance_to_target", padDistance(before, target)}};
     j["after"] = {{"pad", padJson(after)}, {"display", std::string(na.label->display)}, {"distance_to_target", padDistance(after, target)}};
-    j["ik"] = {{"max_miss_m", r.maxIkResidual}, {"mean_miss_m", r.meanIkResidual}, {"hinge_violations", r.hingeViolations},
-               {"mean_spine_iterations", r.meanIkIterations}, {"frames_hands_kept_out", r.handsKeptOut},
-               {"frames_turns_limited", r.turnsLimited}};
+    j["ik"] = {{"max_miss_m", r.maxIkResidual},           {"mean_miss_m", r.meanIkResidual},
+               {"hinge_violations", r.hingeViolations},   {"mean_spine_iterations", r.meanIkIterations},
+               {"frames_hands_kept_out", r.handsKeptOut}, {"frames_turns_limited", r.turnsLimited}};
     j["timings"] = {{"restyle_ms", restyleMs}, {"frames", r.clip.frameCount}};
     std::printf("%s\n", j.dump(1).c_str());
   } else {
     std::printf("target:       %+.2f %+.2f %+.2f%s%s\n", target.p, target.a, target.d, targetName.empty() ? "" : "  ", targetName.c_str());
     std::printf("coefficients:");
     for (double c : r.coefficients) std::printf(" %.3f", c);
-    if (settings.effort) std::printf("  effort %.3f", r.effort);
-    else std::printf("  effort off");
+    if (settings.effort)
+      std::printf("  effort %.3f", r.effort);
+    else
+      std::printf("  effort off");
     std::printf("\nbefore:       %+.3f %+.3f %+.3f  %s, distance to target %.3f\n", before.p, before.a, before.d,
                 std::string(nb.label->display).c_str(), padDistance(before, target));
-    std::printf("after:        %+.3f %+.3f %+.3f  %s, distance to target %.3f\n", after.p, after.a, after.d,
-                std::string(na.label->display).c_str(), padDistance(after, target));
-    std::printf("IK:           targets missed by %.4f m at most, %.4f m on average; hands kept out of the body on %d frames, "
-                "turns limited on %d; hinge violations %d\n", r.maxIkResidual, r.meanIkResidual, r.handsKeptOut, r.turnsLimited, r.hingeViolations);
+    std::printf("after:        %+.3f %+.3f %+.3f  %s, distance to target %.3f\n", after.p, after.a, after.d, std::string(na.label->display).c_str(),
+                padDistance(after, target));
+    std::printf(
+        "IK:           targets missed by %.4f m at most, %.4f m on average; hands kept out of the body on %d frames, "
+        "turns limited on %d; hinge violations %d\n",
+        r.maxIkResidual, r.meanIkResidual, r.handsKeptOut, r.turnsLimited, r.hingeViolations);
     std::printf("tempo:        suggested playback x%.2f, speed x%.2f, step length x%.2f (%s)\n", r.tempo.playbackRate, r.tempo.speedScale,
                 r.tempo.stepLengthScale, tempo ? "applied: steps scaled, then retimed" : "not applied; --tempo on");
-    std::printf("timing:       restyled in %.1f ms (%d frames, both passes and the synthesis; bench/ measures each part)\nwrote %s\n",
-                restyleMs, r.clip.frameCount, out->c_str());
+    std::printf("timing:       restyled in %.1f ms (%d frames, both passes and the synthesis; bench/ measures each part)\nwrote %s\n", restyleMs,
+                r.clip.frameCount, out->c_str());
   }
   return 0;
 }

@@ -9,9 +9,9 @@
 #include <sstream>
 
 #include <eemc/bvh/bvh.hpp>
+#include <eemc/models/emotion_labels.hpp>
 #include <eemc/offline/clip_classification.hpp>
 #include <eemc/offline/clip_restyler.hpp>
-#include <eemc/models/emotion_labels.hpp>
 #include <eemc/offline/motion_quality.hpp>
 
 #include "cli_util.hpp"
@@ -22,13 +22,18 @@ namespace eemc::cli {
 
 namespace {
 constexpr Option kOptions[] = {
-    kDataOption, kModelsOption, kGeneratorOption, kEffortOption, kExpressionOption,
+    kDataOption,
+    kModelsOption,
+    kGeneratorOption,
+    kEffortOption,
+    kExpressionOption,
     {"--only", "", "one part of the report", OptionKind::kChoice, 0, 0, "closed-loop|expression"},
     {"--rules-with-expression", "X", "the rules' share with the layer on", OptionKind::kNumber, 0.0, 1.0},
     {"--effort-with-expression", "X", "the effort extension's share with the layer on", OptionKind::kNumber, 0.0, 1.0},
     {"--rules-reach-back", "X", "how far the rules may straighten an arm the layer bends, toward the input's reach", OptionKind::kNumber, 0.0, 1.0},
     {"--expression-target", "", "score toward the presets or each actor style's label PAD", OptionKind::kChoice, 0, 0, "preset|label"},
-    {"--kernel-width", "W", "the expression layer's kernel over the label table, PAD units (default: the layer's own)", OptionKind::kNumber, ExpressionLayer::kMinKernelWidth, ExpressionLayer::kMaxKernelWidth},
+    {"--kernel-width", "W", "the expression layer's kernel over the label table, PAD units (default: the layer's own)", OptionKind::kNumber,
+     ExpressionLayer::kMinKernelWidth, ExpressionLayer::kMaxKernelWidth},
     kTempoOption,
     {"-o", "OUT.md", "also write the report there"}};
 }  // namespace
@@ -106,7 +111,8 @@ Result<std::string> evaluateConfiguration(const std::vector<std::string>& walks,
   }
 
   std::ostringstream md;
-  md << "\n## " << configurationTitle(settings, tempo) << "\n\n### Closed loop (our classifier)\n\n"
+  md << "\n## " << configurationTitle(settings, tempo)
+     << "\n\n### Closed loop (our classifier)\n\n"
         "| emotion | mean distance before | after | reduction | closer | nearest-label hits | mean effort | IK miss mean / max | hinge violations |\n"
         "|---|---|---|---|---|---|---|---|---|\n";
   double reductionSum = 0.0;
@@ -134,9 +140,8 @@ Result<std::string> evaluateConfiguration(const std::vector<std::string>& walks,
     const double n = r.clips;
     std::snprintf(buf, sizeof buf,
                   "| %s | %.1f %% / %.1f %% | %.1f° / %.1f° | %+.1f° | %d / %d | %.3f / %.3f m/s | %.1f %% / %.1f %% | %.4f m | %.4f m |\n", name,
-                  100.0 * r.handsIn / n, 100.0 * r.handsInInput / n, r.maxTurn, r.maxTurnInput, r.turnExcess, r.reversedKnees,
-                  r.reversedElbows, r.slide / n, r.slideInput / n, 100.0 * r.belowGround / n, 100.0 * r.belowGroundInput / n, r.rootPath,
-                  r.boneStretch);
+                  100.0 * r.handsIn / n, 100.0 * r.handsInInput / n, r.maxTurn, r.maxTurnInput, r.turnExcess, r.reversedKnees, r.reversedElbows,
+                  r.slide / n, r.slideInput / n, 100.0 * r.belowGround / n, 100.0 * r.belowGroundInput / n, r.rootPath, r.boneStretch);
     md << buf;
   }
   return md.str();
@@ -256,6 +261,7 @@ static int runEvaluateEdits(int argc, char** argv) {
   return 0;
 }
 
-extern const Command kEvaluateEditsCommand{"evaluate-edits", "", "closed loop, artifacts and expression scores over every neutral walk", kOptions, true, runEvaluateEdits};
+extern const Command kEvaluateEditsCommand{"evaluate-edits", "",   "closed loop, artifacts and expression scores over every neutral walk",
+                                           kOptions,         true, runEvaluateEdits};
 
 }  // namespace eemc::cli

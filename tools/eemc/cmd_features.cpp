@@ -13,7 +13,9 @@ namespace eemc::cli {
 
 namespace {
 constexpr Option kOptions[] = {{"--output", "OUT.csv", "write the CSV there (default: standard output)", OptionKind::kText, 0, 0, {}, "-o"},
-                               {"--variant", "NAME", "features of a constructed variant of the clip: mirrored, reversed, tempo:R (R times as fast), turning:W (W rad/s), delayed:K (K frames later)"}};
+                               {"--variant", "NAME",
+                                "features of a constructed variant of the clip: mirrored, reversed, tempo:R (R times as fast), turning:W (W rad/s), "
+                                "delayed:K (K frames later)"}};
 }  // namespace
 
 static int runFeatures(int argc, char** argv) {

@@ -28,8 +28,10 @@ static int runInfo(int argc, char** argv) {
 
   double L = 0.0;
   std::string roleProblem;
-  if (!s.hasRoles()) roleProblem = s.roleMappingError();
-  else if (auto st = checkBodyScale(s, L); !st) roleProblem = st.error().message;
+  if (!s.hasRoles())
+    roleProblem = s.roleMappingError();
+  else if (auto st = checkBodyScale(s, L); !st)
+    roleProblem = st.error().message;
 
   if (args.has("--json")) {
     nlohmann::json j;
@@ -51,8 +53,12 @@ static int runInfo(int argc, char** argv) {
     }
     j["roles"] = roles;
     j["role_convention"] = s.hasRoles() ? s.roleConvention() : "";
-    if (roleProblem.empty()) j["body_scale"] = L;
-    else { j["body_scale"] = nullptr; j["role_error"] = roleProblem; }
+    if (roleProblem.empty())
+      j["body_scale"] = L;
+    else {
+      j["body_scale"] = nullptr;
+      j["role_error"] = roleProblem;
+    }
     std::printf("%s\n", j.dump(2).c_str());
     return 0;
   }
@@ -70,7 +76,8 @@ static int runInfo(int argc, char** argv) {
   if (s.hasRoles()) {
     std::printf("roles:       all 15 found (%s names)\n", s.roleConvention().c_str());
     for (std::size_t r = 0; r < kRoleCount; ++r)
-      std::printf("  %-10s = %s\n", std::string(kRoleNames[r]).c_str(), escapeControlCharacters(s.jointName(s.roleJoint(static_cast<Role>(r)))).c_str());
+      std::printf("  %-10s = %s\n", std::string(kRoleNames[r]).c_str(),
+                  escapeControlCharacters(s.jointName(s.roleJoint(static_cast<Role>(r)))).c_str());
   } else {
     std::printf("roles:       %s\n", escapeControlCharacters(roleProblem).c_str());
   }

@@ -44,7 +44,7 @@ static int runLabels(int argc, char** argv) {
   return 0;
 }
 
-extern const Command kLabelsCommand{"labels", "", "the emotion labels: key, display name, PAD, the dataset styles labelled with each", kOptions, false,
-                                    runLabels};
+extern const Command kLabelsCommand{"labels", "",    "the emotion labels: key, display name, PAD, the dataset styles labelled with each",
+                                    kOptions, false, runLabels};
 
 }  // namespace eemc::cli

@@ -3,8 +3,8 @@
 #include <cstdio>
 #include <sstream>
 
-#include <eemc/offline/expression_learning.hpp>
 #include <eemc/io/expression_layer_json.hpp>
+#include <eemc/offline/expression_learning.hpp>
 
 #include "cli_util.hpp"
 #include "commands.hpp"
@@ -13,7 +13,9 @@
 namespace eemc::cli {
 
 namespace {
-constexpr Option kOptions[] = {kDataOption, {"-o", "OUT.json", "the layer file to write", OptionKind::kText, 0, 0, {}, {}, 0, true}, {"--report", "OUT.md", "write the fit report there (default: standard output)"}};
+constexpr Option kOptions[] = {kDataOption,
+                               {"-o", "OUT.json", "the layer file to write", OptionKind::kText, 0, 0, {}, {}, 0, true},
+                               {"--report", "OUT.md", "write the fit report there (default: standard output)"}};
 }  // namespace
 
 namespace {
@@ -21,7 +23,8 @@ namespace {
 std::string fitReport(const ExpressionFitReport& rep, const std::vector<std::string>& notes, std::size_t walks) {
   std::ostringstream md;
   char buf[512];
-  md << "Learned from " << walks << " labelled walks (`eemc learn-expression`): per label, the change of each body segment's\n"
+  md << "Learned from " << walks
+     << " labelled walks (`eemc learn-expression`): per label, the change of each body segment's\n"
         "direction against the same dataset's neutral walks, as a mean plus two harmonics of the gait phase. *Swing*: the\n"
         "mean change in degrees; *fit*: the RMS difference over 20 phase bins between the bins' own change and the\n"
         "fitted function, in degrees. Pelvis and stance changes in % of the leg length L; tempo as ratios to neutral.\n\n"
@@ -68,8 +71,9 @@ static int runLearnExpression(int argc, char** argv) {
   ExpressionFitReport rep;
   auto layer = learnExpressionLayer(statsOf(*walks), &rep);
   if (!layer) return fail(layer.error());
-  const std::string provenance = "{\"data\": \"Bandai-Namco-Research-Motiondataset 1+2, labelled walks\", \"walks\": " +
-                                 std::to_string(walks->size()) + ", \"tool\": \"eemc learn-expression\"}";
+  const std::string provenance =
+      "{\"data\": \"Bandai-Namco-Research-Motiondataset 1+2, labelled walks\", \"walks\": " + std::to_string(walks->size()) +
+      ", \"tool\": \"eemc learn-expression\"}";
   if (auto st = writeFileAtomically(*out, eemc::expressionLayerToJson(*layer, provenance)); !st) return fail(st.error());
   const std::string md = fitReport(rep, notes, walks->size());
   if (auto r = args.get("--report")) {
@@ -80,6 +84,7 @@ static int runLearnExpression(int argc, char** argv) {
   return 0;
 }
 
-extern const Command kLearnExpressionCommand{"learn-expression", "", "learn the expression layer from the labelled walks", kOptions, true, runLearnExpression};
+extern const Command kLearnExpressionCommand{"learn-expression", "",   "learn the expression layer from the labelled walks",
+                                             kOptions,           true, runLearnExpression};
 
 }  // namespace eemc::cli

@@ -6,9 +6,9 @@
 #include <filesystem>
 #include <string>
 
-#include <eemc/models/emotion_labels.hpp>
 #include <eemc/io/model_bundle_json.hpp>
 #include <eemc/io/model_pack.hpp>
+#include <eemc/models/emotion_labels.hpp>
 
 #include "cli_util.hpp"
 #include "commands.hpp"

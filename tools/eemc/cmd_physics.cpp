@@ -15,36 +15,47 @@
 #include "commands.hpp"
 
 #ifdef EEMC_HAVE_PHYSICS
-#include <eemc/physics/physics_simulation.hpp>
 #include <eemc/io/mlp_json.hpp>
+#include <eemc/physics/physics_simulation.hpp>
 #endif
 
 namespace eemc::cli {
 
 namespace {
-constexpr Option kResidualCapOption{"--residual-cap", "X", "cap the residual root force at X body weights M g (its torque at X M g L)",
+constexpr Option kResidualCapOption{"--residual-cap",    "X", "cap the residual root force at X body weights M g (its torque at X M g L)",
                                     OptionKind::kNumber, 0.0, 10.0};
 constexpr Option kNoBalanceOption{"--no-balance", "", "no balance feedback on the hips (stance hip holding the pelvis, swing-foot placement)",
-                                   OptionKind::kSwitch};
+                                  OptionKind::kSwitch};
 constexpr Option kNoTargetVelocityOption{"--no-target-velocity", "", "the joint servos aim at the target pose only, not its velocity",
                                          OptionKind::kSwitch};
-constexpr Option kPhysicsOptions[] = {
-    kEmotionOption, kPadOption, kOutBvhOption, kSecondsOption, kModelsOption,
-    {"--policy", "MLP.json", "a learned residual policy on top of the PD tracking"},
-    {"--solver-iterations", "N", "Bullet's constraint solver iterations", OptionKind::kInteger, 1, 1000},
-    {"--gain-scale", "X", "scales every PD gain", OptionKind::kNumber, 0.01, 100.0},
-    {"--no-residual", "", "no residual root support", OptionKind::kSwitch},
-    kResidualCapOption, kNoBalanceOption, kNoTargetVelocityOption,
-    {"--compare", "", "also simulate the unedited clip", OptionKind::kSwitch},
-    kJsonOption};
-constexpr Option kEvaluateOptions[] = {kDataOption, kModelsOption, kSecondsOption, {"--limit", "N", "only the first N neutral walks (0: all)", OptionKind::kInteger, 0, 1000000},
-    kResidualCapOption, kNoBalanceOption, kNoTargetVelocityOption,
-    {"-o", "OUT.md", "also write the report there"}};
+constexpr Option kPhysicsOptions[] = {kEmotionOption,
+                                      kPadOption,
+                                      kOutBvhOption,
+                                      kSecondsOption,
+                                      kModelsOption,
+                                      {"--policy", "MLP.json", "a learned residual policy on top of the PD tracking"},
+                                      {"--solver-iterations", "N", "Bullet's constraint solver iterations", OptionKind::kInteger, 1, 1000},
+                                      {"--gain-scale", "X", "scales every PD gain", OptionKind::kNumber, 0.01, 100.0},
+                                      {"--no-residual", "", "no residual root support", OptionKind::kSwitch},
+                                      kResidualCapOption,
+                                      kNoBalanceOption,
+                                      kNoTargetVelocityOption,
+                                      {"--compare", "", "also simulate the unedited clip", OptionKind::kSwitch},
+                                      kJsonOption};
+constexpr Option kEvaluateOptions[] = {kDataOption,
+                                       kModelsOption,
+                                       kSecondsOption,
+                                       {"--limit", "N", "only the first N neutral walks (0: all)", OptionKind::kInteger, 0, 1000000},
+                                       kResidualCapOption,
+                                       kNoBalanceOption,
+                                       kNoTargetVelocityOption,
+                                       {"-o", "OUT.md", "also write the report there"}};
 }  // namespace
 
 #ifndef EEMC_HAVE_PHYSICS
 static int runPhysics(int, char**) {
-  return fail(makeError(ErrorCode::kUnsupported, "physics: this eemc was built without Bullet (Debian: libbullet-dev); reconfigure with it installed"));
+  return fail(
+      makeError(ErrorCode::kUnsupported, "physics: this eemc was built without Bullet (Debian: libbullet-dev); reconfigure with it installed"));
 }
 static int runEvaluatePhysics(int argc, char** argv) { return runPhysics(argc, argv); }
 #else
@@ -73,13 +84,19 @@ nlohmann::json statsJson(const physics::PhysicsRunResult& r, double bodyWeight) 
   j["fell_time_s"] = s.fell ? nlohmann::json(s.fellTime) : nlohmann::json(nullptr);
   if (s.fell) j["fell_reason"] = s.fellReason;
   j["tracking_error_deg"] = {{"mean", s.trackingErrorDeg}, {"max_step_mean", s.trackingErrorMaxDeg}};
-  j["residual_root"] = {{"force_mean_n", s.residualForceMean}, {"force_max_n", s.residualForceMax},
-                        {"torque_mean_nm", s.residualTorqueMean}, {"torque_max_nm", s.residualTorqueMax},
-                        {"vertical_mean_n", s.residualVerticalMean}, {"horizontal_mean_n", s.residualHorizontalMean},
-                        {"body_weight_n", bodyWeight}, {"force_mean_body_weights", s.residualForceMean / bodyWeight},
+  j["residual_root"] = {{"force_mean_n", s.residualForceMean},
+                        {"force_max_n", s.residualForceMax},
+                        {"torque_mean_nm", s.residualTorqueMean},
+                        {"torque_max_nm", s.residualTorqueMax},
+                        {"vertical_mean_n", s.residualVerticalMean},
+                        {"horizontal_mean_n", s.residualHorizontalMean},
+                        {"body_weight_n", bodyWeight},
+                        {"force_mean_body_weights", s.residualForceMean / bodyWeight},
                         {"force_max_body_weights", s.residualForceMax / bodyWeight}};
-  j["feet"] = {{"planted_slide_mps", r.footSlide}, {"planted_slide_kinematic_mps", r.footSlideTarget},
-               {"clearance_m", r.footClearance}, {"clearance_kinematic_m", r.footClearanceTarget}};
+  j["feet"] = {{"planted_slide_mps", r.footSlide},
+               {"planted_slide_kinematic_mps", r.footSlideTarget},
+               {"clearance_m", r.footClearance},
+               {"clearance_kinematic_m", r.footClearanceTarget}};
   j["min_pelvis_height_m"] = s.minPelvisHeight;
   j["simulated_pad"] = padJson(r.simulatedPad);
   j["target_stream_pad"] = padJson(r.targetPad);
@@ -114,23 +131,23 @@ static int runPhysics(int argc, char** argv) {
   if (!clip) return fail(clip.error());
 
   // The policy needs the humanoid (its dimensions) before it can be checked: build one to validate.
-  auto makePolicy = [&]() -> Result<std::unique_ptr<physics::MotionPolicy<Skeleton>>> {
+  auto makePolicy = [&]() -> Result<std::unique_ptr<physics::MotionPolicy<Skeleton> > > {
     const auto path = args.get("--policy");
-    if (!path) return std::unique_ptr<physics::MotionPolicy<Skeleton>>(nullptr);
+    if (!path) return std::unique_ptr<physics::MotionPolicy<Skeleton> >(nullptr);
     auto ref = physics::LoopedReference<Skeleton>::create(*clip);
     if (!ref) return ref.error();
     // The MLP policy only reads the humanoid it is given at act() time; this one checks the file.
     auto mlp = eemc::loadMlp(*path);
     if (!mlp) return mlp.error();
     if (mlp->inputSize() != physics::kObservationSize || mlp->outputSize() != physics::kActionSize)
-      return makeError(ErrorCode::kValidationError, *path + ": policy MLP must map " + std::to_string(physics::kObservationSize) + " observations to " +
-                                                        std::to_string(physics::kActionSize) + " joint offsets, got " + std::to_string(mlp->inputSize()) +
-                                                        " -> " + std::to_string(mlp->outputSize()));
+      return makeError(ErrorCode::kValidationError, *path + ": policy MLP must map " + std::to_string(physics::kObservationSize) +
+                                                        " observations to " + std::to_string(physics::kActionSize) + " joint offsets, got " +
+                                                        std::to_string(mlp->inputSize()) + " -> " + std::to_string(mlp->outputSize()));
     auto h = physics::PhysicsHumanoid<Skeleton>::create(clip->skeleton, ref->clipPoses(), settings.physics);
     if (!h) return h.error();
     auto p = physics::MlpResidualPolicy<Skeleton>::create(std::move(mlp).value(), **h, *path);
     if (!p) return p.error();
-    return std::unique_ptr<physics::MotionPolicy<Skeleton>>(std::move(p).value());
+    return std::unique_ptr<physics::MotionPolicy<Skeleton> >(std::move(p).value());
   };
   auto policy = makePolicy();
   if (!policy) return fail(Error{policy.error().code, policy.error().message});
@@ -178,9 +195,11 @@ static int runPhysics(int argc, char** argv) {
     std::printf("fell:           %s", s.fell ? "yes" : "no");
     if (s.fell) std::printf(" (at %.2f s: %s)", s.fellTime, s.fellReason.c_str());
     std::printf("\ntracking error: %.2f deg mean (worst step %.2f deg)\n", s.trackingErrorDeg, s.trackingErrorMaxDeg);
-    std::printf("residual root:  force mean %.1f N (vertical %.1f N, horizontal %.1f N), max %.1f N; torque mean %.1f N m, max %.1f N m (body weight %.0f N)%s\n",
-                s.residualForceMean, s.residualVerticalMean, s.residualHorizontalMean, s.residualForceMax, s.residualTorqueMean, s.residualTorqueMax, weight,
-                settings.physics.residualRoot ? "" : " [disabled]");
+    std::printf(
+        "residual root:  force mean %.1f N (vertical %.1f N, horizontal %.1f N), max %.1f N; torque mean %.1f N m, max %.1f N m (body weight %.0f "
+        "N)%s\n",
+        s.residualForceMean, s.residualVerticalMean, s.residualHorizontalMean, s.residualForceMax, s.residualTorqueMean, s.residualTorqueMax, weight,
+        settings.physics.residualRoot ? "" : " [disabled]");
     std::printf("feet:           planted slide %.3f m/s (kinematic %.3f), clearance %.1f cm (kinematic %.1f)\n", run->footSlide, run->footSlideTarget,
                 100.0 * run->footClearance, 100.0 * run->footClearanceTarget);
     std::printf("simulated PAD:  %+.3f %+.3f %+.3f  %s", run->simulatedPad.p, run->simulatedPad.a, run->simulatedPad.d,
@@ -227,7 +246,11 @@ int runEvaluatePhysics(int argc, char** argv) {
   char buf[640];
   auto add = [](Row& row, const physics::PhysicsRunResult& r, const std::string& clipName) {
     ++row.runs;
-    if (r.stats.fell) { ++row.falls; row.fellAt += r.stats.fellTime; row.fallen.push_back(clipName); }
+    if (r.stats.fell) {
+      ++row.falls;
+      row.fellAt += r.stats.fellTime;
+      row.fallen.push_back(clipName);
+    }
     row.track += r.stats.trackingErrorDeg;
     row.force += r.stats.residualForceMean;
     row.forceMax = std::max(row.forceMax, r.stats.residualForceMax);
@@ -268,34 +291,37 @@ int runEvaluatePhysics(int argc, char** argv) {
   if (args.get("--residual-cap")) md << " --residual-cap " << *args.get("--residual-cap");
   if (args.has("--no-balance")) md << " --no-balance";
   if (args.has("--no-target-velocity")) md << " --no-target-velocity";
-  md << "` over " << walks.size()
-     << " neutral walks (`*_walk_normal_*.bvh`), reference-tracking policy, residual root support on";
+  md << "` over " << walks.size() << " neutral walks (`*_walk_normal_*.bvh`), reference-tracking policy, residual root support on";
   if (args.get("--residual-cap")) md << ", capped at " << *args.get("--residual-cap") << " body weights";
   md << ". Distances are between the\n"
         "classifier's clip-final PAD of the **simulated** motion and the target preset; \"before\" is the simulated unedited walk.\n"
         "\"kinematic\" is the distance of the edited PD-target stream itself (what the physics was asked to do). The residual is in\n"
         "body weights (M g). The feet, simulated / kinematic target: planted slide is the ankles' mean horizontal speed in ground\n"
         "contact, clearance how high they lift (include/eemc/offline/motion_quality.hpp).\n\n"
-        "| run | falls | mean distance before | after (simulated) | kinematic target | closer | tracking error | residual force mean / max | residual torque mean / max | planted slide | clearance | real-time factor |\n"
+        "| run | falls | mean distance before | after (simulated) | kinematic target | closer | tracking error | residual force mean / max | "
+        "residual torque mean / max | planted slide | clearance | real-time factor |\n"
         "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   int emotionsCloser = 0;
   for (int i = 0; i < 7; ++i) {
     const Row& r = rows[i];
     const double n = std::max(1, r.runs);
     char fellCell[64];
-    if (r.falls) std::snprintf(fellCell, sizeof fellCell, "%d/%d (at %.1f s)", r.falls, r.runs, r.fellAt / r.falls);
-    else std::snprintf(fellCell, sizeof fellCell, "0/%d", r.runs);
+    if (r.falls)
+      std::snprintf(fellCell, sizeof fellCell, "%d/%d (at %.1f s)", r.falls, r.runs, r.fellAt / r.falls);
+    else
+      std::snprintf(fellCell, sizeof fellCell, "0/%d", r.runs);
     char feet[160];
-    std::snprintf(feet, sizeof feet, "%.2f / %.2f m/s | %.1f / %.1f cm", r.slide / n, r.slideTarget / n, 100.0 * r.clearance / n, 100.0 * r.clearanceTarget / n);
+    std::snprintf(feet, sizeof feet, "%.2f / %.2f m/s | %.1f / %.1f cm", r.slide / n, r.slideTarget / n, 100.0 * r.clearance / n,
+                  100.0 * r.clearanceTarget / n);
     if (i == 0) {
       std::snprintf(buf, sizeof buf, "| unedited | %s | | | | | %.2f deg | %.2f / %.2f | %.1f / %.1f N m | %s | %.1fx |\n", fellCell, r.track / n,
                     r.force / n / weight, r.forceMax / weight, r.torque / n, r.torqueMax, feet, r.rtf / n);
     } else {
       const bool closer = r.after < r.before;
       emotionsCloser += closer;
-      std::snprintf(buf, sizeof buf, "| %s | %s | %.3f | %.3f | %.3f | %d/%d | %.2f deg | %.2f / %.2f | %.1f / %.1f N m | %s | %.1fx |\n", kTestEmotions[i - 1],
-                    fellCell, r.before / n, r.after / n, r.kinAfter / n, r.closer, r.runs, r.track / n, r.force / n / weight, r.forceMax / weight,
-                    r.torque / n, r.torqueMax, feet, r.rtf / n);
+      std::snprintf(buf, sizeof buf, "| %s | %s | %.3f | %.3f | %.3f | %d/%d | %.2f deg | %.2f / %.2f | %.1f / %.1f N m | %s | %.1fx |\n",
+                    kTestEmotions[i - 1], fellCell, r.before / n, r.after / n, r.kinAfter / n, r.closer, r.runs, r.track / n, r.force / n / weight,
+                    r.forceMax / weight, r.torque / n, r.torqueMax, feet, r.rtf / n);
     }
     md << buf;
   }
@@ -312,8 +338,10 @@ int runEvaluatePhysics(int argc, char** argv) {
   }
   std::snprintf(buf, sizeof buf, "Residual force over all %d runs: mean %.3f body weights.\n", runs, force / std::max(1, runs) / weight);
   md << buf;
-  if (falls == 0) md << "No run fell.\n";
-  else if (falls > 10) md << falls << " runs fell; their feet are measured up to the fall.\n";
+  if (falls == 0)
+    md << "No run fell.\n";
+  else if (falls > 10)
+    md << falls << " runs fell; their feet are measured up to the fall.\n";
   else {
     md << "Runs that fell:";
     for (int i = 0; i < 7; ++i)
@@ -330,6 +358,7 @@ int runEvaluatePhysics(int argc, char** argv) {
 #endif
 
 extern const Command kPhysicsCommand{"physics", "IN.bvh", "Bullet simulation with the edit in the PD loop", kPhysicsOptions, true, runPhysics};
-extern const Command kEvaluatePhysicsCommand{"evaluate-physics", "", "every neutral walk simulated, unedited and toward six emotions", kEvaluateOptions, true, runEvaluatePhysics};
+extern const Command kEvaluatePhysicsCommand{"evaluate-physics", "",   "every neutral walk simulated, unedited and toward six emotions",
+                                             kEvaluateOptions,   true, runEvaluatePhysics};
 
 }  // namespace eemc::cli

@@ -11,11 +11,11 @@
 #include <system_error>
 #include <vector>
 
-#include <eemc/models/gradient_boosted_forest.hpp>
-#include <eemc/io/impl/json_reader.hpp>
-#include <eemc/models/mlp.hpp>
 #include <eemc/io/gradient_boosted_forest_json.hpp>
+#include <eemc/io/impl/json_reader.hpp>
 #include <eemc/io/mlp_json.hpp>
+#include <eemc/models/gradient_boosted_forest.hpp>
+#include <eemc/models/mlp.hpp>
 
 #include "cli_util.hpp"
 #include "commands.hpp"
@@ -23,7 +23,8 @@
 namespace eemc::cli {
 
 namespace {
-constexpr Option kOptions[] = {{"--model", "M.json", "an XGBoost JSON forest or an eemc MLP", OptionKind::kText, 0, 0, {}, {}, 0, true}, {"--input", "X.csv", "rows of features, comma-separated", OptionKind::kText, 0, 0, {}, {}, 0, true}};
+constexpr Option kOptions[] = {{"--model", "M.json", "an XGBoost JSON forest or an eemc MLP", OptionKind::kText, 0, 0, {}, {}, 0, true},
+                               {"--input", "X.csv", "rows of features, comma-separated", OptionKind::kText, 0, 0, {}, {}, 0, true}};
 }  // namespace
 namespace {
 
@@ -33,9 +34,7 @@ std::string_view trim(std::string_view s) {
   return s;
 }
 
-bool isNanWord(std::string_view s) {
-  return s.size() == 3 && (s[0] | 0x20) == 'n' && (s[1] | 0x20) == 'a' && (s[2] | 0x20) == 'n';
-}
+bool isNanWord(std::string_view s) { return s.size() == 3 && (s[0] | 0x20) == 'n' && (s[1] | 0x20) == 'a' && (s[2] | 0x20) == 'n'; }
 
 // One field: empty or nan -> NaN; otherwise a complete number (inf is taken too).
 bool parseField(std::string_view f, double& out) {
@@ -122,13 +121,12 @@ static int runPredict(int argc, char** argv) {
     }
     if (badField != 0) {
       if (lineNo == 1) continue;  // a header
-      return fail(makeError(ErrorCode::kParseError, *inputPath + ":" + std::to_string(lineNo) + ": field " +
-                                                        std::to_string(badField) + ": '" + std::string(badText.substr(0, 40)) +
-                                                        "' is not a number"));
+      return fail(makeError(ErrorCode::kParseError, *inputPath + ":" + std::to_string(lineNo) + ": field " + std::to_string(badField) + ": '" +
+                                                        std::string(badText.substr(0, 40)) + "' is not a number"));
     }
     if (count != inputs) {
-      return fail(makeError(ErrorCode::kParseError, *inputPath + ":" + std::to_string(lineNo) + ": expected " +
-                                                        std::to_string(inputs) + " values, got " + std::to_string(count)));
+      return fail(makeError(ErrorCode::kParseError, *inputPath + ":" + std::to_string(lineNo) + ": expected " + std::to_string(inputs) +
+                                                        " values, got " + std::to_string(count)));
     }
     if (isForest) {
       for (std::size_t i = 0; i < inputs; ++i) rowF[i] = static_cast<float>(row[i]);
@@ -136,8 +134,8 @@ static int runPredict(int argc, char** argv) {
     } else {
       for (std::size_t i = 0; i < inputs; ++i) {
         if (std::isnan(row[i])) {
-          return fail(makeError(ErrorCode::kInvalidArgument, *inputPath + ":" + std::to_string(lineNo) + ": field " +
-                                                                 std::to_string(i + 1) + " is missing; an MLP needs every input"));
+          return fail(makeError(ErrorCode::kInvalidArgument, *inputPath + ":" + std::to_string(lineNo) + ": field " + std::to_string(i + 1) +
+                                                                 " is missing; an MLP needs every input"));
         }
       }
       if (Status s = mlp.predict(row, y, ws); !s) return fail(s.error());
@@ -152,6 +150,7 @@ static int runPredict(int argc, char** argv) {
   return std::fflush(stdout) == 0 ? 0 : fail(makeError(ErrorCode::kIoError, "stdout: write failed"));
 }
 
-extern const Command kPredictCommand{"predict", "", "evaluate an XGBoost JSON forest or an eemc MLP, one line per CSV row", kOptions, false, runPredict};
+extern const Command kPredictCommand{"predict", "",    "evaluate an XGBoost JSON forest or an eemc MLP, one line per CSV row",
+                                     kOptions,  false, runPredict};
 
 }  // namespace eemc::cli

@@ -16,14 +16,13 @@
 namespace eemc::cli {
 
 namespace {
-constexpr Option kOptions[] = {
-    {"-o", "OUT.png", "the PNG to write", OptionKind::kText, 0, 0, {}, {}, 0, true},
-    {"--frames", "K", "poses per clip", OptionKind::kInteger, 1, render::kMaxSheetFrames},
-    {"--labels", "A,B,...", "one label per clip"},
-    {"--ghost", "", "draw the first clip faintly behind each of the others", OptionKind::kSwitch},
-    {"--view", "", "camera", OptionKind::kChoice, 0, 0, "side|front"},
-    {"--cell", "WxH", "pixels per pose, e.g. 130x230"},
-    {"--title", "TEXT", "a line above the sheet"}};
+constexpr Option kOptions[] = {{"-o", "OUT.png", "the PNG to write", OptionKind::kText, 0, 0, {}, {}, 0, true},
+                               {"--frames", "K", "poses per clip", OptionKind::kInteger, 1, render::kMaxSheetFrames},
+                               {"--labels", "A,B,...", "one label per clip"},
+                               {"--ghost", "", "draw the first clip faintly behind each of the others", OptionKind::kSwitch},
+                               {"--view", "", "camera", OptionKind::kChoice, 0, 0, "side|front"},
+                               {"--cell", "WxH", "pixels per pose, e.g. 130x230"},
+                               {"--title", "TEXT", "a line above the sheet"}};
 }  // namespace
 
 static int runRender(int argc, char** argv) {

@@ -15,13 +15,13 @@
 #include <nlohmann/json.hpp>
 
 #include <eemc/bvh/bvh.hpp>
-#include <eemc/offline/clip_classification.hpp>
+#include <eemc/io/model_bundle_json.hpp>
 #include <eemc/models/emotion_labels.hpp>
-#include <eemc/offline/expression_learning.hpp>
 #include <eemc/models/model_bundle.hpp>
+#include <eemc/offline/clip_classification.hpp>
+#include <eemc/offline/expression_learning.hpp>
 #include <eemc/offline/role_track.hpp>
 #include <eemc/offline/role_track_variants.hpp>
-#include <eemc/io/model_bundle_json.hpp>
 
 #include "cli_util.hpp"
 #include "commands.hpp"
@@ -30,10 +30,12 @@ namespace eemc::cli {
 
 namespace {
 
-constexpr Option kOptions[] = {kDataOption, kModelsOption, kJsonOption,
-                               {"--limit", "N", "only the first N labelled clips (0: all)", OptionKind::kInteger, 0, 1000000},
-                               {"--tolerance", "X", "a variant agrees when every PAD axis is within X of the original's (default 0.1)",
-                                OptionKind::kNumber, 0.0, 2.0}};
+constexpr Option kOptions[] = {
+    kDataOption,
+    kModelsOption,
+    kJsonOption,
+    {"--limit", "N", "only the first N labelled clips (0: all)", OptionKind::kInteger, 0, 1000000},
+    {"--tolerance", "X", "a variant agrees when every PAD axis is within X of the original's (default 0.1)", OptionKind::kNumber, 0.0, 2.0}};
 
 // Motion variants act on the role track; rig variants on the skeleton the track is read through.
 constexpr const char* kMotionVariants[] = {"mirrored", "reversed", "tempo:0.85", "tempo:1.15", "turning:0.6", "delayed:2"};
@@ -56,10 +58,13 @@ Result<RoleTrack> rigVariant(const BvhClip& clip, std::string_view name) {
     return roleTrackOf(*back);
   }
   std::vector<std::pair<std::string, std::string>> roles;
-  for (std::size_t r = 0; r < kRoleCount; ++r) roles.emplace_back(std::string(kRoleNames[r]), c.skeleton.jointName(c.skeleton.roleJoint(static_cast<Role>(r))));
+  for (std::size_t r = 0; r < kRoleCount; ++r)
+    roles.emplace_back(std::string(kRoleNames[r]), c.skeleton.jointName(c.skeleton.roleJoint(static_cast<Role>(r))));
   auto set = [&](Role r, const char* joint) { roles[index(r)].second = joint; };
-  if (name == "chest-on-spine") set(Role::kChest, "Spine");
-  else if (name == "shoulders-on-clavicles") set(Role::kLeftShoulder, "Shoulder_L"), set(Role::kRightShoulder, "Shoulder_R");
+  if (name == "chest-on-spine")
+    set(Role::kChest, "Spine");
+  else if (name == "shoulders-on-clavicles")
+    set(Role::kLeftShoulder, "Shoulder_L"), set(Role::kRightShoulder, "Shoulder_R");
   if (Status s = c.skeleton.setRoleMap(roles); !s) return s.error();
   return roleTrackOf(c);
 }
@@ -120,7 +125,10 @@ static int runVariants(int argc, char** argv) {
     const std::string stem = std::filesystem::path(path).stem().string();
     auto name = parseDatasetClipName(stem);
     auto label = name ? labelOfStyle(name->style) : std::nullopt;
-    if (!label) { ++unlabelled; continue; }
+    if (!label) {
+      ++unlabelled;
+      continue;
+    }
     auto clip = readBvhFile(path, readOptions);
     if (!clip) return fail(clip.error());
     auto track = roleTrackOf(*clip);
@@ -163,23 +171,28 @@ static int runVariants(int argc, char** argv) {
     std::printf("%s\n", j.dump(1).c_str());
     return 0;
   }
-  std::printf("%d labelled clips (%d unlabelled left out); the original readings name the right label for %.1f %%.\n"
-              "Per variant: clips whose clip-final PAD stays within %.2f on every axis (all clips, and the walks\n"
-              "alone), the largest axis change (median, mean, worst), and how often the nearest label stays the\n"
-              "same and is right.\n\n",
-              originals.clips(), unlabelled, percent(originals.rightLabel, originals.clips()), tolerance);
+  std::printf(
+      "%d labelled clips (%d unlabelled left out); the original readings name the right label for %.1f %%.\n"
+      "Per variant: clips whose clip-final PAD stays within %.2f on every axis (all clips, and the walks\n"
+      "alone), the largest axis change (median, mean, worst), and how often the nearest label stays the\n"
+      "same and is right.\n\n",
+      originals.clips(), unlabelled, percent(originals.rightLabel, originals.clips()), tolerance);
   std::printf("| variant | within %.2f | walks within | median | mean | worst | same label | right label |\n|---|---|---|---|---|---|---|---|\n",
               tolerance);
   for (const Tally& t : tallies)
     std::printf("| %s | %.1f %% | %.1f %% | %.3f | %.3f | %.3f | %.1f %% | %.1f %% |\n", t.name.c_str(), percent(t.within, t.clips()),
-                percent(t.walksWithin, t.walks), t.median(), t.mean(), t.worst(), percent(t.sameLabel, t.clips()),
-                percent(t.rightLabel, t.clips()));
+                percent(t.walksWithin, t.walks), t.median(), t.mean(), t.worst(), percent(t.sameLabel, t.clips()), percent(t.rightLabel, t.clips()));
   std::printf("\nRig variants:\n");
   for (const RigVariant& v : kRigVariants) std::printf("  %s: %s\n", v.name, v.help);
   return 0;
 }
 
-extern const Command kVariantsCommand{"variants", "", "the classifier's reading of each labelled clip beside its mirrored, backward, retimed, turning, delayed and re-rigged variants",
-                                      kOptions, true, runVariants};
+extern const Command kVariantsCommand{
+    "variants",
+    "",
+    "the classifier's reading of each labelled clip beside its mirrored, backward, retimed, turning, delayed and re-rigged variants",
+    kOptions,
+    true,
+    runVariants};
 
 }  // namespace eemc::cli

@@ -5,14 +5,13 @@
 
 namespace eemc::cli {
 
-extern const Command kInfoCommand, kFeaturesCommand, kSampleWalkCommand, kPredictCommand, kClassifyCommand, kEditCommand,
-    kEvaluateEditsCommand, kPhysicsCommand, kEvaluatePhysicsCommand, kLearnExpressionCommand, kRenderCommand, kLabelsCommand, kPackCommand,
-    kVariantsCommand;
+extern const Command kInfoCommand, kFeaturesCommand, kSampleWalkCommand, kPredictCommand, kClassifyCommand, kEditCommand, kEvaluateEditsCommand,
+    kPhysicsCommand, kEvaluatePhysicsCommand, kLearnExpressionCommand, kRenderCommand, kLabelsCommand, kPackCommand, kVariantsCommand;
 
 // `eemc --help` lists these, in this order; the README's command list matches it (a test checks).
-inline const Command* const kCommands[] = {&kInfoCommand,    &kFeaturesCommand,      &kSampleWalkCommand,      &kPredictCommand,
-                                           &kClassifyCommand, &kVariantsCommand, &kEditCommand,          &kEvaluateEditsCommand,   &kPhysicsCommand,
-                                           &kEvaluatePhysicsCommand, &kLearnExpressionCommand, &kRenderCommand, &kLabelsCommand,
-                                           &kPackCommand};
+inline const Command* const kCommands[] = {
+    &kInfoCommand,   &kFeaturesCommand,      &kSampleWalkCommand, &kPredictCommand,         &kClassifyCommand,        &kVariantsCommand,
+    &kEditCommand,   &kEvaluateEditsCommand, &kPhysicsCommand,    &kEvaluatePhysicsCommand, &kLearnExpressionCommand, &kRenderCommand,
+    &kLabelsCommand, &kPackCommand};
 
 }  // namespace eemc::cli

@@ -34,7 +34,10 @@ inline Result<std::vector<LabelledWalk>> loadLabelledWalks(const Args& args, std
     if (!name || name->content != "walk") continue;
     w.name = *name;
     auto label = labelOfStyle(name->style);
-    if (!label) { ++unlabelled; continue; }
+    if (!label) {
+      ++unlabelled;
+      continue;
+    }
     w.label = *label;
     auto clip = readBvhFile(p, readOptions);
     if (!clip) return clip.error();

@@ -32,7 +32,7 @@ inline constexpr std::array<EmotionActors, 6> kEmotionActors = {{
 }};
 
 struct ExpressionEvalOptions {
-  int takesPerStyle = 3;  // held-out actor takes per style and dataset (dataset-1 has 2)
+  int takesPerStyle = 3;      // held-out actor takes per style and dataset (dataset-1 has 2)
   bool labelTargets = false;  // target each actor style's own label PAD instead of the emotion's preset
   // The full section (heading, explanation, every table) or, false, only the scores under `heading`.
   bool fullSection = true;
@@ -43,7 +43,7 @@ struct ExpressionEvalOptions {
 struct ExpressionData {
   std::vector<LabelledWalk> walks;
   std::map<std::string, ExpressionCues, std::less<>> cues;  // by stem
-  std::vector<std::string> notes;                             // walks left out, and why
+  std::vector<std::string> notes;                           // walks left out, and why
 };
 
 inline Result<ExpressionData> loadExpressionData(const Args& args) {
@@ -73,7 +73,10 @@ inline void appendCueTableHeader(std::ostringstream& md, std::string_view leadin
 inline void appendClosureCells(std::ostringstream& md, std::span<const double> closures) {
   char buf[32];
   for (double v : closures) {
-    if (std::isnan(v)) { md << " |"; continue; }
+    if (std::isnan(v)) {
+      md << " |";
+      continue;
+    }
     std::snprintf(buf, sizeof buf, " %+.2f |", v);
     md << buf;
   }
@@ -126,8 +129,7 @@ inline Result<std::string> evaluateExpression(const ExpressionData& data, const 
   } else {
     md << "\n### " << options.heading << "\n\n";
   }
-  md <<
-        "| emotion | actor style | pairs | posture: rules only | rules + layer | + tempo | ceiling | reproduction | tempo: applied | ceiling |\n"
+  md << "| emotion | actor style | pairs | posture: rules only | rules + layer | + tempo | ceiling | reproduction | tempo: applied | ceiling |\n"
         "|---|---|---|---|---|---|---|---|---|---|\n";
   std::map<std::string, std::array<double, kExpressionCueCount>> perCueSum;
   std::map<std::string, std::array<int, kExpressionCueCount>> perCueCount;
@@ -179,8 +181,7 @@ inline Result<std::string> evaluateExpression(const ExpressionData& data, const 
           auto ca = measureExpressionCues(a->clip), cb = measureExpressionCues(b->clip);
           if (!ca || !cb) return Error{ErrorCode::kValidationError, input->path + ": cues of the edit could not be measured"};
           const GapClosure gr = gapClosure(in, *ca, actor, 0, kPostureCueCount), gl = gapClosure(in, *cb, actor, 0, kPostureCueCount),
-                           gc = gapClosure(in, ceiling, actor, 0, kPostureCueCount),
-                           gp = gapClosure(in, *cb, ceiling, 0, kPostureCueCount);
+                           gc = gapClosure(in, ceiling, actor, 0, kPostureCueCount), gp = gapClosure(in, *cb, ceiling, 0, kPostureCueCount);
           // Tempo as the restyler applies it (eemc edit --tempo on): the layered edit's steps scaled and
           // the clip retimed by the suggestion, its cues measured.
           auto timed = applyTempo(b->clip, b->tempo);
@@ -201,17 +202,24 @@ inline Result<std::string> evaluateExpression(const ExpressionData& data, const 
             const double threshold = kExpressionCues[i].threshold, moved = (*cb)[i] - in[i];
             if (!(std::abs(change[i]) >= threshold)) continue;
             ++wrongWayChecked;
-            if (moved * change[i] < 0.0 && std::abs(moved) > threshold) ++wrongWay[std::string(ea.emotion) + " / " + style + ": " + std::string(kExpressionCues[i].name)];
+            if (moved * change[i] < 0.0 && std::abs(moved) > threshold)
+              ++wrongWay[std::string(ea.emotion) + " / " + style + ": " + std::string(kExpressionCues[i].name)];
           }
           for (std::size_t i = 0; i < kPostureCueCount; ++i)
-            if (!std::isnan(gp.perCue[i])) { reproSum[i] += gp.perCue[i]; ++reproCount[i]; }
+            if (!std::isnan(gp.perCue[i])) {
+              reproSum[i] += gp.perCue[i];
+              ++reproCount[i];
+            }
           sumTempo += gt.mean;
           sumTempoCeil += gtc.mean;
           ++pairs;
           auto& s = perCueSum[ea.emotion];
           auto& n = perCueCount[ea.emotion];
           for (std::size_t i = 0; i < kPostureCueCount; ++i)
-            if (!std::isnan(gl.perCue[i])) { s[i] += gl.perCue[i]; ++n[i]; }
+            if (!std::isnan(gl.perCue[i])) {
+              s[i] += gl.perCue[i];
+              ++n[i];
+            }
         }
       }
       if (pairs == 0) continue;

@@ -28,14 +28,14 @@ struct FigureRig {
     double radius = 0.0;     // metres
   };
   std::vector<Bone> bones;
-  int headJoint = -1;        // leaf above the neck; its end site (or the joint) tops the head
-  double headRadius = 0.0;   // metres
+  int headJoint = -1;       // leaf above the neck; its end site (or the joint) tops the head
+  double headRadius = 0.0;  // metres
 };
 
 struct SideViewBasis {
   Vec3 forward{0, 0, 1}, right{1, 0, 0};
-  double ground = 0.0;       // canonical height of the lowest point of the clip (metres)
-  double top = 0.0;          // highest point above the ground over the clip (metres)
+  double ground = 0.0;  // canonical height of the lowest point of the clip (metres)
+  double top = 0.0;     // highest point above the ground over the clip (metres)
 };
 
 // World joint positions (and end sites) of one frame in the canonical frame (Y up, metres).
@@ -82,7 +82,10 @@ inline Result<FigureRig> makeFigureRig(const Skeleton& s) {
     if (children[j] != 0 || !detail::isDescendantOrSelf(s, j, neck)) continue;
     int depth = 0;
     for (int q = j; q != neck; q = s.parent(q)) ++depth;
-    if (depth > depthBest) { depthBest = depth; rig.headJoint = j; }
+    if (depth > depthBest) {
+      depthBest = depth;
+      rig.headJoint = j;
+    }
   }
   const int pelvis = s.roleJoint(Role::kPelvis);
   for (int j = 1; j < n; ++j) {
@@ -92,8 +95,7 @@ inline Result<FigureRig> makeFigureRig(const Skeleton& s) {
     rig.bones.push_back({s.parent(j), j, sideOf(j), radiusOf(j)});
   }
   for (int j = 0; j < n; ++j) {
-    if (children[j] == 0 && s.joint(j).endSite && j != rig.headJoint)
-      rig.bones.push_back({j, -1, sideOf(j), 0.75 * radiusOf(j)});
+    if (children[j] == 0 && s.joint(j).endSite && j != rig.headJoint) rig.bones.push_back({j, -1, sideOf(j), 0.75 * radiusOf(j)});
   }
   rig.headRadius = 0.115 * k;
   return rig;
@@ -139,8 +141,7 @@ inline SideViewBasis sideViewBasisOf(const BvhClip& clip, const FigureRig& rig) 
   for (int f = 0; f < clip.frameCount; f += step) {
     figureFrameOf(clip, f, fr);
     HeadingFrame h;
-    if (computeHeadingFrame(fr.pelvis, fr.joints[s.roleJoint(Role::kLeftHip)], fr.joints[s.roleJoint(Role::kRightHip)], h))
-      sumForward += h.forward;
+    if (computeHeadingFrame(fr.pelvis, fr.joints[s.roleJoint(Role::kLeftHip)], fr.joints[s.roleJoint(Role::kRightHip)], h)) sumForward += h.forward;
     for (std::size_t j = 0; j < fr.joints.size(); ++j) {
       if (static_cast<int>(j) != s.roleJoint(Role::kPelvis) && detail::isDescendantOrSelf(s, s.roleJoint(Role::kPelvis), static_cast<int>(j)))
         continue;
@@ -156,7 +157,7 @@ inline SideViewBasis sideViewBasisOf(const BvhClip& clip, const FigureRig& rig) 
   sumForward.y = 0.0;
   if (glm::length(sumForward) > 1e-9) b.forward = glm::normalize(sumForward);
   b.right = glm::cross(b.forward, kCanonicalUp);  // forward x up = right (docs/method.md, Heading frame)
-  b.ground = lowest - 0.01;  // the ankle/toe joint centres sit a little above the floor
+  b.ground = lowest - 0.01;                       // the ankle/toe joint centres sit a little above the floor
   b.top = highest - b.ground;
   return b;
 }
@@ -175,11 +176,10 @@ enum class SheetView { kSide, kFront };
 
 // Draws one frame as a capsule figure: the pelvis at horizontal pixel `originX`, the ground at
 // pixel row `groundY`, `ppm` pixels per metre. Bones are painted far to near.
-inline void drawFigure(Image& img, const Skeleton& s, const FigureRig& rig, const SideViewBasis& basis, const FigureFrame& fr,
-                       double originX, double groundY, double ppm, const FigureColours& colours, double opacity = 1.0,
-                       SheetView view = SheetView::kSide) {
-  const Vec3 across = view == SheetView::kSide ? basis.forward : -basis.right;   // picture x
-  const Vec3 towards = view == SheetView::kSide ? basis.right : basis.forward;   // towards the viewer
+inline void drawFigure(Image& img, const Skeleton& s, const FigureRig& rig, const SideViewBasis& basis, const FigureFrame& fr, double originX,
+                       double groundY, double ppm, const FigureColours& colours, double opacity = 1.0, SheetView view = SheetView::kSide) {
+  const Vec3 across = view == SheetView::kSide ? basis.forward : -basis.right;  // picture x
+  const Vec3 towards = view == SheetView::kSide ? basis.right : basis.forward;  // towards the viewer
   auto project = [&](const Vec3& p) {
     const Vec3 d = p - fr.pelvis;
     return Point2{originX + ppm * glm::dot(d, across), groundY - ppm * (p.y - basis.ground)};
@@ -213,10 +213,10 @@ struct SheetClip {
 };
 
 struct SheetOptions {
-  int frames = 8;               // K poses per row, evenly spaced over the clip
+  int frames = 8;  // K poses per row, evenly spaced over the clip
   int cellWidth = 130, cellHeight = 230;
-  bool ghostFirst = false;      // draw the first clip in grey behind every other row
-  std::string title;            // optional line above the sheet
+  bool ghostFirst = false;  // draw the first clip in grey behind every other row
+  std::string title;        // optional line above the sheet
   SheetView view = SheetView::kSide;
 };
 
@@ -226,7 +226,8 @@ inline constexpr int kMaxSheetClips = 32;
 // Frame indices of K evenly spaced poses (first and last included when K > 1).
 inline std::vector<int> evenlySpacedFrames(int frameCount, int k) {
   std::vector<int> f;
-  if (k == 1) f.push_back((frameCount - 1) / 2);
+  if (k == 1)
+    f.push_back((frameCount - 1) / 2);
   else
     for (int i = 0; i < k; ++i) f.push_back(static_cast<int>(std::lround(static_cast<double>(i) * (frameCount - 1) / (k - 1))));
   return f;
@@ -237,15 +238,16 @@ inline Result<Image> renderContactSheet(std::span<const SheetClip> clips, const 
   if (static_cast<int>(clips.size()) > kMaxSheetClips)
     return makeError(ErrorCode::kInvalidArgument, "contact sheet: at most " + std::to_string(kMaxSheetClips) + " clips");
   if (o.frames < 1 || o.frames > kMaxSheetFrames)
-    return makeError(ErrorCode::kInvalidArgument, "--frames must be in [1, " + std::to_string(kMaxSheetFrames) + "], got " + std::to_string(o.frames));
+    return makeError(ErrorCode::kInvalidArgument,
+                     "--frames must be in [1, " + std::to_string(kMaxSheetFrames) + "], got " + std::to_string(o.frames));
   if (o.cellWidth < 40 || o.cellHeight < 60 || o.cellWidth > 1000 || o.cellHeight > 1000)
     return makeError(ErrorCode::kInvalidArgument, "contact sheet: cell size must be within 40x60 .. 1000x1000 pixels");
   std::vector<FigureRig> rigs;
   std::vector<SideViewBasis> bases;
   for (const auto& c : clips) {
     if (c.clip->frameCount < o.frames)
-      return makeError(ErrorCode::kInvalidArgument, c.label + ": --frames " + std::to_string(o.frames) + " exceeds the clip's " +
-                                                        std::to_string(c.clip->frameCount) + " frames");
+      return makeError(ErrorCode::kInvalidArgument,
+                       c.label + ": --frames " + std::to_string(o.frames) + " exceeds the clip's " + std::to_string(c.clip->frameCount) + " frames");
     auto rig = makeFigureRig(c.clip->skeleton);
     if (!rig) return Error{rig.error().code, c.label + ": " + rig.error().message};
     rigs.push_back(std::move(rig).value());
@@ -322,7 +324,7 @@ inline Result<Image> renderContactSheet(std::span<const SheetClip> clips, const 
     }
   }
   std::string footer = o.view == SheetView::kSide ? "side view: facing right, seen from the character's right side (near limbs dark, far limbs light)"
-                                                    : "front view: facing the camera (right limbs dark, on the left; left limbs light)";
+                                                  : "front view: facing the camera (right limbs dark, on the left; left limbs light)";
   if (o.ghostFirst && clips.size() > 1) footer += "; grey = " + clips[0].label;
   drawText(img, 12, H - footerH + 7, footer, soft, 1);
   return img;

@@ -29,8 +29,7 @@ class Image {
  public:
   Image() = default;
   Image(int width, int height, Rgb background = {255, 255, 255})
-      : width_(std::max(0, width)), height_(std::max(0, height)),
-        pixels_(static_cast<std::size_t>(width_) * height_ * 3, 0) {
+      : width_(std::max(0, width)), height_(std::max(0, height)), pixels_(static_cast<std::size_t>(width_) * height_ * 3, 0) {
     fill(background);
     resetClip();
   }
@@ -71,9 +70,7 @@ class Image {
   }
 
   // Drawing is limited to `r` (intersected with the image) until resetClip().
-  void setClip(Rect r) {
-    clip_ = {std::max(0, r.x0), std::max(0, r.y0), std::min(width_, r.x1), std::min(height_, r.y1)};
-  }
+  void setClip(Rect r) { clip_ = {std::max(0, r.x0), std::max(0, r.y0), std::min(width_, r.x1), std::min(height_, r.y1)}; }
   void resetClip() { clip_ = {0, 0, width_, height_}; }
   const Rect& clip() const { return clip_; }
 
@@ -113,13 +110,9 @@ inline void fillCapsule(Image& img, Point2 a, Point2 b, double radius, Rgb c, do
   }
 }
 
-inline void fillDisc(Image& img, Point2 centre, double radius, Rgb c, double opacity = 1.0) {
-  fillCapsule(img, centre, centre, radius, c, opacity);
-}
+inline void fillDisc(Image& img, Point2 centre, double radius, Rgb c, double opacity = 1.0) { fillCapsule(img, centre, centre, radius, c, opacity); }
 
-inline void drawLine(Image& img, Point2 a, Point2 b, double width, Rgb c, double opacity = 1.0) {
-  fillCapsule(img, a, b, 0.5 * width, c, opacity);
-}
+inline void drawLine(Image& img, Point2 a, Point2 b, double width, Rgb c, double opacity = 1.0) { fillCapsule(img, a, b, 0.5 * width, c, opacity); }
 
 // 5x7 text, each font pixel drawn as a scale x scale block; (x, y) is the top-left corner.
 // Returns the advance width in pixels (6 font columns per character).

@@ -63,7 +63,10 @@ inline std::vector<std::uint8_t> pngFilteredScanlines(const Image& img) {
     for (int f = 0; f < 5; ++f) {
       long cost = 0;
       for (std::uint8_t v : cand[f]) cost += v < 128 ? v : 256 - v;
-      if (bestCost < 0 || cost < bestCost) { bestCost = cost; best = f; }
+      if (bestCost < 0 || cost < bestCost) {
+        bestCost = cost;
+        best = f;
+      }
     }
     out.push_back(static_cast<std::uint8_t>(best));
     out.insert(out.end(), cand[best].begin(), cand[best].end());

@@ -62,9 +62,12 @@ inline Result<Image> decodePng(const std::string& bytes, const std::string& name
     for (std::size_t i = 0; i < stride; ++i) {
       const int a = i >= 3 ? row[i - 3] : 0, u = up ? up[i] : 0, c = (up && i >= 3) ? up[i - 3] : 0;
       int pred = 0;
-      if (filter == 1) pred = a;
-      else if (filter == 2) pred = u;
-      else if (filter == 3) pred = (a + u) >> 1;
+      if (filter == 1)
+        pred = a;
+      else if (filter == 2)
+        pred = u;
+      else if (filter == 3)
+        pred = (a + u) >> 1;
       else if (filter == 4) {
         const int p = a + u - c, pa = std::abs(p - a), pb = std::abs(p - u), pc = std::abs(p - c);
         pred = (pa <= pb && pa <= pc) ? a : (pb <= pc ? u : c);

@@ -14,9 +14,7 @@ class FeatureContext {
  public:
   explicit FeatureContext(int windows = 1) : windows_(static_cast<std::size_t>(std::max(1, windows))), ring_(windows_ * kLmaFeatureCount) {}
 
-  void reset() {
-    next_ = count_ = 0;
-  }
+  void reset() { next_ = count_ = 0; }
   // Adds a keyframe's features; mean() then covers it and up to windows - 1 before it.
   void add(std::span<const float, kLmaFeatureCount> features) {
     std::copy(features.begin(), features.end(), ring_.begin() + static_cast<std::ptrdiff_t>(next_ * kLmaFeatureCount));

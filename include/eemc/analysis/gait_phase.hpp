@@ -24,14 +24,14 @@
 namespace eemc {
 
 struct GaitPhaseSettings {
-  double strideSeconds = 1.1;         // initial stride period (two steps)
-  double minStrideSeconds = 0.5;      // the stride rate is kept within these
+  double strideSeconds = 1.1;     // initial stride period (two steps)
+  double minStrideSeconds = 0.5;  // the stride rate is kept within these
   double maxStrideSeconds = 2.6;
-  double meanSeconds = 1.5;           // time constant of the running mean and covariance
-  double velocitySeconds = 0.4;       // time constant of the travel direction
-  double lockSeconds = 0.15;          // the loop's pull toward the measured phase
-  double minAmplitude = 0.04;         // of L: below, the feet are not stepping (phase coasts)
-  double settleStrides = 1.0;         // strides of stepping before the phase counts as settled
+  double meanSeconds = 1.5;      // time constant of the running mean and covariance
+  double velocitySeconds = 0.4;  // time constant of the travel direction
+  double lockSeconds = 0.15;     // the loop's pull toward the measured phase
+  double minAmplitude = 0.04;    // of L: below, the feet are not stepping (phase coasts)
+  double settleStrides = 1.0;    // strides of stepping before the phase counts as settled
 };
 
 struct GaitPhase {
@@ -101,7 +101,10 @@ class GaitPhaseEstimator {
     // of the axis).
     const double travelSpeed = std::hypot(travel_[0], travel_[1]);
     const double along = travelSpeed > 0.05 ? ax * travel_[0] + az * travel_[1] : ax * axis_[0] + az * axis_[1];
-    if (along < 0.0) { ax = -ax; az = -az; }
+    if (along < 0.0) {
+      ax = -ax;
+      az = -az;
+    }
     axis_[0] = ax;
     axis_[1] = az;
     const double lambda = 0.5 * (a + c) + std::sqrt(0.25 * (a - c) * (a - c) + b * b);

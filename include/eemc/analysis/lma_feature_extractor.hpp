@@ -44,17 +44,17 @@
 
 namespace eemc {
 
-inline constexpr double kLmaKeyframeInterval = 1.0 / 6.0;  // seconds of motion time per window
+inline constexpr double kLmaKeyframeInterval = 1.0 / 6.0;    // seconds of motion time per window
 inline constexpr double kLmaMaxStep = kLmaKeyframeInterval;  // largest accepted dt
 inline constexpr double kLmaMinStep = 1e-5;                  // smallest accepted dt
 inline constexpr double kLmaMaxRoleDistance = 1e6;           // body scales from the origin
 
 // One completed window.
 struct LmaKeyframe {
-  double tStart = 0.0;         // time of the start sample (s, since the first push)
-  double tEnd = 0.0;           // time of the end sample
-  std::int64_t boundary = 0;   // w: the window closed at the sample nearest to w/6 s
-  int sampleCount = 0;         // samples aggregated by the means and maxima
+  double tStart = 0.0;          // time of the start sample (s, since the first push)
+  double tEnd = 0.0;            // time of the end sample
+  std::int64_t boundary = 0;    // w: the window closed at the sample nearest to w/6 s
+  int sampleCount = 0;          // samples aggregated by the means and maxima
   LmaFeatureVector features{};  // kLmaFeatureNames order, normalised by the body scale
 };
 
@@ -82,29 +82,38 @@ namespace lma_detail {
 
 // Feature indices, named once so the formulas below read like the table of docs/method.md.
 enum : std::size_t {
-  kMaxHandDistance = 0, kLHandHip, kRHandHip, kMaxStride, kLHandChest, kRHandChest, kLElbowHip, kRElbowHip,
-  kChestPelvis, kNeckChest, kTotalVolume, kLowerVolume, kUpperVolume, kAreaHandsNeck, kAreaFeetHip,
+  kMaxHandDistance = 0,
+  kLHandHip,
+  kRHandHip,
+  kMaxStride,
+  kLHandChest,
+  kRHandChest,
+  kLElbowHip,
+  kRElbowHip,
+  kChestPelvis,
+  kNeckChest,
+  kTotalVolume,
+  kLowerVolume,
+  kUpperVolume,
+  kAreaHandsNeck,
+  kAreaFeetHip,
   kPerSampleCount,        // 0..14 are aggregated over the samples of a window
   kSpeedBase = 15,        // 15..19
   kAccelerationBase = 20  // 20..24
 };
 
 // Roles whose displacement gives features 15-19 (and 20-24), in feature order.
-inline constexpr std::array<Role, 5> kTrackedRoles = {Role::kLeftWrist, Role::kRightWrist, Role::kLeftAnkle,
-                                                      Role::kRightAnkle, Role::kNeck};
+inline constexpr std::array<Role, 5> kTrackedRoles = {Role::kLeftWrist, Role::kRightWrist, Role::kLeftAnkle, Role::kRightAnkle, Role::kNeck};
 
-inline constexpr std::array<Role, 7> kLowerBodyRoles = {Role::kPelvis,    Role::kLeftHip,    Role::kRightHip,
-                                                        Role::kLeftKnee,  Role::kRightKnee,  Role::kLeftAnkle,
-                                                        Role::kRightAnkle};
-inline constexpr std::array<Role, 9> kUpperBodyRoles = {
-    Role::kPelvis,        Role::kChest,        Role::kNeck,         Role::kLeftShoulder, Role::kRightShoulder,
-    Role::kLeftElbow,     Role::kRightElbow,   Role::kLeftWrist,    Role::kRightWrist};
+inline constexpr std::array<Role, 7> kLowerBodyRoles = {Role::kPelvis,    Role::kLeftHip,   Role::kRightHip,  Role::kLeftKnee,
+                                                        Role::kRightKnee, Role::kLeftAnkle, Role::kRightAnkle};
+inline constexpr std::array<Role, 9> kUpperBodyRoles = {Role::kPelvis,       Role::kChest,         Role::kNeck,
+                                                        Role::kLeftShoulder, Role::kRightShoulder, Role::kLeftElbow,
+                                                        Role::kRightElbow,   Role::kLeftWrist,     Role::kRightWrist};
 
 inline double distance(const PerRole<Vec3>& p, Role a, Role b) { return glm::length(p[index(a)] - p[index(b)]); }
 
-inline double triangleArea(const Vec3& a, const Vec3& b, const Vec3& c) {
-  return 0.5 * glm::length(glm::cross(b - a, c - a));
-}
+inline double triangleArea(const Vec3& a, const Vec3& b, const Vec3& c) { return 0.5 * glm::length(glm::cross(b - a, c - a)); }
 
 template <std::size_t N>
 double aabbVolume(const PerRole<Vec3>& local, const std::array<Role, N>& roles) {
@@ -141,7 +150,10 @@ inline void perSampleQuantities(const PerRole<Vec3>& p, const HeadingFrame& head
   for (std::size_t r = 0; r < kRoleCount; ++r) local[r] = heading.toLocal(p[r]);
   const double invL3 = invL * invL * invL;
   Vec3 lo = local[0], hi = local[0];
-  for (const Vec3& v : local) { lo = glm::min(lo, v); hi = glm::max(hi, v); }
+  for (const Vec3& v : local) {
+    lo = glm::min(lo, v);
+    hi = glm::max(hi, v);
+  }
   const Vec3 e = hi - lo;
   q[kTotalVolume] = e.x * e.y * e.z * invL3;
   q[kLowerVolume] = aabbVolume(local, kLowerBodyRoles) * invL3;
@@ -188,8 +200,7 @@ class LmaFeatureExtractor {
   // Forgets all samples; the next push is t = 0. Fails (state unchanged) unless L is finite and > 0.
   Status reset(double bodyScale) {
     if (!std::isfinite(bodyScale) || !(bodyScale > 0.0))
-      return makeError(ErrorCode::kInvalidArgument,
-                       "LMA extractor: body scale must be finite and > 0, got " + std::to_string(bodyScale));
+      return makeError(ErrorCode::kInvalidArgument, "LMA extractor: body scale must be finite and > 0, got " + std::to_string(bodyScale));
     resetState(bodyScale);
     return {};
   }
@@ -200,8 +211,7 @@ class LmaFeatureExtractor {
   Result<bool> push(const PerRole<Vec3>& positions, double dt) {
     for (std::size_t r = 0; r < kRoleCount; ++r) {
       if (!isFinite(positions[r]))
-        return makeError(ErrorCode::kInvalidArgument,
-                         "LMA extractor: role " + std::string(kRoleNames[r]) + " position is not finite");
+        return makeError(ErrorCode::kInvalidArgument, "LMA extractor: role " + std::string(kRoleNames[r]) + " position is not finite");
       const Vec3& p = positions[r];
       if (!(std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z)}) * invL_ <= kLmaMaxRoleDistance))
         return makeError(ErrorCode::kInvalidArgument,
@@ -209,13 +219,11 @@ class LmaFeatureExtractor {
     }
     const bool first = sampleCount_ == 0;
     if (!first && !(dt >= kLmaMinStep && dt <= kLmaMaxStep))  // also rejects NaN
-      return makeError(ErrorCode::kInvalidArgument,
-                       "LMA extractor: dt must be in [1e-5, 1/6] s, got " + std::to_string(dt));
+      return makeError(ErrorCode::kInvalidArgument, "LMA extractor: dt must be in [1e-5, 1/6] s, got " + std::to_string(dt));
     // From here on nothing can fail, so the state changes only for accepted samples.
 
     HeadingFrame heading;
-    computeHeadingFrame(positions[index(Role::kPelvis)], positions[index(Role::kLeftHip)],
-                        positions[index(Role::kRightHip)], heading, &heading_);
+    computeHeadingFrame(positions[index(Role::kPelvis)], positions[index(Role::kLeftHip)], positions[index(Role::kRightHip)], heading, &heading_);
     heading_ = heading;
     std::array<double, lma_detail::kPerSampleCount> q;
     lma_detail::perSampleQuantities(positions, heading, invL_, spineFactor_, q);
@@ -224,8 +232,7 @@ class LmaFeatureExtractor {
       time_ = 0.0;
       sampleCount_ = 1;
       startTime_ = 0.0;
-      for (std::size_t k = 0; k < lma_detail::kTrackedRoles.size(); ++k)
-        start_[k] = positions[index(lma_detail::kTrackedRoles[k])];
+      for (std::size_t k = 0; k < lma_detail::kTrackedRoles.size(); ++k) start_[k] = positions[index(lma_detail::kTrackedRoles[k])];
       accumulate(q);
       return false;
     }
@@ -245,7 +252,7 @@ class LmaFeatureExtractor {
   const LmaKeyframe& keyframe() const { return keyframe_; }
   std::int64_t keyframeCount() const { return keyframeCount_; }
   double bodyScale() const { return bodyScale_; }
-  double time() const { return time_; }             // time of the last accepted sample
+  double time() const { return time_; }  // time of the last accepted sample
   std::int64_t sampleCount() const { return sampleCount_; }
 
  private:
@@ -271,8 +278,10 @@ class LmaFeatureExtractor {
 
   void accumulate(const std::array<double, lma_detail::kPerSampleCount>& q) {
     for (std::size_t i = 0; i < q.size(); ++i) {
-      if (lma_detail::isMaxFeature(i)) aggregate_[i] = windowSamples_ == 0 ? q[i] : std::max(aggregate_[i], q[i]);
-      else aggregate_[i] += q[i];
+      if (lma_detail::isMaxFeature(i))
+        aggregate_[i] = windowSamples_ == 0 ? q[i] : std::max(aggregate_[i], q[i]);
+      else
+        aggregate_[i] += q[i];
     }
     ++windowSamples_;
   }
@@ -285,8 +294,7 @@ class LmaFeatureExtractor {
     k.boundary = nextBoundary_;
     k.sampleCount = windowSamples_;
     const double invN = 1.0 / windowSamples_;
-    for (std::size_t i = 0; i < kPerSampleCount; ++i)
-      k.features[i] = static_cast<float>(isMaxFeature(i) ? aggregate_[i] : aggregate_[i] * invN);
+    for (std::size_t i = 0; i < kPerSampleCount; ++i) k.features[i] = static_cast<float>(isMaxFeature(i) ? aggregate_[i] : aggregate_[i] * invN);
     const double invDuration = 1.0 / (time_ - startTime_);
     for (std::size_t j = 0; j < kTrackedRoles.size(); ++j) {
       const Vec3 end = endPositions[index(kTrackedRoles[j])];
@@ -314,15 +322,15 @@ class LmaFeatureExtractor {
   double startTime_ = 0.0;
   int windowSamples_ = 0;
   std::array<double, lma_detail::kPerSampleCount> aggregate_{};  // sums (means) or maxima
-  std::array<Vec3, 5> start_{};     // tracked roles at the start sample
-  std::array<Vec3, 5> velocity_{};  // v of the previous window, normalised
+  std::array<Vec3, 5> start_{};                                  // tracked roles at the start sample
+  std::array<Vec3, 5> velocity_{};                               // v of the previous window, normalised
 
   LmaKeyframe keyframe_;
 };
 
 // Batch form: all keyframes of a uniformly sampled sequence. Errors name the offending frame.
-inline Result<std::vector<LmaKeyframe>> extractLmaFeatures(std::span<const PerRole<Vec3>> frames, double frameTime,
-                                                           double bodyScale, const LmaRestSpine& restSpine = kReferenceRestSpine) {
+inline Result<std::vector<LmaKeyframe>> extractLmaFeatures(std::span<const PerRole<Vec3>> frames, double frameTime, double bodyScale,
+                                                           const LmaRestSpine& restSpine = kReferenceRestSpine) {
   auto extractor = LmaFeatureExtractor::create(bodyScale, restSpine);
   if (!extractor) return extractor.error();
   std::vector<LmaKeyframe> out;

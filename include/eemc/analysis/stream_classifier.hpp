@@ -5,11 +5,11 @@
 // push() never allocates.
 #include <cstdint>
 
-#include <eemc/models/emotion_labels.hpp>
 #include <eemc/analysis/feature_context.hpp>
 #include <eemc/analysis/lma_feature_extractor.hpp>
-#include <eemc/models/model_bundle.hpp>
 #include <eemc/analysis/pad_estimate.hpp>
+#include <eemc/models/emotion_labels.hpp>
+#include <eemc/models/model_bundle.hpp>
 
 namespace eemc {
 
@@ -27,13 +27,13 @@ inline const char* toString(ClassificationStatus s) {
 inline constexpr double kSureLabelMargin = 0.25;
 
 struct Classification {
-  Pad live;                       // mean of the last 10 keyframe predictions
-  NearestLabel nearest;           // closest emotion label to `live`
+  Pad live;                                                      // mean of the last 10 keyframe predictions
+  NearestLabel nearest;                                          // closest emotion label to `live`
   ClassificationStatus status = ClassificationStatus::kStopped;  // finished once 10 keyframes are in
-  std::int64_t keyframes = 0;    // keyframes classified since the stream (re)started
-  double labelMargin = 0.0;       // labelMargin(live): how much nearer `nearest` is than the next emotion
-  double spread = 0.0;            // RMS distance of the 10 keyframe predictions from `live`
-  bool sure = false;              // finished, and labelMargin >= kSureLabelMargin
+  std::int64_t keyframes = 0;                                    // keyframes classified since the stream (re)started
+  double labelMargin = 0.0;                                      // labelMargin(live): how much nearer `nearest` is than the next emotion
+  double spread = 0.0;                                           // RMS distance of the 10 keyframe predictions from `live`
+  bool sure = false;                                             // finished, and labelMargin >= kSureLabelMargin
 };
 
 class StreamClassifier {

@@ -8,9 +8,9 @@
 #include <string_view>
 #include <vector>
 
+#include <eemc/bvh/skeleton.hpp>
 #include <eemc/core/pose.hpp>
 #include <eemc/core/result.hpp>
-#include <eemc/bvh/skeleton.hpp>
 
 namespace eemc {
 
@@ -30,7 +30,7 @@ std::optional<double> parseLengthUnit(std::string_view text);
 
 class BvhClip {
  public:
-  Skeleton skeleton;               // metres, Y up
+  Skeleton skeleton;  // metres, Y up
   int frameCount = 0;
   double frameTime = 0.0;          // seconds
   double metresPerFileUnit = 1.0;  // applied to offsets and position channels

@@ -35,8 +35,8 @@ inline constexpr int axisOf(Channel c) { return static_cast<int>(c) % 3; }
 // Editable description of one joint (the offline form).
 struct JointDesc {
   std::string name;
-  int parent = -1;           // -1 for the root; must be smaller than this joint's index
-  Vec3 restOffset{0.0};      // local translation in the rest pose, skeleton units
+  int parent = -1;                // -1 for the root; must be smaller than this joint's index
+  Vec3 restOffset{0.0};           // local translation in the rest pose, skeleton units
   std::vector<Channel> channels;  // BVH channel layout, in file order (may be empty)
   std::optional<Vec3> endSite;    // BVH "End Site" offset, kept for writing back
 };
@@ -81,8 +81,10 @@ class Skeleton {
     s.names_.reserve(s.joints_.size());
     for (const auto& d : s.joints_) s.names_.push_back(d.name);
     auto mapping = mapRolesAutomatically(s.names_);
-    if (mapping) s.adoptRoles(mapping.value());
-    else s.roleError_ = mapping.error().message;
+    if (mapping)
+      s.adoptRoles(mapping.value());
+    else
+      s.roleError_ = mapping.error().message;
     return s;
   }
 
@@ -105,7 +107,8 @@ class Skeleton {
   int channelOffset(int j) const { return channelOffsets_[static_cast<std::size_t>(j)]; }
   int channelCount() const { return channelCount_; }
   int findJoint(std::string_view name) const {
-    for (int j = 0; j < jointCount(); ++j) if (joints_[static_cast<std::size_t>(j)].name == name) return j;
+    for (int j = 0; j < jointCount(); ++j)
+      if (joints_[static_cast<std::size_t>(j)].name == name) return j;
     return -1;
   }
 
@@ -131,7 +134,11 @@ class Skeleton {
   std::vector<int> channelOffsets_;
   int channelCount_ = 0;
   CanonicalFrame frame_;
-  RoleMap roles_ = [] { RoleMap m{}; m.fill(-1); return m; }();
+  RoleMap roles_ = [] {
+    RoleMap m{};
+    m.fill(-1);
+    return m;
+  }();
   bool hasRoles_ = false;
   std::string roleConvention_;
   std::string roleError_ = "roles not mapped";

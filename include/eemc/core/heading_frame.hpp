@@ -30,15 +30,18 @@ struct HeadingFrame {
 
 // Returns false (and leaves `frame` as a pelvis-centred frame with the fallback orientation)
 // when the hips are vertically aligned, so no horizontal lateral direction exists.
-inline bool computeHeadingFrame(const Vec3& pelvis, const Vec3& leftHip, const Vec3& rightHip,
-                                HeadingFrame& frame, const HeadingFrame* fallback = nullptr) {
+inline bool computeHeadingFrame(const Vec3& pelvis, const Vec3& leftHip, const Vec3& rightHip, HeadingFrame& frame,
+                                const HeadingFrame* fallback = nullptr) {
   frame.origin = pelvis;
   frame.up = kCanonicalUp;
   Vec3 right = rightHip - leftHip;
   right -= glm::dot(right, kCanonicalUp) * kCanonicalUp;
   const double len = glm::length(right);
   if (!(len > 1e-9)) {
-    if (fallback) { frame.right = fallback->right; frame.forward = fallback->forward; }
+    if (fallback) {
+      frame.right = fallback->right;
+      frame.forward = fallback->forward;
+    }
     return false;
   }
   frame.right = right / len;

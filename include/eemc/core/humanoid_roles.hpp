@@ -14,15 +14,27 @@
 namespace eemc {
 
 enum class Role : std::uint8_t {
-  kPelvis, kChest, kNeck,
-  kLeftHip, kRightHip, kLeftKnee, kRightKnee, kLeftAnkle, kRightAnkle,
-  kLeftShoulder, kRightShoulder, kLeftElbow, kRightElbow, kLeftWrist, kRightWrist,
+  kPelvis,
+  kChest,
+  kNeck,
+  kLeftHip,
+  kRightHip,
+  kLeftKnee,
+  kRightKnee,
+  kLeftAnkle,
+  kRightAnkle,
+  kLeftShoulder,
+  kRightShoulder,
+  kLeftElbow,
+  kRightElbow,
+  kLeftWrist,
+  kRightWrist,
 };
 inline constexpr std::size_t kRoleCount = 15;
 
-inline constexpr std::array<std::string_view, kRoleCount> kRoleNames = {
-    "pelvis", "chest", "neck", "l_hip", "r_hip", "l_knee", "r_knee", "l_ankle", "r_ankle",
-    "l_shoulder", "r_shoulder", "l_elbow", "r_elbow", "l_wrist", "r_wrist"};
+inline constexpr std::array<std::string_view, kRoleCount> kRoleNames = {"pelvis",     "chest",   "neck",    "l_hip",   "r_hip",
+                                                                        "l_knee",     "r_knee",  "l_ankle", "r_ankle", "l_shoulder",
+                                                                        "r_shoulder", "l_elbow", "r_elbow", "l_wrist", "r_wrist"};
 
 constexpr std::size_t index(Role r) { return static_cast<std::size_t>(r); }
 constexpr std::string_view roleName(Role r) { return kRoleNames[index(r)]; }
@@ -36,7 +48,8 @@ using PerRole = std::array<T, kRoleCount>;
 namespace detail {
 inline std::string lowerAlnum(std::string_view s) {
   std::string out;
-  for (char c : s) if (std::isalnum(static_cast<unsigned char>(c))) out += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  for (char c : s)
+    if (std::isalnum(static_cast<unsigned char>(c))) out += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return out;
 }
 }  // namespace detail
@@ -51,23 +64,55 @@ struct RoleNamingConvention {
 inline const std::vector<RoleNamingConvention>& roleNamingConventions() {
   static const std::vector<RoleNamingConvention> conventions = {
       {"bandai-namco",
-       {{{"Hips"}, {"Chest"}, {"Neck"}, {"UpperLeg_L"}, {"UpperLeg_R"}, {"LowerLeg_L"}, {"LowerLeg_R"},
-         {"Foot_L"}, {"Foot_R"}, {"UpperArm_L"}, {"UpperArm_R"}, {"LowerArm_L"}, {"LowerArm_R"},
-         {"Hand_L"}, {"Hand_R"}}}},
+       {{{"Hips"},
+         {"Chest"},
+         {"Neck"},
+         {"UpperLeg_L"},
+         {"UpperLeg_R"},
+         {"LowerLeg_L"},
+         {"LowerLeg_R"},
+         {"Foot_L"},
+         {"Foot_R"},
+         {"UpperArm_L"},
+         {"UpperArm_R"},
+         {"LowerArm_L"},
+         {"LowerArm_R"},
+         {"Hand_L"},
+         {"Hand_R"}}}},
       // Mixamo, with or without the "mixamorig:" prefix; tried before CMU because Mixamo also has Spine1.
       {"mixamo",
-       {{{"mixamorig:Hips", "Hips"}, {"mixamorig:Spine2", "Spine2"}, {"mixamorig:Neck", "Neck"},
-         {"mixamorig:LeftUpLeg", "LeftUpLeg"}, {"mixamorig:RightUpLeg", "RightUpLeg"},
-         {"mixamorig:LeftLeg", "LeftLeg"}, {"mixamorig:RightLeg", "RightLeg"},
-         {"mixamorig:LeftFoot", "LeftFoot"}, {"mixamorig:RightFoot", "RightFoot"},
-         {"mixamorig:LeftArm", "LeftArm"}, {"mixamorig:RightArm", "RightArm"},
-         {"mixamorig:LeftForeArm", "LeftForeArm"}, {"mixamorig:RightForeArm", "RightForeArm"},
-         {"mixamorig:LeftHand", "LeftHand"}, {"mixamorig:RightHand", "RightHand"}}}},
+       {{{"mixamorig:Hips", "Hips"},
+         {"mixamorig:Spine2", "Spine2"},
+         {"mixamorig:Neck", "Neck"},
+         {"mixamorig:LeftUpLeg", "LeftUpLeg"},
+         {"mixamorig:RightUpLeg", "RightUpLeg"},
+         {"mixamorig:LeftLeg", "LeftLeg"},
+         {"mixamorig:RightLeg", "RightLeg"},
+         {"mixamorig:LeftFoot", "LeftFoot"},
+         {"mixamorig:RightFoot", "RightFoot"},
+         {"mixamorig:LeftArm", "LeftArm"},
+         {"mixamorig:RightArm", "RightArm"},
+         {"mixamorig:LeftForeArm", "LeftForeArm"},
+         {"mixamorig:RightForeArm", "RightForeArm"},
+         {"mixamorig:LeftHand", "LeftHand"},
+         {"mixamorig:RightHand", "RightHand"}}}},
       // CMU (as converted by the cgspeed/Bruderlin BVH releases). CMU has no Chest: the upper spine joint plays it.
       {"cmu",
-       {{{"Hips"}, {"Spine1", "UpperBack"}, {"Neck", "Neck1"}, {"LeftUpLeg"}, {"RightUpLeg"},
-         {"LeftLeg"}, {"RightLeg"}, {"LeftFoot"}, {"RightFoot"}, {"LeftArm"}, {"RightArm"},
-         {"LeftForeArm"}, {"RightForeArm"}, {"LeftHand"}, {"RightHand"}}}},
+       {{{"Hips"},
+         {"Spine1", "UpperBack"},
+         {"Neck", "Neck1"},
+         {"LeftUpLeg"},
+         {"RightUpLeg"},
+         {"LeftLeg"},
+         {"RightLeg"},
+         {"LeftFoot"},
+         {"RightFoot"},
+         {"LeftArm"},
+         {"RightArm"},
+         {"LeftForeArm"},
+         {"RightForeArm"},
+         {"LeftHand"},
+         {"RightHand"}}}},
   };
   return conventions;
 }
@@ -112,7 +157,11 @@ inline Result<RoleMapping> mapRolesAutomatically(std::span<const std::string> jo
       found += map[r] >= 0;
     }
     if (found == static_cast<int>(kRoleCount)) return RoleMapping{map, conv.name};
-    if (found > bestFound) { bestFound = found; best = map; bestName = conv.name; }
+    if (found > bestFound) {
+      bestFound = found;
+      best = map;
+      bestName = conv.name;
+    }
   }
   return detail::missingRolesError(best, "automatic role mapping (closest convention: " + bestName + ")");
 }
@@ -127,7 +176,8 @@ inline Result<RoleMapping> mapRolesExplicitly(std::span<const std::string> joint
     while (r < kRoleCount && kRoleNames[r] != role) ++r;
     if (r == kRoleCount) return makeError(ErrorCode::kNotFound, "role map: unknown role '" + role + "'");
     map[r] = detail::findJoint(jointNames, joint);
-    if (map[r] < 0) return makeError(ErrorCode::kNotFound, "role map: role '" + role + "' names joint '" + joint + "', which the skeleton does not have");
+    if (map[r] < 0)
+      return makeError(ErrorCode::kNotFound, "role map: role '" + role + "' names joint '" + joint + "', which the skeleton does not have");
   }
   for (std::size_t r = 0; r < kRoleCount; ++r)
     if (map[r] < 0) return detail::missingRolesError(map, "explicit role map");

@@ -42,11 +42,31 @@ inline constexpr std::array<std::string_view, kLmaFeatureCount> kLmaFeatureNames
 // The same features by name, for code that picks some of them (the rules' subsets, the effort
 // extension); the value is the index into kLmaFeatureNames and into a feature vector.
 enum class LmaFeature : int {
-  kMaxHandDistance, kLeftHandHipDistance, kRightHandHipDistance, kMaxStrideLength, kLeftHandChestDistance,
-  kRightHandChestDistance, kLeftElbowHipDistance, kRightElbowHipDistance, kChestPelvisDistance, kNeckChestDistance,
-  kTotalBodyVolume, kLowerBodyVolume, kUpperBodyVolume, kHandsNeckArea, kFeetHipArea,
-  kLeftHandSpeed, kRightHandSpeed, kLeftFootSpeed, kRightFootSpeed, kNeckSpeed,
-  kLeftHandAcceleration, kRightHandAcceleration, kLeftFootAcceleration, kRightFootAcceleration, kNeckAcceleration
+  kMaxHandDistance,
+  kLeftHandHipDistance,
+  kRightHandHipDistance,
+  kMaxStrideLength,
+  kLeftHandChestDistance,
+  kRightHandChestDistance,
+  kLeftElbowHipDistance,
+  kRightElbowHipDistance,
+  kChestPelvisDistance,
+  kNeckChestDistance,
+  kTotalBodyVolume,
+  kLowerBodyVolume,
+  kUpperBodyVolume,
+  kHandsNeckArea,
+  kFeetHipArea,
+  kLeftHandSpeed,
+  kRightHandSpeed,
+  kLeftFootSpeed,
+  kRightFootSpeed,
+  kNeckSpeed,
+  kLeftHandAcceleration,
+  kRightHandAcceleration,
+  kLeftFootAcceleration,
+  kRightFootAcceleration,
+  kNeckAcceleration
 };
 constexpr int featureIndex(LmaFeature f) { return static_cast<int>(f); }
 static_assert(featureIndex(LmaFeature::kNeckAcceleration) + 1 == static_cast<int>(kLmaFeatureCount));

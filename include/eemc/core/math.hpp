@@ -14,17 +14,18 @@ enum class Axis { kX, kY, kZ };
 
 inline Vec3 axisVector(Axis a) {
   switch (a) {
-    case Axis::kX: return {1, 0, 0};
-    case Axis::kY: return {0, 1, 0};
-    case Axis::kZ: return {0, 0, 1};
+    case Axis::kX:
+      return {1, 0, 0};
+    case Axis::kY:
+      return {0, 1, 0};
+    case Axis::kZ:
+      return {0, 0, 1};
   }
   return {0, 1, 0};
 }
 
 inline bool isFinite(const Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
-inline bool isFinite(const Quat& q) {
-  return std::isfinite(q.w) && std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z);
-}
+inline bool isFinite(const Quat& q) { return std::isfinite(q.w) && std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z); }
 
 inline Quat axisAngle(const Vec3& unitAxis, double radians) { return glm::angleAxis(radians, unitAxis); }
 
@@ -73,9 +74,7 @@ inline constexpr double kPi = 3.14159265358979323846;
 inline double degToRad(double d) { return d * (kPi / 180.0); }
 inline double radToDeg(double r) { return r * (180.0 / kPi); }
 // The angle between two directions in degrees, [0, 180]; atan2 keeps it accurate near 0 and 180.
-inline double degreesBetween(const Vec3& a, const Vec3& b) {
-  return radToDeg(std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b)));
-}
+inline double degreesBetween(const Vec3& a, const Vec3& b) { return radToDeg(std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b))); }
 
 // Maps a skeleton's native frame (any up axis, any unit) to EEMC's canonical frame: Y up, metres.
 // The map is a proper rotation (no mirroring) followed by a uniform scale.
@@ -88,26 +87,35 @@ struct CanonicalFrame {
   // The rotation alone (an exact permutation with signs), for directions.
   Vec3 directionToCanonical(const Vec3& p) const {
     switch (up) {
-      case Axis::kY: return p;
-      case Axis::kZ: return Vec3(p.x, p.z, -p.y);  // rotate -90° about X
-      case Axis::kX: return Vec3(-p.y, p.x, p.z);  // rotate +90° about Z
+      case Axis::kY:
+        return p;
+      case Axis::kZ:
+        return Vec3(p.x, p.z, -p.y);  // rotate -90° about X
+      case Axis::kX:
+        return Vec3(-p.y, p.x, p.z);  // rotate +90° about Z
     }
     return p;
   }
   Vec3 directionFromCanonical(const Vec3& c) const {
     switch (up) {
-      case Axis::kY: return c;
-      case Axis::kZ: return Vec3(c.x, -c.z, c.y);
-      case Axis::kX: return Vec3(c.y, -c.x, c.z);
+      case Axis::kY:
+        return c;
+      case Axis::kZ:
+        return Vec3(c.x, -c.z, c.y);
+      case Axis::kX:
+        return Vec3(c.y, -c.x, c.z);
     }
     return c;
   }
   // The same rotation as a quaternion, for converting orientations.
   Quat rotationToCanonical() const {
     switch (up) {
-      case Axis::kY: return Quat(1, 0, 0, 0);
-      case Axis::kZ: return axisAngle({1, 0, 0}, -kPi / 2);
-      case Axis::kX: return axisAngle({0, 0, 1}, kPi / 2);
+      case Axis::kY:
+        return Quat(1, 0, 0, 0);
+      case Axis::kZ:
+        return axisAngle({1, 0, 0}, -kPi / 2);
+      case Axis::kX:
+        return axisAngle({0, 0, 1}, kPi / 2);
     }
     return Quat(1, 0, 0, 0);
   }

@@ -56,8 +56,8 @@ Status validatePose(const S& skeleton, std::span<const Vec3> translations, std::
   const int n = SkeletonTraits<S>::jointCount(skeleton);
   if (static_cast<int>(translations.size()) != n || static_cast<int>(rotations.size()) != n)
     return makeError(ErrorCode::kInvalidArgument, "pose has " + std::to_string(rotations.size()) + " rotations and " +
-                                                      std::to_string(translations.size()) + " translations; skeleton has " +
-                                                      std::to_string(n) + " joints");
+                                                      std::to_string(translations.size()) + " translations; skeleton has " + std::to_string(n) +
+                                                      " joints");
   for (int j = 0; j < n; ++j) {
     const Vec3& t = translations[static_cast<std::size_t>(j)];
     const Quat& q = rotations[static_cast<std::size_t>(j)];
@@ -66,8 +66,8 @@ Status validatePose(const S& skeleton, std::span<const Vec3> translations, std::
     if (!(std::max({std::abs(t.x), std::abs(t.y), std::abs(t.z)}) <= kMaxPoseTranslation))
       return makeError(ErrorCode::kInvalidArgument, "pose: joint " + std::to_string(j) + " translation is beyond 1e7 skeleton units");
     if (!isUnitQuaternion(q))
-      return makeError(ErrorCode::kInvalidArgument, "pose: joint " + std::to_string(j) + " rotation is not a unit quaternion (norm " +
-                                                        std::to_string(quaternionNorm(q)) + ")");
+      return makeError(ErrorCode::kInvalidArgument,
+                       "pose: joint " + std::to_string(j) + " rotation is not a unit quaternion (norm " + std::to_string(quaternionNorm(q)) + ")");
   }
   return {};
 }
@@ -96,8 +96,7 @@ void forwardKinematics(const S& skeleton, std::span<const Vec3> localTranslation
 
 template <HumanoidSkeleton S>
 void forwardKinematics(const S& skeleton, const Pose& pose, std::span<Vec3> worldPositions, std::span<Quat> worldRotations) {
-  forwardKinematics(skeleton, std::span<const Vec3>(pose.translations), std::span<const Quat>(pose.rotations),
-                    worldPositions, worldRotations);
+  forwardKinematics(skeleton, std::span<const Vec3>(pose.translations), std::span<const Quat>(pose.rotations), worldPositions, worldRotations);
 }
 
 // Where the chest role sits: this far up the spine, from the pelvis joint to the neck joint, as a
@@ -120,7 +119,7 @@ Vec3 chestOnSpine(const S& skeleton, std::span<const Vec3> worldPositions) {
   const int pelvis = T::roleJoint(skeleton, Role::kPelvis), neck = T::roleJoint(skeleton, Role::kNeck);
   const Vec3 mapped = worldPositions[static_cast<std::size_t>(T::roleJoint(skeleton, Role::kChest))];
   constexpr int kMaxChain = 32;
-  int chain[kMaxChain];  // neck first, up to the pelvis
+  int chain[kMaxChain];      // neck first, up to the pelvis
   double length[kMaxChain];  // rest length from each chain joint up to its parent
   int n = 0;
   double total = 0.0;
@@ -170,7 +169,8 @@ Status validateRoles(const S& skeleton) {
     const int j = T::roleJoint(skeleton, static_cast<Role>(r));
     map[r] = (j >= 0 && j < n) ? j : -1;
   }
-  for (int j : map) if (j < 0) return detail::missingRolesError(map, "skeleton");
+  for (int j : map)
+    if (j < 0) return detail::missingRolesError(map, "skeleton");
   return {};
 }
 

@@ -25,10 +25,14 @@ enum class PowellStatus { kConverged, kMaxEvaluations, kMaxIterations, kNonFinit
 
 inline const char* toString(PowellStatus s) {
   switch (s) {
-    case PowellStatus::kConverged: return "converged";
-    case PowellStatus::kMaxEvaluations: return "stopped at the evaluation limit";
-    case PowellStatus::kMaxIterations: return "stopped at the iteration limit";
-    case PowellStatus::kNonFinite: return "objective returned a non-finite value";
+    case PowellStatus::kConverged:
+      return "converged";
+    case PowellStatus::kMaxEvaluations:
+      return "stopped at the evaluation limit";
+    case PowellStatus::kMaxIterations:
+      return "stopped at the iteration limit";
+    case PowellStatus::kNonFinite:
+      return "objective returned a non-finite value";
   }
   return "?";
 }
@@ -43,9 +47,13 @@ struct PowellResult {
 class PowellMinimizer {
  public:
   explicit PowellMinimizer(int dimension, PowellSettings settings = {})
-      : n_(dimension), settings_(settings), directions_(static_cast<std::size_t>(dimension) * static_cast<std::size_t>(dimension)),
-        start_(static_cast<std::size_t>(dimension)), trial_(static_cast<std::size_t>(dimension)),
-        extrapolated_(static_cast<std::size_t>(dimension)), base_(static_cast<std::size_t>(dimension)) {}
+      : n_(dimension),
+        settings_(settings),
+        directions_(static_cast<std::size_t>(dimension) * static_cast<std::size_t>(dimension)),
+        start_(static_cast<std::size_t>(dimension)),
+        trial_(static_cast<std::size_t>(dimension)),
+        extrapolated_(static_cast<std::size_t>(dimension)),
+        base_(static_cast<std::size_t>(dimension)) {}
 
   int dimension() const { return n_; }
   const PowellSettings& settings() const { return settings_; }
@@ -70,7 +78,10 @@ class PowellMinimizer {
         const double before = fx;
         fx = lineMinimize(f, x, dir(i), fx);
         if (nonFinite_) return finish(r, PowellStatus::kNonFinite, fx);
-        if (before - fx > biggestDrop) { biggestDrop = before - fx; biggest = i; }
+        if (before - fx > biggestDrop) {
+          biggestDrop = before - fx;
+          biggest = i;
+        }
         if (outOfEvaluations()) return finish(r, PowellStatus::kMaxEvaluations, fx);
       }
       if (2.0 * (fStart - fx) <= settings_.relativeTolerance * (std::abs(fStart) + std::abs(fx)) + settings_.absoluteTolerance)
@@ -116,7 +127,10 @@ class PowellMinimizer {
   double eval(F& f, std::span<const double> x) {
     ++evaluations_;
     const double v = f(x);
-    if (!std::isfinite(v)) { nonFinite_ = true; return std::numeric_limits<double>::infinity(); }
+    if (!std::isfinite(v)) {
+      nonFinite_ = true;
+      return std::numeric_limits<double>::infinity();
+    }
     return v;
   }
 
@@ -137,7 +151,10 @@ class PowellMinimizer {
     double a = 0.0, fa = f0;
     double b = settings_.initialStep, fb = along(f, x, d, b);
     if (nonFinite_) return restore(x, f0);
-    if (fb > fa) { std::swap(a, b); std::swap(fa, fb); }
+    if (fb > fa) {
+      std::swap(a, b);
+      std::swap(fa, fb);
+    }
     double c = b + golden * (b - a), fc = along(f, x, d, c);
     while (!nonFinite_ && fc < fb && !outOfEvaluations()) {
       // Parabolic step through (a, b, c), limited to maxGrowth times the bracket.
@@ -149,18 +166,40 @@ class PowellMinimizer {
       double fu;
       if ((b - u) * (u - c) > 0.0) {  // between b and c
         fu = along(f, x, d, u);
-        if (fu < fc) { a = b; fa = fb; b = u; fb = fu; break; }
-        if (fu > fb) { c = u; fc = fu; break; }
+        if (fu < fc) {
+          a = b;
+          fa = fb;
+          b = u;
+          fb = fu;
+          break;
+        }
+        if (fu > fb) {
+          c = u;
+          fc = fu;
+          break;
+        }
         u = c + golden * (c - b);
         fu = along(f, x, d, u);
       } else if ((c - u) * (u - ulim) > 0.0) {  // between c and the limit
         fu = along(f, x, d, u);
-        if (fu < fc) { b = c; fb = fc; c = u; fc = fu; u = c + golden * (c - b); fu = along(f, x, d, u); }
+        if (fu < fc) {
+          b = c;
+          fb = fc;
+          c = u;
+          fc = fu;
+          u = c + golden * (c - b);
+          fu = along(f, x, d, u);
+        }
       } else {
         u = c + golden * (c - b);
         fu = along(f, x, d, u);
       }
-      a = b; fa = fb; b = c; fb = fc; c = u; fc = fu;
+      a = b;
+      fa = fb;
+      b = c;
+      fb = fc;
+      c = u;
+      fc = fu;
     }
     if (nonFinite_) return restore(x, f0);
     double lo = std::min(a, c), hi = std::max(a, c);
@@ -197,12 +236,30 @@ class PowellMinimizer {
       const double fu = along(f, x, d, u);
       if (nonFinite_) return restore(x, f0);
       if (fu <= fbest) {
-        if (u >= best) lo = best; else hi = best;
-        third = second; fthird = fsecond; second = best; fsecond = fbest; best = u; fbest = fu;
+        if (u >= best)
+          lo = best;
+        else
+          hi = best;
+        third = second;
+        fthird = fsecond;
+        second = best;
+        fsecond = fbest;
+        best = u;
+        fbest = fu;
       } else {
-        if (u < best) lo = u; else hi = u;
-        if (fu <= fsecond || second == best) { third = second; fthird = fsecond; second = u; fsecond = fu; }
-        else if (fu <= fthird || third == best || third == second) { third = u; fthird = fu; }
+        if (u < best)
+          lo = u;
+        else
+          hi = u;
+        if (fu <= fsecond || second == best) {
+          third = second;
+          fthird = fsecond;
+          second = u;
+          fsecond = fu;
+        } else if (fu <= fthird || third == best || third == second) {
+          third = u;
+          fthird = fu;
+        }
       }
     }
     if (!(fbest < f0)) return restore(x, f0);

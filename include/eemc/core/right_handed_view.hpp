@@ -81,12 +81,16 @@ class RightHandedRig {
   explicit RightHandedRig(const S& skeleton) : store_(make(skeleton)) {}
 
   const View& view() const {
-    if constexpr (kViewed) return store_;
-    else return *store_;
+    if constexpr (kViewed)
+      return store_;
+    else
+      return *store_;
   }
   bool mirrors() const {
-    if constexpr (kViewed) return store_.mirrors();
-    else return false;
+    if constexpr (kViewed)
+      return store_.mirrors();
+    else
+      return false;
   }
   // A mirror for a left-handed rig (its own inverse, so one function serves both ways), else a copy.
   // In and out may alias.
@@ -104,8 +108,10 @@ class RightHandedRig {
 
  private:
   static auto make(const S& skeleton) {
-    if constexpr (kViewed) return View(skeleton);
-    else return &skeleton;
+    if constexpr (kViewed)
+      return View(skeleton);
+    else
+      return &skeleton;
   }
   std::conditional_t<kViewed, View, const S*> store_;
 };

@@ -19,25 +19,41 @@ enum class Handedness : std::uint8_t { kRight, kLeft };
 template <class S>
 struct SkeletonTraits {
   template <class T = S>
-  static auto jointCount(const T& s) -> decltype(int(s.jointCount())) { return s.jointCount(); }
+  static auto jointCount(const T& s) -> decltype(int(s.jointCount())) {
+    return s.jointCount();
+  }
   // -1 for the root; parents come before their children.
   template <class T = S>
-  static auto parent(const T& s, int joint) -> decltype(int(s.parent(joint))) { return s.parent(joint); }
+  static auto parent(const T& s, int joint) -> decltype(int(s.parent(joint))) {
+    return s.parent(joint);
+  }
   template <class T = S>
-  static auto restOffset(const T& s, int joint) -> decltype(Vec3(s.restOffset(joint))) { return s.restOffset(joint); }  // skeleton units
+  static auto restOffset(const T& s, int joint) -> decltype(Vec3(s.restOffset(joint))) {
+    return s.restOffset(joint);
+  }  // skeleton units
   template <class T = S>
-  static auto roleJoint(const T& s, Role role) -> decltype(int(s.roleJoint(role))) { return s.roleJoint(role); }  // -1 when unmapped
+  static auto roleJoint(const T& s, Role role) -> decltype(int(s.roleJoint(role))) {
+    return s.roleJoint(role);
+  }  // -1 when unmapped
   template <class T = S>
-  static auto upAxis(const T& s) -> decltype(Axis(s.upAxis())) { return s.upAxis(); }
+  static auto upAxis(const T& s) -> decltype(Axis(s.upAxis())) {
+    return s.upAxis();
+  }
   template <class T = S>
-  static auto metresPerUnit(const T& s) -> decltype(double(s.metresPerUnit())) { return s.metresPerUnit(); }
+  static auto metresPerUnit(const T& s) -> decltype(double(s.metresPerUnit())) {
+    return s.metresPerUnit();
+  }
   // Optional: the joint's local rotation in the rest (bind) pose, native axes. Engine rigs, whose bone
   // frames are turned at rest, give it; without it the rest pose has identity local rotations (BVH).
   template <class T = S>
-  static auto restRotation(const T& s, int joint) -> decltype(Quat(s.restRotation(joint))) { return s.restRotation(joint); }
+  static auto restRotation(const T& s, int joint) -> decltype(Quat(s.restRotation(joint))) {
+    return s.restRotation(joint);
+  }
   // Optional: Handedness::kLeft for a left-handed rig; without it the rig is right-handed.
   template <class T = S>
-  static auto handedness(const T& s) -> decltype(Handedness(s.handedness())) { return s.handedness(); }
+  static auto handedness(const T& s) -> decltype(Handedness(s.handedness())) {
+    return s.handedness();
+  }
 };
 
 template <class S>
@@ -62,7 +78,9 @@ Quat restRotationOf(const S& s, int joint) {
 // Whether the rig's traits say which way its axes turn (then the controller works through a
 // RightHandedView), and which way: right-handed unless they say otherwise.
 template <class S>
-concept DeclaresHandedness = requires(const S& s) { SkeletonTraits<S>::handedness(s); };
+concept DeclaresHandedness = requires(const S& s) {
+  SkeletonTraits<S>::handedness(s);
+};
 template <HumanoidSkeleton S>
 Handedness handednessOf(const S& s) {
   if constexpr (DeclaresHandedness<S>)

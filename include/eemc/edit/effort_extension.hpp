@@ -27,14 +27,12 @@ namespace eemc {
 
 // Roles whose heading-frame oscillation effort scales; the elbows follow the wrists so the arm
 // swings as one piece.
-inline constexpr std::array<Role, 5> kEffortRoles = {Role::kLeftWrist, Role::kRightWrist, Role::kLeftElbow, Role::kRightElbow,
-                                                     Role::kNeck};
+inline constexpr std::array<Role, 5> kEffortRoles = {Role::kLeftWrist, Role::kRightWrist, Role::kLeftElbow, Role::kRightElbow, Role::kNeck};
 // Effort-driven features: wrist and neck speeds and accelerations; the fit uses the accelerations, from
 // kEffortFittedFrom on.
 inline constexpr std::array<int, 6> kEffortFeatures = {
-    featureIndex(LmaFeature::kLeftHandSpeed),        featureIndex(LmaFeature::kRightHandSpeed),
-    featureIndex(LmaFeature::kNeckSpeed),            featureIndex(LmaFeature::kLeftHandAcceleration),
-    featureIndex(LmaFeature::kRightHandAcceleration), featureIndex(LmaFeature::kNeckAcceleration)};
+    featureIndex(LmaFeature::kLeftHandSpeed),        featureIndex(LmaFeature::kRightHandSpeed),        featureIndex(LmaFeature::kNeckSpeed),
+    featureIndex(LmaFeature::kLeftHandAcceleration), featureIndex(LmaFeature::kRightHandAcceleration), featureIndex(LmaFeature::kNeckAcceleration)};
 inline constexpr std::size_t kEffortFittedFrom = 3;
 // The fitted coefficient is kept in this range: above 1.5 swinging wrists leave the arm's reach
 // (IK residuals up to 0.5 m at 2.5), below 0.25 the arms freeze.

@@ -17,10 +17,10 @@
 #include <span>
 #include <vector>
 
-#include <eemc/models/expression_layer.hpp>
 #include <eemc/core/heading_frame.hpp>
 #include <eemc/core/pose.hpp>
 #include <eemc/core/skeleton_traits.hpp>
+#include <eemc/models/expression_layer.hpp>
 
 namespace eemc {
 
@@ -47,9 +47,11 @@ class ExpressionRig {
       double bestUp = -1e300;
       for (int j = 0; j < n; ++j) {
         if (rig.parents_[static_cast<std::size_t>(j)] != at) continue;
-        const double up =
-            rig.frame_.directionToCanonical(restWorld[static_cast<std::size_t>(j)] - restWorld[static_cast<std::size_t>(at)]).y;
-        if (up > bestUp) { bestUp = up; best = j; }
+        const double up = rig.frame_.directionToCanonical(restWorld[static_cast<std::size_t>(j)] - restWorld[static_cast<std::size_t>(at)]).y;
+        if (up > bestUp) {
+          bestUp = up;
+          best = j;
+        }
       }
       if (best < 0) break;
       head = at = best;
@@ -58,21 +60,30 @@ class ExpressionRig {
     if constexpr (requires { skeleton.joint(head).endSite; }) {  // a rig that keeps end sites (the BVH Skeleton)
       if (head >= 0 && skeleton.joint(head).endSite) rig.headEnd_ = *skeleton.joint(head).endSite;
     }
-    const std::array<std::pair<Role, Role>, kExpressionSegmentCount> ends = {{
-        {Role::kPelvis, Role::kChest}, {Role::kChest, Role::kNeck}, {Role::kNeck, Role::kNeck},
-        {Role::kLeftShoulder, Role::kLeftElbow}, {Role::kRightShoulder, Role::kRightElbow},
-        {Role::kLeftElbow, Role::kLeftWrist}, {Role::kRightElbow, Role::kRightWrist}}};
+    const std::array<std::pair<Role, Role>, kExpressionSegmentCount> ends = {{{Role::kPelvis, Role::kChest},
+                                                                              {Role::kChest, Role::kNeck},
+                                                                              {Role::kNeck, Role::kNeck},
+                                                                              {Role::kLeftShoulder, Role::kLeftElbow},
+                                                                              {Role::kRightShoulder, Role::kRightElbow},
+                                                                              {Role::kLeftElbow, Role::kLeftWrist},
+                                                                              {Role::kRightElbow, Role::kRightWrist}}};
     for (std::size_t s = 0; s < kExpressionSegmentCount; ++s) {
       Segment& seg = rig.segments_[s];
       seg.start = role(ends[s].first);
       seg.end = s == static_cast<std::size_t>(ExpressionSegment::kHead) ? head : role(ends[s].second);
-      if (seg.end < 0 || seg.end == seg.start) { seg.start = -1; continue; }  // a rig with nothing above the neck
+      if (seg.end < 0 || seg.end == seg.start) {
+        seg.start = -1;
+        continue;
+      }  // a rig with nothing above the neck
       // The path end -> start; the pivot is the joint on it right after the start.
       int child = seg.end, at = rig.parents_[static_cast<std::size_t>(seg.end)];
-      while (at >= 0 && at != seg.start) { child = at; at = rig.parents_[static_cast<std::size_t>(at)]; }
+      while (at >= 0 && at != seg.start) {
+        child = at;
+        at = rig.parents_[static_cast<std::size_t>(at)];
+      }
       if (at != seg.start)
-        return makeError(ErrorCode::kValidationError, "expression rig: segment " + std::string(kExpressionSegmentNames[s]) +
-                                                          ": joint " + std::to_string(seg.end) + " is not below joint " + std::to_string(seg.start));
+        return makeError(ErrorCode::kValidationError, "expression rig: segment " + std::string(kExpressionSegmentNames[s]) + ": joint " +
+                                                          std::to_string(seg.end) + " is not below joint " + std::to_string(seg.start));
       seg.pivot = child == seg.end ? seg.start : child;
     }
     rig.pelvis_ = role(Role::kPelvis);
@@ -105,7 +116,10 @@ class ExpressionRig {
   void measure(std::span<const Vec3> worldPos, std::span<const Quat> worldRot, const HeadingFrame& heading,
                std::array<Vec3, kExpressionSegmentCount>& out) const {
     for (std::size_t s = 0; s < kExpressionSegmentCount; ++s) {
-      if (segments_[s].start < 0) { out[s] = Vec3(0.0); continue; }
+      if (segments_[s].start < 0) {
+        out[s] = Vec3(0.0);
+        continue;
+      }
       const Vec3 d = endPoint(s, worldPos, worldRot) - startPoint(s, worldPos);
       const Vec3 local(glm::dot(d, heading.right), glm::dot(d, heading.up), glm::dot(d, heading.forward));
       const double len = glm::length(local);
@@ -116,8 +130,8 @@ class ExpressionRig {
   // Moves the pose (local translations and rotations, native) and its world kinematics (native) by
   // the sample: `bodyScale` is L in metres. The sample's swings are already weighted. A hand the
   // layer brings into the body is the IK's to keep out (body_ik_solver.hpp).
-  void apply(std::span<Vec3> translations, std::span<Quat> rotations, std::span<Vec3> worldPos, std::span<Quat> worldRot,
-             const HeadingFrame& heading, const ExpressionSample& x, double bodyScale) const {
+  void apply(std::span<Vec3> translations, std::span<Quat> rotations, std::span<Vec3> worldPos, std::span<Quat> worldRot, const HeadingFrame& heading,
+             const ExpressionSample& x, double bodyScale) const {
     std::array<Vec3, kExpressionSegmentCount> input{};
     measure(worldPos, worldRot, heading, input);
     if (x.pelvisHeight != 0.0) {

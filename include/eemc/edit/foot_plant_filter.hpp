@@ -64,7 +64,7 @@ class FootPlantFilter {
     bool planted = false;
     Vec3 last{0.0};
     Vec3 offset{0.0};
-    Vec3 easing{0.0};  // the first lag's state
+    Vec3 easing{0.0};     // the first lag's state
     double lowest = 0.0;  // the ankle's lowest height lately
     bool slow = false;    // the speed test alone (with its hysteresis)
   };

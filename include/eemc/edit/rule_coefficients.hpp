@@ -3,8 +3,8 @@
 // Each coefficient scales its feature subset S: E(c) = sum_i sum_{j in S} ((r_j - c f_ij) / sigma_j)^2,
 // minimised by Powell from c = 1. (The original summed raw squares, so large features dominated.)
 #include <array>
-#include <initializer_list>
 #include <cmath>
+#include <initializer_list>
 #include <span>
 #include <string>
 #include <string_view>
@@ -47,8 +47,8 @@ inline constexpr std::array<FeatureSubset, kRuleCoefficientCount> kRuleFeatureSu
 inline constexpr RuleCoefficients kNeutralCoefficients = {1, 1, 1, 1, 1, 1, 1};
 
 // Weighted squared error of one coefficient (the objective above). `baseline` is row-major, n x 25.
-inline double ruleCoefficientError(double c, RuleCoefficient k, std::span<const float> baseline,
-                                   const LmaFeatureVector& target, const std::array<double, kLmaFeatureCount>& sigma) {
+inline double ruleCoefficientError(double c, RuleCoefficient k, std::span<const float> baseline, const LmaFeatureVector& target,
+                                   const std::array<double, kLmaFeatureCount>& sigma) {
   const auto subset = kRuleFeatureSubsets[static_cast<std::size_t>(k)].view();
   double e = 0.0;
   for (std::size_t row = 0; row + kLmaFeatureCount <= baseline.size(); row += kLmaFeatureCount)
@@ -79,11 +79,10 @@ struct RuleCoefficientFit {
 // Fits all seven coefficients, each by 1-D Powell from c = 1. Fails on an empty baseline, a
 // non-finite value or a non-positive sigma.
 inline Result<RuleCoefficientFit> fitRuleCoefficients(std::span<const float> baseline, const LmaFeatureVector& target,
-                                                      const std::array<double, kLmaFeatureCount>& sigma,
-                                                      PowellMinimizer& minimizer) {
+                                                      const std::array<double, kLmaFeatureCount>& sigma, PowellMinimizer& minimizer) {
   if (baseline.empty() || baseline.size() % kLmaFeatureCount != 0)
-    return makeError(ErrorCode::kInvalidArgument, "coefficient fit: baseline must hold whole 25-feature rows (got " +
-                                                      std::to_string(baseline.size()) + " values)");
+    return makeError(ErrorCode::kInvalidArgument,
+                     "coefficient fit: baseline must hold whole 25-feature rows (got " + std::to_string(baseline.size()) + " values)");
   if (minimizer.dimension() != 1) return makeError(ErrorCode::kInvalidArgument, "coefficient fit: needs a 1-D minimiser");
   for (std::size_t j = 0; j < kLmaFeatureCount; ++j) {
     if (!(sigma[j] > 0.0) || !std::isfinite(sigma[j]))

@@ -20,12 +20,12 @@
 #include <span>
 #include <vector>
 
-#include <eemc/ik/body_keep_out.hpp>
 #include <eemc/core/heading_frame.hpp>
-#include <eemc/ik/jacobian_ik_solver.hpp>
 #include <eemc/core/pose.hpp>
 #include <eemc/core/result.hpp>
 #include <eemc/core/skeleton_traits.hpp>
+#include <eemc/ik/body_keep_out.hpp>
+#include <eemc/ik/jacobian_ik_solver.hpp>
 #include <eemc/ik/two_bone_ik.hpp>
 
 namespace eemc {
@@ -68,13 +68,13 @@ struct BodyIkTargets {
 struct BodyIkReport {
   int spineIterations = 0;
   bool spineConverged = true;
-  double maxError = 0.0;      // metres: largest miss of a target that was within reach (expected ~0)
-  int unreachable = 0;        // targets out of reach this frame (neck, wrists, ankles, a limited pelvis raise)
-  double maxShortfall = 0.0;  // metres: how far the farthest of those was out of reach
-  int keptOut = 0;            // wrist targets moved out of the body
-  int rateLimited = 0;        // joints whose turn the continuity limit cut this frame
-  int keptOverContinuity = 0; // arms solved again without the limit because it held a hand inside the body
-  int hingeViolations = 0;    // knees or elbows bent backwards or past their limit after the solve (expected 0)
+  double maxError = 0.0;       // metres: largest miss of a target that was within reach (expected ~0)
+  int unreachable = 0;         // targets out of reach this frame (neck, wrists, ankles, a limited pelvis raise)
+  double maxShortfall = 0.0;   // metres: how far the farthest of those was out of reach
+  int keptOut = 0;             // wrist targets moved out of the body
+  int rateLimited = 0;         // joints whose turn the continuity limit cut this frame
+  int keptOverContinuity = 0;  // arms solved again without the limit because it held a hand inside the body
+  int hingeViolations = 0;     // knees or elbows bent backwards or past their limit after the solve (expected 0)
 };
 
 template <HumanoidSkeleton S>
@@ -114,20 +114,20 @@ class BodyIkContext {
   }
   bool fits(std::size_t joints, std::size_t spineJoints) const { return worldPos.size() == joints && spineChange.size() == spineJoints; }
 
-  std::vector<Vec3> worldPos;                       // native, this frame
-  std::vector<Quat> worldRot;                       // native, this frame
+  std::vector<Vec3> worldPos;  // native, this frame
+  std::vector<Quat> worldRot;  // native, this frame
   // Set by a caller that has just written the input pose's forward kinematics (native) into worldPos
   // and worldRot itself: the next solve then uses them instead of computing them again (and clears it).
   bool inputKinematicsReady = false;
   std::vector<Quat> input, previousInput, previousOutput;  // local rotations
-  std::vector<Vec3> spineChange;                    // the spine's solution, warm start for the next frame
+  std::vector<Vec3> spineChange;                           // the spine's solution, warm start for the next frame
   bool hasHistory = false;
   // Per limb (left arm, right arm, left leg, right leg): the middle joint's hinge axis as the input last
   // showed it bent, in the upper segment's frame (native), for frames where the input limb is straight.
   std::array<Vec3, 4> hingeLocal{};
   std::array<bool, 4> hingeKnown{};
   std::array<double, 4> hingeTrust{};  // grows from 0 to 1 over a third of a second once the axis is known
-  double pelvisDrop = 0.0;  // metres the pelvis is below its target so the legs reach their ankle targets
+  double pelvisDrop = 0.0;             // metres the pelvis is below its target so the legs reach their ankle targets
   // Where the knees are on average lately (heading frame, from the pelvis) and how far they swing about
   // that: the region the thighs sweep, which hand targets are kept out of before the thighs themselves.
   std::array<Vec3, 2> kneeMean{};
@@ -150,13 +150,13 @@ class BodyIkSolver {
   // translations/rotations: the pose to edit (local, native) on entry, the edited pose on exit.
   // heading: the input's heading frame; dt: seconds since the previous solve with this context (0 starts
   // afresh: no continuity limit, cold spine start).
-  BodyIkReport solve(std::span<Vec3> translations, std::span<Quat> rotations, const BodyIkTargets& targets, const HeadingFrame& heading,
-                     double dt, BodyIkContext& context) const;
+  BodyIkReport solve(std::span<Vec3> translations, std::span<Quat> rotations, const BodyIkTargets& targets, const HeadingFrame& heading, double dt,
+                     BodyIkContext& context) const;
 
  private:
   struct Limb {
     int start = -1, mid = -1, end = -1;
-    int toe = -1;  // legs: a child of the ankle whose direction hints where the knee points (-1: none)
+    int toe = -1;           // legs: a child of the ankle whose direction hints where the knee points (-1: none)
     std::vector<int> path;  // start to end, every joint on the way
   };
   // What one solve carries between its steps.
@@ -170,10 +170,11 @@ class BodyIkSolver {
     double dt;
     BodyIkContext& ctx;
     BodyIkReport& report;
-    std::array<Quat, 2> footWorld{};                   // the input's, kept
-    std::array<double, 2> legExtension{};              // hip to ankle in the input
-    KeepOutVolume sweep;                                 // the region the thighs sweep
-    std::array<std::array<double, 3>, 2> wristDepth{};  // per wrist and keep-out volume (torso, thighs, their sweep): the input wrist's distance to its core
+    std::array<Quat, 2> footWorld{};       // the input's, kept
+    std::array<double, 2> legExtension{};  // hip to ankle in the input
+    KeepOutVolume sweep;                   // the region the thighs sweep
+    std::array<std::array<double, 3>, 2>
+        wristDepth{};            // per wrist and keep-out volume (torso, thighs, their sweep): the input wrist's distance to its core
     double cosHalfMargin = 1.0;  // continuity: a turn with |dot| at least this is within the margin
     // Where the pelvis went below its target (legs that cannot reach), the neck, elbow and wrist
     // targets go down with it, so the upper body keeps its shape instead of reaching up for them.

@@ -37,9 +37,9 @@ struct KeepOutVolume {
   int count = 2;
   double radius = 0.0;
   std::array<Face, 4> faces{};
-  bool solid = false;   // a tetrahedron with volume: points can be inside the core
+  bool solid = false;  // a tetrahedron with volume: points can be inside the core
   Vec3 centre{0.0};
-  double reach = 0.0;   // farthest core point from `centre`: beyond reach + radius a point is outside
+  double reach = 0.0;  // farthest core point from `centre`: beyond reach + radius a point is outside
 
   static KeepOutVolume capsule(const Vec3& a, const Vec3& b, double radius) {
     KeepOutVolume v;
@@ -144,8 +144,12 @@ inline CoreContact coreContact(const Vec3& p, const KeepOutVolume& v) {
       }
       if (v.solid) {
         const double side = glm::dot(p - q(f.a), f.unitNormal);
-        if (side > 0.0) inside = false;
-        else if (-side < insideDepth) { insideDepth = -side; insideNormal = f.unitNormal; }
+        if (side > 0.0)
+          inside = false;
+        else if (-side < insideDepth) {
+          insideDepth = -side;
+          insideNormal = f.unitNormal;
+        }
       }
     }
     if (inside) {
@@ -165,8 +169,8 @@ inline CoreContact coreContact(const Vec3& p, const KeepOutVolume& v) {
 // (the swing of the knees themselves would push a hand held against them faster than the hand swings).
 inline constexpr double kThighKeepOutLength = 0.4;
 inline std::array<KeepOutVolume, 2> bodyKeepOutVolumes(const Vec3& pelvis, const Vec3& neck, const Vec3& leftHip, const Vec3& rightHip,
-                                                      const Vec3& leftKnee, const Vec3& rightKnee, double bodyScale,
-                                                      double torsoRadius = kTorsoKeepOutRadius, double thighRadius = kThighKeepOutRadius) {
+                                                       const Vec3& leftKnee, const Vec3& rightKnee, double bodyScale,
+                                                       double torsoRadius = kTorsoKeepOutRadius, double thighRadius = kThighKeepOutRadius) {
   const double k = kThighKeepOutLength;
   return {KeepOutVolume::capsule(pelvis, neck, torsoRadius * bodyScale),
           KeepOutVolume::hull(leftHip, rightHip, leftHip + k * (leftKnee - leftHip), rightHip + k * (rightKnee - rightHip), thighRadius * bodyScale)};

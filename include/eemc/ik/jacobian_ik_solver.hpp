@@ -28,17 +28,17 @@ struct JacobianIkSettings {
   // (there it cannot shorten to first order). Larger values converge slower (each iteration closes
   // only sigma^2 / (sigma^2 + mu) of a direction whose singular value is sigma).
   double damping = 1e-6;
-  double tolerance = 1e-5;           // converged when no joint's change moves by more than this (radians)
-  int maxIterations = 50;            // a bound for pathological input, not a setting of the result
-  double maxStepRadians = 0.35;      // trust region: no joint's change moves by more than this per iteration
-  double reach = 0.995;              // targets beyond this fraction of the straight chain's length are pulled in
+  double tolerance = 1e-5;       // converged when no joint's change moves by more than this (radians)
+  int maxIterations = 50;        // a bound for pathological input, not a setting of the result
+  double maxStepRadians = 0.35;  // trust region: no joint's change moves by more than this per iteration
+  double reach = 0.995;          // targets beyond this fraction of the straight chain's length are pulled in
 };
 
 struct JacobianIkReport {
   int iterations = 0;
   bool converged = false;
-  double error = 0.0;       // metres from the (pulled-in) target after the solve
-  double pulledIn = 0.0;    // metres the target was moved toward the chain to be reachable (0: it was)
+  double error = 0.0;     // metres from the (pulled-in) target after the solve
+  double pulledIn = 0.0;  // metres the target was moved toward the chain to be reachable (0: it was)
 };
 
 // The most joints one chain may have: the solver keeps its per-iteration state on the stack.
@@ -54,11 +54,14 @@ class JacobianIkSolver {
     if (!(settings.damping > 0.0 && std::isfinite(settings.damping)))
       return makeError(ErrorCode::kInvalidArgument, "JacobianIkSettings::damping must be finite and > 0, got " + std::to_string(settings.damping));
     if (!(settings.tolerance > 0.0 && std::isfinite(settings.tolerance)))
-      return makeError(ErrorCode::kInvalidArgument, "JacobianIkSettings::tolerance must be finite and > 0, got " + std::to_string(settings.tolerance));
+      return makeError(ErrorCode::kInvalidArgument,
+                       "JacobianIkSettings::tolerance must be finite and > 0, got " + std::to_string(settings.tolerance));
     if (!(settings.maxIterations >= 1 && settings.maxIterations <= 1000))
-      return makeError(ErrorCode::kInvalidArgument, "JacobianIkSettings::maxIterations must be in [1, 1000], got " + std::to_string(settings.maxIterations));
+      return makeError(ErrorCode::kInvalidArgument,
+                       "JacobianIkSettings::maxIterations must be in [1, 1000], got " + std::to_string(settings.maxIterations));
     if (!(settings.maxStepRadians > 0.0 && settings.maxStepRadians <= kPi))
-      return makeError(ErrorCode::kInvalidArgument, "JacobianIkSettings::maxStepRadians must be in (0, pi], got " + std::to_string(settings.maxStepRadians));
+      return makeError(ErrorCode::kInvalidArgument,
+                       "JacobianIkSettings::maxStepRadians must be in (0, pi], got " + std::to_string(settings.maxStepRadians));
     if (!(settings.reach > 0.0 && settings.reach <= 1.0))
       return makeError(ErrorCode::kInvalidArgument, "JacobianIkSettings::reach must be in (0, 1], got " + std::to_string(settings.reach));
     JacobianIkSolver solver;
@@ -72,8 +75,8 @@ class JacobianIkSolver {
     if (top != base) return makeError(ErrorCode::kValidationError, "IK: the chain's end joint does not descend from its base joint");
     if (solver.chain_.empty()) return makeError(ErrorCode::kValidationError, "IK: no joint lies between the chain's base and its end");
     if (solver.chain_.size() > kMaxIkChainJoints)
-      return makeError(ErrorCode::kValidationError, "IK: " + std::to_string(solver.chain_.size()) + " joints between the chain's base and its end; at most " +
-                                                        std::to_string(kMaxIkChainJoints));
+      return makeError(ErrorCode::kValidationError, "IK: " + std::to_string(solver.chain_.size()) +
+                                                        " joints between the chain's base and its end; at most " + std::to_string(kMaxIkChainJoints));
     std::reverse(solver.chain_.begin(), solver.chain_.end());
     solver.bodyScale_ = bodyScaleOf(skeleton);
     return solver;
@@ -191,8 +194,8 @@ JacobianIkReport JacobianIkSolver<S>::solve(std::span<const Vec3> translations, 
     const double det = a[0][0] * c00 + a[0][1] * c01 + a[0][2] * c02;
     const double c11 = a[0][0] * a[2][2] - a[0][2] * a[2][0], c12 = a[0][2] * a[1][0] - a[0][0] * a[1][2],
                  c22 = a[0][0] * a[1][1] - a[0][1] * a[1][0];
-    const Vec3 y = Vec3(c00 * rhs.x + c01 * rhs.y + c02 * rhs.z, c01 * rhs.x + c11 * rhs.y + c12 * rhs.z,
-                        c02 * rhs.x + c12 * rhs.y + c22 * rhs.z) / det;
+    const Vec3 y =
+        Vec3(c00 * rhs.x + c01 * rhs.y + c02 * rhs.z, c01 * rhs.x + c11 * rhs.y + c12 * rhs.z, c02 * rhs.x + c12 * rhs.y + c22 * rhs.z) / det;
     std::array<Vec3, kMaxIkChainJoints> step{};
     double largest = 0.0;
     for (std::size_t k = 0; k < n; ++k) {

@@ -74,8 +74,8 @@ inline double softenedReach(double distance, double softStart, double fullReach)
 // soft zone, then an exponential approach to full extension.
 inline double twoBoneReach(double upper, double lower, double current, double distance, const TwoBoneIkSettings& settings) {
   const double full = upper + lower;
-  const double softStart = std::min(full, settings.softFromCurrent ? std::max((1.0 - settings.softReach) * full, current)
-                                                                  : (1.0 - settings.softReach) * full);
+  const double softStart =
+      std::min(full, settings.softFromCurrent ? std::max((1.0 - settings.softReach) * full, current) : (1.0 - settings.softReach) * full);
   const double interiorMin = kPi - settings.maxFlexion;
   const double foldedReach = std::sqrt(std::max(0.0, upper * upper + lower * lower - 2.0 * upper * lower * std::cos(interiorMin)));
   const double minReach = std::min(std::max(foldedReach, std::abs(upper - lower)), current);
@@ -103,7 +103,7 @@ struct TwoBoneIkInput {
   // when unknown. With it the start joint also twists, so that the joint bends about its own axis into
   // the pole's plane (a knee or an elbow is a hinge); without it the start joint keeps its twist.
   Vec3 hingeAxis{0.0};
-  double weight = 1.0;                  // [0, 1]: blends the result with the input (0 leaves it)
+  double weight = 1.0;  // [0, 1]: blends the result with the input (0 leaves it)
   // The start-to-end distance the limb always reaches exactly, even in the soft zone (softFromCurrent).
   // Negative: its current one. A caller that moved the start joint first (a lowered pelvis) passes
   // the limb's extension from before that move.

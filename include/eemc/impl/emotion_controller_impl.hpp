@@ -8,8 +8,7 @@
 namespace eemc {
 
 template <HumanoidSkeleton S>
-Result<EmotionController<S>> EmotionController<S>::create(const S& skeleton, std::shared_ptr<const ModelBundle> models,
-                                                         ControllerSettings settings) {
+Result<EmotionController<S>> EmotionController<S>::create(const S& skeleton, std::shared_ptr<const ModelBundle> models, ControllerSettings settings) {
   if (!models) return makeError(ErrorCode::kInvalidArgument, "EmotionController: no model bundle");
   if (!models->hasGenerator()) return makeError(ErrorCode::kInvalidArgument, "EmotionController: the model bundle has no generator");
   if (settings.generator == GeneratorMode::kDirect && !models->hasDirectForests())
@@ -30,7 +29,8 @@ Result<EmotionController<S>> EmotionController<S>::create(const S& skeleton, std
 template <HumanoidSkeleton S>
 Status EmotionController<S>::validate(const ControllerSettings& s) {
   auto bad = [](const char* field, const std::string& rule, double v) {
-    return Status(makeError(ErrorCode::kInvalidArgument, std::string("ControllerSettings::") + field + " must be " + rule + ", got " + std::to_string(v)));
+    return Status(
+        makeError(ErrorCode::kInvalidArgument, std::string("ControllerSettings::") + field + " must be " + rule + ", got " + std::to_string(v)));
   };
   if (!(s.transitionSeconds >= 0.0 && std::isfinite(s.transitionSeconds))) return bad("transitionSeconds", "finite and >= 0", s.transitionSeconds);
   if (!(s.intensity >= 0.0 && s.intensity <= 1.0)) return bad("intensity", "in [0, 1]", s.intensity);
@@ -41,22 +41,27 @@ Status EmotionController<S>::validate(const ControllerSettings& s) {
   if (!(s.rulesWithExpression >= 0.0 && s.rulesWithExpression <= 1.0)) return bad("rulesWithExpression", "in [0, 1]", s.rulesWithExpression);
   if (!(s.effortWithExpression >= 0.0 && s.effortWithExpression <= 1.0)) return bad("effortWithExpression", "in [0, 1]", s.effortWithExpression);
   if (!(s.rulesReachBack >= 0.0 && s.rulesReachBack <= 1.0)) return bad("rulesReachBack", "in [0, 1]", s.rulesReachBack);
-  if (!(s.expressionKernelWidth == 0.0 || (s.expressionKernelWidth >= ExpressionLayer::kMinKernelWidth && s.expressionKernelWidth <= ExpressionLayer::kMaxKernelWidth)))
-    return bad("expressionKernelWidth", "0 (the layer's own) or in [" + std::to_string(ExpressionLayer::kMinKernelWidth) + ", " +
-                                            std::to_string(ExpressionLayer::kMaxKernelWidth) + "]", s.expressionKernelWidth);
+  if (!(s.expressionKernelWidth == 0.0 ||
+        (s.expressionKernelWidth >= ExpressionLayer::kMinKernelWidth && s.expressionKernelWidth <= ExpressionLayer::kMaxKernelWidth)))
+    return bad("expressionKernelWidth",
+               "0 (the layer's own) or in [" + std::to_string(ExpressionLayer::kMinKernelWidth) + ", " +
+                   std::to_string(ExpressionLayer::kMaxKernelWidth) + "]",
+               s.expressionKernelWidth);
   const PowellSettings& p = s.powell;
   if (!(p.maxEvaluations >= 1)) return bad("powell.maxEvaluations", ">= 1", p.maxEvaluations);
   if (!(p.maxIterations >= 1)) return bad("powell.maxIterations", ">= 1", p.maxIterations);
-  if (!(p.relativeTolerance >= 0.0 && std::isfinite(p.relativeTolerance))) return bad("powell.relativeTolerance", "finite and >= 0", p.relativeTolerance);
-  if (!(p.absoluteTolerance >= 0.0 && std::isfinite(p.absoluteTolerance))) return bad("powell.absoluteTolerance", "finite and >= 0", p.absoluteTolerance);
+  if (!(p.relativeTolerance >= 0.0 && std::isfinite(p.relativeTolerance)))
+    return bad("powell.relativeTolerance", "finite and >= 0", p.relativeTolerance);
+  if (!(p.absoluteTolerance >= 0.0 && std::isfinite(p.absoluteTolerance)))
+    return bad("powell.absoluteTolerance", "finite and >= 0", p.absoluteTolerance);
   if (!(p.lineTolerance > 0.0 && std::isfinite(p.lineTolerance))) return bad("powell.lineTolerance", "finite and > 0", p.lineTolerance);
   if (!(p.initialStep > 0.0 && std::isfinite(p.initialStep))) return bad("powell.initialStep", "finite and > 0", p.initialStep);
   return {};
 }
 
 template <HumanoidSkeleton S>
-Status EmotionController<S>::update(std::span<const Vec3> translations, std::span<const Quat> rotations, double dt,
-                                   std::span<Vec3> outTranslations, std::span<Quat> outRotations) {
+Status EmotionController<S>::update(std::span<const Vec3> translations, std::span<const Quat> rotations, double dt, std::span<Vec3> outTranslations,
+                                    std::span<Quat> outRotations) {
   const int n = SkeletonTraits<S>::jointCount(*skeleton_);
   if (static_cast<int>(outTranslations.size()) != n || static_cast<int>(outRotations.size()) != n)
     return makeError(ErrorCode::kInvalidArgument, "EmotionController::update: output spans must have one entry per joint");
@@ -68,8 +73,8 @@ Status EmotionController<S>::update(std::span<const Vec3> translations, std::spa
   };
   if (auto st = validatePose(*skeleton_, translations, rotations); !st) return rejectWithLastGood(st.error());
   if (haveGood_ && !(dt == 0.0 || (dt >= kLmaMinStep && dt <= kMaxHitchSeconds)))
-    return rejectWithLastGood(makeError(ErrorCode::kInvalidArgument,
-                                        "EmotionController::update: dt must be 0 (a pause) or between 1e-5 s and an hour, got " + std::to_string(dt)));
+    return rejectWithLastGood(makeError(
+        ErrorCode::kInvalidArgument, "EmotionController::update: dt must be 0 (a pause) or between 1e-5 s and an hour, got " + std::to_string(dt)));
   if (haveGood_ && dt == 0.0) {
     report_ = FrameReport{};
     report_.held = true;
@@ -106,8 +111,8 @@ Status EmotionController<S>::update(std::span<const Vec3> translations, std::spa
 template <HumanoidSkeleton S>
 Status EmotionController<S>::setTargetPAD(const Pad& pad) {
   if (!isValidPad(pad))
-    return makeError(ErrorCode::kInvalidArgument, "setTargetPAD: every axis must be a finite number in [-1, 1], got (" +
-                                                      std::to_string(pad.p) + ", " + std::to_string(pad.a) + ", " + std::to_string(pad.d) + ")");
+    return makeError(ErrorCode::kInvalidArgument, "setTargetPAD: every axis must be a finite number in [-1, 1], got (" + std::to_string(pad.p) +
+                                                      ", " + std::to_string(pad.a) + ", " + std::to_string(pad.d) + ")");
   request_ = pad;
   const std::optional<SynthesizedEdit>& shown = blend_.current();
   synthesis_.request(pad, shown ? std::optional<Pad>(shown->pad) : std::nullopt);
@@ -129,11 +134,17 @@ template <HumanoidSkeleton S>
 EmotionController<S>::EmotionController(const S& skeleton, std::shared_ptr<const ModelBundle> models, const ControllerSettings& settings,
                                         std::shared_ptr<const BodyIkSolver<Rig>> ik, std::shared_ptr<const ExpressionRig<Rig>> rig,
                                         const LmaFeatureExtractor& extractor)
-    : skeleton_(&skeleton), work_(skeleton), models_(std::move(models)), settings_(settings), ik_(std::move(ik)), rig_(std::move(rig)),
+    : skeleton_(&skeleton),
+      work_(skeleton),
+      models_(std::move(models)),
+      settings_(settings),
+      ik_(std::move(ik)),
+      rig_(std::move(rig)),
       phase_(ik_->bodyScale()),
-      baseline_(extractor, models_->classifierContextWindows(), settings.classifyBaseline), shown_(extractor, models_->classifierContextWindows()),
-      synthesis_(models_, EditSynthesisSettings{settings.generator, settings.effort, settings.baselineCapacity,
-                                                settings.minBaselineKeyframes, settings.powell}),
+      baseline_(extractor, models_->classifierContextWindows(), settings.classifyBaseline),
+      shown_(extractor, models_->classifierContextWindows()),
+      synthesis_(models_, EditSynthesisSettings{settings.generator, settings.effort, settings.baselineCapacity, settings.minBaselineKeyframes,
+                                                settings.powell}),
       blend_(settings.transitionSeconds) {
   const int n = SkeletonTraits<S>::jointCount(skeleton);
   edited_ = Pose(n);

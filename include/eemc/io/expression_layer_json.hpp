@@ -5,8 +5,8 @@
 #include <string>
 #include <string_view>
 
-#include <eemc/models/expression_layer.hpp>
 #include <eemc/core/result.hpp>
+#include <eemc/models/expression_layer.hpp>
 
 namespace eemc {
 

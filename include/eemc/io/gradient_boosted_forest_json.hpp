@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <string_view>
 
-#include <eemc/models/gradient_boosted_forest.hpp>
 #include <eemc/core/result.hpp>
+#include <eemc/models/gradient_boosted_forest.hpp>
 
 namespace eemc {
 

@@ -4,8 +4,8 @@
 #include <filesystem>
 #include <string_view>
 
-#include <eemc/models/mlp.hpp>
 #include <eemc/core/result.hpp>
+#include <eemc/models/mlp.hpp>
 
 namespace eemc {
 

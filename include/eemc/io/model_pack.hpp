@@ -12,8 +12,8 @@
 #include <string>
 #include <string_view>
 
-#include <eemc/models/model_bundle.hpp>
 #include <eemc/core/result.hpp>
+#include <eemc/models/model_bundle.hpp>
 
 namespace eemc {
 

@@ -22,10 +22,10 @@
 #include <string>
 #include <string_view>
 
-#include <eemc/models/emotion_labels.hpp>
 #include <eemc/core/math.hpp>
 #include <eemc/core/pad.hpp>
 #include <eemc/core/result.hpp>
+#include <eemc/models/emotion_labels.hpp>
 
 namespace eemc {
 
@@ -44,11 +44,11 @@ inline std::array<double, kPhaseTerms> phaseBasis(double phase) {
 }
 
 struct ExpressionStyle {
-  bool present = false;  // learned from data; an absent label changes nothing
-  int clips = 0;         // training clips behind it
+  bool present = false;                                                        // learned from data; an absent label changes nothing
+  int clips = 0;                                                               // training clips behind it
   std::array<std::array<Vec3, kPhaseTerms>, kExpressionSegmentCount> swing{};  // radians, heading frame
-  std::array<double, kPhaseTerms> pelvisHeight{};                               // of L
-  double stanceWidth = 0.0;                                                     // of L
+  std::array<double, kPhaseTerms> pelvisHeight{};                              // of L
+  double stanceWidth = 0.0;                                                    // of L
   double cadenceRatio = 1.0, speedRatio = 1.0, stepLengthRatio = 1.0;
 };
 

@@ -25,8 +25,8 @@ class FeatureStandardiser {
   // mean and std must have the same size; entries finite, std >= 0. Errors name the feature index.
   static Result<FeatureStandardiser> create(std::vector<double> mean, std::vector<double> stdev) {
     if (mean.size() != stdev.size() || mean.empty()) {
-      return makeError(ErrorCode::kInvalidArgument, "standardiser: mean has " + std::to_string(mean.size()) +
-                                                        " entries and std " + std::to_string(stdev.size()));
+      return makeError(ErrorCode::kInvalidArgument,
+                       "standardiser: mean has " + std::to_string(mean.size()) + " entries and std " + std::to_string(stdev.size()));
     }
     FeatureStandardiser s;
     for (std::size_t i = 0; i < mean.size(); ++i) {
@@ -34,8 +34,7 @@ class FeatureStandardiser {
         return makeError(ErrorCode::kInvalidArgument, "standardiser: mean[" + std::to_string(i) + "] is not finite");
       }
       if (!std::isfinite(stdev[i]) || stdev[i] < 0.0) {
-        return makeError(ErrorCode::kInvalidArgument,
-                         "standardiser: std[" + std::to_string(i) + "] must be finite and >= 0");
+        return makeError(ErrorCode::kInvalidArgument, "standardiser: std[" + std::to_string(i) + "] must be finite and >= 0");
       }
       if (stdev[i] <= kRelativeTolerance * std::fabs(mean[i]) + kAbsoluteTolerance) {
         stdev[i] = 1.0;

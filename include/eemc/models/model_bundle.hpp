@@ -9,21 +9,21 @@
 // without a JSON parser). Code that only runs controllers includes neither.
 #include <array>
 #include <cstddef>
-#include <string_view>
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
+#include <eemc/core/lma_feature_set.hpp>
+#include <eemc/core/pad.hpp>
+#include <eemc/core/result.hpp>
 #include <eemc/models/emotion_labels.hpp>
 #include <eemc/models/expression_layer.hpp>
 #include <eemc/models/feature_standardiser.hpp>
 #include <eemc/models/gradient_boosted_forest.hpp>
-#include <eemc/core/lma_feature_set.hpp>
 #include <eemc/models/mlp.hpp>
-#include <eemc/core/pad.hpp>
-#include <eemc/core/result.hpp>
 
 namespace eemc {
 

@@ -2,11 +2,11 @@
 // A whole clip's reading: its keyframes' features through the classifier, each with the mean of the
 // keyframes before it as context, aggregated by the clip-final rule (pad_estimate.hpp). What
 // `eemc classify` prints, offline; a game reads a stream with StreamClassifier instead.
-#include <eemc/bvh/bvh.hpp>
 #include <eemc/analysis/feature_context.hpp>
-#include <eemc/offline/lma_clip_features.hpp>
-#include <eemc/models/model_bundle.hpp>
 #include <eemc/analysis/pad_estimate.hpp>
+#include <eemc/bvh/bvh.hpp>
+#include <eemc/models/model_bundle.hpp>
+#include <eemc/offline/lma_clip_features.hpp>
 
 namespace eemc {
 

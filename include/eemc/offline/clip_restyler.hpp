@@ -7,16 +7,16 @@
 #include <memory>
 
 #include <eemc/bvh/bvh.hpp>
-#include <eemc/offline/clip_tempo.hpp>
 #include <eemc/emotion_controller.hpp>
+#include <eemc/offline/clip_tempo.hpp>
 
 namespace eemc {
 
 struct RestyleResult {
-  BvhClip clip;                  // same hierarchy, channel layout, frame count and frame time
-  Pad before, after;             // clip-final PAD of the baseline and of the edit
+  BvhClip clip;       // same hierarchy, channel layout, frame count and frame time
+  Pad before, after;  // clip-final PAD of the baseline and of the edit
   RuleCoefficients coefficients = kNeutralCoefficients;
-  double effort = 1.0;           // the effort extension's coefficient (1 when it is off)
+  double effort = 1.0;  // the effort extension's coefficient (1 when it is off)
   // How far the IK left its targets (out of reach, or softened near full extension), metres.
   double maxIkResidual = 0.0, meanIkResidual = 0.0;
   int hingeViolations = 0;

@@ -10,12 +10,12 @@
 #include <vector>
 
 #include <eemc/bvh/bvh.hpp>
-#include <eemc/models/expression_layer.hpp>
-#include <eemc/edit/foot_plant_filter.hpp>
 #include <eemc/core/heading_frame.hpp>
-#include <eemc/offline/role_track.hpp>
 #include <eemc/core/skeleton_traits.hpp>
+#include <eemc/edit/foot_plant_filter.hpp>
 #include <eemc/ik/two_bone_ik.hpp>
+#include <eemc/models/expression_layer.hpp>
+#include <eemc/offline/role_track.hpp>
 
 namespace eemc {
 
@@ -23,7 +23,8 @@ namespace eemc {
 // interpolated linearly, rotations by slerp. Cadence and speed change by `rate`, step length does not.
 // Changes the clip's duration and the root's speed, so it is an option for offline use, never implied.
 inline Result<BvhClip> retimeClip(const BvhClip& clip, double rate) {
-  if (!(rate >= 0.1 && rate <= 10.0)) return makeError(ErrorCode::kInvalidArgument, "retime: the rate must be in [0.1, 10], got " + std::to_string(rate));
+  if (!(rate >= 0.1 && rate <= 10.0))
+    return makeError(ErrorCode::kInvalidArgument, "retime: the rate must be in [0.1, 10], got " + std::to_string(rate));
   if (clip.frameCount < 2) return clip;
   const Skeleton& s = clip.skeleton;
   const int frames = static_cast<int>(std::floor(static_cast<double>(clip.frameCount - 1) / rate)) + 1;
@@ -73,7 +74,8 @@ inline Result<BvhClip> scaleStepLength(const BvhClip& clip, double ratio) {
     hip[side] = T::roleJoint(s, hipRoles[side]);
     knee[side] = T::roleJoint(s, kneeRoles[side]);
     ankle[side] = T::roleJoint(s, ankleRoles[side]);
-    if (hip[side] < 0 || knee[side] < 0 || ankle[side] < 0) return makeError(ErrorCode::kValidationError, "step length: the skeleton needs hips, knees and ankles");
+    if (hip[side] < 0 || knee[side] < 0 || ankle[side] < 0)
+      return makeError(ErrorCode::kValidationError, "step length: the skeleton needs hips, knees and ankles");
   }
   const double plantScale = track->bodyScale / kReferenceBodyScale;  // FootPlantFilter's s
   BvhClip out = clip;

@@ -14,16 +14,31 @@
 #include <vector>
 
 #include <eemc/bvh/bvh.hpp>
-#include <eemc/offline/expression_learning.hpp>
 #include <eemc/edit/expression_rig.hpp>
+#include <eemc/offline/expression_learning.hpp>
 #include <eemc/offline/role_track.hpp>
 
 namespace eemc {
 
 enum class ExpressionCue : std::uint8_t {
-  kTrunkLean, kUpperTrunkLean, kHeadLean, kHeadHeight, kPelvisHeight, kWristToPelvis, kWristLateral, kElbowLateral,
-  kWristHeight, kWristForward, kArmSwing, kElbowFlexion, kKneeFlexion, kStanceWidth, kPelvisBounce,
-  kSpeed, kCadence, kStepLength
+  kTrunkLean,
+  kUpperTrunkLean,
+  kHeadLean,
+  kHeadHeight,
+  kPelvisHeight,
+  kWristToPelvis,
+  kWristLateral,
+  kElbowLateral,
+  kWristHeight,
+  kWristForward,
+  kArmSwing,
+  kElbowFlexion,
+  kKneeFlexion,
+  kStanceWidth,
+  kPelvisBounce,
+  kSpeed,
+  kCadence,
+  kStepLength
 };
 inline constexpr std::size_t kExpressionCueCount = 18;
 inline constexpr std::size_t kPostureCueCount = 15;  // the first 15; then tempo
@@ -96,7 +111,8 @@ inline Result<ExpressionCues> measureExpressionCues(const BvhClip& clip) {
     pelvisY.push_back(r[index(Role::kPelvis)].y / L);
     const Role wrists[2] = {Role::kLeftWrist, Role::kRightWrist}, elbows[2] = {Role::kLeftElbow, Role::kRightElbow};
     const Role shoulders[2] = {Role::kLeftShoulder, Role::kRightShoulder};
-    const Role hips[2] = {Role::kLeftHip, Role::kRightHip}, knees[2] = {Role::kLeftKnee, Role::kRightKnee}, ankles[2] = {Role::kLeftAnkle, Role::kRightAnkle};
+    const Role hips[2] = {Role::kLeftHip, Role::kRightHip}, knees[2] = {Role::kLeftKnee, Role::kRightKnee},
+               ankles[2] = {Role::kLeftAnkle, Role::kRightAnkle};
     for (int k = 0; k < 2; ++k) {
       const Vec3 w = local(wrists[k]), e = local(elbows[k]);
       at(C::kWristToPelvis) += 0.5 * glm::length(w);
@@ -112,7 +128,10 @@ inline Result<ExpressionCues> measureExpressionCues(const BvhClip& clip) {
     const Vec3 pelvis = r[index(Role::kPelvis)];
     if (fr.index > 0) path += std::hypot(pelvis.x - previousPelvis.x, pelvis.z - previousPelvis.z);
     previousPelvis = pelvis;
-    if (fr.phase.stepping) { stride += fr.phase.strideSeconds; ++n; }
+    if (fr.phase.stepping) {
+      stride += fr.phase.strideSeconds;
+      ++n;
+    }
   });
   const double frames = clip.frameCount;
   ExpressionCues c{};
@@ -134,8 +153,8 @@ inline Result<ExpressionCues> measureExpressionCues(const BvhClip& clip) {
 }
 
 struct GapClosure {
-  double mean = 0.0;   // over the cues that count
-  int cues = 0;        // how many counted
+  double mean = 0.0;        // over the cues that count
+  int cues = 0;             // how many counted
   ExpressionCues perCue{};  // NaN where a cue did not count
 };
 

@@ -14,10 +14,10 @@
 #include <string_view>
 #include <vector>
 
-#include <eemc/bvh/bvh.hpp>
-#include <eemc/models/expression_layer.hpp>
-#include <eemc/edit/expression_rig.hpp>
 #include <eemc/analysis/gait_phase.hpp>
+#include <eemc/bvh/bvh.hpp>
+#include <eemc/edit/expression_rig.hpp>
+#include <eemc/models/expression_layer.hpp>
 #include <eemc/offline/role_track.hpp>
 
 namespace eemc {
@@ -112,8 +112,8 @@ inline Result<ClipExpressionStats> clipExpressionStats(const BvhClip& clip) {
     ++st.usableFrames;
   });
   if (st.usableFrames < 10 || !(time > 0.0))
-    return makeError(ErrorCode::kValidationError, "fewer than 10 frames of settled stepping (" + std::to_string(st.usableFrames) +
-                                                      "): too short or not a walk");
+    return makeError(ErrorCode::kValidationError,
+                     "fewer than 10 frames of settled stepping (" + std::to_string(st.usableFrames) + "): too short or not a walk");
   const double n = static_cast<double>(st.usableFrames);
   ground /= n;
   for (std::size_t k = 0; k < height.size(); ++k) {
@@ -175,9 +175,9 @@ struct ExpressionFitReport {
   struct Row {
     std::size_t label = 0;
     int clips = 0;
-    std::array<double, kExpressionSegmentCount> meanSwingDegrees{};   // |c0|
-    std::array<double, kExpressionSegmentCount> residualDegrees{};    // RMS over bins of data minus fit
-    double pelvisHeight = 0.0, stanceWidth = 0.0;                     // of L (means)
+    std::array<double, kExpressionSegmentCount> meanSwingDegrees{};  // |c0|
+    std::array<double, kExpressionSegmentCount> residualDegrees{};   // RMS over bins of data minus fit
+    double pelvisHeight = 0.0, stanceWidth = 0.0;                    // of L (means)
     double cadenceRatio = 1.0, speedRatio = 1.0, stepLengthRatio = 1.0;
   };
   std::vector<Row> rows;
@@ -212,7 +212,10 @@ inline GroupMeans groupMeans(const std::vector<const ClipExpressionStats*>& clip
     for (std::size_t k = 0; k < kExpressionSegmentCount; ++k)
       for (std::size_t b = 0; b < static_cast<std::size_t>(kExpressionPhaseBins); ++b) g.direction[k][b] += c->direction[k][b];
     for (std::size_t b = 0; b < static_cast<std::size_t>(kExpressionPhaseBins); ++b)
-      if (c->frames[b] > 0) { g.pelvisHeight[b] += c->pelvisHeight[b]; ++heightCount[b]; }
+      if (c->frames[b] > 0) {
+        g.pelvisHeight[b] += c->pelvisHeight[b];
+        ++heightCount[b];
+      }
     g.stanceWidth += c->stanceWidth;
     g.speed += c->speed;
     g.cadence += c->cadence;

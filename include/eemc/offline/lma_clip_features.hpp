@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include <eemc/bvh/bvh.hpp>
 #include <eemc/analysis/lma_feature_extractor.hpp>
+#include <eemc/bvh/bvh.hpp>
 #include <eemc/core/lma_feature_set.hpp>
 #include <eemc/core/pose.hpp>
 #include <eemc/offline/role_track.hpp>
@@ -39,8 +39,7 @@ Result<LmaFeatureExtractor> lmaFeatureExtractorFor(const S& skeleton) {
 // each), canonical role positions, then push. Allocation-free; checks roles, pose and spans first.
 template <HumanoidSkeleton S>
 Result<bool> pushPose(LmaFeatureExtractor& extractor, const S& skeleton, std::span<const Vec3> localTranslations,
-                      std::span<const Quat> localRotations, double dt, std::span<Vec3> worldPositions,
-                      std::span<Quat> worldRotations) {
+                      std::span<const Quat> localRotations, double dt, std::span<Vec3> worldPositions, std::span<Quat> worldRotations) {
   if (Status s = validateRoles(skeleton); !s) return s.error();
   if (Status s = validatePose(skeleton, localTranslations, localRotations); !s) return s.error();
   const auto n = static_cast<std::size_t>(SkeletonTraits<S>::jointCount(skeleton));

@@ -10,8 +10,8 @@
 
 #include <glm/geometric.hpp>
 
-#include <eemc/ik/body_keep_out.hpp>
 #include <eemc/bvh/bvh.hpp>
+#include <eemc/ik/body_keep_out.hpp>
 #include <eemc/offline/role_track.hpp>
 
 namespace eemc {
@@ -106,8 +106,8 @@ struct ArtifactMeasures {
   // Frames whose lowest foot point (ankle and every joint below it) is more than 1 cm below the ground
   // (the input's median lowest foot point).
   double feetBelowGround = 0.0, feetBelowGroundInput = 0.0;
-  double rootPath = 0.0;    // m, maxRootPathDeviation()
-  double boneStretch = 0.0; // m, largest change of any joint's distance to its parent
+  double rootPath = 0.0;     // m, maxRootPathDeviation()
+  double boneStretch = 0.0;  // m, largest change of any joint's distance to its parent
 };
 
 namespace detail {
@@ -181,8 +181,10 @@ inline Result<ArtifactMeasures> measureArtifacts(const BvhClip& input, const Bvh
 
   // Limbs bending the wrong way, in the upper segment's own frame.
   const CanonicalFrame frame = s.canonicalFrame();
-  const Role limbs[4][3] = {{Role::kLeftHip, Role::kLeftKnee, Role::kLeftAnkle}, {Role::kRightHip, Role::kRightKnee, Role::kRightAnkle},
-                            {Role::kLeftShoulder, Role::kLeftElbow, Role::kLeftWrist}, {Role::kRightShoulder, Role::kRightElbow, Role::kRightWrist}};
+  const Role limbs[4][3] = {{Role::kLeftHip, Role::kLeftKnee, Role::kLeftAnkle},
+                            {Role::kRightHip, Role::kRightKnee, Role::kRightAnkle},
+                            {Role::kLeftShoulder, Role::kLeftElbow, Role::kLeftWrist},
+                            {Role::kRightShoulder, Role::kRightElbow, Role::kRightWrist}};
   const double bentEnough = degToRad(10.0);
   for (int l = 0; l < 4; ++l) {
     const std::size_t a = role(limbs[l][0]), b = role(limbs[l][1]), c = role(limbs[l][2]);

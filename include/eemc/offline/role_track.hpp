@@ -4,15 +4,15 @@
 #include <span>
 #include <vector>
 
-#include <eemc/bvh/bvh.hpp>
 #include <eemc/analysis/lma_feature_extractor.hpp>
+#include <eemc/bvh/bvh.hpp>
 #include <eemc/core/pose.hpp>
 
 namespace eemc {
 
 struct RoleTrack {
   double frameTime = 0.0;
-  double bodyScale = 0.0;  // L, metres
+  double bodyScale = 0.0;                        // L, metres
   LmaRestSpine restSpine = kReferenceRestSpine;  // the skeleton's, for the feature extractor
   std::vector<PerRole<Vec3>> frames;
 };

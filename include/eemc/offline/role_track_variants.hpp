@@ -11,16 +11,16 @@
 #include <utility>
 
 #include <eemc/core/humanoid_roles.hpp>
+#include <eemc/core/impl/number_text.hpp>
 #include <eemc/core/math.hpp>
 #include <eemc/core/result.hpp>
 #include <eemc/offline/role_track.hpp>
-#include <eemc/core/impl/number_text.hpp>
 
 namespace eemc {
 
-inline constexpr std::pair<Role, Role> kMirroredRolePairs[] = {
-    {Role::kLeftHip, Role::kRightHip},         {Role::kLeftKnee, Role::kRightKnee},   {Role::kLeftAnkle, Role::kRightAnkle},
-    {Role::kLeftShoulder, Role::kRightShoulder}, {Role::kLeftElbow, Role::kRightElbow}, {Role::kLeftWrist, Role::kRightWrist}};
+inline constexpr std::pair<Role, Role> kMirroredRolePairs[] = {{Role::kLeftHip, Role::kRightHip},     {Role::kLeftKnee, Role::kRightKnee},
+                                                               {Role::kLeftAnkle, Role::kRightAnkle}, {Role::kLeftShoulder, Role::kRightShoulder},
+                                                               {Role::kLeftElbow, Role::kRightElbow}, {Role::kLeftWrist, Role::kRightWrist}};
 
 // Reflected in the vertical plane x = 0 of the canonical frame, left and right roles swapped: the walk
 // a mirror shows (its left foot is the original's right).
@@ -79,15 +79,15 @@ inline Result<RoleTrack> delayedRoleTrack(RoleTrack track, double frames) {
 // along a circle (0.6 rad/s closes one every 10.5 s).
 inline RoleTrack turnedRoleTrack(const RoleTrack& track, double radiansPerSecond) {
   RoleTrack out = track;
-  auto turn = [](const Vec3& p, double a) {
-    return Vec3(std::cos(a) * p.x + std::sin(a) * p.z, p.y, -std::sin(a) * p.x + std::cos(a) * p.z);
-  };
+  auto turn = [](const Vec3& p, double a) { return Vec3(std::cos(a) * p.x + std::sin(a) * p.z, p.y, -std::sin(a) * p.x + std::cos(a) * p.z); };
   Vec3 at(0.0);
   for (std::size_t f = 0; f < track.frames.size(); ++f) {
     const double a = radiansPerSecond * track.frameTime * static_cast<double>(f);
     const Vec3 pelvis = track.frames[f][index(Role::kPelvis)];
-    if (f == 0) at = pelvis;
-    else at += turn(pelvis - track.frames[f - 1][index(Role::kPelvis)], a);
+    if (f == 0)
+      at = pelvis;
+    else
+      at += turn(pelvis - track.frames[f - 1][index(Role::kPelvis)], a);
     for (std::size_t r = 0; r < kRoleCount; ++r) out.frames[f][r] = Vec3(at.x, pelvis.y, at.z) + turn(track.frames[f][r] - pelvis, a);
   }
   return out;
@@ -109,12 +109,11 @@ inline Result<RoleTrack> roleTrackVariant(const RoleTrack& track, std::string_vi
   if (auto r = number("tempo:")) return retimedRoleTrack(track, *r);
   if (auto k = number("delayed:")) return delayedRoleTrack(track, *k);
   if (auto w = number("turning:")) {
-    if (std::abs(*w) > 3.0)
-      return makeError(ErrorCode::kInvalidArgument, "variant " + std::string(name) + ": a turn rate must be within 3 rad/s");
+    if (std::abs(*w) > 3.0) return makeError(ErrorCode::kInvalidArgument, "variant " + std::string(name) + ": a turn rate must be within 3 rad/s");
     return turnedRoleTrack(track, *w);
   }
-  return makeError(ErrorCode::kInvalidArgument, "unknown variant '" + std::string(name) +
-                                                    "' (original, mirrored, reversed, tempo:R, turning:W, delayed:K)");
+  return makeError(ErrorCode::kInvalidArgument,
+                   "unknown variant '" + std::string(name) + "' (original, mirrored, reversed, tempo:R, turning:W, delayed:K)");
 }
 
 }  // namespace eemc

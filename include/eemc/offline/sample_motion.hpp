@@ -12,10 +12,10 @@ namespace eemc {
 struct SampleWalkOptions {
   double seconds = 8.0;
   double frameRate = 30.0;
-  double speed = 1.25;       // m/s along +Z
-  double stepPeriod = 1.1;   // s per full gait cycle (two steps)
-  double armSwing = 18.0;    // degrees
-  double hipSwing = 24.0;    // degrees
+  double speed = 1.25;      // m/s along +Z
+  double stepPeriod = 1.1;  // s per full gait cycle (two steps)
+  double armSwing = 18.0;   // degrees
+  double hipSwing = 24.0;   // degrees
 };
 
 inline BvhClip makeSampleWalk(const SampleWalkOptions& o = {}) {

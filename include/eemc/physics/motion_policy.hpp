@@ -16,11 +16,11 @@
 #include <string>
 
 #include <eemc/core/heading_frame.hpp>
-#include <eemc/models/mlp.hpp>
-#include <eemc/physics/physics_humanoid.hpp>
 #include <eemc/core/pose.hpp>
 #include <eemc/core/result.hpp>
 #include <eemc/io/mlp_json.hpp>
+#include <eemc/models/mlp.hpp>
+#include <eemc/physics/physics_humanoid.hpp>
 
 namespace eemc::physics {
 
@@ -28,9 +28,9 @@ namespace eemc::physics {
 template <HumanoidSkeleton S>
 struct PolicyContext {
   const PhysicsHumanoid<S>& humanoid;  // the simulated state (read it through linkStates / simulatedFrames)
-  double time = 0.0;                // simulated seconds since the start
-  double phase = 0.0;               // [0, 1) within the reference loop
-  const Pose& reference;            // the reference pose at this phase (looped, root carried forward)
+  double time = 0.0;                   // simulated seconds since the start
+  double phase = 0.0;                  // [0, 1) within the reference loop
+  const Pose& reference;               // the reference pose at this phase (looped, root carried forward)
 };
 
 template <HumanoidSkeleton S>
@@ -67,8 +67,7 @@ inline constexpr std::size_t kActionSize = 28;
 //   the Bullet link frame in H with w >= 0, [107, 152) per link: linear velocity in H,
 //   [152, 197) per link: angular velocity in H. Links in kLinkRoles order.
 template <HumanoidSkeleton S>
-void policyObservation(const PhysicsHumanoid<S>& h, double phase, std::span<double, kObservationSize> obs, LinkState& state,
-                       RoleFrames& frames) {
+void policyObservation(const PhysicsHumanoid<S>& h, double phase, std::span<double, kObservationSize> obs, LinkState& state, RoleFrames& frames) {
   h.linkStates(state);
   h.simulatedFrames(frames);
   HeadingFrame hf;

@@ -27,14 +27,14 @@
 
 #include <Eigen/Eigenvalues>
 
+#include <eemc/bvh/skeleton.hpp>
 #include <eemc/core/humanoid_roles.hpp>
 #include <eemc/core/math.hpp>
-#include <eemc/physics/stable_pd.hpp>
 #include <eemc/core/pose.hpp>
 #include <eemc/core/result.hpp>
 #include <eemc/core/right_handed_view.hpp>
-#include <eemc/bvh/skeleton.hpp>
 #include <eemc/core/skeleton_traits.hpp>
+#include <eemc/physics/stable_pd.hpp>
 
 #include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
@@ -46,17 +46,17 @@ enum class JointKind { kRoot, kSpherical, kRevolute, kFixed };
 
 // Links in this order everywhere (observation, action, reports).
 inline constexpr std::size_t kLinkCount = 15;
-inline constexpr std::array<Role, kLinkCount> kLinkRoles = {
-    Role::kPelvis,   Role::kChest,         Role::kNeck,       Role::kLeftHip,       Role::kLeftKnee,
-    Role::kLeftAnkle, Role::kRightHip,     Role::kRightKnee,  Role::kRightAnkle,    Role::kLeftShoulder,
-    Role::kLeftElbow, Role::kLeftWrist,    Role::kRightShoulder, Role::kRightElbow, Role::kRightWrist};
+inline constexpr std::array<Role, kLinkCount> kLinkRoles = {Role::kPelvis,        Role::kChest,        Role::kNeck,      Role::kLeftHip,
+                                                            Role::kLeftKnee,      Role::kLeftAnkle,    Role::kRightHip,  Role::kRightKnee,
+                                                            Role::kRightAnkle,    Role::kLeftShoulder, Role::kLeftElbow, Role::kLeftWrist,
+                                                            Role::kRightShoulder, Role::kRightElbow,   Role::kRightWrist};
 inline constexpr std::array<int, kLinkCount> kLinkParents = {-1, 0, 1, 0, 3, 4, 0, 6, 7, 1, 9, 10, 1, 12, 13};
 inline constexpr std::array<JointKind, kLinkCount> kLinkKinds = {
     JointKind::kRoot,      JointKind::kSpherical, JointKind::kSpherical, JointKind::kSpherical, JointKind::kRevolute,
     JointKind::kSpherical, JointKind::kSpherical, JointKind::kRevolute,  JointKind::kSpherical, JointKind::kSpherical,
     JointKind::kRevolute,  JointKind::kFixed,     JointKind::kSpherical, JointKind::kRevolute,  JointKind::kFixed};
 inline constexpr bool isFootLink(std::size_t l) { return l == 5 || l == 8; }
-inline constexpr std::array<std::size_t, 2> kFootLinks = {5, 8};                                    // left, right
+inline constexpr std::array<std::size_t, 2> kFootLinks = {5, 8};                                  // left, right
 inline constexpr std::array<std::array<std::size_t, 3>, 2> kLegLinks = {{{3, 4, 5}, {6, 7, 8}}};  // hip, knee, ankle
 
 // The original's humanoid (DeepMimic; docs/method.md, Physics): kg, and Kp (N m/rad), Kd (N m s/rad), torque limit (N m) per link.
@@ -80,11 +80,11 @@ inline constexpr std::array<LinkGains, kLinkCount> kSpecGains = {{
     {1.0, 300, 30, 60},      // r elbow
     {0.5, 0, 0, 0},          // r wrist (fixed)
 }};
-inline constexpr double kSpecTotalMass = 45.0;    // kg, sum of the table
+inline constexpr double kSpecTotalMass = 45.0;  // kg, sum of the table
 
 struct PhysicsSettings {
   double controlHz = 30.0;
-  int substeps = 20;               // 20 x 1/600 s per control step
+  int substeps = 20;  // 20 x 1/600 s per control step
   int solverIterations = 10;
   double groundFriction = 0.9;
   // Mass of the character; <= 0: 45 kg x (L / 0.8314)^3 (same density as the original's humanoid).
@@ -97,9 +97,9 @@ struct PhysicsSettings {
   bool residualRoot = true;
   double rootLinearOmega = 4.0, rootLinearZeta = 1.0;     // rad/s
   double rootAngularOmega = 12.0, rootAngularZeta = 1.0;  // rad/s
-  double rootMaxForceBodyWeights = 2.0;   // force limit, in body weights (M g)
-  double rootMaxTorqueBodyWeights = 2.0;  // torque limit, in M g L
-  double hingeMarginDeg = 10.0;  // hinge limits: the reference range widened by this, and at least [0, 150] deg of flexion
+  double rootMaxForceBodyWeights = 2.0;                   // force limit, in body weights (M g)
+  double rootMaxTorqueBodyWeights = 2.0;                  // torque limit, in M g L
+  double hingeMarginDeg = 10.0;                           // hinge limits: the reference range widened by this, and at least [0, 150] deg of flexion
   // The residual's horizontal target follows the planted feet: the reference root shifted by how far
   // the simulated planted ankles are from the target's, that shift low-passed at this rate (1/s).
   // A root towed along the reference path drags feet that cannot keep up; 0 tows it.
@@ -130,15 +130,15 @@ struct PhysicsSettings {
 // Per-link geometry and servo parameters (computed once by create()).
 struct LinkModel {
   Role role = Role::kPelvis;
-  int joint = -1;             // skeleton joint of the role
-  int parent = -1;            // parent link
+  int joint = -1;   // skeleton joint of the role
+  int parent = -1;  // parent link
   JointKind kind = JointKind::kRoot;
   double mass = 0, kp = 0, kd = 0, maxTorque = 0;
-  Vec3 inertia{0.0};          // diagonal, Bullet link frame
+  Vec3 inertia{0.0};             // diagonal, Bullet link frame
   Quat jointToBody{1, 0, 0, 0};  // C: Bullet link frame = joint frame * C
-  Vec3 comInBody{0.0};        // joint origin -> COM, Bullet link frame
+  Vec3 comInBody{0.0};           // joint origin -> COM, Bullet link frame
   Vec3 pivotInParentJoint{0.0};  // this joint's origin in the parent role joint's frame (metres)
-  Vec3 hingeAxis{1, 0, 0};    // revolute: in the Bullet link frame
+  Vec3 hingeAxis{1, 0, 0};       // revolute: in the Bullet link frame
   double hingeLo = 0, hingeHi = 0;
   Quat fixedRel{1, 0, 0, 0};  // fixed: joint-frame rotation relative to the parent link's joint frame
   enum class Shape { kCapsule, kBox } shape = Shape::kCapsule;
@@ -150,16 +150,16 @@ struct LinkModel {
 struct LinkTargets {
   std::array<btQuaternion, kLinkCount> jointQuat;  // spherical: joint quaternion; revolute: ignored
   std::array<double, kLinkCount> hingeAngle{};
-  std::array<Quat, kLinkCount> relative;           // joint-frame rotation relative to the parent (all links >= 1)
-  Vec3 rootCom{0.0};                               // base COM, world (canonical)
-  Quat rootBody{1, 0, 0, 0};                       // base (Bullet frame) orientation
-  std::array<bool, 2> footPlanted{};               // left, right: the target's ankle within 0.04 L of its lowest
-  std::array<Vec3, 2> ankle{};                     // left, right: the target's ankle positions, world
+  std::array<Quat, kLinkCount> relative;  // joint-frame rotation relative to the parent (all links >= 1)
+  Vec3 rootCom{0.0};                      // base COM, world (canonical)
+  Quat rootBody{1, 0, 0, 0};              // base (Bullet frame) orientation
+  std::array<bool, 2> footPlanted{};      // left, right: the target's ankle within 0.04 L of its lowest
+  std::array<Vec3, 2> ankle{};            // left, right: the target's ankle positions, world
 };
 
 struct SubstepReport {
   double residualForce = 0, residualTorque = 0;  // N, N m
-  Vec3 force{0.0}, torque{0.0};                   // world
+  Vec3 force{0.0}, torque{0.0};                  // world
   bool nonFootContact = false;
 };
 
@@ -227,16 +227,19 @@ class PhysicsHumanoid {
 
   // `reference`: poses of the motion to be tracked (geometry, hinge axes and the feet are fitted to it).
   // `skeleton` must outlive the humanoid.
-  static Result<std::unique_ptr<PhysicsHumanoid>> create(const S& skeleton, std::span<const Pose> reference,
-                                                         const PhysicsSettings& settings = {}) {
+  static Result<std::unique_ptr<PhysicsHumanoid>> create(const S& skeleton, std::span<const Pose> reference, const PhysicsSettings& settings = {}) {
     if (auto st = validateSkeleton(skeleton); !st) return makeError(st.error().code, "physics: " + st.error().message);
     if (reference.empty()) return makeError(ErrorCode::kInvalidArgument, "physics: the reference motion has no frames");
     if (!(settings.controlHz > 0) || settings.substeps < 1 || settings.solverIterations < 1 || !(settings.groundFriction >= 0) ||
-        !(settings.gainScale > 0) || !std::isfinite(settings.totalMass) || !(settings.rootFollowsFeetRate >= 0 && std::isfinite(settings.rootFollowsFeetRate)) ||
-        !(settings.legSupportOmega >= 0 && std::isfinite(settings.legSupportOmega)) || !(settings.legSupportZeta >= 0 && std::isfinite(settings.legSupportZeta)))
-      return makeError(ErrorCode::kInvalidArgument, "physics: settings out of range (controlHz > 0, substeps >= 1, friction >= 0, gainScale > 0, "
-                                                    "rootFollowsFeetRate, legSupportOmega and legSupportZeta finite and >= 0)");
-    if (!(settings.stanceHipPelvisWeight >= 0 && settings.stanceHipPelvisWeight <= 1) || !(settings.swingThighWorldWeight >= 0 && settings.swingThighWorldWeight <= 1))
+        !(settings.gainScale > 0) || !std::isfinite(settings.totalMass) ||
+        !(settings.rootFollowsFeetRate >= 0 && std::isfinite(settings.rootFollowsFeetRate)) ||
+        !(settings.legSupportOmega >= 0 && std::isfinite(settings.legSupportOmega)) ||
+        !(settings.legSupportZeta >= 0 && std::isfinite(settings.legSupportZeta)))
+      return makeError(ErrorCode::kInvalidArgument,
+                       "physics: settings out of range (controlHz > 0, substeps >= 1, friction >= 0, gainScale > 0, "
+                       "rootFollowsFeetRate, legSupportOmega and legSupportZeta finite and >= 0)");
+    if (!(settings.stanceHipPelvisWeight >= 0 && settings.stanceHipPelvisWeight <= 1) ||
+        !(settings.swingThighWorldWeight >= 0 && settings.swingThighWorldWeight <= 1))
       return makeError(ErrorCode::kInvalidArgument, "physics: stanceHipPelvisWeight and swingThighWorldWeight must be in [0, 1]");
     if (!(settings.stanceHipGainScale > 0 && std::isfinite(settings.stanceHipGainScale)))
       return makeError(ErrorCode::kInvalidArgument, "physics: stanceHipGainScale must be finite and > 0");
@@ -251,7 +254,8 @@ class PhysicsHumanoid {
     h->buildWorld();
     return h;
   }
-  static Result<std::unique_ptr<PhysicsHumanoid>> create(const S&& skeleton, std::span<const Pose> reference, const PhysicsSettings& settings = {}) = delete;
+  static Result<std::unique_ptr<PhysicsHumanoid>> create(const S&& skeleton, std::span<const Pose> reference,
+                                                         const PhysicsSettings& settings = {}) = delete;
 
   PhysicsHumanoid(const PhysicsHumanoid&) = delete;
   PhysicsHumanoid& operator=(const PhysicsHumanoid&) = delete;
@@ -263,9 +267,18 @@ class PhysicsHumanoid {
       return;
     }
     if (rootServo_) world_->removeMultiBodyConstraint(rootServo_.get());
-    for (auto* c : motors_) { world_->removeMultiBodyConstraint(c); delete c; }
-    for (auto* c : colliders_) { world_->removeCollisionObject(c); delete c; }
-    if (body_) { world_->removeMultiBody(body_); delete body_; }
+    for (auto* c : motors_) {
+      world_->removeMultiBodyConstraint(c);
+      delete c;
+    }
+    for (auto* c : colliders_) {
+      world_->removeCollisionObject(c);
+      delete c;
+    }
+    if (body_) {
+      world_->removeMultiBody(body_);
+      delete body_;
+    }
     world_->removeCollisionObject(ground_.get());
   }
 
@@ -411,7 +424,8 @@ class PhysicsHumanoid {
       if (!m) continue;
       if (links_[l].kind == JointKind::kSpherical) {
         m->setTarget(t.jointQuat[l]);
-        const Vec3 w = moving ? detail::logQuat(glm::conjugate(detail::fromBt(prevTarget_.jointQuat[l])) * detail::fromBt(t.jointQuat[l])) / dtc : Vec3(0.0);
+        const Vec3 w =
+            moving ? detail::logQuat(glm::conjugate(detail::fromBt(prevTarget_.jointQuat[l])) * detail::fromBt(t.jointQuat[l])) / dtc : Vec3(0.0);
         m->setTargetVelocity(detail::toBt(w));
       } else {
         m->setTarget(btScalar(t.hingeAngle[l]));
@@ -437,8 +451,9 @@ class PhysicsHumanoid {
   SubstepReport substep() {
     SubstepReport r;
     followFeet();
-    if (rootServo_) rootServo_->setTarget(detail::toBt(rootComTarget_ + feetShift_), detail::toBt(rootVelTarget_), detail::toBt(rootBodyTarget_),
-                                          detail::toBt(rootOmegaTarget_));
+    if (rootServo_)
+      rootServo_->setTarget(detail::toBt(rootComTarget_ + feetShift_), detail::toBt(rootVelTarget_), detail::toBt(rootBodyTarget_),
+                            detail::toBt(rootOmegaTarget_));
     const FootContacts feet = footContacts();
     applyBalance(feet);
     if (settings_.legSupport) applyLegSupport(feet);
@@ -658,8 +673,10 @@ class PhysicsHumanoid {
   }
   // For errors: the joint's name when the rig has names, else its index.
   std::string jointLabel(int j) const {
-    if constexpr (requires(const S& x) { std::string(x.jointName(j)); }) return "joint '" + std::string(skeleton_->jointName(j)) + "'";
-    else return "joint " + std::to_string(j);
+    if constexpr (requires(const S& x) { std::string(x.jointName(j)); })
+      return "joint '" + std::string(skeleton_->jointName(j)) + "'";
+    else
+      return "joint " + std::to_string(j);
   }
 
   Status buildModel(std::span<const Pose> reference) {
@@ -680,7 +697,8 @@ class PhysicsHumanoid {
       while (j >= 0 && j != links_[links_[l].parent].joint) j = RT::parent(rig(), j);
       if (j < 0)
         return makeError(ErrorCode::kValidationError, "physics: " + jointLabel(links_[l].joint) + " (" + std::string(roleName(links_[l].role)) +
-                                                          ") does not descend from the " + std::string(roleName(links_[links_[l].parent].role)) + " joint");
+                                                          ") does not descend from the " + std::string(roleName(links_[links_[l].parent].role)) +
+                                                          " joint");
     }
 
     PerRole<Vec3> rest{};  // role positions of the rest pose, for the body scale below
@@ -725,7 +743,10 @@ class PhysicsHumanoid {
     auto capsule = [&](LinkModel& m, const Vec3& from, const Vec3& to, double radius) {
       Vec3 d = to - from;
       double len = glm::length(d);
-      if (len < 1e-4) { d = Vec3(0, 1, 0); len = 1e-4; }
+      if (len < 1e-4) {
+        d = Vec3(0, 1, 0);
+        len = 1e-4;
+      }
       m.jointToBody = detail::rotationBetween(Vec3(0, 1, 0), d / len);
       m.shape = LinkModel::Shape::kCapsule;
       m.radius = radius;
@@ -892,7 +913,8 @@ class PhysicsHumanoid {
       const btVector3 inertia = detail::toBt(m.inertia);
       switch (m.kind) {
         case JointKind::kSpherical:
-          body_->setupSpherical(bl, btScalar(m.mass), inertia, bp, detail::toBt(zeroRot), detail::toBt(parentComToPivot), detail::toBt(m.comInBody), true);
+          body_->setupSpherical(bl, btScalar(m.mass), inertia, bp, detail::toBt(zeroRot), detail::toBt(parentComToPivot), detail::toBt(m.comInBody),
+                                true);
           break;
         case JointKind::kRevolute:
           body_->setupRevolute(bl, btScalar(m.mass), inertia, bp, detail::toBt(zeroRot), detail::toBt(m.hingeAxis), detail::toBt(parentComToPivot),
@@ -930,8 +952,10 @@ class PhysicsHumanoid {
       col->setRestitution(0);
       col->setActivationState(DISABLE_DEACTIVATION);
       world_->addCollisionObject(col, kBodyGroup, kGroundGroup);
-      if (l == 0) body_->setBaseCollider(col);
-      else body_->getLink(static_cast<int>(l) - 1).m_collider = col;
+      if (l == 0)
+        body_->setBaseCollider(col);
+      else
+        body_->getLink(static_cast<int>(l) - 1).m_collider = col;
       colliders_[l] = col;
     }
     motorOfLink_.fill(nullptr);

@@ -9,22 +9,22 @@
 // wrap the root's horizontal displacement and heading are carried forward, so the character keeps
 // walking for as long as it is simulated.
 #include <chrono>
-#include <concepts>
 #include <cmath>
+#include <concepts>
 #include <memory>
 #include <optional>
 #include <vector>
 
-#include <eemc/bvh/bvh.hpp>
-#include <eemc/offline/clip_classification.hpp>
-#include <eemc/emotion_controller.hpp>
 #include <eemc/analysis/feature_context.hpp>
+#include <eemc/analysis/pad_estimate.hpp>
+#include <eemc/bvh/bvh.hpp>
+#include <eemc/core/right_handed_view.hpp>
+#include <eemc/emotion_controller.hpp>
+#include <eemc/offline/clip_classification.hpp>
 #include <eemc/offline/lma_clip_features.hpp>
 #include <eemc/offline/motion_quality.hpp>
-#include <eemc/analysis/pad_estimate.hpp>
 #include <eemc/physics/motion_policy.hpp>
 #include <eemc/physics/physics_humanoid.hpp>
-#include <eemc/core/right_handed_view.hpp>
 
 namespace eemc::physics {
 
@@ -71,8 +71,14 @@ class LoopedReference {
     double u = (t - k * D) / frameTime_ + a_;
     int f0 = static_cast<int>(std::floor(u));
     double alpha = u - f0;
-    if (f0 < a_) { f0 = a_; alpha = 0; }  // t - k D can round to just below 0
-    if (f0 >= b_) { f0 = b_; alpha = 0; }
+    if (f0 < a_) {
+      f0 = a_;
+      alpha = 0;
+    }  // t - k D can round to just below 0
+    if (f0 >= b_) {
+      f0 = b_;
+      alpha = 0;
+    }
     const int f1 = std::min(f0 + 1, b_);
     const Pose& A = frames_[f0];
     const Pose& B = frames_[f1];
@@ -122,7 +128,10 @@ class LoopedReference {
       const Vec3 p = hf.toLocal(r0[r]);
       const Vec3 vw = (r1[r] - r0[r]) / dt;
       const Vec3 vl(glm::dot(vw, hf.right), glm::dot(vw, hf.up), glm::dot(vw, hf.forward));
-      for (int k = 0; k < 3; ++k) { d.push_back(p[k]); d.push_back(0.1 * vl[k]); }
+      for (int k = 0; k < 3; ++k) {
+        d.push_back(p[k]);
+        d.push_back(0.1 * vl[k]);
+      }
     }
     return d;
   }
@@ -144,7 +153,11 @@ class LoopedReference {
         double e = 0;
         for (std::size_t k = 0; k < d[a].size(); ++k) e += (d[a][k] - d[b][k]) * (d[a][k] - d[b][k]);
         e -= 1e-6 * (b - a);  // prefer longer loops on ties
-        if (e < best) { best = e; a_ = a; b_ = b; }
+        if (e < best) {
+          best = e;
+          a_ = a;
+          b_ = b;
+        }
       }
     // Wrap transform Delta: maps frame a onto frame b (yaw about up + horizontal shift).
     PerRole<Vec3> ra{}, rb{};
@@ -180,15 +193,15 @@ struct PhysicsRunSettings {
 
 struct PhysicsStats {
   bool fell = false;
-  double fellTime = -1.0;       // s, first time the fall criterion held
-  std::string fellReason;       // what the fall test (kFallTrunkTiltDeg) saw first: pelvis low, non-foot contact or trunk tilted
-  double trackingErrorDeg = 0;  // mean joint angle error against the (edited) PD target, actuated joints
+  double fellTime = -1.0;          // s, first time the fall criterion held
+  std::string fellReason;          // what the fall test (kFallTrunkTiltDeg) saw first: pelvis low, non-foot contact or trunk tilted
+  double trackingErrorDeg = 0;     // mean joint angle error against the (edited) PD target, actuated joints
   double trackingErrorMaxDeg = 0;  // largest per-step mean
   double residualForceMean = 0, residualForceMax = 0;    // N
   double residualTorqueMean = 0, residualTorqueMax = 0;  // N m
-  double residualVerticalMean = 0;    // N, mean of the vertical (up) force component: body weight carried
-  double residualHorizontalMean = 0;  // N, mean horizontal force magnitude
-  double minPelvisHeight = 1e9;  // m above the ground
+  double residualVerticalMean = 0;                       // N, mean of the vertical (up) force component: body weight carried
+  double residualHorizontalMean = 0;                     // N, mean horizontal force magnitude
+  double minPelvisHeight = 1e9;                          // m above the ground
   long substeps = 0, controlSteps = 0;
 };
 
@@ -213,9 +226,8 @@ class PhysicsSimulation {
                                                            std::unique_ptr<MotionPolicy<S>> policy = nullptr) = delete;
   // A BVH clip, copied: the simulation owns its skeleton.
   static Result<std::unique_ptr<PhysicsSimulation>> create(const BvhClip& clip, std::shared_ptr<const ModelBundle> models,
-                                                           const PhysicsRunSettings& settings = {}, std::unique_ptr<MotionPolicy<S>> policy = nullptr)
-    requires std::same_as<S, Skeleton>
-  {
+                                                           const PhysicsRunSettings& settings = {},
+                                                           std::unique_ptr<MotionPolicy<S>> policy = nullptr) requires std::same_as<S, Skeleton> {
     if (clip.frameCount < 2) return makeError(ErrorCode::kInvalidArgument, "physics: the reference clip needs at least 2 frames");
     auto owned = std::make_unique<const BvhClip>(clip);
     const Skeleton& skeleton = owned->skeleton;
@@ -229,8 +241,8 @@ class PhysicsSimulation {
     // At least one recorded frame of the output clip, at most an hour.
     const double shortest = 1.0 / settings.physics.controlHz;
     if (!(settings.seconds >= shortest && settings.seconds <= 3600.0))
-      return makeError(ErrorCode::kInvalidArgument, "physics: seconds must be in [" + std::to_string(shortest) + ", 3600], got " +
-                                                        std::to_string(settings.seconds));
+      return makeError(ErrorCode::kInvalidArgument,
+                       "physics: seconds must be in [" + std::to_string(shortest) + ", 3600], got " + std::to_string(settings.seconds));
     auto ref = LoopedReference<S>::create(skeleton, std::move(reference), frameTime);
     if (!ref) return ref.error();
     std::unique_ptr<PhysicsSimulation> s(new PhysicsSimulation(skeleton, std::move(clip), std::move(ref).value(), settings));
@@ -250,7 +262,6 @@ class PhysicsSimulation {
   }
 
  public:
-
   // Offline edit: records the baseline over one loop of the reference, finishes synthesis toward
   // `target` and starts the simulation with the edit fully applied. Call before the first step().
   Status prepareEdit(const Pad& target) {
@@ -453,14 +464,14 @@ class PhysicsSimulation {
 };
 
 struct PhysicsRunResult {
-  BvhClip motion;              // simulated, same hierarchy as the input, 1/30 s frames
+  BvhClip motion;  // simulated, same hierarchy as the input, 1/30 s frames
   PhysicsStats stats;
-  Pad simulatedPad;            // classifier's clip-final PAD of the simulated motion
-  Pad targetPad;               // ... of the kinematic target stream (the edit the PD tracked)
-  std::optional<Pad> target;   // requested emotion, if any
+  Pad simulatedPad;           // classifier's clip-final PAD of the simulated motion
+  Pad targetPad;              // ... of the kinematic target stream (the edit the PD tracked)
+  std::optional<Pad> target;  // requested emotion, if any
   int loopStart = 0, loopEnd = 0;
   double wallSeconds = 0, realTimeFactor = 0;  // control loop only (setup excluded)
-  double bodyWeight = 0;       // N, M g of the simulated body
+  double bodyWeight = 0;                       // N, M g of the simulated body
   // The feet (motion_quality.hpp), of the simulated motion and of the kinematic target stream it
   // tracked, up to a fall: mean horizontal ankle speed in ground contact (m/s) and how high the ankles
   // lift (m).

@@ -18,10 +18,10 @@
 // Rows are written in joint space (unit Jacobians), one articulated-body solve per row.
 #include <cmath>
 
-#include <btBulletDynamicsCommon.h>
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 #include <BulletDynamics/Featherstone/btMultiBodyConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
+#include <btBulletDynamicsCommon.h>
 
 namespace eemc::physics {
 
@@ -51,8 +51,7 @@ class StablePdJointMotor : public btMultiBodyConstraint {
   // `spherical`: three rows; otherwise the link must be a revolute joint (one PD row plus, near a
   // limit set with setLimits, one unilateral limit row).
   StablePdJointMotor(btMultiBody* body, int link, bool spherical)
-      : btMultiBodyConstraint(body, nullptr, link, -1, spherical ? 3 : 2, false, MULTIBODY_CONSTRAINT_SPHERICAL_MOTOR),
-        spherical_(spherical) {
+      : btMultiBodyConstraint(body, nullptr, link, -1, spherical ? 3 : 2, false, MULTIBODY_CONSTRAINT_SPHERICAL_MOTOR), spherical_(spherical) {
     m_maxAppliedImpulse = 0;
   }
 
@@ -92,8 +91,7 @@ class StablePdJointMotor : public btMultiBodyConstraint {
   int getIslandIdB() const override { return islandOf(m_linkA); }
   void debugDraw(btIDebugDraw*) override {}
 
-  void createConstraintRows(btMultiBodyConstraintArray& rows, btMultiBodyJacobianData& data,
-                            const btContactSolverInfo& info) override {
+  void createConstraintRows(btMultiBodyConstraintArray& rows, btMultiBodyJacobianData& data, const btContactSolverInfo& info) override {
     if (m_numDofsFinalized != m_jacSizeBoth) finalizeMultiDof();
     const btScalar dt = info.m_timeStep;
     const btScalar D = kp_ * dt + kd_;
@@ -113,18 +111,19 @@ class StablePdJointMotor : public btMultiBodyConstraint {
     const int pdRows = spherical_ ? 3 : 1;
     for (int r = 0; r < pdRows; ++r) {
       btMultiBodySolverConstraint& row = newRow(rows, data);
-      const btScalar relVel = fillMultiBodyConstraint(row, data, jacobianA(r), nullptr, zero, zero, zero, zero, 0, info,
-                                                      -maxImpulse, maxImpulse, false, 1, false, 0, 0, 1);
+      const btScalar relVel = fillMultiBodyConstraint(row, data, jacobianA(r), nullptr, zero, zero, zero, zero, 0, info, -maxImpulse, maxImpulse,
+                                                      false, 1, false, 0, 0, 1);
       setSoftRow(row, relVel, (kp_ * err[r] + kd_ * targetVel_[r]) / D, cfm, -maxImpulse, maxImpulse, r);
     }
     if (!spherical_ && hasLimits_) {
       // A hard unilateral row only while the hinge is within 2 degrees of a limit.
       const btScalar margin = btScalar(0.035);
-      const bool low = angle < lo_ + margin, high = angle > hi_ - margin;
+      const bool low = angle<lo_ + margin, high = angle> hi_ - margin;
       if (low || high) {
         btMultiBodySolverConstraint& row = newRow(rows, data);
-        const btScalar relVel = fillMultiBodyConstraint(row, data, jacobianA(1), nullptr, zero, zero, zero, zero, 0, info, 0, 0, false, 1, false, 0, 0, 1);
-        const btScalar gap = low ? (angle - lo_) : (hi_ - angle);  // >= 0 inside the range
+        const btScalar relVel =
+            fillMultiBodyConstraint(row, data, jacobianA(1), nullptr, zero, zero, zero, zero, 0, info, 0, 0, false, 1, false, 0, 0, 1);
+        const btScalar gap = low ? (angle - lo_) : (hi_ - angle);                 // >= 0 inside the range
         const btScalar vBound = gap < 0 ? -gap * btScalar(0.2) / dt : -gap / dt;  // push back / allow closing the gap
         setSoftRow(row, relVel, low ? vBound : -vBound, 0, low ? btScalar(0) : -SIMD_INFINITY, low ? SIMD_INFINITY : btScalar(0), 1);
       }
@@ -169,12 +168,19 @@ class StablePdRootServo : public btMultiBodyConstraint {
   }
   // maxForce and maxTorque bound the magnitudes: each world axis gets 1/sqrt(3) of them.
   void setGains(btScalar kpLin, btScalar kdLin, btScalar kpAng, btScalar kdAng, btScalar maxForce, btScalar maxTorque) {
-    kp_[0] = kpLin; kd_[0] = kdLin; kp_[1] = kpAng; kd_[1] = kdAng;
+    kp_[0] = kpLin;
+    kd_[0] = kdLin;
+    kp_[1] = kpAng;
+    kd_[1] = kdAng;
     const btScalar perAxis = btScalar(1) / btSqrt(btScalar(3));
-    max_[0] = maxForce * perAxis; max_[1] = maxTorque * perAxis;
+    max_[0] = maxForce * perAxis;
+    max_[1] = maxTorque * perAxis;
   }
   void setTarget(const btVector3& com, const btVector3& vel, const btQuaternion& rot, const btVector3& omega) {
-    com_ = com; vel_ = vel; rot_ = rot; omega_ = omega;
+    com_ = com;
+    vel_ = vel;
+    rot_ = rot;
+    omega_ = omega;
   }
   void setEnabled(bool on) { enabled_ = on; }
   // Force (N) and torque (N m) the servo applied over the last substep, from the end-of-step
@@ -221,7 +227,8 @@ class StablePdRootServo : public btMultiBodyConstraint {
         const btScalar vdes = k == 0 ? vel_[a] : omega_[a];
         vt_[r] = (kp_[k] * err + kd_[k] * vdes) / D_[k];
         btMultiBodySolverConstraint& row = newRow(rows, data);
-        const btScalar relVel = fillMultiBodyConstraint(row, data, jacobianA(r), nullptr, zero, zero, zero, zero, 0, info, -maxImpulse, maxImpulse, false, 1, false, 0, 0, 1);
+        const btScalar relVel = fillMultiBodyConstraint(row, data, jacobianA(r), nullptr, zero, zero, zero, zero, 0, info, -maxImpulse, maxImpulse,
+                                                        false, 1, false, 0, 0, 1);
         const btScalar A = row.m_jacDiagABInv != 0 ? btScalar(1) / row.m_jacDiagABInv : btScalar(0);
         const btScalar inv = btScalar(1) / (A + cfm);
         row.m_jacDiagABInv = inv;

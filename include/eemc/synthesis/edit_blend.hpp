@@ -57,9 +57,15 @@ class EditBlend {
     double total = 0.0;
     for (std::size_t i = 0; i < fadingCount_; ++i) {
       const double w = fading_[i].weight * (1.0 - b);
-      if (w > 0.0) { visit(fading_[i].edit, w); total += w; }
+      if (w > 0.0) {
+        visit(fading_[i].edit, w);
+        total += w;
+      }
     }
-    if (to_ && b > 0.0) { visit(*to_, b); total += b; }
+    if (to_ && b > 0.0) {
+      visit(*to_, b);
+      total += b;
+    }
     return total;
   }
   // The edit blending in (or shown), if any.

@@ -13,12 +13,12 @@
 #include <string>
 #include <vector>
 
-#include <eemc/edit/effort_extension.hpp>
-#include <eemc/models/model_bundle.hpp>
 #include <eemc/core/pad.hpp>
 #include <eemc/core/powell_minimizer.hpp>
 #include <eemc/core/result.hpp>
+#include <eemc/edit/effort_extension.hpp>
 #include <eemc/edit/rule_coefficients.hpp>
+#include <eemc/models/model_bundle.hpp>
 
 namespace eemc {
 
@@ -38,9 +38,9 @@ struct SynthesizedEdit {
 
 struct EditSynthesisSettings {
   GeneratorMode generator = GeneratorMode::kDirect;
-  bool effort = true;                 // also fit the effort coefficient
-  int baselineCapacity = 60;          // baseline keyframes kept for the fit (the most recent)
-  int minBaselineKeyframes = 6;       // synthesis waits for this much baseline
+  bool effort = true;            // also fit the effort coefficient
+  int baselineCapacity = 60;     // baseline keyframes kept for the fit (the most recent)
+  int minBaselineKeyframes = 6;  // synthesis waits for this much baseline
   PowellSettings powell;
 };
 
@@ -94,11 +94,12 @@ class EditSynthesis {
     if (!stageDue()) return std::nullopt;
     if (stage_ == 0) {
       lastError_.clear();
-      const Status st = settings_.generator == GeneratorMode::kDirect ? models_->generateDirect(current_, target_)
-                                                                       : models_->generate(current_, target_, genWs_);
+      const Status st =
+          settings_.generator == GeneratorMode::kDirect ? models_->generateDirect(current_, target_) : models_->generate(current_, target_, genWs_);
       if (!st) return fail(st.error().message);
       for (std::size_t j = 0; j < kLmaFeatureCount; ++j)
-        if (!std::isfinite(target_[j])) return fail("synthesis: the generator gave a non-finite target for feature " + std::string(kLmaFeatureNames[j]));
+        if (!std::isfinite(target_[j]))
+          return fail("synthesis: the generator gave a non-finite target for feature " + std::string(kLmaFeatureNames[j]));
       result_ = SynthesizedEdit{current_, kNeutralCoefficients, 1.0};
       ++stage_;
       return std::nullopt;
@@ -152,8 +153,8 @@ class EditSynthesis {
   EditSynthesisSettings settings_;
   PowellMinimizer powell_;
   ModelBundle::GeneratorWorkspace genWs_;
-  std::vector<float> baseline_;         // ring of baselineCapacity x 25 raw features
-  std::vector<EffortWindow> windows_;   // the same keyframes as the effort fit sees them
+  std::vector<float> baseline_;        // ring of baselineCapacity x 25 raw features
+  std::vector<EffortWindow> windows_;  // the same keyframes as the effort fit sees them
   int next_ = 0, count_ = 0;
   std::array<double, kLmaFeatureCount> sigma_{};
 

@@ -38,7 +38,7 @@ int main() {
     if (!controller->update(in, clip.frameTime, out)) return 1;
   }
   const eemc::Classification c = controller->classify();
-  std::printf("consumer ok: %d frames, shown reads %s after %lld keyframes\n", clip.frameCount,
-              std::string(c.nearest.label->display).c_str(), static_cast<long long>(c.keyframes));
+  std::printf("consumer ok: %d frames, shown reads %s after %lld keyframes\n", clip.frameCount, std::string(c.nearest.label->display).c_str(),
+              static_cast<long long>(c.keyframes));
   return c.keyframes > 0 ? 0 : 1;
 }

@@ -39,7 +39,10 @@ inline void BvhClip::setFrameFromPose(int f, const Pose& pose) {
     unsigned used = 0;
     for (std::size_t c = 0; c < chans.size(); ++c) {
       if (isRotation(chans[c])) {
-        if (nrot < 3) { axes[nrot] = axisOf(chans[c]); slots[nrot] = static_cast<int>(c); }
+        if (nrot < 3) {
+          axes[nrot] = axisOf(chans[c]);
+          slots[nrot] = static_cast<int>(c);
+        }
         used |= 1u << axisOf(chans[c]);
         ++nrot;
       } else {

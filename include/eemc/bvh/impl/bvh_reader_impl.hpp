@@ -1,9 +1,9 @@
 #pragma once
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <limits>
-#include <cstdio>
 #include <unordered_set>
 #include <utility>
 
@@ -170,7 +170,10 @@ class BvhParser {
       std::optional<Error> bad;
       const bool hadLine = lex_.forEachTokenOfNextLine([&](std::string_view t) {
         auto v = parseFiniteNumber(t);
-        if (!v) { bad = lex_.error("frame " + std::to_string(f) + ": " + describeBadNumber(t)); return false; }
+        if (!v) {
+          bad = lex_.error("frame " + std::to_string(f) + ": " + describeBadNumber(t));
+          return false;
+        }
         if (!(std::abs(*v) <= kMaxAbsValue)) {
           bad = lex_.error("frame " + std::to_string(f) + ": value " + std::string(t.substr(0, 40)) + " is beyond +-1e7");
           return false;
@@ -180,8 +183,7 @@ class BvhParser {
         return true;
       });
       if (bad) return *bad;
-      if (!hadLine)
-        return lex_.error("file ends after " + std::to_string(f) + " frames; 'Frames:' declares " + std::to_string(clip.frameCount));
+      if (!hadLine) return lex_.error("file ends after " + std::to_string(f) + " frames; 'Frames:' declares " + std::to_string(clip.frameCount));
       if (got != channels)
         return lex_.error("frame " + std::to_string(f) + " has " + std::to_string(got) + " values; the hierarchy declares " +
                           std::to_string(channels) + " channels");
@@ -206,13 +208,16 @@ class BvhParser {
           d += joints_[static_cast<std::size_t>(j)].restOffset;
         return glm::length(d);
       };
-      length = 0.5 * (chain(Role::kLeftHip, Role::kLeftKnee) + chain(Role::kLeftKnee, Role::kLeftAnkle) +
-                      chain(Role::kRightHip, Role::kRightKnee) + chain(Role::kRightKnee, Role::kRightAnkle));
+      length = 0.5 * (chain(Role::kLeftHip, Role::kLeftKnee) + chain(Role::kLeftKnee, Role::kLeftAnkle) + chain(Role::kRightHip, Role::kRightKnee) +
+                      chain(Role::kRightKnee, Role::kRightAnkle));
     } else {
       for (const auto& j : joints_) length = std::max(length, glm::length(j.restOffset));
       length *= 2.0;  // longest bone is roughly half a leg
     }
-    struct Unit { const char* name; double metres; };
+    struct Unit {
+      const char* name;
+      double metres;
+    };
     static constexpr Unit kUnits[] = {{"centimetres", 0.01}, {"metres", 1.0}, {"inches", 0.0254}, {"millimetres", 0.001}, {"feet", 0.3048}};
     // An adult leg first (so 32 units is 32 inches, not a toddler's 32 cm), then anyone's.
     for (const auto& [lo, hi] : {std::pair{kMinAdultLegMetres, kMaxAdultLegMetres}, std::pair{kMinLegMetres, kMaxLegMetres}})

@@ -2,8 +2,8 @@
 #include <algorithm>
 #include <atomic>
 #include <charconv>
-#include <cstring>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -39,13 +39,19 @@ inline void writeHierarchy(const BvhClip& clip, const std::vector<std::vector<in
     out += "{\n";
     indent(depth, 1);
     out += "OFFSET";
-    for (int i = 0; i < 3; ++i) { out += ' '; appendNumber(out, s.restOffset(j)[i] * inv); }
+    for (int i = 0; i < 3; ++i) {
+      out += ' ';
+      appendNumber(out, s.restOffset(j)[i] * inv);
+    }
     out += "\n";
     const auto chans = s.channels(j);
     if (!chans.empty()) {
       indent(depth, 1);
       out += "CHANNELS " + std::to_string(chans.size());
-      for (Channel c : chans) { out += ' '; out += channelName(c); }
+      for (Channel c : chans) {
+        out += ' ';
+        out += channelName(c);
+      }
       out += "\n";
     }
     order.push_back(j);
@@ -66,7 +72,10 @@ inline void writeHierarchy(const BvhClip& clip, const std::vector<std::vector<in
       out += "{\n";
       indent(depth, 2);
       out += "OFFSET";
-      for (int i = 0; i < 3; ++i) { out += ' '; appendNumber(out, (*end)[i] * inv); }
+      for (int i = 0; i < 3; ++i) {
+        out += ' ';
+        appendNumber(out, (*end)[i] * inv);
+      }
       out += "\n";
       indent(depth, 1);
       out += "}\n";
@@ -199,8 +208,8 @@ inline Status writeFileAtomically(const std::string& path, std::string_view cont
 inline Status writeBvhFile(const std::string& path, const BvhClip& clip) {
   if (clip.skeleton.jointCount() == 0) return makeError(ErrorCode::kInvalidArgument, path + ": clip has no skeleton");
   if (clip.values.size() != static_cast<std::size_t>(clip.frameCount) * static_cast<std::size_t>(clip.skeleton.channelCount()))
-    return makeError(ErrorCode::kInvalidArgument, path + ": clip holds " + std::to_string(clip.values.size()) +
-                                                      " values, expected frames x channels");
+    return makeError(ErrorCode::kInvalidArgument,
+                     path + ": clip holds " + std::to_string(clip.values.size()) + " values, expected frames x channels");
   if (!(clip.frameTime > 0.0)) return makeError(ErrorCode::kInvalidArgument, path + ": frame time must be positive");
   for (double v : clip.values)
     if (!std::isfinite(v)) return makeError(ErrorCode::kInvalidArgument, path + ": clip holds a non-finite channel value");

@@ -41,8 +41,10 @@ bool parseWholeNumber(std::string_view text, T& out) {
   char* end = nullptr;
   errno = 0;
   T v;
-  if constexpr (std::is_same_v<T, float>) v = strtof_l(copy.c_str(), &end, c);
-  else v = strtod_l(copy.c_str(), &end, c);
+  if constexpr (std::is_same_v<T, float>)
+    v = strtof_l(copy.c_str(), &end, c);
+  else
+    v = strtod_l(copy.c_str(), &end, c);
   if (errno == ERANGE || end != copy.c_str() + copy.size()) return false;
   out = v;
   return true;

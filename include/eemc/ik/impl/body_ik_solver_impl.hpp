@@ -80,7 +80,8 @@ Result<BodyIkSolver<S>> BodyIkSolver<S>::create(const S& skeleton, BodyIkSetting
   solver.cosLegFold_ = std::cos(settings.legs.maxFlexion);
 
   auto isAncestor = [&](int a, int j) {
-    for (int p = T::parent(skeleton, j); p >= 0; p = T::parent(skeleton, p)) if (p == a) return true;
+    for (int p = T::parent(skeleton, j); p >= 0; p = T::parent(skeleton, p))
+      if (p == a) return true;
     return false;
   };
   const Role limbRoles[4][3] = {{Role::kLeftShoulder, Role::kLeftElbow, Role::kLeftWrist},
@@ -96,14 +97,17 @@ Result<BodyIkSolver<S>> BodyIkSolver<S>::create(const S& skeleton, BodyIkSetting
                                                         " are not one chain");
     for (int spineJoint : solver.spine_.chain())
       if (spineJoint == limb.start || spineJoint == limb.mid || isAncestor(limb.start, spineJoint))
-        return makeError(ErrorCode::kValidationError, std::string("IK: the ") + std::string(roleName(limbRoles[l][0])) +
-                                                          " chain and the spine (pelvis to neck) share joints");
+        return makeError(ErrorCode::kValidationError,
+                         std::string("IK: the ") + std::string(roleName(limbRoles[l][0])) + " chain and the spine (pelvis to neck) share joints");
     for (int j = limb.end; j != limb.start; j = T::parent(skeleton, j)) limb.path.push_back(j);
     limb.path.push_back(limb.start);
     std::reverse(limb.path.begin(), limb.path.end());
     if (l >= 2)
       for (int j = 0; j < solver.jointCount_; ++j)
-        if (T::parent(skeleton, j) == limb.end) { limb.toe = j; break; }
+        if (T::parent(skeleton, j) == limb.end) {
+          limb.toe = j;
+          break;
+        }
     (l < 2 ? solver.arms_[l] : solver.legs_[l - 2]) = limb;
   }
   return solver;
@@ -131,8 +135,8 @@ BodyIkReport BodyIkSolver<S>::solve(std::span<Vec3> translations, std::span<Quat
   const bool layered = !p.targets.captured.empty();
   auto captured = [&](int j) { return layered ? frame_.toCanonical(p.targets.captured[static_cast<std::size_t>(j)]) : at(p, j); };
   auto capturedVolumes = [&](const Vec3& leftKnee, const Vec3& rightKnee) {
-    return bodyKeepOutVolumes(captured(pelvis_), captured(neck_), captured(legs_[0].start), captured(legs_[1].start), leftKnee, rightKnee,
-                              bodyScale_, settings_.torsoKeepOut, settings_.thighKeepOut);
+    return bodyKeepOutVolumes(captured(pelvis_), captured(neck_), captured(legs_[0].start), captured(legs_[1].start), leftKnee, rightKnee, bodyScale_,
+                              settings_.torsoKeepOut, settings_.thighKeepOut);
   };
   const auto inputVolumes = capturedVolumes(captured(legs_[0].mid), captured(legs_[1].mid));
   {
@@ -336,8 +340,7 @@ Quat BodyIkSolver<S>::applyLimb(Pass& p, const Limb& limb, const TwoBoneIkResult
 // A limb folded past its limit (or past the input's own fold a0-b0-c0, where that is more), compared as
 // cosines of the flexion: no acos.
 template <HumanoidSkeleton S>
-void BodyIkSolver<S>::checkFlexion(Pass& p, const TwoBoneIkResult& r, double cosMaxFlexion, const Vec3& a, const Vec3& b,
-                                   const Vec3& c) const {
+void BodyIkSolver<S>::checkFlexion(Pass& p, const TwoBoneIkResult& r, double cosMaxFlexion, const Vec3& a, const Vec3& b, const Vec3& c) const {
   auto cosFlexion = [](const Vec3& x, const Vec3& y, const Vec3& z) {
     const Vec3 u = y - x, v = z - y;
     const double nu = glm::length(u), nv = glm::length(v);

@@ -5,8 +5,8 @@
 #include <optional>
 #include <string>
 
-#include <eemc/models/expression_layer.hpp>
 #include <eemc/io/impl/json_reader.hpp>
+#include <eemc/models/expression_layer.hpp>
 
 namespace eemc {
 
@@ -48,15 +48,18 @@ struct ExpressionLayerReader {
         issues.add("format_version", "unsupported version " + std::to_string(version) + " (this library reads 1)", ErrorCode::kUnsupported);
     }
     if (!issues.ok()) return issues.toError();
-    if (const detail::Json* k = detail::member(root, "", "kernel_width", issues); k && detail::asFiniteDouble(*k, "kernel_width", layer.kernelWidth_, issues)) {
+    if (const detail::Json* k = detail::member(root, "", "kernel_width", issues);
+        k && detail::asFiniteDouble(*k, "kernel_width", layer.kernelWidth_, issues)) {
       if (!(layer.kernelWidth_ > 0.0 && layer.kernelWidth_ <= 2.0))
         issues.add("kernel_width", "must be in (0, 2], got " + detail::formatNumber(layer.kernelWidth_));
     }
     if (const detail::Json* segs = detail::member(root, "", "segments", issues)) {
       const detail::Json* a = detail::asArray(*segs, "segments", issues);
       bool same = a && a->size() == kExpressionSegmentCount;
-      for (std::size_t s = 0; same && s < kExpressionSegmentCount; ++s) same = (*a)[s].is_string() && (*a)[s].get<std::string>() == kExpressionSegmentNames[s];
-      if (a && !same) issues.add("segments", "must list lower_trunk, upper_trunk, head, l_upper_arm, r_upper_arm, l_forearm, r_forearm in this order");
+      for (std::size_t s = 0; same && s < kExpressionSegmentCount; ++s)
+        same = (*a)[s].is_string() && (*a)[s].get<std::string>() == kExpressionSegmentNames[s];
+      if (a && !same)
+        issues.add("segments", "must list lower_trunk, upper_trunk, head, l_upper_arm, r_upper_arm, l_forearm, r_forearm in this order");
     }
     const detail::Json* styles = detail::member(root, "", "styles", issues);
     if (!styles || !issues.ok()) return issues.toError();
@@ -97,9 +100,9 @@ struct ExpressionLayerReader {
       }
       if (const detail::Json* ph = detail::member(j, path, "pelvis_height", issues)) readTerms(*ph, path + ".pelvis_height", st.pelvisHeight, issues);
       const std::pair<const char*, double*> scalars[] = {{"stance_width", &st.stanceWidth},
-                                                          {"cadence_ratio", &st.cadenceRatio},
-                                                          {"speed_ratio", &st.speedRatio},
-                                                          {"step_length_ratio", &st.stepLengthRatio}};
+                                                         {"cadence_ratio", &st.cadenceRatio},
+                                                         {"speed_ratio", &st.speedRatio},
+                                                         {"step_length_ratio", &st.stepLengthRatio}};
       for (auto [name, dst] : scalars)
         if (const detail::Json* v = detail::member(j, path, name, issues)) detail::asFiniteDouble(*v, path + "." + name, *dst, issues);
       if (issues.ok()) ExpressionLayerValidator::check(st, path, issues);

@@ -24,8 +24,7 @@
 
 namespace eemc::detail {
 
-inline Result<std::string> readTextFile(const std::filesystem::path& path,
-                                        std::uintmax_t maxBytes = std::uintmax_t{1} << 31) {
+inline Result<std::string> readTextFile(const std::filesystem::path& path, std::uintmax_t maxBytes = std::uintmax_t{1} << 31) {
   std::error_code ec;
   auto size = std::filesystem::file_size(path, ec);
   if (ec) return makeError(ErrorCode::kIoError, path.string() + ": cannot open: " + ec.message());

@@ -10,8 +10,8 @@
 #include <system_error>
 #include <vector>
 
-#include <eemc/models/gradient_boosted_forest.hpp>
 #include <eemc/io/impl/json_reader.hpp>
+#include <eemc/models/gradient_boosted_forest.hpp>
 
 namespace eemc {
 
@@ -36,8 +36,8 @@ inline bool parseBaseScore(const Json& j, std::string_view path, float& out, Loa
       }
       text = trim(text.substr(1, text.size() - 2));
       if (text.find(',') != std::string_view::npos) {
-        issues.add(path, "one base score per target (\"" + std::string(text.substr(0, 40)) +
-                             "\"): multi-target models are not supported", ErrorCode::kUnsupported);
+        issues.add(path, "one base score per target (\"" + std::string(text.substr(0, 40)) + "\"): multi-target models are not supported",
+                   ErrorCode::kUnsupported);
         return false;
       }
     }
@@ -58,8 +58,7 @@ inline bool parseBaseScore(const Json& j, std::string_view path, float& out, Loa
 }
 
 // Optional integer parameter (XGBoost writes them as strings) with a default.
-inline bool optionalInt(const Json& obj, std::string_view path, std::string_view key, std::int64_t fallback,
-                        std::int64_t& out, LoadIssues& issues) {
+inline bool optionalInt(const Json& obj, std::string_view path, std::string_view key, std::int64_t fallback, std::int64_t& out, LoadIssues& issues) {
   out = fallback;
   const Json* v = member(obj, path, key, issues, false);
   if (!v) return issues.ok();
@@ -73,8 +72,8 @@ struct ForestBuilder {
   using Node = GradientBoostedForest::Node;
 
   // The per-node array `key` of a tree, checked to hold exactly n entries; sets `path` for messages.
-  static const Json* nodeArray(const Json& tree, const std::string& treePath, const char* key, std::size_t n,
-                               std::string& path, detail::LoadIssues& issues) {
+  static const Json* nodeArray(const Json& tree, const std::string& treePath, const char* key, std::size_t n, std::string& path,
+                               detail::LoadIssues& issues) {
     const Json* a = detail::member(tree, treePath, key, issues);
     if (!a) return nullptr;
     path = detail::joinPath(treePath, key);
@@ -87,8 +86,8 @@ struct ForestBuilder {
   }
 
   // Reads one integer array element by element; the path string is only built on error.
-  static bool intArray(const Json& tree, const std::string& treePath, const char* key, std::size_t n,
-                       std::vector<std::int64_t>& out, detail::LoadIssues& issues) {
+  static bool intArray(const Json& tree, const std::string& treePath, const char* key, std::size_t n, std::vector<std::int64_t>& out,
+                       detail::LoadIssues& issues) {
     std::string path;
     const Json* a = nodeArray(tree, treePath, key, n, path, issues);
     if (!a) return false;
@@ -107,8 +106,8 @@ struct ForestBuilder {
     return true;
   }
 
-  static bool floatArray(const Json& tree, const std::string& treePath, const char* key, std::size_t n,
-                         std::vector<float>& out, detail::LoadIssues& issues) {
+  static bool floatArray(const Json& tree, const std::string& treePath, const char* key, std::size_t n, std::vector<float>& out,
+                         detail::LoadIssues& issues) {
     std::string path;
     const Json* a = nodeArray(tree, treePath, key, n, path, issues);
     if (!a) return false;
@@ -130,8 +129,7 @@ struct ForestBuilder {
   }
 
   // Appends one tree to f.nodes_, renumbered breadth-first so that siblings are adjacent.
-  static bool addTree(const Json& tree, const std::string& path, std::size_t featureCount, GradientBoostedForest& f,
-                      detail::LoadIssues& issues) {
+  static bool addTree(const Json& tree, const std::string& path, std::size_t featureCount, GradientBoostedForest& f, detail::LoadIssues& issues) {
     if (!tree.is_object()) {
       issues.add(path, std::string("expected an object, got ") + detail::jsonTypeName(tree));
       return false;
@@ -150,8 +148,7 @@ struct ForestBuilder {
     if (!detail::optionalInt(*param, paramPath, "size_leaf_vector", 0, leafVector, issues)) return false;
     if (leafVector > 1) {
       issues.add(detail::joinPath(paramPath, "size_leaf_vector"),
-                 "vector leaves (" + std::to_string(leafVector) + "): multi-target trees are not supported",
-                 ErrorCode::kUnsupported);
+                 "vector leaves (" + std::to_string(leafVector) + "): multi-target trees are not supported", ErrorCode::kUnsupported);
       return false;
     }
     const auto n = static_cast<std::size_t>(numNodes);
@@ -163,8 +160,7 @@ struct ForestBuilder {
       for (std::size_t i = 0; i < st->size(); ++i) {
         const Json& e = (*st)[i];
         if (!e.is_number_integer() || e.get<std::int64_t>() != 0) {
-          issues.add(detail::indexPath(stPath, i),
-                     "categorical split (split_type " + e.dump() + "): categorical features are not supported",
+          issues.add(detail::indexPath(stPath, i), "categorical split (split_type " + e.dump() + "): categorical features are not supported",
                      ErrorCode::kUnsupported);
           return false;
         }
@@ -181,10 +177,8 @@ struct ForestBuilder {
 
     std::vector<std::int64_t> left, right, feature, defaultLeft;
     std::vector<float> cond;
-    if (!intArray(tree, path, "left_children", n, left, issues) ||
-        !intArray(tree, path, "right_children", n, right, issues) ||
-        !intArray(tree, path, "split_indices", n, feature, issues) ||
-        !intArray(tree, path, "default_left", n, defaultLeft, issues) ||
+    if (!intArray(tree, path, "left_children", n, left, issues) || !intArray(tree, path, "right_children", n, right, issues) ||
+        !intArray(tree, path, "split_indices", n, feature, issues) || !intArray(tree, path, "default_left", n, defaultLeft, issues) ||
         !floatArray(tree, path, "split_conditions", n, cond, issues)) {
       return false;
     }
@@ -231,8 +225,7 @@ struct ForestBuilder {
           return false;
         }
         if (seen[static_cast<std::size_t>(c)]) {
-          issues.add(detail::indexPath(path + key, i),
-                     "node " + std::to_string(c) + " is reached a second time (cycle or shared subtree)");
+          issues.add(detail::indexPath(path + key, i), "node " + std::to_string(c) + " is reached a second time (cycle or shared subtree)");
           return false;
         }
         seen[static_cast<std::size_t>(c)] = 1;
@@ -241,8 +234,7 @@ struct ForestBuilder {
       }
       if (feature[i] < 0 || static_cast<std::size_t>(feature[i]) >= featureCount) {
         issues.add(detail::indexPath(path + ".split_indices", i),
-                   "feature index " + std::to_string(feature[i]) + " out of range (model has " +
-                       std::to_string(featureCount) + " features)");
+                   "feature index " + std::to_string(feature[i]) + " out of range (model has " + std::to_string(featureCount) + " features)");
         return false;
       }
       if (std::isnan(cond[i])) {
@@ -264,9 +256,8 @@ struct ForestBuilder {
       if (unreachable > numDeleted) {
         std::size_t first = 0;
         while (first < n && seen[first]) ++first;
-        issues.add(path, "node " + std::to_string(first) + " is not reachable from the root (" +
-                             std::to_string(unreachable) + " unreachable nodes, tree_param.num_deleted is " +
-                             std::to_string(numDeleted) + ")");
+        issues.add(path, "node " + std::to_string(first) + " is not reachable from the root (" + std::to_string(unreachable) +
+                             " unreachable nodes, tree_param.num_deleted is " + std::to_string(numDeleted) + ")");
         return false;
       }
     }
@@ -299,8 +290,7 @@ struct ForestBuilder {
     if (!objName || !asString(*objName, lp + ".objective.name", f.objective_, issues)) return failed();
     if (!isIdentityLinkObjective(f.objective_)) {
       issues.add(lp + ".objective.name",
-                 "unsupported objective '" + f.objective_ +
-                     "' (supported: reg:squarederror, reg:absoluteerror, reg:pseudohubererror)",
+                 "unsupported objective '" + f.objective_ + "' (supported: reg:squarederror, reg:absoluteerror, reg:pseudohubererror)",
                  ErrorCode::kUnsupported);
       return failed();
     }
@@ -323,14 +313,12 @@ struct ForestBuilder {
     }
     if (!optionalInt(*mp, mpPath, "num_class", 0, numClass, issues)) return failed();
     if (numClass > 1) {
-      issues.add(mpPath + ".num_class", std::to_string(numClass) + " classes: multi-class models are not supported",
-                 ErrorCode::kUnsupported);
+      issues.add(mpPath + ".num_class", std::to_string(numClass) + " classes: multi-class models are not supported", ErrorCode::kUnsupported);
       return failed();
     }
     if (!optionalInt(*mp, mpPath, "num_target", 1, numTarget, issues)) return failed();
     if (numTarget != 1) {
-      issues.add(mpPath + ".num_target", std::to_string(numTarget) + " targets: multi-target models are not supported",
-                 ErrorCode::kUnsupported);
+      issues.add(mpPath + ".num_target", std::to_string(numTarget) + " targets: multi-target models are not supported", ErrorCode::kUnsupported);
       return failed();
     }
     const Json* bs = member(*mp, mpPath, "base_score", issues);
@@ -340,8 +328,7 @@ struct ForestBuilder {
     if (const Json* names = member(*learner, lp, "feature_names", issues, false)) {
       if (!asArray(*names, lp + ".feature_names", issues)) return failed();
       if (!names->empty() && names->size() != f.featureCount_) {
-        issues.add(lp + ".feature_names", std::to_string(names->size()) + " names for " +
-                                              std::to_string(f.featureCount_) + " features");
+        issues.add(lp + ".feature_names", std::to_string(names->size()) + " names for " + std::to_string(f.featureCount_) + " features");
         return failed();
       }
       for (std::size_t i = 0; i < names->size(); ++i) {
@@ -370,8 +357,7 @@ struct ForestBuilder {
 
     if (const Json* gp = member(*model, mPath, "gbtree_model_param", issues, false)) {
       std::int64_t numTrees = 0, parallel = 1;
-      if (!optionalInt(*gp, mPath + ".gbtree_model_param", "num_trees", static_cast<std::int64_t>(trees->size()),
-                       numTrees, issues) ||
+      if (!optionalInt(*gp, mPath + ".gbtree_model_param", "num_trees", static_cast<std::int64_t>(trees->size()), numTrees, issues) ||
           !optionalInt(*gp, mPath + ".gbtree_model_param", "num_parallel_tree", 1, parallel, issues)) {
         return failed();
       }
@@ -395,8 +381,8 @@ struct ForestBuilder {
       for (std::size_t i = 0; i < info->size(); ++i) {
         const Json& e = (*info)[i];
         if (!e.is_number_integer() || e.get<std::int64_t>() != 0) {
-          issues.add(indexPath(ip, i), "tree belongs to output group " + e.dump() +
-                                           ": multi-output models are not supported", ErrorCode::kUnsupported);
+          issues.add(indexPath(ip, i), "tree belongs to output group " + e.dump() + ": multi-output models are not supported",
+                     ErrorCode::kUnsupported);
           return failed();
         }
       }

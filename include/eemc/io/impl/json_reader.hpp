@@ -15,10 +15,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include <eemc/models/impl/load_issues.hpp>
 #include <eemc/core/impl/number_text.hpp>
-#include <eemc/io/impl/file_reader.hpp>
 #include <eemc/core/result.hpp>
+#include <eemc/io/impl/file_reader.hpp>
+#include <eemc/models/impl/load_issues.hpp>
 
 namespace eemc::detail {
 
@@ -129,20 +129,27 @@ inline Result<Json> parseJson(std::string_view text, std::string_view source, Js
 
 inline const char* jsonTypeName(const Json& j) {
   switch (j.type()) {
-    case Json::value_t::null: return "null";
-    case Json::value_t::object: return "object";
-    case Json::value_t::array: return "array";
-    case Json::value_t::string: return "string";
-    case Json::value_t::boolean: return "boolean";
-    case Json::value_t::binary: return "binary";
-    case Json::value_t::discarded: return "discarded";
-    default: return "number";
+    case Json::value_t::null:
+      return "null";
+    case Json::value_t::object:
+      return "object";
+    case Json::value_t::array:
+      return "array";
+    case Json::value_t::string:
+      return "string";
+    case Json::value_t::boolean:
+      return "boolean";
+    case Json::value_t::binary:
+      return "binary";
+    case Json::value_t::discarded:
+      return "discarded";
+    default:
+      return "number";
   }
 }
 
 // Typed accessors: each returns false (and records the problem) when the value is absent or mistyped.
-inline const Json* member(const Json& obj, std::string_view path, std::string_view key, LoadIssues& issues,
-                          bool required = true) {
+inline const Json* member(const Json& obj, std::string_view path, std::string_view key, LoadIssues& issues, bool required = true) {
   if (!obj.is_object()) {
     issues.add(path, std::string("expected an object, got ") + jsonTypeName(obj));
     return nullptr;

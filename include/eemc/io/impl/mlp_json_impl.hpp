@@ -15,17 +15,22 @@ struct MlpBuilder {
   static constexpr std::int64_t kMaxWidth = 1 << 16;
 
   static bool activationFrom(std::string_view s, MlpActivation& out) {
-    if (s == "identity" || s == "linear") out = MlpActivation::kIdentity;
-    else if (s == "relu") out = MlpActivation::kRelu;
-    else if (s == "tanh") out = MlpActivation::kTanh;
-    else if (s == "sigmoid" || s == "logistic") out = MlpActivation::kSigmoid;
-    else return false;
+    if (s == "identity" || s == "linear")
+      out = MlpActivation::kIdentity;
+    else if (s == "relu")
+      out = MlpActivation::kRelu;
+    else if (s == "tanh")
+      out = MlpActivation::kTanh;
+    else if (s == "sigmoid" || s == "logistic")
+      out = MlpActivation::kSigmoid;
+    else
+      return false;
     return true;
   }
 
   // {"mean": [...], "std": [...]} of the given size; std must be positive (a zero std cannot be undone).
-  static bool scaler(const Json& parent, const std::string& path, const char* key, std::size_t size,
-                     std::vector<double>& mean, std::vector<double>& stdev, detail::LoadIssues& issues) {
+  static bool scaler(const Json& parent, const std::string& path, const char* key, std::size_t size, std::vector<double>& mean,
+                     std::vector<double>& stdev, detail::LoadIssues& issues) {
     const Json* s = detail::member(parent, path, key, issues, false);
     if (!s) return issues.ok();
     const std::string sp = detail::joinPath(path, key);
@@ -37,8 +42,7 @@ struct MlpBuilder {
       return false;
     }
     if (m.size() != size || d.size() != size) {
-      issues.add(sp, "mean has " + std::to_string(m.size()) + " and std " + std::to_string(d.size()) +
-                         " entries, expected " + std::to_string(size));
+      issues.add(sp, "mean has " + std::to_string(m.size()) + " and std " + std::to_string(d.size()) + " entries, expected " + std::to_string(size));
       return false;
     }
     for (std::size_t i = 0; i < size; ++i) {
@@ -68,8 +72,7 @@ struct MlpBuilder {
     const Json* fv = member(root, "", "format_version", issues);
     if (!fv || !asInt(*fv, "format_version", version, issues)) return failed();
     if (version != 1) {
-      issues.add("format_version", "unsupported version " + std::to_string(version) + " (this library reads 1)",
-                 ErrorCode::kUnsupported);
+      issues.add("format_version", "unsupported version " + std::to_string(version) + " (this library reads 1)", ErrorCode::kUnsupported);
       return failed();
     }
     std::int64_t inputSize = 0;
@@ -100,8 +103,7 @@ struct MlpBuilder {
       Mlp::Layer layer;
       if (!asString(*a, lp + ".activation", act, issues)) return failed();
       if (!activationFrom(act, layer.activation)) {
-        issues.add(lp + ".activation", "unknown activation '" + act.substr(0, 40) +
-                                           "' (relu, tanh, sigmoid, logistic, identity, linear)",
+        issues.add(lp + ".activation", "unknown activation '" + act.substr(0, 40) + "' (relu, tanh, sigmoid, logistic, identity, linear)",
                    ErrorCode::kUnsupported);
         return failed();
       }
@@ -114,8 +116,7 @@ struct MlpBuilder {
         return failed();
       }
       if (bias.size() != out) {
-        issues.add(lp + ".bias", "has " + std::to_string(bias.size()) + " entries, weights have " +
-                                     std::to_string(out) + " rows");
+        issues.add(lp + ".bias", "has " + std::to_string(bias.size()) + " entries, weights have " + std::to_string(out) + " rows");
         return failed();
       }
       // Shapes first, so a declared input_size alone never sizes an allocation.
@@ -123,8 +124,8 @@ struct MlpBuilder {
         const std::string rp = indexPath(lp + ".weights", r);
         if (!asArray((*w)[r], rp, issues)) return failed();
         if ((*w)[r].size() != width) {
-          issues.add(rp, "has " + std::to_string((*w)[r].size()) + " columns, the layer input has " +
-                             std::to_string(width) + (l == 0 ? " (input_size)" : " (previous layer's outputs)"));
+          issues.add(rp, "has " + std::to_string((*w)[r].size()) + " columns, the layer input has " + std::to_string(width) +
+                             (l == 0 ? " (input_size)" : " (previous layer's outputs)"));
           return failed();
         }
       }

@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include <eemc/io/gradient_boosted_forest_json.hpp>
 #include <eemc/io/expression_layer_json.hpp>
+#include <eemc/io/gradient_boosted_forest_json.hpp>
 #include <eemc/io/impl/json_reader.hpp>
 #include <eemc/io/mlp_json.hpp>
 #include <eemc/io/model_pack.hpp>
@@ -24,9 +24,7 @@ struct BundleLoader {
     bool allowOutside = false;
     const ModelFileReader* reader = nullptr;
 
-    Result<std::string> read(const std::filesystem::path& path) const {
-      return reader && *reader ? (*reader)(path) : detail::readTextFile(path);
-    }
+    Result<std::string> read(const std::filesystem::path& path) const { return reader && *reader ? (*reader)(path) : detail::readTextFile(path); }
   };
 
   // A file named by the manifest. Unless the caller opted in, it must lie inside the bundle's directory
@@ -63,14 +61,14 @@ struct BundleLoader {
   }
 
   // Loads a forest named by a string field; checks its input width (and names, when it has any).
-  static bool forest(const Json& parent, const std::string& path, const std::string& key, const BundleDir& base,
-                     std::size_t inputs, bool lmaNames, GradientBoostedForest& out, detail::LoadIssues& issues) {
+  static bool forest(const Json& parent, const std::string& path, const std::string& key, const BundleDir& base, std::size_t inputs, bool lmaNames,
+                     GradientBoostedForest& out, detail::LoadIssues& issues) {
     const Json* v = detail::member(parent, path, key, issues);
     return v && forestAt(*v, detail::joinPath(path, key), base, inputs, lmaNames, out, issues);
   }
 
-  static bool forestAt(const Json& v, const std::string& path, const BundleDir& base, std::size_t inputs,
-                       bool lmaNames, GradientBoostedForest& out, detail::LoadIssues& issues) {
+  static bool forestAt(const Json& v, const std::string& path, const BundleDir& base, std::size_t inputs, bool lmaNames, GradientBoostedForest& out,
+                       detail::LoadIssues& issues) {
     std::string rel;
     if (!detail::asString(v, path, rel, issues)) return false;
     auto f = loadNamed<GradientBoostedForest>(base, rel, path, issues, parseGradientBoostedForest);
@@ -83,8 +81,8 @@ struct BundleLoader {
     if (lmaNames && !f->featureNames().empty()) {
       // Inputs past the 25 features are their context means ("context_mean_" + name).
       for (std::size_t i = 0; i < f->featureNames().size() && i < inputs; ++i) {
-        const std::string expected = (i < kLmaFeatureCount ? std::string() : std::string(kContextFeaturePrefix)) +
-                                     std::string(kLmaFeatureNames[i % kLmaFeatureCount]);
+        const std::string expected =
+            (i < kLmaFeatureCount ? std::string() : std::string(kContextFeaturePrefix)) + std::string(kLmaFeatureNames[i % kLmaFeatureCount]);
         if (f->featureNames()[i] != expected) {
           issues.add(path, rel + ": feature " + std::to_string(i) + " is named '" + f->featureNames()[i] + "', " +
                                std::string(kLmaFeatureSetVersion) + " calls it '" + expected + "'");
@@ -103,8 +101,8 @@ struct BundleLoader {
     std::string version;
     if (const Json* v = detail::member(*fs, "feature_set", "version", issues);
         v && detail::asString(*v, "feature_set.version", version, issues) && version != kLmaFeatureSetVersion) {
-      issues.add("feature_set.version", "models were trained on feature set '" + version + "', this library computes '" +
-                                            std::string(kLmaFeatureSetVersion) + "'");
+      issues.add("feature_set.version",
+                 "models were trained on feature set '" + version + "', this library computes '" + std::string(kLmaFeatureSetVersion) + "'");
     }
     const Json* names = detail::member(*fs, "feature_set", "names", issues);
     if (!names || !detail::asArray(*names, "feature_set.names", issues)) return;
@@ -149,8 +147,8 @@ struct BundleLoader {
         } else {
           for (std::size_t a = 0; a < 3; ++a) {
             if (std::fabs(v[a] - double(want.pad[a])) > 1e-6) {
-              issues.add(p + ".pad", std::string(kPadAxisNames[a]) + " " + detail::formatNumber(v[a]) + " differs from " +
-                                         std::string(want.key) + "'s " + detail::formatNumber(want.pad[a], 6));
+              issues.add(p + ".pad", std::string(kPadAxisNames[a]) + " " + detail::formatNumber(v[a]) + " differs from " + std::string(want.key) +
+                                         "'s " + detail::formatNumber(want.pad[a], 6));
             }
           }
         }
@@ -158,12 +156,11 @@ struct BundleLoader {
     }
   }
 
-  static void flattenMetrics(const Json& j, const std::string& path, const std::string& name, BundleProvenance& out,
-                             detail::LoadIssues& issues, int depth = 0) {
+  static void flattenMetrics(const Json& j, const std::string& path, const std::string& name, BundleProvenance& out, detail::LoadIssues& issues,
+                             int depth = 0) {
     if (j.is_object() && depth < 8) {
       for (auto it = j.begin(); it != j.end(); ++it) {
-        flattenMetrics(it.value(), detail::joinPath(path, it.key()), name.empty() ? it.key() : name + "." + it.key(), out,
-                       issues, depth + 1);
+        flattenMetrics(it.value(), detail::joinPath(path, it.key()), name.empty() ? it.key() : name + "." + it.key(), out, issues, depth + 1);
       }
     } else if (j.is_number()) {
       out.metrics.emplace_back(name, j.get<double>());
@@ -203,8 +200,7 @@ struct BundleLoader {
     b.source_ = manifestPath.string();
 
     std::string format;
-    if (const Json* f = detail::member(root, "", "format", issues);
-        f && detail::asString(*f, "format", format, issues) && format != "eemc-models") {
+    if (const Json* f = detail::member(root, "", "format", issues); f && detail::asString(*f, "format", format, issues) && format != "eemc-models") {
       issues.add("format", "expected \"eemc-models\", got \"" + format.substr(0, 40) + "\"", ErrorCode::kUnsupported);
       return issues.toError();  // not a manifest at all: listing more would be noise
     }
@@ -212,8 +208,7 @@ struct BundleLoader {
     std::int64_t version = 0;
     if (const Json* v = detail::member(root, "", "format_version", issues);
         v && detail::asInt(*v, "format_version", version, issues) && version != ModelBundle::kFormatVersion) {
-      issues.add("format_version", "unsupported version " + std::to_string(version) + " (this library reads 1)",
-                 ErrorCode::kUnsupported);
+      issues.add("format_version", "unsupported version " + std::to_string(version) + " (this library reads 1)", ErrorCode::kUnsupported);
     }
     featureSet(root, issues);
 
@@ -221,17 +216,18 @@ struct BundleLoader {
       std::vector<double> mean, sd;
       const Json* m = detail::member(*s, "standardiser", "mean", issues);
       const Json* d = detail::member(*s, "standardiser", "std", issues);
-      bool ok = m && d && detail::asDoubleArray(*m, "standardiser.mean", mean, issues) &&
-                detail::asDoubleArray(*d, "standardiser.std", sd, issues);
+      bool ok = m && d && detail::asDoubleArray(*m, "standardiser.mean", mean, issues) && detail::asDoubleArray(*d, "standardiser.std", sd, issues);
       if (ok && (mean.size() != kLmaFeatureCount || sd.size() != kLmaFeatureCount)) {
-        issues.add("standardiser", "mean has " + std::to_string(mean.size()) + " and std " + std::to_string(sd.size()) +
-                                       " entries, expected " + std::to_string(kLmaFeatureCount));
+        issues.add("standardiser", "mean has " + std::to_string(mean.size()) + " and std " + std::to_string(sd.size()) + " entries, expected " +
+                                       std::to_string(kLmaFeatureCount));
         ok = false;
       }
       if (ok) {
         auto st = FeatureStandardiser::create(std::move(mean), std::move(sd));
-        if (st) b.standardiser_ = std::move(st).value();
-        else issues.add("standardiser", st.error().message);
+        if (st)
+          b.standardiser_ = std::move(st).value();
+        else
+          issues.add("standardiser", st.error().message);
       }
     }
     labels(root, issues);
@@ -241,8 +237,10 @@ struct BundleLoader {
       std::int64_t windows = 0;
       if (const Json* w = detail::member(*cc, "classifier_context", "windows", issues);
           w && detail::asInt(*w, "classifier_context.windows", windows, issues)) {
-        if (windows < 1 || windows > 600) issues.add("classifier_context.windows", "must be in [1, 600], got " + std::to_string(windows));
-        else b.contextWindows_ = static_cast<int>(windows);
+        if (windows < 1 || windows > 600)
+          issues.add("classifier_context.windows", "must be in [1, 600], got " + std::to_string(windows));
+        else
+          b.contextWindows_ = static_cast<int>(windows);
       }
     }
     if (const Json* c = detail::member(root, "", "classifier", issues)) {
@@ -284,8 +282,8 @@ struct BundleLoader {
       if (const Json* df = detail::member(*g, "generator", "direct_forests", issues, false);
           df && detail::asArray(*df, "generator.direct_forests", issues)) {
         if (df->size() != kLmaFeatureCount) {
-          issues.add("generator.direct_forests", std::to_string(df->size()) + " forests, expected one per feature (" +
-                                                     std::to_string(kLmaFeatureCount) + ")");
+          issues.add("generator.direct_forests",
+                     std::to_string(df->size()) + " forests, expected one per feature (" + std::to_string(kLmaFeatureCount) + ")");
         } else {
           b.direct_.resize(kLmaFeatureCount);
           for (std::size_t k = 0; k < kLmaFeatureCount; ++k) {

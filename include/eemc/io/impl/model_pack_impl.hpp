@@ -13,11 +13,11 @@
 #include <type_traits>
 #include <vector>
 
+#include <eemc/core/lma_feature_set.hpp>
+#include <eemc/io/impl/file_reader.hpp>
 #include <eemc/models/emotion_labels.hpp>
 #include <eemc/models/expression_layer.hpp>
 #include <eemc/models/impl/load_issues.hpp>
-#include <eemc/io/impl/file_reader.hpp>
-#include <eemc/core/lma_feature_set.hpp>
 #include <eemc/models/model_bundle.hpp>
 
 namespace eemc {
@@ -293,7 +293,8 @@ struct ModelPackCodec {
     detail::LoadIssues& issues = cx.issues;
     const std::size_t before = issues.count();
     if (f.featureCount_ < 1 || f.featureCount_ > GradientBoostedForest::kMaxFeatures)
-      issues.add(field, "feature count " + std::to_string(f.featureCount_) + " outside [1, " + std::to_string(GradientBoostedForest::kMaxFeatures) + "]");
+      issues.add(field,
+                 "feature count " + std::to_string(f.featureCount_) + " outside [1, " + std::to_string(GradientBoostedForest::kMaxFeatures) + "]");
     if (!std::isfinite(f.baseScore_)) issues.add(field, "base score is not finite");
     if (!detail::isIdentityLinkObjective(f.objective_))
       issues.add(field, "objective " + quoted(f.objective_) + " is not an identity-link regression", ErrorCode::kUnsupported);
@@ -310,7 +311,8 @@ struct ModelPackCodec {
         return false;
       }
       if (end <= begin || end > n) {
-        issues.add(field, "tree " + std::to_string(t) + " spans nodes [" + std::to_string(begin) + ", " + std::to_string(end) + ") of " + std::to_string(n));
+        issues.add(field,
+                   "tree " + std::to_string(t) + " spans nodes [" + std::to_string(begin) + ", " + std::to_string(end) + ") of " + std::to_string(n));
         return false;
       }
       for (std::size_t i = end; i-- > begin;) {
@@ -321,7 +323,8 @@ struct ModelPackCodec {
           issues.add(field, "tree " + std::to_string(t) + ", node " + std::to_string(i) + ": " + why);
           return false;
         };
-        if (feature >= f.featureCount_) return bad("feature " + std::to_string(feature) + " outside the " + std::to_string(f.featureCount_) + " features");
+        if (feature >= f.featureCount_)
+          return bad("feature " + std::to_string(feature) + " outside the " + std::to_string(f.featureCount_) + " features");
         if (!std::isfinite(f.leafValues_[i])) return bad("value is not finite");
         if (offset == 0) {
           if (node.threshold != std::numeric_limits<float>::infinity()) return bad("a leaf's threshold must be +inf");
@@ -329,11 +332,15 @@ struct ModelPackCodec {
         }
         if (!std::isfinite(node.threshold)) return bad("split threshold is not finite");
         const std::size_t left = i + offset;
-        if (left + 1 >= end) return bad("children " + std::to_string(left) + ", " + std::to_string(left + 1) + " lie outside the tree's nodes [" + std::to_string(begin) + ", " + std::to_string(end) + ")");
+        if (left + 1 >= end)
+          return bad("children " + std::to_string(left) + ", " + std::to_string(left + 1) + " lie outside the tree's nodes [" +
+                     std::to_string(begin) + ", " + std::to_string(end) + ")");
         cx.depth[i] = 1 + std::max(cx.depth[left], cx.depth[left + 1]);
       }
       if (f.trees_[t].depth != cx.depth[begin])
-        return issues.add(field, "tree " + std::to_string(t) + " says depth " + std::to_string(f.trees_[t].depth) + ", its longest path has " + std::to_string(cx.depth[begin])), false;
+        return issues.add(field, "tree " + std::to_string(t) + " says depth " + std::to_string(f.trees_[t].depth) + ", its longest path has " +
+                                     std::to_string(cx.depth[begin])),
+               false;
       maxDepth = std::max(maxDepth, cx.depth[begin]);
     }
     if (f.maxDepth_ != maxDepth)
@@ -347,7 +354,8 @@ struct ModelPackCodec {
     m.inputSize_ = in.u32(field + ".input_size");
     const std::uint32_t layers = in.u32(field + ".layers");
     if (!in.ok()) return false;
-    if (m.inputSize_ < 1 || m.inputSize_ > kMaxMlpWidth) return issues.add(field + ".input_size", "outside [1, 65536]: " + std::to_string(m.inputSize_)), false;
+    if (m.inputSize_ < 1 || m.inputSize_ > kMaxMlpWidth)
+      return issues.add(field + ".input_size", "outside [1, 65536]: " + std::to_string(m.inputSize_)), false;
     if (layers < 1 || layers > kMaxMlpLayers) return issues.add(field + ".layers", "outside [1, 1024]: " + std::to_string(layers)), false;
     std::size_t width = m.inputSize_;
     m.maxWidth_ = width;
@@ -359,11 +367,15 @@ struct ModelPackCodec {
       const std::uint8_t activation = in.u8(field);
       if (!in.ok()) return false;
       const std::string lp = detail::indexPath(field + ".layers", l);
-      if (layer.inputs != width) return issues.add(lp, "takes " + std::to_string(layer.inputs) + " inputs, the layer before gives " + std::to_string(width)), false;
-      if (layer.outputs < 1 || layer.outputs > kMaxMlpWidth) return issues.add(lp, "outputs outside [1, 65536]: " + std::to_string(layer.outputs)), false;
-      if (activation > static_cast<std::uint8_t>(MlpActivation::kSigmoid)) return issues.add(lp + ".activation", "unknown activation " + std::to_string(activation)), false;
+      if (layer.inputs != width)
+        return issues.add(lp, "takes " + std::to_string(layer.inputs) + " inputs, the layer before gives " + std::to_string(width)), false;
+      if (layer.outputs < 1 || layer.outputs > kMaxMlpWidth)
+        return issues.add(lp, "outputs outside [1, 65536]: " + std::to_string(layer.outputs)), false;
+      if (activation > static_cast<std::uint8_t>(MlpActivation::kSigmoid))
+        return issues.add(lp + ".activation", "unknown activation " + std::to_string(activation)), false;
       layer.activation = static_cast<MlpActivation>(activation);
-      if (!doubles(in, layer.outputs * layer.inputs, lp + ".weights", layer.weights) || !doubles(in, layer.outputs, lp + ".bias", layer.bias)) return false;
+      if (!doubles(in, layer.outputs * layer.inputs, lp + ".weights", layer.weights) || !doubles(in, layer.outputs, lp + ".bias", layer.bias))
+        return false;
       if (!allFinite(layer.weights) || !allFinite(layer.bias)) return issues.add(lp, "weights and biases must be finite"), false;
       width = layer.outputs;
       m.maxWidth_ = std::max(m.maxWidth_, width);
@@ -425,12 +437,14 @@ struct ModelPackCodec {
     for (std::string& s : got) s = in.str("feature_set.names");
     if (!in.ok()) return;
     if (version != kLmaFeatureSetVersion)
-      issues.add("feature_set.version", "models were trained on feature set " + quoted(version) + ", this library computes " + quoted(kLmaFeatureSetVersion));
+      issues.add("feature_set.version",
+                 "models were trained on feature set " + quoted(version) + ", this library computes " + quoted(kLmaFeatureSetVersion));
     if (got.size() != kLmaFeatureCount) {
       issues.add("feature_set.names", std::to_string(got.size()) + " names, expected " + std::to_string(kLmaFeatureCount));
     } else {
       for (std::size_t i = 0; i < kLmaFeatureCount; ++i)
-        if (got[i] != kLmaFeatureNames[i]) issues.add(detail::indexPath("feature_set.names", i), quoted(got[i]) + ", expected " + quoted(kLmaFeatureNames[i]));
+        if (got[i] != kLmaFeatureNames[i])
+          issues.add(detail::indexPath("feature_set.names", i), quoted(got[i]) + ", expected " + quoted(kLmaFeatureNames[i]));
     }
     const std::size_t labels = in.count(12, "labels");
     if (labels != kEmotionLabels.size() && in.ok())
@@ -441,7 +455,8 @@ struct ModelPackCodec {
       if (!in.ok() || i >= kEmotionLabels.size()) continue;
       const EmotionLabel& want = kEmotionLabels[i];
       if (key != want.key || display != want.display || pad[0] != want.pad.p || pad[1] != want.pad.a || pad[2] != want.pad.d)
-        issues.add(detail::indexPath("labels", i), quoted(key) + " differs from this library's label " + quoted(want.key) + " (key, display name or PAD)");
+        issues.add(detail::indexPath("labels", i),
+                   quoted(key) + " differs from this library's label " + quoted(want.key) + " (key, display name or PAD)");
     }
   }
 
@@ -456,10 +471,12 @@ struct ModelPackCodec {
     const std::uint64_t payloadBytes = header.u64("payload size");
     const std::uint64_t checksum = header.u64("checksum");
     if (version != static_cast<std::uint32_t>(kModelPackVersion))
-      return makeError(ErrorCode::kUnsupported, src + ": pack version " + std::to_string(version) + " (this library reads " + std::to_string(kModelPackVersion) + ")");
+      return makeError(ErrorCode::kUnsupported,
+                       src + ": pack version " + std::to_string(version) + " (this library reads " + std::to_string(kModelPackVersion) + ")");
     const std::span<const std::byte> payload = bytes.subspan(detail::kPackHeaderBytes);
     if (payloadBytes != payload.size())
-      return parseError("the header says " + std::to_string(payloadBytes) + " payload bytes, the file has " + std::to_string(payload.size()) + (payloadBytes > payload.size() ? " (truncated)" : ""));
+      return parseError("the header says " + std::to_string(payloadBytes) + " payload bytes, the file has " + std::to_string(payload.size()) +
+                        (payloadBytes > payload.size() ? " (truncated)" : ""));
     if (detail::packChecksum(payload) != checksum) return parseError("checksum mismatch: the file is damaged");
 
     detail::PackReader in(payload, detail::kPackHeaderBytes);
@@ -482,7 +499,8 @@ struct ModelPackCodec {
         if (!allFinite(s.mean_) || !std::all_of(s.scale_.begin(), s.scale_.end(), [](double x) { return std::isfinite(x) && x > 0.0; }))
           issues.add("standardiser", "means must be finite and scales finite and positive");
         for (std::size_t i : s.degenerate_)
-          if (i >= n || s.scale_[i] != 1.0) issues.add("standardiser.degenerate", "feature " + std::to_string(i) + " is not a constant feature of scale 1");
+          if (i >= n || s.scale_[i] != 1.0)
+            issues.add("standardiser.degenerate", "feature " + std::to_string(i) + " is not a constant feature of scale 1");
       }
     }
     b.contextWindows_ = in.i32("classifier_context.windows");
@@ -510,7 +528,8 @@ struct ModelPackCodec {
     }
     const std::size_t direct = in.count(12, "generator.direct_forests");
     if (in.ok() && direct != 0 && direct != kLmaFeatureCount)
-      issues.add("generator.direct_forests", std::to_string(direct) + " forests, expected none or one per feature (" + std::to_string(kLmaFeatureCount) + ")");
+      issues.add("generator.direct_forests",
+                 std::to_string(direct) + " forests, expected none or one per feature (" + std::to_string(kLmaFeatureCount) + ")");
     b.direct_.resize(direct);
     for (std::size_t k = 0; k < b.direct_.size(); ++k) forest(detail::indexPath("generator.direct_forests", k), b.direct_[k], kPadAxes);
 
@@ -520,8 +539,10 @@ struct ModelPackCodec {
       for (std::size_t l = 0; l < kLabelCount; ++l) styles[l] = style(in, "expression.styles");
       if (in.ok()) {
         auto layer = ExpressionLayer::fromStyles(styles, kernelWidth, src + ": expression");
-        if (layer) b.expression_ = std::move(layer).value();
-        else issues.addRaw(layer.error().message, layer.error().code);
+        if (layer)
+          b.expression_ = std::move(layer).value();
+        else
+          issues.addRaw(layer.error().message, layer.error().code);
       }
     }
     b.provenance_.data = in.str("provenance.data");

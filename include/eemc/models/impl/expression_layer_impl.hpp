@@ -26,14 +26,14 @@ struct ExpressionLayerValidator {
       }
     for (std::size_t t = 0; t < kPhaseTerms; ++t)
       if (!(std::abs(st.pelvisHeight[t]) <= kMaxLength))
-        issues.add(detail::indexPath(path + ".pelvis_height", t), "must be finite and within +-0.5 (of L), got " + detail::formatNumber(st.pelvisHeight[t]));
+        issues.add(detail::indexPath(path + ".pelvis_height", t),
+                   "must be finite and within +-0.5 (of L), got " + detail::formatNumber(st.pelvisHeight[t]));
     if (!(std::abs(st.stanceWidth) <= kMaxLength))
       issues.add(path + ".stance_width", "must be finite and within +-0.5 (of L), got " + detail::formatNumber(st.stanceWidth));
     const std::pair<const char*, double> ratios[] = {
         {"cadence_ratio", st.cadenceRatio}, {"speed_ratio", st.speedRatio}, {"step_length_ratio", st.stepLengthRatio}};
     for (auto [name, r] : ratios)
-      if (!(r >= kMinRatio && r <= kMaxRatio))
-        issues.add(path + "." + name, "must be in [0.1, 10], got " + detail::formatNumber(r));
+      if (!(r >= kMinRatio && r <= kMaxRatio)) issues.add(path + "." + name, "must be in [0.1, 10], got " + detail::formatNumber(r));
     if (st.clips < 0) issues.add(path + ".clips", "must be >= 0, got " + std::to_string(st.clips));
   }
 };

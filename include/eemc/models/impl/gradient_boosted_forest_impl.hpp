@@ -16,8 +16,7 @@ namespace detail {
 // Objectives whose prediction is the raw margin (identity link). Anything else would need a link
 // function (sigmoid, exp, softmax) that this evaluator deliberately does not apply.
 inline bool isIdentityLinkObjective(std::string_view name) {
-  return name == "reg:squarederror" || name == "reg:linear" || name == "reg:absoluteerror" ||
-         name == "reg:pseudohubererror";
+  return name == "reg:squarederror" || name == "reg:linear" || name == "reg:absoluteerror" || name == "reg:pseudohubererror";
 }
 
 }  // namespace detail
@@ -54,9 +53,8 @@ inline float GradientBoostedForest::predictRow(const float* x) const noexcept {
 
 inline Status GradientBoostedForest::predictBatch(std::span<const float> rows, std::span<float> out) const {
   if (rows.size() != out.size() * featureCount_) {
-    return makeError(ErrorCode::kInvalidArgument,
-                     "predictBatch: " + std::to_string(rows.size()) + " values for " + std::to_string(out.size()) +
-                         " rows of " + std::to_string(featureCount_) + " features");
+    return makeError(ErrorCode::kInvalidArgument, "predictBatch: " + std::to_string(rows.size()) + " values for " + std::to_string(out.size()) +
+                                                      " rows of " + std::to_string(featureCount_) + " features");
   }
   constexpr std::size_t kBlock = 64;  // rows per block: their features stay in L1 while the trees stream by
   constexpr int K = 8;                // rows of a block walked through one tree in lock step

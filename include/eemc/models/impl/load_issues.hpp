@@ -25,9 +25,7 @@ inline std::string joinPath(std::string_view parent, std::string_view key) {
   return out;
 }
 
-inline std::string indexPath(std::string_view parent, std::size_t i) {
-  return std::string(parent) + "[" + std::to_string(i) + "]";
-}
+inline std::string indexPath(std::string_view parent, std::size_t i) { return std::string(parent) + "[" + std::to_string(i) + "]"; }
 
 // Collects problems as "source: path: message". Loaders that fail fast use the first one; the bundle
 // loader reports them all.

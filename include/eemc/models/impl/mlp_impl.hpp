@@ -11,10 +11,14 @@ namespace eemc {
 
 inline const char* toString(MlpActivation a) {
   switch (a) {
-    case MlpActivation::kIdentity: return "identity";
-    case MlpActivation::kRelu: return "relu";
-    case MlpActivation::kTanh: return "tanh";
-    case MlpActivation::kSigmoid: return "sigmoid";
+    case MlpActivation::kIdentity:
+      return "identity";
+    case MlpActivation::kRelu:
+      return "relu";
+    case MlpActivation::kTanh:
+      return "tanh";
+    case MlpActivation::kSigmoid:
+      return "sigmoid";
   }
   return "identity";
 }
@@ -22,9 +26,9 @@ inline const char* toString(MlpActivation a) {
 template <class In, class Out>
 Status Mlp::run(std::span<const In> in, std::span<Out> out, Workspace& ws) const {
   if (in.size() != inputSize_ || out.size() != outputSize()) {
-    return makeError(ErrorCode::kInvalidArgument, "Mlp::predict: got " + std::to_string(in.size()) + " inputs and " +
-                                                      std::to_string(out.size()) + " outputs, the model has " +
-                                                      std::to_string(inputSize_) + " and " + std::to_string(outputSize()));
+    return makeError(ErrorCode::kInvalidArgument, "Mlp::predict: got " + std::to_string(in.size()) + " inputs and " + std::to_string(out.size()) +
+                                                      " outputs, the model has " + std::to_string(inputSize_) + " and " +
+                                                      std::to_string(outputSize()));
   }
   if (ws.capacity() < maxWidth_) {
     return makeError(ErrorCode::kInvalidArgument, "Mlp::predict: workspace too small (use makeWorkspace())");
@@ -52,10 +56,17 @@ Status Mlp::run(std::span<const In> in, std::span<Out> out, Workspace& ws) const
                                                         " overflows (non-finite values; the model's weights or the inputs are too large)");
     for (std::size_t r = 0; r < layer.outputs; ++r) {
       switch (layer.activation) {
-        case MlpActivation::kIdentity: break;
-        case MlpActivation::kRelu: nxt[r] = std::max(nxt[r], 0.0); break;
-        case MlpActivation::kTanh: nxt[r] = std::tanh(nxt[r]); break;
-        case MlpActivation::kSigmoid: nxt[r] = 1.0 / (1.0 + std::exp(-nxt[r])); break;
+        case MlpActivation::kIdentity:
+          break;
+        case MlpActivation::kRelu:
+          nxt[r] = std::max(nxt[r], 0.0);
+          break;
+        case MlpActivation::kTanh:
+          nxt[r] = std::tanh(nxt[r]);
+          break;
+        case MlpActivation::kSigmoid:
+          nxt[r] = 1.0 / (1.0 + std::exp(-nxt[r]));
+          break;
       }
     }
     std::swap(cur, nxt);
@@ -69,12 +80,8 @@ Status Mlp::run(std::span<const In> in, std::span<Out> out, Workspace& ws) const
   return Status::success();
 }
 
-inline Status Mlp::predict(std::span<const double> in, std::span<double> out, Workspace& ws) const {
-  return run(in, out, ws);
-}
+inline Status Mlp::predict(std::span<const double> in, std::span<double> out, Workspace& ws) const { return run(in, out, ws); }
 
-inline Status Mlp::predict(std::span<const float> in, std::span<float> out, Workspace& ws) const {
-  return run(in, out, ws);
-}
+inline Status Mlp::predict(std::span<const float> in, std::span<float> out, Workspace& ws) const { return run(in, out, ws); }
 
 }  // namespace eemc

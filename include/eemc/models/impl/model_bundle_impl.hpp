@@ -6,9 +6,7 @@
 
 namespace eemc {
 
-inline Pad ModelBundle::classify(std::span<const float, kLmaFeatureCount> rawFeatures) const noexcept {
-  return classify(rawFeatures, rawFeatures);
-}
+inline Pad ModelBundle::classify(std::span<const float, kLmaFeatureCount> rawFeatures) const noexcept { return classify(rawFeatures, rawFeatures); }
 
 inline Pad ModelBundle::classify(std::span<const float, kLmaFeatureCount> rawFeatures,
                                  std::span<const float, kLmaFeatureCount> contextMean) const noexcept {
@@ -30,8 +28,7 @@ inline ModelBundle::GeneratorWorkspace ModelBundle::makeGeneratorWorkspace() con
   return ws;
 }
 
-inline Status ModelBundle::generate(const Pad& target, std::span<float, kLmaFeatureCount> rawFeatures,
-                                    GeneratorWorkspace& ws) const {
+inline Status ModelBundle::generate(const Pad& target, std::span<float, kLmaFeatureCount> rawFeatures, GeneratorWorkspace& ws) const {
   if (!hasGenerator()) return makeError(ErrorCode::kUnsupported, "this model bundle has no generator");
   if (ws.latent.size() != latent_.size() || ws.standardised.size() != kLmaFeatureCount) {
     return makeError(ErrorCode::kInvalidArgument, "generate: workspace not made by this bundle (makeGeneratorWorkspace())");
