@@ -9,7 +9,8 @@ packages=(cmake make g++ git ca-certificates libeigen3-dev libglm-dev nlohmann-j
 # eemc render and the viewer's screenshots write PNGs (zlib); the viewer: GLFW, OpenGL, Dear ImGui.
 packages+=(zlib1g-dev pkg-config libglfw3-dev libgl-dev libgl1-mesa-dev libimgui-dev)
 if [[ "${1:-}" == "test" || "${1:-}" == "all" ]]; then
-  packages+=(clang libclang-rt-14-dev libc++-dev libc++abi-dev libxgboost-dev python3 python3-numpy python3-xgboost python3-sklearn)
+  # clang-format-14: the CTest clang_format checks the layout with the version that wrote it.
+  packages+=(clang clang-format-14 libclang-rt-14-dev libc++-dev libc++abi-dev libxgboost-dev python3 python3-numpy python3-xgboost python3-sklearn)
   # The viewer's headless screenshot test: a virtual X display and Mesa's software OpenGL.
   packages+=(xvfb xauth libgl1-mesa-dri)
 fi

@@ -63,6 +63,15 @@ add_test(NAME every_header_has_a_test COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PR
 # The module folders keep their layering (docs/architecture.md, "Module folders").
 add_test(NAME module_layers COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_module_layers.cmake)
 
+# The sources follow .clang-format, checked with the version that formatted them (Debian 12's 14).
+find_program(EEMC_CLANG_FORMAT NAMES clang-format-14)
+if(EEMC_CLANG_FORMAT)
+  add_test(NAME clang_format COMMAND ${CMAKE_COMMAND} -DCLANG_FORMAT=${EEMC_CLANG_FORMAT} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                                     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_format.cmake)
+elseif(DEFINED ENV{CI})
+  add_test(NAME clang_format_tool_missing COMMAND ${CMAKE_COMMAND} -E false)
+endif()
+
 # What a game's per-frame code includes compiles no JSON parser and no Eigen (docs/engine-integration.md).
 add_test(NAME controller_headers_are_light
   COMMAND ${CMAKE_COMMAND} -DCOMPILER=${CMAKE_CXX_COMPILER} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}

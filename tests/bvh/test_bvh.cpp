@@ -407,7 +407,7 @@ TEST_CASE("BVH: the bundled sample walk is a valid, role-mapped clip", "[bvh][sa
 
 TEST_CASE("BVH: every shared Bandai file loads with plausible anatomy and round-trips", "[bvh][shared]") {
   const auto files = test::sharedBvhFiles();
-  CHECK(files.size() == 552);
+  CHECK(files.size() == 788);  // both datasets: walks, runs, dashes and dataset-2's 236 walk-turn-left clips
   int checked = 0;
   for (const auto& path : files) {
     INFO(path);

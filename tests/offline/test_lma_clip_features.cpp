@@ -353,7 +353,7 @@ TEST_CASE("LMA clips: streaming poses through pushPose equals the batch helper a
 
 TEST_CASE("LMA clips: every shared Bandai clip extracts and matches the naive oracle", "[lma][data][oracle]") {
   const auto files = eemc::test::sharedBvhFiles();
-  CHECK(files.size() == 552);
+  CHECK(files.size() == 788);  // both datasets: walks, runs, dashes and dataset-2's 236 walk-turn-left clips
   std::size_t keyframes = 0, frames = 0;
   double worst = 0.0;
   for (const auto& path : files) {
