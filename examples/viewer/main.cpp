@@ -217,7 +217,7 @@ class App {
     // readout holds the previous values (the status row says "stopped").
     // In physics mode: the simulated motion's classification, and the reference stream it tracks.
     eemc::Classification shown = physicsOn_ ? physicsSource_->classify() : ctl.classify();
-    eemc::Classification base = physicsOn_ ? physicsSource_->classifyReference() : ctl.classifyBaseline();
+    eemc::Classification base = physicsOn_ ? physicsSource_->classifyReference() : ctl.baselineClassification();
     if (shown.keyframes > 0)
       lastShown_ = shown, lastBase_ = base;
     else if (lastShown_) {

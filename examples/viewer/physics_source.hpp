@@ -134,7 +134,7 @@ class PhysicsSource final : public CharacterSource {
 
   // Live classification of the simulated motion, and of the reference stream the simulation tracks.
   eemc::Classification classify() const { return classifier_ ? classifier_->classify() : eemc::Classification{}; }
-  eemc::Classification classifyReference() const { return sim_ ? sim_->controller().classifyBaseline() : eemc::Classification{}; }
+  eemc::Classification classifyReference() const { return sim_ ? sim_->controller().baselineClassification() : eemc::Classification{}; }
   eemc::SynthesisStatus synthesisStatus() const { return sim_ ? sim_->controller().synthesisStatus() : eemc::SynthesisStatus::kIdle; }
   const std::string& error() const { return error_; }
 

@@ -5,20 +5,25 @@
 #include <eemc/fwd.hpp>
 #include <eemc/version.hpp>
 
-// core/: results, maths, PAD, skeleton traits, poses, roles, heading frame
+// core/: results, maths, PAD, skeleton traits, poses, roles, heading frame, feature names, Powell
 #include <eemc/core/heading_frame.hpp>
 #include <eemc/core/humanoid_roles.hpp>
+#include <eemc/core/lma_feature_set.hpp>
 #include <eemc/core/math.hpp>
 #include <eemc/core/pad.hpp>
 #include <eemc/core/pose.hpp>
+#include <eemc/core/powell_minimizer.hpp>
 #include <eemc/core/result.hpp>
 #include <eemc/core/right_handed_view.hpp>
 #include <eemc/core/skeleton_traits.hpp>
 
-// bvh/: BVH files and the bundled skeleton type
-#include <eemc/bvh/bvh.hpp>
-#include <eemc/bvh/euler_channels.hpp>
-#include <eemc/bvh/skeleton.hpp>
+// models/: the model runtime: forests, MLPs, standardiser, expression layer, bundle, label table
+#include <eemc/models/emotion_labels.hpp>
+#include <eemc/models/expression_layer.hpp>
+#include <eemc/models/feature_standardiser.hpp>
+#include <eemc/models/gradient_boosted_forest.hpp>
+#include <eemc/models/mlp.hpp>
+#include <eemc/models/model_bundle.hpp>
 
 // analysis/: LMA features, context, gait phase, PAD estimates, the stream classifier
 #include <eemc/analysis/feature_context.hpp>
@@ -26,28 +31,19 @@
 #include <eemc/analysis/lma_feature_extractor.hpp>
 #include <eemc/analysis/pad_estimate.hpp>
 #include <eemc/analysis/stream_classifier.hpp>
-#include <eemc/core/lma_feature_set.hpp>
-#include <eemc/models/feature_standardiser.hpp>
 
-// models/: the model runtime: forests, MLPs, the bundle, the label table
-#include <eemc/models/emotion_labels.hpp>
-#include <eemc/models/gradient_boosted_forest.hpp>
-#include <eemc/models/mlp.hpp>
-#include <eemc/models/model_bundle.hpp>
-
-// synthesis/: from a target PAD to rule coefficients, within a budget
-#include <eemc/core/powell_minimizer.hpp>
-#include <eemc/edit/rule_coefficients.hpp>
-#include <eemc/synthesis/edit_synthesis.hpp>
-#include <eemc/synthesis/synthesis_budget.hpp>
-
-// edit/: what changes the pose each frame: expression layer, rules, effort, foot plants, blending
+// edit/: what changes the pose each frame: expression pass, rules and coefficients, effort, foot plants
 #include <eemc/edit/effort_extension.hpp>
+#include <eemc/edit/expression_pass.hpp>
 #include <eemc/edit/expression_rig.hpp>
 #include <eemc/edit/foot_plant_filter.hpp>
 #include <eemc/edit/heuristic_rules.hpp>
-#include <eemc/models/expression_layer.hpp>
+#include <eemc/edit/rule_coefficients.hpp>
+
+// synthesis/: from a target PAD to rule coefficients, within a budget; blending edits
 #include <eemc/synthesis/edit_blend.hpp>
+#include <eemc/synthesis/edit_synthesis.hpp>
+#include <eemc/synthesis/synthesis_budget.hpp>
 
 // ik/: inverse kinematics
 #include <eemc/ik/body_ik_solver.hpp>
@@ -61,6 +57,11 @@
 #include <eemc/io/mlp_json.hpp>
 #include <eemc/io/model_bundle_json.hpp>
 #include <eemc/io/model_pack.hpp>
+
+// bvh/: BVH files and the bundled skeleton type
+#include <eemc/bvh/bvh.hpp>
+#include <eemc/bvh/euler_channels.hpp>
+#include <eemc/bvh/skeleton.hpp>
 
 // offline/: whole-clip tools: classification, restyling, tempo, learning, quality
 #include <eemc/offline/clip_classification.hpp>

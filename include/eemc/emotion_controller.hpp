@@ -32,6 +32,7 @@
 #include <eemc/core/right_handed_view.hpp>
 #include <eemc/core/skeleton_traits.hpp>
 #include <eemc/edit/effort_extension.hpp>
+#include <eemc/edit/expression_pass.hpp>
 #include <eemc/edit/expression_rig.hpp>
 #include <eemc/edit/foot_plant_filter.hpp>
 #include <eemc/edit/heuristic_rules.hpp>
@@ -50,46 +51,21 @@ namespace eemc {
 // not an allocation that fails.
 inline constexpr int kMaxBaselineKeyframes = 6 * 3600;
 
+// Grouped by stage: what a game tunes first sits at the top; each stage's own settings (and solver
+// internals, with defaults a game need not touch) are in their structs.
 struct ControllerSettings {
   double transitionSeconds = 0.5;  // blend time between edits (and into/out of an edit)
   double intensity = 1.0;          // [0, 1]; scales every rule's displacement and the neck pitch
-  // Direct forests read better in the closed loop (docs/evaluation.md) and in the generation error
-  // (models/REPORT.md); the autoencoder path stays available.
-  GeneratorMode generator = GeneratorMode::kDirect;
-  // The effort extension (effort_extension.hpp): also scale arm, neck and pelvis-bob oscillation by a
-  // coefficient fitted on the wrist and neck accelerations. Off = the posture rules only.
-  bool effort = true;
-  int baselineCapacity = 60;     // baseline keyframes kept for the coefficient fit (60 = the last 10 s)
-  int minBaselineKeyframes = 6;  // synthesis waits for this much baseline (1 s)
-  // The expression layer (expression_layer.hpp), when the bundle has one: the actors' own posture and
-  // arm carriage for the requested emotion, applied before the rules. Off = the paper's rules only.
-  bool expression = true;
-  // With the layer on, the rules' displacements are scaled by this (the layer already carries much of
-  // what they move) and the head's pitch comes from the layer, not from the neck-pitch rule.
-  double rulesWithExpression = 0.25;
-  // With the layer on, an effort extension that enlarges the arms', neck's and pelvis' oscillation is
-  // scaled by this instead (the layer moves the posture more than the swing's size); one that calms
-  // it keeps the rules' share, since the layer already narrows the calm styles' swing.
-  double effortWithExpression = 0.5;
-  // With the layer on, how far the rules may straighten an arm the layer bends: a wrist target lies no
-  // farther from its shoulder than the layered wrist plus this fraction of the way out to the input's
-  // reach (0: never straighter than the layer, 1: as straight as the input).
-  double rulesReachBack = 0.75;
-  // How the layer turns a PAD into label weights: the width of its kernel over the label table, in
-  // PAD units; 0 = the layer file's own. Several actor styles share one emotion name at nearly one PAD
-  // (dataset-1's stooping "tired" actor and dataset-2's "exhausted" ones are 0.07 apart): the file's
-  // width blends them, which is what a preset means across actors; a narrow one (0.03) gives each
-  // label's PAD its own actor's style.
-  double expressionKernelWidth = 0.0;
-  // Also classify the baseline (classifyBaseline(), baselineClipFinal()): what the input motion reads
-  // as, for tools that compare before and after. Off, the baseline's features are still recorded for the
-  // fit, its readings stay "stopped", and a frame costs about a sixth less.
+  // Also classify the baseline (baselineClassification(), baselineClipFinal()): what the input motion
+  // reads as, for tools that compare before and after. Off, the baseline's features are still recorded
+  // for the fit, its readings stay "stopped", and a frame costs about a sixth less.
   bool classifyBaseline = false;
   // A crowd's shared cap on synthesis stages per frame (synthesis_budget.hpp); it must outlive the
   // controllers that use it. None: each controller runs one stage per update() while it has one due.
   SynthesisBudget* synthesisBudget = nullptr;
-  BodyIkSettings ik;
-  PowellSettings powell;
+  ExpressionSettings expression;    // the expression layer and its share of the edit (expression_pass.hpp)
+  EditSynthesisSettings synthesis;  // generator, effort fit, baseline kept for the fit, Powell (edit_synthesis.hpp)
+  BodyIkSettings ik;                // the body solver (body_ik_solver.hpp)
 };
 
 // What the controller did on the last frame, for tools and tests.
@@ -124,7 +100,7 @@ class EmotionController {
   // A fresh controller (no history, no target) for the same skeleton, models and settings that shares
   // this one's IK tables instead of building its own: a crowd of one rig then reads a single copy of
   // them every frame. Copies of a controller share them too.
-  EmotionController sibling() const { return EmotionController(*skeleton_, models_, settings_, ik_, rig_, baseline_.extractor()); }
+  EmotionController sibling() const { return EmotionController(*skeleton_, models_, settings_, ik_, expression_.rig(), baseline_.extractor()); }
 
   // One frame. `translations`/`rotations` are the baseline pose (local, skeleton units); the edited
   // pose is written to the out spans (which may alias the inputs). The time step, as a game has it:
@@ -178,14 +154,13 @@ class EmotionController {
     shown_.reset();
     plant_.reset();
     ikContext_.reset();
-    phase_.reset();
-    phaseTrust_ = 0.0;
+    expression_.reset();
     haveGood_ = false;
   }
 
   Classification classify() const { return shown_.classification(); }
   // The baseline's readings; stopped (no keyframes) unless ControllerSettings::classifyBaseline.
-  Classification classifyBaseline() const { return baseline_.classification(); }
+  Classification baselineClassification() const { return baseline_.classification(); }
   Pad clipFinal() const { return shown_.clipFinal(); }
   Pad baselineClipFinal() const { return baseline_.clipFinal(); }
   SynthesisStatus synthesisStatus() const { return synthesis_.status(); }
@@ -198,10 +173,10 @@ class EmotionController {
   // What the shown edit suggests for the game's own locomotion (the expression layer's tempo ratios,
   // blended and scaled like the edit; all 1 without a layer or an edit). Play the walk cycle at
   // playbackRate and move the root at speedScale times its speed.
-  const TempoSuggestion& suggestedTempo() const { return tempo_; }
+  const TempoSuggestion& suggestedTempo() const { return expression_.tempo(); }
   // The gait phase of the baseline, as the expression layer reads it.
-  const GaitPhase& gaitPhase() const { return phase_.current(); }
-  bool expressionActive() const { return settings_.expression && models_->hasExpressionLayer(); }
+  const GaitPhase& gaitPhase() const { return expression_.gaitPhase(); }
+  bool expressionActive() const { return settings_.expression.enabled && models_->hasExpressionLayer(); }
   const BodyIkSolver<Rig>& ikSolver() const { return *ik_; }
   int baselineKeyframes() const { return synthesis_.baselineKeyframes(); }
 
@@ -213,9 +188,9 @@ class EmotionController {
   // fit) and classification. edited_ holds the baseline pose.
   void observeBaseline(double step);
 
-  // The expression layer's blend applied to edited_ (the baseline pose on entry) and to the IK's
-  // kinematics, localRoles_ then the changed pose's; the baseline's world positions kept in
-  // capturedWorld_. Returns whether anything was applied (some edit with weight, and a layer).
+  // The expression pass applied to edited_ (the baseline pose on entry) and to the IK's kinematics,
+  // localRoles_ then the changed pose's. Returns whether anything was applied (some edit with weight,
+  // and a layer).
   bool applyExpression(double intensity);
 
   // The expression layer, then the blended rules' targets, solved. edited_ holds the baseline pose on
@@ -256,15 +231,8 @@ class EmotionController {
   RightHandedRig<S> work_;
   std::shared_ptr<const ModelBundle> models_;
   ControllerSettings settings_;
-  std::shared_ptr<const BodyIkSolver<Rig>> ik_;    // immutable; shared by copies and siblings
-  std::shared_ptr<const ExpressionRig<Rig>> rig_;  // likewise
-  GaitPhaseEstimator phase_;
-  double phaseTrust_ = 0.0;
-  ExpressionMix mix_, blendedFor_;  // this frame's mix; the mix blended_ was made from
-  BlendedExpression blended_;
-  ExpressionSample sample_;
-  TempoSuggestion tempo_;
-  std::vector<Vec3> capturedWorld_;  // the baseline's world positions, kept while the layer changes the IK's input
+  std::shared_ptr<const BodyIkSolver<Rig>> ik_;  // immutable; shared by copies and siblings
+  ExpressionPass<Rig> expression_;
   BodyIkContext ikContext_;
   StreamClassifier baseline_, shown_;
   EditSynthesis synthesis_;

@@ -129,8 +129,8 @@ TEST_CASE("Effort: switchable in the controller; off leaves the rule coefficient
     // Rules only: with the expression layer the rules, and the effort with them, act at a quarter of
     // their strength, and the layer's own arm carriage decides the wrists' accelerations.
     ControllerSettings on, off;
-    on.expression = off.expression = false;
-    off.effort = false;
+    on.expression.enabled = off.expression.enabled = false;
+    off.synthesis.fitEffort = false;
     const RestyleResult a = restyleClip(clip, shippedModels(), target, on).value();
     const RestyleResult b = restyleClip(clip, shippedModels(), target, off).value();
     INFO(name << ": effort " << a.effort);

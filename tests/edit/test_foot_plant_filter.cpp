@@ -72,7 +72,7 @@ TEST_CASE("Foot plant: a planted foot follows the fade when the edit is cleared,
   const Skeleton& s = clip.skeleton;
   // The rules at full strength: the feet rule must move the feet for the fade to be seen.
   ControllerSettings rulesOnly;
-  rulesOnly.expression = false;
+  rulesOnly.expression.enabled = false;
   auto ctl = EmotionController<Skeleton>::create(s, shippedModels(), rulesOnly).value();
   Pose in(s.jointCount()), out(s.jointCount());
   std::vector<Vec3> wp(s.jointCount()), wb(s.jointCount());

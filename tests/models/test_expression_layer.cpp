@@ -67,13 +67,13 @@ TEST_CASE("Expression layer: a narrow kernel gives each actor style's label its 
   const BvhClip clip = makeSampleWalk();
   for (double bad : {-1.0, 0.001, 3.0, std::nan("")}) {
     ControllerSettings s;
-    s.expressionKernelWidth = bad;
+    s.expression.kernelWidth = bad;
     const auto c = EmotionController<Skeleton>::create(clip.skeleton, test::shippedModels(), s);
     REQUIRE_FALSE(c.ok());
-    CHECK(c.error().message.find("expressionKernelWidth") != std::string::npos);
+    CHECK(c.error().message.find("expression.kernelWidth") != std::string::npos);
   }
   ControllerSettings s;
-  s.expressionKernelWidth = 0.03;
+  s.expression.kernelWidth = 0.03;
   CHECK(EmotionController<Skeleton>::create(clip.skeleton, test::shippedModels(), s).ok());
 }
 
@@ -81,7 +81,7 @@ TEST_CASE("Expression layer in the edit: Tired stoops and drops the head like th
   const BvhClip clip = readBvhFile(test::sharedClip("dataset-1_walk_normal_001.bvh")).value();
   const ExpressionCues in = measureExpressionCues(clip).value();
   ControllerSettings rulesOnly;
-  rulesOnly.expression = false;
+  rulesOnly.expression.enabled = false;
   const auto layered = restyleClip(clip, test::shippedModels(), findEmotionPreset("Tired")->pad).value();
   const auto rules = restyleClip(clip, test::shippedModels(), findEmotionPreset("Tired")->pad, rulesOnly).value();
   const ExpressionCues withLayer = measureExpressionCues(layered.clip).value(), withRules = measureExpressionCues(rules.clip).value();
@@ -106,14 +106,14 @@ TEST_CASE("Expression layer in the edit: the rules straighten the layer's bent e
   constexpr auto elbow = static_cast<std::size_t>(ExpressionCue::kElbowFlexion);
   auto elbowFlexion = [&](const char* emotion, double rulesShare, double reachBack) {
     ControllerSettings s;
-    s.rulesWithExpression = rulesShare;
-    s.rulesReachBack = reachBack;
+    s.expression.rulesShare = rulesShare;
+    s.expression.rulesReachBack = reachBack;
     const auto r = restyleClip(clip, test::shippedModels(), findEmotionPreset(emotion)->pad, s).value();
     return measureExpressionCues(r.clip).value()[elbow];
   };
   for (const char* emotion : {"Happy", "Confident", "Angry"}) {
     const double layerAlone = elbowFlexion(emotion, 0.0, 0.0);
-    const double none = elbowFlexion(emotion, 0.25, 0.0), shipped = elbowFlexion(emotion, 0.25, ControllerSettings{}.rulesReachBack),
+    const double none = elbowFlexion(emotion, 0.25, 0.0), shipped = elbowFlexion(emotion, 0.25, ControllerSettings{}.expression.rulesReachBack),
                  all = elbowFlexion(emotion, 0.25, 1.0);
     INFO(emotion << ": elbow flexion, layer alone " << layerAlone << ", with the rules and reach back 0 / shipped / 1: " << none << " / " << shipped
                  << " / " << all << " deg");

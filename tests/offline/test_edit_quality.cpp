@@ -35,7 +35,7 @@ TEST_CASE("Edit quality: no hand in the body, no pop, no reversed limb, no slidi
   REQUIRE(test::shippedModels()->hasExpressionLayer());
   const bool layer = GENERATE(true, false);
   ControllerSettings settings;
-  settings.expression = layer;
+  settings.expression.enabled = layer;
   INFO((layer ? "expression layer + rules" : "rules only"));
   int edits = 0;
   for (const std::string& walk : neutralWalks()) {
@@ -84,8 +84,8 @@ void checkSameEditOnRig(Axis up, double unit, Handedness hand, bool undeclared =
     if (undeclared && !expression) break;  // one run shows it
     INFO("expression layer " << (expression ? "on" : "off"));
     ControllerSettings settings;
-    settings.baselineCapacity = 60;
-    settings.expression = expression;
+    settings.synthesis.baselineCapacity = 60;
+    settings.expression.enabled = expression;
     auto a = EmotionController<Skeleton>::create(s, test::shippedModels(), settings).value();
     auto b = EmotionController<test::TestRig>::create(c.rig, test::shippedModels(), settings).value();
     Pose in(s.jointCount()), outA(s.jointCount()), outB(s.jointCount());

@@ -49,10 +49,10 @@ static int runEdit(int argc, char** argv) {
   args.number("--intensity", settings.intensity);
   BvhReadOptions readOptions;
   if (auto e = parseBvhReadOptions(args, readOptions); !e.empty()) return usageError(e);
-  parseGeneratorOption(args, settings.generator);
-  args.onOff("--effort", settings.effort);
-  args.onOff("--expression", settings.expression);
-  args.number("--kernel-width", settings.expressionKernelWidth);
+  parseGeneratorOption(args, settings.synthesis.generator);
+  args.onOff("--effort", settings.synthesis.fitEffort);
+  args.onOff("--expression", settings.expression.enabled);
+  args.number("--kernel-width", settings.expression.kernelWidth);
   bool tempo = false;
   args.onOff("--tempo", tempo);
 
@@ -86,12 +86,12 @@ static int runEdit(int argc, char** argv) {
     j["target"] = padJson(target);
     if (!targetName.empty()) j["emotion"] = targetName;
     j["intensity"] = settings.intensity;
-    j["generator"] = settings.generator == GeneratorMode::kDirect ? "direct" : "ae";
+    j["generator"] = settings.synthesis.generator == GeneratorMode::kDirect ? "direct" : "ae";
     nlohmann::json coeffs = nlohmann::json::object();
     for (std::size_t k = 0; k < kRuleCoefficientCount; ++k) coeffs[std::string(kRuleCoefficientNames[k])] = r.coefficients[k];
     j["coefficients"] = coeffs;
-    j["effort"] = settings.effort ? nlohmann::json(r.effort) : nlohmann::json(nullptr);
-    j["expression"] = settings.expression;
+    j["effort"] = settings.synthesis.fitEffort ? nlohmann::json(r.effort) : nlohmann::json(nullptr);
+    j["expression"] = settings.expression.enabled;
     j["tempo"] = {{"suggested_playback_rate", r.tempo.playbackRate},
                   {"suggested_speed_scale", r.tempo.speedScale},
                   {"suggested_step_length_scale", r.tempo.stepLengthScale},
@@ -107,7 +107,7 @@ static int runEdit(int argc, char** argv) {
     std::printf("target:       %+.2f %+.2f %+.2f%s%s\n", target.p, target.a, target.d, targetName.empty() ? "" : "  ", targetName.c_str());
     std::printf("coefficients:");
     for (double c : r.coefficients) std::printf(" %.3f", c);
-    if (settings.effort)
+    if (settings.synthesis.fitEffort)
       std::printf("  effort %.3f", r.effort);
     else
       std::printf("  effort off");

@@ -56,8 +56,9 @@ struct Row {
 };
 
 std::string configurationTitle(const ControllerSettings& s, bool tempo) {
-  return std::string(s.expression ? "expression layer + rules" : "rules only") + ", generator " +
-         (s.generator == GeneratorMode::kDirect ? "direct" : "autoencoder") + (s.effort ? ", effort extension on" : ", no effort extension") +
+  return std::string(s.expression.enabled ? "expression layer + rules" : "rules only") + ", generator " +
+         (s.synthesis.generator == GeneratorMode::kDirect ? "direct" : "autoencoder") +
+         (s.synthesis.fitEffort ? ", effort extension on" : ", no effort extension") +
          (tempo ? ", suggested tempo applied (the closed loop reads the retimed clip; the artifacts are the edit's before retiming)" : "");
 }
 
@@ -153,12 +154,12 @@ static int runEvaluateEdits(int argc, char** argv) {
   Args args = parseArgs(argc, argv, kEvaluateEditsCommand);
   if (!args.error.empty()) return usageError(args.error);
   ControllerSettings settings;
-  parseGeneratorOption(args, settings.generator);
-  args.onOff("--effort", settings.effort);
-  args.number("--rules-with-expression", settings.rulesWithExpression);
-  args.number("--effort-with-expression", settings.effortWithExpression);
-  args.number("--rules-reach-back", settings.rulesReachBack);
-  args.number("--kernel-width", settings.expressionKernelWidth);
+  parseGeneratorOption(args, settings.synthesis.generator);
+  args.onOff("--effort", settings.synthesis.fitEffort);
+  args.number("--rules-with-expression", settings.expression.rulesShare);
+  args.number("--effort-with-expression", settings.expression.effortShare);
+  args.number("--rules-reach-back", settings.expression.rulesReachBack);
+  args.number("--kernel-width", settings.expression.kernelWidth);
   BvhReadOptions readOptions;
   if (auto e = parseBvhReadOptions(args, readOptions); !e.empty()) return usageError(e);
   auto loaded = loadSharedModels(args);
@@ -166,8 +167,8 @@ static int runEvaluateEdits(int argc, char** argv) {
   const std::shared_ptr<const ModelBundle> models = std::move(loaded).value();
 
   std::vector<bool> expressions = {true, false};
-  args.onOff("--expression", settings.expression);
-  if (args.get("--expression")) expressions = {settings.expression};
+  args.onOff("--expression", settings.expression.enabled);
+  if (args.get("--expression")) expressions = {settings.expression.enabled};
   bool tempo = false;
   args.onOff("--tempo", tempo);
   const auto only = args.get("--only");
@@ -191,16 +192,16 @@ static int runEvaluateEdits(int argc, char** argv) {
         "Fractions and speeds are means over clips; angles and lengths are the worst clip.\n";
   // Every combination of generator and effort unless the options pin them.
   std::vector<GeneratorMode> generators = {GeneratorMode::kDirect, GeneratorMode::kAutoencoder};
-  if (args.get("--generator")) generators = {settings.generator};
+  if (args.get("--generator")) generators = {settings.synthesis.generator};
   std::vector<bool> efforts = {true, false};
-  if (args.get("--effort")) efforts = {settings.effort};
+  if (args.get("--effort")) efforts = {settings.synthesis.fitEffort};
   if (!only || *only == "closed-loop")
     for (bool expression : expressions)
       for (GeneratorMode mode : generators)
         for (bool effort : efforts) {
-          settings.generator = mode;
-          settings.effort = effort;
-          settings.expression = expression;
+          settings.synthesis.generator = mode;
+          settings.synthesis.fitEffort = effort;
+          settings.expression.enabled = expression;
           auto section = evaluateConfiguration(walks, models, settings, readOptions, tempo);
           if (!section) return fail(section.error());
           md << *section;
@@ -209,10 +210,10 @@ static int runEvaluateEdits(int argc, char** argv) {
   // loops above leave `settings` at their last combination).
   auto shippedSettings = [&] {
     ControllerSettings s;
-    s.rulesWithExpression = settings.rulesWithExpression;
-    s.effortWithExpression = settings.effortWithExpression;
-    s.rulesReachBack = settings.rulesReachBack;
-    s.expressionKernelWidth = settings.expressionKernelWidth;
+    s.expression.rulesShare = settings.expression.rulesShare;
+    s.expression.effortShare = settings.expression.effortShare;
+    s.expression.rulesReachBack = settings.expression.rulesReachBack;
+    s.expression.kernelWidth = settings.expression.kernelWidth;
     return s;
   };
   // The full report also reads the shipped configuration with its suggested tempo applied, as a game
@@ -224,8 +225,8 @@ static int runEvaluateEdits(int argc, char** argv) {
   }
   if (!only || *only == "expression") {
     ControllerSettings defaults = shippedSettings();
-    if (args.get("--generator")) defaults.generator = settings.generator;
-    if (args.get("--effort")) defaults.effort = settings.effort;
+    if (args.get("--generator")) defaults.synthesis.generator = settings.synthesis.generator;
+    if (args.get("--effort")) defaults.synthesis.fitEffort = settings.synthesis.fitEffort;
     ExpressionEvalOptions eo;
     if (auto t = args.get("--expression-target")) {
       eo.labelTargets = *t == "label";
@@ -242,11 +243,11 @@ static int runEvaluateEdits(int argc, char** argv) {
       styles.labelTargets = true;
       styles.fullSection = false;
       ControllerSettings narrow = defaults;
-      if (!args.get("--kernel-width")) narrow.expressionKernelWidth = kStyleKernelWidth;
+      if (!args.get("--kernel-width")) narrow.expression.kernelWidth = kStyleKernelWidth;
       char heading[256];
       std::snprintf(heading, sizeof heading,
-                    "Toward each actor style's own label PAD, kernel width %.2f (`ControllerSettings::expressionKernelWidth`)",
-                    narrow.expressionKernelWidth > 0.0 ? narrow.expressionKernelWidth : models->expressionLayer().kernelWidth());
+                    "Toward each actor style's own label PAD, kernel width %.2f (`ControllerSettings::expression.kernelWidth`)",
+                    narrow.expression.kernelWidth > 0.0 ? narrow.expression.kernelWidth : models->expressionLayer().kernelWidth());
       styles.heading = heading;
       auto second = evaluateExpression(*data, models, narrow, styles);
       if (!second) return fail(second.error());

@@ -172,8 +172,8 @@ inline Result<std::string> evaluateExpression(const ExpressionData& data, const 
           ExpressionCues ceiling{};
           for (std::size_t i = 0; i < kExpressionCueCount; ++i) ceiling[i] = in[i] + change[i];
           ControllerSettings rulesOnly = settings, withLayer = settings;
-          rulesOnly.expression = false;
-          withLayer.expression = true;
+          rulesOnly.expression.enabled = false;
+          withLayer.expression.enabled = true;
           auto a = restyleClip(input->clip, foldModels, preset.pad, rulesOnly);
           if (!a) return Error{a.error().code, input->path + ": " + a.error().message};
           auto b = restyleClip(input->clip, foldModels, preset.pad, withLayer);

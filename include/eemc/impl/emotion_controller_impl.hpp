@@ -11,7 +11,7 @@ template <HumanoidSkeleton S>
 Result<EmotionController<S>> EmotionController<S>::create(const S& skeleton, std::shared_ptr<const ModelBundle> models, ControllerSettings settings) {
   if (!models) return makeError(ErrorCode::kInvalidArgument, "EmotionController: no model bundle");
   if (!models->hasGenerator()) return makeError(ErrorCode::kInvalidArgument, "EmotionController: the model bundle has no generator");
-  if (settings.generator == GeneratorMode::kDirect && !models->hasDirectForests())
+  if (settings.synthesis.generator == GeneratorMode::kDirect && !models->hasDirectForests())
     return makeError(ErrorCode::kInvalidArgument, "EmotionController: direct generator requested but the bundle has no direct forests");
   if (auto st = validate(settings); !st) return st.error();
   const RightHandedRig<S> work(skeleton);  // the solvers are built on a view of their own, before the controller exists
@@ -34,28 +34,29 @@ Status EmotionController<S>::validate(const ControllerSettings& s) {
   };
   if (!(s.transitionSeconds >= 0.0 && std::isfinite(s.transitionSeconds))) return bad("transitionSeconds", "finite and >= 0", s.transitionSeconds);
   if (!(s.intensity >= 0.0 && s.intensity <= 1.0)) return bad("intensity", "in [0, 1]", s.intensity);
-  if (!(s.baselineCapacity >= 1 && s.baselineCapacity <= kMaxBaselineKeyframes))
-    return bad("baselineCapacity", "in [1, " + std::to_string(kMaxBaselineKeyframes) + "]", s.baselineCapacity);
-  if (!(s.minBaselineKeyframes >= 1 && s.minBaselineKeyframes <= s.baselineCapacity))
-    return bad("minBaselineKeyframes", "in [1, baselineCapacity]", s.minBaselineKeyframes);
-  if (!(s.rulesWithExpression >= 0.0 && s.rulesWithExpression <= 1.0)) return bad("rulesWithExpression", "in [0, 1]", s.rulesWithExpression);
-  if (!(s.effortWithExpression >= 0.0 && s.effortWithExpression <= 1.0)) return bad("effortWithExpression", "in [0, 1]", s.effortWithExpression);
-  if (!(s.rulesReachBack >= 0.0 && s.rulesReachBack <= 1.0)) return bad("rulesReachBack", "in [0, 1]", s.rulesReachBack);
-  if (!(s.expressionKernelWidth == 0.0 ||
-        (s.expressionKernelWidth >= ExpressionLayer::kMinKernelWidth && s.expressionKernelWidth <= ExpressionLayer::kMaxKernelWidth)))
-    return bad("expressionKernelWidth",
+  const EditSynthesisSettings& y = s.synthesis;
+  if (!(y.baselineCapacity >= 1 && y.baselineCapacity <= kMaxBaselineKeyframes))
+    return bad("synthesis.baselineCapacity", "in [1, " + std::to_string(kMaxBaselineKeyframes) + "]", y.baselineCapacity);
+  if (!(y.minBaselineKeyframes >= 1 && y.minBaselineKeyframes <= y.baselineCapacity))
+    return bad("synthesis.minBaselineKeyframes", "in [1, synthesis.baselineCapacity]", y.minBaselineKeyframes);
+  const ExpressionSettings& x = s.expression;
+  if (!(x.rulesShare >= 0.0 && x.rulesShare <= 1.0)) return bad("expression.rulesShare", "in [0, 1]", x.rulesShare);
+  if (!(x.effortShare >= 0.0 && x.effortShare <= 1.0)) return bad("expression.effortShare", "in [0, 1]", x.effortShare);
+  if (!(x.rulesReachBack >= 0.0 && x.rulesReachBack <= 1.0)) return bad("expression.rulesReachBack", "in [0, 1]", x.rulesReachBack);
+  if (!(x.kernelWidth == 0.0 || (x.kernelWidth >= ExpressionLayer::kMinKernelWidth && x.kernelWidth <= ExpressionLayer::kMaxKernelWidth)))
+    return bad("expression.kernelWidth",
                "0 (the layer's own) or in [" + std::to_string(ExpressionLayer::kMinKernelWidth) + ", " +
                    std::to_string(ExpressionLayer::kMaxKernelWidth) + "]",
-               s.expressionKernelWidth);
-  const PowellSettings& p = s.powell;
-  if (!(p.maxEvaluations >= 1)) return bad("powell.maxEvaluations", ">= 1", p.maxEvaluations);
-  if (!(p.maxIterations >= 1)) return bad("powell.maxIterations", ">= 1", p.maxIterations);
+               x.kernelWidth);
+  const PowellSettings& p = y.powell;
+  if (!(p.maxEvaluations >= 1)) return bad("synthesis.powell.maxEvaluations", ">= 1", p.maxEvaluations);
+  if (!(p.maxIterations >= 1)) return bad("synthesis.powell.maxIterations", ">= 1", p.maxIterations);
   if (!(p.relativeTolerance >= 0.0 && std::isfinite(p.relativeTolerance)))
-    return bad("powell.relativeTolerance", "finite and >= 0", p.relativeTolerance);
+    return bad("synthesis.powell.relativeTolerance", "finite and >= 0", p.relativeTolerance);
   if (!(p.absoluteTolerance >= 0.0 && std::isfinite(p.absoluteTolerance)))
-    return bad("powell.absoluteTolerance", "finite and >= 0", p.absoluteTolerance);
-  if (!(p.lineTolerance > 0.0 && std::isfinite(p.lineTolerance))) return bad("powell.lineTolerance", "finite and > 0", p.lineTolerance);
-  if (!(p.initialStep > 0.0 && std::isfinite(p.initialStep))) return bad("powell.initialStep", "finite and > 0", p.initialStep);
+    return bad("synthesis.powell.absoluteTolerance", "finite and >= 0", p.absoluteTolerance);
+  if (!(p.lineTolerance > 0.0 && std::isfinite(p.lineTolerance))) return bad("synthesis.powell.lineTolerance", "finite and > 0", p.lineTolerance);
+  if (!(p.initialStep > 0.0 && std::isfinite(p.initialStep))) return bad("synthesis.powell.initialStep", "finite and > 0", p.initialStep);
   return {};
 }
 
@@ -122,9 +123,10 @@ Status EmotionController<S>::setTargetPAD(const Pad& pad) {
 template <HumanoidSkeleton S>
 Status EmotionController<S>::finishSynthesis() {
   while (synthesis_.status() == SynthesisStatus::kInProgress) {
-    if (synthesis_.baselineKeyframes() < settings_.minBaselineKeyframes)
+    if (synthesis_.baselineKeyframes() < settings_.synthesis.minBaselineKeyframes)
       return makeError(ErrorCode::kInvalidArgument, "finishSynthesis: only " + std::to_string(synthesis_.baselineKeyframes()) +
-                                                        " baseline keyframes recorded; need " + std::to_string(settings_.minBaselineKeyframes));
+                                                        " baseline keyframes recorded; need " +
+                                                        std::to_string(settings_.synthesis.minBaselineKeyframes));
     if (auto done = synthesis_.step()) blend_.begin(done);
   }
   return synthesis_.lastError().empty() ? Status{} : Status(makeError(ErrorCode::kInvalidArgument, synthesis_.lastError()));
@@ -139,16 +141,13 @@ EmotionController<S>::EmotionController(const S& skeleton, std::shared_ptr<const
       models_(std::move(models)),
       settings_(settings),
       ik_(std::move(ik)),
-      rig_(std::move(rig)),
-      phase_(ik_->bodyScale()),
+      expression_(std::move(rig), ik_->bodyScale(), SkeletonTraits<S>::jointCount(skeleton)),
       baseline_(extractor, models_->classifierContextWindows(), settings.classifyBaseline),
       shown_(extractor, models_->classifierContextWindows()),
-      synthesis_(models_, EditSynthesisSettings{settings.generator, settings.effort, settings.baselineCapacity, settings.minBaselineKeyframes,
-                                                settings.powell}),
+      synthesis_(models_, settings.synthesis),
       blend_(settings.transitionSeconds) {
   const int n = SkeletonTraits<S>::jointCount(skeleton);
   edited_ = Pose(n);
-  capturedWorld_.assign(static_cast<std::size_t>(n), Vec3(0.0));
   ikContext_.prepare(*ik_);
 }
 
@@ -161,9 +160,7 @@ void EmotionController<S>::observeBaseline(double step) {
   followHeadingFrame(baselineRoles_, heading_);
   for (std::size_t r = 0; r < kRoleCount; ++r) localRoles_[r] = heading_.toLocal(baselineRoles_[r]);
   effortTracker_.update(localRoles_, baselineRoles_[index(Role::kPelvis)].y, step);
-  phase_.push(baselineRoles_, heading_, step);
-  // Trust in the phase: the layer's phase-dependent terms fade in over half a second of steady stepping.
-  phaseTrust_ = std::clamp(phaseTrust_ + (phase_.current().stepping ? step : -step) / 0.5, 0.0, 1.0);
+  expression_.observe(baselineRoles_, heading_, step);
   std::array<Vec3, 3> effectorPos, effectorShift;
   for (std::size_t i = 0; i < 3; ++i) {
     const std::size_t e = i < 2 ? i : 4;  // l_wrist, r_wrist, neck in kEffortRoles
@@ -178,22 +175,13 @@ void EmotionController<S>::observeBaseline(double step) {
 
 template <HumanoidSkeleton S>
 bool EmotionController<S>::applyExpression(double intensity) {
-  tempo_ = TempoSuggestion{};
   if (!expressionActive()) return false;
-  const ExpressionLayer& layer = models_->expressionLayer();
-  mix_.clear();
-  blend_.forEach([&](const SynthesizedEdit& e, double share) { layer.addTo(mix_, e.pad, intensity * share, settings_.expressionKernelWidth); });
-  if (!(mix_.total() > 0.0)) return false;
-  std::copy(ikContext_.worldPos.begin(), ikContext_.worldPos.end(), capturedWorld_.begin());
-  if (mix_.weight != blendedFor_.weight) {  // the mix changes only while an edit fades in or out
-    layer.blend(mix_, blended_);
-    blendedFor_ = mix_;
-  }
-  ExpressionLayer::evaluate(blended_, phase_.current().phase, sample_, phaseTrust_);
-  rig_->apply(edited_.translations, edited_.rotations, ikContext_.worldPos, ikContext_.worldRot, heading_, sample_, ik_->bodyScale());
+  auto forEachEdit = [this](auto&& visit) { blend_.forEach([&](const SynthesizedEdit& e, double share) { visit(e.pad, share); }); };
+  if (!expression_.apply(models_->expressionLayer(), settings_.expression, intensity, forEachEdit, edited_.translations, edited_.rotations,
+                         ikContext_.worldPos, ikContext_.worldRot, heading_, ik_->bodyScale()))
+    return false;
   canonicalRolePositions(rig(), ikContext_.worldPos, shownRoles_);  // scratch: the layered pose's roles
   for (std::size_t r = 0; r < kRoleCount; ++r) localRoles_[r] = heading_.toLocal(shownRoles_[r]);
-  tempo_ = blended_.tempo;
   return true;
 }
 
@@ -209,7 +197,7 @@ void EmotionController<S>::capArmReach(RuleTargets& blended) const {
     const Vec3& shoulder = localRoles_[index(shoulders[side])];
     const double layered = glm::length(localRoles_[index(wrists[side])] - shoulder);
     const double input = glm::length(baselineRoles_[index(wrists[side])] - baselineRoles_[index(shoulders[side])]);
-    const double cap = layered + settings_.rulesReachBack * std::max(0.0, input - layered);
+    const double cap = layered + settings_.expression.rulesReachBack * std::max(0.0, input - layered);
     const Vec3 reach = blended.wrist[side] - shoulder;
     const double d = glm::length(reach);
     if (d > cap) blended.wrist[side] = shoulder + reach * (cap / d);
@@ -226,8 +214,8 @@ void EmotionController<S>::applyEdit(double step) {
   const bool layerApplied = applyExpression(k);
   const RuleTargets none = baselineTargets();
   RuleTargets blended = none;
-  const double ruleScale = layered ? settings_.rulesWithExpression : 1.0;
-  const double effortScale = layered ? settings_.effortWithExpression : 1.0;  // a livelier swing
+  const double ruleScale = layered ? settings_.expression.rulesShare : 1.0;
+  const double effortScale = layered ? settings_.expression.effortShare : 1.0;  // a livelier swing
   auto add = [&blended](double w, const RuleTargets& to, const RuleTargets& from) {
     blended.pelvis += w * (to.pelvis - from.pelvis);
     blended.neck += w * (to.neck - from.neck);
@@ -251,7 +239,7 @@ void EmotionController<S>::applyEdit(double step) {
     pitchSum += k * share * t.neckPitch;
   });
   if (layerApplied) {  // the layer's stance: the feet apart (or together) sideways
-    const double half = 0.5 * sample_.stanceWidth * ik_->bodyScale();
+    const double half = 0.5 * expression_.sample().stanceWidth * ik_->bodyScale();
     blended.ankle[0].x -= half;
     blended.ankle[1].x += half;
     capArmReach(blended);  // after the rules, which would unbend the layer's elbows
@@ -278,7 +266,7 @@ void EmotionController<S>::applyEdit(double step) {
   targets.neckPitch = pitchSum / total;
   targets.neckPitchWeight = layered ? 0.0 : std::min(1.0, total);
   targets.weight = std::min(1.0, total);
-  if (layerApplied) targets.captured = capturedWorld_;
+  if (layerApplied) targets.captured = expression_.capturedWorld();
   ikContext_.inputKinematicsReady = true;  // observeBaseline() left the baseline's kinematics there
   report_.ik = ik_->solve(edited_.translations, edited_.rotations, targets, heading_, step, ikContext_);
   report_.edited = true;

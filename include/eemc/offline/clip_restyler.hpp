@@ -30,8 +30,8 @@ inline Result<RestyleResult> restyleClip(const BvhClip& clip, std::shared_ptr<co
                                          ControllerSettings settings = {}) {
   const Skeleton& skel = clip.skeleton;
   const double keyframes = clip.duration() * 6.0;
-  settings.baselineCapacity = static_cast<int>(keyframes) + 2;  // the fit sees every keyframe of the clip
-  settings.minBaselineKeyframes = std::max(1, std::min(6, static_cast<int>(keyframes)));
+  settings.synthesis.baselineCapacity = static_cast<int>(keyframes) + 2;  // the fit sees every keyframe of the clip
+  settings.synthesis.minBaselineKeyframes = std::max(1, std::min(6, static_cast<int>(keyframes)));
   settings.classifyBaseline = true;  // `before`
   auto ctl = EmotionController<Skeleton>::create(skel, std::move(models), settings);
   if (!ctl) return ctl.error();

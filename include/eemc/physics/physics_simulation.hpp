@@ -252,8 +252,8 @@ class PhysicsSimulation {
     // The controller records the baseline of one loop for its coefficient fit.
     ControllerSettings cs = settings.controller;
     const int loopKeyframes = static_cast<int>(s->reference_.loopDuration() * 6.0);
-    cs.baselineCapacity = std::max(cs.baselineCapacity, loopKeyframes + 2);
-    cs.minBaselineKeyframes = std::max(1, std::min(cs.minBaselineKeyframes, loopKeyframes));
+    cs.synthesis.baselineCapacity = std::max(cs.synthesis.baselineCapacity, loopKeyframes + 2);
+    cs.synthesis.minBaselineKeyframes = std::max(1, std::min(cs.synthesis.minBaselineKeyframes, loopKeyframes));
     auto ctl = EmotionController<S>::create(skeleton, std::move(models), cs);
     if (!ctl) return ctl.error();
     s->controller_ = std::make_unique<EmotionController<S>>(std::move(ctl).value());

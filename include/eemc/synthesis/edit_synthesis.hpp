@@ -38,7 +38,7 @@ struct SynthesizedEdit {
 
 struct EditSynthesisSettings {
   GeneratorMode generator = GeneratorMode::kDirect;
-  bool effort = true;            // also fit the effort coefficient
+  bool fitEffort = true;         // also fit the effort coefficient (off: the effort stays 1)
   int baselineCapacity = 60;     // baseline keyframes kept for the fit (the most recent)
   int minBaselineKeyframes = 6;  // synthesis waits for this much baseline
   PowellSettings powell;
@@ -110,7 +110,7 @@ class EditSynthesis {
       const auto k = static_cast<std::size_t>(stage_ - 1);
       const double c = fitRuleCoefficient(static_cast<RuleCoefficient>(k), rows, target_, sigma_, powell_);
       result_.coefficients[k] = std::isfinite(c) ? c : 1.0;
-      if (++stage_ < kEffortStage || settings_.effort) return std::nullopt;
+      if (++stage_ < kEffortStage || settings_.fitEffort) return std::nullopt;
     } else {
       const std::span<const EffortWindow> windows(windows_.data(), static_cast<std::size_t>(count_));
       double e = 1.0;
