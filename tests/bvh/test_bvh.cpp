@@ -221,29 +221,47 @@ TEST_CASE("BVH: units are detected from the body, or asked for", "[bvh]") {
   const BvhClip walk = makeSampleWalk();  // a 0.82 m leg
   const auto base = roleTrackOf(walk);
   REQUIRE(base.ok());
-  for (const auto& [name, metres] : {std::pair{"metres", 1.0}, {"centimetres", 0.01}, {"millimetres", 0.001}, {"inches", 0.0254}, {"feet", 0.3048}}) {
+  for (const auto& [name, metres] : {std::pair{"metres", 1.0},
+                                     {"centimetres", 0.01},
+                                     {"millimetres", 0.001},
+                                     {"inches", 0.0254},
+                                     {"feet", 0.3048},
+                                     {"CMU units", kCmuMetresPerUnit}}) {
     INFO(name);
     auto r = readBvhString(inUnits(walk, metres), "units.bvh");
     REQUIRE(r.ok());
     CHECK(r->metresPerFileUnit == metres);
+    CHECK_THAT(r->unitsReason, Catch::StartsWith("detected: the leg (hip to ankle) is"));
+    CHECK_THAT(r->unitsReason, Catch::Contains(name));
+    CHECK_THAT(r->unitsReason, Catch::Contains("an adult's leg"));
     auto track = roleTrackOf(*r);
     REQUIRE(track.ok());
     CHECK(track->bodyScale == Approx(base->bodyScale).epsilon(1e-9));
     CHECK(track->frames[5][index(Role::kNeck)].y == Approx(base->frames[5][index(Role::kNeck)].y).epsilon(1e-9));
   }
-  // A leg no usual unit makes human (CMU's 14.8-unit legs, a toy): refused, naming the way out.
-  const std::string odd = inUnits(walk, 0.82 / 14.8);
-  auto r = readBvhString(odd, "cmu.bvh");
+  // CMU's own proportions: a 0.85 m leg of 15 units (femur and tibia of about 7.5 each).
+  {
+    auto cmu = readBvhString(inUnits(walk, 0.82 / 14.5), "cmu.bvh");
+    REQUIRE(cmu.ok());
+    CHECK(cmu->metresPerFileUnit == kCmuMetresPerUnit);
+    CHECK_THAT(cmu->unitsReason, Catch::Contains("14.5 file units, 0.818 m in CMU units (1/0.45 inch)"));
+  }
+  // A leg no usual unit makes human (a 300-unit toy): refused, naming the way out.
+  const std::string odd = inUnits(walk, 0.82 / 300.0);
+  auto r = readBvhString(odd, "toy.bvh");
   REQUIRE_FALSE(r.ok());
-  CHECK_THAT(r.error().message, Catch::Contains("cannot tell the units: the leg is 14.8 file units long"));
+  CHECK_THAT(r.error().message, Catch::Contains("cannot tell the units: the leg is 300 file units long"));
+  CHECK_THAT(r.error().message, Catch::Contains("as CMU units"));
   CHECK_THAT(r.error().message, Catch::Contains("--units"));
   BvhReadOptions given;
-  given.metresPerFileUnit = 0.82 / 14.8;
-  auto explicitUnits = readBvhString(odd, "cmu.bvh", given);
+  given.metresPerFileUnit = 0.82 / 300.0;
+  auto explicitUnits = readBvhString(odd, "toy.bvh", given);
   REQUIRE(explicitUnits.ok());
+  CHECK(explicitUnits->unitsReason == "given");
   CHECK(roleTrackOf(*explicitUnits)->bodyScale == Approx(base->bodyScale).epsilon(1e-9));
 
   CHECK(parseLengthUnit("in") == 0.0254);
+  CHECK(parseLengthUnit("cmu") == kCmuMetresPerUnit);
   CHECK(parseLengthUnit("0.056") == 0.056);
   CHECK_FALSE(parseLengthUnit("furlong"));
   CHECK_FALSE(parseLengthUnit("-1"));

@@ -168,11 +168,23 @@ TEST_CASE("CLI: units are detected, given, or asked for; endless input is refuse
   REQUIRE(forced.status == 0);
   CHECK(nlohmann::json::parse(forced.output)["metres_per_file_unit"].get<double>() == 0.01);
 
+  // CMU's unit (1/0.45 inch) is detected, and info says why.
   const std::string cmu = writeWalkInUnits("cli_cmu.bvh", 0.82 / 14.8);
-  auto refused = runCommand(cli() + " classify " + cmu);
+  auto cmuInfo = runCommand(cli() + " info --json " + cmu, false);
+  REQUIRE(cmuInfo.status == 0);
+  const auto cmuJson = nlohmann::json::parse(cmuInfo.output);
+  CHECK(cmuJson["metres_per_file_unit"].get<double>() == Approx(0.0254 / 0.45).epsilon(1e-12));
+  CHECK_THAT(cmuJson["units_reason"].get<std::string>(), Catch::Contains("CMU units"));
+  CHECK(cmuJson["body_scale"].get<double>() == Approx(0.82 * (0.0254 / 0.45) / (0.82 / 14.8)).epsilon(1e-6));
+  auto cmuText = runCommand(cli() + " info --units cmu " + cmu, false);
+  REQUIRE(cmuText.status == 0);
+  CHECK_THAT(cmuText.output, Catch::Contains("m per file unit (given with --units)"));
+  // A body no unit makes human is still refused, asking for the units.
+  const std::string toy = writeWalkInUnits("cli_toy.bvh", 0.82 / 300.0);
+  auto refused = runCommand(cli() + " classify " + toy);
   CHECK(refused.status == 1);
   CHECK_THAT(refused.output, Catch::Contains("cannot tell the units"));
-  auto given = runCommand(cli() + " info --json --units 0.0554054 " + cmu, false);
+  auto given = runCommand(cli() + " info --json --units 0.00273333 " + toy, false);
   REQUIRE(given.status == 0);
   CHECK(nlohmann::json::parse(given.output)["body_scale"].get<double>() == Approx(0.82).epsilon(1e-4));
 

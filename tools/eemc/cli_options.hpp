@@ -73,7 +73,7 @@ inline constexpr Option kSecondsOption{"--seconds", "S", "length to generate or 
 
 // Accepted by every command that reads BVH files.
 inline constexpr Option kBvhReadOptions[] = {
-    {"--units", "m|cm|mm|in|ft|X", "file units (X metres per unit); default: detected from the leg length"},
+    {"--units", "m|cm|mm|in|ft|cmu|X", "file units (cmu: CMU's 1/0.45 inch; X metres per unit); default: detected from the leg length"},
     {"--max-bvh-mb", "N", "refuse BVH files larger than N MiB (default 256)", OptionKind::kInteger, 1, 65536},
 };
 

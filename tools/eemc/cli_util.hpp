@@ -51,7 +51,7 @@ void parseGeneratorOption(const Args& args, Mode& mode) {
 inline std::string parseBvhReadOptions(const Args& args, BvhReadOptions& options) {
   if (auto u = args.get("--units")) {
     options.metresPerFileUnit = parseLengthUnit(*u);
-    if (!options.metresPerFileUnit) return "--units must be m, cm, mm, in, ft or a positive number of metres per file unit";
+    if (!options.metresPerFileUnit) return "--units must be m, cm, mm, in, ft, cmu or a positive number of metres per file unit";
   }
   int mb = static_cast<int>(options.maxBytes >> 20);
   args.integer("--max-bvh-mb", mb);

@@ -45,6 +45,7 @@ static int runInfo(int argc, char** argv) {
     j["frame_time"] = clip->frameTime;
     j["duration"] = clip->duration();
     j["metres_per_file_unit"] = clip->metresPerFileUnit;
+    j["units_reason"] = clip->unitsReason;
     j["channels"] = s.channelCount();
     nlohmann::json roles = nlohmann::json::object();
     for (std::size_t r = 0; r < kRoleCount; ++r) {
@@ -72,7 +73,8 @@ static int runInfo(int argc, char** argv) {
   }
   std::printf("frames:      %d\n", clip->frameCount);
   std::printf("frame time:  %.7g s (%.3g fps), duration %.3f s\n", clip->frameTime, 1.0 / clip->frameTime, clip->duration());
-  std::printf("units:       %.4g m per file unit\n", clip->metresPerFileUnit);
+  std::printf("units:       %.6g m per file unit (%s)\n", clip->metresPerFileUnit,
+              clip->unitsReason == "given" ? "given with --units" : clip->unitsReason.c_str());
   if (s.hasRoles()) {
     std::printf("roles:       all 15 found (%s names)\n", s.roleConvention().c_str());
     for (std::size_t r = 0; r < kRoleCount; ++r)

@@ -9,23 +9,29 @@
 #include <vector>
 
 #include <eemc/bvh/skeleton.hpp>
+#include <string>
+
 #include <eemc/core/pose.hpp>
 #include <eemc/core/result.hpp>
 
 namespace eemc {
 
+// The unit of CMU's ASF/AMC captures and the BVH conversions made from them (most freely available
+// mocap): 1/0.45 inch. Such files have an adult leg of about 15 units, which no other unit makes human.
+inline constexpr double kCmuMetresPerUnit = 0.0254 / 0.45;
+
 struct BvhReadOptions {
   // Metres per file unit (0.01 for centimetres, 0.0254 for inches; parseLengthUnit reads names). Unset:
-  // detected from the leg length (hip to ankle), trying centimetres, metres, inches, millimetres and feet
-  // in that order, first for an adult's leg (0.6-1.25 m), then for anyone's (0.4-1.6 m); a clip none of
-  // them fits is an error that asks for the units. A child's leg of 24-49 units reads as inches: give
-  // the units for such clips.
+  // detected from the leg length (hip to ankle), trying centimetres, metres, inches, millimetres, feet
+  // and CMU units in that order, first for an adult's leg (0.6-1.25 m), then for anyone's (0.4-1.6 m); a
+  // clip none of them fits is an error that asks for the units. A child's leg of 16-49 units reads as
+  // CMU units or inches: give the units for such clips.
   std::optional<double> metresPerFileUnit;
   // Larger inputs are refused before they are parsed (a 20-minute 120 fps capture is about 250 MiB).
   std::size_t maxBytes = std::size_t{256} << 20;
 };
 
-// "m", "cm", "mm", "in", "ft" or a positive number of metres per unit; nullopt for anything else.
+// "m", "cm", "mm", "in", "ft", "cmu" or a positive number of metres per unit; nullopt for anything else.
 std::optional<double> parseLengthUnit(std::string_view text);
 
 class BvhClip {
@@ -34,7 +40,10 @@ class BvhClip {
   int frameCount = 0;
   double frameTime = 0.0;          // seconds
   double metresPerFileUnit = 1.0;  // applied to offsets and position channels
-  std::vector<double> values;      // frameCount x skeleton.channelCount(), file units and degrees
+  // How that unit was chosen: given by the caller, or detected (the leg's length and the unit that
+  // makes it human), for tools to tell the user.
+  std::string unitsReason = "given";
+  std::vector<double> values;  // frameCount x skeleton.channelCount(), file units and degrees
 
   double* frame(int f) { return values.data() + static_cast<std::size_t>(f) * static_cast<std::size_t>(skeleton.channelCount()); }
   const double* frame(int f) const { return values.data() + static_cast<std::size_t>(f) * static_cast<std::size_t>(skeleton.channelCount()); }

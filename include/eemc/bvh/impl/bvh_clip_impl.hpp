@@ -69,6 +69,7 @@ inline void BvhClip::setFileUnits(double metresPerUnit) {
         for (int f = 0; f < frameCount; ++f) frame(f)[static_cast<std::size_t>(skeleton.channelOffset(j)) + c] *= factor;
   }
   metresPerFileUnit = metresPerUnit;
+  unitsReason = "given";
 }
 
 }  // namespace eemc

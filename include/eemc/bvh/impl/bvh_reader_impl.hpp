@@ -140,13 +140,15 @@ class BvhParser {
 
     // Everything but the channel values is known now: build and validate the skeleton first.
     double scale = 1.0;
+    std::string unitsReason = "given";
     if (options.metresPerFileUnit) {
       scale = *options.metresPerFileUnit;
       if (!(scale > 0.0) || !std::isfinite(scale)) return lex_.error("metres per file unit must be positive");
     } else {
       auto detected = detectUnitScale();
       if (!detected) return detected.error();
-      scale = *detected;
+      scale = detected->metres;
+      unitsReason = std::move(detected->reason);
     }
     for (auto& j : joints_) {
       j.restOffset *= scale;
@@ -160,6 +162,7 @@ class BvhParser {
     clip.frameCount = static_cast<int>(*frames);
     clip.frameTime = *frameTime;
     clip.metresPerFileUnit = scale;
+    clip.unitsReason = std::move(unitsReason);
     const std::size_t channels = static_cast<std::size_t>(clip.skeleton.channelCount());
     const std::size_t total = channels * static_cast<std::size_t>(clip.frameCount);
     // Never trust the declared count for the allocation: each value needs at least two bytes.
@@ -196,7 +199,11 @@ class BvhParser {
   // The leg (hip to ankle, summed over the chain) in file units decides: the first of the usual units
   // that makes it an adult's leg wins, else the first that makes it anyone's. Skeletons without the leg
   // roles use twice the longest bone.
-  Result<double> detectUnitScale() const {
+  struct DetectedUnit {
+    double metres = 1.0;
+    std::string reason;
+  };
+  Result<DetectedUnit> detectUnitScale() const {
     std::vector<std::string> names;
     for (const auto& j : joints_) names.push_back(j.name);
     auto roles = mapRolesAutomatically(names);
@@ -218,13 +225,23 @@ class BvhParser {
       const char* name;
       double metres;
     };
-    static constexpr Unit kUnits[] = {{"centimetres", 0.01}, {"metres", 1.0}, {"inches", 0.0254}, {"millimetres", 0.001}, {"feet", 0.3048}};
-    // An adult leg first (so 32 units is 32 inches, not a toddler's 32 cm), then anyone's.
-    for (const auto& [lo, hi] : {std::pair{kMinAdultLegMetres, kMaxAdultLegMetres}, std::pair{kMinLegMetres, kMaxLegMetres}})
-      for (const Unit& u : kUnits)
-        if (length * u.metres >= lo && length * u.metres <= hi) return u.metres;
+    // CMU's unit last: its adult range (11-22 units) lies between the inch's and the centimetre's.
+    static constexpr Unit kUnits[] = {{"centimetres", 0.01},  {"metres", 1.0},  {"inches", 0.0254},
+                                      {"millimetres", 0.001}, {"feet", 0.3048}, {"CMU units (1/0.45 inch)", kCmuMetresPerUnit}};
     char leg[64];
     std::snprintf(leg, sizeof leg, "%.4g", length);
+    const char* measured = roles ? "leg (hip to ankle)" : "twice the longest bone";
+    // An adult leg first (so 32 units is 32 inches, not a toddler's 32 cm), then anyone's.
+    for (const bool adult : {true, false})
+      for (const Unit& u : kUnits) {
+        const double metres = length * u.metres;
+        if (metres >= (adult ? kMinAdultLegMetres : kMinLegMetres) && metres <= (adult ? kMaxAdultLegMetres : kMaxLegMetres)) {
+          char reason[200];
+          std::snprintf(reason, sizeof reason, "detected: the %s is %s file units, %.3g m in %s, %s", measured, leg, metres, u.name,
+                        adult ? "an adult's leg (0.6-1.25 m)" : "a plausible leg (0.4-1.6 m), shorter or longer than an adult's");
+          return DetectedUnit{u.metres, reason};
+        }
+      }
     std::string tried;
     for (const Unit& u : kUnits) {
       char one[64];
@@ -341,6 +358,7 @@ inline std::optional<double> parseLengthUnit(std::string_view text) {
   if (text == "mm") return 0.001;
   if (text == "in") return 0.0254;
   if (text == "ft") return 0.3048;
+  if (text == "cmu") return kCmuMetresPerUnit;
   const auto v = detail::parseFiniteNumber(text);
   if (v && *v > 0.0) return v;
   return std::nullopt;
