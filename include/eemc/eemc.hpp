@@ -23,6 +23,7 @@
 // analysis/: LMA features, context, gait phase, PAD estimates, the stream classifier
 #include <eemc/analysis/feature_context.hpp>
 #include <eemc/analysis/gait_phase.hpp>
+#include <eemc/analysis/label_hysteresis.hpp>
 #include <eemc/analysis/lma_feature_extractor.hpp>
 #include <eemc/analysis/pad_estimate.hpp>
 #include <eemc/analysis/stream_classifier.hpp>

@@ -31,6 +31,8 @@ TEST_CASE("Stream classifier: keyframes every 1/6 s, stopped -> in progress -> f
                        : keyframes < static_cast<int>(LivePadEstimate::kWindow) ? ClassificationStatus::kInProgress
                                                                                 : ClassificationStatus::kFinished));
     if (c.status != ClassificationStatus::kFinished) CHECK_FALSE(c.sure);
+    if (c.status != ClassificationStatus::kFinished) CHECK_FALSE(c.stableSure);
+    CHECK((c.stableLabel != nullptr) == (keyframes > 0));  // the held emotion, from the first keyframe on
   }
   const double seconds = track.frameTime * static_cast<double>(track.frames.size() - 1);
   CHECK(keyframes == static_cast<int>(seconds * 6.0 + 1e-9));
@@ -46,11 +48,15 @@ TEST_CASE("Stream classifier: keyframes every 1/6 s, stopped -> in progress -> f
   CHECK(c.spread >= 0.0);
   CHECK(c.spread < 0.5);
   CHECK(c.sure == (c.labelMargin >= kSureLabelMargin));
+  // With hysteresis: a steady walk's reading holds one of the emotions it came near, sure no more often.
+  REQUIRE(c.stableLabel != nullptr);
+  if (c.stableSure) CHECK(c.stableLabel->display == c.nearest.label->display);
 
   stream.reset();
   CHECK(stream.classification().status == ClassificationStatus::kStopped);
   CHECK(stream.classification().keyframes == 0);
   CHECK_FALSE(stream.classification().sure);
+  CHECK(stream.classification().stableLabel == nullptr);
   CHECK(stream.classification().labelMargin == 0.0);
 }
 

@@ -6,6 +6,7 @@
 #include <cstdint>
 
 #include <eemc/analysis/feature_context.hpp>
+#include <eemc/analysis/label_hysteresis.hpp>
 #include <eemc/analysis/lma_feature_extractor.hpp>
 #include <eemc/analysis/pad_estimate.hpp>
 #include <eemc/models/emotion_labels.hpp>
@@ -19,13 +20,6 @@ inline const char* toString(ClassificationStatus s) {
   return s == ClassificationStatus::kStopped ? "stopped" : s == ClassificationStatus::kInProgress ? "in progress" : "finished";
 }
 
-// A finished reading whose label margin is at least this is "sure". On the clips the classifier never
-// saw (models/REPORT.md, live readings and their label margin, after every training run) 97.8 % of
-// such readings name the right emotion, and 59 % of all readings are sure. Lower margins are right
-// often enough with the shipped classifier (0.10: 97.3 %) but fell short of 95 % with an earlier one
-// (0.20: 94.9 %), so the threshold keeps room for a retrain.
-inline constexpr double kSureLabelMargin = 0.25;
-
 struct Classification {
   Pad live;                                                      // mean of the last 10 keyframe predictions
   NearestLabel nearest;                                          // closest emotion label to `live`
@@ -34,6 +28,10 @@ struct Classification {
   double labelMargin = 0.0;                                      // labelMargin(live): how much nearer `nearest` is than the next emotion
   double spread = 0.0;                                           // RMS distance of the 10 keyframe predictions from `live`
   bool sure = false;                                             // finished, and labelMargin >= kSureLabelMargin
+  // The same two with hysteresis (label_hysteresis.hpp), for a game that branches on them: the emotion
+  // changes only when another is clearly nearer, and sure is released only below a lower margin.
+  const EmotionLabel* stableLabel = nullptr;  // null until the first keyframe
+  bool stableSure = false;
 };
 
 class StreamClassifier {
@@ -56,6 +54,7 @@ class StreamClassifier {
     const Pad pad = models.classify(kf.features, context_.mean());
     live_.add(pad);
     final_.add(pad);
+    stable_.update(live_.value(), live_.count() >= LivePadEstimate::kWindow);
     return &kf;
   }
 
@@ -71,6 +70,8 @@ class StreamClassifier {
       c.spread = live_.spread();
     }
     c.sure = c.status == ClassificationStatus::kFinished && c.labelMargin >= kSureLabelMargin;
+    c.stableLabel = stable_.held();
+    c.stableSure = stable_.sure();
     return c;
   }
   Pad clipFinal() const { return final_.value(); }
@@ -82,6 +83,7 @@ class StreamClassifier {
     context_.reset();
     live_.reset();
     final_.reset();
+    stable_.reset();
   }
 
  private:
@@ -89,6 +91,7 @@ class StreamClassifier {
   FeatureContext context_;
   LivePadEstimate live_;
   ClipFinalPad final_;
+  LabelHysteresis stable_;
   bool classifies_ = true;
 };
 

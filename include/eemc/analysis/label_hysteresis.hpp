@@ -1,0 +1,61 @@
+#pragma once
+// The nearest emotion and "sure" with hysteresis, for a game that branches on them: a reading that
+// wanders along the boundary between two emotions (or around the sure threshold) would otherwise flip
+// the game's state every keyframe. The held emotion changes only when another one is nearer than it by
+// kLabelSwitchMargin; once sure, a reading stays sure until its margin falls below kSureReleaseMargin.
+// Emotions are display names: labels sharing one ("Happy" from two datasets) count as one.
+#include <algorithm>
+#include <limits>
+#include <string_view>
+
+#include <eemc/core/pad.hpp>
+#include <eemc/models/emotion_labels.hpp>
+
+namespace eemc {
+
+// A finished reading whose label margin is at least this is "sure". On the clips the classifier never
+// saw (models/REPORT.md, live readings and their label margin, after every training run) 97.8 % of
+// such readings name the right emotion, and 59 % of all readings are sure. Lower margins are right
+// often enough with the shipped classifier (0.10: 97.3 %) but fell short of 95 % with an earlier one
+// (0.20: 94.9 %), so the threshold keeps room for a retrain.
+inline constexpr double kSureLabelMargin = 0.25;
+
+// PAD units; about a third of the spread of the live estimate's ten predictions on a steady walk.
+inline constexpr double kLabelSwitchMargin = 0.05;
+// Below kSureLabelMargin (0.25), so a reading at the threshold does not toggle.
+inline constexpr double kSureReleaseMargin = 0.20;
+
+class LabelHysteresis {
+ public:
+  // One reading: its PAD and whether it is finished (a full live window). Returns the held label.
+  const EmotionLabel* update(const Pad& live, bool finished) {
+    const NearestLabel nearest = nearestEmotionLabel(live);
+    if (!held_ || nearest.label->display == held_->display || distanceToEmotion(live, held_->display) - nearest.distance > kLabelSwitchMargin) {
+      if (held_ && nearest.label->display != held_->display) sure_ = false;  // a new emotion earns sure afresh
+      held_ = nearest.label;
+    }
+    const bool heldIsNearest = nearest.label->display == held_->display;
+    const double margin = heldIsNearest ? labelMargin(live, nearest) : 0.0;
+    sure_ = finished && heldIsNearest && margin >= (sure_ ? kSureReleaseMargin : kSureLabelMargin);
+    return held_;
+  }
+  const EmotionLabel* held() const { return held_; }  // null before the first reading
+  bool sure() const { return sure_; }
+  void reset() {
+    held_ = nullptr;
+    sure_ = false;
+  }
+
+ private:
+  static double distanceToEmotion(const Pad& pad, std::string_view display) {
+    double d = std::numeric_limits<double>::infinity();
+    for (const EmotionLabel& l : kEmotionLabels)
+      if (l.display == display) d = std::min(d, padDistance(pad, l.pad));
+    return d;
+  }
+
+  const EmotionLabel* held_ = nullptr;
+  bool sure_ = false;
+};
+
+}  // namespace eemc
