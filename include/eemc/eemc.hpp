@@ -25,6 +25,7 @@
 #include <eemc/analysis/gait_phase.hpp>
 #include <eemc/analysis/label_hysteresis.hpp>
 #include <eemc/analysis/lma_feature_extractor.hpp>
+#include <eemc/analysis/neutral_calibration.hpp>
 #include <eemc/analysis/pad_estimate.hpp>
 #include <eemc/analysis/stream_classifier.hpp>
 #include <eemc/core/lma_feature_set.hpp>

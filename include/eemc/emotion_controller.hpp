@@ -187,6 +187,13 @@ class EmotionController {
   // The baseline's readings; stopped (no keyframes) unless ControllerSettings::classifyBaseline.
   Classification classifyBaseline() const { return baseline_.classification(); }
   Pad clipFinal() const { return shown_.clipFinal(); }
+  // Reads this character relative to its own neutral from the next keyframe on (neutral_calibration.hpp),
+  // both what is shown and the baseline: e.g. NeutralCalibration::fromNeutralReading(baselineClipFinal())
+  // after a stretch of neutral motion with classifyBaseline on. Synthesis does not depend on it.
+  void setCalibration(const NeutralCalibration& calibration) {
+    shown_.setCalibration(calibration);
+    baseline_.setCalibration(calibration);
+  }
   Pad baselineClipFinal() const { return baseline_.clipFinal(); }
   SynthesisStatus synthesisStatus() const { return synthesis_.status(); }
   std::optional<Pad> target() const { return request_; }

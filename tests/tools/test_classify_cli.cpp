@@ -76,3 +76,27 @@ TEST_CASE("CLI classify: the bundled procedural walk reads Neutral", "[classify]
   CHECK(j["display"] == "Neutral");
   CHECK(j["distance"].get<double>() < 0.35);
 }
+
+TEST_CASE("CLI classify --neutral: a clip read relative to a character's neutral walk", "[classify][cli][calibration]") {
+  // The actors' sad walk, calibrated to the same actor's neutral walk: still Sad, and the neutral walk
+  // calibrated to itself reads exactly the Neutral label.
+  const std::string sad = eemc::test::sharedClip("dataset-1_walk_sad_001.bvh"), neutral = eemc::test::sharedClip("dataset-1_walk_normal_001.bvh");
+  const auto self = runCommand(std::string(EEMC_CLI_PATH) + " classify --json --neutral " + neutral + " " + neutral, false);
+  INFO(self.output.substr(0, 400));
+  REQUIRE(self.status == 0);
+  const auto s = nlohmann::json::parse(self.output);
+  CHECK(s["display"] == "Neutral");
+  CHECK(s["distance"].get<double>() < 1e-6);
+  REQUIRE(s["calibration"]["offset"].size() == 3);
+  const auto r = runCommand(std::string(EEMC_CLI_PATH) + " classify --json --neutral " + neutral + " " + sad, false);
+  REQUIRE(r.status == 0);
+  const auto j = nlohmann::json::parse(r.output);
+  CHECK(j["display"] == "Sad");
+  CHECK(j["calibration"]["neutral"] == neutral);
+  const auto text = runCommand(std::string(EEMC_CLI_PATH) + " classify --neutral " + neutral + " " + sad, false);
+  CHECK_THAT(text.output, Catch::Contains("calibrated to " + neutral));
+  // A neutral file that does not load is named.
+  const auto missing = runCommand(std::string(EEMC_CLI_PATH) + " classify --neutral /nonexistent.bvh " + sad);
+  CHECK(missing.status == 1);
+  CHECK_THAT(missing.output, Catch::Contains("/nonexistent.bvh"));
+}

@@ -6,12 +6,14 @@
 #include <nlohmann/json.hpp>
 
 #include <eemc/analysis/feature_context.hpp>
+#include <eemc/analysis/neutral_calibration.hpp>
 #include <eemc/analysis/pad_estimate.hpp>
 #include <eemc/analysis/stream_classifier.hpp>
 #include <eemc/bvh/bvh.hpp>
 #include <eemc/io/model_bundle_json.hpp>
 #include <eemc/models/emotion_labels.hpp>
 #include <eemc/models/model_bundle.hpp>
+#include <eemc/offline/clip_classification.hpp>
 #include <eemc/offline/lma_clip_features.hpp>
 
 #include "cli_util.hpp"
@@ -20,7 +22,10 @@
 namespace eemc::cli {
 
 namespace {
-constexpr Option kOptions[] = {kModelsOption, kJsonOption};
+constexpr Option kOptions[] = {
+    kModelsOption,
+    kJsonOption,
+    {"--neutral", "NEUTRAL.bvh", "read relative to this character's own neutral walk (docs/method.md, Calibration to a character)"}};
 }  // namespace
 
 static int runClassify(int argc, char** argv) {
@@ -36,6 +41,15 @@ static int runClassify(int argc, char** argv) {
   if (!clip) return fail(clip.error());
   auto keyframes = extractClipFeatures(*clip);
   if (!keyframes) return fail(Error{keyframes.error().code, path + ": " + keyframes.error().message});
+  NeutralCalibration calibration;
+  const auto neutralPath = args.get("--neutral");
+  if (neutralPath) {
+    auto neutral = readBvhFile(std::string(*neutralPath), readOptions);
+    if (!neutral) return fail(neutral.error());
+    auto c = calibrationFromNeutralClip(*neutral, *bundle);
+    if (!c) return fail(Error{c.error().code, std::string(*neutralPath) + ": " + c.error().message});
+    calibration = *c;
+  }
 
   FeatureContext context(bundle->classifierContextWindows());
   LivePadEstimate live;
@@ -50,16 +64,16 @@ static int runClassify(int argc, char** argv) {
     const Pad pad = bundle->classify(k.features, context.mean());
     live.add(pad);
     final.add(pad);
-    const Pad l = live.value();
+    const Pad l = calibration.apply(live.value());
     if (json)
       liveJson.push_back({k.tEnd, l.p, l.a, l.d});
     else
       std::printf("  %6.3f  %+.3f  %+.3f  %+.3f\n", k.tEnd, l.p, l.a, l.d);
   }
-  const Pad pad = final.value();
+  const Pad pad = calibration.apply(final.value());
   const NearestLabel nearest = nearestEmotionLabel(pad);
   // The last live reading's confidence, as a game streaming the clip would see it at its end.
-  const Pad lastLive = live.value();
+  const Pad lastLive = calibration.apply(live.value());
   const NearestLabel liveNearest = nearestEmotionLabel(lastLive);
   const std::string liveLabel(liveNearest.label->display);
   const bool finished = live.count() >= LivePadEstimate::kWindow;
@@ -77,8 +91,13 @@ static int runClassify(int argc, char** argv) {
     j["live_end"] = {
         {"pad", {lastLive.p, lastLive.a, lastLive.d}}, {"label", liveLabel}, {"label_margin", margin}, {"spread", spread}, {"sure", sure}};
     j["live"] = liveJson;
+    if (neutralPath)
+      j["calibration"] = {{"neutral", std::string(*neutralPath)}, {"offset", {calibration.offset.p, calibration.offset.a, calibration.offset.d}}};
     std::printf("%s\n", j.dump(1).c_str());
   } else {
+    if (neutralPath)
+      std::printf("calibrated to %s: every reading shifted by %+.3f %+.3f %+.3f\n", std::string(*neutralPath).c_str(), calibration.offset.p,
+                  calibration.offset.a, calibration.offset.d);
     std::printf("windows: %zu\nclip-final PAD: %+.3f %+.3f %+.3f\nnearest label: %s (%s), distance %.3f, label margin %.3f\n", keyframes->size(),
                 pad.p, pad.a, pad.d, std::string(nearest.label->display).c_str(), std::string(nearest.label->key).c_str(), nearest.distance,
                 finalMargin);

@@ -8,6 +8,7 @@
 #include <eemc/analysis/feature_context.hpp>
 #include <eemc/analysis/label_hysteresis.hpp>
 #include <eemc/analysis/lma_feature_extractor.hpp>
+#include <eemc/analysis/neutral_calibration.hpp>
 #include <eemc/analysis/pad_estimate.hpp>
 #include <eemc/models/emotion_labels.hpp>
 #include <eemc/models/model_bundle.hpp>
@@ -54,14 +55,14 @@ class StreamClassifier {
     const Pad pad = models.classify(kf.features, context_.mean());
     live_.add(pad);
     final_.add(pad);
-    stable_.update(live_.value(), live_.count() >= LivePadEstimate::kWindow);
+    stable_.update(calibration_.apply(live_.value()), live_.count() >= LivePadEstimate::kWindow);
     return &kf;
   }
 
   Classification classification() const {
     Classification c;
     c.keyframes = final_.count();
-    c.live = live_.value();
+    c.live = calibration_.apply(live_.value());
     c.nearest = nearestEmotionLabel(c.live);
     c.status = live_.count() == 0 ? ClassificationStatus::kStopped
                                   : (live_.count() < LivePadEstimate::kWindow ? ClassificationStatus::kInProgress : ClassificationStatus::kFinished);
@@ -74,7 +75,11 @@ class StreamClassifier {
     c.stableSure = stable_.sure();
     return c;
   }
-  Pad clipFinal() const { return final_.value(); }
+  Pad clipFinal() const { return calibration_.apply(final_.value()); }
+  // Readings (live and clip-final, the estimates shifted after they aggregate the keyframes) relative to
+  // a character's neutral (neutral_calibration.hpp); a default NeutralCalibration turns it off.
+  void setCalibration(const NeutralCalibration& calibration) { calibration_ = calibration; }
+  const NeutralCalibration& calibration() const { return calibration_; }
   const LmaFeatureExtractor& extractor() const { return extractor_; }
   bool classifies() const { return classifies_; }
   // A new stream (a clip loops): features and estimates start over.
@@ -92,6 +97,7 @@ class StreamClassifier {
   LivePadEstimate live_;
   ClipFinalPad final_;
   LabelHysteresis stable_;
+  NeutralCalibration calibration_;
   bool classifies_ = true;
 };
 
