@@ -17,11 +17,13 @@ import concurrent.futures
 import datetime
 import json
 import os
+import random
 import re
 import subprocess
 import sys
 import tempfile
 import time
+import types
 
 import numpy as np
 import xgboost as xgb
@@ -388,7 +390,12 @@ def file_size(path):
     return os.path.getsize(path) if os.path.exists(path) else 0
 
 
-def main():
+PRESETS = [("Sad", (-0.6, -0.4, -0.3)), ("Confident", (0.3, 0.3, 0.9)), ("Tired", (0.1, -0.75, -0.25)),
+           ("Afraid", (-0.6, 0.7, -0.8)), ("Angry", (-0.5, 0.8, 0.9)), ("Happy", (0.8, 0.5, 0.15)),
+           ("Neutral", (0.05, -0.05, 0.0)), ("Proud", (0.4, 0.2, 0.35)), ("Active", (0.1, 0.6, 0.4))]
+
+
+def parse_args(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--data", default=os.environ.get("EEMC_DATA", os.path.join(ROOT, "..", "shared", "data", "bandai")))
     ap.add_argument("--eemc", default=os.path.join(ROOT, "build", "release", "bin", "eemc"))
@@ -410,25 +417,26 @@ def main():
     # JSON); a classification walks every tree to its depth (docs/training.md compares budgets).
     ap.add_argument("--classifier-budget", default="250x6",
                     help="with augmentation, each classifier axis stays within TREESxDEPTH (trees x 2^depth)")
-    args = ap.parse_args()
+    args = ap.parse_args(argv)
     try:
-        classifier_budget = tuple(int(v) for v in args.classifier_budget.split("x"))
-        if len(classifier_budget) != 2 or min(classifier_budget) < 1:
+        budget = tuple(int(v) for v in args.classifier_budget.split("x"))
+        if len(budget) != 2 or min(budget) < 1:
             raise ValueError
     except ValueError:
         raise SystemExit(f"train: --classifier-budget {args.classifier_budget!r}: expected TREESxDEPTH, e.g. 400x6")
-    t0 = time.time()
-    if not os.path.exists(args.eemc):
-        raise SystemExit(f"train: {args.eemc} not found; build the eemc CLI first or pass --eemc")
-    ex.use_eemc(args.eemc)  # the label table comes from the same CLI as the features
-    os.makedirs(args.out, exist_ok=True)
-    rng = np.random.default_rng(args.seed)
-    import random
-    prng = random.Random(args.seed)
+    args.budget = budget
+    args.folds = 2 if args.quick else 3
+    args.n_iter = 0 if args.quick else (args.search_iterations if args.search_iterations is not None else 8)
+    args.base_params = QUICK_PARAMS if args.quick else DEFAULT_PARAMS
+    args.ae_epochs = 8 if args.quick else 512
+    return args
 
+
+def select_clips(args):
+    """The labelled clips of --data; with --quick two per label (one dataset-1 walk where there is one),
+    enough to exercise every stage."""
     clips, skipped = find_clips(args.data)
     if args.quick:
-        # Two clips per label (one dataset-1 walk where there is one), enough to exercise every stage.
         chosen, per = [], {}
         for c in clips:
             if per.get(c["label"], 0) < 2 and c["content"] != "dash":
@@ -436,90 +444,118 @@ def main():
                 per[c["label"]] = per.get(c["label"], 0) + 1
         clips = chosen
     log(f"{len(clips)} labelled clips; skipped unlabelled styles: {skipped}")
-    # Augmentation: each clip's constructed variants, after the originals. They train the classifier
-    # only, and only where their original does (a variant of a held-out clip is never trained on);
-    # evaluation, the standardiser and the generators see original clips alone.
+    return clips, skipped
+
+
+def extract_rows(args, clips):
+    """Every clip's feature rows and, after the originals, those of its constructed variants. The
+    variants train the classifier only, and only where their original does (a variant of a held-out
+    clip is never trained on); evaluation, the standardiser and the generators see original clips
+    alone. Returns the rows and what each row belongs to."""
     variants = [v for v in args.augment.split(",") if v]
     checked = [v for v in args.check_variants.split(",") if v]
     n_orig = len(clips)
     extracted = variants + [v for v in checked if v not in variants]
     all_clips = clips + [dict(c, variant=v, source=i) for v in extracted for i, c in enumerate(clips)]
-
     with tempfile.TemporaryDirectory() as work:
         t_feat = time.time()
         feats = extract_features(args.eemc, all_clips, args.jobs, work)
         t_feat = time.time() - t_feat
-    X = np.concatenate(feats).astype(np.float64)
     ctx = args.context_windows
-    XC = np.concatenate(context_means(feats, ctx)).astype(np.float32).astype(np.float64) if ctx > 0 else None
-    clip_of_row = np.concatenate([np.full(len(f), i) for i, f in enumerate(feats)])
-    group_of_row = np.array([all_clips[i].get("source", i) for i in clip_of_row])  # a variant is its original's group
-    orig = clip_of_row < n_orig
-    variant_of_row = np.array([all_clips[i].get("variant", "original") for i in clip_of_row])
-    trains = orig | np.isin(variant_of_row, variants)  # rows the classifier may learn from
-    y = np.array([all_clips[i]["pad"] for i in clip_of_row], dtype=np.float64)
-    labels = np.array([all_clips[i]["label"] for i in clip_of_row])
-    clips_per_label = {}
+    d = types.SimpleNamespace(clips=clips, variants=variants, checked=checked, ctx=ctx, t_feat=t_feat)
+    d.X = np.concatenate(feats).astype(np.float64)
+    d.XC = np.concatenate(context_means(feats, ctx)).astype(np.float32).astype(np.float64) if ctx > 0 else None
+    d.clip_of_row = np.concatenate([np.full(len(f), i) for i, f in enumerate(feats)])
+    d.group_of_row = np.array([all_clips[i].get("source", i) for i in d.clip_of_row])  # a variant is its original's group
+    d.orig = d.clip_of_row < n_orig
+    d.variant_of_row = np.array([all_clips[i].get("variant", "original") for i in d.clip_of_row])
+    d.trains = d.orig | np.isin(d.variant_of_row, variants)  # rows the classifier may learn from
+    d.y = np.array([all_clips[i]["pad"] for i in d.clip_of_row], dtype=np.float64)
+    d.labels = np.array([all_clips[i]["label"] for i in d.clip_of_row])
+    d.clips_per_label = {}
     for c in clips:
-        clips_per_label[c["label"]] = clips_per_label.get(c["label"], 0) + 1
-    log(f"features: {int(orig.sum())} rows from {len(clips)} clips, {int((~orig).sum())} from their variants {extracted}, "
+        d.clips_per_label[c["label"]] = d.clips_per_label.get(c["label"], 0) + 1
+    log(f"features: {int(d.orig.sum())} rows from {len(clips)} clips, {int((~d.orig).sum())} from their variants {extracted}, "
         f"in {t_feat:.1f} s")
+    return d
 
-    folds = 2 if args.quick else 3
-    n_iter = 0 if args.quick else (args.search_iterations if args.search_iterations is not None else 8)
-    base_params = QUICK_PARAMS if args.quick else DEFAULT_PARAMS
 
-    # ---- Clip-level held-out evaluation -------------------------------------------------------------
-    train_clips, test_clips = stratified_clip_split(clips, 0.2, prng)
-    tr = np.isin(group_of_row, train_clips) & trains
-    te = np.isin(clip_of_row, test_clips)
-    mean, std = ex.standardiser_from_rows(X[tr & orig])
-    Z = ex.standardise(X, mean, std)
-    CZ = classifier_input(Z, ex.standardise(XC, mean, std) if ctx > 0 else None)
-    t_search = time.time()
-    params, cv = [], []
-    trials = {}
+def standardised(d, rows):
+    """The standardiser fitted on `rows`, and every row's standardised features and classifier input."""
+    mean, std = ex.standardiser_from_rows(d.X[rows])
+    Z = ex.standardise(d.X, mean, std)
+    CZ = classifier_input(Z, ex.standardise(d.XC, mean, std) if d.ctx > 0 else None)
+    return mean, std, Z, CZ
+
+
+def fit_axes(d, CZ, rows, params, seed, nthread):
+    """One forest per PAD axis on `rows`, each with its parameters' class weighting."""
+    models = []
     for a in range(3):
-        if n_iter > 0:
-            p, c, t = search_axis(CZ[tr], y[tr, a], group_of_row[tr], labels[tr], clips_per_label, n_iter, folds, args.seed + a, AXES[a],
-                                  orig[tr], classifier_budget if variants else None)
+        w = row_weights(d.labels[rows], d.clips_per_label, params[a]["class_weight_power"])
+        models.append(fit_forest(CZ[rows], d.y[rows, a], params[a], seed + a, w, nthread=nthread))
+    return models
+
+
+def search_classifier(args, d, CZ, tr):
+    """Each axis' parameters: the grouped randomised search on the training clips (within the budget
+    when there is augmentation), or the base parameters without a search."""
+    t_search = time.time()
+    params, cv, trials = [], [], {}
+    for a in range(3):
+        if args.n_iter > 0:
+            p, c, t = search_axis(CZ[tr], d.y[tr, a], d.group_of_row[tr], d.labels[tr], d.clips_per_label, args.n_iter, args.folds,
+                                  args.seed + a, AXES[a], d.orig[tr], args.budget if d.variants else None)
         else:
-            p, c, t = dict(base_params), None, []
+            p, c, t = dict(args.base_params), None, []
         params.append(p)
         cv.append(c)
         trials[AXES[a]] = t
     t_search = time.time() - t_search
     log(f"chosen parameters: {params}")
-    eval_models = []
-    for a in range(3):
-        w = row_weights(labels[tr], clips_per_label, params[a]["class_weight_power"])
-        eval_models.append(fit_forest(CZ[tr], y[tr, a], params[a], args.seed + a, w, nthread=args.xgb_threads))
-    held_pred, clip_mae, row_octant, per_clip = evaluate_classifier(eval_models, CZ[te], y[te], clip_of_row[te], clips)
-    reliability = live_reliability(held_pred, clip_of_row[te], clips)  # the live estimate's 10 keyframes, whatever the context
-    log(f"clip-level MAE {clip_mae}, label hits {sum(c['hit'] for c in per_clip)}/{len(per_clip)}")
-    log(f"live readings right above each label margin: {[(a['margin'], a['right']) for a in reliability['above']]}")
-    held_variants = held_out_variants(eval_models, CZ, group_of_row, variant_of_row, test_clips, checked, per_clip, clips)
-    log(f"held-out variants within 0.1: {[(v['name'], v['within_0.1']) for v in held_variants]}")
+    return params, cv, trials, t_search
 
-    # Generators on the training split, fed the classifier's out-of-fold PAD (docs/method.md, Generator).
-    ae_epochs = 8 if args.quick else 512
-    # The generators learn from original clips with the out-of-fold PAD of classifiers that learned
-    # original clips too (their own search), so augmentation changes the classifier and nothing else.
-    gtr = tr & orig
-    gen_params = params
-    if variants:
-        gen_params = []
-        for a in range(3):
-            if n_iter > 0:
-                p, _, _ = search_axis(CZ[gtr], y[gtr, a], group_of_row[gtr], labels[gtr], clips_per_label, n_iter, folds, args.seed + a,
-                                      AXES[a] + " (generators' classifier)", np.ones(int(gtr.sum()), dtype=bool))
-            else:
-                p = dict(base_params)
-            gen_params.append(p)
-    oof = oof_predictions(CZ[gtr], y[gtr], group_of_row[gtr], labels[gtr], clips_per_label, gen_params, args.seed, folds)
-    ae, latent_models, direct_models = train_generators(Z[gtr], oof.astype(np.float32), ae_epochs, args.seed, args.quick, args.xgb_threads)
+
+def evaluate_held_out(args, d, CZ, tr, te, test_clips, params):
+    """Models of the training clips with the chosen parameters, read on the held-out clips: MAE, the
+    clip-final nearest label, the live readings' reliability and the variants' readings."""
+    e = types.SimpleNamespace()
+    e.models = fit_axes(d, CZ, tr, params, args.seed, args.xgb_threads)
+    e.pred, e.clip_mae, e.row_octant, e.per_clip = evaluate_classifier(e.models, CZ[te], d.y[te], d.clip_of_row[te], d.clips)
+    e.reliability = live_reliability(e.pred, d.clip_of_row[te], d.clips)  # the live estimate's 10 keyframes, whatever the context
+    log(f"clip-level MAE {e.clip_mae}, label hits {sum(c['hit'] for c in e.per_clip)}/{len(e.per_clip)}")
+    log(f"live readings right above each label margin: {[(a['margin'], a['right']) for a in e.reliability['above']]}")
+    e.variants = held_out_variants(e.models, CZ, d.group_of_row, d.variant_of_row, test_clips, d.checked, e.per_clip, d.clips)
+    log(f"held-out variants within 0.1: {[(v['name'], v['within_0.1']) for v in e.variants]}")
+    return e
+
+
+def generator_classifier_params(args, d, CZ, rows, params):
+    """The parameters of the classifiers whose out-of-fold PAD feeds the generators: with augmentation
+    their own search on original clips (so augmentation changes the classifier and nothing else)."""
+    if not d.variants:
+        return params
+    gen_params = []
+    for a in range(3):
+        if args.n_iter > 0:
+            p, _, _ = search_axis(CZ[rows], d.y[rows, a], d.group_of_row[rows], d.labels[rows], d.clips_per_label, args.n_iter,
+                                  args.folds, args.seed + a, AXES[a] + " (generators' classifier)", np.ones(int(rows.sum()), dtype=bool))
+        else:
+            p = dict(args.base_params)
+        gen_params.append(p)
+    return gen_params
+
+
+def evaluate_generators(args, d, Z, CZ, tr, te, params, eval_models):
+    """Generators on the training split's original clips, fed the classifier's out-of-fold PAD
+    (docs/method.md, Generator); their generation error on the held-out rows' labels and the presets."""
+    gtr = tr & d.orig
+    gen_params = generator_classifier_params(args, d, CZ, gtr, params)
+    oof = oof_predictions(CZ[gtr], d.y[gtr], d.group_of_row[gtr], d.labels[gtr], d.clips_per_label, gen_params, args.seed, args.folds)
+    ae, latent_models, direct_models = train_generators(Z[gtr], oof.astype(np.float32), args.ae_epochs, args.seed, args.quick,
+                                                        args.xgb_threads)
     ae_recon = float(np.mean((ae.reconstruct(Z[te]) - Z[te]) ** 2))
-    requests = y[te].astype(np.float32)
+    requests = d.y[te].astype(np.float32)
 
     def gen_ae(pads):
         lat = np.stack([predict(m, pads) for m in latent_models], axis=1)
@@ -529,72 +565,82 @@ def main():
         return np.stack([predict(m, pads) for m in direct_models], axis=1)
 
     presets = np.array([p for _, p in PRESETS], dtype=np.float32)
-    gen = {"autoencoder": generation_error(eval_models, requests, gen_ae, ctx > 0).tolist(),
-           "direct": generation_error(eval_models, requests, gen_direct, ctx > 0).tolist(),
-           "autoencoder_presets": generation_error(eval_models, presets, gen_ae, ctx > 0).tolist(),
-           "direct_presets": generation_error(eval_models, presets, gen_direct, ctx > 0).tolist()}
+    context = d.ctx > 0
+    gen = {"autoencoder": generation_error(eval_models, requests, gen_ae, context).tolist(),
+           "direct": generation_error(eval_models, requests, gen_direct, context).tolist(),
+           "autoencoder_presets": generation_error(eval_models, presets, gen_ae, context).tolist(),
+           "direct_presets": generation_error(eval_models, presets, gen_direct, context).tolist()}
     log(f"generation error: {gen}")
+    return gen_params, ae_recon, gen
 
-    # ---- Row-level random split (what the original code did) ---------------------------------------
-    perm = rng.permutation(np.flatnonzero(orig))
+
+def row_level_split(args, d, params, rng):
+    """A random 80/20 split of the original rows (what the original code did); neighbouring windows of
+    a clip leak across it. Returns the MAE per axis."""
+    perm = rng.permutation(np.flatnonzero(d.orig))
     cut = int(0.8 * len(perm))
     rtr, rte = perm[:cut], perm[cut:]
-    rmean, rstd = ex.standardiser_from_rows(X[rtr])
-    RZ = classifier_input(ex.standardise(X, rmean, rstd), ex.standardise(XC, rmean, rstd) if ctx > 0 else None)
-    row_models = []
-    for a in range(3):
-        w = row_weights(labels[rtr], clips_per_label, params[a]["class_weight_power"])
-        row_models.append(fit_forest(RZ[rtr], y[rtr, a], params[a], args.seed + a, w, nthread=args.xgb_threads))
-    row_mae = np.mean(np.abs(np.stack([predict(row_models[a], RZ[rte]) for a in range(3)], axis=1) - y[rte]), axis=0)
+    _, _, _, RZ = standardised(d, rtr)
+    row_models = fit_axes(d, RZ, rtr, params, args.seed, args.xgb_threads)
+    row_mae = np.mean(np.abs(np.stack([predict(row_models[a], RZ[rte]) for a in range(3)], axis=1) - d.y[rte]), axis=0)
     log(f"row-level MAE {row_mae}")
+    return row_mae
 
-    # ---- Shipped models: every labelled clip, the chosen parameters --------------------------------
+
+def train_shipped(args, d, params, gen_params):
+    """The shipped models: every labelled clip (the classifier also their variants), the chosen
+    parameters, exported into --out."""
     t_final = time.time()
-    fmean, fstd = ex.standardiser_from_rows(X[orig])
-    FZ = ex.standardise(X, fmean, fstd)
-    FCZ = classifier_input(FZ, ex.standardise(XC, fmean, fstd) if ctx > 0 else None)
-    final = []
-    for a in range(3):
-        w = row_weights(labels[trains], clips_per_label, params[a]["class_weight_power"])
-        final.append(fit_forest(FCZ[trains], y[trains, a], params[a], args.seed + a, w, nthread=args.xgb_threads))
-    foof = oof_predictions(FCZ[orig], y[orig], group_of_row[orig], labels[orig], clips_per_label, gen_params, args.seed, folds)
-    fae, flatent, fdirect = train_generators(FZ[orig], foof.astype(np.float32), ae_epochs, args.seed, args.quick, args.xgb_threads)
-    files = {}
+    s = types.SimpleNamespace()
+    s.mean, s.std, s.FZ, s.FCZ = standardised(d, d.orig)
+    s.classifier = fit_axes(d, s.FCZ, d.trains, params, args.seed, args.xgb_threads)
+    foof = oof_predictions(s.FCZ[d.orig], d.y[d.orig], d.group_of_row[d.orig], d.labels[d.orig], d.clips_per_label, gen_params,
+                           args.seed, args.folds)
+    s.ae, s.latent, s.direct = train_generators(s.FZ[d.orig], foof.astype(np.float32), args.ae_epochs, args.seed, args.quick,
+                                                args.xgb_threads)
+    s.files = {}
     for a, name in enumerate(AXES):
-        files[f"classifier_{name}"] = f"classifier_{name}.json"
-        export_forest(final[a], os.path.join(args.out, files[f"classifier_{name}"]))
-    latent_files = []
-    for k, m in enumerate(flatent):
-        latent_files.append(f"latent_{k}.json")
-        export_forest(m, os.path.join(args.out, latent_files[-1]))
-    direct_files = []
-    for j, m in enumerate(fdirect):
-        direct_files.append(f"direct_{j:02d}.json")
-        export_forest(m, os.path.join(args.out, direct_files[-1]))
-    ex.export_mlp_layers(fae.decoder_layers(), os.path.join(args.out, "decoder.json"),
+        s.files[f"classifier_{name}"] = f"classifier_{name}.json"
+        export_forest(s.classifier[a], os.path.join(args.out, s.files[f"classifier_{name}"]))
+    s.latent_files = []
+    for k, m in enumerate(s.latent):
+        s.latent_files.append(f"latent_{k}.json")
+        export_forest(m, os.path.join(args.out, s.latent_files[-1]))
+    s.direct_files = []
+    for j, m in enumerate(s.direct):
+        s.direct_files.append(f"direct_{j:02d}.json")
+        export_forest(m, os.path.join(args.out, s.direct_files[-1]))
+    ex.export_mlp_layers(s.ae.decoder_layers(), os.path.join(args.out, "decoder.json"),
                          meta={"maps": "latent(5) -> standardised lma-v1 features", "architecture": "docs/method.md, Generator"})
-    t_final = time.time() - t_final
+    s.t_final = time.time() - t_final
+    return s
 
-    # Parity material for the C++ side: standardised rows and Python's own predictions.
-    if args.quick:
-        sample = np.arange(0, len(FZ), max(1, len(FZ) // 400))
-        np.savetxt(os.path.join(args.out, "parity_inputs.csv"), X[sample], delimiter=",", fmt="%.9g")
-        if ctx > 0:
-            np.savetxt(os.path.join(args.out, "parity_context.csv"), XC[sample], delimiter=",", fmt="%.9g")
-        np.savetxt(os.path.join(args.out, "parity_standardised.csv"), FCZ[sample], delimiter=",", fmt="%.9g")
-        for a, name in enumerate(AXES):
-            np.savetxt(os.path.join(args.out, f"parity_{name}.csv"), predict(final[a], FCZ[sample]), fmt="%.9g")
-        # The clip-final rule over the first n of those arousal predictions (as float32, what the
-        # runtime's Pad holds), short clips and long ones, for the runtime's ClipFinalPad to match.
-        arousal = predict(final[1], FCZ[sample]).astype(np.float32).astype(np.float64)
-        lengths = [n for n in (1, 2, 5, 12, 13, 20, 60, len(arousal)) if n <= len(arousal)]
-        np.savetxt(os.path.join(args.out, "parity_clip_final.csv"),
-                   np.array([[n, clip_final(arousal[:n])] for n in lengths]), delimiter=",", fmt="%.9g")
-        lat = np.stack([predict(m, presets) for m in flatent], axis=1)
-        np.savetxt(os.path.join(args.out, "parity_decoder_inputs.csv"), lat, delimiter=",", fmt="%.9g")
-        np.savetxt(os.path.join(args.out, "parity_decoder.csv"), fae.decode(lat), delimiter=",", fmt="%.9g")
 
-    wall = time.time() - t0
+def write_parity(args, d, s):
+    """Parity material for the C++ side (--quick): standardised rows and Python's own predictions."""
+    sample = np.arange(0, len(s.FZ), max(1, len(s.FZ) // 400))
+    np.savetxt(os.path.join(args.out, "parity_inputs.csv"), d.X[sample], delimiter=",", fmt="%.9g")
+    if d.ctx > 0:
+        np.savetxt(os.path.join(args.out, "parity_context.csv"), d.XC[sample], delimiter=",", fmt="%.9g")
+    np.savetxt(os.path.join(args.out, "parity_standardised.csv"), s.FCZ[sample], delimiter=",", fmt="%.9g")
+    for a, name in enumerate(AXES):
+        np.savetxt(os.path.join(args.out, f"parity_{name}.csv"), predict(s.classifier[a], s.FCZ[sample]), fmt="%.9g")
+    # The clip-final rule over the first n of those arousal predictions (as float32, what the
+    # runtime's Pad holds), short clips and long ones, for the runtime's ClipFinalPad to match.
+    arousal = predict(s.classifier[1], s.FCZ[sample]).astype(np.float32).astype(np.float64)
+    lengths = [n for n in (1, 2, 5, 12, 13, 20, 60, len(arousal)) if n <= len(arousal)]
+    np.savetxt(os.path.join(args.out, "parity_clip_final.csv"),
+               np.array([[n, clip_final(arousal[:n])] for n in lengths]), delimiter=",", fmt="%.9g")
+    presets = np.array([p for _, p in PRESETS], dtype=np.float32)
+    lat = np.stack([predict(m, presets) for m in s.latent], axis=1)
+    np.savetxt(os.path.join(args.out, "parity_decoder_inputs.csv"), lat, delimiter=",", fmt="%.9g")
+    np.savetxt(os.path.join(args.out, "parity_decoder.csv"), s.ae.decode(lat), delimiter=",", fmt="%.9g")
+
+
+def collect_metrics(args, d, skipped, split, search, e, gen, row_mae, s, times):
+    """metrics.json's content (REPORT.md is written from it)."""
+    (train_clips, test_clips), (params, cv, trials), (ae_recon, gen_errors) = split, search, gen
+    per_clip = e.per_clip
     hits = sum(c["hit"] for c in per_clip)
     rare = {}
     for c in per_clip:
@@ -603,39 +649,38 @@ def main():
             r["clips"] += 1
             r["hits"] += int(c["hit"])
     sizes = {f: file_size(os.path.join(args.out, f)) for f in
-             list(files.values()) + latent_files + direct_files + ["decoder.json"]}
+             list(s.files.values()) + s.latent_files + s.direct_files + ["decoder.json"]}
     names, matrix = confusion(per_clip)
-    metrics = {
+    orig, trains = d.orig, d.trains
+    return {
         "mode": "quick" if args.quick else "full",
-        "folds": folds, "context_windows": ctx,
-        "data": {"clips": len(clips), "rows": int(orig.sum()), "augmented_rows": int((trains & ~orig).sum()), "augmentation": variants,
+        "folds": args.folds, "context_windows": d.ctx,
+        "data": {"clips": len(d.clips), "rows": int(orig.sum()), "augmented_rows": int((trains & ~orig).sum()), "augmentation": d.variants,
                  "skipped_unlabelled_clips": skipped,
                  "held_out_clips": len(test_clips), "train_clips": len(train_clips)},
         "classifier": {
             "params": dict(zip(AXES, params)), "cv_mae": dict(zip(AXES, cv)),
-            "clip_split_mae": dict(zip(AXES, map(float, clip_mae))), "clip_split_mae_mean": float(np.mean(clip_mae)),
+            "clip_split_mae": dict(zip(AXES, map(float, e.clip_mae))), "clip_split_mae_mean": float(np.mean(e.clip_mae)),
             "row_split_mae": dict(zip(AXES, map(float, row_mae))), "row_split_mae_mean": float(np.mean(row_mae)),
             "nearest_label_accuracy": hits / max(1, len(per_clip)),
             "clip_octant_accuracy": float(np.mean([c["octant_hit"] for c in per_clip])) if per_clip else 0.0,
-            "row_octant_accuracy": row_octant, "rare_labels": rare, "live_reliability": reliability,
-            "held_out_variants": held_variants,
+            "row_octant_accuracy": e.row_octant, "rare_labels": rare, "live_reliability": e.reliability,
+            "held_out_variants": e.variants,
             "trees_per_axis": [int(p["n_estimators"]) for p in params],
         },
         "generator": {"autoencoder_reconstruction_mse": ae_recon,
-                      "generation_error": {k: dict(zip(AXES, v)) for k, v in gen.items()},
-                      "generation_error_mean": {k: float(np.mean(v)) for k, v in gen.items()},
-                      "autoencoder_epochs": ae_epochs},
+                      "generation_error": {k: dict(zip(AXES, v)) for k, v in gen_errors.items()},
+                      "generation_error_mean": {k: float(np.mean(v)) for k, v in gen_errors.items()},
+                      "autoencoder_epochs": args.ae_epochs},
         "sizes_bytes": sizes, "total_bytes": int(sum(sizes.values())),
-        "times_s": {"features": t_feat, "search": t_search, "final_models": t_final, "total": wall},
+        "times_s": times,
         "per_clip": per_clip, "confusion": {"labels": names, "matrix": matrix},
         "search_trials": trials,
     }
-    summary = {"classifier.clip_split_mae_mean": metrics["classifier"]["clip_split_mae_mean"],
-               "classifier.row_split_mae_mean": metrics["classifier"]["row_split_mae_mean"],
-               "classifier.nearest_label_accuracy": metrics["classifier"]["nearest_label_accuracy"],
-               "generator.autoencoder_mean": metrics["generator"]["generation_error_mean"]["autoencoder"],
-               "generator.direct_mean": metrics["generator"]["generation_error_mean"]["direct"]}
-    # The expression layer: learned by our own C++ (`eemc learn-expression`), the same code that applies it.
+
+
+def learn_expression(args, metrics):
+    """The expression layer, learned by our own C++ (`eemc learn-expression`), the same code that applies it."""
     t0 = time.time()
     with tempfile.TemporaryDirectory() as report_dir:
         expression_md = os.path.join(report_dir, "expression.md")
@@ -649,43 +694,85 @@ def main():
     metrics["total_bytes"] = int(sum(metrics["sizes_bytes"].values()))
     metrics["times_s"]["expression"] = time.time() - t0
     log(f"expression layer in {metrics['times_s']['expression']:.1f} s")
+
+
+def write_manifest(args, d, s, metrics):
+    """models/eemc-models.json: the bundle's files, standardiser, provenance and headline metrics."""
+    summary = {"classifier.clip_split_mae_mean": metrics["classifier"]["clip_split_mae_mean"],
+               "classifier.row_split_mae_mean": metrics["classifier"]["row_split_mae_mean"],
+               "classifier.nearest_label_accuracy": metrics["classifier"]["nearest_label_accuracy"],
+               "generator.autoencoder_mean": metrics["generator"]["generation_error_mean"]["autoencoder"],
+               "generator.direct_mean": metrics["generator"]["generation_error_mean"]["direct"]}
+    rows, augmented = int(d.orig.sum()), int((d.trains & ~d.orig).sum())
     ex.write_bundle_manifest(
         os.path.join(args.out, "eemc-models.json"),
         expression="expression.json",
-        classifier={n: files[f"classifier_{n}"] for n in AXES},
-        standardiser=(fmean, fstd),
-        generator={"latent_forests": latent_files, "decoder": "decoder.json", "direct_forests": direct_files},
-        classifier_context_windows=ctx,
+        classifier={n: s.files[f"classifier_{n}"] for n in AXES},
+        standardiser=(s.mean, s.std),
+        generator={"latent_forests": s.latent_files, "decoder": "decoder.json", "direct_forests": s.direct_files},
+        classifier_context_windows=d.ctx,
         provenance={"data": "Bandai-Namco-Research-Motiondataset 1+2, walk/run/dash, labelled styles "
-                            f"({len(clips)} clips, {int(orig.sum())} feature rows"
-                            + (f", plus {int((trains & ~orig).sum())} of their variants {variants} for the classifier" if variants else "")
+                            f"({len(d.clips)} clips, {rows} feature rows"
+                            + (f", plus {augmented} of their variants {d.variants} for the classifier" if d.variants else "")
                             + "); CC BY-NC 4.0",
                     "created": datetime.date.today().isoformat(),
                     "notes": ("quick CI models, not for use" if args.quick else "shipped models") +
                              f"; seed {args.seed}; tools/train/train.py",
                     "metrics": summary})
-    # The binary pack an engine loads (`eemc pack` checks it against the JSON bundle it comes from).
+
+
+def pack_and_measure_variants(args, metrics):
+    """The binary pack an engine loads (`eemc pack` checks it against the JSON bundle it comes from), and
+    how the shipped classifier's readings move on constructed variants of the labelled clips."""
     r = subprocess.run([args.eemc, "pack", "--models", args.out, "-o", os.path.join(args.out, "eemc-models.pack")],
                        capture_output=True, text=True)
     if r.returncode != 0:
         raise RuntimeError(f"eemc pack failed: {r.stderr.strip()}")
     log(r.stdout.strip())
-    # How the shipped classifier's readings move on constructed variants of the labelled clips.
     r = subprocess.run([args.eemc, "variants", "--data", args.data, "--models", args.out, "--json"] +
                        (["--limit", "20"] if args.quick else []), capture_output=True, text=True)
     if r.returncode != 0:
         raise RuntimeError(f"eemc variants failed: {r.stderr.strip()}")
     metrics["variants"] = json.loads(r.stdout)
+
+
+def main():
+    args = parse_args()
+    t0 = time.time()
+    if not os.path.exists(args.eemc):
+        raise SystemExit(f"train: {args.eemc} not found; build the eemc CLI first or pass --eemc")
+    ex.use_eemc(args.eemc)  # the label table comes from the same CLI as the features
+    os.makedirs(args.out, exist_ok=True)
+    rng = np.random.default_rng(args.seed)
+    prng = random.Random(args.seed)
+
+    clips, skipped = select_clips(args)
+    d = extract_rows(args, clips)
+
+    # Clip-level held-out evaluation: the standardiser and the search see the training clips only.
+    train_clips, test_clips = stratified_clip_split(clips, 0.2, prng)
+    tr = np.isin(d.group_of_row, train_clips) & d.trains
+    te = np.isin(d.clip_of_row, test_clips)
+    _, _, Z, CZ = standardised(d, tr & d.orig)
+    params, cv, trials, t_search = search_classifier(args, d, CZ, tr)
+    e = evaluate_held_out(args, d, CZ, tr, te, test_clips, params)
+    gen_params, ae_recon, gen = evaluate_generators(args, d, Z, CZ, tr, te, params, e.models)
+    row_mae = row_level_split(args, d, params, rng)
+
+    s = train_shipped(args, d, params, gen_params)
+    if args.quick:
+        write_parity(args, d, s)
+    wall = time.time() - t0
+    times = {"features": d.t_feat, "search": t_search, "final_models": s.t_final, "total": wall}
+    metrics = collect_metrics(args, d, skipped, (train_clips, test_clips), (params, cv, trials), e, (ae_recon, gen), row_mae, s, times)
+    learn_expression(args, metrics)
+    write_manifest(args, d, s, metrics)
+    pack_and_measure_variants(args, metrics)
     with open(os.path.join(args.out, "metrics.json"), "w") as f:
         json.dump(metrics, f, indent=1, allow_nan=False)
         f.write("\n")
     write_report(os.path.join(args.out, "REPORT.md"), metrics)
     log(f"done in {wall:.0f} s; models in {args.out} ({metrics['total_bytes'] / 1e6:.2f} MB)")
-
-
-PRESETS = [("Sad", (-0.6, -0.4, -0.3)), ("Confident", (0.3, 0.3, 0.9)), ("Tired", (0.1, -0.75, -0.25)),
-           ("Afraid", (-0.6, 0.7, -0.8)), ("Angry", (-0.5, 0.8, 0.9)), ("Happy", (0.8, 0.5, 0.15)),
-           ("Neutral", (0.05, -0.05, 0.0)), ("Proud", (0.4, 0.2, 0.35)), ("Active", (0.1, 0.6, 0.4))]
 
 
 def write_report(path, m):
