@@ -34,7 +34,11 @@ import eemc_export as ex  # noqa: E402
 from autoencoder import Autoencoder  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-CONTENTS = ("walk", "run", "dash")
+# A clip's content is its name's text before the first underscore after the dataset, as the C++ side
+# parses it (parseDatasetClipName): a turning walk is content "walk-turn-left", its own content, and
+# "walk" alone is a straight walk (what `eemc variants` counts as a walk and `eemc learn-expression` learns from).
+CONTENTS = ("walk", "walk-turn-left", "run", "dash")
+WALK, TURN = "walk", "walk-turn-left"
 AXES = ("pleasure", "arousal", "dominance")
 NAME_RE = re.compile(r"^dataset-(\d)_([a-z-]+)_([a-z-]+)_(\d+)\.bvh$")
 
@@ -292,8 +296,8 @@ def evaluate_classifier(models, Xte, yte, clip_of_row, clips):
         final = np.array([clip_final(pred[rows, a]) for a in range(3)])
         key, display, dist = nearest_label(final)
         truth = np.asarray(clips[ci]["pad"])
-        per_clip.append({"clip": clips[ci]["name"], "label": clips[ci]["label"], "display": clips[ci]["display"],
-                         "final": final.tolist(), "predicted_label": key, "predicted_display": display,
+        per_clip.append({"clip": clips[ci]["name"], "content": clips[ci]["content"], "label": clips[ci]["label"],
+                         "display": clips[ci]["display"], "final": final.tolist(), "predicted_label": key, "predicted_display": display,
                          "hit": display == clips[ci]["display"],
                          "octant_hit": bool(np.all(np.sign(final + 1e-12) == np.sign(truth + 1e-12)))})
     return pred, mae, row_octant, per_clip
@@ -308,7 +312,7 @@ def held_out_variants(models, CZ, group_of_row, variant_of_row, test_clips, chec
     for v in checked:
         rows = np.isin(group_of_row, list(test)) & (variant_of_row == v)
         pred = np.stack([predict(models[a], CZ[rows]) for a in range(3)], axis=1)
-        within, same, n, walks, walks_within = 0, 0, 0, 0, 0
+        within, same, n, walks, walks_within, turns, turns_within = 0, 0, 0, 0, 0, 0, 0
         for src in sorted(set(group_of_row[rows].tolist())):
             sel = group_of_row[rows] == src
             final = np.array([clip_final(pred[sel, a]) for a in range(3)])
@@ -317,11 +321,15 @@ def held_out_variants(models, CZ, group_of_row, variant_of_row, test_clips, chec
             within += d <= 0.1
             same += nearest_label(final)[1] == original["predicted_display"]
             n += 1
-            if clips[src]["content"] == "walk":
+            if clips[src]["content"] == WALK:
                 walks += 1
                 walks_within += d <= 0.1
+            elif clips[src]["content"] == TURN:
+                turns += 1
+                turns_within += d <= 0.1
         out.append({"name": v, "clips": n, "within_0.1": within / max(1, n), "same_label": same / max(1, n),
-                    "walks": walks, "walks_within_0.1": walks_within / max(1, walks)})
+                    "walks": walks, "walks_within_0.1": walks_within / max(1, walks),
+                    "turns": turns, "turns_within_0.1": turns_within / max(1, turns)})
     return out
 
 
@@ -331,6 +339,35 @@ def confusion(per_clip):
     for c in per_clip:
         m[c["display"]][c["predicted_display"]] += 1
     return names, m
+
+
+def held_out_breakdown(per_clip, pred, yte, clip_of_row, clips):
+    """The held-out clips' nearest-label accuracy (clip-final rule) and window MAE per content, for the
+    neutral walks (straight and turning) and per label."""
+    content_of_row = np.array([clips[ci]["content"] for ci in clip_of_row])
+    label_of_row = np.array([clips[ci]["label"] for ci in clip_of_row])
+
+    def group(name, content=None, label=None):
+        cs = [c for c in per_clip if (content is None or c["content"] == content) and (label is None or c["label"] == label)]
+        rows = np.ones(len(clip_of_row), dtype=bool)
+        rows &= content_of_row == content if content else rows
+        rows &= label_of_row == label if label else rows
+        if not cs:
+            return None
+        g = {"name": name, "clips": len(cs), "hits": int(sum(c["hit"] for c in cs)),
+             "mae": dict(zip(AXES, map(float, np.mean(np.abs(pred[rows] - yte[rows]), axis=0))))}
+        turns = [c for c in cs if c["content"] == TURN]
+        g["turns"], g["turn_hits"] = len(turns), int(sum(c["hit"] for c in turns))
+        return g
+
+    by_content = [group(c, content=c) for c in CONTENTS] + [group("neutral walks (straight)", content=WALK, label="neutral"),
+                                                             group("neutral walks (turning)", content=TURN, label="neutral")]
+    by_label = []
+    for key, display, *_ in ex.emotion_labels():
+        g = group(key, label=key)
+        if g:
+            by_label.append(dict(g, display=display))
+    return {"by_content": [g for g in by_content if g], "by_label": by_label}
 
 
 def generation_error(models, requests, generate, context):
@@ -524,6 +561,8 @@ def evaluate_held_out(args, d, CZ, tr, te, test_clips, params):
     e.pred, e.clip_mae, e.row_octant, e.per_clip = evaluate_classifier(e.models, CZ[te], d.y[te], d.clip_of_row[te], d.clips)
     e.reliability = live_reliability(e.pred, d.clip_of_row[te], d.clips)  # the live estimate's 10 keyframes, whatever the context
     log(f"clip-level MAE {e.clip_mae}, label hits {sum(c['hit'] for c in e.per_clip)}/{len(e.per_clip)}")
+    e.breakdown = held_out_breakdown(e.per_clip, e.pred, d.y[te], d.clip_of_row[te], d.clips)
+    log(f"held-out label hits per content: {[(g['name'], g['hits'], g['clips']) for g in e.breakdown['by_content']]}")
     log(f"live readings right above each label margin: {[(a['margin'], a['right']) for a in e.reliability['above']]}")
     e.variants = held_out_variants(e.models, CZ, d.group_of_row, d.variant_of_row, test_clips, d.checked, e.per_clip, d.clips)
     log(f"held-out variants within 0.1: {[(v['name'], v['within_0.1']) for v in e.variants]}")
@@ -656,6 +695,7 @@ def collect_metrics(args, d, skipped, split, search, e, gen, row_mae, s, times):
         "mode": "quick" if args.quick else "full",
         "folds": args.folds, "context_windows": d.ctx,
         "data": {"clips": len(d.clips), "rows": int(orig.sum()), "augmented_rows": int((trains & ~orig).sum()), "augmentation": d.variants,
+                 "clips_by_content": {c: sum(k["content"] == c for k in d.clips) for c in CONTENTS},
                  "skipped_unlabelled_clips": skipped,
                  "held_out_clips": len(test_clips), "train_clips": len(train_clips)},
         "classifier": {
@@ -665,7 +705,8 @@ def collect_metrics(args, d, skipped, split, search, e, gen, row_mae, s, times):
             "nearest_label_accuracy": hits / max(1, len(per_clip)),
             "clip_octant_accuracy": float(np.mean([c["octant_hit"] for c in per_clip])) if per_clip else 0.0,
             "row_octant_accuracy": e.row_octant, "rare_labels": rare, "live_reliability": e.reliability,
-            "held_out_variants": e.variants,
+            "held_out_variants": e.variants, "held_out_by_content": e.breakdown["by_content"],
+            "held_out_by_label": e.breakdown["by_label"],
             "trees_per_axis": [int(p["n_estimators"]) for p in params],
         },
         "generator": {"autoencoder_reconstruction_mse": ae_recon,
@@ -711,7 +752,7 @@ def write_manifest(args, d, s, metrics):
         standardiser=(s.mean, s.std),
         generator={"latent_forests": s.latent_files, "decoder": "decoder.json", "direct_forests": s.direct_files},
         classifier_context_windows=d.ctx,
-        provenance={"data": "Bandai-Namco-Research-Motiondataset 1+2, walk/run/dash, labelled styles "
+        provenance={"data": "Bandai-Namco-Research-Motiondataset 1+2, " + "/".join(CONTENTS) + ", labelled styles "
                             f"({len(d.clips)} clips, {rows} feature rows"
                             + (f", plus {augmented} of their variants {d.variants} for the classifier" if d.variants else "")
                             + "); CC BY-NC 4.0",
@@ -721,19 +762,30 @@ def write_manifest(args, d, s, metrics):
                     "metrics": summary})
 
 
-def pack_and_measure_variants(args, metrics):
+def eemc_variants(args, data):
+    r = subprocess.run([args.eemc, "variants", "--data", data, "--models", args.out, "--json"] +
+                       (["--limit", "20"] if args.quick else []), capture_output=True, text=True)
+    if r.returncode != 0:
+        raise RuntimeError(f"eemc variants failed: {r.stderr.strip()}")
+    return json.loads(r.stdout)
+
+
+def pack_and_measure_variants(args, d, metrics):
     """The binary pack an engine loads (`eemc pack` checks it against the JSON bundle it comes from), and
-    how the shipped classifier's readings move on constructed variants of the labelled clips."""
+    how the shipped classifier's readings move on constructed variants of the labelled clips: all of
+    them, and the turning walks alone (`eemc variants` on a folder of links to them)."""
     r = subprocess.run([args.eemc, "pack", "--models", args.out, "-o", os.path.join(args.out, "eemc-models.pack")],
                        capture_output=True, text=True)
     if r.returncode != 0:
         raise RuntimeError(f"eemc pack failed: {r.stderr.strip()}")
     log(r.stdout.strip())
-    r = subprocess.run([args.eemc, "variants", "--data", args.data, "--models", args.out, "--json"] +
-                       (["--limit", "20"] if args.quick else []), capture_output=True, text=True)
-    if r.returncode != 0:
-        raise RuntimeError(f"eemc variants failed: {r.stderr.strip()}")
-    metrics["variants"] = json.loads(r.stdout)
+    metrics["variants"] = eemc_variants(args, args.data)
+    turns = [c["path"] for c in d.clips if c["content"] == TURN]
+    if turns:
+        with tempfile.TemporaryDirectory() as only_turns:
+            for path in turns:
+                os.symlink(os.path.abspath(path), os.path.join(only_turns, os.path.basename(path)))
+            metrics["variants_turns"] = eemc_variants(args, only_turns)
 
 
 def main():
@@ -767,7 +819,7 @@ def main():
     metrics = collect_metrics(args, d, skipped, (train_clips, test_clips), (params, cv, trials), e, (ae_recon, gen), row_mae, s, times)
     learn_expression(args, metrics)
     write_manifest(args, d, s, metrics)
-    pack_and_measure_variants(args, metrics)
+    pack_and_measure_variants(args, d, metrics)
     with open(os.path.join(args.out, "metrics.json"), "w") as f:
         json.dump(metrics, f, indent=1, allow_nan=False)
         f.write("\n")
@@ -775,16 +827,30 @@ def main():
     log(f"done in {wall:.0f} s; models in {args.out} ({metrics['total_bytes'] / 1e6:.2f} MB)")
 
 
-def write_report(path, m):
-    c, g = m["classifier"], m["generator"]
-    f3 = lambda d: " / ".join(f"{d[a]:.4f}" for a in AXES)  # noqa: E731
-    lines = [
+def f3(d):
+    return " / ".join(f"{d[a]:.4f}" for a in AXES)
+
+
+def pct(hits, clips):
+    return f"{100 * hits / clips:.1f} %" if clips else "—"
+
+
+def report_header(m):
+    counts = m["data"].get("clips_by_content", {})
+    return [
         "# EEMC model report",
         "",
         f"Written by `tools/train/train.py` ({m['mode']} mode) — never edited by hand. "
-        f"Data: {m['data']['clips']} labelled clips, {m['data']['rows']} feature rows; "
-        f"skipped unlabelled clips: {m['data']['skipped_unlabelled_clips']}.",
+        f"Data: {m['data']['clips']} labelled clips"
+        + (" (" + ", ".join(f"{n} {c}" for c, n in counts.items()) + ")" if counts else "")
+        + f", {m['data']['rows']} feature rows; skipped unlabelled clips: {m['data']['skipped_unlabelled_clips']}.",
         "",
+    ]
+
+
+def report_classifier(m):
+    c = m["classifier"]
+    return [
         "## Classifier (LMA features -> PAD), MAE P / A / D",
         "",
         "| protocol | P / A / D | mean | paper |",
@@ -800,24 +866,57 @@ def write_report(path, m):
         "Rare dataset-1 labels on held-out clips: " +
         (", ".join(f"{k} {v['hits']}/{v['clips']}" for k, v in sorted(c["rare_labels"].items())) or "none held out") + ".",
         "",
-        f"Classifier input: the window's 25 features" +
+        "Classifier input: the window's 25 features" +
         (f" and their mean over the last {m['context_windows']} windows (1.67 s)" if m["context_windows"] else "") + ".",
         "",
         "Training augmentation: " + (", ".join(m["data"].get("augmentation", [])) +
                                      f" variants of every training clip ({m['data'].get('augmented_rows', 0)} rows), "
                                      "for the classifier only" if m["data"].get("augmentation") else "none") + ".",
         "",
+    ]
+
+
+def report_held_out_breakdown(m):
+    c = m["classifier"]
+    if "held_out_by_content" not in c:
+        return []
+    return [
+        "### Held-out clips by content and label",
+        "",
+        "Nearest display label (clip-final rule) of the held-out clips, and the MAE of their windows, per content "
+        f"(`{WALK}`: straight walks, as `eemc variants` counts walks; `{TURN}`: turning walks), for the neutral walks, "
+        "and per label.",
+        "",
+        "| clips | held out | nearest label right | MAE P / A / D |",
+        "|---|---|---|---|",
+    ] + [f"| {g['name']} | {g['clips']} | {pct(g['hits'], g['clips'])} | {f3(g['mae'])} |" for g in c["held_out_by_content"]] + [
+        "",
+        "| label | display label | held out | nearest label right | turns right |",
+        "|---|---|---|---|---|",
+    ] + [f"| {g['name']} | {g['display']} | {g['clips']} | {pct(g['hits'], g['clips'])} | "
+         f"{str(g['turn_hits']) + '/' + str(g['turns']) if g['turns'] else '—'} |" for g in c["held_out_by_label"]] + [""]
+
+
+def report_held_out_variants(m):
+    c = m["classifier"]
+    turns = any(v.get("turns") for v in c.get("held_out_variants", []))
+    return [
         "### Constructed variants of the held-out clips",
         "",
         "The held-out clips' clip-final readings (models that never saw the clip nor its variants) of each variant against "
-        "the clip's own: share of clips with every PAD axis within 0.1 (all, and the walks alone), and with the same "
-        "nearest label.",
+        "the clip's own: share of clips with every PAD axis within 0.1 (all, and the walks alone"
+        + (", and the turning walks alone" if turns else "") + "), and with the same nearest label.",
         "",
-        "| variant | clips | within 0.1 | walks within 0.1 | same label |",
-        "|---|---|---|---|---|",
+        "| variant | clips | within 0.1 | walks within 0.1 | " + ("turns within 0.1 | " if turns else "") + "same label |",
+        "|---|---|---|---|---|" + ("---|" if turns else ""),
     ] + [f"| {v['name']} | {v['clips']} | {100 * v['within_0.1']:.1f} % | {100 * v['walks_within_0.1']:.1f} % of {v['walks']} | "
-         f"{100 * v['same_label']:.1f} % |" for v in c.get("held_out_variants", [])] + [
-        "",
+         + (f"{100 * v['turns_within_0.1']:.1f} % of {v['turns']} | " if turns else "") +
+         f"{100 * v['same_label']:.1f} % |" for v in c.get("held_out_variants", [])] + [""]
+
+
+def report_live_readings(m):
+    c = m["classifier"]
+    return [
         "### Live readings and their label margin (held-out clips)",
         "",
         "A live reading (the mean of the last 10 keyframes' PAD, from the 10th keyframe on) with its label margin: "
@@ -837,6 +936,12 @@ def write_report(path, m):
         f"Chosen parameters per axis (grouped {m['folds']}-fold randomised search): "
         + "; ".join(f"{a}: {c['params'][a]}" for a in AXES),
         "",
+    ]
+
+
+def report_generator(m):
+    g = m["generator"]
+    return [
         "## Generator (PAD -> features), generation error (classify the generated features, MAE to the request)",
         "",
         "| mode | requests | P / A / D | mean | paper |",
@@ -851,33 +956,50 @@ def write_report(path, m):
         f"Autoencoder reconstruction MSE (standardised features, held-out clips): {g['autoencoder_reconstruction_mse']:.4f}; "
         f"{g['autoencoder_epochs']} epochs.",
         "",
+    ]
+
+
+def report_confusion(m):
+    names, matrix = m["confusion"]["labels"], m["confusion"]["matrix"]
+    return [
         "## Confusion matrix (held-out clips, display labels; rows = truth, columns = prediction)",
         "",
-        "| truth \\ predicted | " + " | ".join(m["confusion"]["labels"]) + " |",
-        "|---|" + "---|" * len(m["confusion"]["labels"]),
-    ]
-    for t in m["confusion"]["labels"]:
-        lines.append(f"| {t} | " + " | ".join(str(m["confusion"]["matrix"][t][p]) for p in m["confusion"]["labels"]) + " |")
+        "| truth \\ predicted | " + " | ".join(names) + " |",
+        "|---|" + "---|" * len(names),
+    ] + [f"| {t} | " + " | ".join(str(matrix[t][p]) for p in names) + " |" for t in names]
+
+
+def report_variants(m):
     v = m.get("variants")
-    if v:
-        lines += [
-            "",
-            "## Constructed variants (`eemc variants`, the shipped models)",
-            "",
-            f"Each of {v['clips']} labelled clips beside the same motion mirrored, played backwards, retimed, walked along a "
-            "circle, started two frames later, or read through another rig's joint choice or units. The shipped models "
-            "learned every original clip" + (" and its " + ", ".join(m["data"]["augmentation"]) + " variants"
-                                            if m["data"].get("augmentation") else "") +
-            ", so this measures how much a reading moves, not held-out accuracy (the table above has that). "
-            f"Within: every PAD axis within {v['tolerance']:.2f} of the original's clip-final reading.",
-            "",
-            "| variant | within | walks within | median / mean / worst axis change | same label | right label |",
-            "|---|---|---|---|---|---|",
-        ] + [f"| {t['name']} | {100 * t['within_tolerance']:.1f} % | {100 * t['walks_within_tolerance']:.1f} % | "
-             f"{t['median_max_axis_change']:.3f} / "
-             f"{t['mean_max_axis_change']:.3f} / {t['worst_max_axis_change']:.3f} | {100 * t['same_label']:.1f} % | "
-             f"{100 * t['right_label']:.1f} % |" for t in v["variants"]]
-    lines += [
+    if not v:
+        return []
+    turns = {t["name"]: t for t in m.get("variants_turns", {}).get("variants", [])}
+    return [
+        "",
+        "## Constructed variants (`eemc variants`, the shipped models)",
+        "",
+        f"Each of {v['clips']} labelled clips beside the same motion mirrored, played backwards, retimed, walked along a "
+        "circle, started two frames later, or read through another rig's joint choice or units. The shipped models "
+        "learned every original clip" + (" and its " + ", ".join(m["data"]["augmentation"]) + " variants"
+                                        if m["data"].get("augmentation") else "") +
+        ", so this measures how much a reading moves, not held-out accuracy (the table above has that). "
+        f"Within: every PAD axis within {v['tolerance']:.2f} of the original's clip-final reading"
+        + (f"; walks: the {v['variants'][0]['walks']} straight walks (`eemc variants` counts content `{WALK}` as walks), "
+           f"turns: the {m['variants_turns']['clips']} turning walks alone" if turns else "") + ".",
+        "",
+        "| variant | within | walks within | " + ("turns within | " if turns else "") +
+        "median / mean / worst axis change | same label | right label |",
+        "|---|---|---|---|---|---|" + ("---|" if turns else ""),
+    ] + [f"| {t['name']} | {100 * t['within_tolerance']:.1f} % | {100 * t['walks_within_tolerance']:.1f} % | "
+         + (f"{100 * turns[t['name']]['within_tolerance']:.1f} % | " if turns else "") +
+         f"{t['median_max_axis_change']:.3f} / "
+         f"{t['mean_max_axis_change']:.3f} / {t['worst_max_axis_change']:.3f} | {100 * t['same_label']:.1f} % | "
+         f"{100 * t['right_label']:.1f} % |" for t in v["variants"]]
+
+
+def report_tail(m):
+    c = m["classifier"]
+    return [
         "",
         "## Expression layer (the actors' change against the same dataset's neutral walks)",
         "",
@@ -891,6 +1013,11 @@ def write_report(path, m):
         f"search {m['times_s']['search']:.0f} s, final models {m['times_s']['final_models']:.0f} s).",
         "",
     ]
+
+
+def write_report(path, m):
+    lines = (report_header(m) + report_classifier(m) + report_held_out_breakdown(m) + report_held_out_variants(m) +
+             report_live_readings(m) + report_generator(m) + report_confusion(m) + report_variants(m) + report_tail(m))
     with open(path, "w") as f:
         f.write("\n".join(lines))
 
