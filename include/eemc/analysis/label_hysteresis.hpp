@@ -14,9 +14,9 @@
 namespace eemc {
 
 // A finished reading whose label margin is at least this is "sure". On the clips the classifier never
-// saw (models/REPORT.md, live readings and their label margin, after every training run) 97.8 % of
-// such readings name the right emotion, and 59 % of all readings are sure. Lower margins are right
-// often enough with the shipped classifier (0.10: 97.3 %) but fell short of 95 % with an earlier one
+// saw (models/REPORT.md, live readings and their label margin, after every training run) 98.6 % of
+// such readings name the right emotion, and 65 % of all readings are sure. Lower margins are right
+// often enough with the shipped classifier (0.10: 97.9 %) but fell short of 95 % with an earlier one
 // (0.20: 94.9 %), so the threshold keeps room for a retrain.
 inline constexpr double kSureLabelMargin = 0.25;
 
