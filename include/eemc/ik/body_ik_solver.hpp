@@ -189,6 +189,13 @@ class BodyIkSolver {
   Quat toNative(const Quat& canonicalDelta) const;
   std::array<KeepOutVolume, 2> bodyVolumes(const Pass& p, const Vec3& leftKnee, const Vec3& rightKnee) const;
   void count(Pass& p, double shortfall, double error) const;
+  void readInput(Pass& p) const;
+  Vec3 captured(const Pass& p, int joint) const;
+  std::array<KeepOutVolume, 2> capturedVolumes(const Pass& p, const Vec3& leftKnee, const Vec3& rightKnee) const;
+  void sweepThighs(Pass& p) const;
+  void solveTrunk(Pass& p) const;
+  std::array<Vec3, 2> solveLegs(Pass& p) const;
+  void solveArms(Pass& p, const std::array<Vec3, 2>& knees) const;
   void placePelvis(Pass& p) const;
   void solveSpine(Pass& p) const;
   void setNeckPitch(Pass& p) const;

@@ -115,6 +115,84 @@ inline double smoothStep(double edge0, double edge1, double x) {
   return t * t * (3.0 - 2.0 * t);
 }
 
+namespace detail {
+
+// x less its component along the unit direction u.
+inline Vec3 offLine(const Vec3& x, const Vec3& u) { return x - glm::dot(x, u) * u; }
+
+// How sure the input is of the middle joint's hinge axis: its length, at most 1.
+inline double hingeSureness(const TwoBoneIkInput& in) { return std::min(1.0, glm::length(in.hingeAxis)); }
+
+struct PoleBend {
+  Vec3 normal{0.0};       // unit, perpendicular to the start->target line: toward where the middle joint bends
+  double poleOffset = 0;  // how far the pole leaves that line
+};
+
+// Bend plane: toward the pole's offset from the start->target line (u: its unit direction). A pole
+// (nearly) on that line says little about the plane, so bendHint makes up what the pole lacks: its
+// weight is how much farther the new middle joint leaves the line than the pole does (`needed`; none
+// when the pole is bent at least as much, so an unchanged limb is reproduced exactly).
+inline PoleBend poleBendPlane(const TwoBoneIkInput& in, const Vec3& u, double needed, double full) {
+  Vec3 v = offLine(in.pole - in.start, u);
+  const double bentBy = glm::length(v);
+  const Vec3 hint = offLine(in.bendHint, u);
+  const double hintLen = glm::length(hint);
+  if (needed > bentBy && hintLen > 1e-12) v += ((needed - bentBy) / hintLen) * hint;
+  if (glm::length(v) < 1e-9 * full) v = offLine(in.mid - in.start, u);
+  if (glm::length(v) < 1e-9 * full) v = std::abs(u.x) < 0.9 ? glm::cross(u, Vec3(1, 0, 0)) : glm::cross(u, Vec3(0, 1, 0));
+  return {glm::normalize(v), bentBy};
+}
+
+// A hinge bends in the plane its axis allows: the pole may turn that plane (the start joint twisting
+// with it) by at most maxTwist, and not at all when it asks for the opposite bend (a half turn either
+// way would be ambiguous). Without a known axis the pole (and the hint) alone decide. Returns the
+// bend plane's unit direction.
+inline Vec3 hingeBendPlane(const TwoBoneIkInput& in, const Vec3& u, const PoleBend& pole, double full, const TwoBoneIkSettings& settings) {
+  const Vec3 v = pole.normal;
+  const double sure = hingeSureness(in);
+  const double cosMaxTwist = std::cos(settings.maxTwist);
+  const Vec3 hingeNow = offLine(in.hingeAxis, u);
+  if (!(sure > 0.0 && glm::length(hingeNow) > 1e-12)) return v;
+  const Vec3 natural = glm::normalize(glm::cross(u, hingeNow));
+  // A pole close to the limb's line is a weak (and noisy) say about the plane: it turns it less.
+  const double poleSay = smoothStep(0.01 * full, 0.05 * full, pole.poleOffset);
+  Vec3 allowed = v;  // a clear pole within maxTwist of the hinge's own plane: no turn to limit
+  if (!(poleSay >= 1.0 && glm::dot(natural, v) >= cosMaxTwist)) {
+    const double angle = std::atan2(glm::dot(glm::cross(natural, v), u), glm::dot(natural, v));
+    const double say = (1.0 - smoothStep(degToRad(150.0), kPi, std::abs(angle))) * poleSay;
+    const double turn = std::clamp(angle, -settings.maxTwist, settings.maxTwist) * say;
+    allowed = glm::normalize(std::cos(turn) * natural + std::sin(turn) * glm::cross(u, natural));
+  }
+  return glm::normalize(sure * allowed + (1.0 - sure) * v);
+}
+
+// Twists the start joint (startDelta: its swing so far) about its new direction, toward newMid, so the
+// middle joint's own axis lies along the new bend plane's normal, cross(v, u) (at most the plane's
+// turn above; straight or not, so the twist does not follow the flexion).
+inline Quat twistOntoBendPlane(Quat startDelta, const TwoBoneIkInput& in, const Vec3& newMid, const Vec3& v, const Vec3& u,
+                               const TwoBoneIkSettings& settings) {
+  const double sure = hingeSureness(in);
+  if (!(sure > 0.0)) return startDelta;
+  const double cosMaxTwist = std::cos(settings.maxTwist);
+  const Vec3 along = glm::normalize(newMid - in.start);
+  Vec3 hinge = startDelta * in.hingeAxis;
+  hinge -= glm::dot(hinge, along) * along;
+  Vec3 wanted = glm::cross(v, u);
+  wanted -= glm::dot(wanted, along) * along;
+  const double hingeLen = glm::length(hinge), wantedLen = glm::length(wanted);
+  if (!(hingeLen > 1e-12 && wantedLen > 1e-12)) return startDelta;
+  if (sure >= 1.0 && glm::dot(hinge, wanted) >= cosMaxTwist * hingeLen * wantedLen) {
+    // Within the limit and sure: the smallest rotation between the two (both across `along`) is
+    // the twist itself, with no angle to compute.
+    return glm::normalize(swingBetween(hinge, wanted, along) * startDelta);
+  }
+  const double angle = std::atan2(glm::dot(glm::cross(hinge, wanted), along), glm::dot(hinge, wanted));
+  const double twist = std::clamp(angle, -settings.maxTwist, settings.maxTwist) * sure;
+  return glm::normalize(axisAngle(along, twist) * startDelta);
+}
+
+}  // namespace detail
+
 inline TwoBoneIkResult solveTwoBoneIk(const TwoBoneIkInput& in, const TwoBoneIkSettings& settings = {}) {
   TwoBoneIkResult r;
   r.mid = in.mid;
@@ -133,67 +211,11 @@ inline TwoBoneIkResult solveTwoBoneIk(const TwoBoneIkInput& in, const TwoBoneIkS
 
   const double cosAlpha = std::clamp((a * a + reach * reach - b * b) / (2.0 * a * reach), -1.0, 1.0);
   const double sinAlpha = std::sqrt(std::max(0.0, 1.0 - cosAlpha * cosAlpha));
-
-  // Bend plane: toward the pole's offset from the start->target line. A pole (nearly) on that line says
-  // little about the plane, so bendHint makes up what the pole lacks: its weight is how much farther the
-  // new middle joint leaves the line than the pole does (none when the pole is bent at least as much,
-  // so an unchanged limb is reproduced exactly).
-  auto perpendicular = [&](const Vec3& x) { return x - glm::dot(x, u) * u; };
-  Vec3 v = perpendicular(in.pole - start);
-  const double bentBy = glm::length(v), needed = a * sinAlpha;
-  const Vec3 hint = perpendicular(in.bendHint);
-  const double hintLen = glm::length(hint);
-  if (needed > bentBy && hintLen > 1e-12) v += ((needed - bentBy) / hintLen) * hint;
-  if (glm::length(v) < 1e-9 * full) v = perpendicular(mid - start);
-  if (glm::length(v) < 1e-9 * full) v = std::abs(u.x) < 0.9 ? glm::cross(u, Vec3(1, 0, 0)) : glm::cross(u, Vec3(0, 1, 0));
-  v = glm::normalize(v);
-
-  // A hinge bends in the plane its axis allows: the pole may turn that plane (the start joint twisting
-  // with it) by at most maxTwist, and not at all when it asks for the opposite bend (a half turn either
-  // way would be ambiguous). Without a known axis the pole (and the hint) alone decide.
-  const double sure = std::min(1.0, glm::length(in.hingeAxis));
-  const double cosMaxTwist = std::cos(settings.maxTwist);
-  const Vec3 hingeNow = perpendicular(in.hingeAxis);
-  if (sure > 0.0 && glm::length(hingeNow) > 1e-12) {
-    const Vec3 natural = glm::normalize(glm::cross(u, hingeNow));
-    // A pole close to the limb's line is a weak (and noisy) say about the plane: it turns it less.
-    const double poleSay = smoothStep(0.01 * full, 0.05 * full, bentBy);
-    Vec3 allowed = v;  // a clear pole within maxTwist of the hinge's own plane: no turn to limit
-    if (!(poleSay >= 1.0 && glm::dot(natural, v) >= cosMaxTwist)) {
-      const double angle = std::atan2(glm::dot(glm::cross(natural, v), u), glm::dot(natural, v));
-      const double say = (1.0 - smoothStep(degToRad(150.0), kPi, std::abs(angle))) * poleSay;
-      const double turn = std::clamp(angle, -settings.maxTwist, settings.maxTwist) * say;
-      allowed = glm::normalize(std::cos(turn) * natural + std::sin(turn) * glm::cross(u, natural));
-    }
-    v = glm::normalize(sure * allowed + (1.0 - sure) * v);
-  }
+  const Vec3 v = detail::hingeBendPlane(in, u, detail::poleBendPlane(in, u, a * sinAlpha, full), full, settings);
 
   const Vec3 newMid = start + a * (cosAlpha * u + sinAlpha * v);
   const Vec3 newEnd = start + reach * u;
-
-  Quat startDelta = swingBetween(mid - start, newMid - start, v);
-  // Twist the start joint about its new direction so the middle joint's own axis lies along the new bend
-  // plane's normal, cross(v, u) (at most the plane's turn above; straight or not, so the twist does not
-  // follow the flexion).
-  if (sure > 0.0) {
-    const Vec3 along = glm::normalize(newMid - start);
-    Vec3 hinge = startDelta * in.hingeAxis;
-    hinge -= glm::dot(hinge, along) * along;
-    Vec3 wanted = glm::cross(v, u);
-    wanted -= glm::dot(wanted, along) * along;
-    const double hingeLen = glm::length(hinge), wantedLen = glm::length(wanted);
-    if (hingeLen > 1e-12 && wantedLen > 1e-12) {
-      if (sure >= 1.0 && glm::dot(hinge, wanted) >= cosMaxTwist * hingeLen * wantedLen) {
-        // Within the limit and sure: the smallest rotation between the two (both across `along`) is
-        // the twist itself, with no angle to compute.
-        startDelta = glm::normalize(swingBetween(hinge, wanted, along) * startDelta);
-      } else {
-        const double angle = std::atan2(glm::dot(glm::cross(hinge, wanted), along), glm::dot(hinge, wanted));
-        const double twist = std::clamp(angle, -settings.maxTwist, settings.maxTwist) * sure;
-        startDelta = glm::normalize(axisAngle(along, twist) * startDelta);
-      }
-    }
-  }
+  Quat startDelta = detail::twistOntoBendPlane(swingBetween(mid - start, newMid - start, v), in, newMid, v, u, settings);
   const Vec3 endAfterStart = start + startDelta * (end - start);
   Quat midDelta = swingBetween(endAfterStart - newMid, newEnd - newMid, glm::cross(u, v));
   if (in.weight < 1.0) {

@@ -124,43 +124,71 @@ BodyIkReport BodyIkSolver<S>::solve(std::span<Vec3> translations, std::span<Quat
   Pass p{translations, rotations, targets, heading, dt, ctx, report};
   p.cosHalfMargin = std::cos(0.5 * settings_.maxExtraTurnSpeed * dt);
 
-  // The input as it is: feet orientations, leg extensions, how close each wrist already is to the body.
-  if (!ctx.inputKinematicsReady) forward(p);
-  ctx.inputKinematicsReady = false;
+  readInput(p);
+  solveTrunk(p);
+  solveArms(p, solveLegs(p));
+
+  std::copy(ctx.input.begin(), ctx.input.end(), ctx.previousInput.begin());
+  std::copy(rotations.begin(), rotations.begin() + static_cast<std::ptrdiff_t>(n), ctx.previousOutput.begin());
+  ctx.hasHistory = true;
+  return report;
+}
+
+// The input as it is: feet orientations, leg extensions, how close each wrist already is to the body.
+template <HumanoidSkeleton S>
+void BodyIkSolver<S>::readInput(Pass& p) const {
+  if (!p.ctx.inputKinematicsReady) forward(p);
+  p.ctx.inputKinematicsReady = false;
   for (std::size_t side = 0; side < 2; ++side) {
-    p.footWorld[side] = ctx.worldRot[static_cast<std::size_t>(legs_[side].end)];
+    p.footWorld[side] = p.ctx.worldRot[static_cast<std::size_t>(legs_[side].end)];
     p.legExtension[side] = glm::length(at(p, legs_[side].end) - at(p, legs_[side].start));
   }
   // How close the capture's wrists came to the capture's body: the hands may come that close, no closer.
-  const bool layered = !p.targets.captured.empty();
-  auto captured = [&](int j) { return layered ? frame_.toCanonical(p.targets.captured[static_cast<std::size_t>(j)]) : at(p, j); };
-  auto capturedVolumes = [&](const Vec3& leftKnee, const Vec3& rightKnee) {
-    return bodyKeepOutVolumes(captured(pelvis_), captured(neck_), captured(legs_[0].start), captured(legs_[1].start), leftKnee, rightKnee, bodyScale_,
-                              settings_.torsoKeepOut, settings_.thighKeepOut);
-  };
-  const auto inputVolumes = capturedVolumes(captured(legs_[0].mid), captured(legs_[1].mid));
-  {
-    // The thighs' sweep: running means (half a second) of each knee and of its distance from that mean.
-    const double a = ctx.kneesSeen && dt > 0.0 ? 1.0 - std::exp(-dt / detail::kSweepSeconds) : 1.0;
-    for (std::size_t side = 0; side < 2; ++side) {
-      const Vec3 knee = heading.toLocal(captured(legs_[side].mid));
-      if (!ctx.kneesSeen) ctx.kneeMean[side] = knee, ctx.kneeSwing[side] = 0.0;
-      ctx.kneeMean[side] += a * (knee - ctx.kneeMean[side]);
-      ctx.kneeSwing[side] += a * (glm::length(knee - ctx.kneeMean[side]) - ctx.kneeSwing[side]);
-    }
-    ctx.kneesSeen = true;
-    // The swept hull grows by the knees' mean swing (a sine's mean distance is 2/pi of its amplitude),
-    // as far down the thighs as their keep-out goes.
-    const double swing = 0.5 * kPi * std::max(ctx.kneeSwing[0], ctx.kneeSwing[1]) * kThighKeepOutLength;
-    p.sweep = capturedVolumes(heading.toWorld(ctx.kneeMean[0]), heading.toWorld(ctx.kneeMean[1]))[1];
-    if (p.sweep.radius > 0.0) p.sweep.radius += swing;
-    for (std::size_t side = 0; side < 2; ++side) p.wristDepth[side][2] = distanceToCoreCapped(captured(arms_[side].end), p.sweep, p.sweep.radius);
-  }
+  const auto inputVolumes = capturedVolumes(p, captured(p, legs_[0].mid), captured(p, legs_[1].mid));
+  sweepThighs(p);
   for (std::size_t side = 0; side < 2; ++side) {
     for (std::size_t v = 0; v < 2; ++v)
-      p.wristDepth[side][v] = distanceToCoreCapped(captured(arms_[side].end), inputVolumes[v], inputVolumes[v].radius);
+      p.wristDepth[side][v] = distanceToCoreCapped(captured(p, arms_[side].end), inputVolumes[v], inputVolumes[v].radius);
   }
+}
 
+// A joint of the capture (canonical): the targets' captured pose where there is one (a layered input),
+// else the input itself.
+template <HumanoidSkeleton S>
+Vec3 BodyIkSolver<S>::captured(const Pass& p, int joint) const {
+  return p.targets.captured.empty() ? at(p, joint) : frame_.toCanonical(p.targets.captured[static_cast<std::size_t>(joint)]);
+}
+
+template <HumanoidSkeleton S>
+std::array<KeepOutVolume, 2> BodyIkSolver<S>::capturedVolumes(const Pass& p, const Vec3& leftKnee, const Vec3& rightKnee) const {
+  return bodyKeepOutVolumes(captured(p, pelvis_), captured(p, neck_), captured(p, legs_[0].start), captured(p, legs_[1].start), leftKnee, rightKnee,
+                            bodyScale_, settings_.torsoKeepOut, settings_.thighKeepOut);
+}
+
+// The thighs' sweep: running means (half a second) of each knee and of its distance from that mean;
+// the swept hull and each wrist's depth in it.
+template <HumanoidSkeleton S>
+void BodyIkSolver<S>::sweepThighs(Pass& p) const {
+  BodyIkContext& ctx = p.ctx;
+  const double a = ctx.kneesSeen && p.dt > 0.0 ? 1.0 - std::exp(-p.dt / detail::kSweepSeconds) : 1.0;
+  for (std::size_t side = 0; side < 2; ++side) {
+    const Vec3 knee = p.heading.toLocal(captured(p, legs_[side].mid));
+    if (!ctx.kneesSeen) ctx.kneeMean[side] = knee, ctx.kneeSwing[side] = 0.0;
+    ctx.kneeMean[side] += a * (knee - ctx.kneeMean[side]);
+    ctx.kneeSwing[side] += a * (glm::length(knee - ctx.kneeMean[side]) - ctx.kneeSwing[side]);
+  }
+  ctx.kneesSeen = true;
+  // The swept hull grows by the knees' mean swing (a sine's mean distance is 2/pi of its amplitude),
+  // as far down the thighs as their keep-out goes.
+  const double swing = 0.5 * kPi * std::max(ctx.kneeSwing[0], ctx.kneeSwing[1]) * kThighKeepOutLength;
+  p.sweep = capturedVolumes(p, p.heading.toWorld(ctx.kneeMean[0]), p.heading.toWorld(ctx.kneeMean[1]))[1];
+  if (p.sweep.radius > 0.0) p.sweep.radius += swing;
+  for (std::size_t side = 0; side < 2; ++side) p.wristDepth[side][2] = distanceToCoreCapped(captured(p, arms_[side].end), p.sweep, p.sweep.radius);
+}
+
+// Steps 1 to 3 and the continuity limit on the spine and neck.
+template <HumanoidSkeleton S>
+void BodyIkSolver<S>::solveTrunk(Pass& p) const {
   placePelvis(p);
   solveSpine(p);
   forward(p);
@@ -168,7 +196,11 @@ BodyIkReport BodyIkSolver<S>::solve(std::span<Vec3> translations, std::span<Quat
   bool spineCut = limitTurn(p, neck_);
   for (int j : spine_.chain()) spineCut |= limitTurn(p, j);
   if (spineCut) forward(p);
+}
 
+// Step 4 on both legs, with the continuity limit; returns where the knees went.
+template <HumanoidSkeleton S>
+std::array<Vec3, 2> BodyIkSolver<S>::solveLegs(Pass& p) const {
   std::array<Vec3, 2> knees{};
   bool legsCut = false;
   for (std::size_t side = 0; side < 2; ++side) {
@@ -179,8 +211,13 @@ BodyIkReport BodyIkSolver<S>::solve(std::span<Vec3> translations, std::span<Quat
     forward(p);
     for (std::size_t side = 0; side < 2; ++side) knees[side] = at(p, legs_[side].mid);
   }
+  return knees;
+}
 
-  // Hands held out of the body where the legs now are, never deeper than the input wrist was.
+// Steps 5 and 6 on both arms: hands held out of the body where the legs now are, never deeper than
+// the input wrist was.
+template <HumanoidSkeleton S>
+void BodyIkSolver<S>::solveArms(Pass& p, const std::array<Vec3, 2>& knees) const {
   const auto volumes = bodyVolumes(p, knees[0], knees[1]);
   std::array<std::array<KeepOutVolume, 2>, 2> held{volumes, volumes};
   std::array<bool, 2> armCut{};
@@ -196,11 +233,6 @@ BodyIkReport BodyIkSolver<S>::solve(std::span<Vec3> translations, std::span<Quat
     for (std::size_t side = 0; side < 2; ++side)
       if (armCut[side]) holdHandOut(p, static_cast<int>(side), held[side]);
   }
-
-  std::copy(ctx.input.begin(), ctx.input.end(), ctx.previousInput.begin());
-  std::copy(rotations.begin(), rotations.begin() + static_cast<std::ptrdiff_t>(n), ctx.previousOutput.begin());
-  ctx.hasHistory = true;
-  return report;
 }
 
 template <HumanoidSkeleton S>
