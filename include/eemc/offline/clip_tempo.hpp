@@ -48,6 +48,101 @@ inline Result<BvhClip> retimeClip(const BvhClip& clip, double rate) {
   return out;
 }
 
+namespace detail {
+
+// The joints scaleStepLength moves: the pelvis, which carries the travel (a rig's root joint may stand
+// still at the origin), and each leg.
+struct StepJoints {
+  int pelvis = -1;
+  int hip[2] = {-1, -1}, knee[2] = {-1, -1}, ankle[2] = {-1, -1};
+};
+
+inline Result<StepJoints> stepJointsOf(const Skeleton& s) {
+  using T = SkeletonTraits<Skeleton>;
+  StepJoints j;
+  j.pelvis = T::roleJoint(s, Role::kPelvis);
+  if (j.pelvis < 0) return makeError(ErrorCode::kValidationError, "step length: the skeleton needs a pelvis");
+  const Role hipRoles[2] = {Role::kLeftHip, Role::kRightHip}, kneeRoles[2] = {Role::kLeftKnee, Role::kRightKnee},
+             ankleRoles[2] = {Role::kLeftAnkle, Role::kRightAnkle};
+  for (int side = 0; side < 2; ++side) {
+    j.hip[side] = T::roleJoint(s, hipRoles[side]);
+    j.knee[side] = T::roleJoint(s, kneeRoles[side]);
+    j.ankle[side] = T::roleJoint(s, ankleRoles[side]);
+    if (j.hip[side] < 0 || j.knee[side] < 0 || j.ankle[side] < 0)
+      return makeError(ErrorCode::kValidationError, "step length: the skeleton needs hips, knees and ankles");
+  }
+  return j;
+}
+
+// The heading's forward direction in the horizontal plane (unit; +Z where the heading is vertical).
+inline Vec3 horizontalForward(const HeadingFrame& heading) {
+  Vec3 forward(heading.forward.x, 0.0, heading.forward.z);
+  const double fl = glm::length(forward);
+  return fl > 1e-9 ? forward / fl : Vec3(0.0, 0.0, 1.0);
+}
+
+// One frame's pose as scaleStepLength edits it, with its world transforms (native) kept current.
+class StepPoseEditor {
+ public:
+  StepPoseEditor(const Skeleton& s, const StepJoints& joints)
+      : s_(s), frame_(canonicalFrameOf(s)), joints_(joints), pose_(s.jointCount()), wp_(static_cast<std::size_t>(s.jointCount())), wr_(wp_.size()) {}
+
+  Pose& pose() { return pose_; }
+  void forward() { forwardKinematics(s_, pose_, wp_, wr_); }
+
+  // Moves the pelvis by `rootShift` (canonical).
+  void shiftRoot(const Vec3& rootShift) {
+    const auto pe = static_cast<std::size_t>(joints_.pelvis);
+    const Vec3 shift = frame_.directionFromCanonical(rootShift / frame_.metresPerUnit);
+    const int parent = T::parent(s_, joints_.pelvis);
+    pose_.translations[pe] += parent >= 0 ? glm::conjugate(wr_[static_cast<std::size_t>(parent)]) * shift : shift;
+    forward();
+  }
+
+  // Solves one leg onto its ankle's target (canonical) by two-bone IK, the knee bending in its own
+  // plane (hinted toward `kneeHint`), the foot keeping its world orientation.
+  void solveLeg(int side, const Vec3& target, const Vec3& kneeHint) {
+    const auto h = static_cast<std::size_t>(joints_.hip[side]), k = static_cast<std::size_t>(joints_.knee[side]),
+               an = static_cast<std::size_t>(joints_.ankle[side]);
+    const Quat ankleWorld = wr_[an];
+    TwoBoneIkInput in;
+    in.start = frame_.toCanonical(wp_[h]);
+    in.mid = frame_.toCanonical(wp_[k]);
+    in.end = frame_.toCanonical(wp_[an]);
+    in.target = target;
+    in.pole = in.mid + (in.mid - 0.5 * (in.start + in.end));
+    in.bendHint = kneeHint;
+    in.hingeAxis = glm::cross(in.mid - in.start, in.end - in.mid);
+    const double hl = glm::length(in.hingeAxis);
+    in.hingeAxis = hl > 1e-9 ? in.hingeAxis / std::max(hl, glm::length(in.mid - in.start) * glm::length(in.end - in.mid)) : Vec3(0.0);
+    const TwoBoneIkResult res = solveTwoBoneIk(in);
+    const int hp = T::parent(s_, joints_.hip[side]);
+    const Quat hipParent = hp >= 0 ? wr_[static_cast<std::size_t>(hp)] : Quat(1, 0, 0, 0);
+    pose_.rotations[h] = applyWorldRotationDelta(pose_.rotations[h], hipParent, native(res.startDelta));
+    forward();
+    const int kp = T::parent(s_, joints_.knee[side]);
+    pose_.rotations[k] = applyWorldRotationDelta(pose_.rotations[k], wr_[static_cast<std::size_t>(kp)], native(res.midDelta));
+    forward();
+    const int ap = T::parent(s_, joints_.ankle[side]);
+    pose_.rotations[an] = glm::normalize(glm::conjugate(wr_[static_cast<std::size_t>(ap)]) * ankleWorld);
+    forward();
+  }
+
+ private:
+  using T = SkeletonTraits<Skeleton>;
+  // The IK's deltas are canonical rotations; in the skeleton's own axes they are the same turns.
+  Quat native(const Quat& q) const { return Quat(q.w, Vec3(frame_.directionFromCanonical(Vec3(q.x, q.y, q.z)))); }
+
+  const Skeleton& s_;
+  CanonicalFrame frame_;
+  StepJoints joints_;
+  Pose pose_;
+  std::vector<Vec3> wp_;
+  std::vector<Quat> wr_;
+};
+
+}  // namespace detail
+
 // The clip with its steps `ratio` times as long at the same timing: the root's travel over the ground
 // is scaled by `ratio` about its first position, each ankle's offset from the root along the heading
 // by the same ratio, and the legs reach the new ankle positions by two-bone IK (the knee bending in
@@ -58,46 +153,28 @@ inline Result<BvhClip> scaleStepLength(const BvhClip& clip, double ratio) {
   if (!(ratio >= 0.25 && ratio <= 4.0))
     return makeError(ErrorCode::kInvalidArgument, "step length: the ratio must be in [0.25, 4], got " + std::to_string(ratio));
   if (ratio == 1.0 || clip.frameCount < 2) return clip;
-  using T = SkeletonTraits<Skeleton>;
-  const Skeleton& s = clip.skeleton;
   auto track = roleTrackOf(clip);
   if (!track) return track.error();
-  const CanonicalFrame frame = canonicalFrameOf(s);
-  const int n = s.jointCount();
-  // The pelvis carries the travel (a rig's root joint may stand still at the origin).
-  const int pelvis = T::roleJoint(s, Role::kPelvis);
-  if (pelvis < 0) return makeError(ErrorCode::kValidationError, "step length: the skeleton needs a pelvis");
-  const Role hipRoles[2] = {Role::kLeftHip, Role::kRightHip}, kneeRoles[2] = {Role::kLeftKnee, Role::kRightKnee},
-             ankleRoles[2] = {Role::kLeftAnkle, Role::kRightAnkle};
-  int hip[2], knee[2], ankle[2];
-  for (int side = 0; side < 2; ++side) {
-    hip[side] = T::roleJoint(s, hipRoles[side]);
-    knee[side] = T::roleJoint(s, kneeRoles[side]);
-    ankle[side] = T::roleJoint(s, ankleRoles[side]);
-    if (hip[side] < 0 || knee[side] < 0 || ankle[side] < 0)
-      return makeError(ErrorCode::kValidationError, "step length: the skeleton needs hips, knees and ankles");
-  }
+  auto joints = detail::stepJointsOf(clip.skeleton);
+  if (!joints) return joints.error();
+  const Role ankleRoles[2] = {Role::kLeftAnkle, Role::kRightAnkle};
   const double plantScale = track->bodyScale / kReferenceBodyScale;  // FootPlantFilter's s
   BvhClip out = clip;
-  Pose pose(n);
-  std::vector<Vec3> wp(static_cast<std::size_t>(n));
-  std::vector<Quat> wr(wp.size());
+  detail::StepPoseEditor editor(clip.skeleton, *joints);
   HeadingFrame heading;
   FootPlantFilter plant;
   Vec3 start(0.0);
   for (int f = 0; f < clip.frameCount; ++f) {
     const auto& roles = track->frames[static_cast<std::size_t>(f)];
     followHeadingFrame(roles, heading);
-    clip.poseInto(f, pose);
-    forwardKinematics(s, pose, wp, wr);
+    clip.poseInto(f, editor.pose());
+    editor.forward();
     const Vec3 rootNow = roles[index(Role::kPelvis)];
     if (f == 0) start = rootNow;
     // The root's travel scaled about the start, in the horizontal plane (canonical: y up, metres).
     Vec3 rootShift = (ratio - 1.0) * (rootNow - start);
     rootShift.y = 0.0;
-    Vec3 forward(heading.forward.x, 0.0, heading.forward.z);
-    const double fl = glm::length(forward);
-    forward = fl > 1e-9 ? forward / fl : Vec3(0.0, 0.0, 1.0);
+    const Vec3 forward = detail::horizontalForward(heading);
     Vec3 target[2];
     for (int side = 0; side < 2; ++side) {
       const Vec3 a = roles[index(ankleRoles[side])];
@@ -106,39 +183,9 @@ inline Result<BvhClip> scaleStepLength(const BvhClip& clip, double ratio) {
       target[side] = a + plant.filter(side, a, free, f == 0 ? 0.0 : clip.frameTime, plantScale);
     }
     // Move the root, then solve each leg onto its ankle's target.
-    const auto pe = static_cast<std::size_t>(pelvis);
-    const Vec3 shift = frame.directionFromCanonical(rootShift / frame.metresPerUnit);
-    const int parent = T::parent(s, pelvis);
-    pose.translations[pe] += parent >= 0 ? glm::conjugate(wr[static_cast<std::size_t>(parent)]) * shift : shift;
-    forwardKinematics(s, pose, wp, wr);
-    for (int side = 0; side < 2; ++side) {
-      const auto h = static_cast<std::size_t>(hip[side]), k = static_cast<std::size_t>(knee[side]), an = static_cast<std::size_t>(ankle[side]);
-      const Quat ankleWorld = wr[an];
-      TwoBoneIkInput in;
-      in.start = frame.toCanonical(wp[h]);
-      in.mid = frame.toCanonical(wp[k]);
-      in.end = frame.toCanonical(wp[an]);
-      in.target = target[side];
-      in.pole = in.mid + (in.mid - 0.5 * (in.start + in.end));
-      in.bendHint = forward;
-      in.hingeAxis = glm::cross(in.mid - in.start, in.end - in.mid);
-      const double hl = glm::length(in.hingeAxis);
-      in.hingeAxis = hl > 1e-9 ? in.hingeAxis / std::max(hl, glm::length(in.mid - in.start) * glm::length(in.end - in.mid)) : Vec3(0.0);
-      const TwoBoneIkResult res = solveTwoBoneIk(in);
-      // The deltas are canonical rotations; in the skeleton's own axes they are the same turns.
-      auto native = [&](const Quat& q) { return Quat(q.w, Vec3(frame.directionFromCanonical(Vec3(q.x, q.y, q.z)))); };
-      const int hp = T::parent(s, hip[side]);
-      const Quat hipParent = hp >= 0 ? wr[static_cast<std::size_t>(hp)] : Quat(1, 0, 0, 0);
-      pose.rotations[h] = applyWorldRotationDelta(pose.rotations[h], hipParent, native(res.startDelta));
-      forwardKinematics(s, pose, wp, wr);
-      const int kp = T::parent(s, knee[side]);
-      pose.rotations[k] = applyWorldRotationDelta(pose.rotations[k], wr[static_cast<std::size_t>(kp)], native(res.midDelta));
-      forwardKinematics(s, pose, wp, wr);
-      const int ap = T::parent(s, ankle[side]);
-      pose.rotations[an] = glm::normalize(glm::conjugate(wr[static_cast<std::size_t>(ap)]) * ankleWorld);
-      forwardKinematics(s, pose, wp, wr);
-    }
-    out.setFrameFromPose(f, pose);
+    editor.shiftRoot(rootShift);
+    for (int side = 0; side < 2; ++side) editor.solveLeg(side, target[side], forward);
+    out.setFrameFromPose(f, editor.pose());
   }
   return out;
 }

@@ -235,6 +235,86 @@ inline GroupMeans groupMeans(const std::vector<const ClipExpressionStats*>& clip
   return g;
 }
 
+// The datasets the clips come from, ascending.
+inline std::vector<int> datasetsOf(const std::vector<LabelledClipStats>& clips) {
+  std::vector<int> datasets;
+  for (const auto& c : clips)
+    if (std::find(datasets.begin(), datasets.end(), c.dataset) == datasets.end()) datasets.push_back(c.dataset);
+  std::sort(datasets.begin(), datasets.end());
+  return datasets;
+}
+
+// One label's style: summed dataset by dataset, each weighted by its clip count, then averaged.
+struct StyleFit {
+  ExpressionStyle style;
+  std::array<std::array<Vec3, kExpressionPhaseBins>, kExpressionSegmentCount> binSwing{};  // weighted sums of the binned swings
+  double logC = 0.0, logV = 0.0, logS = 0.0;  // weighted sums of the log cadence, speed and step length ratios
+
+  // A dataset's clips of the label (`mine`) against its neutral walks (`ref`).
+  void add(const std::vector<const ClipExpressionStats*>& mine, const std::vector<const ClipExpressionStats*>& ref) {
+    const GroupMeans e = groupMeans(mine), n = groupMeans(ref);
+    const double w = static_cast<double>(mine.size());
+    std::array<std::array<Vec3, kExpressionPhaseBins>, kExpressionSegmentCount> swing{};
+    std::array<double, kExpressionPhaseBins> height{};
+    for (std::size_t k = 0; k < kExpressionSegmentCount; ++k)
+      for (std::size_t b = 0; b < static_cast<std::size_t>(kExpressionPhaseBins); ++b)
+        swing[k][b] = rotationVectorBetween(n.direction[k][b], e.direction[k][b]);
+    for (std::size_t b = 0; b < static_cast<std::size_t>(kExpressionPhaseBins); ++b) height[b] = e.pelvisHeight[b] - n.pelvisHeight[b];
+    for (std::size_t k = 0; k < kExpressionSegmentCount; ++k) {
+      const auto terms = fitPhaseTerms(swing[k]);
+      for (std::size_t t = 0; t < kPhaseTerms; ++t) style.swing[k][t] += w * terms[t];
+      for (std::size_t b = 0; b < static_cast<std::size_t>(kExpressionPhaseBins); ++b) binSwing[k][b] += w * swing[k][b];
+    }
+    const auto hTerms = fitPhaseTerms(height);
+    for (std::size_t t = 0; t < kPhaseTerms; ++t) style.pelvisHeight[t] += w * hTerms[t];
+    style.stanceWidth += w * (e.stanceWidth - n.stanceWidth);
+    const double cadence = e.cadence / n.cadence, speed = e.speed / n.speed;
+    logC += w * std::log(cadence);
+    logV += w * std::log(speed);
+    logS += w * std::log(speed / cadence);
+    style.clips += static_cast<int>(mine.size());
+  }
+
+  // The sums made means over the label's clips (at least one).
+  void finish() {
+    const double W = style.clips;
+    for (auto& seg : style.swing)
+      for (Vec3& v : seg) v /= W;
+    for (double& h : style.pelvisHeight) h /= W;
+    style.stanceWidth /= W;
+    style.cadenceRatio = std::exp(logC / W);
+    style.speedRatio = std::exp(logV / W);
+    style.stepLengthRatio = std::exp(logS / W);
+    style.present = true;
+  }
+
+  // The report's row of the finished style.
+  ExpressionFitReport::Row row(std::size_t label) const {
+    const double W = style.clips;
+    ExpressionFitReport::Row row;
+    row.label = label;
+    row.clips = style.clips;
+    for (std::size_t k = 0; k < kExpressionSegmentCount; ++k) {
+      row.meanSwingDegrees[k] = radToDeg(glm::length(style.swing[k][0]));
+      double sq = 0.0;
+      for (int b = 0; b < kExpressionPhaseBins; ++b) {
+        const auto basis = phaseBasis((b + 0.5) / kExpressionPhaseBins);
+        Vec3 fit(0.0);
+        for (std::size_t t = 0; t < kPhaseTerms; ++t) fit += basis[t] * style.swing[k][t];
+        const Vec3 d = binSwing[k][static_cast<std::size_t>(b)] / W - fit;
+        sq += glm::dot(d, d);
+      }
+      row.residualDegrees[k] = radToDeg(std::sqrt(sq / kExpressionPhaseBins));
+    }
+    row.pelvisHeight = style.pelvisHeight[0];
+    row.stanceWidth = style.stanceWidth;
+    row.cadenceRatio = style.cadenceRatio;
+    row.speedRatio = style.speedRatio;
+    row.stepLengthRatio = style.stepLengthRatio;
+    return row;
+  }
+};
+
 }  // namespace detail
 
 // Learns every label present in `clips` against its dataset's neutral walks. A label whose dataset has
@@ -243,17 +323,10 @@ inline Result<ExpressionLayer> learnExpressionLayer(const std::vector<LabelledCl
   const std::size_t neutral = *emotionLabelIndex("neutral");
   std::array<ExpressionStyle, kLabelCount> styles{};
   ExpressionFitReport rep;
-  std::vector<int> datasets;
-  for (const auto& c : clips)
-    if (std::find(datasets.begin(), datasets.end(), c.dataset) == datasets.end()) datasets.push_back(c.dataset);
-  std::sort(datasets.begin(), datasets.end());
+  const std::vector<int> datasets = detail::datasetsOf(clips);
   for (std::size_t l = 0; l < kLabelCount; ++l) {
     if (l == neutral) continue;
-    ExpressionStyle st;
-    ExpressionFitReport::Row row;
-    row.label = l;
-    std::array<std::array<Vec3, kExpressionPhaseBins>, kExpressionSegmentCount> binSwing{};
-    double logC = 0.0, logV = 0.0, logS = 0.0;
+    detail::StyleFit fit;
     for (int ds : datasets) {
       std::vector<const ClipExpressionStats*> mine, ref;
       for (const auto& c : clips) {
@@ -267,58 +340,12 @@ inline Result<ExpressionLayer> learnExpressionLayer(const std::vector<LabelledCl
                             std::to_string(mine.size()) + " clip(s) left out");
         continue;
       }
-      const detail::GroupMeans e = detail::groupMeans(mine), n = detail::groupMeans(ref);
-      const double w = static_cast<double>(mine.size());
-      std::array<std::array<Vec3, kExpressionPhaseBins>, kExpressionSegmentCount> swing{};
-      std::array<double, kExpressionPhaseBins> height{};
-      for (std::size_t k = 0; k < kExpressionSegmentCount; ++k)
-        for (std::size_t b = 0; b < static_cast<std::size_t>(kExpressionPhaseBins); ++b)
-          swing[k][b] = rotationVectorBetween(n.direction[k][b], e.direction[k][b]);
-      for (std::size_t b = 0; b < static_cast<std::size_t>(kExpressionPhaseBins); ++b) height[b] = e.pelvisHeight[b] - n.pelvisHeight[b];
-      for (std::size_t k = 0; k < kExpressionSegmentCount; ++k) {
-        const auto terms = detail::fitPhaseTerms(swing[k]);
-        for (std::size_t t = 0; t < kPhaseTerms; ++t) st.swing[k][t] += w * terms[t];
-        for (std::size_t b = 0; b < static_cast<std::size_t>(kExpressionPhaseBins); ++b) binSwing[k][b] += w * swing[k][b];
-      }
-      const auto hTerms = detail::fitPhaseTerms(height);
-      for (std::size_t t = 0; t < kPhaseTerms; ++t) st.pelvisHeight[t] += w * hTerms[t];
-      st.stanceWidth += w * (e.stanceWidth - n.stanceWidth);
-      const double cadence = e.cadence / n.cadence, speed = e.speed / n.speed;
-      logC += w * std::log(cadence);
-      logV += w * std::log(speed);
-      logS += w * std::log(speed / cadence);
-      st.clips += static_cast<int>(mine.size());
+      fit.add(mine, ref);
     }
-    if (st.clips == 0) continue;
-    const double W = st.clips;
-    for (auto& seg : st.swing)
-      for (Vec3& v : seg) v /= W;
-    for (double& h : st.pelvisHeight) h /= W;
-    st.stanceWidth /= W;
-    st.cadenceRatio = std::exp(logC / W);
-    st.speedRatio = std::exp(logV / W);
-    st.stepLengthRatio = std::exp(logS / W);
-    st.present = true;
-    row.clips = st.clips;
-    for (std::size_t k = 0; k < kExpressionSegmentCount; ++k) {
-      row.meanSwingDegrees[k] = radToDeg(glm::length(st.swing[k][0]));
-      double sq = 0.0;
-      for (int b = 0; b < kExpressionPhaseBins; ++b) {
-        const auto basis = phaseBasis((b + 0.5) / kExpressionPhaseBins);
-        Vec3 fit(0.0);
-        for (std::size_t t = 0; t < kPhaseTerms; ++t) fit += basis[t] * st.swing[k][t];
-        const Vec3 d = binSwing[k][static_cast<std::size_t>(b)] / W - fit;
-        sq += glm::dot(d, d);
-      }
-      row.residualDegrees[k] = radToDeg(std::sqrt(sq / kExpressionPhaseBins));
-    }
-    row.pelvisHeight = st.pelvisHeight[0];
-    row.stanceWidth = st.stanceWidth;
-    row.cadenceRatio = st.cadenceRatio;
-    row.speedRatio = st.speedRatio;
-    row.stepLengthRatio = st.stepLengthRatio;
-    rep.rows.push_back(row);
-    styles[l] = st;
+    if (fit.style.clips == 0) continue;
+    fit.finish();
+    rep.rows.push_back(fit.row(l));
+    styles[l] = fit.style;
   }
   if (report) *report = rep;
   return ExpressionLayer::fromStyles(styles);

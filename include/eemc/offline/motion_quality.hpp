@@ -5,6 +5,7 @@
 // bend directions are compared in the limb's own upper-segment frame, against the input's, never
 // against a fixed axis. Offline analysis: these functions allocate.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <vector>
 
@@ -123,6 +124,158 @@ inline bool isBelow(const Skeleton& s, int j, int ancestor) {
   return false;
 }
 
+// An input clip and its edit, as every artifact measure reads them.
+struct ArtifactPair {
+  const Skeleton& s;
+  const RoleTrack &inTrack, &edTrack;
+  const ClipKinematics &in, &ed;
+  double L;  // the input's body scale
+  std::size_t frames;
+};
+
+inline std::array<KeepOutVolume, 2> bodyVolumesOf(const PerRole<Vec3>& p, double L) {
+  return bodyKeepOutVolumes(p[index(Role::kPelvis)], p[index(Role::kNeck)], p[index(Role::kLeftHip)], p[index(Role::kRightHip)],
+                            p[index(Role::kLeftKnee)], p[index(Role::kRightKnee)], L);
+}
+
+// Hands in the body.
+inline void measureHandsInBody(const ArtifactPair& c, ArtifactMeasures& m) {
+  int inside = 0, insideInput = 0;
+  for (std::size_t f = 0; f < c.frames; ++f) {
+    const auto vi = bodyVolumesOf(c.inTrack.frames[f], c.L), ve = bodyVolumesOf(c.edTrack.frames[f], c.L);
+    bool editIn = false, inputIn = false;
+    for (Role wrist : {Role::kLeftWrist, Role::kRightWrist})
+      for (std::size_t v = 0; v < 2; ++v) {
+        const double di = distanceToCore(c.inTrack.frames[f][index(wrist)], vi[v]);
+        const double de = distanceToCore(c.edTrack.frames[f][index(wrist)], ve[v]);
+        inputIn |= di < vi[v].radius;
+        editIn |= de < ve[v].radius - 2e-3 && de < di - 2e-3;
+      }
+    inside += editIn;
+    insideInput += inputIn;
+  }
+  m.handsInBody = static_cast<double>(inside) / static_cast<double>(c.frames);
+  m.handsInBodyInput = static_cast<double>(insideInput) / static_cast<double>(c.frames);
+}
+
+// Turns per frame.
+inline void measureTurns(const ArtifactPair& c, ArtifactMeasures& m) {
+  const auto n = static_cast<std::size_t>(c.s.jointCount());
+  std::vector<double> jointMax(n, 0.0), jointMaxInput(n, 0.0);
+  for (std::size_t f = 1; f < c.frames; ++f)
+    for (std::size_t j = 0; j < n; ++j) {
+      jointMax[j] = std::max(jointMax[j], turnDegrees(c.ed.localRotations[f - 1][j], c.ed.localRotations[f][j]));
+      jointMaxInput[j] = std::max(jointMaxInput[j], turnDegrees(c.in.localRotations[f - 1][j], c.in.localRotations[f][j]));
+    }
+  for (std::size_t j = 0; j < n; ++j) {
+    m.maxTurn = std::max(m.maxTurn, jointMax[j]);
+    m.maxTurnInput = std::max(m.maxTurnInput, jointMaxInput[j]);
+    m.maxTurnExcess = std::max(m.maxTurnExcess, jointMax[j] - jointMaxInput[j]);
+  }
+}
+
+struct LimbJoints {
+  std::size_t upper, middle, end;  // hip, knee, ankle or shoulder, elbow, wrist
+};
+struct LimbBend {
+  Vec3 normal{0.0};  // unit, in the upper segment's frame (native); 0 where the limb is straight
+  double flexion = 0.0;
+};
+
+inline LimbBend limbBend(const ClipKinematics& k, std::size_t f, const LimbJoints& limb, const CanonicalFrame& frame) {
+  LimbBend bend;
+  const Vec3 u = k.positions[f][limb.middle] - k.positions[f][limb.upper], v = k.positions[f][limb.end] - k.positions[f][limb.middle];
+  const double nu = glm::length(u), nv = glm::length(v);
+  bend.flexion = nu > 1e-12 && nv > 1e-12 ? std::acos(std::clamp(glm::dot(u, v) / (nu * nv), -1.0, 1.0)) : 0.0;
+  const Vec3 normal = glm::cross(u, v);
+  const double len = glm::length(normal);
+  bend.normal = len > 1e-12 ? Vec3(glm::conjugate(k.worldRotations[f][limb.upper]) * frame.directionFromCanonical(normal / len)) : Vec3(0.0);
+  return bend;
+}
+
+// Limbs bending the wrong way, in the upper segment's own frame.
+inline void countReversedLimbs(const ArtifactPair& c, ArtifactMeasures& m) {
+  const CanonicalFrame frame = c.s.canonicalFrame();
+  const Role limbs[4][3] = {{Role::kLeftHip, Role::kLeftKnee, Role::kLeftAnkle},
+                            {Role::kRightHip, Role::kRightKnee, Role::kRightAnkle},
+                            {Role::kLeftShoulder, Role::kLeftElbow, Role::kLeftWrist},
+                            {Role::kRightShoulder, Role::kRightElbow, Role::kRightWrist}};
+  const double bentEnough = degToRad(10.0);
+  for (int l = 0; l < 4; ++l) {
+    const LimbJoints limb{static_cast<std::size_t>(c.s.roleJoint(limbs[l][0])), static_cast<std::size_t>(c.s.roleJoint(limbs[l][1])),
+                          static_cast<std::size_t>(c.s.roleJoint(limbs[l][2]))};
+    Vec3 mean(0.0);
+    for (std::size_t f = 0; f < c.frames; ++f) {
+      const LimbBend b = limbBend(c.in, f, limb, frame);
+      if (b.flexion > bentEnough) mean += b.normal;
+    }
+    for (std::size_t f = 0; f < c.frames; ++f) {
+      const LimbBend bi = limbBend(c.in, f, limb, frame), be = limbBend(c.ed, f, limb, frame);
+      const Vec3 reference = bi.flexion > bentEnough ? bi.normal : mean;
+      if (be.flexion > bentEnough && glm::dot(be.normal, reference) < 0.0) ++(l < 2 ? m.reversedKnees : m.reversedElbows);
+    }
+  }
+}
+
+// Planted feet put elsewhere along the walk: contact as footSkating() detects it, on the input.
+inline double plantedShift(const ArtifactPair& c) {
+  double sum = 0.0;
+  int count = 0;
+  for (Role ankle : {Role::kLeftAnkle, Role::kRightAnkle}) {
+    double lowest = 1e9;
+    for (const auto& f : c.inTrack.frames) lowest = std::min(lowest, f[index(ankle)].y);
+    for (std::size_t f = 1; f < c.frames; ++f) {
+      const Vec3 a = c.inTrack.frames[f - 1][index(ankle)], b = c.inTrack.frames[f][index(ankle)];
+      if (b.y > lowest + 0.03 || std::abs(b.y - a.y) / c.inTrack.frameTime > 0.3) continue;
+      const HeadingFrame h = headingFrameOf(c.inTrack.frames[f]);
+      sum += std::abs(glm::dot(c.edTrack.frames[f][index(ankle)] - b, h.forward));
+      ++count;
+    }
+  }
+  return count ? sum / count : 0.0;
+}
+
+inline double lowestFootPoint(const ClipKinematics& k, std::size_t f, const std::vector<std::size_t>& footPoints) {
+  double y = 1e9;
+  for (std::size_t j : footPoints) y = std::min(y, k.positions[f][j].y);
+  return y;
+}
+
+// Feet under the ground.
+inline void measureFeetBelowGround(const ArtifactPair& c, ArtifactMeasures& m) {
+  const Skeleton& s = c.s;
+  std::vector<std::size_t> footPoints;
+  for (int j = 0; j < s.jointCount(); ++j)
+    if (isBelow(s, j, s.roleJoint(Role::kLeftAnkle)) || isBelow(s, j, s.roleJoint(Role::kRightAnkle)))
+      footPoints.push_back(static_cast<std::size_t>(j));
+  std::vector<double> lows(c.frames);
+  for (std::size_t f = 0; f < c.frames; ++f) lows[f] = lowestFootPoint(c.in, f, footPoints);
+  std::vector<double> sorted = lows;
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(c.frames / 2), sorted.end());
+  const double ground = sorted[c.frames / 2] - 0.01 * c.L / 0.8;
+  int below = 0, belowInput = 0;
+  for (std::size_t f = 0; f < c.frames; ++f) {
+    below += lowestFootPoint(c.ed, f, footPoints) < ground;
+    belowInput += lows[f] < ground;
+  }
+  m.feetBelowGround = static_cast<double>(below) / static_cast<double>(c.frames);
+  m.feetBelowGroundInput = static_cast<double>(belowInput) / static_cast<double>(c.frames);
+}
+
+// Bone lengths.
+inline double boneStretch(const ArtifactPair& c) {
+  const Skeleton& s = c.s;
+  double stretch = 0.0;
+  for (std::size_t f = 0; f < c.frames; ++f)
+    for (int j = 1; j < s.jointCount(); ++j) {
+      if (j == s.roleJoint(Role::kPelvis)) continue;  // the pelvis' offset is edited on purpose (height)
+      const auto p = static_cast<std::size_t>(s.parent(j)), k = static_cast<std::size_t>(j);
+      const double li = glm::length(c.in.positions[f][k] - c.in.positions[f][p]), le = glm::length(c.ed.positions[f][k] - c.ed.positions[f][p]);
+      stretch = std::max(stretch, std::abs(le - li));
+    }
+  return stretch;
+}
+
 }  // namespace detail
 
 // input and edit: the same skeleton and frame count (an edit of input). Fails on anything else.
@@ -136,135 +289,19 @@ inline Result<ArtifactMeasures> measureArtifacts(const BvhClip& input, const Bvh
   auto edTrack = roleTrackOf(edit);
   if (!edTrack) return edTrack.error();
   const ClipKinematics in = clipKinematics(input), ed = clipKinematics(edit);
-  const double L = inTrack->bodyScale;
-  const std::size_t frames = in.positions.size();
+  const detail::ArtifactPair pair{s, *inTrack, *edTrack, in, ed, inTrack->bodyScale, in.positions.size()};
   ArtifactMeasures m;
-  m.frames = static_cast<int>(frames);
-  if (frames == 0) return m;
-  auto role = [&](Role r) { return static_cast<std::size_t>(s.roleJoint(r)); };
-
-  // Hands in the body.
-  int inside = 0, insideInput = 0;
-  for (std::size_t f = 0; f < frames; ++f) {
-    auto volumes = [&](const PerRole<Vec3>& p) {
-      return bodyKeepOutVolumes(p[index(Role::kPelvis)], p[index(Role::kNeck)], p[index(Role::kLeftHip)], p[index(Role::kRightHip)],
-                                p[index(Role::kLeftKnee)], p[index(Role::kRightKnee)], L);
-    };
-    const auto vi = volumes(inTrack->frames[f]), ve = volumes(edTrack->frames[f]);
-    bool editIn = false, inputIn = false;
-    for (Role wrist : {Role::kLeftWrist, Role::kRightWrist})
-      for (std::size_t c = 0; c < 2; ++c) {
-        const double di = distanceToCore(inTrack->frames[f][index(wrist)], vi[c]);
-        const double de = distanceToCore(edTrack->frames[f][index(wrist)], ve[c]);
-        inputIn |= di < vi[c].radius;
-        editIn |= de < ve[c].radius - 2e-3 && de < di - 2e-3;
-      }
-    inside += editIn;
-    insideInput += inputIn;
-  }
-  m.handsInBody = static_cast<double>(inside) / static_cast<double>(frames);
-  m.handsInBodyInput = static_cast<double>(insideInput) / static_cast<double>(frames);
-
-  // Turns per frame.
-  const auto n = static_cast<std::size_t>(s.jointCount());
-  std::vector<double> jointMax(n, 0.0), jointMaxInput(n, 0.0);
-  for (std::size_t f = 1; f < frames; ++f)
-    for (std::size_t j = 0; j < n; ++j) {
-      jointMax[j] = std::max(jointMax[j], detail::turnDegrees(ed.localRotations[f - 1][j], ed.localRotations[f][j]));
-      jointMaxInput[j] = std::max(jointMaxInput[j], detail::turnDegrees(in.localRotations[f - 1][j], in.localRotations[f][j]));
-    }
-  for (std::size_t j = 0; j < n; ++j) {
-    m.maxTurn = std::max(m.maxTurn, jointMax[j]);
-    m.maxTurnInput = std::max(m.maxTurnInput, jointMaxInput[j]);
-    m.maxTurnExcess = std::max(m.maxTurnExcess, jointMax[j] - jointMaxInput[j]);
-  }
-
-  // Limbs bending the wrong way, in the upper segment's own frame.
-  const CanonicalFrame frame = s.canonicalFrame();
-  const Role limbs[4][3] = {{Role::kLeftHip, Role::kLeftKnee, Role::kLeftAnkle},
-                            {Role::kRightHip, Role::kRightKnee, Role::kRightAnkle},
-                            {Role::kLeftShoulder, Role::kLeftElbow, Role::kLeftWrist},
-                            {Role::kRightShoulder, Role::kRightElbow, Role::kRightWrist}};
-  const double bentEnough = degToRad(10.0);
-  for (int l = 0; l < 4; ++l) {
-    const std::size_t a = role(limbs[l][0]), b = role(limbs[l][1]), c = role(limbs[l][2]);
-    auto bend = [&](const ClipKinematics& k, std::size_t f, double& flexion) {
-      const Vec3 u = k.positions[f][b] - k.positions[f][a], v = k.positions[f][c] - k.positions[f][b];
-      const double nu = glm::length(u), nv = glm::length(v);
-      flexion = nu > 1e-12 && nv > 1e-12 ? std::acos(std::clamp(glm::dot(u, v) / (nu * nv), -1.0, 1.0)) : 0.0;
-      const Vec3 normal = glm::cross(u, v);
-      const double len = glm::length(normal);
-      return len > 1e-12 ? Vec3(glm::conjugate(k.worldRotations[f][a]) * frame.directionFromCanonical(normal / len)) : Vec3(0.0);
-    };
-    Vec3 mean(0.0);
-    for (std::size_t f = 0; f < frames; ++f) {
-      double flex = 0.0;
-      const Vec3 nrm = bend(in, f, flex);
-      if (flex > bentEnough) mean += nrm;
-    }
-    for (std::size_t f = 0; f < frames; ++f) {
-      double flexIn = 0.0, flexEd = 0.0;
-      const Vec3 ni = bend(in, f, flexIn), ne = bend(ed, f, flexEd);
-      const Vec3 reference = flexIn > bentEnough ? ni : mean;
-      if (flexEd > bentEnough && glm::dot(ne, reference) < 0.0) ++(l < 2 ? m.reversedKnees : m.reversedElbows);
-    }
-  }
-
+  m.frames = static_cast<int>(pair.frames);
+  if (pair.frames == 0) return m;
+  detail::measureHandsInBody(pair, m);
+  detail::measureTurns(pair, m);
+  detail::countReversedLimbs(pair, m);
   m.footSlide = footSkating(*edTrack);
   m.footSlideInput = footSkating(*inTrack);
   m.rootPath = maxRootPathDeviation(*inTrack, *edTrack);
-
-  // Planted feet put elsewhere along the walk: contact as footSkating() detects it, on the input.
-  {
-    double sum = 0.0;
-    int count = 0;
-    for (Role ankle : {Role::kLeftAnkle, Role::kRightAnkle}) {
-      double lowest = 1e9;
-      for (const auto& f : inTrack->frames) lowest = std::min(lowest, f[index(ankle)].y);
-      for (std::size_t f = 1; f < frames; ++f) {
-        const Vec3 a = inTrack->frames[f - 1][index(ankle)], b = inTrack->frames[f][index(ankle)];
-        if (b.y > lowest + 0.03 || std::abs(b.y - a.y) / inTrack->frameTime > 0.3) continue;
-        const HeadingFrame h = headingFrameOf(inTrack->frames[f]);
-        sum += std::abs(glm::dot(edTrack->frames[f][index(ankle)] - b, h.forward));
-        ++count;
-      }
-    }
-    m.plantedShift = count ? sum / count : 0.0;
-  }
-
-  // Feet under the ground.
-  {
-    std::vector<std::size_t> footPoints;
-    for (int j = 0; j < s.jointCount(); ++j)
-      if (detail::isBelow(s, j, s.roleJoint(Role::kLeftAnkle)) || detail::isBelow(s, j, s.roleJoint(Role::kRightAnkle)))
-        footPoints.push_back(static_cast<std::size_t>(j));
-    auto lowest = [&](const ClipKinematics& k, std::size_t f) {
-      double y = 1e9;
-      for (std::size_t j : footPoints) y = std::min(y, k.positions[f][j].y);
-      return y;
-    };
-    std::vector<double> lows(frames);
-    for (std::size_t f = 0; f < frames; ++f) lows[f] = lowest(in, f);
-    std::vector<double> sorted = lows;
-    std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(frames / 2), sorted.end());
-    const double ground = sorted[frames / 2] - 0.01 * L / 0.8;
-    int below = 0, belowInput = 0;
-    for (std::size_t f = 0; f < frames; ++f) {
-      below += lowest(ed, f) < ground;
-      belowInput += lows[f] < ground;
-    }
-    m.feetBelowGround = static_cast<double>(below) / static_cast<double>(frames);
-    m.feetBelowGroundInput = static_cast<double>(belowInput) / static_cast<double>(frames);
-  }
-
-  // Bone lengths.
-  for (std::size_t f = 0; f < frames; ++f)
-    for (int j = 1; j < s.jointCount(); ++j) {
-      if (j == s.roleJoint(Role::kPelvis)) continue;  // the pelvis' offset is edited on purpose (height)
-      const auto p = static_cast<std::size_t>(s.parent(j)), k = static_cast<std::size_t>(j);
-      const double li = glm::length(in.positions[f][k] - in.positions[f][p]), le = glm::length(ed.positions[f][k] - ed.positions[f][p]);
-      m.boneStretch = std::max(m.boneStretch, std::abs(le - li));
-    }
+  m.plantedShift = detail::plantedShift(pair);
+  detail::measureFeetBelowGround(pair, m);
+  m.boneStretch = detail::boneStretch(pair);
   return m;
 }
 
