@@ -141,16 +141,110 @@ class PowellMinimizer {
     return eval(f, std::span<const double>(x.data(), x.size()));
   }
 
+  // Three points along a direction, the middle one lowest: a < b < c (or reversed), f(b) <= f(a),
+  // f(b) <= f(c).
+  struct Bracket {
+    double a = 0.0, fa = 0.0, b = 0.0, fb = 0.0, c = 0.0, fc = 0.0;
+  };
+
+  // Brent's search inside a bracket [lo, hi]: the three lowest points seen (best, second, third) and
+  // the last two steps.
+  struct BrentSearch {
+    double lo, hi;
+    double best, fbest, second, fsecond, third, fthird;
+    double step = 0.0, prevStep = 0.0;
+
+    // The next point to try: a parabolic step through the three lowest points where it behaves, else
+    // a golden section of the larger part of the bracket.
+    double nextPoint(double mid, double tol1, double tol2) {
+      constexpr double cgold = 0.3819660112501051;
+      bool golden_step = true;
+      if (std::abs(prevStep) > tol1) {
+        const double r = (best - second) * (fbest - fthird);
+        double q = (best - third) * (fbest - fsecond);
+        double p = (best - third) * q - (best - second) * r;
+        q = 2.0 * (q - r);
+        if (q > 0.0) p = -p;
+        q = std::abs(q);
+        const double older = prevStep;
+        prevStep = step;
+        if (std::abs(p) < std::abs(0.5 * q * older) && p > q * (lo - best) && p < q * (hi - best)) {
+          step = p / q;
+          const double u = best + step;
+          if (u - lo < tol2 || hi - u < tol2) step = mid >= best ? tol1 : -tol1;
+          golden_step = false;
+        }
+      }
+      if (golden_step) {
+        prevStep = (best >= mid) ? lo - best : hi - best;
+        step = cgold * prevStep;
+      }
+      return std::abs(step) >= tol1 ? best + step : best + (step >= 0 ? tol1 : -tol1);
+    }
+
+    // The bracket narrowed by f(u) = fu, and the three lowest points kept.
+    void update(double u, double fu) {
+      if (fu <= fbest) {
+        if (u >= best)
+          lo = best;
+        else
+          hi = best;
+        third = second;
+        fthird = fsecond;
+        second = best;
+        fsecond = fbest;
+        best = u;
+        fbest = fu;
+      } else {
+        if (u < best)
+          lo = u;
+        else
+          hi = u;
+        if (fu <= fsecond || second == best) {
+          third = second;
+          fthird = fsecond;
+          second = u;
+          fsecond = fu;
+        } else if (fu <= fthird || third == best || third == second) {
+          third = u;
+          fthird = fu;
+        }
+      }
+    }
+  };
+
   // Moves x to the minimum of f along d and returns f there (never worse than f0).
   template <class F>
   double lineMinimize(F& f, std::span<double> x, const double* d, double f0) {
     std::copy(x.begin(), x.end(), base_.begin());
+    const Bracket br = bracketMinimum(f, x, d, f0);
+    if (nonFinite_) return restore(x, f0);
+    // Brent: golden sections with parabolic steps when they behave.
+    BrentSearch s{std::min(br.a, br.c), std::max(br.a, br.c), br.b, br.fb, br.b, br.fb, br.b, br.fb};
+    for (int it = 0; it < 100 && !outOfEvaluations(); ++it) {
+      const double mid = 0.5 * (s.lo + s.hi);
+      const double tol1 = settings_.lineTolerance * std::abs(s.best) + 1e-12, tol2 = 2.0 * tol1;
+      if (std::abs(s.best - mid) <= tol2 - 0.5 * (s.hi - s.lo)) break;
+      const double u = s.nextPoint(mid, tol1, tol2);
+      const double fu = along(f, x, d, u);
+      if (nonFinite_) return restore(x, f0);
+      s.update(u, fu);
+    }
+    if (!(s.fbest < f0)) return restore(x, f0);
+    for (std::size_t k = 0; k < static_cast<std::size_t>(n_); ++k) x[k] = base_[k] + s.best * d[k];
+    return s.fbest;
+  }
+
+  // A bracket of a minimum along d from base_ (f(base_) = f0): a first step, then growing steps
+  // downhill, each a parabolic guess through the last three points where it lands well. Stops early
+  // on a non-finite value (nonFinite_).
+  template <class F>
+  Bracket bracketMinimum(F& f, std::span<double> x, const double* d, double f0) {
     constexpr double golden = 1.618033988749895;
     constexpr double maxGrowth = 100.0;
-    // Bracket: a < b < c (or reversed) with f(b) <= f(a), f(b) <= f(c).
     double a = 0.0, fa = f0;
     double b = settings_.initialStep, fb = along(f, x, d, b);
-    if (nonFinite_) return restore(x, f0);
+    if (nonFinite_) return {};
     if (fb > fa) {
       std::swap(a, b);
       std::swap(fa, fb);
@@ -201,70 +295,7 @@ class PowellMinimizer {
       c = u;
       fc = fu;
     }
-    if (nonFinite_) return restore(x, f0);
-    double lo = std::min(a, c), hi = std::max(a, c);
-    // Brent: golden sections with parabolic steps when they behave.
-    double best = b, fbest = fb, second = b, fsecond = fb, third = b, fthird = fb;
-    double step = 0.0, prevStep = 0.0;
-    constexpr double cgold = 0.3819660112501051;
-    for (int it = 0; it < 100 && !outOfEvaluations(); ++it) {
-      const double mid = 0.5 * (lo + hi);
-      const double tol1 = settings_.lineTolerance * std::abs(best) + 1e-12, tol2 = 2.0 * tol1;
-      if (std::abs(best - mid) <= tol2 - 0.5 * (hi - lo)) break;
-      bool golden_step = true;
-      if (std::abs(prevStep) > tol1) {
-        const double r = (best - second) * (fbest - fthird);
-        double q = (best - third) * (fbest - fsecond);
-        double p = (best - third) * q - (best - second) * r;
-        q = 2.0 * (q - r);
-        if (q > 0.0) p = -p;
-        q = std::abs(q);
-        const double older = prevStep;
-        prevStep = step;
-        if (std::abs(p) < std::abs(0.5 * q * older) && p > q * (lo - best) && p < q * (hi - best)) {
-          step = p / q;
-          const double u = best + step;
-          if (u - lo < tol2 || hi - u < tol2) step = mid >= best ? tol1 : -tol1;
-          golden_step = false;
-        }
-      }
-      if (golden_step) {
-        prevStep = (best >= mid) ? lo - best : hi - best;
-        step = cgold * prevStep;
-      }
-      const double u = std::abs(step) >= tol1 ? best + step : best + (step >= 0 ? tol1 : -tol1);
-      const double fu = along(f, x, d, u);
-      if (nonFinite_) return restore(x, f0);
-      if (fu <= fbest) {
-        if (u >= best)
-          lo = best;
-        else
-          hi = best;
-        third = second;
-        fthird = fsecond;
-        second = best;
-        fsecond = fbest;
-        best = u;
-        fbest = fu;
-      } else {
-        if (u < best)
-          lo = u;
-        else
-          hi = u;
-        if (fu <= fsecond || second == best) {
-          third = second;
-          fthird = fsecond;
-          second = u;
-          fsecond = fu;
-        } else if (fu <= fthird || third == best || third == second) {
-          third = u;
-          fthird = fu;
-        }
-      }
-    }
-    if (!(fbest < f0)) return restore(x, f0);
-    for (std::size_t k = 0; k < static_cast<std::size_t>(n_); ++k) x[k] = base_[k] + best * d[k];
-    return fbest;
+    return {a, fa, b, fb, c, fc};
   }
 
   double restore(std::span<double> x, double f0) {
