@@ -61,58 +61,68 @@ std::string configurationTitle(const ControllerSettings& s, bool tempo) {
          (tempo ? ", suggested tempo applied (the closed loop reads the retimed clip; the artifacts are the edit's before retiming)" : "");
 }
 
-Result<std::string> evaluateConfiguration(const std::vector<std::string>& walks, const std::shared_ptr<const ModelBundle>& models,
-                                          const ControllerSettings& settings, const BvhReadOptions& readOptions, bool tempo) {
-  std::map<std::string, Row> rows;
-  for (const std::string& path : walks) {
-    auto clip = readBvhFile(path, readOptions);
-    if (!clip) return clip.error();
-    for (const char* name : kTestEmotions) {
-      const EmotionPreset preset = *findEmotionPreset(name);
-      auto r = restyleClip(*clip, models, preset.pad, settings);
-      if (!r) return Error{r.error().code, path + ": " + r.error().message};
-      auto m = measureArtifacts(*clip, r->clip);
-      if (!m) return Error{m.error().code, path + ": " + m.error().message};
-      if (tempo) {  // the closed loop reads the retimed edit
-        auto retimed = applyTempo(r->clip, r->tempo);
-        if (!retimed) return Error{retimed.error().code, path + ": " + retimed.error().message};
-        auto pad = classifyClipFinal(*retimed, *models);
-        if (!pad) return Error{pad.error().code, path + ": " + pad.error().message};
-        r->after = *pad;
-      }
-      Row& row = rows[name];
-      const double db = padDistance(r->before, preset.pad), da = padDistance(r->after, preset.pad);
-      row.before += db;
-      row.after += da;
-      row.closer += da < db;
-      // A hit: the nearest label of the edited clip has the preset's display name (Tired covers
-      // both tired labels; Exhausted is the same preset).
-      const std::string_view display = nearestEmotionLabel(r->after).label->display;
-      row.hits += display == preset.name || (std::string_view(name) == "Tired" && display == "Exhausted");
-      ++row.clips;
-      row.effort += r->effort;
-      row.ikMean += r->meanIkResidual;
-      row.ikMax = std::max(row.ikMax, r->maxIkResidual);
-      row.hingeViolations += r->hingeViolations;
-      row.handsIn += m->handsInBody;
-      row.handsInInput += m->handsInBodyInput;
-      row.belowGround += m->feetBelowGround;
-      row.belowGroundInput += m->feetBelowGroundInput;
-      row.slide += m->footSlide;
-      row.slideInput += m->footSlideInput;
-      row.maxTurn = std::max(row.maxTurn, m->maxTurn);
-      row.maxTurnInput = std::max(row.maxTurnInput, m->maxTurnInput);
-      row.turnExcess = std::max(row.turnExcess, m->maxTurnExcess);
-      row.rootPath = std::max(row.rootPath, m->rootPath);
-      row.boneStretch = std::max(row.boneStretch, m->boneStretch);
-      row.reversedKnees += m->reversedKnees;
-      row.reversedElbows += m->reversedElbows;
-    }
-  }
+// What every section of the report reads.
+struct EditEvaluation {
+  std::shared_ptr<const ModelBundle> models;
+  std::vector<std::string> walks;
+  BvhReadOptions readOptions;
+};
 
-  std::ostringstream md;
-  md << "\n## " << configurationTitle(settings, tempo)
-     << "\n\n### Closed loop (our classifier)\n\n"
+// One restyled clip added to its emotion's row: the closed loop's distances and the edit's artifacts.
+void addToRow(Row& row, const char* name, const EmotionPreset& preset, const RestyleResult& r, const ArtifactMeasures& m) {
+  const double db = padDistance(r.before, preset.pad), da = padDistance(r.after, preset.pad);
+  row.before += db;
+  row.after += da;
+  row.closer += da < db;
+  // A hit: the nearest label of the edited clip has the preset's display name (Tired covers
+  // both tired labels; Exhausted is the same preset).
+  const std::string_view display = nearestEmotionLabel(r.after).label->display;
+  row.hits += display == preset.name || (std::string_view(name) == "Tired" && display == "Exhausted");
+  ++row.clips;
+  row.effort += r.effort;
+  row.ikMean += r.meanIkResidual;
+  row.ikMax = std::max(row.ikMax, r.maxIkResidual);
+  row.hingeViolations += r.hingeViolations;
+  row.handsIn += m.handsInBody;
+  row.handsInInput += m.handsInBodyInput;
+  row.belowGround += m.feetBelowGround;
+  row.belowGroundInput += m.feetBelowGroundInput;
+  row.slide += m.footSlide;
+  row.slideInput += m.footSlideInput;
+  row.maxTurn = std::max(row.maxTurn, m.maxTurn);
+  row.maxTurnInput = std::max(row.maxTurnInput, m.maxTurnInput);
+  row.turnExcess = std::max(row.turnExcess, m.maxTurnExcess);
+  row.rootPath = std::max(row.rootPath, m.rootPath);
+  row.boneStretch = std::max(row.boneStretch, m.boneStretch);
+  row.reversedKnees += m.reversedKnees;
+  row.reversedElbows += m.reversedElbows;
+}
+
+// One walk restyled toward every test emotion, each edit added to its emotion's row.
+Status evaluateWalk(const EditEvaluation& e, const std::string& path, const ControllerSettings& settings, bool tempo,
+                    std::map<std::string, Row>& rows) {
+  auto clip = readBvhFile(path, e.readOptions);
+  if (!clip) return clip.error();
+  for (const char* name : kTestEmotions) {
+    const EmotionPreset preset = *findEmotionPreset(name);
+    auto r = restyleClip(*clip, e.models, preset.pad, settings);
+    if (!r) return Error{r.error().code, path + ": " + r.error().message};
+    auto m = measureArtifacts(*clip, r->clip);
+    if (!m) return Error{m.error().code, path + ": " + m.error().message};
+    if (tempo) {  // the closed loop reads the retimed edit
+      auto retimed = applyTempo(r->clip, r->tempo);
+      if (!retimed) return Error{retimed.error().code, path + ": " + retimed.error().message};
+      auto pad = classifyClipFinal(*retimed, *e.models);
+      if (!pad) return Error{pad.error().code, path + ": " + pad.error().message};
+      r->after = *pad;
+    }
+    addToRow(rows[name], name, preset, *r, *m);
+  }
+  return {};
+}
+
+void appendClosedLoopTable(std::ostringstream& md, std::map<std::string, Row>& rows) {
+  md << "\n\n### Closed loop (our classifier)\n\n"
         "| emotion | mean distance before | after | reduction | closer | nearest-label hits | mean effort | IK miss mean / max | hinge violations |\n"
         "|---|---|---|---|---|---|---|---|---|\n";
   double reductionSum = 0.0;
@@ -130,11 +140,14 @@ Result<std::string> evaluateConfiguration(const std::vector<std::string>& walks,
   std::snprintf(buf, sizeof buf, "\nMean distance reduction over the six emotions: **%+.1f %%**; emotions whose mean distance fell: **%d of 6**.\n",
                 100.0 * reductionSum / 6.0, emotionsCloser);
   md << buf;
+}
 
+void appendArtifactTable(std::ostringstream& md, std::map<std::string, Row>& rows) {
   md << "\n### Artifacts (edit against its input)\n\n"
         "| emotion | hands in body: edit / input | largest turn in a frame: edit / input | worst joint's excess | reversed knees / elbows | "
         "foot slide: edit / input | feet below ground: edit / input | root path max | bone stretch max |\n"
         "|---|---|---|---|---|---|---|---|---|\n";
+  char buf[512];
   for (const char* name : kTestEmotions) {
     const Row& r = rows[name];
     const double n = r.clips;
@@ -144,14 +157,21 @@ Result<std::string> evaluateConfiguration(const std::vector<std::string>& walks,
                   r.slide / n, r.slideInput / n, 100.0 * r.belowGround / n, 100.0 * r.belowGroundInput / n, r.rootPath, r.boneStretch);
     md << buf;
   }
+}
+
+Result<std::string> evaluateConfiguration(const EditEvaluation& e, const ControllerSettings& settings, bool tempo) {
+  std::map<std::string, Row> rows;
+  for (const std::string& path : e.walks)
+    if (Status st = evaluateWalk(e, path, settings, tempo, rows); !st) return st.error();
+  std::ostringstream md;
+  md << "\n## " << configurationTitle(settings, tempo);
+  appendClosedLoopTable(md, rows);
+  appendArtifactTable(md, rows);
   return md.str();
 }
 
-}  // namespace
-
-static int runEvaluateEdits(int argc, char** argv) {
-  Args args = parseArgs(argc, argv, kEvaluateEditsCommand);
-  if (!args.error.empty()) return usageError(args.error);
+// The options' generator, effort, shares, reach bound and kernel width.
+ControllerSettings settingsOf(const Args& args) {
   ControllerSettings settings;
   parseGeneratorOption(args, settings.generator);
   args.onOff("--effort", settings.effort);
@@ -159,25 +179,22 @@ static int runEvaluateEdits(int argc, char** argv) {
   args.number("--effort-with-expression", settings.effortWithExpression);
   args.number("--rules-reach-back", settings.rulesReachBack);
   args.number("--kernel-width", settings.expressionKernelWidth);
-  BvhReadOptions readOptions;
-  if (auto e = parseBvhReadOptions(args, readOptions); !e.empty()) return usageError(e);
-  auto loaded = loadSharedModels(args);
-  if (!loaded) return fail(loaded.error());
-  const std::shared_ptr<const ModelBundle> models = std::move(loaded).value();
+  return settings;
+}
 
-  std::vector<bool> expressions = {true, false};
-  args.onOff("--expression", settings.expression);
-  if (args.get("--expression")) expressions = {settings.expression};
-  bool tempo = false;
-  args.onOff("--tempo", tempo);
-  const auto only = args.get("--only");
-  auto found = findNeutralWalks(args);
-  if (!found) return fail(found.error());
-  std::vector<std::string> walks = std::move(found).value();
+// The shipped settings but the shares, the reach bound and the kernel width the options give.
+ControllerSettings shippedSettings(const ControllerSettings& settings) {
+  ControllerSettings s;
+  s.rulesWithExpression = settings.rulesWithExpression;
+  s.effortWithExpression = settings.effortWithExpression;
+  s.rulesReachBack = settings.rulesReachBack;
+  s.expressionKernelWidth = settings.expressionKernelWidth;
+  return s;
+}
 
-  std::ostringstream md;
-  md << "# Evaluation of the edit\n\nWritten by `eemc evaluate-edits` (models: " << pathForDocs(models->sourcePath())
-     << "). Every neutral walk in the data (" << walks.size()
+void appendIntroduction(std::ostringstream& md, const EditEvaluation& e) {
+  md << "# Evaluation of the edit\n\nWritten by `eemc evaluate-edits` (models: " << pathForDocs(e.models->sourcePath())
+     << "). Every neutral walk in the data (" << e.walks.size()
      << " clips) is restyled toward each test emotion with `restyleClip` (the `eemc edit` path).\n\n"
         "*Closed loop*: the distance between our classifier's clip-final PAD and the target preset, before and after; a\n"
         "nearest-label hit means the edited clip's closest label has the preset's display name. Our classifier is a proxy,\n"
@@ -189,70 +206,94 @@ static int runEvaluateEdits(int argc, char** argv) {
         "other way from the input's bend; mean horizontal ankle speed in ground contact; frames with a foot point more\n"
         "than 1 cm below the input's ground; the largest horizontal pelvis deviation and change of a bone's length.\n"
         "Fractions and speeds are means over clips; angles and lengths are the worst clip.\n";
-  // Every combination of generator and effort unless the options pin them.
+}
+
+// Every combination of layer, generator and effort unless the options pin them; `settings` is left at
+// the last combination.
+Status appendClosedLoopSections(std::ostringstream& md, const Args& args, const EditEvaluation& e, ControllerSettings& settings, bool tempo) {
+  std::vector<bool> expressions = {true, false};
+  if (args.get("--expression")) expressions = {settings.expression};
   std::vector<GeneratorMode> generators = {GeneratorMode::kDirect, GeneratorMode::kAutoencoder};
   if (args.get("--generator")) generators = {settings.generator};
   std::vector<bool> efforts = {true, false};
   if (args.get("--effort")) efforts = {settings.effort};
+  for (bool expression : expressions)
+    for (GeneratorMode mode : generators)
+      for (bool effort : efforts) {
+        settings.generator = mode;
+        settings.effort = effort;
+        settings.expression = expression;
+        auto section = evaluateConfiguration(e, settings, tempo);
+        if (!section) return section.error();
+        md << *section;
+      }
+  return {};
+}
+
+// The expression scores toward the presets (or the labels) and, unless --expression-target pins one,
+// again with each actor style addressed on its own.
+Status appendExpressionSections(std::ostringstream& md, const Args& args, const EditEvaluation& e, const ControllerSettings& settings) {
+  ControllerSettings defaults = shippedSettings(settings);
+  if (args.get("--generator")) defaults.generator = settings.generator;
+  if (args.get("--effort")) defaults.effort = settings.effort;
+  ExpressionEvalOptions eo;
+  if (auto t = args.get("--expression-target")) {
+    eo.labelTargets = *t == "label";
+  }
+  auto data = loadExpressionData(args);  // read once for both sections
+  if (!data) return data.error();
+  auto section = evaluateExpression(*data, e.models, defaults, eo);
+  if (!section) return section.error();
+  md << *section;
+  if (args.get("--expression-target")) return {};
+  // A label's PAD, a kernel narrow enough that labels of one emotion from different actors do not blend.
+  ExpressionEvalOptions styles = eo;
+  styles.labelTargets = true;
+  styles.fullSection = false;
+  ControllerSettings narrow = defaults;
+  if (!args.get("--kernel-width")) narrow.expressionKernelWidth = kStyleKernelWidth;
+  char heading[256];
+  std::snprintf(heading, sizeof heading, "Toward each actor style's own label PAD, kernel width %.2f (`ControllerSettings::expressionKernelWidth`)",
+                narrow.expressionKernelWidth > 0.0 ? narrow.expressionKernelWidth : e.models->expressionLayer().kernelWidth());
+  styles.heading = heading;
+  auto second = evaluateExpression(*data, e.models, narrow, styles);
+  if (!second) return second.error();
+  md << *second;
+  return {};
+}
+
+}  // namespace
+
+static int runEvaluateEdits(int argc, char** argv) {
+  Args args = parseArgs(argc, argv, kEvaluateEditsCommand);
+  if (!args.error.empty()) return usageError(args.error);
+  ControllerSettings settings = settingsOf(args);
+  EditEvaluation e;
+  if (auto err = parseBvhReadOptions(args, e.readOptions); !err.empty()) return usageError(err);
+  auto loaded = loadSharedModels(args);
+  if (!loaded) return fail(loaded.error());
+  e.models = std::move(loaded).value();
+  args.onOff("--expression", settings.expression);
+  bool tempo = false;
+  args.onOff("--tempo", tempo);
+  const auto only = args.get("--only");
+  auto found = findNeutralWalks(args);
+  if (!found) return fail(found.error());
+  e.walks = std::move(found).value();
+
+  std::ostringstream md;
+  appendIntroduction(md, e);
   if (!only || *only == "closed-loop")
-    for (bool expression : expressions)
-      for (GeneratorMode mode : generators)
-        for (bool effort : efforts) {
-          settings.generator = mode;
-          settings.effort = effort;
-          settings.expression = expression;
-          auto section = evaluateConfiguration(walks, models, settings, readOptions, tempo);
-          if (!section) return fail(section.error());
-          md << *section;
-        }
-  // The shipped settings but the shares, the reach bound and the kernel width the options give (the
-  // loops above leave `settings` at their last combination).
-  auto shippedSettings = [&] {
-    ControllerSettings s;
-    s.rulesWithExpression = settings.rulesWithExpression;
-    s.effortWithExpression = settings.effortWithExpression;
-    s.rulesReachBack = settings.rulesReachBack;
-    s.expressionKernelWidth = settings.expressionKernelWidth;
-    return s;
-  };
+    if (Status st = appendClosedLoopSections(md, args, e, settings, tempo); !st) return fail(st.error());
   // The full report also reads the shipped configuration with its suggested tempo applied, as a game
   // that follows the controller's playback rate and speed scale shows it (`eemc edit --tempo on`).
   if (!only && !args.get("--tempo") && !args.get("--expression") && !args.get("--generator") && !args.get("--effort")) {
-    auto section = evaluateConfiguration(walks, models, shippedSettings(), readOptions, true);
+    auto section = evaluateConfiguration(e, shippedSettings(settings), true);
     if (!section) return fail(section.error());
     md << *section;
   }
-  if (!only || *only == "expression") {
-    ControllerSettings defaults = shippedSettings();
-    if (args.get("--generator")) defaults.generator = settings.generator;
-    if (args.get("--effort")) defaults.effort = settings.effort;
-    ExpressionEvalOptions eo;
-    if (auto t = args.get("--expression-target")) {
-      eo.labelTargets = *t == "label";
-    }
-    auto data = loadExpressionData(args);  // read once for both sections
-    if (!data) return fail(data.error());
-    auto section = evaluateExpression(*data, models, defaults, eo);
-    if (!section) return fail(section.error());
-    md << *section;
-    if (!args.get("--expression-target")) {
-      // The same scores with each actor style addressed on its own: its label's PAD, a kernel narrow
-      // enough that labels of one emotion from different actors do not blend.
-      ExpressionEvalOptions styles = eo;
-      styles.labelTargets = true;
-      styles.fullSection = false;
-      ControllerSettings narrow = defaults;
-      if (!args.get("--kernel-width")) narrow.expressionKernelWidth = kStyleKernelWidth;
-      char heading[256];
-      std::snprintf(heading, sizeof heading,
-                    "Toward each actor style's own label PAD, kernel width %.2f (`ControllerSettings::expressionKernelWidth`)",
-                    narrow.expressionKernelWidth > 0.0 ? narrow.expressionKernelWidth : models->expressionLayer().kernelWidth());
-      styles.heading = heading;
-      auto second = evaluateExpression(*data, models, narrow, styles);
-      if (!second) return fail(second.error());
-      md << *second;
-    }
-  }
+  if (!only || *only == "expression")
+    if (Status st = appendExpressionSections(md, args, e, settings); !st) return fail(st.error());
   if (auto out = args.get("-o")) {
     if (auto st = writeFileAtomically(*out, md.str()); !st) return fail(st.error());
     std::printf("wrote %s\n", out->c_str());

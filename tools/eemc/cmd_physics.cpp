@@ -103,6 +103,235 @@ nlohmann::json statsJson(const physics::PhysicsRunResult& r, double bodyWeight) 
   j["timing"] = {{"wall_s", r.wallSeconds}, {"realtime_factor", r.realTimeFactor}};
   return j;
 }
+
+// --seconds, --no-residual, the control options, --gain-scale and --solver-iterations.
+physics::PhysicsRunSettings runSettingsOf(const Args& args) {
+  physics::PhysicsRunSettings settings;
+  args.number("--seconds", settings.seconds);
+  if (args.has("--no-residual")) settings.physics.residualRoot = false;
+  applyControlOptions(args, settings.physics);
+  args.number("--gain-scale", settings.physics.gainScale);
+  args.integer("--solver-iterations", settings.physics.solverIterations);
+  return settings;
+}
+
+// The --policy MLP, checked against a humanoid built for the clip (it needs the humanoid's dimensions);
+// null without --policy.
+Result<std::unique_ptr<physics::MotionPolicy<Skeleton> > > policyOf(const Args& args, const BvhClip& clip, const physics::PhysicsSettings& settings) {
+  const auto path = args.get("--policy");
+  if (!path) return std::unique_ptr<physics::MotionPolicy<Skeleton> >(nullptr);
+  auto ref = physics::LoopedReference<Skeleton>::create(clip);
+  if (!ref) return ref.error();
+  // The MLP policy only reads the humanoid it is given at act() time; this one checks the file.
+  auto mlp = eemc::loadMlp(*path);
+  if (!mlp) return mlp.error();
+  if (mlp->inputSize() != physics::kObservationSize || mlp->outputSize() != physics::kActionSize)
+    return makeError(ErrorCode::kValidationError, *path + ": policy MLP must map " + std::to_string(physics::kObservationSize) + " observations to " +
+                                                      std::to_string(physics::kActionSize) + " joint offsets, got " +
+                                                      std::to_string(mlp->inputSize()) + " -> " + std::to_string(mlp->outputSize()));
+  auto h = physics::PhysicsHumanoid<Skeleton>::create(clip.skeleton, ref->clipPoses(), settings);
+  if (!h) return h.error();
+  auto p = physics::MlpResidualPolicy<Skeleton>::create(std::move(mlp).value(), **h, *path);
+  if (!p) return p.error();
+  return std::unique_ptr<physics::MotionPolicy<Skeleton> >(std::move(p).value());
+}
+
+// What `eemc physics` reports on: the run, the unedited one (--compare) and how they were made.
+struct PhysicsReport {
+  std::string input, output;
+  std::optional<Pad> target;
+  std::string targetName;
+  const physics::PhysicsRunSettings& settings;
+  bool usesMlp = false;
+  const physics::PhysicsRunResult& run;
+  const std::optional<physics::PhysicsRunResult>& unedited;
+  double weight = 0.0, mass = 0.0;  // the body's, N and kg
+};
+
+void printPhysicsJson(const PhysicsReport& rep) {
+  const physics::PhysicsRunResult& run = rep.run;
+  const double weight = rep.weight, mass = rep.mass;
+  nlohmann::json j = statsJson(run, weight);
+  j["input"] = rep.input;
+  j["output"] = rep.output;
+  j["seconds"] = rep.settings.seconds;
+  j["policy"] = rep.usesMlp ? "mlp" : "reference";
+  j["residual_root_enabled"] = rep.settings.physics.residualRoot;
+  j["mass_kg"] = mass;
+  j["loop_frames"] = {run.loopStart, run.loopEnd};
+  if (rep.target) {
+    const Pad& target = *rep.target;
+    j["target"] = padJson(target);
+    if (!rep.targetName.empty()) j["emotion"] = rep.targetName;
+    j["distance_to_target"] = padDistance(run.simulatedPad, target);
+    if (rep.unedited) {
+      j["unedited"] = statsJson(*rep.unedited, weight);
+      j["unedited"]["distance_to_target"] = padDistance(rep.unedited->simulatedPad, target);
+      j["closer_than_unedited"] = padDistance(run.simulatedPad, target) < padDistance(rep.unedited->simulatedPad, target);
+    }
+  }
+  std::printf("%s\n", j.dump(1).c_str());
+}
+
+void printPhysicsText(const PhysicsReport& rep) {
+  const physics::PhysicsRunResult& run = rep.run;
+  const std::optional<Pad>& target = rep.target;
+  const double weight = rep.weight, mass = rep.mass;
+  const physics::PhysicsStats& s = run.stats;
+  std::printf("input:          %s (loop frames %d-%d), %.1f s simulated, %.1f kg, policy %s\n", rep.input.c_str(), run.loopStart, run.loopEnd,
+              rep.settings.seconds, mass, rep.usesMlp ? "mlp" : "reference");
+  if (target)
+    std::printf("target:         %+.2f %+.2f %+.2f%s%s\n", target->p, target->a, target->d, rep.targetName.empty() ? "" : "  ",
+                rep.targetName.c_str());
+  std::printf("fell:           %s", s.fell ? "yes" : "no");
+  if (s.fell) std::printf(" (at %.2f s: %s)", s.fellTime, s.fellReason.c_str());
+  std::printf("\ntracking error: %.2f deg mean (worst step %.2f deg)\n", s.trackingErrorDeg, s.trackingErrorMaxDeg);
+  std::printf(
+      "residual root:  force mean %.1f N (vertical %.1f N, horizontal %.1f N), max %.1f N; torque mean %.1f N m, max %.1f N m (body weight %.0f "
+      "N)%s\n",
+      s.residualForceMean, s.residualVerticalMean, s.residualHorizontalMean, s.residualForceMax, s.residualTorqueMean, s.residualTorqueMax, weight,
+      rep.settings.physics.residualRoot ? "" : " [disabled]");
+  std::printf("feet:           planted slide %.3f m/s (kinematic %.3f), clearance %.1f cm (kinematic %.1f)\n", run.footSlide, run.footSlideTarget,
+              100.0 * run.footClearance, 100.0 * run.footClearanceTarget);
+  std::printf("simulated PAD:  %+.3f %+.3f %+.3f  %s", run.simulatedPad.p, run.simulatedPad.a, run.simulatedPad.d,
+              std::string(nearestEmotionLabel(run.simulatedPad).label->display).c_str());
+  if (target) std::printf(", distance to target %.3f", padDistance(run.simulatedPad, *target));
+  std::printf("\n");
+  if (rep.unedited)
+    std::printf("unedited:       %+.3f %+.3f %+.3f, distance to target %.3f (%s)\n", rep.unedited->simulatedPad.p, rep.unedited->simulatedPad.a,
+                rep.unedited->simulatedPad.d, padDistance(rep.unedited->simulatedPad, *target),
+                padDistance(run.simulatedPad, *target) < padDistance(rep.unedited->simulatedPad, *target) ? "edit is closer" : "edit is NOT closer");
+  std::printf("speed:          %.1fx real time (%.3f s wall)\nwrote %s\n", run.realTimeFactor, run.wallSeconds, rep.output.c_str());
+}
+
+// One row of `eemc evaluate-physics`: the runs of one edit (or of none) over every walk.
+struct PhysicsRow {
+  int runs = 0, falls = 0, closer = 0;
+  double before = 0, after = 0, track = 0, force = 0, forceMax = 0, torque = 0, torqueMax = 0, rtf = 0, kinAfter = 0;
+  double slide = 0, slideTarget = 0, clearance = 0, clearanceTarget = 0;
+  double fellAt = 0;  // sum of the fall times
+  std::vector<std::string> fallen;
+
+  void add(const physics::PhysicsRunResult& r, const std::string& clipName) {
+    ++runs;
+    if (r.stats.fell) {
+      ++falls;
+      fellAt += r.stats.fellTime;
+      fallen.push_back(clipName);
+    }
+    track += r.stats.trackingErrorDeg;
+    force += r.stats.residualForceMean;
+    forceMax = std::max(forceMax, r.stats.residualForceMax);
+    torque += r.stats.residualTorqueMean;
+    torqueMax = std::max(torqueMax, r.stats.residualTorqueMax);
+    rtf += r.realTimeFactor;
+    slide += r.footSlide;
+    slideTarget += r.footSlideTarget;
+    clearance += r.footClearance;
+    clearanceTarget += r.footClearanceTarget;
+  }
+};
+
+// One walk simulated unedited (row 0) and toward each test emotion (rows 1 to 6); `weight` is set
+// from the first walk's body.
+Status simulateWalk(const std::string& path, const BvhReadOptions& readOptions, const std::shared_ptr<const ModelBundle>& models,
+                    const physics::PhysicsRunSettings& settings, std::vector<PhysicsRow>& rows, double& weight) {
+  auto clip = readBvhFile(path, readOptions);
+  if (!clip) return clip.error();
+  const std::string name = std::filesystem::path(path).stem().string();
+  auto base = physics::simulateClip(*clip, models, std::nullopt, settings);
+  if (!base) return Error{base.error().code, path + ": " + base.error().message};
+  rows[0].add(*base, name);
+  if (weight == 0) weight = base->bodyWeight;
+  for (int e = 0; e < 6; ++e) {
+    const Pad target = findEmotionPreset(kTestEmotions[e])->pad;
+    auto r = physics::simulateClip(*clip, models, target, settings);
+    if (!r) return Error{r.error().code, path + " -> " + kTestEmotions[e] + ": " + r.error().message};
+    PhysicsRow& row = rows[e + 1];
+    row.add(*r, name);
+    const double db = padDistance(base->simulatedPad, target), da = padDistance(r->simulatedPad, target);
+    row.before += db;
+    row.after += da;
+    row.kinAfter += padDistance(r->targetPad, target);
+    row.closer += da < db;
+  }
+  std::fprintf(stderr, "evaluate-physics: %s done\n", name.c_str());
+  return {};
+}
+
+void appendEvaluationIntroduction(std::ostringstream& md, const Args& args, const physics::PhysicsRunSettings& settings, std::size_t walks) {
+  md << "Written by `eemc evaluate-physics --seconds " << settings.seconds;
+  if (args.get("--residual-cap")) md << " --residual-cap " << *args.get("--residual-cap");
+  if (args.has("--no-balance")) md << " --no-balance";
+  if (args.has("--no-target-velocity")) md << " --no-target-velocity";
+  md << "` over " << walks << " neutral walks (`*_walk_normal_*.bvh`), reference-tracking policy, residual root support on";
+  if (args.get("--residual-cap")) md << ", capped at " << *args.get("--residual-cap") << " body weights";
+  md << ". Distances are between the\n"
+        "classifier's clip-final PAD of the **simulated** motion and the target preset; \"before\" is the simulated unedited walk.\n"
+        "\"kinematic\" is the distance of the edited PD-target stream itself (what the physics was asked to do). The residual is in\n"
+        "body weights (M g). The feet, simulated / kinematic target: planted slide is the ankles' mean horizontal speed in ground\n"
+        "contact, clearance how high they lift (include/eemc/offline/motion_quality.hpp).\n\n"
+        "| run | falls | mean distance before | after (simulated) | kinematic target | closer | tracking error | residual force mean / max | "
+        "residual torque mean / max | planted slide | clearance | real-time factor |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+}
+
+// The table's rows; returns how many emotions came closer than the unedited simulation.
+int appendEvaluationRows(std::ostringstream& md, const std::vector<PhysicsRow>& rows, double weight) {
+  char buf[640];
+  int emotionsCloser = 0;
+  for (int i = 0; i < 7; ++i) {
+    const PhysicsRow& r = rows[i];
+    const double n = std::max(1, r.runs);
+    char fellCell[64];
+    if (r.falls)
+      std::snprintf(fellCell, sizeof fellCell, "%d/%d (at %.1f s)", r.falls, r.runs, r.fellAt / r.falls);
+    else
+      std::snprintf(fellCell, sizeof fellCell, "0/%d", r.runs);
+    char feet[160];
+    std::snprintf(feet, sizeof feet, "%.2f / %.2f m/s | %.1f / %.1f cm", r.slide / n, r.slideTarget / n, 100.0 * r.clearance / n,
+                  100.0 * r.clearanceTarget / n);
+    if (i == 0) {
+      std::snprintf(buf, sizeof buf, "| unedited | %s | | | | | %.2f deg | %.2f / %.2f | %.1f / %.1f N m | %s | %.1fx |\n", fellCell, r.track / n,
+                    r.force / n / weight, r.forceMax / weight, r.torque / n, r.torqueMax, feet, r.rtf / n);
+    } else {
+      const bool closer = r.after < r.before;
+      emotionsCloser += closer;
+      std::snprintf(buf, sizeof buf, "| %s | %s | %.3f | %.3f | %.3f | %d/%d | %.2f deg | %.2f / %.2f | %.1f / %.1f N m | %s | %.1fx |\n",
+                    kTestEmotions[i - 1], fellCell, r.before / n, r.after / n, r.kinAfter / n, r.closer, r.runs, r.track / n, r.force / n / weight,
+                    r.forceMax / weight, r.torque / n, r.torqueMax, feet, r.rtf / n);
+    }
+    md << buf;
+  }
+  return emotionsCloser;
+}
+
+void appendEvaluationSummary(std::ostringstream& md, const std::vector<PhysicsRow>& rows, double weight, int emotionsCloser) {
+  char buf[640];
+  std::snprintf(buf, sizeof buf,
+                "\nEmotions whose mean simulated distance fell below the unedited simulation's: **%d of 6**. Body mass %.1f kg (weight %.0f N).\n",
+                emotionsCloser, weight / 9.81, weight);
+  md << buf;
+  int falls = 0, runs = 0;
+  double force = 0;
+  for (const PhysicsRow& r : rows) {
+    falls += r.falls;
+    runs += r.runs;
+    force += r.force;
+  }
+  std::snprintf(buf, sizeof buf, "Residual force over all %d runs: mean %.3f body weights.\n", runs, force / std::max(1, runs) / weight);
+  md << buf;
+  if (falls == 0)
+    md << "No run fell.\n";
+  else if (falls > 10)
+    md << falls << " runs fell; their feet are measured up to the fall.\n";
+  else {
+    md << "Runs that fell:";
+    for (int i = 0; i < 7; ++i)
+      for (const std::string& c : rows[i].fallen) md << " " << c << " (" << (i == 0 ? "unedited" : kTestEmotions[i - 1]) << ");";
+    md << "\n";
+  }
+}
 }  // namespace
 
 static int runPhysics(int argc, char** argv) {
@@ -112,14 +341,7 @@ static int runPhysics(int argc, char** argv) {
   const auto out = args.get("-o");
   const TargetRequest request = parseTargetRequest(args);
   if (request.exitCode) return *request.exitCode;
-  const std::optional<Pad>& target = request.pad;
-  const std::string& targetName = request.name;
-  physics::PhysicsRunSettings settings;
-  args.number("--seconds", settings.seconds);
-  if (args.has("--no-residual")) settings.physics.residualRoot = false;
-  applyControlOptions(args, settings.physics);
-  args.number("--gain-scale", settings.physics.gainScale);
-  args.integer("--solver-iterations", settings.physics.solverIterations);
+  const physics::PhysicsRunSettings settings = runSettingsOf(args);
   BvhReadOptions readOptions;
   if (auto e = parseBvhReadOptions(args, readOptions); !e.empty()) return usageError(e);
 
@@ -130,34 +352,14 @@ static int runPhysics(int argc, char** argv) {
   auto clip = readBvhFile(in, readOptions);
   if (!clip) return fail(clip.error());
 
-  // The policy needs the humanoid (its dimensions) before it can be checked: build one to validate.
-  auto makePolicy = [&]() -> Result<std::unique_ptr<physics::MotionPolicy<Skeleton> > > {
-    const auto path = args.get("--policy");
-    if (!path) return std::unique_ptr<physics::MotionPolicy<Skeleton> >(nullptr);
-    auto ref = physics::LoopedReference<Skeleton>::create(*clip);
-    if (!ref) return ref.error();
-    // The MLP policy only reads the humanoid it is given at act() time; this one checks the file.
-    auto mlp = eemc::loadMlp(*path);
-    if (!mlp) return mlp.error();
-    if (mlp->inputSize() != physics::kObservationSize || mlp->outputSize() != physics::kActionSize)
-      return makeError(ErrorCode::kValidationError, *path + ": policy MLP must map " + std::to_string(physics::kObservationSize) +
-                                                        " observations to " + std::to_string(physics::kActionSize) + " joint offsets, got " +
-                                                        std::to_string(mlp->inputSize()) + " -> " + std::to_string(mlp->outputSize()));
-    auto h = physics::PhysicsHumanoid<Skeleton>::create(clip->skeleton, ref->clipPoses(), settings.physics);
-    if (!h) return h.error();
-    auto p = physics::MlpResidualPolicy<Skeleton>::create(std::move(mlp).value(), **h, *path);
-    if (!p) return p.error();
-    return std::unique_ptr<physics::MotionPolicy<Skeleton> >(std::move(p).value());
-  };
-  auto policy = makePolicy();
+  auto policy = policyOf(args, *clip, settings.physics);
   if (!policy) return fail(Error{policy.error().code, policy.error().message});
   const bool usesMlp = *policy != nullptr;
-
-  auto run = physics::simulateClip(*clip, models, target, settings, std::move(policy).value());
+  auto run = physics::simulateClip(*clip, models, request.pad, settings, std::move(policy).value());
   if (!run) return fail(Error{run.error().code, in + ": " + run.error().message});
   std::optional<physics::PhysicsRunResult> unedited;
-  if (args.has("--compare") && target) {
-    auto p2 = makePolicy();
+  if (args.has("--compare") && request.pad) {
+    auto p2 = policyOf(args, *clip, settings.physics);
     if (!p2) return fail(p2.error());
     auto u = physics::simulateClip(*clip, models, std::nullopt, settings, std::move(p2).value());
     if (!u) return fail(Error{u.error().code, in + ": " + u.error().message});
@@ -166,52 +368,11 @@ static int runPhysics(int argc, char** argv) {
   if (auto st = writeBvhFile(*out, run->motion); !st) return fail(st.error());
 
   const double weight = run->bodyWeight, mass = weight / 9.81;
-  const physics::PhysicsStats& s = run->stats;
-  if (args.has("--json")) {
-    nlohmann::json j = statsJson(*run, weight);
-    j["input"] = in;
-    j["output"] = *out;
-    j["seconds"] = settings.seconds;
-    j["policy"] = usesMlp ? "mlp" : "reference";
-    j["residual_root_enabled"] = settings.physics.residualRoot;
-    j["mass_kg"] = mass;
-    j["loop_frames"] = {run->loopStart, run->loopEnd};
-    if (target) {
-      j["target"] = padJson(*target);
-      if (!targetName.empty()) j["emotion"] = targetName;
-      j["distance_to_target"] = padDistance(run->simulatedPad, *target);
-      if (unedited) {
-        j["unedited"] = statsJson(*unedited, weight);
-        j["unedited"]["distance_to_target"] = padDistance(unedited->simulatedPad, *target);
-        j["closer_than_unedited"] = padDistance(run->simulatedPad, *target) < padDistance(unedited->simulatedPad, *target);
-      }
-    }
-    std::printf("%s\n", j.dump(1).c_str());
-  } else {
-    std::printf("input:          %s (loop frames %d-%d), %.1f s simulated, %.1f kg, policy %s\n", in.c_str(), run->loopStart, run->loopEnd,
-                settings.seconds, mass, usesMlp ? "mlp" : "reference");
-    if (target)
-      std::printf("target:         %+.2f %+.2f %+.2f%s%s\n", target->p, target->a, target->d, targetName.empty() ? "" : "  ", targetName.c_str());
-    std::printf("fell:           %s", s.fell ? "yes" : "no");
-    if (s.fell) std::printf(" (at %.2f s: %s)", s.fellTime, s.fellReason.c_str());
-    std::printf("\ntracking error: %.2f deg mean (worst step %.2f deg)\n", s.trackingErrorDeg, s.trackingErrorMaxDeg);
-    std::printf(
-        "residual root:  force mean %.1f N (vertical %.1f N, horizontal %.1f N), max %.1f N; torque mean %.1f N m, max %.1f N m (body weight %.0f "
-        "N)%s\n",
-        s.residualForceMean, s.residualVerticalMean, s.residualHorizontalMean, s.residualForceMax, s.residualTorqueMean, s.residualTorqueMax, weight,
-        settings.physics.residualRoot ? "" : " [disabled]");
-    std::printf("feet:           planted slide %.3f m/s (kinematic %.3f), clearance %.1f cm (kinematic %.1f)\n", run->footSlide, run->footSlideTarget,
-                100.0 * run->footClearance, 100.0 * run->footClearanceTarget);
-    std::printf("simulated PAD:  %+.3f %+.3f %+.3f  %s", run->simulatedPad.p, run->simulatedPad.a, run->simulatedPad.d,
-                std::string(nearestEmotionLabel(run->simulatedPad).label->display).c_str());
-    if (target) std::printf(", distance to target %.3f", padDistance(run->simulatedPad, *target));
-    std::printf("\n");
-    if (unedited)
-      std::printf("unedited:       %+.3f %+.3f %+.3f, distance to target %.3f (%s)\n", unedited->simulatedPad.p, unedited->simulatedPad.a,
-                  unedited->simulatedPad.d, padDistance(unedited->simulatedPad, *target),
-                  padDistance(run->simulatedPad, *target) < padDistance(unedited->simulatedPad, *target) ? "edit is closer" : "edit is NOT closer");
-    std::printf("speed:          %.1fx real time (%.3f s wall)\nwrote %s\n", run->realTimeFactor, run->wallSeconds, out->c_str());
-  }
+  const PhysicsReport report{in, *out, request.pad, request.name, settings, usesMlp, *run, unedited, weight, mass};
+  if (args.has("--json"))
+    printPhysicsJson(report);
+  else
+    printPhysicsText(report);
   return 0;
 }
 
@@ -235,119 +396,15 @@ int runEvaluatePhysics(int argc, char** argv) {
   std::vector<std::string> walks = std::move(found).value();
   if (limit > 0 && walks.size() > limit) walks.resize(limit);
 
-  struct Row {
-    int runs = 0, falls = 0, closer = 0;
-    double before = 0, after = 0, track = 0, force = 0, forceMax = 0, torque = 0, torqueMax = 0, rtf = 0, kinAfter = 0;
-    double slide = 0, slideTarget = 0, clearance = 0, clearanceTarget = 0;
-    double fellAt = 0;  // sum of the fall times
-    std::vector<std::string> fallen;
-  };
-  std::vector<Row> rows(7);  // 0 = unedited, 1..6 = emotions
-  char buf[640];
-  auto add = [](Row& row, const physics::PhysicsRunResult& r, const std::string& clipName) {
-    ++row.runs;
-    if (r.stats.fell) {
-      ++row.falls;
-      row.fellAt += r.stats.fellTime;
-      row.fallen.push_back(clipName);
-    }
-    row.track += r.stats.trackingErrorDeg;
-    row.force += r.stats.residualForceMean;
-    row.forceMax = std::max(row.forceMax, r.stats.residualForceMax);
-    row.torque += r.stats.residualTorqueMean;
-    row.torqueMax = std::max(row.torqueMax, r.stats.residualTorqueMax);
-    row.rtf += r.realTimeFactor;
-    row.slide += r.footSlide;
-    row.slideTarget += r.footSlideTarget;
-    row.clearance += r.footClearance;
-    row.clearanceTarget += r.footClearanceTarget;
-  };
-  double weight = 0;  // N, of the first walk's body
-  for (const std::string& path : walks) {
-    auto clip = readBvhFile(path, readOptions);
-    if (!clip) return fail(clip.error());
-    const std::string name = std::filesystem::path(path).stem().string();
-    auto base = physics::simulateClip(*clip, models, std::nullopt, settings);
-    if (!base) return fail(Error{base.error().code, path + ": " + base.error().message});
-    add(rows[0], *base, name);
-    if (weight == 0) weight = base->bodyWeight;
-    for (int e = 0; e < 6; ++e) {
-      const Pad target = findEmotionPreset(kTestEmotions[e])->pad;
-      auto r = physics::simulateClip(*clip, models, target, settings);
-      if (!r) return fail(Error{r.error().code, path + " -> " + kTestEmotions[e] + ": " + r.error().message});
-      Row& row = rows[e + 1];
-      add(row, *r, name);
-      const double db = padDistance(base->simulatedPad, target), da = padDistance(r->simulatedPad, target);
-      row.before += db;
-      row.after += da;
-      row.kinAfter += padDistance(r->targetPad, target);
-      row.closer += da < db;
-    }
-    std::fprintf(stderr, "evaluate-physics: %s done\n", name.c_str());
-  }
+  std::vector<PhysicsRow> rows(7);  // 0 = unedited, 1..6 = emotions
+  double weight = 0;                // N, of the first walk's body
+  for (const std::string& path : walks)
+    if (Status st = simulateWalk(path, readOptions, models, settings, rows, weight); !st) return fail(st.error());
 
   std::ostringstream md;
-  md << "Written by `eemc evaluate-physics --seconds " << settings.seconds;
-  if (args.get("--residual-cap")) md << " --residual-cap " << *args.get("--residual-cap");
-  if (args.has("--no-balance")) md << " --no-balance";
-  if (args.has("--no-target-velocity")) md << " --no-target-velocity";
-  md << "` over " << walks.size() << " neutral walks (`*_walk_normal_*.bvh`), reference-tracking policy, residual root support on";
-  if (args.get("--residual-cap")) md << ", capped at " << *args.get("--residual-cap") << " body weights";
-  md << ". Distances are between the\n"
-        "classifier's clip-final PAD of the **simulated** motion and the target preset; \"before\" is the simulated unedited walk.\n"
-        "\"kinematic\" is the distance of the edited PD-target stream itself (what the physics was asked to do). The residual is in\n"
-        "body weights (M g). The feet, simulated / kinematic target: planted slide is the ankles' mean horizontal speed in ground\n"
-        "contact, clearance how high they lift (include/eemc/offline/motion_quality.hpp).\n\n"
-        "| run | falls | mean distance before | after (simulated) | kinematic target | closer | tracking error | residual force mean / max | "
-        "residual torque mean / max | planted slide | clearance | real-time factor |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  int emotionsCloser = 0;
-  for (int i = 0; i < 7; ++i) {
-    const Row& r = rows[i];
-    const double n = std::max(1, r.runs);
-    char fellCell[64];
-    if (r.falls)
-      std::snprintf(fellCell, sizeof fellCell, "%d/%d (at %.1f s)", r.falls, r.runs, r.fellAt / r.falls);
-    else
-      std::snprintf(fellCell, sizeof fellCell, "0/%d", r.runs);
-    char feet[160];
-    std::snprintf(feet, sizeof feet, "%.2f / %.2f m/s | %.1f / %.1f cm", r.slide / n, r.slideTarget / n, 100.0 * r.clearance / n,
-                  100.0 * r.clearanceTarget / n);
-    if (i == 0) {
-      std::snprintf(buf, sizeof buf, "| unedited | %s | | | | | %.2f deg | %.2f / %.2f | %.1f / %.1f N m | %s | %.1fx |\n", fellCell, r.track / n,
-                    r.force / n / weight, r.forceMax / weight, r.torque / n, r.torqueMax, feet, r.rtf / n);
-    } else {
-      const bool closer = r.after < r.before;
-      emotionsCloser += closer;
-      std::snprintf(buf, sizeof buf, "| %s | %s | %.3f | %.3f | %.3f | %d/%d | %.2f deg | %.2f / %.2f | %.1f / %.1f N m | %s | %.1fx |\n",
-                    kTestEmotions[i - 1], fellCell, r.before / n, r.after / n, r.kinAfter / n, r.closer, r.runs, r.track / n, r.force / n / weight,
-                    r.forceMax / weight, r.torque / n, r.torqueMax, feet, r.rtf / n);
-    }
-    md << buf;
-  }
-  std::snprintf(buf, sizeof buf,
-                "\nEmotions whose mean simulated distance fell below the unedited simulation's: **%d of 6**. Body mass %.1f kg (weight %.0f N).\n",
-                emotionsCloser, weight / 9.81, weight);
-  md << buf;
-  int falls = 0, runs = 0;
-  double force = 0;
-  for (const Row& r : rows) {
-    falls += r.falls;
-    runs += r.runs;
-    force += r.force;
-  }
-  std::snprintf(buf, sizeof buf, "Residual force over all %d runs: mean %.3f body weights.\n", runs, force / std::max(1, runs) / weight);
-  md << buf;
-  if (falls == 0)
-    md << "No run fell.\n";
-  else if (falls > 10)
-    md << falls << " runs fell; their feet are measured up to the fall.\n";
-  else {
-    md << "Runs that fell:";
-    for (int i = 0; i < 7; ++i)
-      for (const std::string& c : rows[i].fallen) md << " " << c << " (" << (i == 0 ? "unedited" : kTestEmotions[i - 1]) << ");";
-    md << "\n";
-  }
+  appendEvaluationIntroduction(md, args, settings, walks.size());
+  const int emotionsCloser = appendEvaluationRows(md, rows, weight);
+  appendEvaluationSummary(md, rows, weight, emotionsCloser);
   if (auto out = args.get("-o")) {
     if (auto st = writeFileAtomically(*out, md.str()); !st) return fail(st.error());
     std::printf("wrote %s\n", out->c_str());

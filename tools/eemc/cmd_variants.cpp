@@ -97,6 +97,94 @@ struct Tally {
 
 double percent(int n, int of) { return of > 0 ? 100.0 * n / of : 0.0; }
 
+// Every labelled clip read by the classifier as it is and as each variant, tallied per variant.
+class VariantSurvey {
+ public:
+  VariantSurvey(const ModelBundle& bundle, const BvhReadOptions& readOptions, double tolerance)
+      : bundle_(bundle), readOptions_(readOptions), tolerance_(tolerance) {
+    for (const char* v : kMotionVariants) tallies_.push_back(Tally{v, {}});
+    for (const RigVariant& v : kRigVariants) tallies_.push_back(Tally{v.name, {}});
+  }
+
+  // One clip of the data; a clip whose style has no label is counted and left out.
+  Status add(const std::string& path) {
+    const std::string stem = std::filesystem::path(path).stem().string();
+    auto name = parseDatasetClipName(stem);
+    auto label = name ? labelOfStyle(name->style) : std::nullopt;
+    if (!label) {
+      ++unlabelled_;
+      return {};
+    }
+    auto clip = readBvhFile(path, readOptions_);
+    if (!clip) return clip.error();
+    auto track = roleTrackOf(*clip);
+    if (!track) return makeError(track.error().code, path + ": " + track.error().message);
+    auto original = classifyClipFinal(*track, bundle_);
+    if (!original) return makeError(original.error().code, path + ": " + original.error().message);
+    const bool walk = name->content == "walk";
+    originals_.add(*original, *original, tolerance_, *label, walk);
+    std::size_t t = 0;
+    for (const char* v : kMotionVariants) {
+      auto variant = roleTrackVariant(*track, v);
+      auto pad = variant ? classifyClipFinal(*variant, bundle_) : Result<Pad>(variant.error());
+      if (!pad) return makeError(pad.error().code, path + " (" + v + "): " + pad.error().message);
+      tallies_[t++].add(*original, *pad, tolerance_, *label, walk);
+    }
+    for (const RigVariant& v : kRigVariants) {
+      auto variant = rigVariant(*clip, v.name);
+      auto pad = variant ? classifyClipFinal(*variant, bundle_) : Result<Pad>(variant.error());
+      if (!pad) return makeError(pad.error().code, path + " (" + v.name + "): " + pad.error().message);
+      tallies_[t++].add(*original, *pad, tolerance_, *label, walk);
+    }
+    return {};
+  }
+
+  const Tally& originals() const { return originals_; }
+
+  void printJson() const {
+    nlohmann::json j;
+    j["clips"] = originals_.clips();
+    j["tolerance"] = tolerance_;
+    j["original_right_label"] = percent(originals_.rightLabel, originals_.clips()) / 100.0;
+    for (const Tally& t : tallies_)
+      j["variants"].push_back({{"name", t.name},
+                               {"within_tolerance", percent(t.within, t.clips()) / 100.0},
+                               {"walks", t.walks},
+                               {"walks_within_tolerance", percent(t.walksWithin, t.walks) / 100.0},
+                               {"median_max_axis_change", t.median()},
+                               {"mean_max_axis_change", t.mean()},
+                               {"worst_max_axis_change", t.worst()},
+                               {"same_label", percent(t.sameLabel, t.clips()) / 100.0},
+                               {"right_label", percent(t.rightLabel, t.clips()) / 100.0}});
+    std::printf("%s\n", j.dump(1).c_str());
+  }
+
+  void printTable() const {
+    std::printf(
+        "%d labelled clips (%d unlabelled left out); the original readings name the right label for %.1f %%.\n"
+        "Per variant: clips whose clip-final PAD stays within %.2f on every axis (all clips, and the walks\n"
+        "alone), the largest axis change (median, mean, worst), and how often the nearest label stays the\n"
+        "same and is right.\n\n",
+        originals_.clips(), unlabelled_, percent(originals_.rightLabel, originals_.clips()), tolerance_);
+    std::printf("| variant | within %.2f | walks within | median | mean | worst | same label | right label |\n|---|---|---|---|---|---|---|---|\n",
+                tolerance_);
+    for (const Tally& t : tallies_)
+      std::printf("| %s | %.1f %% | %.1f %% | %.3f | %.3f | %.3f | %.1f %% | %.1f %% |\n", t.name.c_str(), percent(t.within, t.clips()),
+                  percent(t.walksWithin, t.walks), t.median(), t.mean(), t.worst(), percent(t.sameLabel, t.clips()),
+                  percent(t.rightLabel, t.clips()));
+    std::printf("\nRig variants:\n");
+    for (const RigVariant& v : kRigVariants) std::printf("  %s: %s\n", v.name, v.help);
+  }
+
+ private:
+  const ModelBundle& bundle_;
+  const BvhReadOptions& readOptions_;
+  double tolerance_;
+  std::vector<Tally> tallies_;
+  Tally originals_{"original", {}};
+  int unlabelled_ = 0;
+};
+
 }  // namespace
 
 static int runVariants(int argc, char** argv) {
@@ -115,75 +203,16 @@ static int runVariants(int argc, char** argv) {
   auto paths = findDataClips(args, "");
   if (!paths) return fail(paths.error());
 
-  std::vector<Tally> tallies;
-  for (const char* v : kMotionVariants) tallies.push_back(Tally{v, {}});
-  for (const RigVariant& v : kRigVariants) tallies.push_back(Tally{v.name, {}});
-  Tally originals{"original", {}};
-  int unlabelled = 0;
+  VariantSurvey survey(*bundle, readOptions, tolerance);
   for (const std::string& path : *paths) {
-    if (limit > 0 && static_cast<std::size_t>(originals.clips()) >= limit) break;
-    const std::string stem = std::filesystem::path(path).stem().string();
-    auto name = parseDatasetClipName(stem);
-    auto label = name ? labelOfStyle(name->style) : std::nullopt;
-    if (!label) {
-      ++unlabelled;
-      continue;
-    }
-    auto clip = readBvhFile(path, readOptions);
-    if (!clip) return fail(clip.error());
-    auto track = roleTrackOf(*clip);
-    if (!track) return fail(makeError(track.error().code, path + ": " + track.error().message));
-    auto original = classifyClipFinal(*track, *bundle);
-    if (!original) return fail(makeError(original.error().code, path + ": " + original.error().message));
-    const bool walk = name->content == "walk";
-    originals.add(*original, *original, tolerance, *label, walk);
-    std::size_t t = 0;
-    for (const char* v : kMotionVariants) {
-      auto variant = roleTrackVariant(*track, v);
-      auto pad = variant ? classifyClipFinal(*variant, *bundle) : Result<Pad>(variant.error());
-      if (!pad) return fail(makeError(pad.error().code, path + " (" + v + "): " + pad.error().message));
-      tallies[t++].add(*original, *pad, tolerance, *label, walk);
-    }
-    for (const RigVariant& v : kRigVariants) {
-      auto variant = rigVariant(*clip, v.name);
-      auto pad = variant ? classifyClipFinal(*variant, *bundle) : Result<Pad>(variant.error());
-      if (!pad) return fail(makeError(pad.error().code, path + " (" + v.name + "): " + pad.error().message));
-      tallies[t++].add(*original, *pad, tolerance, *label, walk);
-    }
+    if (limit > 0 && static_cast<std::size_t>(survey.originals().clips()) >= limit) break;
+    if (Status st = survey.add(path); !st) return fail(st.error());
   }
-  if (originals.clips() == 0) return fail(makeError(ErrorCode::kNotFound, dataDirectory(args) + ": no labelled clips"));
-
-  if (args.has("--json")) {
-    nlohmann::json j;
-    j["clips"] = originals.clips();
-    j["tolerance"] = tolerance;
-    j["original_right_label"] = percent(originals.rightLabel, originals.clips()) / 100.0;
-    for (const Tally& t : tallies)
-      j["variants"].push_back({{"name", t.name},
-                               {"within_tolerance", percent(t.within, t.clips()) / 100.0},
-                               {"walks", t.walks},
-                               {"walks_within_tolerance", percent(t.walksWithin, t.walks) / 100.0},
-                               {"median_max_axis_change", t.median()},
-                               {"mean_max_axis_change", t.mean()},
-                               {"worst_max_axis_change", t.worst()},
-                               {"same_label", percent(t.sameLabel, t.clips()) / 100.0},
-                               {"right_label", percent(t.rightLabel, t.clips()) / 100.0}});
-    std::printf("%s\n", j.dump(1).c_str());
-    return 0;
-  }
-  std::printf(
-      "%d labelled clips (%d unlabelled left out); the original readings name the right label for %.1f %%.\n"
-      "Per variant: clips whose clip-final PAD stays within %.2f on every axis (all clips, and the walks\n"
-      "alone), the largest axis change (median, mean, worst), and how often the nearest label stays the\n"
-      "same and is right.\n\n",
-      originals.clips(), unlabelled, percent(originals.rightLabel, originals.clips()), tolerance);
-  std::printf("| variant | within %.2f | walks within | median | mean | worst | same label | right label |\n|---|---|---|---|---|---|---|---|\n",
-              tolerance);
-  for (const Tally& t : tallies)
-    std::printf("| %s | %.1f %% | %.1f %% | %.3f | %.3f | %.3f | %.1f %% | %.1f %% |\n", t.name.c_str(), percent(t.within, t.clips()),
-                percent(t.walksWithin, t.walks), t.median(), t.mean(), t.worst(), percent(t.sameLabel, t.clips()), percent(t.rightLabel, t.clips()));
-  std::printf("\nRig variants:\n");
-  for (const RigVariant& v : kRigVariants) std::printf("  %s: %s\n", v.name, v.help);
+  if (survey.originals().clips() == 0) return fail(makeError(ErrorCode::kNotFound, dataDirectory(args) + ": no labelled clips"));
+  if (args.has("--json"))
+    survey.printJson();
+  else
+    survey.printTable();
   return 0;
 }
 
