@@ -165,7 +165,7 @@ static int runPhysics(int argc, char** argv) {
   }
   if (auto st = writeBvhFile(*out, run->motion); !st) return fail(st.error());
 
-  const double weight = run->bodyWeight, mass = weight / 9.81;
+  const double weight = run->bodyWeight, mass = weight / kGravity;
   const physics::PhysicsStats& s = run->stats;
   if (args.has("--json")) {
     nlohmann::json j = statsJson(*run, weight);
@@ -327,7 +327,7 @@ int runEvaluatePhysics(int argc, char** argv) {
   }
   std::snprintf(buf, sizeof buf,
                 "\nEmotions whose mean simulated distance fell below the unedited simulation's: **%d of 6**. Body mass %.1f kg (weight %.0f N).\n",
-                emotionsCloser, weight / 9.81, weight);
+                emotionsCloser, weight / kGravity, weight);
   md << buf;
   int falls = 0, runs = 0;
   double force = 0;

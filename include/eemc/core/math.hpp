@@ -71,6 +71,9 @@ inline Vec3 rotationVectorOf(const Quat& q) {
 }
 
 inline constexpr double kPi = 3.14159265358979323846;
+// Gravitational acceleration, m/s^2: standard gravity (9.80665) to three figures, the physics world's
+// gravity and what body weights (M g) are counted in.
+inline constexpr double kGravity = 9.81;
 inline double degToRad(double d) { return d * (kPi / 180.0); }
 inline double radToDeg(double r) { return r * (180.0 / kPi); }
 // The angle between two directions in degrees, [0, 180]; atan2 keeps it accurate near 0 and 180.

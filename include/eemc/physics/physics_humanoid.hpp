@@ -554,7 +554,7 @@ class PhysicsHumanoid {
 
   // Feed-forward joint torques for the next substep (PhysicsSettings::legSupport).
   void applyLegSupport(const FootContacts& feet) {
-    const btVector3 up(0, btScalar(9.81), 0);
+    const btVector3 up(0, btScalar(kGravity), 0);
     std::array<btVector3, kLinkCount> pivot, moment;  // moment: mass times COM, summed over the link's subtree
     std::array<btScalar, kLinkCount> mass;
     for (std::size_t l = 0; l < kLinkCount; ++l) {
@@ -882,7 +882,7 @@ class PhysicsHumanoid {
     broadphase_ = std::make_unique<btDbvtBroadphase>();
     solver_ = std::make_unique<btMultiBodyConstraintSolver>();
     world_ = std::make_unique<btMultiBodyDynamicsWorld>(dispatcher_.get(), broadphase_.get(), solver_.get(), collisionConfig_.get());
-    world_->setGravity(btVector3(0, btScalar(-9.81), 0));
+    world_->setGravity(btVector3(0, btScalar(-kGravity), 0));
     btContactSolverInfo& info = world_->getSolverInfo();
     info.m_numIterations = settings_.solverIterations;
     info.m_globalCfm = 0;
@@ -976,7 +976,8 @@ class PhysicsHumanoid {
       const double w = settings_.rootLinearOmega, z = settings_.rootLinearZeta, wa = settings_.rootAngularOmega, za = settings_.rootAngularZeta;
       rootServo_ = std::make_unique<StablePdRootServo>(body_);
       rootServo_->setGains(btScalar(M * w * w), btScalar(2 * z * w * M), btScalar(I * wa * wa), btScalar(2 * za * wa * I),
-                           btScalar(settings_.rootMaxForceBodyWeights * M * 9.81), btScalar(settings_.rootMaxTorqueBodyWeights * M * 9.81 * L_));
+                           btScalar(settings_.rootMaxForceBodyWeights * M * kGravity),
+                           btScalar(settings_.rootMaxTorqueBodyWeights * M * kGravity * L_));
       rootServo_->finalizeMultiDof();
       world_->addMultiBodyConstraint(rootServo_.get());
     }

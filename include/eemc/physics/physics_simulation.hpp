@@ -501,7 +501,7 @@ inline Result<PhysicsRunResult> simulateClip(const BvhClip& clip, std::shared_pt
   r.target = target;
   r.loopStart = s.reference().loopStartFrame();
   r.loopEnd = s.reference().loopEndFrame();
-  r.bodyWeight = s.humanoid().totalMass() * 9.81;
+  r.bodyWeight = s.humanoid().totalMass() * kGravity;
   const BvhClip targets = s.targetClip();
   auto pad = classifyClipFinal(r.motion, bundle);
   if (!pad) return pad.error();
