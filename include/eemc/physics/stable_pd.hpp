@@ -74,6 +74,9 @@ class StablePdJointMotor : public btMultiBodyConstraint {
   btScalar kp() const { return kp_; }
   btScalar kd() const { return kd_; }
   btScalar maxTorque() const { return maxTorque_; }
+  const btQuaternion& targetRotation() const { return targetQuat_; }  // spherical
+  btScalar targetAngle() const { return targetAngle_; }               // revolute
+  const btVector3& targetVelocity() const { return targetVel_; }
 
   void finalizeMultiDof() override {
     allocateJacobiansMultiDof();
