@@ -1,7 +1,13 @@
 # Examples double as headless CTest tests.
+
+# What the BVH examples share: their command line and input (common/example_input.hpp).
+add_library(eemc_example_common INTERFACE)
+target_include_directories(eemc_example_common INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/common)
+target_link_libraries(eemc_example_common INTERFACE eemc::eemc eemc_data_dir)
+target_compile_definitions(eemc_example_common INTERFACE EEMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
 add_executable(eemc-example-restyle restyle/main.cpp)
-target_link_libraries(eemc-example-restyle PRIVATE eemc::eemc eemc_dev_flags eemc_data_dir)
-target_compile_definitions(eemc-example-restyle PRIVATE EEMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(eemc-example-restyle PRIVATE eemc_example_common eemc_dev_flags)
 
 add_executable(eemc-example-engine-loop engine_loop/main.cpp engine_loop/controllers.cpp)
 target_link_libraries(eemc-example-engine-loop PRIVATE eemc::eemc eemc_dev_flags eemc_data_dir)
@@ -10,8 +16,7 @@ target_compile_definitions(eemc-example-engine-loop PRIVATE EEMC_SOURCE_DIR="${P
 # The physics example needs Bullet (eemc::physics).
 if(TARGET eemc_physics)
   add_executable(eemc-example-physics physics/main.cpp)
-  target_link_libraries(eemc-example-physics PRIVATE eemc::physics eemc_dev_flags eemc_data_dir)
-  target_compile_definitions(eemc-example-physics PRIVATE EEMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_libraries(eemc-example-physics PRIVATE eemc::physics eemc_example_common eemc_dev_flags)
 endif()
 
 if(EEMC_BUILD_TESTS)
