@@ -236,7 +236,7 @@ class BvhParser {
       for (const Unit& u : kUnits) {
         const double metres = length * u.metres;
         if (metres >= (adult ? kMinAdultLegMetres : kMinLegMetres) && metres <= (adult ? kMaxAdultLegMetres : kMaxLegMetres)) {
-          char reason[200];
+          char reason[256];  // the longest reason is 220 bytes
           std::snprintf(reason, sizeof reason, "detected: the %s is %s file units, %.3g m in %s, %s", measured, leg, metres, u.name,
                         adult ? "an adult's leg (0.6-1.25 m)" : "a plausible leg (0.4-1.6 m), shorter or longer than an adult's");
           return DetectedUnit{u.metres, reason};
