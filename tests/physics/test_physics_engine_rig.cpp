@@ -108,7 +108,7 @@ TEST_CASE("Physics on an engine rig: the simulated walk and its edit match the B
     CHECK_FALSE((*b)->stats().fell);
     // Two seconds of an edited walk: the bodies agree to a centimetre or two (the rigs differ by rounding
     // only, which the contacts amplify: with the shipped models 14 mm for both Z-up rigs and a residual
-    // 2.3 % apart, where the models before the turning walks gave 2.6 mm; 0.01 mm for the Y-up rig).
+    // 2.3 % apart, where the models before the turning walks gave 2.6 mm and 0.01 mm).
     double worst = 0;
     for (std::size_t f = 0; f < (*a)->simulatedPoses().size(); ++f) {
       const RoleFrames fa = framesOf(A, (*a)->simulatedPoses()[f]);
