@@ -1,7 +1,11 @@
 #pragma once
 // Recoverable failures travel as values: a loader or a job returns Result<T>, never throws
 // across the API, and the message names the file, line or field that was wrong.
-#include <cassert>
+// Reading the value of a failed Result (or the error of a good one) is a programming error, not a
+// recoverable one: like an assert that is never compiled out, it prints what was asked and the error's
+// message to stderr and aborts, in every build type. Test first, or take value_or(fallback).
+#include <cstdio>
+#include <cstdlib>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -42,6 +46,18 @@ struct Error {
   std::string message;  // one line, e.g. "walk.bvh:12: expected a number, got 'abc'"
 };
 
+namespace detail {
+// The end of a program that read a value that is not there: one line on stderr, then abort().
+[[noreturn]] inline void failedAccess(const char* what, const Error* error) {
+  if (error)
+    std::fprintf(stderr, "eemc: %s on an error (%s): %s\n", what, toString(error->code), error->message.c_str());
+  else
+    std::fprintf(stderr, "eemc: %s on a success: there is no error to read\n", what);
+  std::fflush(stderr);
+  std::abort();
+}
+}  // namespace detail
+
 // A value or an Error. Deliberately tiny: no exceptions, no monadic zoo.
 template <class T>
 class [[nodiscard]] Result {
@@ -52,29 +68,43 @@ class [[nodiscard]] Result {
   bool ok() const { return state_.index() == 0; }
   explicit operator bool() const { return ok(); }
 
+  // On an error: prints its message and aborts (see the top of this file).
   T& value() & {
-    assert(ok());
-    return std::get<0>(state_);
+    check("Result::value()");
+    return *std::get_if<0>(&state_);
   }
   const T& value() const& {
-    assert(ok());
-    return std::get<0>(state_);
+    check("Result::value()");
+    return *std::get_if<0>(&state_);
   }
   T&& value() && {
-    assert(ok());
-    return std::get<0>(std::move(state_));
+    check("Result::value()");
+    return std::move(*std::get_if<0>(&state_));
+  }
+  // The value, or `fallback` on an error.
+  template <class U>
+  T value_or(U&& fallback) const& {
+    return ok() ? *std::get_if<0>(&state_) : static_cast<T>(std::forward<U>(fallback));
+  }
+  template <class U>
+  T value_or(U&& fallback) && {
+    return ok() ? std::move(*std::get_if<0>(&state_)) : static_cast<T>(std::forward<U>(fallback));
   }
   T* operator->() { return &value(); }
   const T* operator->() const { return &value(); }
   T& operator*() & { return value(); }
   const T& operator*() const& { return value(); }
 
+  // On a success: aborts with a message.
   const Error& error() const {
-    assert(!ok());
-    return std::get<1>(state_);
+    if (ok()) detail::failedAccess("Result::error()", nullptr);
+    return *std::get_if<1>(&state_);
   }
 
  private:
+  void check(const char* what) const {
+    if (!ok()) detail::failedAccess(what, std::get_if<1>(&state_));
+  }
   std::variant<T, Error> state_;
 };
 
@@ -86,8 +116,9 @@ class [[nodiscard]] Status {
   static Status success() { return {}; }
   bool ok() const { return !error_.has_value(); }
   explicit operator bool() const { return ok(); }
+  // On a success: aborts with a message.
   const Error& error() const {
-    assert(!ok());
+    if (!error_) detail::failedAccess("Status::error()", nullptr);
     return *error_;
   }
 
