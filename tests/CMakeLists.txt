@@ -134,6 +134,11 @@ foreach(compiler GXX CLANGXX)
   endif()
 endforeach()
 
+# The README's "In a game" snippet, pasted into a game's function, compiles without a warning.
+add_test(NAME readme_game_snippet
+  COMMAND ${CMAKE_COMMAND} -DCOMPILER=${CMAKE_CXX_COMPILER} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/readme_snippet -P ${CMAKE_CURRENT_SOURCE_DIR}/readme/check_readme_snippet.cmake)
+
 # Toolchains an engine may use: Clang with libc++ (no floating-point from_chars in libc++ 14), and glm's
 # SIMD types (GLM_FORCE_INTRINSICS). Each builds and runs tests/portability/portable_use.cpp.
 set(EEMC_LIBCXX_WORKS OFF)
