@@ -162,9 +162,10 @@ class EmotionController {
   // The baseline's readings; stopped (no keyframes) unless ControllerSettings::classifyBaseline.
   Classification baselineClassification() const { return baseline_.classification(); }
   Pad clipFinal() const { return shown_.clipFinal(); }
-  // Reads this character relative to its own neutral from the next keyframe on (neutral_calibration.hpp),
-  // both what is shown and the baseline: e.g. NeutralCalibration::fromNeutralReading(baselineClipFinal())
-  // after a stretch of neutral motion with classifyBaseline on. Synthesis does not depend on it.
+  // Reads this character relative to its own neutral (neutral_calibration.hpp), both what is shown and
+  // the baseline: the live and clip-final readings at once, the stable label from the next keyframe.
+  // E.g. NeutralCalibration::fromNeutralReading(baselineClipFinal()) after a stretch of neutral motion
+  // with classifyBaseline on. Synthesis does not depend on it.
   void setCalibration(const NeutralCalibration& calibration) {
     shown_.setCalibration(calibration);
     baseline_.setCalibration(calibration);

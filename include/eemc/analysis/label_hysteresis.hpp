@@ -20,7 +20,9 @@ namespace eemc {
 // (0.20: 94.9 %), so the threshold keeps room for a retrain.
 inline constexpr double kSureLabelMargin = 0.25;
 
-// PAD units; about a third of the spread of the live estimate's ten predictions on a steady walk.
+// PAD units: about the spread of the live estimate's ten keyframe predictions on a steady walk (RMS
+// 0.01-0.06 on six of the actors' neutral walks, `eemc classify --json`'s live_end.spread), so noise alone
+// does not switch the emotion.
 inline constexpr double kLabelSwitchMargin = 0.05;
 // Below kSureLabelMargin (0.25), so a reading at the threshold does not toggle.
 inline constexpr double kSureReleaseMargin = 0.20;

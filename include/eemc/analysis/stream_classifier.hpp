@@ -76,8 +76,9 @@ class StreamClassifier {
     return c;
   }
   Pad clipFinal() const { return calibration_.apply(final_.value()); }
-  // Readings (live and clip-final, the estimates shifted after they aggregate the keyframes) relative to
-  // a character's neutral (neutral_calibration.hpp); a default NeutralCalibration turns it off.
+  // Readings (live and clip-final, the estimates shifted after they aggregate the keyframes; the stable
+  // label from the next keyframe) relative to a character's neutral (neutral_calibration.hpp); a default
+  // NeutralCalibration turns it off.
   void setCalibration(const NeutralCalibration& calibration) { calibration_ = calibration; }
   const NeutralCalibration& calibration() const { return calibration_; }
   const LmaFeatureExtractor& extractor() const { return extractor_; }
