@@ -71,6 +71,7 @@
 #include <eemc/offline/clip_tempo.hpp>
 #include <eemc/offline/expression_cues.hpp>
 #include <eemc/offline/expression_learning.hpp>
+#include <eemc/offline/gait_recogniser.hpp>
 #include <eemc/offline/lma_clip_features.hpp>
 #include <eemc/offline/motion_quality.hpp>
 #include <eemc/offline/role_track.hpp>

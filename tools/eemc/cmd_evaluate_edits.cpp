@@ -17,6 +17,7 @@
 #include "cli_util.hpp"
 #include "commands.hpp"
 #include "expression_eval.hpp"
+#include "legibility_eval.hpp"
 
 namespace eemc::cli {
 
@@ -27,7 +28,8 @@ constexpr Option kOptions[] = {
     kGeneratorOption,
     kEffortOption,
     kExpressionOption,
-    {"--only", "", "one part of the report", OptionKind::kChoice, 0, 0, "closed-loop|expression"},
+    {"--only", "", "one part of the report", OptionKind::kChoice, 0, 0, "closed-loop|expression|legibility"},
+    {"--recogniser", "FILE", "the gait recogniser that judges legibility (default: recogniser.json beside the models)"},
     {"--rules-with-expression", "X", "the rules' share with the layer on", OptionKind::kNumber, 0.0, 1.0},
     {"--effort-with-expression", "X", "the effort extension's share with the layer on", OptionKind::kNumber, 0.0, 1.0},
     {"--rules-reach-back", "X", "how far the rules may straighten an arm the layer bends, toward the input's reach", OptionKind::kNumber, 0.0, 1.0},
@@ -284,6 +286,11 @@ static int runEvaluateEdits(int argc, char** argv) {
 
   std::ostringstream md;
   appendIntroduction(md, e);
+  if (!only || *only == "legibility") {
+    auto section = evaluateLegibility(args, e.models, shippedSettings(settings), e.readOptions);
+    if (!section) return fail(section.error());
+    md << *section;
+  }
   if (!only || *only == "closed-loop")
     if (Status st = appendClosedLoopSections(md, args, e, settings, tempo); !st) return fail(st.error());
   // The full report also reads the shipped configuration with its suggested tempo applied, as a game

@@ -6,12 +6,13 @@
 namespace eemc::cli {
 
 extern const Command kInfoCommand, kFeaturesCommand, kSampleWalkCommand, kPredictCommand, kClassifyCommand, kEditCommand, kEvaluateEditsCommand,
-    kPhysicsCommand, kEvaluatePhysicsCommand, kLearnExpressionCommand, kRenderCommand, kLabelsCommand, kPackCommand, kVariantsCommand;
+    kPhysicsCommand, kEvaluatePhysicsCommand, kLearnExpressionCommand, kRenderCommand, kLabelsCommand, kPackCommand, kVariantsCommand,
+    kRecogniserFeaturesCommand;
 
 // `eemc --help` lists these, in this order; the README's command list matches it (a test checks).
 inline const Command* const kCommands[] = {
-    &kInfoCommand,   &kFeaturesCommand,      &kSampleWalkCommand, &kPredictCommand,         &kClassifyCommand,        &kVariantsCommand,
-    &kEditCommand,   &kEvaluateEditsCommand, &kPhysicsCommand,    &kEvaluatePhysicsCommand, &kLearnExpressionCommand, &kRenderCommand,
-    &kLabelsCommand, &kPackCommand};
+    &kInfoCommand,   &kFeaturesCommand,      &kSampleWalkCommand,        &kPredictCommand,         &kClassifyCommand,        &kVariantsCommand,
+    &kEditCommand,   &kEvaluateEditsCommand, &kPhysicsCommand,           &kEvaluatePhysicsCommand, &kLearnExpressionCommand, &kRenderCommand,
+    &kLabelsCommand, &kPackCommand,          &kRecogniserFeaturesCommand};
 
 }  // namespace eemc::cli

@@ -83,32 +83,51 @@ inline double percentile(std::vector<double> v, double q) {
 inline double sagittalLeanDegrees(const Vec3& local) { return radToDeg(std::atan2(local.z, local.y)); }  // + forward
 }  // namespace detail
 
-inline Result<ExpressionCues> measureExpressionCues(const BvhClip& clip) {
+// One frame's readings, kept so that any span of frames can be summarised (the whole clip, or the
+// windows a recogniser reads).
+struct ExpressionCueFrame {
+  ExpressionCues value{};  // the per-frame cues (mean-type cues; the rest are filled by the summary)
+  double pelvisY = 0.0;    // of L
+  double ground = 0.0;     // the lower ankle's height, m
+  std::array<double, 2> wristForward{};
+  double path = 0.0;  // horizontal pelvis travel since the previous frame, m
+  bool stepping = false;
+  double strideSeconds = 0.0;
+};
+
+struct ExpressionCueTrack {
+  std::vector<ExpressionCueFrame> frames;
+  double bodyScale = 1.0;  // L, m
+  double frameTime = 0.0;  // s
+};
+
+inline Result<ExpressionCueTrack> measureExpressionCueTrack(const BvhClip& clip) {
   if (clip.frameCount < 2) return makeError(ErrorCode::kValidationError, "expression cues need at least 2 frames");
   auto walk = clipWalkOf(clip);
   if (!walk) return walk.error();
   const double L = walk->track.bodyScale;
   using C = ExpressionCue;
-  ExpressionCues sum{};
-  auto at = [&](C c) -> double& { return sum[static_cast<std::size_t>(c)]; };
-  std::vector<double> pelvisY, wristForward[2];
-  double ground = 0.0, path = 0.0, stride = 0.0;
-  int n = 0;
+  ExpressionCueTrack track;
+  track.bodyScale = L;
+  track.frameTime = clip.frameTime;
+  track.frames.reserve(static_cast<std::size_t>(clip.frameCount));
   Vec3 previousPelvis(0.0);
   forEachClipFrame(clip, *walk, [&](const ClipFrame& fr) {
     const auto& r = fr.roles;
     const HeadingFrame& h = fr.heading;
+    ExpressionCueFrame out;
+    auto at = [&](C c) -> double& { return out.value[static_cast<std::size_t>(c)]; };
     auto local = [&](Role role) { return h.toLocal(r[index(role)]) / L; };
     auto dir = [&](const Vec3& a, const Vec3& b) { return h.toLocal(b) - h.toLocal(a); };
     const Vec3 head = walk->rig.hasSegment(ExpressionSegment::kHead)
                           ? walk->rig.endPoint(static_cast<std::size_t>(ExpressionSegment::kHead), fr.worldPos, fr.worldRot)
                           : r[index(Role::kNeck)];
-    ground += std::min(r[index(Role::kLeftAnkle)].y, r[index(Role::kRightAnkle)].y);
-    at(C::kTrunkLean) += detail::sagittalLeanDegrees(dir(r[index(Role::kPelvis)], r[index(Role::kNeck)]));
-    at(C::kUpperTrunkLean) += detail::sagittalLeanDegrees(dir(r[index(Role::kChest)], r[index(Role::kNeck)]));
-    at(C::kHeadLean) += detail::sagittalLeanDegrees(dir(r[index(Role::kNeck)], head));
-    at(C::kHeadHeight) += head.y / L;
-    pelvisY.push_back(r[index(Role::kPelvis)].y / L);
+    out.ground = std::min(r[index(Role::kLeftAnkle)].y, r[index(Role::kRightAnkle)].y);
+    at(C::kTrunkLean) = detail::sagittalLeanDegrees(dir(r[index(Role::kPelvis)], r[index(Role::kNeck)]));
+    at(C::kUpperTrunkLean) = detail::sagittalLeanDegrees(dir(r[index(Role::kChest)], r[index(Role::kNeck)]));
+    at(C::kHeadLean) = detail::sagittalLeanDegrees(dir(r[index(Role::kNeck)], head));
+    at(C::kHeadHeight) = head.y / L;
+    out.pelvisY = r[index(Role::kPelvis)].y / L;
     const Role wrists[2] = {Role::kLeftWrist, Role::kRightWrist}, elbows[2] = {Role::kLeftElbow, Role::kRightElbow};
     const Role shoulders[2] = {Role::kLeftShoulder, Role::kRightShoulder};
     const Role hips[2] = {Role::kLeftHip, Role::kRightHip}, knees[2] = {Role::kLeftKnee, Role::kRightKnee},
@@ -120,20 +139,42 @@ inline Result<ExpressionCues> measureExpressionCues(const BvhClip& clip) {
       at(C::kElbowLateral) += 0.5 * std::abs(e.x);
       at(C::kWristHeight) += 0.5 * w.y;
       at(C::kWristForward) += 0.5 * w.z;
-      wristForward[k].push_back(w.z);
+      out.wristForward[static_cast<std::size_t>(k)] = w.z;
       at(C::kElbowFlexion) += 0.5 * degreesBetween(r[index(elbows[k])] - r[index(shoulders[k])], r[index(wrists[k])] - r[index(elbows[k])]);
       at(C::kKneeFlexion) += 0.5 * degreesBetween(r[index(knees[k])] - r[index(hips[k])], r[index(ankles[k])] - r[index(knees[k])]);
     }
-    at(C::kStanceWidth) += std::abs(glm::dot(r[index(Role::kLeftAnkle)] - r[index(Role::kRightAnkle)], h.right)) / L;
+    at(C::kStanceWidth) = std::abs(glm::dot(r[index(Role::kLeftAnkle)] - r[index(Role::kRightAnkle)], h.right)) / L;
     const Vec3 pelvis = r[index(Role::kPelvis)];
-    if (fr.index > 0) path += std::hypot(pelvis.x - previousPelvis.x, pelvis.z - previousPelvis.z);
+    if (fr.index > 0) out.path = std::hypot(pelvis.x - previousPelvis.x, pelvis.z - previousPelvis.z);
     previousPelvis = pelvis;
-    if (fr.phase.stepping) {
-      stride += fr.phase.strideSeconds;
+    out.stepping = fr.phase.stepping;
+    out.strideSeconds = fr.phase.strideSeconds;
+    track.frames.push_back(out);
+  });
+  return track;
+}
+
+// The cues of frames [first, last) of a track (at least two frames).
+inline ExpressionCues summariseExpressionCues(const ExpressionCueTrack& track, std::size_t first, std::size_t last) {
+  using C = ExpressionCue;
+  ExpressionCues sum{};
+  std::vector<double> pelvisY, wristForward[2];
+  double ground = 0.0, path = 0.0, stride = 0.0;
+  int n = 0;
+  for (std::size_t f = first; f < last; ++f) {
+    const ExpressionCueFrame& fr = track.frames[f];
+    for (std::size_t i = 0; i < kExpressionCueCount; ++i) sum[i] += fr.value[i];
+    ground += fr.ground;
+    pelvisY.push_back(fr.pelvisY);
+    wristForward[0].push_back(fr.wristForward[0]);
+    wristForward[1].push_back(fr.wristForward[1]);
+    if (f > first) path += fr.path;
+    if (fr.stepping) {
+      stride += fr.strideSeconds;
       ++n;
     }
-  });
-  const double frames = clip.frameCount;
+  }
+  const double frames = static_cast<double>(last - first), L = track.bodyScale;
   ExpressionCues c{};
   for (std::size_t i = 0; i < kExpressionCueCount; ++i) c[i] = sum[i] / frames;
   auto cue = [&](C k) -> double& { return c[static_cast<std::size_t>(k)]; };
@@ -145,11 +186,18 @@ inline Result<ExpressionCues> measureExpressionCues(const BvhClip& clip) {
   cue(C::kArmSwing) = 0.5 * ((detail::percentile(wristForward[0], 0.95) - detail::percentile(wristForward[0], 0.05)) +
                              (detail::percentile(wristForward[1], 0.95) - detail::percentile(wristForward[1], 0.05)));
   cue(C::kPelvisBounce) = detail::percentile(pelvisY, 0.95) - detail::percentile(pelvisY, 0.05);
-  cue(C::kSpeed) = path / std::max(clip.duration(), 1e-9) / L;
+  const double duration = (frames - 1.0) * track.frameTime;
+  cue(C::kSpeed) = path / std::max(duration, 1e-9) / L;
   const double strideSeconds = n > 0 ? stride / n : 0.0;
   cue(C::kCadence) = strideSeconds > 0.0 ? 120.0 / strideSeconds : 0.0;
   cue(C::kStepLength) = strideSeconds > 0.0 ? cue(C::kSpeed) * strideSeconds / 2.0 : 0.0;
   return c;
+}
+
+inline Result<ExpressionCues> measureExpressionCues(const BvhClip& clip) {
+  auto track = measureExpressionCueTrack(clip);
+  if (!track) return track.error();
+  return summariseExpressionCues(*track, 0, track->frames.size());
 }
 
 struct GapClosure {
