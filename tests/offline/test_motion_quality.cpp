@@ -32,6 +32,9 @@ TEST_CASE("Motion quality: an unedited clip has no artifacts", "[quality]") {
   CHECK(m.maxTurnExcess == Approx(0.0).margin(1e-9));
   CHECK(m.reversedKnees == 0);
   CHECK(m.reversedElbows == 0);
+  CHECK(m.offHingeKnees == m.offHingeKneesInput);
+  CHECK(m.offHingeElbows == m.offHingeElbowsInput);
+  CHECK(m.offHingeKnees + m.offHingeElbows < 0.05);
   CHECK(m.footSlide == Approx(m.footSlideInput));
   CHECK(m.feetBelowGround == m.feetBelowGroundInput);
   CHECK(m.rootPath == 0.0);
@@ -66,6 +69,17 @@ TEST_CASE("Motion quality: each artifact put into a clip is found", "[quality]")
     const ArtifactMeasures m = measureArtifacts(clip, e).value();
     CHECK(m.reversedKnees > clip.frameCount / 2);
     CHECK(m.reversedElbows == 0);
+  }
+  SECTION("an elbow bent sideways, off its hinge") {
+    // The forearm turned 80 degrees about the upper arm's long axis and bent 40 degrees: the elbow now
+    // folds in a plane the input's never does.
+    const BvhClip e = edited(clip, 0, clip.frameCount, [&](Pose& p, int) {
+      p.rotations[lowerArm] = axisAngle(Vec3(1, 0, 0), degToRad(40.0)) * axisAngle(Vec3(0, 1, 0), degToRad(80.0)) * p.rotations[lowerArm];
+    });
+    const ArtifactMeasures m = measureArtifacts(clip, e).value();
+    CHECK(m.offHingeElbows > 0.25);  // one of the two elbows on most frames
+    CHECK(m.offHingeElbows > m.offHingeElbowsInput + 0.25);
+    CHECK(m.offHingeKnees == m.offHingeKneesInput);
   }
   SECTION("feet under the ground, and a moved root") {
     const BvhClip e = edited(clip, 0, clip.frameCount, [&](Pose& p, int) { p.translations[0] += Vec3(0.02, -0.05, 0.0); });

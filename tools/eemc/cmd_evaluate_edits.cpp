@@ -55,6 +55,7 @@ struct Row {
   double handsIn = 0, handsInInput = 0, belowGround = 0, belowGroundInput = 0, slide = 0, slideInput = 0;
   double maxTurn = 0, maxTurnInput = 0, turnExcess = 0, rootPath = 0, boneStretch = 0;
   int reversedKnees = 0, reversedElbows = 0;
+  double offHingeKnees = 0, offHingeElbows = 0, offHingeKneesInput = 0, offHingeElbowsInput = 0;
 };
 
 std::string configurationTitle(const ControllerSettings& s, bool tempo) {
@@ -99,6 +100,10 @@ void addToRow(Row& row, const char* name, const EmotionPreset& preset, const Res
   row.boneStretch = std::max(row.boneStretch, m.boneStretch);
   row.reversedKnees += m.reversedKnees;
   row.reversedElbows += m.reversedElbows;
+  row.offHingeKnees += m.offHingeKnees;
+  row.offHingeElbows += m.offHingeElbows;
+  row.offHingeKneesInput += m.offHingeKneesInput;
+  row.offHingeElbowsInput += m.offHingeElbowsInput;
 }
 
 // One walk restyled toward every test emotion, each edit added to its emotion's row.
@@ -148,15 +153,18 @@ void appendClosedLoopTable(std::ostringstream& md, std::map<std::string, Row>& r
 void appendArtifactTable(std::ostringstream& md, std::map<std::string, Row>& rows) {
   md << "\n### Artifacts (edit against its input)\n\n"
         "| emotion | hands in body: edit / input | largest turn in a frame: edit / input | worst joint's excess | reversed knees / elbows | "
+        "off-hinge knees: edit / input | off-hinge elbows: edit / input | "
         "foot slide: edit / input | feet below ground: edit / input | root path max | bone stretch max |\n"
-        "|---|---|---|---|---|---|---|---|---|\n";
+        "|---|---|---|---|---|---|---|---|---|---|---|\n";
   char buf[512];
   for (const char* name : kTestEmotions) {
     const Row& r = rows[name];
     const double n = r.clips;
     std::snprintf(buf, sizeof buf,
-                  "| %s | %.1f %% / %.1f %% | %.1f° / %.1f° | %+.1f° | %d / %d | %.3f / %.3f m/s | %.1f %% / %.1f %% | %.4f m | %.4f m |\n", name,
-                  100.0 * r.handsIn / n, 100.0 * r.handsInInput / n, r.maxTurn, r.maxTurnInput, r.turnExcess, r.reversedKnees, r.reversedElbows,
+                  "| %s | %.1f %% / %.1f %% | %.1f° / %.1f° | %+.1f° | %d / %d | %.1f %% / %.1f %% | %.1f %% / %.1f %% | %.3f / %.3f m/s | "
+                  "%.1f %% / %.1f %% | %.4f m | %.4f m |\n",
+                  name, 100.0 * r.handsIn / n, 100.0 * r.handsInInput / n, r.maxTurn, r.maxTurnInput, r.turnExcess, r.reversedKnees, r.reversedElbows,
+                  100.0 * r.offHingeKnees / n, 100.0 * r.offHingeKneesInput / n, 100.0 * r.offHingeElbows / n, 100.0 * r.offHingeElbowsInput / n,
                   r.slide / n, r.slideInput / n, 100.0 * r.belowGround / n, 100.0 * r.belowGroundInput / n, r.rootPath, r.boneStretch);
     md << buf;
   }
@@ -206,7 +214,8 @@ void appendIntroduction(std::ostringstream& md, const EditEvaluation& e) {
         "*Artifacts* (include/eemc/offline/motion_quality.hpp), each against the same clip unedited: frames with a wrist inside the\n"
         "torso's or the thighs' keep-out volume and deeper than the input's; the largest one-frame change of any joint's\n"
         "local rotation, and the largest excess of one joint's over its own in the input; knee or elbow frames bent the\n"
-        "other way from the input's bend; mean horizontal ankle speed in ground contact; frames with a foot point more\n"
+        "other way from the input's bend; knee or elbow frames bent in a plane more than 45° off the limb's hinge (the\n"
+        "input's mean bend axis in the upper segment's frame); mean horizontal ankle speed in ground contact; frames with a foot point more\n"
         "than 1 cm below the input's ground; the largest horizontal pelvis deviation and change of a bone's length.\n"
         "Fractions and speeds are means over clips; angles and lengths are the worst clip.\n";
 }

@@ -100,6 +100,10 @@ struct ArtifactMeasures {
   // measured in the upper segment's frame; the input's bend direction on frames where it is straight
   // is its clip mean.
   int reversedKnees = 0, reversedElbows = 0;
+  // Fractions of limb-frames (bent more than 10 degrees) whose bend plane turns more than 45 degrees
+  // off the limb's hinge: the input's mean bend axis in the upper segment's frame, where a knee's or an
+  // elbow's hinge is fixed. Edit and input (the input against its own mean).
+  double offHingeKnees = 0.0, offHingeElbows = 0.0, offHingeKneesInput = 0.0, offHingeElbowsInput = 0.0;
   double footSlide = 0.0, footSlideInput = 0.0;  // footSkating(), m/s
   // Mean distance (m) along the walking direction between edited and input ankles on frames where the
   // input foot is in contact (a planted foot put somewhere else).
@@ -193,7 +197,9 @@ inline LimbBend limbBend(const ClipKinematics& k, std::size_t f, const LimbJoint
   return bend;
 }
 
-// Limbs bending the wrong way, in the upper segment's own frame.
+inline constexpr double kOffHingeCosine = 0.70710678118654752;  // cos 45 degrees
+
+// Limbs bending the wrong way or off their hinge, in the upper segment's own frame.
 inline void countReversedLimbs(const ArtifactPair& c, ArtifactMeasures& m) {
   const CanonicalFrame frame = c.s.canonicalFrame();
   const Role limbs[4][3] = {{Role::kLeftHip, Role::kLeftKnee, Role::kLeftAnkle},
@@ -209,10 +215,19 @@ inline void countReversedLimbs(const ArtifactPair& c, ArtifactMeasures& m) {
       const LimbBend b = limbBend(c.in, f, limb, frame);
       if (b.flexion > bentEnough) mean += b.normal;
     }
+    const double meanLength = glm::length(mean);
+    const Vec3 hinge = meanLength > 1e-12 ? mean / meanLength : Vec3(0.0);
+    const double perLimbFrame = c.frames > 0 ? 1.0 / (2.0 * static_cast<double>(c.frames)) : 0.0;
+    double& offEdit = l < 2 ? m.offHingeKnees : m.offHingeElbows;
+    double& offInput = l < 2 ? m.offHingeKneesInput : m.offHingeElbowsInput;
     for (std::size_t f = 0; f < c.frames; ++f) {
       const LimbBend bi = limbBend(c.in, f, limb, frame), be = limbBend(c.ed, f, limb, frame);
       const Vec3 reference = bi.flexion > bentEnough ? bi.normal : mean;
       if (be.flexion > bentEnough && glm::dot(be.normal, reference) < 0.0) ++(l < 2 ? m.reversedKnees : m.reversedElbows);
+      if (meanLength > 1e-12) {
+        if (be.flexion > bentEnough && glm::dot(be.normal, hinge) < kOffHingeCosine) offEdit += perLimbFrame;
+        if (bi.flexion > bentEnough && glm::dot(bi.normal, hinge) < kOffHingeCosine) offInput += perLimbFrame;
+      }
     }
   }
 }
