@@ -1,7 +1,7 @@
 #pragma once
 // evaluate-edits' legibility section: the gait recogniser (include/eemc/offline/gait_recogniser.hpp)
 // names the emotion of every held-out neutral walk's six edits, beside its reading of the actors'
-// held-out clips (the ceiling) and of the unedited walks (the floor); and how far apart the six edits
+// clips, each left out of its training (the ceiling), and of the unedited walks (the floor); and how far apart the six edits
 // of one walk are.
 #include <algorithm>
 #include <array>
@@ -136,7 +136,8 @@ inline Result<std::string> evaluateLegibility(const Args& args, const std::share
   md << "\n## Legibility (the gait recogniser)\n\n"
      << "The gait recogniser (docs/evaluation-notes.md, Legibility) names the emotion of each of the " << walks
      << " held-out neutral walks (their even takes, straight and turning) restyled toward each preset. Rows: the preset asked for; columns: "
-        "what the recogniser reads; *ceiling*: how many of the actors' own held-out clips of that emotion it names rightly; "
+        "what the recogniser reads; *ceiling*: how many of the actors' own clips of that emotion it names rightly, each left out of its training in "
+        "turn; "
         "*floor*: what it reads in the walks unedited. *Closest pair*: the least mean joint distance, in each clip's heading "
         "frame, between two of one walk's six edits.\n";
   std::array<LegibilityTally, 2> t;
