@@ -7,6 +7,7 @@
 
 #include <eemc/bvh/bvh.hpp>
 #include <eemc/edit/expression_rig.hpp>
+#include <eemc/offline/sample_motion.hpp>
 
 #include "support/shared_data.hpp"
 #include "support/test_rigs.hpp"
@@ -60,4 +61,48 @@ TEST_CASE("Expression rig: the same pose measures the same segment directions on
       CHECK(glm::length(fresh[static_cast<std::size_t>(j)] - pa[static_cast<std::size_t>(j)]) < 1e-6);  // the world arrays kept up
     }
   }
+}
+
+// A CMU-style rig whose neck joint sits on its chest: the upper trunk's bend must still turn the chest
+// (shoulders and head follow) as it does on the rig with a chest-to-neck bone.
+TEST_CASE("Expression rig: a zero-length chest-to-neck bone puts the upper trunk's bend into the chest", "[expression][rigs]") {
+  const BvhClip clip = makeSampleWalk();
+  const Skeleton& s = clip.skeleton;
+  const int neck = s.roleJoint(Role::kNeck), chest = s.roleJoint(Role::kChest);
+  std::vector<JointDesc> joints;
+  for (int j = 0; j < s.jointCount(); ++j) joints.push_back(s.joint(j));
+  const Vec3 neckBone = joints[static_cast<std::size_t>(neck)].restOffset;
+  joints[static_cast<std::size_t>(neck)].restOffset = Vec3(0.0);
+  for (auto& d : joints)
+    if (d.parent == neck) d.restOffset += neckBone;  // the head stays where it was
+  const Skeleton flat = Skeleton::create(joints, s.canonicalFrame()).value();
+  const auto usual = ExpressionRig<Skeleton>::create(s).value();
+  const auto zero = ExpressionRig<Skeleton>::create(flat).value();
+  REQUIRE(zero.hasSegment(ExpressionSegment::kUpperTrunk));
+
+  const Pose pose = clip.pose(10);
+  const int n = s.jointCount();
+  std::vector<Vec3> pu(static_cast<std::size_t>(n)), pz(pu.size());
+  std::vector<Quat> ru(pu.size()), rz(pu.size());
+  forwardKinematics(s, pose, pu, ru);
+  forwardKinematics(flat, pose, pz, rz);
+  PerRole<Vec3> roles{};
+  canonicalRolePositions(s, pu, roles);
+  HeadingFrame h;
+  followHeadingFrame(roles, h);
+  ExpressionSample x;
+  x.swing[static_cast<std::size_t>(ExpressionSegment::kUpperTrunk)] = Vec3(0.35, 0.0, 0.0);  // 20 degrees about the lateral axis
+  Pose movedUsual = pose, movedZero = pose;
+  const std::vector<Vec3> zeroBefore = pz;
+  usual.apply(movedUsual.translations, movedUsual.rotations, pu, ru, h, x, 0.8);
+  zero.apply(movedZero.translations, movedZero.rotations, pz, rz, h, x, 0.8);
+  // The chest turned, not the neck; the shoulder moved about as far as on the usual rig.
+  CHECK(glm::length(glm::conjugate(pose.rotations[static_cast<std::size_t>(chest)]) * movedZero.rotations[static_cast<std::size_t>(chest)] -
+                    Quat(1, 0, 0, 0)) > 0.05);
+  CHECK(movedZero.rotations[static_cast<std::size_t>(neck)] == pose.rotations[static_cast<std::size_t>(neck)]);
+  const int shoulder = s.roleJoint(Role::kLeftShoulder);
+  const double usualShift = glm::length(pu[static_cast<std::size_t>(shoulder)] - zeroBefore[static_cast<std::size_t>(shoulder)]);
+  const double zeroShift = glm::length(pz[static_cast<std::size_t>(shoulder)] - zeroBefore[static_cast<std::size_t>(shoulder)]);
+  CHECK(usualShift > 0.02);
+  CHECK(zeroShift == Approx(usualShift).epsilon(0.35));
 }

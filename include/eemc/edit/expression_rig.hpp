@@ -86,6 +86,7 @@ class ExpressionRig {
                                                           std::to_string(seg.end) + " is not below joint " + std::to_string(seg.start));
       seg.pivot = child == seg.end ? seg.start : child;
     }
+    rig.placeUpperTrunkPastZeroLengthNeck(restWorld, role(Role::kPelvis));
     rig.pelvis_ = role(Role::kPelvis);
     // Every joint's subtree, as index ranges into one list (parents precede children in a valid rig).
     rig.subtreeBegin_.assign(static_cast<std::size_t>(n), 0);
@@ -159,6 +160,25 @@ class ExpressionRig {
   struct Segment {
     int start = -1, end = -1, pivot = -1;
   };
+
+  // A rig whose neck joint sits on its chest (a zero-length chest-to-neck bone, as in CMU-style rigs)
+  // has no upper-trunk direction there: the segment then runs from the chest to the first joint up the
+  // head's chain that is clear of it, and turns at the chest, so the bend goes into the chest (the
+  // shoulders and head follow) instead of being lost or landing in the neck.
+  void placeUpperTrunkPastZeroLengthNeck(const std::vector<Vec3>& restWorld, int pelvis) {
+    Segment& seg = segments_[static_cast<std::size_t>(ExpressionSegment::kUpperTrunk)];
+    if (seg.start < 0 || pelvis < 0) return;
+    const auto at = [&](int j) { return restWorld[static_cast<std::size_t>(j)]; };
+    const double trunk = glm::length(at(seg.end) - at(pelvis));
+    if (!(glm::length(at(seg.end) - at(seg.start)) < kZeroLengthFraction * trunk)) return;
+    for (int j = head_; j >= 0 && j != seg.end; j = parents_[static_cast<std::size_t>(j)]) {
+      // The lowest joint of the head's chain clear of the chest wins: walk down from the head.
+      if (glm::length(at(j) - at(seg.start)) >= kZeroLengthFraction * trunk) seg.end = j;
+    }
+    if (glm::length(at(seg.end) - at(seg.start)) < kZeroLengthFraction * trunk) return;  // nothing above: keep as is
+    seg.pivot = seg.start;
+  }
+  static constexpr double kZeroLengthFraction = 0.05;  // of the pelvis-to-neck distance in the rest pose
 
   static bool isBelowOrAt(const std::vector<int>& parents, int j, int ancestor) {
     for (int at = j; at >= 0; at = parents[static_cast<std::size_t>(at)])
