@@ -5,6 +5,8 @@
 
 #include <pthread.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 #include <thread>
 
 #include <catch2/catch.hpp>
@@ -375,19 +377,182 @@ TEST_CASE("BVH: the writer writes through links, into FIFOs and devices, and kee
   CHECK(leftovers == 0);
 }
 
-TEST_CASE("BVH: a signal handler can remove the temporary file of a write in flight", "[bvh][errors]") {
-  const std::string tmp = test::tmpPath(".pending.bvh.tmp1");
-  { std::ofstream(tmp) << "partial"; }
-  {
-    detail::PendingTemporaryFile pending(tmp);
-    removePendingTemporaryFile();
-    CHECK_FALSE(std::filesystem::exists(tmp));
+namespace {
+std::string fileText(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+unsigned modeOf(const std::filesystem::path& p) {
+  struct stat st {};
+  REQUIRE(::lstat(p.c_str(), &st) == 0);
+  return st.st_mode & 07777u;
+}
+
+// Plants a symbolic link to `victim` at each temporary name the writer announces, before it creates
+// it: an attacker who guessed the name, or won the race for it.
+class LinkPlanter final : public TemporaryFileWatcher {
+ public:
+  LinkPlanter(std::filesystem::path victim, int plants) : victim_(std::move(victim)), left_(plants) {}
+  void pending(const char* path) noexcept override {
+    announced.emplace_back(path);
+    existedBefore = existedBefore || std::filesystem::exists(std::filesystem::symlink_status(path));
+    if (left_ > 0 && ::symlink(victim_.c_str(), path) == 0) --left_;
+    ++open;
   }
-  // Once the write is over, nothing is tracked: the same name is left alone.
-  { std::ofstream(tmp) << "someone else's"; }
-  removePendingTemporaryFile();
-  CHECK(std::filesystem::exists(tmp));
-  std::filesystem::remove(tmp);
+  void settled() noexcept override { --open; }
+  std::vector<std::string> announced;
+  bool existedBefore = false;
+  int open = 0;
+
+ private:
+  std::filesystem::path victim_;
+  int left_;
+};
+}  // namespace
+
+TEST_CASE("BVH: a link planted at the temporary name is never followed", "[bvh][errors][security]") {
+  namespace fs = std::filesystem;
+  auto clip = readBvhString(kTiny, "tiny.bvh");
+  REQUIRE(clip.ok());
+  const std::string expected = writeBvhString(*clip);
+  const fs::path dir = test::tmpPath("planted-links");
+  fs::remove_all(dir);
+  fs::create_directories(dir / "shared");
+  const fs::path victim = dir / "victim.secret", out = dir / "shared" / "out.bvh";
+  { std::ofstream(victim) << "the victim's own bytes"; }
+  fs::permissions(victim, fs::perms::owner_read | fs::perms::owner_write, fs::perm_options::replace);
+
+  SECTION("links on the first names: each is refused, a fresh name is drawn, the victim stays as it was") {
+    LinkPlanter planter(victim, 3);
+    const Status st = writeBvhFile(out.string(), *clip, {&planter});
+    REQUIRE(st.ok());
+    CHECK(planter.announced.size() == 4);
+    CHECK_FALSE(planter.existedBefore);  // announced before the writer creates it
+    CHECK(planter.open == 0);            // and settled again, whatever became of it
+    CHECK(fileText(victim) == "the victim's own bytes");
+    CHECK(modeOf(victim) == 0600u);
+    CHECK_FALSE(fs::is_symlink(fs::symlink_status(out)));
+    CHECK(fileText(out) == expected);
+    const mode_t mask = ::umask(022);
+    ::umask(mask);
+    CHECK(modeOf(out) == (0666u & ~static_cast<unsigned>(mask)));  // a new file's mode, not the victim's
+  }
+  SECTION("an existing output keeps its own mode, not the victim's") {
+    { std::ofstream(out) << "old"; }
+    fs::permissions(out, fs::perms::owner_read | fs::perms::group_read | fs::perms::others_read, fs::perm_options::replace);
+    LinkPlanter planter(victim, 1);
+    REQUIRE(writeBvhFile(out.string(), *clip, {&planter}).ok());
+    CHECK(fileText(victim) == "the victim's own bytes");
+    CHECK(modeOf(victim) == 0600u);
+    CHECK(modeOf(out) == 0444u);
+    CHECK(fileText(out) == expected);
+  }
+  SECTION("a dangling link creates nothing where it points") {
+    const fs::path nowhere = dir / "created-through-a-link";
+    LinkPlanter planter(nowhere, 2);
+    REQUIRE(writeBvhFile(out.string(), *clip, {&planter}).ok());
+    CHECK_FALSE(fs::exists(fs::symlink_status(nowhere)));
+    CHECK(fileText(out) == expected);
+  }
+  SECTION("a link on every name: the write fails, and touches neither the victim nor the output") {
+    { std::ofstream(out) << "old"; }
+    LinkPlanter planter(victim, 1000);
+    const Status st = writeBvhFile(out.string(), *clip, {&planter});
+    REQUIRE_FALSE(st.ok());
+    CHECK_THAT(st.error().message, Catch::Contains("cannot create a temporary file") && Catch::Contains("File exists"));
+    CHECK(planter.open == 0);
+    CHECK(fileText(victim) == "the victim's own bytes");
+    CHECK(modeOf(victim) == 0600u);
+    CHECK(fileText(out) == "old");
+  }
+  // The names are drawn afresh, long and random: nothing to plant in advance.
+  LinkPlanter none(victim, 0);
+  REQUIRE(writeBvhFile(out.string(), *clip, {&none}).ok());
+  REQUIRE(writeBvhFile(out.string(), *clip, {&none}).ok());
+  REQUIRE(none.announced.size() == 2);
+  CHECK(none.announced[0] != none.announced[1]);
+  CHECK(fs::path(none.announced[0]).filename().string().size() == std::string(".out.bvh.tmp").size() + 20);
+}
+
+TEST_CASE("BVH: the writer keeps permission bits, never set-id bits", "[bvh][errors][security]") {
+  namespace fs = std::filesystem;
+  auto clip = readBvhString(kTiny, "tiny.bvh");
+  REQUIRE(clip.ok());
+  const fs::path p = test::tmpPath("setid.bvh");
+  fs::remove(p);
+  { std::ofstream(p) << "old"; }
+  REQUIRE(::chmod(p.c_str(), 06750) == 0);
+  REQUIRE(writeBvhFile(p.string(), *clip).ok());
+  CHECK(modeOf(p) == 0750u);
+}
+
+TEST_CASE("BVH: a link of another user in a shared directory is not followed", "[bvh][errors][security]") {
+  namespace fs = std::filesystem;
+  auto clip = readBvhString(kTiny, "tiny.bvh");
+  REQUIRE(clip.ok());
+  const fs::path dir = test::tmpPath("sticky");
+  fs::remove_all(dir);
+  fs::create_directories(dir / "shared");
+  REQUIRE(::chmod((dir / "shared").c_str(), 01777) == 0);
+  const fs::path victim = dir / "victim.secret", link = dir / "shared" / "out.bvh";
+  { std::ofstream(victim) << "the victim's own bytes"; }
+  REQUIRE(::symlink(victim.c_str(), link.c_str()) == 0);
+  // Our own link there is followed, as anywhere else.
+  {
+    const fs::path mine = dir / "shared" / "mine.bvh", named = dir / "mine-named.bvh";
+    REQUIRE(::symlink(named.c_str(), mine.c_str()) == 0);
+    REQUIRE(writeBvhFile(mine.string(), *clip).ok());
+    CHECK(fileText(named) == writeBvhString(*clip));
+  }
+  if (::geteuid() != 0) {
+    WARN("not root: cannot give a link another owner; only links of our own were checked");
+    return;
+  }
+  REQUIRE(::lchown(link.c_str(), 54321, 54321) == 0);  // the planting user's
+  const Status st = writeBvhFile(link.string(), *clip);
+  REQUIRE_FALSE(st.ok());
+  CHECK_THAT(st.error().message, Catch::Contains("symbolic link of another user in a shared (sticky, world-writable) directory"));
+  CHECK(fileText(victim) == "the victim's own bytes");
+  CHECK(fs::is_symlink(fs::symlink_status(link)));
+}
+
+TEST_CASE("BVH: a file in a read-only directory is refused with the reason", "[bvh][errors]") {
+  namespace fs = std::filesystem;
+  auto clip = readBvhString(kTiny, "tiny.bvh");
+  REQUIRE(clip.ok());
+  const fs::path dir = test::tmpPath("read-only-dir");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path p = dir / "writable.bvh";
+  { std::ofstream(p) << "old"; }
+  REQUIRE(::chmod(p.c_str(), 0666) == 0);
+  REQUIRE(::chmod(dir.c_str(), 0555) == 0);
+  // Root ignores directory permissions: the write runs in a child that has given them up.
+  int pipeFd[2];
+  REQUIRE(::pipe(pipeFd) == 0);
+  const pid_t child = ::fork();
+  REQUIRE(child >= 0);
+  if (child == 0) {
+    ::close(pipeFd[0]);
+    if (::geteuid() == 0 && (::setgid(65534) != 0 || ::setuid(65534) != 0)) ::_exit(3);
+    const Status st = writeBvhFile(p.string(), *clip);
+    const std::string message = st.ok() ? std::string("ok") : st.error().message;
+    (void)!::write(pipeFd[1], message.data(), message.size());
+    ::_exit(0);
+  }
+  ::close(pipeFd[1]);
+  std::string message;
+  char buf[512];
+  for (::ssize_t n; (n = ::read(pipeFd[0], buf, sizeof buf)) > 0;) message.append(buf, static_cast<std::size_t>(n));
+  ::close(pipeFd[0]);
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  ::chmod(dir.c_str(), 0755);
+  REQUIRE(WIFEXITED(status));
+  REQUIRE(WEXITSTATUS(status) == 0);
+  CHECK_THAT(message, Catch::Contains("cannot create a temporary file in") && Catch::Contains("Permission denied") &&
+                          Catch::Contains("its directory must be writable"));
+  CHECK(fileText(p) == "old");
 }
 
 TEST_CASE("BVH: the bundled sample walk is a valid, role-mapped clip", "[bvh][sample]") {

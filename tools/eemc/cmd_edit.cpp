@@ -12,6 +12,7 @@
 #include <eemc/offline/clip_classification.hpp>
 #include <eemc/offline/clip_restyler.hpp>
 
+#include "cli_output.hpp"
 #include "cli_util.hpp"
 #include "commands.hpp"
 
@@ -75,7 +76,7 @@ static int runEdit(int argc, char** argv) {
     if (!afterTempo) return fail(Error{afterTempo.error().code, *out + ": " + afterTempo.error().message});
     restyled->after = *afterTempo;
   }
-  if (auto st = writeBvhFile(*out, restyled->clip); !st) return fail(st.error());
+  if (auto st = writeOutputBvh(*out, restyled->clip); !st) return fail(st.error());
   const RestyleResult& r = *restyled;
   const Pad before = r.before, after = r.after;
   const NearestLabel nb = nearestEmotionLabel(before), na = nearestEmotionLabel(after);

@@ -14,6 +14,7 @@
 #include <eemc/offline/clip_restyler.hpp>
 #include <eemc/offline/motion_quality.hpp>
 
+#include "cli_output.hpp"
 #include "cli_util.hpp"
 #include "commands.hpp"
 #include "expression_eval.hpp"
@@ -254,7 +255,7 @@ static int runEvaluateEdits(int argc, char** argv) {
     }
   }
   if (auto out = args.get("-o")) {
-    if (auto st = writeFileAtomically(*out, md.str()); !st) return fail(st.error());
+    if (auto st = writeOutputFile(*out, md.str()); !st) return fail(st.error());
     std::printf("wrote %s\n", out->c_str());
   }
   std::printf("%s", md.str().c_str());

@@ -6,6 +6,7 @@
 #include <eemc/offline/role_track.hpp>
 #include <eemc/offline/role_track_variants.hpp>
 
+#include "cli_output.hpp"
 #include "cli_util.hpp"
 #include "commands.hpp"
 
@@ -44,7 +45,7 @@ static int runFeatures(int argc, char** argv) {
     std::fwrite(csv.data(), 1, csv.size(), stdout);
     return std::fflush(stdout) == 0 ? 0 : fail(makeError(ErrorCode::kIoError, "stdout: write failed"));
   }
-  if (Status s = writeLmaCsvFile(*out, *keys); !s) return fail(s.error());
+  if (Status s = writeOutputFile(*out, formatLmaCsv(*keys)); !s) return fail(s.error());
   return 0;
 }
 

@@ -6,6 +6,7 @@
 #include <eemc/io/expression_layer_json.hpp>
 #include <eemc/offline/expression_learning.hpp>
 
+#include "cli_output.hpp"
 #include "cli_util.hpp"
 #include "commands.hpp"
 #include "expression_data.hpp"
@@ -74,10 +75,10 @@ static int runLearnExpression(int argc, char** argv) {
   const std::string provenance =
       "{\"data\": \"Bandai-Namco-Research-Motiondataset 1+2, labelled walks\", \"walks\": " + std::to_string(walks->size()) +
       ", \"tool\": \"eemc learn-expression\"}";
-  if (auto st = writeFileAtomically(*out, eemc::expressionLayerToJson(*layer, provenance)); !st) return fail(st.error());
+  if (auto st = writeOutputFile(*out, eemc::expressionLayerToJson(*layer, provenance)); !st) return fail(st.error());
   const std::string md = fitReport(rep, notes, walks->size());
   if (auto r = args.get("--report")) {
-    if (auto st = writeFileAtomically(*r, md); !st) return fail(st.error());
+    if (auto st = writeOutputFile(*r, md); !st) return fail(st.error());
   } else {
     std::fwrite(md.data(), 1, md.size(), stdout);
   }

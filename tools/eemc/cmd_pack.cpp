@@ -10,6 +10,7 @@
 #include <eemc/io/model_pack.hpp>
 #include <eemc/models/emotion_labels.hpp>
 
+#include "cli_output.hpp"
 #include "cli_util.hpp"
 #include "commands.hpp"
 
@@ -53,7 +54,7 @@ static int runPack(int argc, char** argv) {
   if (!back) return fail(back.error());
   if (auto st = samePredictions(*bundle, *back); !st) return fail(st.error());
   const std::string out = *args.get("-o");
-  if (auto st = writeFileAtomically(out, *bytes); !st) return fail(st.error());
+  if (auto st = writeOutputFile(out, *bytes); !st) return fail(st.error());
   std::size_t forests = 3 + bundle->latentForests().size() + bundle->directForests().size();
   std::printf("wrote %s: %.2f MB, %zu forests, decoder %s, expression layer %s (read back in %.1f ms, same predictions)\n", out.c_str(),
               static_cast<double>(bytes->size()) / 1e6, forests, bundle->hasGenerator() ? "yes" : "no", bundle->hasExpressionLayer() ? "yes" : "no",

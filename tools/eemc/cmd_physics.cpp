@@ -11,6 +11,7 @@
 #include <eemc/bvh/bvh.hpp>
 #include <eemc/models/emotion_labels.hpp>
 
+#include "cli_output.hpp"
 #include "cli_util.hpp"
 #include "commands.hpp"
 
@@ -163,7 +164,7 @@ static int runPhysics(int argc, char** argv) {
     if (!u) return fail(Error{u.error().code, in + ": " + u.error().message});
     unedited = std::move(u).value();
   }
-  if (auto st = writeBvhFile(*out, run->motion); !st) return fail(st.error());
+  if (auto st = writeOutputBvh(*out, run->motion); !st) return fail(st.error());
 
   const double weight = run->bodyWeight, mass = weight / 9.81;
   const physics::PhysicsStats& s = run->stats;
@@ -349,7 +350,7 @@ int runEvaluatePhysics(int argc, char** argv) {
     md << "\n";
   }
   if (auto out = args.get("-o")) {
-    if (auto st = writeFileAtomically(*out, md.str()); !st) return fail(st.error());
+    if (auto st = writeOutputFile(*out, md.str()); !st) return fail(st.error());
     std::printf("wrote %s\n", out->c_str());
   }
   std::printf("%s", md.str().c_str());

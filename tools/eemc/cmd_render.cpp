@@ -8,6 +8,7 @@
 
 #include <eemc/bvh/bvh.hpp>
 
+#include "cli_output.hpp"
 #include "cli_util.hpp"
 #include "commands.hpp"
 #include "render/contact_sheet.hpp"
@@ -78,7 +79,7 @@ static int runRender(int argc, char** argv) {
     if (image.error().code == ErrorCode::kInvalidArgument) return usageError(image.error().message);
     return fail(image.error());
   }
-  if (auto st = render::writePngFile(*out, *image); !st) return fail(st.error());
+  if (auto st = render::writePngFile(*out, *image, cliWriteOptions()); !st) return fail(st.error());
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   std::printf("wrote %s (%dx%d, %zu clip%s x %d frames, %.0f ms)\n", out->c_str(), image->width(), image->height(), clips.size(),
               clips.size() == 1 ? "" : "s", options.frames, ms);

@@ -4,6 +4,7 @@
 
 #include <eemc/offline/sample_motion.hpp>
 
+#include "cli_output.hpp"
 #include "cli_util.hpp"
 #include "commands.hpp"
 
@@ -20,7 +21,7 @@ static int runSampleWalk(int argc, char** argv) {
   if (!args.positional.empty()) return usageError("sample-walk takes no positional arguments");
   SampleWalkOptions options;
   args.number("--seconds", options.seconds);
-  if (auto st = writeBvhFile(*out, makeSampleWalk(options)); !st) return fail(st.error());
+  if (auto st = writeOutputBvh(*out, makeSampleWalk(options)); !st) return fail(st.error());
   std::printf("wrote %s\n", out->c_str());
   return 0;
 }

@@ -1,11 +1,9 @@
 // eemc: command-line front end of the Emotionally Expressive Motion Controller.
-#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <string>
 
-#include <eemc/bvh/bvh.hpp>
-
+#include "cli_output.hpp"
 #include "commands.hpp"
 
 namespace {
@@ -26,21 +24,10 @@ void printCommandHelp(const eemc::cli::Command& c) {
   if (!c.options.empty()) std::printf("\noptions:\n%s", eemc::cli::optionList(c.options).c_str());
   if (c.readsBvh) std::printf("\nBVH input:\n%s", eemc::cli::optionList(eemc::cli::kBvhReadOptions).c_str());
 }
-
-// Interrupted mid-write: remove the temporary file, then die of the signal as the caller expects.
-extern "C" void onTerminatingSignal(int sig) {
-  eemc::removePendingTemporaryFile();
-  std::signal(sig, SIG_DFL);
-  std::raise(sig);
-}
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::signal(SIGINT, onTerminatingSignal);
-  std::signal(SIGTERM, onTerminatingSignal);
-#ifdef SIGHUP
-  std::signal(SIGHUP, onTerminatingSignal);
-#endif
+  eemc::cli::installInterruptCleanup();
   if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) {
     printHelp();
     return argc < 2 ? 2 : 0;

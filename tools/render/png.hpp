@@ -94,10 +94,10 @@ inline Result<std::string> encodePng(const Image& img, int compressionLevel = 9)
   return out;
 }
 
-inline Status writePngFile(const std::string& path, const Image& img) {
+inline Status writePngFile(const std::string& path, const Image& img, const FileWriteOptions& options = {}) {
   auto png = encodePng(img);
   if (!png) return Error{png.error().code, path + ": " + png.error().message};
-  return writeFileAtomically(path, *png);
+  return writeFileAtomically(path, *png, options);
 }
 
 }  // namespace eemc::render

@@ -65,13 +65,29 @@ class BvhClip {
 Result<BvhClip> readBvhString(std::string_view text, const std::string& sourceName, const BvhReadOptions& options = {});
 Result<BvhClip> readBvhFile(const std::string& path, const BvhReadOptions& options = {});
 std::string writeBvhString(const BvhClip& clip);
-// Writes to a temporary file beside `path` and renames it into place: never a partial file. Symbolic
-// links are followed, an existing file keeps its permissions, FIFOs and devices are written directly.
-Status writeBvhFile(const std::string& path, const BvhClip& clip);
+// Told about the temporary file of each write, e.g. by a program whose signal handler must remove it
+// (the eemc CLI's does): pending() names it just before it is created, settled() follows once it is
+// renamed into place or removed. Both are called on the writing thread; `path` stays valid until
+// settled(). The library keeps no record of writes in flight: whoever needs one keeps it here.
+class TemporaryFileWatcher {
+ public:
+  virtual void pending(const char* path) noexcept = 0;
+  virtual void settled() noexcept = 0;
+
+ protected:
+  ~TemporaryFileWatcher() = default;
+};
+
+struct FileWriteOptions {
+  TemporaryFileWatcher* watcher = nullptr;
+};
+
+// Writes to a temporary file beside `path` (created exclusively, under a random name) and renames it
+// into place: never a partial file. Symbolic links at `path` are followed, an existing file keeps its
+// permission bits, FIFOs and devices are written directly.
+Status writeBvhFile(const std::string& path, const BvhClip& clip, const FileWriteOptions& options = {});
 // The same for any contents (every file the library and the CLI write goes through it).
-Status writeFileAtomically(const std::string& path, std::string_view contents);
-// Async-signal-safe: removes the temporary file of a write in flight, for SIGINT/SIGTERM handlers.
-void removePendingTemporaryFile() noexcept;
+Status writeFileAtomically(const std::string& path, std::string_view contents, const FileWriteOptions& options = {});
 
 }  // namespace eemc
 
