@@ -321,6 +321,75 @@ TEST_CASE("Controller: setTargetPAD every frame still brings the edit (same targ
   }
 }
 
+TEST_CASE("Controller: a moved-from controller reports an error from every call, never crashes", "[controller][errors]") {
+  Run a;
+  for (int f = 0; f < 60; ++f) REQUIRE(a.frame(f).ok());
+  REQUIRE(a.ctl.classify().status != ClassificationStatus::kStopped);
+  EmotionController<Skeleton> b = std::move(a.ctl);
+  REQUIRE_FALSE(b.movedFrom());
+  REQUIRE(a.ctl.movedFrom());
+  auto movedFromError = [](const Status& st, const char* call) {
+    REQUIRE_FALSE(st.ok());
+    CHECK(st.error().code == ErrorCode::kInvalidArgument);
+    CHECK_THAT(st.error().message, Catch::Contains(std::string("EmotionController::") + call) && Catch::Contains("moved from"));
+  };
+  a.clip.poseInto(0, a.in);
+  movedFromError(a.ctl.update(a.in, a.clip.frameTime, a.out), "update");
+  movedFromError(a.ctl.update(a.in.translations, a.in.rotations, a.clip.frameTime, a.out.translations, a.out.rotations), "update");
+  movedFromError(a.ctl.setTargetPAD(-0.6f, -0.4f, -0.3f), "setTargetPAD");
+  movedFromError(a.ctl.setIntensity(0.5), "setIntensity");
+  movedFromError(a.ctl.setTransitionTime(1.0), "setTransitionTime");
+  movedFromError(a.ctl.finishSynthesis(), "finishSynthesis");
+  // The rest do nothing or read neutral values.
+  a.ctl.clearTarget();
+  a.ctl.completeTransition();
+  a.ctl.resetStream();
+  CHECK_FALSE(a.ctl.expressionActive());
+  CHECK_FALSE(a.ctl.target());
+  CHECK(a.ctl.classify().status == ClassificationStatus::kStopped);
+  CHECK(a.ctl.classifyBaseline().status == ClassificationStatus::kStopped);
+  CHECK(padDistance(a.ctl.clipFinal(), Pad{}) == 0.0);
+  CHECK(a.ctl.coefficients() == kNeutralCoefficients);
+  EmotionController<Skeleton> sibling = a.ctl.sibling();
+  CHECK(sibling.movedFrom());
+  movedFromError(sibling.update(a.in, a.clip.frameTime, a.out), "update");
+  // The controller it moved to works, and one assigned back makes the moved-from one usable again.
+  for (int f = 60; f < 72; ++f) {
+    a.clip.poseInto(f % a.clip.frameCount, a.in);
+    REQUIRE(b.update(a.in, a.clip.frameTime, a.out).ok());
+  }
+  a.ctl = std::move(b);
+  CHECK_FALSE(a.ctl.movedFrom());
+  CHECK(a.frame(72).ok());
+}
+
+TEST_CASE("Controller: the transition time is bounded like the settings", "[controller][errors]") {
+  Run r;
+  CHECK(r.ctl.setTransitionTime(kMaxTransitionSeconds).ok());
+  CHECK(r.ctl.setTransitionTime(0.0).ok());
+  for (double bad : {1e308, kMaxTransitionSeconds * 1.01, -0.1, std::nan(""), std::numeric_limits<double>::infinity()}) {
+    INFO(bad);
+    const Status st = r.ctl.setTransitionTime(bad);
+    REQUIRE_FALSE(st.ok());
+    CHECK_THAT(st.error().message, Catch::Contains("setTransitionTime: must be in [0, 60] s"));
+  }
+  CHECK(r.ctl.settings().transitionSeconds == 0.0);  // the refused values changed nothing
+  ControllerSettings s;
+  s.transitionSeconds = 1e308;
+  const auto c = EmotionController<Skeleton>::create(r.clip.skeleton, shippedModels(), s);
+  REQUIRE_FALSE(c.ok());
+  CHECK_THAT(c.error().message, Catch::Contains("ControllerSettings::transitionSeconds must be in [0, 60] s, got 1e+308"));
+}
+
+TEST_CASE("Controller: settings errors print whole numbers as whole numbers", "[controller][errors]") {
+  ControllerSettings s;
+  s.minBaselineKeyframes = 61;
+  const BvhClip clip = makeSampleWalk();
+  const auto c = EmotionController<Skeleton>::create(clip.skeleton, shippedModels(), s);
+  REQUIRE_FALSE(c.ok());
+  CHECK_THAT(c.error().message, Catch::EndsWith("minBaselineKeyframes must be in [1, baselineCapacity], got 61"));
+}
+
 TEST_CASE("Controller: settings out of range are errors naming the field", "[controller][errors]") {
   const BvhClip clip = makeSampleWalk();
   auto expectError = [&](ControllerSettings settings, const char* field) {

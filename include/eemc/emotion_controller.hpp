@@ -12,6 +12,7 @@
 // After create() the per-frame path allocates nothing.
 #include <algorithm>
 #include <array>
+#include <cassert>
 #include <cmath>
 #include <cstdint>
 #include <memory>
@@ -25,6 +26,7 @@
 #include <eemc/analysis/lma_feature_extractor.hpp>
 #include <eemc/analysis/stream_classifier.hpp>
 #include <eemc/core/heading_frame.hpp>
+#include <eemc/core/impl/number_text.hpp>
 #include <eemc/core/pad.hpp>
 #include <eemc/core/pose.hpp>
 #include <eemc/core/powell_minimizer.hpp>
@@ -49,6 +51,8 @@ namespace eemc {
 // Baseline keyframes kept for the fit at most (an hour of motion): a setting beyond this is an error,
 // not an allocation that fails.
 inline constexpr int kMaxBaselineKeyframes = 6 * 3600;
+// The longest transition between edits: beyond a minute an edit would never be seen to arrive.
+inline constexpr double kMaxTransitionSeconds = 60.0;
 
 struct ControllerSettings {
   double transitionSeconds = 0.5;  // blend time between edits (and into/out of an edit)
@@ -124,7 +128,17 @@ class EmotionController {
   // A fresh controller (no history, no target) for the same skeleton, models and settings that shares
   // this one's IK tables instead of building its own: a crowd of one rig then reads a single copy of
   // them every frame. Copies of a controller share them too.
-  EmotionController sibling() const { return EmotionController(*skeleton_, models_, settings_, ik_, rig_, baseline_.extractor()); }
+  // (A moved-from controller's sibling is moved-from too.)
+  EmotionController sibling() const {
+    if (movedFrom()) return *this;
+    return EmotionController(*skeleton_, models_, settings_, ik_, rig_, baseline_.extractor());
+  }
+
+  // A moved-from controller (`b = std::move(a)` leaves `a` so) holds no models or solvers: until a
+  // controller is assigned to it, every Status call on it returns an error that says so, the void ones
+  // do nothing and its readings (classify(), clipFinal(), ...) are empty. ikSolver() alone must not be
+  // called on it (asserted).
+  bool movedFrom() const noexcept { return !ik_; }
 
   // One frame. `translations`/`rotations` are the baseline pose (local, skeleton units); the edited
   // pose is written to the out spans (which may alias the inputs). The time step, as a game has it:
@@ -139,6 +153,8 @@ class EmotionController {
                 std::span<Quat> outRotations);
 
   Status update(const Pose& baseline, double dt, Pose& edited) {
+    if (movedFrom())
+      return makeError(ErrorCode::kInvalidArgument, "EmotionController::update: this controller was moved from (assign it one made by create())");
     if (edited.jointCount() != SkeletonTraits<S>::jointCount(*skeleton_))
       return makeError(ErrorCode::kInvalidArgument, "EmotionController::update: edited pose has the wrong joint count");
     return update(baseline.translations, baseline.rotations, dt, edited.translations, edited.rotations);
@@ -151,17 +167,26 @@ class EmotionController {
   Status setTargetPAD(const Pad& pad);
   // Back to the baseline, blended over the transition time.
   void clearTarget() {
+    if (movedFrom()) return;
     request_.reset();
     synthesis_.cancel();
     blend_.begin(std::nullopt);
   }
   Status setIntensity(double intensity) {
+    if (movedFrom())
+      return makeError(ErrorCode::kInvalidArgument,
+                       "EmotionController::setIntensity: this controller was moved from (assign it one made by create())");
     if (!(intensity >= 0.0 && intensity <= 1.0)) return makeError(ErrorCode::kInvalidArgument, "setIntensity: must be in [0, 1]");
     settings_.intensity = intensity;
     return {};
   }
   Status setTransitionTime(double seconds) {
-    if (!(seconds >= 0.0) || !std::isfinite(seconds)) return makeError(ErrorCode::kInvalidArgument, "setTransitionTime: must be >= 0 s");
+    if (movedFrom())
+      return makeError(ErrorCode::kInvalidArgument,
+                       "EmotionController::setTransitionTime: this controller was moved from (assign it one made by create())");
+    if (!(seconds >= 0.0 && seconds <= kMaxTransitionSeconds))
+      return makeError(ErrorCode::kInvalidArgument, "setTransitionTime: must be in [0, " + detail::shortestNumber(kMaxTransitionSeconds) +
+                                                        "] s, got " + detail::shortestNumber(seconds));
     settings_.transitionSeconds = seconds;
     blend_.setTransitionSeconds(seconds);
     return {};
@@ -170,10 +195,13 @@ class EmotionController {
   // Runs any pending synthesis to completion now. For offline tools; a game lets update() do it.
   Status finishSynthesis();
   // Jumps to the end of the current transition (offline edits start fully applied).
-  void completeTransition() { blend_.complete(); }
+  void completeTransition() {
+    if (!movedFrom()) blend_.complete();
+  }
   // Starts a new motion stream (e.g. the clip loops): resets extractors and classification, keeps
   // the recorded baseline features, the edit, the target and the effort's running means.
   void resetStream() {
+    if (movedFrom()) return;
     baseline_.reset();
     shown_.reset();
     plant_.reset();
@@ -183,11 +211,11 @@ class EmotionController {
     haveGood_ = false;
   }
 
-  Classification classify() const { return shown_.classification(); }
+  Classification classify() const { return movedFrom() ? Classification{} : shown_.classification(); }
   // The baseline's readings; stopped (no keyframes) unless ControllerSettings::classifyBaseline.
-  Classification classifyBaseline() const { return baseline_.classification(); }
-  Pad clipFinal() const { return shown_.clipFinal(); }
-  Pad baselineClipFinal() const { return baseline_.clipFinal(); }
+  Classification classifyBaseline() const { return movedFrom() ? Classification{} : baseline_.classification(); }
+  Pad clipFinal() const { return movedFrom() ? Pad{} : shown_.clipFinal(); }
+  Pad baselineClipFinal() const { return movedFrom() ? Pad{} : baseline_.clipFinal(); }
   SynthesisStatus synthesisStatus() const { return synthesis_.status(); }
   std::optional<Pad> target() const { return request_; }
   // Coefficients of the edit being shown (or blended toward); all 1 when none.
@@ -201,8 +229,11 @@ class EmotionController {
   const TempoSuggestion& suggestedTempo() const { return tempo_; }
   // The gait phase of the baseline, as the expression layer reads it.
   const GaitPhase& gaitPhase() const { return phase_.current(); }
-  bool expressionActive() const { return settings_.expression && models_->hasExpressionLayer(); }
-  const BodyIkSolver<Rig>& ikSolver() const { return *ik_; }
+  bool expressionActive() const { return !movedFrom() && settings_.expression && models_->hasExpressionLayer(); }
+  const BodyIkSolver<Rig>& ikSolver() const {
+    assert(!movedFrom() && "EmotionController::ikSolver: the controller was moved from");
+    return *ik_;
+  }
   int baselineKeyframes() const { return synthesis_.baselineKeyframes(); }
 
  private:

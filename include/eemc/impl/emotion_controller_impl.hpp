@@ -29,10 +29,11 @@ Result<EmotionController<S>> EmotionController<S>::create(const S& skeleton, std
 template <HumanoidSkeleton S>
 Status EmotionController<S>::validate(const ControllerSettings& s) {
   auto bad = [](const char* field, const std::string& rule, double v) {
-    return Status(
-        makeError(ErrorCode::kInvalidArgument, std::string("ControllerSettings::") + field + " must be " + rule + ", got " + std::to_string(v)));
+    return Status(makeError(ErrorCode::kInvalidArgument,
+                            std::string("ControllerSettings::") + field + " must be " + rule + ", got " + detail::shortestNumber(v)));
   };
-  if (!(s.transitionSeconds >= 0.0 && std::isfinite(s.transitionSeconds))) return bad("transitionSeconds", "finite and >= 0", s.transitionSeconds);
+  if (!(s.transitionSeconds >= 0.0 && s.transitionSeconds <= kMaxTransitionSeconds))
+    return bad("transitionSeconds", "in [0, " + detail::shortestNumber(kMaxTransitionSeconds) + "] s", s.transitionSeconds);
   if (!(s.intensity >= 0.0 && s.intensity <= 1.0)) return bad("intensity", "in [0, 1]", s.intensity);
   if (!(s.baselineCapacity >= 1 && s.baselineCapacity <= kMaxBaselineKeyframes))
     return bad("baselineCapacity", "in [1, " + std::to_string(kMaxBaselineKeyframes) + "]", s.baselineCapacity);
@@ -44,8 +45,8 @@ Status EmotionController<S>::validate(const ControllerSettings& s) {
   if (!(s.expressionKernelWidth == 0.0 ||
         (s.expressionKernelWidth >= ExpressionLayer::kMinKernelWidth && s.expressionKernelWidth <= ExpressionLayer::kMaxKernelWidth)))
     return bad("expressionKernelWidth",
-               "0 (the layer's own) or in [" + std::to_string(ExpressionLayer::kMinKernelWidth) + ", " +
-                   std::to_string(ExpressionLayer::kMaxKernelWidth) + "]",
+               "0 (the layer's own) or in [" + detail::shortestNumber(ExpressionLayer::kMinKernelWidth) + ", " +
+                   detail::shortestNumber(ExpressionLayer::kMaxKernelWidth) + "]",
                s.expressionKernelWidth);
   const PowellSettings& p = s.powell;
   if (!(p.maxEvaluations >= 1)) return bad("powell.maxEvaluations", ">= 1", p.maxEvaluations);
@@ -62,6 +63,8 @@ Status EmotionController<S>::validate(const ControllerSettings& s) {
 template <HumanoidSkeleton S>
 Status EmotionController<S>::update(std::span<const Vec3> translations, std::span<const Quat> rotations, double dt, std::span<Vec3> outTranslations,
                                     std::span<Quat> outRotations) {
+  if (movedFrom())
+    return makeError(ErrorCode::kInvalidArgument, "EmotionController::update: this controller was moved from (assign it one made by create())");
   const int n = SkeletonTraits<S>::jointCount(*skeleton_);
   if (static_cast<int>(outTranslations.size()) != n || static_cast<int>(outRotations.size()) != n)
     return makeError(ErrorCode::kInvalidArgument, "EmotionController::update: output spans must have one entry per joint");
@@ -110,6 +113,8 @@ Status EmotionController<S>::update(std::span<const Vec3> translations, std::spa
 
 template <HumanoidSkeleton S>
 Status EmotionController<S>::setTargetPAD(const Pad& pad) {
+  if (movedFrom())
+    return makeError(ErrorCode::kInvalidArgument, "EmotionController::setTargetPAD: this controller was moved from (assign it one made by create())");
   if (!isValidPad(pad))
     return makeError(ErrorCode::kInvalidArgument, "setTargetPAD: every axis must be a finite number in [-1, 1], got (" + std::to_string(pad.p) +
                                                       ", " + std::to_string(pad.a) + ", " + std::to_string(pad.d) + ")");
@@ -121,6 +126,9 @@ Status EmotionController<S>::setTargetPAD(const Pad& pad) {
 
 template <HumanoidSkeleton S>
 Status EmotionController<S>::finishSynthesis() {
+  if (movedFrom())
+    return makeError(ErrorCode::kInvalidArgument,
+                     "EmotionController::finishSynthesis: this controller was moved from (assign it one made by create())");
   while (synthesis_.status() == SynthesisStatus::kInProgress) {
     if (synthesis_.baselineKeyframes() < settings_.minBaselineKeyframes)
       return makeError(ErrorCode::kInvalidArgument, "finishSynthesis: only " + std::to_string(synthesis_.baselineKeyframes()) +

@@ -51,4 +51,11 @@ bool parseWholeNumber(std::string_view text, T& out) {
 #endif
 }
 
+// The shortest text that reads back as `v` ("6", "0.5", "1e+308"), for messages.
+inline std::string shortestNumber(double v) {
+  char buf[32];
+  const auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  return ec == std::errc() ? std::string(buf, ptr) : std::to_string(v);
+}
+
 }  // namespace eemc::detail
