@@ -265,6 +265,27 @@ TEST_CASE("BVH: no input can exhaust memory or the stack", "[bvh][errors]") {
     REQUIRE_FALSE(zero.ok());
     CHECK_THAT(zero.error().message, Catch::Contains("/dev/zero: larger than the limit of 1 MiB"));
   }
+  SECTION("a regular file over the limit is refused from its size, before a byte of it is read") {
+    const std::string big = test::tmpPath("sparse-300MiB.bvh");
+    { std::ofstream(big) << kTiny; }
+    std::filesystem::resize_file(big, std::uintmax_t{300} << 20);  // sparse: no disk, and nothing to read but zeros
+    auto readBytes = [] {                                          // what this process has read() so far (Linux)
+      std::ifstream io("/proc/self/io");
+      std::string key;
+      std::uint64_t value = 0;
+      while (io >> key >> value)
+        if (key == "rchar:") return value;
+      FAIL("no rchar in /proc/self/io");
+      return std::uint64_t{0};
+    };
+    const std::uint64_t before = readBytes();
+    auto r = readBvhFile(big);
+    const std::uint64_t read = readBytes() - before;
+    std::filesystem::remove(big);
+    REQUIRE_FALSE(r.ok());
+    CHECK_THAT(r.error().message, Catch::Contains("larger than the limit of 256 MiB"));
+    CHECK(read < (std::uint64_t{1} << 20));  // /proc/self/io itself is a few hundred bytes
+  }
   SECTION("5,000 nested joints parse and write on a 256 KiB stack") {
     std::string text = "HIERARCHY\nROOT J0\n{\nOFFSET 0 0 0\nCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n";
     const int depth = 5000;

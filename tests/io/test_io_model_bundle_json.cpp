@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -209,4 +210,128 @@ TEST_CASE("feature standardiser: guard, round trip, errors", "[bundle]") {
   CHECK_FALSE(FeatureStandardiser::create({1.0}, {-1.0}).ok());
   CHECK_FALSE(FeatureStandardiser::create({1.0, 2.0}, {1.0}).ok());
   CHECK_THAT(FeatureStandardiser::create({std::nan("")}, {1.0}).error().message, Catch::Contains("mean[0] is not finite"));
+}
+
+namespace {
+namespace fs = std::filesystem;
+// A writable copy of the fixture bundle under the test directory.
+fs::path fixtureCopy(const std::string& name) {
+  const fs::path dir = fs::path(EEMC_TEST_TMP_DIR) / name;
+  fs::remove_all(dir);
+  fs::copy(fs::path(kManifest).parent_path(), dir, fs::copy_options::recursive);
+  return dir;
+}
+Json readJson(const fs::path& p) { return Json::parse(eemc_test::readFile(p.string())); }
+void writeJson(const fs::path& p, const Json& j) { std::ofstream(p) << j.dump(); }
+}  // namespace
+
+TEST_CASE("bundle: a symbolic link that leads out of the bundle is refused, one that stays inside is followed", "[bundle][bad-input][security]") {
+  const fs::path dir = fixtureCopy("bundle_links");
+  // Outside the bundle: a copy of a valid decoder, so that reading it would succeed.
+  const fs::path outside = fs::path(EEMC_TEST_TMP_DIR) / "bundle_links_outside";
+  fs::remove_all(outside);
+  fs::create_directories(outside);
+  fs::copy_file(dir / "generator/decoder.json", outside / "decoder.json");
+  const Json manifest = readJson(dir / "eemc-models.json");
+  REQUIRE(eemc::loadModelBundle(dir / "eemc-models.json").ok());  // control
+  SECTION("a link to the root, and a manifest path through it") {
+    fs::create_directory_symlink("/", dir / "root");
+    Json m = manifest;
+    m["generator"]["decoder"] = "root" + (outside / "decoder.json").string();
+    writeJson(dir / "eemc-models.json", m);
+    auto r = eemc::loadModelBundle(dir / "eemc-models.json");
+    REQUIRE_FALSE(r.ok());
+    CHECK_THAT(r.error().message,
+               Catch::Contains("generator.decoder: 'root/") && Catch::Contains("leads outside the bundle's directory through a symbolic link"));
+    ModelBundleLoadOptions consent;
+    consent.allowPathsOutsideBundle = true;
+    CHECK(eemc::loadModelBundle(dir / "eemc-models.json", consent).ok());
+  }
+  SECTION("a model file that is a link to a file outside") {
+    fs::remove(dir / "generator/decoder.json");
+    fs::create_symlink(outside / "decoder.json", dir / "generator/decoder.json");
+    auto r = eemc::loadModelBundle(dir / "eemc-models.json");
+    REQUIRE_FALSE(r.ok());
+    CHECK_THAT(r.error().message, Catch::Contains("generator.decoder: 'generator/decoder.json' leads outside the bundle's directory"));
+  }
+  SECTION("a link to /etc/passwd is refused before it is read: nothing of it is quoted") {
+    fs::remove(dir / "generator/latent_0.json");
+    fs::create_symlink("/etc/passwd", dir / "generator/latent_0.json");
+    auto r = eemc::loadModelBundle(dir / "eemc-models.json");
+    REQUIRE_FALSE(r.ok());
+    CHECK_THAT(r.error().message, Catch::Contains("generator.latent_forests[0]: 'generator/latent_0.json' leads outside"));
+    CHECK_THAT(r.error().message, !Catch::Contains("last read"));
+  }
+  SECTION("links that stay inside the bundle are followed") {
+    fs::rename(dir / "generator/decoder.json", dir / "decoder-v2.json");
+    fs::create_symlink("../decoder-v2.json", dir / "generator/decoder.json");
+    fs::create_directory_symlink("generator", dir / "gen");
+    Json m = manifest;
+    m["generator"]["latent_forests"][0] = "gen/latent_0.json";
+    writeJson(dir / "eemc-models.json", m);
+    auto r = eemc::loadModelBundle(dir / "eemc-models.json");
+    INFO((r.ok() ? std::string() : r.error().message));
+    CHECK(r.ok());
+  }
+}
+
+TEST_CASE("bundle: a file that does not parse is quoted in a short, escaped excerpt only", "[bundle][bad-input][security]") {
+  const fs::path dir = fixtureCopy("bundle_excerpt");
+  const std::string secret(3000, 'S');
+  for (const std::string& text : {"root:x:0:0:root:/root:/bin/bash\n" + secret, "\"" + secret + "\x1b[31m" + secret, "{\"a\": " + secret}) {
+    std::ofstream(dir / "generator/decoder.json", std::ios::binary | std::ios::trunc) << text;
+    auto r = eemc::loadModelBundle(dir / "eemc-models.json");
+    REQUIRE_FALSE(r.ok());
+    const std::string& msg = r.error().message;
+    INFO(msg);
+    CHECK_THAT(msg, Catch::Contains("generator.decoder"));
+    CHECK(msg.find(std::string(13, 'S')) == std::string::npos);
+    CHECK(msg.find("root:x:0:0") == std::string::npos);
+    CHECK(msg.find('\x1b') == std::string::npos);
+    CHECK(msg.size() < 600);
+  }
+}
+
+TEST_CASE("bundle: a model file over the size limit is refused from its size, before it is read", "[bundle][bad-input]") {
+  const fs::path dir = fixtureCopy("bundle_huge");
+  { std::ofstream(dir / "generator/decoder.json", std::ios::trunc) << "{"; }
+  fs::resize_file(dir / "generator/decoder.json", std::uintmax_t{1} << 30);  // 1 GiB, sparse
+  auto r = eemc::loadModelBundle(dir / "eemc-models.json");
+  fs::remove(dir / "generator/decoder.json");
+  REQUIRE_FALSE(r.ok());
+  CHECK_THAT(r.error().message, Catch::Contains("generator.decoder: ") && Catch::Contains("1073741824 bytes, more than the limit of 64 MiB"));
+  // The limit is the caller's to set; the manifest is a file like the others.
+  ModelBundleLoadOptions tight;
+  tight.maxFileBytes = 100;
+  auto m = eemc::loadModelBundle(dir / "eemc-models.json", tight);
+  REQUIRE_FALSE(m.ok());
+  CHECK_THAT(m.error().message, Catch::Contains("eemc-models.json: ") && Catch::Contains("more than the limit of 100 bytes"));
+  // Not a regular file: refused, never read (a FIFO would block, /dev/zero would never end).
+  Json manifest = readJson(dir / "eemc-models.json");
+  manifest["generator"]["decoder"] = "/dev/zero";
+  writeJson(dir / "eemc-models.json", manifest);
+  ModelBundleLoadOptions consent;
+  consent.allowPathsOutsideBundle = true;
+  auto z = eemc::loadModelBundle(dir / "eemc-models.json", consent);
+  REQUIRE_FALSE(z.ok());
+  CHECK_THAT(z.error().message, Catch::Contains("/dev/zero: not a regular file"));
+}
+
+TEST_CASE("bundle: an empty manifest, or a truncated pack, says what it is", "[bundle][bad-input]") {
+  const fs::path dir = fs::path(EEMC_TEST_TMP_DIR) / "bundle_short";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "eemc-models.json").close();
+  auto empty = eemc::loadModelBundle(dir / "eemc-models.json");
+  REQUIRE_FALSE(empty.ok());
+  CHECK_THAT(empty.error().message, Catch::EndsWith("eemc-models.json: the file is empty (neither a manifest nor a model pack)"));
+  std::ofstream(dir / "empty.pack").close();
+  auto emptyPack = eemc::loadModelBundle(dir / "empty.pack");
+  REQUIRE_FALSE(emptyPack.ok());
+  CHECK_THAT(emptyPack.error().message, Catch::EndsWith("empty.pack: too short for a model pack (0 bytes, empty)"));
+  std::ofstream(dir / "models.bin") << "EEMCPAC";
+  auto seven = eemc::loadModelBundle(dir / "models.bin");
+  REQUIRE_FALSE(seven.ok());
+  CHECK(seven.error().code == ErrorCode::kParseError);
+  CHECK_THAT(seven.error().message, Catch::EndsWith("models.bin: too short for a model pack (7 bytes, the start of one)"));
 }

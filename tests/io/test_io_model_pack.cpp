@@ -5,6 +5,8 @@
 
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <functional>
 #include <string>
 #include <vector>
@@ -232,4 +234,35 @@ TEST_CASE("model pack: an empty bundle is not written", "[pack][bad-input]") {
   auto r = writeModelPack(ModelBundle{});
   REQUIRE_FALSE(r.ok());
   CHECK(r.error().code == ErrorCode::kInvalidArgument);
+}
+
+TEST_CASE("model pack: a file over the size limit, or whose header disagrees with its size, is refused before it is read", "[pack][bad-input]") {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(EEMC_TEST_TMP_DIR) / "pack_sizes";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  // A header that declares whatever payload the file has, then the file made 4 GiB (sparse).
+  auto sparsePack = [&](const std::string& name, std::uint64_t declaredPayload, std::uintmax_t fileBytes) {
+    std::string header = packOfShipped().substr(0, 32);
+    for (int i = 0; i < 8; ++i) header[16 + static_cast<std::size_t>(i)] = static_cast<char>((declaredPayload >> (8 * i)) & 0xff);
+    std::ofstream(dir / name, std::ios::binary) << header;
+    fs::resize_file(dir / name, fileBytes);
+    return dir / name;
+  };
+  const std::uintmax_t fourGiB = std::uintmax_t{4} << 30;
+  auto huge = loadModelPack(sparsePack("huge.pack", fourGiB - 32, fourGiB));
+  REQUIRE_FALSE(huge.ok());
+  CHECK_THAT(huge.error().message, Contains("huge.pack: 4294967296 bytes, more than the limit of 64 MiB"));
+  auto viaBundle = loadModelBundle(dir / "huge.pack");
+  REQUIRE_FALSE(viaBundle.ok());
+  CHECK_THAT(viaBundle.error().message, Contains("more than the limit of 64 MiB"));
+  fs::remove(dir / "huge.pack");
+  // Within the limit, the header is checked against the size before the payload is mapped.
+  auto liar = loadModelPack(sparsePack("liar.pack", 100, std::uintmax_t{32} << 20));
+  REQUIRE_FALSE(liar.ok());
+  CHECK_THAT(liar.error().message, Contains("liar.pack: the header says 100 payload bytes, the file has 33554400"));
+  // The caller may lower the limit; the shipped pack (about 2.6 MB) is refused under a smaller one.
+  auto small = loadModelPack(kShippedPack, 1u << 20);
+  REQUIRE_FALSE(small.ok());
+  CHECK_THAT(small.error().message, Contains("more than the limit of 1 MiB"));
 }

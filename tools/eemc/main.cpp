@@ -1,6 +1,7 @@
 // eemc: command-line front end of the Emotionally Expressive Motion Controller.
 #include <cstdio>
 #include <cstring>
+#include <new>
 #include <string>
 
 #include "cli_output.hpp"
@@ -39,7 +40,14 @@ int main(int argc, char** argv) {
         printCommandHelp(*c);
         return 0;
       }
-    return c->run(argc - 1, argv + 1);
+    try {
+      return c->run(argc - 1, argv + 1);
+    } catch (const std::bad_alloc&) {
+      // The library reports what it can as errors; an allocation that fails elsewhere ends here, with
+      // one line rather than an abort.
+      std::fprintf(stderr, "eemc: error: out of memory\n");
+      return 1;
+    }
   }
   std::fprintf(stderr, "eemc: unknown command '%s' (see 'eemc --help')\n", argv[1]);
   return 2;

@@ -3,6 +3,7 @@
 // model dumps it names: the feature standardiser, the classifier, generator and expression layer files.
 // Every problem is reported, each by file and field. loadModelBundle() also takes a binary model pack
 // (io/model_pack.hpp), recognised by its first bytes, so a tool's --models accepts either.
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <map>
@@ -10,6 +11,7 @@
 #include <string_view>
 
 #include <eemc/core/result.hpp>
+#include <eemc/io/model_pack.hpp>
 #include <eemc/models/model_bundle.hpp>
 
 namespace eemc {
@@ -20,10 +22,14 @@ namespace eemc {
 using ModelFileReader = std::function<Result<std::string>(const std::filesystem::path& path)>;
 
 struct ModelBundleLoadOptions {
-  // The manifest's files must lie in its directory unless this is set (absolute paths, "..").
+  // The manifest's files must lie in its directory unless this is set (absolute paths, "..", and on
+  // the file system symbolic links that lead out of it).
   bool allowPathsOutsideBundle = false;
   // Unset: the file system (and a pack is recognised).
   ModelFileReader reader;
+  // Each file read from the file system, the manifest and a pack included, at most (kMaxModelFileBytes,
+  // io/model_pack.hpp); a larger one is refused from its size, before a byte of it is read.
+  std::uintmax_t maxFileBytes = kMaxModelFileBytes;
 };
 
 Result<ModelBundle> loadModelBundle(const std::filesystem::path& manifestOrPack, const ModelBundleLoadOptions& options = {});

@@ -7,12 +7,14 @@
 // feature set and label table of this library), and a damaged or truncated file is refused by name and
 // byte offset. This header needs no JSON parser.
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <span>
 #include <string>
 #include <string_view>
 
 #include <eemc/core/result.hpp>
+#include <eemc/io/impl/file_reader.hpp>
 #include <eemc/models/model_bundle.hpp>
 
 namespace eemc {
@@ -26,7 +28,9 @@ Result<std::string> writeModelPack(const ModelBundle& bundle);
 
 // `sourceName` opens every error message (usually the file name).
 Result<ModelBundle> readModelPack(std::span<const std::byte> bytes, std::string_view sourceName = "<pack>");
-Result<ModelBundle> loadModelPack(const std::filesystem::path& path);
+// A file larger than `maxBytes` (or not a regular file) is refused from its size, and one whose header
+// does not match its size from the header, before the rest is read.
+Result<ModelBundle> loadModelPack(const std::filesystem::path& path, std::uintmax_t maxBytes = kMaxModelFileBytes);
 // Whether the file starts with the pack's magic (false when it cannot be read).
 bool isModelPackFile(const std::filesystem::path& path);
 

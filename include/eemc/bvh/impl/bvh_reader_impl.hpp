@@ -1,11 +1,20 @@
 #pragma once
+#include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <fstream>
 #include <limits>
+#include <new>
+#include <system_error>
 #include <unordered_set>
 #include <utility>
+#if defined(__unix__) || defined(__APPLE__)
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+#endif
 
 #include <eemc/core/heading_frame.hpp>
 #include <eemc/core/impl/number_text.hpp>
@@ -352,28 +361,93 @@ inline Error tooLargeError(const std::string& source, std::size_t limit) {
   return makeError(ErrorCode::kUnsupported, escapeControlCharacters(source) + ": larger than the limit of " + size +
                                                 " for a BVH file (raise BvhReadOptions::maxBytes, --max-bvh-mb)");
 }
+
+inline Error outOfMemoryError(const std::string& source, std::size_t limit) {
+  return makeError(ErrorCode::kUnsupported,
+                   escapeControlCharacters(source) + ": out of memory reading the clip (the size limit is " +
+                       (limit % (std::size_t{1} << 20) == 0 ? std::to_string(limit >> 20) + " MiB" : std::to_string(limit) + " bytes") +
+                       "; BvhReadOptions::maxBytes, --max-bvh-mb)");
+}
 }  // namespace detail
 
 inline Result<BvhClip> readBvhString(std::string_view text, const std::string& sourceName, const BvhReadOptions& options) {
   if (text.size() > options.maxBytes) return detail::tooLargeError(sourceName, options.maxBytes);
   if (text.starts_with("\xEF\xBB\xBF")) text.remove_prefix(3);  // UTF-8 byte order mark
-  return detail::BvhParser(text, sourceName).parse(options);
+  try {
+    return detail::BvhParser(text, sourceName).parse(options);
+  } catch (const std::bad_alloc&) {  // a clip within the size limit that this machine cannot hold
+    return detail::outOfMemoryError(sourceName, options.maxBytes);
+  }
 }
 
-// Reads at most options.maxBytes (+1 to tell): an endless stream such as /dev/zero is refused, not swallowed.
+// A regular file larger than options.maxBytes is refused from its size, before a byte is read, and is
+// read in one allocation of its size; anything else (a pipe, /dev/zero) is read at most maxBytes (+1
+// to tell), so an endless stream is refused, not swallowed.
 inline Result<BvhClip> readBvhFile(const std::string& path, const BvhReadOptions& options) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return makeError(ErrorCode::kIoError, escapeControlCharacters(path) + ": cannot open file");
+  const std::string shown = escapeControlCharacters(path);
   std::string text;
-  constexpr std::size_t kChunk = std::size_t{1} << 20;
-  while (in) {
-    const std::size_t have = text.size();
-    if (have > options.maxBytes) return detail::tooLargeError(path, options.maxBytes);
-    text.resize(have + kChunk);
-    in.read(text.data() + have, static_cast<std::streamsize>(kChunk));
-    text.resize(have + static_cast<std::size_t>(in.gcount()));
+  try {
+#if defined(__unix__) || defined(__APPLE__)
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NOCTTY);
+    if (fd < 0) return makeError(ErrorCode::kIoError, shown + ": cannot open file: " + std::system_category().message(errno));
+    struct stat st {};
+    const bool regular = ::fstat(fd, &st) == 0 && S_ISREG(st.st_mode);
+    if (regular && static_cast<std::uintmax_t>(st.st_size) > options.maxBytes) {
+      ::close(fd);
+      return detail::tooLargeError(path, options.maxBytes);
+    }
+    // read() into text[from, to): 0 or the errno; `got` counts what arrived (less at the end of input).
+    auto readInto = [&](std::size_t from, std::size_t to, std::size_t& got) {
+      got = 0;
+      while (from + got < to) {
+        const ::ssize_t n = ::read(fd, text.data() + from + got, to - from - got);
+        if (n < 0 && errno == EINTR) continue;
+        if (n < 0) return errno;
+        if (n == 0) break;
+        got += static_cast<std::size_t>(n);
+      }
+      return 0;
+    };
+    int error = 0;
+    std::size_t got = 0;
+    if (regular) {  // exactly its size, in one allocation
+      text.resize(static_cast<std::size_t>(st.st_size));
+      error = readInto(0, text.size(), got);
+      text.resize(got);
+      char more = 0;
+      if (error == 0 && got == static_cast<std::size_t>(st.st_size) && ::read(fd, &more, 1) == 1) {
+        ::close(fd);
+        return makeError(ErrorCode::kIoError, shown + ": the file grew while it was read");
+      }
+    } else {  // a stream: a chunk at a time, up to the limit and one byte more
+      constexpr std::size_t kChunk = std::size_t{1} << 20;
+      while (error == 0 && text.size() <= options.maxBytes) {
+        const std::size_t have = text.size();
+        text.resize(have + kChunk);
+        error = readInto(have, have + kChunk, got);
+        text.resize(have + got);
+        if (got < kChunk) break;
+      }
+    }
+    ::close(fd);
+    if (error != 0) return makeError(ErrorCode::kIoError, shown + ": read failed: " + std::system_category().message(error));
+    if (text.size() > options.maxBytes) return detail::tooLargeError(path, options.maxBytes);
+#else
+    std::ifstream in(path, std::ios::binary);
+    if (!in) return makeError(ErrorCode::kIoError, shown + ": cannot open file");
+    constexpr std::size_t kChunk = std::size_t{1} << 20;
+    while (in) {
+      const std::size_t have = text.size();
+      if (have > options.maxBytes) return detail::tooLargeError(path, options.maxBytes);
+      text.resize(have + kChunk);
+      in.read(text.data() + have, static_cast<std::streamsize>(kChunk));
+      text.resize(have + static_cast<std::size_t>(in.gcount()));
+    }
+    if (in.bad()) return makeError(ErrorCode::kIoError, shown + ": read failed");
+#endif
+  } catch (const std::bad_alloc&) {
+    return detail::outOfMemoryError(path, options.maxBytes);
   }
-  if (in.bad()) return makeError(ErrorCode::kIoError, escapeControlCharacters(path) + ": read failed");
   return readBvhString(text, path, options);
 }
 

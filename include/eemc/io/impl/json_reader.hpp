@@ -62,6 +62,10 @@ class JsonDomBuilder {
     // nlohmann's text reads "[json.exception.parse_error.101] parse error at line 1, column 9: ...".
     std::string what = ex.what();
     if (auto pos = what.find("] "); pos != std::string::npos) what = what.substr(pos + 2);
+    // nlohmann quotes the token it last read, which may be any bytes of the file and as long as the
+    // file: a short, escaped excerpt of it instead.
+    if (auto pos = what.find("; last read: '"); pos != std::string::npos)
+      what = what.substr(0, pos) + "; last read: '" + excerpt(lastToken, 12) + "'";
     std::string_view t = lastToken;  // e.g. '"weights":[[N': look at the last token only
     if (auto cut = t.find_last_of("[{,: \t\r\n\"'"); cut != std::string_view::npos) t.remove_prefix(cut + 1);
     if (!t.empty() && t.front() == '-') t.remove_prefix(1);

@@ -1,5 +1,6 @@
 #pragma once
 // Bodies of the JSON bundle reader (included by io/model_bundle_json.hpp).
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <optional>
@@ -23,25 +24,45 @@ struct BundleLoader {
     std::filesystem::path dir;
     bool allowOutside = false;
     const ModelFileReader* reader = nullptr;
+    std::uintmax_t maxFileBytes = kMaxModelFileBytes;
+    std::filesystem::path realDir;  // the directory with every link resolved (file system only)
 
-    Result<std::string> read(const std::filesystem::path& path) const { return reader && *reader ? (*reader)(path) : detail::readTextFile(path); }
+    bool ownReader() const { return reader && *reader; }
+    Result<std::string> read(const std::filesystem::path& path) const {
+      return ownReader() ? (*reader)(path) : detail::readTextFile(path, maxFileBytes);
+    }
   };
 
-  // A file named by the manifest. Unless the caller opted in, it must lie inside the bundle's directory
-  // (relative, no ".." step): a manifest from elsewhere cannot make the loader read any file it likes.
+  // Whether `path` (links resolved) lies strictly inside `dir` (links resolved).
+  static bool isInside(const std::filesystem::path& path, const std::filesystem::path& dir) {
+    const auto [d, p] = std::mismatch(dir.begin(), dir.end(), path.begin(), path.end());
+    return d == dir.end() && p != path.end();
+  }
+
+  // A file named by the manifest. Unless the caller opted in, it must lie inside the bundle's directory:
+  // relative with no ".." step, and, on the file system, still inside once every symbolic link on the
+  // way is resolved (mod archives carry links). A manifest from elsewhere cannot make the loader read
+  // any file it likes.
   static std::optional<std::filesystem::path> resolve(const BundleDir& base, const std::string& rel, const std::string& path,
                                                       detail::LoadIssues& issues) {
     const std::filesystem::path p(rel);
+    const auto outside = [&](const std::string& why) {
+      issues.add(path, "'" + detail::excerpt(rel, 80) + "' " + why + " (ModelBundleLoadOptions::allowPathsOutsideBundle)",
+                 ErrorCode::kValidationError);
+      return std::nullopt;
+    };
     if (!base.allowOutside) {
-      bool outside = p.is_absolute() || p.has_root_name() || p.has_root_directory();
-      for (const auto& part : p) outside = outside || part == "..";
-      if (outside) {
-        issues.add(path, "'" + rel.substr(0, 80) + "' lies outside the bundle's directory (ModelBundleLoadOptions::allowPathsOutsideBundle)",
-                   ErrorCode::kValidationError);
-        return std::nullopt;
-      }
+      bool climbs = p.is_absolute() || p.has_root_name() || p.has_root_directory();
+      for (const auto& part : p) climbs = climbs || part == "..";
+      if (climbs) return outside("lies outside the bundle's directory");
     }
-    return p.is_absolute() ? p : base.dir / p;
+    const std::filesystem::path full = p.is_absolute() ? p : base.dir / p;
+    if (base.allowOutside || base.ownReader()) return full;
+    std::error_code ec;
+    const std::filesystem::path real = std::filesystem::canonical(full, ec);
+    if (ec) return full;  // missing or unreadable: reading it says so
+    if (!isInside(real, base.realDir)) return outside("leads outside the bundle's directory through a symbolic link");
+    return real;  // the checked path is the one read
   }
 
   // A model file the manifest names at `field`: resolved, read and parsed, or nullopt with the reason
@@ -84,7 +105,7 @@ struct BundleLoader {
         const std::string expected =
             (i < kLmaFeatureCount ? std::string() : std::string(kContextFeaturePrefix)) + std::string(kLmaFeatureNames[i % kLmaFeatureCount]);
         if (f->featureNames()[i] != expected) {
-          issues.add(path, rel + ": feature " + std::to_string(i) + " is named '" + f->featureNames()[i] + "', " +
+          issues.add(path, rel + ": feature " + std::to_string(i) + " is named '" + detail::excerpt(f->featureNames()[i]) + "', " +
                                std::string(kLmaFeatureSetVersion) + " calls it '" + expected + "'");
           ok = false;
           break;
@@ -101,8 +122,8 @@ struct BundleLoader {
     std::string version;
     if (const Json* v = detail::member(*fs, "feature_set", "version", issues);
         v && detail::asString(*v, "feature_set.version", version, issues) && version != kLmaFeatureSetVersion) {
-      issues.add("feature_set.version",
-                 "models were trained on feature set '" + version + "', this library computes '" + std::string(kLmaFeatureSetVersion) + "'");
+      issues.add("feature_set.version", "models were trained on feature set '" + detail::excerpt(version) + "', this library computes '" +
+                                            std::string(kLmaFeatureSetVersion) + "'");
     }
     const Json* names = detail::member(*fs, "feature_set", "names", issues);
     if (!names || !detail::asArray(*names, "feature_set.names", issues)) return;
@@ -114,7 +135,7 @@ struct BundleLoader {
       std::string name;
       const std::string p = detail::indexPath("feature_set.names", i);
       if (detail::asString((*names)[i], p, name, issues) && name != kLmaFeatureNames[i]) {
-        issues.add(p, "'" + name + "', expected '" + std::string(kLmaFeatureNames[i]) + "'");
+        issues.add(p, "'" + detail::excerpt(name) + "', expected '" + std::string(kLmaFeatureNames[i]) + "'");
       }
     }
   }
@@ -135,10 +156,10 @@ struct BundleLoader {
       const Json* d = detail::member(l, p, "display", issues);
       const Json* pad = detail::member(l, p, "pad", issues);
       if (k && detail::asString(*k, p + ".key", key, issues) && key != want.key) {
-        issues.add(p + ".key", "'" + key + "', expected '" + std::string(want.key) + "'");
+        issues.add(p + ".key", "'" + detail::excerpt(key) + "', expected '" + std::string(want.key) + "'");
       }
       if (d && detail::asString(*d, p + ".display", display, issues) && display != want.display) {
-        issues.add(p + ".display", "'" + display + "', expected '" + std::string(want.display) + "'");
+        issues.add(p + ".display", "'" + detail::excerpt(display) + "', expected '" + std::string(want.display) + "'");
       }
       std::vector<double> v;
       if (pad && detail::asDoubleArray(*pad, p + ".pad", v, issues)) {
@@ -189,9 +210,15 @@ struct BundleLoader {
   }
 
   static Result<ModelBundle> load(const std::filesystem::path& manifestPath, const ModelBundleLoadOptions& options) {
-    const BundleDir base{manifestPath.parent_path(), options.allowPathsOutsideBundle, &options.reader};
+    BundleDir base{manifestPath.parent_path(), options.allowPathsOutsideBundle, &options.reader, options.maxFileBytes, {}};
     auto text = base.read(manifestPath);
     if (!text) return text.error();
+    if (text->empty()) return makeError(ErrorCode::kParseError, manifestPath.string() + ": the file is empty (neither a manifest nor a model pack)");
+    if (!base.ownReader() && !base.allowOutside) {
+      std::error_code ec;
+      base.realDir = std::filesystem::canonical(base.dir.empty() ? std::filesystem::path(".") : base.dir, ec);
+      if (ec) return makeError(ErrorCode::kIoError, manifestPath.string() + ": cannot resolve the bundle's directory: " + ec.message());
+    }
     auto rootR = detail::parseJson(*text, manifestPath.string(), detail::JsonNumbers::kFloat64);
     if (!rootR) return rootR.error();
     const Json& root = *rootR;
@@ -201,7 +228,7 @@ struct BundleLoader {
 
     std::string format;
     if (const Json* f = detail::member(root, "", "format", issues); f && detail::asString(*f, "format", format, issues) && format != "eemc-models") {
-      issues.add("format", "expected \"eemc-models\", got \"" + format.substr(0, 40) + "\"", ErrorCode::kUnsupported);
+      issues.add("format", "expected \"eemc-models\", got \"" + detail::excerpt(format) + "\"", ErrorCode::kUnsupported);
       return issues.toError();  // not a manifest at all: listing more would be noise
     }
     if (!issues.ok()) return issues.toError();
@@ -303,7 +330,7 @@ struct BundleLoader {
 };
 
 inline Result<ModelBundle> loadModelBundle(const std::filesystem::path& path, const ModelBundleLoadOptions& options) {
-  if (!options.reader && isModelPackFile(path)) return loadModelPack(path);
+  if (!options.reader && detail::looksLikeModelPack(path)) return loadModelPack(path, options.maxFileBytes);
   return BundleLoader::load(path, options);
 }
 

@@ -424,7 +424,7 @@ struct ModelPackCodec {
 
   static std::string quoted(std::string_view text) {
     std::string out(1, '\'');
-    out.append(text.substr(0, 40));
+    out += detail::excerpt(text);
     out += '\'';
     return out;
   }
@@ -460,24 +460,43 @@ struct ModelPackCodec {
     }
   }
 
+  // The header (the first bytes of a pack of `totalBytes`): magic, version and a payload size that is
+  // the rest of the file. Checked before anything else is read, so a damaged or foreign file of any
+  // size costs nothing more. Returns the checksum the header declares.
+  static Result<std::uint64_t> header(std::span<const std::byte> head, std::uint64_t totalBytes, const std::string& src) {
+    auto parseError = [&](const std::string& why) -> Result<std::uint64_t> { return makeError(ErrorCode::kParseError, src + ": " + why); };
+    const std::size_t magic = kModelPackMagic.size();
+    if (totalBytes < detail::kPackHeaderBytes || head.size() < detail::kPackHeaderBytes) {
+      const bool prefix = head.empty() || std::memcmp(head.data(), kModelPackMagic.data(), std::min(head.size(), magic)) == 0;
+      return parseError("too short for a model pack (" + std::to_string(totalBytes) + " bytes" +
+                        (totalBytes == 0 ? ", empty"
+                         : prefix        ? ", the start of one"
+                                         : ", and no EEMCPACK magic") +
+                        ")");
+    }
+    if (std::memcmp(head.data(), kModelPackMagic.data(), magic) != 0) return parseError("not a model pack (no EEMCPACK magic)");
+    detail::PackReader in(head.subspan(magic, detail::kPackHeaderBytes - magic), magic);
+    const std::uint32_t version = in.u32("version");
+    (void)in.u32("reserved");
+    const std::uint64_t payloadBytes = in.u64("payload size");
+    const std::uint64_t checksum = in.u64("checksum");
+    if (version != static_cast<std::uint32_t>(kModelPackVersion))
+      return makeError(ErrorCode::kUnsupported, src + ": pack version " + std::to_string(version) + " (this library reads " +
+                                                    std::to_string(kModelPackVersion) + "; `eemc pack` writes it from the JSON bundle)");
+    const std::uint64_t payload = totalBytes - detail::kPackHeaderBytes;
+    if (payloadBytes != payload)
+      return parseError("the header says " + std::to_string(payloadBytes) + " payload bytes, the file has " + std::to_string(payload) +
+                        (payloadBytes > payload ? " (truncated)" : ""));
+    return checksum;
+  }
+
   static Result<ModelBundle> read(std::span<const std::byte> bytes, std::string_view source) {
     const std::string src(source);
     auto parseError = [&](const std::string& why) -> Result<ModelBundle> { return makeError(ErrorCode::kParseError, src + ": " + why); };
-    if (bytes.size() < detail::kPackHeaderBytes) return parseError("too short for a model pack (" + std::to_string(bytes.size()) + " bytes)");
-    if (std::memcmp(bytes.data(), kModelPackMagic.data(), kModelPackMagic.size()) != 0) return parseError("not a model pack (no EEMCPACK magic)");
-    detail::PackReader header(bytes.subspan(kModelPackMagic.size(), detail::kPackHeaderBytes - kModelPackMagic.size()), kModelPackMagic.size());
-    const std::uint32_t version = header.u32("version");
-    (void)header.u32("reserved");
-    const std::uint64_t payloadBytes = header.u64("payload size");
-    const std::uint64_t checksum = header.u64("checksum");
-    if (version != static_cast<std::uint32_t>(kModelPackVersion))
-      return makeError(ErrorCode::kUnsupported,
-                       src + ": pack version " + std::to_string(version) + " (this library reads " + std::to_string(kModelPackVersion) + ")");
+    auto checksum = header(bytes.first(std::min(bytes.size(), detail::kPackHeaderBytes)), bytes.size(), src);
+    if (!checksum) return checksum.error();
     const std::span<const std::byte> payload = bytes.subspan(detail::kPackHeaderBytes);
-    if (payloadBytes != payload.size())
-      return parseError("the header says " + std::to_string(payloadBytes) + " payload bytes, the file has " + std::to_string(payload.size()) +
-                        (payloadBytes > payload.size() ? " (truncated)" : ""));
-    if (detail::packChecksum(payload) != checksum) return parseError("checksum mismatch: the file is damaged");
+    if (detail::packChecksum(payload) != *checksum) return parseError("checksum mismatch: the file is damaged");
 
     detail::PackReader in(payload, detail::kPackHeaderBytes);
     detail::LoadIssues issues(src);
@@ -571,10 +590,16 @@ inline Result<ModelBundle> readModelPack(std::span<const std::byte> bytes, std::
   return ModelPackCodec::read(bytes, sourceName);
 }
 
-inline Result<ModelBundle> loadModelPack(const std::filesystem::path& path) {
-  auto file = detail::FileBytes::open(path);
+inline Result<ModelBundle> loadModelPack(const std::filesystem::path& path, std::uintmax_t maxBytes) {
+  const std::string src = path.string();
+  // The size and the header are checked before the file is mapped: a huge or damaged file is refused
+  // without reading it.
+  auto file = detail::FileBytes::open(path, maxBytes, detail::kPackHeaderBytes, [&](std::span<const std::byte> head, std::uintmax_t size) {
+    auto checksum = ModelPackCodec::header(head, size, src);
+    return checksum ? Status{} : Status(checksum.error());
+  });
   if (!file) return file.error();
-  return readModelPack(file->bytes(), path.string());
+  return readModelPack(file->bytes(), src);
 }
 
 inline bool isModelPackFile(const std::filesystem::path& path) {
@@ -582,5 +607,18 @@ inline bool isModelPackFile(const std::filesystem::path& path) {
   char magic[8] = {};
   return in.read(magic, sizeof magic) && std::string_view(magic, sizeof magic) == kModelPackMagic;
 }
+
+namespace detail {
+// What loadModelBundle reads as a pack: a file with the magic, one named *.pack, or one too short for
+// the magic that starts like it, so that a truncated pack is reported as one.
+inline bool looksLikeModelPack(const std::filesystem::path& path) {
+  if (path.extension() == ".pack" || isModelPackFile(path)) return true;
+  std::ifstream in(path, std::ios::binary);
+  char head[8] = {};
+  in.read(head, sizeof head);
+  const auto n = static_cast<std::size_t>(in.gcount());
+  return n > 0 && n < sizeof head && kModelPackMagic.substr(0, n) == std::string_view(head, n);
+}
+}  // namespace detail
 
 }  // namespace eemc

@@ -17,6 +17,25 @@ inline std::string formatNumber(double v, int digits = 9) {
   return buf;
 }
 
+// At most `max` bytes of text read from a file, for a message: control characters and bytes outside
+// ASCII escaped (\x1b), and "..." where it was cut. A message quotes no more of a file than this.
+inline std::string excerpt(std::string_view text, std::size_t max = 40) {
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string out;
+  for (std::size_t i = 0; i < text.size() && i < max; ++i) {
+    const auto u = static_cast<unsigned char>(text[i]);
+    if (u < 0x20 || u >= 0x7f || u == '\\') {
+      out += "\\x";
+      out += kHex[u >> 4];
+      out += kHex[u & 15];
+    } else {
+      out += static_cast<char>(u);
+    }
+  }
+  if (text.size() > max) out += "...";
+  return out;
+}
+
 inline std::string joinPath(std::string_view parent, std::string_view key) {
   if (parent.empty()) return std::string(key);
   std::string out(parent);
