@@ -317,6 +317,73 @@ TEST_CASE("bundle: a model file over the size limit is refused from its size, be
   CHECK_THAT(z.error().message, Catch::Contains("/dev/zero: not a regular file"));
 }
 
+TEST_CASE("bundle: each forest records the part it plays, and a manifest that swaps or reuses them is refused", "[bundle][bad-input]") {
+  Json m = absoluteManifest();
+  REQUIRE(loadAbsolute(writeManifest(m, "bundle_roles_ok.json")).ok());
+  SECTION("swapped classifier axes") {
+    std::swap(m["classifier"]["pleasure"], m["classifier"]["arousal"]);
+    auto r = loadAbsolute(writeManifest(m, "bundle_roles_swapped.json"));
+    REQUIRE_FALSE(r.ok());
+    CHECK_THAT(r.error().message,
+               Catch::Contains("classifier.pleasure: ") && Catch::Contains("made for classifier.arousal, not classifier.pleasure"));
+    CHECK_THAT(r.error().message, Catch::Contains("made for classifier.pleasure, not classifier.arousal"));
+  }
+  SECTION("one forest for all 25 generator outputs") {
+    for (auto& f : m["generator"]["direct_forests"]) f = m["generator"]["direct_forests"][0];
+    auto r = loadAbsolute(writeManifest(m, "bundle_roles_reused.json"));
+    REQUIRE_FALSE(r.ok());
+    CHECK_THAT(r.error().message, Catch::Contains("24 problems") && Catch::Contains("generator.direct_forests[24]: ") &&
+                                      Catch::Contains("made for generator.direct_forests[0], not generator.direct_forests[24]"));
+  }
+  SECTION("a forest file without a role") {
+    const fs::path dir = fixtureCopy("bundle_no_role");
+    Json forest = readJson(dir / "generator/latent_2.json");
+    forest["learner"]["attributes"].erase("eemc_role");
+    writeJson(dir / "generator/latent_2.json", forest);
+    auto r = eemc::loadModelBundle(dir / "eemc-models.json");
+    REQUIRE_FALSE(r.ok());
+    CHECK_THAT(r.error().message, Catch::Contains("generator.latent_forests[2]: ") && Catch::Contains("records no role") &&
+                                      Catch::Contains("must be \"generator.latent_forests[2]\""));
+  }
+}
+
+TEST_CASE("bundle: model values are bounded at load, so no reading can overflow", "[bundle][bad-input]") {
+  const fs::path dir = fixtureCopy("bundle_values");
+  const Json original = readJson(dir / "classifier/pleasure.json");
+  auto withForest = [&](const std::function<void(Json&)>& change) {
+    Json forest = original;
+    change(forest);
+    writeJson(dir / "classifier/pleasure.json", forest);
+    return eemc::loadModelBundle(dir / "eemc-models.json");
+  };
+  auto leaves = [](Json& forest, double value) {
+    for (auto& tree : forest["learner"]["gradient_booster"]["model"]["trees"])
+      for (std::size_t i = 0; i < tree["left_children"].size(); ++i)
+        if (tree["left_children"][i] == -1) tree["split_conditions"][i] = value;
+  };
+  REQUIRE(withForest([](Json&) {}).ok());
+  // Leaves of 3e36 each: their sum overflows float.
+  auto huge = withForest([&](Json& f) { leaves(f, 3e36); });
+  REQUIRE_FALSE(huge.ok());
+  CHECK_THAT(huge.error().message, Catch::Contains("classifier.pleasure: ") && Catch::Contains("a prediction could overflow"));
+  // A base score of 3e38: finite, and nothing a PAD axis can be.
+  auto base = withForest([](Json& f) { f["learner"]["learner_model_param"]["base_score"] = "3E38"; });
+  REQUIRE_FALSE(base.ok());
+  CHECK_THAT(base.error().message, Catch::Contains("a prediction could overflow"));
+  // Finite and far from overflow, yet far beyond what any output of a bundle means.
+  auto wide = withForest([&](Json& f) { leaves(f, 500.0); });
+  REQUIRE_FALSE(wide.ok());
+  CHECK_THAT(wide.error().message, Catch::Contains("classifier.pleasure: ") && Catch::Contains("beyond the 1000"));
+  writeJson(dir / "classifier/pleasure.json", original);
+  // The standardiser's statistics are bounded too: a huge scale would send generated features to inf.
+  Json manifest = readJson(dir / "eemc-models.json");
+  manifest["standardiser"]["std"][3] = 1e300;
+  writeJson(dir / "eemc-models.json", manifest);
+  auto sd = eemc::loadModelBundle(dir / "eemc-models.json");
+  REQUIRE_FALSE(sd.ok());
+  CHECK_THAT(sd.error().message, Catch::Contains("std[3] must lie within 1e6"));
+}
+
 TEST_CASE("bundle: an empty manifest, or a truncated pack, says what it is", "[bundle][bad-input]") {
   const fs::path dir = fs::path(EEMC_TEST_TMP_DIR) / "bundle_short";
   fs::remove_all(dir);

@@ -3,6 +3,7 @@
 // an error naming the field or the byte, never a crash.
 #include <catch2/catch.hpp>
 
+#include <bit>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
@@ -46,6 +47,12 @@ std::uint32_t u32At(const std::string& s, std::size_t at) {
 }
 void putU32(std::string& s, std::size_t at, std::uint32_t v) {
   for (int i = 0; i < 4; ++i) s[at + static_cast<std::size_t>(i)] = static_cast<char>((v >> (8 * i)) & 0xff);
+}
+void putF32(std::string& s, std::size_t at, float v) { putU32(s, at, std::bit_cast<std::uint32_t>(v)); }
+void putF64(std::string& s, std::size_t at, double v) {
+  const auto bits = std::bit_cast<std::uint64_t>(v);
+  putU32(s, at, static_cast<std::uint32_t>(bits));
+  putU32(s, at + 4, static_cast<std::uint32_t>(bits >> 32));
 }
 
 // Byte offsets of the first sections, walked the way docs/model-format.md lays them out.
@@ -189,7 +196,23 @@ TEST_CASE("model pack: every damaged or inconsistent pack is an error naming the
   const Case cases[] = {
       {"empty", [](std::string& p) { p.clear(); }, false, ErrorCode::kParseError, "too short"},
       {"not a pack", [](std::string& p) { p[0] = '{'; }, false, ErrorCode::kParseError, "no EEMCPACK magic"},
-      {"newer version", [](std::string& p) { putU32(p, 8, 2); }, false, ErrorCode::kUnsupported, "pack version 2"},
+      {"newer version", [](std::string& p) { putU32(p, 8, 3); }, false, ErrorCode::kUnsupported, "pack version 3"},
+      {"a version 1 pack (its forests record no role)", [](std::string& p) { putU32(p, 8, 1); }, false, ErrorCode::kUnsupported,
+       "pack version 1 (this library reads 2; `eemc pack` writes it"},
+      {"a forest made for another part", [&](std::string& p) { p[p.find("classifier.pleasure", at.forestNodes) + 11] = 'P'; }, true,
+       ErrorCode::kValidationError, "classifier.pleasure: the forest was made for classifier.Pleasure, not classifier.pleasure"},
+      {"a scale the JSON loader would have guarded", [&](std::string& p) { putF64(p, at.standardiser + 4 + 8 * 25, 1e-300); }, true,
+       ErrorCode::kValidationError, "standardiser: standardiser: scale[0] must be finite, at most 1e6, and above the constant-feature guard"},
+      {"a base score of 3e38", [&](std::string& p) { putF32(p, at.forest + 8, 3e38f); }, true, ErrorCode::kValidationError,
+       "classifier.pleasure: the base score and the largest leaves add up to more than 1e30"},
+      {"leaves of 3e36",
+       [&](std::string& p) {
+         const std::size_t nodes = u32At(p, at.forestNodeCount);
+         for (std::size_t i = 0; i < nodes; ++i) putF32(p, at.forestNodes + 8 * nodes + 4 * i, 3e36f);
+       },
+       true, ErrorCode::kValidationError, "classifier.pleasure: the base score and the largest leaves add up to more than 1e30"},
+      {"a base score of 5000", [&](std::string& p) { putF32(p, at.forest + 8, 5000.0f); }, true, ErrorCode::kValidationError,
+       "classifier.pleasure: its base score and largest leaves add up to 5e+03, beyond the 1000"},
       {"truncated", [](std::string& p) { p.resize(p.size() / 2); }, false, ErrorCode::kParseError, "(truncated)"},
       {"a flipped bit", [](std::string& p) { p[p.size() / 3] = static_cast<char>(p[p.size() / 3] ^ 0x10); }, false, ErrorCode::kParseError,
        "checksum mismatch"},

@@ -87,10 +87,20 @@ def destandardise(z, mean, std):
     return np.asarray(z, dtype=np.float64) * scale + mean
 
 
-def export_xgboost(booster, path, feature_names=None):
-    """Save an XGBoost regressor as JSON and check the parts eemc relies on. Returns the parsed JSON."""
+def forest_role(field, index=None):
+    """The role a bundle's forest records (learner.attributes.eemc_role): the manifest field that names it,
+    e.g. forest_role("classifier.pleasure") or forest_role("generator.direct_forests", 7). eemc refuses a
+    bundle whose files are named for another part than the one they were trained for."""
+    return field if index is None else f"{field}[{index}]"
+
+
+def export_xgboost(booster, path, feature_names=None, role=None):
+    """Save an XGBoost regressor as JSON and check the parts eemc relies on. Returns the parsed JSON.
+    role: the forest's part in a bundle (forest_role), kept in the file as learner.attributes.eemc_role."""
     if feature_names is not None:
         booster.feature_names = list(feature_names)
+    if role is not None:
+        booster.set_attr(eemc_role=role)
     if not str(path).endswith(".json"):
         raise ValueError("XGBoost picks the format from the extension: use .json")
     booster.save_model(str(path))

@@ -354,9 +354,9 @@ def slim_forest(src, dst):
         json.dump(model, f, separators=(",", ":"), allow_nan=False)
 
 
-def export_forest(booster, path, slim=True):
+def export_forest(booster, path, role, slim=True):
     full = path + ".full.json"
-    ex.export_xgboost(booster, full)
+    ex.export_xgboost(booster, full, role=role)
     if slim:
         slim_forest(full, path)
         os.remove(full)
@@ -562,15 +562,15 @@ def main():
     files = {}
     for a, name in enumerate(AXES):
         files[f"classifier_{name}"] = f"classifier_{name}.json"
-        export_forest(final[a], os.path.join(args.out, files[f"classifier_{name}"]))
+        export_forest(final[a], os.path.join(args.out, files[f"classifier_{name}"]), ex.forest_role(f"classifier.{name}"))
     latent_files = []
     for k, m in enumerate(flatent):
         latent_files.append(f"latent_{k}.json")
-        export_forest(m, os.path.join(args.out, latent_files[-1]))
+        export_forest(m, os.path.join(args.out, latent_files[-1]), ex.forest_role("generator.latent_forests", k))
     direct_files = []
     for j, m in enumerate(fdirect):
         direct_files.append(f"direct_{j:02d}.json")
-        export_forest(m, os.path.join(args.out, direct_files[-1]))
+        export_forest(m, os.path.join(args.out, direct_files[-1]), ex.forest_role("generator.direct_forests", j))
     ex.export_mlp_layers(fae.decoder_layers(), os.path.join(args.out, "decoder.json"),
                          meta={"maps": "latent(5) -> standardised lma-v1 features", "architecture": "docs/method.md, Generator"})
     t_final = time.time() - t_final

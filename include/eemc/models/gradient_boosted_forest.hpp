@@ -7,6 +7,7 @@
 //     XGBoost's CPU predictor (PredictByAllTrees adds one tree at a time into a float output buffer).
 // Loading: <eemc/io/gradient_boosted_forest_json.hpp> reads XGBoost's JSON dumps, <eemc/io/model_pack.hpp>
 // the binary model pack; both reject anything the evaluator would misread (docs/model-format.md).
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -25,6 +26,9 @@ class GradientBoostedForest {
   // offset within its tree (room for complete trees of depth 18).
   static constexpr std::size_t kMaxFeatures = 4096;
   static constexpr std::size_t kMaxTreeNodes = std::size_t{1} << 19;
+  // No prediction may come near float's range (3.4e38): a forest whose base score and largest leaves
+  // can add up to more (outputBound()) is refused at load, so predict() is always finite.
+  static constexpr double kMaxOutputBound = 1e30;
 
   // An empty forest has no trees and no features; predict() returns 0.
   GradientBoostedForest() = default;
@@ -39,6 +43,21 @@ class GradientBoostedForest {
   const std::vector<std::string>& featureNames() const noexcept { return featureNames_; }
   // XGBoost version that wrote the file ([major, minor, patch]; zeros when absent).
   const std::vector<int>& writerVersion() const noexcept { return version_; }
+  // The part the forest plays in a model bundle, as the trainer recorded it (learner.attributes.eemc_role
+  // in XGBoost's JSON, e.g. "classifier.pleasure" or "generator.direct_forests[7]"); empty when none.
+  const std::string& role() const noexcept { return role_; }
+  // |base score| + the sum over trees of each tree's largest |leaf|: no prediction is larger in magnitude.
+  double outputBound() const noexcept {
+    double bound = std::fabs(static_cast<double>(baseScore_));
+    for (std::size_t t = 0; t < trees_.size(); ++t) {
+      const std::size_t end = t + 1 < trees_.size() ? trees_[t + 1].root : nodes_.size();
+      double largest = 0.0;
+      for (std::size_t i = trees_[t].root; i < end; ++i)
+        if ((nodes_[i].word >> kOffsetShift) == 0) largest = std::max(largest, std::fabs(static_cast<double>(leafValues_[i])));
+      bound += largest;
+    }
+    return bound;
+  }
 
   // One row of featureCount() floats (NaN = missing). Precondition: row.size() >= featureCount().
   float predict(std::span<const float> row) const noexcept;
@@ -119,6 +138,7 @@ class GradientBoostedForest {
   std::string objective_;
   std::vector<std::string> featureNames_;
   std::vector<int> version_ = {0, 0, 0};
+  std::string role_;
 };
 
 }  // namespace eemc

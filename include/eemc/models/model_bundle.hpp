@@ -41,6 +41,15 @@ struct BundleProvenance {
 class ModelBundle {
  public:
   static constexpr int kFormatVersion = 1;
+  // Every output of a bundle's forests is a PAD axis, a latent coordinate or a standardised feature, a
+  // few units each (the shipped forests reach at most 25): a forest that can predict beyond this is
+  // refused at load.
+  static constexpr double kMaxForestOutput = 1000.0;
+
+  // What loading checks of each forest, from JSON or a pack: that it was made for `field` (the part the
+  // manifest names it for, e.g. "classifier.arousal", "generator.direct_forests[3]"; the forest's role())
+  // and that its predictions stay within kMaxForestOutput. The problem, or empty.
+  static std::string forestProblem(const GradientBoostedForest& f, std::string_view field);
 
   // Scratch for generate(): the decoder's workspace plus the latent and output vectors.
   struct GeneratorWorkspace {
@@ -82,6 +91,8 @@ class ModelBundle {
   Status generateDirect(const Pad& target, std::span<float, kLmaFeatureCount> rawFeatures) const;
 
  private:
+  static Status checkGenerated(std::span<const float, kLmaFeatureCount> rawFeatures, const char* call);
+
   friend struct BundleLoader;
   friend struct ModelPackCodec;
   FeatureStandardiser standardiser_;

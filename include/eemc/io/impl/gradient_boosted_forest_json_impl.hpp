@@ -392,6 +392,21 @@ struct ForestBuilder {
     for (std::size_t t = 0; t < trees->size(); ++t) {
       if (!addTree((*trees)[t], indexPath(mPath + ".trees", t), f.featureCount_, f, issues)) return failed();
     }
+    if (const double bound = f.outputBound(); !(bound <= GradientBoostedForest::kMaxOutputBound)) {
+      issues.add(mPath + ".trees",
+                 "the base score and the largest leaves add up to " + formatNumber(bound, 3) + ": a prediction could overflow (at most 1e30)");
+      return failed();
+    }
+    // The trainer's record of the forest's part in a bundle (Booster.set_attr(eemc_role=...)).
+    if (const Json* attributes = member(*learner, lp, "attributes", issues, false)) {
+      if (const Json* role = member(*attributes, lp + ".attributes", "eemc_role", issues, false)) {
+        if (!asString(*role, lp + ".attributes.eemc_role", f.role_, issues)) return failed();
+        if (f.role_.size() > 64) {
+          issues.add(lp + ".attributes.eemc_role", "longer than 64 characters: '" + excerpt(f.role_) + "'");
+          return failed();
+        }
+      }
+    }
     f.nodes_.shrink_to_fit();
     f.leafValues_.shrink_to_fit();
     return f;

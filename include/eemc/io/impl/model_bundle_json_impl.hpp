@@ -99,6 +99,10 @@ struct BundleLoader {
       issues.add(path, rel + " has " + std::to_string(f->featureCount()) + " input features, expected " + std::to_string(inputs));
       ok = false;
     }
+    if (const std::string problem = ModelBundle::forestProblem(*f, path); !problem.empty()) {
+      issues.add(path, detail::excerpt(rel, 80) + ": " + problem);
+      ok = false;
+    }
     if (lmaNames && !f->featureNames().empty()) {
       // Inputs past the 25 features are their context means ("context_mean_" + name).
       for (std::size_t i = 0; i < f->featureNames().size() && i < inputs; ++i) {

@@ -177,6 +177,7 @@ struct ModelPackCodec {
       w.u32(n.word);
     }
     for (float v : f.leafValues_) w.f32(v);
+    w.str(f.role_);
   }
   static void put(detail::PackWriter& w, const Mlp& m) {
     w.size(m.inputSize_);
@@ -282,8 +283,12 @@ struct ModelPackCodec {
     in.words(f.nodes_.data(), nodeCount, field);
     f.leafValues_.resize(nodeCount);
     in.words(f.leafValues_.data(), nodeCount, field);
+    f.role_ = in.str(field);
     if (!in.ok()) return false;
-    return validate(cx, field, f);
+    if (!validate(cx, field, f)) return false;
+    // What the JSON loader checks of a bundle's forest, from the same rule: its role and its range.
+    if (const std::string problem = ModelBundle::forestProblem(f, field); !problem.empty()) return cx.issues.add(field, problem), false;
+    return true;
   }
 
   // Everything the branch-free walk relies on: each tree a contiguous run of nodes, every child after
@@ -296,6 +301,7 @@ struct ModelPackCodec {
       issues.add(field,
                  "feature count " + std::to_string(f.featureCount_) + " outside [1, " + std::to_string(GradientBoostedForest::kMaxFeatures) + "]");
     if (!std::isfinite(f.baseScore_)) issues.add(field, "base score is not finite");
+    if (f.role_.size() > 64) issues.add(field, "role longer than 64 characters");
     if (!detail::isIdentityLinkObjective(f.objective_))
       issues.add(field, "objective " + quoted(f.objective_) + " is not an identity-link regression", ErrorCode::kUnsupported);
     if (issues.count() != before) return false;
@@ -345,6 +351,8 @@ struct ModelPackCodec {
     }
     if (f.maxDepth_ != maxDepth)
       return issues.add(field, "says maximum depth " + std::to_string(f.maxDepth_) + ", its trees reach " + std::to_string(maxDepth)), false;
+    if (!(f.outputBound() <= GradientBoostedForest::kMaxOutputBound))
+      return issues.add(field, "the base score and the largest leaves add up to more than 1e30: a prediction could overflow"), false;
     return true;
   }
 
@@ -506,20 +514,24 @@ struct ModelPackCodec {
     checkTables(in, issues);
 
     {
-      FeatureStandardiser& s = b.standardiser_;
       const std::size_t n = in.count(16, "standardiser");
       if (in.ok() && n != kLmaFeatureCount) issues.add("standardiser", std::to_string(n) + " features, expected " + std::to_string(kLmaFeatureCount));
-      doubles(in, n, "standardiser.mean", s.mean_);
-      doubles(in, n, "standardiser.scale", s.scale_);
-      const std::size_t degenerate = in.count(4, "standardiser.degenerate");
-      s.degenerate_.resize(degenerate);
-      for (std::size_t& i : s.degenerate_) i = in.u32("standardiser.degenerate");
-      if (in.ok()) {
-        if (!allFinite(s.mean_) || !std::all_of(s.scale_.begin(), s.scale_.end(), [](double x) { return std::isfinite(x) && x > 0.0; }))
+      std::vector<double> mean, scale;
+      doubles(in, n, "standardiser.mean", mean);
+      doubles(in, n, "standardiser.scale", scale);
+      std::vector<std::size_t> degenerate(in.count(4, "standardiser.degenerate"));
+      for (std::size_t& i : degenerate) i = in.u32("standardiser.degenerate");
+      if (in.ok() && n == kLmaFeatureCount) {
+        if (!allFinite(mean) || !std::all_of(scale.begin(), scale.end(), [](double x) { return std::isfinite(x) && x > 0.0; })) {
           issues.add("standardiser", "means must be finite and scales finite and positive");
-        for (std::size_t i : s.degenerate_)
-          if (i >= n || s.scale_[i] != 1.0)
-            issues.add("standardiser.degenerate", "feature " + std::to_string(i) + " is not a constant feature of scale 1");
+        } else {
+          // The rule the JSON loader applies to a std: a scale it would have guarded is not one to use.
+          auto st = FeatureStandardiser::fromScales(std::move(mean), std::move(scale), std::move(degenerate));
+          if (st)
+            b.standardiser_ = std::move(st).value();
+          else
+            issues.add("standardiser", st.error().message);
+        }
       }
     }
     b.contextWindows_ = in.i32("classifier_context.windows");

@@ -1,10 +1,27 @@
 #pragma once
 // The classify/generate compositions of ModelBundle (included by model_bundle.hpp).
 #include <array>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <string_view>
 
 #include <eemc/models/model_bundle.hpp>
 
 namespace eemc {
+
+inline std::string ModelBundle::forestProblem(const GradientBoostedForest& f, std::string_view field) {
+  const std::string want(field);
+  if (f.role().empty()) return "the forest records no role (learner.attributes.eemc_role, which tools/train writes); it must be \"" + want + "\"";
+  if (f.role() != want) return "the forest was made for " + f.role() + ", not " + want + " (files swapped, or one file named twice?)";
+  if (const double bound = f.outputBound(); !(bound <= kMaxForestOutput)) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.3g", bound);
+    return std::string("its base score and largest leaves add up to ") + text +
+           ", beyond the 1000 that a PAD axis, a latent coordinate or a standardised feature can mean";
+  }
+  return {};
+}
 
 inline Pad ModelBundle::classify(std::span<const float, kLmaFeatureCount> rawFeatures) const noexcept { return classify(rawFeatures, rawFeatures); }
 
@@ -37,6 +54,16 @@ inline Status ModelBundle::generate(const Pad& target, std::span<float, kLmaFeat
   for (std::size_t k = 0; k < latent_.size(); ++k) ws.latent[k] = latent_[k].predict(pad);
   if (auto s = decoder_.predict(std::span<const double>(ws.latent), std::span<double>(ws.standardised), ws.mlp); !s) return s;
   standardiser_.destandardise(ws.standardised, rawFeatures);
+  return checkGenerated(rawFeatures, "generate");
+}
+
+// The forests are bounded at load, but the decoder's layers are not: a generated feature that is not
+// finite is an error, never a target. (Allocates only for the message.)
+inline Status ModelBundle::checkGenerated(std::span<const float, kLmaFeatureCount> rawFeatures, const char* call) {
+  for (std::size_t k = 0; k < kLmaFeatureCount; ++k)
+    if (!std::isfinite(rawFeatures[k]))
+      return makeError(ErrorCode::kValidationError, std::string(call) + ": the models give feature " + std::string(kLmaFeatureNames[k]) +
+                                                        " a non-finite value (a damaged model file?)");
   return Status::success();
 }
 
@@ -46,7 +73,7 @@ inline Status ModelBundle::generateDirect(const Pad& target, std::span<float, kL
   std::array<double, kLmaFeatureCount> z;
   for (std::size_t k = 0; k < kLmaFeatureCount; ++k) z[k] = direct_[k].predict(pad);
   standardiser_.destandardise(z, rawFeatures);
-  return Status::success();
+  return checkGenerated(rawFeatures, "generateDirect");
 }
 
 }  // namespace eemc
