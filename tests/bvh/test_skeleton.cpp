@@ -26,6 +26,23 @@ static_assert(HumanoidSkeleton<Skeleton>);
 static_assert(HumanoidSkeleton<EngineRig>);
 static_assert(!HumanoidSkeleton<int>);
 
+TEST_CASE("Skeleton: an explicit role map whose roles are not on a body is refused, the old map kept", "[skeleton][roles][errors]") {
+  Skeleton s = makeSampleWalk().skeleton;
+  REQUIRE(s.hasRoles());
+  const RoleMap before = s.roleMap();
+  std::vector<std::pair<std::string, std::string>> map;
+  for (std::size_t r = 0; r < kRoleCount; ++r) map.emplace_back(std::string(kRoleNames[r]), s.jointName(s.roleJoint(static_cast<Role>(r))));
+  std::swap(map[index(Role::kLeftKnee)].second, map[index(Role::kLeftAnkle)].second);  // the ankle above the knee
+  const Status st = s.setRoleMap(map);
+  REQUIRE_FALSE(st.ok());
+  CHECK_THAT(st.error().message, Catch::Contains("roles l_hip, l_knee and l_ankle are not one chain"));
+  CHECK(s.hasRoles());
+  CHECK(s.roleMap() == before);
+  std::swap(map[index(Role::kLeftKnee)].second, map[index(Role::kLeftAnkle)].second);
+  CHECK(s.setRoleMap(map).ok());
+  CHECK(s.roleConvention() == "explicit");
+}
+
 TEST_CASE("Skeleton: validation rejects bad hierarchies with a named joint", "[skeleton][errors]") {
   auto joint = [](std::string name, int parent) {
     JointDesc d;

@@ -93,3 +93,24 @@ TEST_CASE("Skeleton: missing roles are listed; an explicit map fixes them", "[ro
   explicitMap.erase(explicitMap.begin());
   CHECK_THAT(mapRolesExplicitly(names, explicitMap).error().message, Catch::Contains("roles not found: pelvis"));
 }
+
+TEST_CASE("Roles: two joints that read as one role's name are refused, not resolved by order", "[roles][errors]") {
+  // A decoy spelled with punctuation (role matching ignores it) before the real left hip.
+  std::vector<std::string> names = namesOf("bandai-namco");
+  names.insert(names.begin() + 2, "Upper-Leg_L");
+  auto m = mapRolesAutomatically(names);
+  REQUIRE_FALSE(m.ok());
+  CHECK(m.error().code == ErrorCode::kValidationError);
+  CHECK_THAT(m.error().message, Catch::Contains("joints 'Upper-Leg_L' and 'UpperLeg_L' both read as role l_hip") &&
+                                    Catch::Contains("compared without case and punctuation"));
+  // An explicit map is held to the same rule.
+  std::vector<std::pair<std::string, std::string>> explicitMap;
+  for (std::size_t r = 0; r < kRoleCount; ++r) explicitMap.emplace_back(std::string(kRoleNames[r]), namesOf("bandai-namco")[r + 1]);
+  auto e = mapRolesExplicitly(names, explicitMap);
+  REQUIRE_FALSE(e.ok());
+  CHECK_THAT(e.error().message, Catch::Contains("role map: joints 'Upper-Leg_L' and 'UpperLeg_L' both read as role l_hip"));
+  // Without the decoy the same names map.
+  names.erase(names.begin() + 2);
+  CHECK(mapRolesAutomatically(names).ok());
+  CHECK(mapRolesExplicitly(names, explicitMap).ok());
+}

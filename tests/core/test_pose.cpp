@@ -69,3 +69,60 @@ TEST_CASE("Pose: on Bandai-Namco rigs the chest role is the Chest joint, to the 
   canonicalRolePositions(s, world, roles);
   CHECK(roles[index(Role::kChest)] == world[static_cast<std::size_t>(s.roleJoint(Role::kChest))]);
 }
+
+namespace {
+// The sample walk's joints, for rigs built from it with one thing changed.
+std::vector<JointDesc> sampleJoints() {
+  const Skeleton& s = makeSampleWalk().skeleton;
+  std::vector<JointDesc> joints;
+  for (int j = 0; j < s.jointCount(); ++j) joints.push_back(s.joint(j));
+  return joints;
+}
+int jointNamed(const std::vector<JointDesc>& joints, const std::string& name) {
+  for (std::size_t j = 0; j < joints.size(); ++j)
+    if (joints[j].name == name) return static_cast<int>(j);
+  FAIL("no joint " << name);
+  return -1;
+}
+}  // namespace
+
+TEST_CASE("Pose: validateRoleLayout wants the roles on a body: chains, limbs in place, human proportions", "[skeleton][roles][errors]") {
+  const Skeleton good = Skeleton::create(sampleJoints()).value();
+  REQUIRE(good.hasRoles());
+  CHECK(validateRoleLayout(good).ok());
+  CHECK(validateSkeleton(good).ok());
+  auto layoutError = [](std::vector<JointDesc> joints) {
+    auto s = Skeleton::create(std::move(joints));
+    REQUIRE(s.ok());
+    CHECK_FALSE(s->hasRoles());  // the roles are not adopted
+    return s->roleMappingError();
+  };
+  {  // the left knee hangs from the pelvis, not from the left hip
+    auto joints = sampleJoints();
+    joints[static_cast<std::size_t>(jointNamed(joints, "LowerLeg_L"))].parent = 0;
+    CHECK_THAT(layoutError(joints), Catch::Contains("roles l_hip, l_knee and l_ankle are not one chain"));
+  }
+  {  // an arm under the pelvis
+    auto joints = sampleJoints();
+    joints[static_cast<std::size_t>(jointNamed(joints, "Shoulder_R"))].parent = 0;
+    CHECK_THAT(layoutError(joints), Catch::Contains("role r_shoulder does not hang from the chest"));
+  }
+  {  // a whole leg under the head
+    auto joints = sampleJoints();
+    joints[static_cast<std::size_t>(jointNamed(joints, "UpperLeg_L"))].parent = jointNamed(joints, "Head");
+    auto s = Skeleton::create(std::move(joints));
+    REQUIRE(s.ok());
+    CHECK_THAT(s->roleMappingError(), Catch::Contains("role l_hip does not hang from the pelvis below the chest"));
+  }
+  {  // a 99 km spine: within the reader's 1e7 bound, not within a body
+    auto joints = sampleJoints();
+    joints[static_cast<std::size_t>(jointNamed(joints, "Chest"))].restOffset.y = 9.9e6;
+    CHECK_THAT(layoutError(joints),
+               Catch::Contains("in the rest pose chest lies") && Catch::Contains("leg lengths from the pelvis, a human's roles within 4"));
+  }
+  {  // a wrist a kilometre out
+    auto joints = sampleJoints();
+    joints[static_cast<std::size_t>(jointNamed(joints, "Hand_L"))].restOffset.x = 1e5;
+    CHECK_THAT(layoutError(joints), Catch::Contains("l_wrist lies"));
+  }
+}

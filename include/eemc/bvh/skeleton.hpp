@@ -14,6 +14,7 @@
 #include <eemc/core/heading_frame.hpp>
 #include <eemc/core/humanoid_roles.hpp>
 #include <eemc/core/math.hpp>
+#include <eemc/core/pose.hpp>
 #include <eemc/core/result.hpp>
 
 namespace eemc {
@@ -81,19 +82,22 @@ class Skeleton {
     s.names_.reserve(s.joints_.size());
     for (const auto& d : s.joints_) s.names_.push_back(d.name);
     auto mapping = mapRolesAutomatically(s.names_);
-    if (mapping)
-      s.adoptRoles(mapping.value());
-    else
+    if (mapping) {
+      if (auto st = s.adoptRoles(mapping.value()); !st) s.roleError_ = st.error().message;
+    } else {
       s.roleError_ = mapping.error().message;
+    }
     return s;
   }
 
-  // Replaces the role map by an explicit one: pairs of (role name, joint name).
+  // Replaces the role map by an explicit one: pairs of (role name, joint name). A map whose roles do not
+  // lie on a body (validateRoleLayout) is refused, and the previous one kept.
   Status setRoleMap(std::span<const std::pair<std::string, std::string>> roleToJoint) {
     auto mapping = mapRolesExplicitly(names_, roleToJoint);
     if (!mapping) return mapping.error();
-    adoptRoles(mapping.value());
-    roleError_.clear();
+    Skeleton trial = *this;
+    if (auto st = trial.adoptRoles(mapping.value()); !st) return st;
+    *this = std::move(trial);
     return {};
   }
 
@@ -123,10 +127,17 @@ class Skeleton {
   double metresPerUnit() const { return frame_.metresPerUnit; }
 
  private:
-  void adoptRoles(const RoleMapping& m) {
+  // Takes the mapping when its roles lie on a body (chains, proportions); otherwise keeps none.
+  Status adoptRoles(const RoleMapping& m) {
     roles_ = m.joints;
+    if (auto st = validateRoleLayout(*this); !st) {
+      roles_.fill(-1);
+      return st;
+    }
     roleConvention_ = m.convention;
     hasRoles_ = true;
+    roleError_.clear();
+    return {};
   }
 
   std::vector<JointDesc> joints_;

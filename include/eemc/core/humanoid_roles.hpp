@@ -3,6 +3,7 @@
 #include <array>
 #include <cctype>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -123,11 +124,26 @@ struct RoleMapping {
 };
 
 namespace detail {
-inline int findJoint(std::span<const std::string> jointNames, std::string_view wanted) {
+// The joints whose names match `wanted`, compared as role matching compares them (lowerAlnum): the
+// first, and a second when there is one (-1 when there is not).
+struct JointMatch {
+  int first = -1, second = -1;
+};
+inline JointMatch findJoints(std::span<const std::string> jointNames, std::string_view wanted) {
   const std::string key = lowerAlnum(wanted);
-  for (std::size_t j = 0; j < jointNames.size(); ++j)
-    if (lowerAlnum(jointNames[j]) == key) return static_cast<int>(j);
-  return -1;
+  JointMatch m;
+  for (std::size_t j = 0; j < jointNames.size() && m.second < 0; ++j)
+    if (lowerAlnum(jointNames[j]) == key) (m.first < 0 ? m.first : m.second) = static_cast<int>(j);
+  return m;
+}
+inline int findJoint(std::span<const std::string> jointNames, std::string_view wanted) { return findJoints(jointNames, wanted).first; }
+
+// Two joints that read as one role's name: which of them plays the role cannot be told from the names.
+inline Error ambiguousRoleError(std::span<const std::string> jointNames, const JointMatch& m, std::size_t role, std::string_view context) {
+  const auto name = [&](int j) { return escapeControlCharacters(jointNames[static_cast<std::size_t>(j)]); };
+  return makeError(ErrorCode::kValidationError, std::string(context) + ": joints '" + name(m.first) + "' and '" + name(m.second) +
+                                                    "' both read as role " + std::string(kRoleNames[role]) +
+                                                    " (names are compared without case and punctuation); rename one or map the roles explicitly");
 }
 
 inline Error missingRolesError(const RoleMap& map, std::string_view context) {
@@ -148,15 +164,22 @@ inline Result<RoleMapping> mapRolesAutomatically(std::span<const std::string> jo
   for (const auto& conv : roleNamingConventions()) {
     RoleMap map{};
     int found = 0;
+    std::optional<Error> ambiguous;
     for (std::size_t r = 0; r < kRoleCount; ++r) {
       map[r] = -1;
       for (auto candidate : conv.candidates[r]) {
-        map[r] = detail::findJoint(jointNames, candidate);
+        const detail::JointMatch m = detail::findJoints(jointNames, candidate);
+        if (m.second >= 0 && !ambiguous)
+          ambiguous = detail::ambiguousRoleError(jointNames, m, r, std::string("automatic role mapping (") + conv.name + " names)");
+        map[r] = m.first;
         if (map[r] >= 0) break;
       }
       found += map[r] >= 0;
     }
-    if (found == static_cast<int>(kRoleCount)) return RoleMapping{map, conv.name};
+    if (found == static_cast<int>(kRoleCount)) {
+      if (ambiguous) return *ambiguous;
+      return RoleMapping{map, conv.name};
+    }
     if (found > bestFound) {
       bestFound = found;
       best = map;
@@ -175,7 +198,9 @@ inline Result<RoleMapping> mapRolesExplicitly(std::span<const std::string> joint
     std::size_t r = 0;
     while (r < kRoleCount && kRoleNames[r] != role) ++r;
     if (r == kRoleCount) return makeError(ErrorCode::kNotFound, "role map: unknown role '" + role + "'");
-    map[r] = detail::findJoint(jointNames, joint);
+    const detail::JointMatch m = detail::findJoints(jointNames, joint);
+    if (m.second >= 0) return detail::ambiguousRoleError(jointNames, m, r, "role map");
+    map[r] = m.first;
     if (map[r] < 0)
       return makeError(ErrorCode::kNotFound, "role map: role '" + role + "' names joint '" + joint + "', which the skeleton does not have");
   }

@@ -10,6 +10,7 @@
 
 #include <eemc/core/heading_frame.hpp>
 #include <eemc/core/humanoid_roles.hpp>
+#include <eemc/core/impl/number_text.hpp>
 #include <eemc/core/math.hpp>
 #include <eemc/core/result.hpp>
 #include <eemc/core/skeleton_traits.hpp>
@@ -174,9 +175,13 @@ Status validateRoles(const S& skeleton) {
   return {};
 }
 
+template <HumanoidSkeleton S>
+Status validateRoleLayout(const S& skeleton);
+
 // Everything EEMC assumes of a skeleton before it runs on it: joints listed parents first (forward
 // kinematics walks them in order once), finite rest offsets, positive finite units, every role mapped to
-// a joint. Errors name the joint by index (the traits carry no names).
+// a joint, the roles laid out as on a body (validateRoleLayout). Errors name the joint by index (the
+// traits carry no names).
 template <HumanoidSkeleton S>
 Status validateSkeleton(const S& skeleton) {
   using T = SkeletonTraits<S>;
@@ -202,7 +207,8 @@ Status validateSkeleton(const S& skeleton) {
   const double unit = T::metresPerUnit(skeleton);
   if (!(unit > 0.0 && std::isfinite(unit)))
     return makeError(ErrorCode::kValidationError, "skeleton: metres per unit must be finite and > 0, got " + std::to_string(unit));
-  return validateRoles(skeleton);
+  if (auto st = validateRoles(skeleton); !st) return st;
+  return validateRoleLayout(skeleton);
 }
 
 // The role positions of the rest pose (canonical frame). Allocates: call once per skeleton.
@@ -221,6 +227,54 @@ PerRole<Vec3> restRolePositions(const S& skeleton) {
 template <HumanoidSkeleton S>
 double bodyScaleOf(const S& skeleton) {
   return bodyScaleFromRest(restRolePositions(skeleton));
+}
+
+// In the rest pose no role lies farther than this many leg lengths (L) from the pelvis: a human's wrists
+// lie about 1.2 L away, and a bone beyond it is a typing error or a hostile file.
+inline constexpr double kMaxRoleReachInLegs = 4.0;
+
+// The roles lie on a body: the spine one chain (pelvis above chest above neck), each limb one chain
+// (shoulder above elbow above wrist, hip above knee above ankle), the arms below the chest, the legs
+// below the pelvis but not below the chest; and in the rest pose no role lies more than
+// kMaxRoleReachInLegs leg lengths from the pelvis (legs of no length, or of one that overflows, are left
+// to the body scale's own checks: checkBodyScale, the IK). The roles must be mapped (validateRoles).
+// Allocates (the rest pose).
+template <HumanoidSkeleton S>
+Status validateRoleLayout(const S& skeleton) {
+  using T = SkeletonTraits<S>;
+  auto joint = [&](Role r) { return T::roleJoint(skeleton, r); };
+  auto above = [&](Role a, Role r) {
+    for (int p = T::parent(skeleton, joint(r)); p >= 0; p = T::parent(skeleton, p))
+      if (p == joint(a)) return true;
+    return false;
+  };
+  auto name = [](Role r) { return std::string(roleName(r)); };
+  static constexpr Role kChains[5][3] = {{Role::kPelvis, Role::kChest, Role::kNeck},
+                                         {Role::kLeftShoulder, Role::kLeftElbow, Role::kLeftWrist},
+                                         {Role::kRightShoulder, Role::kRightElbow, Role::kRightWrist},
+                                         {Role::kLeftHip, Role::kLeftKnee, Role::kLeftAnkle},
+                                         {Role::kRightHip, Role::kRightKnee, Role::kRightAnkle}};
+  for (const auto& c : kChains)
+    if (!above(c[0], c[1]) || !above(c[1], c[2]))
+      return makeError(ErrorCode::kValidationError, "skeleton: roles " + name(c[0]) + ", " + name(c[1]) + " and " + name(c[2]) +
+                                                        " are not one chain (each an ancestor of the next)");
+  for (const Role shoulder : {Role::kLeftShoulder, Role::kRightShoulder})
+    if (!above(Role::kChest, shoulder))
+      return makeError(ErrorCode::kValidationError, "skeleton: role " + name(shoulder) + " does not hang from the chest");
+  for (const Role hip : {Role::kLeftHip, Role::kRightHip})
+    if (!above(Role::kPelvis, hip) || above(Role::kChest, hip))
+      return makeError(ErrorCode::kValidationError, "skeleton: role " + name(hip) + " does not hang from the pelvis below the chest");
+  const PerRole<Vec3> rest = restRolePositions(skeleton);
+  const double L = bodyScaleFromRest(rest);
+  if (!(L > 1e-6) || !std::isfinite(L)) return {};  // no proportions to judge: the body scale's own checks say why
+  for (std::size_t r = 0; r < kRoleCount; ++r) {
+    const double reach = glm::length(rest[r] - rest[index(Role::kPelvis)]) / L;
+    if (!(reach <= kMaxRoleReachInLegs))
+      return makeError(ErrorCode::kValidationError, "skeleton: in the rest pose " + std::string(kRoleNames[r]) + " lies " +
+                                                        detail::shortestNumber(reach) + " leg lengths from the pelvis, a human's roles within " +
+                                                        detail::shortestNumber(kMaxRoleReachInLegs) + " (a bone of implausible length)");
+  }
+  return {};
 }
 
 }  // namespace eemc
