@@ -207,8 +207,8 @@ inline std::string groupText(const Command& c, int group, std::string_view separ
 
 }  // namespace options_detail
 
-// Reads argv against the command's declarations: an undeclared option or a missing value fails first
-// (left to right), then each value's range or choice, then the required options.
+// Reads argv against the command's declarations: an undeclared or repeated option or a missing value
+// fails first (left to right), then each value's range or choice, then the required options.
 inline Args parseArgs(int argc, char** argv, const Command& c) {
   using namespace options_detail;
   Args args;
@@ -225,6 +225,12 @@ inline Args parseArgs(int argc, char** argv, const Command& c) {
       args.error = "unknown option " + std::string(a);
       return args;
     }
+    // Twice is a mistake whichever one was meant (`-o a -o b` would write only one of them).
+    for (const auto& g : given)
+      if (g.first == o) {
+        args.error = "option " + spelled(*o) + " given twice";
+        return args;
+      }
     if (o->kind == OptionKind::kSwitch) {
       args.switches.emplace_back(o->name);
       given.emplace_back(o, "");

@@ -20,6 +20,7 @@
 #include <eemc/io/model_bundle_json.hpp>
 #include <eemc/models/emotion_labels.hpp>
 #include <eemc/models/model_bundle.hpp>
+#include <eemc/offline/lma_clip_features.hpp>
 
 #include "cli_options.hpp"
 #include "eemc_data_dir.hpp"
@@ -72,6 +73,50 @@ inline bool parsePadList(const std::string& text, Pad& pad) {
   pad = {static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2])};
   return true;
 }
+
+// What classify and edit both require of a clip, so that one refuses what the other refuses: roles
+// found and laid out as on a body, a frame time of at most one feature window (1/6 s), at least one
+// window of motion. Returns the clip's keyframes, computed frame by frame (no per-frame copy of the role
+// positions is kept: memory stays that of the clip). Errors name `path`.
+inline Result<std::vector<LmaKeyframe>> analysedKeyframes(const BvhClip& clip, const std::string& path) {
+  auto failed = [&](const Error& e) { return Error{e.code, path + ": " + e.message}; };
+  const Skeleton& s = clip.skeleton;
+  if (!s.hasRoles()) return failed(makeError(ErrorCode::kNotFound, s.roleMappingError()));
+  char seconds[32];
+  std::snprintf(seconds, sizeof seconds, "%.4g", clip.frameTime);
+  if (!(clip.frameTime <= kLmaMaxStep))
+    return failed(makeError(
+        ErrorCode::kInvalidArgument,
+        std::string("frame time ") + seconds + " s is longer than one feature window (1/6 s): EEMC reads motion sampled 6 times a second or more"));
+  double L = 0.0;
+  if (auto st = checkBodyScale(s, L); !st) return failed(st.error());
+  auto extractor = lmaFeatureExtractorFor(s);
+  if (!extractor) return failed(extractor.error());
+  const auto n = static_cast<std::size_t>(s.jointCount());
+  Pose pose(s.jointCount());
+  std::vector<Vec3> world(n);
+  std::vector<Quat> worldRotations(n);
+  PerRole<Vec3> roles;
+  std::vector<LmaKeyframe> keyframes;
+  for (int f = 0; f < clip.frameCount; ++f) {
+    clip.poseInto(f, pose);
+    forwardKinematics(s, pose, world, worldRotations);
+    canonicalRolePositions(s, world, roles);
+    auto closed = extractor->push(roles, clip.frameTime);
+    if (!closed) return failed(makeError(closed.error().code, "frame " + std::to_string(f) + ": " + closed.error().message));
+    if (*closed) keyframes.push_back(extractor->keyframe());
+  }
+  if (keyframes.empty()) {
+    char length[64];
+    std::snprintf(length, sizeof length, "%d frame%s, %.3g s", clip.frameCount, clip.frameCount == 1 ? "" : "s", clip.duration());
+    return failed(makeError(ErrorCode::kInvalidArgument, std::string("the clip (") + length + ") is shorter than one feature window (1/6 s)"));
+  }
+  return keyframes;
+}
+
+// Whether every axis of a reading is a finite number: a model that gives anything else is damaged,
+// and its reading is not reported.
+inline bool isFiniteReading(const Pad& p) { return std::isfinite(p.p) && std::isfinite(p.a) && std::isfinite(p.d); }
 
 // The shared data directory: --data, else as every program of ours finds it (eemc_data_dir.hpp).
 inline std::string dataDirectory(const Args& args) {

@@ -34,10 +34,20 @@ static int runClassify(int argc, char** argv) {
   const std::string& path = args.positional[0];
   auto clip = readBvhFile(path, readOptions);
   if (!clip) return fail(clip.error());
-  auto keyframes = extractClipFeatures(*clip);
-  if (!keyframes) return fail(Error{keyframes.error().code, path + ": " + keyframes.error().message});
+  auto keyframes = analysedKeyframes(*clip, path);
+  if (!keyframes) return fail(keyframes.error());
 
+  // Every reading first: a non-finite one (a damaged model) is an error before anything is printed.
   FeatureContext context(bundle->classifierContextWindows());
+  std::vector<Pad> readings;
+  readings.reserve(keyframes->size());
+  for (const LmaKeyframe& k : *keyframes) {
+    context.add(k.features);
+    readings.push_back(bundle->classify(k.features, context.mean()));
+    if (!isFiniteReading(readings.back()))
+      return fail(makeError(ErrorCode::kValidationError, path + ": the models read keyframe " + std::to_string(readings.size() - 1) +
+                                                             " as a non-finite PAD (a damaged model file? " + bundle->sourcePath() + ")"));
+  }
   LivePadEstimate live;
   ClipFinalPad final;
   nlohmann::json liveJson = nlohmann::json::array();
@@ -45,9 +55,9 @@ static int runClassify(int argc, char** argv) {
   if (!json)
     std::printf("file: %s\nlive estimate (mean of the last %zu windows):\n       t       P       A       D\n", path.c_str(),
                 LivePadEstimate::kWindow);
-  for (const LmaKeyframe& k : *keyframes) {
-    context.add(k.features);
-    const Pad pad = bundle->classify(k.features, context.mean());
+  for (std::size_t i = 0; i < keyframes->size(); ++i) {
+    const LmaKeyframe& k = (*keyframes)[i];
+    const Pad pad = readings[i];
     live.add(pad);
     final.add(pad);
     const Pad l = live.value();

@@ -62,6 +62,15 @@ static int runEdit(int argc, char** argv) {
   const std::string& in = args.positional[0];
   auto clip = readBvhFile(in, readOptions);
   if (!clip) return fail(clip.error());
+  // The clip classify would read, or the reason it would not: the same checks, the same messages.
+  if (auto keyframes = analysedKeyframes(*clip, in); !keyframes) return fail(keyframes.error());
+  // restyleClip keeps every keyframe of the clip for the fit (duration x 6 + 2): at most an hour's.
+  if (static_cast<long long>(clip->duration() * 6.0) + 2 > kMaxBaselineKeyframes) {
+    char seconds[32];
+    std::snprintf(seconds, sizeof seconds, "%.1f", clip->duration());
+    return fail(makeError(ErrorCode::kInvalidArgument,
+                          in + ": the clip lasts " + seconds + " s; edit restyles at most an hour of motion at a time (cut the clip into parts)"));
+  }
   const auto t0 = std::chrono::steady_clock::now();
   auto models = std::make_shared<const ModelBundle>(std::move(bundle).value());
   auto restyled = restyleClip(*clip, models, target, settings);
@@ -76,6 +85,9 @@ static int runEdit(int argc, char** argv) {
     if (!afterTempo) return fail(Error{afterTempo.error().code, *out + ": " + afterTempo.error().message});
     restyled->after = *afterTempo;
   }
+  if (!isFiniteReading(restyled->before) || !isFiniteReading(restyled->after))  // before anything is written
+    return fail(makeError(ErrorCode::kValidationError,
+                          in + ": the models read the clip as a non-finite PAD (a damaged model file? " + models->sourcePath() + ")"));
   if (auto st = writeOutputBvh(*out, restyled->clip); !st) return fail(st.error());
   const RestyleResult& r = *restyled;
   const Pad before = r.before, after = r.after;
