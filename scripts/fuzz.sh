@@ -1,13 +1,17 @@
 #!/usr/bin/env bash
-# scripts/fuzz.sh [SECONDS]: build the libFuzzer targets of the model loaders and the BVH parser
-# (tests/fuzz/) with clang and ASan + UBSan, and run each for SECONDS (default 60) over a seed corpus made
-# from tests/data/models and tests/data/bvh.
+# scripts/fuzz.sh [SECONDS] [TARGET...]: build the libFuzzer targets of the model loaders, the bundle
+# manifest and the BVH parser (tests/fuzz/) with clang and ASan + UBSan, and run each (or the TARGETs
+# named: forest, mlp, bvh, pack, manifest) for SECONDS (default 60) over a seed corpus made from
+# tests/data/models and tests/data/bvh.
 # Exits non-zero on any finding (crash, sanitizer report, timeout, out-of-memory).
 # Debian 12 packages: clang libclang-rt-14-dev libeigen3-dev nlohmann-json3-dev
 # Environment: CXX_FUZZ (default clang++), EEMC_BUILD_ROOT (default <repo>/build; the work dir is $EEMC_BUILD_ROOT/fuzz).
 set -euo pipefail
 
 seconds="${1:-60}"
+shift $(( $# > 0 ? 1 : 0 ))
+targets=("$@")
+[[ ${#targets[@]} -gt 0 ]] || targets=(forest mlp bvh pack manifest)
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 work="${EEMC_BUILD_ROOT:-$root/build}/fuzz"
 cxx="${CXX_FUZZ:-clang++}"
@@ -16,7 +20,9 @@ command -v "$cxx" >/dev/null || { echo "fuzz.sh: $cxx not found (apt-get install
 eigen="$(pkg-config --cflags-only-I eigen3 2>/dev/null || echo -I/usr/include/eigen3)"
 mkdir -p "$work"
 flags=(-std=c++20 -O1 -g -fno-omit-frame-pointer -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
-       -I"$root/include" ${eigen//-I/-isystem })
+       -I"$root/include" ${eigen//-I/-isystem }
+       # fuzz_manifest reads the fixture bundle's files (and the shipped expression layer) once, at start.
+       -DEEMC_FUZZ_BUNDLE_DIR="\"$root/tests/data/models/bundle\"" -DEEMC_FUZZ_EXPRESSION="\"$root/models/expression.json\"")
 
 declare -A seeds=(
   [forest]="tests/data/models/gbt/d2_t10.json tests/data/models/gbt/base_vector_d2_t10.json
@@ -27,7 +33,11 @@ declare -A seeds=(
          tests/data/models/bundle/generator/decoder.json"
   [bvh]="tests/data/bvh/tiny.bvh tests/data/bvh/sample_walk.bvh"
   [pack]=""
+  [manifest]="tests/data/models/bundle/eemc-models.json"
 )
+# A second manifest seed that names the expression layer, so the fuzzer starts inside that path too.
+sed '1s/^{/{"expression": "expression.json",/' "$root/tests/data/models/bundle/eemc-models.json" > "$work/seed_manifest_expression.json"
+seeds[manifest]+=" $work/seed_manifest_expression.json"
 # The pack target's seed: the test fixture bundle as a pack, when a built eemc CLI is at hand.
 cli="${EEMC_BUILD_ROOT:-$root/build}/release/bin/eemc"
 if [[ -x "$cli" ]]; then
@@ -35,7 +45,7 @@ if [[ -x "$cli" ]]; then
 fi
 
 status=0
-for target in forest mlp bvh pack; do
+for target in "${targets[@]}"; do
   echo "== fuzz_$target: build"
   "$cxx" "${flags[@]}" "$root/tests/fuzz/fuzz_$target.cpp" -o "$work/fuzz_$target"
   corpus="$work/corpus_$target"
