@@ -110,14 +110,16 @@ TEST_CASE("CLI: every command writes through cli_output.hpp", "[cli]") {
 }
 
 TEST_CASE("CLI: running out of memory while reading a clip is an error line, not an abort", "[cli][errors]") {
-  // --max-bvh-mb allows 64 GiB, the memory does not: the limit is the address space (ulimit -v), or
-  // under AddressSanitizer, which reserves terabytes of address space, its largest allocation.
+  // --max-bvh-mb allows 1 GiB, the memory does not: the limit is the address space (ulimit -v), or
+  // under AddressSanitizer, which reserves terabytes of address space, its largest allocation (it
+  // warns on stderr first, hence Contains). Were the limit not to apply, 1 GiB is all it would read.
 #if defined(__SANITIZE_ADDRESS__)
   const std::string limited = "ASAN_OPTIONS=allocator_may_return_null=1:max_allocation_size_mb=64 ";
 #else
   const std::string limited = "ulimit -v 400000 && ";
 #endif
-  const auto r = runCommand(limited + cli() + " info --max-bvh-mb 65536 /dev/zero");
+  const auto r = runCommand(limited + cli() + " info --max-bvh-mb 1024 /dev/zero");
   CHECK(r.status == 1);
-  CHECK_THAT(r.output, Catch::StartsWith("eemc: error: /dev/zero: out of memory reading the clip (the size limit is 65536 MiB"));
+  CHECK_THAT(r.output, Catch::Contains("eemc: error: /dev/zero: out of memory reading the clip (the size limit is 1024 MiB"));
+  CHECK_THAT(r.output, !Catch::Contains("terminate called"));
 }

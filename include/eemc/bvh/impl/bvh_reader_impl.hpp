@@ -1,9 +1,11 @@
 #pragma once
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <limits>
 #include <new>
@@ -380,59 +382,90 @@ inline Result<BvhClip> readBvhString(std::string_view text, const std::string& s
   }
 }
 
+namespace detail {
+#if defined(__unix__) || defined(__APPLE__)
+// A file's bytes in memory from malloc: an allocation that fails is a value to report, not an
+// exception (a sanitizer's allocator, which never throws, refuses it the same way).
+class ByteBuffer {
+ public:
+  ByteBuffer() = default;
+  ~ByteBuffer() { std::free(data_); }
+  ByteBuffer(const ByteBuffer&) = delete;
+  ByteBuffer& operator=(const ByteBuffer&) = delete;
+
+  // Room for `n` bytes in all; false when the memory is not there (the bytes so far are kept).
+  bool reserve(std::size_t n) {
+    if (n <= capacity_) return true;
+    void* p = std::realloc(data_, n);
+    if (!p) return false;
+    data_ = static_cast<char*>(p);
+    capacity_ = n;
+    return true;
+  }
+  // read() until `to` bytes are held or the input ends; 0 or the errno of the failure.
+  int readUpTo(int fd, std::size_t to) {
+    while (size_ < to) {
+      const ::ssize_t n = ::read(fd, data_ + size_, to - size_);
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0) return errno;
+      if (n == 0) break;
+      size_ += static_cast<std::size_t>(n);
+    }
+    return 0;
+  }
+  std::size_t size() const { return size_; }
+  std::size_t capacity() const { return capacity_; }
+  std::string_view view() const { return {data_, size_}; }
+
+ private:
+  char* data_ = nullptr;
+  std::size_t size_ = 0, capacity_ = 0;
+};
+#endif
+}  // namespace detail
+
 // A regular file larger than options.maxBytes is refused from its size, before a byte is read, and is
 // read in one allocation of its size; anything else (a pipe, /dev/zero) is read at most maxBytes (+1
-// to tell), so an endless stream is refused, not swallowed.
+// to tell), so an endless stream is refused, not swallowed. Memory that is not there is an error.
 inline Result<BvhClip> readBvhFile(const std::string& path, const BvhReadOptions& options) {
   const std::string shown = escapeControlCharacters(path);
+#if defined(__unix__) || defined(__APPLE__)
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NOCTTY);
+  if (fd < 0) return makeError(ErrorCode::kIoError, shown + ": cannot open file: " + std::system_category().message(errno));
+  struct stat st {};
+  const bool regular = ::fstat(fd, &st) == 0 && S_ISREG(st.st_mode);
+  detail::ByteBuffer text;
+  int error = 0;
+  enum class Outcome { kRead, kTooLarge, kNoMemory, kGrew } outcome = Outcome::kRead;
+  if (regular && static_cast<std::uintmax_t>(st.st_size) > options.maxBytes) {
+    outcome = Outcome::kTooLarge;
+  } else if (regular) {  // exactly its size and one byte more, which tells a file that grew
+    const auto size = static_cast<std::size_t>(st.st_size);
+    if (!text.reserve(size + 1))
+      outcome = Outcome::kNoMemory;
+    else if ((error = text.readUpTo(fd, size + 1)) == 0 && text.size() > size)
+      outcome = Outcome::kGrew;
+  } else {  // a stream: a chunk at a time, the buffer doubling, up to the limit and one byte more
+    constexpr std::size_t kChunk = std::size_t{1} << 20;
+    while (error == 0 && text.size() <= options.maxBytes) {
+      const std::size_t want = text.size() + kChunk;
+      if (want > text.capacity() && !text.reserve(std::max(want, 2 * text.capacity()))) {
+        outcome = Outcome::kNoMemory;
+        break;
+      }
+      error = text.readUpTo(fd, want);
+      if (text.size() < want) break;
+    }
+  }
+  ::close(fd);
+  if (outcome == Outcome::kNoMemory) return detail::outOfMemoryError(path, options.maxBytes);
+  if (outcome == Outcome::kGrew) return makeError(ErrorCode::kIoError, shown + ": the file grew while it was read");
+  if (error != 0) return makeError(ErrorCode::kIoError, shown + ": read failed: " + std::system_category().message(error));
+  if (outcome == Outcome::kTooLarge || text.size() > options.maxBytes) return detail::tooLargeError(path, options.maxBytes);
+  return readBvhString(text.view(), path, options);
+#else
   std::string text;
   try {
-#if defined(__unix__) || defined(__APPLE__)
-    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NOCTTY);
-    if (fd < 0) return makeError(ErrorCode::kIoError, shown + ": cannot open file: " + std::system_category().message(errno));
-    struct stat st {};
-    const bool regular = ::fstat(fd, &st) == 0 && S_ISREG(st.st_mode);
-    if (regular && static_cast<std::uintmax_t>(st.st_size) > options.maxBytes) {
-      ::close(fd);
-      return detail::tooLargeError(path, options.maxBytes);
-    }
-    // read() into text[from, to): 0 or the errno; `got` counts what arrived (less at the end of input).
-    auto readInto = [&](std::size_t from, std::size_t to, std::size_t& got) {
-      got = 0;
-      while (from + got < to) {
-        const ::ssize_t n = ::read(fd, text.data() + from + got, to - from - got);
-        if (n < 0 && errno == EINTR) continue;
-        if (n < 0) return errno;
-        if (n == 0) break;
-        got += static_cast<std::size_t>(n);
-      }
-      return 0;
-    };
-    int error = 0;
-    std::size_t got = 0;
-    if (regular) {  // exactly its size, in one allocation
-      text.resize(static_cast<std::size_t>(st.st_size));
-      error = readInto(0, text.size(), got);
-      text.resize(got);
-      char more = 0;
-      if (error == 0 && got == static_cast<std::size_t>(st.st_size) && ::read(fd, &more, 1) == 1) {
-        ::close(fd);
-        return makeError(ErrorCode::kIoError, shown + ": the file grew while it was read");
-      }
-    } else {  // a stream: a chunk at a time, up to the limit and one byte more
-      constexpr std::size_t kChunk = std::size_t{1} << 20;
-      while (error == 0 && text.size() <= options.maxBytes) {
-        const std::size_t have = text.size();
-        text.resize(have + kChunk);
-        error = readInto(have, have + kChunk, got);
-        text.resize(have + got);
-        if (got < kChunk) break;
-      }
-    }
-    ::close(fd);
-    if (error != 0) return makeError(ErrorCode::kIoError, shown + ": read failed: " + std::system_category().message(error));
-    if (text.size() > options.maxBytes) return detail::tooLargeError(path, options.maxBytes);
-#else
     std::ifstream in(path, std::ios::binary);
     if (!in) return makeError(ErrorCode::kIoError, shown + ": cannot open file");
     constexpr std::size_t kChunk = std::size_t{1} << 20;
@@ -444,11 +477,11 @@ inline Result<BvhClip> readBvhFile(const std::string& path, const BvhReadOptions
       text.resize(have + static_cast<std::size_t>(in.gcount()));
     }
     if (in.bad()) return makeError(ErrorCode::kIoError, shown + ": read failed");
-#endif
   } catch (const std::bad_alloc&) {
     return detail::outOfMemoryError(path, options.maxBytes);
   }
   return readBvhString(text, path, options);
+#endif
 }
 
 }  // namespace eemc
