@@ -13,7 +13,6 @@
 #include <eemc/io/model_bundle_json.hpp>
 #include <eemc/models/emotion_labels.hpp>
 #include <eemc/models/model_bundle.hpp>
-#include <eemc/offline/clip_classification.hpp>
 #include <eemc/offline/lma_clip_features.hpp>
 
 #include "cli_util.hpp"
@@ -28,6 +27,22 @@ constexpr Option kOptions[] = {
     {"--neutral", "NEUTRAL.bvh", "read relative to this character's own neutral walk (docs/method.md, Calibration to a character)"}};
 }  // namespace
 
+// Every keyframe's reading, each with the mean of the keyframes before it as context, first: a
+// non-finite one (a damaged model) is an error before anything is printed.
+static Result<std::vector<Pad>> classifiedReadings(const std::vector<LmaKeyframe>& keyframes, const ModelBundle& bundle, const std::string& path) {
+  FeatureContext context(bundle.classifierContextWindows());
+  std::vector<Pad> readings;
+  readings.reserve(keyframes.size());
+  for (const LmaKeyframe& k : keyframes) {
+    context.add(k.features);
+    readings.push_back(bundle.classify(k.features, context.mean()));
+    if (!isFiniteReading(readings.back()))
+      return makeError(ErrorCode::kValidationError, path + ": the models read keyframe " + std::to_string(readings.size() - 1) +
+                                                        " as a non-finite PAD (a damaged model file? " + bundle.sourcePath() + ")");
+  }
+  return readings;
+}
+
 static int runClassify(int argc, char** argv) {
   Args args = parseArgs(argc, argv, kClassifyCommand);
   if (!args.error.empty()) return usageError(args.error);
@@ -39,19 +54,28 @@ static int runClassify(int argc, char** argv) {
   const std::string& path = args.positional[0];
   auto clip = readBvhFile(path, readOptions);
   if (!clip) return fail(clip.error());
-  auto keyframes = extractClipFeatures(*clip);
-  if (!keyframes) return fail(Error{keyframes.error().code, path + ": " + keyframes.error().message});
+  auto keyframes = analysedKeyframes(*clip, path);
+  if (!keyframes) return fail(keyframes.error());
+  auto readings = classifiedReadings(*keyframes, *bundle, path);
+  if (!readings) return fail(readings.error());
   NeutralCalibration calibration;
   const auto neutralPath = args.get("--neutral");
   if (neutralPath) {
-    auto neutral = readBvhFile(std::string(*neutralPath), readOptions);
+    // The neutral clip passes the same checks and is read the same way as the clip itself.
+    const std::string neutralFile(*neutralPath);
+    auto neutral = readBvhFile(neutralFile, readOptions);
     if (!neutral) return fail(neutral.error());
-    auto c = calibrationFromNeutralClip(*neutral, *bundle);
-    if (!c) return fail(Error{c.error().code, std::string(*neutralPath) + ": " + c.error().message});
+    auto neutralKeyframes = analysedKeyframes(*neutral, neutralFile);
+    if (!neutralKeyframes) return fail(neutralKeyframes.error());
+    auto neutralReadings = classifiedReadings(*neutralKeyframes, *bundle, neutralFile);
+    if (!neutralReadings) return fail(neutralReadings.error());
+    ClipFinalPad neutralFinal;
+    for (const Pad& r : *neutralReadings) neutralFinal.add(r);
+    auto c = NeutralCalibration::fromNeutralReading(neutralFinal.value());
+    if (!c) return fail(Error{c.error().code, neutralFile + ": " + c.error().message});
     calibration = *c;
   }
 
-  FeatureContext context(bundle->classifierContextWindows());
   LivePadEstimate live;
   ClipFinalPad final;
   nlohmann::json liveJson = nlohmann::json::array();
@@ -59,9 +83,9 @@ static int runClassify(int argc, char** argv) {
   if (!json)
     std::printf("file: %s\nlive estimate (mean of the last %zu windows):\n       t       P       A       D\n", path.c_str(),
                 LivePadEstimate::kWindow);
-  for (const LmaKeyframe& k : *keyframes) {
-    context.add(k.features);
-    const Pad pad = bundle->classify(k.features, context.mean());
+  for (std::size_t i = 0; i < keyframes->size(); ++i) {
+    const LmaKeyframe& k = (*keyframes)[i];
+    const Pad pad = (*readings)[i];
     live.add(pad);
     final.add(pad);
     const Pad l = calibration.apply(live.value());

@@ -1,11 +1,10 @@
 // eemc: command-line front end of the Emotionally Expressive Motion Controller.
-#include <csignal>
 #include <cstdio>
 #include <cstring>
+#include <new>
 #include <string>
 
-#include <eemc/bvh/bvh.hpp>
-
+#include "cli_output.hpp"
 #include "commands.hpp"
 
 namespace {
@@ -26,21 +25,10 @@ void printCommandHelp(const eemc::cli::Command& c) {
   if (!c.options.empty()) std::printf("\noptions:\n%s", eemc::cli::optionList(c.options).c_str());
   if (c.readsBvh) std::printf("\nBVH input:\n%s", eemc::cli::optionList(eemc::cli::kBvhReadOptions).c_str());
 }
-
-// Interrupted mid-write: remove the temporary file, then die of the signal as the caller expects.
-extern "C" void onTerminatingSignal(int sig) {
-  eemc::removePendingTemporaryFile();
-  std::signal(sig, SIG_DFL);
-  std::raise(sig);
-}
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::signal(SIGINT, onTerminatingSignal);
-  std::signal(SIGTERM, onTerminatingSignal);
-#ifdef SIGHUP
-  std::signal(SIGHUP, onTerminatingSignal);
-#endif
+  eemc::cli::installInterruptCleanup();
   if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) {
     printHelp();
     return argc < 2 ? 2 : 0;
@@ -52,7 +40,14 @@ int main(int argc, char** argv) {
         printCommandHelp(*c);
         return 0;
       }
-    return c->run(argc - 1, argv + 1);
+    try {
+      return c->run(argc - 1, argv + 1);
+    } catch (const std::bad_alloc&) {
+      // The library reports what it can as errors; an allocation that fails elsewhere ends here, with
+      // one line rather than an abort.
+      std::fprintf(stderr, "eemc: error: out of memory\n");
+      return 1;
+    }
   }
   std::fprintf(stderr, "eemc: unknown command '%s' (see 'eemc --help')\n", argv[1]);
   return 2;

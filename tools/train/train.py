@@ -393,9 +393,9 @@ def slim_forest(src, dst):
         json.dump(model, f, separators=(",", ":"), allow_nan=False)
 
 
-def export_forest(booster, path, slim=True):
+def export_forest(booster, path, role, slim=True):
     full = path + ".full.json"
-    ex.export_xgboost(booster, full)
+    ex.export_xgboost(booster, full, role=role)
     if slim:
         slim_forest(full, path)
         os.remove(full)
@@ -640,15 +640,15 @@ def train_shipped(args, d, params, gen_params):
     s.files = {}
     for a, name in enumerate(AXES):
         s.files[f"classifier_{name}"] = f"classifier_{name}.json"
-        export_forest(s.classifier[a], os.path.join(args.out, s.files[f"classifier_{name}"]))
+        export_forest(s.classifier[a], os.path.join(args.out, s.files[f"classifier_{name}"]), ex.forest_role(f"classifier.{name}"))
     s.latent_files = []
     for k, m in enumerate(s.latent):
         s.latent_files.append(f"latent_{k}.json")
-        export_forest(m, os.path.join(args.out, s.latent_files[-1]))
+        export_forest(m, os.path.join(args.out, s.latent_files[-1]), ex.forest_role("generator.latent_forests", k))
     s.direct_files = []
     for j, m in enumerate(s.direct):
         s.direct_files.append(f"direct_{j:02d}.json")
-        export_forest(m, os.path.join(args.out, s.direct_files[-1]))
+        export_forest(m, os.path.join(args.out, s.direct_files[-1]), ex.forest_role("generator.direct_forests", j))
     ex.export_mlp_layers(s.ae.decoder_layers(), os.path.join(args.out, "decoder.json"),
                          meta={"maps": "latent(5) -> standardised lma-v1 features", "architecture": "docs/method.md, Generator"})
     s.t_final = time.time() - t_final

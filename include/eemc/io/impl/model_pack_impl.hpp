@@ -177,6 +177,7 @@ struct ModelPackCodec {
       w.u32(n.word);
     }
     for (float v : f.leafValues_) w.f32(v);
+    w.str(f.role_);
   }
   static void put(detail::PackWriter& w, const Mlp& m) {
     w.size(m.inputSize_);
@@ -282,8 +283,12 @@ struct ModelPackCodec {
     in.words(f.nodes_.data(), nodeCount, field);
     f.leafValues_.resize(nodeCount);
     in.words(f.leafValues_.data(), nodeCount, field);
+    f.role_ = in.str(field);
     if (!in.ok()) return false;
-    return validate(cx, field, f);
+    if (!validate(cx, field, f)) return false;
+    // What the JSON loader checks of a bundle's forest, from the same rule: its role and its range.
+    if (const std::string problem = ModelBundle::forestProblem(f, field); !problem.empty()) return cx.issues.add(field, problem), false;
+    return true;
   }
 
   // Everything the branch-free walk relies on: each tree a contiguous run of nodes, every child after
@@ -296,6 +301,7 @@ struct ModelPackCodec {
       issues.add(field,
                  "feature count " + std::to_string(f.featureCount_) + " outside [1, " + std::to_string(GradientBoostedForest::kMaxFeatures) + "]");
     if (!std::isfinite(f.baseScore_)) issues.add(field, "base score is not finite");
+    if (f.role_.size() > 64) issues.add(field, "role longer than 64 characters");
     if (!detail::isIdentityLinkObjective(f.objective_))
       issues.add(field, "objective " + quoted(f.objective_) + " is not an identity-link regression", ErrorCode::kUnsupported);
     if (issues.count() != before) return false;
@@ -345,6 +351,8 @@ struct ModelPackCodec {
     }
     if (f.maxDepth_ != maxDepth)
       return issues.add(field, "says maximum depth " + std::to_string(f.maxDepth_) + ", its trees reach " + std::to_string(maxDepth)), false;
+    if (!(f.outputBound() <= GradientBoostedForest::kMaxOutputBound))
+      return issues.add(field, "the base score and the largest leaves add up to more than 1e30: a prediction could overflow"), false;
     return true;
   }
 
@@ -424,7 +432,7 @@ struct ModelPackCodec {
 
   static std::string quoted(std::string_view text) {
     std::string out(1, '\'');
-    out.append(text.substr(0, 40));
+    out += detail::excerpt(text);
     out += '\'';
     return out;
   }
@@ -460,24 +468,43 @@ struct ModelPackCodec {
     }
   }
 
+  // The header (the first bytes of a pack of `totalBytes`): magic, version and a payload size that is
+  // the rest of the file. Checked before anything else is read, so a damaged or foreign file of any
+  // size costs nothing more. Returns the checksum the header declares.
+  static Result<std::uint64_t> header(std::span<const std::byte> head, std::uint64_t totalBytes, const std::string& src) {
+    auto parseError = [&](const std::string& why) -> Result<std::uint64_t> { return makeError(ErrorCode::kParseError, src + ": " + why); };
+    const std::size_t magic = kModelPackMagic.size();
+    if (totalBytes < detail::kPackHeaderBytes || head.size() < detail::kPackHeaderBytes) {
+      const bool prefix = head.empty() || std::memcmp(head.data(), kModelPackMagic.data(), std::min(head.size(), magic)) == 0;
+      return parseError("too short for a model pack (" + std::to_string(totalBytes) + " bytes" +
+                        (totalBytes == 0 ? ", empty"
+                         : prefix        ? ", the start of one"
+                                         : ", and no EEMCPACK magic") +
+                        ")");
+    }
+    if (std::memcmp(head.data(), kModelPackMagic.data(), magic) != 0) return parseError("not a model pack (no EEMCPACK magic)");
+    detail::PackReader in(head.subspan(magic, detail::kPackHeaderBytes - magic), magic);
+    const std::uint32_t version = in.u32("version");
+    (void)in.u32("reserved");
+    const std::uint64_t payloadBytes = in.u64("payload size");
+    const std::uint64_t checksum = in.u64("checksum");
+    if (version != static_cast<std::uint32_t>(kModelPackVersion))
+      return makeError(ErrorCode::kUnsupported, src + ": pack version " + std::to_string(version) + " (this library reads " +
+                                                    std::to_string(kModelPackVersion) + "; `eemc pack` writes it from the JSON bundle)");
+    const std::uint64_t payload = totalBytes - detail::kPackHeaderBytes;
+    if (payloadBytes != payload)
+      return parseError("the header says " + std::to_string(payloadBytes) + " payload bytes, the file has " + std::to_string(payload) +
+                        (payloadBytes > payload ? " (truncated)" : ""));
+    return checksum;
+  }
+
   static Result<ModelBundle> read(std::span<const std::byte> bytes, std::string_view source) {
     const std::string src(source);
     auto parseError = [&](const std::string& why) -> Result<ModelBundle> { return makeError(ErrorCode::kParseError, src + ": " + why); };
-    if (bytes.size() < detail::kPackHeaderBytes) return parseError("too short for a model pack (" + std::to_string(bytes.size()) + " bytes)");
-    if (std::memcmp(bytes.data(), kModelPackMagic.data(), kModelPackMagic.size()) != 0) return parseError("not a model pack (no EEMCPACK magic)");
-    detail::PackReader header(bytes.subspan(kModelPackMagic.size(), detail::kPackHeaderBytes - kModelPackMagic.size()), kModelPackMagic.size());
-    const std::uint32_t version = header.u32("version");
-    (void)header.u32("reserved");
-    const std::uint64_t payloadBytes = header.u64("payload size");
-    const std::uint64_t checksum = header.u64("checksum");
-    if (version != static_cast<std::uint32_t>(kModelPackVersion))
-      return makeError(ErrorCode::kUnsupported,
-                       src + ": pack version " + std::to_string(version) + " (this library reads " + std::to_string(kModelPackVersion) + ")");
+    auto checksum = header(bytes.first(std::min(bytes.size(), detail::kPackHeaderBytes)), bytes.size(), src);
+    if (!checksum) return checksum.error();
     const std::span<const std::byte> payload = bytes.subspan(detail::kPackHeaderBytes);
-    if (payloadBytes != payload.size())
-      return parseError("the header says " + std::to_string(payloadBytes) + " payload bytes, the file has " + std::to_string(payload.size()) +
-                        (payloadBytes > payload.size() ? " (truncated)" : ""));
-    if (detail::packChecksum(payload) != checksum) return parseError("checksum mismatch: the file is damaged");
+    if (detail::packChecksum(payload) != *checksum) return parseError("checksum mismatch: the file is damaged");
 
     detail::PackReader in(payload, detail::kPackHeaderBytes);
     detail::LoadIssues issues(src);
@@ -487,20 +514,24 @@ struct ModelPackCodec {
     checkTables(in, issues);
 
     {
-      FeatureStandardiser& s = b.standardiser_;
       const std::size_t n = in.count(16, "standardiser");
       if (in.ok() && n != kLmaFeatureCount) issues.add("standardiser", std::to_string(n) + " features, expected " + std::to_string(kLmaFeatureCount));
-      doubles(in, n, "standardiser.mean", s.mean_);
-      doubles(in, n, "standardiser.scale", s.scale_);
-      const std::size_t degenerate = in.count(4, "standardiser.degenerate");
-      s.degenerate_.resize(degenerate);
-      for (std::size_t& i : s.degenerate_) i = in.u32("standardiser.degenerate");
-      if (in.ok()) {
-        if (!allFinite(s.mean_) || !std::all_of(s.scale_.begin(), s.scale_.end(), [](double x) { return std::isfinite(x) && x > 0.0; }))
+      std::vector<double> mean, scale;
+      doubles(in, n, "standardiser.mean", mean);
+      doubles(in, n, "standardiser.scale", scale);
+      std::vector<std::size_t> degenerate(in.count(4, "standardiser.degenerate"));
+      for (std::size_t& i : degenerate) i = in.u32("standardiser.degenerate");
+      if (in.ok() && n == kLmaFeatureCount) {
+        if (!allFinite(mean) || !std::all_of(scale.begin(), scale.end(), [](double x) { return std::isfinite(x) && x > 0.0; })) {
           issues.add("standardiser", "means must be finite and scales finite and positive");
-        for (std::size_t i : s.degenerate_)
-          if (i >= n || s.scale_[i] != 1.0)
-            issues.add("standardiser.degenerate", "feature " + std::to_string(i) + " is not a constant feature of scale 1");
+        } else {
+          // The rule the JSON loader applies to a std: a scale it would have guarded is not one to use.
+          auto st = FeatureStandardiser::fromScales(std::move(mean), std::move(scale), std::move(degenerate));
+          if (st)
+            b.standardiser_ = std::move(st).value();
+          else
+            issues.add("standardiser", st.error().message);
+        }
       }
     }
     b.contextWindows_ = in.i32("classifier_context.windows");
@@ -571,10 +602,16 @@ inline Result<ModelBundle> readModelPack(std::span<const std::byte> bytes, std::
   return ModelPackCodec::read(bytes, sourceName);
 }
 
-inline Result<ModelBundle> loadModelPack(const std::filesystem::path& path) {
-  auto file = detail::FileBytes::open(path);
+inline Result<ModelBundle> loadModelPack(const std::filesystem::path& path, std::uintmax_t maxBytes) {
+  const std::string src = path.string();
+  // The size and the header are checked before the file is mapped: a huge or damaged file is refused
+  // without reading it.
+  auto file = detail::FileBytes::open(path, maxBytes, detail::kPackHeaderBytes, [&](std::span<const std::byte> head, std::uintmax_t size) {
+    auto checksum = ModelPackCodec::header(head, size, src);
+    return checksum ? Status{} : Status(checksum.error());
+  });
   if (!file) return file.error();
-  return readModelPack(file->bytes(), path.string());
+  return readModelPack(file->bytes(), src);
 }
 
 inline bool isModelPackFile(const std::filesystem::path& path) {
@@ -582,5 +619,18 @@ inline bool isModelPackFile(const std::filesystem::path& path) {
   char magic[8] = {};
   return in.read(magic, sizeof magic) && std::string_view(magic, sizeof magic) == kModelPackMagic;
 }
+
+namespace detail {
+// What loadModelBundle reads as a pack: a file with the magic, one named *.pack, or one too short for
+// the magic that starts like it, so that a truncated pack is reported as one.
+inline bool looksLikeModelPack(const std::filesystem::path& path) {
+  if (path.extension() == ".pack" || isModelPackFile(path)) return true;
+  std::ifstream in(path, std::ios::binary);
+  char head[8] = {};
+  in.read(head, sizeof head);
+  const auto n = static_cast<std::size_t>(in.gcount());
+  return n > 0 && n < sizeof head && kModelPackMagic.substr(0, n) == std::string_view(head, n);
+}
+}  // namespace detail
 
 }  // namespace eemc
