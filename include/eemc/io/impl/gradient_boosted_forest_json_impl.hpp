@@ -128,8 +128,25 @@ struct ForestBuilder {
     return true;
   }
 
-  // Appends one tree to f.nodes_, renumbered breadth-first so that siblings are adjacent.
-  static bool addTree(const Json& tree, const std::string& path, std::size_t featureCount, GradientBoostedForest& f, detail::LoadIssues& issues) {
+  // A tree's node arrays, as XGBoost writes them (original node order).
+  struct TreeArrays {
+    std::vector<std::int64_t> left, right, feature, defaultLeft;
+    std::vector<float> cond;
+  };
+
+  // The breadth-first walk that renumbers a tree: order[k] is the original index of new node k.
+  struct BreadthFirst {
+    std::vector<std::uint32_t> order, depth;
+    std::vector<std::uint8_t> seen;
+    std::size_t head = 0, tail = 1;
+    explicit BreadthFirst(std::size_t n) : order(n), depth(n, 0), seen(n, 0) {
+      order[0] = 0;
+      seen[0] = 1;
+    }
+  };
+
+  // tree_param: the node count (in [1, 2^19]) and the deleted nodes' count; vector leaves are refused.
+  static bool readTreeParam(const Json& tree, const std::string& path, std::int64_t& numNodes, std::int64_t& numDeleted, detail::LoadIssues& issues) {
     if (!tree.is_object()) {
       issues.add(path, std::string("expected an object, got ") + detail::jsonTypeName(tree));
       return false;
@@ -137,7 +154,7 @@ struct ForestBuilder {
     const Json* param = detail::member(tree, path, "tree_param", issues);
     if (!param) return false;
     std::string paramPath = detail::joinPath(path, "tree_param");
-    std::int64_t numNodes = 0, numDeleted = 0, leafVector = 0;
+    std::int64_t leafVector = 0;
     const Json* nn = detail::member(*param, paramPath, "num_nodes", issues);
     if (!nn || !detail::asInt(*nn, detail::joinPath(paramPath, "num_nodes"), numNodes, issues)) return false;
     if (numNodes < 1 || numNodes > static_cast<std::int64_t>(GradientBoostedForest::kMaxTreeNodes)) {
@@ -151,9 +168,11 @@ struct ForestBuilder {
                  "vector leaves (" + std::to_string(leafVector) + "): multi-target trees are not supported", ErrorCode::kUnsupported);
       return false;
     }
-    const auto n = static_cast<std::size_t>(numNodes);
+    return true;
+  }
 
-    // Categorical splits need category bitsets this evaluator does not implement: refuse them.
+  // Categorical splits need category bitsets this evaluator does not implement: refuse them.
+  static bool refuseCategoricalSplits(const Json& tree, const std::string& path, detail::LoadIssues& issues) {
     if (const Json* st = detail::member(tree, path, "split_type", issues, false)) {
       std::string stPath = detail::joinPath(path, "split_type");
       if (!detail::asArray(*st, stPath, issues)) return false;
@@ -174,14 +193,93 @@ struct ForestBuilder {
         }
       }
     }
+    return true;
+  }
 
-    std::vector<std::int64_t> left, right, feature, defaultLeft;
-    std::vector<float> cond;
-    if (!intArray(tree, path, "left_children", n, left, issues) || !intArray(tree, path, "right_children", n, right, issues) ||
-        !intArray(tree, path, "split_indices", n, feature, issues) || !intArray(tree, path, "default_left", n, defaultLeft, issues) ||
-        !floatArray(tree, path, "split_conditions", n, cond, issues)) {
+  static bool readTreeArrays(const Json& tree, const std::string& path, std::size_t n, TreeArrays& a, detail::LoadIssues& issues) {
+    return intArray(tree, path, "left_children", n, a.left, issues) && intArray(tree, path, "right_children", n, a.right, issues) &&
+           intArray(tree, path, "split_indices", n, a.feature, issues) && intArray(tree, path, "default_left", n, a.defaultLeft, issues) &&
+           floatArray(tree, path, "split_conditions", n, a.cond, issues);
+  }
+
+  // Original node i, a leaf (left child -1): its value, finite.
+  static bool addLeaf(const TreeArrays& a, std::uint32_t i, const std::string& path, Node& out, float& leafValue, detail::LoadIssues& issues) {
+    if (a.right[i] != -1) {
+      issues.add(detail::indexPath(path + ".right_children", i), "node is a leaf (left child -1) but has right child " + std::to_string(a.right[i]));
       return false;
     }
+    if (!std::isfinite(a.cond[i])) {
+      issues.add(detail::indexPath(path + ".split_conditions", i), "leaf value is not finite");
+      return false;
+    }
+    out = Node{std::numeric_limits<float>::infinity(), GradientBoostedForest::kDefaultLeft};
+    leafValue = a.cond[i];
+    return true;
+  }
+
+  // Original node i's children, each in range and reached once, queued at the walk's tail.
+  static bool queueChildren(const TreeArrays& a, std::uint32_t i, const std::string& path, std::size_t n, BreadthFirst& walk,
+                            detail::LoadIssues& issues) {
+    for (int side = 0; side < 2; ++side) {
+      const std::int64_t c = side == 0 ? a.left[i] : a.right[i];
+      const char* key = side == 0 ? ".left_children" : ".right_children";
+      if (c < 0 || c >= static_cast<std::int64_t>(n)) {
+        issues.add(detail::indexPath(path + key, i), "child index " + std::to_string(c) + " out of range (tree has " + std::to_string(n) + " nodes)");
+        return false;
+      }
+      if (walk.seen[static_cast<std::size_t>(c)]) {
+        issues.add(detail::indexPath(path + key, i), "node " + std::to_string(c) + " is reached a second time (cycle or shared subtree)");
+        return false;
+      }
+      walk.seen[static_cast<std::size_t>(c)] = 1;
+      walk.depth[static_cast<std::size_t>(c)] = walk.depth[i] + 1;
+      walk.order[walk.tail++] = static_cast<std::uint32_t>(c);
+    }
+    return true;
+  }
+
+  // Original node i, a split whose children sit `offset` places after it in the new numbering.
+  static bool addSplit(const TreeArrays& a, std::uint32_t i, const std::string& path, std::size_t featureCount, std::uint32_t offset, Node& out,
+                       detail::LoadIssues& issues) {
+    if (a.feature[i] < 0 || static_cast<std::size_t>(a.feature[i]) >= featureCount) {
+      issues.add(detail::indexPath(path + ".split_indices", i),
+                 "feature index " + std::to_string(a.feature[i]) + " out of range (model has " + std::to_string(featureCount) + " features)");
+      return false;
+    }
+    if (std::isnan(a.cond[i])) {
+      issues.add(detail::indexPath(path + ".split_conditions", i), "split threshold is NaN");
+      return false;
+    }
+    if (a.defaultLeft[i] != 0 && a.defaultLeft[i] != 1) {
+      issues.add(detail::indexPath(path + ".default_left", i), "expected 0 or 1, got " + std::to_string(a.defaultLeft[i]));
+      return false;
+    }
+    out = Node{a.cond[i], static_cast<std::uint32_t>(a.feature[i]) | (a.defaultLeft[i] ? GradientBoostedForest::kDefaultLeft : 0u) |
+                              (offset << GradientBoostedForest::kOffsetShift)};
+    return true;
+  }
+
+  // Nodes the walk did not reach are allowed only as XGBoost's deleted ones.
+  static bool checkUnreachable(const BreadthFirst& walk, std::size_t n, std::int64_t numDeleted, const std::string& path,
+                               detail::LoadIssues& issues) {
+    const std::size_t reachable = walk.tail;
+    if (reachable >= n) return true;
+    const auto unreachable = static_cast<std::int64_t>(n - reachable);
+    if (unreachable <= numDeleted) return true;
+    std::size_t first = 0;
+    while (first < n && walk.seen[first]) ++first;
+    issues.add(path, "node " + std::to_string(first) + " is not reachable from the root (" + std::to_string(unreachable) +
+                         " unreachable nodes, tree_param.num_deleted is " + std::to_string(numDeleted) + ")");
+    return false;
+  }
+
+  // Appends one tree to f.nodes_, renumbered breadth-first so that siblings are adjacent.
+  static bool addTree(const Json& tree, const std::string& path, std::size_t featureCount, GradientBoostedForest& f, detail::LoadIssues& issues) {
+    std::int64_t numNodes = 0, numDeleted = 0;
+    if (!readTreeParam(tree, path, numNodes, numDeleted, issues) || !refuseCategoricalSplits(tree, path, issues)) return false;
+    const auto n = static_cast<std::size_t>(numNodes);
+    TreeArrays a;
+    if (!readTreeArrays(tree, path, n, a, issues)) return false;
 
     const std::size_t base = f.nodes_.size();
     if (base + n > (std::size_t{1} << 31)) {
@@ -190,223 +288,202 @@ struct ForestBuilder {
     }
     f.nodes_.resize(base + n);
     f.leafValues_.resize(base + n, 0.0f);
-    std::vector<std::uint32_t> order(n);  // BFS queue: original index at each new position
-    std::vector<std::uint32_t> depth(n, 0);
-    std::vector<std::uint8_t> seen(n, 0);
-    order[0] = 0;
-    seen[0] = 1;
-    std::size_t head = 0, tail = 1;
+    BreadthFirst walk(n);
     std::uint32_t treeDepth = 0;
-    while (head < tail) {
-      const std::size_t newIdx = head;
-      const std::uint32_t i = order[head++];
+    while (walk.head < walk.tail) {
+      const std::size_t newIdx = walk.head;
+      const std::uint32_t i = walk.order[walk.head++];
       Node& out = f.nodes_[base + newIdx];
-      if (left[i] == -1) {
-        if (right[i] != -1) {
-          issues.add(detail::indexPath(path + ".right_children", i),
-                     "node is a leaf (left child -1) but has right child " + std::to_string(right[i]));
-          return false;
-        }
-        if (!std::isfinite(cond[i])) {
-          issues.add(detail::indexPath(path + ".split_conditions", i), "leaf value is not finite");
-          return false;
-        }
-        out = Node{std::numeric_limits<float>::infinity(), GradientBoostedForest::kDefaultLeft};
-        f.leafValues_[base + newIdx] = cond[i];
-        treeDepth = std::max(treeDepth, depth[i]);
+      if (a.left[i] == -1) {
+        if (!addLeaf(a, i, path, out, f.leafValues_[base + newIdx], issues)) return false;
+        treeDepth = std::max(treeDepth, walk.depth[i]);
         continue;
       }
-      for (int side = 0; side < 2; ++side) {
-        const std::int64_t c = side == 0 ? left[i] : right[i];
-        const char* key = side == 0 ? ".left_children" : ".right_children";
-        if (c < 0 || c >= numNodes) {
-          issues.add(detail::indexPath(path + key, i),
-                     "child index " + std::to_string(c) + " out of range (tree has " + std::to_string(n) + " nodes)");
-          return false;
-        }
-        if (seen[static_cast<std::size_t>(c)]) {
-          issues.add(detail::indexPath(path + key, i), "node " + std::to_string(c) + " is reached a second time (cycle or shared subtree)");
-          return false;
-        }
-        seen[static_cast<std::size_t>(c)] = 1;
-        depth[static_cast<std::size_t>(c)] = depth[i] + 1;
-        order[tail++] = static_cast<std::uint32_t>(c);
-      }
-      if (feature[i] < 0 || static_cast<std::size_t>(feature[i]) >= featureCount) {
-        issues.add(detail::indexPath(path + ".split_indices", i),
-                   "feature index " + std::to_string(feature[i]) + " out of range (model has " + std::to_string(featureCount) + " features)");
-        return false;
-      }
-      if (std::isnan(cond[i])) {
-        issues.add(detail::indexPath(path + ".split_conditions", i), "split threshold is NaN");
-        return false;
-      }
-      if (defaultLeft[i] != 0 && defaultLeft[i] != 1) {
-        issues.add(detail::indexPath(path + ".default_left", i), "expected 0 or 1, got " + std::to_string(defaultLeft[i]));
-        return false;
-      }
+      if (!queueChildren(a, i, path, n, walk, issues)) return false;
       // Children were queued at positions tail-2 and tail-1, which become their new indices.
-      const auto offset = static_cast<std::uint32_t>(tail - 2 - newIdx);
-      out = Node{cond[i], static_cast<std::uint32_t>(feature[i]) | (defaultLeft[i] ? GradientBoostedForest::kDefaultLeft : 0u) |
-                              (offset << GradientBoostedForest::kOffsetShift)};
+      if (!addSplit(a, i, path, featureCount, static_cast<std::uint32_t>(walk.tail - 2 - newIdx), out, issues)) return false;
     }
-    const std::size_t reachable = tail;
-    if (reachable < n) {
-      const auto unreachable = static_cast<std::int64_t>(n - reachable);
-      if (unreachable > numDeleted) {
-        std::size_t first = 0;
-        while (first < n && seen[first]) ++first;
-        issues.add(path, "node " + std::to_string(first) + " is not reachable from the root (" + std::to_string(unreachable) +
-                             " unreachable nodes, tree_param.num_deleted is " + std::to_string(numDeleted) + ")");
-        return false;
-      }
-    }
-    f.nodes_.resize(base + reachable);
-    f.leafValues_.resize(base + reachable);
+    if (!checkUnreachable(walk, n, numDeleted, path, issues)) return false;
+    f.nodes_.resize(base + walk.tail);
+    f.leafValues_.resize(base + walk.tail);
     f.trees_.push_back({static_cast<std::uint32_t>(base), treeDepth});
     f.maxDepth_ = std::max<std::size_t>(f.maxDepth_, treeDepth);
     return true;
   }
 
-  static Result<GradientBoostedForest> build(const Json& root, detail::LoadIssues& issues) {
-    using namespace detail;
-    GradientBoostedForest f;
-    auto failed = [&]() -> Result<GradientBoostedForest> { return issues.toError(); };
-
-    if (const Json* ver = member(root, "", "version", issues, false)) {
+  // The "version" array, if any (what wrote the file; not checked).
+  static bool readVersion(const Json& root, GradientBoostedForest& f, detail::LoadIssues& issues) {
+    if (const Json* ver = detail::member(root, "", "version", issues, false)) {
       if (ver->is_array() && ver->size() >= 1) {
         f.version_.clear();
         for (const auto& v : *ver) f.version_.push_back(v.is_number_integer() ? v.get<int>() : 0);
       }
     }
-    if (!issues.ok()) return failed();
-    const Json* learner = member(root, "", "learner", issues);
-    if (!learner) return failed();
-    const std::string lp = "learner";
+    return issues.ok();
+  }
 
-    const Json* objective = member(*learner, lp, "objective", issues);
-    if (!objective) return failed();
-    const Json* objName = member(*objective, lp + ".objective", "name", issues);
-    if (!objName || !asString(*objName, lp + ".objective.name", f.objective_, issues)) return failed();
-    if (!isIdentityLinkObjective(f.objective_)) {
+  static bool readObjective(const Json& learner, const std::string& lp, GradientBoostedForest& f, detail::LoadIssues& issues) {
+    const Json* objective = detail::member(learner, lp, "objective", issues);
+    if (!objective) return false;
+    const Json* objName = detail::member(*objective, lp + ".objective", "name", issues);
+    if (!objName || !detail::asString(*objName, lp + ".objective.name", f.objective_, issues)) return false;
+    if (!detail::isIdentityLinkObjective(f.objective_)) {
       issues.add(lp + ".objective.name",
                  "unsupported objective '" + f.objective_ + "' (supported: reg:squarederror, reg:absoluteerror, reg:pseudohubererror)",
                  ErrorCode::kUnsupported);
-      return failed();
+      return false;
     }
+    return true;
+  }
 
+  // learner_model_param: the feature count, one class and one target, the base score.
+  static bool readModelParam(const Json& learner, const std::string& lp, GradientBoostedForest& f, detail::LoadIssues& issues) {
+    using namespace detail;
     const std::string mpPath = lp + ".learner_model_param";
-    const Json* mp = member(*learner, lp, "learner_model_param", issues);
-    if (!mp) return failed();
+    const Json* mp = member(learner, lp, "learner_model_param", issues);
+    if (!mp) return false;
     std::int64_t numFeature = 0, numClass = 0, numTarget = 1;
     const Json* nf = member(*mp, mpPath, "num_feature", issues);
-    if (!nf || !asInt(*nf, mpPath + ".num_feature", numFeature, issues)) return failed();
+    if (!nf || !asInt(*nf, mpPath + ".num_feature", numFeature, issues)) return false;
     if (numFeature < 1) {
       issues.add(mpPath + ".num_feature", "must be positive, got " + std::to_string(numFeature));
-      return failed();
+      return false;
     }
     if (numFeature > static_cast<std::int64_t>(GradientBoostedForest::kMaxFeatures)) {
       issues.add(mpPath + ".num_feature",
                  "at most " + std::to_string(GradientBoostedForest::kMaxFeatures) + " features are supported, got " + std::to_string(numFeature),
                  ErrorCode::kUnsupported);
-      return failed();
+      return false;
     }
-    if (!optionalInt(*mp, mpPath, "num_class", 0, numClass, issues)) return failed();
+    if (!optionalInt(*mp, mpPath, "num_class", 0, numClass, issues)) return false;
     if (numClass > 1) {
       issues.add(mpPath + ".num_class", std::to_string(numClass) + " classes: multi-class models are not supported", ErrorCode::kUnsupported);
-      return failed();
+      return false;
     }
-    if (!optionalInt(*mp, mpPath, "num_target", 1, numTarget, issues)) return failed();
+    if (!optionalInt(*mp, mpPath, "num_target", 1, numTarget, issues)) return false;
     if (numTarget != 1) {
       issues.add(mpPath + ".num_target", std::to_string(numTarget) + " targets: multi-target models are not supported", ErrorCode::kUnsupported);
-      return failed();
+      return false;
     }
     const Json* bs = member(*mp, mpPath, "base_score", issues);
-    if (!bs || !parseBaseScore(*bs, mpPath + ".base_score", f.baseScore_, issues)) return failed();
+    if (!bs || !parseBaseScore(*bs, mpPath + ".base_score", f.baseScore_, issues)) return false;
     f.featureCount_ = static_cast<std::size_t>(numFeature);
+    return true;
+  }
 
-    if (const Json* names = member(*learner, lp, "feature_names", issues, false)) {
-      if (!asArray(*names, lp + ".feature_names", issues)) return failed();
-      if (!names->empty() && names->size() != f.featureCount_) {
-        issues.add(lp + ".feature_names", std::to_string(names->size()) + " names for " + std::to_string(f.featureCount_) + " features");
-        return failed();
-      }
-      for (std::size_t i = 0; i < names->size(); ++i) {
-        std::string s;
-        if (!asString((*names)[i], indexPath(lp + ".feature_names", i), s, issues)) return failed();
-        f.featureNames_.push_back(std::move(s));
-      }
+  static bool readFeatureNames(const Json& learner, const std::string& lp, GradientBoostedForest& f, detail::LoadIssues& issues) {
+    const Json* names = detail::member(learner, lp, "feature_names", issues, false);
+    if (!names) return true;
+    if (!detail::asArray(*names, lp + ".feature_names", issues)) return false;
+    if (!names->empty() && names->size() != f.featureCount_) {
+      issues.add(lp + ".feature_names", std::to_string(names->size()) + " names for " + std::to_string(f.featureCount_) + " features");
+      return false;
     }
+    for (std::size_t i = 0; i < names->size(); ++i) {
+      std::string s;
+      if (!detail::asString((*names)[i], detail::indexPath(lp + ".feature_names", i), s, issues)) return false;
+      f.featureNames_.push_back(std::move(s));
+    }
+    return true;
+  }
 
+  // learner.gradient_booster, a gbtree: its "model" object (null on error).
+  static const Json* gbtreeModel(const Json& learner, const std::string& lp, detail::LoadIssues& issues) {
     const std::string gbPath = lp + ".gradient_booster";
-    const Json* gb = member(*learner, lp, "gradient_booster", issues);
-    if (!gb) return failed();
-    const Json* gbName = member(*gb, gbPath, "name", issues);
+    const Json* gb = detail::member(learner, lp, "gradient_booster", issues);
+    if (!gb) return nullptr;
+    const Json* gbName = detail::member(*gb, gbPath, "name", issues);
     std::string booster;
-    if (!gbName || !asString(*gbName, gbPath + ".name", booster, issues)) return failed();
+    if (!gbName || !detail::asString(*gbName, gbPath + ".name", booster, issues)) return nullptr;
     if (booster != "gbtree") {
       issues.add(gbPath + ".name", "unsupported booster '" + booster + "' (only gbtree; dart weights and gblinear are not implemented)",
                  ErrorCode::kUnsupported);
-      return failed();
+      return nullptr;
     }
-    const std::string mPath = gbPath + ".model";
-    const Json* model = member(*gb, gbPath, "model", issues);
-    if (!model) return failed();
-    const Json* trees = member(*model, mPath, "trees", issues);
-    if (!trees || !asArray(*trees, mPath + ".trees", issues)) return failed();
+    return detail::member(*gb, gbPath, "model", issues);
+  }
 
-    if (const Json* gp = member(*model, mPath, "gbtree_model_param", issues, false)) {
+  // The model's own counts agree with its trees: gbtree_model_param and tree_info (one output group).
+  static bool checkTreeCounts(const Json& model, const std::string& mPath, const Json& trees, detail::LoadIssues& issues) {
+    using namespace detail;
+    if (const Json* gp = member(model, mPath, "gbtree_model_param", issues, false)) {
       std::int64_t numTrees = 0, parallel = 1;
-      if (!optionalInt(*gp, mPath + ".gbtree_model_param", "num_trees", static_cast<std::int64_t>(trees->size()), numTrees, issues) ||
+      if (!optionalInt(*gp, mPath + ".gbtree_model_param", "num_trees", static_cast<std::int64_t>(trees.size()), numTrees, issues) ||
           !optionalInt(*gp, mPath + ".gbtree_model_param", "num_parallel_tree", 1, parallel, issues)) {
-        return failed();
+        return false;
       }
-      if (numTrees != static_cast<std::int64_t>(trees->size())) {
+      if (numTrees != static_cast<std::int64_t>(trees.size())) {
         issues.add(mPath + ".gbtree_model_param.num_trees",
-                   "says " + std::to_string(numTrees) + " trees, the model has " + std::to_string(trees->size()));
-        return failed();
+                   "says " + std::to_string(numTrees) + " trees, the model has " + std::to_string(trees.size()));
+        return false;
       }
       if (parallel < 1) {
         issues.add(mPath + ".gbtree_model_param.num_parallel_tree", "must be at least 1");
-        return failed();
+        return false;
       }
     }
-    if (const Json* info = member(*model, mPath, "tree_info", issues, false)) {
+    if (const Json* info = member(model, mPath, "tree_info", issues, false)) {
       const std::string ip = mPath + ".tree_info";
-      if (!asArray(*info, ip, issues)) return failed();
-      if (info->size() != trees->size()) {
-        issues.add(ip, "has " + std::to_string(info->size()) + " entries for " + std::to_string(trees->size()) + " trees");
-        return failed();
+      if (!asArray(*info, ip, issues)) return false;
+      if (info->size() != trees.size()) {
+        issues.add(ip, "has " + std::to_string(info->size()) + " entries for " + std::to_string(trees.size()) + " trees");
+        return false;
       }
       for (std::size_t i = 0; i < info->size(); ++i) {
         const Json& e = (*info)[i];
         if (!e.is_number_integer() || e.get<std::int64_t>() != 0) {
           issues.add(indexPath(ip, i), "tree belongs to output group " + e.dump() + ": multi-output models are not supported",
                      ErrorCode::kUnsupported);
-          return failed();
+          return false;
         }
       }
     }
+    return true;
+  }
 
-    f.trees_.reserve(trees->size());
-    for (std::size_t t = 0; t < trees->size(); ++t) {
-      if (!addTree((*trees)[t], indexPath(mPath + ".trees", t), f.featureCount_, f, issues)) return failed();
+  // Every tree, then the bound on what they can add up to.
+  static bool addTrees(const Json& trees, const std::string& mPath, GradientBoostedForest& f, detail::LoadIssues& issues) {
+    f.trees_.reserve(trees.size());
+    for (std::size_t t = 0; t < trees.size(); ++t) {
+      if (!addTree(trees[t], detail::indexPath(mPath + ".trees", t), f.featureCount_, f, issues)) return false;
     }
     if (const double bound = f.outputBound(); !(bound <= GradientBoostedForest::kMaxOutputBound)) {
-      issues.add(mPath + ".trees",
-                 "the base score and the largest leaves add up to " + formatNumber(bound, 3) + ": a prediction could overflow (at most 1e30)");
+      issues.add(mPath + ".trees", "the base score and the largest leaves add up to " + detail::formatNumber(bound, 3) +
+                                       ": a prediction could overflow (at most 1e30)");
+      return false;
+    }
+    return true;
+  }
+
+  // The trainer's record of the forest's part in a bundle (Booster.set_attr(eemc_role=...)).
+  static bool readRole(const Json& learner, const std::string& lp, GradientBoostedForest& f, detail::LoadIssues& issues) {
+    const Json* attributes = detail::member(learner, lp, "attributes", issues, false);
+    if (!attributes) return true;
+    const Json* role = detail::member(*attributes, lp + ".attributes", "eemc_role", issues, false);
+    if (!role) return true;
+    if (!detail::asString(*role, lp + ".attributes.eemc_role", f.role_, issues)) return false;
+    if (f.role_.size() > 64) {
+      issues.add(lp + ".attributes.eemc_role", "longer than 64 characters: '" + detail::excerpt(f.role_) + "'");
+      return false;
+    }
+    return true;
+  }
+
+  static Result<GradientBoostedForest> build(const Json& root, detail::LoadIssues& issues) {
+    GradientBoostedForest f;
+    auto failed = [&]() -> Result<GradientBoostedForest> { return issues.toError(); };
+    if (!readVersion(root, f, issues)) return failed();
+    const Json* learner = detail::member(root, "", "learner", issues);
+    if (!learner) return failed();
+    const std::string lp = "learner";
+    if (!readObjective(*learner, lp, f, issues) || !readModelParam(*learner, lp, f, issues) || !readFeatureNames(*learner, lp, f, issues))
       return failed();
-    }
-    // The trainer's record of the forest's part in a bundle (Booster.set_attr(eemc_role=...)).
-    if (const Json* attributes = member(*learner, lp, "attributes", issues, false)) {
-      if (const Json* role = member(*attributes, lp + ".attributes", "eemc_role", issues, false)) {
-        if (!asString(*role, lp + ".attributes.eemc_role", f.role_, issues)) return failed();
-        if (f.role_.size() > 64) {
-          issues.add(lp + ".attributes.eemc_role", "longer than 64 characters: '" + excerpt(f.role_) + "'");
-          return failed();
-        }
-      }
-    }
+    const Json* model = gbtreeModel(*learner, lp, issues);
+    if (!model) return failed();
+    const std::string mPath = lp + ".gradient_booster.model";
+    const Json* trees = detail::member(*model, mPath, "trees", issues);
+    if (!trees || !detail::asArray(*trees, mPath + ".trees", issues)) return failed();
+    if (!checkTreeCounts(*model, mPath, *trees, issues) || !addTrees(*trees, mPath, f, issues) || !readRole(*learner, lp, f, issues)) return failed();
     f.nodes_.shrink_to_fit();
     f.leafValues_.shrink_to_fit();
     return f;
