@@ -213,8 +213,9 @@ struct BundleLoader {
     }
   }
 
-  static Result<ModelBundle> load(const std::filesystem::path& manifestPath, const ModelBundleLoadOptions& options) {
-    BundleDir base{manifestPath.parent_path(), options.allowPathsOutsideBundle, &options.reader, options.maxFileBytes, {}};
+  // The manifest's text, read and parsed; on the file system also the bundle's real directory, which
+  // resolve() compares every file with.
+  static Result<Json> openManifest(const std::filesystem::path& manifestPath, BundleDir& base) {
     auto text = base.read(manifestPath);
     if (!text) return text.error();
     if (text->empty()) return makeError(ErrorCode::kParseError, manifestPath.string() + ": the file is empty (neither a manifest nor a model pack)");
@@ -223,47 +224,49 @@ struct BundleLoader {
       base.realDir = std::filesystem::canonical(base.dir.empty() ? std::filesystem::path(".") : base.dir, ec);
       if (ec) return makeError(ErrorCode::kIoError, manifestPath.string() + ": cannot resolve the bundle's directory: " + ec.message());
     }
-    auto rootR = detail::parseJson(*text, manifestPath.string(), detail::JsonNumbers::kFloat64);
-    if (!rootR) return rootR.error();
-    const Json& root = *rootR;
-    detail::LoadIssues issues(manifestPath.string());
-    ModelBundle b;
-    b.source_ = manifestPath.string();
+    return detail::parseJson(*text, manifestPath.string(), detail::JsonNumbers::kFloat64);
+  }
 
+  // "format" and "format_version". False when the file is no manifest at all (or says nothing of its
+  // format): listing more would be noise.
+  static bool formatHeader(const Json& root, detail::LoadIssues& issues) {
     std::string format;
     if (const Json* f = detail::member(root, "", "format", issues); f && detail::asString(*f, "format", format, issues) && format != "eemc-models") {
       issues.add("format", "expected \"eemc-models\", got \"" + detail::excerpt(format) + "\"", ErrorCode::kUnsupported);
-      return issues.toError();  // not a manifest at all: listing more would be noise
+      return false;
     }
-    if (!issues.ok()) return issues.toError();
+    if (!issues.ok()) return false;
     std::int64_t version = 0;
     if (const Json* v = detail::member(root, "", "format_version", issues);
         v && detail::asInt(*v, "format_version", version, issues) && version != ModelBundle::kFormatVersion) {
       issues.add("format_version", "unsupported version " + std::to_string(version) + " (this library reads 1)", ErrorCode::kUnsupported);
     }
-    featureSet(root, issues);
+    return true;
+  }
 
-    if (const Json* s = detail::member(root, "", "standardiser", issues)) {
-      std::vector<double> mean, sd;
-      const Json* m = detail::member(*s, "standardiser", "mean", issues);
-      const Json* d = detail::member(*s, "standardiser", "std", issues);
-      bool ok = m && d && detail::asDoubleArray(*m, "standardiser.mean", mean, issues) && detail::asDoubleArray(*d, "standardiser.std", sd, issues);
-      if (ok && (mean.size() != kLmaFeatureCount || sd.size() != kLmaFeatureCount)) {
-        issues.add("standardiser", "mean has " + std::to_string(mean.size()) + " and std " + std::to_string(sd.size()) + " entries, expected " +
-                                       std::to_string(kLmaFeatureCount));
-        ok = false;
-      }
-      if (ok) {
-        auto st = FeatureStandardiser::create(std::move(mean), std::move(sd));
-        if (st)
-          b.standardiser_ = std::move(st).value();
-        else
-          issues.add("standardiser", st.error().message);
-      }
+  static void standardiser(const Json& root, ModelBundle& b, detail::LoadIssues& issues) {
+    const Json* s = detail::member(root, "", "standardiser", issues);
+    if (!s) return;
+    std::vector<double> mean, sd;
+    const Json* m = detail::member(*s, "standardiser", "mean", issues);
+    const Json* d = detail::member(*s, "standardiser", "std", issues);
+    bool ok = m && d && detail::asDoubleArray(*m, "standardiser.mean", mean, issues) && detail::asDoubleArray(*d, "standardiser.std", sd, issues);
+    if (ok && (mean.size() != kLmaFeatureCount || sd.size() != kLmaFeatureCount)) {
+      issues.add("standardiser", "mean has " + std::to_string(mean.size()) + " and std " + std::to_string(sd.size()) + " entries, expected " +
+                                     std::to_string(kLmaFeatureCount));
+      ok = false;
     }
-    labels(root, issues);
+    if (!ok) return;
+    auto st = FeatureStandardiser::create(std::move(mean), std::move(sd));
+    if (st)
+      b.standardiser_ = std::move(st).value();
+    else
+      issues.add("standardiser", st.error().message);
+  }
 
-    // Optional: the classifier also sees the mean features of the last `windows` keyframes.
+  // The three axis forests, and (optional) the classifier's context: the mean features of the last
+  // `windows` keyframes, which the forests then also see.
+  static void classifier(const Json& root, const BundleDir& base, ModelBundle& b, detail::LoadIssues& issues) {
     if (const Json* cc = detail::member(root, "", "classifier_context", issues, false)) {
       std::int64_t windows = 0;
       if (const Json* w = detail::member(*cc, "classifier_context", "windows", issues);
@@ -279,54 +282,80 @@ struct BundleLoader {
       const std::size_t inputs = b.contextWindows_ > 0 ? 2 * kLmaFeatureCount : kLmaFeatureCount;
       for (std::size_t a = 0; a < 3; ++a) forest(*c, "classifier", axes[a], base, inputs, true, b.classifier_[a], issues);
     }
+  }
 
-    if (const Json* g = detail::member(root, "", "generator", issues, false)) {
-      std::int64_t latentSize = 0;
-      const Json* ls = detail::member(*g, "generator", "latent_size", issues);
-      if (ls && detail::asInt(*ls, "generator.latent_size", latentSize, issues) && (latentSize < 1 || latentSize > 1024)) {
-        issues.add("generator.latent_size", "must be in [1, 1024], got " + std::to_string(latentSize));
-        latentSize = 0;
-      }
-      const Json* lf = detail::member(*g, "generator", "latent_forests", issues);
-      if (lf && detail::asArray(*lf, "generator.latent_forests", issues) && latentSize > 0) {
-        if (lf->size() != static_cast<std::size_t>(latentSize)) {
-          issues.add("generator.latent_forests", std::to_string(lf->size()) + " forests for latent_size " + std::to_string(latentSize));
-        } else {
-          b.latent_.resize(lf->size());
-          for (std::size_t k = 0; k < lf->size(); ++k) {
-            forestAt((*lf)[k], detail::indexPath("generator.latent_forests", k), base, kPadAxes, false, b.latent_[k], issues);
-          }
-        }
-      }
-      std::string rel;
-      if (const Json* d = detail::member(*g, "generator", "decoder", issues); d && detail::asString(*d, "generator.decoder", rel, issues)) {
-        auto mlp = loadNamed<Mlp>(base, rel, "generator.decoder", issues, parseMlp);
-        if (!mlp) {
-          // loadNamed said why
-        } else if (latentSize > 0 && (mlp->inputSize() != static_cast<std::size_t>(latentSize) || mlp->outputSize() != kLmaFeatureCount)) {
-          issues.add("generator.decoder", rel + " maps " + std::to_string(mlp->inputSize()) + " -> " + std::to_string(mlp->outputSize()) +
-                                              ", expected " + std::to_string(latentSize) + " -> " + std::to_string(kLmaFeatureCount));
-        } else {
-          b.decoder_ = std::move(*mlp);
-        }
-      }
-      if (const Json* df = detail::member(*g, "generator", "direct_forests", issues, false);
-          df && detail::asArray(*df, "generator.direct_forests", issues)) {
-        if (df->size() != kLmaFeatureCount) {
-          issues.add("generator.direct_forests",
-                     std::to_string(df->size()) + " forests, expected one per feature (" + std::to_string(kLmaFeatureCount) + ")");
-        } else {
-          b.direct_.resize(kLmaFeatureCount);
-          for (std::size_t k = 0; k < kLmaFeatureCount; ++k) {
-            forestAt((*df)[k], detail::indexPath("generator.direct_forests", k), base, kPadAxes, false, b.direct_[k], issues);
-          }
-        }
-      }
+  // A list of forests from PAD (the generator's), `count` of them or an issue saying how many there are.
+  static void padForests(const Json& list, const std::string& path, std::size_t count, const std::string& countIssue, const BundleDir& base,
+                         std::vector<GradientBoostedForest>& out, detail::LoadIssues& issues) {
+    if (list.size() != count) {
+      issues.add(path, countIssue);
+      return;
     }
-    std::string expressionRel;
-    if (const Json* e = detail::member(root, "", "expression", issues, false); e && detail::asString(*e, "expression", expressionRel, issues)) {
-      if (auto layer = loadNamed<ExpressionLayer>(base, expressionRel, "expression", issues, parseExpressionLayer)) b.expression_ = std::move(*layer);
+    out.resize(count);
+    for (std::size_t k = 0; k < count; ++k) forestAt(list[k], detail::indexPath(path, k), base, kPadAxes, false, out[k], issues);
+  }
+
+  // The decoder from the latent code to the standardised features.
+  static void decoder(const Json& g, std::int64_t latentSize, const BundleDir& base, ModelBundle& b, detail::LoadIssues& issues) {
+    std::string rel;
+    const Json* d = detail::member(g, "generator", "decoder", issues);
+    if (!d || !detail::asString(*d, "generator.decoder", rel, issues)) return;
+    auto mlp = loadNamed<Mlp>(base, rel, "generator.decoder", issues, parseMlp);
+    if (!mlp) return;  // loadNamed said why
+    if (latentSize > 0 && (mlp->inputSize() != static_cast<std::size_t>(latentSize) || mlp->outputSize() != kLmaFeatureCount)) {
+      issues.add("generator.decoder", rel + " maps " + std::to_string(mlp->inputSize()) + " -> " + std::to_string(mlp->outputSize()) + ", expected " +
+                                          std::to_string(latentSize) + " -> " + std::to_string(kLmaFeatureCount));
+      return;
     }
+    b.decoder_ = std::move(*mlp);
+  }
+
+  // Optional: PAD -> latent forests and their decoder, and the direct PAD -> feature forests.
+  static void generator(const Json& root, const BundleDir& base, ModelBundle& b, detail::LoadIssues& issues) {
+    const Json* g = detail::member(root, "", "generator", issues, false);
+    if (!g) return;
+    std::int64_t latentSize = 0;
+    const Json* ls = detail::member(*g, "generator", "latent_size", issues);
+    if (ls && detail::asInt(*ls, "generator.latent_size", latentSize, issues) && (latentSize < 1 || latentSize > 1024)) {
+      issues.add("generator.latent_size", "must be in [1, 1024], got " + std::to_string(latentSize));
+      latentSize = 0;
+    }
+    const Json* lf = detail::member(*g, "generator", "latent_forests", issues);
+    if (lf && detail::asArray(*lf, "generator.latent_forests", issues) && latentSize > 0) {
+      padForests(*lf, "generator.latent_forests", static_cast<std::size_t>(latentSize),
+                 std::to_string(lf->size()) + " forests for latent_size " + std::to_string(latentSize), base, b.latent_, issues);
+    }
+    decoder(*g, latentSize, base, b, issues);
+    if (const Json* df = detail::member(*g, "generator", "direct_forests", issues, false);
+        df && detail::asArray(*df, "generator.direct_forests", issues)) {
+      padForests(*df, "generator.direct_forests", kLmaFeatureCount,
+                 std::to_string(df->size()) + " forests, expected one per feature (" + std::to_string(kLmaFeatureCount) + ")", base, b.direct_,
+                 issues);
+    }
+  }
+
+  static void expression(const Json& root, const BundleDir& base, ModelBundle& b, detail::LoadIssues& issues) {
+    std::string rel;
+    if (const Json* e = detail::member(root, "", "expression", issues, false); e && detail::asString(*e, "expression", rel, issues)) {
+      if (auto layer = loadNamed<ExpressionLayer>(base, rel, "expression", issues, parseExpressionLayer)) b.expression_ = std::move(*layer);
+    }
+  }
+
+  static Result<ModelBundle> load(const std::filesystem::path& manifestPath, const ModelBundleLoadOptions& options) {
+    BundleDir base{manifestPath.parent_path(), options.allowPathsOutsideBundle, &options.reader, options.maxFileBytes, {}};
+    auto rootR = openManifest(manifestPath, base);
+    if (!rootR) return rootR.error();
+    const Json& root = *rootR;
+    detail::LoadIssues issues(manifestPath.string());
+    ModelBundle b;
+    b.source_ = manifestPath.string();
+    if (!formatHeader(root, issues)) return issues.toError();
+    featureSet(root, issues);
+    standardiser(root, b, issues);
+    labels(root, issues);
+    classifier(root, base, b, issues);
+    generator(root, base, b, issues);
+    expression(root, base, b, issues);
     provenance(root, b.provenance_, issues);
     if (!issues.ok()) return issues.toError();
     return b;
