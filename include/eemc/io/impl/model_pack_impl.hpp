@@ -498,6 +498,94 @@ struct ModelPackCodec {
     return checksum;
   }
 
+  // The standardiser: one mean and scale per feature and the degenerate features' indices.
+  static void readStandardiser(detail::PackReader& in, detail::LoadIssues& issues, ModelBundle& b) {
+    const std::size_t n = in.count(16, "standardiser");
+    if (in.ok() && n != kLmaFeatureCount) issues.add("standardiser", std::to_string(n) + " features, expected " + std::to_string(kLmaFeatureCount));
+    std::vector<double> mean, scale;
+    doubles(in, n, "standardiser.mean", mean);
+    doubles(in, n, "standardiser.scale", scale);
+    std::vector<std::size_t> degenerate(in.count(4, "standardiser.degenerate"));
+    for (std::size_t& i : degenerate) i = in.u32("standardiser.degenerate");
+    if (!in.ok() || n != kLmaFeatureCount) return;
+    if (!allFinite(mean) || !std::all_of(scale.begin(), scale.end(), [](double x) { return std::isfinite(x) && x > 0.0; })) {
+      issues.add("standardiser", "means must be finite and scales finite and positive");
+      return;
+    }
+    // The rule the JSON loader applies to a std: a scale it would have guarded is not one to use.
+    auto st = FeatureStandardiser::fromScales(std::move(mean), std::move(scale), std::move(degenerate));
+    if (st)
+      b.standardiser_ = std::move(st).value();
+    else
+      issues.add("standardiser", st.error().message);
+  }
+
+  // A forest at `field` taking `inputs` features (nothing is read once the reader has failed).
+  static void readForest(ReadContext& cx, const std::string& field, GradientBoostedForest& f, std::size_t inputs) {
+    if (!cx.in.ok() || !get(cx, field, f)) return;
+    if (f.featureCount() != inputs) cx.issues.add(field, std::to_string(f.featureCount()) + " input features, expected " + std::to_string(inputs));
+  }
+
+  // The classifier's context windows and its three axis forests.
+  static void readClassifier(ReadContext& cx, ModelBundle& b) {
+    b.contextWindows_ = cx.in.i32("classifier_context.windows");
+    if (cx.in.ok() && (b.contextWindows_ < 0 || b.contextWindows_ > 600))
+      cx.issues.add("classifier_context.windows", "must be in [0, 600], got " + std::to_string(b.contextWindows_));
+    const std::size_t classifierInputs = b.contextWindows_ > 0 ? 2 * kLmaFeatureCount : kLmaFeatureCount;
+    const char* axes[3] = {"classifier.pleasure", "classifier.arousal", "classifier.dominance"};
+    for (std::size_t a = 0; a < 3; ++a) readForest(cx, axes[a], b.classifier_[a], classifierInputs);
+  }
+
+  // The latent forests and their decoder, then the direct forests. False when a decoder with a bad
+  // shape ends the read (it cannot be read past).
+  static bool readGenerator(ReadContext& cx, ModelBundle& b) {
+    detail::PackReader& in = cx.in;
+    detail::LoadIssues& issues = cx.issues;
+    const std::size_t latent = in.count(12, "generator.latent_forests");
+    if (latent > 1024) issues.add("generator.latent_forests", std::to_string(latent) + " forests, at most 1024");
+    b.latent_.resize(latent);
+    for (std::size_t k = 0; k < b.latent_.size(); ++k) readForest(cx, detail::indexPath("generator.latent_forests", k), b.latent_[k], kPadAxes);
+    if (!b.latent_.empty() && in.ok()) {
+      if (!get(cx, "generator.decoder", b.decoder_)) return false;
+      if (b.decoder_.inputSize() != b.latent_.size() || b.decoder_.outputSize() != kLmaFeatureCount)
+        issues.add("generator.decoder", "maps " + std::to_string(b.decoder_.inputSize()) + " -> " + std::to_string(b.decoder_.outputSize()) +
+                                            ", expected " + std::to_string(b.latent_.size()) + " -> " + std::to_string(kLmaFeatureCount));
+    }
+    const std::size_t direct = in.count(12, "generator.direct_forests");
+    if (in.ok() && direct != 0 && direct != kLmaFeatureCount)
+      issues.add("generator.direct_forests",
+                 std::to_string(direct) + " forests, expected none or one per feature (" + std::to_string(kLmaFeatureCount) + ")");
+    b.direct_.resize(direct);
+    for (std::size_t k = 0; k < b.direct_.size(); ++k) readForest(cx, detail::indexPath("generator.direct_forests", k), b.direct_[k], kPadAxes);
+    return true;
+  }
+
+  // The expression layer, when the pack has one: its kernel width and one style per label.
+  static void readExpression(detail::PackReader& in, detail::LoadIssues& issues, const std::string& src, ModelBundle& b) {
+    if (!in.ok() || in.u8("expression") == 0) return;
+    const double kernelWidth = in.f64("expression.kernel_width");
+    std::array<ExpressionStyle, kLabelCount> styles;
+    for (std::size_t l = 0; l < kLabelCount; ++l) styles[l] = style(in, "expression.styles");
+    if (!in.ok()) return;
+    auto layer = ExpressionLayer::fromStyles(styles, kernelWidth, src + ": expression");
+    if (layer)
+      b.expression_ = std::move(layer).value();
+    else
+      issues.addRaw(layer.error().message, layer.error().code);
+  }
+
+  static void readProvenance(detail::PackReader& in, BundleProvenance& p) {
+    p.data = in.str("provenance.data");
+    p.created = in.str("provenance.created");
+    p.notes = in.str("provenance.notes");
+    const std::size_t metrics = in.count(12, "provenance.metrics");
+    p.metrics.resize(metrics);
+    for (auto& [name, value] : p.metrics) {
+      name = in.str("provenance.metrics");
+      value = in.f64("provenance.metrics");
+    }
+  }
+
   static Result<ModelBundle> read(std::span<const std::byte> bytes, std::string_view source) {
     const std::string src(source);
     auto parseError = [&](const std::string& why) -> Result<ModelBundle> { return makeError(ErrorCode::kParseError, src + ": " + why); };
@@ -511,80 +599,13 @@ struct ModelPackCodec {
     ReadContext cx{in, issues, {}};
     ModelBundle b;
     b.source_ = src;
-    checkTables(in, issues);
-
-    {
-      const std::size_t n = in.count(16, "standardiser");
-      if (in.ok() && n != kLmaFeatureCount) issues.add("standardiser", std::to_string(n) + " features, expected " + std::to_string(kLmaFeatureCount));
-      std::vector<double> mean, scale;
-      doubles(in, n, "standardiser.mean", mean);
-      doubles(in, n, "standardiser.scale", scale);
-      std::vector<std::size_t> degenerate(in.count(4, "standardiser.degenerate"));
-      for (std::size_t& i : degenerate) i = in.u32("standardiser.degenerate");
-      if (in.ok() && n == kLmaFeatureCount) {
-        if (!allFinite(mean) || !std::all_of(scale.begin(), scale.end(), [](double x) { return std::isfinite(x) && x > 0.0; })) {
-          issues.add("standardiser", "means must be finite and scales finite and positive");
-        } else {
-          // The rule the JSON loader applies to a std: a scale it would have guarded is not one to use.
-          auto st = FeatureStandardiser::fromScales(std::move(mean), std::move(scale), std::move(degenerate));
-          if (st)
-            b.standardiser_ = std::move(st).value();
-          else
-            issues.add("standardiser", st.error().message);
-        }
-      }
-    }
-    b.contextWindows_ = in.i32("classifier_context.windows");
-    if (in.ok() && (b.contextWindows_ < 0 || b.contextWindows_ > 600))
-      issues.add("classifier_context.windows", "must be in [0, 600], got " + std::to_string(b.contextWindows_));
-    const std::size_t classifierInputs = b.contextWindows_ > 0 ? 2 * kLmaFeatureCount : kLmaFeatureCount;
-    auto forest = [&](const std::string& field, GradientBoostedForest& f, std::size_t inputs) {
-      if (!in.ok() || !get(cx, field, f)) return;
-      if (f.featureCount() != inputs) issues.add(field, std::to_string(f.featureCount()) + " input features, expected " + std::to_string(inputs));
-    };
-    const char* axes[3] = {"classifier.pleasure", "classifier.arousal", "classifier.dominance"};
-    for (std::size_t a = 0; a < 3; ++a) forest(axes[a], b.classifier_[a], classifierInputs);
-
     // Every section is read whatever was wrong before it, so each problem is reported where it is.
-    const std::size_t latent = in.count(12, "generator.latent_forests");
-    if (latent > 1024) issues.add("generator.latent_forests", std::to_string(latent) + " forests, at most 1024");
-    b.latent_.resize(latent);
-    for (std::size_t k = 0; k < b.latent_.size(); ++k) forest(detail::indexPath("generator.latent_forests", k), b.latent_[k], kPadAxes);
-    if (!b.latent_.empty() && in.ok()) {
-      // A decoder with a bad shape cannot be read past: its problem ends the read.
-      if (!get(cx, "generator.decoder", b.decoder_)) return in.ok() ? Result<ModelBundle>(issues.toError()) : parseError(in.truncation());
-      if (b.decoder_.inputSize() != b.latent_.size() || b.decoder_.outputSize() != kLmaFeatureCount)
-        issues.add("generator.decoder", "maps " + std::to_string(b.decoder_.inputSize()) + " -> " + std::to_string(b.decoder_.outputSize()) +
-                                            ", expected " + std::to_string(b.latent_.size()) + " -> " + std::to_string(kLmaFeatureCount));
-    }
-    const std::size_t direct = in.count(12, "generator.direct_forests");
-    if (in.ok() && direct != 0 && direct != kLmaFeatureCount)
-      issues.add("generator.direct_forests",
-                 std::to_string(direct) + " forests, expected none or one per feature (" + std::to_string(kLmaFeatureCount) + ")");
-    b.direct_.resize(direct);
-    for (std::size_t k = 0; k < b.direct_.size(); ++k) forest(detail::indexPath("generator.direct_forests", k), b.direct_[k], kPadAxes);
-
-    if (in.ok() && in.u8("expression") != 0) {
-      const double kernelWidth = in.f64("expression.kernel_width");
-      std::array<ExpressionStyle, kLabelCount> styles;
-      for (std::size_t l = 0; l < kLabelCount; ++l) styles[l] = style(in, "expression.styles");
-      if (in.ok()) {
-        auto layer = ExpressionLayer::fromStyles(styles, kernelWidth, src + ": expression");
-        if (layer)
-          b.expression_ = std::move(layer).value();
-        else
-          issues.addRaw(layer.error().message, layer.error().code);
-      }
-    }
-    b.provenance_.data = in.str("provenance.data");
-    b.provenance_.created = in.str("provenance.created");
-    b.provenance_.notes = in.str("provenance.notes");
-    const std::size_t metrics = in.count(12, "provenance.metrics");
-    b.provenance_.metrics.resize(metrics);
-    for (auto& [name, value] : b.provenance_.metrics) {
-      name = in.str("provenance.metrics");
-      value = in.f64("provenance.metrics");
-    }
+    checkTables(in, issues);
+    readStandardiser(in, issues, b);
+    readClassifier(cx, b);
+    if (!readGenerator(cx, b)) return in.ok() ? Result<ModelBundle>(issues.toError()) : parseError(in.truncation());
+    readExpression(in, issues, src, b);
+    readProvenance(in, b.provenance_);
     if (!in.ok()) return parseError(in.truncation());
     if (!in.atEnd()) return parseError(std::to_string(in.remaining()) + " bytes after the last section");
     if (!issues.ok()) return issues.toError();
