@@ -56,35 +56,100 @@ struct MlpBuilder {
     return true;
   }
 
+  // "format", "format_version" and "input_size"; sets the input width.
+  static bool header(const Json& root, Mlp& mlp, detail::LoadIssues& issues) {
+    using namespace detail;
+    const Json* format = member(root, "", "format", issues);
+    std::string fmt;
+    if (!format || !asString(*format, "format", fmt, issues)) return false;
+    if (fmt != "eemc-mlp") {
+      issues.add("format", "expected \"eemc-mlp\", got \"" + fmt.substr(0, 40) + "\"", ErrorCode::kUnsupported);
+      return false;
+    }
+    std::int64_t version = 0;
+    const Json* fv = member(root, "", "format_version", issues);
+    if (!fv || !asInt(*fv, "format_version", version, issues)) return false;
+    if (version != 1) {
+      issues.add("format_version", "unsupported version " + std::to_string(version) + " (this library reads 1)", ErrorCode::kUnsupported);
+      return false;
+    }
+    std::int64_t inputSize = 0;
+    const Json* is = member(root, "", "input_size", issues);
+    if (!is || !asInt(*is, "input_size", inputSize, issues)) return false;
+    if (inputSize < 1 || inputSize > kMaxWidth) {
+      issues.add("input_size", "must be in [1, 65536], got " + std::to_string(inputSize));
+      return false;
+    }
+    mlp.inputSize_ = static_cast<std::size_t>(inputSize);
+    mlp.maxWidth_ = mlp.inputSize_;
+    return true;
+  }
+
+  // The weights' shape: 1 to 65536 rows, one per bias entry, each `width` columns. Shapes first, so a
+  // declared input_size alone never sizes an allocation.
+  static bool weightShape(const Json& w, const std::string& lp, std::size_t l, std::size_t width, std::size_t biasSize, detail::LoadIssues& issues) {
+    using namespace detail;
+    if (!asArray(w, lp + ".weights", issues)) return false;
+    const std::size_t out = w.size();
+    if (out < 1 || out > static_cast<std::size_t>(kMaxWidth)) {
+      issues.add(lp + ".weights", "needs 1 to 65536 rows (one per output), got " + std::to_string(out));
+      return false;
+    }
+    if (biasSize != out) {
+      issues.add(lp + ".bias", "has " + std::to_string(biasSize) + " entries, weights have " + std::to_string(out) + " rows");
+      return false;
+    }
+    for (std::size_t r = 0; r < out; ++r) {
+      const std::string rp = indexPath(lp + ".weights", r);
+      if (!asArray(w[r], rp, issues)) return false;
+      if (w[r].size() != width) {
+        issues.add(rp, "has " + std::to_string(w[r].size()) + " columns, the layer input has " + std::to_string(width) +
+                           (l == 0 ? " (input_size)" : " (previous layer's outputs)"));
+        return false;
+      }
+    }
+    return true;
+  }
+
+  // Layer l, which takes `width` inputs.
+  static bool readLayer(const Json& lj, std::size_t l, std::size_t width, Mlp::Layer& layer, detail::LoadIssues& issues) {
+    using namespace detail;
+    const std::string lp = indexPath("layers", l);
+    const Json* w = member(lj, lp, "weights", issues);
+    const Json* b = member(lj, lp, "bias", issues);
+    const Json* a = member(lj, lp, "activation", issues);
+    if (!w || !b || !a) return false;
+    std::string act;
+    if (!asString(*a, lp + ".activation", act, issues)) return false;
+    if (!activationFrom(act, layer.activation)) {
+      issues.add(lp + ".activation", "unknown activation '" + act.substr(0, 40) + "' (relu, tanh, sigmoid, logistic, identity, linear)",
+                 ErrorCode::kUnsupported);
+      return false;
+    }
+    std::vector<double> bias;
+    if (!asDoubleArray(*b, lp + ".bias", bias, issues)) return false;
+    if (!weightShape(*w, lp, l, width, bias.size(), issues)) return false;
+    const std::size_t out = w->size();
+    layer.inputs = width;
+    layer.outputs = out;
+    layer.weights.resize(out * width);
+    std::vector<double> row;
+    for (std::size_t r = 0; r < out; ++r) {
+      const std::string rp = indexPath(lp + ".weights", r);
+      if (!asDoubleArray((*w)[r], rp, row, issues)) return false;
+      for (std::size_t c = 0; c < width; ++c) {
+        layer.weights[r * width + c] = row[c];
+      }
+    }
+    layer.bias = std::move(bias);
+    return true;
+  }
+
   static Result<Mlp> build(const Json& root, detail::LoadIssues& issues) {
     using namespace detail;
     Mlp mlp;
     auto failed = [&]() -> Result<Mlp> { return issues.toError(); };
-
-    const Json* format = member(root, "", "format", issues);
-    std::string fmt;
-    if (!format || !asString(*format, "format", fmt, issues)) return failed();
-    if (fmt != "eemc-mlp") {
-      issues.add("format", "expected \"eemc-mlp\", got \"" + fmt.substr(0, 40) + "\"", ErrorCode::kUnsupported);
-      return failed();
-    }
-    std::int64_t version = 0;
-    const Json* fv = member(root, "", "format_version", issues);
-    if (!fv || !asInt(*fv, "format_version", version, issues)) return failed();
-    if (version != 1) {
-      issues.add("format_version", "unsupported version " + std::to_string(version) + " (this library reads 1)", ErrorCode::kUnsupported);
-      return failed();
-    }
-    std::int64_t inputSize = 0;
-    const Json* is = member(root, "", "input_size", issues);
-    if (!is || !asInt(*is, "input_size", inputSize, issues)) return failed();
-    if (inputSize < 1 || inputSize > kMaxWidth) {
-      issues.add("input_size", "must be in [1, 65536], got " + std::to_string(inputSize));
-      return failed();
-    }
-    mlp.inputSize_ = static_cast<std::size_t>(inputSize);
-    mlp.maxWidth_ = mlp.inputSize_;
-
+    if (!header(root, mlp, issues)) return failed();
     const Json* layers = member(root, "", "layers", issues);
     if (!layers || !asArray(*layers, "layers", issues)) return failed();
     if (layers->empty()) {
@@ -93,55 +158,9 @@ struct MlpBuilder {
     }
     std::size_t width = mlp.inputSize_;
     for (std::size_t l = 0; l < layers->size(); ++l) {
-      const std::string lp = indexPath("layers", l);
-      const Json& lj = (*layers)[l];
-      const Json* w = member(lj, lp, "weights", issues);
-      const Json* b = member(lj, lp, "bias", issues);
-      const Json* a = member(lj, lp, "activation", issues);
-      if (!w || !b || !a) return failed();
-      std::string act;
       Mlp::Layer layer;
-      if (!asString(*a, lp + ".activation", act, issues)) return failed();
-      if (!activationFrom(act, layer.activation)) {
-        issues.add(lp + ".activation", "unknown activation '" + act.substr(0, 40) + "' (relu, tanh, sigmoid, logistic, identity, linear)",
-                   ErrorCode::kUnsupported);
-        return failed();
-      }
-      std::vector<double> bias;
-      if (!asDoubleArray(*b, lp + ".bias", bias, issues)) return failed();
-      if (!asArray(*w, lp + ".weights", issues)) return failed();
-      const std::size_t out = w->size();
-      if (out < 1 || out > static_cast<std::size_t>(kMaxWidth)) {
-        issues.add(lp + ".weights", "needs 1 to 65536 rows (one per output), got " + std::to_string(out));
-        return failed();
-      }
-      if (bias.size() != out) {
-        issues.add(lp + ".bias", "has " + std::to_string(bias.size()) + " entries, weights have " + std::to_string(out) + " rows");
-        return failed();
-      }
-      // Shapes first, so a declared input_size alone never sizes an allocation.
-      for (std::size_t r = 0; r < out; ++r) {
-        const std::string rp = indexPath(lp + ".weights", r);
-        if (!asArray((*w)[r], rp, issues)) return failed();
-        if ((*w)[r].size() != width) {
-          issues.add(rp, "has " + std::to_string((*w)[r].size()) + " columns, the layer input has " + std::to_string(width) +
-                             (l == 0 ? " (input_size)" : " (previous layer's outputs)"));
-          return failed();
-        }
-      }
-      layer.inputs = width;
-      layer.outputs = out;
-      layer.weights.resize(out * width);
-      std::vector<double> row;
-      for (std::size_t r = 0; r < out; ++r) {
-        const std::string rp = indexPath(lp + ".weights", r);
-        if (!asDoubleArray((*w)[r], rp, row, issues)) return failed();
-        for (std::size_t c = 0; c < width; ++c) {
-          layer.weights[r * width + c] = row[c];
-        }
-      }
-      layer.bias = std::move(bias);
-      width = out;
+      if (!readLayer((*layers)[l], l, width, layer, issues)) return failed();
+      width = layer.outputs;
       mlp.maxWidth_ = std::max(mlp.maxWidth_, width);
       mlp.layers_.push_back(std::move(layer));
     }
