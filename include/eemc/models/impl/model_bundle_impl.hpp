@@ -60,10 +60,15 @@ inline Status ModelBundle::generate(const Pad& target, std::span<float, kLmaFeat
 // The forests are bounded at load, but the decoder's layers are not: a generated feature that is not
 // finite is an error, never a target. (Allocates only for the message.)
 inline Status ModelBundle::checkGenerated(std::span<const float, kLmaFeatureCount> rawFeatures, const char* call) {
-  for (std::size_t k = 0; k < kLmaFeatureCount; ++k)
-    if (!std::isfinite(rawFeatures[k]))
-      return makeError(ErrorCode::kValidationError, std::string(call) + ": the models give feature " + std::string(kLmaFeatureNames[k]) +
-                                                        " a non-finite value (a damaged model file?)");
+  for (std::size_t k = 0; k < kLmaFeatureCount; ++k) {
+    if (std::isfinite(rawFeatures[k])) continue;
+    // Appended piece by piece: GCC 12 warns (-Warray-bounds, a false positive) on the chain of '+'.
+    std::string message(call);
+    message += ": the models give feature ";
+    message += kLmaFeatureNames[k];
+    message += " a non-finite value (a damaged model file?)";
+    return makeError(ErrorCode::kValidationError, message);
+  }
   return Status::success();
 }
 
