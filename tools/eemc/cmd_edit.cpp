@@ -12,6 +12,7 @@
 #include <eemc/offline/clip_classification.hpp>
 #include <eemc/offline/clip_restyler.hpp>
 
+#include "cli_output.hpp"
 #include "cli_util.hpp"
 #include "commands.hpp"
 
@@ -139,6 +140,15 @@ static int runEdit(int argc, char** argv) {
   const std::string& in = args.positional[0];
   auto clip = readBvhFile(in, readOptions);
   if (!clip) return fail(clip.error());
+  // The clip classify would read, or the reason it would not: the same checks, the same messages.
+  if (auto keyframes = analysedKeyframes(*clip, in); !keyframes) return fail(keyframes.error());
+  // restyleClip keeps every keyframe of the clip for the fit (duration x 6 + 2): at most an hour's.
+  if (static_cast<long long>(clip->duration() * 6.0) + 2 > kMaxBaselineKeyframes) {
+    char seconds[32];
+    std::snprintf(seconds, sizeof seconds, "%.1f", clip->duration());
+    return fail(makeError(ErrorCode::kInvalidArgument,
+                          in + ": the clip lasts " + seconds + " s; edit restyles at most an hour of motion at a time (cut the clip into parts)"));
+  }
   const auto t0 = std::chrono::steady_clock::now();
   auto models = std::make_shared<const ModelBundle>(std::move(bundle).value());
   auto restyled = restyleClip(*clip, models, target, settings);
@@ -146,7 +156,10 @@ static int runEdit(int argc, char** argv) {
   const double restyleMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   if (tempo)
     if (Status st = applySuggestedTempo(*restyled, *models, *out); !st) return fail(st.error());
-  if (auto st = writeBvhFile(*out, restyled->clip); !st) return fail(st.error());
+  if (!isFiniteReading(restyled->before) || !isFiniteReading(restyled->after))  // before anything is written
+    return fail(makeError(ErrorCode::kValidationError,
+                          in + ": the models read the clip as a non-finite PAD (a damaged model file? " + models->sourcePath() + ")"));
+  if (auto st = writeOutputBvh(*out, restyled->clip); !st) return fail(st.error());
   const EditReport report{in, *out, target, request.name, settings, tempo, restyleMs, *restyled};
   if (args.has("--json"))
     printEditJson(report);

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "cli_output.hpp"
 #include "cli_util.hpp"
 #include "commands.hpp"
 #include "recogniser_data.hpp"
@@ -43,7 +44,7 @@ static int runRecogniserFeatures(int argc, char** argv) {
       csv << "\n";
     }
   }
-  if (auto st = writeFileAtomically(*args.get("-o"), csv.str()); !st) return fail(st.error());
+  if (auto st = writeOutputFile(*args.get("-o"), csv.str()); !st) return fail(st.error());
   std::printf("wrote %s (%zu clips)\n", args.get("-o")->c_str(), clips->size());
   return 0;
 }
