@@ -10,6 +10,39 @@
 
 namespace eemc::cli {
 
+// A clip of the data whose name parses and whose style has a label, not yet read.
+struct LabelledClipPath {
+  std::string path, stem;
+  DatasetClipName name;
+  std::size_t label = 0;
+};
+
+// The data's *PART*.bvh clips whose content `acceptContent` takes and whose style has a label, sorted;
+// `unlabelled` (when given) counts the accepted ones whose style has none.
+template <class AcceptContent>
+Result<std::vector<LabelledClipPath>> findLabelledClips(const Args& args, std::string_view part, AcceptContent&& acceptContent,
+                                                        int* unlabelled = nullptr) {
+  auto paths = findDataClips(args, part);
+  if (!paths) return paths.error();
+  std::vector<LabelledClipPath> out;
+  for (const std::string& p : *paths) {
+    LabelledClipPath c;
+    c.path = p;
+    c.stem = std::filesystem::path(p).stem().string();
+    auto name = parseDatasetClipName(c.stem);
+    if (!name || !acceptContent(std::string_view(name->content))) continue;
+    auto label = labelOfStyle(name->style);
+    if (!label) {
+      if (unlabelled) ++*unlabelled;
+      continue;
+    }
+    c.name = *name;
+    c.label = *label;
+    out.push_back(std::move(c));
+  }
+  return out;
+}
+
 struct LabelledWalk {
   std::string path, stem;
   DatasetClipName name;
@@ -22,24 +55,18 @@ struct LabelledWalk {
 inline Result<std::vector<LabelledWalk>> loadLabelledWalks(const Args& args, std::vector<std::string>& notes) {
   BvhReadOptions readOptions;
   if (auto e = parseBvhReadOptions(args, readOptions); !e.empty()) return makeError(ErrorCode::kInvalidArgument, e);
-  auto paths = findDataClips(args, "_walk_");
-  if (!paths) return paths.error();
-  std::vector<LabelledWalk> out;
   int unlabelled = 0;
-  for (const std::string& p : *paths) {
+  auto found = findLabelledClips(
+      args, "_walk_", [](std::string_view content) { return content == "walk"; }, &unlabelled);
+  if (!found) return found.error();
+  std::vector<LabelledWalk> out;
+  for (const LabelledClipPath& c : *found) {
     LabelledWalk w;
-    w.path = p;
-    w.stem = std::filesystem::path(p).stem().string();
-    auto name = parseDatasetClipName(w.stem);
-    if (!name || name->content != "walk") continue;
-    w.name = *name;
-    auto label = labelOfStyle(name->style);
-    if (!label) {
-      ++unlabelled;
-      continue;
-    }
-    w.label = *label;
-    auto clip = readBvhFile(p, readOptions);
+    w.path = c.path;
+    w.stem = c.stem;
+    w.name = c.name;
+    w.label = c.label;
+    auto clip = readBvhFile(c.path, readOptions);
     if (!clip) return clip.error();
     auto stats = clipExpressionStats(*clip);
     if (!stats) {

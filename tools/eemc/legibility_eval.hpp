@@ -18,25 +18,37 @@
 
 namespace eemc::cli {
 
-// Mean distance between the same joints of two clips of one skeleton, each in its own heading frame,
-// over the frames both have, in body scales.
-inline Result<double> meanJointDistance(const BvhClip& a, const BvhClip& b) {
-  auto ta = roleTrackOf(a), tb = roleTrackOf(b);
-  if (!ta) return ta.error();
-  if (!tb) return tb.error();
-  HeadingFrame ha, hb;
+// A clip's role positions, each frame in its own heading frame, and its body scale.
+struct HeadingFramePoses {
+  std::vector<PerRole<Vec3>> frames;
+  double bodyScale = 1.0;
+};
+inline Result<HeadingFramePoses> headingFramePoses(const BvhClip& clip) {
+  auto track = roleTrackOf(clip);
+  if (!track) return track.error();
+  HeadingFramePoses out;
+  out.bodyScale = track->bodyScale;
+  out.frames.resize(track->frames.size());
+  HeadingFrame h;
+  for (std::size_t f = 0; f < track->frames.size(); ++f) {
+    followHeadingFrame(track->frames[f], h);
+    for (std::size_t r = 0; r < kRoleCount; ++r) out.frames[f][r] = h.toLocal(track->frames[f][r]);
+  }
+  return out;
+}
+
+// Mean distance between the same joints of two clips of one skeleton, over the frames both have, in
+// body scales.
+inline double meanJointDistance(const HeadingFramePoses& a, const HeadingFramePoses& b) {
   double sum = 0.0;
   std::size_t n = 0;
-  const std::size_t frames = std::min(ta->frames.size(), tb->frames.size());
-  for (std::size_t f = 0; f < frames; ++f) {
-    followHeadingFrame(ta->frames[f], ha);
-    followHeadingFrame(tb->frames[f], hb);
+  const std::size_t frames = std::min(a.frames.size(), b.frames.size());
+  for (std::size_t f = 0; f < frames; ++f)
     for (std::size_t r = 0; r < kRoleCount; ++r) {
-      sum += glm::length(ha.toLocal(ta->frames[f][r]) - hb.toLocal(tb->frames[f][r]));
+      sum += glm::length(a.frames[f][r] - b.frames[f][r]);
       ++n;
     }
-  }
-  return n > 0 ? sum / static_cast<double>(n) / ta->bodyScale : 0.0;
+  return n > 0 ? sum / static_cast<double>(n) / a.bodyScale : 0.0;
 }
 
 struct LegibilityTally {
@@ -58,7 +70,7 @@ inline Status tallyWalk(const GaitRecogniser& recogniser, const RecogniserClip& 
   auto fail = [&](const Error& e) { return Error{e.code, walk.path + ": " + e.message}; };
   auto plain = recogniser.recognise(walk.track, reference);
   if (!plain) return fail(plain.error());
-  std::vector<BvhClip> edits;
+  std::vector<HeadingFramePoses> edits;
   for (const char* name : kTestEmotions) {
     const EmotionPreset preset = *findEmotionPreset(name);
     auto r = restyleClip(*clip, models, preset.pad, settings);
@@ -70,15 +82,16 @@ inline Status tallyWalk(const GaitRecogniser& recogniser, const RecogniserClip& 
     if (!asRetimed) return fail(asRetimed.error());
     ++t[0].edits[*recogniserClassOf(name)][asEdited->best];
     ++t[1].edits[*recogniserClassOf(name)][asRetimed->best];
-    edits.push_back(std::move(r->clip));
+    auto poses = headingFramePoses(r->clip);
+    if (!poses) return fail(poses.error());
+    edits.push_back(std::move(*poses));
   }
   double closest = 1e300;
   std::string names;
   for (std::size_t i = 0; i < edits.size(); ++i)
     for (std::size_t j = i + 1; j < edits.size(); ++j) {
-      auto d = meanJointDistance(edits[i], edits[j]);
-      if (!d) return fail(d.error());
-      if (*d < closest) closest = *d, names = std::string(kTestEmotions[i]) + "-" + kTestEmotions[j];
+      const double d = meanJointDistance(edits[i], edits[j]);
+      if (d < closest) closest = d, names = std::string(kTestEmotions[i]) + "-" + kTestEmotions[j];
     }
   for (LegibilityTally& k : t) {
     ++k.unedited[plain->best];

@@ -11,10 +11,10 @@
 #include <nlohmann/json.hpp>
 
 #include <eemc/io/mlp_json.hpp>
-#include <eemc/offline/expression_learning.hpp>
 #include <eemc/offline/gait_recogniser.hpp>
 
 #include "cli_util.hpp"
+#include "expression_data.hpp"
 
 namespace eemc::cli {
 
@@ -32,24 +32,20 @@ inline bool isWalkContent(std::string_view content) { return content == "walk" |
 inline Result<std::vector<RecogniserClip>> loadRecogniserClips(const Args& args) {
   BvhReadOptions readOptions;
   if (auto e = parseBvhReadOptions(args, readOptions); !e.empty()) return makeError(ErrorCode::kInvalidArgument, e);
-  auto paths = findDataClips(args, "_walk");
-  if (!paths) return paths.error();
+  auto found = findLabelledClips(args, "_walk", isWalkContent);
+  if (!found) return found.error();
   std::vector<RecogniserClip> out;
-  for (const std::string& p : *paths) {
-    RecogniserClip c;
-    c.path = p;
-    c.stem = std::filesystem::path(p).stem().string();
-    auto name = parseDatasetClipName(c.stem);
-    if (!name || !isWalkContent(name->content)) continue;
-    const auto label = labelOfStyle(name->style);
-    if (!label) continue;
-    const auto cls = recogniserClassOf(kEmotionLabels[*label].display);
+  for (const LabelledClipPath& f : *found) {
+    const auto cls = recogniserClassOf(kEmotionLabels[f.label].display);
     if (!cls) continue;
-    auto clip = readBvhFile(p, readOptions);
+    auto clip = readBvhFile(f.path, readOptions);
     if (!clip) return clip.error();
     auto track = measureExpressionCueTrack(*clip);
-    if (!track) return Error{track.error().code, p + ": " + track.error().message};
-    c.name = *name;
+    if (!track) return Error{track.error().code, f.path + ": " + track.error().message};
+    RecogniserClip c;
+    c.path = f.path;
+    c.stem = f.stem;
+    c.name = f.name;
     c.recogniserClass = *cls;
     c.training = isRecogniserTrainingClip(c.stem, *cls);
     c.track = std::move(*track);

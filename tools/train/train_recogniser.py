@@ -107,7 +107,7 @@ def leave_one_clip_out(z, y, clip, l2):
     for k in np.unique(clip):
         m = clip != k
         wts, b = fit_softmax(z[m], y[m], balanced_weights(y[m], clip[m]), l2, start=full)
-        readings.update({k: v for k, v in clip_readings(z[~m], clip[~m], wts, b).items()})
+        readings.update(clip_readings(z[~m], clip[~m], wts, b))
     return per_class_accuracy(readings, truth)
 
 

@@ -93,9 +93,8 @@ class GaitRecogniser {
     return r;
   }
 
-  // The class probabilities of one window's relative cues.
-  Result<std::array<double, kRecogniserClassCount>> probabilities(const ExpressionCues& relative) const {
-    Mlp::Workspace ws = mlp_.makeWorkspace();
+  // The class probabilities of one window's relative cues (`ws` from this recogniser's network).
+  Result<std::array<double, kRecogniserClassCount>> probabilities(const ExpressionCues& relative, Mlp::Workspace& ws) const {
     std::array<double, kRecogniserClassCount> logit{};
     if (Status st = mlp_.predict(relative, logit, ws); !st) return st.error();
     const double top = *std::max_element(logit.begin(), logit.end());
@@ -108,8 +107,9 @@ class GaitRecogniser {
   // A clip's reading: every window's probabilities averaged, the best class.
   Result<RecognisedEmotion> recognise(const ExpressionCueTrack& track, const ExpressionCues& reference) const {
     RecognisedEmotion out;
+    Mlp::Workspace ws = mlp_.makeWorkspace();
     for (const auto& w : recogniserWindows(track)) {
-      auto p = probabilities(relativeCues(summariseExpressionCues(track, w[0], w[1]), reference));
+      auto p = probabilities(relativeCues(summariseExpressionCues(track, w[0], w[1]), reference), ws);
       if (!p) return p.error();
       for (std::size_t c = 0; c < kRecogniserClassCount; ++c) out.probability[c] += (*p)[c];
       ++out.windows;
