@@ -201,6 +201,9 @@ class EmotionController {
   }
   Pad baselineClipFinal() const { return movedFrom() ? Pad{} : baseline_.clipFinal(); }
   SynthesisStatus synthesisStatus() const { return synthesis_.status(); }
+  // Frames (stages) one synthesis takes when nothing defers it: 6 beside the expression layer, 9 with
+  // the rules only; what a SynthesisBudget is sized against.
+  int synthesisStageCount() const { return synthesis_.stageCount(); }
   std::optional<Pad> target() const { return request_; }
   // Coefficients of the edit being shown (or blended toward); all 1 when none.
   const RuleCoefficients& coefficients() const { return blend_.current() ? blend_.current()->coefficients : kNeutralCoefficients; }

@@ -50,6 +50,63 @@ TEST_CASE("Expression layer: PAD -> label weights sum to the weight given; a pre
   CHECK(layer.tempo(mix).playbackRate == 1.0);
 }
 
+TEST_CASE("Expression layer: the blend carries each cue at the strength of the actors who show it", "[expression]") {
+  // Two actors of one emotion: the first stoops and shortens its steps, the second does neither and
+  // widens its stance.
+  std::array<ExpressionStyle, kLabelCount> styles{};
+  const std::size_t first = test::labelIndex("tired"), second = test::labelIndex("tired_2"), other = test::labelIndex("happy");
+  const auto upper = static_cast<std::size_t>(ExpressionSegment::kUpperTrunk), head = static_cast<std::size_t>(ExpressionSegment::kHead);
+  styles[first].present = styles[second].present = styles[other].present = true;
+  styles[first].swing[upper][0] = Vec3(0.5, 0.0, 0.0);
+  styles[first].swing[upper][1] = Vec3(0.1, 0.0, 0.0);
+  styles[first].stepLengthRatio = 0.8;
+  styles[second].stanceWidth = 0.1;
+  styles[first].swing[head][0] = Vec3(0.4, 0.0, 0.0);  // the two disagree on the head: a mean
+  styles[second].swing[head][0] = Vec3(-0.4, 0.0, 0.0);
+  styles[other].swing[upper][0] = Vec3(-0.2, 0.0, 0.0);
+  auto layer = ExpressionLayer::fromStyles(styles);
+  REQUIRE(layer.ok());
+  auto blended = [&](std::initializer_list<std::pair<std::size_t, double>> weights) {
+    ExpressionMix mix;
+    for (auto [l, w] : weights) mix.weight[l] = w;
+    BlendedExpression b;
+    layer->blend(mix, b);
+    return b;
+  };
+  const std::size_t neutral = test::labelIndex("neutral");
+  // Half each: the stoop, its stride modulation, the shorter step and the wider stance all at full
+  // strength, not halved; the head's opposite changes cancel.
+  BlendedExpression half = blended({{first, 0.5}, {second, 0.5}});
+  CHECK(half.weight == Approx(1.0));
+  CHECK(half.swing[upper][0].x == Approx(0.5));
+  CHECK(half.swing[upper][1].x == Approx(0.1));
+  CHECK(half.stanceWidth == Approx(0.1));
+  CHECK(half.tempo.stepLengthScale == Approx(0.8));
+  CHECK(half.swing[head][0].x == Approx(0.0).margin(1e-12));
+  // The neutral label fades the whole change; one label alone is that label times its weight.
+  BlendedExpression faded = blended({{first, 0.3}, {second, 0.3}, {neutral, 0.4}});
+  CHECK(faded.weight == Approx(1.0));
+  CHECK(faded.swing[upper][0].x == Approx(0.6 * 0.5));
+  CHECK(faded.tempo.stepLengthScale == Approx(std::pow(0.8, 0.6)));
+  BlendedExpression alone = blended({{first, 0.7}, {neutral, 0.3}});
+  CHECK(alone.swing[upper][0].x == Approx(0.7 * 0.5));
+  CHECK(alone.stanceWidth == 0.0);
+  // Opposite changes of one cue are weighed by their size: 0.5 with weight 0.5 against -0.2 with 0.5.
+  BlendedExpression opposed = blended({{first, 0.5}, {other, 0.5}});
+  CHECK(opposed.swing[upper][0].x == Approx((0.5 * 0.5 - 0.2 * 0.2) / (0.5 + 0.2)));
+  // A label with a small share (a narrow kernel's neighbour) hardly pulls the cue, however large its
+  // change: the share goes with the weight's fourth power.
+  BlendedExpression narrow = blended({{second, 0.94}, {first, 0.06}});
+  const double minor = std::pow(0.06, 4) * 0.4, major = std::pow(0.94, 4) * 0.4;  // shares of the head's cue
+  CHECK(narrow.swing[head][0].x == Approx((minor * 0.4 - major * 0.4) / (minor + major)));
+  CHECK(narrow.swing[head][0].x < -0.399);
+  // Nothing but neutral: no change.
+  BlendedExpression none = blended({{neutral, 1.0}});
+  CHECK(none.weight == Approx(1.0));
+  CHECK(none.swing[upper][0].x == 0.0);
+  CHECK(none.tempo.playbackRate == 1.0);
+}
+
 TEST_CASE("Expression layer: a narrow kernel gives each actor style's label its own style", "[expression]") {
   const ExpressionLayer& layer = shippedLayer();
   const Pad tired = findEmotionLabel("tired")->pad, tired2 = findEmotionLabel("tired_2")->pad;

@@ -69,3 +69,38 @@ TEST_CASE("Edit synthesis: the same target again changes nothing; a new one is q
   CHECK(s.status() == SynthesisStatus::kIdle);
   CHECK_FALSE(s.step().has_value());
 }
+
+TEST_CASE("Edit synthesis: coefficients left out of the fit stay 1 and take no stage", "[synthesis]") {
+  const auto features = extractClipFeatures(makeSampleWalk()).value();
+  const Pad sad{-0.6f, -0.4f, -0.3f};
+  auto run = [&](const RuleFitMask& mask, bool effort) {
+    EditSynthesisSettings settings;
+    settings.fitEffort = effort;
+    EditSynthesis s(test::shippedModels(), settings, mask);
+    for (int k = 0; k < 12; ++k) s.recordBaseline(features[static_cast<std::size_t>(k)].features, EffortWindow{});
+    REQUIRE(s.request(sad, std::nullopt));
+    std::optional<SynthesizedEdit> done;
+    const int steps = stepsUntilReady(s, done);
+    REQUIRE(done);
+    CHECK(steps == s.stageCount());
+    return *done;
+  };
+  const SynthesizedEdit every = run(kFitEveryRule, true);
+  const SynthesizedEdit beside = run(kFitRulesBesideLayer, true);
+  for (std::size_t k = 0; k < kRuleCoefficientCount; ++k) {
+    if (kFitRulesBesideLayer[k]) {
+      CHECK(beside.coefficients[k] == every.coefficients[k]);  // each fit is independent of the others
+    } else {
+      CHECK(beside.coefficients[k] == 1.0);
+    }
+  }
+  CHECK(beside.effort == every.effort);
+  // Nothing to fit: the generator's stage finishes the edit.
+  RuleFitMask none{};
+  const SynthesizedEdit bare = run(none, false);
+  for (double c : bare.coefficients) CHECK(c == 1.0);
+  CHECK(bare.effort == 1.0);
+  EditSynthesis s(test::shippedModels(), EditSynthesisSettings{}, kFitRulesBesideLayer);
+  CHECK(s.stageCount() == 1 + 4 + 1);
+  CHECK(s.fittedCoefficients() == kFitRulesBesideLayer);
+}

@@ -86,9 +86,14 @@ TEST_CASE("synthesis budget: a crowd switching at once runs at most the budget a
     if (f > 60 && f < 65) CHECK(deferred == kCrowd - kStages);  // the rest wait their turn
   }
   CHECK(mostStagesInAFrame == kStages);
-  // Nine stages each (generator, seven coefficients, effort): 8 x 9 / 3 = 24 frames for the crowd.
-  CHECK(lastArrival >= 60 + 23);
-  CHECK(lastArrival <= 60 + 26);
+  // Six stages each beside the expression layer (generator, four coefficients, effort): 8 x 6 / 3 = 16
+  // frames for the crowd.
+  REQUIRE(free.front().synthesisStageCount() == 6);
+  ControllerSettings rulesOnly;
+  rulesOnly.expression.enabled = false;
+  CHECK(EmotionController<Skeleton>::create(walk.skeleton, models, rulesOnly).value().synthesisStageCount() == 9);
+  CHECK(lastArrival >= 60 + 15);
+  CHECK(lastArrival <= 60 + 18);
   for (int i = 0; i < kCrowd; ++i) {
     INFO(i);
     const auto& a = free[static_cast<std::size_t>(i)];

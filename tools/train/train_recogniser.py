@@ -7,8 +7,10 @@ walks (relative to each dataset's neutral reference) to the six presets and Neut
         --report models/RECOGNISER.md
 
 The training split is every emotional take and the neutral walks' odd takes (the even ones are the walks
-whose edits `eemc evaluate-edits` judges). Every clip weighs the same within its class and every class the
-same in total, so the many dataset-2 takes do not outvote the two takes of the dataset-1 emotions. The L2
+whose edits `eemc evaluate-edits` judges). Every clip weighs the same within its class and dataset, each
+dataset's actor the same within a class and every class the same in total, so the many dataset-2 takes
+outvote neither the two takes of the dataset-1 emotions nor dataset-1's actor of a shared one (Tired is
+dataset-1's tired actor and dataset-2's exhausted one alike). The L2
 strength is chosen by leave-one-clip-out over the training clips (a clip's reading is the mean of its
 windows' probabilities, as the C++ recogniser reads it); that measure, per class, is the ceiling the
 report and the model's meta carry. Needs numpy only.
@@ -38,19 +40,23 @@ def read_windows(path):
     x = np.array([[float(v) for v in r[FIRST_CUE_COLUMN:]] for r in body])
     y = np.array([CLASSES.index(r[3]) for r in body])
     clip = np.array([r[0] for r in body])
+    dataset = np.array([r[1] for r in body])
     train = np.array([r[4] == "train" for r in body])
     content = np.array([r[2] for r in body])
-    return cues, x, y, clip, train, content
+    return cues, x, y, clip, dataset, train, content
 
 
-def balanced_weights(y, clip):
-    """Each clip weighs the same within its class, each class the same in total."""
+def balanced_weights(y, clip, dataset):
+    """Each clip weighs the same within its class and dataset, each dataset's actor the same within the
+    class, each class the same in total: a class two actors play is both actors' version of it."""
     w = np.zeros(len(y))
     for c in np.unique(y):
-        clips = np.unique(clip[y == c])
-        for k in clips:
-            m = clip == k
-            w[m] = 1.0 / (m.sum() * len(clips))
+        sources = np.unique(dataset[y == c])
+        for d in sources:
+            clips = np.unique(clip[(y == c) & (dataset == d)])
+            for k in clips:
+                m = clip == k
+                w[m] = 1.0 / (m.sum() * len(clips) * len(sources))
     return w / w.sum() * len(np.unique(y))
 
 
@@ -99,14 +105,14 @@ def per_class_accuracy(readings, truth):
     return hits, totals
 
 
-def leave_one_clip_out(z, y, clip, l2):
+def leave_one_clip_out(z, y, clip, dataset, l2):
     """Each clip read by a fit without it (started from the fit with it: Newton then needs few steps)."""
     truth = {k: y[clip == k][0] for k in np.unique(clip)}
-    full = fit_softmax(z, y, balanced_weights(y, clip), l2)
+    full = fit_softmax(z, y, balanced_weights(y, clip, dataset), l2)
     readings = {}
     for k in np.unique(clip):
         m = clip != k
-        wts, b = fit_softmax(z[m], y[m], balanced_weights(y[m], clip[m]), l2, start=full)
+        wts, b = fit_softmax(z[m], y[m], balanced_weights(y[m], clip[m], dataset[m]), l2, start=full)
         readings.update(clip_readings(z[~m], clip[~m], wts, b))
     return per_class_accuracy(readings, truth)
 
@@ -118,20 +124,20 @@ def main():
     ap.add_argument("--report", help="write the training report (markdown) there")
     args = ap.parse_args()
 
-    cues, x, y, clip, train, content = read_windows(args.features)
-    xt, yt, ct = x[train], y[train], clip[train]
+    cues, x, y, clip, dataset, train, content = read_windows(args.features)
+    xt, yt, ct, dt = x[train], y[train], clip[train], dataset[train]
     mean = xt.mean(axis=0)
     std, _ = ex.guard_std(mean, xt.std(axis=0))
     zt = (xt - mean) / std
 
     scores = []
     for l2 in L2_CHOICES:
-        hits, totals = leave_one_clip_out(zt, yt, ct, l2)
+        hits, totals = leave_one_clip_out(zt, yt, ct, dt, l2)
         scores.append((np.mean(hits / np.maximum(totals, 1)), l2, hits, totals))
         print(f"l2 {l2}: leave-one-clip-out mean class accuracy {scores[-1][0]:.3f}", file=sys.stderr)
     best = max(scores, key=lambda s: (s[0], s[1]))
     l2 = best[1]
-    weights, bias = fit_softmax(zt, yt, balanced_weights(yt, ct), l2)
+    weights, bias = fit_softmax(zt, yt, balanced_weights(yt, ct, dt), l2)
 
     zh = (x[~train] - mean) / std
     truth = {k: y[clip == k][0] for k in np.unique(clip[~train])}

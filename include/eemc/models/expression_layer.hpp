@@ -13,9 +13,9 @@
 //
 // Run time: a requested PAD becomes label weights (a Gaussian kernel over the label table's PADs,
 // normalised, neutral included as no change), an ExpressionMix accumulates them (several edits fading
-// into each other add their weights), blend() adds the mix's styles into one and evaluate() gives its
-// change at a phase. Nothing here allocates after loading. The file format (`eemc-expression`, version 1)
-// is in docs/model-format.md.
+// into each other add their weights), blend() combines the mix's styles into one, each cue at the
+// strength of the labels that show it, and evaluate() gives its change at a phase. Nothing here allocates after loading. The file format
+// (`eemc-expression`, version 1) is in docs/model-format.md.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -86,6 +86,11 @@ struct ExpressionMix {
   }
 };
 
+namespace detail {
+inline double cueSize(double x) { return std::abs(x); }
+inline double cueSize(const Vec3& v) { return glm::length(v); }
+}  // namespace detail
+
 class ExpressionLayer {
  public:
   static constexpr std::string_view kFormat = "eemc-expression";
@@ -121,27 +126,46 @@ class ExpressionLayer {
     for (std::size_t l = 0; l < kLabelCount; ++l) mix.weight[l] += weight * k[l] / sum;
   }
 
-  // The mix's styles added into one: each phase term, the stance and the tempo weighted by the mix.
-  // It changes only when the mix does (an edit fading in or out), so a caller blends once and
-  // evaluates the blend every frame.
+  // The mix's styles added into one. Each cue (a segment's mean swing, its swing over the stride, the
+  // pelvis height's mean and its bounce, the stance width, each tempo ratio's logarithm) is averaged
+  // over the labels with weights proportional to the fourth power of the label's mix weight times the
+  // size of that label's own change of the cue, then scaled by the mix's total label weight: a cue one
+  // actor of the emotion shows strongly and another hardly at all is carried at the first's strength,
+  // not halved by the second, while the neutral label's weight still fades the whole change. The fourth
+  // power keeps a label the kernel gives a small share from pulling a cue by the size of its change (a
+  // kernel of width 0.03 gives tired_2 0.94 and tired 0.06). A mix of one label is that label times its
+  // weight. It changes only when the mix does (an edit fading in or out), so a caller
+  // blends once and evaluates the blend every frame.
   void blend(const ExpressionMix& mix, BlendedExpression& out) const {
     out = BlendedExpression{};
-    double c = 0.0, v = 0.0, st = 0.0;
+    std::array<double, kLabelCount> w{};
+    double emotional = 0.0;
     for (std::size_t l = 0; l < kLabelCount; ++l) {
-      const double w = mix.weight[l];
-      out.weight += w;
-      const ExpressionStyle& style = styles_[l];
-      if (w == 0.0 || !style.present) continue;
-      for (std::size_t s = 0; s < kExpressionSegmentCount; ++s)
-        for (std::size_t t = 0; t < kPhaseTerms; ++t) out.swing[s][t] += w * style.swing[s][t];
-      for (std::size_t t = 0; t < kPhaseTerms; ++t) out.pelvisHeight[t] += w * style.pelvisHeight[t];
-      out.stanceWidth += w * style.stanceWidth;
-      // Ratios blend geometrically (a half-weighted 0.5x cadence is 0.71x, not 0.75x).
-      c += w * std::log(style.cadenceRatio);
-      v += w * std::log(style.speedRatio);
-      st += w * std::log(style.stepLengthRatio);
+      out.weight += mix.weight[l];
+      if (styles_[l].present) w[l] = mix.weight[l], emotional += mix.weight[l];
     }
-    out.tempo = {std::exp(c), std::exp(v), std::exp(st)};
+    if (emotional == 0.0) return;
+    for (std::size_t s = 0; s < kExpressionSegmentCount; ++s) {
+      averageCue(
+          w, emotional, 0, 1, [&](const ExpressionStyle& st, std::size_t t) { return st.swing[s][t]; }, out.swing[s].data());
+      averageCue(
+          w, emotional, 1, kPhaseTerms, [&](const ExpressionStyle& st, std::size_t t) { return st.swing[s][t]; }, out.swing[s].data());
+    }
+    averageCue(
+        w, emotional, 0, 1, [](const ExpressionStyle& st, std::size_t t) { return st.pelvisHeight[t]; }, out.pelvisHeight.data());
+    averageCue(
+        w, emotional, 1, kPhaseTerms, [](const ExpressionStyle& st, std::size_t t) { return st.pelvisHeight[t]; }, out.pelvisHeight.data());
+    averageCue(
+        w, emotional, 0, 1, [](const ExpressionStyle& st, std::size_t) { return st.stanceWidth; }, &out.stanceWidth);
+    // Ratios blend geometrically (a half-weighted 0.5x cadence is 0.71x, not 0.75x).
+    double logRatio[3] = {};
+    averageCue(
+        w, emotional, 0, 1, [](const ExpressionStyle& st, std::size_t) { return std::log(st.cadenceRatio); }, &logRatio[0]);
+    averageCue(
+        w, emotional, 0, 1, [](const ExpressionStyle& st, std::size_t) { return std::log(st.speedRatio); }, &logRatio[1]);
+    averageCue(
+        w, emotional, 0, 1, [](const ExpressionStyle& st, std::size_t) { return std::log(st.stepLengthRatio); }, &logRatio[2]);
+    out.tempo = {std::exp(logRatio[0]), std::exp(logRatio[1]), std::exp(logRatio[2])};
   }
 
   // The blend's change at a phase. `harmonics` in [0, 1] scales the phase-dependent terms (0: the
@@ -171,6 +195,30 @@ class ExpressionLayer {
 
  private:
   friend struct ExpressionLayerReader;
+
+  // The blend's average of one cue (see blend()): terms [first, last), read from each style by `term`,
+  // weighted by the label's weight to the fourth times the size of its change over those terms, scaled by
+  // `emotional`, the mix's total weight on labels that carry a style.
+  template <class Term, class Value>
+  void averageCue(const std::array<double, kLabelCount>& weight, double emotional, std::size_t first, std::size_t last, Term term, Value* out) const {
+    std::array<double, kLabelCount> share{};
+    double total = 0.0;
+    for (std::size_t l = 0; l < kLabelCount; ++l) {
+      if (weight[l] == 0.0) continue;
+      double squared = 0.0;
+      for (std::size_t t = first; t < last; ++t) squared += detail::cueSize(term(styles_[l], t)) * detail::cueSize(term(styles_[l], t));
+      const double w2 = weight[l] * weight[l];
+      share[l] = w2 * w2 * std::sqrt(squared);
+      total += share[l];
+    }
+    if (!(total > 0.0)) return;
+    for (std::size_t t = first; t < last; ++t) {
+      Value sum{};
+      for (std::size_t l = 0; l < kLabelCount; ++l)
+        if (share[l] != 0.0) sum += (share[l] / total) * term(styles_[l], t);
+      out[t] = emotional * sum;
+    }
+  }
   std::array<ExpressionStyle, kLabelCount> styles_{};
   double kernelWidth_ = kDefaultKernelWidth;
 };

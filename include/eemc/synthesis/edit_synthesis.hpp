@@ -1,11 +1,13 @@
 #pragma once
 // Synthesis of an edit, spread over frames: given a target PAD, the generator's target features, then
-// the seven rule coefficients fitted one per step against the recorded baseline features, then the
-// effort coefficient. Each step() does one stage, so no frame waits for the whole fit. Requests are
+// the rule coefficients fitted one per step against the recorded baseline features, then the effort
+// coefficient. Each step() does one stage, so no frame waits for the whole fit. A coefficient its user
+// does not read (RuleFitMask) is not fitted and stays 1, taking no stage. Requests are
 // coalesced: asking again for the target being synthesised (or already done) changes nothing, and a new
 // target asked for meanwhile is synthesised right after the current one, so an edit always arrives
 // even when a game sets its target every frame. Fixed size after construction: step() never allocates.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <memory>
 #include <optional>
@@ -44,10 +46,18 @@ struct EditSynthesisSettings {
   PowellSettings powell;
 };
 
+// Which rule coefficients a synthesis fits (true) or leaves at 1 (false).
+using RuleFitMask = std::array<bool, kRuleCoefficientCount>;
+inline constexpr RuleFitMask kFitEveryRule = {true, true, true, true, true, true, true};
+// With the expression layer on, the layer carries the pelvis height and the trunk's bend, which the
+// pelvis and neck-base rules fitted to 1 +- 0.004 on every walk, rig and emotion, and the head's
+// pitch, which replaces the neck-pitch rule: those three are not fitted.
+inline constexpr RuleFitMask kFitRulesBesideLayer = {false, false, true, true, true, true, false};
+
 class EditSynthesis {
  public:
-  EditSynthesis(std::shared_ptr<const ModelBundle> models, const EditSynthesisSettings& settings)
-      : models_(std::move(models)), settings_(settings), powell_(1, settings.powell) {
+  EditSynthesis(std::shared_ptr<const ModelBundle> models, const EditSynthesisSettings& settings, const RuleFitMask& fitted = kFitEveryRule)
+      : models_(std::move(models)), settings_(settings), fitted_(fitted), powell_(1, settings.powell) {
     genWs_ = models_->makeGeneratorWorkspace();
     baseline_.assign(static_cast<std::size_t>(settings.baselineCapacity) * kLmaFeatureCount, 0.0f);
     windows_.assign(static_cast<std::size_t>(settings.baselineCapacity), EffortWindow{});
@@ -101,16 +111,15 @@ class EditSynthesis {
         if (!std::isfinite(target_[j]))
           return fail("synthesis: the generator gave a non-finite target for feature " + std::string(kLmaFeatureNames[j]));
       result_ = SynthesizedEdit{current_, kNeutralCoefficients, 1.0};
-      ++stage_;
-      return std::nullopt;
+      if (advanceStage()) return std::nullopt;
+      return finish();
     }
     const std::span<const float> rows(baseline_.data(), static_cast<std::size_t>(count_) * kLmaFeatureCount);
-    constexpr int kEffortStage = static_cast<int>(kRuleCoefficientCount) + 1;
     if (stage_ < kEffortStage) {
       const auto k = static_cast<std::size_t>(stage_ - 1);
       const double c = fitRuleCoefficient(static_cast<RuleCoefficient>(k), rows, target_, sigma_, powell_);
       result_.coefficients[k] = std::isfinite(c) ? c : 1.0;
-      if (++stage_ < kEffortStage || settings_.fitEffort) return std::nullopt;
+      if (advanceStage()) return std::nullopt;
     } else {
       const std::span<const EffortWindow> windows(windows_.data(), static_cast<std::size_t>(count_));
       double e = 1.0;
@@ -118,13 +127,16 @@ class EditSynthesis {
       powell_.minimize(objective, std::span<double>(&e, 1));
       result_.effort = std::isfinite(e) ? std::clamp(e, kEffortMin, kEffortMax) : 1.0;
     }
-    status_ = SynthesisStatus::kReady;
-    if (queued_) {
-      start(*queued_);
-      queued_.reset();
-    }
-    return result_;
+    return finish();
   }
+
+  // Stages a synthesis takes: the generator, each fitted coefficient, the effort when it is fitted.
+  int stageCount() const {
+    int n = 1 + (settings_.fitEffort ? 1 : 0);
+    for (bool f : fitted_) n += f ? 1 : 0;
+    return n;
+  }
+  const RuleFitMask& fittedCoefficients() const { return fitted_; }
 
   SynthesisStatus status() const { return status_; }
   // Why the last synthesis failed (empty when it did not).
@@ -139,6 +151,21 @@ class EditSynthesis {
     stage_ = 0;
     status_ = SynthesisStatus::kInProgress;
   }
+  static constexpr int kEffortStage = static_cast<int>(kRuleCoefficientCount) + 1;
+  // To the next stage with work, past coefficients left at 1; false when none is left.
+  bool advanceStage() {
+    ++stage_;
+    while (stage_ < kEffortStage && !fitted_[static_cast<std::size_t>(stage_ - 1)]) ++stage_;
+    return stage_ < kEffortStage || settings_.fitEffort;
+  }
+  std::optional<SynthesizedEdit> finish() {
+    status_ = SynthesisStatus::kReady;
+    if (queued_) {
+      start(*queued_);
+      queued_.reset();
+    }
+    return result_;
+  }
   std::optional<SynthesizedEdit> fail(std::string message) {
     lastError_ = std::move(message);
     status_ = SynthesisStatus::kIdle;
@@ -151,6 +178,7 @@ class EditSynthesis {
 
   std::shared_ptr<const ModelBundle> models_;
   EditSynthesisSettings settings_;
+  RuleFitMask fitted_;
   PowellMinimizer powell_;
   ModelBundle::GeneratorWorkspace genWs_;
   std::vector<float> baseline_;        // ring of baselineCapacity x 25 raw features
