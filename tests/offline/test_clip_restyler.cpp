@@ -8,6 +8,7 @@
 #include <eemc/offline/clip_restyler.hpp>
 #include <eemc/offline/sample_motion.hpp>
 
+#include "support/shared_data.hpp"
 #include "support/shipped_models.hpp"
 
 using namespace eemc;
@@ -53,4 +54,26 @@ TEST_CASE("Tempo: the restyle reports the suggestion, retimeClip plays the clip 
   }
   CHECK_FALSE(retimeClip(clip, 0.0).ok());
   CHECK_FALSE(retimeClip(clip, std::nan("")).ok());
+}
+
+TEST_CASE("Restyle: a 1 s clip gets the coefficients its whole walk gets, and reads closer to its target", "[restyle][shared]") {
+  // A short baseline once gave a wild neck-pitch fit (2.1-2.7 against 0.5-1.4) and edits that read
+  // farther from their target than the input; beside the layer the head's pitch is not fitted and the
+  // four fitted coefficients hardly depend on the baseline's length.
+  const BvhClip walk = readBvhFile(test::sharedClip("dataset-2_walk_normal_002.bvh")).value();
+  const int channels = walk.skeleton.channelCount(), frames = static_cast<int>(std::lround(1.0 / walk.frameTime));
+  REQUIRE(walk.frameCount >= 7 * frames);
+  for (const char* name : kTestEmotions) {
+    const Pad target = findEmotionPreset(name)->pad;
+    const RestyleResult whole = restyleClip(walk, test::shippedModels(), target).value();
+    for (int start : {0, 3 * frames, 6 * frames}) {
+      INFO(name << ", 1 s from frame " << start);
+      BvhClip cut = walk;
+      cut.frameCount = frames;
+      cut.values.assign(walk.frame(start), walk.frame(start) + static_cast<std::ptrdiff_t>(frames) * channels);
+      const RestyleResult r = restyleClip(cut, test::shippedModels(), target).value();
+      for (std::size_t k = 0; k < kRuleCoefficientCount; ++k) CHECK(std::abs(r.coefficients[k] - whole.coefficients[k]) < 0.1);
+      CHECK(padDistance(r.after, target) < padDistance(r.before, target));
+    }
+  }
 }
