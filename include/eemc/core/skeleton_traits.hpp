@@ -16,6 +16,15 @@ enum class Handedness : std::uint8_t { kRight, kLeft };
 
 // The return types are deduced from the members, so a type without them fails the concept
 // instead of breaking the build inside the traits.
+//
+// Conventions (docs/engine-integration.md, "Your skeleton, through SkeletonTraits"):
+//   * Vec3 and Quat are double-precision glm (core/math.hpp). A Quat is glm's: constructed as
+//     Quat(w, x, y, z), w first, where most engines write (x, y, z, w); its memory order is glm's
+//     configuration's (x, y, z, w unless GLM_FORCE_QUAT_DATA_WXYZ), so convert member by member
+//     (q.w, q.x, q.y, q.z), never by copying the bytes.
+//   * A joint's rest offset and its pose translation are expressed in its parent's bind frame: the
+//     parent's frame after the parent's own rest (or posed) rotation, as forward kinematics composes
+//     them, worldPos(j) = worldPos(parent) + worldRot(parent) * offset(j), in skeleton units.
 template <class S>
 struct SkeletonTraits {
   template <class T = S>
@@ -27,10 +36,11 @@ struct SkeletonTraits {
   static auto parent(const T& s, int joint) -> decltype(int(s.parent(joint))) {
     return s.parent(joint);
   }
+  // The joint's translation from its parent at rest, in the parent's bind frame, skeleton units.
   template <class T = S>
   static auto restOffset(const T& s, int joint) -> decltype(Vec3(s.restOffset(joint))) {
     return s.restOffset(joint);
-  }  // skeleton units
+  }
   template <class T = S>
   static auto roleJoint(const T& s, Role role) -> decltype(int(s.roleJoint(role))) {
     return s.roleJoint(role);
@@ -43,8 +53,9 @@ struct SkeletonTraits {
   static auto metresPerUnit(const T& s) -> decltype(double(s.metresPerUnit())) {
     return s.metresPerUnit();
   }
-  // Optional: the joint's local rotation in the rest (bind) pose, native axes. Engine rigs, whose bone
-  // frames are turned at rest, give it; without it the rest pose has identity local rotations (BVH).
+  // Optional: the joint's local rotation in the rest (bind) pose, native axes, relative to its parent's
+  // bind frame; a Quat(w, x, y, z). Engine rigs, whose bone frames are turned at rest, give it; without
+  // it the rest pose has identity local rotations (BVH).
   template <class T = S>
   static auto restRotation(const T& s, int joint) -> decltype(Quat(s.restRotation(joint))) {
     return s.restRotation(joint);
