@@ -6,6 +6,7 @@
 #include <cassert>
 #include <cmath>
 #include <span>
+#include <string>
 #include <vector>
 
 #include <eemc/core/heading_frame.hpp>
@@ -174,30 +175,52 @@ Status validateRoles(const S& skeleton) {
   return {};
 }
 
+namespace detail {
+// A joint as errors name it: "joint 5 'calf_l'" when the traits name joints; else "joint 5", followed,
+// when `withParent`, by "(child of joint 4)" or "(the root)" so that the rig's author can find it.
+template <HumanoidSkeleton S>
+std::string jointLabel(const S& skeleton, int j, bool withParent = true) {
+  std::string label = "joint " + std::to_string(j);
+  if constexpr (NamesJoints<S>) {
+    return label + " '" + escapeControlCharacters(SkeletonTraits<S>::jointName(skeleton, j)) + "'";
+  } else {
+    if (!withParent) return label;
+    const int p = SkeletonTraits<S>::parent(skeleton, j);
+    return label + (p < 0 ? " (the root)" : " (child of joint " + std::to_string(p) + ")");
+  }
+}
+}  // namespace detail
+
 // Everything EEMC assumes of a skeleton before it runs on it: joints listed parents first (forward
 // kinematics walks them in order once), finite rest offsets, positive finite units, every role mapped to
-// a joint. Errors name the joint by index (the traits carry no names).
+// a joint. Errors name the joint: by name when the traits give names (SkeletonTraits::jointName), else
+// by index and its parent's.
 template <HumanoidSkeleton S>
 Status validateSkeleton(const S& skeleton) {
   using T = SkeletonTraits<S>;
   const int n = T::jointCount(skeleton);
   if (n < 1) return makeError(ErrorCode::kValidationError, "skeleton has no joints");
-  if (T::parent(skeleton, 0) >= 0) return makeError(ErrorCode::kValidationError, "skeleton: joint 0 must be the root (parent -1)");
+  auto label = [&](int j) { return detail::jointLabel(skeleton, j); };
+  if (const int p = T::parent(skeleton, 0); p >= 0)
+    return makeError(ErrorCode::kValidationError,
+                     "skeleton: " + detail::jointLabel(skeleton, 0, false) + " must be the root (parent -1), has parent " + std::to_string(p));
   for (int j = 1; j < n; ++j) {
     const int p = T::parent(skeleton, j);
     if (p >= j || p < -1)
-      return makeError(ErrorCode::kValidationError, "skeleton: joint " + std::to_string(j) + " has parent " + std::to_string(p) +
-                                                        (p >= j ? ", which is listed after it" : ", which is not a joint") +
+      return makeError(ErrorCode::kValidationError, "skeleton: " + detail::jointLabel(skeleton, j, false) + " has parent " +
+                                                        (p < n && p >= 0 ? detail::jointLabel(skeleton, p, false) : std::to_string(p)) +
+                                                        (p >= j && p < n ? ", which is listed after it" : ", which is not a joint") +
                                                         "; list every parent before its children");
-    if (p < 0) return makeError(ErrorCode::kValidationError, "skeleton: joint " + std::to_string(j) + " is a second root; one root only");
+    if (p < 0)
+      return makeError(ErrorCode::kValidationError, "skeleton: " + detail::jointLabel(skeleton, j, false) + " is a second root; one root only");
     if (!isFinite(T::restOffset(skeleton, j)))
-      return makeError(ErrorCode::kValidationError, "skeleton: joint " + std::to_string(j) + " has a non-finite rest offset");
+      return makeError(ErrorCode::kValidationError, "skeleton: " + label(j) + " has a non-finite rest offset");
   }
   for (int j = 0; j < n; ++j) {
     const Quat q = restRotationOf(skeleton, j);
     if (!isUnitQuaternion(q))
-      return makeError(ErrorCode::kValidationError, "skeleton: joint " + std::to_string(j) + " has a rest rotation of norm " +
-                                                        std::to_string(quaternionNorm(q)) + " (a unit quaternion is needed)");
+      return makeError(ErrorCode::kValidationError, "skeleton: " + label(j) + " has a rest rotation of norm " + std::to_string(quaternionNorm(q)) +
+                                                        " (a unit quaternion is needed)");
   }
   const double unit = T::metresPerUnit(skeleton);
   if (!(unit > 0.0 && std::isfinite(unit)))

@@ -32,6 +32,7 @@ class RightHandedView {
   int roleJoint(Role role) const { return T::roleJoint(*skeleton_, role); }
   Axis upAxis() const { return T::upAxis(*skeleton_); }
   double metresPerUnit() const { return T::metresPerUnit(*skeleton_); }
+  std::string jointName(int joint) const requires NamesJoints<S> { return T::jointName(*skeleton_, joint); }
 
   bool mirrors() const { return mirrored_; }
   // The native axis that is negated (0 = x, 1 = y, 2 = z): the one EEMC's forward axis comes from.

@@ -4,6 +4,7 @@
 // HumanoidSkeleton concept checks the traits, never the type itself.
 #include <concepts>
 #include <cstdint>
+#include <string>
 
 #include <eemc/core/humanoid_roles.hpp>
 #include <eemc/core/math.hpp>
@@ -65,6 +66,12 @@ struct SkeletonTraits {
   static auto handedness(const T& s) -> decltype(Handedness(s.handedness())) {
     return s.handedness();
   }
+  // Optional: the joint's name, for error messages only (a copy: the rig may build it on the fly).
+  // Without it errors name a joint by its index and its parent's.
+  template <class T = S>
+  static auto jointName(const T& s, int joint) -> decltype(std::string(s.jointName(joint))) {
+    return std::string(s.jointName(joint));
+  }
 };
 
 template <class S>
@@ -99,6 +106,12 @@ Handedness handednessOf(const S& s) {
   else
     return Handedness::kRight;
 }
+
+// Whether the rig's traits name its joints (SkeletonTraits::jointName).
+template <class S>
+concept NamesJoints = requires(const S& s, int joint) {
+  { SkeletonTraits<S>::jointName(s, joint) } -> std::convertible_to<std::string>;
+};
 
 template <HumanoidSkeleton S>
 CanonicalFrame canonicalFrameOf(const S& s) {

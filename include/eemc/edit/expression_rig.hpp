@@ -82,8 +82,9 @@ class ExpressionRig {
         at = rig.parents_[static_cast<std::size_t>(at)];
       }
       if (at != seg.start)
-        return makeError(ErrorCode::kValidationError, "expression rig: segment " + std::string(kExpressionSegmentNames[s]) + ": joint " +
-                                                          std::to_string(seg.end) + " is not below joint " + std::to_string(seg.start));
+        return makeError(ErrorCode::kValidationError, "expression rig: segment " + std::string(kExpressionSegmentNames[s]) + ": " +
+                                                          detail::jointLabel(skeleton, seg.end) + " is not below " +
+                                                          detail::jointLabel(skeleton, seg.start));
       seg.pivot = child == seg.end ? seg.start : child;
     }
     rig.pelvis_ = role(Role::kPelvis);
