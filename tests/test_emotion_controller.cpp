@@ -277,6 +277,48 @@ TEST_CASE("Controller: a sibling shares the IK tables but starts without history
   CHECK(sibling.clipFinal() == separate.ctl.clipFinal());
 }
 
+TEST_CASE("Controller: a per-character IK iteration limit equals a controller built with that cap", "[controller][alloc]") {
+  ControllerSettings cappedSettings;
+  cappedSettings.ik.spine.maxIterations = 1;
+  Run full, limited, built(cappedSettings);
+  const int cap = full.ctl.settings().ik.spine.maxIterations;
+  CHECK(full.ctl.ikIterationLimit() == cap);
+  CHECK(built.ctl.ikIterationLimit() == 1);
+  // Out of range: refused with the range, and the limit unchanged.
+  for (const int bad : {0, -3, cap + 1}) {
+    const Status st = limited.ctl.setIkIterationLimit(bad);
+    REQUIRE_FALSE(st.ok());
+    CHECK(st.error().code == ErrorCode::kInvalidArgument);
+    CHECK_THAT(st.error().message, Catch::Contains("setIkIterationLimit: must be in [1, " + std::to_string(cap) + "]"));
+    CHECK_THAT(st.error().message, Catch::Contains("ik.spine.maxIterations"));
+  }
+  CHECK(limited.ctl.ikIterationLimit() == cap);
+  CHECK_FALSE(built.ctl.setIkIterationLimit(2).ok());  // never above the controller's own cap
+  {
+    eemc_test::NoAllocationScope scope;
+    REQUIRE(limited.ctl.setIkIterationLimit(1).ok());
+    CHECK(scope.allocations() == 0);
+  }
+  CHECK(limited.ctl.ikIterationLimit() == 1);
+  const EmotionController<Skeleton> sibling = limited.ctl.sibling();
+  CHECK(sibling.ikIterationLimit() == cap);
+  int binds = 0;
+  for (int f = 0; f < 150; ++f) {
+    if (f == 30)
+      for (Run* r : {&full, &limited, &built}) REQUIRE(r->ctl.setTargetPAD(-0.6f, -0.4f, -0.3f).ok());
+    if (f == 100)  // the limit outlives a new stream
+      for (Run* r : {&full, &limited, &built}) r->ctl.resetStream();
+    for (Run* r : {&full, &limited, &built}) REQUIRE(r->frame(f).ok());
+    REQUIRE(limited.out.rotations == built.out.rotations);
+    REQUIRE(limited.out.translations == built.out.translations);
+    CHECK(limited.ctl.lastFrame().ik.spineIterations <= 1);
+    binds += full.ctl.lastFrame().ik.spineIterations > 1 && full.out.rotations != limited.out.rotations;
+  }
+  CHECK(binds > 0);
+  const EmotionController<Skeleton> copy = limited.ctl;
+  CHECK(copy.ikIterationLimit() == 1);
+}
+
 TEST_CASE("Controller: setTargetPAD every frame still brings the edit (same target: no restart; new ones: queued)", "[controller]") {
   SECTION("the same target every frame") {
     Run r;

@@ -136,6 +136,18 @@ class EmotionController {
     settings_.intensity = intensity;
     return {};
   }
+  // Level of detail for a crowd: at most n iterations of the spine's IK per frame, n in [1,
+  // settings().ik.spine.maxIterations] (the limit a controller starts with). Poses equal those of a
+  // controller created with ik.spine.maxIterations = n; siblings share one solver and still differ.
+  // Any frame, allocation-free. Copies keep it; a sibling() starts without it.
+  Status setIkIterationLimit(int n) {
+    if (!(n >= 1 && n <= settings_.ik.spine.maxIterations))
+      return makeError(ErrorCode::kInvalidArgument, "setIkIterationLimit: must be in [1, " + std::to_string(settings_.ik.spine.maxIterations) +
+                                                        "] (ControllerSettings::ik.spine.maxIterations), got " + std::to_string(n));
+    ikContext_.spineIterationLimit = n;
+    return {};
+  }
+  int ikIterationLimit() const { return ikContext_.spineIterationLimit > 0 ? ikContext_.spineIterationLimit : settings_.ik.spine.maxIterations; }
   Status setTransitionTime(double seconds) {
     if (!(seconds >= 0.0) || !std::isfinite(seconds)) return makeError(ErrorCode::kInvalidArgument, "setTransitionTime: must be >= 0 s");
     settings_.transitionSeconds = seconds;

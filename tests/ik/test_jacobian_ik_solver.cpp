@@ -99,6 +99,39 @@ TEST_CASE("Jacobian IK: the answer does not depend on the warm start or the iter
   CHECK(glm::length(c.neckOf(cold) - c.neckOf(warm)) < 1e-5);
 }
 
+TEST_CASE("Jacobian IK: a per-call iteration limit equals a solver built with that cap, bit for bit", "[ik][spine]") {
+  Chain c;
+  auto solver = JacobianIkSolver<Skeleton>::create(c.s, c.pelvis, c.neck).value();
+  const auto [basePos, baseRot] = c.base();
+  const Vec3 target = c.neckOf(c.pose) + Vec3(0.0, -0.03, 0.06);
+  Pose free = c.pose;
+  std::vector<Vec3> freeChange(2, Vec3(0.0));
+  const int needed = solver.solve(free.translations, free.rotations, basePos, baseRot, target, freeChange).iterations;
+  REQUIRE(needed > 2);  // the limits below bind
+  for (const int limit : {1, 2}) {
+    JacobianIkSettings capped;
+    capped.maxIterations = limit;
+    auto built = JacobianIkSolver<Skeleton>::create(c.s, c.pelvis, c.neck, capped).value();
+    Pose a = c.pose, b = c.pose;
+    std::vector<Vec3> changeA(2, Vec3(0.0)), changeB(2, Vec3(0.0));
+    const JacobianIkReport ra = solver.solve(a.translations, a.rotations, basePos, baseRot, target, changeA, limit);
+    const JacobianIkReport rb = built.solve(b.translations, b.rotations, basePos, baseRot, target, changeB);
+    CHECK(ra.iterations == limit);
+    CHECK_FALSE(ra.converged);
+    CHECK(rb.iterations == ra.iterations);
+    CHECK(a.rotations == b.rotations);
+    CHECK(changeA == changeB);
+    CHECK(a.rotations != free.rotations);
+  }
+  // A limit at or above the solver's own cap changes nothing; 0 is no limit.
+  for (const int limit : {0, solver.settings().maxIterations, 1000}) {
+    Pose a = c.pose;
+    std::vector<Vec3> change(2, Vec3(0.0));
+    CHECK(solver.solve(a.translations, a.rotations, basePos, baseRot, target, change, limit).iterations == needed);
+    CHECK(a.rotations == free.rotations);
+  }
+}
+
 TEST_CASE("Jacobian IK: a target beyond the straightened chain is pulled in onto its reach", "[ik][spine]") {
   Chain c;
   auto solver = JacobianIkSolver<Skeleton>::create(c.s, c.pelvis, c.neck).value();

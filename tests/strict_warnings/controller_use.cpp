@@ -47,6 +47,7 @@ int run(const S& skeleton, std::shared_ptr<const eemc::ModelBundle> models, int 
   if (!ctl->setTargetPAD(-0.6f, -0.4f, -0.3f)) return 1;
   for (int f = 0; f < frames; ++f)
     if (!ctl->update(rest, 1.0 / 60.0, out)) return 1;
+  if (!ctl->setIkIterationLimit(1)) return 1;
   const eemc::Classification c = ctl->classify();
   const eemc::TempoSuggestion& tempo = ctl->suggestedTempo();
   return c.keyframes >= 0 && tempo.playbackRate > 0.0 ? 0 : 1;

@@ -114,6 +114,10 @@ class BodyIkContext {
   }
   bool fits(std::size_t joints, std::size_t spineJoints) const { return worldPos.size() == joints && spineChange.size() == spineJoints; }
 
+  // This character's cap on the spine solver's iterations, below the shared solver's own
+  // (BodyIkSettings::spine.maxIterations); 0: none. Kept by prepare() and reset().
+  int spineIterationLimit = 0;
+
   std::vector<Vec3> worldPos;  // native, this frame
   std::vector<Quat> worldRot;  // native, this frame
   // Set by a caller that has just written the input pose's forward kinematics (native) into worldPos

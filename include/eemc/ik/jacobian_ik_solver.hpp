@@ -91,8 +91,10 @@ class JacobianIkSolver {
   // transform (native). target: canonical (Y up, metres). change: one rotation vector per chain joint,
   // its turn from the input, in the joint's parent frame: the previous frame's answer on entry (zeros
   // for a cold start), this frame's on exit; the chain's rotations are set to exp(change) * input.
+  // iterationLimit: at most this many iterations, when below settings().maxIterations (0: no extra
+  // limit); a caller's per-character level of detail on a solver its characters share.
   JacobianIkReport solve(std::span<const Vec3> translations, std::span<Quat> rotations, const Vec3& baseWorldPos, const Quat& baseWorldRot,
-                         const Vec3& target, std::span<Vec3> change) const;
+                         const Vec3& target, std::span<Vec3> change, int iterationLimit = 0) const;
 
  private:
   JacobianIkSettings settings_;
@@ -104,7 +106,7 @@ class JacobianIkSolver {
 
 template <HumanoidSkeleton S>
 JacobianIkReport JacobianIkSolver<S>::solve(std::span<const Vec3> translations, std::span<Quat> rotations, const Vec3& baseWorldPos,
-                                            const Quat& baseWorldRot, const Vec3& target, std::span<Vec3> change) const {
+                                            const Quat& baseWorldRot, const Vec3& target, std::span<Vec3> change, int iterationLimit) const {
   JacobianIkReport report;
   const std::size_t n = chain_.size();
   const auto joint = [this](std::size_t k) { return static_cast<std::size_t>(chain_[k]); };
@@ -166,7 +168,8 @@ JacobianIkReport JacobianIkSolver<S>::solve(std::span<const Vec3> translations, 
   const double mu = settings_.damping * bodyScale_ * bodyScale_;
   std::array<Vec3, kMaxIkChainJoints> previousStep{};
   bool previousValid = false;
-  for (report.iterations = 0; report.iterations < settings_.maxIterations; ++report.iterations) {
+  const int maxIterations = iterationLimit > 0 ? std::min(iterationLimit, settings_.maxIterations) : settings_.maxIterations;
+  for (report.iterations = 0; report.iterations < maxIterations; ++report.iterations) {
     // Linearised in a small extra turn d_k of each joint (world rotation vector, applied on the left of
     // its change), the effector moves by sum_k d_k x r_k. The smallest total change xi (world rotation
     // vectors of the changes) that meets the goal solves (J J' + mu) y = e + J xi, xi' = J' y; the

@@ -282,7 +282,8 @@ void BodyIkSolver<S>::solveSpine(Pass& p) const {
   const Vec3 parentPos = parent >= 0 ? p.ctx.worldPos[static_cast<std::size_t>(parent)] : Vec3(0.0);
   const Vec3 pelvisPos = parent >= 0 ? parentPos + parentRot * p.translations[pelvis] : p.translations[pelvis];
   const Quat pelvisRot = parentRot * p.rotations[pelvis];
-  const JacobianIkReport spine = spine_.solve(p.translations, p.rotations, pelvisPos, pelvisRot, p.targets.neck + p.carried, p.ctx.spineChange);
+  const JacobianIkReport spine =
+      spine_.solve(p.translations, p.rotations, pelvisPos, pelvisRot, p.targets.neck + p.carried, p.ctx.spineChange, p.ctx.spineIterationLimit);
   p.report.spineIterations = spine.iterations;
   p.report.spineConverged = spine.converged;
   count(p, spine.pulledIn, spine.error);
