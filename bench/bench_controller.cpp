@@ -2,13 +2,18 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <atomic>
+#include <barrier>
 #include <chrono>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <eemc/bvh/bvh.hpp>
+#include <eemc/crowd_update.hpp>
 #include <eemc/emotion_controller.hpp>
 #include <eemc/io/model_bundle_json.hpp>
 #include <eemc/models/emotion_labels.hpp>
@@ -160,6 +165,78 @@ void BM_Crowd(benchmark::State& state) { runCrowd(state, true); }
 void BM_CrowdSeparate(benchmark::State& state) { runCrowd(state, false); }
 BENCHMARK(BM_Crowd)->Arg(1000)->Arg(100)->Arg(10)->Unit(benchmark::kMillisecond)->Iterations(20);
 BENCHMARK(BM_CrowdSeparate)->Arg(1000)->Unit(benchmark::kMillisecond)->Iterations(20);
+
+// BM_Crowd's crowd on worker threads, as a job system would run it: the crowd split into one batch per
+// thread (updateCrowd, crowd_update.hpp), the calling thread taking the first batch and persistent
+// workers the others, a barrier before and after each frame. Arg 1: threads. Wall-clock time.
+void BM_CrowdThreads(benchmark::State& state) {
+  if (!models()) {
+    state.SkipWithError("models/eemc-models.json not loadable");
+    return;
+  }
+  using Member = eemc::CrowdMember<eemc::Skeleton>;
+  const int n = static_cast<int>(state.range(0));
+  const int threads = static_cast<int>(state.range(1));
+  const auto prototype = eemc::EmotionController<eemc::Skeleton>::create(clip().skeleton, models()).value();
+  std::vector<eemc::EmotionController<eemc::Skeleton>> crowd;
+  crowd.reserve(n);
+  for (int i = 0; i < n; ++i) crowd.push_back(editedController(60 + i % 30, &prototype));
+  const std::vector<eemc::Pose> poses = clip().poses();
+  eemc::Pose in(clip().skeleton.jointCount());
+  // As BM_Crowd: every character reads one input pose; each thread's characters write one output.
+  std::vector<eemc::Pose> outs(static_cast<std::size_t>(threads), eemc::Pose(clip().skeleton.jointCount()));
+  std::vector<Member> members(static_cast<std::size_t>(n));
+  std::vector<std::span<Member>> batches;
+  for (int t = 0, first = 0; t < threads; ++t) {
+    const int last = n * (t + 1) / threads;
+    eemc::Pose& out = outs[static_cast<std::size_t>(t)];
+    for (int i = first; i < last; ++i)
+      members[static_cast<std::size_t>(i)] = {
+          &crowd[static_cast<std::size_t>(i)], in.translations, in.rotations, out.translations, out.rotations, {}};
+    batches.push_back(std::span<Member>(members).subspan(static_cast<std::size_t>(first), static_cast<std::size_t>(last - first)));
+    first = last;
+  }
+  struct alignas(64) Tally {
+    double iterations = 0.0;
+  };
+  std::vector<Tally> tallies(static_cast<std::size_t>(threads));
+  auto runBatch = [&](int t) {
+    const std::span<Member> batch = batches[static_cast<std::size_t>(t)];
+    benchmark::DoNotOptimize(eemc::updateCrowd(batch, clip().frameTime).updated);
+    double& iterations = tallies[static_cast<std::size_t>(t)].iterations;
+    for (const Member& m : batch) iterations += m.controller->lastFrame().ik.spineIterations;
+  };
+  std::barrier start(threads), done(threads);
+  std::atomic<bool> stop{false};
+  std::vector<std::thread> workers;
+  for (int t = 1; t < threads; ++t)
+    workers.emplace_back([&, t] {
+      for (;;) {
+        start.arrive_and_wait();
+        if (stop.load(std::memory_order_relaxed)) return;
+        runBatch(t);
+        done.arrive_and_wait();
+      }
+    });
+  std::size_t f = 100;
+  for (auto _ : state) {
+    const eemc::Pose& next = poses[f++ % poses.size()];
+    std::copy(next.translations.begin(), next.translations.end(), in.translations.begin());
+    std::copy(next.rotations.begin(), next.rotations.end(), in.rotations.begin());
+    start.arrive_and_wait();
+    runBatch(0);
+    done.arrive_and_wait();
+  }
+  stop.store(true, std::memory_order_relaxed);
+  start.arrive_and_wait();
+  for (std::thread& w : workers) w.join();
+  double iterations = 0.0;
+  for (const Tally& t : tallies) iterations += t.iterations;
+  state.SetItemsProcessed(state.iterations() * n);
+  state.SetLabel(std::to_string(threads) + " threads, mean spine iterations " +
+                 std::to_string(iterations / static_cast<double>(state.iterations() * n)).substr(0, 4));
+}
+BENCHMARK(BM_CrowdThreads)->Args({1000, 1})->Args({1000, 2})->Unit(benchmark::kMillisecond)->Iterations(20)->UseRealTime();
 
 // A crowd of siblings showing Sad, all given a new target (Happy, then Sad again, ...) in one frame;
 // one iteration is that frame and the 40 after it. Reported: the steady frame before the switch (median

@@ -39,7 +39,7 @@ file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 
 # The ThreadSanitizer pass needs only the [threads] tests: a small binary of the files that hold
 # them builds in a fraction of the time of eemc-tests (not built by default).
-add_executable(eemc-tests-threads EXCLUDE_FROM_ALL main.cpp models/test_model_threads.cpp test_emotion_controller.cpp
+add_executable(eemc-tests-threads EXCLUDE_FROM_ALL main.cpp models/test_model_threads.cpp test_emotion_controller.cpp test_crowd_update.cpp
                support/test_alloc_counter.cpp synthesis/test_synthesis_budget.cpp)
 target_link_libraries(eemc-tests-threads PRIVATE eemc::eemc Catch2::Catch2 eemc_dev_flags eemc_data_dir)
 target_include_directories(eemc-tests-threads PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

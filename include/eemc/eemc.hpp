@@ -1,6 +1,7 @@
 #pragma once
 // Umbrella header: the whole public API of EEMC but physics/ (it needs Bullet). A test checks that
 // every public header is listed.
+#include <eemc/crowd_update.hpp>
 #include <eemc/emotion_controller.hpp>
 #include <eemc/fwd.hpp>
 #include <eemc/version.hpp>

@@ -4,6 +4,7 @@
 #include <array>
 #include <cstddef>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include <eemc/eemc.hpp>
@@ -47,6 +48,11 @@ int run(const S& skeleton, std::shared_ptr<const eemc::ModelBundle> models, int 
   if (!ctl->setTargetPAD(-0.6f, -0.4f, -0.3f)) return 1;
   for (int f = 0; f < frames; ++f)
     if (!ctl->update(rest, 1.0 / 60.0, out)) return 1;
+  // A batch of one, as a job system's worker runs a crowd (crowd_update.hpp).
+  std::vector<eemc::Vec3> outT(static_cast<std::size_t>(n));
+  std::vector<eemc::Quat> outR(static_cast<std::size_t>(n));
+  std::array<eemc::CrowdMember<S>, 1> batch{{{&*ctl, rest.translations, rest.rotations, outT, outR, {}}}};
+  if (eemc::updateCrowd(std::span<eemc::CrowdMember<S>>(batch), 1.0 / 60.0).failed != 0) return 1;
   if (!ctl->setIkIterationLimit(1)) return 1;
   const eemc::Classification c = ctl->classify();
   const eemc::TempoSuggestion& tempo = ctl->suggestedTempo();
