@@ -29,7 +29,9 @@
 // analysis/: LMA features, context, gait phase, PAD estimates, the stream classifier
 #include <eemc/analysis/feature_context.hpp>
 #include <eemc/analysis/gait_phase.hpp>
+#include <eemc/analysis/label_hysteresis.hpp>
 #include <eemc/analysis/lma_feature_extractor.hpp>
+#include <eemc/analysis/neutral_calibration.hpp>
 #include <eemc/analysis/pad_estimate.hpp>
 #include <eemc/analysis/stream_classifier.hpp>
 
@@ -70,6 +72,7 @@
 #include <eemc/offline/clip_tempo.hpp>
 #include <eemc/offline/expression_cues.hpp>
 #include <eemc/offline/expression_learning.hpp>
+#include <eemc/offline/gait_recogniser.hpp>
 #include <eemc/offline/lma_clip_features.hpp>
 #include <eemc/offline/motion_quality.hpp>
 #include <eemc/offline/role_track.hpp>

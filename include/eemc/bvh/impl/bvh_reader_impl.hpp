@@ -1,11 +1,22 @@
 #pragma once
+#include <algorithm>
+#include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <limits>
+#include <new>
+#include <system_error>
 #include <unordered_set>
 #include <utility>
+#if defined(__unix__) || defined(__APPLE__)
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+#endif
 
 #include <eemc/core/heading_frame.hpp>
 #include <eemc/core/impl/number_text.hpp>
@@ -140,13 +151,15 @@ class BvhParser {
 
     // Everything but the channel values is known now: build and validate the skeleton first.
     double scale = 1.0;
+    std::string unitsReason = "given";
     if (options.metresPerFileUnit) {
       scale = *options.metresPerFileUnit;
       if (!(scale > 0.0) || !std::isfinite(scale)) return lex_.error("metres per file unit must be positive");
     } else {
       auto detected = detectUnitScale();
       if (!detected) return detected.error();
-      scale = *detected;
+      scale = detected->metres;
+      unitsReason = std::move(detected->reason);
     }
     for (auto& j : joints_) {
       j.restOffset *= scale;
@@ -160,6 +173,7 @@ class BvhParser {
     clip.frameCount = static_cast<int>(*frames);
     clip.frameTime = *frameTime;
     clip.metresPerFileUnit = scale;
+    clip.unitsReason = std::move(unitsReason);
     const std::size_t channels = static_cast<std::size_t>(clip.skeleton.channelCount());
     const std::size_t total = channels * static_cast<std::size_t>(clip.frameCount);
     // Never trust the declared count for the allocation: each value needs at least two bytes.
@@ -196,7 +210,11 @@ class BvhParser {
   // The leg (hip to ankle, summed over the chain) in file units decides: the first of the usual units
   // that makes it an adult's leg wins, else the first that makes it anyone's. Skeletons without the leg
   // roles use twice the longest bone.
-  Result<double> detectUnitScale() const {
+  struct DetectedUnit {
+    double metres = 1.0;
+    std::string reason;
+  };
+  Result<DetectedUnit> detectUnitScale() const {
     std::vector<std::string> names;
     for (const auto& j : joints_) names.push_back(j.name);
     auto roles = mapRolesAutomatically(names);
@@ -218,13 +236,23 @@ class BvhParser {
       const char* name;
       double metres;
     };
-    static constexpr Unit kUnits[] = {{"centimetres", 0.01}, {"metres", 1.0}, {"inches", 0.0254}, {"millimetres", 0.001}, {"feet", 0.3048}};
-    // An adult leg first (so 32 units is 32 inches, not a toddler's 32 cm), then anyone's.
-    for (const auto& [lo, hi] : {std::pair{kMinAdultLegMetres, kMaxAdultLegMetres}, std::pair{kMinLegMetres, kMaxLegMetres}})
-      for (const Unit& u : kUnits)
-        if (length * u.metres >= lo && length * u.metres <= hi) return u.metres;
+    // CMU's unit last: its adult range (11-22 units) lies between the inch's and the centimetre's.
+    static constexpr Unit kUnits[] = {{"centimetres", 0.01},  {"metres", 1.0},  {"inches", 0.0254},
+                                      {"millimetres", 0.001}, {"feet", 0.3048}, {"CMU units (1/0.45 inch)", kCmuMetresPerUnit}};
     char leg[64];
     std::snprintf(leg, sizeof leg, "%.4g", length);
+    const char* measured = roles ? "leg (hip to ankle)" : "twice the longest bone";
+    // An adult leg first (so 32 units is 32 inches, not a toddler's 32 cm), then anyone's.
+    for (const bool adult : {true, false})
+      for (const Unit& u : kUnits) {
+        const double metres = length * u.metres;
+        if (metres >= (adult ? kMinAdultLegMetres : kMinLegMetres) && metres <= (adult ? kMaxAdultLegMetres : kMaxLegMetres)) {
+          char reason[256];  // the longest reason is 220 bytes
+          std::snprintf(reason, sizeof reason, "detected: the %s is %s file units, %.3g m in %s, %s", measured, leg, metres, u.name,
+                        adult ? "an adult's leg (0.6-1.25 m)" : "a plausible leg (0.4-1.6 m), shorter or longer than an adult's");
+          return DetectedUnit{u.metres, reason};
+        }
+      }
     std::string tried;
     for (const Unit& u : kUnits) {
       char one[64];
@@ -341,6 +369,7 @@ inline std::optional<double> parseLengthUnit(std::string_view text) {
   if (text == "mm") return 0.001;
   if (text == "in") return 0.0254;
   if (text == "ft") return 0.3048;
+  if (text == "cmu") return kCmuMetresPerUnit;
   const auto v = detail::parseFiniteNumber(text);
   if (v && *v > 0.0) return v;
   return std::nullopt;
@@ -352,29 +381,125 @@ inline Error tooLargeError(const std::string& source, std::size_t limit) {
   return makeError(ErrorCode::kUnsupported, escapeControlCharacters(source) + ": larger than the limit of " + size +
                                                 " for a BVH file (raise BvhReadOptions::maxBytes, --max-bvh-mb)");
 }
+
+inline Error outOfMemoryError(const std::string& source, std::size_t limit) {
+  return makeError(ErrorCode::kUnsupported,
+                   escapeControlCharacters(source) + ": out of memory reading the clip (the size limit is " +
+                       (limit % (std::size_t{1} << 20) == 0 ? std::to_string(limit >> 20) + " MiB" : std::to_string(limit) + " bytes") +
+                       "; BvhReadOptions::maxBytes, --max-bvh-mb)");
+}
 }  // namespace detail
 
 inline Result<BvhClip> readBvhString(std::string_view text, const std::string& sourceName, const BvhReadOptions& options) {
   if (text.size() > options.maxBytes) return detail::tooLargeError(sourceName, options.maxBytes);
   if (text.starts_with("\xEF\xBB\xBF")) text.remove_prefix(3);  // UTF-8 byte order mark
-  return detail::BvhParser(text, sourceName).parse(options);
+  try {
+    return detail::BvhParser(text, sourceName).parse(options);
+  } catch (const std::bad_alloc&) {  // a clip within the size limit that this machine cannot hold
+    return detail::outOfMemoryError(sourceName, options.maxBytes);
+  }
 }
 
-// Reads at most options.maxBytes (+1 to tell): an endless stream such as /dev/zero is refused, not swallowed.
-inline Result<BvhClip> readBvhFile(const std::string& path, const BvhReadOptions& options) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return makeError(ErrorCode::kIoError, escapeControlCharacters(path) + ": cannot open file");
-  std::string text;
-  constexpr std::size_t kChunk = std::size_t{1} << 20;
-  while (in) {
-    const std::size_t have = text.size();
-    if (have > options.maxBytes) return detail::tooLargeError(path, options.maxBytes);
-    text.resize(have + kChunk);
-    in.read(text.data() + have, static_cast<std::streamsize>(kChunk));
-    text.resize(have + static_cast<std::size_t>(in.gcount()));
+namespace detail {
+#if defined(__unix__) || defined(__APPLE__)
+// A file's bytes in memory from malloc: an allocation that fails is a value to report, not an
+// exception (a sanitizer's allocator, which never throws, refuses it the same way).
+class ByteBuffer {
+ public:
+  ByteBuffer() = default;
+  ~ByteBuffer() { std::free(data_); }
+  ByteBuffer(const ByteBuffer&) = delete;
+  ByteBuffer& operator=(const ByteBuffer&) = delete;
+
+  // Room for `n` bytes in all; false when the memory is not there (the bytes so far are kept).
+  bool reserve(std::size_t n) {
+    if (n <= capacity_) return true;
+    void* p = std::realloc(data_, n);
+    if (!p) return false;
+    data_ = static_cast<char*>(p);
+    capacity_ = n;
+    return true;
   }
-  if (in.bad()) return makeError(ErrorCode::kIoError, escapeControlCharacters(path) + ": read failed");
+  // read() until `to` bytes are held or the input ends; 0 or the errno of the failure.
+  int readUpTo(int fd, std::size_t to) {
+    while (size_ < to) {
+      const ::ssize_t n = ::read(fd, data_ + size_, to - size_);
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0) return errno;
+      if (n == 0) break;
+      size_ += static_cast<std::size_t>(n);
+    }
+    return 0;
+  }
+  std::size_t size() const { return size_; }
+  std::size_t capacity() const { return capacity_; }
+  std::string_view view() const { return {data_, size_}; }
+
+ private:
+  char* data_ = nullptr;
+  std::size_t size_ = 0, capacity_ = 0;
+};
+#endif
+}  // namespace detail
+
+// A regular file larger than options.maxBytes is refused from its size, before a byte is read, and is
+// read in one allocation of its size; anything else (a pipe, /dev/zero) is read at most maxBytes (+1
+// to tell), so an endless stream is refused, not swallowed. Memory that is not there is an error.
+inline Result<BvhClip> readBvhFile(const std::string& path, const BvhReadOptions& options) {
+  const std::string shown = escapeControlCharacters(path);
+#if defined(__unix__) || defined(__APPLE__)
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NOCTTY);
+  if (fd < 0) return makeError(ErrorCode::kIoError, shown + ": cannot open file: " + std::system_category().message(errno));
+  struct stat st {};
+  const bool regular = ::fstat(fd, &st) == 0 && S_ISREG(st.st_mode);
+  detail::ByteBuffer text;
+  int error = 0;
+  enum class Outcome { kRead, kTooLarge, kNoMemory, kGrew } outcome = Outcome::kRead;
+  if (regular && static_cast<std::uintmax_t>(st.st_size) > options.maxBytes) {
+    outcome = Outcome::kTooLarge;
+  } else if (regular) {  // exactly its size and one byte more, which tells a file that grew
+    const auto size = static_cast<std::size_t>(st.st_size);
+    if (!text.reserve(size + 1))
+      outcome = Outcome::kNoMemory;
+    else if ((error = text.readUpTo(fd, size + 1)) == 0 && text.size() > size)
+      outcome = Outcome::kGrew;
+  } else {  // a stream: a chunk at a time, the buffer doubling, up to the limit and one byte more
+    constexpr std::size_t kChunk = std::size_t{1} << 20;
+    while (error == 0 && text.size() <= options.maxBytes) {
+      const std::size_t want = text.size() + kChunk;
+      if (want > text.capacity() && !text.reserve(std::max(want, 2 * text.capacity()))) {
+        outcome = Outcome::kNoMemory;
+        break;
+      }
+      error = text.readUpTo(fd, want);
+      if (text.size() < want) break;
+    }
+  }
+  ::close(fd);
+  if (outcome == Outcome::kNoMemory) return detail::outOfMemoryError(path, options.maxBytes);
+  if (outcome == Outcome::kGrew) return makeError(ErrorCode::kIoError, shown + ": the file grew while it was read");
+  if (error != 0) return makeError(ErrorCode::kIoError, shown + ": read failed: " + std::system_category().message(error));
+  if (outcome == Outcome::kTooLarge || text.size() > options.maxBytes) return detail::tooLargeError(path, options.maxBytes);
+  return readBvhString(text.view(), path, options);
+#else
+  std::string text;
+  try {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) return makeError(ErrorCode::kIoError, shown + ": cannot open file");
+    constexpr std::size_t kChunk = std::size_t{1} << 20;
+    while (in) {
+      const std::size_t have = text.size();
+      if (have > options.maxBytes) return detail::tooLargeError(path, options.maxBytes);
+      text.resize(have + kChunk);
+      in.read(text.data() + have, static_cast<std::streamsize>(kChunk));
+      text.resize(have + static_cast<std::size_t>(in.gcount()));
+    }
+    if (in.bad()) return makeError(ErrorCode::kIoError, shown + ": read failed");
+  } catch (const std::bad_alloc&) {
+    return detail::outOfMemoryError(path, options.maxBytes);
+  }
   return readBvhString(text, path, options);
+#endif
 }
 
 }  // namespace eemc

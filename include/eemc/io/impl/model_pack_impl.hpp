@@ -15,143 +15,13 @@
 
 #include <eemc/core/lma_feature_set.hpp>
 #include <eemc/io/impl/file_reader.hpp>
+#include <eemc/io/impl/pack_bytes.hpp>
 #include <eemc/models/emotion_labels.hpp>
 #include <eemc/models/expression_layer.hpp>
 #include <eemc/models/impl/load_issues.hpp>
 #include <eemc/models/model_bundle.hpp>
 
 namespace eemc {
-
-namespace detail {
-
-inline constexpr std::size_t kPackHeaderBytes = 32;
-
-// FNV-1a over little-endian 64-bit words (then the tail bytes): a damaged byte changes it, and it
-// runs at memory speed.
-inline std::uint64_t packChecksum(std::span<const std::byte> bytes) {
-  constexpr std::uint64_t kPrime = 0x100000001b3ull;
-  std::uint64_t h = 0xcbf29ce484222325ull;
-  std::size_t i = 0;
-  for (; i + 8 <= bytes.size(); i += 8) {
-    std::uint64_t w = 0;
-    for (std::size_t k = 0; k < 8; ++k) w |= static_cast<std::uint64_t>(bytes[i + k]) << (8 * k);
-    h = (h ^ w) * kPrime;
-  }
-  for (; i < bytes.size(); ++i) h = (h ^ static_cast<std::uint64_t>(bytes[i])) * kPrime;
-  return h;
-}
-
-class PackWriter {
- public:
-  void u8(std::uint8_t v) { out_.push_back(static_cast<char>(v)); }
-  void u32(std::uint32_t v) {
-    for (int i = 0; i < 4; ++i) u8(static_cast<std::uint8_t>(v >> (8 * i)));
-  }
-  void u64(std::uint64_t v) {
-    for (int i = 0; i < 8; ++i) u8(static_cast<std::uint8_t>(v >> (8 * i)));
-  }
-  void i32(std::int32_t v) { u32(static_cast<std::uint32_t>(v)); }
-  void f32(float v) { u32(std::bit_cast<std::uint32_t>(v)); }
-  void f64(double v) { u64(std::bit_cast<std::uint64_t>(v)); }
-  void size(std::size_t n) { u32(static_cast<std::uint32_t>(n)); }
-  void str(std::string_view s) {
-    size(s.size());
-    out_.append(s.data(), s.size());
-  }
-  std::string& bytes() { return out_; }
-
- private:
-  std::string out_;
-};
-
-// Reads the payload front to back. Running past the end sets a sticky failure naming the byte offset
-// and the field, after which every read returns zeros, so a reader checks once per section.
-class PackReader {
- public:
-  PackReader(std::span<const std::byte> bytes, std::size_t base) : bytes_(bytes), base_(base) {}
-
-  bool ok() const { return truncatedAt_.empty(); }
-  const std::string& truncation() const { return truncatedAt_; }
-  std::size_t remaining() const { return bytes_.size() - pos_; }
-  bool atEnd() const { return pos_ == bytes_.size(); }
-  std::size_t offset() const { return base_ + pos_; }
-
-  std::uint8_t u8(std::string_view field) {
-    if (!take(1, field)) return 0;
-    return static_cast<std::uint8_t>(bytes_[pos_++]);
-  }
-  std::uint32_t u32(std::string_view field) {
-    if (!take(4, field)) return 0;
-    std::uint32_t v = 0;
-    for (int i = 0; i < 4; ++i) v |= static_cast<std::uint32_t>(bytes_[pos_++]) << (8 * i);
-    return v;
-  }
-  std::uint64_t u64(std::string_view field) {
-    if (!take(8, field)) return 0;
-    std::uint64_t v = 0;
-    for (int i = 0; i < 8; ++i) v |= static_cast<std::uint64_t>(bytes_[pos_++]) << (8 * i);
-    return v;
-  }
-  std::int32_t i32(std::string_view field) { return static_cast<std::int32_t>(u32(field)); }
-  float f32(std::string_view field) { return std::bit_cast<float>(u32(field)); }
-  double f64(std::string_view field) { return std::bit_cast<double>(u64(field)); }
-  // n 32-bit little-endian words (floats or integers) into `out`, as one copy on little-endian hosts.
-  template <class T>
-  void words(T* out, std::size_t n, std::string_view field) {
-    static_assert(sizeof(T) % 4 == 0 && std::is_trivially_copyable_v<T>);
-    const std::size_t bytes = n * sizeof(T);
-    if (!take(bytes, field)) return;
-    if constexpr (std::endian::native == std::endian::little) {
-      if (bytes) std::memcpy(static_cast<void*>(out), bytes_.data() + pos_, bytes);
-      pos_ += bytes;
-    } else {
-      // Word by word into the object's bytes (a float or a struct is not a uint32_t to write through).
-      auto* dst = reinterpret_cast<unsigned char*>(out);
-      for (std::size_t i = 0; i < bytes / 4; ++i) {
-        const std::uint32_t w = u32(field);
-        std::memcpy(dst + 4 * i, &w, 4);
-      }
-    }
-  }
-  std::string str(std::string_view field) {
-    const std::uint32_t n = u32(field);
-    if (!take(n, field)) return {};
-    std::string s(reinterpret_cast<const char*>(bytes_.data() + pos_), n);
-    pos_ += n;
-    return s;
-  }
-  // A count of elements of `elementBytes` each, checked against what is left before anyone sizes a
-  // vector by it: a damaged count cannot ask for gigabytes.
-  std::size_t count(std::size_t elementBytes, std::string_view field) {
-    const std::uint32_t n = u32(field);
-    if (!ok()) return 0;
-    if (elementBytes > 0 && n > remaining() / elementBytes) {
-      fail(field, "says " + std::to_string(n) + " entries, more than the " + std::to_string(remaining()) + " bytes left hold");
-      return 0;
-    }
-    return n;
-  }
-  void fail(std::string_view field, std::string why) {
-    if (ok()) truncatedAt_ = "byte " + std::to_string(offset()) + ": " + std::string(field) + ": " + why;
-  }
-
- private:
-  bool take(std::size_t n, std::string_view field) {
-    if (!ok()) return false;
-    if (n > remaining()) {
-      fail(field, "the file ends " + std::to_string(n - remaining()) + " bytes short (truncated)");
-      return false;
-    }
-    return true;
-  }
-
-  std::span<const std::byte> bytes_;
-  std::size_t base_;
-  std::size_t pos_ = 0;
-  std::string truncatedAt_;
-};
-
-}  // namespace detail
 
 struct ModelPackCodec {
   using Node = GradientBoostedForest::Node;
@@ -177,6 +47,7 @@ struct ModelPackCodec {
       w.u32(n.word);
     }
     for (float v : f.leafValues_) w.f32(v);
+    w.str(f.role_);
   }
   static void put(detail::PackWriter& w, const Mlp& m) {
     w.size(m.inputSize_);
@@ -282,8 +153,12 @@ struct ModelPackCodec {
     in.words(f.nodes_.data(), nodeCount, field);
     f.leafValues_.resize(nodeCount);
     in.words(f.leafValues_.data(), nodeCount, field);
+    f.role_ = in.str(field);
     if (!in.ok()) return false;
-    return validate(cx, field, f);
+    if (!validate(cx, field, f)) return false;
+    // What the JSON loader checks of a bundle's forest, from the same rule: its role and its range.
+    if (const std::string problem = ModelBundle::forestProblem(f, field); !problem.empty()) return cx.issues.add(field, problem), false;
+    return true;
   }
 
   // Everything the branch-free walk relies on: each tree a contiguous run of nodes, every child after
@@ -296,6 +171,7 @@ struct ModelPackCodec {
       issues.add(field,
                  "feature count " + std::to_string(f.featureCount_) + " outside [1, " + std::to_string(GradientBoostedForest::kMaxFeatures) + "]");
     if (!std::isfinite(f.baseScore_)) issues.add(field, "base score is not finite");
+    if (f.role_.size() > 64) issues.add(field, "role longer than 64 characters");
     if (!detail::isIdentityLinkObjective(f.objective_))
       issues.add(field, "objective " + quoted(f.objective_) + " is not an identity-link regression", ErrorCode::kUnsupported);
     if (issues.count() != before) return false;
@@ -345,6 +221,8 @@ struct ModelPackCodec {
     }
     if (f.maxDepth_ != maxDepth)
       return issues.add(field, "says maximum depth " + std::to_string(f.maxDepth_) + ", its trees reach " + std::to_string(maxDepth)), false;
+    if (!(f.outputBound() <= GradientBoostedForest::kMaxOutputBound))
+      return issues.add(field, "the base score and the largest leaves add up to more than 1e30: a prediction could overflow"), false;
     return true;
   }
 
@@ -424,7 +302,7 @@ struct ModelPackCodec {
 
   static std::string quoted(std::string_view text) {
     std::string out(1, '\'');
-    out.append(text.substr(0, 40));
+    out += detail::excerpt(text);
     out += '\'';
     return out;
   }
@@ -460,68 +338,85 @@ struct ModelPackCodec {
     }
   }
 
-  static Result<ModelBundle> read(std::span<const std::byte> bytes, std::string_view source) {
-    const std::string src(source);
-    auto parseError = [&](const std::string& why) -> Result<ModelBundle> { return makeError(ErrorCode::kParseError, src + ": " + why); };
-    if (bytes.size() < detail::kPackHeaderBytes) return parseError("too short for a model pack (" + std::to_string(bytes.size()) + " bytes)");
-    if (std::memcmp(bytes.data(), kModelPackMagic.data(), kModelPackMagic.size()) != 0) return parseError("not a model pack (no EEMCPACK magic)");
-    detail::PackReader header(bytes.subspan(kModelPackMagic.size(), detail::kPackHeaderBytes - kModelPackMagic.size()), kModelPackMagic.size());
-    const std::uint32_t version = header.u32("version");
-    (void)header.u32("reserved");
-    const std::uint64_t payloadBytes = header.u64("payload size");
-    const std::uint64_t checksum = header.u64("checksum");
-    if (version != static_cast<std::uint32_t>(kModelPackVersion))
-      return makeError(ErrorCode::kUnsupported,
-                       src + ": pack version " + std::to_string(version) + " (this library reads " + std::to_string(kModelPackVersion) + ")");
-    const std::span<const std::byte> payload = bytes.subspan(detail::kPackHeaderBytes);
-    if (payloadBytes != payload.size())
-      return parseError("the header says " + std::to_string(payloadBytes) + " payload bytes, the file has " + std::to_string(payload.size()) +
-                        (payloadBytes > payload.size() ? " (truncated)" : ""));
-    if (detail::packChecksum(payload) != checksum) return parseError("checksum mismatch: the file is damaged");
-
-    detail::PackReader in(payload, detail::kPackHeaderBytes);
-    detail::LoadIssues issues(src);
-    ReadContext cx{in, issues, {}};
-    ModelBundle b;
-    b.source_ = src;
-    checkTables(in, issues);
-
-    {
-      FeatureStandardiser& s = b.standardiser_;
-      const std::size_t n = in.count(16, "standardiser");
-      if (in.ok() && n != kLmaFeatureCount) issues.add("standardiser", std::to_string(n) + " features, expected " + std::to_string(kLmaFeatureCount));
-      doubles(in, n, "standardiser.mean", s.mean_);
-      doubles(in, n, "standardiser.scale", s.scale_);
-      const std::size_t degenerate = in.count(4, "standardiser.degenerate");
-      s.degenerate_.resize(degenerate);
-      for (std::size_t& i : s.degenerate_) i = in.u32("standardiser.degenerate");
-      if (in.ok()) {
-        if (!allFinite(s.mean_) || !std::all_of(s.scale_.begin(), s.scale_.end(), [](double x) { return std::isfinite(x) && x > 0.0; }))
-          issues.add("standardiser", "means must be finite and scales finite and positive");
-        for (std::size_t i : s.degenerate_)
-          if (i >= n || s.scale_[i] != 1.0)
-            issues.add("standardiser.degenerate", "feature " + std::to_string(i) + " is not a constant feature of scale 1");
-      }
+  // The header (the first bytes of a pack of `totalBytes`): magic, version and a payload size that is
+  // the rest of the file. Checked before anything else is read, so a damaged or foreign file of any
+  // size costs nothing more. Returns the checksum the header declares.
+  static Result<std::uint64_t> header(std::span<const std::byte> head, std::uint64_t totalBytes, const std::string& src) {
+    auto parseError = [&](const std::string& why) -> Result<std::uint64_t> { return makeError(ErrorCode::kParseError, src + ": " + why); };
+    const std::size_t magic = kModelPackMagic.size();
+    if (totalBytes < detail::kPackHeaderBytes || head.size() < detail::kPackHeaderBytes) {
+      const bool prefix = head.empty() || std::memcmp(head.data(), kModelPackMagic.data(), std::min(head.size(), magic)) == 0;
+      return parseError("too short for a model pack (" + std::to_string(totalBytes) + " bytes" +
+                        (totalBytes == 0 ? ", empty"
+                         : prefix        ? ", the start of one"
+                                         : ", and no EEMCPACK magic") +
+                        ")");
     }
-    b.contextWindows_ = in.i32("classifier_context.windows");
-    if (in.ok() && (b.contextWindows_ < 0 || b.contextWindows_ > 600))
-      issues.add("classifier_context.windows", "must be in [0, 600], got " + std::to_string(b.contextWindows_));
-    const std::size_t classifierInputs = b.contextWindows_ > 0 ? 2 * kLmaFeatureCount : kLmaFeatureCount;
-    auto forest = [&](const std::string& field, GradientBoostedForest& f, std::size_t inputs) {
-      if (!in.ok() || !get(cx, field, f)) return;
-      if (f.featureCount() != inputs) issues.add(field, std::to_string(f.featureCount()) + " input features, expected " + std::to_string(inputs));
-    };
-    const char* axes[3] = {"classifier.pleasure", "classifier.arousal", "classifier.dominance"};
-    for (std::size_t a = 0; a < 3; ++a) forest(axes[a], b.classifier_[a], classifierInputs);
+    if (std::memcmp(head.data(), kModelPackMagic.data(), magic) != 0) return parseError("not a model pack (no EEMCPACK magic)");
+    detail::PackReader in(head.subspan(magic, detail::kPackHeaderBytes - magic), magic);
+    const std::uint32_t version = in.u32("version");
+    (void)in.u32("reserved");
+    const std::uint64_t payloadBytes = in.u64("payload size");
+    const std::uint64_t checksum = in.u64("checksum");
+    if (version != static_cast<std::uint32_t>(kModelPackVersion))
+      return makeError(ErrorCode::kUnsupported, src + ": pack version " + std::to_string(version) + " (this library reads " +
+                                                    std::to_string(kModelPackVersion) + "; `eemc pack` writes it from the JSON bundle)");
+    const std::uint64_t payload = totalBytes - detail::kPackHeaderBytes;
+    if (payloadBytes != payload)
+      return parseError("the header says " + std::to_string(payloadBytes) + " payload bytes, the file has " + std::to_string(payload) +
+                        (payloadBytes > payload ? " (truncated)" : ""));
+    return checksum;
+  }
 
-    // Every section is read whatever was wrong before it, so each problem is reported where it is.
+  // The standardiser: one mean and scale per feature and the degenerate features' indices.
+  static void readStandardiser(detail::PackReader& in, detail::LoadIssues& issues, ModelBundle& b) {
+    const std::size_t n = in.count(16, "standardiser");
+    if (in.ok() && n != kLmaFeatureCount) issues.add("standardiser", std::to_string(n) + " features, expected " + std::to_string(kLmaFeatureCount));
+    std::vector<double> mean, scale;
+    doubles(in, n, "standardiser.mean", mean);
+    doubles(in, n, "standardiser.scale", scale);
+    std::vector<std::size_t> degenerate(in.count(4, "standardiser.degenerate"));
+    for (std::size_t& i : degenerate) i = in.u32("standardiser.degenerate");
+    if (!in.ok() || n != kLmaFeatureCount) return;
+    if (!allFinite(mean) || !std::all_of(scale.begin(), scale.end(), [](double x) { return std::isfinite(x) && x > 0.0; })) {
+      issues.add("standardiser", "means must be finite and scales finite and positive");
+      return;
+    }
+    // The rule the JSON loader applies to a std: a scale it would have guarded is not one to use.
+    auto st = FeatureStandardiser::fromScales(std::move(mean), std::move(scale), std::move(degenerate));
+    if (st)
+      b.standardiser_ = std::move(st).value();
+    else
+      issues.add("standardiser", st.error().message);
+  }
+
+  // A forest at `field` taking `inputs` features (nothing is read once the reader has failed).
+  static void readForest(ReadContext& cx, const std::string& field, GradientBoostedForest& f, std::size_t inputs) {
+    if (!cx.in.ok() || !get(cx, field, f)) return;
+    if (f.featureCount() != inputs) cx.issues.add(field, std::to_string(f.featureCount()) + " input features, expected " + std::to_string(inputs));
+  }
+
+  // The classifier's context windows and its three axis forests.
+  static void readClassifier(ReadContext& cx, ModelBundle& b) {
+    b.contextWindows_ = cx.in.i32("classifier_context.windows");
+    if (cx.in.ok() && (b.contextWindows_ < 0 || b.contextWindows_ > 600))
+      cx.issues.add("classifier_context.windows", "must be in [0, 600], got " + std::to_string(b.contextWindows_));
+    const std::size_t classifierInputs = b.contextWindows_ > 0 ? 2 * kLmaFeatureCount : kLmaFeatureCount;
+    const char* axes[3] = {"classifier.pleasure", "classifier.arousal", "classifier.dominance"};
+    for (std::size_t a = 0; a < 3; ++a) readForest(cx, axes[a], b.classifier_[a], classifierInputs);
+  }
+
+  // The latent forests and their decoder, then the direct forests. False when a decoder with a bad
+  // shape ends the read (it cannot be read past).
+  static bool readGenerator(ReadContext& cx, ModelBundle& b) {
+    detail::PackReader& in = cx.in;
+    detail::LoadIssues& issues = cx.issues;
     const std::size_t latent = in.count(12, "generator.latent_forests");
     if (latent > 1024) issues.add("generator.latent_forests", std::to_string(latent) + " forests, at most 1024");
     b.latent_.resize(latent);
-    for (std::size_t k = 0; k < b.latent_.size(); ++k) forest(detail::indexPath("generator.latent_forests", k), b.latent_[k], kPadAxes);
+    for (std::size_t k = 0; k < b.latent_.size(); ++k) readForest(cx, detail::indexPath("generator.latent_forests", k), b.latent_[k], kPadAxes);
     if (!b.latent_.empty() && in.ok()) {
-      // A decoder with a bad shape cannot be read past: its problem ends the read.
-      if (!get(cx, "generator.decoder", b.decoder_)) return in.ok() ? Result<ModelBundle>(issues.toError()) : parseError(in.truncation());
+      if (!get(cx, "generator.decoder", b.decoder_)) return false;
       if (b.decoder_.inputSize() != b.latent_.size() || b.decoder_.outputSize() != kLmaFeatureCount)
         issues.add("generator.decoder", "maps " + std::to_string(b.decoder_.inputSize()) + " -> " + std::to_string(b.decoder_.outputSize()) +
                                             ", expected " + std::to_string(b.latent_.size()) + " -> " + std::to_string(kLmaFeatureCount));
@@ -531,29 +426,56 @@ struct ModelPackCodec {
       issues.add("generator.direct_forests",
                  std::to_string(direct) + " forests, expected none or one per feature (" + std::to_string(kLmaFeatureCount) + ")");
     b.direct_.resize(direct);
-    for (std::size_t k = 0; k < b.direct_.size(); ++k) forest(detail::indexPath("generator.direct_forests", k), b.direct_[k], kPadAxes);
+    for (std::size_t k = 0; k < b.direct_.size(); ++k) readForest(cx, detail::indexPath("generator.direct_forests", k), b.direct_[k], kPadAxes);
+    return true;
+  }
 
-    if (in.ok() && in.u8("expression") != 0) {
-      const double kernelWidth = in.f64("expression.kernel_width");
-      std::array<ExpressionStyle, kLabelCount> styles;
-      for (std::size_t l = 0; l < kLabelCount; ++l) styles[l] = style(in, "expression.styles");
-      if (in.ok()) {
-        auto layer = ExpressionLayer::fromStyles(styles, kernelWidth, src + ": expression");
-        if (layer)
-          b.expression_ = std::move(layer).value();
-        else
-          issues.addRaw(layer.error().message, layer.error().code);
-      }
-    }
-    b.provenance_.data = in.str("provenance.data");
-    b.provenance_.created = in.str("provenance.created");
-    b.provenance_.notes = in.str("provenance.notes");
+  // The expression layer, when the pack has one: its kernel width and one style per label.
+  static void readExpression(detail::PackReader& in, detail::LoadIssues& issues, const std::string& src, ModelBundle& b) {
+    if (!in.ok() || in.u8("expression") == 0) return;
+    const double kernelWidth = in.f64("expression.kernel_width");
+    std::array<ExpressionStyle, kLabelCount> styles;
+    for (std::size_t l = 0; l < kLabelCount; ++l) styles[l] = style(in, "expression.styles");
+    if (!in.ok()) return;
+    auto layer = ExpressionLayer::fromStyles(styles, kernelWidth, src + ": expression");
+    if (layer)
+      b.expression_ = std::move(layer).value();
+    else
+      issues.addRaw(layer.error().message, layer.error().code);
+  }
+
+  static void readProvenance(detail::PackReader& in, BundleProvenance& p) {
+    p.data = in.str("provenance.data");
+    p.created = in.str("provenance.created");
+    p.notes = in.str("provenance.notes");
     const std::size_t metrics = in.count(12, "provenance.metrics");
-    b.provenance_.metrics.resize(metrics);
-    for (auto& [name, value] : b.provenance_.metrics) {
+    p.metrics.resize(metrics);
+    for (auto& [name, value] : p.metrics) {
       name = in.str("provenance.metrics");
       value = in.f64("provenance.metrics");
     }
+  }
+
+  static Result<ModelBundle> read(std::span<const std::byte> bytes, std::string_view source) {
+    const std::string src(source);
+    auto parseError = [&](const std::string& why) -> Result<ModelBundle> { return makeError(ErrorCode::kParseError, src + ": " + why); };
+    auto checksum = header(bytes.first(std::min(bytes.size(), detail::kPackHeaderBytes)), bytes.size(), src);
+    if (!checksum) return checksum.error();
+    const std::span<const std::byte> payload = bytes.subspan(detail::kPackHeaderBytes);
+    if (detail::packChecksum(payload) != *checksum) return parseError("checksum mismatch: the file is damaged");
+
+    detail::PackReader in(payload, detail::kPackHeaderBytes);
+    detail::LoadIssues issues(src);
+    ReadContext cx{in, issues, {}};
+    ModelBundle b;
+    b.source_ = src;
+    // Every section is read whatever was wrong before it, so each problem is reported where it is.
+    checkTables(in, issues);
+    readStandardiser(in, issues, b);
+    readClassifier(cx, b);
+    if (!readGenerator(cx, b)) return in.ok() ? Result<ModelBundle>(issues.toError()) : parseError(in.truncation());
+    readExpression(in, issues, src, b);
+    readProvenance(in, b.provenance_);
     if (!in.ok()) return parseError(in.truncation());
     if (!in.atEnd()) return parseError(std::to_string(in.remaining()) + " bytes after the last section");
     if (!issues.ok()) return issues.toError();
@@ -571,10 +493,16 @@ inline Result<ModelBundle> readModelPack(std::span<const std::byte> bytes, std::
   return ModelPackCodec::read(bytes, sourceName);
 }
 
-inline Result<ModelBundle> loadModelPack(const std::filesystem::path& path) {
-  auto file = detail::FileBytes::open(path);
+inline Result<ModelBundle> loadModelPack(const std::filesystem::path& path, std::uintmax_t maxBytes) {
+  const std::string src = path.string();
+  // The size and the header are checked before the file is mapped: a huge or damaged file is refused
+  // without reading it.
+  auto file = detail::FileBytes::open(path, maxBytes, detail::kPackHeaderBytes, [&](std::span<const std::byte> head, std::uintmax_t size) {
+    auto checksum = ModelPackCodec::header(head, size, src);
+    return checksum ? Status{} : Status(checksum.error());
+  });
   if (!file) return file.error();
-  return readModelPack(file->bytes(), path.string());
+  return readModelPack(file->bytes(), src);
 }
 
 inline bool isModelPackFile(const std::filesystem::path& path) {
@@ -582,5 +510,18 @@ inline bool isModelPackFile(const std::filesystem::path& path) {
   char magic[8] = {};
   return in.read(magic, sizeof magic) && std::string_view(magic, sizeof magic) == kModelPackMagic;
 }
+
+namespace detail {
+// What loadModelBundle reads as a pack: a file with the magic, one named *.pack, or one too short for
+// the magic that starts like it, so that a truncated pack is reported as one.
+inline bool looksLikeModelPack(const std::filesystem::path& path) {
+  if (path.extension() == ".pack" || isModelPackFile(path)) return true;
+  std::ifstream in(path, std::ios::binary);
+  char head[8] = {};
+  in.read(head, sizeof head);
+  const auto n = static_cast<std::size_t>(in.gcount());
+  return n > 0 && n < sizeof head && kModelPackMagic.substr(0, n) == std::string_view(head, n);
+}
+}  // namespace detail
 
 }  // namespace eemc
