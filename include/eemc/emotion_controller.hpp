@@ -14,6 +14,7 @@
 #include <array>
 #include <cassert>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -33,6 +34,7 @@
 #include <eemc/core/result.hpp>
 #include <eemc/core/right_handed_view.hpp>
 #include <eemc/core/skeleton_traits.hpp>
+#include <eemc/core/state_archive.hpp>
 #include <eemc/edit/effort_extension.hpp>
 #include <eemc/edit/expression_pass.hpp>
 #include <eemc/edit/expression_rig.hpp>
@@ -80,6 +82,12 @@ struct FrameReport {
   double timeStep = 0.0;           // seconds the controller advanced: dt, or kMaxFrameStep for a longer hitch
   bool synthesisDeferred = false;  // a synthesis stage was due, but the crowd's budget for the frame was spent
   BodyIkReport ik;
+
+  // What changes after construction, for a controller's saved state (core/state_archive.hpp).
+  template <class A, class Self>
+  static void visitState(A& a, Self& s) {
+    a(s.edited, s.blend, s.held, s.timeStep, s.synthesisDeferred, s.ik);
+  }
 };
 
 template <HumanoidSkeleton S>
@@ -107,7 +115,7 @@ class EmotionController {
   // (A moved-from controller's sibling is moved-from too.)
   EmotionController sibling() const {
     if (movedFrom()) return *this;
-    return EmotionController(*skeleton_, models_, settings_, ik_, expression_.rig(), baseline_.extractor());
+    return EmotionController(*skeleton_, models_, settings_, ik_, expression_.rig(), baseline_.extractor(), identity_);
   }
 
   // A moved-from controller (`b = std::move(a)` leaves `a` so) holds no models or solvers: until a
@@ -235,9 +243,45 @@ class EmotionController {
   }
   int baselineKeyframes() const { return synthesis_.baselineKeyframes(); }
 
+  // Saving and restoring (docs/engine-integration.md, "Saving and restoring"): everything a frame
+  // changes, as a blob that a controller created the same way (same skeleton, model bundle and
+  // settings but intensity and transitionSeconds, which the blob carries) continues from bit for bit.
+  // A blob is kStateHeaderBytes of header (magic, format version, payload size, the identities of the
+  // settings, models and skeleton, an FNV-1a checksum), then the payload. The buffer is the caller's;
+  // neither call allocates (restoring a longer synthesis error message than the one held excepted).
+  static constexpr std::uint64_t kStateFormatVersion = 1;
+  static constexpr std::size_t kStateHeaderBytes = 56;
+  // Bytes saveState() writes now (header included); 0 for a moved-from controller. Fixed for a
+  // configuration but for the length of the last synthesis error message (failures are rare).
+  std::size_t stateSize() const;
+  // Writes the state to the start of `out`, which must hold stateSize() bytes.
+  Status saveState(std::span<std::byte> out) const;
+  // Reads a blob saveState() wrote (bytes after it are ignored). A damaged or foreign blob is refused
+  // with the reason and leaves the controller unchanged: truncated, wrong magic, another format
+  // version, a checksum mismatch, another skeleton, model bundle or settings, a value out of range.
+  Status restoreState(std::span<const std::byte> in);
+
  private:
+  // What a saved state must have been saved with (hashes over the configuration, made by create()).
+  struct StateIdentity {
+    std::uint64_t settings = 0, models = 0, skeleton = 0;
+  };
+  static StateIdentity stateIdentity(const S& skeleton, const ModelBundle& models, const ControllerSettings& settings);
+
+  // Every member that changes after construction; the rest (skeleton, models, solvers, the settings
+  // but intensity and transitionSeconds, scratch each frame starts afresh) is the configuration.
+  template <class A, class Self>
+  static void visitState(A& a, Self& c) {
+    a.within(c.settings_.intensity, 0.0, 1.0, "the intensity is out of [0, 1]");
+    a.within(c.settings_.transitionSeconds, 0.0, kMaxTransitionSeconds, "the transition time is out of [0, 60] s");
+    a(c.expression_, c.ikContext_, c.baseline_, c.shown_, c.synthesis_, c.blend_, c.edited_);
+    a(c.baselineRoles_, c.shownRoles_, c.localRoles_, c.heading_, c.haveGood_);
+    a(c.effortTracker_, c.effortRecorder_, c.plant_, c.request_, c.report_);
+  }
+
   EmotionController(const S& skeleton, std::shared_ptr<const ModelBundle> models, const ControllerSettings& settings,
-                    std::shared_ptr<const BodyIkSolver<Rig>> ik, std::shared_ptr<const ExpressionRig<Rig>> rig, const LmaFeatureExtractor& extractor);
+                    std::shared_ptr<const BodyIkSolver<Rig>> ik, std::shared_ptr<const ExpressionRig<Rig>> rig, const LmaFeatureExtractor& extractor,
+                    const StateIdentity& identity);
 
   // Baseline: forward kinematics, roles, heading frame, effort tracking, features (recorded for the
   // fit) and classification. edited_ holds the baseline pose.
@@ -303,6 +347,7 @@ class EmotionController {
   FootPlantFilter plant_;
   std::optional<Pad> request_;
   FrameReport report_;
+  StateIdentity identity_;
 };
 
 }  // namespace eemc

@@ -54,6 +54,9 @@ int run(const S& skeleton, std::shared_ptr<const eemc::ModelBundle> models, int 
   std::array<eemc::CrowdMember<S>, 1> batch{{{&*ctl, rest.translations, rest.rotations, outT, outR, {}}}};
   if (eemc::updateCrowd(std::span<eemc::CrowdMember<S>>(batch), 1.0 / 60.0).failed != 0) return 1;
   if (!ctl->setIkIterationLimit(1)) return 1;
+  // Saved and restored, as a game's save file or rollback does.
+  std::vector<std::byte> state(ctl->stateSize());
+  if (!ctl->saveState(state) || !ctl->restoreState(state)) return 1;
   const eemc::Classification c = ctl->classify();
   const eemc::TempoSuggestion& tempo = ctl->suggestedTempo();
   return c.keyframes >= 0 && tempo.playbackRate > 0.0 ? 0 : 1;

@@ -3,6 +3,7 @@
 // (ModelBundle::classifierContextWindows()). Fixed capacity after construction: add() never allocates.
 #include <algorithm>
 #include <cstddef>
+#include <cstdint>
 #include <span>
 #include <vector>
 
@@ -25,6 +26,14 @@ class FeatureContext {
       for (std::size_t i = 0; i < count_; ++i) s += ring_[i * kLmaFeatureCount + j];
       mean_[j] = static_cast<float>(s / static_cast<double>(count_));
     }
+  }
+  // What changes after construction, for a controller's saved state (core/state_archive.hpp).
+  template <class A, class Self>
+  static void visitState(A& a, Self& s) {
+    a(s.ring_);
+    a.bounded(s.next_, 0, static_cast<std::int64_t>(s.windows_) - 1, "the feature context's ring position is out of range");
+    a.bounded(s.count_, 0, static_cast<std::int64_t>(s.windows_), "the feature context's count is out of range");
+    a(s.mean_);
   }
   const LmaFeatureVector& mean() const { return mean_; }
   std::size_t count() const { return count_; }

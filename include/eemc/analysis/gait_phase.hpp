@@ -35,6 +35,11 @@ struct GaitPhaseSettings {
 };
 
 struct GaitPhase {
+  // What changes after construction, for a controller's saved state (core/state_archive.hpp).
+  template <class A, class Self>
+  static void visitState(A& a, Self& s) {
+    a(s.phase, s.strideSeconds, s.amplitude, s.stepping);
+  }
   double phase = 0.0;        // [0, 1): 0 = left foot leading the travel most
   double strideSeconds = 0;  // current stride period estimate
   double amplitude = 0.0;    // stepping amplitude, of L
@@ -142,6 +147,12 @@ class GaitPhaseEstimator {
   }
 
   const GaitPhase& current() const { return out_; }
+  // What changes after construction, for a controller's saved state (core/state_archive.hpp).
+  template <class A, class Self>
+  static void visitState(A& a, Self& s) {
+    a(s.started_, s.phase_, s.omega_, s.mean_, s.cov_, s.axis_, s.travel_, s.prevPelvis_, s.prevS_, s.settled_, s.elapsed_,
+      s.out_);  // L_, s_: configuration
+  }
 
  private:
   static double wrapAngle(double x) {

@@ -5,8 +5,10 @@
 // kLabelSwitchMargin; once sure, a reading stays sure until its margin falls below kSureReleaseMargin.
 // Emotions are display names: labels sharing one ("Happy" from two datasets) count as one.
 #include <algorithm>
+#include <cstdint>
 #include <limits>
 #include <string_view>
+#include <type_traits>
 
 #include <eemc/core/pad.hpp>
 #include <eemc/models/emotion_labels.hpp>
@@ -40,6 +42,16 @@ class LabelHysteresis {
     const double margin = heldIsNearest ? labelMargin(live, nearest) : 0.0;
     sure_ = finished && heldIsNearest && margin >= (sure_ ? kSureReleaseMargin : kSureLabelMargin);
     return held_;
+  }
+  // What changes after construction, for a controller's saved state (core/state_archive.hpp).
+  template <class A, class Self>
+  static void visitState(A& a, Self& s) {
+    // The held label as its index in kEmotionLabels (-1: none): a pointer means nothing in another process.
+    std::int64_t held = s.held_ ? static_cast<std::int64_t>(s.held_ - kEmotionLabels.data()) : -1;
+    a.bounded(held, -1, static_cast<std::int64_t>(kEmotionLabels.size()) - 1, "the stable label is out of range");
+    a(s.sure_);
+    if constexpr (!std::is_const_v<Self>)
+      if (a.applying() && a.ok()) s.held_ = held < 0 ? nullptr : &kEmotionLabels[static_cast<std::size_t>(held)];
   }
   const EmotionLabel* held() const { return held_; }  // null before the first reading
   bool sure() const { return sure_; }

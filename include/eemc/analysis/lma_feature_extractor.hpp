@@ -51,6 +51,11 @@ inline constexpr double kLmaMaxRoleDistance = 1e6;           // body scales from
 
 // One completed window.
 struct LmaKeyframe {
+  // What changes after construction, for a controller's saved state (core/state_archive.hpp).
+  template <class A, class Self>
+  static void visitState(A& a, Self& s) {
+    a(s.tStart, s.tEnd, s.boundary, s.sampleCount, s.features);
+  }
   double tStart = 0.0;          // time of the start sample (s, since the first push)
   double tEnd = 0.0;            // time of the end sample
   std::int64_t boundary = 0;    // w: the window closed at the sample nearest to w/6 s
@@ -249,6 +254,14 @@ class LmaFeatureExtractor {
   }
 
   // The most recently completed window (valid after a push returned true).
+  // What changes after construction, for a controller's saved state (core/state_archive.hpp).
+  template <class A, class Self>
+  static void visitState(A& a, Self& s) {
+    // The body scale and rest spine are the configuration's.
+    a(s.time_, s.sampleCount_, s.nextBoundary_, s.keyframeCount_, s.heading_, s.startTime_);
+    a.bounded(s.windowSamples_, 0, std::numeric_limits<int>::max(), "the feature window's sample count is out of range");
+    a(s.aggregate_, s.start_, s.velocity_, s.keyframe_);
+  }
   const LmaKeyframe& keyframe() const { return keyframe_; }
   std::int64_t keyframeCount() const { return keyframeCount_; }
   double bodyScale() const { return bodyScale_; }

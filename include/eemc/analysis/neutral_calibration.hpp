@@ -19,6 +19,12 @@ namespace eemc {
 struct NeutralCalibration {
   Pad offset{};  // added to each reading, the sum clamped to [-1, 1]
 
+  // What changes after construction, for a controller's saved state (core/state_archive.hpp).
+  template <class A, class Self>
+  static void visitState(A& a, Self& s) {
+    a(s.offset);
+  }
+
   // From the character's neutral reading; refused unless it is a valid PAD.
   static Result<NeutralCalibration> fromNeutralReading(const Pad& neutralReading) {
     if (!isValidPad(neutralReading))

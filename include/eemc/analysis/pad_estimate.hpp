@@ -22,6 +22,13 @@ class LivePadEstimate {
     next_ = (next_ + 1) % kWindow;
     if (count_ < kWindow) ++count_;
   }
+  // What changes after construction, for a controller's saved state (core/state_archive.hpp).
+  template <class A, class Self>
+  static void visitState(A& a, Self& s) {
+    a(s.ring_);
+    a.bounded(s.next_, 0, kWindow - 1, "the live estimate's ring position is out of range");
+    a.bounded(s.count_, 0, kWindow, "the live estimate's count is out of range");
+  }
   std::size_t count() const { return count_; }
   Pad value() const {
     if (count_ == 0) return {};
@@ -67,6 +74,12 @@ class ClipFinalAxis {
       if (filled_ < 3) ++filled_;
     }
   }
+  // What changes after construction, for a controller's saved state (core/state_archive.hpp).
+  template <class A, class Self>
+  static void visitState(A& a, Self& s) {
+    a(s.n_, s.positive_, s.sum_, s.top_);
+    a.bounded(s.filled_, 0, static_cast<std::int64_t>(s.top_.size()), "the clip-final estimate's count is out of range");
+  }
   std::int64_t count() const { return n_; }
   double value() const {
     if (n_ == 0) return 0.0;
@@ -104,6 +117,11 @@ class ClipFinalPad {
       all_[a].add(pad[a]);
       if (all_[a].count() > kWarmupKeyframes) settled_[a].add(pad[a]);
     }
+  }
+  // What changes after construction, for a controller's saved state (core/state_archive.hpp).
+  template <class A, class Self>
+  static void visitState(A& a, Self& s) {
+    a(s.all_, s.settled_);
   }
   std::int64_t count() const { return all_[0].count(); }
   Pad value() const {

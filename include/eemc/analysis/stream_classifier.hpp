@@ -75,6 +75,11 @@ class StreamClassifier {
     c.stableSure = stable_.sure();
     return c;
   }
+  // What changes after construction, for a controller's saved state (core/state_archive.hpp).
+  template <class A, class Self>
+  static void visitState(A& a, Self& s) {
+    a(s.extractor_, s.context_, s.live_, s.final_, s.stable_, s.calibration_);  // classifies_ is the configuration's
+  }
   Pad clipFinal() const { return calibration_.apply(final_.value()); }
   // Readings (live and clip-final, the estimates shifted after they aggregate the keyframes; the stable
   // label from the next keyframe) relative to a character's neutral (neutral_calibration.hpp); a default

@@ -20,6 +20,12 @@ struct HeadingFrame {
   Vec3 up{0, 1, 0};
   Vec3 forward{0, 0, 1};
 
+  // What changes after construction, for a controller's saved state (core/state_archive.hpp).
+  template <class A, class Self>
+  static void visitState(A& a, Self& s) {
+    a(s.origin, s.right, s.up, s.forward);
+  }
+
   Vec3 toLocal(const Vec3& world) const {
     const Vec3 d = world - origin;
     return {glm::dot(d, right), glm::dot(d, up), glm::dot(d, forward)};

@@ -10,6 +10,11 @@ struct Pad {
   float a = 0.0f;  // arousal
   float d = 0.0f;  // dominance
 
+  // What changes after construction, for a controller's saved state (core/state_archive.hpp).
+  template <class A, class Self>
+  static void visitState(A& a, Self& s) {
+    a(s.p, s.a, s.d);
+  }
   constexpr float operator[](std::size_t axis) const { return axis == 0 ? p : (axis == 1 ? a : d); }
   friend constexpr bool operator==(const Pad&, const Pad&) = default;
 };

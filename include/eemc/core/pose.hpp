@@ -26,6 +26,11 @@ struct Pose {
   explicit Pose(int jointCount)
       : translations(static_cast<std::size_t>(jointCount), Vec3(0.0)), rotations(static_cast<std::size_t>(jointCount), Quat(1, 0, 0, 0)) {}
   int jointCount() const { return static_cast<int>(rotations.size()); }
+  // What changes after construction, for a controller's saved state (core/state_archive.hpp).
+  template <class A, class Self>
+  static void visitState(A& a, Self& s) {
+    a(s.translations, s.rotations);
+  }
 };
 
 // The rest pose: rest offsets and rest rotations (identity unless the rig gives them).

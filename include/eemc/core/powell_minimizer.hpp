@@ -19,6 +19,11 @@ struct PowellSettings {
   double initialStep = 0.5;          // first trial step along each direction
   int maxEvaluations = 5000;
   int maxIterations = 500;
+  // Every field, for the identity of a controller's saved state (core/state_archive.hpp).
+  template <class A, class Self>
+  static void visitState(A& a, Self& s) {
+    a(s.relativeTolerance, s.absoluteTolerance, s.lineTolerance, s.initialStep, s.maxEvaluations, s.maxIterations);
+  }
 };
 
 enum class PowellStatus { kConverged, kMaxEvaluations, kMaxIterations, kNonFinite };

@@ -66,6 +66,11 @@ class EffortTracker {
     for (std::size_t i = 0; i < kEffortRoles.size(); ++i) oscillation_[i] = local[index(kEffortRoles[i])] - mean2_[i];
     bob_ = pelvisHeight - height2_;
   }
+  // What changes after construction, for a controller's saved state (core/state_archive.hpp).
+  template <class A, class Self>
+  static void visitState(A& a, Self& s) {
+    a(s.initialised_, s.mean1_, s.mean2_, s.oscillation_, s.height1_, s.height2_, s.bob_);
+  }
   void reset() { initialised_ = false; }
 
   // Heading-frame offset of effort role i from its running mean, and the pelvis' offset in height.
@@ -90,6 +95,11 @@ struct EffortWindow {
   static constexpr std::array<int, 3> kTrackedSlots = {0, 1, 4};  // l_hand, r_hand, neck
   std::array<Vec3, 3> v{}, u{}, vPrev{}, uPrev{};
   double invDuration = 0.0;
+  // What changes after construction, for a controller's saved state (core/state_archive.hpp).
+  template <class A, class Self>
+  static void visitState(A& a, Self& s) {
+    a(s.v, s.u, s.vPrev, s.uPrev, s.invDuration);
+  }
 };
 
 // Builds EffortWindow rows from the stream: call start() on the stream's first sample and close() on
@@ -101,6 +111,11 @@ class EffortWindowRecorder {
     startShift_ = shifts;
     vPrev_.fill(Vec3(0.0));
     uPrev_.fill(Vec3(0.0));
+  }
+  // What changes after construction, for a controller's saved state (core/state_archive.hpp).
+  template <class A, class Self>
+  static void visitState(A& a, Self& s) {
+    a(s.startPos_, s.startShift_, s.vPrev_, s.uPrev_);
   }
   EffortWindow close(const std::array<Vec3, 3>& positions, const std::array<Vec3, 3>& shifts, double duration, double bodyScale) {
     EffortWindow w;

@@ -40,6 +40,11 @@ struct ExpressionSettings {
   // (dataset-1's stooping "tired" actor and dataset-2's "exhausted" ones are 0.07 apart): the file's
   // width blends them, which is what a preset means across actors; a narrow one (0.03) gives each
   // label's PAD its own actor's style.
+  // Every field, for the identity of a controller's saved state (core/state_archive.hpp).
+  template <class A, class Self>
+  static void visitState(A& a, Self& s) {
+    a(s.enabled, s.rulesShare, s.effortShare, s.rulesReachBack, s.kernelWidth);
+  }
   double kernelWidth = 0.0;
 };
 
@@ -87,6 +92,11 @@ class ExpressionPass {
     return true;
   }
 
+  // What changes after construction, for a controller's saved state (core/state_archive.hpp).
+  template <class A, class Self>
+  static void visitState(A& a, Self& s) {
+    a(s.phase_, s.phaseTrust_, s.mix_, s.blendedFor_, s.blended_, s.sample_, s.tempo_, s.capturedWorld_);  // rig_: shared, immutable
+  }
   const GaitPhase& gaitPhase() const { return phase_.current(); }
   const TempoSuggestion& tempo() const { return tempo_; }
   const ExpressionSample& sample() const { return sample_; }  // of the last apply()

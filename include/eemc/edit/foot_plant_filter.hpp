@@ -55,6 +55,11 @@ class FootPlantFilter {
     return f.offset;
   }
   // Back to no offset (no edit is shown); the next filter() call starts afresh.
+  // What changes after construction, for a controller's saved state (core/state_archive.hpp).
+  template <class A, class Self>
+  static void visitState(A& a, Self& s) {
+    for (auto& f : s.feet_) a(f.initialised, f.planted, f.last, f.offset, f.easing, f.lowest, f.slow);
+  }
   void reset() { feet_ = {}; }
   bool planted(int side) const { return feet_[static_cast<std::size_t>(side)].planted; }
 

@@ -46,6 +46,11 @@ struct BodyIkSettings {
   // Continuity: the extra turn per second a joint may make beyond the input's own (0: no limit). The
   // default allows 4 degrees per frame at 30 Hz beyond the input's change.
   double maxExtraTurnSpeed = degToRad(240.0);
+  // Every field, for the identity of a controller's saved state (core/state_archive.hpp).
+  template <class A, class Self>
+  static void visitState(A& a, Self& s) {
+    a(s.arms, s.legs, s.spine, s.torsoKeepOut, s.thighKeepOut, s.maxExtraTurnSpeed);
+  }
 };
 
 // Targets in the canonical frame (Y up, metres), world space. Index 0 is the left side, 1 the right.
@@ -66,6 +71,12 @@ struct BodyIkTargets {
 };
 
 struct BodyIkReport {
+  // What changes after construction, for a controller's saved state (core/state_archive.hpp).
+  template <class A, class Self>
+  static void visitState(A& a, Self& s) {
+    a(s.spineIterations, s.spineConverged, s.maxError, s.unreachable, s.maxShortfall, s.keptOut, s.rateLimited, s.keptOverContinuity,
+      s.hingeViolations);
+  }
   int spineIterations = 0;
   bool spineConverged = true;
   double maxError = 0.0;       // metres: largest miss of a target that was within reach (expected ~0)
@@ -111,6 +122,12 @@ class BodyIkContext {
     std::fill(spineChange.begin(), spineChange.end(), Vec3(0.0));
     hasHistory = true;
     pelvisDrop = 0.0;
+  }
+  // What changes after construction, for a controller's saved state (core/state_archive.hpp).
+  template <class A, class Self>
+  static void visitState(A& a, Self& s) {
+    a(s.spineIterationLimit, s.worldPos, s.worldRot, s.inputKinematicsReady, s.input, s.previousInput, s.previousOutput, s.spineChange);
+    a(s.hasHistory, s.hingeLocal, s.hingeKnown, s.hingeTrust, s.pelvisDrop, s.kneeMean, s.kneeSwing, s.kneesSeen);
   }
   bool fits(std::size_t joints, std::size_t spineJoints) const { return worldPos.size() == joints && spineChange.size() == spineJoints; }
 

@@ -32,6 +32,11 @@ struct JacobianIkSettings {
   int maxIterations = 50;        // a bound for pathological input, not a setting of the result
   double maxStepRadians = 0.35;  // trust region: no joint's change moves by more than this per iteration
   double reach = 0.995;          // targets beyond this fraction of the straight chain's length are pulled in
+  // Every field, for the identity of a controller's saved state (core/state_archive.hpp).
+  template <class A, class Self>
+  static void visitState(A& a, Self& s) {
+    a(s.damping, s.tolerance, s.maxIterations, s.maxStepRadians, s.reach);
+  }
 };
 
 struct JacobianIkReport {

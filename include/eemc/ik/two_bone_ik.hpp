@@ -30,6 +30,11 @@ struct TwoBoneIkSettings {
   // Most the pole may turn the middle joint's bend plane away from where its hinge axis bends it (the
   // start joint twisting along): an elbow target beside the arm turns the elbow out this far at most.
   double maxTwist = degToRad(30.0);
+  // Every field, for the identity of a controller's saved state (core/state_archive.hpp).
+  template <class A, class Self>
+  static void visitState(A& a, Self& s) {
+    a(s.softReach, s.softFromCurrent, s.maxFlexion, s.maxTwist);
+  }
 };
 
 struct TwoBoneIkResult {

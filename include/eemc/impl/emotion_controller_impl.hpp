@@ -22,8 +22,9 @@ Result<EmotionController<S>> EmotionController<S>::create(const S& skeleton, std
   if (!extractor) return extractor.error();
   auto rig = ExpressionRig<Rig>::create(view);
   if (!rig) return rig.error();
+  const StateIdentity identity = stateIdentity(skeleton, *models, settings);
   return EmotionController(skeleton, std::move(models), settings, std::make_shared<const BodyIkSolver<Rig>>(std::move(ik).value()),
-                           std::make_shared<const ExpressionRig<Rig>>(std::move(rig).value()), *extractor);
+                           std::make_shared<const ExpressionRig<Rig>>(std::move(rig).value()), *extractor, identity);
 }
 
 template <HumanoidSkeleton S>
@@ -143,7 +144,7 @@ Status EmotionController<S>::finishSynthesis() {
 template <HumanoidSkeleton S>
 EmotionController<S>::EmotionController(const S& skeleton, std::shared_ptr<const ModelBundle> models, const ControllerSettings& settings,
                                         std::shared_ptr<const BodyIkSolver<Rig>> ik, std::shared_ptr<const ExpressionRig<Rig>> rig,
-                                        const LmaFeatureExtractor& extractor)
+                                        const LmaFeatureExtractor& extractor, const StateIdentity& identity)
     : skeleton_(&skeleton),
       work_(skeleton),
       models_(std::move(models)),
@@ -153,7 +154,8 @@ EmotionController<S>::EmotionController(const S& skeleton, std::shared_ptr<const
       baseline_(extractor, models_->classifierContextWindows(), settings.classifyBaseline),
       shown_(extractor, models_->classifierContextWindows()),
       synthesis_(models_, settings.synthesis),
-      blend_(settings.transitionSeconds) {
+      blend_(settings.transitionSeconds),
+      identity_(identity) {
   const int n = SkeletonTraits<S>::jointCount(skeleton);
   edited_ = Pose(n);
   ikContext_.prepare(*ik_);
@@ -278,6 +280,157 @@ void EmotionController<S>::applyEdit(double step) {
   ikContext_.inputKinematicsReady = true;  // observeBaseline() left the baseline's kinematics there
   report_.ik = ik_->solve(edited_.translations, edited_.rotations, targets, heading_, step, ikContext_);
   report_.edited = true;
+}
+
+// The blob's header, in this order, each a 64-bit little-endian word; the checksum covers the words
+// before it and the payload. Versioning rule: the first two words never change meaning; any change to
+// what the payload holds or its order raises kStateFormatVersion, and a build reads its own version only.
+namespace controller_state {
+inline constexpr std::uint64_t kMagic = 0x54415453434d4545ull;  // "EEMCSTAT" in little-endian bytes
+struct Header {
+  std::uint64_t magic = kMagic, version = 0, payloadBytes = 0, settings = 0, models = 0, skeleton = 0, checksum = 0;
+  template <class A, class Self>
+  static void visitState(A& a, Self& s) {
+    a(s.magic, s.version, s.payloadBytes, s.settings, s.models, s.skeleton, s.checksum);
+  }
+};
+inline constexpr std::size_t kChecksumOffset = 48;
+}  // namespace controller_state
+
+template <HumanoidSkeleton S>
+typename EmotionController<S>::StateIdentity EmotionController<S>::stateIdentity(const S& skeleton, const ModelBundle& models,
+                                                                                 const ControllerSettings& settings) {
+  StateIdentity id;
+  {  // intensity and transitionSeconds are state; the budget is the crowd's, not the character's
+    auto h = detail::StateArchive::hashing();
+    h(settings.classifyBaseline, settings.expression, settings.synthesis, settings.ik);
+    id.settings = h.hash();
+  }
+  {  // the rig as the controller reads it
+    using T = SkeletonTraits<S>;
+    auto h = detail::StateArchive::hashing();
+    const int n = T::jointCount(skeleton);
+    h(n);
+    for (int j = 0; j < n; ++j) {
+      const int parent = T::parent(skeleton, j);
+      const Vec3 offset = T::restOffset(skeleton, j);
+      const Quat rest = restRotationOf(skeleton, j);
+      h(parent, offset, rest);
+    }
+    const double unit = T::metresPerUnit(skeleton);
+    h(unit);
+    for (std::size_t r = 0; r < kRoleCount; ++r) {
+      const int joint = T::roleJoint(skeleton, static_cast<Role>(r));
+      h(joint);
+    }
+    const bool mirrored = RightHandedRig<S>(skeleton).mirrors();
+    h(mirrored);
+    id.skeleton = h.hash();
+  }
+  {  // Hashing every forest would cost each create() a pass over megabytes: the bundle is known instead
+     // by its provenance, shape, standardiser and what it answers to fixed probes (a different model
+     // answers differently).
+    auto h = detail::StateArchive::hashing();
+    const BundleProvenance& p = models.provenance();
+    h(p.data, p.created, p.notes);
+    const int context = models.classifierContextWindows();
+    const bool direct = models.hasDirectForests(), layer = models.hasExpressionLayer();
+    const std::size_t latent = models.latentForests().size();
+    h(context, direct, layer, latent, models.standardiser().mean(), models.standardiser().scale());
+    LmaFeatureVector probe{};
+    for (std::size_t j = 0; j < kLmaFeatureCount; ++j)
+      probe[j] = static_cast<float>(models.standardiser().mean()[j] + 0.5 * models.standardiser().scale()[j]);
+    Pad read = models.classify(probe, probe);
+    h(read);
+    ModelBundle::GeneratorWorkspace ws = models.makeGeneratorWorkspace();
+    for (const Pad& target : {Pad{0.6f, 0.5f, 0.4f}, Pad{-0.5f, -0.4f, -0.3f}}) {
+      LmaFeatureVector out{};
+      bool ok = models.generate(target, out, ws).ok();
+      h(ok, out);
+      if (direct) {
+        ok = models.generateDirect(target, out).ok();
+        h(ok, out);
+      }
+      if (layer) {
+        ExpressionMix mix;
+        models.expressionLayer().addTo(mix, target, 1.0);
+        BlendedExpression blended;
+        models.expressionLayer().blend(mix, blended);
+        h(mix, blended);
+      }
+    }
+    id.models = h.hash();
+  }
+  return id;
+}
+
+template <HumanoidSkeleton S>
+std::size_t EmotionController<S>::stateSize() const {
+  if (movedFrom()) return 0;
+  auto m = detail::StateArchive::measuring();
+  visitState(m, *this);
+  return kStateHeaderBytes + m.size();
+}
+
+template <HumanoidSkeleton S>
+Status EmotionController<S>::saveState(std::span<std::byte> out) const {
+  if (movedFrom())
+    return makeError(ErrorCode::kInvalidArgument, "EmotionController::saveState: this controller was moved from (assign it one made by create())");
+  const std::size_t size = stateSize();
+  if (out.size() < size)
+    return makeError(ErrorCode::kInvalidArgument, "EmotionController::saveState: the buffer holds " + std::to_string(out.size()) +
+                                                      " bytes, the state needs " + std::to_string(size) + " (stateSize())");
+  const std::span<std::byte> payload = out.subspan(kStateHeaderBytes, size - kStateHeaderBytes);
+  auto w = detail::StateArchive::writing(payload);
+  visitState(w, *this);
+  controller_state::Header header{
+      controller_state::kMagic, kStateFormatVersion, payload.size(), identity_.settings, identity_.models, identity_.skeleton, 0};
+  auto hw = detail::StateArchive::writing(out.first(kStateHeaderBytes));
+  hw(header);
+  header.checksum = detail::fnv1a(payload, detail::fnv1a(out.first(controller_state::kChecksumOffset)));
+  auto cw = detail::StateArchive::writing(out.subspan(controller_state::kChecksumOffset, 8));
+  cw(header.checksum);
+  assert(w.ok() && hw.ok() && cw.ok() && w.size() == payload.size());
+  return {};
+}
+
+template <HumanoidSkeleton S>
+Status EmotionController<S>::restoreState(std::span<const std::byte> in) {
+  auto refuse = [](const std::string& why) { return Status(makeError(ErrorCode::kInvalidArgument, "EmotionController::restoreState: " + why)); };
+  if (movedFrom()) return refuse("this controller was moved from (assign it one made by create())");
+  // Magic first, so that any other bytes are named as such; then the version, which decides the rest.
+  controller_state::Header header;
+  if (in.size() >= 8) {
+    auto r = detail::StateArchive::reading(in.first(8));
+    r(header.magic);
+    if (header.magic != controller_state::kMagic) return refuse("not a saved EmotionController state (wrong magic)");
+  }
+  if (in.size() < kStateHeaderBytes)
+    return refuse("truncated: " + std::to_string(in.size()) + " bytes, shorter than the " + std::to_string(kStateHeaderBytes) + "-byte header");
+  auto hr = detail::StateArchive::reading(in.first(kStateHeaderBytes));
+  hr(header);
+  if (header.version != kStateFormatVersion)
+    return refuse("format version " + std::to_string(header.version) + "; this build reads version " + std::to_string(kStateFormatVersion) +
+                  " only (save it again with the build that reads it)");
+  if (header.payloadBytes > in.size() - kStateHeaderBytes)
+    return refuse("truncated: " + std::to_string(in.size()) + " bytes, the header says " + std::to_string(kStateHeaderBytes) + " + " +
+                  std::to_string(header.payloadBytes));
+  const std::span<const std::byte> payload = in.subspan(kStateHeaderBytes, static_cast<std::size_t>(header.payloadBytes));
+  if (detail::fnv1a(payload, detail::fnv1a(in.first(controller_state::kChecksumOffset))) != header.checksum)
+    return refuse("checksum mismatch: the state is damaged");
+  if (header.skeleton != identity_.skeleton) return refuse("saved for another skeleton (joints, rest pose, units or roles differ)");
+  if (header.models != identity_.models) return refuse("saved with another model bundle");
+  if (header.settings != identity_.settings)
+    return refuse("saved with other ControllerSettings (all must match but intensity, transitionSeconds and synthesisBudget)");
+  auto check = detail::StateArchive::checking(payload);
+  visitState(check, *this);
+  if (!check.ok()) return refuse(std::string("damaged: ") + check.problem());
+  if (check.size() != payload.size())
+    return refuse("damaged: " + std::to_string(payload.size()) + " bytes of state, its contents " + std::to_string(check.size()));
+  auto read = detail::StateArchive::reading(payload);
+  visitState(read, *this);
+  assert(read.ok());
+  return {};
 }
 
 }  // namespace eemc

@@ -54,6 +54,11 @@ struct ExpressionStyle {
 
 // Blended change at one phase, what the rig applies.
 struct ExpressionSample {
+  // What changes after construction, for a controller's saved state (core/state_archive.hpp).
+  template <class A, class Self>
+  static void visitState(A& a, Self& s) {
+    a(s.swing, s.pelvisHeight, s.stanceWidth, s.weight);
+  }
   std::array<Vec3, kExpressionSegmentCount> swing{};  // rotation vectors, heading frame
   double pelvisHeight = 0.0;                          // of L
   double stanceWidth = 0.0;                           // of L
@@ -62,6 +67,11 @@ struct ExpressionSample {
 
 // Suggested tempo for the game's own locomotion (1 = unchanged).
 struct TempoSuggestion {
+  // What changes after construction, for a controller's saved state (core/state_archive.hpp).
+  template <class A, class Self>
+  static void visitState(A& a, Self& s) {
+    a(s.playbackRate, s.speedScale, s.stepLengthScale);
+  }
   double playbackRate = 1.0;  // cadence ratio: play the walk cycle this much faster
   double speedScale = 1.0;    // root speed ratio
   double stepLengthScale = 1.0;
@@ -74,9 +84,19 @@ struct BlendedExpression {
   double stanceWidth = 0.0;
   double weight = 0.0;
   TempoSuggestion tempo;
+  // What changes after construction, for a controller's saved state (core/state_archive.hpp).
+  template <class A, class Self>
+  static void visitState(A& a, Self& s) {
+    a(s.swing, s.pelvisHeight, s.stanceWidth, s.weight, s.tempo);
+  }
 };
 
 struct ExpressionMix {
+  // What changes after construction, for a controller's saved state (core/state_archive.hpp).
+  template <class A, class Self>
+  static void visitState(A& a, Self& s) {
+    a(s.weight);
+  }
   std::array<double, kLabelCount> weight{};
   void clear() { weight.fill(0.0); }
   double total() const {

@@ -68,6 +68,13 @@ class EditBlend {
     }
     return total;
   }
+  // What changes after construction, for a controller's saved state (core/state_archive.hpp).
+  template <class A, class Self>
+  static void visitState(A& a, Self& s) {
+    a(s.transitionSeconds_, s.elapsed_, s.to_);
+    for (auto& f : s.fading_) a(f.edit, f.weight);
+    a.bounded(s.fadingCount_, 0, kMaxFading, "the number of fading edits is out of range");
+  }
   // The edit blending in (or shown), if any.
   const std::optional<SynthesizedEdit>& current() const { return to_; }
 

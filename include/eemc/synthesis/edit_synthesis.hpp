@@ -7,6 +7,7 @@
 // even when a game sets its target every frame. Fixed size after construction: step() never allocates.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <span>
@@ -34,6 +35,11 @@ struct SynthesizedEdit {
   Pad pad;
   RuleCoefficients coefficients = kNeutralCoefficients;
   double effort = 1.0;
+  // What changes after construction, for a controller's saved state (core/state_archive.hpp).
+  template <class A, class Self>
+  static void visitState(A& a, Self& s) {
+    a(s.pad, s.coefficients, s.effort);
+  }
 };
 
 struct EditSynthesisSettings {
@@ -42,6 +48,12 @@ struct EditSynthesisSettings {
   int baselineCapacity = 60;     // baseline keyframes kept for the fit (the most recent)
   int minBaselineKeyframes = 6;  // synthesis waits for this much baseline
   PowellSettings powell;
+  // Every field, for the identity of a controller's saved state (core/state_archive.hpp).
+  template <class A, class Self>
+  static void visitState(A& a, Self& s) {
+    a.enumeration(s.generator, GeneratorMode::kDirect, "the generator mode is out of range");
+    a(s.fitEffort, s.baselineCapacity, s.minBaselineKeyframes, s.powell);
+  }
 };
 
 class EditSynthesis {
@@ -126,6 +138,19 @@ class EditSynthesis {
     return result_;
   }
 
+  // What changes after construction, for a controller's saved state (core/state_archive.hpp).
+  template <class A, class Self>
+  static void visitState(A& a, Self& s) {
+    // models_, settings_ and sigma_ are the configuration's; powell_ and genWs_ are scratch that each
+    // stage starts afresh.
+    a(s.baseline_, s.windows_);
+    a.bounded(s.next_, 0, s.settings_.baselineCapacity - 1, "the synthesis' baseline ring position is out of range");
+    a.bounded(s.count_, 0, s.settings_.baselineCapacity, "the synthesis' baseline count is out of range");
+    a.enumeration(s.status_, SynthesisStatus::kReady, "the synthesis status is out of range");
+    a(s.current_, s.queued_);
+    a.bounded(s.stage_, 0, static_cast<std::int64_t>(kRuleCoefficientCount) + 1, "the synthesis stage is out of range");
+    a(s.target_, s.result_, s.lastError_);
+  }
   SynthesisStatus status() const { return status_; }
   // Why the last synthesis failed (empty when it did not).
   const std::string& lastError() const { return lastError_; }
