@@ -285,7 +285,7 @@ void EmotionController<S>::applyEdit(double step) {
 // The blob's header, in this order, each a 64-bit little-endian word; the checksum covers the words
 // before it and the payload. Versioning rule: the first two words never change meaning; any change to
 // what the payload holds or its order raises kStateFormatVersion, and a build reads its own version only.
-namespace controller_state {
+namespace detail::controller_state {
 inline constexpr std::uint64_t kMagic = 0x54415453434d4545ull;  // "EEMCSTAT" in little-endian bytes
 struct Header {
   std::uint64_t magic = kMagic, version = 0, payloadBytes = 0, settings = 0, models = 0, skeleton = 0, checksum = 0;
@@ -295,7 +295,7 @@ struct Header {
   }
 };
 inline constexpr std::size_t kChecksumOffset = 48;
-}  // namespace controller_state
+}  // namespace detail::controller_state
 
 template <HumanoidSkeleton S>
 typename EmotionController<S>::StateIdentity EmotionController<S>::stateIdentity(const S& skeleton, const ModelBundle& models,
@@ -383,12 +383,12 @@ Status EmotionController<S>::saveState(std::span<std::byte> out) const {
   const std::span<std::byte> payload = out.subspan(kStateHeaderBytes, size - kStateHeaderBytes);
   auto w = detail::StateArchive::writing(payload);
   visitState(w, *this);
-  controller_state::Header header{
-      controller_state::kMagic, kStateFormatVersion, payload.size(), identity_.settings, identity_.models, identity_.skeleton, 0};
+  detail::controller_state::Header header{
+      detail::controller_state::kMagic, kStateFormatVersion, payload.size(), identity_.settings, identity_.models, identity_.skeleton, 0};
   auto hw = detail::StateArchive::writing(out.first(kStateHeaderBytes));
   hw(header);
-  header.checksum = detail::fnv1a(payload, detail::fnv1a(out.first(controller_state::kChecksumOffset)));
-  auto cw = detail::StateArchive::writing(out.subspan(controller_state::kChecksumOffset, 8));
+  header.checksum = detail::fnv1a(payload, detail::fnv1a(out.first(detail::controller_state::kChecksumOffset)));
+  auto cw = detail::StateArchive::writing(out.subspan(detail::controller_state::kChecksumOffset, 8));
   cw(header.checksum);
   assert(w.ok() && hw.ok() && cw.ok() && w.size() == payload.size());
   return {};
@@ -399,11 +399,11 @@ Status EmotionController<S>::restoreState(std::span<const std::byte> in) {
   auto refuse = [](const std::string& why) { return Status(makeError(ErrorCode::kInvalidArgument, "EmotionController::restoreState: " + why)); };
   if (movedFrom()) return refuse("this controller was moved from (assign it one made by create())");
   // Magic first, so that any other bytes are named as such; then the version, which decides the rest.
-  controller_state::Header header;
+  detail::controller_state::Header header;
   if (in.size() >= 8) {
     auto r = detail::StateArchive::reading(in.first(8));
     r(header.magic);
-    if (header.magic != controller_state::kMagic) return refuse("not a saved EmotionController state (wrong magic)");
+    if (header.magic != detail::controller_state::kMagic) return refuse("not a saved EmotionController state (wrong magic)");
   }
   if (in.size() < kStateHeaderBytes)
     return refuse("truncated: " + std::to_string(in.size()) + " bytes, shorter than the " + std::to_string(kStateHeaderBytes) + "-byte header");
@@ -411,12 +411,12 @@ Status EmotionController<S>::restoreState(std::span<const std::byte> in) {
   hr(header);
   if (header.version != kStateFormatVersion)
     return refuse("format version " + std::to_string(header.version) + "; this build reads version " + std::to_string(kStateFormatVersion) +
-                  " only (save it again with the build that reads it)");
+                  " only (a blob resumes the build that saved it)");
   if (header.payloadBytes > in.size() - kStateHeaderBytes)
     return refuse("truncated: " + std::to_string(in.size()) + " bytes, the header says " + std::to_string(kStateHeaderBytes) + " + " +
                   std::to_string(header.payloadBytes));
   const std::span<const std::byte> payload = in.subspan(kStateHeaderBytes, static_cast<std::size_t>(header.payloadBytes));
-  if (detail::fnv1a(payload, detail::fnv1a(in.first(controller_state::kChecksumOffset))) != header.checksum)
+  if (detail::fnv1a(payload, detail::fnv1a(in.first(detail::controller_state::kChecksumOffset))) != header.checksum)
     return refuse("checksum mismatch: the state is damaged");
   if (header.skeleton != identity_.skeleton) return refuse("saved for another skeleton (joints, rest pose, units or roles differ)");
   if (header.models != identity_.models) return refuse("saved with another model bundle");
