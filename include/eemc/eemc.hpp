@@ -6,7 +6,8 @@
 #include <eemc/fwd.hpp>
 #include <eemc/version.hpp>
 
-// core/: results, maths, PAD, skeleton traits, poses, roles, heading frame, feature names, Powell
+// core/: results, maths, PAD, skeleton traits, poses, roles, heading frame, feature names, Powell,
+// the state archive
 #include <eemc/core/heading_frame.hpp>
 #include <eemc/core/humanoid_roles.hpp>
 #include <eemc/core/lma_feature_set.hpp>
@@ -17,6 +18,7 @@
 #include <eemc/core/result.hpp>
 #include <eemc/core/right_handed_view.hpp>
 #include <eemc/core/skeleton_traits.hpp>
+#include <eemc/core/state_archive.hpp>
 
 // models/: the model runtime: forests, MLPs, standardiser, expression layer, bundle, label table
 #include <eemc/models/emotion_labels.hpp>
