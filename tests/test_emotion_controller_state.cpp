@@ -15,6 +15,7 @@
 
 #include "support/no_allocation_scope.hpp"
 #include "support/shipped_models.hpp"
+#include "support/test_rigs.hpp"
 
 using namespace eemc;
 
@@ -73,7 +74,8 @@ bool same(const Seen& a, const Seen& b) {
 }
 
 // The game's requests: a target, a second one while the first blends in, then back to the baseline.
-void script(Controller& c, int f) {
+template <class C>
+void script(C& c, int f) {
   if (f == 40) REQUIRE(c.setTargetPAD(0.6f, 0.5f, 0.3f).ok());
   if (f == 130) REQUIRE(c.setTargetPAD(-0.6f, -0.4f, -0.3f).ok());
   if (f == 230) c.clearTarget();
@@ -111,7 +113,8 @@ int firstDifference(const std::vector<Seen>& a, const std::vector<Seen>& b) {
   return -1;
 }
 
-Blob save(const Controller& c) {
+template <class C>
+Blob save(const C& c) {
   Blob blob(c.stateSize());
   const Status st = c.saveState(blob);
   INFO((st.ok() ? std::string() : st.error().message));
@@ -327,4 +330,37 @@ TEST_CASE("Controller state: a moved-from controller neither saves nor restores"
   REQUIRE_FALSE(st.ok());
   CHECK_THAT(st.error().message,
              Catch::Contains("the buffer holds " + std::to_string(small.size()) + " bytes, the state needs " + std::to_string(blob.size())));
+}
+
+TEST_CASE("Controller state: a left-handed Z-up rig, seen through its mirror, continues bit for bit too", "[controller][state]") {
+  const BvhClip walk = makeSampleWalk();
+  const test::RigConversion conv = test::convertRig(walk.skeleton, Axis::kZ, 0.0254, 7u, Handedness::kLeft);
+  using RigController = EmotionController<test::TestRig>;
+  auto make = [&] { return RigController::create(conv.rig, test::shippedModels(), readingBaseline()).value(); };
+  RigController saver = make(), restored = make();
+  REQUIRE(saver.ikSolver().jointCount() == walk.skeleton.jointCount());
+  Pose in(walk.skeleton.jointCount()), out(walk.skeleton.jointCount()), out2(walk.skeleton.jointCount());
+  auto frame = [&](RigController& c, int f, Pose& o) {
+    walk.poseInto(f % walk.frameCount, in);
+    const Pose native = test::toRig(conv, in);
+    REQUIRE(c.update(native, walk.frameTime, o).ok());
+  };
+  for (int f = 0; f < 45; ++f) {
+    script(saver, f);
+    frame(saver, f, out);
+  }
+  const Blob blob = save(saver);
+  REQUIRE(restored.restoreState(blob).ok());
+  int differing = 0;
+  for (int f = 45; f < 200; ++f) {
+    script(saver, f);
+    script(restored, f);
+    frame(saver, f, out);
+    frame(restored, f, out2);
+    differing += sameBits(out, out2) ? 0 : 1;
+  }
+  CHECK(differing == 0);
+  CHECK(sameReading(saver.classify(), restored.classify()));
+  CHECK(conv.mirrorAxis >= 0);      // the mirror is in the path
+  CHECK(saver.lastFrame().edited);  // and an edit is on screen
 }
