@@ -1,11 +1,13 @@
 #pragma once
 // Umbrella header: the whole public API of EEMC but physics/ (it needs Bullet). A test checks that
 // every public header is listed.
+#include <eemc/crowd_update.hpp>
 #include <eemc/emotion_controller.hpp>
 #include <eemc/fwd.hpp>
 #include <eemc/version.hpp>
 
-// core/: results, maths, PAD, skeleton traits, poses, roles, heading frame, feature names, Powell
+// core/: results, maths, PAD, skeleton traits, poses, roles, heading frame, feature names, Powell,
+// the state archive
 #include <eemc/core/heading_frame.hpp>
 #include <eemc/core/humanoid_roles.hpp>
 #include <eemc/core/lma_feature_set.hpp>
@@ -16,6 +18,7 @@
 #include <eemc/core/result.hpp>
 #include <eemc/core/right_handed_view.hpp>
 #include <eemc/core/skeleton_traits.hpp>
+#include <eemc/core/state_archive.hpp>
 
 // models/: the model runtime: forests, MLPs, standardiser, expression layer, bundle, label table
 #include <eemc/models/emotion_labels.hpp>

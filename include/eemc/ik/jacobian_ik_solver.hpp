@@ -32,6 +32,11 @@ struct JacobianIkSettings {
   int maxIterations = 50;        // a bound for pathological input, not a setting of the result
   double maxStepRadians = 0.35;  // trust region: no joint's change moves by more than this per iteration
   double reach = 0.995;          // targets beyond this fraction of the straight chain's length are pulled in
+  // Every field, for the identity of a controller's saved state (core/state_archive.hpp).
+  template <class A, class Self>
+  static void visitState(A& a, Self& s) {
+    a(s.damping, s.tolerance, s.maxIterations, s.maxStepRadians, s.reach);
+  }
 };
 
 struct JacobianIkReport {
@@ -103,8 +108,10 @@ class JacobianIkSolver {
   // transform (native). target: canonical (Y up, metres). change: one rotation vector per chain joint,
   // its turn from the input, in the joint's parent frame: the previous frame's answer on entry (zeros
   // for a cold start), this frame's on exit; the chain's rotations are set to exp(change) * input.
+  // iterationLimit: at most this many iterations, when below settings().maxIterations (0: no extra
+  // limit); a caller's per-character level of detail on a solver its characters share.
   JacobianIkReport solve(std::span<const Vec3> translations, std::span<Quat> rotations, const Vec3& baseWorldPos, const Quat& baseWorldRot,
-                         const Vec3& target, std::span<Vec3> change) const;
+                         const Vec3& target, std::span<Vec3> change, int iterationLimit = 0) const;
 
  private:
   // One solve's working state, on the stack: the chain's input rotations and current turns, and where
@@ -138,7 +145,7 @@ class JacobianIkSolver {
 
 template <HumanoidSkeleton S>
 JacobianIkReport JacobianIkSolver<S>::solve(std::span<const Vec3> translations, std::span<Quat> rotations, const Vec3& baseWorldPos,
-                                            const Quat& baseWorldRot, const Vec3& target, std::span<Vec3> change) const {
+                                            const Quat& baseWorldRot, const Vec3& target, std::span<Vec3> change, int iterationLimit) const {
   JacobianIkReport report;
   const std::size_t n = chain_.size();
   ChainState s{translations, rotations, baseWorldPos, baseWorldRot};
@@ -149,7 +156,8 @@ JacobianIkReport JacobianIkSolver<S>::solve(std::span<const Vec3> translations, 
   const Vec3 goal = reachableGoal(s, target, report);
   Vec3 effector = chainForward(s);
   StepHistory history;
-  for (report.iterations = 0; report.iterations < settings_.maxIterations; ++report.iterations) {
+  const int maxIterations = iterationLimit > 0 ? std::min(iterationLimit, settings_.maxIterations) : settings_.maxIterations;
+  for (report.iterations = 0; report.iterations < maxIterations; ++report.iterations) {
     std::array<Vec3, kMaxIkChainJoints> step{};
     const double largest = leastChangeStep(s, goal, effector, step);
     const double scale = largest > settings_.maxStepRadians ? settings_.maxStepRadians / largest : 1.0;
