@@ -129,7 +129,8 @@ void BM_SetTargetPAD(benchmark::State& state) {
     flip = !flip;
     benchmark::DoNotOptimize(ctl.finishSynthesis().ok());
   }
-  state.SetLabel("generator + 7 coefficient fits + the effort fit over " + std::to_string(ctl.baselineKeyframes()) + " keyframes");
+  state.SetLabel("generator + " + std::to_string(ctl.synthesisStageCount() - 2) + " coefficient fits + the effort fit over " +
+                 std::to_string(ctl.baselineKeyframes()) + " keyframes");
 }
 BENCHMARK(BM_SetTargetPAD)->Unit(benchmark::kMicrosecond);
 

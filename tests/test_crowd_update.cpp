@@ -139,7 +139,8 @@ TEST_CASE("updateCrowd: two threads on disjoint batches, a shared budget and bun
     single.record();
     threaded.record();
   }
-  CHECK(stagesTaken >= 2 * kCrowdSize * 9);  // two switches, nine stages each, taken from both threads
+  // Two switches, each a full synthesis, taken from both threads.
+  CHECK(stagesTaken >= 2 * kCrowdSize * threaded.controllers().front().synthesisStageCount());
   CHECK(edited > kCrowdSize * 100);
   for (const Controller& c : threaded.controllers()) CHECK(c.synthesisStatus() == SynthesisStatus::kReady);
   REQUIRE(single.translations.size() == threaded.translations.size());

@@ -115,7 +115,7 @@ TEST_CASE("Controller: a target is synthesised without blocking, then blended in
     previousIn = r.in;
   }
   CHECK(r.ctl.synthesisStatus() == SynthesisStatus::kReady);
-  CHECK(framesToReady <= 8);  // one generator stage and seven fits, one per frame
+  CHECK(framesToReady == r.ctl.synthesisStageCount() - 1);  // one stage per frame, the last one's frame not counted
   CHECK(r.ctl.lastFrame().blend == 1.0);
   CHECK(r.ctl.lastFrame().edited);
   CHECK(r.ctl.lastFrame().ik.hingeViolations == 0);

@@ -239,7 +239,10 @@ class EmotionController {
   const TempoSuggestion& suggestedTempo() const { return expression_.tempo(); }
   // The gait phase of the baseline, as the expression layer reads it.
   const GaitPhase& gaitPhase() const { return expression_.gaitPhase(); }
-  bool expressionActive() const { return !movedFrom() && settings_.expression.enabled && models_->hasExpressionLayer(); }
+  bool expressionActive() const { return !movedFrom() && expressionOn(settings_, *models_); }
+  static bool expressionOn(const ControllerSettings& settings, const ModelBundle& models) {
+    return settings.expression.enabled && models.hasExpressionLayer();
+  }
   const BodyIkSolver<Rig>& ikSolver() const {
     assert(!movedFrom() && "EmotionController::ikSolver: the controller was moved from");
     return *ik_;

@@ -212,3 +212,33 @@ TEST_CASE("StateArchive: hashing sees every field", "[state]") {
   b.text = "why it failed.";
   CHECK(hashOf(b) != hashOf(a));
 }
+
+TEST_CASE("State archive: an integer its own check refuses is refused by name, and changes nothing", "[state]") {
+  // The synthesis' stage must be one its configuration runs: checked() with a predicate.
+  auto visit = [](auto& a, int& stage) {
+    a.checked(
+        stage, [](std::int64_t k) { return k == 0 || k == 3; }, "the stage is not one this runs");
+  };
+  int stage = 3;
+  auto m = StateArchive::measuring();
+  visit(m, stage);
+  std::vector<std::byte> bytes(m.size());
+  auto w = StateArchive::writing(bytes);
+  visit(w, stage);
+  REQUIRE(w.ok());
+  int restored = 0;
+  auto r = StateArchive::reading(bytes);
+  visit(r, restored);
+  CHECK(r.ok());
+  CHECK(restored == 3);
+  bytes[0] = std::byte{2};  // little-endian: the stage now says 2
+  int untouched = 0;
+  auto c = StateArchive::checking(bytes);
+  visit(c, untouched);
+  REQUIRE_FALSE(c.ok());
+  CHECK(std::string(c.problem()) == "the stage is not one this runs");
+  auto r2 = StateArchive::reading(bytes);
+  visit(r2, untouched);
+  CHECK_FALSE(r2.ok());
+  CHECK(untouched == 0);
+}

@@ -74,32 +74,51 @@ TEST_CASE("Expression layer: the blend carries each cue at the strength of the a
     return b;
   };
   const std::size_t neutral = test::labelIndex("neutral");
-  // Half each: the stoop, its stride modulation, the shorter step and the wider stance all at full
-  // strength, not halved; the head's opposite changes cancel.
+  // Two labels' shares of a cue changed by a and b (sizes), at weights wa and wb: weight^4 (size + floor).
+  const double floor = 1e-3;
+  auto mean2 = [&](double wa, double a, double wb, double b) {
+    const double sa = std::pow(wa, 4) * (std::abs(a) + floor), sb = std::pow(wb, 4) * (std::abs(b) + floor);
+    return (sa * a + sb * b) / (sa + sb);
+  };
+  const double shorter = std::log(0.8);
+  // Half each: the stoop, its stride modulation, the shorter step and the wider stance all nearly at
+  // full strength, not halved; the head's opposite changes cancel.
   BlendedExpression half = blended({{first, 0.5}, {second, 0.5}});
   CHECK(half.weight == Approx(1.0));
-  CHECK(half.swing[upper][0].x == Approx(0.5));
-  CHECK(half.swing[upper][1].x == Approx(0.1));
-  CHECK(half.stanceWidth == Approx(0.1));
-  CHECK(half.tempo.stepLengthScale == Approx(0.8));
+  CHECK(half.swing[upper][0].x == Approx(mean2(0.5, 0.5, 0.5, 0.0)));
+  CHECK(half.swing[upper][0].x > 0.49);
+  CHECK(half.swing[upper][1].x == Approx(mean2(0.5, 0.1, 0.5, 0.0)));
+  CHECK(half.stanceWidth == Approx(mean2(0.5, 0.0, 0.5, 0.1)));
+  CHECK(half.stanceWidth > 0.098);
+  CHECK(half.tempo.stepLengthScale == Approx(std::exp(mean2(0.5, shorter, 0.5, 0.0))));
   CHECK(half.swing[head][0].x == Approx(0.0).margin(1e-12));
   // The neutral label fades the whole change; one label alone is that label times its weight.
   BlendedExpression faded = blended({{first, 0.3}, {second, 0.3}, {neutral, 0.4}});
   CHECK(faded.weight == Approx(1.0));
-  CHECK(faded.swing[upper][0].x == Approx(0.6 * 0.5));
-  CHECK(faded.tempo.stepLengthScale == Approx(std::pow(0.8, 0.6)));
+  CHECK(faded.swing[upper][0].x == Approx(0.6 * mean2(0.3, 0.5, 0.3, 0.0)));
+  CHECK(faded.tempo.stepLengthScale == Approx(std::exp(0.6 * mean2(0.3, shorter, 0.3, 0.0))));
   BlendedExpression alone = blended({{first, 0.7}, {neutral, 0.3}});
   CHECK(alone.swing[upper][0].x == Approx(0.7 * 0.5));
   CHECK(alone.stanceWidth == 0.0);
   // Opposite changes of one cue are weighed by their size: 0.5 with weight 0.5 against -0.2 with 0.5.
   BlendedExpression opposed = blended({{first, 0.5}, {other, 0.5}});
-  CHECK(opposed.swing[upper][0].x == Approx((0.5 * 0.5 - 0.2 * 0.2) / (0.5 + 0.2)));
-  // A label with a small share (a narrow kernel's neighbour) hardly pulls the cue, however large its
+  CHECK(opposed.swing[upper][0].x == Approx(mean2(0.5, 0.5, 0.5, -0.2)));
+  CHECK(opposed.swing[upper][0].x > 0.5 * (0.5 - 0.2));  // more than the plain mean
+  // A label with a small share (a narrow kernel's neighbour) hardly pulls a cue, however large its
   // change: the share goes with the weight's fourth power.
   BlendedExpression narrow = blended({{second, 0.94}, {first, 0.06}});
-  const double minor = std::pow(0.06, 4) * 0.4, major = std::pow(0.94, 4) * 0.4;  // shares of the head's cue
-  CHECK(narrow.swing[head][0].x == Approx((minor * 0.4 - major * 0.4) / (minor + major)));
+  CHECK(narrow.swing[head][0].x == Approx(mean2(0.94, -0.4, 0.06, 0.4)));
   CHECK(narrow.swing[head][0].x < -0.399);
+  // Continuous as a weight goes to 0, even where the other label leaves the cue exactly unchanged.
+  double previous = 0.0;
+  for (double w : {0.5, 0.1, 0.01, 1e-3, 0.0}) {
+    INFO("the stooping label's weight " << w);
+    const BlendedExpression fading = blended({{first, w}, {second, 1.0 - w}});
+    const double stoop = fading.swing[upper][0].x;
+    if (w < 0.5) CHECK(stoop < previous);
+    if (w <= 1e-3) CHECK(stoop < 1e-6);
+    previous = stoop;
+  }
   // Nothing but neutral: no change.
   BlendedExpression none = blended({{neutral, 1.0}});
   CHECK(none.weight == Approx(1.0));

@@ -72,7 +72,13 @@ TEST_CASE("Restyle: a 1 s clip gets the coefficients its whole walk gets, and re
       cut.frameCount = frames;
       cut.values.assign(walk.frame(start), walk.frame(start) + static_cast<std::ptrdiff_t>(frames) * channels);
       const RestyleResult r = restyleClip(cut, test::shippedModels(), target).value();
-      for (std::size_t k = 0; k < kRuleCoefficientCount; ++k) CHECK(std::abs(r.coefficients[k] - whole.coefficients[k]) < 0.1);
+      for (std::size_t k = 0; k < kRuleCoefficientCount; ++k) {
+        if (kFitRulesBesideLayer[k]) {
+          CHECK(std::abs(r.coefficients[k] - whole.coefficients[k]) < 0.1);
+        } else {
+          CHECK(r.coefficients[k] == 1.0);
+        }
+      }
       CHECK(padDistance(r.after, target) < padDistance(r.before, target));
     }
   }

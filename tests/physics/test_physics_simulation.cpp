@@ -95,7 +95,7 @@ TEST_CASE("Physics: setTargetPAD works live during the simulation", "[physics][s
   for (int i = 0; i < 30; ++i) REQUIRE(s.step().ok());
   CHECK_FALSE(s.controller().lastFrame().edited);
   REQUIRE(s.setTargetPAD(findEmotionPreset("Sad")->pad).ok());
-  for (int i = 0; i < 45; ++i) REQUIRE(s.step().ok());  // synthesis (8 stages) + the 0.5 s blend
+  for (int i = 0; i < 45; ++i) REQUIRE(s.step().ok());  // synthesis (6 stages) + the 0.5 s blend
   CHECK(s.controller().lastFrame().edited);
   CHECK(s.controller().synthesisStatus() == SynthesisStatus::kReady);
   // The PD target is the edited pose, not the reference.

@@ -68,11 +68,17 @@ class StateArchive {
   // whose checksum holds must still not index out of range).
   template <class T>
   void bounded(T& v, std::int64_t lo, std::int64_t hi, const char* what) {
+    checked(
+        v, [lo, hi](std::int64_t x) { return x >= lo && x <= hi; }, what);
+  }
+  // An integer that on reading must satisfy `allowed`, else `what` is the problem.
+  template <class T, class Allowed>
+  void checked(T& v, Allowed allowed, const char* what) {
     static_assert(std::is_integral_v<std::remove_const_t<T>>);
     std::int64_t x = loading() ? 0 : static_cast<std::int64_t>(v);
     scalar(x);
     if (!loading() || !ok()) return;
-    if (x < lo || x > hi) return fail(what);
+    if (!allowed(x)) return fail(what);
     if constexpr (!std::is_const_v<T>)
       if (applying()) v = static_cast<std::remove_const_t<T>>(x);
   }

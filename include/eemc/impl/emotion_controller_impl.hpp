@@ -153,7 +153,7 @@ EmotionController<S>::EmotionController(const S& skeleton, std::shared_ptr<const
       expression_(std::move(rig), ik_->bodyScale(), SkeletonTraits<S>::jointCount(skeleton)),
       baseline_(extractor, models_->classifierContextWindows(), settings.classifyBaseline),
       shown_(extractor, models_->classifierContextWindows()),
-      synthesis_(models_, settings.synthesis, settings.expression.enabled && models_->hasExpressionLayer() ? kFitRulesBesideLayer : kFitEveryRule),
+      synthesis_(models_, settings.synthesis, expressionOn(settings, *models_) ? kFitRulesBesideLayer : kFitEveryRule),
       blend_(settings.transitionSeconds),
       identity_(identity) {
   const int n = SkeletonTraits<S>::jointCount(skeleton);

@@ -14,8 +14,8 @@
 // Run time: a requested PAD becomes label weights (a Gaussian kernel over the label table's PADs,
 // normalised, neutral included as no change), an ExpressionMix accumulates them (several edits fading
 // into each other add their weights), blend() combines the mix's styles into one, each cue at the
-// strength of the labels that show it, and evaluate() gives its change at a phase. Nothing here allocates after loading. The file format
-// (`eemc-expression`, version 1) is in docs/model-format.md.
+// strength of the labels that show it, and evaluate() gives its change at a phase. Nothing here
+// allocates after loading. The file format (`eemc-expression`, version 1) is in docs/model-format.md.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -162,7 +162,9 @@ class ExpressionLayer {
     double emotional = 0.0;
     for (std::size_t l = 0; l < kLabelCount; ++l) {
       out.weight += mix.weight[l];
-      if (styles_[l].present) w[l] = mix.weight[l], emotional += mix.weight[l];
+      if (!styles_[l].present) continue;
+      w[l] = mix.weight[l];
+      emotional += mix.weight[l];
     }
     if (emotional == 0.0) return;
     for (std::size_t s = 0; s < kExpressionSegmentCount; ++s) {
@@ -216,6 +218,11 @@ class ExpressionLayer {
  private:
   friend struct ExpressionLayerReader;
 
+  // Added to every label's change of a cue when weighing it (radians, body scales or log ratios alike):
+  // a label that leaves a cue unchanged still dilutes it, so the blend stays continuous as a weight
+  // goes to 0 (without it, a label of tiny weight would carry a cue at full strength whenever every
+  // other label left that cue exactly unchanged).
+  static constexpr double kCueSizeFloor = 1e-3;
   // The blend's average of one cue (see blend()): terms [first, last), read from each style by `term`,
   // weighted by the label's weight to the fourth times the size of its change over those terms, scaled by
   // `emotional`, the mix's total weight on labels that carry a style.
@@ -226,9 +233,12 @@ class ExpressionLayer {
     for (std::size_t l = 0; l < kLabelCount; ++l) {
       if (weight[l] == 0.0) continue;
       double squared = 0.0;
-      for (std::size_t t = first; t < last; ++t) squared += detail::cueSize(term(styles_[l], t)) * detail::cueSize(term(styles_[l], t));
+      for (std::size_t t = first; t < last; ++t) {
+        const double size = detail::cueSize(term(styles_[l], t));
+        squared += size * size;
+      }
       const double w2 = weight[l] * weight[l];
-      share[l] = w2 * w2 * std::sqrt(squared);
+      share[l] = w2 * w2 * (std::sqrt(squared) + kCueSizeFloor);
       total += share[l];
     }
     if (!(total > 0.0)) return;

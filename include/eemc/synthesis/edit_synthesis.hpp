@@ -160,7 +160,12 @@ class EditSynthesis {
     a.bounded(s.count_, 0, s.settings_.baselineCapacity, "the synthesis' baseline count is out of range");
     a.enumeration(s.status_, SynthesisStatus::kReady, "the synthesis status is out of range");
     a(s.current_, s.queued_);
-    a.bounded(s.stage_, 0, static_cast<std::int64_t>(kRuleCoefficientCount) + 1, "the synthesis stage is out of range");
+    // A stage is the generator's, a fitted coefficient's or the effort's: a forged blob must not make it
+    // fit a coefficient the mask leaves at 1.
+    a.checked(
+        s.stage_,
+        [&](std::int64_t k) { return k == 0 || k == kEffortStage || (k > 0 && k < kEffortStage && s.fitted_[static_cast<std::size_t>(k - 1)]); },
+        "the synthesis stage is out of range or a coefficient this configuration does not fit");
     a(s.target_, s.result_, s.lastError_);
   }
   SynthesisStatus status() const { return status_; }

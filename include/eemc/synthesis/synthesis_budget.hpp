@@ -5,7 +5,8 @@
 // switching emotion in one frame would run a thousand stages in each of the next frames; a budget
 // shared by the crowd (ControllerSettings::synthesisBudget) caps that, and the characters whose stage
 // found it spent wait for a later frame. Characters updated first take the stages first, so with a
-// budget of B stages and N characters switching, the last edit arrives after about 9 N / B frames.
+// budget of B stages and N characters switching, the last edit arrives after about S N / B frames, S the
+// stages one synthesis takes (EmotionController::synthesisStageCount(): 6 beside the expression layer).
 // take() is thread-safe: a crowd may update on several threads.
 #include <algorithm>
 #include <atomic>
