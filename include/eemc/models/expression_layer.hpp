@@ -149,13 +149,13 @@ class ExpressionLayer {
   // The mix's styles added into one. Each cue (a segment's mean swing, its swing over the stride, the
   // pelvis height's mean and its bounce, the stance width, each tempo ratio's logarithm) is averaged
   // over the labels with weights proportional to the fourth power of the label's mix weight times the
-  // size of that label's own change of the cue, then scaled by the mix's total label weight: a cue one
-  // actor of the emotion shows strongly and another hardly at all is carried at the first's strength,
-  // not halved by the second, while the neutral label's weight still fades the whole change. The fourth
-  // power keeps a label the kernel gives a small share from pulling a cue by the size of its change (a
-  // kernel of width 0.03 gives tired_2 0.94 and tired 0.06). A mix of one label is that label times its
-  // weight. It changes only when the mix does (an edit fading in or out), so a caller
-  // blends once and evaluates the blend every frame.
+  // size of that label's own change of the cue (plus kCueSizeFloor), then scaled by the mix's total
+  // label weight: a cue one actor of the emotion shows strongly and another hardly at all is carried at
+  // nearly the first's strength, not halved by the second, while the neutral label's weight still fades
+  // the whole change. The fourth power keeps a label the kernel gives a small share from pulling a cue
+  // by the size of its change (a kernel of width 0.03 gives tired_2 0.94 and tired 0.06). A mix of one
+  // label is that label times its weight. It changes only when the mix does (an edit fading in or out),
+  // so a caller blends once and evaluates the blend every frame.
   void blend(const ExpressionMix& mix, BlendedExpression& out) const {
     out = BlendedExpression{};
     std::array<double, kLabelCount> w{};
