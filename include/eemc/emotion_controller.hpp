@@ -255,7 +255,7 @@ class EmotionController {
   // A blob is kStateHeaderBytes of header (magic, format version, payload size, the identities of the
   // settings, models and skeleton, an FNV-1a checksum), then the payload. The buffer is the caller's;
   // neither call allocates (restoring a longer synthesis error message than the one held excepted).
-  static constexpr std::uint64_t kStateFormatVersion = 1;
+  static constexpr std::uint64_t kStateFormatVersion = 2;
   static constexpr std::size_t kStateHeaderBytes = 56;
   // Bytes saveState() writes now (header included); 0 for a moved-from controller. Fixed for a
   // configuration but for the length of the last synthesis error message (failures are rare).

@@ -2,6 +2,8 @@
 // keeps for the IK (the pose as captured, the tempo suggestion).
 #include <eemc/edit/expression_pass.hpp>
 
+#include <algorithm>
+#include <array>
 #include <memory>
 #include <vector>
 
@@ -100,4 +102,80 @@ TEST_CASE("Expression pass: reset() starts the phase again", "[expression]") {
   REQUIRE(fx.pass.gaitPhase().stepping);
   fx.pass.reset();
   CHECK_FALSE(fx.pass.gaitPhase().stepping);
+}
+
+TEST_CASE("Expression pass: the suggested tempo is measured from the input's own pace", "[expression][tempo]") {
+  const ExpressionLayer& shipped = test::shippedModels()->expressionLayer();
+  std::array<ExpressionStyle, kLabelCount> styles;
+  for (std::size_t l = 0; l < kLabelCount; ++l) styles[l] = shipped.style(l);
+  auto withPace = [&](const NeutralPace& p) { return ExpressionLayer::fromStyles(styles, shipped.kernelWidth(), "test layer", p).value(); };
+  // Two seconds of the sample walk, then one frame of the emotion's edit.
+  auto suggest = [](const ExpressionLayer& layer, const char* emotion, bool fromPace) {
+    PassFixture fx;
+    Pose pose = fx.walk(120);
+    const Pad target = preset(emotion);
+    ExpressionSettings settings;
+    settings.tempoFromInputPace = fromPace;
+    REQUIRE(fx.pass.apply(
+        layer, settings, 1.0, [&](auto&& visit) { visit(target, 1.0); }, pose.translations, pose.rotations, fx.worldPos, fx.worldRot, fx.heading,
+        fx.bodyScale));
+    return fx.pass.tempo();
+  };
+  PassFixture probe;
+  probe.walk(120);
+  const double cadence = probe.pass.inputCadence(), speed = probe.pass.inputSpeed();
+  REQUIRE(cadence > 60.0);
+  REQUIRE(cadence < 200.0);
+  REQUIRE(speed > 0.3);  // the sample walk travels (body scales per second)
+  const ExpressionLayer around = withPace({true, 0.95 * cadence, 1.05 * cadence, 0.95 * speed, 1.05 * speed});
+  const ExpressionLayer allFaster = withPace({true, 1.5 * cadence, 2.0 * cadence, 1.5 * speed, 2.0 * speed});
+  const ExpressionLayer allSlower = withPace({true, 0.5 * cadence, 0.6 * cadence, 0.5 * speed, 0.6 * speed});
+
+  const TempoSuggestion sad = suggest(around, "Sad", false), happy = suggest(around, "Happy", false);
+  REQUIRE(sad.playbackRate < 1.0);
+  REQUIRE(sad.speedScale < 1.0);
+  REQUIRE(happy.speedScale > 1.0);
+  // A pace the actors' neutral walks also had: the emotion's ratios, exactly.
+  const TempoSuggestion sadAround = suggest(around, "Sad", true);
+  CHECK(sadAround.playbackRate == sad.playbackRate);
+  CHECK(sadAround.speedScale == sad.speedScale);
+  // Slower than every neutral walk (beyond the estimate's wander): Sad slows it only as far as it would
+  // slow the slowest of them.
+  const double low = 1.0 - ExpressionPass<Skeleton>::kPaceMargin, high = 1.0 + ExpressionPass<Skeleton>::kPaceMargin;
+  const TempoSuggestion sadSlowInput = suggest(allFaster, "Sad", true);
+  CHECK(sadSlowInput.playbackRate == Approx(std::min(1.0, low * 1.5 * sad.playbackRate)));
+  CHECK(sadSlowInput.speedScale == Approx(std::min(1.0, low * 1.5 * sad.speedScale)));
+  CHECK(sadSlowInput.stepLengthScale ==
+        Approx(sad.stepLengthScale * (sadSlowInput.speedScale / sad.speedScale) / (sadSlowInput.playbackRate / sad.playbackRate)));
+  CHECK(sadAround.stepLengthScale == sad.stepLengthScale);
+  CHECK(sadSlowInput.speedScale > sad.speedScale);
+  // ... and a fast input keeps Sad's ratios, while Happy speeds it up less (never slows it down).
+  const TempoSuggestion sadFastInput = suggest(allSlower, "Sad", true), happyFastInput = suggest(allSlower, "Happy", true);
+  CHECK(sadFastInput.speedScale == Approx(sad.speedScale));
+  CHECK(happyFastInput.speedScale == Approx(std::max(1.0, high * 0.6 * happy.speedScale)));
+  CHECK(happyFastInput.speedScale < happy.speedScale);
+  // Happy on a slow input: its ratios.
+  CHECK(suggest(allFaster, "Happy", true).speedScale == Approx(happy.speedScale));
+}
+
+TEST_CASE("Expression pass: before the input steps steadily its pace is not used", "[expression][tempo]") {
+  const ExpressionLayer& shipped = test::shippedModels()->expressionLayer();
+  std::array<ExpressionStyle, kLabelCount> styles;
+  for (std::size_t l = 0; l < kLabelCount; ++l) styles[l] = shipped.style(l);
+  // A neutral pace no walk has: every input is far slower.
+  const ExpressionLayer layer = ExpressionLayer::fromStyles(styles, shipped.kernelWidth(), "test layer", {true, 300.0, 400.0, 10.0, 20.0}).value();
+  const Pad sad = preset("Sad");
+  auto suggestAfter = [&](int frames, bool fromPace) {
+    PassFixture fx;
+    Pose pose = fx.walk(frames);
+    ExpressionSettings settings;
+    settings.tempoFromInputPace = fromPace;
+    REQUIRE(fx.pass.apply(
+        layer, settings, 1.0, [&](auto&& visit) { visit(sad, 1.0); }, pose.translations, pose.rotations, fx.worldPos, fx.worldRot, fx.heading,
+        fx.bodyScale));
+    return fx.pass.tempo().speedScale;
+  };
+  CHECK(suggestAfter(1, true) == suggestAfter(1, false));
+  CHECK(suggestAfter(120, true) == 1.0);  // capped: a slowing emotion never speeds the input up
+  CHECK(suggestAfter(120, false) < 1.0);
 }

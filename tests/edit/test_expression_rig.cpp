@@ -105,4 +105,21 @@ TEST_CASE("Expression rig: a zero-length chest-to-neck bone puts the upper trunk
   const double zeroShift = glm::length(pz[static_cast<std::size_t>(shoulder)] - zeroBefore[static_cast<std::size_t>(shoulder)]);
   CHECK(usualShift > 0.02);
   CHECK(zeroShift == Approx(usualShift).epsilon(0.35));
+
+  // With the head's own swing as well, the head lands where the rig with a neck base puts it: its
+  // turn pivots at the chest there, so it takes the trunk's swing for the neck's share.
+  x.swing[static_cast<std::size_t>(ExpressionSegment::kHead)] = Vec3(0.6, 0.0, 0.0);
+  forwardKinematics(s, pose, pu, ru);
+  forwardKinematics(flat, pose, pz, rz);
+  movedUsual = pose;
+  movedZero = pose;
+  usual.apply(movedUsual.translations, movedUsual.rotations, pu, ru, h, x, 0.8);
+  zero.apply(movedZero.translations, movedZero.rotations, pz, rz, h, x, 0.8);
+  int head = neck;
+  for (int j = 0; j < n; ++j)
+    if (s.parent(j) == neck) head = j;
+  const auto hd = static_cast<std::size_t>(head);
+  const double headMoved = glm::length(pu[hd] - zeroBefore[hd]);
+  CHECK(headMoved > 0.05);
+  CHECK(glm::length(pz[hd] - pu[hd]) < 0.015);
 }

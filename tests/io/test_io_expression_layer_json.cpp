@@ -24,7 +24,8 @@ std::string validLayerText() {
   sad.cadenceRatio = 0.6;
   sad.speedRatio = 0.4;
   sad.stepLengthRatio = 0.66;
-  return eemc::expressionLayerToJson(ExpressionLayer::fromStyles(styles).value());
+  const NeutralPace pace{true, 90.0, 112.0, 1.2, 1.6};
+  return eemc::expressionLayerToJson(ExpressionLayer::fromStyles(styles, ExpressionLayer::kDefaultKernelWidth, "layer", pace).value());
 }
 
 std::string replaced(std::string text, const std::string& from, const std::string& to) {
@@ -47,6 +48,29 @@ TEST_CASE("Expression layer: the shipped layer has every labelled style and surv
   for (std::size_t l = 0; l < kLabelCount; ++l)
     for (std::size_t s = 0; s < kExpressionSegmentCount; ++s)
       for (std::size_t t = 0; t < kPhaseTerms; ++t) CHECK(glm::length(again->style(l).swing[s][t] - layer.style(l).swing[s][t]) < 1e-5);
+  const NeutralPace &a = again->neutralPace(), &b = layer.neutralPace();
+  REQUIRE(b.present);  // learned from the neutral walks, straight and turning
+  CHECK(a.present);
+  CHECK(a.cadenceLow == Approx(b.cadenceLow).epsilon(1e-5));
+  CHECK(a.cadenceHigh == Approx(b.cadenceHigh).epsilon(1e-5));
+  CHECK(a.speedLow == Approx(b.speedLow).epsilon(1e-5));
+  CHECK(a.speedHigh == Approx(b.speedHigh).epsilon(1e-5));
+  CHECK(b.cadenceLow < b.cadenceHigh);
+  CHECK(b.speedLow < b.speedHigh);
+}
+
+TEST_CASE("Expression layer: a file without a neutral pace still reads, and suggests the ratios alone", "[expression]") {
+  const std::string good = validLayerText();
+  const auto from = good.find(",\n  \"neutral_pace\"");
+  REQUIRE(from != std::string::npos);
+  const std::string older = good.substr(0, from) + "\n}\n";
+  auto layer = eemc::parseExpressionLayer(older, "older.json");
+  REQUIRE(layer.ok());
+  CHECK_FALSE(layer->neutralPace().present);
+  auto current = eemc::parseExpressionLayer(good, "good.json");
+  REQUIRE(current.ok());
+  CHECK(current->neutralPace().present);
+  CHECK(current->neutralPace().cadenceHigh == 112.0);
 }
 
 TEST_CASE("Expression layer: every malformed file is an error naming the field", "[expression][errors]") {
@@ -70,6 +94,11 @@ TEST_CASE("Expression layer: every malformed file is an error naming the field",
       {replaced(good, "\"head\": [", "\"skull\": ["), "styles.sad.swing"},
       {replaced(good, "\"lower_trunk\", \"upper_trunk\"", "\"upper_trunk\", \"lower_trunk\""), "segments"},
       {replaced(good, "\"clips\": 2", "\"clips\": -3"), "styles.sad.clips"},
+      {replaced(good, "\"cadence\": [90, 112]", "\"cadence\": [112, 90]"), "neutral_pace.cadence"},
+      {replaced(good, "\"cadence\": [90, 112]", "\"cadence\": [0, 112]"), "neutral_pace.cadence"},
+      {replaced(good, "\"speed\": [1.2, 1.6]", "\"speed\": [1.2]"), "neutral_pace.speed"},
+      {replaced(good, "\"speed\": [1.2, 1.6]", "\"speed\": [1.2, \"fast\"]"), "neutral_pace.speed[1]"},
+      {replaced(good, "\"speed\": [1.2, 1.6]", "\"pace\": [1.2, 1.6]"), "neutral_pace"},
       {good.substr(0, good.size() / 2), "good.json"},
   };
   for (const Case& c : cases) {

@@ -145,6 +145,13 @@ TEST_CASE("model pack: the shipped pack is the shipped JSON bundle, reading for 
     CHECK(a.pelvisHeight == b.pelvisHeight);
     CHECK(a.stepLengthRatio == b.stepLengthRatio);
   }
+  const NeutralPace &pp = pack.expressionLayer().neutralPace(), &jp = json.expressionLayer().neutralPace();
+  REQUIRE(jp.present);
+  CHECK(pp.present);
+  CHECK(pp.cadenceLow == jp.cadenceLow);
+  CHECK(pp.cadenceHigh == jp.cadenceHigh);
+  CHECK(pp.speedLow == jp.speedLow);
+  CHECK(pp.speedHigh == jp.speedHigh);
   CHECK(pack.provenance().data == json.provenance().data);
   CHECK(pack.provenance().metrics == json.provenance().metrics);
   // Writing the read pack again gives the same bytes.
@@ -188,7 +195,7 @@ TEST_CASE("model pack: every damaged or inconsistent pack is an error naming the
     std::function<void(std::string&)> damage;
     bool reseal;
     ErrorCode code;
-    const char* expect;
+    std::string expect;
   };
   // The first node of classifier.pleasure is the root of its first tree (an inner node).
   const std::size_t node0 = at.forestNodes;
@@ -196,9 +203,12 @@ TEST_CASE("model pack: every damaged or inconsistent pack is an error naming the
   const Case cases[] = {
       {"empty", [](std::string& p) { p.clear(); }, false, ErrorCode::kParseError, "too short"},
       {"not a pack", [](std::string& p) { p[0] = '{'; }, false, ErrorCode::kParseError, "no EEMCPACK magic"},
-      {"newer version", [](std::string& p) { putU32(p, 8, 3); }, false, ErrorCode::kUnsupported, "pack version 3"},
+      {"newer version", [](std::string& p) { putU32(p, 8, kModelPackVersion + 1); }, false, ErrorCode::kUnsupported,
+       "pack version " + std::to_string(kModelPackVersion + 1)},
+      {"a version 2 pack (no neutral pace)", [](std::string& p) { putU32(p, 8, 2); }, false, ErrorCode::kUnsupported,
+       "pack version 2 (this library reads 3; `eemc pack` writes it"},
       {"a version 1 pack (its forests record no role)", [](std::string& p) { putU32(p, 8, 1); }, false, ErrorCode::kUnsupported,
-       "pack version 1 (this library reads 2; `eemc pack` writes it"},
+       "pack version 1 (this library reads 3; `eemc pack` writes it"},
       {"a forest made for another part", [&](std::string& p) { p[p.find("classifier.pleasure", at.forestNodes) + 11] = 'P'; }, true,
        ErrorCode::kValidationError, "classifier.pleasure: the forest was made for classifier.Pleasure, not classifier.pleasure"},
       {"a scale the JSON loader would have guarded", [&](std::string& p) { putF64(p, at.standardiser + 4 + 8 * 25, 1e-300); }, true,

@@ -51,6 +51,24 @@ TEST_CASE("Expression layer: the learner recovers a known change from constructe
   CHECK(st.stepLengthRatio == Approx(0.4 / 0.6));
   REQUIRE(report.rows.size() == 1);
   CHECK(report.rows[0].meanSwingDegrees[0] == Approx(12.0).margin(0.5));
+  // The neutral pace spans the neutral walk alone (the sad one is not neutral) ...
+  const NeutralPace& pace = layer->neutralPace();
+  REQUIRE(pace.present);
+  CHECK(pace.cadenceLow == 110);
+  CHECK(pace.cadenceHigh == 110);
+  CHECK(pace.speedLow == 1.5);
+  CHECK(pace.speedHigh == 1.5);
+  // ... widened by the neutral walks of other paths, which change no style.
+  ClipExpressionStats turning = neutral;
+  turning.cadence = 95;
+  turning.speed = 1.2;
+  auto wider = learnExpressionLayer(clips, nullptr, {turning});
+  REQUIRE(wider.ok());
+  CHECK(wider->neutralPace().cadenceLow == 95);
+  CHECK(wider->neutralPace().cadenceHigh == 110);
+  CHECK(wider->neutralPace().speedLow == 1.2);
+  CHECK(wider->neutralPace().speedHigh == 1.5);
+  CHECK(wider->style(test::labelIndex("sad")).speedRatio == st.speedRatio);
 }
 
 TEST_CASE("Expression layer: dataset clip names map to labels", "[expression]") {

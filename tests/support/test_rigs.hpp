@@ -14,6 +14,8 @@
 #include <eemc/core/pose.hpp>
 #include <eemc/core/skeleton_traits.hpp>
 
+#include "cmu_style_rig.hpp"
+
 namespace eemc::test {
 
 struct TestRig {
@@ -56,18 +58,8 @@ inline Quat mirrored(const Quat& q, int axis) {
   return Quat(q.w, v.x, v.y, v.z);
 }
 
-// Bandai-Namco names -> CMU names (CMU has no chest: Spine1 plays it); others keep their names.
-inline std::string cmuName(const std::string& bandai) {
-  static const std::pair<const char*, const char*> map[] = {
-      {"Chest", "Spine1"},        {"Shoulder_L", "LeftShoulder"},  {"UpperArm_L", "LeftArm"},  {"LowerArm_L", "LeftForeArm"},
-      {"Hand_L", "LeftHand"},     {"Shoulder_R", "RightShoulder"}, {"UpperArm_R", "RightArm"}, {"LowerArm_R", "RightForeArm"},
-      {"Hand_R", "RightHand"},    {"UpperLeg_L", "LeftUpLeg"},     {"LowerLeg_L", "LeftLeg"},  {"Foot_L", "LeftFoot"},
-      {"Toes_L", "LeftToeBase"},  {"UpperLeg_R", "RightUpLeg"},    {"LowerLeg_R", "RightLeg"}, {"Foot_R", "RightFoot"},
-      {"Toes_R", "RightToeBase"}, {"joint_Root", "Reference"}};
-  for (const auto& [from, to] : map)
-    if (bandai == from) return to;
-  return bandai;
-}
+// Bandai-Namco names -> CMU names (tools/common/cmu_style_rig.hpp).
+inline std::string cmuName(const std::string& bandai) { return tools::cmuJointName(bandai); }
 
 // `source`: a skeleton in metres, Y up, with its roles mapped. The result has random bind rotations
 // (seeded), CMU names, `up` as its up axis and `unit` metres per unit.

@@ -352,7 +352,7 @@ TEST_CASE("CLI: every ranged option of every command refuses a value outside its
   std::istringstream lines(help.output);
   for (std::string line; std::getline(lines, line);)
     if (line.rfind("  ", 0) == 0 && line.rfind("   ", 0) != 0 && line.rfind("  --", 0) != 0) names.push_back(line.substr(2, line.find(' ', 2) - 2));
-  REQUIRE(names.size() == 15);
+  REQUIRE(names.size() == 16);
   int ranged = 0;
   for (const auto& name : names) {
     const auto one = runCommand(cli() + " " + name + " --help");
@@ -385,7 +385,7 @@ TEST_CASE("CLI: --help for every command; the usage lists only options the comma
     const auto space = line.find(' ', 2);
     commands[line.substr(2, space - 2)] = space == std::string::npos ? "" : line.substr(space + 1);
   }
-  REQUIRE(commands.size() == 15);
+  REQUIRE(commands.size() == 16);
   for (const auto& [name, arguments] : commands) {
     INFO(name);
     const auto one = runCommand(cli() + " " + name + " --help");

@@ -38,6 +38,7 @@ constexpr Option kOptions[] = {
     {"--kernel-width", "W", "the expression layer's kernel over the label table, PAD units (default: the layer's own)", OptionKind::kNumber,
      ExpressionLayer::kMinKernelWidth, ExpressionLayer::kMaxKernelWidth},
     kTempoOption,
+    {"--intensity", "X", "how much of each edit is applied", OptionKind::kNumber, 0.0, 1.0},
     {"-o", "OUT.md", "also write the report there"}};
 }  // namespace
 
@@ -182,7 +183,7 @@ Result<std::string> evaluateConfiguration(const EditEvaluation& e, const Control
   return md.str();
 }
 
-// The options' generator, effort, shares, reach bound and kernel width.
+// The options' generator, effort, shares, reach bound, kernel width and intensity.
 ControllerSettings settingsOf(const Args& args) {
   ControllerSettings settings;
   parseGeneratorOption(args, settings.synthesis.generator);
@@ -191,16 +192,18 @@ ControllerSettings settingsOf(const Args& args) {
   args.number("--effort-with-expression", settings.expression.effortShare);
   args.number("--rules-reach-back", settings.expression.rulesReachBack);
   args.number("--kernel-width", settings.expression.kernelWidth);
+  args.number("--intensity", settings.intensity);
   return settings;
 }
 
-// The shipped settings but the shares, the reach bound and the kernel width the options give.
+// The shipped settings but the shares, the reach bound, the kernel width and the intensity the options give.
 ControllerSettings shippedSettings(const ControllerSettings& settings) {
   ControllerSettings s;
   s.expression.rulesShare = settings.expression.rulesShare;
   s.expression.effortShare = settings.expression.effortShare;
   s.expression.rulesReachBack = settings.expression.rulesReachBack;
   s.expression.kernelWidth = settings.expression.kernelWidth;
+  s.intensity = settings.intensity;
   return s;
 }
 
@@ -296,6 +299,12 @@ static int runEvaluateEdits(int argc, char** argv) {
 
   std::ostringstream md;
   appendIntroduction(md, e);
+  if (settings.intensity != 1.0) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "\nEvery edit here is at intensity %.2f (`ControllerSettings::intensity`; 1 is the actors' own change).\n",
+                  settings.intensity);
+    md << buf;
+  }
   if (!only || *only == "legibility") {
     auto section = evaluateLegibility(args, e.models, shippedSettings(settings), e.readOptions);
     if (!section) return fail(section.error());

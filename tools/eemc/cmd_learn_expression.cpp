@@ -69,14 +69,23 @@ static int runLearnExpression(int argc, char** argv) {
   std::vector<std::string> notes;
   auto walks = loadLabelledWalks(args, notes);
   if (!walks) return fail(walks.error());
+  auto turning = loadNeutralTurningWalks(args, notes);
+  if (!turning) return fail(turning.error());
   ExpressionFitReport rep;
-  auto layer = learnExpressionLayer(statsOf(*walks), &rep);
+  auto layer = learnExpressionLayer(statsOf(*walks), &rep, *turning);
   if (!layer) return fail(layer.error());
   const std::string provenance =
       "{\"data\": \"Bandai-Namco-Research-Motiondataset 1+2, labelled walks\", \"walks\": " + std::to_string(walks->size()) +
       ", \"tool\": \"eemc learn-expression\"}";
   if (auto st = writeOutputFile(*out, eemc::expressionLayerToJson(*layer, provenance)); !st) return fail(st.error());
-  const std::string md = fitReport(rep, notes, walks->size());
+  std::string md = fitReport(rep, notes, walks->size());
+  if (const NeutralPace& p = layer->neutralPace(); p.present) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf,
+                  "\nNeutral pace (straight and %zu turning neutral walks): cadence %.1f to %.1f steps/min, speed %.3f to %.3f L/s.\n",
+                  turning->size(), p.cadenceLow, p.cadenceHigh, p.speedLow, p.speedHigh);
+    md += buf;
+  }
   if (auto r = args.get("--report")) {
     if (auto st = writeOutputFile(*r, md); !st) return fail(st.error());
   } else {

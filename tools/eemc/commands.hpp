@@ -7,12 +7,24 @@ namespace eemc::cli {
 
 extern const Command kInfoCommand, kFeaturesCommand, kSampleWalkCommand, kPredictCommand, kClassifyCommand, kEditCommand, kEvaluateEditsCommand,
     kPhysicsCommand, kEvaluatePhysicsCommand, kLearnExpressionCommand, kRenderCommand, kLabelsCommand, kPackCommand, kVariantsCommand,
-    kRecogniserFeaturesCommand;
+    kRecogniserFeaturesCommand, kCmuStyleCommand;
 
 // `eemc --help` lists these, in this order; the README's command list matches it (a test checks).
-inline const Command* const kCommands[] = {
-    &kInfoCommand,   &kFeaturesCommand,      &kSampleWalkCommand,        &kPredictCommand,         &kClassifyCommand,        &kVariantsCommand,
-    &kEditCommand,   &kEvaluateEditsCommand, &kPhysicsCommand,           &kEvaluatePhysicsCommand, &kLearnExpressionCommand, &kRenderCommand,
-    &kLabelsCommand, &kPackCommand,          &kRecogniserFeaturesCommand};
+inline const Command* const kCommands[] = {&kInfoCommand,
+                                           &kFeaturesCommand,
+                                           &kSampleWalkCommand,
+                                           &kPredictCommand,
+                                           &kClassifyCommand,
+                                           &kVariantsCommand,
+                                           &kEditCommand,
+                                           &kEvaluateEditsCommand,
+                                           &kPhysicsCommand,
+                                           &kEvaluatePhysicsCommand,
+                                           &kLearnExpressionCommand,
+                                           &kRenderCommand,
+                                           &kLabelsCommand,
+                                           &kPackCommand,
+                                           &kRecogniserFeaturesCommand,
+                                           &kCmuStyleCommand};
 
 }  // namespace eemc::cli

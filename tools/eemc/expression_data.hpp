@@ -81,6 +81,29 @@ inline Result<std::vector<LabelledWalk>> loadLabelledWalks(const Args& args, std
   return out;
 }
 
+// The neutral walks along a turn (*_walk-turn-left_normal_*.bvh): their pace widens the layer's
+// neutral pace (NeutralPace), nothing else is learned from them. Data without turning walks has none.
+inline Result<std::vector<ClipExpressionStats>> loadNeutralTurningWalks(const Args& args, std::vector<std::string>& notes) {
+  BvhReadOptions readOptions;
+  if (auto e = parseBvhReadOptions(args, readOptions); !e.empty()) return makeError(ErrorCode::kInvalidArgument, e);
+  auto found = findLabelledClips(args, "_walk-turn-left_", [](std::string_view content) { return content == "walk-turn-left"; });
+  std::vector<ClipExpressionStats> out;
+  if (!found && found.error().code == ErrorCode::kNotFound) return out;
+  if (!found) return found.error();
+  for (const LabelledClipPath& c : *found) {
+    if (kEmotionLabels[c.label].key != "neutral") continue;
+    auto clip = readBvhFile(c.path, readOptions);
+    if (!clip) return clip.error();
+    auto stats = clipExpressionStats(*clip);
+    if (!stats) {
+      notes.push_back(c.stem + ": left out of the neutral pace: " + stats.error().message);
+      continue;
+    }
+    out.push_back(*stats);
+  }
+  return out;
+}
+
 inline std::vector<LabelledClipStats> statsOf(const std::vector<LabelledWalk>& walks, const std::string& leaveOut = {}) {
   std::vector<LabelledClipStats> s;
   for (const auto& w : walks)

@@ -87,7 +87,7 @@ class ExpressionRig {
                                                           detail::jointLabel(skeleton, seg.start));
       seg.pivot = child == seg.end ? seg.start : child;
     }
-    rig.placeUpperTrunkPastZeroLengthNeck(restWorld, role(Role::kPelvis));
+    rig.placeUpperTrunkPastZeroLengthNeck(restWorld, restWorldRot, role(Role::kPelvis));
     rig.pelvis_ = role(Role::kPelvis);
     // Every joint's subtree, as index ranges into one list (parents precede children in a valid rig).
     rig.subtreeBegin_.assign(static_cast<std::size_t>(n), 0);
@@ -145,10 +145,13 @@ class ExpressionRig {
     }
     for (std::size_t s = 0; s < kExpressionSegmentCount; ++s) {
       const Segment& seg = segments_[s];
-      const double angle = glm::length(x.swing[s]);
-      if (seg.start < 0 || !(angle > 1e-9) || input[s] == Vec3(0.0)) continue;
+      if (seg.start < 0 || !(glm::length(x.swing[s]) > 1e-9) || input[s] == Vec3(0.0)) continue;
+      const Vec3 swing =
+          s == static_cast<std::size_t>(ExpressionSegment::kHead) && headOnChest_
+              ? neckShareOfHead_ * x.swing[static_cast<std::size_t>(ExpressionSegment::kUpperTrunk)] + (1.0 - neckShareOfHead_) * x.swing[s]
+              : x.swing[s];
       // Target direction: the input's, turned by the swing (both in the heading frame), then world.
-      const Vec3 t = quatFromRotationVector(x.swing[s]) * input[s];
+      const Vec3 t = quatFromRotationVector(swing) * input[s];
       const Vec3 target = t.x * heading.right + t.y * heading.up + t.z * heading.forward;
       const Vec3 a = startPoint(s, worldPos), b = endPoint(s, worldPos, worldRot);
       const Vec3 p = frame_.toCanonical(worldPos[static_cast<std::size_t>(seg.pivot)]);
@@ -166,7 +169,7 @@ class ExpressionRig {
   // has no upper-trunk direction there: the segment then runs from the chest to the first joint up the
   // head's chain that is clear of it, and turns at the chest, so the bend goes into the chest (the
   // shoulders and head follow) instead of being lost or landing in the neck.
-  void placeUpperTrunkPastZeroLengthNeck(const std::vector<Vec3>& restWorld, int pelvis) {
+  void placeUpperTrunkPastZeroLengthNeck(const std::vector<Vec3>& restWorld, const std::vector<Quat>& restWorldRot, int pelvis) {
     Segment& seg = segments_[static_cast<std::size_t>(ExpressionSegment::kUpperTrunk)];
     if (seg.start < 0 || pelvis < 0) return;
     const auto at = [&](int j) { return restWorld[static_cast<std::size_t>(j)]; };
@@ -178,8 +181,20 @@ class ExpressionRig {
     }
     if (glm::length(at(seg.end) - at(seg.start)) < kZeroLengthFraction * trunk) return;  // nothing above: keep as is
     seg.pivot = seg.start;
+    const Segment& head = segments_[static_cast<std::size_t>(ExpressionSegment::kHead)];
+    headOnChest_ = head.start >= 0 && glm::length(at(head.start) - at(seg.start)) < kZeroLengthFraction * trunk;
+    if (headOnChest_) {  // the missing neck base, placed as the actors' is between the chest and the head joint
+      const Vec3 end = headEnd_ ? at(head_) + restWorldRot[static_cast<std::size_t>(head_)] * *headEnd_ : at(head_);
+      const double span = glm::length(end - at(seg.start));
+      neckShareOfHead_ = span > 0.0 ? std::min(1.0, kNeckBaseShare * glm::length(at(head_) - at(seg.start)) / span) : 0.0;
+    }
   }
   static constexpr double kZeroLengthFraction = 0.05;  // of the pelvis-to-neck distance in the rest pose
+  // On such a rig the head segment also starts at the chest, so it spans the neck and the head and its
+  // turn pivots there: it takes the upper trunk's swing for the neck's share of its length and the
+  // head's for the rest, which puts the head about where a rig with a neck base would. The neck base
+  // is placed as the actors' is: their chest-to-neck bone is 0.72 of their chest-to-head-joint distance.
+  static constexpr double kNeckBaseShare = 0.72;
 
   static bool isBelowOrAt(const std::vector<int>& parents, int j, int ancestor) {
     for (int at = j; at >= 0; at = parents[static_cast<std::size_t>(at)])
@@ -210,6 +225,8 @@ class ExpressionRig {
   std::vector<int> parents_;
   std::array<Segment, kExpressionSegmentCount> segments_{};
   int head_ = -1, pelvis_ = -1;
+  bool headOnChest_ = false;      // the head segment starts at the chest too (placeUpperTrunkPastZeroLengthNeck)
+  double neckShareOfHead_ = 0.0;  // then: the missing neck's share of the head segment's length
   std::optional<Vec3> headEnd_;
   std::vector<int> subtrees_, subtreeBegin_, subtreeEnd_;
 };

@@ -20,7 +20,7 @@
 namespace eemc {
 
 inline constexpr std::string_view kModelPackMagic = "EEMCPACK";  // the first 8 bytes of a pack
-inline constexpr int kModelPackVersion = 2;                      // 2: each forest records its role
+inline constexpr int kModelPackVersion = 3;                      // 2: each forest records its role; 3: the neutral pace
 
 // The pack's bytes (`eemc pack` writes them to a file). A forest keeps no feature names in a pack (they
 // were checked against the feature set when the bundle was loaded; the pack stores the feature set once).

@@ -52,6 +52,16 @@ struct ExpressionStyle {
   double cadenceRatio = 1.0, speedRatio = 1.0, stepLengthRatio = 1.0;
 };
 
+// How fast the actors' neutral walks went, straight and turning: the range of their cadence and speed.
+// Within it the actors kept each emotion's tempo ratio (on their turns, slower by a tenth, the ratios
+// held); an input beyond it is measured from the range's edge, so a walk already slower than any
+// neutral take slows less (ExpressionPass). Absent (a layer without it): the ratios whatever the input.
+struct NeutralPace {
+  bool present = false;
+  double cadenceLow = 0.0, cadenceHigh = 0.0;  // steps per minute
+  double speedLow = 0.0, speedHigh = 0.0;      // of L per second
+};
+
 // Blended change at one phase, what the rig applies.
 struct ExpressionSample {
   // What changes after construction, for a controller's saved state (core/state_archive.hpp).
@@ -122,10 +132,11 @@ class ExpressionLayer {
   // like a loaded file; `sourceName` opens its error messages. Reading and writing the JSON file:
   // <eemc/io/expression_layer_json.hpp>.
   static Result<ExpressionLayer> fromStyles(const std::array<ExpressionStyle, kLabelCount>& styles, double kernelWidth = kDefaultKernelWidth,
-                                            std::string_view sourceName = "expression layer");
+                                            std::string_view sourceName = "expression layer", const NeutralPace& pace = {});
 
   const ExpressionStyle& style(std::size_t label) const { return styles_[label]; }
   double kernelWidth() const { return kernelWidth_; }
+  const NeutralPace& neutralPace() const { return pace_; }
 
   // Adds `weight` times the PAD's label weights (which sum to 1) to the mix; `kernelWidth` > 0
   // replaces the layer's own width.
@@ -251,6 +262,7 @@ class ExpressionLayer {
   }
   std::array<ExpressionStyle, kLabelCount> styles_{};
   double kernelWidth_ = kDefaultKernelWidth;
+  NeutralPace pace_;
 };
 
 }  // namespace eemc

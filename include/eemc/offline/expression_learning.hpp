@@ -317,9 +317,27 @@ struct StyleFit {
 
 }  // namespace detail
 
+// The range of the neutral walks' cadence and speed; absent without any.
+inline NeutralPace neutralPaceOf(const std::vector<const ClipExpressionStats*>& neutral) {
+  NeutralPace p;
+  for (const ClipExpressionStats* c : neutral) {
+    if (!p.present) {
+      p = {true, c->cadence, c->cadence, c->speed, c->speed};
+      continue;
+    }
+    p.cadenceLow = std::min(p.cadenceLow, c->cadence);
+    p.cadenceHigh = std::max(p.cadenceHigh, c->cadence);
+    p.speedLow = std::min(p.speedLow, c->speed);
+    p.speedHigh = std::max(p.speedHigh, c->speed);
+  }
+  return p;
+}
+
 // Learns every label present in `clips` against its dataset's neutral walks. A label whose dataset has
-// no neutral walk is left out (a note says so).
-inline Result<ExpressionLayer> learnExpressionLayer(const std::vector<LabelledClipStats>& clips, ExpressionFitReport* report = nullptr) {
+// no neutral walk is left out (a note says so). The neutral pace spans the neutral walks of `clips` and
+// `moreNeutral` (walks of other paths, e.g. turning, that only widen the range of a neutral pace).
+inline Result<ExpressionLayer> learnExpressionLayer(const std::vector<LabelledClipStats>& clips, ExpressionFitReport* report = nullptr,
+                                                    const std::vector<ClipExpressionStats>& moreNeutral = {}) {
   const std::size_t neutral = *emotionLabelIndex("neutral");
   std::array<ExpressionStyle, kLabelCount> styles{};
   ExpressionFitReport rep;
@@ -347,8 +365,12 @@ inline Result<ExpressionLayer> learnExpressionLayer(const std::vector<LabelledCl
     rep.rows.push_back(fit.row(l));
     styles[l] = fit.style;
   }
+  std::vector<const ClipExpressionStats*> neutralWalks;
+  for (const auto& c : clips)
+    if (c.label == neutral) neutralWalks.push_back(&c.stats);
+  for (const auto& c : moreNeutral) neutralWalks.push_back(&c);
   if (report) *report = rep;
-  return ExpressionLayer::fromStyles(styles);
+  return ExpressionLayer::fromStyles(styles, ExpressionLayer::kDefaultKernelWidth, "expression layer", neutralPaceOf(neutralWalks));
 }
 
 }  // namespace eemc

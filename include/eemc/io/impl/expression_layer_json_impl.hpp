@@ -108,8 +108,33 @@ struct ExpressionLayerReader {
       if (issues.ok()) ExpressionLayerValidator::check(st, path, issues);
       layer.styles_[label] = st;
     }
+    readPace(root, layer.pace_, issues);
     if (!issues.ok()) return issues.toError();
     return layer;
+  }
+
+  // "neutral_pace": {"cadence": [low, high], "speed": [low, high]}, optional (older files have none).
+  static void readPace(const detail::Json& root, NeutralPace& pace, detail::LoadIssues& issues) {
+    const detail::Json* p = detail::member(root, "", "neutral_pace", issues, false);
+    if (!p) return;
+    const struct {
+      const char* name;
+      double *low, *high;
+    } ranges[] = {{"cadence", &pace.cadenceLow, &pace.cadenceHigh}, {"speed", &pace.speedLow, &pace.speedHigh}};
+    for (auto [name, low, high] : ranges) {
+      const std::string path = std::string("neutral_pace.") + name;
+      const detail::Json* r = detail::member(*p, "neutral_pace", name, issues);
+      const detail::Json* a = r ? detail::asArray(*r, path, issues) : nullptr;
+      if (!a) continue;
+      if (a->size() != 2) {
+        issues.add(path, "needs [low, high], got " + std::to_string(a->size()) + " values");
+        continue;
+      }
+      detail::asFiniteDouble((*a)[0], detail::indexPath(path, 0), *low, issues);
+      detail::asFiniteDouble((*a)[1], detail::indexPath(path, 1), *high, issues);
+    }
+    pace.present = true;
+    if (issues.ok()) ExpressionLayerValidator::check(pace, issues);
   }
 };
 
@@ -160,7 +185,11 @@ inline std::string expressionLayerToJson(const ExpressionLayer& layer, std::stri
     out += "],\n      \"stance_width\": " + num(st.stanceWidth) + ",\n      \"cadence_ratio\": " + num(st.cadenceRatio) +
            ",\n      \"speed_ratio\": " + num(st.speedRatio) + ",\n      \"step_length_ratio\": " + num(st.stepLengthRatio) + "\n    }";
   }
-  out += "\n  }\n}\n";
+  out += "\n  }";
+  if (const NeutralPace& p = layer.neutralPace(); p.present)
+    out += ",\n  \"neutral_pace\": {\"cadence\": [" + num(p.cadenceLow) + ", " + num(p.cadenceHigh) + "], \"speed\": [" + num(p.speedLow) + ", " +
+           num(p.speedHigh) + "]}";
+  out += "\n}\n";
   return out;
 }
 

@@ -108,6 +108,10 @@ struct ModelPackCodec {
     if (b.expression_) {
       w.f64(b.expression_->kernelWidth());
       for (std::size_t l = 0; l < kLabelCount; ++l) put(w, b.expression_->style(l));
+      const NeutralPace& pace = b.expression_->neutralPace();
+      w.u8(pace.present ? 1 : 0);
+      if (pace.present)
+        for (double v : {pace.cadenceLow, pace.cadenceHigh, pace.speedLow, pace.speedHigh}) w.f64(v);
     }
     w.str(b.provenance_.data);
     w.str(b.provenance_.created);
@@ -436,8 +440,12 @@ struct ModelPackCodec {
     const double kernelWidth = in.f64("expression.kernel_width");
     std::array<ExpressionStyle, kLabelCount> styles;
     for (std::size_t l = 0; l < kLabelCount; ++l) styles[l] = style(in, "expression.styles");
+    NeutralPace pace;
+    pace.present = in.u8("expression.neutral_pace") != 0;
+    if (pace.present)
+      for (double* v : {&pace.cadenceLow, &pace.cadenceHigh, &pace.speedLow, &pace.speedHigh}) *v = in.f64("expression.neutral_pace");
     if (!in.ok()) return;
-    auto layer = ExpressionLayer::fromStyles(styles, kernelWidth, src + ": expression");
+    auto layer = ExpressionLayer::fromStyles(styles, kernelWidth, src + ": expression", pace);
     if (layer)
       b.expression_ = std::move(layer).value();
     else

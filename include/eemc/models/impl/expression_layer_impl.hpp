@@ -36,10 +36,24 @@ struct ExpressionLayerValidator {
       if (!(r >= kMinRatio && r <= kMaxRatio)) issues.add(path + "." + name, "must be in [0.1, 10], got " + detail::formatNumber(r));
     if (st.clips < 0) issues.add(path + ".clips", "must be >= 0, got " + std::to_string(st.clips));
   }
+
+  // A walk's pace: 10 to 400 steps a minute, 0.01 to 20 body scales a second, each range low <= high.
+  static void check(const NeutralPace& p, detail::LoadIssues& issues) {
+    if (!p.present) return;
+    const struct {
+      const char* name;
+      double low, high, min, max;
+    } ranges[] = {{"cadence", p.cadenceLow, p.cadenceHigh, 10.0, 400.0}, {"speed", p.speedLow, p.speedHigh, 0.01, 20.0}};
+    for (const auto& r : ranges)
+      if (!(r.low >= r.min && r.high <= r.max && r.low <= r.high))
+        issues.add(std::string("neutral_pace.") + r.name, "needs " + detail::formatNumber(r.min) +
+                                                              " <= low <= high <= " + detail::formatNumber(r.max) + ", got " +
+                                                              detail::formatNumber(r.low) + " .. " + detail::formatNumber(r.high));
+  }
 };
 
 inline Result<ExpressionLayer> ExpressionLayer::fromStyles(const std::array<ExpressionStyle, kLabelCount>& styles, double kernelWidth,
-                                                           std::string_view sourceName) {
+                                                           std::string_view sourceName, const NeutralPace& pace) {
   detail::LoadIssues issues{std::string(sourceName)};
   if (!(kernelWidth > 0.0 && kernelWidth <= 2.0)) issues.add("kernel_width", "must be in (0, 2], got " + detail::formatNumber(kernelWidth));
   for (std::size_t l = 0; l < kLabelCount; ++l) {
@@ -48,10 +62,12 @@ inline Result<ExpressionLayer> ExpressionLayer::fromStyles(const std::array<Expr
     if (kEmotionLabels[l].key == "neutral") issues.add(path, "neutral is the reference: it carries no style");
     ExpressionLayerValidator::check(styles[l], path, issues);
   }
+  ExpressionLayerValidator::check(pace, issues);
   if (!issues.ok()) return issues.toError();
   ExpressionLayer layer;
   layer.styles_ = styles;
   layer.kernelWidth_ = kernelWidth;
+  layer.pace_ = pace;
   return layer;
 }
 
