@@ -471,7 +471,10 @@ def parse_args(argv=None):
 
 def select_clips(args):
     """The labelled clips of --data; with --quick two per label (one dataset-1 walk where there is one),
-    enough to exercise every stage."""
+    enough to exercise every stage. tools/train/train_own.py gives its own clips (`own_clips`)."""
+    if getattr(args, "own_clips", None) is not None:
+        log(f"{len(args.own_clips)} labelled clips of your own; skipped: {args.skipped}")
+        return args.own_clips, args.skipped
     clips, skipped = find_clips(args.data)
     if args.quick:
         chosen, per = [], {}
@@ -725,10 +728,18 @@ def learn_expression(args, metrics):
     t0 = time.time()
     with tempfile.TemporaryDirectory() as report_dir:
         expression_md = os.path.join(report_dir, "expression.md")
-        r = subprocess.run([args.eemc, "learn-expression", "--data", args.data, "-o", os.path.join(args.out, "expression.json"),
-                            "--report", expression_md], capture_output=True, text=True)
+        r = subprocess.run([args.eemc, "learn-expression", "--data", getattr(args, "expression_data", None) or args.data,
+                            "-o", os.path.join(args.out, "expression.json"), "--report", expression_md], capture_output=True, text=True)
         if r.returncode != 0:
             raise RuntimeError(f"eemc learn-expression failed: {r.stderr.strip()}")
+        if getattr(args, "provenance_data", None):  # own data: the layer names it, not the shared data
+            path = os.path.join(args.out, "expression.json")
+            with open(path) as f:
+                layer = json.load(f)
+            layer["provenance"] = {"data": args.provenance_data, "tool": "eemc learn-expression (tools/train/train_own.py)"}
+            with open(path, "w") as f:
+                json.dump(layer, f, indent=1)
+                f.write("\n")
         with open(expression_md) as f:
             metrics["expression_report"] = f.read()
     metrics["sizes_bytes"]["expression.json"] = os.path.getsize(os.path.join(args.out, "expression.json"))
@@ -752,12 +763,13 @@ def write_manifest(args, d, s, metrics):
         standardiser=(s.mean, s.std),
         generator={"latent_forests": s.latent_files, "decoder": "decoder.json", "direct_forests": s.direct_files},
         classifier_context_windows=d.ctx,
-        provenance={"data": "Bandai-Namco-Research-Motiondataset 1+2, " + "/".join(CONTENTS) + ", labelled styles "
-                            f"({len(d.clips)} clips, {rows} feature rows"
+        provenance={"data": (getattr(args, "provenance_data", None) or "Bandai-Namco-Research-Motiondataset 1+2, " + "/".join(CONTENTS)
+                             + ", labelled styles") + f" ({len(d.clips)} clips, {rows} feature rows"
                             + (f", plus {augmented} of their variants {d.variants} for the classifier" if d.variants else "")
-                            + "); CC BY-NC 4.0",
+                            + ")" + ("" if getattr(args, "provenance_data", None) else "; CC BY-NC 4.0"),
                     "created": datetime.date.today().isoformat(),
-                    "notes": ("quick CI models, not for use" if args.quick else "shipped models") +
+                    "notes": ("quick CI models, not for use" if args.quick else
+                              "models of your own clips" if getattr(args, "provenance_data", None) else "shipped models") +
                              f"; seed {args.seed}; tools/train/train.py",
                     "metrics": summary})
 
@@ -789,7 +801,10 @@ def pack_and_measure_variants(args, d, metrics):
 
 
 def main():
-    args = parse_args()
+    run(parse_args())
+
+
+def run(args):
     t0 = time.time()
     if not os.path.exists(args.eemc):
         raise SystemExit(f"train: {args.eemc} not found; build the eemc CLI first or pass --eemc")
