@@ -24,7 +24,7 @@ import argparse
 import csv
 import math
 import os
-import re
+import random
 import sys
 import tempfile
 
@@ -196,6 +196,7 @@ def parse_args(argv=None):
     ap.add_argument("--classifier-budget", default="250x6", help="each classifier axis within TREESxDEPTH")
     ap.add_argument("--epochs", type=int, default=512, help="autoencoder epochs")
     ap.add_argument("--augment", default="mirrored,reversed,tempo:0.85,tempo:1.15")
+    ap.add_argument("--check", action="store_true", help="check the labels and clips, say what would be trained, and stop")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--seed", type=int, default=20261212)
     return ap.parse_args(argv)
@@ -213,18 +214,30 @@ def main(argv=None):
         clips = read_labels(labels, a.clips)
     except LabelError as e:
         raise SystemExit(f"train_own: {e}")
+    counts = {}
+    for c in clips:
+        name = c["label"] + (" (by PAD)" if c["by_pad"] else "")
+        counts[name] = counts.get(name, 0) + 1
+    print(f"train_own: {labels}: {len(clips)} clips ({sum(c['by_pad'] for c in clips)} labelled by PAD): "
+          + ", ".join(f"{n} {k}" for k, n in counts.items()), flush=True)
+    if a.check:
+        return
     args = train.parse_args(["--eemc", a.eemc, "--out", a.out, "--search-iterations", str(a.search_iterations),
                              "--classifier-budget", a.classifier_budget, "--augment", a.augment, "--jobs", str(a.jobs),
                              "--seed", str(a.seed)])
     args.ae_epochs = a.epochs
-    args.folds = min(args.folds, len(clips) - 1)
+    # The grouped search splits the clips left after the held-out ones (one or a fifth of each label's).
+    held_out = len(train.stratified_clip_split(clips, 0.2, random.Random(a.seed))[1])
+    args.folds = min(args.folds, len(clips) - held_out)
+    if args.folds < 2:
+        raise SystemExit(f"train_own: {labels}: {len(clips)} clips leave {len(clips) - held_out} to train on after the "
+                         f"{held_out} held out; the search needs at least 2: label more clips")
     os.makedirs(a.out, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="eemc-own-data-") as root:
         args.own_clips = stage(clips, root)
         args.data = os.path.join(root, "clips")  # `eemc variants` reads the staged names
         args.expression_data = os.path.join(root, "expression")
-        args.provenance_data = (a.provenance or f"own clips labelled in {os.path.abspath(labels)}") + \
-            f" ({len(clips)} clips, {sum(c['by_pad'] for c in clips)} of them labelled by PAD)"
+        args.provenance_data = a.provenance or f"own clips labelled in {os.path.abspath(labels)}"
         args.skipped = {"not in the labels": unlisted(a.clips, clips)}
         with open(os.path.join(a.out, "own-data-clips.csv"), "w", newline="") as f:
             w = csv.writer(f)
