@@ -22,8 +22,8 @@ using namespace eemc;
 namespace {
 
 std::string trainOwn(const std::string& clips, const std::string& out, const std::string& extra = {}) {
-  return "/usr/bin/python3 " + std::string(EEMC_SOURCE_DIR) + "/tools/train/train_own.py " + clips + " --out " + out +
-         " --eemc " + EEMC_CLI_PATH + " " + extra;
+  return "/usr/bin/python3 " + std::string(EEMC_SOURCE_DIR) + "/tools/train/train_own.py " + clips + " --out " + out + " --eemc " + EEMC_CLI_PATH +
+         " " + extra;
 }
 
 // The fixture's gaits (make_own_data_fixture.sh), as takes it did not write: between its takes' values.
@@ -161,6 +161,10 @@ TEST_CASE("Own-data retrain: a bad labels line stops it before training, naming 
     const auto w = test::runCommand(std::string(EEMC_CLI_PATH) + " sample-walk --seconds 2 -o " + clips + "/walks/" + name + ".bvh");
     REQUIRE(w.status == 0);
   }
+  {
+    std::ofstream notBvh(clips + "/walks/notes.bvh");
+    notBvh << "walked on a Tuesday\n";
+  }
   const std::string good = "file,label\nwalks/a.bvh,neutral\nwalks/b.bvh,Tired\nwalks/c.bvh,0.1,0.6,0.4\n";
   struct Case {
     std::string line, expected;
@@ -175,6 +179,7 @@ TEST_CASE("Own-data retrain: a bad labels line stops it before training, naming 
       {"walks/d.bvh,0.1,0.2,0.3,walk,extra", "labels.csv:5: expected file,label or file,P,A,D (and optionally a content), got 6 field(s)"},
       {"walks/d.bvh,sad,sideways", "labels.csv:5: content 'sideways' is not one of walk, turn, run, dash"},
       {"walks/a.bvh,sad", "labels.csv:5: walks/a.bvh is already labelled on line 2"},
+      {"walks/notes.bvh,sad", "labels.csv:5: walks/notes.bvh: " + clips + "/walks/notes.bvh:1: expected HIERARCHY"},
   };
   for (const Case& c : cases) {
     {
@@ -203,6 +208,14 @@ TEST_CASE("Own-data retrain: a bad labels line stops it before training, naming 
   run = test::runCommand(trainOwn(clips, out));
   CHECK(run.status != 0);
   CHECK_THAT(run.output, Catch::Contains("labels.csv: 2 labelled clip(s)"));
+  // A search needs a budget its smallest candidate fits.
+  {
+    std::ofstream csv(clips + "/labels.csv");
+    csv << good << "walks/d.bvh,neutral\n";
+  }
+  run = test::runCommand(trainOwn(clips, out, "--classifier-budget 50x3"));
+  CHECK(run.status != 0);
+  CHECK_THAT(run.output, Catch::Contains("--classifier-budget 50x3 is below the search's smallest candidate"));
   // The good lines alone pass the check (the errors above are the bad line's, not the file's).
   {
     std::ofstream csv(clips + "/labels.csv");

@@ -36,6 +36,7 @@ static int runSampleWalk(int argc, char** argv) {
   return 0;
 }
 
-extern const Command kSampleWalkCommand{"sample-walk", "", "write the bundled procedural neutral walk (or a variation of its gait)", kOptions, false, runSampleWalk};
+extern const Command kSampleWalkCommand{"sample-walk", "",    "write the bundled procedural neutral walk (or a variation of its gait)",
+                                        kOptions,      false, runSampleWalk};
 
 }  // namespace eemc::cli

@@ -25,6 +25,7 @@ import csv
 import math
 import os
 import random
+import subprocess
 import sys
 import tempfile
 
@@ -73,7 +74,7 @@ def parse_pad(fields, where):
     return tuple(pad)
 
 
-def read_labels(csv_path, clips_dir):
+def read_labels(csv_path, clips_dir, eemc=None):
     """The CSV's clips: [{"file", "line", "label" (key), "display", "styles", "pad", "content", "by_pad"}]."""
     names = label_table()
     accepted = ", ".join(k for k, _, _, _, _, _ in ex.emotion_labels()) + " or a display name of `eemc labels`"
@@ -128,6 +129,10 @@ def read_labels(csv_path, clips_dir):
                 raise LabelError(f"{where}: unknown label {fields[1]!r}; accepted (any case): {accepted}, or P,A,D")
             key, display, styles, pad = entry
             by_pad = False
+        if eemc is not None:  # a clip eemc cannot read is the line's error, not a failure mid-training
+            r = subprocess.run([eemc, "info", path], capture_output=True, text=True)
+            if r.returncode != 0:
+                raise LabelError(f"{where}: {file}: " + r.stderr.strip().replace("eemc: error: ", "", 1))
         out.append({"file": file, "path": os.path.abspath(path), "line": n, "label": key, "display": display,
                     "styles": styles, "pad": pad, "content": CONTENTS[content], "by_pad": by_pad})
     if len(out) < MIN_CLIPS:
@@ -211,7 +216,7 @@ def main(argv=None):
     ex.use_eemc(a.eemc)
     labels = a.labels or os.path.join(a.clips, "labels.csv")
     try:
-        clips = read_labels(labels, a.clips)
+        clips = read_labels(labels, a.clips, a.eemc)
     except LabelError as e:
         raise SystemExit(f"train_own: {e}")
     counts = {}
@@ -226,6 +231,10 @@ def main(argv=None):
                              "--classifier-budget", a.classifier_budget, "--augment", a.augment, "--jobs", str(a.jobs),
                              "--seed", str(a.seed)])
     args.ae_epochs = a.epochs
+    smallest = min(train.SEARCH_SPACE["n_estimators"]) * 2 ** min(train.SEARCH_SPACE["max_depth"])
+    if a.search_iterations > 0 and args.budget[0] * 2 ** args.budget[1] < smallest:
+        raise SystemExit(f"train_own: --classifier-budget {a.classifier_budget} is below the search's smallest candidate "
+                         f"({smallest} = 150 trees x 2^4); raise it or pass --search-iterations 0")
     # The grouped search splits the clips left after the held-out ones (one or a fifth of each label's).
     held_out = len(train.stratified_clip_split(clips, 0.2, random.Random(a.seed))[1])
     args.folds = min(args.folds, len(clips) - held_out)
