@@ -122,8 +122,11 @@ TEST_CASE("Own-data retrain: the fixture's walks train a pack the controller rea
   CHECK(std::string(active.live.nearest.label->display) == "Active");
   CHECK(tired.clipFinal.a < neutral.clipFinal.a - 0.3);
   CHECK(active.clipFinal.a > neutral.clipFinal.a + 0.3);
-  // The PAD label trained the classifier with its own PAD, not its nearest label's (Active: 0.1 0.6 0.4).
-  CHECK(active.clipFinal.a == Approx(0.6).margin(0.15));
+  // The PAD label (+0.3 +0.75 +0.1) trained the classifier with its own PAD, not its nearest label's
+  // (Active: +0.1 +0.6 +0.4).
+  CHECK(active.clipFinal.p == Approx(0.3).margin(0.1));
+  CHECK(active.clipFinal.a == Approx(0.75).margin(0.1));
+  CHECK(active.clipFinal.d == Approx(0.1).margin(0.1));
 
   // Editing a neutral walk toward the learned label moves the pose and asks for the learned tempo.
   const BvhClip walk = makeSampleWalk(gait("neutral", 4.0));
