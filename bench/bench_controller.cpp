@@ -167,6 +167,44 @@ void BM_CrowdSeparate(benchmark::State& state) { runCrowd(state, false); }
 BENCHMARK(BM_Crowd)->Arg(1000)->Arg(100)->Arg(10)->Unit(benchmark::kMillisecond)->Iterations(20);
 BENCHMARK(BM_CrowdSeparate)->Arg(1000)->Unit(benchmark::kMillisecond)->Iterations(20);
 
+// A crowd at three levels of detail (DetailLevel): the first 1% of the characters at full quality,
+// the next 9% middle, the rest far (their refreshes spread over the kFarRefreshFrames slots), each a
+// copy of one of 30 siblings showing the Sad edit at 30 keyframe phases. One thread.
+void BM_CrowdLod(benchmark::State& state) {
+  if (!models()) {
+    state.SkipWithError("models/eemc-models.json not loadable");
+    return;
+  }
+  using Controller = eemc::EmotionController<eemc::Skeleton>;
+  const int n = static_cast<int>(state.range(0));
+  const auto prototype = Controller::create(clip().skeleton, models()).value();
+  std::vector<Controller> phases;
+  for (int i = 0; i < 30; ++i) phases.push_back(editedController(60 + i, &prototype));
+  std::vector<Controller> crowd;
+  crowd.reserve(static_cast<std::size_t>(n));
+  int counts[3] = {};
+  for (int i = 0; i < n; ++i) {
+    crowd.push_back(phases[static_cast<std::size_t>(i % 30)]);
+    const eemc::DetailLevel level = i < n / 100 ? eemc::DetailLevel::kFull : i < n / 10 ? eemc::DetailLevel::kMiddle : eemc::DetailLevel::kFar;
+    (void)crowd.back().setDetailLevel(level, i % Controller::kFarRefreshFrames);
+    ++counts[static_cast<int>(level)];
+  }
+  const std::vector<eemc::Pose> poses = clip().poses();
+  eemc::Pose out(clip().skeleton.jointCount());
+  std::size_t f = 100;
+  for (int k = 0; k < 2 * Controller::kFarRefreshFrames; ++k) {  // past the switch and its fades
+    const eemc::Pose& in = poses[f++ % poses.size()];
+    for (auto& c : crowd) (void)c.update(in, clip().frameTime, out);
+  }
+  for (auto _ : state) {
+    const eemc::Pose& in = poses[f++ % poses.size()];
+    for (auto& c : crowd) benchmark::DoNotOptimize(c.update(in, clip().frameTime, out).ok());
+  }
+  state.SetItemsProcessed(state.iterations() * n);
+  state.SetLabel(std::to_string(counts[0]) + " full, " + std::to_string(counts[1]) + " middle, " + std::to_string(counts[2]) + " far");
+}
+BENCHMARK(BM_CrowdLod)->Arg(10000)->Unit(benchmark::kMillisecond)->Iterations(40);
+
 // BM_Crowd's crowd on worker threads, as a job system would run it: the crowd split into one batch per
 // thread (updateCrowd, crowd_update.hpp), the calling thread taking the first batch and persistent
 // workers the others, a barrier before and after each frame. Arg 1: threads. Wall-clock time.

@@ -240,8 +240,9 @@ TEST_CASE("Controller state: a damaged blob is refused by name and changes nothi
   b[3] ^= std::byte{0x20};
   CHECK_THAT(refusal(target.ctl, b), Catch::Contains("not a saved EmotionController state (wrong magic)"));
   b = good;
-  setWord(b, 8, 2);
-  CHECK_THAT(refusal(target.ctl, b), Catch::Contains("format version 2; this build reads version 1 only"));
+  setWord(b, 8, Controller::kStateFormatVersion + 1);
+  CHECK_THAT(refusal(target.ctl, b), Catch::Contains("format version " + std::to_string(Controller::kStateFormatVersion + 1) +
+                                                      "; this build reads version " + std::to_string(Controller::kStateFormatVersion) + " only"));
   b = good;
   b[good.size() / 2] ^= std::byte{1};
   CHECK_THAT(refusal(target.ctl, b), Catch::Contains("checksum mismatch: the state is damaged"));

@@ -9,7 +9,8 @@
 //      the two cross-fade over the transition time);
 //   4. turns the blended posture rules into targets and solves them (BodyIkSolver);
 //   5. classifies what it shows (a second StreamClassifier).
-// After create() the per-frame path allocates nothing.
+// After create() the per-frame path allocates nothing. A character far from the camera may run at a
+// lower level of detail (DetailLevel, setDetailLevel()).
 #include <algorithm>
 #include <array>
 #include <cassert>
@@ -57,6 +58,20 @@ inline constexpr int kMaxBaselineKeyframes = 6 * 3600;
 // The longest transition between edits: beyond a minute an edit would never be seen to arrive.
 inline constexpr double kMaxTransitionSeconds = 60.0;
 
+// How much of the pipeline a character runs per frame (docs/engine-integration.md, "Levels of
+// detail"); any frame, without a pop.
+//   kFull:   every step above.
+//   kMiddle: no classification of the shown motion (step 5: classify() keeps its last reading) and the
+//            spine's IK at one iteration per frame.
+//   kFar:    kMiddle's pipeline every kFarRefreshFrames frames only; the frames between show the edit as
+//            an additive layer (each joint's change from the baseline at the last refresh, interpolated
+//            toward the newest over the interval) on the frame's own baseline. Synthesis still runs a
+//            stage per frame.
+enum class DetailLevel : std::uint8_t { kFull, kMiddle, kFar };
+inline const char* toString(DetailLevel level) {
+  return level == DetailLevel::kFull ? "full" : level == DetailLevel::kMiddle ? "middle" : "far";
+}
+
 // Grouped by stage: what a game tunes first sits at the top; each stage's own settings (and solver
 // internals, with defaults a game need not touch) are in their structs.
 struct ControllerSettings {
@@ -81,12 +96,13 @@ struct FrameReport {
   bool held = false;               // dt was 0 (a pause): nothing advanced, the last edited pose was shown again
   double timeStep = 0.0;           // seconds the controller advanced: dt, or kMaxFrameStep for a longer hitch
   bool synthesisDeferred = false;  // a synthesis stage was due, but the crowd's budget for the frame was spent
+  bool layered = false;            // a far frame between refreshes: the cached edit on this frame's baseline, nothing solved
   BodyIkReport ik;
 
   // What changes after construction, for a controller's saved state (core/state_archive.hpp).
   template <class A, class Self>
   static void visitState(A& a, Self& s) {
-    a(s.edited, s.blend, s.held, s.timeStep, s.synthesisDeferred, s.ik);
+    a(s.edited, s.blend, s.held, s.timeStep, s.synthesisDeferred, s.layered, s.ik);
   }
 };
 
@@ -179,6 +195,32 @@ class EmotionController {
     return {};
   }
   int ikIterationLimit() const { return ikContext_.spineIterationLimit > 0 ? ikContext_.spineIterationLimit : settings_.ik.spine.maxIterations; }
+
+  // Frames between a far character's refreshes (DetailLevel::kFar).
+  static constexpr int kFarRefreshFrames = 8;
+  // Seconds over which the rules' share of the edit fades out below kFull, and back in.
+  static constexpr double kDetailFadeSeconds = 0.25;
+  // The level of detail from this frame on (DetailLevel; docs/engine-integration.md, "Levels of
+  // detail"). A change never pops: for kFarRefreshFrames frames after leaving kFar the shown edit
+  // moves from the cached layer to the solved one. `farSlot` in [0, kFarRefreshFrames) staggers far
+  // characters' refreshes: a crowd gives its characters different slots (e.g. i % kFarRefreshFrames)
+  // so that they do not all refresh on one frame. Allocation-free; copies and saved states keep it,
+  // a sibling() starts at kFull.
+  Status setDetailLevel(DetailLevel level, int farSlot = 0) {
+    if (movedFrom())
+      return makeError(ErrorCode::kInvalidArgument,
+                       "EmotionController::setDetailLevel: this controller was moved from (assign it one made by create())");
+    if (static_cast<int>(level) < 0 || static_cast<int>(level) > static_cast<int>(DetailLevel::kFar))
+      return makeError(ErrorCode::kInvalidArgument, "setDetailLevel: not a DetailLevel");
+    if (!(farSlot >= 0 && farSlot < kFarRefreshFrames))
+      return makeError(ErrorCode::kInvalidArgument, "setDetailLevel: farSlot must be in [0, " + std::to_string(kFarRefreshFrames - 1) + "], got " +
+                                                        std::to_string(farSlot));
+    if (level == DetailLevel::kFar && level_ != DetailLevel::kFar) farCountdown_ = 0;  // the next frame solves
+    level_ = level;
+    farSlot_ = farSlot;
+    return {};
+  }
+  DetailLevel detailLevel() const { return level_; }
   Status setTransitionTime(double seconds) {
     if (movedFrom())
       return makeError(ErrorCode::kInvalidArgument,
@@ -255,7 +297,7 @@ class EmotionController {
   // A blob is kStateHeaderBytes of header (magic, format version, payload size, the identities of the
   // settings, models and skeleton, an FNV-1a checksum), then the payload. The buffer is the caller's;
   // neither call allocates (restoring a longer synthesis error message than the one held excepted).
-  static constexpr std::uint64_t kStateFormatVersion = 1;
+  static constexpr std::uint64_t kStateFormatVersion = 2;
   static constexpr std::size_t kStateHeaderBytes = 56;
   // Bytes saveState() writes now (header included); 0 for a moved-from controller. Fixed for a
   // configuration but for the length of the last synthesis error message (failures are rare).
@@ -283,6 +325,12 @@ class EmotionController {
     a(c.expression_, c.ikContext_, c.baseline_, c.shown_, c.synthesis_, c.blend_, c.edited_);
     a(c.baselineRoles_, c.shownRoles_, c.localRoles_, c.heading_, c.haveGood_);
     a(c.effortTracker_, c.effortRecorder_, c.plant_, c.request_, c.report_);
+    a.enumeration(c.level_, DetailLevel::kFar, "the detail level is out of range");
+    a.bounded(c.farSlot_, 0, kFarRefreshFrames - 1, "the far refresh slot is out of range");
+    a.bounded(c.farCountdown_, 0, kFarRefreshFrames - 1, "the far refresh countdown is out of range");
+    a.within(c.farElapsed_, 0.0, kMaxFrameStep, "the time since the last refresh is out of range");
+    a.within(c.ruleWeight_, 0.0, 1.0, "the rules' weight is out of [0, 1]");
+    a(c.layer_, c.showClassified_);
   }
 
   EmotionController(const S& skeleton, std::shared_ptr<const ModelBundle> models, const ControllerSettings& settings,
@@ -314,6 +362,47 @@ class EmotionController {
   }
 
   void capArmReach(RuleTargets& blended) const;
+
+  // The edit as a per-joint change of the baseline (rig space): what a far frame shows between
+  // refreshes, and what the shown pose moves from after leaving kFar. A joint shows lerp(from, to, w)
+  // (the rotation normalised), w = step / kFarRefreshFrames, at most 1. Single precision and one
+  // record per joint: a far frame reads little more than this (a crowd's far characters are bound by
+  // memory traffic, not arithmetic).
+  struct EditLayer {
+    struct Joint {
+      std::array<float, 4> fromR{1, 0, 0, 0}, toR{1, 0, 0, 0};  // w, x, y, z
+      std::array<float, 3> fromT{}, toT{};
+      bool still = true;  // from and to are both no change
+      template <class A, class Self>
+      static void visitState(A& a, Self& s) {
+        a(s.fromR, s.toR, s.fromT, s.toT, s.still);
+      }
+    };
+    std::vector<Joint> joints;
+    int step = kFarRefreshFrames;
+    // What the last frame showed: the solved pose; a far frame; the catch-up after kFar.
+    enum Mode : std::uint8_t { kOff, kFar, kCatchUp };
+    Mode mode = kOff;
+    double weight() const { return std::min(1.0, static_cast<double>(step) / kFarRefreshFrames); }
+    template <class A, class Self>
+    static void visitState(A& a, Self& s) {
+      a(s.joints);
+      a.bounded(s.step, 0, kFarRefreshFrames, "the edit layer's step is out of range");
+      a.enumeration(s.mode, kCatchUp, "the edit layer's mode is out of range");
+    }
+  };
+  // Runs a synthesis stage when one is due and the budget allows.
+  void runSynthesisStage();
+  // Starts the layer's next interval: from = what the layer showed last (or, entering kFar, this
+  // frame's edit), to = this frame's edit (edited_, solved) as a change of `baseline`.
+  void captureLayer(const Pose& baseline, bool entering);
+  // During the catch-up: to = this frame's edit, from kept.
+  void captureTarget(const Pose& baseline);
+  // out = the layer at its current weight applied to the baseline pose (working frame; may alias).
+  void applyLayer(std::span<const Vec3> baseT, std::span<const Quat> baseR, std::span<Vec3> outT, std::span<Quat> outR) const;
+  // A far frame: the layer on the game's own pose, written straight to its output (edited_ keeps the
+  // last solved pose: a far frame touches as little memory as it can).
+  void showLayer(std::span<const Vec3> translations, std::span<const Quat> rotations, std::span<Vec3> outT, std::span<Quat> outR);
   RuleTargets baselineTargets() const {
     RuleTargets t;
     t.pelvis = localRoles_[index(Role::kPelvis)];
@@ -354,6 +443,16 @@ class EmotionController {
   std::optional<Pad> request_;
   FrameReport report_;
   StateIdentity identity_;
+
+  DetailLevel level_ = DetailLevel::kFull;
+  int farSlot_ = 0;
+  int farCountdown_ = 0;     // far frames left until the next refresh
+  double farElapsed_ = 0.0;  // seconds since the last solved frame, while kFar
+  double ruleWeight_ = 1.0;  // the rules' share of the edit: 1 at kFull, fading to 0 below it beside the layer
+  EditLayer layer_;
+  Pose layerBase_;             // scratch: the baseline of a solved frame that feeds the layer
+  Pose unsolved_;              // scratch: the pose before the solve, while the rules fade
+  bool showClassified_ = true;  // the shown stream's extractor has seen every frame since its last restart
 };
 
 }  // namespace eemc

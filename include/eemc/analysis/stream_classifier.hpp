@@ -88,6 +88,8 @@ class StreamClassifier {
   const NeutralCalibration& calibration() const { return calibration_; }
   const LmaFeatureExtractor& extractor() const { return extractor_; }
   bool classifies() const { return classifies_; }
+  // After a gap in the samples: the feature windows start over, the estimates keep their history.
+  void restartFeatures() { extractor_.reset(); }
   // A new stream (a clip loops): features and estimates start over.
   void reset() {
     extractor_.reset();

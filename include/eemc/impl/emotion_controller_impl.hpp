@@ -84,33 +84,173 @@ Status EmotionController<S>::update(std::span<const Vec3> translations, std::spa
     report_ = FrameReport{};
     report_.held = true;
     report_.blend = blend_.progress();
-    convertPose(edited_.translations, edited_.rotations, outTranslations, outRotations);
+    if (layer_.mode == EditLayer::kFar)  // far frames keep no pose of their own: the layer, held, on this one
+      showLayer(translations, rotations, outTranslations, outRotations);
+    else
+      convertPose(edited_.translations, edited_.rotations, outTranslations, outRotations);
     return {};
   }
-  const double step = haveGood_ ? std::min(dt, kMaxFrameStep) : 0.0;
+  const bool far = level_ == DetailLevel::kFar && haveGood_;
+  if (far && farCountdown_ > 0) {  // between refreshes: the cached edit on this frame's baseline
+    --farCountdown_;
+    farElapsed_ = std::min(farElapsed_ + dt, kMaxFrameStep);
+    const bool edited = report_.edited;  // of the last solve, which the layer carries
+    report_ = FrameReport{};
+    report_.edited = edited;
+    runSynthesisStage();
+    report_.timeStep = std::min(dt, kMaxFrameStep);
+    report_.blend = blend_.progress();
+    report_.layered = true;
+    layer_.step = std::min(layer_.step + 1, kFarRefreshFrames);
+    showLayer(translations, rotations, outTranslations, outRotations);
+    return {};
+  }
+  // A far refresh advances by the time since the last solved frame, as if the game ran the character
+  // at that rate.
+  const double step = haveGood_ ? std::min(far ? farElapsed_ + dt : dt, kMaxFrameStep) : 0.0;  // (farElapsed_ is at most that)
+  farElapsed_ = 0.0;
 
   convertPose(translations, rotations, edited_.translations, edited_.rotations);
+  // The layer is fed while far and for the catch-up after it; then the solved pose shows again.
+  const bool layered = far || layer_.mode != EditLayer::kOff;
+  if (layered) {
+    std::copy(edited_.translations.begin(), edited_.translations.end(), layerBase_.translations.begin());
+    std::copy(edited_.rotations.begin(), edited_.rotations.end(), layerBase_.rotations.begin());
+  }
   observeBaseline(step);
 
   report_ = FrameReport{};
-  if (synthesis_.stageDue()) {
-    if (!settings_.synthesisBudget || settings_.synthesisBudget->take()) {
-      if (auto done = synthesis_.step()) blend_.begin(done);
-    } else {
-      report_.synthesisDeferred = true;
-    }
-  }
+  runSynthesisStage();
   blend_.advance(step);
+  {  // the rules' share of the edit follows the level (kMiddle and kFar beside the layer: none)
+    const double to = level_ == DetailLevel::kFull || !expressionActive() ? 1.0 : 0.0;
+    const double rate = step / kDetailFadeSeconds;
+    ruleWeight_ = to > ruleWeight_ ? std::min(to, ruleWeight_ + rate) : std::max(to, ruleWeight_ - rate);
+  }
   report_.timeStep = step;
   report_.blend = blend_.progress();
   applyEdit(step);
 
-  forwardKinematics(rig(), edited_, ikContext_.worldPos, ikContext_.worldRot);  // scratch again, after the solve
-  canonicalRolePositions(rig(), ikContext_.worldPos, shownRoles_);
-  shown_.push(shownRoles_, step, *models_);
+  if (level_ == DetailLevel::kFull) {
+    forwardKinematics(rig(), edited_, ikContext_.worldPos, ikContext_.worldRot);  // scratch again, after the solve
+    canonicalRolePositions(rig(), ikContext_.worldPos, shownRoles_);
+    // After frames it did not see, the shown stream's windows start afresh (its estimates keep their history).
+    if (!showClassified_) shown_.restartFeatures();
+    shown_.push(shownRoles_, step, *models_);
+    showClassified_ = true;
+  } else {
+    showClassified_ = false;
+  }
+  if (layered) {
+    if (far && layer_.mode == EditLayer::kOff) {  // entering kFar on a solved frame: the layer starts at its edit
+      captureLayer(layerBase_, true);
+      layer_.step = kFarRefreshFrames;
+      farCountdown_ = farSlot_;
+    } else if (far || layer_.mode == EditLayer::kFar) {  // a refresh, or leaving kFar: from what the last frame showed
+      captureLayer(layerBase_, false);
+      layer_.step = 1;
+      farCountdown_ = kFarRefreshFrames - 1;
+    } else {  // catching up after kFar: toward each frame's solve
+      ++layer_.step;
+      captureTarget(layerBase_);
+    }
+    layer_.mode = far ? EditLayer::kFar : layer_.step < kFarRefreshFrames ? EditLayer::kCatchUp : EditLayer::kOff;
+    if (layer_.mode != EditLayer::kOff) applyLayer(layerBase_.translations, layerBase_.rotations, edited_.translations, edited_.rotations);
+  }
   convertPose(edited_.translations, edited_.rotations, outTranslations, outRotations);
   haveGood_ = true;
   return {};
+}
+
+template <HumanoidSkeleton S>
+void EmotionController<S>::runSynthesisStage() {
+  if (!synthesis_.stageDue()) return;
+  if (!settings_.synthesisBudget || settings_.synthesisBudget->take()) {
+    if (auto done = synthesis_.step()) blend_.begin(done);
+  } else {
+    report_.synthesisDeferred = true;
+  }
+}
+
+namespace detail::edit_layer {
+inline Quat toQuat(const std::array<float, 4>& q) { return Quat(q[0], q[1], q[2], q[3]); }
+inline std::array<float, 4> toFloats(const Quat& q) {
+  return {static_cast<float>(q.w), static_cast<float>(q.x), static_cast<float>(q.y), static_cast<float>(q.z)};
+}
+inline Vec3 toVec(const std::array<float, 3>& v) { return Vec3(v[0], v[1], v[2]); }
+inline std::array<float, 3> toFloats(const Vec3& v) { return {static_cast<float>(v.x), static_cast<float>(v.y), static_cast<float>(v.z)}; }
+// A joint's change at weight w: rotation (normalised lerp, the shorter way) and translation.
+template <class Joint>
+std::pair<Quat, Vec3> changeAt(const Joint& j, double w) {
+  const Quat a = toQuat(j.fromR);
+  Quat b = toQuat(j.toR);
+  if (glm::dot(a, b) < 0.0) b = -b;
+  const Vec3 ta = toVec(j.fromT), tb = toVec(j.toT);
+  return {glm::normalize(a + w * (b - a)), ta + w * (tb - ta)};
+}
+}  // namespace detail::edit_layer
+
+template <HumanoidSkeleton S>
+void EmotionController<S>::captureLayer(const Pose& baseline, bool entering) {
+  using namespace detail::edit_layer;
+  const double w = layer_.weight();
+  for (std::size_t j = 0; j < layer_.joints.size(); ++j) {
+    auto& c = layer_.joints[j];
+    if (!entering && !c.still) {
+      const auto [r, t] = changeAt(c, w);
+      c.fromR = toFloats(r);
+      c.fromT = toFloats(t);
+    }
+    // A joint the edit left as it was gets no change at all (not q q* rounded), so far frames skip it.
+    const bool still = edited_.rotations[j] == baseline.rotations[j] && edited_.translations[j] == baseline.translations[j];
+    c.toR = still ? std::array<float, 4>{1, 0, 0, 0} : toFloats(edited_.rotations[j] * glm::conjugate(baseline.rotations[j]));
+    c.toT = still ? std::array<float, 3>{} : toFloats(edited_.translations[j] - baseline.translations[j]);
+    if (entering || c.still) {
+      c.fromR = c.toR;
+      c.fromT = c.toT;
+    }
+    c.still = still && c.fromR == c.toR && c.fromT == c.toT;
+  }
+}
+
+template <HumanoidSkeleton S>
+void EmotionController<S>::captureTarget(const Pose& baseline) {
+  using namespace detail::edit_layer;
+  for (std::size_t j = 0; j < layer_.joints.size(); ++j) {
+    auto& c = layer_.joints[j];
+    const bool still = edited_.rotations[j] == baseline.rotations[j] && edited_.translations[j] == baseline.translations[j];
+    c.toR = still ? std::array<float, 4>{1, 0, 0, 0} : toFloats(edited_.rotations[j] * glm::conjugate(baseline.rotations[j]));
+    c.toT = still ? std::array<float, 3>{} : toFloats(edited_.translations[j] - baseline.translations[j]);
+    c.still = still && c.fromR == c.toR && c.fromT == c.toT;
+  }
+}
+
+template <HumanoidSkeleton S>
+void EmotionController<S>::applyLayer(std::span<const Vec3> baseT, std::span<const Quat> baseR, std::span<Vec3> outT, std::span<Quat> outR) const {
+  const double w = layer_.weight();
+  for (std::size_t j = 0; j < baseR.size(); ++j) {
+    const auto& c = layer_.joints[j];
+    if (c.still) {
+      outR[j] = baseR[j];
+      outT[j] = baseT[j];
+      continue;
+    }
+    const auto [r, t] = detail::edit_layer::changeAt(c, w);
+    outR[j] = glm::normalize(r * baseR[j]);  // float changes: renormalised
+    outT[j] = baseT[j] + t;
+  }
+}
+
+template <HumanoidSkeleton S>
+void EmotionController<S>::showLayer(std::span<const Vec3> translations, std::span<const Quat> rotations, std::span<Vec3> outT,
+                                     std::span<Quat> outR) {
+  if (work_.mirrors()) {  // the layer is in the working (right-handed) frame
+    convertPose(translations, rotations, layerBase_.translations, layerBase_.rotations);
+    applyLayer(layerBase_.translations, layerBase_.rotations, layerBase_.translations, layerBase_.rotations);
+    convertPose(layerBase_.translations, layerBase_.rotations, outT, outR);
+  } else {
+    applyLayer(translations, rotations, outT, outR);
+  }
 }
 
 template <HumanoidSkeleton S>
@@ -158,6 +298,9 @@ EmotionController<S>::EmotionController(const S& skeleton, std::shared_ptr<const
       identity_(identity) {
   const int n = SkeletonTraits<S>::jointCount(skeleton);
   edited_ = Pose(n);
+  layerBase_ = Pose(n);
+  unsolved_ = Pose(n);
+  layer_.joints.assign(static_cast<std::size_t>(n), {});
   ikContext_.prepare(*ik_);
 }
 
@@ -219,9 +362,17 @@ void EmotionController<S>::applyEdit(double step) {
   const double s = ik_->bodyFactor();
   const Role ankles[2] = {Role::kLeftAnkle, Role::kRightAnkle};
   double pitchSum = 0.0;
-  const double k = settings_.intensity;
   const bool layered = expressionActive();
-  const bool layerApplied = applyExpression(k);
+  const bool layerApplied = applyExpression(settings_.intensity);
+  const double k = settings_.intensity;
+  // Below kFull beside the layer the rules and their solve are faded out: the solved pose blends into
+  // the unsolved one by ruleWeight_ (weighting the targets instead would not fade the solve's own
+  // changes, such as the pelvis drop that lets the legs reach).
+  if (ruleWeight_ <= 0.0) {  // edited_ holds the baseline pose, or the layer's
+    for (int side = 0; side < 2; ++side) plant_.filter(side, baselineRoles_[index(ankles[side])], Vec3(0.0), step, s);
+    ikContext_.recordUnsolved(edited_.rotations);
+    return;
+  }
   const RuleTargets none = baselineTargets();
   RuleTargets blended = none;
   const double ruleScale = layered ? settings_.expression.rulesShare : 1.0;
@@ -254,7 +405,7 @@ void EmotionController<S>::applyEdit(double step) {
     blended.ankle[1].x += half;
     capArmReach(blended);  // after the rules, which would unbend the layer's elbows
   }
-  if (total <= 0.0) {  // edited_ already holds the baseline pose
+  if (total <= 0.0) {  // edited_ holds the baseline pose, or the layer's
     for (int side = 0; side < 2; ++side) plant_.filter(side, baselineRoles_[index(ankles[side])], Vec3(0.0), step, s);
     ikContext_.recordUnsolved(edited_.rotations);
     return;
@@ -278,7 +429,23 @@ void EmotionController<S>::applyEdit(double step) {
   targets.weight = std::min(1.0, total);
   if (layerApplied) targets.captured = expression_.capturedWorld();
   ikContext_.inputKinematicsReady = true;  // observeBaseline() left the baseline's kinematics there
+  const int limit = ikContext_.spineIterationLimit;
+  if (level_ != DetailLevel::kFull) ikContext_.spineIterationLimit = 1;
+  const bool fading = ruleWeight_ < 1.0;
+  if (fading) {
+    std::copy(edited_.translations.begin(), edited_.translations.end(), unsolved_.translations.begin());
+    std::copy(edited_.rotations.begin(), edited_.rotations.end(), unsolved_.rotations.begin());
+  }
   report_.ik = ik_->solve(edited_.translations, edited_.rotations, targets, heading_, step, ikContext_);
+  ikContext_.spineIterationLimit = limit;
+  if (fading) {
+    for (std::size_t j = 0; j < edited_.rotations.size(); ++j) {
+      Quat solved = edited_.rotations[j];
+      if (glm::dot(solved, unsolved_.rotations[j]) < 0.0) solved = -solved;
+      edited_.rotations[j] = glm::normalize(unsolved_.rotations[j] + ruleWeight_ * (solved - unsolved_.rotations[j]));
+      edited_.translations[j] = unsolved_.translations[j] + ruleWeight_ * (edited_.translations[j] - unsolved_.translations[j]);
+    }
+  }
   report_.edited = true;
 }
 
