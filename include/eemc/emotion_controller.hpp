@@ -210,7 +210,7 @@ class EmotionController {
     if (movedFrom())
       return makeError(ErrorCode::kInvalidArgument,
                        "EmotionController::setDetailLevel: this controller was moved from (assign it one made by create())");
-    if (static_cast<int>(level) < 0 || static_cast<int>(level) > static_cast<int>(DetailLevel::kFar))
+    if (static_cast<unsigned>(level) > static_cast<unsigned>(DetailLevel::kFar))
       return makeError(ErrorCode::kInvalidArgument, "setDetailLevel: not a DetailLevel");
     if (!(farSlot >= 0 && farSlot < kFarRefreshFrames))
       return makeError(ErrorCode::kInvalidArgument, "setDetailLevel: farSlot must be in [0, " + std::to_string(kFarRefreshFrames - 1) + "], got " +
