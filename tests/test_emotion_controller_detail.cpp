@@ -167,7 +167,12 @@ TEST_CASE("Detail levels: what each level runs", "[controller][detail]") {
       }
       r.frame(f);
       REQUIRE(other.update(r.in, r.clip.frameTime, out).ok());
-      if (!r.ctl.lastFrame().layered) solvedR.push_back(f);
+      if (!r.ctl.lastFrame().layered) {
+        // A refresh advances by all the time since the last (8 frames at 30 fps: more than one frame's
+        // 1/6 s cap), so the far character's clocks keep real time.
+        if (!solvedR.empty() && f - solvedR.back() == kFar) CHECK(r.ctl.lastFrame().timeStep == Approx(kFar * r.clip.frameTime));
+        solvedR.push_back(f);
+      }
       if (!other.lastFrame().layered) solvedOther.push_back(f);
     }
     // The switch frame solves, then every kFarRefreshFrames frames from the slot on.
@@ -211,8 +216,8 @@ TEST_CASE("Detail levels: no frame allocates, at any level or switch", "[control
   for (int f = 0; f < 60; ++f) r.frame(f);
   REQUIRE(r.ctl.setTargetPAD(0.8f, 0.5f, 0.15f).ok());
   eemc_test::NoAllocationScope scope;
-  const DetailLevel order[] = {DetailLevel::kMiddle, DetailLevel::kFar, DetailLevel::kFull, DetailLevel::kFar, DetailLevel::kMiddle,
-                               DetailLevel::kFull};
+  const DetailLevel order[] = {DetailLevel::kMiddle, DetailLevel::kFar,    DetailLevel::kFull,
+                               DetailLevel::kFar,    DetailLevel::kMiddle, DetailLevel::kFull};
   for (int f = 60; f < 60 + 6 * 25; ++f) {
     if ((f - 60) % 25 == 0) REQUIRE(r.ctl.setDetailLevel(order[(f - 60) / 25], f % kFar).ok());
     if (f == 140) REQUIRE(r.ctl.setTargetPAD(-0.6f, 0.7f, -0.8f).ok());

@@ -63,14 +63,13 @@ inline constexpr double kMaxTransitionSeconds = 60.0;
 //   kFull:   every step above.
 //   kMiddle: no classification of the shown motion (step 5: classify() keeps its last reading) and the
 //            spine's IK at one iteration per frame.
-//   kFar:    kMiddle's pipeline every kFarRefreshFrames frames only; the frames between show the edit as
-//            an additive layer (each joint's change from the baseline at the last refresh, interpolated
-//            toward the newest over the interval) on the frame's own baseline. Synthesis still runs a
-//            stage per frame.
+//   kFar:    kMiddle's pipeline without the rules every kFarRefreshFrames frames only (a solve
+//            advances by all the time since the last, so transitions and the gait phase keep real
+//            time); the frames between show the edit cached by gait phase (each joint's change of
+//            the baseline, in kFarPhaseBins bins over the stride, interpolated at the phase advanced
+//            by the stride rate) on the frame's own baseline. Synthesis still runs a stage per frame.
 enum class DetailLevel : std::uint8_t { kFull, kMiddle, kFar };
-inline const char* toString(DetailLevel level) {
-  return level == DetailLevel::kFull ? "full" : level == DetailLevel::kMiddle ? "middle" : "far";
-}
+inline const char* toString(DetailLevel level) { return level == DetailLevel::kFull ? "full" : level == DetailLevel::kMiddle ? "middle" : "far"; }
 
 // Grouped by stage: what a game tunes first sits at the top; each stage's own settings (and solver
 // internals, with defaults a game need not touch) are in their structs.
@@ -196,16 +195,19 @@ class EmotionController {
   }
   int ikIterationLimit() const { return ikContext_.spineIterationLimit > 0 ? ikContext_.spineIterationLimit : settings_.ik.spine.maxIterations; }
 
-  // Frames between a far character's refreshes (DetailLevel::kFar).
+  // Frames between a far character's refreshes (DetailLevel::kFar), and the gait-phase bins of its
+  // cached edit.
   static constexpr int kFarRefreshFrames = 8;
-  // Seconds over which the rules' share of the edit fades out below kFull, and back in.
+  static constexpr int kFarPhaseBins = 16;
+  // Seconds over which the rules' share of the edit fades out below kFull, and back in, and over which
+  // a switch's difference fades.
   static constexpr double kDetailFadeSeconds = 0.25;
   // The level of detail from this frame on (DetailLevel; docs/engine-integration.md, "Levels of
-  // detail"). A change never pops: for kFarRefreshFrames frames after leaving kFar the shown edit
-  // moves from the cached layer to the solved one. `farSlot` in [0, kFarRefreshFrames) staggers far
-  // characters' refreshes: a crowd gives its characters different slots (e.g. i % kFarRefreshFrames)
-  // so that they do not all refresh on one frame. Allocation-free; copies and saved states keep it,
-  // a sibling() starts at kFull.
+  // detail"). A change never jumps: where the shown edit's source changes (a solve after far frames,
+  // the rules dropped at kFar) the difference is kept and fades out over kDetailFadeSeconds. `farSlot`
+  // in [0, kFarRefreshFrames) staggers far characters' refreshes: a crowd gives its characters
+  // different slots (e.g. i % kFarRefreshFrames) so that they do not all refresh on one frame.
+  // Allocation-free; copies and saved states keep it, a sibling() starts at kFull.
   Status setDetailLevel(DetailLevel level, int farSlot = 0) {
     if (movedFrom())
       return makeError(ErrorCode::kInvalidArgument,
@@ -213,9 +215,9 @@ class EmotionController {
     if (static_cast<unsigned>(level) > static_cast<unsigned>(DetailLevel::kFar))
       return makeError(ErrorCode::kInvalidArgument, "setDetailLevel: not a DetailLevel");
     if (!(farSlot >= 0 && farSlot < kFarRefreshFrames))
-      return makeError(ErrorCode::kInvalidArgument, "setDetailLevel: farSlot must be in [0, " + std::to_string(kFarRefreshFrames - 1) + "], got " +
-                                                        std::to_string(farSlot));
-    if (level == DetailLevel::kFar && level_ != DetailLevel::kFar) farCountdown_ = 0;  // the next frame solves
+      return makeError(ErrorCode::kInvalidArgument,
+                       "setDetailLevel: farSlot must be in [0, " + std::to_string(kFarRefreshFrames - 1) + "], got " + std::to_string(farSlot));
+    if (level == DetailLevel::kFar && level_ != DetailLevel::kFar) farCountdown_ = -1;  // the next frame solves, then the slot's wait
     level_ = level;
     farSlot_ = farSlot;
     return {};
@@ -249,6 +251,10 @@ class EmotionController {
     ikContext_.reset();
     expression_.reset();
     haveGood_ = false;
+    shownFar_ = false;
+    farOffsetAge_ = kDetailFadeSeconds;
+    farBinPhase_.fill(-1.0f);
+    std::fill(farFlags_.begin(), farFlags_.end(), std::uint8_t{0});
   }
 
   Classification classify() const { return movedFrom() ? Classification{} : shown_.classification(); }
@@ -327,10 +333,13 @@ class EmotionController {
     a(c.effortTracker_, c.effortRecorder_, c.plant_, c.request_, c.report_);
     a.enumeration(c.level_, DetailLevel::kFar, "the detail level is out of range");
     a.bounded(c.farSlot_, 0, kFarRefreshFrames - 1, "the far refresh slot is out of range");
-    a.bounded(c.farCountdown_, 0, kFarRefreshFrames - 1, "the far refresh countdown is out of range");
-    a.within(c.farElapsed_, 0.0, kMaxFrameStep, "the time since the last refresh is out of range");
+    a.bounded(c.farCountdown_, -1, kFarRefreshFrames - 1, "the far refresh countdown is out of range");
+    a.within(c.farElapsed_, 0.0, kFarRefreshFrames * kMaxFrameStep, "the time since the last refresh is out of range");
     a.within(c.ruleWeight_, 0.0, 1.0, "the rules' weight is out of [0, 1]");
-    a(c.layer_, c.showClassified_);
+    a.within(c.farPhase_, 0.0, 1.0, "the far phase is out of [0, 1]");
+    a.within(c.farStride_, 0.1, 10.0, "the far stride is out of range");
+    a.within(c.farOffsetAge_, 0.0, kDetailFadeSeconds, "the offset's age is out of range");
+    a(c.shownFar_, c.farRecordDue_, c.farBinPhase_, c.farBins_, c.farOffset_, c.farFlags_, c.showClassified_);
   }
 
   EmotionController(const S& skeleton, std::shared_ptr<const ModelBundle> models, const ControllerSettings& settings,
@@ -363,46 +372,36 @@ class EmotionController {
 
   void capArmReach(RuleTargets& blended) const;
 
-  // The edit as a per-joint change of the baseline (rig space): what a far frame shows between
-  // refreshes, and what the shown pose moves from after leaving kFar. A joint shows lerp(from, to, w)
-  // (the rotation normalised), w = step / kFarRefreshFrames, at most 1. Single precision and one
-  // record per joint: a far frame reads little more than this (a crowd's far characters are bound by
-  // memory traffic, not arithmetic).
-  struct EditLayer {
-    struct Joint {
-      std::array<float, 4> fromR{1, 0, 0, 0}, toR{1, 0, 0, 0};  // w, x, y, z
-      std::array<float, 3> fromT{}, toT{};
-      bool still = true;  // from and to are both no change
-      template <class A, class Self>
-      static void visitState(A& a, Self& s) {
-        a(s.fromR, s.toR, s.fromT, s.toT, s.still);
-      }
-    };
-    std::vector<Joint> joints;
-    int step = kFarRefreshFrames;
-    // What the last frame showed: the solved pose; a far frame; the catch-up after kFar.
-    enum Mode : std::uint8_t { kOff, kFar, kCatchUp };
-    Mode mode = kOff;
-    double weight() const { return std::min(1.0, static_cast<double>(step) / kFarRefreshFrames); }
-    template <class A, class Self>
-    static void visitState(A& a, Self& s) {
-      a(s.joints);
-      a.bounded(s.step, 0, kFarRefreshFrames, "the edit layer's step is out of range");
-      a.enumeration(s.mode, kCatchUp, "the edit layer's mode is out of range");
-    }
-  };
   // Runs a synthesis stage when one is due and the budget allows.
   void runSynthesisStage();
-  // Starts the layer's next interval: from = what the layer showed last (or, entering kFar, this
-  // frame's edit), to = this frame's edit (edited_, solved) as a change of `baseline`.
-  void captureLayer(const Pose& baseline, bool entering);
-  // During the catch-up: to = this frame's edit, from kept.
-  void captureTarget(const Pose& baseline);
-  // out = the layer at its current weight applied to the baseline pose (working frame; may alias).
-  void applyLayer(std::span<const Vec3> baseT, std::span<const Quat> baseR, std::span<Vec3> outT, std::span<Quat> outR) const;
-  // A far frame: the layer on the game's own pose, written straight to its output (edited_ keeps the
-  // last solved pose: a far frame touches as little memory as it can).
-  void showLayer(std::span<const Vec3> translations, std::span<const Quat> rotations, std::span<Vec3> outT, std::span<Quat> outR);
+
+  // The far level's cache (DetailLevel::kFar): the edit as each joint's change of the baseline (rig
+  // space, single precision: rotation w x y z, translation, a spare float) in kFarPhaseBins bins over
+  // the gait phase, since the edit depends on where the stride is. Every solved frame, at any level,
+  // writes its phase's bin (with the phase it was taken at), so the bins are warm when a character goes
+  // far; a far frame interpolates the two filled bins around its phase. Stored joint-major (a joint's
+  // bins side by side): a far frame reads one or two cache lines per joint the edit moves.
+  using FarChange = std::array<float, 8>;
+  struct FarLookup {
+    int lo = -1, hi = -1;  // bins; -1: none filled
+    float w = 0.0f;        // share of hi
+  };
+  FarLookup farLookup(double phase) const;
+  // A joint's cached change at `at`, then the fading offset on top when it has one.
+  void farChange(std::size_t j, const FarLookup& at, float offsetWeight, Quat& r, Vec3& t) const;
+  // The layer-quality edit (`pose`, over `base`) into the bins at the baseline's phase.
+  void captureFar(const Pose& base, const Pose& pose);
+  // A far frame: the cache at farPhase_ on the game's pose, written straight to its output.
+  void showFar(std::span<const Vec3> translations, std::span<const Quat> rotations, std::span<Vec3> outT, std::span<Quat> outR);
+  // Seamless switches: before a frame whose edit comes from elsewhere than the last frame's (a solve
+  // after far frames, or a far solve without the rules), keepShown() notes what the old source shows
+  // now; after the new edit is in edited_, startOffset() keeps the difference, which then fades out
+  // over kDetailFadeSeconds (applyOffset()).
+  void keepShown(bool fromFar);
+  void startOffset();
+  void applyOffset();
+  float offsetWeight() const { return static_cast<float>(std::max(0.0, 1.0 - farOffsetAge_ / kDetailFadeSeconds)); }
+
   RuleTargets baselineTargets() const {
     RuleTargets t;
     t.pelvis = localRoles_[index(Role::kPelvis)];
@@ -446,12 +445,20 @@ class EmotionController {
 
   DetailLevel level_ = DetailLevel::kFull;
   int farSlot_ = 0;
-  int farCountdown_ = 0;     // far frames left until the next refresh
-  double farElapsed_ = 0.0;  // seconds since the last solved frame, while kFar
-  double ruleWeight_ = 1.0;  // the rules' share of the edit: 1 at kFull, fading to 0 below it beside the layer
-  EditLayer layer_;
-  Pose layerBase_;             // scratch: the baseline of a solved frame that feeds the layer
-  Pose unsolved_;              // scratch: the pose before the solve, while the rules fade
+  int farCountdown_ = 0;                      // far frames left until the next refresh; -1: entering kFar
+  double farElapsed_ = 0.0;                   // seconds since the last solved frame, while kFar
+  double ruleWeight_ = 1.0;                   // the rules' share of the edit: 1 at kFull, fading to 0 at kMiddle beside the layer (0 at once at kFar)
+  double farPhase_ = 0.0, farStride_ = 1.0;   // the phase a far frame shows, advanced by dt / farStride_ from the last solve's
+  double farOffsetAge_ = kDetailFadeSeconds;  // seconds since the offset was taken; kDetailFadeSeconds: none
+  bool shownFar_ = false;                     // the last frame showed the cache
+  bool farRecordDue_ = false;                 // the fit still lacks baseline keyframes: far solves keep the extractor's 1/6 s
+  std::array<float, kFarPhaseBins> farBinPhase_;  // each bin's phase; -1: empty
+  std::vector<FarChange> farBins_;                // joints x kFarPhaseBins
+  std::vector<FarChange> farOffset_;              // per joint: what the last source showed over the new one's edit
+  std::vector<std::uint8_t> farFlags_;            // per joint: kFarMoved | kFarOffset
+  static constexpr std::uint8_t kFarMoved = 1, kFarOffset = 2;
+  Pose layerBase_;              // scratch: the baseline of a solved frame
+  Pose unsolved_;               // scratch: the pose before the solve, while the rules fade
   bool showClassified_ = true;  // the shown stream's extractor has seen every frame since its last restart
 };
 

@@ -84,52 +84,67 @@ Status EmotionController<S>::update(std::span<const Vec3> translations, std::spa
     report_ = FrameReport{};
     report_.held = true;
     report_.blend = blend_.progress();
-    if (layer_.mode == EditLayer::kFar)  // far frames keep no pose of their own: the layer, held, on this one
-      showLayer(translations, rotations, outTranslations, outRotations);
+    if (shownFar_)  // far frames keep no pose of their own: the cache, held, on this one
+      showFar(translations, rotations, outTranslations, outRotations);
     else
       convertPose(edited_.translations, edited_.rotations, outTranslations, outRotations);
     return {};
   }
   const bool far = level_ == DetailLevel::kFar && haveGood_;
-  if (far && farCountdown_ > 0) {  // between refreshes: the cached edit on this frame's baseline
+  const double frameStep = std::min(dt, kMaxFrameStep);
+  // While the fit still needs baseline keyframes, a far character solves often enough for the
+  // extractor (at most kLmaMaxStep apart); otherwise every kFarRefreshFrames frames.
+  if (far && farCountdown_ > 0 && !(farRecordDue_ && farElapsed_ + frameStep > kLmaMaxStep)) {  // the cached edit on this frame's pose
     --farCountdown_;
-    farElapsed_ = std::min(farElapsed_ + dt, kMaxFrameStep);
-    const bool edited = report_.edited;  // of the last solve, which the layer carries
+    farElapsed_ += frameStep;
+    farOffsetAge_ = std::min(kDetailFadeSeconds, farOffsetAge_ + frameStep);
+    farPhase_ += frameStep / farStride_;
+    farPhase_ -= std::floor(farPhase_);
+    const bool edited = report_.edited;  // of the last solve, which the cache carries
     report_ = FrameReport{};
     report_.edited = edited;
     runSynthesisStage();
-    report_.timeStep = std::min(dt, kMaxFrameStep);
+    report_.timeStep = frameStep;
     report_.blend = blend_.progress();
     report_.layered = true;
-    layer_.step = std::min(layer_.step + 1, kFarRefreshFrames);
-    showLayer(translations, rotations, outTranslations, outRotations);
+    showFar(translations, rotations, outTranslations, outRotations);
+    shownFar_ = true;
     return {};
   }
-  // A far refresh advances by the time since the last solved frame, as if the game ran the character
-  // at that rate.
-  const double step = haveGood_ ? std::min(far ? farElapsed_ + dt : dt, kMaxFrameStep) : 0.0;  // (farElapsed_ is at most that)
+  // A far solve advances by all the time since the last one: its clocks (transitions, fades, the gait
+  // phase) follow real time.
+  const double step = haveGood_ ? (far ? farElapsed_ + frameStep : frameStep) : 0.0;
   farElapsed_ = 0.0;
+  // The edit's source changes: after far frames (the cache), or at a far solve that drops the rules.
+  const bool dropsRules = far && expressionActive() && ruleWeight_ > 0.0;
+  const bool switching = haveGood_ && (shownFar_ || dropsRules);
+  if (switching) {
+    if (shownFar_) {  // what the cache would show now
+      farOffsetAge_ = std::min(kDetailFadeSeconds, farOffsetAge_ + frameStep);
+      farPhase_ += frameStep / farStride_;
+      farPhase_ -= std::floor(farPhase_);
+    }
+    keepShown(shownFar_);
+  }
 
   convertPose(translations, rotations, edited_.translations, edited_.rotations);
-  // The layer is fed while far and for the catch-up after it; then the solved pose shows again.
-  const bool layered = far || layer_.mode != EditLayer::kOff;
-  if (layered) {
-    std::copy(edited_.translations.begin(), edited_.translations.end(), layerBase_.translations.begin());
-    std::copy(edited_.rotations.begin(), edited_.rotations.end(), layerBase_.rotations.begin());
-  }
+  std::copy(edited_.translations.begin(), edited_.translations.end(), layerBase_.translations.begin());
+  std::copy(edited_.rotations.begin(), edited_.rotations.end(), layerBase_.rotations.begin());
   observeBaseline(step);
 
   report_ = FrameReport{};
   runSynthesisStage();
   blend_.advance(step);
-  {  // the rules' share of the edit follows the level (kMiddle and kFar beside the layer: none)
+  {  // the rules' share of the edit follows the level: beside the layer none below kFull, at once at
+     // kFar (the offset fades what they moved), over kDetailFadeSeconds at kMiddle
     const double to = level_ == DetailLevel::kFull || !expressionActive() ? 1.0 : 0.0;
-    const double rate = step / kDetailFadeSeconds;
+    const double rate = far ? 1.0 : step / kDetailFadeSeconds;
     ruleWeight_ = to > ruleWeight_ ? std::min(to, ruleWeight_ + rate) : std::max(to, ruleWeight_ - rate);
   }
   report_.timeStep = step;
   report_.blend = blend_.progress();
   applyEdit(step);
+  if (!expressionActive()) captureFar(layerBase_, edited_);  // the rules' solve is what far frames show
 
   if (level_ == DetailLevel::kFull) {
     forwardKinematics(rig(), edited_, ikContext_.worldPos, ikContext_.worldRot);  // scratch again, after the solve
@@ -141,22 +156,16 @@ Status EmotionController<S>::update(std::span<const Vec3> translations, std::spa
   } else {
     showClassified_ = false;
   }
-  if (layered) {
-    if (far && layer_.mode == EditLayer::kOff) {  // entering kFar on a solved frame: the layer starts at its edit
-      captureLayer(layerBase_, true);
-      layer_.step = kFarRefreshFrames;
-      farCountdown_ = farSlot_;
-    } else if (far || layer_.mode == EditLayer::kFar) {  // a refresh, or leaving kFar: from what the last frame showed
-      captureLayer(layerBase_, false);
-      layer_.step = 1;
-      farCountdown_ = kFarRefreshFrames - 1;
-    } else {  // catching up after kFar: toward each frame's solve
-      ++layer_.step;
-      captureTarget(layerBase_);
-    }
-    layer_.mode = far ? EditLayer::kFar : layer_.step < kFarRefreshFrames ? EditLayer::kCatchUp : EditLayer::kOff;
-    if (layer_.mode != EditLayer::kOff) applyLayer(layerBase_.translations, layerBase_.rotations, edited_.translations, edited_.rotations);
-  }
+  if (switching)
+    startOffset();
+  else if (haveGood_)
+    farOffsetAge_ = std::min(kDetailFadeSeconds, farOffsetAge_ + step);
+  applyOffset();
+  if (far) farCountdown_ = farCountdown_ < 0 ? farSlot_ : kFarRefreshFrames - 1;  // entering: the slot staggers the crowd
+  farPhase_ = expression_.gaitPhase().phase;
+  farStride_ = std::clamp(expression_.gaitPhase().strideSeconds, 0.1, 10.0);
+  farRecordDue_ = synthesis_.baselineKeyframes() < settings_.synthesis.minBaselineKeyframes;
+  shownFar_ = false;
   convertPose(edited_.translations, edited_.rotations, outTranslations, outRotations);
   haveGood_ = true;
   return {};
@@ -172,84 +181,168 @@ void EmotionController<S>::runSynthesisStage() {
   }
 }
 
-namespace detail::edit_layer {
-inline Quat toQuat(const std::array<float, 4>& q) { return Quat(q[0], q[1], q[2], q[3]); }
-inline std::array<float, 4> toFloats(const Quat& q) {
-  return {static_cast<float>(q.w), static_cast<float>(q.x), static_cast<float>(q.y), static_cast<float>(q.z)};
+namespace detail::far_cache {
+inline Quat rotationOf(const std::array<float, 8>& c) { return Quat(c[0], c[1], c[2], c[3]); }
+inline Vec3 translationOf(const std::array<float, 8>& c) { return Vec3(c[4], c[5], c[6]); }
+inline std::array<float, 8> change(const Quat& r, const Vec3& t) {
+  return {static_cast<float>(r.w), static_cast<float>(r.x), static_cast<float>(r.y), static_cast<float>(r.z),
+          static_cast<float>(t.x), static_cast<float>(t.y), static_cast<float>(t.z), 0.0f};
 }
-inline Vec3 toVec(const std::array<float, 3>& v) { return Vec3(v[0], v[1], v[2]); }
-inline std::array<float, 3> toFloats(const Vec3& v) { return {static_cast<float>(v.x), static_cast<float>(v.y), static_cast<float>(v.z)}; }
-// A joint's change at weight w: rotation (normalised lerp, the shorter way) and translation.
-template <class Joint>
-std::pair<Quat, Vec3> changeAt(const Joint& j, double w) {
-  const Quat a = toQuat(j.fromR);
-  Quat b = toQuat(j.toR);
-  if (glm::dot(a, b) < 0.0) b = -b;
-  const Vec3 ta = toVec(j.fromT), tb = toVec(j.toT);
-  return {glm::normalize(a + w * (b - a)), ta + w * (tb - ta)};
+inline constexpr std::array<float, 8> kNoChange{1, 0, 0, 0, 0, 0, 0, 0};
+// a + w (b - a), the rotations the shorter way round (normalised by the caller).
+inline std::array<float, 4> mixRotation(const float* a, const float* b, float w) {
+  const float sign = a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3] < 0.0f ? -1.0f : 1.0f;
+  return {a[0] + w * (sign * b[0] - a[0]), a[1] + w * (sign * b[1] - a[1]), a[2] + w * (sign * b[2] - a[2]), a[3] + w * (sign * b[3] - a[3])};
 }
-}  // namespace detail::edit_layer
+}  // namespace detail::far_cache
 
 template <HumanoidSkeleton S>
-void EmotionController<S>::captureLayer(const Pose& baseline, bool entering) {
-  using namespace detail::edit_layer;
-  const double w = layer_.weight();
-  for (std::size_t j = 0; j < layer_.joints.size(); ++j) {
-    auto& c = layer_.joints[j];
-    if (!entering && !c.still) {
-      const auto [r, t] = changeAt(c, w);
-      c.fromR = toFloats(r);
-      c.fromT = toFloats(t);
+typename EmotionController<S>::FarLookup EmotionController<S>::farLookup(double phase) const {
+  // The filled bins nearest before and after the phase, round the stride.
+  FarLookup at;
+  double back = 2.0, ahead = 2.0;
+  for (int k = 0; k < kFarPhaseBins; ++k) {
+    const double p = farBinPhase_[static_cast<std::size_t>(k)];
+    if (p < 0.0) continue;
+    double d = p - phase;  // forward distance in [0, 1)
+    if (d < 0.0) d += 1.0;
+    if (d == 0.0) return {k, k, 0.0f};
+    if (d < ahead) ahead = d, at.hi = k;
+    if (1.0 - d < back) back = 1.0 - d, at.lo = k;
+  }
+  if (at.lo == at.hi) return at;  // one bin (or none) filled
+  at.w = static_cast<float>(back / (back + ahead));
+  return at;
+}
+
+template <HumanoidSkeleton S>
+void EmotionController<S>::farChange(std::size_t j, const FarLookup& at, float offsetWeight, Quat& r, Vec3& t) const {
+  using namespace detail::far_cache;
+  const std::uint8_t flags = farFlags_[j];
+  std::array<float, 4> q{1, 0, 0, 0};
+  std::array<float, 3> d{0, 0, 0};
+  if ((flags & kFarMoved) && at.lo >= 0) {
+    const FarChange& a = farBins_[j * kFarPhaseBins + static_cast<std::size_t>(at.lo)];
+    const FarChange& b = farBins_[j * kFarPhaseBins + static_cast<std::size_t>(at.hi)];
+    q = mixRotation(a.data(), b.data(), at.w);
+    for (int i = 0; i < 3; ++i) d[i] = a[4 + i] + at.w * (b[4 + i] - a[4 + i]);
+  }
+  if ((flags & kFarOffset) && offsetWeight > 0.0f) {  // nlerp(identity, offset, weight), on the left
+    const FarChange& o = farOffset_[j];
+    const std::array<float, 4> none{1, 0, 0, 0};
+    const std::array<float, 4> m = mixRotation(none.data(), o.data(), offsetWeight);
+    q = {m[0] * q[0] - m[1] * q[1] - m[2] * q[2] - m[3] * q[3], m[0] * q[1] + m[1] * q[0] + m[2] * q[3] - m[3] * q[2],
+         m[0] * q[2] - m[1] * q[3] + m[2] * q[0] + m[3] * q[1], m[0] * q[3] + m[1] * q[2] - m[2] * q[1] + m[3] * q[0]};
+    for (int i = 0; i < 3; ++i) d[i] += offsetWeight * o[4 + i];
+  }
+  r = Quat(q[0], q[1], q[2], q[3]);
+  t = Vec3(d[0], d[1], d[2]);
+}
+
+template <HumanoidSkeleton S>
+void EmotionController<S>::captureFar(const Pose& base, const Pose& pose) {
+  using namespace detail::far_cache;
+  const double phase = expression_.gaitPhase().phase;
+  const int b = std::min(kFarPhaseBins - 1, static_cast<int>(phase * kFarPhaseBins));
+  // While the edit blends toward another, the other phases' bins hold an older mix: only this sample is current.
+  if (blend_.progress() < 1.0) farBinPhase_.fill(-1.0f);
+  farBinPhase_[static_cast<std::size_t>(b)] = static_cast<float>(phase);
+  for (std::size_t j = 0; j < farFlags_.size(); ++j) {
+    // A joint the edit leaves as it was gets no change at all (not q q* rounded), so far frames skip it.
+    const bool still = pose.rotations[j] == base.rotations[j] && pose.translations[j] == base.translations[j];
+    if (still && !(farFlags_[j] & kFarMoved)) continue;
+    farBins_[j * kFarPhaseBins + static_cast<std::size_t>(b)] =
+        still ? kNoChange : change(pose.rotations[j] * glm::conjugate(base.rotations[j]), pose.translations[j] - base.translations[j]);
+    if (!still && !(farFlags_[j] & kFarMoved)) {  // a joint the edit starts to move: the other bins, which say it does not, start over
+      farFlags_[j] |= kFarMoved;
+      for (int k = 0; k < kFarPhaseBins; ++k)
+        if (k != b) farBinPhase_[static_cast<std::size_t>(k)] = -1.0f;
     }
-    // A joint the edit left as it was gets no change at all (not q q* rounded), so far frames skip it.
-    const bool still = edited_.rotations[j] == baseline.rotations[j] && edited_.translations[j] == baseline.translations[j];
-    c.toR = still ? std::array<float, 4>{1, 0, 0, 0} : toFloats(edited_.rotations[j] * glm::conjugate(baseline.rotations[j]));
-    c.toT = still ? std::array<float, 3>{} : toFloats(edited_.translations[j] - baseline.translations[j]);
-    if (entering || c.still) {
-      c.fromR = c.toR;
-      c.fromT = c.toT;
-    }
-    c.still = still && c.fromR == c.toR && c.fromT == c.toT;
   }
 }
 
 template <HumanoidSkeleton S>
-void EmotionController<S>::captureTarget(const Pose& baseline) {
-  using namespace detail::edit_layer;
-  for (std::size_t j = 0; j < layer_.joints.size(); ++j) {
-    auto& c = layer_.joints[j];
-    const bool still = edited_.rotations[j] == baseline.rotations[j] && edited_.translations[j] == baseline.translations[j];
-    c.toR = still ? std::array<float, 4>{1, 0, 0, 0} : toFloats(edited_.rotations[j] * glm::conjugate(baseline.rotations[j]));
-    c.toT = still ? std::array<float, 3>{} : toFloats(edited_.translations[j] - baseline.translations[j]);
-    c.still = still && c.fromR == c.toR && c.fromT == c.toT;
-  }
-}
-
-template <HumanoidSkeleton S>
-void EmotionController<S>::applyLayer(std::span<const Vec3> baseT, std::span<const Quat> baseR, std::span<Vec3> outT, std::span<Quat> outR) const {
-  const double w = layer_.weight();
-  for (std::size_t j = 0; j < baseR.size(); ++j) {
-    const auto& c = layer_.joints[j];
-    if (c.still) {
-      outR[j] = baseR[j];
-      outT[j] = baseT[j];
-      continue;
+void EmotionController<S>::showFar(std::span<const Vec3> translations, std::span<const Quat> rotations, std::span<Vec3> outT, std::span<Quat> outR) {
+  const FarLookup at = farLookup(farPhase_);
+  const float w = offsetWeight();
+  auto apply = [&](std::span<const Vec3> inT, std::span<const Quat> inR, std::span<Vec3> toT, std::span<Quat> toR) {
+    for (std::size_t j = 0; j < inR.size(); ++j) {
+      if (!farFlags_[j]) {
+        toR[j] = inR[j];
+        toT[j] = inT[j];
+        continue;
+      }
+      Quat r;
+      Vec3 t;
+      farChange(j, at, w, r, t);
+      toR[j] = glm::normalize(r * inR[j]);  // float changes: renormalised
+      toT[j] = inT[j] + t;
     }
-    const auto [r, t] = detail::edit_layer::changeAt(c, w);
-    outR[j] = glm::normalize(r * baseR[j]);  // float changes: renormalised
-    outT[j] = baseT[j] + t;
-  }
-}
-
-template <HumanoidSkeleton S>
-void EmotionController<S>::showLayer(std::span<const Vec3> translations, std::span<const Quat> rotations, std::span<Vec3> outT,
-                                     std::span<Quat> outR) {
-  if (work_.mirrors()) {  // the layer is in the working (right-handed) frame
+  };
+  if (work_.mirrors()) {  // the cache is in the working (right-handed) frame
     convertPose(translations, rotations, layerBase_.translations, layerBase_.rotations);
-    applyLayer(layerBase_.translations, layerBase_.rotations, layerBase_.translations, layerBase_.rotations);
+    apply(layerBase_.translations, layerBase_.rotations, layerBase_.translations, layerBase_.rotations);
     convertPose(layerBase_.translations, layerBase_.rotations, outT, outR);
   } else {
-    applyLayer(translations, rotations, outT, outR);
+    apply(translations, rotations, outT, outR);
+  }
+}
+
+template <HumanoidSkeleton S>
+void EmotionController<S>::keepShown(bool fromFar) {
+  using namespace detail::far_cache;
+  const FarLookup at = farLookup(farPhase_);
+  const float w = offsetWeight();
+  for (std::size_t j = 0; j < farFlags_.size(); ++j) {
+    if (fromFar) {
+      Quat r;
+      Vec3 t;
+      farChange(j, at, w, r, t);
+      farOffset_[j] = farFlags_[j] ? change(glm::normalize(r), t) : kNoChange;
+    } else {  // edited_ and layerBase_ still hold the last frame's shown pose and baseline
+      const bool still = edited_.rotations[j] == layerBase_.rotations[j] && edited_.translations[j] == layerBase_.translations[j];
+      farOffset_[j] =
+          still ? kNoChange
+                : change(edited_.rotations[j] * glm::conjugate(layerBase_.rotations[j]), edited_.translations[j] - layerBase_.translations[j]);
+    }
+  }
+}
+
+template <HumanoidSkeleton S>
+void EmotionController<S>::startOffset() {
+  using namespace detail::far_cache;
+  for (std::size_t j = 0; j < farFlags_.size(); ++j) {
+    const bool still = edited_.rotations[j] == layerBase_.rotations[j] && edited_.translations[j] == layerBase_.translations[j];
+    if (still && farOffset_[j] == kNoChange) {  // no change shown before or now: none to fade
+      farFlags_[j] &= static_cast<std::uint8_t>(~kFarOffset);
+      continue;
+    }
+    const Quat now = edited_.rotations[j] * glm::conjugate(layerBase_.rotations[j]);
+    const Vec3 nowT = edited_.translations[j] - layerBase_.translations[j];
+    farOffset_[j] = change(glm::normalize(rotationOf(farOffset_[j]) * glm::conjugate(now)), translationOf(farOffset_[j]) - nowT);
+    farFlags_[j] |= kFarOffset;
+  }
+  farOffsetAge_ = 0.0;
+}
+
+template <HumanoidSkeleton S>
+void EmotionController<S>::applyOffset() {
+  const float w = offsetWeight();
+  if (!(w > 0.0f)) {
+    for (std::uint8_t& f : farFlags_) f &= static_cast<std::uint8_t>(~kFarOffset);
+    return;
+  }
+  const FarLookup none;
+  for (std::size_t j = 0; j < farFlags_.size(); ++j) {
+    if (!(farFlags_[j] & kFarOffset)) continue;
+    const std::uint8_t flags = farFlags_[j];
+    farFlags_[j] = kFarOffset;  // the offset alone
+    Quat r;
+    Vec3 t;
+    farChange(j, none, w, r, t);
+    farFlags_[j] = flags;
+    edited_.rotations[j] = glm::normalize(r * edited_.rotations[j]);
+    edited_.translations[j] += t;
   }
 }
 
@@ -300,7 +393,10 @@ EmotionController<S>::EmotionController(const S& skeleton, std::shared_ptr<const
   edited_ = Pose(n);
   layerBase_ = Pose(n);
   unsolved_ = Pose(n);
-  layer_.joints.assign(static_cast<std::size_t>(n), {});
+  farBinPhase_.fill(-1.0f);
+  farBins_.assign(static_cast<std::size_t>(n) * kFarPhaseBins, detail::far_cache::kNoChange);
+  farOffset_.assign(static_cast<std::size_t>(n), detail::far_cache::kNoChange);
+  farFlags_.assign(static_cast<std::size_t>(n), 0);
   ikContext_.prepare(*ik_);
 }
 
@@ -320,6 +416,9 @@ void EmotionController<S>::observeBaseline(double step) {
     effectorPos[i] = baselineRoles_[index(kEffortRoles[e])];
     effectorShift[i] = effortTracker_.worldShiftPerUnit(e, heading_);
   }
+  // A far solve more than a keyframe after the last: the features' windows start over (the extractor
+  // takes at most kLmaMaxStep), while the clocks above took the whole step.
+  if (step > kLmaMaxStep) baseline_.restartFeatures();
   if (baseline_.extractor().sampleCount() == 0) effortRecorder_.start(effectorPos, effectorShift);
   if (const LmaKeyframe* kf = baseline_.push(baselineRoles_, step, *models_))
     synthesis_.recordBaseline(kf->features,
@@ -364,6 +463,7 @@ void EmotionController<S>::applyEdit(double step) {
   double pitchSum = 0.0;
   const bool layered = expressionActive();
   const bool layerApplied = applyExpression(settings_.intensity);
+  if (layered) captureFar(layerBase_, edited_);  // the layer's edit alone: what a far solve shows
   const double k = settings_.intensity;
   // Below kFull beside the layer the rules and their solve are faded out: the solved pose blends into
   // the unsolved one by ruleWeight_ (weighting the targets instead would not fade the solve's own
