@@ -2,6 +2,7 @@
 // them mid-walk never pops, that no frame at any level allocates, and that a saved state carries the
 // level.
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstring>
 #include <vector>
@@ -56,13 +57,18 @@ struct Run {
 // Frames [0, frames) of the sample walk shown Sad from frame 20; `levels(f)` may switch the level
 // before frame f. Returns each frame's world joint positions.
 template <class Levels>
-std::vector<std::vector<Vec3>> walk(Run& r, int frames, Levels&& levels) {
+std::vector<std::vector<Vec3>> walk(Run& r, int frames, Levels&& levels, std::vector<std::vector<Vec3>>* input = nullptr) {
   std::vector<std::vector<Vec3>> shown;
   for (int f = 0; f < frames; ++f) {
     if (f == 20) REQUIRE(r.ctl.setTargetPAD(-0.6f, -0.4f, -0.3f).ok());
     levels(f);
     r.frame(f);
     shown.push_back(r.shownWorld());
+    if (input) {
+      forwardKinematics(r.clip.skeleton, r.in, r.world, r.worldRot);
+      for (Vec3& p : r.world) p *= r.clip.skeleton.metresPerUnit();
+      input->push_back(r.world);
+    }
   }
   return shown;
 }
@@ -76,12 +82,12 @@ bool sameBits(const Pose& a, const Pose& b) {
 
 TEST_CASE("Detail levels: switching mid-walk moves no joint more than a normal frame-to-frame step", "[controller][detail]") {
   constexpr int kFrames = 330;
-  Run reference, switched;
-  const auto normal = walk(reference, kFrames, [](int) {});
   // Every switch, at assorted points of the stride and of the far interval: out of and back to each
   // level, slots other than 0, a level held for less than a far interval.
-  const auto shown = walk(switched, kFrames, [&](int f) {
-    auto set = [&](DetailLevel level, int slot = 0) { REQUIRE(switched.ctl.setDetailLevel(level, slot).ok()); };
+  auto schedule = [](Controller& c, int f, bool farAsMiddle) {
+    auto set = [&](DetailLevel level, int slot = 0) {
+      REQUIRE(c.setDetailLevel(farAsMiddle && level == DetailLevel::kFar ? DetailLevel::kMiddle : level, slot).ok());
+    };
     if (f == 90) set(DetailLevel::kMiddle);
     if (f == 125) set(DetailLevel::kFar, 3);
     if (f == 170) set(DetailLevel::kFull);
@@ -91,33 +97,62 @@ TEST_CASE("Detail levels: switching mid-walk moves no joint more than a normal f
     if (f == 254) set(DetailLevel::kFull);
     if (f == 262) set(DetailLevel::kMiddle);
     if (f == 290) set(DetailLevel::kFull);
+  };
+  Run reference, middleAll, switched, solvedEveryFrame;
+  std::vector<std::vector<Vec3>> input;
+  const auto normal = walk(
+      reference, kFrames, [](int) {}, &input);
+  // kMiddle throughout (its fade over by frame 60): the normal steps of the level's own edit.
+  const auto middleOnly = walk(middleAll, kFrames, [&](int f) {
+    if (f == 20) REQUIRE(middleAll.ctl.setDetailLevel(DetailLevel::kMiddle).ok());
   });
+  std::vector<bool> far(kFrames, false);
+  const auto shown = walk(switched, kFrames, [&](int f) {
+    schedule(switched.ctl, f, false);
+    far[static_cast<std::size_t>(f)] = switched.ctl.detailLevel() == DetailLevel::kFar;
+  });
+  // The same switches with kMiddle for kFar: what the far level's cache stands for.
+  const auto middle = walk(solvedEveryFrame, kFrames, [&](int f) { schedule(solvedEveryFrame.ctl, f, true); });
   CHECK(switched.ctl.detailLevel() == DetailLevel::kFull);
   const std::size_t joints = normal.front().size();
-  // A joint's largest step between frames of the full-quality walk once the edit is in.
-  std::vector<double> largestStep(joints, 0.0);
+  // A joint's largest step between frames of the full-quality walk once the edit is in, and the
+  // largest change of its edit (its step beyond the input's own) at full quality or at kMiddle.
+  std::vector<double> largestStep(joints, 0.0), largestEditStep(joints, 0.0);
+  auto editStep = [&](const std::vector<std::vector<Vec3>>& p, int f, std::size_t j) {
+    return glm::length((p[f][j] - input[f][j]) - (p[f - 1][j] - input[f - 1][j]));
+  };
   for (int f = 60; f < kFrames; ++f)
-    for (std::size_t j = 0; j < joints; ++j) largestStep[j] = std::max(largestStep[j], glm::length(normal[f][j] - normal[f - 1][j]));
-  double worstRatio = 0.0, levelsDiffer = 0.0;
-  for (int f = 60; f < kFrames; ++f)
+    for (std::size_t j = 0; j < joints; ++j) {
+      largestStep[j] = std::max(largestStep[j], glm::length(normal[f][j] - normal[f - 1][j]));
+      largestEditStep[j] = std::max({largestEditStep[j], editStep(normal, f, j), editStep(middleOnly, f, j)});
+    }
+  double worstRatio = 0.0, worstEditRatio = 0.0, levelsDiffer = 0.0, farFromMiddle = 0.0, farFromMiddleSum = 0.0;
+  int farFrames = 0;
+  for (int f = 60; f < kFrames; ++f) {
+    double frameFromMiddle = 0.0;
     for (std::size_t j = 0; j < joints; ++j) {
       CAPTURE(f, j);
       const double step = glm::length(shown[f][j] - shown[f - 1][j]);
       CHECK(step <= 1.1 * largestStep[j] + 1e-4);
+      CHECK(editStep(shown, f, j) <= 1.1 * largestEditStep[j] + 1e-4);
       worstRatio = std::max(worstRatio, step / (largestStep[j] + 1e-9));
+      worstEditRatio = std::max(worstEditRatio, editStep(shown, f, j) / (largestEditStep[j] + 1e-9));
       levelsDiffer = std::max(levelsDiffer, glm::length(shown[f][j] - normal[f][j]));
+      frameFromMiddle = std::max(frameFromMiddle, glm::length(shown[f][j] - middle[f][j]));
     }
-  CAPTURE(worstRatio);
-  // Stricter: how far a level's pose is from full quality changes smoothly (a pop is a jump of it
-  // from one frame to the next; the fades spread a level's difference over several frames).
-  double largestJump = 0.0;
-  for (int f = 60; f < kFrames; ++f)
-    for (std::size_t j = 0; j < joints; ++j)
-      largestJump = std::max(largestJump, glm::length((shown[f][j] - normal[f][j]) - (shown[f - 1][j] - normal[f - 1][j])));
-  WARN("largest jump " << largestJump << " m, levels differ by up to " << levelsDiffer << " m, worst step ratio " << worstRatio);
-  CHECK(largestJump < 0.004);
-  // The levels show different poses (more than the tolerance above), so a switch without the fades
-  // would be seen.
+    if (far[static_cast<std::size_t>(f)]) {
+      farFromMiddle = std::max(farFromMiddle, frameFromMiddle);
+      farFromMiddleSum += frameFromMiddle;
+      ++farFrames;
+    }
+  }
+  REQUIRE(farFrames > 50);
+  WARN("worst step ratio " << worstRatio << ", worst edit-step ratio " << worstEditRatio << "; levels differ from full by up to " << levelsDiffer
+                           << " m; far frames from the middle solve: up to " << farFromMiddle << " m, mean " << farFromMiddleSum / farFrames << " m");
+  // The far cache stays within a few centimetres of the solve it stands for.
+  CHECK(farFromMiddle < 0.03);
+  CHECK(farFromMiddleSum / farFrames < 0.01);
+  // The levels show different poses, so a switch without the fades would be seen.
   CHECK(levelsDiffer > 0.01);
 }
 
@@ -160,7 +195,7 @@ TEST_CASE("Detail levels: what each level runs", "[controller][detail]") {
     REQUIRE(other.setDetailLevel(DetailLevel::kFar, 3).ok());
     std::vector<int> solvedR, solvedOther;
     Pose out(r.in.jointCount());
-    for (int f = 120; f < 120 + 4 * kFar; ++f) {
+    for (int f = 120; f < 120 + 6 * kFar; ++f) {
       if (f == 130) {
         REQUIRE(r.ctl.setTargetPAD(0.8f, 0.5f, 0.15f).ok());
         REQUIRE(r.ctl.synthesisStatus() == SynthesisStatus::kInProgress);
@@ -175,20 +210,32 @@ TEST_CASE("Detail levels: what each level runs", "[controller][detail]") {
       }
       if (!other.lastFrame().layered) solvedOther.push_back(f);
     }
-    // The switch frame solves, then every kFarRefreshFrames frames from the slot on.
+    // From kFull the rules fade out first, a solve every frame for kDetailFadeSeconds; then a solve
+    // every kFarRefreshFrames frames, the slot staggering them.
+    auto consecutive = [](const std::vector<int>& solved) {
+      std::size_t n = 1;
+      while (n < solved.size() && solved[n] == solved[n - 1] + 1) ++n;
+      return n;
+    };
     REQUIRE(solvedR.size() >= 4);
+    REQUIRE(solvedOther.size() >= 4);
     CHECK(solvedR[0] == 120);
-    CHECK(solvedR[1] == 121);
-    for (std::size_t i = 2; i < solvedR.size(); ++i) CHECK(solvedR[i] - solvedR[i - 1] == kFar);
-    REQUIRE(solvedOther.size() >= 3);
-    CHECK(solvedOther[1] == 124);
-    CHECK((solvedOther[1] - solvedR[1]) % kFar == 3);
+    const std::size_t fadeR = consecutive(solvedR), fadeOther = consecutive(solvedOther);
+    const auto fadeFrames = static_cast<std::size_t>(std::ceil(Controller::kDetailFadeSeconds / r.clip.frameTime - 1e-9));
+    CHECK(fadeOther >= fadeFrames);
+    CHECK(fadeOther <= fadeFrames + 2);
+    REQUIRE(solvedR.size() > fadeR + 1);
+    REQUIRE(solvedOther.size() > fadeOther + 1);
+    for (std::size_t i = fadeR; i < solvedR.size(); ++i) CHECK(solvedR[i] - solvedR[i - 1] == kFar);
+    CHECK(solvedOther[fadeOther] - solvedOther[fadeOther - 1] == 3 + 1);  // the first far solve waits out its slot
+    for (std::size_t i = fadeOther + 1; i < solvedOther.size(); ++i) CHECK(solvedOther[i] - solvedOther[i - 1] == kFar);
+    CHECK(((solvedOther[fadeOther] - solvedR[fadeR]) % kFar + kFar) % kFar == 3);
     CHECK(r.ctl.classify().keyframes == keyframes);
     CHECK(r.ctl.synthesisStatus() == SynthesisStatus::kReady);  // the new edit arrived while far
   }
   SECTION("a pause at far holds the shown pose") {
     REQUIRE(r.ctl.setDetailLevel(DetailLevel::kFar).ok());
-    for (int f = 120; f < 123; ++f) r.frame(f);
+    for (int f = 120; f < 150 && !r.ctl.lastFrame().layered; ++f) r.frame(f);
     REQUIRE(r.ctl.lastFrame().layered);
     const Pose shown = r.out;
     REQUIRE(r.ctl.update(r.in, 0.0, r.out).ok());
@@ -232,7 +279,7 @@ TEST_CASE("Detail levels: a saved state carries the level and continues bit for 
   CAPTURE(saveAt);
   auto script = [](Controller& c, int f) {
     if (f == 20) REQUIRE(c.setTargetPAD(-0.6f, -0.4f, -0.3f).ok());
-    if (f == 120) REQUIRE(c.setDetailLevel(DetailLevel::kFar, 2).ok());
+    if (f == 100) REQUIRE(c.setDetailLevel(DetailLevel::kFar, 2).ok());
     if (f == 140) REQUIRE(c.setTargetPAD(0.8f, 0.5f, 0.15f).ok());
     if (f == 160) REQUIRE(c.setDetailLevel(DetailLevel::kFull).ok());
   };

@@ -201,7 +201,7 @@ class EmotionController {
   static constexpr int kFarPhaseBins = 16;
   // Seconds over which the rules' share of the edit fades out below kFull, and back in, and over which
   // a switch's difference fades.
-  static constexpr double kDetailFadeSeconds = 0.25;
+  static constexpr double kDetailFadeSeconds = 0.5;
   // The level of detail from this frame on (DetailLevel; docs/engine-integration.md, "Levels of
   // detail"). A change never jumps: where the shown edit's source changes (a solve after far frames,
   // the rules dropped at kFar) the difference is kept and fades out over kDetailFadeSeconds. `farSlot`
@@ -337,7 +337,6 @@ class EmotionController {
     a.within(c.farElapsed_, 0.0, kFarRefreshFrames * kMaxFrameStep, "the time since the last refresh is out of range");
     a.within(c.ruleWeight_, 0.0, 1.0, "the rules' weight is out of [0, 1]");
     a.within(c.farPhase_, 0.0, 1.0, "the far phase is out of [0, 1]");
-    a.within(c.farStride_, 0.1, 10.0, "the far stride is out of range");
     a.within(c.farOffsetAge_, 0.0, kDetailFadeSeconds, "the offset's age is out of range");
     a(c.shownFar_, c.farRecordDue_, c.farBinPhase_, c.farBins_, c.farOffset_, c.farFlags_, c.showClassified_);
   }
@@ -348,7 +347,7 @@ class EmotionController {
 
   // Baseline: forward kinematics, roles, heading frame, effort tracking, features (recorded for the
   // fit) and classification. edited_ holds the baseline pose.
-  void observeBaseline(double step);
+  void observeBaseline(double step, double phaseStep);
 
   // The expression pass applied to edited_ (the baseline pose on entry) and to the IK's kinematics,
   // localRoles_ then the changed pose's. Returns whether anything was applied (some edit with weight,
@@ -391,13 +390,13 @@ class EmotionController {
   void farChange(std::size_t j, const FarLookup& at, float offsetWeight, Quat& r, Vec3& t) const;
   // The layer-quality edit (`pose`, over `base`) into the bins at the baseline's phase.
   void captureFar(const Pose& base, const Pose& pose);
-  // A far frame: the cache at farPhase_ on the game's pose, written straight to its output.
-  void showFar(std::span<const Vec3> translations, std::span<const Quat> rotations, std::span<Vec3> outT, std::span<Quat> outR);
-  // Seamless switches: before a frame whose edit comes from elsewhere than the last frame's (a solve
-  // after far frames, or a far solve without the rules), keepShown() notes what the old source shows
-  // now; after the new edit is in edited_, startOffset() keeps the difference, which then fades out
-  // over kDetailFadeSeconds (applyOffset()).
-  void keepShown(bool fromFar);
+  // A far frame: the gait phase advanced by `step` (0: held) from the game's pose, then the cache at
+  // that phase on it, written straight to its output.
+  void showFar(std::span<const Vec3> translations, std::span<const Quat> rotations, std::span<Vec3> outT, std::span<Quat> outR, double step);
+  // Seamless refreshes and switches: at a solve after far frames, keepShown() notes what the cache
+  // shows at this frame's phase; after the solve startOffset() keeps the difference, which then fades
+  // out over kDetailFadeSeconds (applyOffset()).
+  void keepShown();
   void startOffset();
   void applyOffset();
   float offsetWeight() const { return static_cast<float>(std::max(0.0, 1.0 - farOffsetAge_ / kDetailFadeSeconds)); }
@@ -448,7 +447,7 @@ class EmotionController {
   int farCountdown_ = 0;                      // far frames left until the next refresh; -1: entering kFar
   double farElapsed_ = 0.0;                   // seconds since the last solved frame, while kFar
   double ruleWeight_ = 1.0;                   // the rules' share of the edit: 1 at kFull, fading to 0 at kMiddle beside the layer (0 at once at kFar)
-  double farPhase_ = 0.0, farStride_ = 1.0;   // the phase a far frame shows, advanced by dt / farStride_ from the last solve's
+  double farPhase_ = 0.0;                     // the gait phase the cache is read at
   double farOffsetAge_ = kDetailFadeSeconds;  // seconds since the offset was taken; kDetailFadeSeconds: none
   bool shownFar_ = false;                     // the last frame showed the cache
   bool farRecordDue_ = false;                 // the fit still lacks baseline keyframes: far solves keep the extractor's 1/6 s
@@ -456,6 +455,9 @@ class EmotionController {
   std::vector<FarChange> farBins_;                // joints x kFarPhaseBins
   std::vector<FarChange> farOffset_;              // per joint: what the last source showed over the new one's edit
   std::vector<std::uint8_t> farFlags_;            // per joint: kFarMoved | kFarOffset
+  static constexpr std::array<Role, 3> kFarChainRoles{Role::kPelvis, Role::kLeftAnkle, Role::kRightAnkle};  // what the gait phase reads
+  std::vector<int> farChains_, farChainStart_;  // configuration: the chains to kFarChainRoles, root first
+  CanonicalFrame farCanonical_;
   static constexpr std::uint8_t kFarMoved = 1, kFarOffset = 2;
   Pose layerBase_;              // scratch: the baseline of a solved frame
   Pose unsolved_;               // scratch: the pose before the solve, while the rules fade

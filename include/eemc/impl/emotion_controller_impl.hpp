@@ -84,13 +84,14 @@ Status EmotionController<S>::update(std::span<const Vec3> translations, std::spa
     report_ = FrameReport{};
     report_.held = true;
     report_.blend = blend_.progress();
-    if (shownFar_)  // far frames keep no pose of their own: the cache, held, on this one
-      showFar(translations, rotations, outTranslations, outRotations);
+    if (shownFar_)  // far frames keep no pose of their own: the same row, held, on this one
+      showFar(translations, rotations, outTranslations, outRotations, 0.0);
     else
       convertPose(edited_.translations, edited_.rotations, outTranslations, outRotations);
     return {};
   }
-  const bool far = level_ == DetailLevel::kFar && haveGood_;
+  // Entering kFar from kFull, the rules fade out first as at kMiddle, solving every frame.
+  const bool far = level_ == DetailLevel::kFar && haveGood_ && (ruleWeight_ <= 0.0 || !expressionActive());
   const double frameStep = std::min(dt, kMaxFrameStep);
   // While the fit still needs baseline keyframes, a far character solves often enough for the
   // extractor (at most kLmaMaxStep apart); otherwise every kFarRefreshFrames frames.
@@ -98,8 +99,6 @@ Status EmotionController<S>::update(std::span<const Vec3> translations, std::spa
     --farCountdown_;
     farElapsed_ += frameStep;
     farOffsetAge_ = std::min(kDetailFadeSeconds, farOffsetAge_ + frameStep);
-    farPhase_ += frameStep / farStride_;
-    farPhase_ -= std::floor(farPhase_);
     const bool edited = report_.edited;  // of the last solve, which the cache carries
     report_ = FrameReport{};
     report_.edited = edited;
@@ -107,7 +106,7 @@ Status EmotionController<S>::update(std::span<const Vec3> translations, std::spa
     report_.timeStep = frameStep;
     report_.blend = blend_.progress();
     report_.layered = true;
-    showFar(translations, rotations, outTranslations, outRotations);
+    showFar(translations, rotations, outTranslations, outRotations, frameStep);
     shownFar_ = true;
     return {};
   }
@@ -116,29 +115,25 @@ Status EmotionController<S>::update(std::span<const Vec3> translations, std::spa
   const double step = haveGood_ ? (far ? farElapsed_ + frameStep : frameStep) : 0.0;
   farElapsed_ = 0.0;
   // The edit's source changes: after far frames (the cache), or at a far solve that drops the rules.
-  const bool dropsRules = far && expressionActive() && ruleWeight_ > 0.0;
-  const bool switching = haveGood_ && (shownFar_ || dropsRules);
-  if (switching) {
-    if (shownFar_) {  // what the cache would show now
-      farOffsetAge_ = std::min(kDetailFadeSeconds, farOffsetAge_ + frameStep);
-      farPhase_ += frameStep / farStride_;
-      farPhase_ -= std::floor(farPhase_);
-    }
-    keepShown(shownFar_);
-  }
+  const bool switching = haveGood_ && shownFar_;  // the edit's source changes: a solve after far frames
 
   convertPose(translations, rotations, edited_.translations, edited_.rotations);
   std::copy(edited_.translations.begin(), edited_.translations.end(), layerBase_.translations.begin());
   std::copy(edited_.rotations.begin(), edited_.rotations.end(), layerBase_.rotations.begin());
-  observeBaseline(step);
+  // The gait phase saw every far frame: it advances by this frame's step alone.
+  observeBaseline(step, far ? frameStep : step);
+  if (switching) {  // what the far frames would show now
+    farOffsetAge_ = std::min(kDetailFadeSeconds, farOffsetAge_ + frameStep);
+    farPhase_ = expression_.gaitPhase().phase;
+    keepShown();
+  }
 
   report_ = FrameReport{};
   runSynthesisStage();
   blend_.advance(step);
-  {  // the rules' share of the edit follows the level: beside the layer none below kFull, at once at
-     // kFar (the offset fades what they moved), over kDetailFadeSeconds at kMiddle
+  {  // the rules' share of the edit follows the level: beside the layer none below kFull
     const double to = level_ == DetailLevel::kFull || !expressionActive() ? 1.0 : 0.0;
-    const double rate = far ? 1.0 : step / kDetailFadeSeconds;
+    const double rate = step / kDetailFadeSeconds;
     ruleWeight_ = to > ruleWeight_ ? std::min(to, ruleWeight_ + rate) : std::max(to, ruleWeight_ - rate);
   }
   report_.timeStep = step;
@@ -161,9 +156,8 @@ Status EmotionController<S>::update(std::span<const Vec3> translations, std::spa
   else if (haveGood_)
     farOffsetAge_ = std::min(kDetailFadeSeconds, farOffsetAge_ + step);
   applyOffset();
-  if (far) farCountdown_ = farCountdown_ < 0 ? farSlot_ : kFarRefreshFrames - 1;  // entering: the slot staggers the crowd
   farPhase_ = expression_.gaitPhase().phase;
-  farStride_ = std::clamp(expression_.gaitPhase().strideSeconds, 0.1, 10.0);
+  if (far) farCountdown_ = farCountdown_ < 0 ? farSlot_ : kFarRefreshFrames - 1;  // entering: the slot staggers the crowd
   farRecordDue_ = synthesis_.baselineKeyframes() < settings_.synthesis.minBaselineKeyframes;
   shownFar_ = false;
   convertPose(edited_.translations, edited_.rotations, outTranslations, outRotations);
@@ -262,10 +256,31 @@ void EmotionController<S>::captureFar(const Pose& base, const Pose& pose) {
 }
 
 template <HumanoidSkeleton S>
-void EmotionController<S>::showFar(std::span<const Vec3> translations, std::span<const Quat> rotations, std::span<Vec3> outT, std::span<Quat> outR) {
-  const FarLookup at = farLookup(farPhase_);
-  const float w = offsetWeight();
+void EmotionController<S>::showFar(std::span<const Vec3> translations, std::span<const Quat> rotations, std::span<Vec3> outT, std::span<Quat> outR,
+                                   double step) {
   auto apply = [&](std::span<const Vec3> inT, std::span<const Quat> inR, std::span<Vec3> toT, std::span<Quat> toR) {
+    if (step > 0.0) {  // the gait phase follows every frame: the pelvis's and ankles' chains only, the heading of the last solve
+      PerRole<Vec3> roles{};
+      for (std::size_t c = 0; c + 1 < farChainStart_.size(); ++c) {
+        Vec3 p(0.0);
+        Quat q(1.0, 0.0, 0.0, 0.0);
+        for (int k = farChainStart_[c]; k < farChainStart_[c + 1]; ++k) {
+          const auto j = static_cast<std::size_t>(farChains_[static_cast<std::size_t>(k)]);
+          if (k == farChainStart_[c]) {
+            p = inT[j];
+            q = inR[j];
+          } else {
+            p = p + q * inT[j];
+            q = q * inR[j];
+          }
+        }
+        roles[index(kFarChainRoles[c])] = farCanonical_.toCanonical(p);
+      }
+      expression_.observe(roles, heading_, step);
+      farPhase_ = expression_.gaitPhase().phase;
+    }
+    const FarLookup at = farLookup(farPhase_);
+    const float w = offsetWeight();
     for (std::size_t j = 0; j < inR.size(); ++j) {
       if (!farFlags_[j]) {
         toR[j] = inR[j];
@@ -289,22 +304,15 @@ void EmotionController<S>::showFar(std::span<const Vec3> translations, std::span
 }
 
 template <HumanoidSkeleton S>
-void EmotionController<S>::keepShown(bool fromFar) {
+void EmotionController<S>::keepShown() {
   using namespace detail::far_cache;
   const FarLookup at = farLookup(farPhase_);
   const float w = offsetWeight();
   for (std::size_t j = 0; j < farFlags_.size(); ++j) {
-    if (fromFar) {
-      Quat r;
-      Vec3 t;
-      farChange(j, at, w, r, t);
-      farOffset_[j] = farFlags_[j] ? change(glm::normalize(r), t) : kNoChange;
-    } else {  // edited_ and layerBase_ still hold the last frame's shown pose and baseline
-      const bool still = edited_.rotations[j] == layerBase_.rotations[j] && edited_.translations[j] == layerBase_.translations[j];
-      farOffset_[j] =
-          still ? kNoChange
-                : change(edited_.rotations[j] * glm::conjugate(layerBase_.rotations[j]), edited_.translations[j] - layerBase_.translations[j]);
-    }
+    Quat r;
+    Vec3 t;
+    farChange(j, at, w, r, t);
+    farOffset_[j] = farFlags_[j] ? change(glm::normalize(r), t) : kNoChange;
   }
 }
 
@@ -397,11 +405,20 @@ EmotionController<S>::EmotionController(const S& skeleton, std::shared_ptr<const
   farBins_.assign(static_cast<std::size_t>(n) * kFarPhaseBins, detail::far_cache::kNoChange);
   farOffset_.assign(static_cast<std::size_t>(n), detail::far_cache::kNoChange);
   farFlags_.assign(static_cast<std::size_t>(n), 0);
+  // The chains from the root to the pelvis and the ankles, root first, for a far frame's gait phase.
+  farChainStart_.push_back(0);
+  for (const Role role : kFarChainRoles) {
+    const std::size_t begin = farChains_.size();
+    for (int j = SkeletonTraits<Rig>::roleJoint(this->rig(), role); j >= 0; j = SkeletonTraits<Rig>::parent(this->rig(), j)) farChains_.push_back(j);
+    std::reverse(farChains_.begin() + static_cast<std::ptrdiff_t>(begin), farChains_.end());
+    farChainStart_.push_back(static_cast<int>(farChains_.size()));
+  }
+  farCanonical_ = canonicalFrameOf(this->rig());
   ikContext_.prepare(*ik_);
 }
 
 template <HumanoidSkeleton S>
-void EmotionController<S>::observeBaseline(double step) {
+void EmotionController<S>::observeBaseline(double step, double phaseStep) {
   // Into the IK's own arrays: a solve this frame starts from exactly this pose, so it need not
   // compute them again.
   forwardKinematics(rig(), edited_, ikContext_.worldPos, ikContext_.worldRot);
@@ -409,7 +426,7 @@ void EmotionController<S>::observeBaseline(double step) {
   followHeadingFrame(baselineRoles_, heading_);
   for (std::size_t r = 0; r < kRoleCount; ++r) localRoles_[r] = heading_.toLocal(baselineRoles_[r]);
   effortTracker_.update(localRoles_, baselineRoles_[index(Role::kPelvis)].y, step);
-  expression_.observe(baselineRoles_, heading_, step);
+  expression_.observe(baselineRoles_, heading_, phaseStep);
   std::array<Vec3, 3> effectorPos, effectorShift;
   for (std::size_t i = 0; i < 3; ++i) {
     const std::size_t e = i < 2 ? i : 4;  // l_wrist, r_wrist, neck in kEffortRoles
