@@ -1,5 +1,6 @@
 // Synthesis benchmarks: IK, one controller frame, synthesis, and a crowd.
 #include <benchmark/benchmark.h>
+#include <cmath>
 
 #include <algorithm>
 #include <atomic>
@@ -192,7 +193,10 @@ void BM_CrowdLod(benchmark::State& state) {
   const std::vector<eemc::Pose> poses = clip().poses();
   eemc::Pose out(clip().skeleton.jointCount());
   std::size_t f = 100;
-  for (int k = 0; k < 2 * Controller::kFarRefreshFrames; ++k) {  // past the switch and its fades
+  // Past the switch: the rules' fade (far characters solve every frame through it), then two refresh
+  // intervals.
+  const int warmup = static_cast<int>(std::ceil(Controller::kDetailFadeSeconds / clip().frameTime)) + 2 * Controller::kFarRefreshFrames;
+  for (int k = 0; k < warmup; ++k) {
     const eemc::Pose& in = poses[f++ % poses.size()];
     for (auto& c : crowd) (void)c.update(in, clip().frameTime, out);
   }

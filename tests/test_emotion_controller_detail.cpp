@@ -98,21 +98,30 @@ TEST_CASE("Detail levels: switching mid-walk moves no joint more than a normal f
     if (f == 262) set(DetailLevel::kMiddle);
     if (f == 290) set(DetailLevel::kFull);
   };
+  // Every run turns from Sad to Happy at frame 140, while the switched one is far.
+  auto happyAt140 = [](Controller& c, int f) {
+    if (f == 140) REQUIRE(c.setTargetPAD(0.8f, 0.5f, 0.15f).ok());
+  };
   Run reference, middleAll, switched, solvedEveryFrame;
   std::vector<std::vector<Vec3>> input;
   const auto normal = walk(
-      reference, kFrames, [](int) {}, &input);
+      reference, kFrames, [&](int f) { happyAt140(reference.ctl, f); }, &input);
   // kMiddle throughout (its fade over by frame 60): the normal steps of the level's own edit.
   const auto middleOnly = walk(middleAll, kFrames, [&](int f) {
     if (f == 20) REQUIRE(middleAll.ctl.setDetailLevel(DetailLevel::kMiddle).ok());
+    happyAt140(middleAll.ctl, f);
   });
   std::vector<bool> far(kFrames, false);
   const auto shown = walk(switched, kFrames, [&](int f) {
     schedule(switched.ctl, f, false);
+    happyAt140(switched.ctl, f);
     far[static_cast<std::size_t>(f)] = switched.ctl.detailLevel() == DetailLevel::kFar;
   });
   // The same switches with kMiddle for kFar: what the far level's cache stands for.
-  const auto middle = walk(solvedEveryFrame, kFrames, [&](int f) { schedule(solvedEveryFrame.ctl, f, true); });
+  const auto middle = walk(solvedEveryFrame, kFrames, [&](int f) {
+    schedule(solvedEveryFrame.ctl, f, true);
+    happyAt140(solvedEveryFrame.ctl, f);
+  });
   CHECK(switched.ctl.detailLevel() == DetailLevel::kFull);
   const std::size_t joints = normal.front().size();
   // A joint's largest step between frames of the full-quality walk once the edit is in, and the
@@ -195,11 +204,8 @@ TEST_CASE("Detail levels: what each level runs", "[controller][detail]") {
     REQUIRE(other.setDetailLevel(DetailLevel::kFar, 3).ok());
     std::vector<int> solvedR, solvedOther;
     Pose out(r.in.jointCount());
-    for (int f = 120; f < 120 + 6 * kFar; ++f) {
-      if (f == 130) {
-        REQUIRE(r.ctl.setTargetPAD(0.8f, 0.5f, 0.15f).ok());
-        REQUIRE(r.ctl.synthesisStatus() == SynthesisStatus::kInProgress);
-      }
+    const int end = 120 + 4 * kFar;
+    for (int f = 120; f < end; ++f) {
       r.frame(f);
       REQUIRE(other.update(r.in, r.clip.frameTime, out).ok());
       if (!r.ctl.lastFrame().layered) {
@@ -231,7 +237,26 @@ TEST_CASE("Detail levels: what each level runs", "[controller][detail]") {
     for (std::size_t i = fadeOther + 1; i < solvedOther.size(); ++i) CHECK(solvedOther[i] - solvedOther[i - 1] == kFar);
     CHECK(((solvedOther[fadeOther] - solvedR[fadeR]) % kFar + kFar) % kFar == 3);
     CHECK(r.ctl.classify().keyframes == keyframes);
+    // A new edit is synthesised while far; during its transition, and until the cache has refilled,
+    // every frame solves; then far frames again.
+    REQUIRE(r.ctl.setTargetPAD(0.8f, 0.5f, 0.15f).ok());
+    REQUIRE(r.ctl.synthesisStatus() == SynthesisStatus::kInProgress);
+    int firstSolvedRun = -1, lastSolvedRun = -1, layeredAfter = 0;
+    for (int f = end; f < end + 150; ++f) {
+      r.frame(f);
+      const bool solved = !r.ctl.lastFrame().layered;
+      if (r.ctl.lastFrame().blend > 0.0 && r.ctl.lastFrame().blend < 1.0) {  // (0: it arrived at a far frame)
+        CHECK(solved);
+        if (firstSolvedRun < 0) firstSolvedRun = f;
+        lastSolvedRun = f;
+      } else if (lastSolvedRun >= 0 && !solved) {
+        ++layeredAfter;
+      }
+    }
     CHECK(r.ctl.synthesisStatus() == SynthesisStatus::kReady);  // the new edit arrived while far
+    CHECK(firstSolvedRun > end);
+    CHECK(layeredAfter > 60);
+    CHECK(r.ctl.classify().keyframes == keyframes);
   }
   SECTION("a pause at far holds the shown pose") {
     REQUIRE(r.ctl.setDetailLevel(DetailLevel::kFar).ok());

@@ -197,7 +197,7 @@ class EmotionController {
 
   // Frames between a far character's refreshes (DetailLevel::kFar), and the gait-phase bins of its
   // cached edit.
-  static constexpr int kFarRefreshFrames = 8;
+  static constexpr int kFarRefreshFrames = 16;
   static constexpr int kFarPhaseBins = 16;
   // Seconds over which the rules' share of the edit fades out below kFull, and back in, and over which
   // a switch's difference fades.
@@ -254,6 +254,7 @@ class EmotionController {
     shownFar_ = false;
     farOffsetAge_ = kDetailFadeSeconds;
     farBinPhase_.fill(-1.0f);
+    farFilled_ = 0;
     std::fill(farFlags_.begin(), farFlags_.end(), std::uint8_t{0});
   }
 
@@ -338,6 +339,7 @@ class EmotionController {
     a.within(c.ruleWeight_, 0.0, 1.0, "the rules' weight is out of [0, 1]");
     a.within(c.farPhase_, 0.0, 1.0, "the far phase is out of [0, 1]");
     a.within(c.farOffsetAge_, 0.0, kDetailFadeSeconds, "the offset's age is out of range");
+    a.bounded(c.farFilled_, 0, kFarPhaseBins, "the far bin count is out of range");
     a(c.shownFar_, c.farRecordDue_, c.farBinPhase_, c.farBins_, c.farOffset_, c.farFlags_, c.showClassified_);
   }
 
@@ -371,8 +373,8 @@ class EmotionController {
 
   void capArmReach(RuleTargets& blended) const;
 
-  // Runs a synthesis stage when one is due and the budget allows.
-  void runSynthesisStage();
+  // Runs a synthesis stage when one is due and the budget allows; true when an edit arrived (its transition begun).
+  bool runSynthesisStage();
 
   // The far level's cache (DetailLevel::kFar): the edit as each joint's change of the baseline (rig
   // space, single precision: rotation w x y z, translation, a spare float) in kFarPhaseBins bins over
@@ -452,6 +454,7 @@ class EmotionController {
   bool shownFar_ = false;                     // the last frame showed the cache
   bool farRecordDue_ = false;                 // the fit still lacks baseline keyframes: far solves keep the extractor's 1/6 s
   std::array<float, kFarPhaseBins> farBinPhase_;  // each bin's phase; -1: empty
+  int farFilled_ = 0;                             // bins filled
   std::vector<FarChange> farBins_;                // joints x kFarPhaseBins
   std::vector<FarChange> farOffset_;              // per joint: what the last source showed over the new one's edit
   std::vector<std::uint8_t> farFlags_;            // per joint: kFarMoved | kFarOffset

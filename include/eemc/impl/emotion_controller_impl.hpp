@@ -90,8 +90,10 @@ Status EmotionController<S>::update(std::span<const Vec3> translations, std::spa
       convertPose(edited_.translations, edited_.rotations, outTranslations, outRotations);
     return {};
   }
-  // Entering kFar from kFull, the rules fade out first as at kMiddle, solving every frame.
-  const bool far = level_ == DetailLevel::kFar && haveGood_ && (ruleWeight_ <= 0.0 || !expressionActive());
+  // Far frames need a cache that holds the edit shown: while the rules fade out (entering from kFull),
+  // an edit blends toward another, or the bins refill after either, kFar solves every frame as kMiddle.
+  const bool far = level_ == DetailLevel::kFar && haveGood_ && (ruleWeight_ <= 0.0 || !expressionActive()) && blend_.progress() >= 1.0 &&
+                   farFilled_ == kFarPhaseBins;
   const double frameStep = std::min(dt, kMaxFrameStep);
   // While the fit still needs baseline keyframes, a far character solves often enough for the
   // extractor (at most kLmaMaxStep apart); otherwise every kFarRefreshFrames frames.
@@ -115,7 +117,10 @@ Status EmotionController<S>::update(std::span<const Vec3> translations, std::spa
   const double step = haveGood_ ? (far ? farElapsed_ + frameStep : frameStep) : 0.0;
   farElapsed_ = 0.0;
   // The edit's source changes: after far frames (the cache), or at a far solve that drops the rules.
-  const bool switching = haveGood_ && shownFar_;  // the edit's source changes: a solve after far frames
+  // A solve after far frames that leaves them (kFar left, or an edit starts to blend): the shown edit
+  // moves from the cache's to the solve's through the offset. A refresh moves the edit by less than its
+  // own frame-to-frame change (tested) and shows its solve as it is.
+  const bool switching = haveGood_ && shownFar_ && !far;
 
   convertPose(translations, rotations, edited_.translations, edited_.rotations);
   std::copy(edited_.translations.begin(), edited_.translations.end(), layerBase_.translations.begin());
@@ -129,8 +134,8 @@ Status EmotionController<S>::update(std::span<const Vec3> translations, std::spa
   }
 
   report_ = FrameReport{};
-  runSynthesisStage();
-  blend_.advance(step);
+  // An edit that arrives at a far solve starts its transition now, not at the last solve.
+  blend_.advance(runSynthesisStage() ? frameStep : step);
   {  // the rules' share of the edit follows the level: beside the layer none below kFull
     const double to = level_ == DetailLevel::kFull || !expressionActive() ? 1.0 : 0.0;
     const double rate = step / kDetailFadeSeconds;
@@ -166,13 +171,17 @@ Status EmotionController<S>::update(std::span<const Vec3> translations, std::spa
 }
 
 template <HumanoidSkeleton S>
-void EmotionController<S>::runSynthesisStage() {
-  if (!synthesis_.stageDue()) return;
+bool EmotionController<S>::runSynthesisStage() {
+  if (!synthesis_.stageDue()) return false;
   if (!settings_.synthesisBudget || settings_.synthesisBudget->take()) {
-    if (auto done = synthesis_.step()) blend_.begin(done);
+    if (auto done = synthesis_.step()) {
+      blend_.begin(done);
+      return true;
+    }
   } else {
     report_.synthesisDeferred = true;
   }
+  return false;
 }
 
 namespace detail::far_cache {
@@ -241,6 +250,7 @@ void EmotionController<S>::captureFar(const Pose& base, const Pose& pose) {
   // While the edit blends toward another, the other phases' bins hold an older mix: only this sample is current.
   if (blend_.progress() < 1.0) farBinPhase_.fill(-1.0f);
   farBinPhase_[static_cast<std::size_t>(b)] = static_cast<float>(phase);
+  farFilled_ = static_cast<int>(std::count_if(farBinPhase_.begin(), farBinPhase_.end(), [](float p) { return p >= 0.0f; }));
   for (std::size_t j = 0; j < farFlags_.size(); ++j) {
     // A joint the edit leaves as it was gets no change at all (not q q* rounded), so far frames skip it.
     const bool still = pose.rotations[j] == base.rotations[j] && pose.translations[j] == base.translations[j];
@@ -251,6 +261,7 @@ void EmotionController<S>::captureFar(const Pose& base, const Pose& pose) {
       farFlags_[j] |= kFarMoved;
       for (int k = 0; k < kFarPhaseBins; ++k)
         if (k != b) farBinPhase_[static_cast<std::size_t>(k)] = -1.0f;
+      farFilled_ = 1;
     }
   }
 }
