@@ -380,8 +380,8 @@ class EmotionController {
   // space, single precision: rotation w x y z, translation, a spare float) in kFarPhaseBins bins over
   // the gait phase, since the edit depends on where the stride is. Every solved frame, at any level,
   // writes its phase's bin (with the phase it was taken at), so the bins are warm when a character goes
-  // far; a far frame interpolates the two filled bins around its phase. Stored joint-major (a joint's
-  // bins side by side): a far frame reads one or two cache lines per joint the edit moves.
+  // far; a far frame interpolates the two filled bins around its phase. Stored bin-major: a far frame
+  // reads two runs of adjacent joints (a third less time in a crowd than joint-major).
   using FarChange = std::array<float, 8>;
   struct FarLookup {
     int lo = -1, hi = -1;  // bins; -1: none filled
@@ -455,7 +455,7 @@ class EmotionController {
   bool farRecordDue_ = false;                 // the fit still lacks baseline keyframes: far solves keep the extractor's 1/6 s
   std::array<float, kFarPhaseBins> farBinPhase_;  // each bin's phase; -1: empty
   int farFilled_ = 0;                             // bins filled
-  std::vector<FarChange> farBins_;                // joints x kFarPhaseBins
+  std::vector<FarChange> farBins_;                // kFarPhaseBins x joints
   std::vector<FarChange> farOffset_;              // per joint: what the last source showed over the new one's edit
   std::vector<std::uint8_t> farFlags_;            // per joint: kFarMoved | kFarOffset
   static constexpr std::array<Role, 3> kFarChainRoles{Role::kPelvis, Role::kLeftAnkle, Role::kRightAnkle};  // what the gait phase reads

@@ -225,8 +225,8 @@ void EmotionController<S>::farChange(std::size_t j, const FarLookup& at, float o
   std::array<float, 4> q{1, 0, 0, 0};
   std::array<float, 3> d{0, 0, 0};
   if ((flags & kFarMoved) && at.lo >= 0) {
-    const FarChange& a = farBins_[j * kFarPhaseBins + static_cast<std::size_t>(at.lo)];
-    const FarChange& b = farBins_[j * kFarPhaseBins + static_cast<std::size_t>(at.hi)];
+    const FarChange& a = farBins_[static_cast<std::size_t>(at.lo) * farFlags_.size() + j];
+    const FarChange& b = farBins_[static_cast<std::size_t>(at.hi) * farFlags_.size() + j];
     q = mixRotation(a.data(), b.data(), at.w);
     for (int i = 0; i < 3; ++i) d[i] = a[4 + i] + at.w * (b[4 + i] - a[4 + i]);
   }
@@ -255,7 +255,7 @@ void EmotionController<S>::captureFar(const Pose& base, const Pose& pose) {
     // A joint the edit leaves as it was gets no change at all (not q q* rounded), so far frames skip it.
     const bool still = pose.rotations[j] == base.rotations[j] && pose.translations[j] == base.translations[j];
     if (still && !(farFlags_[j] & kFarMoved)) continue;
-    farBins_[j * kFarPhaseBins + static_cast<std::size_t>(b)] =
+    farBins_[static_cast<std::size_t>(b) * farFlags_.size() + j] =
         still ? kNoChange : change(pose.rotations[j] * glm::conjugate(base.rotations[j]), pose.translations[j] - base.translations[j]);
     if (!still && !(farFlags_[j] & kFarMoved)) {  // a joint the edit starts to move: the other bins, which say it does not, start over
       farFlags_[j] |= kFarMoved;
