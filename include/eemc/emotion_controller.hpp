@@ -61,13 +61,15 @@ inline constexpr double kMaxTransitionSeconds = 60.0;
 // How much of the pipeline a character runs per frame (docs/engine-integration.md, "Levels of
 // detail"); any frame, without a pop.
 //   kFull:   every step above.
-//   kMiddle: no classification of the shown motion (step 5: classify() keeps its last reading) and the
-//            spine's IK at one iteration per frame.
-//   kFar:    kMiddle's pipeline without the rules every kFarRefreshFrames frames only (a solve
-//            advances by all the time since the last, so transitions and the gait phase keep real
-//            time); the frames between show the edit cached by gait phase (each joint's change of
-//            the baseline, in kFarPhaseBins bins over the stride, interpolated at the phase advanced
-//            by the stride rate) on the frame's own baseline. Synthesis still runs a stage per frame.
+//   kMiddle: no classification of the shown motion (step 5: classify() keeps its last reading), the
+//            spine's IK at one iteration per frame, and beside the expression layer no rules (they
+//            fade out over kDetailFadeSeconds).
+//   kFar:    kMiddle's pipeline every kFarRefreshFrames frames only (a solve advances by all the time
+//            since the last, so fades and the gait phase keep real time); the frames between follow
+//            the gait phase on the frame's own pose and show on it the edit cached by phase (each
+//            joint's change of the baseline, in kFarPhaseBins bins that every solve writes). While the
+//            cache does not hold the edit shown (the rules fading, an edit blending, the bins
+//            refilling) kFar solves every frame. Synthesis runs a stage per frame.
 enum class DetailLevel : std::uint8_t { kFull, kMiddle, kFar };
 inline const char* toString(DetailLevel level) { return level == DetailLevel::kFull ? "full" : level == DetailLevel::kMiddle ? "middle" : "far"; }
 
