@@ -450,7 +450,7 @@ class EmotionController {
   int farSlot_ = 0;
   int farCountdown_ = 0;                      // far frames left until the next refresh; -1: entering kFar
   double farElapsed_ = 0.0;                   // seconds since the last solved frame, while kFar
-  double ruleWeight_ = 1.0;                   // the rules' share of the edit: 1 at kFull, fading to 0 at kMiddle beside the layer (0 at once at kFar)
+  double ruleWeight_ = 1.0;                   // the rules' share of the edit: 1 at kFull, fading to 0 below it beside the layer
   double farPhase_ = 0.0;                     // the gait phase the cache is read at
   double farOffsetAge_ = kDetailFadeSeconds;  // seconds since the offset was taken; kDetailFadeSeconds: none
   bool shownFar_ = false;                     // the last frame showed the cache
