@@ -448,13 +448,13 @@ class EmotionController {
 
   DetailLevel level_ = DetailLevel::kFull;
   int farSlot_ = 0;
-  int farCountdown_ = 0;                      // far frames left until the next refresh; -1: entering kFar
-  double farElapsed_ = 0.0;                   // seconds since the last solved frame, while kFar
-  double ruleWeight_ = 1.0;                   // the rules' share of the edit: 1 at kFull, fading to 0 below it beside the layer
-  double farPhase_ = 0.0;                     // the gait phase the cache is read at
-  double farOffsetAge_ = kDetailFadeSeconds;  // seconds since the offset was taken; kDetailFadeSeconds: none
-  bool shownFar_ = false;                     // the last frame showed the cache
-  bool farRecordDue_ = false;                 // the fit still lacks baseline keyframes: far solves keep the extractor's 1/6 s
+  int farCountdown_ = 0;                          // far frames left until the next refresh; -1: entering kFar
+  double farElapsed_ = 0.0;                       // seconds since the last solved frame, while kFar
+  double ruleWeight_ = 1.0;                       // the rules' share of the edit: 1 at kFull, fading to 0 below it beside the layer
+  double farPhase_ = 0.0;                         // the gait phase the cache is read at
+  double farOffsetAge_ = kDetailFadeSeconds;      // seconds since the offset was taken; kDetailFadeSeconds: none
+  bool shownFar_ = false;                         // the last frame showed the cache
+  bool farRecordDue_ = false;                     // the fit still lacks baseline keyframes: far solves keep the extractor's 1/6 s
   std::array<float, kFarPhaseBins> farBinPhase_;  // each bin's phase; -1: empty
   int farFilled_ = 0;                             // bins filled
   std::vector<FarChange> farBins_;                // kFarPhaseBins x joints
