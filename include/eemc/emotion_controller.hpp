@@ -9,7 +9,8 @@
 //      the two cross-fade over the transition time);
 //   4. turns the blended posture rules into targets and solves them (BodyIkSolver);
 //   5. classifies what it shows (a second StreamClassifier).
-// After create() the per-frame path allocates nothing.
+// After create() the per-frame path allocates nothing. A character far from the camera may run at a
+// lower level of detail (DetailLevel, setDetailLevel()).
 #include <algorithm>
 #include <array>
 #include <cassert>
@@ -57,6 +58,21 @@ inline constexpr int kMaxBaselineKeyframes = 6 * 3600;
 // The longest transition between edits: beyond a minute an edit would never be seen to arrive.
 inline constexpr double kMaxTransitionSeconds = 60.0;
 
+// How much of the pipeline a character runs per frame (docs/engine-integration.md, "Levels of
+// detail"); any frame, without a pop.
+//   kFull:   every step above.
+//   kMiddle: no classification of the shown motion (step 5: classify() keeps its last reading), the
+//            spine's IK at one iteration per frame, and beside the expression layer no rules (they
+//            fade out over kDetailFadeSeconds).
+//   kFar:    kMiddle's pipeline every kFarRefreshFrames frames only (a solve advances by all the time
+//            since the last, so fades and the gait phase keep real time); the frames between follow
+//            the gait phase on the frame's own pose and show on it the edit cached by phase (each
+//            joint's change of the baseline, in kFarPhaseBins bins that every solve writes). While the
+//            cache does not hold the edit shown (the rules fading, an edit blending, the bins
+//            refilling) kFar solves every frame. Synthesis runs a stage per frame.
+enum class DetailLevel : std::uint8_t { kFull, kMiddle, kFar };
+inline const char* toString(DetailLevel level) { return level == DetailLevel::kFull ? "full" : level == DetailLevel::kMiddle ? "middle" : "far"; }
+
 // Grouped by stage: what a game tunes first sits at the top; each stage's own settings (and solver
 // internals, with defaults a game need not touch) are in their structs.
 struct ControllerSettings {
@@ -81,12 +97,13 @@ struct FrameReport {
   bool held = false;               // dt was 0 (a pause): nothing advanced, the last edited pose was shown again
   double timeStep = 0.0;           // seconds the controller advanced: dt, or kMaxFrameStep for a longer hitch
   bool synthesisDeferred = false;  // a synthesis stage was due, but the crowd's budget for the frame was spent
+  bool layered = false;            // a far frame between refreshes: the cached edit on this frame's baseline, nothing solved
   BodyIkReport ik;
 
   // What changes after construction, for a controller's saved state (core/state_archive.hpp).
   template <class A, class Self>
   static void visitState(A& a, Self& s) {
-    a(s.edited, s.blend, s.held, s.timeStep, s.synthesisDeferred, s.ik);
+    a(s.edited, s.blend, s.held, s.timeStep, s.synthesisDeferred, s.layered, s.ik);
   }
 };
 
@@ -179,6 +196,35 @@ class EmotionController {
     return {};
   }
   int ikIterationLimit() const { return ikContext_.spineIterationLimit > 0 ? ikContext_.spineIterationLimit : settings_.ik.spine.maxIterations; }
+
+  // Frames between a far character's refreshes (DetailLevel::kFar), and the gait-phase bins of its
+  // cached edit.
+  static constexpr int kFarRefreshFrames = 16;
+  static constexpr int kFarPhaseBins = 16;
+  // Seconds over which the rules' share of the edit fades out below kFull, and back in, and over which
+  // a switch's difference fades.
+  static constexpr double kDetailFadeSeconds = 0.5;
+  // The level of detail from this frame on (DetailLevel; docs/engine-integration.md, "Levels of
+  // detail"). A change never jumps: where the shown edit's source changes (a solve after far frames,
+  // the rules dropped at kFar) the difference is kept and fades out over kDetailFadeSeconds. `farSlot`
+  // in [0, kFarRefreshFrames) staggers far characters' refreshes: a crowd gives its characters
+  // different slots (e.g. i % kFarRefreshFrames) so that they do not all refresh on one frame.
+  // Allocation-free; copies and saved states keep it, a sibling() starts at kFull.
+  Status setDetailLevel(DetailLevel level, int farSlot = 0) {
+    if (movedFrom())
+      return makeError(ErrorCode::kInvalidArgument,
+                       "EmotionController::setDetailLevel: this controller was moved from (assign it one made by create())");
+    if (static_cast<unsigned>(level) > static_cast<unsigned>(DetailLevel::kFar))
+      return makeError(ErrorCode::kInvalidArgument, "setDetailLevel: not a DetailLevel");
+    if (!(farSlot >= 0 && farSlot < kFarRefreshFrames))
+      return makeError(ErrorCode::kInvalidArgument,
+                       "setDetailLevel: farSlot must be in [0, " + std::to_string(kFarRefreshFrames - 1) + "], got " + std::to_string(farSlot));
+    if (level == DetailLevel::kFar && level_ != DetailLevel::kFar) farCountdown_ = -1;  // the next frame solves, then the slot's wait
+    level_ = level;
+    farSlot_ = farSlot;
+    return {};
+  }
+  DetailLevel detailLevel() const { return level_; }
   Status setTransitionTime(double seconds) {
     if (movedFrom())
       return makeError(ErrorCode::kInvalidArgument,
@@ -207,6 +253,11 @@ class EmotionController {
     ikContext_.reset();
     expression_.reset();
     haveGood_ = false;
+    shownFar_ = false;
+    farOffsetAge_ = kDetailFadeSeconds;
+    farBinPhase_.fill(-1.0f);
+    farFilled_ = 0;
+    std::fill(farFlags_.begin(), farFlags_.end(), std::uint8_t{0});
   }
 
   Classification classify() const { return movedFrom() ? Classification{} : shown_.classification(); }
@@ -255,7 +306,7 @@ class EmotionController {
   // A blob is kStateHeaderBytes of header (magic, format version, payload size, the identities of the
   // settings, models and skeleton, an FNV-1a checksum), then the payload. The buffer is the caller's;
   // neither call allocates (restoring a longer synthesis error message than the one held excepted).
-  static constexpr std::uint64_t kStateFormatVersion = 2;
+  static constexpr std::uint64_t kStateFormatVersion = 3;
   static constexpr std::size_t kStateHeaderBytes = 56;
   // Bytes saveState() writes now (header included); 0 for a moved-from controller. Fixed for a
   // configuration but for the length of the last synthesis error message (failures are rare).
@@ -283,6 +334,15 @@ class EmotionController {
     a(c.expression_, c.ikContext_, c.baseline_, c.shown_, c.synthesis_, c.blend_, c.edited_);
     a(c.baselineRoles_, c.shownRoles_, c.localRoles_, c.heading_, c.haveGood_);
     a(c.effortTracker_, c.effortRecorder_, c.plant_, c.request_, c.report_);
+    a.enumeration(c.level_, DetailLevel::kFar, "the detail level is out of range");
+    a.bounded(c.farSlot_, 0, kFarRefreshFrames - 1, "the far refresh slot is out of range");
+    a.bounded(c.farCountdown_, -1, kFarRefreshFrames - 1, "the far refresh countdown is out of range");
+    a.within(c.farElapsed_, 0.0, kFarRefreshFrames * kMaxFrameStep, "the time since the last refresh is out of range");
+    a.within(c.ruleWeight_, 0.0, 1.0, "the rules' weight is out of [0, 1]");
+    a.within(c.farPhase_, 0.0, 1.0, "the far phase is out of [0, 1]");
+    a.within(c.farOffsetAge_, 0.0, kDetailFadeSeconds, "the offset's age is out of range");
+    a.bounded(c.farFilled_, 0, kFarPhaseBins, "the far bin count is out of range");
+    a(c.shownFar_, c.farRecordDue_, c.farBinPhase_, c.farBins_, c.farOffset_, c.farFlags_, c.showClassified_);
   }
 
   EmotionController(const S& skeleton, std::shared_ptr<const ModelBundle> models, const ControllerSettings& settings,
@@ -291,7 +351,7 @@ class EmotionController {
 
   // Baseline: forward kinematics, roles, heading frame, effort tracking, features (recorded for the
   // fit) and classification. edited_ holds the baseline pose.
-  void observeBaseline(double step);
+  void observeBaseline(double step, double phaseStep);
 
   // The expression pass applied to edited_ (the baseline pose on entry) and to the IK's kinematics,
   // localRoles_ then the changed pose's. Returns whether anything was applied (some edit with weight,
@@ -314,6 +374,37 @@ class EmotionController {
   }
 
   void capArmReach(RuleTargets& blended) const;
+
+  // Runs a synthesis stage when one is due and the budget allows; true when an edit arrived (its transition begun).
+  bool runSynthesisStage();
+
+  // The far level's cache (DetailLevel::kFar): the edit as each joint's change of the baseline (rig
+  // space, single precision: rotation w x y z, translation, a spare float) in kFarPhaseBins bins over
+  // the gait phase, since the edit depends on where the stride is. Every solved frame, at any level,
+  // writes its phase's bin (with the phase it was taken at), so the bins are warm when a character goes
+  // far; a far frame interpolates the two filled bins around its phase. Stored bin-major: a far frame
+  // reads two runs of adjacent joints (a third less time in a crowd than joint-major).
+  using FarChange = std::array<float, 8>;
+  struct FarLookup {
+    int lo = -1, hi = -1;  // bins; -1: none filled
+    float w = 0.0f;        // share of hi
+  };
+  FarLookup farLookup(double phase) const;
+  // A joint's cached change at `at`, then the fading offset on top when it has one.
+  void farChange(std::size_t j, const FarLookup& at, float offsetWeight, Quat& r, Vec3& t) const;
+  // The layer-quality edit (`pose`, over `base`) into the bins at the baseline's phase.
+  void captureFar(const Pose& base, const Pose& pose);
+  // A far frame: the gait phase advanced by `step` (0: held) from the game's pose, then the cache at
+  // that phase on it, written straight to its output.
+  void showFar(std::span<const Vec3> translations, std::span<const Quat> rotations, std::span<Vec3> outT, std::span<Quat> outR, double step);
+  // Seamless refreshes and switches: at a solve after far frames, keepShown() notes what the cache
+  // shows at this frame's phase; after the solve startOffset() keeps the difference, which then fades
+  // out over kDetailFadeSeconds (applyOffset()).
+  void keepShown();
+  void startOffset();
+  void applyOffset();
+  float offsetWeight() const { return static_cast<float>(std::max(0.0, 1.0 - farOffsetAge_ / kDetailFadeSeconds)); }
+
   RuleTargets baselineTargets() const {
     RuleTargets t;
     t.pelvis = localRoles_[index(Role::kPelvis)];
@@ -354,6 +445,28 @@ class EmotionController {
   std::optional<Pad> request_;
   FrameReport report_;
   StateIdentity identity_;
+
+  DetailLevel level_ = DetailLevel::kFull;
+  int farSlot_ = 0;
+  int farCountdown_ = 0;                          // far frames left until the next refresh; -1: entering kFar
+  double farElapsed_ = 0.0;                       // seconds since the last solved frame, while kFar
+  double ruleWeight_ = 1.0;                       // the rules' share of the edit: 1 at kFull, fading to 0 below it beside the layer
+  double farPhase_ = 0.0;                         // the gait phase the cache is read at
+  double farOffsetAge_ = kDetailFadeSeconds;      // seconds since the offset was taken; kDetailFadeSeconds: none
+  bool shownFar_ = false;                         // the last frame showed the cache
+  bool farRecordDue_ = false;                     // the fit still lacks baseline keyframes: far solves keep the extractor's 1/6 s
+  std::array<float, kFarPhaseBins> farBinPhase_;  // each bin's phase; -1: empty
+  int farFilled_ = 0;                             // bins filled
+  std::vector<FarChange> farBins_;                // kFarPhaseBins x joints
+  std::vector<FarChange> farOffset_;              // per joint: what the last source showed over the new one's edit
+  std::vector<std::uint8_t> farFlags_;            // per joint: kFarMoved | kFarOffset
+  static constexpr std::array<Role, 3> kFarChainRoles{Role::kPelvis, Role::kLeftAnkle, Role::kRightAnkle};  // what the gait phase reads
+  std::vector<int> farChains_, farChainStart_;  // configuration: the chains to kFarChainRoles, root first
+  CanonicalFrame farCanonical_;
+  static constexpr std::uint8_t kFarMoved = 1, kFarOffset = 2;
+  Pose layerBase_;              // scratch: the baseline of a solved frame
+  Pose unsolved_;               // scratch: the pose before the solve, while the rules fade
+  bool showClassified_ = true;  // the shown stream's extractor has seen every frame since its last restart
 };
 
 }  // namespace eemc

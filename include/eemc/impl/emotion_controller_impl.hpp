@@ -84,33 +84,285 @@ Status EmotionController<S>::update(std::span<const Vec3> translations, std::spa
     report_ = FrameReport{};
     report_.held = true;
     report_.blend = blend_.progress();
-    convertPose(edited_.translations, edited_.rotations, outTranslations, outRotations);
+    if (shownFar_)  // far frames keep no pose of their own: the same row, held, on this one
+      showFar(translations, rotations, outTranslations, outRotations, 0.0);
+    else
+      convertPose(edited_.translations, edited_.rotations, outTranslations, outRotations);
     return {};
   }
-  const double step = haveGood_ ? std::min(dt, kMaxFrameStep) : 0.0;
+  // Far frames need a cache that holds the edit shown: while the rules fade out (entering from kFull),
+  // an edit blends toward another, or the bins refill after either, kFar solves every frame as kMiddle.
+  const bool far = level_ == DetailLevel::kFar && haveGood_ && (ruleWeight_ <= 0.0 || !expressionActive()) && blend_.progress() >= 1.0 &&
+                   farFilled_ == kFarPhaseBins;
+  const double frameStep = std::min(dt, kMaxFrameStep);
+  // While the fit still needs baseline keyframes, a far character solves often enough for the
+  // extractor (at most kLmaMaxStep apart); otherwise every kFarRefreshFrames frames.
+  if (far && farCountdown_ > 0 && !(farRecordDue_ && farElapsed_ + frameStep > kLmaMaxStep)) {  // the cached edit on this frame's pose
+    --farCountdown_;
+    farElapsed_ += frameStep;
+    farOffsetAge_ = std::min(kDetailFadeSeconds, farOffsetAge_ + frameStep);
+    const bool edited = report_.edited;  // of the last solve, which the cache carries
+    report_ = FrameReport{};
+    report_.edited = edited;
+    runSynthesisStage();
+    report_.timeStep = frameStep;
+    report_.blend = blend_.progress();
+    report_.layered = true;
+    showFar(translations, rotations, outTranslations, outRotations, frameStep);
+    shownFar_ = true;
+    return {};
+  }
+  // A far solve advances by all the time since the last one: its clocks (transitions, fades, the gait
+  // phase) follow real time.
+  const double step = haveGood_ ? (far ? farElapsed_ + frameStep : frameStep) : 0.0;
+  farElapsed_ = 0.0;
+  // The edit's source changes: after far frames (the cache), or at a far solve that drops the rules.
+  // A solve after far frames that leaves them (kFar left, or an edit starts to blend): the shown edit
+  // moves from the cache's to the solve's through the offset. A refresh moves the edit by less than its
+  // own frame-to-frame change (tested) and shows its solve as it is.
+  const bool switching = haveGood_ && shownFar_ && !far;
 
   convertPose(translations, rotations, edited_.translations, edited_.rotations);
-  observeBaseline(step);
+  std::copy(edited_.translations.begin(), edited_.translations.end(), layerBase_.translations.begin());
+  std::copy(edited_.rotations.begin(), edited_.rotations.end(), layerBase_.rotations.begin());
+  // The gait phase saw every far frame: it advances by this frame's step alone.
+  observeBaseline(step, far ? frameStep : step);
+  if (switching) {  // what the far frames would show now
+    farOffsetAge_ = std::min(kDetailFadeSeconds, farOffsetAge_ + frameStep);
+    farPhase_ = expression_.gaitPhase().phase;
+    keepShown();
+  }
 
   report_ = FrameReport{};
-  if (synthesis_.stageDue()) {
-    if (!settings_.synthesisBudget || settings_.synthesisBudget->take()) {
-      if (auto done = synthesis_.step()) blend_.begin(done);
-    } else {
-      report_.synthesisDeferred = true;
-    }
+  // An edit that arrives at a far solve starts its transition now, not at the last solve.
+  blend_.advance(runSynthesisStage() ? frameStep : step);
+  {  // the rules' share of the edit follows the level: beside the layer none below kFull
+    const double to = level_ == DetailLevel::kFull || !expressionActive() ? 1.0 : 0.0;
+    const double rate = step / kDetailFadeSeconds;
+    ruleWeight_ = to > ruleWeight_ ? std::min(to, ruleWeight_ + rate) : std::max(to, ruleWeight_ - rate);
   }
-  blend_.advance(step);
   report_.timeStep = step;
   report_.blend = blend_.progress();
   applyEdit(step);
+  if (!expressionActive()) captureFar(layerBase_, edited_);  // the rules' solve is what far frames show
 
-  forwardKinematics(rig(), edited_, ikContext_.worldPos, ikContext_.worldRot);  // scratch again, after the solve
-  canonicalRolePositions(rig(), ikContext_.worldPos, shownRoles_);
-  shown_.push(shownRoles_, step, *models_);
+  if (level_ == DetailLevel::kFull) {
+    forwardKinematics(rig(), edited_, ikContext_.worldPos, ikContext_.worldRot);  // scratch again, after the solve
+    canonicalRolePositions(rig(), ikContext_.worldPos, shownRoles_);
+    // After frames it did not see, the shown stream's windows start afresh (its estimates keep their history).
+    if (!showClassified_) shown_.restartFeatures();
+    shown_.push(shownRoles_, step, *models_);
+    showClassified_ = true;
+  } else {
+    showClassified_ = false;
+  }
+  if (switching)
+    startOffset();
+  else if (haveGood_)
+    farOffsetAge_ = std::min(kDetailFadeSeconds, farOffsetAge_ + step);
+  applyOffset();
+  farPhase_ = expression_.gaitPhase().phase;
+  if (far) farCountdown_ = farCountdown_ < 0 ? farSlot_ : kFarRefreshFrames - 1;  // entering: the slot staggers the crowd
+  farRecordDue_ = synthesis_.baselineKeyframes() < settings_.synthesis.minBaselineKeyframes;
+  shownFar_ = false;
   convertPose(edited_.translations, edited_.rotations, outTranslations, outRotations);
   haveGood_ = true;
   return {};
+}
+
+template <HumanoidSkeleton S>
+bool EmotionController<S>::runSynthesisStage() {
+  if (!synthesis_.stageDue()) return false;
+  if (!settings_.synthesisBudget || settings_.synthesisBudget->take()) {
+    if (auto done = synthesis_.step()) {
+      blend_.begin(done);
+      return true;
+    }
+  } else {
+    report_.synthesisDeferred = true;
+  }
+  return false;
+}
+
+namespace detail::far_cache {
+inline Quat rotationOf(const std::array<float, 8>& c) { return Quat(c[0], c[1], c[2], c[3]); }
+inline Vec3 translationOf(const std::array<float, 8>& c) { return Vec3(c[4], c[5], c[6]); }
+inline std::array<float, 8> change(const Quat& r, const Vec3& t) {
+  return {static_cast<float>(r.w), static_cast<float>(r.x), static_cast<float>(r.y), static_cast<float>(r.z),
+          static_cast<float>(t.x), static_cast<float>(t.y), static_cast<float>(t.z), 0.0f};
+}
+inline constexpr std::array<float, 8> kNoChange{1, 0, 0, 0, 0, 0, 0, 0};
+// a + w (b - a), the rotations the shorter way round (normalised by the caller).
+inline std::array<float, 4> mixRotation(const float* a, const float* b, float w) {
+  const float sign = a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3] < 0.0f ? -1.0f : 1.0f;
+  return {a[0] + w * (sign * b[0] - a[0]), a[1] + w * (sign * b[1] - a[1]), a[2] + w * (sign * b[2] - a[2]), a[3] + w * (sign * b[3] - a[3])};
+}
+}  // namespace detail::far_cache
+
+template <HumanoidSkeleton S>
+typename EmotionController<S>::FarLookup EmotionController<S>::farLookup(double phase) const {
+  // The filled bins nearest before and after the phase, round the stride.
+  FarLookup at;
+  double back = 2.0, ahead = 2.0;
+  for (int k = 0; k < kFarPhaseBins; ++k) {
+    const double p = farBinPhase_[static_cast<std::size_t>(k)];
+    if (p < 0.0) continue;
+    double d = p - phase;  // forward distance in [0, 1)
+    if (d < 0.0) d += 1.0;
+    if (d == 0.0) return {k, k, 0.0f};
+    if (d < ahead) ahead = d, at.hi = k;
+    if (1.0 - d < back) back = 1.0 - d, at.lo = k;
+  }
+  if (at.lo == at.hi) return at;  // one bin (or none) filled
+  at.w = static_cast<float>(back / (back + ahead));
+  return at;
+}
+
+template <HumanoidSkeleton S>
+void EmotionController<S>::farChange(std::size_t j, const FarLookup& at, float offsetWeight, Quat& r, Vec3& t) const {
+  using namespace detail::far_cache;
+  const std::uint8_t flags = farFlags_[j];
+  std::array<float, 4> q{1, 0, 0, 0};
+  std::array<float, 3> d{0, 0, 0};
+  if ((flags & kFarMoved) && at.lo >= 0) {
+    const FarChange& a = farBins_[static_cast<std::size_t>(at.lo) * farFlags_.size() + j];
+    const FarChange& b = farBins_[static_cast<std::size_t>(at.hi) * farFlags_.size() + j];
+    q = mixRotation(a.data(), b.data(), at.w);
+    for (int i = 0; i < 3; ++i) d[i] = a[4 + i] + at.w * (b[4 + i] - a[4 + i]);
+  }
+  if ((flags & kFarOffset) && offsetWeight > 0.0f) {  // nlerp(identity, offset, weight), on the left
+    const FarChange& o = farOffset_[j];
+    const std::array<float, 4> none{1, 0, 0, 0};
+    const std::array<float, 4> m = mixRotation(none.data(), o.data(), offsetWeight);
+    q = {m[0] * q[0] - m[1] * q[1] - m[2] * q[2] - m[3] * q[3], m[0] * q[1] + m[1] * q[0] + m[2] * q[3] - m[3] * q[2],
+         m[0] * q[2] - m[1] * q[3] + m[2] * q[0] + m[3] * q[1], m[0] * q[3] + m[1] * q[2] - m[2] * q[1] + m[3] * q[0]};
+    for (int i = 0; i < 3; ++i) d[i] += offsetWeight * o[4 + i];
+  }
+  r = Quat(q[0], q[1], q[2], q[3]);
+  t = Vec3(d[0], d[1], d[2]);
+}
+
+template <HumanoidSkeleton S>
+void EmotionController<S>::captureFar(const Pose& base, const Pose& pose) {
+  using namespace detail::far_cache;
+  const double phase = expression_.gaitPhase().phase;
+  const int b = std::min(kFarPhaseBins - 1, static_cast<int>(phase * kFarPhaseBins));
+  // While the edit blends toward another, the other phases' bins hold an older mix: only this sample is current.
+  if (blend_.progress() < 1.0) farBinPhase_.fill(-1.0f);
+  farBinPhase_[static_cast<std::size_t>(b)] = static_cast<float>(phase);
+  farFilled_ = static_cast<int>(std::count_if(farBinPhase_.begin(), farBinPhase_.end(), [](float p) { return p >= 0.0f; }));
+  for (std::size_t j = 0; j < farFlags_.size(); ++j) {
+    // A joint the edit leaves as it was gets no change at all (not q q* rounded), so far frames skip it.
+    const bool still = pose.rotations[j] == base.rotations[j] && pose.translations[j] == base.translations[j];
+    if (still && !(farFlags_[j] & kFarMoved)) continue;
+    farBins_[static_cast<std::size_t>(b) * farFlags_.size() + j] =
+        still ? kNoChange : change(pose.rotations[j] * glm::conjugate(base.rotations[j]), pose.translations[j] - base.translations[j]);
+    if (!still && !(farFlags_[j] & kFarMoved)) {  // a joint the edit starts to move: the other bins, which say it does not, start over
+      farFlags_[j] |= kFarMoved;
+      for (int k = 0; k < kFarPhaseBins; ++k)
+        if (k != b) farBinPhase_[static_cast<std::size_t>(k)] = -1.0f;
+      farFilled_ = 1;
+    }
+  }
+}
+
+template <HumanoidSkeleton S>
+void EmotionController<S>::showFar(std::span<const Vec3> translations, std::span<const Quat> rotations, std::span<Vec3> outT, std::span<Quat> outR,
+                                   double step) {
+  auto apply = [&](std::span<const Vec3> inT, std::span<const Quat> inR, std::span<Vec3> toT, std::span<Quat> toR) {
+    if (step > 0.0) {  // the gait phase follows every frame: the pelvis's and ankles' chains only, the heading of the last solve
+      PerRole<Vec3> roles{};
+      for (std::size_t c = 0; c + 1 < farChainStart_.size(); ++c) {
+        Vec3 p(0.0);
+        Quat q(1.0, 0.0, 0.0, 0.0);
+        for (int k = farChainStart_[c]; k < farChainStart_[c + 1]; ++k) {
+          const auto j = static_cast<std::size_t>(farChains_[static_cast<std::size_t>(k)]);
+          if (k == farChainStart_[c]) {
+            p = inT[j];
+            q = inR[j];
+          } else {
+            p = p + q * inT[j];
+            q = q * inR[j];
+          }
+        }
+        roles[index(kFarChainRoles[c])] = farCanonical_.toCanonical(p);
+      }
+      expression_.observe(roles, heading_, step);
+      farPhase_ = expression_.gaitPhase().phase;
+    }
+    const FarLookup at = farLookup(farPhase_);
+    const float w = offsetWeight();
+    for (std::size_t j = 0; j < inR.size(); ++j) {
+      if (!farFlags_[j]) {
+        toR[j] = inR[j];
+        toT[j] = inT[j];
+        continue;
+      }
+      Quat r;
+      Vec3 t;
+      farChange(j, at, w, r, t);
+      toR[j] = glm::normalize(r * inR[j]);  // float changes: renormalised
+      toT[j] = inT[j] + t;
+    }
+  };
+  if (work_.mirrors()) {  // the cache is in the working (right-handed) frame
+    convertPose(translations, rotations, layerBase_.translations, layerBase_.rotations);
+    apply(layerBase_.translations, layerBase_.rotations, layerBase_.translations, layerBase_.rotations);
+    convertPose(layerBase_.translations, layerBase_.rotations, outT, outR);
+  } else {
+    apply(translations, rotations, outT, outR);
+  }
+}
+
+template <HumanoidSkeleton S>
+void EmotionController<S>::keepShown() {
+  using namespace detail::far_cache;
+  const FarLookup at = farLookup(farPhase_);
+  const float w = offsetWeight();
+  for (std::size_t j = 0; j < farFlags_.size(); ++j) {
+    Quat r;
+    Vec3 t;
+    farChange(j, at, w, r, t);
+    farOffset_[j] = farFlags_[j] ? change(glm::normalize(r), t) : kNoChange;
+  }
+}
+
+template <HumanoidSkeleton S>
+void EmotionController<S>::startOffset() {
+  using namespace detail::far_cache;
+  for (std::size_t j = 0; j < farFlags_.size(); ++j) {
+    const bool still = edited_.rotations[j] == layerBase_.rotations[j] && edited_.translations[j] == layerBase_.translations[j];
+    if (still && farOffset_[j] == kNoChange) {  // no change shown before or now: none to fade
+      farFlags_[j] &= static_cast<std::uint8_t>(~kFarOffset);
+      continue;
+    }
+    const Quat now = edited_.rotations[j] * glm::conjugate(layerBase_.rotations[j]);
+    const Vec3 nowT = edited_.translations[j] - layerBase_.translations[j];
+    farOffset_[j] = change(glm::normalize(rotationOf(farOffset_[j]) * glm::conjugate(now)), translationOf(farOffset_[j]) - nowT);
+    farFlags_[j] |= kFarOffset;
+  }
+  farOffsetAge_ = 0.0;
+}
+
+template <HumanoidSkeleton S>
+void EmotionController<S>::applyOffset() {
+  const float w = offsetWeight();
+  if (!(w > 0.0f)) {
+    for (std::uint8_t& f : farFlags_) f &= static_cast<std::uint8_t>(~kFarOffset);
+    return;
+  }
+  const FarLookup none;
+  for (std::size_t j = 0; j < farFlags_.size(); ++j) {
+    if (!(farFlags_[j] & kFarOffset)) continue;
+    const std::uint8_t flags = farFlags_[j];
+    farFlags_[j] = kFarOffset;  // the offset alone
+    Quat r;
+    Vec3 t;
+    farChange(j, none, w, r, t);
+    farFlags_[j] = flags;
+    edited_.rotations[j] = glm::normalize(r * edited_.rotations[j]);
+    edited_.translations[j] += t;
+  }
 }
 
 template <HumanoidSkeleton S>
@@ -158,11 +410,26 @@ EmotionController<S>::EmotionController(const S& skeleton, std::shared_ptr<const
       identity_(identity) {
   const int n = SkeletonTraits<S>::jointCount(skeleton);
   edited_ = Pose(n);
+  layerBase_ = Pose(n);
+  unsolved_ = Pose(n);
+  farBinPhase_.fill(-1.0f);
+  farBins_.assign(static_cast<std::size_t>(n) * kFarPhaseBins, detail::far_cache::kNoChange);
+  farOffset_.assign(static_cast<std::size_t>(n), detail::far_cache::kNoChange);
+  farFlags_.assign(static_cast<std::size_t>(n), 0);
+  // The chains from the root to the pelvis and the ankles, root first, for a far frame's gait phase.
+  farChainStart_.push_back(0);
+  for (const Role role : kFarChainRoles) {
+    const std::size_t begin = farChains_.size();
+    for (int j = SkeletonTraits<Rig>::roleJoint(this->rig(), role); j >= 0; j = SkeletonTraits<Rig>::parent(this->rig(), j)) farChains_.push_back(j);
+    std::reverse(farChains_.begin() + static_cast<std::ptrdiff_t>(begin), farChains_.end());
+    farChainStart_.push_back(static_cast<int>(farChains_.size()));
+  }
+  farCanonical_ = canonicalFrameOf(this->rig());
   ikContext_.prepare(*ik_);
 }
 
 template <HumanoidSkeleton S>
-void EmotionController<S>::observeBaseline(double step) {
+void EmotionController<S>::observeBaseline(double step, double phaseStep) {
   // Into the IK's own arrays: a solve this frame starts from exactly this pose, so it need not
   // compute them again.
   forwardKinematics(rig(), edited_, ikContext_.worldPos, ikContext_.worldRot);
@@ -170,13 +437,16 @@ void EmotionController<S>::observeBaseline(double step) {
   followHeadingFrame(baselineRoles_, heading_);
   for (std::size_t r = 0; r < kRoleCount; ++r) localRoles_[r] = heading_.toLocal(baselineRoles_[r]);
   effortTracker_.update(localRoles_, baselineRoles_[index(Role::kPelvis)].y, step);
-  expression_.observe(baselineRoles_, heading_, step);
+  expression_.observe(baselineRoles_, heading_, phaseStep);
   std::array<Vec3, 3> effectorPos, effectorShift;
   for (std::size_t i = 0; i < 3; ++i) {
     const std::size_t e = i < 2 ? i : 4;  // l_wrist, r_wrist, neck in kEffortRoles
     effectorPos[i] = baselineRoles_[index(kEffortRoles[e])];
     effectorShift[i] = effortTracker_.worldShiftPerUnit(e, heading_);
   }
+  // A far solve more than a keyframe after the last: the features' windows start over (the extractor
+  // takes at most kLmaMaxStep), while the clocks above took the whole step.
+  if (step > kLmaMaxStep) baseline_.restartFeatures();
   if (baseline_.extractor().sampleCount() == 0) effortRecorder_.start(effectorPos, effectorShift);
   if (const LmaKeyframe* kf = baseline_.push(baselineRoles_, step, *models_))
     synthesis_.recordBaseline(kf->features,
@@ -219,9 +489,18 @@ void EmotionController<S>::applyEdit(double step) {
   const double s = ik_->bodyFactor();
   const Role ankles[2] = {Role::kLeftAnkle, Role::kRightAnkle};
   double pitchSum = 0.0;
-  const double k = settings_.intensity;
   const bool layered = expressionActive();
-  const bool layerApplied = applyExpression(k);
+  const bool layerApplied = applyExpression(settings_.intensity);
+  if (layered) captureFar(layerBase_, edited_);  // the layer's edit alone: what a far solve shows
+  const double k = settings_.intensity;
+  // Below kFull beside the layer the rules and their solve are faded out: the solved pose blends into
+  // the unsolved one by ruleWeight_ (weighting the targets instead would not fade the solve's own
+  // changes, such as the pelvis drop that lets the legs reach).
+  if (ruleWeight_ <= 0.0) {  // edited_ holds the baseline pose, or the layer's
+    for (int side = 0; side < 2; ++side) plant_.filter(side, baselineRoles_[index(ankles[side])], Vec3(0.0), step, s);
+    ikContext_.recordUnsolved(edited_.rotations);
+    return;
+  }
   const RuleTargets none = baselineTargets();
   RuleTargets blended = none;
   const double ruleScale = layered ? settings_.expression.rulesShare : 1.0;
@@ -254,7 +533,7 @@ void EmotionController<S>::applyEdit(double step) {
     blended.ankle[1].x += half;
     capArmReach(blended);  // after the rules, which would unbend the layer's elbows
   }
-  if (total <= 0.0) {  // edited_ already holds the baseline pose
+  if (total <= 0.0) {  // edited_ holds the baseline pose, or the layer's
     for (int side = 0; side < 2; ++side) plant_.filter(side, baselineRoles_[index(ankles[side])], Vec3(0.0), step, s);
     ikContext_.recordUnsolved(edited_.rotations);
     return;
@@ -278,7 +557,23 @@ void EmotionController<S>::applyEdit(double step) {
   targets.weight = std::min(1.0, total);
   if (layerApplied) targets.captured = expression_.capturedWorld();
   ikContext_.inputKinematicsReady = true;  // observeBaseline() left the baseline's kinematics there
+  const int limit = ikContext_.spineIterationLimit;
+  if (level_ != DetailLevel::kFull) ikContext_.spineIterationLimit = 1;
+  const bool fading = ruleWeight_ < 1.0;
+  if (fading) {
+    std::copy(edited_.translations.begin(), edited_.translations.end(), unsolved_.translations.begin());
+    std::copy(edited_.rotations.begin(), edited_.rotations.end(), unsolved_.rotations.begin());
+  }
   report_.ik = ik_->solve(edited_.translations, edited_.rotations, targets, heading_, step, ikContext_);
+  ikContext_.spineIterationLimit = limit;
+  if (fading) {
+    for (std::size_t j = 0; j < edited_.rotations.size(); ++j) {
+      Quat solved = edited_.rotations[j];
+      if (glm::dot(solved, unsolved_.rotations[j]) < 0.0) solved = -solved;
+      edited_.rotations[j] = glm::normalize(unsolved_.rotations[j] + ruleWeight_ * (solved - unsolved_.rotations[j]));
+      edited_.translations[j] = unsolved_.translations[j] + ruleWeight_ * (edited_.translations[j] - unsolved_.translations[j]);
+    }
+  }
   report_.edited = true;
 }
 
