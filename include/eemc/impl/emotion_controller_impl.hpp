@@ -228,7 +228,7 @@ void EmotionController<S>::farChange(std::size_t j, const FarLookup& at, float o
     const FarChange& a = farBins_[static_cast<std::size_t>(at.lo) * farFlags_.size() + j];
     const FarChange& b = farBins_[static_cast<std::size_t>(at.hi) * farFlags_.size() + j];
     q = mixRotation(a.data(), b.data(), at.w);
-    for (int i = 0; i < 3; ++i) d[i] = a[4 + i] + at.w * (b[4 + i] - a[4 + i]);
+    for (std::size_t i = 0; i < 3; ++i) d[i] = a[4 + i] + at.w * (b[4 + i] - a[4 + i]);
   }
   if ((flags & kFarOffset) && offsetWeight > 0.0f) {  // nlerp(identity, offset, weight), on the left
     const FarChange& o = farOffset_[j];
@@ -236,7 +236,7 @@ void EmotionController<S>::farChange(std::size_t j, const FarLookup& at, float o
     const std::array<float, 4> m = mixRotation(none.data(), o.data(), offsetWeight);
     q = {m[0] * q[0] - m[1] * q[1] - m[2] * q[2] - m[3] * q[3], m[0] * q[1] + m[1] * q[0] + m[2] * q[3] - m[3] * q[2],
          m[0] * q[2] - m[1] * q[3] + m[2] * q[0] + m[3] * q[1], m[0] * q[3] + m[1] * q[2] - m[2] * q[1] + m[3] * q[0]};
-    for (int i = 0; i < 3; ++i) d[i] += offsetWeight * o[4 + i];
+    for (std::size_t i = 0; i < 3; ++i) d[i] += offsetWeight * o[4 + i];
   }
   r = Quat(q[0], q[1], q[2], q[3]);
   t = Vec3(d[0], d[1], d[2]);
