@@ -14,22 +14,14 @@
 #include "support/no_allocation_scope.hpp"
 #include "support/shared_data.hpp"
 #include "support/shipped_models.hpp"
+#include "support/world_difference.hpp"
 
 using namespace eemc;
 
 namespace {
 
+using test::maxWorldDifference;
 using test::shippedModels;
-
-double maxWorldDifference(const Skeleton& s, const Pose& a, const Pose& b) {
-  std::vector<Vec3> pa(s.jointCount()), pb(s.jointCount());
-  std::vector<Quat> ra(s.jointCount()), rb(s.jointCount());
-  forwardKinematics(s, a, pa, ra);
-  forwardKinematics(s, b, pb, rb);
-  double m = 0.0;
-  for (int j = 0; j < s.jointCount(); ++j) m = std::max(m, glm::length(pa[j] - pb[j]));
-  return m;
-}
 
 struct Run {
   BvhClip clip = makeSampleWalk();

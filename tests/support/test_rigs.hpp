@@ -58,9 +58,6 @@ inline Quat mirrored(const Quat& q, int axis) {
   return Quat(q.w, v.x, v.y, v.z);
 }
 
-// Bandai-Namco names -> CMU names (tools/common/cmu_style_rig.hpp).
-inline std::string cmuName(const std::string& bandai) { return tools::cmuJointName(bandai); }
-
 // `source`: a skeleton in metres, Y up, with its roles mapped. The result has random bind rotations
 // (seeded), CMU names, `up` as its up axis and `unit` metres per unit.
 inline RigConversion convertRig(const Skeleton& source, Axis up, double unit, std::uint32_t seed, Handedness hand = Handedness::kRight) {
@@ -73,7 +70,7 @@ inline RigConversion convertRig(const Skeleton& source, Axis up, double unit, st
   for (auto& q : c.bind) q = glm::normalize(Quat(g(rng), g(rng), g(rng), g(rng)));
   for (int j = 0; j < n; ++j) {
     const int p = source.parent(j);
-    c.rig.names.push_back(cmuName(source.jointName(j)));
+    c.rig.names.push_back(tools::cmuJointName(source.jointName(j)));
     c.rig.parents.push_back(p);
     const Quat parentBind = p >= 0 ? c.bind[static_cast<std::size_t>(p)] : glm::conjugate(c.toNative);
     c.rig.offsets.push_back(glm::conjugate(parentBind) * source.restOffset(j) / unit);

@@ -16,6 +16,7 @@
 #include <eemc/offline/sample_motion.hpp>
 
 #include "support/shared_data.hpp"
+#include "support/world_difference.hpp"
 
 using namespace eemc;
 
@@ -51,16 +52,6 @@ Reading readThroughController(const BvhClip& clip, const std::shared_ptr<const M
     REQUIRE(ctl->update(in, clip.frameTime, out).ok());
   }
   return {ctl->classify(), ctl->clipFinal()};
-}
-
-double worldDifference(const Skeleton& s, const Pose& a, const Pose& b) {
-  std::vector<Vec3> pa(s.jointCount()), pb(s.jointCount());
-  std::vector<Quat> ra(s.jointCount()), rb(s.jointCount());
-  forwardKinematics(s, a, pa, ra);
-  forwardKinematics(s, b, pb, rb);
-  double m = 0.0;
-  for (int j = 0; j < s.jointCount(); ++j) m = std::max(m, static_cast<double>(glm::length(pa[j] - pb[j])));
-  return m;
 }
 
 }  // namespace
@@ -144,7 +135,7 @@ TEST_CASE("Own-data retrain: the fixture's walks train a pack the controller rea
   for (int f = 40; f < walk.frameCount; ++f) {
     walk.poseInto(f, in);
     REQUIRE(ctl->update(in, walk.frameTime, edited).ok());
-    moved = std::max(moved, worldDifference(walk.skeleton, in, edited));
+    moved = std::max(moved, test::maxWorldDifference(walk.skeleton, in, edited));
   }
   CHECK(ctl->lastFrame().edited);
   CHECK(moved > 0.01);  // metres

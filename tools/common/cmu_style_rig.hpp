@@ -64,16 +64,18 @@ inline Result<BvhClip> cmuStyleClip(const BvhClip& clip) {
   if (!skeleton) return skeleton.error();
   BvhClip out = clip;
   const auto neckAt = detail::positionChannels(s, neck);
-  for (int axis = 0; axis < 3; ++axis) {
-    if (neckAt[static_cast<std::size_t>(axis)] < 0) continue;
-    for (int child : children)
-      if (detail::positionChannels(s, child)[static_cast<std::size_t>(axis)] < 0)
+  std::vector<std::array<int, 3>> childAt;
+  for (int child : children) childAt.push_back(detail::positionChannels(s, child));
+  for (std::size_t axis = 0; axis < 3; ++axis) {
+    if (neckAt[axis] < 0) continue;
+    for (std::size_t c = 0; c < children.size(); ++c)
+      if (childAt[c][axis] < 0)
         return makeError(ErrorCode::kInvalidArgument,
-                         "cmu-style: the neck has position channels but its child \"" + s.jointName(child) + "\" has not all of them");
+                         "cmu-style: the neck has position channels but its child \"" + s.jointName(children[c]) + "\" has not all of them");
+    const auto n = static_cast<std::size_t>(neckAt[axis]);
     for (int f = 0; f < clip.frameCount; ++f) {
       double* v = out.frame(f);
-      const auto n = static_cast<std::size_t>(neckAt[static_cast<std::size_t>(axis)]);
-      for (int child : children) v[static_cast<std::size_t>(detail::positionChannels(s, child)[static_cast<std::size_t>(axis)])] += v[n];
+      for (const auto& at : childAt) v[static_cast<std::size_t>(at[axis])] += v[n];
       v[n] = 0.0;
     }
   }
