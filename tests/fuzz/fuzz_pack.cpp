@@ -1,6 +1,7 @@
 // libFuzzer target: readModelPack on a pack whose payload is the fuzzer's bytes, sealed with a valid
 // header (size and checksum), so the fuzzer reaches the section readers and validators instead of
 // stopping at the checksum. Whatever loads is evaluated once. Built and run by scripts/fuzz.sh.
+#define EEMC_MODEL_PACK_IMPLEMENTATION
 #include <cstddef>
 #include <cstdint>
 #include <string>

@@ -2,7 +2,8 @@
 // (Android and Apple ship it; it has no floating-point from_chars before version 17) and GCC with glm's
 // SIMD types (GLM_FORCE_INTRINSICS). Loads the JSON bundle (every threshold through the number parser of
 // that build) and the pack (written by the default build), which must agree bit for bit; reads back a
-// BVH it wrote; runs a controller.
+// BVH it wrote; runs a controller. A program of one file: it compiles the pack reader here.
+#define EEMC_MODEL_PACK_IMPLEMENTATION
 #include <cstdio>
 #include <memory>
 #include <string>

@@ -1,6 +1,7 @@
 // Compiled (not run) by the strict_warnings_* tests with an engine's strict flags and -Werror: the
 // umbrella header, and controllers on the bundled skeleton and on a left-handed Z-up engine rig with its
-// own storage, so every template a game instantiates is compiled too.
+// own storage, so every template a game instantiates is compiled too, and the pack reader's body.
+#define EEMC_MODEL_PACK_IMPLEMENTATION
 #include <array>
 #include <cstddef>
 #include <memory>

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <filesystem>
+#include <fstream>
 #include <optional>
 #include <string>
 #include <vector>
@@ -10,6 +12,7 @@
 #include <eemc/io/expression_layer_json.hpp>
 #include <eemc/io/gradient_boosted_forest_json.hpp>
 #include <eemc/io/impl/json_reader.hpp>
+#include <eemc/io/impl/model_pack_codec.hpp>
 #include <eemc/io/mlp_json.hpp>
 #include <eemc/io/model_pack.hpp>
 #include <eemc/models/model_bundle.hpp>
@@ -362,8 +365,22 @@ struct BundleLoader {
   }
 };
 
+namespace detail {
+// What loadModelBundle reads as a pack: a file with the magic, one named *.pack, or one too short for
+// the magic that starts like it, so that a truncated pack is reported as one.
+inline bool looksLikeModelPack(const std::filesystem::path& path) {
+  if (path.extension() == ".pack" || startsWithPackMagic(path)) return true;
+  std::ifstream in(path, std::ios::binary);
+  char head[8] = {};
+  in.read(head, sizeof head);
+  const auto n = static_cast<std::size_t>(in.gcount());
+  return n > 0 && n < sizeof head && kModelPackMagic.substr(0, n) == std::string_view(head, n);
+}
+}  // namespace detail
+
 inline Result<ModelBundle> loadModelBundle(const std::filesystem::path& path, const ModelBundleLoadOptions& options) {
-  if (!options.reader && detail::looksLikeModelPack(path)) return loadModelPack(path, options.maxFileBytes);
+  // The pack's own inline reader, not loadModelPack: this needs no file compiling the pack functions.
+  if (!options.reader && detail::looksLikeModelPack(path)) return detail::loadModelPackFile(path, options.maxFileBytes, path.string());
   return BundleLoader::load(path, options);
 }
 
