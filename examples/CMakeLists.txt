@@ -9,8 +9,10 @@ target_compile_definitions(eemc_example_common INTERFACE EEMC_SOURCE_DIR="${PROJ
 add_executable(eemc-example-restyle restyle/main.cpp)
 target_link_libraries(eemc-example-restyle PRIVATE eemc_example_common eemc_dev_flags)
 
-add_executable(eemc-example-engine-loop engine_loop/main.cpp engine_loop/controllers.cpp)
-target_link_libraries(eemc-example-engine-loop PRIVATE eemc::eemc eemc_dev_flags eemc_data_dir)
+# The mock game builds as a game would: on eemc::runtime (no JSON parser, no Eigen), with the controller
+# and the pack reader each compiled in one file of their own.
+add_executable(eemc-example-engine-loop engine_loop/main.cpp engine_loop/controllers.cpp engine_loop/model_pack.cpp)
+target_link_libraries(eemc-example-engine-loop PRIVATE eemc::runtime eemc_dev_flags eemc_data_dir)
 target_compile_definitions(eemc-example-engine-loop PRIVATE EEMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The physics example needs Bullet (eemc::physics).

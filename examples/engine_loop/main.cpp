@@ -1,7 +1,7 @@
 // examples/engine_loop: a mock game loop. The "engine" has its own skeleton type and walk
 // (game_rig.hpp); EEMC sees it only through eemc::SkeletonTraits. Four characters walk with different
 // emotions requested over time. The models come from the binary pack (models/eemc-models.pack), which
-// loads without a JSON parser.
+// loads without a JSON parser; model_pack.cpp compiles its reader once.
 #include <cstdio>
 #include <memory>
 #include <string>
