@@ -184,6 +184,23 @@ TEST_CASE("model pack: loadModelBundle takes a pack as well as a manifest; a mis
   CHECK_THAT(missing.error().message, Contains("/nonexistent/dir/m.pack"));
 }
 
+TEST_CASE("model pack: a file name as a string, a string_view or a std::filesystem::path; a NUL in it is refused", "[pack][bad-input]") {
+  const std::filesystem::path asPath(kShippedPack);
+  CHECK(isModelPackFile(asPath));
+  CHECK(isModelPackFile(std::string_view(kShippedPack)));
+  auto viaPath = loadModelPack(asPath);
+  REQUIRE(viaPath.ok());
+  CHECK(viaPath->sourcePath() == kShippedPack);
+  CHECK(loadModelPack(std::string_view(kShippedPack)).ok());
+  // The system would stop the name at the NUL: "<pack>\0x" must not open <pack>.
+  const std::string withNul = kShippedPack + std::string(1, '\0') + "x";
+  auto nul = loadModelPack(withNul);
+  REQUIRE_FALSE(nul.ok());
+  CHECK(nul.error().code == ErrorCode::kInvalidArgument);
+  CHECK_THAT(nul.error().message, Contains("NUL character") && Contains("eemc-models.pack\\x00x"));
+  CHECK_FALSE(isModelPackFile(withNul));
+}
+
 TEST_CASE("model pack: every damaged or inconsistent pack is an error naming the field or byte", "[pack][bad-input]") {
   const std::string good = packOfShipped();
   REQUIRE(readModelPack(bytesOf(good), "bad.pack").ok());  // control
