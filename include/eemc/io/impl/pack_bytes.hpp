@@ -1,6 +1,6 @@
 #pragma once
 // The binary model pack's bytes: its header size, checksum, and the little-endian writer and bounds-checked
-// reader the pack codec (model_pack_impl.hpp) is built on.
+// reader the pack codec (model_pack_codec.hpp) is built on.
 #include <array>
 #include <bit>
 #include <cstddef>
