@@ -83,6 +83,15 @@ if(EXISTS ${WORK_DIR}/prefix-json/share/eemc/models/eemc-models.pack OR NOT EXIS
   message(FATAL_ERROR "the models-json component should hold the JSON bundle and not the pack")
 endif()
 message(STATUS "installed bytes: library ${library_bytes}, models-pack ${pack_bytes}, models-json ${json_bytes}")
+# EEMC_INSTALL_JSON_MODELS=OFF: a plain install leaves the JSON bundle out.
+run(${CMAKE_COMMAND} -S ${EEMC_SOURCE_DIR} -B ${WORK_DIR}/eemc-build-no-json -DEEMC_BUILD_TOOLS=OFF -DEEMC_BUILD_TESTS=OFF
+    -DEEMC_BUILD_BENCH=OFF -DEEMC_BUILD_EXAMPLES=OFF -DEEMC_INSTALL=ON -DEEMC_INSTALL_JSON_MODELS=OFF
+    -DCMAKE_INSTALL_PREFIX=${WORK_DIR}/prefix-no-json)
+run(${CMAKE_COMMAND} --install ${WORK_DIR}/eemc-build-no-json)
+file(GLOB no_json_json ${WORK_DIR}/prefix-no-json/share/eemc/models/*.json)
+if(no_json_json OR NOT EXISTS ${WORK_DIR}/prefix-no-json/share/eemc/models/eemc-models.pack)
+  message(FATAL_ERROR "EEMC_INSTALL_JSON_MODELS=OFF should install the pack and no JSON: ${no_json_json}")
+endif()
 
 # 2. The whole library via find_package(eemc CONFIG REQUIRED).
 run(${CMAKE_COMMAND} -S ${project_dir} -B ${WORK_DIR}/via-package -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix -DCMAKE_BUILD_TYPE=Release)
@@ -105,7 +114,7 @@ if(rc EQUAL 0 OR names_component EQUAL -1)
 endif()
 
 run(${CMAKE_COMMAND} -S ${game_dir} -B ${WORK_DIR}/game-via-package -DCMAKE_PREFIX_PATH=${game_prefix} -DCMAKE_BUILD_TYPE=Release
-    ${no_heavy_packages})
+    -DEEMC_GAME_OPTIONAL_COMPONENTS=full ${no_heavy_packages})
 build_pack_game(${WORK_DIR}/game-via-package)
 run(${WORK_DIR}/game-via-package/pack_game)
 

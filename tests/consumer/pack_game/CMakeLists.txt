@@ -9,8 +9,13 @@ if(EEMC_VIA_FETCHCONTENT)
   FetchContent_MakeAvailable(eemc)
 else()
   # run_consumer_test.cmake also asks for a component that does not exist, which must be refused.
+  # It may also ask for the whole library as an optional component, which must then be left out.
   set(EEMC_GAME_COMPONENT runtime CACHE STRING "The eemc component the game asks for")
-  find_package(eemc CONFIG REQUIRED COMPONENTS ${EEMC_GAME_COMPONENT})
+  set(EEMC_GAME_OPTIONAL_COMPONENTS "" CACHE STRING "Optional eemc components the game asks for")
+  find_package(eemc CONFIG REQUIRED COMPONENTS ${EEMC_GAME_COMPONENT} OPTIONAL_COMPONENTS ${EEMC_GAME_OPTIONAL_COMPONENTS})
+  if(EEMC_GAME_OPTIONAL_COMPONENTS STREQUAL "full" AND eemc_full_FOUND)
+    message(FATAL_ERROR "pack_game: the optional component full was found without Eigen and nlohmann_json")
+  endif()
 endif()
 
 # What the runtime target brings, all of it: glm and EEMC's own headers, nothing else.
