@@ -35,6 +35,12 @@
 
 namespace eemc {
 
+namespace detail {
+// A std::filesystem::path, or any path type whose u8string() is a std::u8string.
+template <class Path>
+concept Utf8PathLike = std::same_as<decltype(std::declval<const Path&>().u8string()), std::u8string>;
+}  // namespace detail
+
 #ifdef EEMC_MODEL_PACK_HEADER_ONLY
 inline namespace header_only_pack {
 #endif
@@ -53,16 +59,13 @@ Result<ModelBundle> loadModelPack(std::string_view path, std::uintmax_t maxBytes
 // Whether the file starts with the pack's magic (false when it cannot be read).
 bool isModelPackFile(std::string_view path);
 
-// A std::filesystem::path works too, without this header naming <filesystem>: anything whose
-// u8string() is a std::u8string.
-template <class Path>
-requires std::same_as<decltype(std::declval<const Path&>().u8string()), std::u8string> Result<ModelBundle> loadModelPack(
-    const Path& path, std::uintmax_t maxBytes = kMaxModelFileBytes) {
+// A std::filesystem::path works too, without this header naming <filesystem>.
+template <detail::Utf8PathLike Path>
+Result<ModelBundle> loadModelPack(const Path& path, std::uintmax_t maxBytes = kMaxModelFileBytes) {
   const std::u8string utf8 = path.u8string();
   return loadModelPack(std::string_view(reinterpret_cast<const char*>(utf8.data()), utf8.size()), maxBytes);
 }
-template <class Path>
-requires std::same_as<decltype(std::declval<const Path&>().u8string()), std::u8string>
+template <detail::Utf8PathLike Path>
 bool isModelPackFile(const Path& path) {
   const std::u8string utf8 = path.u8string();
   return isModelPackFile(std::string_view(reinterpret_cast<const char*>(utf8.data()), utf8.size()));
