@@ -6,8 +6,9 @@
 #include <eemc/fwd.hpp>
 #include <eemc/version.hpp>
 
-// core/: results, maths, PAD, skeleton traits, poses, roles, heading frame, feature names, Powell,
-// the state archive
+// core/: results, maths, PAD, skeleton traits, poses (EEMC's own and engines'), roles, heading frame,
+// feature names, Powell, the state archive
+#include <eemc/core/engine_pose.hpp>
 #include <eemc/core/heading_frame.hpp>
 #include <eemc/core/humanoid_roles.hpp>
 #include <eemc/core/lma_feature_set.hpp>

@@ -27,6 +27,7 @@
 #include <eemc/analysis/gait_phase.hpp>
 #include <eemc/analysis/lma_feature_extractor.hpp>
 #include <eemc/analysis/stream_classifier.hpp>
+#include <eemc/core/engine_pose.hpp>
 #include <eemc/core/heading_frame.hpp>
 #include <eemc/core/impl/number_text.hpp>
 #include <eemc/core/pad.hpp>
@@ -72,6 +73,15 @@ inline constexpr double kMaxTransitionSeconds = 60.0;
 //            refilling) kFar solves every frame. Synthesis runs a stage per frame.
 enum class DetailLevel : std::uint8_t { kFull, kMiddle, kFar };
 inline const char* toString(DetailLevel level) { return level == DetailLevel::kFull ? "full" : level == DetailLevel::kMiddle ? "middle" : "far"; }
+
+// What update() writes (docs/engine-integration.md, "Additive output").
+//   kPose:  the edited pose itself.
+//   kDelta: each joint's change of the input, for an engine to layer on its own pose graph: rotation
+//           delta d and translation delta e such that the edited joint is (d * input rotation,
+//           input translation + e), the delta on the left in the parent's frame (Unreal's local-space
+//           additive convention).
+enum class PoseOutput : std::uint8_t { kPose, kDelta };
+inline const char* toString(PoseOutput output) { return output == PoseOutput::kPose ? "pose" : "delta"; }
 
 // Grouped by stage: what a game tunes first sits at the top; each stage's own settings (and solver
 // internals, with defaults a game need not touch) are in their structs.
@@ -153,6 +163,17 @@ class EmotionController {
   Status update(std::span<const Vec3> translations, std::span<const Quat> rotations, double dt, std::span<Vec3> outTranslations,
                 std::span<Quat> outRotations);
 
+  // The same frame on the engine's own pose storage (core/engine_pose.hpp): `in` read and `out` written
+  // joint by joint in the controller's own conversion pass (they may be views of one buffer), so the
+  // game makes no copy of its own. Validation, errors and every level of detail as above.
+  template <PoseReader In, class Out>
+  requires PoseWriter<std::remove_cvref_t<Out>> Status update(const In& in, double dt, Out&& out);
+  // Spans of the engine's own transforms, where the traits declare them (DeclaresLocalTransform).
+  using LocalTransform = typename detail::LocalTransformOf<S>::type;
+  Status update(std::span<const LocalTransform> in, double dt, std::span<LocalTransform> out) requires DeclaresLocalTransform<S> {
+    return update(TransformPoseReader<S>{in}, dt, TransformPoseWriter<S>{out});
+  }
+
   Status update(const Pose& baseline, double dt, Pose& edited) {
     if (movedFrom())
       return makeError(ErrorCode::kInvalidArgument, "EmotionController::update: this controller was moved from (assign it one made by create())");
@@ -160,6 +181,31 @@ class EmotionController {
       return makeError(ErrorCode::kInvalidArgument, "EmotionController::update: edited pose has the wrong joint count");
     return update(baseline.translations, baseline.rotations, dt, edited.translations, edited.rotations);
   }
+
+  // What update() writes from the next frame on: the pose, or its delta over the input (PoseOutput).
+  // Configuration, not state: copies keep it, a sibling() and a restored state do not change it.
+  Status setPoseOutput(PoseOutput output) {
+    if (movedFrom())
+      return makeError(ErrorCode::kInvalidArgument,
+                       "EmotionController::setPoseOutput: this controller was moved from (assign it one made by create())");
+    if (static_cast<unsigned>(output) > static_cast<unsigned>(PoseOutput::kDelta))
+      return makeError(ErrorCode::kInvalidArgument, "setPoseOutput: not a PoseOutput");
+    output_ = output;
+    return {};
+  }
+  PoseOutput poseOutput() const { return output_; }
+  // How much of the edit each joint shows: one weight per joint, finite and in [0, 1]; 0 writes the
+  // input's joint as it is, 1 the edited one, between them the local rotation slerped and the local
+  // translation mixed. A mask is local: a joint's world place also follows its parents, so a weight 1
+  // under a masked parent still moves with the input's parent, and a weight 0 under an edited one
+  // rides on the edit. It shapes only what update() writes (the pose and the delta alike): classify()
+  // reads the whole edit, and the controller's own state is the same with or without it. Configuration,
+  // not state: copies keep it, a sibling() starts without one, a restored state leaves it as set. The
+  // first call allocates; later ones, any frame, do not. On bad input nothing changes and the error
+  // names the joint.
+  Status setJointWeights(std::span<const float> weights);
+  void clearJointWeights() { weights_.clear(); }                    // every joint fully edited again (keeps the storage)
+  std::span<const float> jointWeights() const { return weights_; }  // empty: none set
 
   // Any frame, any number of times; the latest request wins. Asking again for the target already being
   // synthesised or shown changes nothing; a new target while one is being synthesised is synthesised
@@ -258,6 +304,8 @@ class EmotionController {
     farBinPhase_.fill(-1.0f);
     farFilled_ = 0;
     std::fill(farFlags_.begin(), farFlags_.end(), std::uint8_t{0});
+    rootStarted_ = false;
+    rootStep_ = Vec3(0.0);
   }
 
   Classification classify() const { return movedFrom() ? Classification{} : shown_.classification(); }
@@ -288,6 +336,20 @@ class EmotionController {
   // blended and scaled like the edit; all 1 without a layer or an edit). Play the walk cycle at
   // playbackRate and move the root at speedScale times its speed.
   const TempoSuggestion& suggestedTempo() const { return expression_.tempo(); }
+  // The suggested tempo as root motion, for a game whose character goes where its animation's root
+  // goes: the factor for this frame's root displacement (the engine's extracted root motion, or its
+  // capsule's move). `cycleAtSuggestedRate`: the game already plays the walk cycle at
+  // suggestedTempo().playbackRate, which moves the root that much faster, so the rest of the speed is
+  // left: speedScale / playbackRate; otherwise speedScale. 1 without a layer or an edit.
+  double rootMotionScale(bool cycleAtSuggestedRate) const {
+    const TempoSuggestion& t = suggestedTempo();
+    return cycleAtSuggestedRate ? t.speedScale / t.playbackRate : t.speedScale;
+  }
+  // This frame's root motion: the input root's (joint 0's) travel over the ground since the previous
+  // frame (native axes and skeleton units, its up component left in the pose), times
+  // rootMotionScale(cycleAtSuggestedRate). Zero on the first frame, after resetStream() (call it where
+  // the input's root jumps: a loop's wrap, a teleport) and on a pause; a refused frame leaves it as it was.
+  Vec3 rootDisplacement(bool cycleAtSuggestedRate) const { return rootStep_ * rootMotionScale(cycleAtSuggestedRate); }
   // The gait phase of the baseline, as the expression layer reads it.
   const GaitPhase& gaitPhase() const { return expression_.gaitPhase(); }
   bool expressionActive() const { return !movedFrom() && expressionOn(settings_, *models_); }
@@ -306,7 +368,7 @@ class EmotionController {
   // A blob is kStateHeaderBytes of header (magic, format version, payload size, the identities of the
   // settings, models and skeleton, an FNV-1a checksum), then the payload. The buffer is the caller's;
   // neither call allocates (restoring a longer synthesis error message than the one held excepted).
-  static constexpr std::uint64_t kStateFormatVersion = 3;
+  static constexpr std::uint64_t kStateFormatVersion = 4;
   static constexpr std::size_t kStateHeaderBytes = 56;
   // Bytes saveState() writes now (header included); 0 for a moved-from controller. Fixed for a
   // configuration but for the length of the last synthesis error message (failures are rare).
@@ -343,6 +405,7 @@ class EmotionController {
     a.within(c.farOffsetAge_, 0.0, kDetailFadeSeconds, "the offset's age is out of range");
     a.bounded(c.farFilled_, 0, kFarPhaseBins, "the far bin count is out of range");
     a(c.shownFar_, c.farRecordDue_, c.farBinPhase_, c.farBins_, c.farOffset_, c.farFlags_, c.showClassified_);
+    a(c.rootStarted_, c.rootLast_, c.rootStep_);
   }
 
   EmotionController(const S& skeleton, std::shared_ptr<const ModelBundle> models, const ControllerSettings& settings,
@@ -418,6 +481,24 @@ class EmotionController {
     return t;
   }
 
+  // The game's pose into the working one (edited_).
+  template <class In>
+  void readWorking(const In& in) {
+    for (int j = 0; j < static_cast<int>(edited_.rotations.size()); ++j) {
+      const auto k = static_cast<std::size_t>(j);
+      edited_.translations[k] = in.translation(j);
+      edited_.rotations[k] = in.rotation(j);
+      work_.convertJoint(edited_.translations[k], edited_.rotations[k]);
+    }
+  }
+  // The shown pose (`t`, `r`: the working frame when `working`, else the game's) to `out`, as
+  // poseOutput() and the joint weights ask; against `in` unless `inputValid` is false (a refused pose:
+  // then the shown pose as it is, or no change).
+  template <class In, class Out>
+  void writeShown(const In& in, bool inputValid, std::span<const Vec3> t, std::span<const Quat> r, bool working, Out& out) const;
+  // The input root's travel over the ground since the last frame (rootDisplacement()).
+  void followRoot(const Vec3& root, bool paused);
+
   const Rig& rig() const { return work_.view(); }
   void convertPose(std::span<const Vec3> translations, std::span<const Quat> rotations, std::span<Vec3> outT, std::span<Quat> outR) const {
     work_.convertPose(translations, rotations, outT, outR);
@@ -467,6 +548,12 @@ class EmotionController {
   Pose layerBase_;              // scratch: the baseline of a solved frame
   Pose unsolved_;               // scratch: the pose before the solve, while the rules fade
   bool showClassified_ = true;  // the shown stream's extractor has seen every frame since its last restart
+  PoseOutput output_ = PoseOutput::kPose;
+  std::vector<float> weights_;  // per joint; empty: every joint fully edited
+  Pose farShown_;               // scratch: a far frame's pose, when the output is more than the pose as shown
+  bool rootStarted_ = false;    // rootLast_ holds a frame's root
+  Vec3 rootLast_{0.0};          // the input root's translation on the last frame (native)
+  Vec3 rootStep_{0.0};          // its travel over the ground since the frame before
 };
 
 }  // namespace eemc

@@ -56,8 +56,23 @@ inline constexpr double kMaxPoseTranslation = 1e7;
 inline bool isUnitQuaternion(const Quat& q) { return std::abs(glm::dot(q, q) - 1.0) <= 2.0 * kQuaternionNormTolerance; }
 inline double quaternionNorm(const Quat& q) { return std::sqrt(glm::dot(q, q)); }
 
+namespace detail {
+// One joint of a pose: finite, its translation within kMaxPoseTranslation, its rotation of unit length.
+inline Status checkPoseJoint(int j, const Vec3& t, const Quat& q) {
+  if (!isFinite(t)) return makeError(ErrorCode::kInvalidArgument, "pose: joint " + std::to_string(j) + " translation is not finite");
+  if (!isFinite(q)) return makeError(ErrorCode::kInvalidArgument, "pose: joint " + std::to_string(j) + " rotation is not finite");
+  if (!(std::max({std::abs(t.x), std::abs(t.y), std::abs(t.z)}) <= kMaxPoseTranslation))
+    return makeError(ErrorCode::kInvalidArgument, "pose: joint " + std::to_string(j) + " translation is beyond 1e7 skeleton units");
+  if (!isUnitQuaternion(q))
+    return makeError(ErrorCode::kInvalidArgument,
+                     "pose: joint " + std::to_string(j) + " rotation is not a unit quaternion (norm " + std::to_string(quaternionNorm(q)) + ")");
+  return {};
+}
+}  // namespace detail
+
 // Checks that a pose fits the skeleton and holds finite translations within kMaxPoseTranslation and
-// unit rotations (within kQuaternionNormTolerance); names the first bad joint.
+// unit rotations (within kQuaternionNormTolerance); names the first bad joint. (Any other storage:
+// engine_pose.hpp.)
 template <HumanoidSkeleton S>
 Status validatePose(const S& skeleton, std::span<const Vec3> translations, std::span<const Quat> rotations) {
   const int n = SkeletonTraits<S>::jointCount(skeleton);
@@ -65,17 +80,8 @@ Status validatePose(const S& skeleton, std::span<const Vec3> translations, std::
     return makeError(ErrorCode::kInvalidArgument, "pose has " + std::to_string(rotations.size()) + " rotations and " +
                                                       std::to_string(translations.size()) + " translations; skeleton has " + std::to_string(n) +
                                                       " joints");
-  for (int j = 0; j < n; ++j) {
-    const Vec3& t = translations[static_cast<std::size_t>(j)];
-    const Quat& q = rotations[static_cast<std::size_t>(j)];
-    if (!isFinite(t)) return makeError(ErrorCode::kInvalidArgument, "pose: joint " + std::to_string(j) + " translation is not finite");
-    if (!isFinite(q)) return makeError(ErrorCode::kInvalidArgument, "pose: joint " + std::to_string(j) + " rotation is not finite");
-    if (!(std::max({std::abs(t.x), std::abs(t.y), std::abs(t.z)}) <= kMaxPoseTranslation))
-      return makeError(ErrorCode::kInvalidArgument, "pose: joint " + std::to_string(j) + " translation is beyond 1e7 skeleton units");
-    if (!isUnitQuaternion(q))
-      return makeError(ErrorCode::kInvalidArgument,
-                       "pose: joint " + std::to_string(j) + " rotation is not a unit quaternion (norm " + std::to_string(quaternionNorm(q)) + ")");
-  }
+  for (int j = 0; j < n; ++j)
+    if (auto st = detail::checkPoseJoint(j, translations[static_cast<std::size_t>(j)], rotations[static_cast<std::size_t>(j)]); !st) return st;
   return {};
 }
 

@@ -102,6 +102,15 @@ class RightHandedRig {
     std::copy(translations.begin(), translations.end(), outT.begin());
     std::copy(rotations.begin(), rotations.end(), outR.begin());
   }
+  // One joint's translation and rotation, in place: what convertPose() does to each joint.
+  void convertJoint(Vec3& translation, Quat& rotation) const {
+    if constexpr (kViewed) {
+      if (store_.mirrors()) {
+        translation = store_.mirror(translation);
+        rotation = store_.mirror(rotation);
+      }
+    }
+  }
   void convertPose(const Pose& in, Pose& out) const {
     convertPose(std::span<const Vec3>(in.translations), std::span<const Quat>(in.rotations), std::span<Vec3>(out.translations),
                 std::span<Quat>(out.rotations));

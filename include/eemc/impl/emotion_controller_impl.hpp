@@ -65,31 +65,61 @@ Status EmotionController<S>::validate(const ControllerSettings& s) {
 template <HumanoidSkeleton S>
 Status EmotionController<S>::update(std::span<const Vec3> translations, std::span<const Quat> rotations, double dt, std::span<Vec3> outTranslations,
                                     std::span<Quat> outRotations) {
+  MutablePoseSpans out{outTranslations, outRotations};
+  return update(PoseSpans{translations, rotations}, dt, out);
+}
+
+template <HumanoidSkeleton S>
+template <PoseReader In, class Out>
+requires PoseWriter<std::remove_cvref_t<Out>> Status EmotionController<S>::update(const In& in, double dt, Out&& out) {
   if (movedFrom())
     return makeError(ErrorCode::kInvalidArgument, "EmotionController::update: this controller was moved from (assign it one made by create())");
   const int n = SkeletonTraits<S>::jointCount(*skeleton_);
-  if (static_cast<int>(outTranslations.size()) != n || static_cast<int>(outRotations.size()) != n)
-    return makeError(ErrorCode::kInvalidArgument, "EmotionController::update: output spans must have one entry per joint");
-  auto rejectWithLastGood = [&](Error e) {
+  if (out.jointCount() != n)
+    return makeError(ErrorCode::kInvalidArgument,
+                     "EmotionController::update: the output must have one entry per joint (" + std::to_string(n) + "), has " +
+                         (out.jointCount() < 0 ? std::string("translations and rotations of different counts") : std::to_string(out.jointCount())));
+  auto rejectWithLastGood = [&](Error e, bool inputValid) {
     if (haveGood_) {
-      convertPose(edited_.translations, edited_.rotations, outTranslations, outRotations);
+      writeShown(in, inputValid, edited_.translations, edited_.rotations, true, out);
     }
     return Status(std::move(e));
   };
-  if (auto st = validatePose(*skeleton_, translations, rotations); !st) return rejectWithLastGood(st.error());
+  // A far frame on the game's pose: straight into the output when that is the pose itself in EEMC's own
+  // layout; else through farShown_, since the delta and the weights read the input again.
+  auto showFarOn = [&](double step) {
+    if constexpr (std::is_same_v<In, PoseSpans> && std::is_same_v<std::remove_cvref_t<Out>, MutablePoseSpans>) {
+      if (output_ == PoseOutput::kPose && weights_.empty()) return showFar(in.translations, in.rotations, out.translations, out.rotations, step);
+    }
+    for (int j = 0; j < n; ++j) {
+      farShown_.translations[static_cast<std::size_t>(j)] = in.translation(j);
+      farShown_.rotations[static_cast<std::size_t>(j)] = in.rotation(j);
+    }
+    showFar(farShown_.translations, farShown_.rotations, farShown_.translations, farShown_.rotations, step);
+    writeShown(in, true, farShown_.translations, farShown_.rotations, false, out);
+  };
+  Status valid;
+  if constexpr (std::is_same_v<In, PoseSpans>)
+    valid = validatePose(*skeleton_, in.translations, in.rotations);  // its own message: the two counts
+  else
+    valid = validatePose(*skeleton_, in);
+  if (!valid) return rejectWithLastGood(valid.error(), false);
   if (haveGood_ && !(dt == 0.0 || (dt >= kLmaMinStep && dt <= kMaxHitchSeconds)))
-    return rejectWithLastGood(makeError(
-        ErrorCode::kInvalidArgument, "EmotionController::update: dt must be 0 (a pause) or between 1e-5 s and an hour, got " + std::to_string(dt)));
+    return rejectWithLastGood(makeError(ErrorCode::kInvalidArgument,
+                                        "EmotionController::update: dt must be 0 (a pause) or between 1e-5 s and an hour, got " + std::to_string(dt)),
+                              true);
   if (haveGood_ && dt == 0.0) {
     report_ = FrameReport{};
     report_.held = true;
     report_.blend = blend_.progress();
+    followRoot(in.translation(0), true);
     if (shownFar_)  // far frames keep no pose of their own: the same row, held, on this one
-      showFar(translations, rotations, outTranslations, outRotations, 0.0);
+      showFarOn(0.0);
     else
-      convertPose(edited_.translations, edited_.rotations, outTranslations, outRotations);
+      writeShown(in, true, edited_.translations, edited_.rotations, true, out);
     return {};
   }
+  followRoot(in.translation(0), false);
   // Far frames need a cache that holds the edit shown: while the rules fade out (entering from kFull),
   // an edit blends toward another, or the bins refill after either, kFar solves every frame as kMiddle.
   const bool far = level_ == DetailLevel::kFar && haveGood_ && (ruleWeight_ <= 0.0 || !expressionActive()) && blend_.progress() >= 1.0 &&
@@ -108,7 +138,7 @@ Status EmotionController<S>::update(std::span<const Vec3> translations, std::spa
     report_.timeStep = frameStep;
     report_.blend = blend_.progress();
     report_.layered = true;
-    showFar(translations, rotations, outTranslations, outRotations, frameStep);
+    showFarOn(frameStep);
     shownFar_ = true;
     return {};
   }
@@ -122,7 +152,7 @@ Status EmotionController<S>::update(std::span<const Vec3> translations, std::spa
   // own frame-to-frame change (tested) and shows its solve as it is.
   const bool switching = haveGood_ && shownFar_ && !far;
 
-  convertPose(translations, rotations, edited_.translations, edited_.rotations);
+  readWorking(in);
   std::copy(edited_.translations.begin(), edited_.translations.end(), layerBase_.translations.begin());
   std::copy(edited_.rotations.begin(), edited_.rotations.end(), layerBase_.rotations.begin());
   // The gait phase saw every far frame: it advances by this frame's step alone.
@@ -165,8 +195,69 @@ Status EmotionController<S>::update(std::span<const Vec3> translations, std::spa
   if (far) farCountdown_ = farCountdown_ < 0 ? farSlot_ : kFarRefreshFrames - 1;  // entering: the slot staggers the crowd
   farRecordDue_ = synthesis_.baselineKeyframes() < settings_.synthesis.minBaselineKeyframes;
   shownFar_ = false;
-  convertPose(edited_.translations, edited_.rotations, outTranslations, outRotations);
+  writeShown(in, true, edited_.translations, edited_.rotations, true, out);
   haveGood_ = true;
+  return {};
+}
+
+template <HumanoidSkeleton S>
+template <class In, class Out>
+void EmotionController<S>::writeShown(const In& in, bool inputValid, std::span<const Vec3> t, std::span<const Quat> r, bool working, Out& out) const {
+  const bool weighted = !weights_.empty(), delta = output_ == PoseOutput::kDelta;
+  for (int j = 0; j < static_cast<int>(r.size()); ++j) {
+    const auto k = static_cast<std::size_t>(j);
+    Vec3 shownT = t[k];
+    Quat shownR = r[k];
+    if (working) work_.convertJoint(shownT, shownR);
+    if (!inputValid) {  // a refused pose: nothing to weigh against, and no change to layer on it
+      if (delta) shownT = Vec3(0.0), shownR = Quat(1, 0, 0, 0);
+    } else if (weighted || delta) {
+      const Vec3 inT = in.translation(j);
+      const Quat inR = in.rotation(j);
+      if (weighted) {
+        const double w = weights_[k];
+        if (w == 0.0)  // exactly the input, not a slerp's rounding of it
+          shownT = inT, shownR = inR;
+        else if (w < 1.0)
+          shownT = inT + w * (shownT - inT), shownR = glm::slerp(inR, shownR, w);
+      }
+      if (delta) {  // the input normalised: d * input is the shown rotation for an input a float's rounding off unit length
+        shownT -= inT;
+        shownR = shownR * glm::conjugate(glm::normalize(inR));
+      }
+    }
+    out.set(j, shownT, shownR);
+  }
+}
+
+template <HumanoidSkeleton S>
+void EmotionController<S>::followRoot(const Vec3& root, bool paused) {
+  if (paused) {
+    rootStep_ = Vec3(0.0);
+    return;
+  }
+  rootStep_ = rootStarted_ ? root - rootLast_ : Vec3(0.0);
+  rootStep_[static_cast<int>(SkeletonTraits<S>::upAxis(*skeleton_))] = 0.0;  // over the ground: the bob stays in the pose
+  rootLast_ = root;
+  rootStarted_ = true;
+}
+
+template <HumanoidSkeleton S>
+Status EmotionController<S>::setJointWeights(std::span<const float> weights) {
+  if (movedFrom())
+    return makeError(ErrorCode::kInvalidArgument,
+                     "EmotionController::setJointWeights: this controller was moved from (assign it one made by create())");
+  const int n = SkeletonTraits<S>::jointCount(*skeleton_);
+  if (static_cast<int>(weights.size()) != n)
+    return makeError(ErrorCode::kInvalidArgument, "setJointWeights: " + std::to_string(weights.size()) + " weights for a skeleton of " +
+                                                      std::to_string(n) + " joints (one per joint)");
+  for (int j = 0; j < n; ++j) {
+    const float w = weights[static_cast<std::size_t>(j)];
+    if (!(w >= 0.0f && w <= 1.0f))
+      return makeError(ErrorCode::kInvalidArgument, "setJointWeights: " + detail::jointLabel(*skeleton_, j) + " has weight " +
+                                                        detail::shortestNumber(static_cast<double>(w)) + "; a weight must be finite and in [0, 1]");
+  }
+  weights_.assign(weights.begin(), weights.end());
   return {};
 }
 
@@ -412,6 +503,7 @@ EmotionController<S>::EmotionController(const S& skeleton, std::shared_ptr<const
   edited_ = Pose(n);
   layerBase_ = Pose(n);
   unsolved_ = Pose(n);
+  farShown_ = Pose(n);
   farBinPhase_.fill(-1.0f);
   farBins_.assign(static_cast<std::size_t>(n) * kFarPhaseBins, detail::far_cache::kNoChange);
   farOffset_.assign(static_cast<std::size_t>(n), detail::far_cache::kNoChange);
