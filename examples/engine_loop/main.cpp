@@ -27,9 +27,10 @@ int main(int argc, char** argv) {
     const char* first;   // requested at t = 2 s
     const char* second;  // requested at t = 6 s
     eemc::EmotionController<game::Rig> ctl;
-    std::vector<eemc::Vec3> t, outT;
-    std::vector<eemc::Quat> r, outR;
-    double clock = 0.0;  // the character's own animation time: it runs at the edit's suggested rate
+    std::vector<game::Transform> pose, shown;  // the engine's own buffers, handed over as they are
+    double clock = 0.0;                        // the character's own animation time: it runs at the edit's suggested rate
+    double capsule = 0.0;                      // how far the character's capsule went: the root's motion, scaled by the tempo
+    double animated = 0.0;                     // how far the animation's root went
   };
   std::vector<Character> crowd;
   const char* plan[4][2] = {{"Sad", "Happy"}, {"Angry", "Tired"}, {"Afraid", "Confident"}, {"Happy", nullptr}};
@@ -41,8 +42,8 @@ int main(int argc, char** argv) {
   }
   for (int i = 0; i < 4; ++i) {
     const std::size_t n = rig.bones.size();
-    crowd.push_back({"npc" + std::to_string(i), plan[i][0], plan[i][1], i == 0 ? *first : first->sibling(), std::vector<eemc::Vec3>(n),
-                     std::vector<eemc::Vec3>(n), std::vector<eemc::Quat>(n), std::vector<eemc::Quat>(n)});
+    crowd.push_back({"npc" + std::to_string(i), plan[i][0], plan[i][1], i == 0 ? *first : first->sibling(), std::vector<game::Transform>(n),
+                     std::vector<game::Transform>(n)});
   }
 
   const double dt = 1.0 / 60.0;  // the game runs at 60 Hz; EEMC's keyframes stay at 1/6 s of motion
@@ -57,12 +58,16 @@ int main(int argc, char** argv) {
       // emotion); this game applies it to its clip clock, and the root follows the clip. A game that
       // blends walks of several stride lengths would also use suggestedTempo().stepLengthScale.
       c.clock += dt * c.ctl.suggestedTempo().playbackRate;
-      game::animate(rig, c.clock, 0.7 * static_cast<double>(i), c.t, c.r);
-      if (auto st = c.ctl.update(c.t, c.r, dt, c.outT, c.outR); !st) {
+      game::animate(rig, c.clock, 0.7 * static_cast<double>(i), c.pose);
+      if (auto st = c.ctl.update(c.pose, dt, c.shown); !st) {
         std::fprintf(stderr, "%s frame %d: %s\n", c.name.c_str(), frame, st.error().message.c_str());
         ++failures;
       }
-      // ... the engine would now skin c.outT / c.outR ...
+      // Root motion: the clip already runs at the suggested rate, so the capsule takes the rest of the
+      // suggested speed on the root's own travel.
+      c.capsule += c.ctl.rootDisplacement(true).y;
+      c.animated += frame > 0 ? 1.25 * dt * c.ctl.suggestedTempo().playbackRate : 0.0;
+      // ... the engine would now skin c.shown ...
     }
     if (frame % 60 == 0) {
       std::printf("t=%4.1fs", now);
@@ -75,6 +80,11 @@ int main(int argc, char** argv) {
     }
   }
   for (const Character& c : crowd) {
+    std::printf("%s: the capsule went %.2f m where the clip's root went about %.2f m\n", c.name.c_str(), c.capsule, c.animated);
+    if (!(c.capsule > 0.0)) {
+      std::fprintf(stderr, "%s: no root motion\n", c.name.c_str());
+      ++failures;
+    }
     const eemc::TempoSuggestion t = c.ctl.suggestedTempo();
     if (c.ctl.expressionActive() && !(t.playbackRate > 0.2 && t.playbackRate < 5.0 && t.playbackRate != 1.0)) {
       std::fprintf(stderr, "%s: no tempo suggested for the edit shown (rate %.3f)\n", c.name.c_str(), t.playbackRate);
