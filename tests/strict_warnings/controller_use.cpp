@@ -11,6 +11,13 @@
 
 namespace game {
 
+// An engine's local transform: float, the quaternion (x, y, z, w), a scale beside it.
+struct Transform {
+  std::array<float, 4> rotation{0, 0, 0, 1};
+  std::array<float, 3> translation{};
+  std::array<float, 3> scale{1, 1, 1};
+};
+
 // An engine's skeleton: bones in its own arrays, Z up, centimetres, left-handed.
 struct Rig {
   struct Bone {
@@ -36,6 +43,13 @@ struct eemc::SkeletonTraits<game::Rig> {
   static Axis upAxis(const game::Rig&) { return Axis::kZ; }
   static double metresPerUnit(const game::Rig&) { return 0.01; }
   static Handedness handedness(const game::Rig&) { return Handedness::kLeft; }
+  using LocalTransform = game::Transform;
+  static Vec3 localTranslation(const game::Transform& t) { return {t.translation[0], t.translation[1], t.translation[2]}; }
+  static Quat localRotation(const game::Transform& t) { return Quat(t.rotation[3], t.rotation[0], t.rotation[1], t.rotation[2]); }
+  static void setLocal(game::Transform& t, const Vec3& p, const Quat& q) {
+    t.translation = {static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z)};
+    t.rotation = {static_cast<float>(q.x), static_cast<float>(q.y), static_cast<float>(q.z), static_cast<float>(q.w)};
+  }
 };
 
 template <class S>
@@ -57,9 +71,17 @@ int run(const S& skeleton, std::shared_ptr<const eemc::ModelBundle> models, int 
   // Saved and restored, as a game's save file or rollback does.
   std::vector<std::byte> state(ctl->stateSize());
   if (!ctl->saveState(state) || !ctl->restoreState(state)) return 1;
+  // The engine's own transforms, a per-joint mask and the delta output, where the traits declare them.
+  if constexpr (eemc::DeclaresLocalTransform<S>) {
+    std::vector<game::Transform> pose(static_cast<std::size_t>(n)), shown(static_cast<std::size_t>(n));
+    std::vector<float> weights(static_cast<std::size_t>(n), 0.5f);
+    if (!ctl->setJointWeights(weights) || !ctl->setPoseOutput(eemc::PoseOutput::kDelta)) return 1;
+    if (!ctl->update(pose, 1.0 / 60.0, shown)) return 1;
+  }
   const eemc::Classification c = ctl->classify();
   const eemc::TempoSuggestion& tempo = ctl->suggestedTempo();
-  return c.keyframes >= 0 && tempo.playbackRate > 0.0 ? 0 : 1;
+  const double root = ctl->rootMotionScale(true) + ctl->rootDisplacement(false).x;
+  return c.keyframes >= 0 && tempo.playbackRate > 0.0 && root > 0.0 ? 0 : 1;
 }
 
 int main() {
