@@ -119,6 +119,81 @@ void BM_ControllerFrame(benchmark::State& state) {
 }
 BENCHMARK(BM_ControllerFrame)->Unit(benchmark::kMicrosecond);
 
+// The bundled skeleton as an engine sees it: its poses one float transform per joint, the quaternion
+// (x, y, z, w), a scale beside it (an FTransform-like struct), declared through the traits.
+struct FloatTransform {
+  float rotation[4];
+  float translation[3];
+  float scale[3];
+};
+struct FloatRig {
+  const eemc::Skeleton* skeleton;
+};
+
+}  // namespace
+
+template <>
+struct eemc::SkeletonTraits<FloatRig> {
+  static int jointCount(const FloatRig& r) { return r.skeleton->jointCount(); }
+  static int parent(const FloatRig& r, int j) { return r.skeleton->parent(j); }
+  static Vec3 restOffset(const FloatRig& r, int j) { return r.skeleton->restOffset(j); }
+  static int roleJoint(const FloatRig& r, Role role) { return r.skeleton->roleJoint(role); }
+  static Axis upAxis(const FloatRig& r) { return r.skeleton->upAxis(); }
+  static double metresPerUnit(const FloatRig& r) { return r.skeleton->metresPerUnit(); }
+  using LocalTransform = FloatTransform;
+  static Vec3 localTranslation(const FloatTransform& t) { return {t.translation[0], t.translation[1], t.translation[2]}; }
+  static Quat localRotation(const FloatTransform& t) { return Quat(t.rotation[3], t.rotation[0], t.rotation[1], t.rotation[2]); }
+  static void setLocal(FloatTransform& t, const Vec3& p, const Quat& q) {
+    t.translation[0] = static_cast<float>(p.x), t.translation[1] = static_cast<float>(p.y), t.translation[2] = static_cast<float>(p.z);
+    t.rotation[0] = static_cast<float>(q.x), t.rotation[1] = static_cast<float>(q.y), t.rotation[2] = static_cast<float>(q.z);
+    t.rotation[3] = static_cast<float>(q.w);
+  }
+};
+
+namespace {
+
+// BM_ControllerFrame on the float rig: the engine's transforms read and written in the controller's
+// own conversion pass (Copied: the game converting them to double Poses and back itself, as it had to).
+void runControllerFrameFloat(benchmark::State& state, bool gameCopies) {
+  if (!models()) {
+    state.SkipWithError("models/eemc-models.json not loadable");
+    return;
+  }
+  using T = eemc::SkeletonTraits<FloatRig>;
+  const FloatRig rig{&clip().skeleton};
+  auto ctl = eemc::EmotionController<FloatRig>::create(rig, models()).value();
+  const auto n = static_cast<std::size_t>(clip().skeleton.jointCount());
+  std::vector<std::vector<FloatTransform>> poses;
+  for (const eemc::Pose& p : clip().poses()) {
+    std::vector<FloatTransform> f(n, FloatTransform{{0, 0, 0, 1}, {0, 0, 0}, {1, 1, 1}});
+    for (std::size_t j = 0; j < n; ++j) T::setLocal(f[j], p.translations[j], p.rotations[j]);
+    poses.push_back(std::move(f));
+  }
+  std::vector<FloatTransform> out(n, FloatTransform{{0, 0, 0, 1}, {0, 0, 0}, {1, 1, 1}});
+  for (int f = 0; f < 90; ++f) {
+    if (f == 40) (void)ctl.setTargetPAD(-0.6f, -0.4f, -0.3f);
+    (void)ctl.update(poses[static_cast<std::size_t>(f) % poses.size()], clip().frameTime, out);
+  }
+  eemc::Pose in(static_cast<int>(n)), edited(static_cast<int>(n));
+  std::size_t f = 90;
+  for (auto _ : state) {
+    const std::vector<FloatTransform>& pose = poses[f++ % poses.size()];
+    if (gameCopies) {
+      for (std::size_t j = 0; j < n; ++j) in.translations[j] = T::localTranslation(pose[j]), in.rotations[j] = T::localRotation(pose[j]);
+      benchmark::DoNotOptimize(ctl.update(in, clip().frameTime, edited).ok());
+      for (std::size_t j = 0; j < n; ++j) T::setLocal(out[j], edited.translations[j], edited.rotations[j]);
+    } else {
+      benchmark::DoNotOptimize(ctl.update(pose, clip().frameTime, out).ok());
+    }
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.SetLabel(gameCopies ? "float transforms, the game's own copies to and from double" : "float transforms through the traits");
+}
+void BM_ControllerFrameFloat(benchmark::State& state) { runControllerFrameFloat(state, false); }
+void BM_ControllerFrameFloatCopied(benchmark::State& state) { runControllerFrameFloat(state, true); }
+BENCHMARK(BM_ControllerFrameFloat)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ControllerFrameFloatCopied)->Unit(benchmark::kMicrosecond);
+
 void BM_SetTargetPAD(benchmark::State& state) {
   if (!models()) {
     state.SkipWithError("models/eemc-models.json not loadable");
