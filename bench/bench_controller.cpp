@@ -43,13 +43,14 @@ const eemc::BvhClip& clip() {
 // only index (pausing the timer per iteration would add about a microsecond of Google Benchmark's own
 // bookkeeping).
 
-// A controller that has seen `warmup` frames and shows a fully blended Sad edit; a sibling of
+// A controller that has seen `warmup` frames and shows a fully blended Sad edit (unless !withEdit); a sibling of
 // `prototype` when given (sharing its IK tables, as a crowd of one rig should).
-eemc::EmotionController<eemc::Skeleton> editedController(int warmup = 90, const eemc::EmotionController<eemc::Skeleton>* prototype = nullptr) {
+eemc::EmotionController<eemc::Skeleton> editedController(int warmup = 90, const eemc::EmotionController<eemc::Skeleton>* prototype = nullptr,
+                                                         bool withEdit = true) {
   auto ctl = prototype ? prototype->sibling() : eemc::EmotionController<eemc::Skeleton>::create(clip().skeleton, models()).value();
   eemc::Pose in(clip().skeleton.jointCount()), out(clip().skeleton.jointCount());
   for (int f = 0; f < warmup; ++f) {
-    if (f == 40) (void)ctl.setTargetPAD(-0.6f, -0.4f, -0.3f);
+    if (f == 40 && withEdit) (void)ctl.setTargetPAD(-0.6f, -0.4f, -0.3f);
     clip().poseInto(f % clip().frameCount, in);
     (void)ctl.update(in, clip().frameTime, out);
   }
@@ -136,6 +137,68 @@ void BM_SetTargetPAD(benchmark::State& state) {
 }
 BENCHMARK(BM_SetTargetPAD)->Unit(benchmark::kMicrosecond);
 
+// What each synthesis stage adds to a frame, for sizing a SynthesisBudget: a controller with a full
+// baseline of Arg keyframes is given a new target, and each frame that runs a stage is timed against the
+// median of the steady frames after its edit has blended in (Arg 1: the direct generator, 0, or the
+// autoencoder's, 1). Counters: the median extra microseconds of
+// the generator, of a rule coefficient's fit (the four fitted beside the layer, pooled) and of the effort
+// fit, beside the controller's own estimates (EditSynthesis::nextStageCost()).
+void BM_SynthesisStages(benchmark::State& state) {
+  if (!models()) {
+    state.SkipWithError("models/eemc-models.json not loadable");
+    return;
+  }
+  using Clock = std::chrono::steady_clock;
+  eemc::ControllerSettings settings;
+  settings.synthesis.baselineCapacity = static_cast<int>(state.range(0));
+  if (state.range(1) == 1) settings.synthesis.generator = eemc::GeneratorMode::kAutoencoder;
+  auto ctl = eemc::EmotionController<eemc::Skeleton>::create(clip().skeleton, models(), settings).value();
+  const std::vector<eemc::Pose> poses = clip().poses();
+  eemc::Pose out(clip().skeleton.jointCount());
+  std::size_t f = 0;
+  auto frame = [&] {
+    const auto t0 = Clock::now();
+    benchmark::DoNotOptimize(ctl.update(poses[f++ % poses.size()], clip().frameTime, out).ok());
+    return std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
+  };
+  for (int k = 0; k < 600; ++k) frame();
+  const eemc::Pad targets[2] = {eemc::findEmotionPreset("Happy")->pad, eemc::findEmotionPreset("Sad")->pad};
+  std::vector<double> generator, fits, effort, estimates[3];
+  auto median = [](std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  int switches = 0;
+  for (auto _ : state) {
+    (void)ctl.setTargetPAD(targets[switches++ % 2]);
+    std::vector<double> stageFrames, stageEstimates;
+    while (ctl.synthesisStatus() == eemc::SynthesisStatus::kInProgress) {
+      stageEstimates.push_back(ctl.nextSynthesisStageCost());
+      stageFrames.push_back(frame());
+    }
+    for (int k = 0; k < 40; ++k) frame();  // the edit blends in
+    std::vector<double> steadyFrames;
+    for (int k = 0; k < 9; ++k) steadyFrames.push_back(frame());
+    const double steady = median(steadyFrames);
+    const std::size_t n = stageFrames.size();
+    for (std::size_t s = 0; s < n; ++s) {
+      const int kind = s == 0 ? 0 : s + 1 == n ? 2 : 1;
+      (kind == 0 ? generator : kind == 2 ? effort : fits).push_back(stageFrames[s] - steady);
+      estimates[kind].push_back(stageEstimates[s]);
+    }
+  }
+  state.counters["generator_us"] = median(generator);
+  state.counters["fit_us"] = median(fits);
+  state.counters["effort_us"] = median(effort);
+  state.counters["generator_est"] = median(estimates[0]);
+  state.counters["fit_est"] = median(estimates[1]);
+  state.counters["effort_est"] = median(estimates[2]);
+  state.SetLabel(std::to_string(ctl.baselineKeyframes()) + " baseline keyframes, " + std::to_string(ctl.synthesisStageCount()) + " stages, " +
+                 (state.range(1) == 1 ? "autoencoder" : "direct") + " generator");
+}
+BENCHMARK(BM_SynthesisStages)->Args({15, 0})->Args({30, 0})->Args({60, 0})->Args({60, 1})->Unit(benchmark::kMillisecond)->Iterations(200);
+
 // 1,000 characters of one rig, each a sibling of one prototype (sharing its IK tables), each shown the
 // Sad edit, spread over 30 keyframe phases; every character at full quality. BM_CrowdSeparate builds
 // each with its own create().
@@ -208,7 +271,39 @@ void BM_CrowdLod(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * n);
   state.SetLabel(std::to_string(counts[0]) + " full, " + std::to_string(counts[1]) + " middle, " + std::to_string(counts[2]) + " far");
 }
-BENCHMARK(BM_CrowdLod)->Arg(10000)->Unit(benchmark::kMillisecond)->Iterations(40);
+BENCHMARK(BM_CrowdLod)->Arg(10000)->Arg(1000)->Unit(benchmark::kMillisecond)->Iterations(40);
+
+// What one level of detail costs per character: 1,000 copies of BM_CrowdLod's 30 siblings, every one
+// at the level Arg names (0 full, 1 middle, 2 far; far refreshes spread over the kFarRefreshFrames
+// slots). One thread.
+void BM_CrowdLevel(benchmark::State& state) {
+  if (!models()) {
+    state.SkipWithError("models/eemc-models.json not loadable");
+    return;
+  }
+  using Controller = eemc::EmotionController<eemc::Skeleton>;
+  const auto level = static_cast<eemc::DetailLevel>(state.range(0));
+  const auto prototype = Controller::create(clip().skeleton, models()).value();
+  std::vector<Controller> crowd;
+  for (int i = 0; i < 30; ++i) crowd.push_back(editedController(60 + i, &prototype));
+  for (int i = 30; i < 1000; ++i) crowd.push_back(crowd[static_cast<std::size_t>(i % 30)]);
+  for (std::size_t i = 0; i < crowd.size(); ++i) (void)crowd[i].setDetailLevel(level, static_cast<int>(i) % Controller::kFarRefreshFrames);
+  const std::vector<eemc::Pose> poses = clip().poses();
+  eemc::Pose out(clip().skeleton.jointCount());
+  std::size_t f = 100;
+  const int warmup = static_cast<int>(std::ceil(Controller::kDetailFadeSeconds / clip().frameTime)) + 2 * Controller::kFarRefreshFrames;
+  for (int k = 0; k < warmup; ++k) {
+    const eemc::Pose& in = poses[f++ % poses.size()];
+    for (auto& c : crowd) (void)c.update(in, clip().frameTime, out);
+  }
+  for (auto _ : state) {
+    const eemc::Pose& in = poses[f++ % poses.size()];
+    for (auto& c : crowd) benchmark::DoNotOptimize(c.update(in, clip().frameTime, out).ok());
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(crowd.size()));
+  state.SetLabel(level == eemc::DetailLevel::kFull ? "full" : level == eemc::DetailLevel::kMiddle ? "middle" : "far");
+}
+BENCHMARK(BM_CrowdLevel)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 
 // BM_Crowd's crowd on worker threads, as a job system would run it: the crowd split into one batch per
 // thread (updateCrowd, crowd_update.hpp), the calling thread taking the first batch and persistent
@@ -282,29 +377,34 @@ void BM_CrowdThreads(benchmark::State& state) {
 }
 BENCHMARK(BM_CrowdThreads)->Args({1000, 1})->Args({1000, 2})->Unit(benchmark::kMillisecond)->Iterations(20)->UseRealTime();
 
-// A crowd of siblings showing Sad, all given a new target (Happy, then Sad again, ...) in one frame;
-// one iteration is that frame and the 40 after it. Reported: the steady frame before the switch (median
-// of 10), the slowest frame after it, and their ratio. Arg 1: the crowd's synthesis budget in stages per
-// frame (0: none, each character runs a stage per frame).
-void BM_CrowdSwitch(benchmark::State& state) {
+// A crowd of 1,000 siblings all given a new target in one frame: BM_CrowdSwitch its first (the crowd
+// walks unedited), BM_CrowdSwitchEdit another (the crowd shows Sad and switches to Happy, then back).
+// One iteration is the switch and every frame until each character's edit has arrived and blended in.
+// Counters: the steady frame before the switch and after it (medians of 10), the slowest frame in
+// between, and worst_over_steady, the slowest over the larger steady frame (a first target ends at a
+// dearer steady frame than it starts from). Arg 1: the crowd's SynthesisBudget in microseconds per frame
+// (0: none, each character runs a stage per frame).
+void runCrowdSwitch(benchmark::State& state, bool fromAnEdit) {
   if (!models()) {
     state.SkipWithError("models/eemc-models.json not loadable");
     return;
   }
   using Clock = std::chrono::steady_clock;
+  using Controller = eemc::EmotionController<eemc::Skeleton>;
   const int n = static_cast<int>(state.range(0));
-  const int stages = static_cast<int>(state.range(1));
-  eemc::SynthesisBudget budget(std::max(1, stages));
+  const int budgetMicroseconds = static_cast<int>(state.range(1));
+  eemc::SynthesisBudget budget(std::max(1, budgetMicroseconds));
   eemc::ControllerSettings settings;
-  if (stages > 0) settings.synthesisBudget = &budget;
-  auto prototype = eemc::EmotionController<eemc::Skeleton>::create(clip().skeleton, models(), settings).value();
-  std::vector<eemc::EmotionController<eemc::Skeleton>> crowd;
-  crowd.reserve(n);
+  if (budgetMicroseconds > 0) settings.synthesisBudget = &budget;
+  auto prototype = Controller::create(clip().skeleton, models(), settings).value();
+  std::vector<Controller> start;
+  start.reserve(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) {
-    crowd.push_back(editedController(60 + i % 30, &prototype));
-    (void)crowd.back().finishSynthesis();  // the warm-up's own request, whatever the budget left of it
-    crowd.back().completeTransition();
+    start.push_back(editedController(60 + i % 30, &prototype, fromAnEdit));
+    (void)start.back().finishSynthesis();  // the warm-up's own request, whatever the budget left of it
+    start.back().completeTransition();
   }
+  std::vector<Controller> crowd = start;
   const std::vector<eemc::Pose> poses = clip().poses();
   eemc::Pose out(clip().skeleton.jointCount());
   std::size_t f = 100;
@@ -315,27 +415,44 @@ void BM_CrowdSwitch(benchmark::State& state) {
     for (auto& c : crowd) benchmark::DoNotOptimize(c.update(in, clip().frameTime, out).ok());
     return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   };
+  auto steadyFrame = [&] {
+    std::vector<double> t;
+    for (int k = 0; k < 10; ++k) t.push_back(frame());
+    std::nth_element(t.begin(), t.begin() + 5, t.end());
+    return t[5];
+  };
+  auto settled = [&] {
+    for (const auto& c : crowd)
+      if (c.synthesisStatus() == eemc::SynthesisStatus::kInProgress || c.lastFrame().blend < 1.0) return false;
+    return true;
+  };
   const eemc::Pad targets[2] = {eemc::findEmotionPreset("Happy")->pad, eemc::findEmotionPreset("Sad")->pad};
-  double steady = 0.0, worst = 0.0;
-  int switches = 0, waiting = 0;
+  double before = 0.0, after = 0.0, worst = 0.0, switchFrames = 0.0;
+  int switches = 0;
   for (auto _ : state) {
-    std::vector<double> before;
-    for (int k = 0; k < 10; ++k) before.push_back(frame());
-    std::nth_element(before.begin(), before.begin() + 5, before.end());
-    steady = std::max(steady, before[5]);
+    if (!fromAnEdit) crowd = start;  // each iteration from the unedited crowd
+    before = std::max(before, steadyFrame());
     for (auto& c : crowd) (void)c.setTargetPAD(targets[switches % 2]);
     ++switches;
-    for (int k = 0; k < 41; ++k) worst = std::max(worst, frame());
-    waiting = 0;
-    for (const auto& c : crowd) waiting += c.synthesisStatus() == eemc::SynthesisStatus::kInProgress ? 1 : 0;
+    int frames = 0;
+    do {
+      worst = std::max(worst, frame());
+      ++frames;
+    } while (!settled() && frames < 100000);
+    switchFrames = std::max(switchFrames, static_cast<double>(frames));
+    after = std::max(after, steadyFrame());
   }
-  state.counters["steady_ms"] = steady;
+  state.counters["steady_before_ms"] = before;
+  state.counters["steady_after_ms"] = after;
   state.counters["worst_ms"] = worst;
-  state.counters["worst_over_steady"] = worst / steady;
-  state.counters["waiting_after_41"] = waiting;
-  state.SetLabel(stages > 0 ? std::to_string(stages) + " synthesis stages per frame" : "no synthesis budget");
+  state.counters["worst_over_steady"] = worst / std::max(before, after);
+  state.counters["frames_to_settle"] = switchFrames;
+  state.SetLabel(budgetMicroseconds > 0 ? std::to_string(budgetMicroseconds) + " us of synthesis per frame" : "no synthesis budget");
 }
+void BM_CrowdSwitch(benchmark::State& state) { runCrowdSwitch(state, false); }
+void BM_CrowdSwitchEdit(benchmark::State& state) { runCrowdSwitch(state, true); }
 BENCHMARK(BM_CrowdSwitch)->Args({1000, 0})->Args({1000, 300})->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK(BM_CrowdSwitchEdit)->Args({1000, 0})->Args({1000, 300})->Unit(benchmark::kMillisecond)->Iterations(2);
 
 // The same on captured motion: a neutral dataset walk (../shared, or $EEMC_DATA), edited toward the
 // six test emotions.

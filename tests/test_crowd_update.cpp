@@ -117,20 +117,22 @@ constexpr int kFrames = 150;
 TEST_CASE("updateCrowd: two threads on disjoint batches, a shared budget and bundle, compute the single-threaded crowd bit for bit",
           "[crowd][threads]") {
   const BvhClip walk = makeSampleWalk();
-  // The budget is shared by both threads' characters. It has a stage for every character, so that
-  // who takes it first cannot change what anyone computes (the next test makes one bind).
-  SynthesisBudget shared(kCrowdSize);
+  // The budget is shared by both threads' characters. It has room for a stage of every character, so
+  // that who takes it first cannot change what anyone computes (the next test makes one bind).
+  constexpr double kRoom = kCrowdSize * 100.0;
+  SynthesisBudget shared(kRoom);
   SynthesisBudget* const oneBudget[] = {&shared};
   SynthesisBudget* const bothShare[] = {&shared, &shared};
   Crowd single(walk, kCrowdSize, 1, oneBudget), threaded(walk, kCrowdSize, 2, bothShare);
-  int stagesTaken = 0, edited = 0;
+  double workTaken = 0.0;
+  int edited = 0;
   for (int f = 0; f < kFrames; ++f) {
     for (Crowd* c : {&single, &threaded}) c->prepare(f);
     shared.newFrame();
     const CrowdBatchReport one = runFrame(single, false)[0];
     shared.newFrame();
     const std::vector<CrowdBatchReport> two = runFrame(threaded, true);
-    stagesTaken += kCrowdSize - shared.stagesLeft();
+    workTaken += kRoom - shared.microsecondsLeft();
     REQUIRE(one.updated == kCrowdSize);
     REQUIRE(two[0].updated + two[1].updated == kCrowdSize);
     CHECK(one.synthesisDeferred + two[0].synthesisDeferred + two[1].synthesisDeferred == 0);
@@ -139,8 +141,8 @@ TEST_CASE("updateCrowd: two threads on disjoint batches, a shared budget and bun
     single.record();
     threaded.record();
   }
-  // Two switches, each a full synthesis, taken from both threads.
-  CHECK(stagesTaken >= 2 * kCrowdSize * threaded.controllers().front().synthesisStageCount());
+  // Two switches, each a full synthesis, taken from both threads: at least the cheapest stage's cost per stage.
+  CHECK(workTaken >= 2 * kCrowdSize * threaded.controllers().front().synthesisStageCount() * SynthesisStageCost::kFitBase);
   CHECK(edited > kCrowdSize * 100);
   for (const Controller& c : threaded.controllers()) CHECK(c.synthesisStatus() == SynthesisStatus::kReady);
   REQUIRE(single.translations.size() == threaded.translations.size());
@@ -154,10 +156,14 @@ TEST_CASE("updateCrowd: two threads on disjoint batches, a shared budget and bun
 
 TEST_CASE("updateCrowd: a binding budget shared by two threads is spent exactly each frame and every edit arrives", "[crowd][threads]") {
   const BvhClip walk = makeSampleWalk();
-  constexpr int kStages = 5;
-  SynthesisBudget shared(kStages);
+  constexpr double kBudget = 100.0;  // a few stages
+  SynthesisBudget shared(kBudget);
   SynthesisBudget* const bothShare[] = {&shared, &shared};
   Crowd crowd(walk, kCrowdSize, 2, bothShare);
+  const double capacity = crowd.controllers().front().settings().synthesis.baselineCapacity;
+  const double dearestStage =
+      std::max({SynthesisStageCost::kDirectGenerator, SynthesisStageCost::kFitBase + SynthesisStageCost::kFitPerKeyframe * capacity,
+                SynthesisStageCost::kEffortBase + SynthesisStageCost::kEffortPerKeyframe * capacity});
   int framesDeferring = 0;
   for (int f = 0; f < kFrames; ++f) {
     crowd.prepare(f);
@@ -166,7 +172,8 @@ TEST_CASE("updateCrowd: a binding budget shared by two threads is spent exactly 
     const int deferred = two[0].synthesisDeferred + two[1].synthesisDeferred;
     if (deferred > 0) {
       ++framesDeferring;
-      CHECK(shared.stagesLeft() == 0);  // someone waited, so every stage of the frame was run
+      // Someone waited, so what is left would not pay for the dearest stage.
+      CHECK(shared.microsecondsLeft() < dearestStage);
     }
   }
   CHECK(framesDeferring > 10);
@@ -175,7 +182,7 @@ TEST_CASE("updateCrowd: a binding budget shared by two threads is spent exactly 
 
 TEST_CASE("updateCrowd: with a budget per batch, binding, two threads compute the same batches run on one thread", "[crowd][threads]") {
   const BvhClip walk = makeSampleWalk();
-  SynthesisBudget a1(3), b1(3), a2(3), b2(3);
+  SynthesisBudget a1(60.0), b1(60.0), a2(60.0), b2(60.0);
   SynthesisBudget* const oneThread[] = {&a1, &b1};
   SynthesisBudget* const twoThreads[] = {&a2, &b2};
   Crowd sequential(walk, kCrowdSize, 2, oneThread), threaded(walk, kCrowdSize, 2, twoThreads);

@@ -82,7 +82,7 @@ struct ControllerSettings {
   // reads as, for tools that compare before and after. Off, the baseline's features are still recorded
   // for the fit, its readings stay "stopped", and a frame costs about a sixth less.
   bool classifyBaseline = false;
-  // A crowd's shared cap on synthesis stages per frame (synthesis_budget.hpp); it must outlive the
+  // A crowd's shared cap on synthesis work per frame (synthesis_budget.hpp); it must outlive the
   // controllers that use it. None: each controller runs one stage per update() while it has one due.
   SynthesisBudget* synthesisBudget = nullptr;
   ExpressionSettings expression;    // the expression layer and its share of the edit (expression_pass.hpp)
@@ -276,8 +276,11 @@ class EmotionController {
   Pad baselineClipFinal() const { return movedFrom() ? Pad{} : baseline_.clipFinal(); }
   SynthesisStatus synthesisStatus() const { return synthesis_.status(); }
   // Frames (stages) one synthesis takes when nothing defers it: 6 beside the expression layer, 9 with
-  // the rules only; what a SynthesisBudget is sized against.
+  // the rules only.
   int synthesisStageCount() const { return synthesis_.stageCount(); }
+  // The estimated microseconds of the synthesis stage due next, what a SynthesisBudget charges for it
+  // (edit_synthesis.hpp, SynthesisStageCost).
+  double nextSynthesisStageCost() const { return synthesis_.nextStageCost(); }
   std::optional<Pad> target() const { return request_; }
   // Coefficients of the edit being shown (or blended toward); all 1 when none.
   const RuleCoefficients& coefficients() const { return blend_.current() ? blend_.current()->coefficients : kNeutralCoefficients; }

@@ -173,7 +173,7 @@ Status EmotionController<S>::update(std::span<const Vec3> translations, std::spa
 template <HumanoidSkeleton S>
 bool EmotionController<S>::runSynthesisStage() {
   if (!synthesis_.stageDue()) return false;
-  if (!settings_.synthesisBudget || settings_.synthesisBudget->take()) {
+  if (!settings_.synthesisBudget || settings_.synthesisBudget->take(synthesis_.nextStageCost())) {
     if (auto done = synthesis_.step()) {
       blend_.begin(done);
       return true;

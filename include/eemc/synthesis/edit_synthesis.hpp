@@ -66,6 +66,16 @@ inline constexpr RuleFitMask kFitEveryRule = {true, true, true, true, true, true
 // pitch, which replaces the neck-pitch rule: those three are not fitted.
 inline constexpr RuleFitMask kFitRulesBesideLayer = {false, false, true, true, true, true, false};
 
+// What a synthesis stage is estimated to cost, in microseconds on the machine of docs/performance.md
+// (`BM_SynthesisStages`, medians over 200 switches at 15, 30 and 60 baseline keyframes): what a
+// SynthesisBudget charges. A fit's cost grows with the keyframes it fits against.
+struct SynthesisStageCost {
+  static constexpr double kDirectGenerator = 30.0;
+  static constexpr double kAutoencoderGenerator = 20.0;
+  static constexpr double kFitBase = 1.0, kFitPerKeyframe = 0.32;
+  static constexpr double kEffortBase = 12.0, kEffortPerKeyframe = 0.44;
+};
+
 class EditSynthesis {
  public:
   EditSynthesis(std::shared_ptr<const ModelBundle> models, const EditSynthesisSettings& settings, const RuleFitMask& fitted = kFitEveryRule)
@@ -140,6 +150,15 @@ class EditSynthesis {
       result_.effort = std::isfinite(e) ? std::clamp(e, kEffortMin, kEffortMax) : 1.0;
     }
     return finish();
+  }
+
+  // The estimated microseconds of the stage step() would run next (SynthesisStageCost).
+  double nextStageCost() const {
+    const double keyframes = count_;
+    if (stage_ == 0)
+      return settings_.generator == GeneratorMode::kDirect ? SynthesisStageCost::kDirectGenerator : SynthesisStageCost::kAutoencoderGenerator;
+    if (stage_ < kEffortStage) return SynthesisStageCost::kFitBase + SynthesisStageCost::kFitPerKeyframe * keyframes;
+    return SynthesisStageCost::kEffortBase + SynthesisStageCost::kEffortPerKeyframe * keyframes;
   }
 
   // Stages a synthesis takes: the generator, each fitted coefficient, the effort when it is fitted.
