@@ -264,7 +264,7 @@ Status EmotionController<S>::setJointWeights(std::span<const float> weights) {
 template <HumanoidSkeleton S>
 bool EmotionController<S>::runSynthesisStage() {
   if (!synthesis_.stageDue()) return false;
-  if (!settings_.synthesisBudget || settings_.synthesisBudget->take()) {
+  if (!settings_.synthesisBudget || settings_.synthesisBudget->take(synthesis_.nextStageCost())) {
     if (auto done = synthesis_.step()) {
       blend_.begin(done);
       return true;
