@@ -21,6 +21,12 @@ target_link_libraries(eemc-tests PRIVATE eemc_render)
 # eigen_test_config.hpp must precede every Eigen include, so it opens the precompiled header, which
 # every test translation unit gets first. (The heavy third-party headers parse once, not 40 times.)
 target_compile_options(eemc-tests PRIVATE -UNDEBUG)
+# -O3 builds (CMake's Release) compile the tests at -O2: the same IEEE arithmetic without -ffast-math, so
+# the same results, and about a sixth less compile time per test file (31.7 -> 26.4 s for
+# test_emotion_controller_state.cpp). The library's own programs and eemc-bench keep the build's flags.
+if(CMAKE_BUILD_TYPE STREQUAL "Release")
+  target_compile_options(eemc-tests PRIVATE -O2)
+endif()
 target_precompile_headers(eemc-tests PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/support/eigen_test_config.hpp
   <catch2/catch.hpp> <nlohmann/json.hpp> <Eigen/Core> <Eigen/Cholesky> <glm/gtc/quaternion.hpp>
@@ -40,7 +46,7 @@ file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 # The ThreadSanitizer pass needs only the [threads] tests: a small binary of the files that hold
 # them builds in a fraction of the time of eemc-tests (not built by default).
 add_executable(eemc-tests-threads EXCLUDE_FROM_ALL main.cpp models/test_model_threads.cpp test_emotion_controller.cpp test_crowd_update.cpp
-               support/test_alloc_counter.cpp synthesis/test_synthesis_budget.cpp)
+               support/test_alloc_counter.cpp support/test_shipped_models.cpp synthesis/test_synthesis_budget.cpp)
 target_link_libraries(eemc-tests-threads PRIVATE eemc::eemc Catch2::Catch2 eemc_dev_flags eemc_data_dir)
 target_include_directories(eemc-tests-threads PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(eemc-tests-threads PRIVATE -UNDEBUG "SHELL:-include ${CMAKE_CURRENT_SOURCE_DIR}/support/eigen_test_config.hpp")

@@ -67,13 +67,13 @@ inline constexpr RuleFitMask kFitEveryRule = {true, true, true, true, true, true
 inline constexpr RuleFitMask kFitRulesBesideLayer = {false, false, true, true, true, true, false};
 
 // What a synthesis stage is estimated to cost, in microseconds on the machine of docs/performance.md
-// (`BM_SynthesisStages`, medians over 200 switches at 15, 30 and 60 baseline keyframes): what a
-// SynthesisBudget charges. A fit's cost grows with the keyframes it fits against.
+// (`BM_SynthesisStages`, medians over 200 switches at 15, 30 and 60 baseline keyframes, rounded up: a
+// budget is a cap): what a SynthesisBudget charges. A fit's cost grows with the keyframes it fits against.
 struct SynthesisStageCost {
-  static constexpr double kDirectGenerator = 30.0;
-  static constexpr double kAutoencoderGenerator = 20.0;
-  static constexpr double kFitBase = 1.0, kFitPerKeyframe = 0.32;
-  static constexpr double kEffortBase = 12.0, kEffortPerKeyframe = 0.44;
+  static constexpr double kDirectGenerator = 27.0;
+  static constexpr double kAutoencoderGenerator = 14.0;
+  static constexpr double kFitBase = 1.0, kFitPerKeyframe = 0.33;
+  static constexpr double kEffortBase = 11.0, kEffortPerKeyframe = 0.4;
 };
 
 class EditSynthesis {
