@@ -8,7 +8,9 @@
 #include <eemc/version.hpp>
 
 TEST_CASE("version.hpp says the CMake project's version", "[package]") {
-  std::ifstream in(std::string(EEMC_SOURCE_DIR) + "/CMakeLists.txt");
+  std::string path = EEMC_SOURCE_DIR;  // then append: GCC 12 at -O2 warns falsely (-Warray-bounds) on literal + literal
+  path += "/CMakeLists.txt";
+  std::ifstream in(path);
   REQUIRE(in);
   std::stringstream ss;
   ss << in.rdbuf();

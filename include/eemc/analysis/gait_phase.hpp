@@ -15,6 +15,7 @@
 // clips and runs in the controller, so the phase a layer was learned with is the phase it is applied at.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include <eemc/core/heading_frame.hpp>
@@ -83,7 +84,12 @@ class GaitPhaseEstimator {
     // Until a time constant has passed the mean and covariance are plain averages of what came, so a
     // stream's first stride already has its stepping amplitude instead of one decayed from zero.
     elapsed_ += dt;
-    const double am = std::max(1.0 - std::exp(-dt / s_.meanSeconds), dt / elapsed_);
+    if (dt != decayDt_) {  // games step at a steady dt: the decays are worked out once per change of it
+      decayDt_ = dt;
+      meanDecay_ = 1.0 - std::exp(-dt / s_.meanSeconds);
+      velocityDecay_ = 1.0 - std::exp(-dt / s_.velocitySeconds);
+    }
+    const double am = std::max(meanDecay_, dt / elapsed_);
     mean_[0] += am * (dx - mean_[0]);
     mean_[1] += am * (dz - mean_[1]);
     const double ex = dx - mean_[0], ez = dz - mean_[1];
@@ -94,7 +100,7 @@ class GaitPhaseEstimator {
     // Travel direction in the heading frame: the pelvis's horizontal velocity, smoothed.
     const Vec3 v = (pelvis - prevPelvis_) / dt;
     prevPelvis_ = pelvis;
-    const double av = 1.0 - std::exp(-dt / s_.velocitySeconds);
+    const double av = velocityDecay_;
     travel_[0] += av * (glm::dot(v, heading.right) / L_ - travel_[0]);
     travel_[1] += av * (glm::dot(v, heading.forward) / L_ - travel_[1]);
 
@@ -170,6 +176,8 @@ class GaitPhaseEstimator {
   Vec3 prevPelvis_{0.0};
   double prevS_ = 0.0, settled_ = 0.0, elapsed_ = 0.0;
   GaitPhase out_;
+  // Of the last dt (not state: a function of dt alone; NaN, so the first sample works them out).
+  double decayDt_ = std::numeric_limits<double>::quiet_NaN(), meanDecay_ = 0.0, velocityDecay_ = 0.0;
 };
 
 }  // namespace eemc

@@ -113,8 +113,11 @@ Status validatePose(const S& skeleton, const P& pose) {
     return makeError(ErrorCode::kInvalidArgument,
                      "pose has " + (count < 0 ? std::string("translations and rotations of different counts") : std::to_string(count) + " joints") +
                          "; skeleton has " + std::to_string(n) + " joints");
-  for (int j = 0; j < n; ++j)
-    if (auto st = detail::checkPoseJoint(j, Vec3(pose.translation(j)), Quat(pose.rotation(j))); !st) return st;
+  for (int j = 0; j < n; ++j) {
+    const Vec3 t(pose.translation(j));
+    const Quat q(pose.rotation(j));
+    if (!detail::poseJointOk(t, q)) return detail::checkPoseJoint(j, t, q);
+  }
   return {};
 }
 

@@ -58,6 +58,10 @@ inline double quaternionNorm(const Quat& q) { return std::sqrt(glm::dot(q, q)); 
 
 namespace detail {
 // One joint of a pose: finite, its translation within kMaxPoseTranslation, its rotation of unit length.
+// Whether checkPoseJoint() would pass: the per-frame path checks this and builds a message only on failure.
+inline bool poseJointOk(const Vec3& t, const Quat& q) {
+  return isFinite(t) && isFinite(q) && std::max({std::abs(t.x), std::abs(t.y), std::abs(t.z)}) <= kMaxPoseTranslation && isUnitQuaternion(q);
+}
 inline Status checkPoseJoint(int j, const Vec3& t, const Quat& q) {
   if (!isFinite(t)) return makeError(ErrorCode::kInvalidArgument, "pose: joint " + std::to_string(j) + " translation is not finite");
   if (!isFinite(q)) return makeError(ErrorCode::kInvalidArgument, "pose: joint " + std::to_string(j) + " rotation is not finite");
@@ -80,8 +84,11 @@ Status validatePose(const S& skeleton, std::span<const Vec3> translations, std::
     return makeError(ErrorCode::kInvalidArgument, "pose has " + std::to_string(rotations.size()) + " rotations and " +
                                                       std::to_string(translations.size()) + " translations; skeleton has " + std::to_string(n) +
                                                       " joints");
-  for (int j = 0; j < n; ++j)
-    if (auto st = detail::checkPoseJoint(j, translations[static_cast<std::size_t>(j)], rotations[static_cast<std::size_t>(j)]); !st) return st;
+  for (int j = 0; j < n; ++j) {
+    const Vec3& t = translations[static_cast<std::size_t>(j)];
+    const Quat& q = rotations[static_cast<std::size_t>(j)];
+    if (!detail::poseJointOk(t, q)) return detail::checkPoseJoint(j, t, q);
+  }
   return {};
 }
 

@@ -310,7 +310,7 @@ typename EmotionController<S>::FarLookup EmotionController<S>::farLookup(double 
 }
 
 template <HumanoidSkeleton S>
-void EmotionController<S>::farChange(std::size_t j, const FarLookup& at, float offsetWeight, Quat& r, Vec3& t) const {
+inline void EmotionController<S>::farChange(std::size_t j, const FarLookup& at, float offsetWeight, Quat& r, Vec3& t) const {
   using namespace detail::far_cache;
   const std::uint8_t flags = farFlags_[j];
   std::array<float, 4> q{1, 0, 0, 0};
@@ -329,7 +329,8 @@ void EmotionController<S>::farChange(std::size_t j, const FarLookup& at, float o
          m[0] * q[2] - m[1] * q[3] + m[2] * q[0] + m[3] * q[1], m[0] * q[3] + m[1] * q[2] - m[2] * q[1] + m[3] * q[0]};
     for (std::size_t i = 0; i < 3; ++i) d[i] += offsetWeight * o[4 + i];
   }
-  r = Quat(q[0], q[1], q[2], q[3]);
+  const float inverseNorm = 1.0f / std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);  // a mix of unit changes is shorter
+  r = Quat(q[0] * inverseNorm, q[1] * inverseNorm, q[2] * inverseNorm, q[3] * inverseNorm);
   t = Vec3(d[0], d[1], d[2]);
 }
 
@@ -392,7 +393,7 @@ void EmotionController<S>::showFar(std::span<const Vec3> translations, std::span
       Quat r;
       Vec3 t;
       farChange(j, at, w, r, t);
-      toR[j] = glm::normalize(r * inR[j]);  // float changes: renormalised
+      toR[j] = r * inR[j];  // both unit: the product is, to float precision
       toT[j] = inT[j] + t;
     }
   };
