@@ -33,7 +33,7 @@ cmake -S . -B "$builds/asan" "${sanitizerBuild[@]}" \
   -DEEMC_BUILD_TOOLS=ON -DEEMC_BUILD_EXAMPLES=ON -DEEMC_BUILD_VIEWER=OFF -DEEMC_BUILD_BENCH=OFF >/dev/null
 cmake --build "$builds/asan" -j"$jobs" --target eemc-tests eemc-cli eemc-example-restyle eemc-example-engine-loop eemc-example-physics
 ASAN_OPTIONS=detect_leaks=1 ctest --test-dir "$builds/asan" -j"$jobs" --output-on-failure --timeout 2400 \
-  -E '^(package_consumer|header_alone_compiles|physics_header_alone_compiles|portable_build_.*|controller_headers_are_light|strict_warnings_.*)$'
+  -E '^(package_consumer|header_alone_compiles|physics_header_alone_compiles|portable_build_.*|readings_across_toolchains|controller_headers_are_light|strict_warnings_.*)$'
 
 step "ThreadSanitizer: [threads] tests"
 cmake -S . -B "$builds/tsan" "${sanitizerBuild[@]}" -DEEMC_SANITIZE=thread \

@@ -161,6 +161,12 @@ if(EEMC_LIBCXX_WORKS)
     COMMAND ${CMAKE_COMMAND} -DCOMPILER=${EEMC_STRICT_CLANGXX} "-DFLAGS=-stdlib=libc++" -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
             -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/portable_libcxx -P ${CMAKE_CURRENT_SOURCE_DIR}/portability/run_portable_build.cmake)
   set_tests_properties(portable_build_libcxx PROPERTIES TIMEOUT 600)
+  if(EEMC_STRICT_GXX)
+    add_test(NAME readings_across_toolchains
+      COMMAND ${CMAKE_COMMAND} -DGXX=${EEMC_STRICT_GXX} -DCLANGXX=${EEMC_STRICT_CLANGXX} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+              -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/toolchain_readings -P ${CMAKE_CURRENT_SOURCE_DIR}/portability/compare_toolchain_readings.cmake)
+    set_tests_properties(readings_across_toolchains PROPERTIES TIMEOUT 900)
+  endif()
 elseif(DEFINED ENV{CI})
   # clang++ with libc++ (Debian: clang libc++-dev libc++abi-dev) is part of the suite: missing is a failure.
   add_test(NAME portable_build_libcxx_toolchain_missing COMMAND ${CMAKE_COMMAND} -E false)

@@ -1,5 +1,6 @@
-# Builds tests/portability/portable_use.cpp with one toolchain and runs it on the shipped models.
-# cmake -DCOMPILER=clang++ "-DFLAGS=-stdlib=libc++" -DSOURCE_DIR=<repo> -DWORK_DIR=<dir> -P run_portable_build.cmake
+# Builds tests/portability/portable_use.cpp with one toolchain and runs it on the shipped models; with
+# READINGS_REFERENCE (another build's readings.txt) it also compares its readings with those.
+# cmake -DCOMPILER=clang++ "-DFLAGS=-stdlib=libc++" -DSOURCE_DIR=<repo> -DWORK_DIR=<dir> [-DREADINGS_REFERENCE=<file>] -P run_portable_build.cmake
 file(MAKE_DIRECTORY ${WORK_DIR})
 separate_arguments(flags UNIX_COMMAND "${FLAGS}")
 execute_process(
@@ -9,7 +10,7 @@ execute_process(
 if(NOT built EQUAL 0)
   message(FATAL_ERROR "${COMPILER} ${FLAGS}: the build failed:\n${out}${err}")
 endif()
-execute_process(COMMAND ${WORK_DIR}/portable_use ${SOURCE_DIR}/models ${WORK_DIR}
+execute_process(COMMAND ${WORK_DIR}/portable_use ${SOURCE_DIR}/models ${WORK_DIR} ${READINGS_REFERENCE}
                 RESULT_VARIABLE ran OUTPUT_VARIABLE out ERROR_VARIABLE err)
 message(STATUS "${out}${err}")
 if(NOT ran EQUAL 0)
