@@ -24,12 +24,14 @@ ctest --test-dir "$builds/release" -j"$jobs" --output-on-failure --timeout 1200
 [[ -n "${EEMC_TEST_QUICK:-}" ]] && exit 0
 
 # Sanitizer builds at -O1 -g1 (line tables only): half the compile time of -O2 -g per file (66 -> 33 s
-# for test_emotion_controller.cpp), and reports still name file and line.
+# for test_emotion_controller.cpp), and reports still name file and line. The ASan build compiles the
+# test files eight to a unit (EEMC_UNITY_TESTS): the library code they share is instrumented once per
+# eight files instead of once per file (about half the pass's compile time).
 sanitizerBuild=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1")
 
 step "AddressSanitizer + UndefinedBehaviorSanitizer"
 cmake -S . -B "$builds/asan" "${sanitizerBuild[@]}" \
-  -DEEMC_SANITIZE=address,undefined -DEEMC_BUILD_TESTS=ON \
+  -DEEMC_SANITIZE=address,undefined -DEEMC_BUILD_TESTS=ON -DEEMC_UNITY_TESTS=ON \
   -DEEMC_BUILD_TOOLS=ON -DEEMC_BUILD_EXAMPLES=ON -DEEMC_BUILD_VIEWER=OFF -DEEMC_BUILD_BENCH=OFF >/dev/null
 cmake --build "$builds/asan" -j"$jobs" --target eemc-tests eemc-cli eemc-example-restyle eemc-example-engine-loop eemc-example-physics
 ASAN_OPTIONS=detect_leaks=1 ctest --test-dir "$builds/asan" -j"$jobs" --output-on-failure --timeout 2400 \

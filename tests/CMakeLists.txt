@@ -32,7 +32,13 @@ target_precompile_headers(eemc-tests PRIVATE
   <catch2/catch.hpp> <nlohmann/json.hpp> <Eigen/Core> <Eigen/Cholesky> <glm/gtc/quaternion.hpp>
   <string> <vector> <filesystem> <span>)
 # main.cpp instantiates Catch2's runner (CATCH_CONFIG_MAIN before catch.hpp), so it cannot share it.
-set_source_files_properties(main.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
+set_source_files_properties(main.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON SKIP_UNITY_BUILD_INCLUSION ON)
+# EEMC_UNITY_TESTS: the test files compiled eight to a translation unit (the sanitizer pass of
+# scripts/test.sh), so the library code they share is instantiated once per eight files, not per file.
+option(EEMC_UNITY_TESTS "Compile eemc-tests as unity batches of eight files" OFF)
+if(EEMC_UNITY_TESTS)
+  set_target_properties(eemc-tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+endif()
 target_compile_definitions(eemc-tests PRIVATE
   EEMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   EEMC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"

@@ -29,13 +29,13 @@ BvhClip longWalk() {
   return makeSampleWalk(o);
 }
 
-struct Run {
+struct LevelRun {
   BvhClip clip = longWalk();
   Controller ctl;
   Pose in, out;
   std::vector<Vec3> world;
   std::vector<Quat> worldRot;
-  explicit Run(ControllerSettings settings = {})
+  explicit LevelRun(ControllerSettings settings = {})
       : ctl(Controller::create(clip.skeleton, test::shippedModels(), settings).value()),
         in(clip.skeleton.jointCount()),
         out(clip.skeleton.jointCount()),
@@ -57,7 +57,7 @@ struct Run {
 // Frames [0, frames) of the sample walk shown Sad from frame 20; `levels(f)` may switch the level
 // before frame f. Returns each frame's world joint positions.
 template <class Levels>
-std::vector<std::vector<Vec3>> walk(Run& r, int frames, Levels&& levels, std::vector<std::vector<Vec3>>* input = nullptr) {
+std::vector<std::vector<Vec3>> walk(LevelRun& r, int frames, Levels&& levels, std::vector<std::vector<Vec3>>* input = nullptr) {
   std::vector<std::vector<Vec3>> shown;
   for (int f = 0; f < frames; ++f) {
     if (f == 20) REQUIRE(r.ctl.setTargetPAD(-0.6f, -0.4f, -0.3f).ok());
@@ -102,7 +102,7 @@ TEST_CASE("Detail levels: switching mid-walk moves no joint more than a normal f
   auto happyAt140 = [](Controller& c, int f) {
     if (f == 140) REQUIRE(c.setTargetPAD(0.8f, 0.5f, 0.15f).ok());
   };
-  Run reference, middleAll, switched, solvedEveryFrame;
+  LevelRun reference, middleAll, switched, solvedEveryFrame;
   std::vector<std::vector<Vec3>> input;
   const auto normal = walk(
       reference, kFrames, [&](int f) { happyAt140(reference.ctl, f); }, &input);
@@ -166,7 +166,7 @@ TEST_CASE("Detail levels: switching mid-walk moves no joint more than a normal f
 }
 
 TEST_CASE("Detail levels: what each level runs", "[controller][detail]") {
-  Run r;
+  LevelRun r;
   for (int f = 0; f < 120; ++f) {
     if (f == 20) REQUIRE(r.ctl.setTargetPAD(-0.6f, -0.4f, -0.3f).ok());
     r.frame(f);
@@ -270,7 +270,7 @@ TEST_CASE("Detail levels: what each level runs", "[controller][detail]") {
 }
 
 TEST_CASE("Detail levels: a bad level or slot is refused and changes nothing", "[controller][detail][errors]") {
-  Run r;
+  LevelRun r;
   for (const int slot : {-1, kFar}) {
     const Status st = r.ctl.setDetailLevel(DetailLevel::kFar, slot);
     REQUIRE_FALSE(st.ok());
@@ -284,7 +284,7 @@ TEST_CASE("Detail levels: a bad level or slot is refused and changes nothing", "
 }
 
 TEST_CASE("Detail levels: no frame allocates, at any level or switch", "[controller][detail][alloc]") {
-  Run r;
+  LevelRun r;
   for (int f = 0; f < 60; ++f) r.frame(f);
   REQUIRE(r.ctl.setTargetPAD(0.8f, 0.5f, 0.15f).ok());
   eemc_test::NoAllocationScope scope;
@@ -308,7 +308,7 @@ TEST_CASE("Detail levels: a saved state carries the level and continues bit for 
     if (f == 140) REQUIRE(c.setTargetPAD(0.8f, 0.5f, 0.15f).ok());
     if (f == 160) REQUIRE(c.setDetailLevel(DetailLevel::kFull).ok());
   };
-  Run saver;
+  LevelRun saver;
   for (int f = 0; f < saveAt; ++f) {
     script(saver.ctl, f);
     saver.frame(f);
@@ -322,7 +322,7 @@ TEST_CASE("Detail levels: a saved state carries the level and continues bit for 
     saver.frame(f);
     expected.push_back(saver.out);
   }
-  Run restored;
+  LevelRun restored;
   REQUIRE(restored.ctl.restoreState(blob).ok());
   CHECK(restored.ctl.detailLevel() == (saveAt < 160 ? DetailLevel::kFar : DetailLevel::kFull));
   int differing = 0;
@@ -333,7 +333,7 @@ TEST_CASE("Detail levels: a saved state carries the level and continues bit for 
   }
   CHECK(differing == 0);
   // The state is what makes it so: a controller that was never far shows other poses.
-  Run never;
+  LevelRun never;
   int differs = 0;
   for (int f = 0; f < 220; ++f) {
     if (f == 20) REQUIRE(never.ctl.setTargetPAD(-0.6f, -0.4f, -0.3f).ok());

@@ -111,7 +111,7 @@ struct SoaWriter {
 };
 static_assert(PoseReader<SoaReader> && PoseWriter<SoaWriter>);
 
-BvhClip longWalk() {
+BvhClip engineTestWalk() {
   SampleWalkOptions o;
   o.seconds = 12.0;
   return makeSampleWalk(o);
@@ -120,7 +120,7 @@ BvhClip longWalk() {
 // The sample walk on the float rig, and the same rig and poses in double (the floats widened), so the
 // two paths see the same numbers.
 struct Rigs {
-  BvhClip walk = longWalk();
+  BvhClip walk = engineTestWalk();
   test::RigConversion conv = test::convertRig(walk.skeleton, Axis::kZ, 0.01, 11u, Handedness::kLeft);
   FloatRig floats;
   test::TestRig doubles;
@@ -167,7 +167,7 @@ void script(auto& ctl, int f) {
   if (f == 140) REQUIRE(ctl.setDetailLevel(DetailLevel::kFar, 3).ok());
   if (f == 230) REQUIRE(ctl.setDetailLevel(DetailLevel::kFull).ok());
 }
-constexpr int kFrames = 270;
+constexpr int kWalkFrames = 270;
 
 // A transform whose scale the engine set (EEMC writes the rest).
 constexpr EngineTransform kScaled{{0, 0, 0, 1}, {0, 0, 0}, {1, 1, 1}};
@@ -195,7 +195,7 @@ TEST_CASE("Engine poses: float (x, y, z, w) transforms through the traits give t
   Pose widened(n), expected(n);
   double translationGap = 0.0, rotationGapMax = 0.0, edit = 0.0;
   int layered = 0, soaDiffers = 0;
-  for (int f = 0; f < kFrames; ++f) {
+  for (int f = 0; f < kWalkFrames; ++f) {
     script(floats, f);
     script(soa, f);
     script(doubles, f);
@@ -229,14 +229,14 @@ TEST_CASE("Engine poses: float (x, y, z, w) transforms through the traits give t
 
 TEST_CASE("Engine poses: the delta output applied to the input is the edited pose, at every level", "[controller][engine][delta]") {
   SECTION("the bundled skeleton, double") {
-    const BvhClip walk = longWalk();
+    const BvhClip walk = engineTestWalk();
     auto pose = EmotionController<Skeleton>::create(walk.skeleton, test::shippedModels()).value();
     auto delta = pose;  // the same state: only what it writes differs
     REQUIRE(delta.setPoseOutput(PoseOutput::kDelta).ok());
     CHECK(delta.poseOutput() == PoseOutput::kDelta);
     Pose in(walk.skeleton.jointCount()), shown(in.jointCount()), d(in.jointCount());
     double gap = 0.0, size = 0.0;
-    for (int f = 0; f < kFrames; ++f) {
+    for (int f = 0; f < kWalkFrames; ++f) {
       script(pose, f);
       script(delta, f);
       walk.poseInto(f, in);
@@ -262,7 +262,7 @@ TEST_CASE("Engine poses: the delta output applied to the input is the edited pos
     std::vector<EngineTransform> in(un), shown(un), d(un);
     Pose widened(r.joints());
     double gap = 0.0, size = 0.0;
-    for (int f = 0; f < kFrames; ++f) {
+    for (int f = 0; f < kWalkFrames; ++f) {
       script(pose, f);
       script(delta, f);
       r.frame(f, in, widened);
@@ -280,7 +280,7 @@ TEST_CASE("Engine poses: the delta output applied to the input is the edited pos
     CHECK(size > 0.05);
   }
   SECTION("a refused pose writes no change; a refused dt the last pose's delta over this input") {
-    const BvhClip walk = longWalk();
+    const BvhClip walk = engineTestWalk();
     auto ctl = EmotionController<Skeleton>::create(walk.skeleton, test::shippedModels()).value();
     REQUIRE(ctl.setPoseOutput(PoseOutput::kDelta).ok());
     CHECK_FALSE(ctl.setPoseOutput(static_cast<PoseOutput>(7)).ok());
@@ -320,7 +320,7 @@ TEST_CASE("Engine poses: per-joint weights: 0 keeps the input's joint, 1 the edi
   using T = SkeletonTraits<FloatRig>;
   int maskedDiffer = 0, fullDiffer = 0, halfChecked = 0;
   double halfError = 0.0;
-  for (int f = 0; f < kFrames; ++f) {
+  for (int f = 0; f < kWalkFrames; ++f) {
     script(full, f);
     script(masked, f);
     r.frame(f, in, widened);
@@ -390,7 +390,7 @@ TEST_CASE("Engine poses: bad joint weights are refused, naming the joint, and ch
 }
 
 TEST_CASE("Engine poses: the suggested tempo as root motion", "[controller][engine][root]") {
-  const BvhClip walk = longWalk();
+  const BvhClip walk = engineTestWalk();
   auto ctl = EmotionController<Skeleton>::create(walk.skeleton, test::shippedModels()).value();
   Pose in(walk.skeleton.jointCount()), out(in.jointCount());
   Vec3 lastRoot(0.0);
@@ -437,12 +437,12 @@ TEST_CASE("Engine poses: no frame allocates, float poses, delta and weights, at 
   }
   // The frames' inputs made beforehand: the test's own conversion allocates.
   std::vector<std::vector<EngineTransform>> frames;
-  for (int f = 60; f < kFrames; ++f) {
+  for (int f = 60; f < kWalkFrames; ++f) {
     r.frame(f, in, widened);
     frames.push_back(in);
   }
   eemc_test::NoAllocationScope scope;
-  for (int f = 60; f < kFrames; ++f) {
+  for (int f = 60; f < kWalkFrames; ++f) {
     script(ctl, f);
     if (f == 150) REQUIRE(ctl.setPoseOutput(PoseOutput::kDelta).ok());
     if (f == 180) REQUIRE(ctl.setJointWeights(weights).ok());  // set again: the storage is reused
@@ -475,7 +475,7 @@ TEST_CASE("Engine poses: weights and output mode are configuration; a restored s
   REQUIRE(restored.restoreState(blob).ok());
   CHECK(restored.jointWeights().size() == un);  // as set on it, not from the blob
   int differing = 0;
-  for (int f = 150; f < kFrames; ++f) {
+  for (int f = 150; f < kWalkFrames; ++f) {
     script(saver, f);
     script(restored, f);
     r.frame(f, in, widened);

@@ -46,6 +46,11 @@ inline BvhClip readSharedClip(const std::string& name = "dataset-1_walk_normal_0
   return std::move(clip).value();
 }
 
+#ifdef EEMC_CLI_PATH
+// The eemc program built beside the tests.
+inline std::string cliPath() { return std::string(EEMC_CLI_PATH); }
+#endif
+
 inline std::string tmpPath(const std::string& name) {
   std::string path = EEMC_TEST_TMP_DIR "/";  // one literal, then append: GCC 12 warns falsely (-Warray-bounds) on dir + "/" + name
   path += name;

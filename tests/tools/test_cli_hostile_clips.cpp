@@ -13,10 +13,10 @@
 
 #include "support/shared_data.hpp"
 
+using eemc::test::cliPath;
 using eemc::test::runCommand;
 
 namespace {
-std::string cli() { return std::string(EEMC_CLI_PATH); }
 
 // The bundled walk (3 s) as BVH text, to edit.
 std::string walkText() {
@@ -35,9 +35,9 @@ std::string replaced(const std::string& text, const std::string& pattern, const 
   REQUIRE(std::regex_search(text, re));
   return std::regex_replace(text, re, with, std::regex_constants::format_first_only);
 }
-eemc::test::CommandResult classify(const std::string& clip) { return runCommand(cli() + " classify " + clip); }
+eemc::test::CommandResult classify(const std::string& clip) { return runCommand(cliPath() + " classify " + clip); }
 eemc::test::CommandResult edit(const std::string& clip, const std::string& out) {
-  return runCommand(cli() + " edit " + clip + " --emotion sad -o " + out);
+  return runCommand(cliPath() + " edit " + clip + " --emotion sad -o " + out);
 }
 // The one error line, without the "eemc: error: " prefix.
 std::string errorOf(const eemc::test::CommandResult& r) {
@@ -53,7 +53,7 @@ TEST_CASE("CLI: a decoy joint named like a role is refused by info, classify and
   // "Upper-Leg_L" under the head reads as UpperLeg_L once punctuation is ignored; it comes first.
   const std::string decoy = "JOINT Upper-Leg_L\n{\nOFFSET 0 5 0\nEnd Site\n{\nOFFSET 0 1 0\n}\n}\n";
   const std::string clip = writeClip("decoy.bvh", replaced(walkText(), R"((JOINT Head\s*\{\s*OFFSET[^\n]*\n(\s*CHANNELS[^\n]*\n)?))", "$1" + decoy));
-  const auto info = runCommand(cli() + " info " + clip);
+  const auto info = runCommand(cliPath() + " info " + clip);
   REQUIRE(info.status == 0);
   CHECK_THAT(info.output, !Catch::Contains("all 15 found") && Catch::Contains("joints 'Upper-Leg_L' and 'UpperLeg_L' both read as role l_hip"));
   const std::string c = errorOf(classify(clip));
@@ -120,12 +120,12 @@ TEST_CASE("CLI: an option given twice is a usage error, and nothing is written",
   const std::string a = eemc::test::tmpPath("twice-a.bvh"), b = eemc::test::tmpPath("twice-b.bvh");
   std::filesystem::remove(a);
   std::filesystem::remove(b);
-  const auto r = runCommand(cli() + " sample-walk --seconds 2 -o " + a + " -o " + b);
+  const auto r = runCommand(cliPath() + " sample-walk --seconds 2 -o " + a + " -o " + b);
   CHECK(r.status == 2);
   CHECK_THAT(r.output, Catch::StartsWith("eemc: usage error: option -o OUT.bvh given twice"));
   CHECK_FALSE(std::filesystem::exists(a));
   CHECK_FALSE(std::filesystem::exists(b));
-  const auto s = runCommand(cli() + " info --json --json " + eemc::test::tmpPath("never.bvh"));
+  const auto s = runCommand(cliPath() + " info --json --json " + eemc::test::tmpPath("never.bvh"));
   CHECK(s.status == 2);
   CHECK_THAT(s.output, Catch::Contains("option --json given twice"));
 }
@@ -141,6 +141,6 @@ TEST_CASE("CLI: a bundle whose values could overflow is refused at load, not rea
       if (tree["left_children"][i] == -1) tree["split_conditions"][i] = 3e36;
   std::ofstream(dir / "classifier/pleasure.json") << forest.dump();
   const std::string clip = writeClip("overflow-walk.bvh", walkText());
-  const std::string e = errorOf(runCommand(cli() + " classify --models " + dir.string() + " " + clip));
+  const std::string e = errorOf(runCommand(cliPath() + " classify --models " + dir.string() + " " + clip));
   CHECK_THAT(e, Catch::Contains("classifier.pleasure: ") && Catch::Contains("a prediction could overflow"));
 }

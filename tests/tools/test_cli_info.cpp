@@ -26,6 +26,7 @@ extern char** environ;
 #include "cli_util.hpp"
 #include "support/shared_data.hpp"
 
+using eemc::test::cliPath;
 using eemc::test::runCommand;
 
 TEST_CASE("CLI info: text and JSON describe a Bandai clip", "[cli]") {
@@ -78,10 +79,9 @@ TEST_CASE("CLI: generated pages name files in the source tree relative to it", "
 }
 
 namespace {
-std::string cli() { return std::string(EEMC_CLI_PATH); }
 // The CLI and its words, joined by spaces (appending, not operator+ chains, which GCC 12 warns about falsely).
 std::string cliCommand(std::initializer_list<std::string_view> words) {
-  std::string c = cli();
+  std::string c = cliPath();
   for (const std::string_view w : words) {
     c += ' ';
     c += w;
@@ -123,16 +123,17 @@ TEST_CASE("CLI: numbers are numbers, and nothing after them", "[cli][errors]") {
   CHECK_FALSE(parseInt("3.5", i));
 
   const std::string walk = eemc::test::tmpPath("cli_numbers.bvh");
-  REQUIRE(runCommand(cli() + " sample-walk --seconds 2 -o " + walk).status == 0);
-  auto trailing = runCommand(cli() + " edit " + walk + " --pad 0,0,0, -o " + eemc::test::tmpPath("never.bvh"));
+  REQUIRE(runCommand(cliPath() + " sample-walk --seconds 2 -o " + walk).status == 0);
+  auto trailing = runCommand(cliPath() + " edit " + walk + " --pad 0,0,0, -o " + eemc::test::tmpPath("never.bvh"));
   CHECK(trailing.status == 2);
   CHECK_THAT(trailing.output, Catch::Contains("--pad"));
-  auto garbage = runCommand(cli() + " edit " + walk + " --emotion sad --intensity 0.5abc -o " + eemc::test::tmpPath("never.bvh"));
+  auto garbage = runCommand(cliPath() + " edit " + walk + " --emotion sad --intensity 0.5abc -o " + eemc::test::tmpPath("never.bvh"));
   CHECK(garbage.status == 2);
   CHECK_THAT(garbage.output, Catch::Contains("--intensity must be a number in [0, 1], got '0.5abc'"));
   for (const char* cmd : {" sample-walk --seconds 1e-9 -o ", " physics --seconds 1e-9 --emotion sad -o ", " physics --gain-scale 5abc -o "}) {
     INFO(cmd);
-    auto r = runCommand(cli() + cmd + eemc::test::tmpPath("never.bvh") + (std::string(cmd).find("physics") != std::string::npos ? " " + walk : ""));
+    auto r =
+        runCommand(cliPath() + cmd + eemc::test::tmpPath("never.bvh") + (std::string(cmd).find("physics") != std::string::npos ? " " + walk : ""));
     const bool noPhysics = r.output.find("built without Bullet") != std::string::npos;
     CHECK((r.status == 2 || noPhysics));
   }
@@ -145,7 +146,7 @@ TEST_CASE("CLI: every command that reads BVH takes --units and --max-bvh-mb", "[
        std::vector<std::string>{"info X.bvh", "features X.bvh" + out, "classify X.bvh", "edit X.bvh --emotion sad" + out, "evaluate-edits" + out,
                                 "physics X.bvh" + out, "evaluate-physics" + out, "render X.bvh" + out, "learn-expression" + out}) {
     INFO(cmd);
-    const std::string command = cli().append(" ").append(cmd);
+    const std::string command = cliPath().append(" ").append(cmd);
     auto units = runCommand(command + " --units furlong");
     CHECK(units.output.find("unknown option") == std::string::npos);
     const bool noPhysics = units.output.find("built without Bullet") != std::string::npos;
@@ -160,44 +161,44 @@ TEST_CASE("CLI: every command that reads BVH takes --units and --max-bvh-mb", "[
 
 TEST_CASE("CLI: units are detected, given, or asked for; endless input is refused", "[cli][errors]") {
   const std::string inches = writeWalkInUnits("cli_inches.bvh", 0.0254);
-  auto detected = runCommand(cli() + " info --json " + inches, false);
+  auto detected = runCommand(cliPath() + " info --json " + inches, false);
   REQUIRE(detected.status == 0);
   CHECK(nlohmann::json::parse(detected.output)["metres_per_file_unit"].get<double>() == 0.0254);
   CHECK(nlohmann::json::parse(detected.output)["body_scale"].get<double>() == Approx(0.82).epsilon(1e-6));
-  auto forced = runCommand(cli() + " info --json --units cm " + inches, false);
+  auto forced = runCommand(cliPath() + " info --json --units cm " + inches, false);
   REQUIRE(forced.status == 0);
   CHECK(nlohmann::json::parse(forced.output)["metres_per_file_unit"].get<double>() == 0.01);
 
   // CMU's unit (1/0.45 inch) is detected, and info says why.
   const std::string cmu = writeWalkInUnits("cli_cmu.bvh", 0.82 / 14.8);
-  auto cmuInfo = runCommand(cli() + " info --json " + cmu, false);
+  auto cmuInfo = runCommand(cliPath() + " info --json " + cmu, false);
   REQUIRE(cmuInfo.status == 0);
   const auto cmuJson = nlohmann::json::parse(cmuInfo.output);
   CHECK(cmuJson["metres_per_file_unit"].get<double>() == Approx(0.0254 / 0.45).epsilon(1e-12));
   CHECK_THAT(cmuJson["units_reason"].get<std::string>(), Catch::Contains("CMU units"));
   CHECK(cmuJson["body_scale"].get<double>() == Approx(0.82 * (0.0254 / 0.45) / (0.82 / 14.8)).epsilon(1e-6));
-  auto cmuText = runCommand(cli() + " info --units cmu " + cmu, false);
+  auto cmuText = runCommand(cliPath() + " info --units cmu " + cmu, false);
   REQUIRE(cmuText.status == 0);
   CHECK_THAT(cmuText.output, Catch::Contains("m per file unit (given with --units)"));
   // A body no unit makes human is still refused, asking for the units.
   const std::string toy = writeWalkInUnits("cli_toy.bvh", 0.82 / 300.0);
-  auto refused = runCommand(cli() + " classify " + toy);
+  auto refused = runCommand(cliPath() + " classify " + toy);
   CHECK(refused.status == 1);
   CHECK_THAT(refused.output, Catch::Contains("cannot tell the units"));
-  auto given = runCommand(cli() + " info --json --units 0.00273333 " + toy, false);
+  auto given = runCommand(cliPath() + " info --json --units 0.00273333 " + toy, false);
   REQUIRE(given.status == 0);
   CHECK(nlohmann::json::parse(given.output)["body_scale"].get<double>() == Approx(0.82).epsilon(1e-4));
 
-  auto endless = runCommand(cli() + " info /dev/zero --max-bvh-mb 1");
+  auto endless = runCommand(cliPath() + " info /dev/zero --max-bvh-mb 1");
   CHECK(endless.status == 1);
   CHECK_THAT(endless.output, Catch::Contains("/dev/zero: larger than the limit of 1 MiB"));
 }
 
 TEST_CASE("CLI: a clip shorter than one feature window is an error, not a Neutral reading", "[cli][errors]") {
   const std::string tiny = eemc::test::tmpPath("cli_tiny.bvh");
-  REQUIRE(runCommand(cli() + " sample-walk --seconds 0.1 -o " + tiny).status == 0);
+  REQUIRE(runCommand(cliPath() + " sample-walk --seconds 0.1 -o " + tiny).status == 0);
   for (const char* cmd : {" classify ", " features "}) {
-    auto r = runCommand(cli() + cmd + tiny);
+    auto r = runCommand(cliPath() + cmd + tiny);
     CHECK(r.status == 1);
     CHECK_THAT(r.output, Catch::Contains("shorter than one feature window"));
   }
@@ -208,7 +209,7 @@ TEST_CASE("CLI: -o writes through symbolic links and into FIFOs, and keeps an ex
   const fs::path dir = eemc::test::tmpPath("cli_targets");
   fs::remove_all(dir);
   fs::create_directories(dir);
-  const std::string write = cli() + " sample-walk --seconds 1 -o ";
+  const std::string write = cliPath() + " sample-walk --seconds 1 -o ";
   REQUIRE(runCommand(write + (dir / "plain.bvh").string()).status == 0);
   const std::string expected = slurp((dir / "plain.bvh").string());
 
@@ -247,7 +248,7 @@ TEST_CASE("CLI: -o writes through symbolic links and into FIFOs, and keeps an ex
 TEST_CASE("CLI: control characters from a file are escaped before they reach the terminal", "[cli][errors]") {
   const std::string path = eemc::test::tmpPath("cli_escape.bvh");
   std::ofstream(path) << "HIERARCHY\nROOT Hips\x1b]0;owned\x07\n{\n OFFSET 0 0 0\n CHANNELS 3 Xposition Yposition Qposition\n}\n";
-  auto r = runCommand(cli() + " info " + path);
+  auto r = runCommand(cliPath() + " info " + path);
   CHECK(r.status == 1);
   CHECK(r.output.find('\x1b') == std::string::npos);
   CHECK(r.output.find('\x07') == std::string::npos);
@@ -264,7 +265,7 @@ TEST_CASE("CLI: interrupted while writing, it leaves neither the output nor its 
     fs::remove_all(dir);
     fs::create_directories(dir);
     const std::string target = (dir / "big.bvh").string();
-    std::string exe = cli();
+    std::string exe = cliPath();
     char* argv[] = {exe.data(),
                     const_cast<char*>("sample-walk"),
                     const_cast<char*>("--seconds"),
@@ -346,7 +347,7 @@ TEST_CASE("CLI options: the parser checks what each declaration says", "[cli][er
 }
 
 TEST_CASE("CLI: every ranged option of every command refuses a value outside its declared range", "[cli][errors]") {
-  const auto help = runCommand(cli() + " --help");
+  const auto help = runCommand(cliPath() + " --help");
   REQUIRE(help.status == 0);
   std::vector<std::string> names;
   std::istringstream lines(help.output);
@@ -355,7 +356,7 @@ TEST_CASE("CLI: every ranged option of every command refuses a value outside its
   REQUIRE(names.size() == 16);
   int ranged = 0;
   for (const auto& name : names) {
-    const auto one = runCommand(cli() + " " + name + " --help");
+    const auto one = runCommand(cliPath() + " " + name + " --help");
     std::istringstream options(one.output);
     for (std::string line; std::getline(options, line);) {
       const auto in = line.find("(in [");
@@ -375,7 +376,7 @@ TEST_CASE("CLI: every ranged option of every command refuses a value outside its
 }
 
 TEST_CASE("CLI: --help for every command; the usage lists only options the command takes; the README lists every command", "[cli]") {
-  const auto help = runCommand(cli() + " --help");
+  const auto help = runCommand(cliPath() + " --help");
   REQUIRE(help.status == 0);
   // "  name arguments" lines, each followed by an indented summary.
   std::map<std::string, std::string> commands;
@@ -388,7 +389,7 @@ TEST_CASE("CLI: --help for every command; the usage lists only options the comma
   REQUIRE(commands.size() == 16);
   for (const auto& [name, arguments] : commands) {
     INFO(name);
-    const auto one = runCommand(cli() + " " + name + " --help");
+    const auto one = runCommand(cliPath() + " " + name + " --help");
     CHECK(one.status == 0);
     CHECK_THAT(one.output, Catch::StartsWith("usage: eemc " + name + " " + arguments));
     // Every option the usage names is one the parser knows.
@@ -424,7 +425,7 @@ TEST_CASE("CLI: --help for every command; the usage lists only options the comma
 }
 
 TEST_CASE("CLI labels: the table as JSON, entry for entry the library's", "[cli]") {
-  const auto r = runCommand(cli() + " labels --json", false);
+  const auto r = runCommand(cliPath() + " labels --json", false);
   REQUIRE(r.status == 0);
   const auto j = nlohmann::json::parse(r.output);
   REQUIRE(j.size() == eemc::kEmotionLabels.size());

@@ -14,10 +14,10 @@
 #include "cli_output.hpp"
 #include "support/shared_data.hpp"
 
+using eemc::test::cliPath;
 using eemc::test::runCommand;
 
 namespace {
-std::string cli() { return std::string(EEMC_CLI_PATH); }
 
 std::size_t temporariesIn(const std::filesystem::path& dir) {
   std::size_t n = 0;
@@ -84,7 +84,7 @@ TEST_CASE("CLI: a write over the file size limit is an error line, and leaves no
   fs::remove_all(dir);
   fs::create_directories(dir);
   // ulimit -f counts 512- or 1024-byte blocks; 20 s of walk is some 300 kB either way.
-  auto r = runCommand("ulimit -f 8 && " + cli() + " sample-walk --seconds 20 -o " + (dir / "walk.bvh").string());
+  auto r = runCommand("ulimit -f 8 && " + cliPath() + " sample-walk --seconds 20 -o " + (dir / "walk.bvh").string());
   CHECK(r.status == 1);
   CHECK_THAT(r.output, Catch::StartsWith("eemc: error: ") && Catch::Contains("File too large"));
   CHECK_FALSE(fs::exists(dir / "walk.bvh"));
@@ -118,7 +118,7 @@ TEST_CASE("CLI: running out of memory while reading a clip is an error line, not
 #else
   const std::string limited = "ulimit -v 400000 && ";
 #endif
-  const auto r = runCommand(limited + cli() + " info --max-bvh-mb 1024 /dev/zero");
+  const auto r = runCommand(limited + cliPath() + " info --max-bvh-mb 1024 /dev/zero");
   CHECK(r.status == 1);
   CHECK_THAT(r.output, Catch::Contains("eemc: error: /dev/zero: out of memory reading the clip (the size limit is 1024 MiB"));
   CHECK_THAT(r.output, !Catch::Contains("terminate called"));

@@ -20,17 +20,17 @@ using eemc_test::modelData;
 #ifdef EEMC_CLI_PATH
 namespace {
 
-struct Run {
+struct PredictRun {
   int code = -1;
   std::string out, err;
 };
 
-Run runCli(const std::string& args) {
+PredictRun runCli(const std::string& args) {
   const std::string dir = std::string(EEMC_TEST_TMP_DIR) + "/cli_predict";
   std::filesystem::create_directories(dir);
   const std::string out = dir + "/stdout.txt", err = dir + "/stderr.txt";
   const std::string cmd = std::string("\"") + EEMC_CLI_PATH + "\" " + args + " >\"" + out + "\" 2>\"" + err + "\"";
-  Run r;
+  PredictRun r;
   const int status = std::system(cmd.c_str());
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   r.out = eemc_test::readFile(out);

@@ -1,5 +1,6 @@
 // eemc edit: output structure, report, and bad input. (Whether edits read as their emotion is
 // measured by eemc evaluate-edits against the actors' takes, not asserted here.)
+#include <cmath>
 #include <filesystem>
 
 #include <catch2/catch.hpp>
@@ -52,6 +53,35 @@ TEST_CASE("CLI edit: same hierarchy, channels, frames and frame time; root path 
     worstHorizontal = std::max(worstHorizontal, std::hypot(d.x, d.z));
   }
   CHECK(worstHorizontal <= 0.01);
+}
+
+TEST_CASE("CLI edit: --tempo on plays the edit at its suggested tempo: Sad lasts longer and travels slower", "[edit][cli]") {
+  const std::string in = test::sharedClip("dataset-1_walk_normal_001.bvh");
+  const std::string out = test::tmpPath("edit_sad_tempo.bvh");
+  std::filesystem::remove(out);
+  const auto r = runCommand(std::string(EEMC_CLI_PATH) + " edit " + in + " --emotion sad --tempo on --json -o " + out, false);
+  INFO(r.output);
+  REQUIRE(r.status == 0);
+  const auto j = nlohmann::json::parse(r.output);
+  CHECK(j["tempo"]["applied"] == true);
+  const double rate = j["tempo"]["suggested_playback_rate"].get<double>(), speed = j["tempo"]["suggested_speed_scale"].get<double>();
+  REQUIRE(rate < 0.9);  // the sad actor walks slower
+  REQUIRE(speed < rate);
+  auto a = readBvhFile(in), b = readBvhFile(out);
+  REQUIRE(a.ok());
+  REQUIRE(b.ok());
+  CHECK(b->frameTime == a->frameTime);
+  // Played at `rate`: as many frames as the input's span over the rate, the first included.
+  CHECK(b->frameCount == static_cast<int>(std::floor((a->frameCount - 1) / rate)) + 1);
+  auto ta = roleTrackOf(*a), tb = roleTrackOf(*b);
+  REQUIRE(ta.ok());
+  REQUIRE(tb.ok());
+  auto travel = [](const RoleTrack& t) {
+    const Vec3 d = t.frames.back()[index(Role::kPelvis)] - t.frames.front()[index(Role::kPelvis)];
+    return std::hypot(d.x, d.z) / (static_cast<double>(t.frames.size() - 1) * t.frameTime);
+  };
+  CHECK(travel(*tb) / travel(*ta) == Approx(speed).margin(0.1));  // the root's mean speed, scaled as suggested
+  CHECK(j["after"]["display"] == "Sad");
 }
 
 TEST_CASE("CLI edit: --pad, --intensity 0 and text output", "[edit][cli]") {
