@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <barrier>
 #include <chrono>
@@ -307,27 +308,27 @@ void BM_CrowdSeparate(benchmark::State& state) { runCrowd(state, false); }
 BENCHMARK(BM_Crowd)->Arg(1000)->Arg(100)->Arg(10)->Unit(benchmark::kMillisecond)->Iterations(20);
 BENCHMARK(BM_CrowdSeparate)->Arg(1000)->Unit(benchmark::kMillisecond)->Iterations(20);
 
-// A crowd at three levels of detail (DetailLevel): the first 1% of the characters at full quality,
-// the next 9% middle, the rest far (their refreshes spread over the kFarRefreshFrames slots), each a
-// copy of one of 30 siblings showing the Sad edit at 30 keyframe phases. One thread.
-void BM_CrowdLod(benchmark::State& state) {
+// n copies of 30 siblings showing the Sad edit at 30 keyframe phases, character i at levelOf(i) (far
+// refreshes spread over the kFarRefreshFrames slots), warmed past the level switch and timed; one thread.
+// Returns how many characters each level had.
+template <class LevelOf>
+std::array<int, 3> runCrowdAtLevels(benchmark::State& state, int n, LevelOf levelOf) {
+  std::array<int, 3> counts{};
   if (!models()) {
     state.SkipWithError("models/eemc-models.json not loadable");
-    return;
+    return counts;
   }
   using Controller = eemc::EmotionController<eemc::Skeleton>;
-  const int n = static_cast<int>(state.range(0));
   const auto prototype = Controller::create(clip().skeleton, models()).value();
   std::vector<Controller> phases;
   for (int i = 0; i < 30; ++i) phases.push_back(editedController(60 + i, &prototype));
   std::vector<Controller> crowd;
   crowd.reserve(static_cast<std::size_t>(n));
-  int counts[3] = {};
   for (int i = 0; i < n; ++i) {
     crowd.push_back(phases[static_cast<std::size_t>(i % 30)]);
-    const eemc::DetailLevel level = i < n / 100 ? eemc::DetailLevel::kFull : i < n / 10 ? eemc::DetailLevel::kMiddle : eemc::DetailLevel::kFar;
+    const eemc::DetailLevel level = levelOf(i);
     (void)crowd.back().setDetailLevel(level, i % Controller::kFarRefreshFrames);
-    ++counts[static_cast<int>(level)];
+    ++counts[static_cast<std::size_t>(level)];
   }
   const std::vector<eemc::Pose> poses = clip().poses();
   eemc::Pose out(clip().skeleton.jointCount());
@@ -344,39 +345,26 @@ void BM_CrowdLod(benchmark::State& state) {
     for (auto& c : crowd) benchmark::DoNotOptimize(c.update(in, clip().frameTime, out).ok());
   }
   state.SetItemsProcessed(state.iterations() * n);
+  return counts;
+}
+
+// A crowd at three levels of detail (DetailLevel): the first 1% of the characters at full quality,
+// the next 9% middle, the rest far.
+void BM_CrowdLod(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const std::array<int, 3> counts = runCrowdAtLevels(state, n, [n](int i) {
+    return i < n / 100 ? eemc::DetailLevel::kFull : i < n / 10 ? eemc::DetailLevel::kMiddle : eemc::DetailLevel::kFar;
+  });
   state.SetLabel(std::to_string(counts[0]) + " full, " + std::to_string(counts[1]) + " middle, " + std::to_string(counts[2]) + " far");
 }
 BENCHMARK(BM_CrowdLod)->Arg(10000)->Arg(1000)->Unit(benchmark::kMillisecond)->Iterations(40);
 
-// What one level of detail costs per character: 1,000 copies of BM_CrowdLod's 30 siblings, every one
-// at the level Arg names (0 full, 1 middle, 2 far; far refreshes spread over the kFarRefreshFrames
-// slots). One thread.
+// What one level of detail costs per character: BM_CrowdLod's crowd of 1,000, every character at the
+// level Arg names (0 full, 1 middle, 2 far).
 void BM_CrowdLevel(benchmark::State& state) {
-  if (!models()) {
-    state.SkipWithError("models/eemc-models.json not loadable");
-    return;
-  }
-  using Controller = eemc::EmotionController<eemc::Skeleton>;
   const auto level = static_cast<eemc::DetailLevel>(state.range(0));
-  const auto prototype = Controller::create(clip().skeleton, models()).value();
-  std::vector<Controller> crowd;
-  for (int i = 0; i < 30; ++i) crowd.push_back(editedController(60 + i, &prototype));
-  for (int i = 30; i < 1000; ++i) crowd.push_back(crowd[static_cast<std::size_t>(i % 30)]);
-  for (std::size_t i = 0; i < crowd.size(); ++i) (void)crowd[i].setDetailLevel(level, static_cast<int>(i) % Controller::kFarRefreshFrames);
-  const std::vector<eemc::Pose> poses = clip().poses();
-  eemc::Pose out(clip().skeleton.jointCount());
-  std::size_t f = 100;
-  const int warmup = static_cast<int>(std::ceil(Controller::kDetailFadeSeconds / clip().frameTime)) + 2 * Controller::kFarRefreshFrames;
-  for (int k = 0; k < warmup; ++k) {
-    const eemc::Pose& in = poses[f++ % poses.size()];
-    for (auto& c : crowd) (void)c.update(in, clip().frameTime, out);
-  }
-  for (auto _ : state) {
-    const eemc::Pose& in = poses[f++ % poses.size()];
-    for (auto& c : crowd) benchmark::DoNotOptimize(c.update(in, clip().frameTime, out).ok());
-  }
-  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(crowd.size()));
-  state.SetLabel(level == eemc::DetailLevel::kFull ? "full" : level == eemc::DetailLevel::kMiddle ? "middle" : "far");
+  runCrowdAtLevels(state, 1000, [level](int) { return level; });
+  state.SetLabel(eemc::toString(level));
 }
 BENCHMARK(BM_CrowdLevel)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 
