@@ -456,7 +456,7 @@ class EmotionController {
     float w = 0.0f;        // share of hi
   };
   FarLookup farLookup(double phase) const;
-  // A joint's cached change at `at`, then the fading offset on top when it has one.
+  // A joint's cached change at `at`, then the fading offset on top when it has one; `r` of unit length.
   void farChange(std::size_t j, const FarLookup& at, float offsetWeight, Quat& r, Vec3& t) const;
   // The layer-quality edit (`pose`, over `base`) into the bins at the baseline's phase.
   void captureFar(const Pose& base, const Pose& pose);

@@ -415,7 +415,7 @@ void EmotionController<S>::keepShown() {
     Quat r;
     Vec3 t;
     farChange(j, at, w, r, t);
-    farOffset_[j] = farFlags_[j] ? change(glm::normalize(r), t) : kNoChange;
+    farOffset_[j] = farFlags_[j] ? change(r, t) : kNoChange;
   }
 }
 
