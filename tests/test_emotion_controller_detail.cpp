@@ -25,7 +25,7 @@ constexpr int kFar = Controller::kFarRefreshFrames;
 // Long enough that no test here reaches the loop's jump back to the start.
 BvhClip longWalk() {
   SampleWalkOptions o;
-  o.seconds = 12.0;
+  o.seconds = 30.0;
   return makeSampleWalk(o);
 }
 

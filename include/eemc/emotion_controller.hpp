@@ -64,7 +64,8 @@ inline constexpr double kMaxTransitionSeconds = 60.0;
 //   kFull:   every step above.
 //   kMiddle: no classification of the shown motion (step 5: classify() keeps its last reading), the
 //            spine's IK at one iteration per frame, and beside the expression layer no rules (they
-//            fade out over kDetailFadeSeconds).
+//            fade out over kDetailFadeSeconds) and no record of the baseline for the fit once it has
+//            its minimum (unless classifyBaseline; it resumes at kFull).
 //   kFar:    kMiddle's pipeline every kFarRefreshFrames frames only (a solve advances by all the time
 //            since the last, so fades and the gait phase keep real time); the frames between follow
 //            the gait phase on the frame's own pose and show on it the edit cached by phase (each
@@ -245,8 +246,12 @@ class EmotionController {
 
   // Frames between a far character's refreshes (DetailLevel::kFar), and the gait-phase bins of its
   // cached edit.
-  static constexpr int kFarRefreshFrames = 16;
+  static constexpr int kFarRefreshFrames = 128;
   static constexpr int kFarPhaseBins = 16;
+  // Far frames sample the gait phase every kFarPhaseFrames-th frame (the feet's stride is slow beside
+  // a frame), carry it on at the stride rate between and take kFarPhasePull of a sample's difference.
+  static constexpr int kFarPhaseFrames = 2;
+  static constexpr double kFarPhasePull = 0.5;
   // Seconds over which the rules' share of the edit fades out below kFull, and back in, and over which
   // a switch's difference fades.
   static constexpr double kDetailFadeSeconds = 0.5;
@@ -303,6 +308,8 @@ class EmotionController {
     farOffsetAge_ = kDetailFadeSeconds;
     farBinPhase_.fill(-1.0f);
     farFilled_ = 0;
+    farLastBin_ = -1;
+    farPhasePending_ = 0.0;
     std::fill(farFlags_.begin(), farFlags_.end(), std::uint8_t{0});
     rootStarted_ = false;
     rootStep_ = Vec3(0.0);
@@ -371,7 +378,7 @@ class EmotionController {
   // A blob is kStateHeaderBytes of header (magic, format version, payload size, the identities of the
   // settings, models and skeleton, an FNV-1a checksum), then the payload. The buffer is the caller's;
   // neither call allocates (restoring a longer synthesis error message than the one held excepted).
-  static constexpr std::uint64_t kStateFormatVersion = 4;
+  static constexpr std::uint64_t kStateFormatVersion = 5;
   static constexpr std::size_t kStateHeaderBytes = 56;
   // Bytes saveState() writes now (header included); 0 for a moved-from controller. Fixed for a
   // configuration but for the length of the last synthesis error message (failures are rare).
@@ -407,7 +414,9 @@ class EmotionController {
     a.within(c.farPhase_, 0.0, 1.0, "the far phase is out of [0, 1]");
     a.within(c.farOffsetAge_, 0.0, kDetailFadeSeconds, "the offset's age is out of range");
     a.bounded(c.farFilled_, 0, kFarPhaseBins, "the far bin count is out of range");
-    a(c.shownFar_, c.farRecordDue_, c.farBinPhase_, c.farBins_, c.farOffset_, c.farFlags_, c.showClassified_);
+    a.bounded(c.farLastBin_, -1, kFarPhaseBins - 1, "the last far bin is out of range");
+    a.within(c.farPhasePending_, 0.0, kFarPhaseFrames * kMaxFrameStep, "the far gait phase's pending time is out of range");
+    a(c.shownFar_, c.farRecordDue_, c.farBinPhase_, c.farBins_, c.farOffset_, c.farFlags_, c.showClassified_, c.baselineRecorded_);
     a(c.rootStarted_, c.rootLast_, c.rootStep_);
   }
 
@@ -445,24 +454,34 @@ class EmotionController {
   bool runSynthesisStage();
 
   // The far level's cache (DetailLevel::kFar): the edit as each joint's change of the baseline (rig
-  // space, single precision: rotation w x y z, translation, a spare float) in kFarPhaseBins bins over
-  // the gait phase, since the edit depends on where the stride is. Every solved frame, at any level,
-  // writes its phase's bin (with the phase it was taken at), so the bins are warm when a character goes
-  // far; a far frame interpolates the two filled bins around its phase. Stored bin-major: a far frame
-  // reads two runs of adjacent joints (a third less time in a crowd than joint-major).
+  // space: rotation w x y z, translation, a spare) in kFarPhaseBins bins over the gait phase, since the
+  // edit depends on where the stride is. Every solved frame, at any level, writes its phase's bin (with
+  // the phase it was taken at), so the bins are warm when a character goes far; a far frame
+  // interpolates the two filled bins around its phase. A crowd's far frames wait on memory as much as
+  // on arithmetic, so a bin is a run of the joints the edit moves only (a third of a body's, typically),
+  // in 16-bit fixed point (FarSample: rotations in units of 1/32767, translations of farUnit_, errors
+  // below 1e-4 rad and 1e-4 body scales). The fading offset (FarChange) stays single precision.
   using FarChange = std::array<float, 8>;
+  using FarSample = std::array<std::int16_t, 8>;
   struct FarLookup {
     int lo = -1, hi = -1;  // bins; -1: none filled
     float w = 0.0f;        // share of hi
   };
   FarLookup farLookup(double phase) const;
-  // A joint's cached change at `at`, then the fading offset on top when it has one; `r` of unit length.
-  void farChange(std::size_t j, const FarLookup& at, float offsetWeight, Quat& r, Vec3& t) const;
+  // A joint's cached change at `at` (`slot`: its place in a bin's run of moved joints), then the fading
+  // offset on top when it has one; `r` of unit length.
+  void farChange(std::size_t j, std::size_t slot, const FarLookup& at, float offsetWeight, Quat& r, Vec3& t) const;
+  std::size_t farMovedCount() const {
+    return static_cast<std::size_t>(std::count_if(farFlags_.begin(), farFlags_.end(), [](std::uint8_t f) { return (f & kFarMoved) != 0; }));
+  }
   // The layer-quality edit (`pose`, over `base`) into the bins at the baseline's phase.
   void captureFar(const Pose& base, const Pose& pose);
   // A far frame: the gait phase advanced by `step` (0: held) from the game's pose, then the cache at
   // that phase on it, written straight to its output.
   void showFar(std::span<const Vec3> translations, std::span<const Quat> rotations, std::span<Vec3> outT, std::span<Quat> outR, double step);
+  // Asks the memory for the bins a far frame will read (around the last frame's phase) before the
+  // frame's other work, which then hides most of the wait.
+  void prefetchFar() const;
   // Seamless refreshes and switches: at a solve after far frames, keepShown() notes what the cache
   // shows at this frame's phase; after the solve startOffset() keeps the difference, which then fades
   // out over kDetailFadeSeconds (applyOffset()).
@@ -512,24 +531,8 @@ class EmotionController {
   std::shared_ptr<const ModelBundle> models_;
   ControllerSettings settings_;
   std::shared_ptr<const BodyIkSolver<Rig>> ik_;  // immutable; shared by copies and siblings
-  ExpressionPass<Rig> expression_;
-  BodyIkContext ikContext_;
-  StreamClassifier baseline_, shown_;
-  EditSynthesis synthesis_;
-  EditBlend blend_;
-
-  Pose edited_;
-  PerRole<Vec3> baselineRoles_{}, shownRoles_{}, localRoles_{};
-  HeadingFrame heading_;
-  bool haveGood_ = false;
-
-  EffortTracker effortTracker_;
-  EffortWindowRecorder effortRecorder_;
-  FootPlantFilter plant_;
-  std::optional<Pad> request_;
-  FrameReport report_;
-  StateIdentity identity_;
-
+  // What a far frame reads, together (a crowd's far frames wait on memory): the level and the far
+  // cache, the root's travel, the output's form, the heading; the gait phase follows in expression_.
   DetailLevel level_ = DetailLevel::kFull;
   int farSlot_ = 0;
   int farCountdown_ = 0;                          // far frames left until the next refresh; -1: entering kFar
@@ -541,22 +544,46 @@ class EmotionController {
   bool farRecordDue_ = false;                     // the fit still lacks baseline keyframes: far solves keep the extractor's 1/6 s
   std::array<float, kFarPhaseBins> farBinPhase_;  // each bin's phase; -1: empty
   int farFilled_ = 0;                             // bins filled
-  std::vector<FarChange> farBins_;                // kFarPhaseBins x joints
-  std::vector<FarChange> farOffset_;              // per joint: what the last source showed over the new one's edit
-  std::vector<std::uint8_t> farFlags_;            // per joint: kFarMoved | kFarOffset
+  int farLastBin_ = -1;                           // the bin the last capture wrote, with the edit steady; -1: none
+  double farPhasePending_ = 0.0;                  // seconds of far frames since the gait phase's last sample
+  std::vector<FarSample> farBins_;                // kFarPhaseBins runs of room for every joint; each starts with the moved joints, in joint order
+  float farUnit_ = 0.0f;                          // a FarSample's translation unit: kFarReach body scales / 32767
+  static constexpr double kFarReach = 4.0;  // body scales: the largest translation change a bin holds (an edit moves the root by a fraction of one)
+  std::vector<FarChange> farOffset_;        // per joint: what the last source showed over the new one's edit
+  std::vector<std::uint8_t> farFlags_;      // per joint: kFarMoved | kFarOffset
   static constexpr std::array<Role, 3> kFarChainRoles{Role::kPelvis, Role::kLeftAnkle, Role::kRightAnkle};  // what the gait phase reads
-  std::vector<int> farChains_, farChainStart_;  // configuration: the chains to kFarChainRoles, root first
+  std::array<int, 3> farChainEnds_{};  // configuration: kFarChainRoles' joints, whose chains a far frame walks up to the root
   CanonicalFrame farCanonical_;
   static constexpr std::uint8_t kFarMoved = 1, kFarOffset = 2;
-  Pose layerBase_;              // scratch: the baseline of a solved frame
-  Pose unsolved_;               // scratch: the pose before the solve, while the rules fade
-  bool showClassified_ = true;  // the shown stream's extractor has seen every frame since its last restart
+  bool haveGood_ = false;
+  FrameReport report_;
+  HeadingFrame heading_;
   PoseOutput output_ = PoseOutput::kPose;
   std::vector<float> weights_;  // per joint; empty: every joint fully edited
-  Pose farShown_;               // scratch: a far frame's pose, when the output is more than the pose as shown
   bool rootStarted_ = false;    // rootLast_ holds a frame's root
   Vec3 rootLast_{0.0};          // the input root's translation on the last frame (native)
   Vec3 rootStep_{0.0};          // its travel over the ground since the frame before
+
+  ExpressionPass<Rig> expression_;
+  BodyIkContext ikContext_;
+  StreamClassifier baseline_, shown_;
+  EditSynthesis synthesis_;
+  EditBlend blend_;
+
+  Pose edited_;
+  PerRole<Vec3> baselineRoles_{}, shownRoles_{}, localRoles_{};
+
+  EffortTracker effortTracker_;
+  EffortWindowRecorder effortRecorder_;
+  FootPlantFilter plant_;
+  std::optional<Pad> request_;
+  StateIdentity identity_;
+
+  Pose layerBase_;                // scratch: the baseline of a solved frame
+  Pose unsolved_;                 // scratch: the pose before the solve, while the rules fade
+  bool showClassified_ = true;    // the shown stream's extractor has seen every frame since its last restart
+  bool baselineRecorded_ = true;  // the baseline's extractor saw the last frame (observeBaseline())
+  Pose farShown_;                 // scratch: a far frame's pose, when the output is more than the pose as shown
 };
 
 }  // namespace eemc

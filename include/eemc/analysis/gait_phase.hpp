@@ -104,21 +104,30 @@ class GaitPhaseEstimator {
     travel_[0] += av * (glm::dot(v, heading.right) / L_ - travel_[0]);
     travel_[1] += av * (glm::dot(v, heading.forward) / L_ - travel_[1]);
 
-    // Principal axis of the 2x2 covariance [a b; b c].
+    // Principal axis of the 2x2 covariance [a b; b c]: at angle theta = atan2(2b, a - c) / 2, so along
+    // (r + a - c, 2b) with r = |(a - c, 2b)| (the half-angle identity; no trigonometry per frame).
     const double a = cov_[0], b = cov_[1], c = cov_[2];
-    const double theta = 0.5 * std::atan2(2.0 * b, a - c);
-    double ax = std::cos(theta), az = std::sin(theta);
+    const double r = std::sqrt((a - c) * (a - c) + 4.0 * b * b), hx = r + (a - c), hz = 2.0 * b;  // of order 1: no hypot needed
+    const double hn = std::sqrt(hx * hx + hz * hz);
+    double ax = 1.0, az = 0.0;  // isotropic: theta = 0
+    if (hn > 0.0) {
+      ax = hx / hn;
+      az = hz / hn;
+    } else if (r > 0.0) {  // b = 0, c > a: theta = +-90 degrees
+      ax = 0.0;
+      az = std::signbit(b) ? -1.0 : 1.0;
+    }
     // Sign: along the travel when there is some, else as before (no flip while standing or at the turn
     // of the axis).
-    const double travelSpeed = std::hypot(travel_[0], travel_[1]);
-    const double along = travelSpeed > 0.05 ? ax * travel_[0] + az * travel_[1] : ax * axis_[0] + az * axis_[1];
+    const double along =
+        travel_[0] * travel_[0] + travel_[1] * travel_[1] > 0.05 * 0.05 ? ax * travel_[0] + az * travel_[1] : ax * axis_[0] + az * axis_[1];
     if (along < 0.0) {
       ax = -ax;
       az = -az;
     }
     axis_[0] = ax;
     axis_[1] = az;
-    const double lambda = 0.5 * (a + c) + std::sqrt(0.25 * (a - c) * (a - c) + b * b);
+    const double lambda = 0.5 * (a + c + r);
     const double amplitude = std::sqrt(2.0 * std::max(lambda, 0.0));
 
     // s and its rate, both at the middle of the last step (a backward difference is centred there),
@@ -163,6 +172,7 @@ class GaitPhaseEstimator {
  private:
   static double wrapAngle(double x) {
     const double tau = 2.0 * std::numbers::pi;
+    if (x >= -std::numbers::pi && x < std::numbers::pi) return x;  // the usual case: no fmod
     x = std::fmod(x + std::numbers::pi, tau);
     if (x < 0.0) x += tau;
     return x - std::numbers::pi;

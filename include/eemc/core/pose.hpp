@@ -59,8 +59,11 @@ inline double quaternionNorm(const Quat& q) { return std::sqrt(glm::dot(q, q)); 
 namespace detail {
 // One joint of a pose: finite, its translation within kMaxPoseTranslation, its rotation of unit length.
 // Whether checkPoseJoint() would pass: the per-frame path checks this and builds a message only on failure.
+// (The comparisons fail for NaN and infinity, so they check finiteness too.)
 inline bool poseJointOk(const Vec3& t, const Quat& q) {
-  return isFinite(t) && isFinite(q) && std::max({std::abs(t.x), std::abs(t.y), std::abs(t.z)}) <= kMaxPoseTranslation && isUnitQuaternion(q);
+  const double ax = std::abs(t.x), ay = std::abs(t.y), az = std::abs(t.z), normError = std::abs(glm::dot(q, q) - 1.0);
+  return (ax <= kMaxPoseTranslation) & (ay <= kMaxPoseTranslation) & (az <= kMaxPoseTranslation) &
+         (normError <= 2.0 * kQuaternionNormTolerance);  // isUnitQuaternion(), without a branch
 }
 inline Status checkPoseJoint(int j, const Vec3& t, const Quat& q) {
   if (!isFinite(t)) return makeError(ErrorCode::kInvalidArgument, "pose: joint " + std::to_string(j) + " translation is not finite");
@@ -84,6 +87,9 @@ Status validatePose(const S& skeleton, std::span<const Vec3> translations, std::
     return makeError(ErrorCode::kInvalidArgument, "pose has " + std::to_string(rotations.size()) + " rotations and " +
                                                       std::to_string(translations.size()) + " translations; skeleton has " + std::to_string(n) +
                                                       " joints");
+  bool ok = true;  // every joint tested without a branch each: bad poses are rare, the message is found after
+  for (std::size_t j = 0; j < static_cast<std::size_t>(n); ++j) ok &= detail::poseJointOk(translations[j], rotations[j]);
+  if (ok) return {};
   for (int j = 0; j < n; ++j) {
     const Vec3& t = translations[static_cast<std::size_t>(j)];
     const Quat& q = rotations[static_cast<std::size_t>(j)];

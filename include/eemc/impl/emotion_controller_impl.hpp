@@ -98,6 +98,7 @@ requires PoseWriter<std::remove_cvref_t<Out>> Status EmotionController<S>::updat
     showFar(farShown_.translations, farShown_.rotations, farShown_.translations, farShown_.rotations, step);
     writeShown(in, true, farShown_.translations, farShown_.rotations, false, out);
   };
+  if (level_ == DetailLevel::kFar && farFilled_ == kFarPhaseBins) prefetchFar();
   Status valid;
   if constexpr (std::is_same_v<In, PoseSpans>)
     valid = validatePose(*skeleton_, in.translations, in.rotations);  // its own message: the two counts
@@ -127,20 +128,23 @@ requires PoseWriter<std::remove_cvref_t<Out>> Status EmotionController<S>::updat
   const double frameStep = std::min(dt, kMaxFrameStep);
   // While the fit still needs baseline keyframes, a far character solves often enough for the
   // extractor (at most kLmaMaxStep apart); otherwise every kFarRefreshFrames frames.
+  bool arrived = false;  // an edit arrived on a frame due to show the cache: it solves instead (a refresh)
   if (far && farCountdown_ > 0 && !(farRecordDue_ && farElapsed_ + frameStep > kLmaMaxStep)) {  // the cached edit on this frame's pose
-    --farCountdown_;
-    farElapsed_ += frameStep;
-    farOffsetAge_ = std::min(kDetailFadeSeconds, farOffsetAge_ + frameStep);
-    const bool edited = report_.edited;  // of the last solve, which the cache carries
+    const bool edited = report_.edited;                                                         // of the last solve, which the cache carries
     report_ = FrameReport{};
     report_.edited = edited;
-    runSynthesisStage();
-    report_.timeStep = frameStep;
-    report_.blend = blend_.progress();
-    report_.layered = true;
-    showFarOn(frameStep);
-    shownFar_ = true;
-    return {};
+    arrived = runSynthesisStage();
+    if (!arrived) {
+      --farCountdown_;
+      farElapsed_ += frameStep;
+      farOffsetAge_ = std::min(kDetailFadeSeconds, farOffsetAge_ + frameStep);
+      report_.timeStep = frameStep;
+      report_.blend = blend_.progress();
+      report_.layered = true;
+      showFarOn(frameStep);
+      shownFar_ = true;
+      return {};
+    }
   }
   // A far solve advances by all the time since the last one: its clocks (transitions, fades, the gait
   // phase) follow real time.
@@ -155,8 +159,9 @@ requires PoseWriter<std::remove_cvref_t<Out>> Status EmotionController<S>::updat
   readWorking(in);
   std::copy(edited_.translations.begin(), edited_.translations.end(), layerBase_.translations.begin());
   std::copy(edited_.rotations.begin(), edited_.rotations.end(), layerBase_.rotations.begin());
-  // The gait phase saw every far frame: it advances by this frame's step alone.
-  observeBaseline(step, far ? frameStep : step);
+  // The gait phase saw the far frames up to its last sample: it advances by the rest and this frame's step.
+  observeBaseline(step, (far ? frameStep : step) + farPhasePending_);
+  farPhasePending_ = 0.0;
   if (switching) {  // what the far frames would show now
     farOffsetAge_ = std::min(kDetailFadeSeconds, farOffsetAge_ + frameStep);
     farPhase_ = expression_.gaitPhase().phase;
@@ -164,8 +169,9 @@ requires PoseWriter<std::remove_cvref_t<Out>> Status EmotionController<S>::updat
   }
 
   report_ = FrameReport{};
-  // An edit that arrives at a far solve starts its transition now, not at the last solve.
-  blend_.advance(runSynthesisStage() ? frameStep : step);
+  // An edit that arrives at a far frame solves it (a refresh) and starts its transition now, not at the
+  // last solve nor a frame late.
+  blend_.advance(arrived || runSynthesisStage() ? frameStep : step);
   {  // the rules' share of the edit follows the level: beside the layer none below kFull
     const double to = level_ == DetailLevel::kFull || !expressionActive() ? 1.0 : 0.0;
     const double rate = step / kDetailFadeSeconds;
@@ -283,6 +289,19 @@ inline std::array<float, 8> change(const Quat& r, const Vec3& t) {
           static_cast<float>(t.x), static_cast<float>(t.y), static_cast<float>(t.z), 0.0f};
 }
 inline constexpr std::array<float, 8> kNoChange{1, 0, 0, 0, 0, 0, 0, 0};
+inline constexpr std::array<std::int16_t, 8> kNoSample{32767, 0, 0, 0, 0, 0, 0, 0};
+inline constexpr float kSampleScale = 32767.0f;
+inline std::int16_t fixedPoint(double v) {  // to nearest, halves away from zero (std::lround is a library call)
+  const double x = std::clamp(v, -1.0, 1.0) * kSampleScale;
+  return static_cast<std::int16_t>(x + (x < 0.0 ? -0.5 : 0.5));
+}
+// A joint's change in 16-bit fixed point; the rotation with w >= 0 (the same rotation), the
+// translation in units of `unit`.
+inline std::array<std::int16_t, 8> sample(const Quat& r, const Vec3& t, float unit) {
+  const double s = r.w < 0.0 ? -1.0 : 1.0, u = static_cast<double>(unit) * kSampleScale;
+  return {fixedPoint(s * r.w), fixedPoint(s * r.x), fixedPoint(s * r.y), fixedPoint(s * r.z),
+          fixedPoint(t.x / u), fixedPoint(t.y / u), fixedPoint(t.z / u), 0};
+}
 // a + w (b - a), the rotations the shorter way round (normalised by the caller).
 inline std::array<float, 4> mixRotation(const float* a, const float* b, float w) {
   const float sign = a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3] < 0.0f ? -1.0f : 1.0f;
@@ -294,6 +313,19 @@ template <HumanoidSkeleton S>
 typename EmotionController<S>::FarLookup EmotionController<S>::farLookup(double phase) const {
   // The filled bins nearest before and after the phase, round the stride.
   FarLookup at;
+  if (farFilled_ == kFarPhaseBins) {  // every bin filled, as far frames have them: the phase's own bin and a neighbour
+    const int b = std::min(kFarPhaseBins - 1, static_cast<int>(phase * kFarPhaseBins));
+    const double p = farBinPhase_[static_cast<std::size_t>(b)];
+    if (p == phase) return {b, b, 0.0f};
+    const int other = p < phase ? (b + 1) % kFarPhaseBins : (b + kFarPhaseBins - 1) % kFarPhaseBins;
+    const double q = farBinPhase_[static_cast<std::size_t>(other)];
+    const int lo = p < phase ? b : other, hi = p < phase ? other : b;
+    const double pl = p < phase ? p : q, ph = p < phase ? q : p;
+    double back = phase - pl, ahead = ph - phase;
+    if (back < 0.0) back += 1.0;  // round the stride
+    if (ahead < 0.0) ahead += 1.0;
+    return {lo, hi, static_cast<float>(back / (back + ahead))};
+  }
   double back = 2.0, ahead = 2.0;
   for (int k = 0; k < kFarPhaseBins; ++k) {
     const double p = farBinPhase_[static_cast<std::size_t>(k)];
@@ -310,16 +342,18 @@ typename EmotionController<S>::FarLookup EmotionController<S>::farLookup(double 
 }
 
 template <HumanoidSkeleton S>
-inline void EmotionController<S>::farChange(std::size_t j, const FarLookup& at, float offsetWeight, Quat& r, Vec3& t) const {
+inline void EmotionController<S>::farChange(std::size_t j, std::size_t slot, const FarLookup& at, float offsetWeight, Quat& r, Vec3& t) const {
   using namespace detail::far_cache;
   const std::uint8_t flags = farFlags_[j];
   std::array<float, 4> q{1, 0, 0, 0};
   std::array<float, 3> d{0, 0, 0};
-  if ((flags & kFarMoved) && at.lo >= 0) {
-    const FarChange& a = farBins_[static_cast<std::size_t>(at.lo) * farFlags_.size() + j];
-    const FarChange& b = farBins_[static_cast<std::size_t>(at.hi) * farFlags_.size() + j];
-    q = mixRotation(a.data(), b.data(), at.w);
-    for (std::size_t i = 0; i < 3; ++i) d[i] = a[4 + i] + at.w * (b[4 + i] - a[4 + i]);
+  if ((flags & kFarMoved) && at.lo >= 0) {  // the rotation in fixed point's scale: the normalisation below removes it
+    const FarSample& a = farBins_[static_cast<std::size_t>(at.lo) * farFlags_.size() + slot];
+    const FarSample& b = farBins_[static_cast<std::size_t>(at.hi) * farFlags_.size() + slot];
+    auto f = [](std::int16_t v) { return static_cast<float>(v); };
+    const std::array<float, 4> fa{f(a[0]), f(a[1]), f(a[2]), f(a[3])}, fb{f(b[0]), f(b[1]), f(b[2]), f(b[3])};
+    q = mixRotation(fa.data(), fb.data(), at.w);
+    for (std::size_t i = 0; i < 3; ++i) d[i] = (static_cast<float>(a[4 + i]) + at.w * static_cast<float>(b[4 + i] - a[4 + i])) * farUnit_;
   }
   if ((flags & kFarOffset) && offsetWeight > 0.0f) {  // nlerp(identity, offset, weight), on the left
     const FarChange& o = farOffset_[j];
@@ -339,22 +373,30 @@ void EmotionController<S>::captureFar(const Pose& base, const Pose& pose) {
   using namespace detail::far_cache;
   const double phase = expression_.gaitPhase().phase;
   const int b = std::min(kFarPhaseBins - 1, static_cast<int>(phase * kFarPhaseBins));
+  // A steady edit changes little within a bin: its first frame there stands for the rest.
+  const bool blending = blend_.progress() < 1.0;
+  if (!blending && b == farLastBin_) return;
+  farLastBin_ = blending ? -1 : b;
   // While the edit blends toward another, the other phases' bins hold an older mix: only this sample is current.
-  if (blend_.progress() < 1.0) farBinPhase_.fill(-1.0f);
+  if (blending) farBinPhase_.fill(-1.0f);
+  // A joint the edit starts to move takes a place in the runs: the other bins, laid out without it
+  // (and saying it does not move), start over. A joint the edit leaves as it was gets no change at all
+  // (not q q* rounded) and no place, so far frames skip it.
+  auto still = [&](std::size_t j) { return pose.rotations[j] == base.rotations[j] && pose.translations[j] == base.translations[j]; };
+  bool grew = false;
+  for (std::size_t j = 0; j < farFlags_.size(); ++j)
+    if (!(farFlags_[j] & kFarMoved) && !still(j)) {
+      farFlags_[j] |= kFarMoved;
+      grew = true;
+    }
+  if (grew) farBinPhase_.fill(-1.0f);
   farBinPhase_[static_cast<std::size_t>(b)] = static_cast<float>(phase);
   farFilled_ = static_cast<int>(std::count_if(farBinPhase_.begin(), farBinPhase_.end(), [](float p) { return p >= 0.0f; }));
+  FarSample* run = farBins_.data() + static_cast<std::size_t>(b) * farFlags_.size();
   for (std::size_t j = 0; j < farFlags_.size(); ++j) {
-    // A joint the edit leaves as it was gets no change at all (not q q* rounded), so far frames skip it.
-    const bool still = pose.rotations[j] == base.rotations[j] && pose.translations[j] == base.translations[j];
-    if (still && !(farFlags_[j] & kFarMoved)) continue;
-    farBins_[static_cast<std::size_t>(b) * farFlags_.size() + j] =
-        still ? kNoChange : change(pose.rotations[j] * glm::conjugate(base.rotations[j]), pose.translations[j] - base.translations[j]);
-    if (!still && !(farFlags_[j] & kFarMoved)) {  // a joint the edit starts to move: the other bins, which say it does not, start over
-      farFlags_[j] |= kFarMoved;
-      for (int k = 0; k < kFarPhaseBins; ++k)
-        if (k != b) farBinPhase_[static_cast<std::size_t>(k)] = -1.0f;
-      farFilled_ = 1;
-    }
+    if (!(farFlags_[j] & kFarMoved)) continue;
+    *run++ =
+        still(j) ? kNoSample : sample(pose.rotations[j] * glm::conjugate(base.rotations[j]), pose.translations[j] - base.translations[j], farUnit_);
   }
 }
 
@@ -362,37 +404,45 @@ template <HumanoidSkeleton S>
 void EmotionController<S>::showFar(std::span<const Vec3> translations, std::span<const Quat> rotations, std::span<Vec3> outT, std::span<Quat> outR,
                                    double step) {
   auto apply = [&](std::span<const Vec3> inT, std::span<const Quat> inR, std::span<Vec3> toT, std::span<Quat> toR) {
-    if (step > 0.0) {  // the gait phase follows every frame: the pelvis's and ankles' chains only, the heading of the last solve
+    // The far phase runs on at the stride rate and, at each of the gait phase's samples, takes half
+    // of its difference from it: a sample's correction spreads over frames instead of showing as a step.
+    auto advance = [&](double pull) {
+      const GaitPhase& g = expression_.gaitPhase();
+      const double predicted = farPhase_ + step / g.strideSeconds;
+      double error = g.phase - predicted;
+      error -= std::floor(error + 0.5);  // the shorter way round the stride
+      farPhase_ = predicted + pull * error;
+      farPhase_ -= std::floor(farPhase_);
+    };
+    if (step > 0.0 && farCountdown_ % kFarPhaseFrames != 0) {  // between the gait phase's samples
+      farPhasePending_ += step;
+      advance(0.0);
+    } else if (step > 0.0) {  // a sample: the pelvis's and ankles' chains only, the heading of the last solve
       PerRole<Vec3> roles{};
-      for (std::size_t c = 0; c + 1 < farChainStart_.size(); ++c) {
-        Vec3 p(0.0);
-        Quat q(1.0, 0.0, 0.0, 0.0);
-        for (int k = farChainStart_[c]; k < farChainStart_[c + 1]; ++k) {
-          const auto j = static_cast<std::size_t>(farChains_[static_cast<std::size_t>(k)]);
-          if (k == farChainStart_[c]) {
-            p = inT[j];
-            q = inR[j];
-          } else {
-            p = p + q * inT[j];
-            q = q * inR[j];
-          }
-        }
+      for (std::size_t c = 0; c < farChainEnds_.size(); ++c) {  // leaf to root: t_root + q_root (... (t_parent + q_parent t_end))
+        int j = farChainEnds_[c];
+        Vec3 p = inT[static_cast<std::size_t>(j)];
+        for (j = SkeletonTraits<Rig>::parent(rig(), j); j >= 0; j = SkeletonTraits<Rig>::parent(rig(), j))
+          p = inT[static_cast<std::size_t>(j)] + inR[static_cast<std::size_t>(j)] * p;
         roles[index(kFarChainRoles[c])] = farCanonical_.toCanonical(p);
       }
-      expression_.observe(roles, heading_, step);
-      farPhase_ = expression_.gaitPhase().phase;
+      expression_.observe(roles, heading_, farPhasePending_ + step);
+      farPhasePending_ = 0.0;
+      advance(kFarPhasePull);
     }
     const FarLookup at = farLookup(farPhase_);
     const float w = offsetWeight();
-    for (std::size_t j = 0; j < inR.size(); ++j) {
-      if (!farFlags_[j]) {
+    for (std::size_t j = 0, slot = 0; j < inR.size(); ++j) {
+      const std::uint8_t flags = farFlags_[j];
+      if (!flags) {
         toR[j] = inR[j];
         toT[j] = inT[j];
         continue;
       }
       Quat r;
       Vec3 t;
-      farChange(j, at, w, r, t);
+      farChange(j, slot, at, w, r, t);
+      if (flags & kFarMoved) ++slot;
       toR[j] = r * inR[j];  // both unit: the product is, to float precision
       toT[j] = inT[j] + t;
     }
@@ -407,15 +457,37 @@ void EmotionController<S>::showFar(std::span<const Vec3> translations, std::span
 }
 
 template <HumanoidSkeleton S>
+void EmotionController<S>::prefetchFar() const {
+#if defined(__GNUC__) || defined(__clang__)
+  // What the frame asks of the transition and the synthesis (their first lines), and the per-joint flags.
+  __builtin_prefetch(&blend_);
+  __builtin_prefetch(&synthesis_);
+  __builtin_prefetch(farFlags_.data());
+  // The phase moves forward by less than a bin a frame: the next lookup pairs bins among the last
+  // phase's own, the one before it (when the phase is short of that bin's sample) and the two after.
+  const int b = std::min(kFarPhaseBins - 1, static_cast<int>(farPhase_ * kFarPhaseBins));
+  const int first = farBinPhase_[static_cast<std::size_t>(b)] > farPhase_ ? b + kFarPhaseBins - 1 : b;
+  const std::size_t moved = farMovedCount(), lineSamples = 64 / sizeof(FarSample);
+  if (moved == 0) return;
+  for (int k = first; k < first + 3; ++k) {
+    const FarSample* run = farBins_.data() + static_cast<std::size_t>(k % kFarPhaseBins) * farFlags_.size();
+    for (std::size_t j = 0; j < moved; j += lineSamples) __builtin_prefetch(run + j);
+    __builtin_prefetch(run + moved - 1);
+  }
+#endif
+}
+
+template <HumanoidSkeleton S>
 void EmotionController<S>::keepShown() {
   using namespace detail::far_cache;
   const FarLookup at = farLookup(farPhase_);
   const float w = offsetWeight();
-  for (std::size_t j = 0; j < farFlags_.size(); ++j) {
+  for (std::size_t j = 0, slot = 0; j < farFlags_.size(); ++j) {
     Quat r;
     Vec3 t;
-    farChange(j, at, w, r, t);
+    farChange(j, slot, at, w, r, t);
     farOffset_[j] = farFlags_[j] ? change(r, t) : kNoChange;
+    if (farFlags_[j] & kFarMoved) ++slot;
   }
 }
 
@@ -450,7 +522,7 @@ void EmotionController<S>::applyOffset() {
     farFlags_[j] = kFarOffset;  // the offset alone
     Quat r;
     Vec3 t;
-    farChange(j, none, w, r, t);
+    farChange(j, 0, none, w, r, t);  // no bins read: no place needed
     farFlags_[j] = flags;
     edited_.rotations[j] = glm::normalize(r * edited_.rotations[j]);
     edited_.translations[j] += t;
@@ -506,17 +578,11 @@ EmotionController<S>::EmotionController(const S& skeleton, std::shared_ptr<const
   unsolved_ = Pose(n);
   farShown_ = Pose(n);
   farBinPhase_.fill(-1.0f);
-  farBins_.assign(static_cast<std::size_t>(n) * kFarPhaseBins, detail::far_cache::kNoChange);
+  farBins_.assign(static_cast<std::size_t>(n) * kFarPhaseBins, detail::far_cache::kNoSample);
+  farUnit_ = static_cast<float>(kFarReach * ik_->bodyScale() / detail::far_cache::kSampleScale);
   farOffset_.assign(static_cast<std::size_t>(n), detail::far_cache::kNoChange);
   farFlags_.assign(static_cast<std::size_t>(n), 0);
-  // The chains from the root to the pelvis and the ankles, root first, for a far frame's gait phase.
-  farChainStart_.push_back(0);
-  for (const Role role : kFarChainRoles) {
-    const std::size_t begin = farChains_.size();
-    for (int j = SkeletonTraits<Rig>::roleJoint(this->rig(), role); j >= 0; j = SkeletonTraits<Rig>::parent(this->rig(), j)) farChains_.push_back(j);
-    std::reverse(farChains_.begin() + static_cast<std::ptrdiff_t>(begin), farChains_.end());
-    farChainStart_.push_back(static_cast<int>(farChains_.size()));
-  }
+  for (std::size_t c = 0; c < kFarChainRoles.size(); ++c) farChainEnds_[c] = SkeletonTraits<Rig>::roleJoint(this->rig(), kFarChainRoles[c]);
   farCanonical_ = canonicalFrameOf(this->rig());
   ikContext_.prepare(*ik_);
 }
@@ -537,9 +603,20 @@ void EmotionController<S>::observeBaseline(double step, double phaseStep) {
     effectorPos[i] = baselineRoles_[index(kEffortRoles[e])];
     effectorShift[i] = effortTracker_.worldShiftPerUnit(e, heading_);
   }
-  // A far solve more than a keyframe after the last: the features' windows start over (the extractor
-  // takes at most kLmaMaxStep), while the clocks above took the whole step.
-  if (step > kLmaMaxStep) baseline_.restartFeatures();
+  // Below kFull beside the layer the edit shown is the layer's alone, which the fit does not touch: once
+  // the fit has its minimum of keyframes the record of the baseline pauses (unless the baseline is
+  // classified), and resumes from fresh windows at kFull.
+  const bool recording = level_ == DetailLevel::kFull || !expressionActive() || settings_.classifyBaseline ||
+                         synthesis_.baselineKeyframes() < settings_.synthesis.minBaselineKeyframes;
+  if (!recording) {
+    baselineRecorded_ = false;
+    return;
+  }
+  // A far solve more than a keyframe after the last, or the first frame after a pause of the record:
+  // the features' windows start over (the extractor takes at most kLmaMaxStep), while the clocks above
+  // took the whole step.
+  if (step > kLmaMaxStep || !baselineRecorded_) baseline_.restartFeatures();
+  baselineRecorded_ = true;
   if (baseline_.extractor().sampleCount() == 0) effortRecorder_.start(effectorPos, effectorShift);
   if (const LmaKeyframe* kf = baseline_.push(baselineRoles_, step, *models_))
     synthesis_.recordBaseline(kf->features,

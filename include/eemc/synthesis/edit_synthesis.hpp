@@ -226,16 +226,18 @@ class EditSynthesis {
   }
 
   std::shared_ptr<const ModelBundle> models_;
+  // What stageDue() reads, in the object's first cache line with the settings' first fields: a crowd
+  // asks it of every character every frame.
+  SynthesisStatus status_ = SynthesisStatus::kIdle;
+  int next_ = 0, count_ = 0;
   EditSynthesisSettings settings_;
   RuleFitMask fitted_;
   PowellMinimizer powell_;
   ModelBundle::GeneratorWorkspace genWs_;
   std::vector<float> baseline_;        // ring of baselineCapacity x 25 raw features
   std::vector<EffortWindow> windows_;  // the same keyframes as the effort fit sees them
-  int next_ = 0, count_ = 0;
   std::array<double, kLmaFeatureCount> sigma_{};
 
-  SynthesisStatus status_ = SynthesisStatus::kIdle;
   Pad current_{};
   std::optional<Pad> queued_;
   int stage_ = 0;
