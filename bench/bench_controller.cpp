@@ -445,7 +445,9 @@ BENCHMARK(BM_CrowdThreads)->Args({1000, 1})->Args({1000, 2})->Unit(benchmark::kM
 // One iteration is the switch and every frame until each character's edit has arrived and blended in.
 // Counters: the steady frame before the switch and after it (medians of 10), the slowest frame in
 // between, and worst_over_steady, the slowest over the larger steady frame (a first target ends at a
-// dearer steady frame than it starts from). Arg 1: the crowd's SynthesisBudget in microseconds per frame
+// dearer steady frame than it starts from); steady_worst_over_steady, the slowest of as many frames
+// again after the switch over the same, is what the machine's own noise gives a frame with nothing
+// switching. Arg 1: the crowd's SynthesisBudget in microseconds per frame
 // (0: none, each character runs a stage per frame).
 void runCrowdSwitch(benchmark::State& state, bool fromAnEdit) {
   if (!models()) {
@@ -490,7 +492,7 @@ void runCrowdSwitch(benchmark::State& state, bool fromAnEdit) {
     return true;
   };
   const eemc::Pad targets[2] = {eemc::findEmotionPreset("Happy")->pad, eemc::findEmotionPreset("Sad")->pad};
-  double before = 0.0, after = 0.0, worst = 0.0, switchFrames = 0.0;
+  double before = 0.0, after = 0.0, worst = 0.0, steadyWorst = 0.0, switchFrames = 0.0;
   int switches = 0;
   for (auto _ : state) {
     if (!fromAnEdit) crowd = start;  // each iteration from the unedited crowd
@@ -504,11 +506,14 @@ void runCrowdSwitch(benchmark::State& state, bool fromAnEdit) {
     } while (!settled() && frames < 100000);
     switchFrames = std::max(switchFrames, static_cast<double>(frames));
     after = std::max(after, steadyFrame());
+    // The machine's own noise: the slowest of as many frames again with nothing switching.
+    for (int k = 0; k < frames; ++k) steadyWorst = std::max(steadyWorst, frame());
   }
   state.counters["steady_before_ms"] = before;
   state.counters["steady_after_ms"] = after;
   state.counters["worst_ms"] = worst;
   state.counters["worst_over_steady"] = worst / std::max(before, after);
+  state.counters["steady_worst_over_steady"] = steadyWorst / std::max(before, after);
   state.counters["frames_to_settle"] = switchFrames;
   state.SetLabel(budgetMicroseconds > 0 ? std::to_string(budgetMicroseconds) + " us of synthesis per frame" : "no synthesis budget");
 }

@@ -471,17 +471,11 @@ class EmotionController {
   // A joint's cached change at `at` (`slot`: its place in a bin's run of moved joints), then the fading
   // offset on top when it has one; `r` of unit length.
   void farChange(std::size_t j, std::size_t slot, const FarLookup& at, float offsetWeight, Quat& r, Vec3& t) const;
-  std::size_t farMovedCount() const {
-    return static_cast<std::size_t>(std::count_if(farFlags_.begin(), farFlags_.end(), [](std::uint8_t f) { return (f & kFarMoved) != 0; }));
-  }
   // The layer-quality edit (`pose`, over `base`) into the bins at the baseline's phase.
   void captureFar(const Pose& base, const Pose& pose);
   // A far frame: the gait phase advanced by `step` (0: held) from the game's pose, then the cache at
   // that phase on it, written straight to its output.
   void showFar(std::span<const Vec3> translations, std::span<const Quat> rotations, std::span<Vec3> outT, std::span<Quat> outR, double step);
-  // Asks the memory for the bins a far frame will read (around the last frame's phase) before the
-  // frame's other work, which then hides most of the wait.
-  void prefetchFar() const;
   // Seamless refreshes and switches: at a solve after far frames, keepShown() notes what the cache
   // shows at this frame's phase; after the solve startOffset() keeps the difference, which then fades
   // out over kDetailFadeSeconds (applyOffset()).

@@ -98,7 +98,6 @@ requires PoseWriter<std::remove_cvref_t<Out>> Status EmotionController<S>::updat
     showFar(farShown_.translations, farShown_.rotations, farShown_.translations, farShown_.rotations, step);
     writeShown(in, true, farShown_.translations, farShown_.rotations, false, out);
   };
-  if (level_ == DetailLevel::kFar && farFilled_ == kFarPhaseBins) prefetchFar();
   Status valid;
   if constexpr (std::is_same_v<In, PoseSpans>)
     valid = validatePose(*skeleton_, in.translations, in.rotations);  // its own message: the two counts
@@ -454,27 +453,6 @@ void EmotionController<S>::showFar(std::span<const Vec3> translations, std::span
   } else {
     apply(translations, rotations, outT, outR);
   }
-}
-
-template <HumanoidSkeleton S>
-void EmotionController<S>::prefetchFar() const {
-#if defined(__GNUC__) || defined(__clang__)
-  // What the frame asks of the transition and the synthesis (their first lines), and the per-joint flags.
-  __builtin_prefetch(&blend_);
-  __builtin_prefetch(&synthesis_);
-  __builtin_prefetch(farFlags_.data());
-  // The phase moves forward by less than a bin a frame: the next lookup pairs bins among the last
-  // phase's own, the one before it (when the phase is short of that bin's sample) and the two after.
-  const int b = std::min(kFarPhaseBins - 1, static_cast<int>(farPhase_ * kFarPhaseBins));
-  const int first = farBinPhase_[static_cast<std::size_t>(b)] > farPhase_ ? b + kFarPhaseBins - 1 : b;
-  const std::size_t moved = farMovedCount(), lineSamples = 64 / sizeof(FarSample);
-  if (moved == 0) return;
-  for (int k = first; k < first + 3; ++k) {
-    const FarSample* run = farBins_.data() + static_cast<std::size_t>(k % kFarPhaseBins) * farFlags_.size();
-    for (std::size_t j = 0; j < moved; j += lineSamples) __builtin_prefetch(run + j);
-    __builtin_prefetch(run + moved - 1);
-  }
-#endif
 }
 
 template <HumanoidSkeleton S>
