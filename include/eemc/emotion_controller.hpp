@@ -68,10 +68,11 @@ inline constexpr double kMaxTransitionSeconds = 60.0;
 //            its minimum (unless classifyBaseline; it resumes at kFull).
 //   kFar:    kMiddle's pipeline every kFarRefreshFrames frames only (a solve advances by all the time
 //            since the last, so fades and the gait phase keep real time); the frames between follow
-//            the gait phase on the frame's own pose and show on it the edit cached by phase (each
-//            joint's change of the baseline, in kFarPhaseBins bins that every solve writes). While the
-//            cache does not hold the edit shown (the rules fading, an edit blending, the bins
-//            refilling) kFar solves every frame. Synthesis runs a stage per frame.
+//            the gait phase on the frame's own pose (sampled every kFarPhaseFrames frames) and show on
+//            it the edit cached by phase (each moved joint's change of the baseline, in kFarPhaseBins
+//            bins that every solve writes). While the cache does not hold the edit shown (the rules
+//            fading, an edit blending, the bins refilling) kFar solves every frame. Synthesis runs a
+//            stage per frame.
 enum class DetailLevel : std::uint8_t { kFull, kMiddle, kFar };
 inline const char* toString(DetailLevel level) { return level == DetailLevel::kFull ? "full" : level == DetailLevel::kMiddle ? "middle" : "far"; }
 

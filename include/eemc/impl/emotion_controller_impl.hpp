@@ -126,10 +126,12 @@ requires PoseWriter<std::remove_cvref_t<Out>> Status EmotionController<S>::updat
                    farFilled_ == kFarPhaseBins;
   const double frameStep = std::min(dt, kMaxFrameStep);
   // While the fit still needs baseline keyframes, a far character solves often enough for the
-  // extractor (at most kLmaMaxStep apart); otherwise every kFarRefreshFrames frames.
-  bool arrived = false;  // an edit arrived on a frame due to show the cache: it solves instead (a refresh)
-  if (far && farCountdown_ > 0 && !(farRecordDue_ && farElapsed_ + frameStep > kLmaMaxStep)) {  // the cached edit on this frame's pose
-    const bool edited = report_.edited;                                                         // of the last solve, which the cache carries
+  // extractor (at most kLmaMaxStep apart); otherwise every kFarRefreshFrames frames. A frame due to
+  // show the cached edit on its pose does, unless an edit arrives on it: then it solves (a refresh) and
+  // the transition starts with it.
+  bool arrived = false;
+  if (far && farCountdown_ > 0 && !(farRecordDue_ && farElapsed_ + frameStep > kLmaMaxStep)) {
+    const bool edited = report_.edited;  // of the last solve, which the cache carries
     report_ = FrameReport{};
     report_.edited = edited;
     arrived = runSynthesisStage();
@@ -403,8 +405,9 @@ template <HumanoidSkeleton S>
 void EmotionController<S>::showFar(std::span<const Vec3> translations, std::span<const Quat> rotations, std::span<Vec3> outT, std::span<Quat> outR,
                                    double step) {
   auto apply = [&](std::span<const Vec3> inT, std::span<const Quat> inR, std::span<Vec3> toT, std::span<Quat> toR) {
-    // The far phase runs on at the stride rate and, at each of the gait phase's samples, takes half
-    // of its difference from it: a sample's correction spreads over frames instead of showing as a step.
+    // The far phase runs on at the stride rate and, at each of the gait phase's samples, takes
+    // kFarPhasePull of its difference from it: a sample's correction spreads over frames instead of
+    // showing as a step.
     auto advance = [&](double pull) {
       const GaitPhase& g = expression_.gaitPhase();
       const double predicted = farPhase_ + step / g.strideSeconds;
