@@ -178,10 +178,14 @@ TEST_CASE("Detail levels: what each level runs", "[controller][detail]") {
   REQUIRE(keyframes > 0);
 
   SECTION("middle: the shown motion is not classified, and beside the layer the rules fade out") {
+    const int recorded = r.ctl.baselineKeyframes();
+    REQUIRE(recorded >= r.ctl.settings().synthesis.minBaselineKeyframes);
+    REQUIRE(recorded < r.ctl.settings().synthesis.baselineCapacity);
     REQUIRE(r.ctl.setDetailLevel(DetailLevel::kMiddle).ok());
     for (int f = 120; f < 180; ++f) r.frame(f);
     CHECK(r.ctl.classify().keyframes == keyframes);
-    CHECK_FALSE(r.ctl.lastFrame().edited);  // no solve
+    CHECK(r.ctl.baselineKeyframes() == recorded);  // the fit's record pauses: the layer's edit does not use it
+    CHECK_FALSE(r.ctl.lastFrame().edited);         // no solve
     CHECK_FALSE(r.ctl.lastFrame().layered);
     // The layer's edit is still shown.
     Pose unedited = r.in;
@@ -192,10 +196,11 @@ TEST_CASE("Detail levels: what each level runs", "[controller][detail]") {
     double edit = 0.0;
     for (std::size_t j = 0; j < a.size(); ++j) edit = std::max(edit, glm::length(a[j] - b[j]) * r.clip.skeleton.metresPerUnit());
     CHECK(edit > 0.02);
-    // Back at full, the shown motion is classified again from fresh windows.
+    // Back at full, the shown motion is classified again from fresh windows, and the record resumes.
     REQUIRE(r.ctl.setDetailLevel(DetailLevel::kFull).ok());
     for (int f = 180; f < 240; ++f) r.frame(f);
     CHECK(r.ctl.classify().keyframes > keyframes);
+    CHECK(r.ctl.baselineKeyframes() > recorded);
     CHECK(r.ctl.lastFrame().edited);
   }
   SECTION("far: one solved frame in kFarRefreshFrames, the slot staggering them; synthesis still runs") {
@@ -241,11 +246,17 @@ TEST_CASE("Detail levels: what each level runs", "[controller][detail]") {
     // every frame solves; then far frames again.
     REQUIRE(r.ctl.setTargetPAD(0.8f, 0.5f, 0.15f).ok());
     REQUIRE(r.ctl.synthesisStatus() == SynthesisStatus::kInProgress);
-    int firstSolvedRun = -1, lastSolvedRun = -1, layeredAfter = 0;
+    int firstSolvedRun = -1, lastSolvedRun = -1, layeredAfter = 0, arrivals = 0;
     for (int f = end; f < end + 150; ++f) {
       r.frame(f);
       const bool solved = !r.ctl.lastFrame().layered;
-      if (r.ctl.lastFrame().blend > 0.0 && r.ctl.lastFrame().blend < 1.0) {  // (0: it arrived at a far frame)
+      // The frame the edit arrived on solves (a refresh) and starts the transition, not a frame later.
+      if (r.ctl.synthesisStatus() == SynthesisStatus::kReady && firstSolvedRun < 0) {
+        arrivals += 1;
+        CHECK(solved);
+        CHECK(r.ctl.lastFrame().blend > 0.0);
+      }
+      if (r.ctl.lastFrame().blend > 0.0 && r.ctl.lastFrame().blend < 1.0) {
         CHECK(solved);
         if (firstSolvedRun < 0) firstSolvedRun = f;
         lastSolvedRun = f;
@@ -254,6 +265,7 @@ TEST_CASE("Detail levels: what each level runs", "[controller][detail]") {
       }
     }
     CHECK(r.ctl.synthesisStatus() == SynthesisStatus::kReady);  // the new edit arrived while far
+    CHECK(arrivals == 1);
     CHECK(firstSolvedRun > end);
     CHECK(layeredAfter > 60);
     CHECK(r.ctl.classify().keyframes == keyframes);
@@ -267,6 +279,22 @@ TEST_CASE("Detail levels: what each level runs", "[controller][detail]") {
     CHECK(r.ctl.lastFrame().held);
     CHECK(sameBits(shown, r.out));
   }
+}
+
+TEST_CASE("Detail levels: a classified baseline keeps its record below kFull", "[controller][detail]") {
+  ControllerSettings settings;
+  settings.classifyBaseline = true;
+  LevelRun r(settings);
+  for (int f = 0; f < 120; ++f) {
+    if (f == 20) REQUIRE(r.ctl.setTargetPAD(-0.6f, -0.4f, -0.3f).ok());
+    r.frame(f);
+  }
+  const int recorded = r.ctl.baselineKeyframes(), read = r.ctl.baselineClassification().keyframes;
+  REQUIRE(recorded < r.ctl.settings().synthesis.baselineCapacity);
+  REQUIRE(r.ctl.setDetailLevel(DetailLevel::kMiddle).ok());
+  for (int f = 120; f < 180; ++f) r.frame(f);
+  CHECK(r.ctl.baselineKeyframes() > recorded);
+  CHECK(r.ctl.baselineClassification().keyframes > read);
 }
 
 TEST_CASE("Detail levels: a bad level or slot is refused and changes nothing", "[controller][detail][errors]") {
@@ -299,8 +327,9 @@ TEST_CASE("Detail levels: no frame allocates, at any level or switch", "[control
 }
 
 TEST_CASE("Detail levels: a saved state carries the level and continues bit for bit", "[controller][detail][state]") {
-  // Saved while far between refreshes, and during the catch-up after far.
-  const int saveAt = GENERATE(133, 163);
+  // Saved while far between refreshes (on a frame that sampled the gait phase and on one between),
+  // and during the catch-up after far.
+  const int saveAt = GENERATE(133, 134, 163);
   CAPTURE(saveAt);
   auto script = [](Controller& c, int f) {
     if (f == 20) REQUIRE(c.setTargetPAD(-0.6f, -0.4f, -0.3f).ok());
@@ -313,7 +342,7 @@ TEST_CASE("Detail levels: a saved state carries the level and continues bit for 
     script(saver.ctl, f);
     saver.frame(f);
   }
-  if (saveAt == 133) REQUIRE(saver.ctl.lastFrame().layered);
+  if (saveAt < 160) REQUIRE(saver.ctl.lastFrame().layered);
   std::vector<std::byte> blob(saver.ctl.stateSize());
   REQUIRE(saver.ctl.saveState(blob).ok());
   std::vector<Pose> expected;
