@@ -61,9 +61,9 @@ namespace detail {
 // Whether checkPoseJoint() would pass: the per-frame path checks this and builds a message only on failure.
 // (The comparisons fail for NaN and infinity, so they check finiteness too.)
 inline bool poseJointOk(const Vec3& t, const Quat& q) {
-  const double ax = std::abs(t.x), ay = std::abs(t.y), az = std::abs(t.z), normError = std::abs(glm::dot(q, q) - 1.0);
-  return (ax <= kMaxPoseTranslation) & (ay <= kMaxPoseTranslation) & (az <= kMaxPoseTranslation) &
-         (normError <= 2.0 * kQuaternionNormTolerance);  // isUnitQuaternion(), without a branch
+  const double ax = std::abs(t.x), ay = std::abs(t.y), az = std::abs(t.z);  // (no calls inside the & below: Clang's -Wbitwise-instead-of-logical)
+  const bool unit = isUnitQuaternion(q);
+  return (ax <= kMaxPoseTranslation) & (ay <= kMaxPoseTranslation) & (az <= kMaxPoseTranslation) & unit;  // all tested, without a branch
 }
 inline Status checkPoseJoint(int j, const Vec3& t, const Quat& q) {
   if (!isFinite(t)) return makeError(ErrorCode::kInvalidArgument, "pose: joint " + std::to_string(j) + " translation is not finite");

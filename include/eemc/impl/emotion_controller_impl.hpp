@@ -408,29 +408,30 @@ void EmotionController<S>::showFar(std::span<const Vec3> translations, std::span
     // The far phase runs on at the stride rate and, at each of the gait phase's samples, takes
     // kFarPhasePull of its difference from it: a sample's correction spreads over frames instead of
     // showing as a step.
-    auto advance = [&](double pull) {
-      const GaitPhase& g = expression_.gaitPhase();
-      const double predicted = farPhase_ + step / g.strideSeconds;
-      double error = g.phase - predicted;
-      error -= std::floor(error + 0.5);  // the shorter way round the stride
-      farPhase_ = predicted + pull * error;
-      farPhase_ -= std::floor(farPhase_);
-    };
-    if (step > 0.0 && farCountdown_ % kFarPhaseFrames != 0) {  // between the gait phase's samples
-      farPhasePending_ += step;
-      advance(0.0);
-    } else if (step > 0.0) {  // a sample: the pelvis's and ankles' chains only, the heading of the last solve
-      PerRole<Vec3> roles{};
-      for (std::size_t c = 0; c < farChainEnds_.size(); ++c) {  // leaf to root: t_root + q_root (... (t_parent + q_parent t_end))
-        int j = farChainEnds_[c];
-        Vec3 p = inT[static_cast<std::size_t>(j)];
-        for (j = SkeletonTraits<Rig>::parent(rig(), j); j >= 0; j = SkeletonTraits<Rig>::parent(rig(), j))
-          p = inT[static_cast<std::size_t>(j)] + inR[static_cast<std::size_t>(j)] * p;
-        roles[index(kFarChainRoles[c])] = farCanonical_.toCanonical(p);
+    if (step > 0.0) {
+      const bool sampled = farCountdown_ % kFarPhaseFrames == 0;
+      if (sampled) {  // the pelvis's and ankles' chains only, the heading of the last solve
+        PerRole<Vec3> roles{};
+        for (std::size_t c = 0; c < farChainEnds_.size(); ++c) {  // leaf to root: t_root + q_root (... (t_parent + q_parent t_end))
+          int j = farChainEnds_[c];
+          Vec3 p = inT[static_cast<std::size_t>(j)];
+          for (j = SkeletonTraits<Rig>::parent(rig(), j); j >= 0; j = SkeletonTraits<Rig>::parent(rig(), j))
+            p = inT[static_cast<std::size_t>(j)] + inR[static_cast<std::size_t>(j)] * p;
+          roles[index(kFarChainRoles[c])] = farCanonical_.toCanonical(p);
+        }
+        expression_.observe(roles, heading_, farPhasePending_ + step);
+        farPhasePending_ = 0.0;
+      } else {
+        farPhasePending_ += step;
       }
-      expression_.observe(roles, heading_, farPhasePending_ + step);
-      farPhasePending_ = 0.0;
-      advance(kFarPhasePull);
+      const GaitPhase& g = expression_.gaitPhase();
+      farPhase_ += step / g.strideSeconds;
+      if (sampled) {
+        double error = g.phase - farPhase_;
+        error -= std::floor(error + 0.5);  // the shorter way round the stride
+        farPhase_ += kFarPhasePull * error;
+      }
+      farPhase_ -= std::floor(farPhase_);
     }
     const FarLookup at = farLookup(farPhase_);
     const float w = offsetWeight();
